@@ -1,0 +1,173 @@
+//! Cost models: what a path costs and which constraints it breaks.
+//!
+//! A model reads a decoded [`Path`] and returns an [`Evaluation`]: the scalar
+//! fitness the optimizers compare, the named cost terms and the constraint
+//! breakdown for people, the two objectives for the Pareto archive, and the
+//! minimum response time. Three models ship:
+//!
+//! - [`paper::PaperCost`]: the paper's bi-objective model (eq. 7-17) with the
+//!   dynamic response-time constraint, fixed-reference or per-generation
+//!   (`paper-normalization`) scaling;
+//! - [`weighted::WeightedCost`]: Table 1's four-term weighted cost (w1..w4);
+//! - [`spso::SpsoCost`]: the exact cost of the SPSO benchmark, for comparison
+//!   with that peer.
+//!
+//! The first two share [`constraints`] (eq. 3-6 with terrain clearance sampled
+//! along every leg) and [`threats`] (eq. 8-9 and the response time).
+
+pub mod constraints;
+pub mod geometry;
+pub mod paper;
+pub mod spso;
+pub mod threats;
+pub mod weighted;
+
+use serde::{Deserialize, Serialize};
+
+use crate::fitness::Fitness;
+use crate::float::Real;
+use crate::path::Path;
+use crate::scenario::Scenario;
+
+/// The most cost terms a model reports.
+pub const MAX_TERMS: usize = 6;
+
+/// Constraint violations by kind, each normalized by its own limit so that the
+/// kinds add up on one scale; the total is the `V` of Deb's rules.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Violations<F> {
+    /// Below `z_min` above ground somewhere along a leg (fraction of the band).
+    pub clearance: F,
+    /// Above `z_max` above ground somewhere along a leg (fraction of the band).
+    pub ceiling: F,
+    /// Turns beyond `theta_max` (fraction of the limit).
+    pub turn: F,
+    /// Climbs or dives beyond `phi_max` (fraction of the limit).
+    pub climb: F,
+    /// Legs shorter than `L_min` (fraction of the limit).
+    pub leg: F,
+    /// Total length beyond `L_max` (fraction of the limit).
+    pub length: F,
+    /// Response time below `t_min`, penetrations included (fraction of `t_min`).
+    pub response: F,
+    /// Collisions with a threat (SPSO's infinite J2) or underground nodes (its infinite J3).
+    pub collision: F,
+    /// Waypoints with no ground height under them.
+    pub no_ground: F,
+}
+
+impl<F: Real> Violations<F> {
+    /// Names of the kinds, in [`Violations::as_array`] order.
+    pub const NAMES: [&'static str; 9] = [
+        "clearance",
+        "ceiling",
+        "turn",
+        "climb",
+        "leg_min",
+        "length_max",
+        "response_time",
+        "collision",
+        "no_ground",
+    ];
+
+    /// The kinds as an array, in [`Violations::NAMES`] order.
+    pub fn as_array(&self) -> [F; 9] {
+        [
+            self.clearance,
+            self.ceiling,
+            self.turn,
+            self.climb,
+            self.leg,
+            self.length,
+            self.response,
+            self.collision,
+            self.no_ground,
+        ]
+    }
+
+    /// The total violation `V`.
+    pub fn total(&self) -> F {
+        self.as_array().iter().fold(F::ZERO, |a, &v| a + v)
+    }
+}
+
+/// Everything a cost model says about one path.
+#[derive(Clone, Copy, Debug)]
+pub struct Evaluation<F> {
+    /// The scalar fitness the optimizers compare.
+    pub fitness: Fitness<F>,
+    /// Cost terms, named by [`CostModel::term_names`].
+    pub terms: [F; MAX_TERMS],
+    /// Constraint breakdown.
+    pub violations: Violations<F>,
+    /// `(f_oil, f_threat)` of eq. 13, for the Pareto archive.
+    pub objectives: [F; 2],
+    /// Smallest response time to any zone in range, seconds (infinite when none is).
+    pub min_response_time: F,
+}
+
+/// A cost model over decoded paths.
+pub trait CostModel<F: Real> {
+    /// Names of the reported terms (at most [`MAX_TERMS`]).
+    fn term_names(&self) -> &'static [&'static str];
+    /// Scores `path` in `sc`. Takes `&mut self` because the per-generation
+    /// normalization keeps running extrema.
+    fn evaluate<const T: usize>(&mut self, sc: &Scenario<'_, T>, path: &Path<F>) -> Evaluation<F>;
+}
+
+/// Which cost model to use, chosen at run time.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum CostKind {
+    /// The paper's model with fixed reference scales.
+    Paper,
+    /// The paper's model with eq. 15-16's per-generation min-max scaling.
+    PaperNormalization,
+    /// Table 1's four-term weighted cost.
+    Weighted,
+    /// SPSO's benchmark cost.
+    Spso,
+}
+
+/// A cost model chosen at run time (enum dispatch, no trait objects).
+#[derive(Clone, Debug)]
+pub enum AnyCost<F> {
+    /// See [`paper::PaperCost`].
+    Paper(paper::PaperCost<F>),
+    /// See [`weighted::WeightedCost`].
+    Weighted(weighted::WeightedCost),
+    /// See [`spso::SpsoCost`].
+    Spso(spso::SpsoCost),
+}
+
+impl<F: Real> AnyCost<F> {
+    /// Builds the model `kind` for `sc`; `generation` is the population size the
+    /// per-generation normalization windows over.
+    pub fn new<const T: usize>(kind: CostKind, sc: &Scenario<'_, T>, generation: usize) -> Self {
+        match kind {
+            CostKind::Paper => AnyCost::Paper(paper::PaperCost::fixed(sc)),
+            CostKind::PaperNormalization => AnyCost::Paper(paper::PaperCost::per_generation(sc, generation)),
+            CostKind::Weighted => AnyCost::Weighted(weighted::WeightedCost::table1()),
+            CostKind::Spso => AnyCost::Spso(spso::SpsoCost::default()),
+        }
+    }
+}
+
+impl<F: Real> CostModel<F> for AnyCost<F> {
+    fn term_names(&self) -> &'static [&'static str] {
+        match self {
+            AnyCost::Paper(c) => c.term_names(),
+            AnyCost::Weighted(c) => CostModel::<F>::term_names(c),
+            AnyCost::Spso(c) => CostModel::<F>::term_names(c),
+        }
+    }
+
+    #[inline]
+    fn evaluate<const T: usize>(&mut self, sc: &Scenario<'_, T>, path: &Path<F>) -> Evaluation<F> {
+        match self {
+            AnyCost::Paper(c) => c.evaluate(sc, path),
+            AnyCost::Weighted(c) => c.evaluate(sc, path),
+            AnyCost::Spso(c) => c.evaluate(sc, path),
+        }
+    }
+}

@@ -1,0 +1,159 @@
+//! The exact cost of the SPSO benchmark (Phung & Ha 2021, `MyCost.m` of
+//! duongpm/SPSO), for side-by-side comparison with that peer.
+//!
+//! `cost = b1 J1 + b2 J2 + b3 J3 + b4 J4` with b = 5, 1, 10, 1:
+//! J1 the 3D length over absolute altitudes; J2 the threat cost per (zone, leg),
+//! `(R + s + D) - dist` inside the danger ring, 0 outside, with `s` the drone
+//! size (1) and `D` the danger distance (10); J3 `sum |z_agl - (z_max + z_min)/2|`
+//! over the free waypoints; J4 the turn angles above 45 degrees and the climb
+//! changes above 45 degrees, in degrees, with SPSO's rule of skipping legs of
+//! zero horizontal length. SPSO's infinities (a leg within `R + s` of an axis, a
+//! waypoint below ground) become violations here, so the terms stay finite and
+//! the total of a feasible path is exactly SPSO's.
+
+use crate::cost::{CostModel, Evaluation, MAX_TERMS, Violations};
+use crate::fitness::Fitness;
+use crate::float::Real;
+use crate::path::{Path, PathPoint};
+use crate::scenario::Scenario;
+
+/// Term names of the SPSO cost.
+pub const TERMS: [&str; 4] = ["J1", "J2", "J3", "J4"];
+
+/// SPSO's cost with its constants.
+#[derive(Clone, Copy, Debug)]
+pub struct SpsoCost {
+    /// Weights b1..b4.
+    pub weights: [f32; 4],
+    /// Drone size added to each radius.
+    pub drone_size: f32,
+    /// Width of the danger ring.
+    pub danger_dist: f32,
+    /// Turn angle above which J4 counts it, degrees.
+    pub turning_max_deg: f32,
+    /// Climb change above which J4 counts it, degrees.
+    pub climb_max_deg: f32,
+}
+
+impl Default for SpsoCost {
+    fn default() -> Self {
+        SpsoCost {
+            weights: [5.0, 1.0, 10.0, 1.0],
+            drone_size: 1.0,
+            danger_dist: 10.0,
+            turning_max_deg: 45.0,
+            climb_max_deg: 45.0,
+        }
+    }
+}
+
+/// SPSO's `DistP2S`: distance from `x` to the segment `a b`, in the plane.
+#[inline]
+fn dist_p2s<F: Real>(px: F, py: F, a: &PathPoint<F>, b: &PathPoint<F>) -> F {
+    let d_ab = (a.x - b.x).hypot(a.y - b.y);
+    let d_ax = (a.x - px).hypot(a.y - py);
+    if d_ab == F::ZERO {
+        return d_ax;
+    }
+    let d_bx = (b.x - px).hypot(b.y - py);
+    let dot1 = (a.x - b.x) * (px - b.x) + (a.y - b.y) * (py - b.y);
+    let dot2 = (b.x - a.x) * (px - a.x) + (b.y - a.y) * (py - a.y);
+    if dot1 * dot2 >= F::ZERO {
+        let det = (b.x - a.x) * (py - a.y) - (b.y - a.y) * (px - a.x);
+        det.abs() / d_ab
+    } else {
+        d_ax.min(d_bx)
+    }
+}
+
+impl<F: Real> CostModel<F> for SpsoCost {
+    fn term_names(&self) -> &'static [&'static str] {
+        &TERMS
+    }
+
+    fn evaluate<const T: usize>(&mut self, sc: &Scenario<'_, T>, path: &Path<F>) -> Evaluation<F> {
+        let pts = path.points();
+        let n_pts = pts.len();
+        let mut v = Violations::default();
+        // J1: 3D length over absolute altitudes.
+        let mut j1 = F::ZERO;
+        for w in pts.windows(2) {
+            j1 += ((w[1].x - w[0].x).sq() + (w[1].y - w[0].y).sq() + (w[1].z_abs() - w[0].z_abs()).sq()).sqrt();
+        }
+        // J2: threats.
+        let drone = F::from_f32(self.drone_size);
+        let danger = F::from_f32(self.danger_dist);
+        let mut j2 = F::ZERO;
+        for k in sc.threats() {
+            let (tx, ty, r) = (F::from_f32(k.x), F::from_f32(k.y), F::from_f32(k.radius));
+            for w in pts.windows(2) {
+                let dist = dist_p2s(tx, ty, &w[0], &w[1]);
+                if dist > r + drone + danger {
+                    continue;
+                } else if dist < r + drone {
+                    v.collision += (r + drone - dist) / (r + drone);
+                    j2 += danger; // the ring's full cost, keeps J2 continuous at the edge
+                } else {
+                    j2 += (r + drone + danger) - dist;
+                }
+            }
+        }
+        // J3: altitude, heights above ground of the free waypoints.
+        let lim = &sc.params().limits;
+        let mid = F::from_f32((lim.z_max + lim.z_min) * 0.5);
+        let mut j3 = F::ZERO;
+        for p in &pts[1..n_pts - 1] {
+            if p.z_agl < F::ZERO {
+                v.collision += -p.z_agl / F::from_f32(lim.z_max);
+            } else {
+                j3 += (p.z_agl - mid).abs();
+            }
+        }
+        // J4: smoothness, SPSO's loops translated index for index (0-based).
+        let turning_max = F::from_f32(self.turning_max_deg);
+        let climb_max = F::from_f32(self.climb_max_deg);
+        let mut j4 = F::ZERO;
+        let proj = |j: usize| (pts[j + 1].x - pts[j].x, pts[j + 1].y - pts[j].y);
+        for i in 0..n_pts.saturating_sub(2) {
+            let mut s1 = proj(i);
+            let mut j = i;
+            while s1.0 == F::ZERO && s1.1 == F::ZERO && j > 0 {
+                j -= 1;
+                s1 = proj(j);
+            }
+            let mut s2 = proj(i + 1);
+            let mut j = i + 1;
+            while s2.0 == F::ZERO && s2.1 == F::ZERO && j + 2 < n_pts {
+                j += 1;
+                s2 = proj(j);
+            }
+            let climb1 = (pts[i + 1].z_abs() - pts[i].z_abs()).atan2(s1.0.hypot(s1.1)).to_degrees();
+            let climb2 = (pts[i + 2].z_abs() - pts[i + 1].z_abs()).atan2(s2.0.hypot(s2.1)).to_degrees();
+            let cross = (s1.0 * s2.1 - s1.1 * s2.0).abs();
+            let dot = s1.0 * s2.0 + s1.1 * s2.1;
+            let turning = cross.atan2(dot).to_degrees().abs();
+            if turning > turning_max {
+                j4 += turning;
+            }
+            let dc = (climb2 - climb1).abs();
+            if dc > climb_max {
+                j4 += dc;
+            }
+        }
+        v.no_ground += F::from_usize(path.missing_ground as usize);
+        let b = self.weights;
+        let cost = F::from_f32(b[0]) * j1 + F::from_f32(b[1]) * j2 + F::from_f32(b[2]) * j3 + F::from_f32(b[3]) * j4;
+        let mut terms = [F::ZERO; MAX_TERMS];
+        terms[..4].copy_from_slice(&[j1, j2, j3, j4]);
+        Evaluation {
+            fitness: Fitness {
+                cost,
+                violation: v.total(),
+            },
+            terms,
+            violations: v,
+            objectives: [j1, j2 + j3],
+            min_response_time: F::INFINITY,
+        }
+    }
+}

@@ -1,0 +1,88 @@
+//! Eq. 8-9 (detection threat) and the dynamic response-time constraint.
+//!
+//! Detection: for leg `i` and zone `k`, `d` is the horizontal distance from the
+//! zone's axis to the leg and `R` the zone's radius (eq. 1) at the altitude of
+//! the closest point; `T = R / d` when `d < R`, else 0. `d = 0` would make `T`
+//! infinite: it is counted as `R / eps` and, as every penetration, as a
+//! response-time violation, so the search is steered out instead of blinded.
+//!
+//! Response time (the paper's addition; its formula is not printed, MODEL.md
+//! fixes it): at the start of leg `i`, for each zone whose boundary is within
+//! the influence range `S`, the closing speed is `c = v cos(beta)` with `beta`
+//! the angle between the leg's heading and the direction to the axis, and the
+//! time to the boundary is `t = (d - R) / c` when `c > 0`. A leg that enters a
+//! zone has `t = (d_min - R) / v < 0`. The speed `v` is `v1`, `v2` or `v3` as
+//! neither, one or both of the turn into the leg and its climb exceed their
+//! thresholds. The constraint is `t >= t_min`; the violation is
+//! `(t_min - t) / t_min` per offending (leg, zone) pair.
+
+use crate::cost::geometry::{Legs, closest_on_segment};
+use crate::float::Real;
+use crate::path::Path;
+use crate::scenario::Scenario;
+
+/// Detection sum and response-time outcome of one path.
+#[derive(Clone, Copy, Debug)]
+pub struct ThreatReport<F> {
+    /// `f_detect` of eq. 8.
+    pub detect: F,
+    /// Smallest response time over all (leg, zone) pairs in range, seconds.
+    pub min_response_time: F,
+    /// Normalized response-time violation.
+    pub violation: F,
+}
+
+/// Computes the detection threat and response times of `path`.
+pub fn assess<F: Real, const T: usize>(sc: &Scenario<'_, T>, path: &Path<F>, legs: &Legs<F>) -> ThreatReport<F> {
+    let dyn_ = &sc.params().dynamics;
+    let t_min = F::from_f32(dyn_.t_min);
+    let influence = F::from_f32(dyn_.influence);
+    let turn0 = F::from_f32(dyn_.turn_threshold);
+    let climb0 = F::from_f32(dyn_.climb_threshold);
+    let tiny = F::from_f64(1e-6);
+    let pts = path.points();
+    let mut rep = ThreatReport {
+        detect: F::ZERO,
+        min_response_time: F::INFINITY,
+        violation: F::ZERO,
+    };
+    for (i, leg) in legs.as_slice().iter().enumerate() {
+        if leg.hlen <= F::ZERO {
+            continue;
+        }
+        let a = &pts[i];
+        let za = a.z_abs();
+        let hard = (leg.turn > turn0) as u8 + (leg.climb.abs() > climb0) as u8;
+        let v = F::from_f32(match hard {
+            0 => dyn_.v_cruise,
+            1 => dyn_.v_manoeuvre,
+            _ => dyn_.v_hard,
+        });
+        for k in sc.threats() {
+            let (cx, cy) = (F::from_f32(k.x), F::from_f32(k.y));
+            let (d, s) = closest_on_segment(a.x, a.y, leg.hx, leg.hy, cx, cy);
+            let r = k.radius_at(za + leg.dz * s);
+            let mut t = F::INFINITY;
+            if d < r {
+                rep.detect += r / d.max(tiny);
+                t = (d - r) / v;
+            } else {
+                let r0 = k.radius_at(za);
+                let (ux, uy) = (cx - a.x, cy - a.y);
+                let dist = ux.hypot(uy);
+                if r0 > F::ZERO && dist - r0 < influence && dist > F::ZERO {
+                    let cos_beta = (ux * leg.hx + uy * leg.hy) / (dist * leg.hlen);
+                    let closing = v * cos_beta;
+                    if closing > F::ZERO {
+                        t = (dist - r0) / closing;
+                    }
+                }
+            }
+            rep.min_response_time = rep.min_response_time.min(t);
+            if t < t_min {
+                rep.violation += (t_min - t) / t_min;
+            }
+        }
+    }
+    rep
+}

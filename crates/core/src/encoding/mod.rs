@@ -1,0 +1,49 @@
+//! Decision vectors and the paths they stand for.
+//!
+//! An optimizer sees a box-bounded vector of `3 n` reals; an [`Encoding`] says
+//! what the vector means and turns it into a [`Path`](crate::path::Path).
+//! [`cartesian`] is eq. 2 with heights above ground (so the terrain constraint at
+//! the nodes is a box bound); [`spherical`] is SPSO's (r, psi, phi) per leg, which
+//! bounds the turn and climb of each leg by construction.
+
+pub mod cartesian;
+pub mod spherical;
+
+use serde::{Deserialize, Serialize};
+
+use crate::float::Real;
+use crate::path::Path;
+use crate::scenario::Scenario;
+
+/// How a decision vector encodes the free waypoints.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Encoding {
+    /// `(x1..xn, y1..yn, z1..zn)`, z above ground (eq. 2).
+    Cartesian,
+    /// `(r1..rn, psi1..psin, phi1..phin)`, SPSO's spherical legs.
+    Spherical,
+}
+
+impl Encoding {
+    /// Dimension of the decision vector for `n` free waypoints.
+    pub fn dim(self, n: usize) -> usize {
+        3 * n
+    }
+
+    /// Bounds `(lo, hi)` of component `j`.
+    pub fn bounds<F: Real, const T: usize>(self, sc: &Scenario<'_, T>, j: usize) -> (F, F) {
+        match self {
+            Encoding::Cartesian => cartesian::bounds(sc, j),
+            Encoding::Spherical => spherical::bounds(sc, j),
+        }
+    }
+
+    /// Decodes `x` into `path`.
+    pub fn decode<F: Real, const T: usize>(self, sc: &Scenario<'_, T>, x: &[F], path: &mut Path<F>) {
+        match self {
+            Encoding::Cartesian => cartesian::decode(sc, x, path),
+            Encoding::Spherical => spherical::decode(sc, x, path),
+        }
+    }
+}

@@ -1,0 +1,52 @@
+//! SPSO's spherical vectors: leg `i` is `(r_i, psi_i, phi_i)` from the previous point.
+//!
+//! Decoding follows SPSO's `SphericalToCart.m` exactly, quirks included, so that
+//! its benchmark can be reproduced: `x += r cos(psi) sin(phi)`,
+//! `y += r cos(psi) cos(phi)`, `z_agl += r sin(psi)`, each clamped to the search
+//! box after every leg; `phi` is centred on `atan2(dy, dx)` of the start-goal
+//! vector although it is used as an angle from the y axis (the bounds are
+//! +-45 degrees wide, so the search still covers the direction of the goal).
+
+use crate::float::Real;
+use crate::path::Path;
+use crate::scenario::Scenario;
+
+/// SPSO's angular half-range for psi and phi.
+const ANGLE_RANGE: f64 = core::f64::consts::FRAC_PI_4;
+
+/// Bounds of component `j`: `r` in `[0, 2 |goal - start| / n]`, psi in +-45
+/// degrees, phi within +-45 degrees of the start-goal direction.
+pub fn bounds<F: Real, const T: usize>(sc: &Scenario<'_, T>, j: usize) -> (F, F) {
+    let n = sc.waypoints();
+    let p = sc.params();
+    let dx = F::from_f32(p.goal.x) - F::from_f32(p.start.x);
+    let dy = F::from_f32(p.goal.y) - F::from_f32(p.start.y);
+    let dz = F::from_f32(p.goal.z_agl) - F::from_f32(p.start.z_agl);
+    let range = F::from_f64(ANGLE_RANGE);
+    match j / n {
+        0 => (F::ZERO, F::from_f64(2.0) * (dx.sq() + dy.sq() + dz.sq()).sqrt() / F::from_usize(n)),
+        1 => (-range, range),
+        _ => {
+            let phi0 = dy.atan2(dx);
+            (phi0 - range, phi0 + range)
+        }
+    }
+}
+
+/// Decodes `v` (length `3 n`) into `path`.
+pub fn decode<F: Real, const T: usize>(sc: &Scenario<'_, T>, v: &[F], path: &mut Path<F>) {
+    let n = sc.waypoints();
+    let p = sc.params();
+    let (x0, x1, y0, y1) = sc.extent();
+    let (xl, xh, yl, yh) = (F::from_f32(x0), F::from_f32(x1), F::from_f32(y0), F::from_f32(y1));
+    let (zl, zh) = (F::from_f32(p.limits.z_min), F::from_f32(p.limits.z_max));
+    let (mut x, mut y, mut z) = (F::from_f32(p.start.x), F::from_f32(p.start.y), F::from_f32(p.start.z_agl));
+    path.fill(sc, n, |i| {
+        let (r, psi, phi) = (v[i], v[n + i], v[2 * n + i]);
+        let horiz = r * psi.cos();
+        x = (x + horiz * phi.sin()).clamp_to(xl, xh);
+        y = (y + horiz * phi.cos()).clamp_to(yl, yh);
+        z = (z + r * psi.sin()).clamp_to(zl, zh);
+        (x, y, z)
+    });
+}

@@ -1,0 +1,302 @@
+//! The scalar type the planner computes in.
+//!
+//! The Cortex-M4F has a single-precision FPU, so onboard planning runs in `f32`;
+//! the classical benchmark functions need `f64` (F1 reaches values far below the
+//! smallest normal `f32`). Every optimizer, cost model and benchmark function is
+//! generic over [`Real`], which both types implement through `libm` so that the
+//! same inputs give the same bits on every target (no platform `libm`, no fused
+//! multiply-add).
+
+use core::fmt::Debug;
+use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
+
+/// A floating-point scalar: the arithmetic operators plus the `libm` functions
+/// the planner needs.
+pub trait Real:
+    Copy
+    + Debug
+    + Default
+    + PartialOrd
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + AddAssign
+    + SubAssign
+    + MulAssign
+    + DivAssign
+    + Send
+    + Sync
+    + 'static
+{
+    /// 0.
+    const ZERO: Self;
+    /// 1.
+    const ONE: Self;
+    /// π.
+    const PI: Self;
+    /// Positive infinity.
+    const INFINITY: Self;
+    /// The largest finite value.
+    const MAX: Self;
+    /// Machine epsilon.
+    const EPSILON: Self;
+    /// Converts (rounding) from `f64`; used for constants and parameters.
+    fn from_f64(v: f64) -> Self;
+    /// Converts from `f32` exactly (scenario data is stored in `f32`).
+    fn from_f32(v: f32) -> Self;
+    /// Widens to `f64` (exact for both implementations).
+    fn to_f64(self) -> f64;
+    /// Converts from a small integer (exact below 2^24).
+    fn from_usize(v: usize) -> Self {
+        Self::from_f64(v as f64)
+    }
+    /// Square root.
+    fn sqrt(self) -> Self;
+    /// Sine.
+    fn sin(self) -> Self;
+    /// Cosine.
+    fn cos(self) -> Self;
+    /// Tangent.
+    fn tan(self) -> Self;
+    /// Four-quadrant arctangent of `self / x`.
+    fn atan2(self, x: Self) -> Self;
+    /// Arccosine.
+    fn acos(self) -> Self;
+    /// e^self.
+    fn exp(self) -> Self;
+    /// Natural logarithm.
+    fn ln(self) -> Self;
+    /// self^e.
+    fn powf(self, e: Self) -> Self;
+    /// Absolute value.
+    fn abs(self) -> Self;
+    /// Largest integer not above `self`.
+    fn floor(self) -> Self;
+    /// Nearest integer, halves away from zero (as MATLAB's `round`).
+    fn round(self) -> Self;
+    /// `true` unless NaN or infinite.
+    fn is_finite(self) -> bool;
+    /// The smaller of two values (NaN-ignoring, as `libm::fmin`).
+    fn min(self, o: Self) -> Self;
+    /// The larger of two values (NaN-ignoring, as `libm::fmax`).
+    fn max(self, o: Self) -> Self;
+    /// Hypotenuse of the legs `self` and `o`.
+    fn hypot(self, o: Self) -> Self {
+        (self * self + o * o).sqrt()
+    }
+    /// Square.
+    #[inline]
+    fn sq(self) -> Self {
+        self * self
+    }
+    /// Clamps into `[lo, hi]`; `lo <= hi` is the caller's duty.
+    #[inline]
+    fn clamp_to(self, lo: Self, hi: Self) -> Self {
+        if self < lo {
+            lo
+        } else if self > hi {
+            hi
+        } else {
+            self
+        }
+    }
+    /// Converts an angle in degrees to radians.
+    #[inline]
+    fn to_radians(self) -> Self {
+        self * Self::PI / Self::from_f64(180.0)
+    }
+    /// Converts an angle in radians to degrees.
+    #[inline]
+    fn to_degrees(self) -> Self {
+        self * Self::from_f64(180.0) / Self::PI
+    }
+    /// Computes the lower Cholesky factor of the leading `n x n` block of `m`
+    /// in place (nalgebra, fixed size `D`); entries outside that block are
+    /// ignored and zeroed. Returns `false` when the block is not positive definite.
+    fn cholesky<const D: usize>(m: &mut [[Self; D]; D], n: usize) -> bool;
+}
+
+macro_rules! impl_real {
+    ($t:ty, $sqrt:path, $sin:path, $cos:path, $tan:path, $atan2:path, $acos:path,
+     $exp:path, $ln:path, $pow:path, $fabs:path, $floor:path, $round:path,
+     $fmin:path, $fmax:path, $pi:expr) => {
+        impl Real for $t {
+            const ZERO: Self = 0.0;
+            const ONE: Self = 1.0;
+            const PI: Self = $pi;
+            const INFINITY: Self = <$t>::INFINITY;
+            const MAX: Self = <$t>::MAX;
+            const EPSILON: Self = <$t>::EPSILON;
+            #[inline]
+            fn from_f64(v: f64) -> Self {
+                v as $t
+            }
+            #[inline]
+            fn from_f32(v: f32) -> Self {
+                v as $t
+            }
+            #[inline]
+            fn to_f64(self) -> f64 {
+                self as f64
+            }
+            #[inline]
+            fn sqrt(self) -> Self {
+                $sqrt(self)
+            }
+            #[inline]
+            fn sin(self) -> Self {
+                $sin(self)
+            }
+            #[inline]
+            fn cos(self) -> Self {
+                $cos(self)
+            }
+            #[inline]
+            fn tan(self) -> Self {
+                $tan(self)
+            }
+            #[inline]
+            fn atan2(self, x: Self) -> Self {
+                $atan2(self, x)
+            }
+            #[inline]
+            fn acos(self) -> Self {
+                $acos(self)
+            }
+            #[inline]
+            fn exp(self) -> Self {
+                $exp(self)
+            }
+            #[inline]
+            fn ln(self) -> Self {
+                $ln(self)
+            }
+            #[inline]
+            fn powf(self, e: Self) -> Self {
+                $pow(self, e)
+            }
+            #[inline]
+            fn abs(self) -> Self {
+                $fabs(self)
+            }
+            #[inline]
+            fn floor(self) -> Self {
+                $floor(self)
+            }
+            #[inline]
+            fn round(self) -> Self {
+                $round(self)
+            }
+            #[inline]
+            fn is_finite(self) -> bool {
+                <$t>::is_finite(self)
+            }
+            #[inline]
+            fn min(self, o: Self) -> Self {
+                $fmin(self, o)
+            }
+            #[inline]
+            fn max(self, o: Self) -> Self {
+                $fmax(self, o)
+            }
+            fn cholesky<const D: usize>(m: &mut [[Self; D]; D], n: usize) -> bool {
+                // Pad the unused block with the identity: the factor of
+                // [[A, 0], [0, I]] is [[L, 0], [0, I]], so one fixed-size
+                // nalgebra type serves every problem dimension up to D.
+                let mat = nalgebra::SMatrix::<$t, D, D>::from_fn(|r, c| {
+                    if r < n && c < n {
+                        m[r][c]
+                    } else if r == c {
+                        1.0
+                    } else {
+                        0.0
+                    }
+                });
+                match mat.cholesky() {
+                    Some(ch) => {
+                        let l = ch.l();
+                        for r in 0..D {
+                            for c in 0..D {
+                                m[r][c] = if r < n && c < n { l[(r, c)] } else { 0.0 };
+                            }
+                        }
+                        true
+                    }
+                    None => false,
+                }
+            }
+        }
+    };
+}
+
+impl_real!(
+    f32,
+    libm::sqrtf,
+    libm::sinf,
+    libm::cosf,
+    libm::tanf,
+    libm::atan2f,
+    libm::acosf,
+    libm::expf,
+    libm::logf,
+    libm::powf,
+    libm::fabsf,
+    libm::floorf,
+    libm::roundf,
+    libm::fminf,
+    libm::fmaxf,
+    core::f32::consts::PI
+);
+impl_real!(
+    f64,
+    libm::sqrt,
+    libm::sin,
+    libm::cos,
+    libm::tan,
+    libm::atan2,
+    libm::acos,
+    libm::exp,
+    libm::log,
+    libm::pow,
+    libm::fabs,
+    libm::floor,
+    libm::round,
+    libm::fmin,
+    libm::fmax,
+    core::f64::consts::PI
+);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_is_half_away_from_zero() {
+        assert_eq!(Real::round(2.5f64), 3.0);
+        assert_eq!(Real::round(-2.5f64), -3.0);
+        assert_eq!(Real::round(2.4999f32), 2.0);
+    }
+
+    #[test]
+    fn cholesky_factor_reproduces_matrix_and_ignores_padding() {
+        let mut m = [[0.0f64; 4]; 4];
+        m[0] = [4.0, 2.0, 0.0, 99.0];
+        m[1] = [2.0, 3.0, 0.0, 99.0];
+        m[2] = [0.0, 0.0, 0.0, 99.0];
+        let orig = m;
+        assert!(f64::cholesky(&mut m, 2));
+        for r in 0..2 {
+            for c in 0..2 {
+                let v: f64 = (0..2).map(|k| m[r][k] * m[c][k]).sum();
+                assert!((v - orig[r][c]).abs() < 1e-12);
+            }
+        }
+        assert_eq!(m[0][3], 0.0);
+        let mut bad = [[0.0f32; 2]; 2];
+        bad[0] = [1.0, 2.0];
+        bad[1] = [2.0, 1.0];
+        assert!(!f32::cholesky(&mut bad, 2));
+    }
+}

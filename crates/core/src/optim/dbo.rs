@@ -1,0 +1,439 @@
+//! The dung beetle optimizer family: DBO, SDBO and EMSDBO in one state machine.
+//!
+//! The base is the reference DBO (`DBO.m` of Lancephil/Dung-Beetle-Optimizer,
+//! Xue & Shen 2022), which differs from its paper in ways MODEL.md lists and
+//! this code follows:
+//!
+//! - groups of 6 / 6 / 7 / 11 for 30 beetles (rollers, breeders, small beetles,
+//!   thieves), derived from the fractions 0.2 / 0.2 / 7/30 / rest for other sizes;
+//! - `x(t)` is each beetle's personal best and `x(t-1)` the previous iteration's
+//!   personal best; a new position replaces the personal best only if better
+//!   (greedy, Deb's rules);
+//! - rolling (eq. 18-19): one draw `r < 0.9` per iteration picks eq. 18 for all
+//!   rollers, `x = x(t) + 0.3 |x(t) - x_worst| + a 0.1 x(t-1)`, `a = +1` with
+//!   probability 0.9, else -1, `x_worst` the worst current position; otherwise
+//!   the dance of eq. 20 with `theta` a random whole degree in 1..=180, where 90
+//!   and 180 leave the beetle in place (tan blows up or vanishes);
+//! - `X*` is the best current position after the rollers moved, `R = 1 - t/T`;
+//!   breeders follow eq. 21-23 clamped to `[Lb*, Ub*]` (the two bounds ordered
+//!   per dimension, since `X* < 0` swaps them); small beetles eq. 24-26 with
+//!   `C1` one N(0,1) scalar and `C2` a uniform vector; thieves eq. 27 with
+//!   `S = 0.5`; all other moves clamped to `[Lb, Ub]`.
+//!
+//! [`Strategies`] switches on the four additions of the EMSDBO paper
+//! (eq. 28-40, in [`crate::optim::strategies`]); DBO has none, SDBO only the
+//! spiral, EMSDBO all four. Each can be switched off alone (the ablation).
+
+use crate::fitness::Fitness;
+use crate::float::Real;
+use crate::optim::strategies::{self, Strategies};
+use crate::optim::{Evaluator, OptimError, Optimizer};
+use crate::problem::Problem;
+use crate::rng::Rng;
+
+/// Parameters of the DBO family.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DboParams {
+    /// Number of beetles.
+    pub pop: usize,
+    /// Probability of the straight roll (eq. 18) against the dance (eq. 20).
+    pub roll_probability: f64,
+    /// Deflection coefficient `k` of eq. 18.
+    pub k: f64,
+    /// Light-intensity coefficient `b` of eq. 18-19.
+    pub b: f64,
+    /// Probability that the natural coefficient `a` is +1.
+    pub a_positive: f64,
+    /// Thief constant `S` of eq. 27.
+    pub s: f64,
+    /// Which EMSDBO strategies are on.
+    pub strategies: Strategies,
+    /// Share of the population that tries quasi-opposition at the first
+    /// iteration (`pop_max / pop` of eq. 38).
+    pub qobl_max_fraction: f64,
+    /// Beetles that still try it at the last iteration (`pop_min`).
+    pub qobl_min: usize,
+}
+
+impl DboParams {
+    /// The reference DBO's settings for `pop` beetles.
+    pub fn dbo(pop: usize) -> Self {
+        DboParams {
+            pop,
+            roll_probability: 0.9,
+            k: 0.1,
+            b: 0.3,
+            a_positive: 0.9,
+            s: 0.5,
+            strategies: Strategies::NONE,
+            qobl_max_fraction: 0.5,
+            qobl_min: 1,
+        }
+    }
+
+    /// SDBO: DBO with the variable spiral in breeding, foraging and stealing.
+    pub fn sdbo(pop: usize) -> Self {
+        DboParams {
+            strategies: Strategies::SPIRAL_ONLY,
+            ..Self::dbo(pop)
+        }
+    }
+
+    /// EMSDBO: all four strategies.
+    pub fn emsdbo(pop: usize) -> Self {
+        DboParams {
+            strategies: Strategies::ALL,
+            ..Self::dbo(pop)
+        }
+    }
+
+    /// Group sizes `(rollers, breeders, small, thieves)`.
+    pub fn groups(&self) -> (usize, usize, usize, usize) {
+        let p = self.pop;
+        let roll = ((p as f64 * 0.2) + 0.5) as usize;
+        let breed = ((p as f64 * 0.2) + 0.5) as usize;
+        let small = ((p as f64 * 7.0 / 30.0) + 0.5) as usize;
+        (roll, breed, small, p.saturating_sub(roll + breed + small))
+    }
+}
+
+/// A DBO-family swarm of at most `P` beetles in at most `D` dimensions.
+#[derive(Clone, Debug)]
+pub struct Dbo<F, const P: usize, const D: usize> {
+    /// The parameters this swarm runs with.
+    pub params: DboParams,
+    dim: usize,
+    t_max: u32,
+    lb: [F; D],
+    ub: [F; D],
+    /// Current positions and their fitness.
+    x: [[F; D]; P],
+    fit: [Fitness<F>; P],
+    /// Personal bests `x(t)` and the previous iteration's `x(t-1)`.
+    px: [[F; D]; P],
+    pfit: [Fitness<F>; P],
+    xx: [[F; D]; P],
+    /// Global best.
+    best: [F; D],
+    best_fit: Fitness<F>,
+}
+
+impl<F: Real, const P: usize, const D: usize> Dbo<F, P, D> {
+    /// A swarm with the given parameters (population checked when the run starts).
+    pub fn new(params: DboParams) -> Self {
+        Dbo {
+            params,
+            dim: 0,
+            t_max: 1,
+            lb: [F::ZERO; D],
+            ub: [F::ZERO; D],
+            x: [[F::ZERO; D]; P],
+            fit: [Fitness::WORST; P],
+            px: [[F::ZERO; D]; P],
+            pfit: [Fitness::WORST; P],
+            xx: [[F::ZERO; D]; P],
+            best: [F::ZERO; D],
+            best_fit: Fitness::WORST,
+        }
+    }
+
+    /// Evaluations of iteration `t` of `t_max` for dimension `dim`.
+    fn iteration_cost(&self, t: u32, t_max: u32, dim: usize) -> u64 {
+        let s = &self.params.strategies;
+        let mut c = self.params.pop as u64;
+        if s.qobl {
+            c += strategies::qobl_count(&self.params, t, t_max) as u64;
+        }
+        if s.mutation {
+            c += dim as u64;
+        }
+        c
+    }
+
+    #[inline]
+    fn clamp(&self, x: &mut [F; D], lo: &[F; D], hi: &[F; D]) {
+        for j in 0..self.dim {
+            x[j] = x[j].clamp_to(lo[j], hi[j]);
+        }
+    }
+
+    /// Evaluates `x[i]` and records it; `false` once the budget is spent.
+    #[inline]
+    fn eval_slot<Q: Problem<F>>(&mut self, p: &mut Q, ev: &mut Evaluator<F, D>, i: usize) -> bool {
+        match ev.eval(p, &self.x[i][..self.dim]) {
+            Some(f) => {
+                self.fit[i] = f;
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// The global best point and fitness.
+    pub fn best(&self) -> (&[F], Fitness<F>) {
+        (&self.best[..self.dim], self.best_fit)
+    }
+
+    /// Greedy keep of one candidate for beetle `i` (personal and global best).
+    fn keep(&mut self, i: usize, x: &[F; D], f: Fitness<F>) {
+        if f.better_than(&self.pfit[i]) {
+            self.pfit[i] = f;
+            self.px[i] = *x;
+            if f.better_than(&self.best_fit) {
+                self.best_fit = f;
+                self.best = *x;
+            }
+        }
+    }
+}
+
+impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
+    fn name(&self) -> &'static str {
+        self.params.strategies.name()
+    }
+
+    fn check<Q: Problem<F>>(&self, p: &Q) -> Result<(), OptimError> {
+        if self.params.pop > P {
+            return Err(OptimError::PopulationTooLarge { capacity: P as u16 });
+        }
+        if self.params.pop < 4 {
+            return Err(OptimError::PopulationTooSmall { minimum: 4 });
+        }
+        if p.dim() > D {
+            return Err(OptimError::DimensionTooLarge { capacity: D as u16 });
+        }
+        Ok(())
+    }
+
+    fn iterations_for(&self, evaluations: u64, dim: usize) -> u32 {
+        let pop = self.params.pop as u64;
+        if evaluations <= pop {
+            return 0;
+        }
+        let total = |m: u32| pop + (1..=m).map(|t| self.iteration_cost(t, m, dim)).sum::<u64>();
+        // Cost grows with the iteration count: binary search the largest that fits.
+        let (mut lo, mut hi) = (0u32, ((evaluations - pop) / pop).min(u32::MAX as u64) as u32);
+        while lo < hi {
+            let mid = lo + (hi - lo).div_ceil(2);
+            if total(mid) <= evaluations { lo = mid } else { hi = mid - 1 }
+        }
+        lo
+    }
+
+    fn init<Q: Problem<F>>(&mut self, p: &mut Q, ev: &mut Evaluator<F, D>, rng: &mut Rng, t_max: u32) -> bool {
+        self.dim = p.dim();
+        self.t_max = t_max.max(1);
+        for j in 0..self.dim {
+            self.lb[j] = p.lower(j);
+            self.ub[j] = p.upper(j);
+        }
+        for i in 0..self.params.pop {
+            for j in 0..self.dim {
+                self.x[i][j] = rng.range(self.lb[j], self.ub[j]);
+            }
+            if !self.eval_slot(p, ev, i) {
+                return false;
+            }
+            self.px[i] = self.x[i];
+            self.pfit[i] = self.fit[i];
+            self.xx[i] = self.x[i];
+            if self.fit[i].better_than(&self.best_fit) {
+                self.best_fit = self.fit[i];
+                self.best = self.x[i];
+            }
+        }
+        true
+    }
+
+    fn step<Q: Problem<F>>(&mut self, p: &mut Q, ev: &mut Evaluator<F, D>, rng: &mut Rng, t: u32) -> bool {
+        let pr = self.params;
+        let (n_roll, n_breed, n_small, _) = pr.groups();
+        let pop = pr.pop;
+        let dim = self.dim;
+        let (lb, ub) = (self.lb, self.ub);
+        let st = pr.strategies;
+        let spiral_i = strategies::spiral_shape::<F>(t, self.t_max);
+
+        // Worst current position.
+        let mut w = 0;
+        for i in 1..pop {
+            if self.fit[w].better_than(&self.fit[i]) {
+                w = i;
+            }
+        }
+        let worst = self.x[w];
+
+        // Ball rolling (eq. 18-20), or offset estimation (eq. 28-31) in EMSDBO.
+        if st.offset_estimation {
+            let model = strategies::OffsetModel::fit(&self.px, &self.pfit, pop, dim);
+            for i in 0..n_roll {
+                let mut x = [F::ZERO; D];
+                model.sample(&self.best, &self.px[i], rng, &mut x, dim);
+                self.clamp(&mut x, &lb, &ub);
+                self.x[i] = x;
+                if !self.eval_slot(p, ev, i) {
+                    return false;
+                }
+            }
+        } else {
+            let straight = rng.uniform_f64() < pr.roll_probability;
+            for i in 0..n_roll {
+                let mut x = self.px[i];
+                if straight {
+                    let a = if rng.uniform_f64() < pr.a_positive { F::ONE } else { -F::ONE };
+                    let (k, b) = (F::from_f64(pr.k), F::from_f64(pr.b));
+                    for j in 0..dim {
+                        x[j] = self.px[i][j] + b * (self.px[i][j] - worst[j]).abs() + a * k * self.xx[i][j];
+                    }
+                } else {
+                    let deg = 1 + rng.below(180);
+                    if deg != 90 && deg != 180 {
+                        let tan = F::from_f64(deg as f64).to_radians().tan();
+                        for j in 0..dim {
+                            x[j] = self.px[i][j] + tan * (self.px[i][j] - self.xx[i][j]).abs();
+                        }
+                    }
+                }
+                self.clamp(&mut x, &lb, &ub);
+                self.x[i] = x;
+                if !self.eval_slot(p, ev, i) {
+                    return false;
+                }
+            }
+        }
+
+        // X*: best current position after the rolls.
+        let mut s = 0;
+        for i in 1..pop {
+            if self.fit[i].better_than(&self.fit[s]) {
+                s = i;
+            }
+        }
+        let star = self.x[s];
+        let r = F::ONE - F::from_f64(t as f64) / F::from_f64(self.t_max as f64);
+        let region = |c: &[F; D]| {
+            let (mut lo, mut hi) = ([F::ZERO; D], [F::ZERO; D]);
+            for j in 0..dim {
+                let a = (c[j] * (F::ONE - r)).clamp_to(lb[j], ub[j]);
+                let b = (c[j] * (F::ONE + r)).clamp_to(lb[j], ub[j]);
+                lo[j] = a.min(b);
+                hi[j] = a.max(b);
+            }
+            (lo, hi)
+        };
+        let (lbs, ubs) = region(&star); // eq. 21-22
+        let best = self.best;
+        let (lbb, ubb) = region(&best); // eq. 24-25
+
+        // Breeding (eq. 23 / 34).
+        for i in n_roll..n_roll + n_breed {
+            let mut x = [F::ZERO; D];
+            for j in 0..dim {
+                let (b1, b2) = if st.spiral {
+                    (strategies::spiral(rng, spiral_i), strategies::spiral(rng, spiral_i))
+                } else {
+                    (rng.uniform::<F>(), rng.uniform::<F>())
+                };
+                x[j] = star[j] + b1 * (self.px[i][j] - lbs[j]) + b2 * (self.px[i][j] - ubs[j]);
+            }
+            self.clamp(&mut x, &lbs, &ubs);
+            self.x[i] = x;
+            if !self.eval_slot(p, ev, i) {
+                return false;
+            }
+        }
+
+        // Foraging (eq. 26 / 35).
+        for i in n_roll + n_breed..n_roll + n_breed + n_small {
+            let c1: F = if st.spiral { strategies::spiral(rng, spiral_i) } else { rng.normal() };
+            let mut x = [F::ZERO; D];
+            for j in 0..dim {
+                let c2: F = if st.spiral { strategies::spiral(rng, spiral_i) } else { rng.uniform() };
+                x[j] = self.px[i][j] + c1 * (self.px[i][j] - lbb[j]) + c2 * (self.px[i][j] - ubb[j]);
+            }
+            self.clamp(&mut x, &lb, &ub);
+            self.x[i] = x;
+            if !self.eval_slot(p, ev, i) {
+                return false;
+            }
+        }
+
+        // Stealing (eq. 27 / 36).
+        for i in n_roll + n_breed + n_small..pop {
+            let s_factor = if st.spiral {
+                F::from_f64(pr.s) * strategies::spiral::<F>(rng, spiral_i)
+            } else {
+                F::from_f64(pr.s)
+            };
+            let mut x = [F::ZERO; D];
+            for j in 0..dim {
+                let g: F = rng.normal();
+                x[j] = best[j] + s_factor * g * ((self.px[i][j] - star[j]).abs() + (self.px[i][j] - best[j]).abs());
+            }
+            self.clamp(&mut x, &lb, &ub);
+            self.x[i] = x;
+            if !self.eval_slot(p, ev, i) {
+                return false;
+            }
+        }
+
+        // x(t-1) <- x(t); greedy keep.
+        self.xx[..pop].copy_from_slice(&self.px[..pop]);
+        for i in 0..pop {
+            let (x, f) = (self.x[i], self.fit[i]);
+            self.keep(i, &x, f);
+        }
+
+        // Quasi-opposition learning (eq. 37-38).
+        if st.qobl {
+            let count = strategies::qobl_count(&pr, t, self.t_max);
+            // The `count` worst personal bests try their quasi-opposites.
+            let mut order = [0usize; P];
+            for (i, o) in order.iter_mut().enumerate().take(pop) {
+                *o = i;
+            }
+            let pf = &self.pfit;
+            order[..pop].sort_unstable_by(|&a, &b| pf[b].compare(&pf[a]));
+            for &i in order.iter().take(count) {
+                let mut x = [F::ZERO; D];
+                strategies::quasi_opposite(&self.px[i], &lb, &ub, dim, rng, &mut x);
+                let Some(f) = ev.eval(p, &x[..dim]) else {
+                    return false;
+                };
+                self.keep(i, &x, f);
+            }
+        }
+
+        // Dimension-by-dimension mutation of the best (eq. 39-40).
+        if st.mutation {
+            let damp = (F::PI * F::from_f64(t as f64) / (F::from_f64(2.0) * F::from_f64(self.t_max as f64))).cos();
+            for j in 0..dim {
+                let other = self.px[rng.below(pop)][j];
+                let mut x = self.best;
+                x[j] = if rng.uniform_f64() < 0.5 {
+                    x[j] + rng.normal::<F>() * damp * (x[j] - other)
+                } else {
+                    x[j] + rng.cauchy::<F>() * x[j]
+                };
+                x[j] = x[j].clamp_to(lb[j], ub[j]);
+                let Some(f) = ev.eval(p, &x[..dim]) else {
+                    return false;
+                };
+                if f.better_than(&self.best_fit) {
+                    self.best = x;
+                    self.best_fit = f;
+                    // The best beetle moves too, so the swarm follows the improvement.
+                    let mut b = 0;
+                    for i in 1..pop {
+                        if self.pfit[i].better_than(&self.pfit[b]) {
+                            b = i;
+                        }
+                    }
+                    self.px[b] = x;
+                    self.pfit[b] = f;
+                }
+            }
+        }
+        true
+    }
+}

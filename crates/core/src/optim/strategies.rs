@@ -1,0 +1,194 @@
+//! The four additions of EMSDBO (eq. 28-40), used by [`crate::optim::dbo`].
+//!
+//! - Offset estimation (eq. 28-31): a Gaussian model of the better half of the
+//!   swarm. The weights are eq. 31's log-ranks; the covariance is the weighted
+//!   covariance about the weighted mean (eq. 29 is garbled in the source: it
+//!   multiplies the new position by the old one; the weighted covariance of the
+//!   dominant half is the estimation-of-distribution reading its citation uses).
+//!   `y ~ N(0, Cov)` is drawn as `L z` with `L` the Cholesky factor (nalgebra),
+//!   with jitter added to the diagonal until the factor exists. It replaces the
+//!   rollers' update.
+//! - Variable spiral (eq. 32-36): eq. 33 is garbled; the reading taken (MODEL.md)
+//!   is `I(t) = exp(cos(pi t / T))`, `beta = exp(I B) cos(2 pi B)`, `B ~ U[-1, 1]`,
+//!   so the envelope `exp(|I|)` shrinks from `e^e` (about 15) to `e^(1/e)`
+//!   (about 1.4) over the run. Fresh `beta`s replace the random factors of
+//!   breeding (`b1`, `b2` per dimension), foraging (`C1` per beetle, `C2` per
+//!   dimension) and stealing (`S` becomes `S beta` per beetle).
+//! - Quasi-opposition (eq. 37-38): the `pop'` worst beetles try a point drawn
+//!   uniformly between the centre of the box and their opposite, kept greedily;
+//!   `pop'` shrinks linearly from `pop_max` to `pop_min`.
+//! - Dimension-by-dimension mutation (eq. 39-40): each dimension of the best in
+//!   turn gets a Gaussian step scaled by `cos(pi t / 2T)` towards a random
+//!   beetle's value, or a Cauchy step proportional to itself, each trial
+//!   evaluated and kept only if better.
+//!
+//! Every trial evaluation counts against the budget.
+
+use crate::fitness::Fitness;
+use crate::float::Real;
+use crate::optim::dbo::DboParams;
+use crate::rng::Rng;
+
+/// Which of EMSDBO's strategies are switched on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Strategies {
+    /// Offset estimation for the rollers.
+    pub offset_estimation: bool,
+    /// Variable spiral in breeding, foraging, stealing.
+    pub spiral: bool,
+    /// Quasi-opposition learning.
+    pub qobl: bool,
+    /// Dimension-by-dimension mutation of the best.
+    pub mutation: bool,
+}
+
+impl Strategies {
+    /// Plain DBO.
+    pub const NONE: Strategies = Strategies {
+        offset_estimation: false,
+        spiral: false,
+        qobl: false,
+        mutation: false,
+    };
+    /// SDBO.
+    pub const SPIRAL_ONLY: Strategies = Strategies {
+        spiral: true,
+        ..Strategies::NONE
+    };
+    /// EMSDBO.
+    pub const ALL: Strategies = Strategies {
+        offset_estimation: true,
+        spiral: true,
+        qobl: true,
+        mutation: true,
+    };
+
+    /// The algorithm's name: `dbo`, `sdbo`, `emsdbo`, or `emsdbo-ablated`.
+    pub fn name(&self) -> &'static str {
+        match *self {
+            Strategies::NONE => "dbo",
+            Strategies::SPIRAL_ONLY => "sdbo",
+            Strategies::ALL => "emsdbo",
+            _ => "emsdbo-ablated",
+        }
+    }
+}
+
+/// Eq. 33 as read: `I(t) = exp(cos(pi t / T))`.
+pub fn spiral_shape<F: Real>(t: u32, t_max: u32) -> F {
+    let x = core::f64::consts::PI * t as f64 / t_max.max(1) as f64;
+    F::from_f64(libm::exp(libm::cos(x)))
+}
+
+/// Eq. 32: one spiral factor `exp(I B) cos(2 pi B)`, `B ~ U[-1, 1]`.
+#[inline]
+pub fn spiral<F: Real>(rng: &mut Rng, shape: F) -> F {
+    let b = 2.0 * rng.uniform_f64() - 1.0;
+    F::from_f64(libm::exp(shape.to_f64() * b) * libm::cos(core::f64::consts::TAU * b))
+}
+
+/// Eq. 38: beetles that try quasi-opposition at iteration `t` of `t_max`.
+pub fn qobl_count(p: &DboParams, t: u32, t_max: u32) -> usize {
+    let max = libm::round(p.qobl_max_fraction * p.pop as f64).clamp(0.0, p.pop as f64);
+    let min = (p.qobl_min as f64).min(max);
+    let v = (min - max) * t as f64 / t_max.max(1) as f64 + max;
+    libm::round(v).max(0.0) as usize
+}
+
+/// Eq. 37: a point uniformly between the box centre and the opposite of `x`.
+pub fn quasi_opposite<F: Real, const D: usize>(x: &[F; D], lb: &[F; D], ub: &[F; D], dim: usize, rng: &mut Rng, out: &mut [F; D]) {
+    let half = F::from_f64(0.5);
+    for j in 0..dim {
+        let c = (lb[j] + ub[j]) * half;
+        let o = lb[j] + ub[j] - x[j];
+        let (lo, hi) = if c < o { (c, o) } else { (o, c) };
+        out[j] = rng.range(lo, hi).clamp_to(lb[j], ub[j]);
+    }
+}
+
+/// The Gaussian model of eq. 28-31.
+pub struct OffsetModel<F, const D: usize> {
+    mean: [F; D],
+    /// Lower Cholesky factor of the weighted covariance.
+    chol: [[F; D]; D],
+}
+
+impl<F: Real, const D: usize> OffsetModel<F, D> {
+    /// Fits the model to the better half of the personal bests `xs` (fitness `fs`).
+    pub fn fit<const P: usize>(xs: &[[F; D]; P], fs: &[Fitness<F>; P], pop: usize, dim: usize) -> Self {
+        let mut order = [0usize; P];
+        for (i, o) in order.iter_mut().enumerate().take(pop) {
+            *o = i;
+        }
+        order[..pop].sort_unstable_by(|&a, &b| fs[a].compare(&fs[b]));
+        let h = (pop / 2).max(1);
+        // Eq. 31: log-rank weights, best first.
+        let top = libm::log(h as f64 + 0.5);
+        let sum: f64 = (1..=h).map(|i| top - libm::log(i as f64)).sum();
+        let weight = |rank: usize| F::from_f64((top - libm::log(rank as f64 + 1.0)) / sum);
+        let mut mean = [F::ZERO; D];
+        for (rank, &i) in order.iter().take(h).enumerate() {
+            let w = weight(rank);
+            for j in 0..dim {
+                mean[j] += w * xs[i][j];
+            }
+        }
+        let mut cov = [[F::ZERO; D]; D];
+        for (rank, &i) in order.iter().take(h).enumerate() {
+            let w = weight(rank);
+            for r in 0..dim {
+                let dr = xs[i][r] - mean[r];
+                for c in 0..=r {
+                    cov[r][c] += w * dr * (xs[i][c] - mean[c]);
+                }
+            }
+        }
+        let mut trace = F::ZERO;
+        for r in 0..dim {
+            for c in 0..r {
+                cov[c][r] = cov[r][c];
+            }
+            trace += cov[r][r];
+        }
+        // Jitter: start near the scalar's resolution of the mean variance, grow 10x.
+        let scale = (trace / F::from_usize(dim.max(1))).max(F::from_f64(1e-300_f64.max(f64::MIN_POSITIVE)));
+        let mut jitter = scale * F::EPSILON * F::from_f64(16.0);
+        let mut chol = cov;
+        let mut ok = F::cholesky(&mut chol, dim);
+        let mut tries = 0;
+        while !ok && tries < 12 {
+            chol = cov;
+            for (k, row) in chol.iter_mut().enumerate().take(dim) {
+                row[k] += jitter;
+            }
+            ok = F::cholesky(&mut chol, dim);
+            jitter *= F::from_f64(10.0);
+            tries += 1;
+        }
+        if !ok {
+            // Fall back to the diagonal (independent dimensions).
+            chol = [[F::ZERO; D]; D];
+            for (k, row) in chol.iter_mut().enumerate().take(dim) {
+                row[k] = cov[k][k].max(F::ZERO).sqrt();
+            }
+        }
+        OffsetModel { mean, chol }
+    }
+
+    /// Eq. 28: `(x_best + x_mean + x_i) / 3 + y`, `y = L z`, `z ~ N(0, I)`.
+    pub fn sample(&self, best: &[F; D], xi: &[F; D], rng: &mut Rng, out: &mut [F; D], dim: usize) {
+        let mut z = [F::ZERO; D];
+        for v in z.iter_mut().take(dim) {
+            *v = rng.normal();
+        }
+        let third = F::ONE / F::from_f64(3.0);
+        for r in 0..dim {
+            let mut y = F::ZERO;
+            for c in 0..=r {
+                y += self.chol[r][c] * z[c];
+            }
+            out[r] = (best[r] + self.mean[r] + xi[r]) * third + y;
+        }
+    }
+}

@@ -1,0 +1,103 @@
+//! A decoded flight path: start, free waypoints, goal, with ground heights.
+//!
+//! Encodings turn a decision vector into a [`Path`] once per evaluation; every
+//! cost model then reads the same points, so the terrain is read once per
+//! waypoint however many terms use its height.
+
+use heapless::Vec;
+
+use crate::float::Real;
+use crate::scenario::{MAX_FREE_WAYPOINTS, Scenario};
+
+/// Points a path can hold: the free waypoints plus start and goal.
+pub const MAX_PATH_POINTS: usize = MAX_FREE_WAYPOINTS + 2;
+
+/// One point of a path.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PathPoint<F> {
+    /// World x, metres.
+    pub x: F,
+    /// World y, metres.
+    pub y: F,
+    /// Height above ground, metres.
+    pub z_agl: F,
+    /// Ground height under the point (0 where the grid has none).
+    pub ground: F,
+}
+
+impl<F: Real> PathPoint<F> {
+    /// Altitude above sea level.
+    #[inline]
+    pub fn z_abs(&self) -> F {
+        self.z_agl + self.ground
+    }
+}
+
+/// Start, free waypoints and goal, in flight order.
+#[derive(Clone, Debug, Default)]
+pub struct Path<F> {
+    points: Vec<PathPoint<F>, MAX_PATH_POINTS>,
+    /// Points whose ground height is unknown (off the grid or NODATA).
+    pub missing_ground: u8,
+}
+
+impl<F: Real> Path<F> {
+    /// An empty path.
+    pub fn new() -> Self {
+        Path {
+            points: Vec::new(),
+            missing_ground: 0,
+        }
+    }
+
+    /// The points, start first.
+    #[inline]
+    pub fn points(&self) -> &[PathPoint<F>] {
+        &self.points
+    }
+
+    /// Rebuilds the path from free waypoints given as `(x, y, z_agl)` by `at(i)`,
+    /// reading the ground under each; start and goal come from the scenario.
+    /// Waypoints beyond the capacity are ignored (encodings never produce them).
+    pub fn fill<const T: usize>(&mut self, sc: &Scenario<'_, T>, n: usize, mut at: impl FnMut(usize) -> (F, F, F)) {
+        self.points.clear();
+        self.missing_ground = 0;
+        let p = sc.params();
+        let _ = self.points.push(PathPoint {
+            x: F::from_f32(p.start.x),
+            y: F::from_f32(p.start.y),
+            z_agl: F::from_f32(p.start.z_agl),
+            ground: F::from_f32(sc.start_ground()),
+        });
+        for i in 0..n.min(MAX_FREE_WAYPOINTS) {
+            let (x, y, z_agl) = at(i);
+            let ground = match sc.terrain().height(p.lookup, x, y) {
+                Some(g) => g,
+                None => {
+                    self.missing_ground += 1;
+                    F::ZERO
+                }
+            };
+            let _ = self.points.push(PathPoint { x, y, z_agl, ground });
+        }
+        let _ = self.points.push(PathPoint {
+            x: F::from_f32(p.goal.x),
+            y: F::from_f32(p.goal.y),
+            z_agl: F::from_f32(p.goal.z_agl),
+            ground: F::from_f32(sc.goal_ground()),
+        });
+    }
+
+    /// Total 3D length, metres.
+    pub fn length(&self) -> F {
+        self.points
+            .windows(2)
+            .fold(F::ZERO, |acc, w| acc + leg_length(&w[0], &w[1]))
+    }
+}
+
+/// 3D length of the leg from `a` to `b`.
+#[inline]
+pub fn leg_length<F: Real>(a: &PathPoint<F>, b: &PathPoint<F>) -> F {
+    ((b.x - a.x).sq() + (b.y - a.y).sq() + (b.z_abs() - a.z_abs()).sq()).sqrt()
+}

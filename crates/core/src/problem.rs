@@ -1,0 +1,127 @@
+//! What the optimizers minimize: a box-bounded function of a real vector.
+//!
+//! [`Problem`] is the only thing an optimizer knows. [`PathProblem`] ties a
+//! scenario, an encoding and a cost model into one; the benchmark functions of
+//! [`crate::testfns`] are problems too; [`Penalized`] turns any problem into the
+//! `F + lambda V` form that penalty-based peers use.
+
+use crate::cost::{CostModel, Evaluation};
+use crate::encoding::Encoding;
+use crate::fitness::Fitness;
+use crate::float::Real;
+use crate::pareto::Archive;
+use crate::path::Path;
+use crate::scenario::Scenario;
+
+/// A box-bounded minimization problem.
+pub trait Problem<F: Real> {
+    /// Dimension of the decision vector.
+    fn dim(&self) -> usize;
+    /// Lower bound of component `j`.
+    fn lower(&self, j: usize) -> F;
+    /// Upper bound of component `j`.
+    fn upper(&self, j: usize) -> F;
+    /// Scores `x` (length [`Problem::dim`], inside the bounds).
+    fn evaluate(&mut self, x: &[F]) -> Fitness<F>;
+}
+
+/// A scenario, an encoding and a cost model as one [`Problem`].
+pub struct PathProblem<'s, 'a, F: Real, C, const T: usize> {
+    scenario: &'s Scenario<'a, T>,
+    encoding: Encoding,
+    cost: C,
+    path: Path<F>,
+    /// Non-dominated `(f_oil, f_threat)` of the feasible plans seen so far.
+    pub archive: Archive<F, 16>,
+}
+
+impl<'s, 'a, F: Real, C: CostModel<F>, const T: usize> PathProblem<'s, 'a, F, C, T> {
+    /// Joins the parts.
+    pub fn new(scenario: &'s Scenario<'a, T>, encoding: Encoding, cost: C) -> Self {
+        PathProblem {
+            scenario,
+            encoding,
+            cost,
+            path: Path::new(),
+            archive: Archive::new(),
+        }
+    }
+
+    /// The scenario.
+    pub fn scenario(&self) -> &'s Scenario<'a, T> {
+        self.scenario
+    }
+
+    /// The encoding.
+    pub fn encoding(&self) -> Encoding {
+        self.encoding
+    }
+
+    /// The cost model.
+    pub fn cost(&self) -> &C {
+        &self.cost
+    }
+
+    /// Decodes and fully evaluates `x`, for reporting a result.
+    pub fn inspect(&mut self, x: &[F]) -> (Path<F>, Evaluation<F>) {
+        self.encoding.decode(self.scenario, x, &mut self.path);
+        let e = self.cost.evaluate(self.scenario, &self.path);
+        (self.path.clone(), e)
+    }
+
+    /// Evaluates a path given directly (free waypoints `(x, y, z_agl)`), as
+    /// `scarab eval` does; the encoding is bypassed.
+    pub fn evaluate_waypoints(&mut self, wps: &[(F, F, F)]) -> (Path<F>, Evaluation<F>) {
+        self.path.fill(self.scenario, wps.len(), |i| wps[i]);
+        let e = self.cost.evaluate(self.scenario, &self.path);
+        (self.path.clone(), e)
+    }
+}
+
+impl<F: Real, C: CostModel<F>, const T: usize> Problem<F> for PathProblem<'_, '_, F, C, T> {
+    fn dim(&self) -> usize {
+        self.encoding.dim(self.scenario.waypoints())
+    }
+
+    fn lower(&self, j: usize) -> F {
+        self.encoding.bounds::<F, T>(self.scenario, j).0
+    }
+
+    fn upper(&self, j: usize) -> F {
+        self.encoding.bounds::<F, T>(self.scenario, j).1
+    }
+
+    #[inline]
+    fn evaluate(&mut self, x: &[F]) -> Fitness<F> {
+        self.encoding.decode(self.scenario, x, &mut self.path);
+        let e = self.cost.evaluate(self.scenario, &self.path);
+        if e.fitness.is_feasible() {
+            self.archive.offer(e.objectives);
+        }
+        e.fitness
+    }
+}
+
+/// `F + lambda V` as a plain cost, for peers that handle constraints by penalty.
+pub struct Penalized<P> {
+    /// The wrapped problem.
+    pub inner: P,
+    /// Penalty per unit of violation.
+    pub lambda: f64,
+}
+
+impl<F: Real, P: Problem<F>> Problem<F> for Penalized<P> {
+    fn dim(&self) -> usize {
+        self.inner.dim()
+    }
+    fn lower(&self, j: usize) -> F {
+        self.inner.lower(j)
+    }
+    fn upper(&self, j: usize) -> F {
+        self.inner.upper(j)
+    }
+    fn evaluate(&mut self, x: &[F]) -> Fitness<F> {
+        let f = self.inner.evaluate(x);
+        Fitness::feasible(f.cost + F::from_f64(self.lambda) * f.violation)
+    }
+}

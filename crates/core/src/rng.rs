@@ -1,0 +1,130 @@
+//! The deterministic random source every optimizer draws from.
+//!
+//! One [`Rng`] per run, seeded from a `u64`: the same seed gives the same stream
+//! on every machine. Draws are computed in `f64` with `libm` and converted to the
+//! caller's scalar at the end, so an `f32` and an `f64` run see the same stream.
+
+use rand_core::{Rng as _, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+
+use crate::float::Real;
+
+/// A seeded xoshiro256++ generator with the distributions the optimizers use.
+#[derive(Clone, Debug)]
+pub struct Rng {
+    inner: Xoshiro256PlusPlus,
+}
+
+impl Rng {
+    /// Creates the stream for `seed` (expanded by SplitMix64, as `rand_xoshiro` does).
+    pub fn new(seed: u64) -> Self {
+        Rng {
+            inner: Xoshiro256PlusPlus::seed_from_u64(seed),
+        }
+    }
+
+    /// The next raw 64-bit word.
+    #[inline]
+    pub fn next_u64(&mut self) -> u64 {
+        self.inner.next_u64()
+    }
+
+    /// Uniform in `[0, 1)` with 53 random bits.
+    #[inline]
+    pub fn uniform_f64(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+
+    /// Uniform in `[0, 1)`, in the caller's scalar type (never rounds up to 1).
+    #[inline]
+    pub fn uniform<F: Real>(&mut self) -> F {
+        let u = F::from_f64(self.uniform_f64());
+        if u >= F::ONE { F::ZERO } else { u }
+    }
+
+    /// Uniform in `[lo, hi)`.
+    #[inline]
+    pub fn range<F: Real>(&mut self, lo: F, hi: F) -> F {
+        lo + (hi - lo) * self.uniform::<F>()
+    }
+
+    /// Standard normal N(0, 1) by the Box-Muller transform (one draw per call, so
+    /// the stream position does not depend on hidden cached state).
+    pub fn normal<F: Real>(&mut self) -> F {
+        let u1 = 1.0 - self.uniform_f64(); // (0, 1]: ln stays finite
+        let u2 = self.uniform_f64();
+        let r = libm::sqrt(-2.0 * libm::log(u1));
+        F::from_f64(r * libm::cos(core::f64::consts::TAU * u2))
+    }
+
+    /// Standard Cauchy draw, `tan(pi (u - 1/2))`.
+    pub fn cauchy<F: Real>(&mut self) -> F {
+        let mut u = self.uniform_f64();
+        if u == 0.0 {
+            // tan(-pi/2) would be -1.6e16: take the next draw instead.
+            u = 0.5;
+        }
+        F::from_f64(libm::tan(core::f64::consts::PI * (u - 0.5)))
+    }
+
+    /// Uniform integer in `0..n` (`n > 0`), by a widening multiply (no modulo bias
+    /// worth naming, no rejection loop).
+    #[inline]
+    pub fn below(&mut self, n: usize) -> usize {
+        ((self.next_u64() as u128 * n as u128) >> 64) as usize
+    }
+
+    /// A fresh stream derived from this one, for a sub-task that must not shift
+    /// the parent's draws.
+    pub fn fork(&mut self) -> Rng {
+        Rng::new(self.next_u64())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn same_seed_same_stream_different_seed_different_stream() {
+        let mut a = Rng::new(7);
+        let mut b = Rng::new(7);
+        let mut c = Rng::new(8);
+        let va: [u64; 4] = core::array::from_fn(|_| a.next_u64());
+        let vb: [u64; 4] = core::array::from_fn(|_| b.next_u64());
+        let vc: [u64; 4] = core::array::from_fn(|_| c.next_u64());
+        assert_eq!(va, vb);
+        assert_ne!(va, vc);
+    }
+
+    #[test]
+    fn distributions_have_the_right_moments() {
+        let mut r = Rng::new(1);
+        let n = 200_000;
+        let (mut s, mut s2, mut su) = (0.0f64, 0.0f64, 0.0f64);
+        let mut below = [0usize; 5];
+        let mut cauchy_inside = 0;
+        for _ in 0..n {
+            let g: f64 = r.normal();
+            s += g;
+            s2 += g * g;
+            let u: f64 = r.uniform();
+            assert!((0.0..1.0).contains(&u));
+            su += u;
+            below[r.below(5)] += 1;
+            let c: f64 = r.cauchy();
+            if c.abs() < 1.0 {
+                cauchy_inside += 1;
+            }
+        }
+        let nf = n as f64;
+        assert!((s / nf).abs() < 0.01);
+        assert!((s2 / nf - 1.0).abs() < 0.02);
+        assert!((su / nf - 0.5).abs() < 0.005);
+        for b in below {
+            assert!((b as f64 / nf - 0.2).abs() < 0.01);
+        }
+        // P(|C| < 1) = 1/2 for the standard Cauchy.
+        assert!((cauchy_inside as f64 / nf - 0.5).abs() < 0.01);
+    }
+}

@@ -1,0 +1,331 @@
+//! The quantized DEM grid and the height lookups the cost models use.
+//!
+//! A [`Terrain`] is a view over `nx * ny` row-major `u16` posts owned by the
+//! caller (a `Vec` on the host, a static buffer on a board), so the core never
+//! allocates and the capacity is whatever storage the owner chose. Post `(i, j)`
+//! (column `i`, row `j`) sits at world `(x0 + i dx, y0 + j dy)` and has height
+//! `offset + q * scale` metres, or no height when `q` is [`NODATA`].
+
+use serde::{Deserialize, Serialize};
+
+use crate::float::Real;
+
+/// The post code that marks a missing elevation.
+pub const NODATA: u16 = u16::MAX;
+
+/// Geometry and quantization of a DEM grid, without its posts.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct GridSpec {
+    /// Number of posts along x (columns).
+    pub nx: u32,
+    /// Number of posts along y (rows).
+    pub ny: u32,
+    /// World x of post (0, 0), metres.
+    pub x0: f32,
+    /// World y of post (0, 0), metres.
+    pub y0: f32,
+    /// Post spacing along x, metres.
+    pub dx: f32,
+    /// Post spacing along y, metres.
+    pub dy: f32,
+    /// Metres per quantization step.
+    pub scale: f32,
+    /// Height of code 0, metres.
+    pub offset: f32,
+}
+
+/// Why a grid was refused.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum TerrainError {
+    /// Fewer than 2 x 2 posts: nothing to interpolate.
+    TooSmall,
+    /// The post buffer does not hold exactly `nx * ny` posts.
+    SizeMismatch,
+    /// A spacing, origin, scale or offset is NaN, infinite or not positive.
+    BadGeometry,
+    /// Every post is NODATA.
+    AllNoData,
+    /// Quantization input had no finite height.
+    NoValidHeights,
+    /// Quantization input and output buffers differ in length.
+    BufferMismatch,
+}
+
+impl core::fmt::Display for TerrainError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            TerrainError::TooSmall => "grid has fewer than 2 x 2 posts",
+            TerrainError::SizeMismatch => "post buffer length is not nx * ny",
+            TerrainError::BadGeometry => "grid spacing, origin, scale or offset is not finite and positive",
+            TerrainError::AllNoData => "every post is NODATA",
+            TerrainError::NoValidHeights => "no finite height to quantize",
+            TerrainError::BufferMismatch => "quantization buffers differ in length",
+        })
+    }
+}
+
+/// How heights between posts are read.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Lookup {
+    /// Bilinear interpolation of the four surrounding posts (the model's default).
+    Bilinear,
+    /// The nearest post, halves rounded away from zero (SPSO's `H(round(y), round(x))`).
+    Nearest,
+}
+
+/// A validated read-only DEM grid over borrowed posts.
+#[derive(Clone, Copy, Debug)]
+pub struct Terrain<'a> {
+    spec: GridSpec,
+    posts: &'a [u16],
+}
+
+impl<'a> Terrain<'a> {
+    /// Wraps `posts` (row-major, `nx * ny`) after checking them against `spec`.
+    pub fn new(spec: GridSpec, posts: &'a [u16]) -> Result<Self, TerrainError> {
+        if spec.nx < 2 || spec.ny < 2 {
+            return Err(TerrainError::TooSmall);
+        }
+        if (spec.nx as usize).checked_mul(spec.ny as usize) != Some(posts.len()) {
+            return Err(TerrainError::SizeMismatch);
+        }
+        let finite = [spec.x0, spec.y0, spec.dx, spec.dy, spec.scale, spec.offset]
+            .iter()
+            .all(|v| v.is_finite());
+        if !finite || spec.dx <= 0.0 || spec.dy <= 0.0 || spec.scale <= 0.0 {
+            return Err(TerrainError::BadGeometry);
+        }
+        if posts.iter().all(|&q| q == NODATA) {
+            return Err(TerrainError::AllNoData);
+        }
+        Ok(Terrain { spec, posts })
+    }
+
+    /// The grid's geometry and quantization.
+    pub fn spec(&self) -> &GridSpec {
+        &self.spec
+    }
+
+    /// The raw posts, row-major.
+    pub fn posts(&self) -> &'a [u16] {
+        self.posts
+    }
+
+    /// World x of the last column.
+    pub fn x_max(&self) -> f32 {
+        self.spec.x0 + (self.spec.nx - 1) as f32 * self.spec.dx
+    }
+
+    /// World y of the last row.
+    pub fn y_max(&self) -> f32 {
+        self.spec.y0 + (self.spec.ny - 1) as f32 * self.spec.dy
+    }
+
+    /// `true` when `(x, y)` lies on the grid (edges included).
+    pub fn contains<F: Real>(&self, x: F, y: F) -> bool {
+        x.is_finite()
+            && y.is_finite()
+            && x >= F::from_f32(self.spec.x0)
+            && x <= F::from_f32(self.x_max())
+            && y >= F::from_f32(self.spec.y0)
+            && y <= F::from_f32(self.y_max())
+    }
+
+    /// Height of post `(i, j)`, or `None` for NODATA or out of range.
+    #[inline]
+    pub fn post<F: Real>(&self, i: usize, j: usize) -> Option<F> {
+        if i >= self.spec.nx as usize || j >= self.spec.ny as usize {
+            return None;
+        }
+        let q = self.posts[j * self.spec.nx as usize + i];
+        if q == NODATA {
+            None
+        } else {
+            Some(F::from_f32(self.spec.offset) + F::from_f32(q as f32) * F::from_f32(self.spec.scale))
+        }
+    }
+
+    /// Ground height at `(x, y)` with the given lookup; `None` off the grid or
+    /// next to NODATA.
+    #[inline]
+    pub fn height<F: Real>(&self, lookup: Lookup, x: F, y: F) -> Option<F> {
+        match lookup {
+            Lookup::Bilinear => self.bilinear(x, y),
+            Lookup::Nearest => self.nearest(x, y),
+        }
+    }
+
+    /// Bilinear height at `(x, y)`.
+    pub fn bilinear<F: Real>(&self, x: F, y: F) -> Option<F> {
+        if !self.contains(x, y) {
+            return None;
+        }
+        let gx = (x - F::from_f32(self.spec.x0)) / F::from_f32(self.spec.dx);
+        let gy = (y - F::from_f32(self.spec.y0)) / F::from_f32(self.spec.dy);
+        let nx = self.spec.nx as usize;
+        let ny = self.spec.ny as usize;
+        // On the far edge, use the last cell with a fraction of 1.
+        let i = (gx.floor().to_f64() as usize).min(nx - 2);
+        let j = (gy.floor().to_f64() as usize).min(ny - 2);
+        let fx = gx - F::from_usize(i);
+        let fy = gy - F::from_usize(j);
+        let h00 = self.post::<F>(i, j)?;
+        let h10 = self.post::<F>(i + 1, j)?;
+        let h01 = self.post::<F>(i, j + 1)?;
+        let h11 = self.post::<F>(i + 1, j + 1)?;
+        let south = h00 + (h10 - h00) * fx;
+        let north = h01 + (h11 - h01) * fx;
+        Some(south + (north - south) * fy)
+    }
+
+    /// Height of the post nearest to `(x, y)`.
+    pub fn nearest<F: Real>(&self, x: F, y: F) -> Option<F> {
+        let half = F::from_f64(0.5);
+        let lo_x = F::from_f32(self.spec.x0) - half * F::from_f32(self.spec.dx);
+        let lo_y = F::from_f32(self.spec.y0) - half * F::from_f32(self.spec.dy);
+        if !(x.is_finite() && y.is_finite()) || x < lo_x || y < lo_y {
+            return None;
+        }
+        let gx = ((x - F::from_f32(self.spec.x0)) / F::from_f32(self.spec.dx)).round();
+        let gy = ((y - F::from_f32(self.spec.y0)) / F::from_f32(self.spec.dy)).round();
+        if gx < F::ZERO || gy < F::ZERO {
+            return None;
+        }
+        self.post(gx.to_f64() as usize, gy.to_f64() as usize)
+    }
+}
+
+/// What quantizing a height field produced.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Quantization {
+    /// Metres per step.
+    pub scale: f32,
+    /// Height of code 0.
+    pub offset: f32,
+    /// Lowest valid input height.
+    pub min: f32,
+    /// Highest valid input height.
+    pub max: f32,
+    /// Largest |quantized - input| over the valid posts, metres (at most `scale / 2`
+    /// plus `f32` rounding).
+    pub max_error: f32,
+    /// Posts that became NODATA (non-finite input or equal to the input's NODATA).
+    pub nodata: u32,
+}
+
+/// Quantizes `heights` into `out` with the finest step that spans their range;
+/// non-finite heights and `nodata` (when given) become [`NODATA`].
+pub fn quantize(heights: &[f32], nodata: Option<f32>, out: &mut [u16]) -> Result<Quantization, TerrainError> {
+    if heights.len() != out.len() {
+        return Err(TerrainError::BufferMismatch);
+    }
+    let valid = |h: f32| h.is_finite() && Some(h) != nodata;
+    let (mut min, mut max) = (f32::INFINITY, f32::NEG_INFINITY);
+    for &h in heights.iter().filter(|&&h| valid(h)) {
+        min = min.min(h);
+        max = max.max(h);
+    }
+    if min > max {
+        return Err(TerrainError::NoValidHeights);
+    }
+    // 65534 steps keep code 65535 free for NODATA; a flat field still needs scale > 0.
+    let scale = if max > min { (max - min) / 65534.0 } else { 1.0 };
+    let (mut max_error, mut holes) = (0.0f32, 0u32);
+    for (q, &h) in out.iter_mut().zip(heights) {
+        if valid(h) {
+            let code = libm::roundf((h - min) / scale).clamp(0.0, 65534.0);
+            *q = code as u16;
+            let back = min + code * scale;
+            max_error = max_error.max(libm::fabsf(back - h));
+        } else {
+            *q = NODATA;
+            holes += 1;
+        }
+    }
+    Ok(Quantization {
+        scale,
+        offset: min,
+        min,
+        max,
+        max_error,
+        nodata: holes,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec(nx: u32, ny: u32) -> GridSpec {
+        GridSpec {
+            nx,
+            ny,
+            x0: 10.0,
+            y0: 20.0,
+            dx: 5.0,
+            dy: 5.0,
+            scale: 0.5,
+            offset: 100.0,
+        }
+    }
+
+    #[test]
+    fn bilinear_interpolates_between_posts() {
+        // heights 100 + 0.5 q: posts (0,0)=100 (1,0)=101 (0,1)=102 (1,1)=104
+        let posts = [0u16, 2, 4, 8];
+        let t = Terrain::new(spec(2, 2), &posts).unwrap();
+        assert_eq!(t.bilinear::<f64>(10.0, 20.0), Some(100.0));
+        assert_eq!(t.bilinear::<f64>(15.0, 25.0), Some(104.0));
+        // centre: mean of the four = 101.75
+        assert_eq!(t.bilinear::<f64>(12.5, 22.5), Some(101.75));
+        // (x = 1/5 across, y = 0): 100.2
+        assert!((t.bilinear::<f64>(11.0, 20.0).unwrap() - 100.2).abs() < 1e-12);
+        assert_eq!(t.bilinear::<f64>(9.9, 22.0), None);
+        assert_eq!(t.bilinear::<f64>(f64::NAN, 22.0), None);
+    }
+
+    #[test]
+    fn nearest_rounds_half_away_from_zero() {
+        let posts = [0u16, 2, 4, 8];
+        let t = Terrain::new(spec(2, 2), &posts).unwrap();
+        assert_eq!(t.nearest::<f32>(12.5, 20.0), Some(101.0));
+        assert_eq!(t.nearest::<f32>(12.4, 22.6), Some(102.0));
+        assert_eq!(t.nearest::<f32>(30.0, 20.0), None);
+    }
+
+    #[test]
+    fn nodata_posts_have_no_height() {
+        let posts = [0u16, NODATA, 4, 8];
+        let t = Terrain::new(spec(2, 2), &posts).unwrap();
+        assert_eq!(t.bilinear::<f64>(12.0, 21.0), None);
+        assert_eq!(t.nearest::<f64>(10.0, 25.0), Some(102.0));
+    }
+
+    #[test]
+    fn bad_grids_get_typed_errors() {
+        let posts = [0u16; 4];
+        assert_eq!(Terrain::new(spec(1, 4), &posts).unwrap_err(), TerrainError::TooSmall);
+        assert_eq!(Terrain::new(spec(3, 2), &posts).unwrap_err(), TerrainError::SizeMismatch);
+        let mut s = spec(2, 2);
+        s.dx = f32::NAN;
+        assert_eq!(Terrain::new(s, &posts).unwrap_err(), TerrainError::BadGeometry);
+        assert_eq!(Terrain::new(spec(2, 2), &[NODATA; 4]).unwrap_err(), TerrainError::AllNoData);
+    }
+
+    #[test]
+    fn quantization_error_is_within_half_a_step() {
+        let h = [48.924694f32, 296.0362, 100.123, f32::NAN, -9999.0, 200.0];
+        let mut q = [0u16; 6];
+        let info = quantize(&h, Some(-9999.0), &mut q).unwrap();
+        assert_eq!(info.nodata, 2);
+        assert_eq!(q[3], NODATA);
+        assert_eq!(q[4], NODATA);
+        assert_eq!(q[0], 0);
+        assert_eq!(q[1], 65534);
+        assert!(info.max_error <= info.scale * 0.5 + 1e-4);
+        assert_eq!(quantize(&[f32::NAN], None, &mut [0]).unwrap_err(), TerrainError::NoValidHeights);
+    }
+}
