@@ -1,1 +1,52 @@
-fn main(){}
+//! `scarab`: plan, evaluate, benchmark and draw 3D flight paths on the desktop
+//! with the same core that runs onboard.
+//!
+//! Each subcommand lives in [`cmd`]; scenarios come from [`scenarios`] (built-in
+//! presets cut from the bundled DEM), DEM readers from [`dem`], pictures from
+//! [`plot`], the JSON plan record from [`record`].
+
+mod algos;
+mod cmd;
+mod dem;
+mod plot;
+mod record;
+mod report;
+mod scenarios;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Scarab: an onboard 3D flight-path planner for agricultural UAVs (DBO / EMSDBO).
+#[derive(Parser)]
+#[command(name = "scarab", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Plan a path on a scenario, print the result, write plan.json and plan.svg.
+    Plan(cmd::plan::PlanArgs),
+    /// Evaluate a given path (free waypoints) on a scenario.
+    Eval(cmd::eval::EvalArgs),
+    /// Measure cost evaluations per second and the time of full plans.
+    Bench(cmd::bench::BenchArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let r = match cli.command {
+        Command::Plan(a) => cmd::plan::run(a),
+        Command::Eval(a) => cmd::eval::run(a),
+        Command::Bench(a) => cmd::bench::run(a),
+    };
+    match r {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -156,6 +156,8 @@ impl From<TerrainError> for ScenarioError {
     }
 }
 
+impl core::error::Error for ScenarioError {}
+
 impl core::fmt::Display for ScenarioError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {

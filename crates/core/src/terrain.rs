@@ -53,6 +53,8 @@ pub enum TerrainError {
     BufferMismatch,
 }
 
+impl core::error::Error for TerrainError {}
+
 impl core::fmt::Display for TerrainError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.write_str(match self {

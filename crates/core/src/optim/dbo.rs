@@ -15,8 +15,10 @@
 //!   the dance of eq. 20 with `theta` a random whole degree in 1..=180, where 90
 //!   and 180 leave the beetle in place (tan blows up or vanishes);
 //! - `X*` is the best current position after the rollers moved, `R = 1 - t/T`;
-//!   breeders follow eq. 21-23 clamped to `[Lb*, Ub*]` (the two bounds ordered
-//!   per dimension, since `X* < 0` swaps them); small beetles eq. 24-26 with
+//!   breeders follow eq. 21-23 clamped to `[Lb*, Ub*]` with the reference's
+//!   lower-then-upper clamp (where `X* < 0`, `Lb* > Ub*`; MODEL.md's ordered
+//!   clamp is [`DboParams::ordered_breeding_bounds`], off because it measured
+//!   worse); small beetles eq. 24-26 with
 //!   `C1` one N(0,1) scalar and `C2` a uniform vector; thieves eq. 27 with
 //!   `S = 0.5`; all other moves clamped to `[Lb, Ub]`.
 //!
@@ -53,6 +55,13 @@ pub struct DboParams {
     pub qobl_max_fraction: f64,
     /// Beetles that still try it at the last iteration (`pop_min`).
     pub qobl_min: usize,
+    /// Clamp breeders into the ordered `[min(Lb*, Ub*), max(Lb*, Ub*)]` as
+    /// MODEL.md suggests, instead of the reference's lower-then-upper clamp.
+    /// Off by default: measured on F1 (D = 30, 15,030 evaluations, 20 seeds) the
+    /// ordered clamp gives a median near 1e-103 against 1e-133 for the
+    /// reference's, whose pinning of breeders to `X* (1 + R)` where `X* < 0`
+    /// is part of what the reference DBO's figures rest on.
+    pub ordered_breeding_bounds: bool,
 }
 
 impl DboParams {
@@ -68,6 +77,7 @@ impl DboParams {
             strategies: Strategies::NONE,
             qobl_max_fraction: 0.5,
             qobl_min: 1,
+            ordered_breeding_bounds: false,
         }
     }
 
@@ -311,19 +321,28 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
         }
         let star = self.x[s];
         let r = F::ONE - F::from_f64(t as f64) / F::from_f64(self.t_max as f64);
+        // Eq. 21-22 and 24-25, as the reference computes them: `c (1 - R)` and
+        // `c (1 + R)` clamped to the box, not reordered, so that where `c < 0`
+        // the update formulas keep the reference's signs.
         let region = |c: &[F; D]| {
             let (mut lo, mut hi) = ([F::ZERO; D], [F::ZERO; D]);
             for j in 0..dim {
-                let a = (c[j] * (F::ONE - r)).clamp_to(lb[j], ub[j]);
-                let b = (c[j] * (F::ONE + r)).clamp_to(lb[j], ub[j]);
-                lo[j] = a.min(b);
-                hi[j] = a.max(b);
+                lo[j] = (c[j] * (F::ONE - r)).clamp_to(lb[j], ub[j]);
+                hi[j] = (c[j] * (F::ONE + r)).clamp_to(lb[j], ub[j]);
             }
             (lo, hi)
         };
-        let (lbs, ubs) = region(&star); // eq. 21-22
+        let (lbs, ubs) = region(&star);
         let best = self.best;
-        let (lbb, ubb) = region(&best); // eq. 24-25
+        let (lbb, ubb) = region(&best);
+        // Ordered bounds for the optional ordered clamp (MODEL.md: where X* < 0,
+        // Lb* > Ub*).
+        let (mut slo, mut shi) = (lbs, ubs);
+        for j in 0..dim {
+            if slo[j] > shi[j] {
+                core::mem::swap(&mut slo[j], &mut shi[j]);
+            }
+        }
 
         // Breeding (eq. 23 / 34).
         for i in n_roll..n_roll + n_breed {
@@ -336,7 +355,20 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
                 };
                 x[j] = star[j] + b1 * (self.px[i][j] - lbs[j]) + b2 * (self.px[i][j] - ubs[j]);
             }
-            self.clamp(&mut x, &lbs, &ubs);
+            if pr.ordered_breeding_bounds {
+                self.clamp(&mut x, &slo, &shi);
+            } else {
+                // MATLAB's `Bounds(x, Lb*, Ub*)`: lower first, then upper, so
+                // where Lb* > Ub* every breeder lands on Ub*.
+                for j in 0..dim {
+                    if x[j] < lbs[j] {
+                        x[j] = lbs[j];
+                    }
+                    if x[j] > ubs[j] {
+                        x[j] = ubs[j];
+                    }
+                }
+            }
             self.x[i] = x;
             if !self.eval_slot(p, ev, i) {
                 return false;

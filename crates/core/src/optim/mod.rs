@@ -69,6 +69,8 @@ pub enum OptimError {
     BadParameter,
 }
 
+impl core::error::Error for OptimError {}
+
 impl core::fmt::Display for OptimError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
@@ -374,5 +376,25 @@ pub fn random_point<F: Real, P: Problem<F>>(p: &P, rng: &mut Rng, x: &mut [F]) {
 pub fn clamp_to_bounds<F: Real, P: Problem<F>>(p: &P, x: &mut [F]) {
     for (j, v) in x.iter_mut().enumerate().take(p.dim()) {
         *v = v.clamp_to(p.lower(j), p.upper(j));
+    }
+}
+
+/// A borrowed optimizer runs like an owned one (large swarms live in a box on
+/// the host and in a static on a board).
+impl<F: Real, O: Optimizer<F, D> + ?Sized, const D: usize> Optimizer<F, D> for &mut O {
+    fn name(&self) -> &'static str {
+        (**self).name()
+    }
+    fn check<P: Problem<F>>(&self, p: &P) -> Result<(), OptimError> {
+        (**self).check(p)
+    }
+    fn iterations_for(&self, evaluations: u64, dim: usize) -> u32 {
+        (**self).iterations_for(evaluations, dim)
+    }
+    fn init<P: Problem<F>>(&mut self, p: &mut P, ev: &mut Evaluator<F, D>, rng: &mut Rng, t_max: u32) -> bool {
+        (**self).init(p, ev, rng, t_max)
+    }
+    fn step<P: Problem<F>>(&mut self, p: &mut P, ev: &mut Evaluator<F, D>, rng: &mut Rng, t: u32) -> bool {
+        (**self).step(p, ev, rng, t)
     }
 }

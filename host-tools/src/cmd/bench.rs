@@ -1,0 +1,91 @@
+//! `scarab bench`: cost evaluations per second per scenario and cost model, and
+//! the wall time of full plans. Figures only; nothing here asserts a speed.
+
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+use anyhow::Result;
+use clap::Args;
+use scarab_core::cost::{AnyCost, CostKind};
+use scarab_core::optim::{Budget, Control, Progress};
+use scarab_core::problem::{PathProblem, Problem};
+use scarab_core::rng::Rng;
+use scarab_core::testfns::Benchmark;
+
+use super::{cost_name, encoding_name};
+use crate::algos::AlgoSpec;
+use crate::scenarios::OwnedScenario;
+
+/// Options of `scarab bench`.
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    /// Seconds spent measuring each evaluation rate.
+    #[arg(long, default_value_t = 1.0)]
+    pub seconds: f64,
+    /// Skip the full-plan timings.
+    #[arg(long)]
+    pub no_plans: bool,
+}
+
+/// Evaluations per second of `p` on random points (fixed seed), over `secs`.
+fn rate<P: Problem<f32>>(p: &mut P, secs: f64) -> f64 {
+    let mut rng = Rng::new(12345);
+    let dim = p.dim();
+    let pts: Vec<Vec<f32>> = (0..256)
+        .map(|_| (0..dim).map(|j| rng.range(p.lower(j), p.upper(j))).collect())
+        .collect();
+    let t0 = Instant::now();
+    let mut n = 0u64;
+    while t0.elapsed() < Duration::from_secs_f64(secs) {
+        for x in &pts {
+            black_box(p.evaluate(black_box(x)));
+        }
+        n += pts.len() as u64;
+    }
+    n as f64 / t0.elapsed().as_secs_f64()
+}
+
+/// Runs `scarab bench`.
+pub fn run(a: BenchArgs) -> Result<()> {
+    println!("cost evaluations per second (single thread, f32, random paths in the search box)");
+    println!("{:<8} {:<10} {:<20} {:>14}", "scenario", "encoding", "cost model", "evals/s");
+    for name in scarab_core::presets::NAMES {
+        let owned = OwnedScenario::builtin(name)?;
+        let sc = owned.scenario()?;
+        for kind in [CostKind::Paper, CostKind::PaperNormalization, CostKind::Weighted, CostKind::Spso] {
+            let mut p = PathProblem::new(&sc, owned.encoding, AnyCost::<f32>::new(kind, &sc, 30));
+            let r = rate(&mut p, a.seconds);
+            println!("{:<8} {:<10} {:<20} {:>14.0}", name, encoding_name(owned.encoding), cost_name(kind), r);
+        }
+    }
+    if a.no_plans {
+        return Ok(());
+    }
+    println!();
+    println!("full runs (single thread, wall time)");
+    println!("{:<34} {:>10} {:>12} {:>14}", "run", "evals", "time (ms)", "best");
+    let runs: [(&str, &str, u64); 3] = [("spso", "dbo", 100_500), ("field", "dbo", 30_000), ("paper", "dbo", 30_000)];
+    for (scen, algo, evals) in runs {
+        let owned = OwnedScenario::builtin(scen)?;
+        let sc = owned.scenario()?;
+        let spec = AlgoSpec::parse(algo, &[])?;
+        let mut p = PathProblem::new(&sc, owned.encoding, AnyCost::<f32>::new(owned.cost, &sc, 30));
+        let t0 = Instant::now();
+        let out = spec.run(30, &mut p, Budget::evaluations(evals), 1, &mut |_: &Progress<f32>| Control::Continue)?;
+        let ms = t0.elapsed().as_secs_f64() * 1e3;
+        println!(
+            "{:<34} {:>10} {:>12.1} {:>14.4}",
+            format!("plan {scen} {algo} pop 30 seed 1"),
+            out.evaluations,
+            ms,
+            out.best.cost
+        );
+    }
+    let mut f1 = Benchmark::new(1, 1).expect("F1 exists");
+    let spec = AlgoSpec::parse("dbo", &[])?;
+    let t0 = Instant::now();
+    let out = spec.run::<f64, _>(30, &mut f1, Budget::evaluations(15_030), 1, &mut |_: &Progress<f64>| Control::Continue)?;
+    let ms = t0.elapsed().as_secs_f64() * 1e3;
+    println!("{:<34} {:>10} {:>12.1} {:>14.3e}", "F1 D=30 dbo pop 30 seed 1 (f64)", out.evaluations, ms, out.best.cost);
+    Ok(())
+}

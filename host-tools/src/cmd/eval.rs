@@ -1,0 +1,127 @@
+//! `scarab eval`: score a given path on a scenario.
+
+use std::fs;
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, ValueEnum};
+use scarab_core::cost::{AnyCost, CostKind, CostModel};
+use scarab_core::float::Real;
+use scarab_core::problem::PathProblem;
+use scarab_core::scenario::MAX_FREE_WAYPOINTS;
+use serde_json::Value;
+
+use super::{CostArg, cost_name, load_scenario};
+use crate::record::PlanRecord;
+use crate::report::print_summary;
+
+/// `--precision` values.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Precision {
+    /// Single precision, as onboard.
+    F32,
+    /// Double precision.
+    F64,
+}
+
+/// Options of `scarab eval`.
+#[derive(Args, Debug)]
+pub struct EvalArgs {
+    /// Built-in scenario (spso, paper, field).
+    #[arg(long, default_value = "field")]
+    pub scenario: String,
+    /// JSON file with `"waypoints": [[x, y, z_above_ground], ...]` (a plan.json
+    /// works too), or `{"x": [..], "y": [..], "z_rel": [..]}`.
+    #[arg(long)]
+    pub path: PathBuf,
+    /// Cost model (default: the scenario's).
+    #[arg(long, value_enum)]
+    pub cost: Option<CostArg>,
+    /// Scalar type of the evaluation.
+    #[arg(long, value_enum, default_value = "f32")]
+    pub precision: Precision,
+    /// Print the record as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Reads free waypoints `(x, y, z_agl)` from the JSON at `file`.
+pub fn read_waypoints(file: &std::path::Path) -> Result<Vec<[f64; 3]>> {
+    let name = file.display();
+    let text = fs::read_to_string(file).with_context(|| format!("cannot read {name}"))?;
+    let v: Value = serde_json::from_str(&text).with_context(|| format!("{name}: not valid JSON"))?;
+    let w = v.get("waypoints").with_context(|| format!("{name}: no \"waypoints\" key"))?;
+    let num = |x: &Value, what: &str| -> Result<f64> {
+        let f = x.as_f64().with_context(|| format!("{name}: {what} is not a number"))?;
+        if !f.is_finite() {
+            bail!("{name}: {what} is not finite");
+        }
+        Ok(f)
+    };
+    let out: Vec<[f64; 3]> = match w {
+        Value::Array(rows) => rows
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                let a = r.as_array().filter(|a| a.len() == 3).with_context(|| format!("{name}: waypoint {i} is not [x, y, z]"))?;
+                Ok([num(&a[0], "x")?, num(&a[1], "y")?, num(&a[2], "z")?])
+            })
+            .collect::<Result<_>>()?,
+        Value::Object(m) => {
+            let col = |k: &[&str]| -> Result<Vec<f64>> {
+                let a = k
+                    .iter()
+                    .find_map(|k| m.get(*k))
+                    .and_then(|v| v.as_array())
+                    .with_context(|| format!("{name}: waypoints lack \"{}\"", k[0]))?;
+                a.iter().map(|x| num(x, k[0])).collect()
+            };
+            let (x, y, z) = (col(&["x"])?, col(&["y"])?, col(&["z_agl", "z_rel", "z"])?);
+            if x.len() != y.len() || x.len() != z.len() {
+                bail!("{name}: x, y and z have different lengths");
+            }
+            (0..x.len()).map(|i| [x[i], y[i], z[i]]).collect()
+        }
+        _ => bail!("{name}: \"waypoints\" is neither an array nor an object"),
+    };
+    if out.is_empty() || out.len() > MAX_FREE_WAYPOINTS {
+        bail!("{name}: {} waypoints (1..={MAX_FREE_WAYPOINTS} allowed)", out.len());
+    }
+    Ok(out)
+}
+
+/// Evaluates `wps` on the scenario in scalar `F`.
+pub fn evaluate<F: Real>(sc: &scarab_core::scenario::Scenario<'_>, kind: CostKind, wps: &[[f64; 3]]) -> PlanRecord {
+    let cost = AnyCost::<F>::new(kind, sc, 1);
+    let names = cost.term_names();
+    let mut problem = PathProblem::new(sc, sc_encoding(), cost);
+    let w: Vec<(F, F, F)> = wps.iter().map(|p| (F::from_f64(p[0]), F::from_f64(p[1]), F::from_f64(p[2]))).collect();
+    let (path, e) = problem.evaluate_waypoints(&w);
+    PlanRecord::from_evaluation(&path, &e, names)
+}
+
+fn sc_encoding() -> scarab_core::encoding::Encoding {
+    // The encoding is bypassed by `evaluate_waypoints`; any will do.
+    scarab_core::encoding::Encoding::Cartesian
+}
+
+/// Runs `scarab eval`.
+pub fn run(a: EvalArgs) -> Result<()> {
+    let owned = load_scenario(&a.scenario)?;
+    let sc = owned.scenario()?;
+    let wps = read_waypoints(&a.path)?;
+    let kind: CostKind = a.cost.map(Into::into).unwrap_or(owned.cost);
+    let mut r = match a.precision {
+        Precision::F32 => evaluate::<f32>(&sc, kind, &wps),
+        Precision::F64 => evaluate::<f64>(&sc, kind, &wps),
+    };
+    r.scenario = owned.name.clone();
+    r.cost_model = cost_name(kind).into();
+    r.encoding = "waypoints".into();
+    if a.json {
+        println!("{}", serde_json::to_string(&r)?);
+    } else {
+        print_summary(&r, owned.unit);
+    }
+    Ok(())
+}

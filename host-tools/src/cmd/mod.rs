@@ -1,0 +1,83 @@
+//! One module per subcommand, plus the options they share.
+
+pub mod bench;
+pub mod eval;
+pub mod plan;
+
+use anyhow::{Result, bail};
+use clap::ValueEnum;
+use scarab_core::cost::CostKind;
+use scarab_core::encoding::Encoding;
+
+use crate::scenarios::OwnedScenario;
+
+/// `--encoding` values.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum EncodingArg {
+    /// Eq. 2: (x, y, z above ground) per waypoint.
+    Cartesian,
+    /// SPSO's spherical vectors (r, psi, phi) per leg.
+    Spherical,
+}
+
+impl From<EncodingArg> for Encoding {
+    fn from(e: EncodingArg) -> Self {
+        match e {
+            EncodingArg::Cartesian => Encoding::Cartesian,
+            EncodingArg::Spherical => Encoding::Spherical,
+        }
+    }
+}
+
+/// `--cost` values.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum CostArg {
+    /// The paper's bi-objective model, fixed reference scaling.
+    Paper,
+    /// The paper's model with per-generation min-max scaling (eq. 15-16).
+    PaperNormalization,
+    /// Table 1's four-term weighted cost.
+    Weighted,
+    /// SPSO's benchmark cost.
+    Spso,
+}
+
+impl From<CostArg> for CostKind {
+    fn from(c: CostArg) -> Self {
+        match c {
+            CostArg::Paper => CostKind::Paper,
+            CostArg::PaperNormalization => CostKind::PaperNormalization,
+            CostArg::Weighted => CostKind::Weighted,
+            CostArg::Spso => CostKind::Spso,
+        }
+    }
+}
+
+/// The CLI spelling of a cost model.
+pub fn cost_name(c: CostKind) -> &'static str {
+    match c {
+        CostKind::Paper => "paper",
+        CostKind::PaperNormalization => "paper-normalization",
+        CostKind::Weighted => "weighted",
+        CostKind::Spso => "spso",
+    }
+}
+
+/// The CLI spelling of an encoding.
+pub fn encoding_name(e: Encoding) -> &'static str {
+    match e {
+        Encoding::Cartesian => "cartesian",
+        Encoding::Spherical => "spherical",
+    }
+}
+
+/// A built-in scenario by name (scenario files come with the blob format).
+pub fn load_scenario(name: &str) -> Result<OwnedScenario> {
+    if scarab_core::presets::NAMES.contains(&name) {
+        return OwnedScenario::builtin(name);
+    }
+    if std::path::Path::new(name).exists() {
+        bail!("{name}: scenario files are not supported yet (built-in: spso, paper, field)");
+    }
+    bail!("unknown scenario '{name}' (built-in: spso, paper, field)")
+}

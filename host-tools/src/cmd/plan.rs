@@ -1,0 +1,146 @@
+//! `scarab plan`: run an optimizer on a scenario and report the best path.
+
+use std::fs;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use scarab_core::cost::{AnyCost, CostKind, CostModel};
+use scarab_core::encoding::Encoding;
+use scarab_core::optim::{Budget, Control, Progress};
+use scarab_core::problem::PathProblem;
+
+use super::{CostArg, EncodingArg, cost_name, encoding_name, load_scenario};
+use crate::algos::AlgoSpec;
+use crate::plot::topview;
+use crate::record::PlanRecord;
+use crate::report::print_summary;
+use crate::scenarios::OwnedScenario;
+
+/// Options of `scarab plan`.
+#[derive(Args, Debug, Clone)]
+pub struct PlanArgs {
+    /// Built-in scenario (spso, paper, field).
+    #[arg(long, default_value = "field")]
+    pub scenario: String,
+    /// Algorithm.
+    #[arg(long, default_value = "dbo")]
+    pub algo: String,
+    /// EMSDBO strategies to switch off (offset, spiral, qobl, mutation).
+    #[arg(long, value_delimiter = ',')]
+    pub without: Vec<String>,
+    /// PRNG seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Cost-evaluation budget.
+    #[arg(long, default_value_t = 30_000)]
+    pub evals: u64,
+    /// Optional cap on iterations.
+    #[arg(long)]
+    pub iters: Option<u32>,
+    /// Population size.
+    #[arg(long, default_value_t = 30)]
+    pub pop: usize,
+    /// Decision-vector encoding (default: the scenario's).
+    #[arg(long, value_enum)]
+    pub encoding: Option<EncodingArg>,
+    /// Cost model (default: the scenario's).
+    #[arg(long, value_enum)]
+    pub cost: Option<CostArg>,
+    /// Directory for plan.json, plan.svg and convergence.csv.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+    /// Print the plan record as one JSON object instead of the summary.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The result of one plan, for callers that need more than the printout.
+pub struct Planned {
+    /// The record written to plan.json.
+    pub record: PlanRecord,
+    /// `(evaluations, best cost, best violation)` after each iteration.
+    pub curve: Vec<(u64, f64, f64)>,
+}
+
+/// Plans on `owned` with `a`'s settings; `show_progress` draws a progress bar.
+pub fn plan(owned: &OwnedScenario, a: &PlanArgs, show_progress: bool) -> Result<Planned> {
+    let sc = owned.scenario()?;
+    let encoding: Encoding = a.encoding.map(Into::into).unwrap_or(owned.encoding);
+    let kind: CostKind = a.cost.map(Into::into).unwrap_or(owned.cost);
+    let algo = AlgoSpec::parse(&a.algo, &a.without)?;
+    let cost = AnyCost::<f32>::new(kind, &sc, a.pop);
+    let names = cost.term_names();
+    let mut problem = PathProblem::new(&sc, encoding, cost);
+    let budget = Budget {
+        evaluations: a.evals,
+        iterations: a.iters,
+    };
+    let bar = ProgressBar::with_draw_target(Some(a.evals), ProgressDrawTarget::stderr_with_hz(10));
+    if !show_progress {
+        bar.set_draw_target(ProgressDrawTarget::hidden());
+    }
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:32} {pos}/{len} evals  {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let mut curve = Vec::new();
+    let mut observe = |p: &Progress<f32>| {
+        bar.set_position(p.evaluations);
+        let state = if p.best.is_feasible() {
+            format!("best {:.4}", p.best.cost)
+        } else {
+            format!("best infeasible, V = {:.4}", p.best.violation)
+        };
+        bar.set_message(format!("it {}/{}  {state}", p.iteration, p.planned));
+        curve.push((p.evaluations, p.best.cost as f64, p.best.violation as f64));
+        Control::Continue
+    };
+    let t0 = Instant::now();
+    let out = algo.run(a.pop, &mut problem, budget, a.seed, &mut observe)?;
+    let elapsed = t0.elapsed();
+    bar.finish_and_clear();
+    let (path, eval) = problem.inspect(out.x());
+    let mut r = PlanRecord::from_evaluation(&path, &eval, names);
+    r.scenario = owned.name.clone();
+    r.algorithm = algo.label.to_string();
+    r.encoding = encoding_name(encoding).into();
+    r.cost_model = cost_name(kind).into();
+    r.seed = a.seed;
+    r.pop = a.pop;
+    r.evaluations = out.evaluations;
+    r.iterations = out.iterations;
+    r.pareto = problem.archive.points().iter().map(|p| [p[0] as f64, p[1] as f64]).collect();
+    r.elapsed_ms = elapsed.as_secs_f64() * 1e3;
+    Ok(Planned { record: r, curve })
+}
+
+/// Runs `scarab plan`.
+pub fn run(a: PlanArgs) -> Result<()> {
+    let owned = load_scenario(&a.scenario)?;
+    let planned = plan(&owned, &a, !a.json)?;
+    let r = &planned.record;
+    fs::create_dir_all(&a.out).with_context(|| format!("cannot create {}", a.out.display()))?;
+    let json = serde_json::to_string_pretty(r)?;
+    let pj = a.out.join("plan.json");
+    fs::write(&pj, &json).with_context(|| format!("cannot write {}", pj.display()))?;
+    let title = format!("Scarab plan: {} / {} / seed {}", r.scenario, r.algorithm, r.seed);
+    let svg = topview::draw(&owned, Some(r), &title)?;
+    let ps = a.out.join("plan.svg");
+    fs::write(&ps, svg).with_context(|| format!("cannot write {}", ps.display()))?;
+    let mut csv = String::from("evaluations,best_cost,best_violation\n");
+    for (e, c, v) in &planned.curve {
+        csv.push_str(&format!("{e},{c},{v}\n"));
+    }
+    let pc = a.out.join("convergence.csv");
+    fs::write(&pc, csv).with_context(|| format!("cannot write {}", pc.display()))?;
+    if a.json {
+        println!("{}", serde_json::to_string(r)?);
+    } else {
+        print_summary(r, owned.unit);
+        println!("wrote {}, {}, {}", pj.display(), ps.display(), pc.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,134 @@
+//! GeoTIFF elevation files: float and integer samples, strips and tiles (the
+//! `tiff` crate decodes those), georeferenced by ModelPixelScale + ModelTiepoint
+//! or ModelTransformation, GDAL_NODATA for holes, the CRS from the GeoKeys.
+
+use std::io::{Read, Seek};
+
+use anyhow::{Context, Result, bail};
+use tiff::decoder::{Decoder, DecodingResult, ifd::Value};
+use tiff::tags::Tag;
+
+use super::{Crs, Raster};
+
+/// GeoKey ids this reader understands.
+const GT_MODEL_TYPE: u16 = 1024;
+const GEOGRAPHIC_TYPE: u16 = 2048;
+const PROJECTED_CS_TYPE: u16 = 3072;
+const PROJECTION: u16 = 3074;
+
+/// Reads a single-band GeoTIFF from `r`; `name` labels errors.
+pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
+    let mut dec = Decoder::new(r)
+        .with_context(|| format!("{name}: not a TIFF file"))?
+        .with_limits(tiff::decoder::Limits::unlimited());
+    let (cols, rows) = dec.dimensions().with_context(|| format!("{name}: no image dimensions"))?;
+    if cols < 2 || rows < 2 {
+        bail!("{name}: {cols} x {rows} pixels is too small for a terrain grid");
+    }
+    let nodata = match dec.find_tag(Tag::GdalNodata) {
+        Ok(Some(Value::Ascii(s))) => s.trim_matches(char::from(0)).trim().parse::<f64>().ok(),
+        _ => None,
+    };
+    let scale = dec.find_tag(Tag::ModelPixelScaleTag).ok().flatten().map(|v| v.into_f64_vec()).transpose()?;
+    let tie = dec.find_tag(Tag::ModelTiepointTag).ok().flatten().map(|v| v.into_f64_vec()).transpose()?;
+    let trans = dec.find_tag(Tag::ModelTransformationTag).ok().flatten().map(|v| v.into_f64_vec()).transpose()?;
+    let keys = dec.find_tag(Tag::GeoKeyDirectoryTag).ok().flatten().map(|v| v.into_u16_vec()).transpose()?;
+    let (x_ul, y_ul, px, py) = match (scale, tie, trans) {
+        (Some(s), Some(t), _) if s.len() >= 2 && t.len() >= 6 => (t[3] - t[0] * s[0], t[4] + t[1] * s[1], s[0], s[1]),
+        (_, _, Some(m)) if m.len() >= 16 => {
+            if m[1].abs() > 1e-12 || m[4].abs() > 1e-12 {
+                bail!("{name}: rotated ModelTransformation is not supported");
+            }
+            (m[3], m[7], m[0], -m[5])
+        }
+        _ => bail!("{name}: no georeferencing (ModelPixelScale + ModelTiepoint or ModelTransformation)"),
+    };
+    if !(px.is_finite() && py.is_finite() && px > 0.0 && py > 0.0) {
+        bail!("{name}: pixel size {px} x {py} is not positive");
+    }
+    let crs = crs_from_keys(keys.as_deref()).with_context(|| format!("{name}: unknown CRS"))?;
+    let img = dec.read_image().with_context(|| format!("{name}: cannot decode the raster"))?;
+    let n = cols as usize * rows as usize;
+    let mut data: Vec<f32> = match img {
+        DecodingResult::F32(v) => v,
+        DecodingResult::F64(v) => v.into_iter().map(|x| x as f32).collect(),
+        DecodingResult::I16(v) => v.into_iter().map(f32::from).collect(),
+        DecodingResult::U16(v) => v.into_iter().map(f32::from).collect(),
+        DecodingResult::I32(v) => v.into_iter().map(|x| x as f32).collect(),
+        DecodingResult::U32(v) => v.into_iter().map(|x| x as f32).collect(),
+        DecodingResult::U8(v) => v.into_iter().map(f32::from).collect(),
+        DecodingResult::I8(v) => v.into_iter().map(f32::from).collect(),
+        _ => bail!("{name}: unsupported sample format"),
+    };
+    if data.len() != n {
+        bail!("{name}: {} samples for {cols} x {rows} pixels (more than one band?)", data.len());
+    }
+    for h in &mut data {
+        if !h.is_finite() || nodata.is_some_and(|nd| (*h as f64 - nd).abs() <= nd.abs() * 1e-6) {
+            *h = f32::NAN;
+        }
+    }
+    Ok(Raster {
+        cols: cols as usize,
+        rows: rows as usize,
+        data,
+        x_ul,
+        y_ul,
+        px,
+        py,
+        crs,
+    })
+}
+
+/// The CRS from a GeoKeyDirectory: UTM zones by EPSG code (WGS84 326xx/327xx,
+/// GDA94 MGA 283xx, NAD83 269xx north, or user-defined with a UTM projection
+/// key 160xx/161xx), WGS84 geographic (4326, or model type 2).
+fn crs_from_keys(keys: Option<&[u16]>) -> Result<Crs> {
+    let Some(k) = keys else {
+        bail!("no GeoKeyDirectory");
+    };
+    let mut model_type = None;
+    let (mut projected, mut geographic, mut projection) = (None, None, None);
+    for e in k.get(4..).unwrap_or(&[]).chunks_exact(4) {
+        let (id, loc, value) = (e[0], e[1], e[3]);
+        if loc != 0 {
+            continue;
+        }
+        match id {
+            GT_MODEL_TYPE => model_type = Some(value),
+            PROJECTED_CS_TYPE => projected = Some(value),
+            GEOGRAPHIC_TYPE => geographic = Some(value),
+            PROJECTION => projection = Some(value),
+            _ => {}
+        }
+    }
+    // User-defined projected CRS (32767) with a UTM projection key, as GDAL
+    // writes for datums without an EPSG UTM code.
+    if projected == Some(32767) {
+        return match projection {
+            Some(p @ 16001..=16060) => Ok(Crs::Utm { zone: (p - 16000) as u8, south: false, epsg: None }),
+            Some(p @ 16101..=16160) => Ok(Crs::Utm { zone: (p - 16100) as u8, south: true, epsg: None }),
+            Some(p) => bail!("user-defined projection {p} is not UTM"),
+            None => bail!("user-defined projected CRS without a projection key"),
+        };
+    }
+    if let Some(code) = projected {
+        let utm = |zone: u16, south: bool| Crs::Utm {
+            zone: zone as u8,
+            south,
+            epsg: Some(code),
+        };
+        return Ok(match code {
+            32601..=32660 => utm(code - 32600, false),
+            32701..=32760 => utm(code - 32700, true),
+            28348..=28358 => utm(code - 28300, true),
+            26901..=26923 => utm(code - 26900, false),
+            _ => bail!("projected CRS EPSG:{code} is not a supported UTM zone"),
+        });
+    }
+    match (model_type, geographic) {
+        (_, Some(4326)) | (Some(2), None) => Ok(Crs::Geographic),
+        (_, Some(code)) => bail!("geographic CRS EPSG:{code} is not WGS84"),
+        _ => bail!("no projected or geographic CRS key"),
+    }
+}

@@ -1,0 +1,87 @@
+//! Pictures a person reads instead of numbers: SVG written by hand (no plotting
+//! dependency), terrain embedded as a PNG raster.
+//!
+//! [`Frame`] maps world coordinates to the page with north up; [`raster`]
+//! shades terrain; [`topview`] draws a plan over it.
+
+pub mod raster;
+pub mod svg;
+pub mod topview;
+
+/// Maps world `(x, y)` inside an extent to page pixels, north up.
+#[derive(Clone, Copy, Debug)]
+pub struct Frame {
+    /// World extent `(x0, x1, y0, y1)`.
+    pub extent: (f64, f64, f64, f64),
+    /// Page rectangle `(left, top, width, height)`.
+    pub rect: (f64, f64, f64, f64),
+    /// `true` when world y grows northward (so larger y is higher on the page).
+    pub y_north: bool,
+}
+
+impl Frame {
+    /// Page position of world `(x, y)`.
+    pub fn map(&self, x: f64, y: f64) -> (f64, f64) {
+        let (x0, x1, y0, y1) = self.extent;
+        let (l, t, w, h) = self.rect;
+        let px = l + (x - x0) / (x1 - x0) * w;
+        let fy = (y - y0) / (y1 - y0);
+        let py = if self.y_north { t + (1.0 - fy) * h } else { t + fy * h };
+        (px, py)
+    }
+
+    /// Page pixels per world unit along x.
+    pub fn scale(&self) -> f64 {
+        self.rect.2 / (self.extent.1 - self.extent.0)
+    }
+}
+
+/// A colour ramp through `stops` (position 0..1, RGB).
+pub fn ramp(stops: &[(f64, [u8; 3])], t: f64) -> [u8; 3] {
+    let t = t.clamp(0.0, 1.0);
+    for w in stops.windows(2) {
+        let ((a, ca), (b, cb)) = (w[0], w[1]);
+        if t <= b {
+            let f = if b > a { (t - a) / (b - a) } else { 0.0 };
+            return [0, 1, 2].map(|k| (ca[k] as f64 + (cb[k] as f64 - ca[k] as f64) * f).round() as u8);
+        }
+    }
+    stops.last().map(|s| s.1).unwrap_or([0, 0, 0])
+}
+
+/// Hypsometric tint: low green, mid ochre, high brown-grey.
+pub const TERRAIN_RAMP: [(f64, [u8; 3]); 5] = [
+    (0.0, [70, 130, 80]),
+    (0.3, [140, 170, 90]),
+    (0.6, [205, 185, 120]),
+    (0.85, [160, 120, 80]),
+    (1.0, [235, 230, 225]),
+];
+
+/// Colours for heights above ground along a path: low red, in-band blue, high purple.
+pub const AGL_RAMP: [(f64, [u8; 3]); 4] = [
+    (0.0, [215, 25, 28]),
+    (0.35, [253, 174, 97]),
+    (0.65, [43, 131, 186]),
+    (1.0, [94, 60, 153]),
+];
+
+/// `#rrggbb`.
+pub fn hex(c: [u8; 3]) -> String {
+    format!("#{:02x}{:02x}{:02x}", c[0], c[1], c[2])
+}
+
+/// "Nice" tick positions covering `[lo, hi]` with about `n` steps.
+pub fn ticks(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    let span = (hi - lo).abs().max(1e-12);
+    let raw = span / n.max(1) as f64;
+    let mag = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0].iter().map(|m| m * mag).find(|s| *s >= raw).unwrap_or(10.0 * mag);
+    let mut v = (lo / step).ceil() * step;
+    let mut out = Vec::new();
+    while v <= hi + step * 1e-9 {
+        out.push(if v.abs() < step * 1e-9 { 0.0 } else { v });
+        v += step;
+    }
+    out
+}

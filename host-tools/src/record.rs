@@ -1,0 +1,119 @@
+//! The plan record: what `scarab plan` prints with `--json` and writes to
+//! `plan.json`, and what `scarab eval` and the exporters read back.
+
+use std::collections::BTreeMap;
+
+use scarab_core::cost::{Evaluation, Violations};
+use scarab_core::float::Real;
+use scarab_core::path::Path;
+use serde::{Deserialize, Serialize};
+
+/// One point of the full path (start and goal included).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PointRecord {
+    /// World x.
+    pub x: f64,
+    /// World y.
+    pub y: f64,
+    /// Height above ground.
+    pub z_agl: f64,
+    /// Ground height.
+    pub ground: f64,
+    /// Altitude above sea level.
+    pub z_abs: f64,
+}
+
+/// A plan or an evaluated path, as JSON.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PlanRecord {
+    /// Scenario name or file.
+    pub scenario: String,
+    /// Algorithm label (`-` for `scarab eval`).
+    pub algorithm: String,
+    /// Decision-vector encoding.
+    pub encoding: String,
+    /// Cost model.
+    pub cost_model: String,
+    /// PRNG seed.
+    pub seed: u64,
+    /// Population size.
+    pub pop: usize,
+    /// Cost evaluations spent.
+    pub evaluations: u64,
+    /// Iterations completed.
+    pub iterations: u32,
+    /// No constraint violated.
+    pub feasible: bool,
+    /// The scalar cost.
+    pub cost: f64,
+    /// The model's named terms.
+    pub terms: BTreeMap<String, f64>,
+    /// Total constraint violation `V`.
+    pub violation: f64,
+    /// Violation by kind (only the kinds that are violated).
+    pub violations: BTreeMap<String, f64>,
+    /// Smallest response time to a zone in range, seconds (`null` when none is).
+    pub min_response_time_s: Option<f64>,
+    /// 3D length of the path.
+    pub length: f64,
+    /// The free waypoints `[x, y, z_agl]` (what `scarab eval --path` reads).
+    pub waypoints: Vec<[f64; 3]>,
+    /// The full path with ground heights.
+    pub path: Vec<PointRecord>,
+    /// Non-dominated `(f_oil, f_threat)` pairs seen during the search.
+    pub pareto: Vec<[f64; 2]>,
+    /// Wall time of the run, milliseconds.
+    pub elapsed_ms: f64,
+}
+
+impl PlanRecord {
+    /// Fills the path and evaluation fields; the caller sets the run fields.
+    pub fn from_evaluation<F: Real>(path: &Path<F>, e: &Evaluation<F>, names: &[&str]) -> Self {
+        let terms = names
+            .iter()
+            .zip(e.terms.iter())
+            .map(|(n, v)| (n.to_string(), v.to_f64()))
+            .collect();
+        let violations = Violations::<F>::NAMES
+            .iter()
+            .zip(e.violations.as_array())
+            .filter(|(_, v)| *v > F::ZERO)
+            .map(|(n, v)| (n.to_string(), v.to_f64()))
+            .collect();
+        let pts = path.points();
+        let rt = e.min_response_time.to_f64();
+        PlanRecord {
+            scenario: String::new(),
+            algorithm: "-".into(),
+            encoding: String::new(),
+            cost_model: String::new(),
+            seed: 0,
+            pop: 0,
+            evaluations: 0,
+            iterations: 0,
+            feasible: e.fitness.is_feasible(),
+            cost: e.fitness.cost.to_f64(),
+            terms,
+            violation: e.fitness.violation.to_f64(),
+            violations,
+            min_response_time_s: rt.is_finite().then_some(rt),
+            length: path.length().to_f64(),
+            waypoints: pts[1..pts.len() - 1]
+                .iter()
+                .map(|p| [p.x.to_f64(), p.y.to_f64(), p.z_agl.to_f64()])
+                .collect(),
+            path: pts
+                .iter()
+                .map(|p| PointRecord {
+                    x: p.x.to_f64(),
+                    y: p.y.to_f64(),
+                    z_agl: p.z_agl.to_f64(),
+                    ground: p.ground.to_f64(),
+                    z_abs: p.z_abs().to_f64(),
+                })
+                .collect(),
+            pareto: Vec::new(),
+            elapsed_ms: 0.0,
+        }
+    }
+}
