@@ -72,8 +72,10 @@ pub struct OwnedScenario {
 impl OwnedScenario {
     /// Validates and borrows it as a core scenario.
     pub fn scenario(&self) -> Result<Scenario<'_>> {
-        let t = Terrain::new(self.spec, &self.posts).with_context(|| format!("scenario {}: terrain", self.name))?;
-        Scenario::new(t, self.params, &self.threats).map_err(|e| anyhow::anyhow!("scenario {}: {e}", self.name))
+        let t = Terrain::new(self.spec, &self.posts)
+            .with_context(|| format!("scenario {}: terrain", self.name))?;
+        Scenario::new(t, self.params, &self.threats)
+            .map_err(|e| anyhow::anyhow!("scenario {}: {e}", self.name))
     }
 
     /// `true` when world y grows northward (the screen's top is the largest y).
@@ -123,12 +125,15 @@ impl OwnedScenario {
                     params,
                     threats,
                     quant,
-                    encoding: Encoding::Cartesian,
+                    encoding: Encoding::Spherical,
                     cost: CostKind::Paper,
                     unit: "m",
                 })
             }
-            other => bail!("unknown scenario '{other}' (built-in: {})", presets::NAMES.join(", ")),
+            other => bail!(
+                "unknown scenario '{other}' (built-in: {})",
+                presets::NAMES.join(", ")
+            ),
         }
     }
 }
@@ -178,10 +183,19 @@ fn georef(dem: &Raster, region: &Region) -> Option<Georef> {
     let e0 = dem.x_ul + (region.col0 as f64 + 0.5) * dem.px - ox * ex;
     let (ny, n0) = if region.north_up {
         let ny = sr * dem.py / cell;
-        (ny, dem.y_ul - (region.row0 as f64 + region.rows as f64 - 0.5) * dem.py - oy * ny)
+        (
+            ny,
+            dem.y_ul - (region.row0 as f64 + region.rows as f64 - 0.5) * dem.py - oy * ny,
+        )
     } else {
         let ny = -sr * dem.py / cell;
         (ny, dem.y_ul - (region.row0 as f64 + 0.5) * dem.py - oy * ny)
     };
-    Some(Georef { crs: dem.crs, e0, ex, n0, ny })
+    Some(Georef {
+        crs: dem.crs,
+        e0,
+        ex,
+        n0,
+        ny,
+    })
 }

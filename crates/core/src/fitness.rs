@@ -43,7 +43,13 @@ impl<F: Real> Fitness<F> {
     /// Deb's rules as a total order (NaN, which evaluations never return, sorts last).
     #[inline]
     pub fn compare(&self, other: &Self) -> Ordering {
-        let key = |f: &Self| if f.violation > F::ZERO { f.violation } else { F::ZERO };
+        let key = |f: &Self| {
+            if f.violation > F::ZERO {
+                f.violation
+            } else {
+                F::ZERO
+            }
+        };
         let (va, vb) = (key(self), key(other));
         if va == F::ZERO && vb == F::ZERO {
             cmp(self.cost, other.cost)

@@ -59,7 +59,12 @@ impl<F: Real> Path<F> {
     /// Rebuilds the path from free waypoints given as `(x, y, z_agl)` by `at(i)`,
     /// reading the ground under each; start and goal come from the scenario.
     /// Waypoints beyond the capacity are ignored (encodings never produce them).
-    pub fn fill<const T: usize>(&mut self, sc: &Scenario<'_, T>, n: usize, mut at: impl FnMut(usize) -> (F, F, F)) {
+    pub fn fill<const T: usize>(
+        &mut self,
+        sc: &Scenario<'_, T>,
+        n: usize,
+        mut at: impl FnMut(usize) -> (F, F, F),
+    ) {
         self.points.clear();
         self.missing_ground = 0;
         let p = sc.params();
@@ -78,7 +83,12 @@ impl<F: Real> Path<F> {
                     F::ZERO
                 }
             };
-            let _ = self.points.push(PathPoint { x, y, z_agl, ground });
+            let _ = self.points.push(PathPoint {
+                x,
+                y,
+                z_agl,
+                ground,
+            });
         }
         let _ = self.points.push(PathPoint {
             x: F::from_f32(p.goal.x),

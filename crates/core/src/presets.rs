@@ -79,8 +79,16 @@ pub const SPSO_REGION: Region = Region {
 /// SPSO's start, goal and band (`CreateModel.m`).
 pub fn spso_params() -> Params {
     Params {
-        start: Point { x: 200.0, y: 100.0, z_agl: 150.0 },
-        goal: Point { x: 800.0, y: 800.0, z_agl: 150.0 },
+        start: Point {
+            x: 200.0,
+            y: 100.0,
+            z_agl: 150.0,
+        },
+        goal: Point {
+            x: 800.0,
+            y: 800.0,
+            z_agl: 150.0,
+        },
         waypoints: 10,
         limits: Limits {
             z_min: 100.0,
@@ -126,8 +134,16 @@ pub const PAPER_REGION: Region = Region {
 /// The paper's start (1, 1, 100), goal (100, 100, 100) and Table 1's limits.
 pub fn paper_params() -> Params {
     Params {
-        start: Point { x: 40.0, y: 40.0, z_agl: 100.0 },
-        goal: Point { x: 4000.0, y: 4000.0, z_agl: 100.0 },
+        start: Point {
+            x: 40.0,
+            y: 40.0,
+            z_agl: 100.0,
+        },
+        goal: Point {
+            x: 4000.0,
+            y: 4000.0,
+            z_agl: 100.0,
+        },
         waypoints: 10,
         limits: Limits {
             z_min: 0.0,
@@ -178,8 +194,16 @@ pub const FIELD_REGION: Region = Region {
 /// The field's start and goal (30 m AGL) and its agricultural limits.
 pub fn field_params() -> Params {
     Params {
-        start: Point { x: 20.0, y: 20.0, z_agl: 30.0 },
-        goal: Point { x: 615.0, y: 615.0, z_agl: 30.0 },
+        start: Point {
+            x: 20.0,
+            y: 20.0,
+            z_agl: 30.0,
+        },
+        goal: Point {
+            x: 615.0,
+            y: 615.0,
+            z_agl: 30.0,
+        },
         waypoints: 10,
         limits: Limits {
             z_min: 10.0,
@@ -207,6 +231,9 @@ pub const FIELD_THREATS: [(f32, f32, f32, f32); 5] = [
 ];
 
 /// Standing zones from `(x, y, radius, height)` with the ground under each axis.
-pub fn standing_threats<const N: usize>(spec: &[(f32, f32, f32, f32); N], ground: impl Fn(f32, f32) -> f32) -> [Threat; N] {
+pub fn standing_threats<const N: usize>(
+    spec: &[(f32, f32, f32, f32); N],
+    ground: impl Fn(f32, f32) -> f32,
+) -> [Threat; N] {
     spec.map(|(x, y, r, h)| Threat::standing(x, y, ground(x, y), r, h))
 }

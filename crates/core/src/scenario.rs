@@ -165,17 +165,33 @@ impl core::fmt::Display for ScenarioError {
             ScenarioError::NotFinite(field) => write!(f, "{field:?} has a NaN or infinite value"),
             ScenarioError::StartOutsideGrid => f.write_str("start is outside the terrain grid"),
             ScenarioError::GoalOutsideGrid => f.write_str("goal is outside the terrain grid"),
-            ScenarioError::StartUnderground => f.write_str("start is inside the terrain (negative height above ground)"),
-            ScenarioError::GoalUnderground => f.write_str("goal is inside the terrain (negative height above ground)"),
-            ScenarioError::StartOutsideBand => f.write_str("start height is outside the [z_min, z_max] band"),
-            ScenarioError::GoalOutsideBand => f.write_str("goal height is outside the [z_min, z_max] band"),
-            ScenarioError::NoGroundHeight => f.write_str("no ground height (NODATA) under the start or goal"),
+            ScenarioError::StartUnderground => {
+                f.write_str("start is inside the terrain (negative height above ground)")
+            }
+            ScenarioError::GoalUnderground => {
+                f.write_str("goal is inside the terrain (negative height above ground)")
+            }
+            ScenarioError::StartOutsideBand => {
+                f.write_str("start height is outside the [z_min, z_max] band")
+            }
+            ScenarioError::GoalOutsideBand => {
+                f.write_str("goal height is outside the [z_min, z_max] band")
+            }
+            ScenarioError::NoGroundHeight => {
+                f.write_str("no ground height (NODATA) under the start or goal")
+            }
             ScenarioError::StartInThreat(k) => write!(f, "start is inside threat {k}"),
             ScenarioError::GoalInThreat(k) => write!(f, "goal is inside threat {k}"),
-            ScenarioError::BadThreat(k) => write!(f, "threat {k} has a non-finite or non-positive field"),
+            ScenarioError::BadThreat(k) => {
+                write!(f, "threat {k} has a non-finite or non-positive field")
+            }
             ScenarioError::TooManyThreats { capacity } => write!(f, "more than {capacity} threats"),
-            ScenarioError::BadWaypointCount => write!(f, "free waypoints must be 1..={MAX_FREE_WAYPOINTS}"),
-            ScenarioError::BadLimits => f.write_str("limits are inconsistent (empty band, or an angle or length not positive)"),
+            ScenarioError::BadWaypointCount => {
+                write!(f, "free waypoints must be 1..={MAX_FREE_WAYPOINTS}")
+            }
+            ScenarioError::BadLimits => f.write_str(
+                "limits are inconsistent (empty band, or an angle or length not positive)",
+            ),
         }
     }
 }
@@ -192,7 +208,11 @@ pub struct Scenario<'a, const T: usize = MAX_THREATS> {
 
 impl<'a, const T: usize> Scenario<'a, T> {
     /// Validates the parts and joins them into a scenario.
-    pub fn new(terrain: Terrain<'a>, params: Params, threats: &[Threat]) -> Result<Self, ScenarioError> {
+    pub fn new(
+        terrain: Terrain<'a>,
+        params: Params,
+        threats: &[Threat],
+    ) -> Result<Self, ScenarioError> {
         let finite = |p: &Point| p.x.is_finite() && p.y.is_finite() && p.z_agl.is_finite();
         if !finite(&params.start) {
             return Err(ScenarioError::NotFinite(Field::Start));
@@ -205,11 +225,25 @@ impl<'a, const T: usize> Scenario<'a, T> {
         if lv.iter().any(|v| !v.is_finite()) || l.length_max.is_nan() {
             return Err(ScenarioError::NotFinite(Field::Limits));
         }
-        if l.z_min < 0.0 || l.z_max <= l.z_min || l.turn_max <= 0.0 || l.climb_max <= 0.0 || l.leg_min < 0.0 || l.length_max <= 0.0 {
+        if l.z_min < 0.0
+            || l.z_max <= l.z_min
+            || l.turn_max <= 0.0
+            || l.climb_max <= 0.0
+            || l.leg_min < 0.0
+            || l.length_max <= 0.0
+        {
             return Err(ScenarioError::BadLimits);
         }
         let d = &params.dynamics;
-        let dv = [d.v_cruise, d.v_manoeuvre, d.v_hard, d.turn_threshold, d.climb_threshold, d.t_min, d.influence];
+        let dv = [
+            d.v_cruise,
+            d.v_manoeuvre,
+            d.v_hard,
+            d.turn_threshold,
+            d.climb_threshold,
+            d.t_min,
+            d.influence,
+        ];
         if dv.iter().any(|v| !v.is_finite()) {
             return Err(ScenarioError::NotFinite(Field::Dynamics));
         }

@@ -60,7 +60,9 @@ impl core::fmt::Display for TerrainError {
         f.write_str(match self {
             TerrainError::TooSmall => "grid has fewer than 2 x 2 posts",
             TerrainError::SizeMismatch => "post buffer length is not nx * ny",
-            TerrainError::BadGeometry => "grid spacing, origin, scale or offset is not finite and positive",
+            TerrainError::BadGeometry => {
+                "grid spacing, origin, scale or offset is not finite and positive"
+            }
             TerrainError::AllNoData => "every post is NODATA",
             TerrainError::NoValidHeights => "no finite height to quantize",
             TerrainError::BufferMismatch => "quantization buffers differ in length",
@@ -146,7 +148,10 @@ impl<'a> Terrain<'a> {
         if q == NODATA {
             None
         } else {
-            Some(F::from_f32(self.spec.offset) + F::from_f32(q as f32) * F::from_f32(self.spec.scale))
+            Some(
+                F::from_f32(self.spec.offset)
+                    + F::from_f32(q as f32) * F::from_f32(self.spec.scale),
+            )
         }
     }
 
@@ -220,7 +225,11 @@ pub struct Quantization {
 
 /// Quantizes `heights` into `out` with the finest step that spans their range;
 /// non-finite heights and `nodata` (when given) become [`NODATA`].
-pub fn quantize(heights: &[f32], nodata: Option<f32>, out: &mut [u16]) -> Result<Quantization, TerrainError> {
+pub fn quantize(
+    heights: &[f32],
+    nodata: Option<f32>,
+    out: &mut [u16],
+) -> Result<Quantization, TerrainError> {
     if heights.len() != out.len() {
         return Err(TerrainError::BufferMismatch);
     }
@@ -234,7 +243,11 @@ pub fn quantize(heights: &[f32], nodata: Option<f32>, out: &mut [u16]) -> Result
         return Err(TerrainError::NoValidHeights);
     }
     // 65534 steps keep code 65535 free for NODATA; a flat field still needs scale > 0.
-    let scale = if max > min { (max - min) / 65534.0 } else { 1.0 };
+    let scale = if max > min {
+        (max - min) / 65534.0
+    } else {
+        1.0
+    };
     let (mut max_error, mut holes) = (0.0f32, 0u32);
     for (q, &h) in out.iter_mut().zip(heights) {
         if valid(h) {
@@ -309,12 +322,24 @@ mod tests {
     #[test]
     fn bad_grids_get_typed_errors() {
         let posts = [0u16; 4];
-        assert_eq!(Terrain::new(spec(1, 4), &posts).unwrap_err(), TerrainError::TooSmall);
-        assert_eq!(Terrain::new(spec(3, 2), &posts).unwrap_err(), TerrainError::SizeMismatch);
+        assert_eq!(
+            Terrain::new(spec(1, 4), &posts).unwrap_err(),
+            TerrainError::TooSmall
+        );
+        assert_eq!(
+            Terrain::new(spec(3, 2), &posts).unwrap_err(),
+            TerrainError::SizeMismatch
+        );
         let mut s = spec(2, 2);
         s.dx = f32::NAN;
-        assert_eq!(Terrain::new(s, &posts).unwrap_err(), TerrainError::BadGeometry);
-        assert_eq!(Terrain::new(spec(2, 2), &[NODATA; 4]).unwrap_err(), TerrainError::AllNoData);
+        assert_eq!(
+            Terrain::new(s, &posts).unwrap_err(),
+            TerrainError::BadGeometry
+        );
+        assert_eq!(
+            Terrain::new(spec(2, 2), &[NODATA; 4]).unwrap_err(),
+            TerrainError::AllNoData
+        );
     }
 
     #[test]
@@ -328,6 +353,9 @@ mod tests {
         assert_eq!(q[0], 0);
         assert_eq!(q[1], 65534);
         assert!(info.max_error <= info.scale * 0.5 + 1e-4);
-        assert_eq!(quantize(&[f32::NAN], None, &mut [0]).unwrap_err(), TerrainError::NoValidHeights);
+        assert_eq!(
+            quantize(&[f32::NAN], None, &mut [0]).unwrap_err(),
+            TerrainError::NoValidHeights
+        );
     }
 }

@@ -29,29 +29,190 @@ pub struct Spec {
 
 /// The suite's specs, F1 first.
 pub const SUITE: [Spec; 23] = [
-    Spec { id: 1, name: "sphere", dim: 30, lb: -100.0, ub: 100.0, optimum: 0.0 },
-    Spec { id: 2, name: "schwefel-2.22", dim: 30, lb: -10.0, ub: 10.0, optimum: 0.0 },
-    Spec { id: 3, name: "schwefel-1.2", dim: 30, lb: -100.0, ub: 100.0, optimum: 0.0 },
-    Spec { id: 4, name: "schwefel-2.21", dim: 30, lb: -100.0, ub: 100.0, optimum: 0.0 },
-    Spec { id: 5, name: "rosenbrock", dim: 30, lb: -30.0, ub: 30.0, optimum: 0.0 },
-    Spec { id: 6, name: "step", dim: 30, lb: -100.0, ub: 100.0, optimum: 0.0 },
-    Spec { id: 7, name: "quartic-noise", dim: 30, lb: -1.28, ub: 1.28, optimum: 0.0 },
-    Spec { id: 8, name: "schwefel-2.26", dim: 30, lb: -500.0, ub: 500.0, optimum: -418.98288727243374 },
-    Spec { id: 9, name: "rastrigin", dim: 30, lb: -5.12, ub: 5.12, optimum: 0.0 },
-    Spec { id: 10, name: "ackley", dim: 30, lb: -32.0, ub: 32.0, optimum: 0.0 },
-    Spec { id: 11, name: "griewank", dim: 30, lb: -600.0, ub: 600.0, optimum: 0.0 },
-    Spec { id: 12, name: "penalized-1", dim: 30, lb: -50.0, ub: 50.0, optimum: 0.0 },
-    Spec { id: 13, name: "penalized-2", dim: 30, lb: -50.0, ub: 50.0, optimum: 0.0 },
-    Spec { id: 14, name: "shekel-foxholes", dim: 2, lb: -65.536, ub: 65.536, optimum: 0.998003837794449 },
-    Spec { id: 15, name: "kowalik", dim: 4, lb: -5.0, ub: 5.0, optimum: 0.000307485987805 },
-    Spec { id: 16, name: "six-hump-camel", dim: 2, lb: -5.0, ub: 5.0, optimum: -1.031628453489877 },
-    Spec { id: 17, name: "branin", dim: 2, lb: -5.0, ub: 15.0, optimum: 0.397887357729739 },
-    Spec { id: 18, name: "goldstein-price", dim: 2, lb: -2.0, ub: 2.0, optimum: 3.0 },
-    Spec { id: 19, name: "hartman-3", dim: 3, lb: 0.0, ub: 1.0, optimum: -3.862782147820755 },
-    Spec { id: 20, name: "hartman-6", dim: 6, lb: 0.0, ub: 1.0, optimum: -3.321995171577493 },
-    Spec { id: 21, name: "shekel-5", dim: 4, lb: 0.0, ub: 10.0, optimum: -10.153199679058231 },
-    Spec { id: 22, name: "shekel-7", dim: 4, lb: 0.0, ub: 10.0, optimum: -10.402940566818664 },
-    Spec { id: 23, name: "shekel-10", dim: 4, lb: 0.0, ub: 10.0, optimum: -10.536409816692046 },
+    Spec {
+        id: 1,
+        name: "sphere",
+        dim: 30,
+        lb: -100.0,
+        ub: 100.0,
+        optimum: 0.0,
+    },
+    Spec {
+        id: 2,
+        name: "schwefel-2.22",
+        dim: 30,
+        lb: -10.0,
+        ub: 10.0,
+        optimum: 0.0,
+    },
+    Spec {
+        id: 3,
+        name: "schwefel-1.2",
+        dim: 30,
+        lb: -100.0,
+        ub: 100.0,
+        optimum: 0.0,
+    },
+    Spec {
+        id: 4,
+        name: "schwefel-2.21",
+        dim: 30,
+        lb: -100.0,
+        ub: 100.0,
+        optimum: 0.0,
+    },
+    Spec {
+        id: 5,
+        name: "rosenbrock",
+        dim: 30,
+        lb: -30.0,
+        ub: 30.0,
+        optimum: 0.0,
+    },
+    Spec {
+        id: 6,
+        name: "step",
+        dim: 30,
+        lb: -100.0,
+        ub: 100.0,
+        optimum: 0.0,
+    },
+    Spec {
+        id: 7,
+        name: "quartic-noise",
+        dim: 30,
+        lb: -1.28,
+        ub: 1.28,
+        optimum: 0.0,
+    },
+    Spec {
+        id: 8,
+        name: "schwefel-2.26",
+        dim: 30,
+        lb: -500.0,
+        ub: 500.0,
+        optimum: -418.98288727243374,
+    },
+    Spec {
+        id: 9,
+        name: "rastrigin",
+        dim: 30,
+        lb: -5.12,
+        ub: 5.12,
+        optimum: 0.0,
+    },
+    Spec {
+        id: 10,
+        name: "ackley",
+        dim: 30,
+        lb: -32.0,
+        ub: 32.0,
+        optimum: 0.0,
+    },
+    Spec {
+        id: 11,
+        name: "griewank",
+        dim: 30,
+        lb: -600.0,
+        ub: 600.0,
+        optimum: 0.0,
+    },
+    Spec {
+        id: 12,
+        name: "penalized-1",
+        dim: 30,
+        lb: -50.0,
+        ub: 50.0,
+        optimum: 0.0,
+    },
+    Spec {
+        id: 13,
+        name: "penalized-2",
+        dim: 30,
+        lb: -50.0,
+        ub: 50.0,
+        optimum: 0.0,
+    },
+    Spec {
+        id: 14,
+        name: "shekel-foxholes",
+        dim: 2,
+        lb: -65.536,
+        ub: 65.536,
+        optimum: 0.998003837794449,
+    },
+    Spec {
+        id: 15,
+        name: "kowalik",
+        dim: 4,
+        lb: -5.0,
+        ub: 5.0,
+        optimum: 0.000307485987805,
+    },
+    Spec {
+        id: 16,
+        name: "six-hump-camel",
+        dim: 2,
+        lb: -5.0,
+        ub: 5.0,
+        optimum: -1.031628453489877,
+    },
+    Spec {
+        id: 17,
+        name: "branin",
+        dim: 2,
+        lb: -5.0,
+        ub: 15.0,
+        optimum: 0.397887357729739,
+    },
+    Spec {
+        id: 18,
+        name: "goldstein-price",
+        dim: 2,
+        lb: -2.0,
+        ub: 2.0,
+        optimum: 3.0,
+    },
+    Spec {
+        id: 19,
+        name: "hartman-3",
+        dim: 3,
+        lb: 0.0,
+        ub: 1.0,
+        optimum: -3.862782147820755,
+    },
+    Spec {
+        id: 20,
+        name: "hartman-6",
+        dim: 6,
+        lb: 0.0,
+        ub: 1.0,
+        optimum: -3.321995171577493,
+    },
+    Spec {
+        id: 21,
+        name: "shekel-5",
+        dim: 4,
+        lb: 0.0,
+        ub: 10.0,
+        optimum: -10.153_199_679_058_23,
+    },
+    Spec {
+        id: 22,
+        name: "shekel-7",
+        dim: 4,
+        lb: 0.0,
+        ub: 10.0,
+        optimum: -10.402940566818664,
+    },
+    Spec {
+        id: 23,
+        name: "shekel-10",
+        dim: 4,
+        lb: 0.0,
+        ub: 10.0,
+        optimum: -10.536409816692046,
+    },
 ];
 
 const SHEKEL_A: [[f64; 4]; 10] = [
@@ -67,9 +228,16 @@ const SHEKEL_A: [[f64; 4]; 10] = [
     [7.0, 3.6, 7.0, 3.6],
 ];
 const SHEKEL_C: [f64; 10] = [0.1, 0.2, 0.2, 0.4, 0.4, 0.6, 0.3, 0.7, 0.5, 0.5];
-const KOWALIK_A: [f64; 11] = [0.1957, 0.1947, 0.1735, 0.16, 0.0844, 0.0627, 0.0456, 0.0342, 0.0323, 0.0235, 0.0246];
+const KOWALIK_A: [f64; 11] = [
+    0.1957, 0.1947, 0.1735, 0.16, 0.0844, 0.0627, 0.0456, 0.0342, 0.0323, 0.0235, 0.0246,
+];
 const KOWALIK_B: [f64; 11] = [0.25, 0.5, 1.0, 2.0, 4.0, 6.0, 8.0, 10.0, 12.0, 14.0, 16.0];
-const H3_A: [[f64; 3]; 4] = [[3.0, 10.0, 30.0], [0.1, 10.0, 35.0], [3.0, 10.0, 30.0], [0.1, 10.0, 35.0]];
+const H3_A: [[f64; 3]; 4] = [
+    [3.0, 10.0, 30.0],
+    [0.1, 10.0, 35.0],
+    [3.0, 10.0, 30.0],
+    [0.1, 10.0, 35.0],
+];
 const H3_P: [[f64; 3]; 4] = [
     [0.3689, 0.117, 0.2673],
     [0.4699, 0.4387, 0.747],
@@ -154,7 +322,9 @@ impl Benchmark {
                 o
             }
             4 => x.iter().fold(F::ZERO, |a, &v| a.max(v.abs())),
-            5 => (0..d - 1).fold(F::ZERO, |a, i| a + c(100.0) * (x[i + 1] - x[i] * x[i]).sq() + (x[i] - F::ONE).sq()),
+            5 => (0..d - 1).fold(F::ZERO, |a, i| {
+                a + c(100.0) * (x[i + 1] - x[i] * x[i]).sq() + (x[i] - F::ONE).sq()
+            }),
             6 => x.iter().fold(F::ZERO, |a, &v| a + (v + c(0.5)).abs().sq()),
             7 => {
                 let s = x
@@ -164,26 +334,32 @@ impl Benchmark {
                 s + self.noise.uniform::<F>()
             }
             8 => x.iter().fold(F::ZERO, |a, &v| a - v * v.abs().sqrt().sin()),
-            9 => x.iter().fold(F::ZERO, |a, &v| a + v * v - c(10.0) * (c(2.0) * pi * v).cos()) + c(10.0) * F::from_usize(d),
+            9 => {
+                x.iter().fold(F::ZERO, |a, &v| {
+                    a + v * v - c(10.0) * (c(2.0) * pi * v).cos()
+                }) + c(10.0) * F::from_usize(d)
+            }
             10 => {
                 let n = F::from_usize(d);
                 let s2 = x.iter().fold(F::ZERO, |a, &v| a + v * v);
                 let sc = x.iter().fold(F::ZERO, |a, &v| a + (c(2.0) * pi * v).cos());
-                -c(20.0) * (-c(0.2) * (s2 / n).sqrt()).exp() - (sc / n).exp() + c(20.0) + F::ONE.exp()
+                -c(20.0) * (-c(0.2) * (s2 / n).sqrt()).exp() - (sc / n).exp()
+                    + c(20.0)
+                    + F::ONE.exp()
             }
             11 => {
                 let s = x.iter().fold(F::ZERO, |a, &v| a + v * v) / c(4000.0);
-                let p = x
-                    .iter()
-                    .enumerate()
-                    .fold(F::ONE, |a, (i, &v)| a * (v / F::from_usize(i + 1).sqrt()).cos());
+                let p = x.iter().enumerate().fold(F::ONE, |a, (i, &v)| {
+                    a * (v / F::from_usize(i + 1).sqrt()).cos()
+                });
                 s - p + F::ONE
             }
             12 => {
                 let y = |v: F| F::ONE + (v + F::ONE) / c(4.0);
                 let mut s = c(10.0) * (pi * y(x[0])).sin().sq();
                 for i in 0..d - 1 {
-                    s += (y(x[i]) - F::ONE).sq() * (F::ONE + c(10.0) * (pi * y(x[i + 1])).sin().sq());
+                    s += (y(x[i]) - F::ONE).sq()
+                        * (F::ONE + c(10.0) * (pi * y(x[i + 1])).sin().sq());
                 }
                 s += (y(x[d - 1]) - F::ONE).sq();
                 pi / F::from_usize(d) * s + ufun(x, 10.0, 100.0)
@@ -201,7 +377,8 @@ impl Benchmark {
                 for j in 0..25 {
                     let a0 = c([-32.0, -16.0, 0.0, 16.0, 32.0][j % 5]);
                     let a1 = c([-32.0, -16.0, 0.0, 16.0, 32.0][j / 5]);
-                    let b = (x[0] - a0).sq().sq() * (x[0] - a0).sq() + (x[1] - a1).sq().sq() * (x[1] - a1).sq();
+                    let b = (x[0] - a0).sq().sq() * (x[0] - a0).sq()
+                        + (x[1] - a1).sq().sq() * (x[1] - a1).sq();
                     s += F::ONE / (F::from_usize(j + 1) + b);
                 }
                 F::ONE / s
@@ -213,7 +390,9 @@ impl Benchmark {
             }),
             16 => {
                 let (a, b) = (x[0], x[1]);
-                c(4.0) * a.sq() - c(2.1) * a.sq().sq() + a.sq().sq() * a.sq() / c(3.0) + a * b - c(4.0) * b.sq() + c(4.0) * b.sq().sq()
+                c(4.0) * a.sq() - c(2.1) * a.sq().sq() + a.sq().sq() * a.sq() / c(3.0) + a * b
+                    - c(4.0) * b.sq()
+                    + c(4.0) * b.sq().sq()
             }
             17 => {
                 let (a, b) = (x[0], x[1]);
@@ -225,17 +404,25 @@ impl Benchmark {
                 let (a, b) = (x[0], x[1]);
                 (F::ONE
                     + (a + b + F::ONE).sq()
-                        * (c(19.0) - c(14.0) * a + c(3.0) * a.sq() - c(14.0) * b + c(6.0) * a * b + c(3.0) * b.sq()))
+                        * (c(19.0) - c(14.0) * a + c(3.0) * a.sq() - c(14.0) * b
+                            + c(6.0) * a * b
+                            + c(3.0) * b.sq()))
                     * (c(30.0)
                         + (c(2.0) * a - c(3.0) * b).sq()
-                            * (c(18.0) - c(32.0) * a + c(12.0) * a.sq() + c(48.0) * b - c(36.0) * a * b + c(27.0) * b.sq()))
+                            * (c(18.0) - c(32.0) * a + c(12.0) * a.sq() + c(48.0) * b
+                                - c(36.0) * a * b
+                                + c(27.0) * b.sq()))
             }
             19 => (0..4).fold(F::ZERO, |o, i| {
-                let e = (0..3).fold(F::ZERO, |s, j| s + c(H3_A[i][j]) * (x[j] - c(H3_P[i][j])).sq());
+                let e = (0..3).fold(F::ZERO, |s, j| {
+                    s + c(H3_A[i][j]) * (x[j] - c(H3_P[i][j])).sq()
+                });
                 o - c(H_C[i]) * (-e).exp()
             }),
             20 => (0..4).fold(F::ZERO, |o, i| {
-                let e = (0..6).fold(F::ZERO, |s, j| s + c(H6_A[i][j]) * (x[j] - c(H6_P[i][j])).sq());
+                let e = (0..6).fold(F::ZERO, |s, j| {
+                    s + c(H6_A[i][j]) * (x[j] - c(H6_P[i][j])).sq()
+                });
                 o - c(H_C[i]) * (-e).exp()
             }),
             21..=23 => {
@@ -306,7 +493,9 @@ mod tests {
             17 => x[..2].copy_from_slice(&[core::f64::consts::PI, 2.275]),
             18 => x[..2].copy_from_slice(&[0.0, -1.0]),
             19 => x[..3].copy_from_slice(&[0.114614, 0.555649, 0.852547]),
-            20 => x[..6].copy_from_slice(&[0.20170782, 0.14678092, 0.47674408, 0.27534233, 0.31165197, 0.65727518]),
+            20 => x[..6].copy_from_slice(&[
+                0.20170782, 0.14678092, 0.47674408, 0.27534233, 0.31165197, 0.65727518,
+            ]),
             21 => fill(&mut x, 4.00003715),
             22 => x[..4].copy_from_slice(&[4.00057291, 4.00068936, 3.99948971, 3.99960616]),
             23 => x[..4].copy_from_slice(&[4.00074671, 4.00059326, 3.99966290, 3.99950981]),
@@ -323,10 +512,10 @@ mod tests {
             let v: f64 = b.value(&x[..spec.dim]);
             let want = b.optimum();
             let tol = match spec.id {
-                7 => 1.0,                // noise in [0, 1)
-                10 => 1e-14,             // 4.44e-16 rounding at 0
-                8 => 1e-6 * want.abs(),  // argmin known to 6 digits
-                14..=23 => 1e-5,         // optima known to 6-7 digits
+                7 => 1.0,               // noise in [0, 1)
+                10 => 1e-14,            // 4.44e-16 rounding at 0
+                8 => 1e-6 * want.abs(), // argmin known to 6 digits
+                14..=23 => 1e-5,        // optima known to 6-7 digits
                 _ => 1e-12,
             };
             assert!((v - want).abs() <= tol, "F{}: {} vs {}", spec.id, v, want);
@@ -349,13 +538,20 @@ mod tests {
             (16, &[1.0, 1.0], 4.0 - 2.1 + 1.0 / 3.0 + 1.0 - 4.0 + 4.0),
             (18, &[0.0, 0.0], 600.0),
             (13, &ones, 0.1 * (0.0 + 0.0)),
-            (21, &[0.0; 4], -(1.0 / 64.1 + 1.0 / 4.2 + 1.0 / 256.2 + 1.0 / 144.4 + 1.0 / 116.4)),
+            (
+                21,
+                &[0.0; 4],
+                -(1.0 / 64.1 + 1.0 / 4.2 + 1.0 / 256.2 + 1.0 / 144.4 + 1.0 / 116.4),
+            ),
         ];
         for (id, x, want) in cases {
             let mut b = Benchmark::new(id, 1).unwrap();
             let v: f64 = b.value(x);
             // F13 at ones: sin(3 pi)^2 ~ 1.5e-31, rounding only.
-            assert!((v - want).abs() < 1e-9 * want.abs().max(1.0), "F{id}: {v} vs {want}");
+            assert!(
+                (v - want).abs() < 1e-9 * want.abs().max(1.0),
+                "F{id}: {v} vs {want}"
+            );
         }
         // F8 at x = 1: -30 sin(1).
         let mut b = Benchmark::new(8, 1).unwrap();

@@ -17,7 +17,11 @@ fn path_of<'a>(sc: &Scenario<'a>, wps: &[(f64, f64, f64)]) -> Path<f64> {
     p
 }
 
-fn eval<C: CostModel<f64>>(c: &mut C, sc: &Scenario<'_>, wps: &[(f64, f64, f64)]) -> Evaluation<f64> {
+fn eval<C: CostModel<f64>>(
+    c: &mut C,
+    sc: &Scenario<'_>,
+    wps: &[(f64, f64, f64)],
+) -> Evaluation<f64> {
     let p = path_of(sc, wps);
     c.evaluate(sc, &p)
 }
@@ -64,7 +68,11 @@ fn paper_model_is_feasible_without_zones_and_response_time_is_infinite() {
 fn response_time_is_distance_to_boundary_over_closing_speed() {
     let posts = flat();
     let mut p: Params = params(1);
-    p.goal = scarab_core::scenario::Point { x: 30.0, y: 600.0, z_agl: 50.0 };
+    p.goal = scarab_core::scenario::Point {
+        x: 30.0,
+        y: 600.0,
+        z_agl: 50.0,
+    };
     p.dynamics.t_min = 3.0;
     // Leg 1 (0,0)->(30,0) heads straight at the axis 100 m away: t = (100 - 60) / 15.
     let th = [Threat::standing(100.0, 0.0, 100.0, 60.0, 500.0)];
@@ -72,7 +80,11 @@ fn response_time_is_distance_to_boundary_over_closing_speed() {
     let e = eval(&mut PaperCost::fixed(&sc), &sc, &[(30.0, 0.0, 50.0)]);
     let r60 = th[0].radius_at(150.0f64);
     close(e.min_response_time, (100.0 - r60) / 15.0, 1e-9);
-    close(e.violations.response, (3.0 - (100.0 - r60) / 15.0) / 3.0, 1e-9);
+    close(
+        e.violations.response,
+        (3.0 - (100.0 - r60) / 15.0) / 3.0,
+        1e-9,
+    );
     // Turning north at (30, 0) is 90 degrees: a turn violation of (90 - 45) / 45.
     close(e.violations.turn, 1.0, 1e-6);
 }
@@ -81,7 +93,11 @@ fn response_time_is_distance_to_boundary_over_closing_speed() {
 fn speed_drops_when_turn_and_climb_exceed_their_thresholds() {
     let posts = flat();
     let mut p = params(1);
-    p.goal = scarab_core::scenario::Point { x: 100.0, y: 100.0, z_agl: 100.0 };
+    p.goal = scarab_core::scenario::Point {
+        x: 100.0,
+        y: 100.0,
+        z_agl: 100.0,
+    };
     p.limits.climb_max = 1.5;
     p.limits.turn_max = 3.0;
     // Leg 2 turns 90 degrees and climbs 40 m over 100 m (21.8 deg < 30): v2 = 10 m/s.
@@ -106,7 +122,11 @@ fn spso_terms_match_the_reference_definitions() {
     close(e.fitness.cost, 5.0 * 900.0 + 6.0 + 10.0 * 20.0, 1e-9);
     assert!(e.fitness.is_feasible());
     // A right-angle turn, then from north to (600, -300): J4 = 90 + 90 + atan(1/2).
-    let e = eval(&mut SpsoCost::default(), &sc, &[(300.0, 0.0, 50.0), (300.0, 300.0, 50.0)]);
+    let e = eval(
+        &mut SpsoCost::default(),
+        &sc,
+        &[(300.0, 0.0, 50.0), (300.0, 300.0, 50.0)],
+    );
     close(e.terms[3], 180.0 + 0.5f64.atan().to_degrees(), 1e-9);
     // Closer than R + drone size: SPSO's infinite cost becomes a violation.
     let th = [Threat::column(450.0, 30.0, 60.0)];
@@ -123,7 +143,11 @@ fn spso_climb_changes_above_45_degrees_count_in_j4() {
     p.limits.z_max = 400.0;
     let sc = scenario(&posts, p, &[]);
     // Leg 1 flat, leg 2 climbs 200 m over 100 m (63.4 deg), leg 3 dives back.
-    let e = eval(&mut SpsoCost::default(), &sc, &[(100.0, 0.0, 50.0), (200.0, 0.0, 250.0)]);
+    let e = eval(
+        &mut SpsoCost::default(),
+        &sc,
+        &[(100.0, 0.0, 50.0), (200.0, 0.0, 250.0)],
+    );
     let up = (200.0f64).atan2(100.0).to_degrees();
     let down = (-200.0f64).atan2(700.0).to_degrees();
     close(e.terms[3], up + (down - up).abs(), 1e-9);

@@ -14,9 +14,21 @@ use scarab_core::threat::Threat;
 
 type Swarm64 = Dbo<f64, 64, 32>;
 
-fn go<P: Problem<f64>>(p: &mut P, params: DboParams, evals: u64, seed: u64) -> scarab_core::optim::Outcome<f64, 32> {
+fn go<P: Problem<f64>>(
+    p: &mut P,
+    params: DboParams,
+    evals: u64,
+    seed: u64,
+) -> scarab_core::optim::Outcome<f64, 32> {
     let mut o: Box<Swarm64> = Box::new(Dbo::new(params));
-    run(&mut *o, p, Budget::evaluations(evals), seed, &mut |_: &Progress<f64>| Control::Continue).unwrap()
+    run(
+        &mut *o,
+        p,
+        Budget::evaluations(evals),
+        seed,
+        &mut |_: &Progress<f64>| Control::Continue,
+    )
+    .unwrap()
 }
 
 #[test]
@@ -65,7 +77,12 @@ impl<P: Problem<f64>> Problem<f64> for Watched<P> {
 
 #[test]
 fn budget_is_never_exceeded_and_points_stay_in_bounds() {
-    for params in [DboParams::dbo(30), DboParams::sdbo(30), DboParams::emsdbo(30), DboParams::dbo(7)] {
+    for params in [
+        DboParams::dbo(30),
+        DboParams::sdbo(30),
+        DboParams::emsdbo(30),
+        DboParams::dbo(7),
+    ] {
         for evals in [5u64, 30, 31, 1000, 1001, 4567] {
             // F5 (Rosenbrock) pushes beetles against the bounds.
             let mut w = Watched {
@@ -74,7 +91,11 @@ fn budget_is_never_exceeded_and_points_stay_in_bounds() {
                 outside: 0,
             };
             let out = go(&mut w, params, evals, 3);
-            assert!(w.calls <= evals, "{} calls for a budget of {evals}", w.calls);
+            assert!(
+                w.calls <= evals,
+                "{} calls for a budget of {evals}",
+                w.calls
+            );
             assert_eq!(out.evaluations, w.calls);
             assert_eq!(w.outside, 0);
         }
@@ -83,10 +104,28 @@ fn budget_is_never_exceeded_and_points_stay_in_bounds() {
 
 #[test]
 fn same_seed_same_bits_different_seed_different_result() {
-    let a = go(&mut Benchmark::new(9, 1).unwrap(), DboParams::dbo(30), 3000, 42);
-    let b = go(&mut Benchmark::new(9, 1).unwrap(), DboParams::dbo(30), 3000, 42);
-    let c = go(&mut Benchmark::new(9, 1).unwrap(), DboParams::dbo(30), 3000, 43);
-    assert_eq!(a.x().iter().map(|v| v.to_bits()).collect::<Vec<_>>(), b.x().iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+    let a = go(
+        &mut Benchmark::new(9, 1).unwrap(),
+        DboParams::dbo(30),
+        3000,
+        42,
+    );
+    let b = go(
+        &mut Benchmark::new(9, 1).unwrap(),
+        DboParams::dbo(30),
+        3000,
+        42,
+    );
+    let c = go(
+        &mut Benchmark::new(9, 1).unwrap(),
+        DboParams::dbo(30),
+        3000,
+        43,
+    );
+    assert_eq!(
+        a.x().iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+        b.x().iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+    );
     assert_eq!(a.best.cost.to_bits(), b.best.cost.to_bits());
     assert_ne!(a.x(), c.x());
 }
@@ -99,7 +138,14 @@ fn path_planning_in_f32_is_deterministic_and_beats_random_search() {
     let plan = |seed| {
         let mut p = PathProblem::new(&sc, Encoding::Cartesian, PaperCost::<f32>::fixed(&sc));
         let mut o: Box<Dbo<f32, 30, 12>> = Box::new(Dbo::new(DboParams::dbo(30)));
-        run(&mut *o, &mut p, Budget::evaluations(6000), seed, &mut |_: &Progress<f32>| Control::Continue).unwrap()
+        run(
+            &mut *o,
+            &mut p,
+            Budget::evaluations(6000),
+            seed,
+            &mut |_: &Progress<f32>| Control::Continue,
+        )
+        .unwrap()
     };
     let (a, b) = (plan(5), plan(5));
     assert_eq!(a.best.cost.to_bits(), b.best.cost.to_bits());
@@ -125,23 +171,45 @@ fn the_observer_sees_every_iteration_and_can_stop_the_run() {
     let mut f1 = Benchmark::new(1, 1).unwrap();
     let mut seen = Vec::new();
     let mut o: Box<Swarm64> = Box::new(Dbo::new(DboParams::dbo(30)));
-    let out = run(&mut *o, &mut f1, Budget::evaluations(15_030), 1, &mut |p: &Progress<f64>| {
-        seen.push((p.iteration, p.evaluations, p.best.cost));
-        if p.iteration == 3 { Control::Stop } else { Control::Continue }
-    })
+    let out = run(
+        &mut *o,
+        &mut f1,
+        Budget::evaluations(15_030),
+        1,
+        &mut |p: &Progress<f64>| {
+            seen.push((p.iteration, p.evaluations, p.best.cost));
+            if p.iteration == 3 {
+                Control::Stop
+            } else {
+                Control::Continue
+            }
+        },
+    )
     .unwrap();
     assert_eq!(seen.len(), 4); // init + 3 iterations
     assert_eq!(seen[0].1, 30);
     assert_eq!(seen[3].1, 120);
-    assert!(seen.windows(2).all(|w| w[1].2 <= w[0].2), "best never worsens");
+    assert!(
+        seen.windows(2).all(|w| w[1].2 <= w[0].2),
+        "best never worsens"
+    );
     assert_eq!(out.reason, StopReason::Stopped);
     assert_eq!(out.evaluations, 120);
     assert_eq!(out.best.cost, seen[3].2);
     // An iteration cap ends the run early with the right reason.
     let mut o: Box<Swarm64> = Box::new(Dbo::new(DboParams::dbo(30)));
-    let budget = Budget { evaluations: 15_030, iterations: Some(10) };
-    let out = run(&mut *o, &mut f1, budget, 1, &mut |_: &Progress<f64>| Control::Continue).unwrap();
-    assert_eq!((out.iterations, out.evaluations, out.reason), (10, 330, StopReason::Iterations));
+    let budget = Budget {
+        evaluations: 15_030,
+        iterations: Some(10),
+    };
+    let out = run(&mut *o, &mut f1, budget, 1, &mut |_: &Progress<f64>| {
+        Control::Continue
+    })
+    .unwrap();
+    assert_eq!(
+        (out.iterations, out.evaluations, out.reason),
+        (10, 330, StopReason::Iterations)
+    );
 }
 
 #[test]

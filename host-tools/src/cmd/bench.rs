@@ -32,7 +32,11 @@ fn rate<P: Problem<f32>>(p: &mut P, secs: f64) -> f64 {
     let mut rng = Rng::new(12345);
     let dim = p.dim();
     let pts: Vec<Vec<f32>> = (0..256)
-        .map(|_| (0..dim).map(|j| rng.range(p.lower(j), p.upper(j))).collect())
+        .map(|_| {
+            (0..dim)
+                .map(|j| rng.range(p.lower(j), p.upper(j)))
+                .collect()
+        })
         .collect();
     let t0 = Instant::now();
     let mut n = 0u64;
@@ -48,14 +52,28 @@ fn rate<P: Problem<f32>>(p: &mut P, secs: f64) -> f64 {
 /// Runs `scarab bench`.
 pub fn run(a: BenchArgs) -> Result<()> {
     println!("cost evaluations per second (single thread, f32, random paths in the search box)");
-    println!("{:<8} {:<10} {:<20} {:>14}", "scenario", "encoding", "cost model", "evals/s");
+    println!(
+        "{:<8} {:<10} {:<20} {:>14}",
+        "scenario", "encoding", "cost model", "evals/s"
+    );
     for name in scarab_core::presets::NAMES {
         let owned = OwnedScenario::builtin(name)?;
         let sc = owned.scenario()?;
-        for kind in [CostKind::Paper, CostKind::PaperNormalization, CostKind::Weighted, CostKind::Spso] {
+        for kind in [
+            CostKind::Paper,
+            CostKind::PaperNormalization,
+            CostKind::Weighted,
+            CostKind::Spso,
+        ] {
             let mut p = PathProblem::new(&sc, owned.encoding, AnyCost::<f32>::new(kind, &sc, 30));
             let r = rate(&mut p, a.seconds);
-            println!("{:<8} {:<10} {:<20} {:>14.0}", name, encoding_name(owned.encoding), cost_name(kind), r);
+            println!(
+                "{:<8} {:<10} {:<20} {:>14.0}",
+                name,
+                encoding_name(owned.encoding),
+                cost_name(kind),
+                r
+            );
         }
     }
     if a.no_plans {
@@ -63,15 +81,32 @@ pub fn run(a: BenchArgs) -> Result<()> {
     }
     println!();
     println!("full runs (single thread, wall time)");
-    println!("{:<34} {:>10} {:>12} {:>14}", "run", "evals", "time (ms)", "best");
-    let runs: [(&str, &str, u64); 3] = [("spso", "dbo", 100_500), ("field", "dbo", 30_000), ("paper", "dbo", 30_000)];
+    println!(
+        "{:<34} {:>10} {:>12} {:>14}",
+        "run", "evals", "time (ms)", "best"
+    );
+    let runs: [(&str, &str, u64); 3] = [
+        ("spso", "dbo", 100_500),
+        ("field", "dbo", 30_000),
+        ("paper", "dbo", 30_000),
+    ];
     for (scen, algo, evals) in runs {
         let owned = OwnedScenario::builtin(scen)?;
         let sc = owned.scenario()?;
         let spec = AlgoSpec::parse(algo, &[])?;
-        let mut p = PathProblem::new(&sc, owned.encoding, AnyCost::<f32>::new(owned.cost, &sc, 30));
+        let mut p = PathProblem::new(
+            &sc,
+            owned.encoding,
+            AnyCost::<f32>::new(owned.cost, &sc, 30),
+        );
         let t0 = Instant::now();
-        let out = spec.run(30, &mut p, Budget::evaluations(evals), 1, &mut |_: &Progress<f32>| Control::Continue)?;
+        let out = spec.run(
+            30,
+            &mut p,
+            Budget::evaluations(evals),
+            1,
+            &mut |_: &Progress<f32>| Control::Continue,
+        )?;
         let ms = t0.elapsed().as_secs_f64() * 1e3;
         println!(
             "{:<34} {:>10} {:>12.1} {:>14.4}",
@@ -84,8 +119,17 @@ pub fn run(a: BenchArgs) -> Result<()> {
     let mut f1 = Benchmark::new(1, 1).expect("F1 exists");
     let spec = AlgoSpec::parse("dbo", &[])?;
     let t0 = Instant::now();
-    let out = spec.run::<f64, _>(30, &mut f1, Budget::evaluations(15_030), 1, &mut |_: &Progress<f64>| Control::Continue)?;
+    let out = spec.run::<f64, _>(
+        30,
+        &mut f1,
+        Budget::evaluations(15_030),
+        1,
+        &mut |_: &Progress<f64>| Control::Continue,
+    )?;
     let ms = t0.elapsed().as_secs_f64() * 1e3;
-    println!("{:<34} {:>10} {:>12.1} {:>14.3e}", "F1 D=30 dbo pop 30 seed 1 (f64)", out.evaluations, ms, out.best.cost);
+    println!(
+        "{:<34} {:>10} {:>12.1} {:>14.3e}",
+        "F1 D=30 dbo pop 30 seed 1 (f64)", out.evaluations, ms, out.best.cost
+    );
     Ok(())
 }

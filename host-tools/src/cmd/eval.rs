@@ -49,10 +49,15 @@ pub struct EvalArgs {
 pub fn read_waypoints(file: &std::path::Path) -> Result<Vec<[f64; 3]>> {
     let name = file.display();
     let text = fs::read_to_string(file).with_context(|| format!("cannot read {name}"))?;
-    let v: Value = serde_json::from_str(&text).with_context(|| format!("{name}: not valid JSON"))?;
-    let w = v.get("waypoints").with_context(|| format!("{name}: no \"waypoints\" key"))?;
+    let v: Value =
+        serde_json::from_str(&text).with_context(|| format!("{name}: not valid JSON"))?;
+    let w = v
+        .get("waypoints")
+        .with_context(|| format!("{name}: no \"waypoints\" key"))?;
     let num = |x: &Value, what: &str| -> Result<f64> {
-        let f = x.as_f64().with_context(|| format!("{name}: {what} is not a number"))?;
+        let f = x
+            .as_f64()
+            .with_context(|| format!("{name}: {what} is not a number"))?;
         if !f.is_finite() {
             bail!("{name}: {what} is not finite");
         }
@@ -63,7 +68,10 @@ pub fn read_waypoints(file: &std::path::Path) -> Result<Vec<[f64; 3]>> {
             .iter()
             .enumerate()
             .map(|(i, r)| {
-                let a = r.as_array().filter(|a| a.len() == 3).with_context(|| format!("{name}: waypoint {i} is not [x, y, z]"))?;
+                let a = r
+                    .as_array()
+                    .filter(|a| a.len() == 3)
+                    .with_context(|| format!("{name}: waypoint {i} is not [x, y, z]"))?;
                 Ok([num(&a[0], "x")?, num(&a[1], "y")?, num(&a[2], "z")?])
             })
             .collect::<Result<_>>()?,
@@ -85,17 +93,27 @@ pub fn read_waypoints(file: &std::path::Path) -> Result<Vec<[f64; 3]>> {
         _ => bail!("{name}: \"waypoints\" is neither an array nor an object"),
     };
     if out.is_empty() || out.len() > MAX_FREE_WAYPOINTS {
-        bail!("{name}: {} waypoints (1..={MAX_FREE_WAYPOINTS} allowed)", out.len());
+        bail!(
+            "{name}: {} waypoints (1..={MAX_FREE_WAYPOINTS} allowed)",
+            out.len()
+        );
     }
     Ok(out)
 }
 
 /// Evaluates `wps` on the scenario in scalar `F`.
-pub fn evaluate<F: Real>(sc: &scarab_core::scenario::Scenario<'_>, kind: CostKind, wps: &[[f64; 3]]) -> PlanRecord {
+pub fn evaluate<F: Real>(
+    sc: &scarab_core::scenario::Scenario<'_>,
+    kind: CostKind,
+    wps: &[[f64; 3]],
+) -> PlanRecord {
     let cost = AnyCost::<F>::new(kind, sc, 1);
     let names = cost.term_names();
     let mut problem = PathProblem::new(sc, sc_encoding(), cost);
-    let w: Vec<(F, F, F)> = wps.iter().map(|p| (F::from_f64(p[0]), F::from_f64(p[1]), F::from_f64(p[2]))).collect();
+    let w: Vec<(F, F, F)> = wps
+        .iter()
+        .map(|p| (F::from_f64(p[0]), F::from_f64(p[1]), F::from_f64(p[2])))
+        .collect();
     let (path, e) = problem.evaluate_waypoints(&w);
     PlanRecord::from_evaluation(&path, &e, names)
 }

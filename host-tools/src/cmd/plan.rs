@@ -83,8 +83,10 @@ pub fn plan(owned: &OwnedScenario, a: &PlanArgs, show_progress: bool) -> Result<
         bar.set_draw_target(ProgressDrawTarget::hidden());
     }
     bar.set_style(
-        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:32} {pos}/{len} evals  {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {bar:32} {pos}/{len} evals  {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let mut curve = Vec::new();
     let mut observe = |p: &Progress<f32>| {
@@ -112,7 +114,12 @@ pub fn plan(owned: &OwnedScenario, a: &PlanArgs, show_progress: bool) -> Result<
     r.pop = a.pop;
     r.evaluations = out.evaluations;
     r.iterations = out.iterations;
-    r.pareto = problem.archive.points().iter().map(|p| [p[0] as f64, p[1] as f64]).collect();
+    r.pareto = problem
+        .archive
+        .points()
+        .iter()
+        .map(|p| [p[0] as f64, p[1] as f64])
+        .collect();
     r.elapsed_ms = elapsed.as_secs_f64() * 1e3;
     Ok(Planned { record: r, curve })
 }
@@ -126,7 +133,10 @@ pub fn run(a: PlanArgs) -> Result<()> {
     let json = serde_json::to_string_pretty(r)?;
     let pj = a.out.join("plan.json");
     fs::write(&pj, &json).with_context(|| format!("cannot write {}", pj.display()))?;
-    let title = format!("Scarab plan: {} / {} / seed {}", r.scenario, r.algorithm, r.seed);
+    let title = format!(
+        "Scarab plan: {} / {} / seed {}",
+        r.scenario, r.algorithm, r.seed
+    );
     let svg = topview::draw(&owned, Some(r), &title)?;
     let ps = a.out.join("plan.svg");
     fs::write(&ps, svg).with_context(|| format!("cannot write {}", ps.display()))?;
@@ -139,6 +149,11 @@ pub fn run(a: PlanArgs) -> Result<()> {
     if a.json {
         println!("{}", serde_json::to_string(r)?);
     } else {
+        let (s, q) = (&owned.spec, &owned.quant);
+        println!(
+            "terrain {} x {} posts, {} {} cells, {:.2}..{:.2} m, quantized to {:.4} m steps (error <= {:.4} m)",
+            s.nx, s.ny, s.dx, owned.unit, q.min, q.max, q.scale, q.max_error
+        );
         print_summary(r, owned.unit);
         println!("wrote {}, {}, {}", pj.display(), ps.display(), pc.display());
     }

@@ -21,7 +21,9 @@ pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
     let mut dec = Decoder::new(r)
         .with_context(|| format!("{name}: not a TIFF file"))?
         .with_limits(tiff::decoder::Limits::unlimited());
-    let (cols, rows) = dec.dimensions().with_context(|| format!("{name}: no image dimensions"))?;
+    let (cols, rows) = dec
+        .dimensions()
+        .with_context(|| format!("{name}: no image dimensions"))?;
     if cols < 2 || rows < 2 {
         bail!("{name}: {cols} x {rows} pixels is too small for a terrain grid");
     }
@@ -29,25 +31,51 @@ pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
         Ok(Some(Value::Ascii(s))) => s.trim_matches(char::from(0)).trim().parse::<f64>().ok(),
         _ => None,
     };
-    let scale = dec.find_tag(Tag::ModelPixelScaleTag).ok().flatten().map(|v| v.into_f64_vec()).transpose()?;
-    let tie = dec.find_tag(Tag::ModelTiepointTag).ok().flatten().map(|v| v.into_f64_vec()).transpose()?;
-    let trans = dec.find_tag(Tag::ModelTransformationTag).ok().flatten().map(|v| v.into_f64_vec()).transpose()?;
-    let keys = dec.find_tag(Tag::GeoKeyDirectoryTag).ok().flatten().map(|v| v.into_u16_vec()).transpose()?;
+    let scale = dec
+        .find_tag(Tag::ModelPixelScaleTag)
+        .ok()
+        .flatten()
+        .map(|v| v.into_f64_vec())
+        .transpose()?;
+    let tie = dec
+        .find_tag(Tag::ModelTiepointTag)
+        .ok()
+        .flatten()
+        .map(|v| v.into_f64_vec())
+        .transpose()?;
+    let trans = dec
+        .find_tag(Tag::ModelTransformationTag)
+        .ok()
+        .flatten()
+        .map(|v| v.into_f64_vec())
+        .transpose()?;
+    let keys = dec
+        .find_tag(Tag::GeoKeyDirectoryTag)
+        .ok()
+        .flatten()
+        .map(|v| v.into_u16_vec())
+        .transpose()?;
     let (x_ul, y_ul, px, py) = match (scale, tie, trans) {
-        (Some(s), Some(t), _) if s.len() >= 2 && t.len() >= 6 => (t[3] - t[0] * s[0], t[4] + t[1] * s[1], s[0], s[1]),
+        (Some(s), Some(t), _) if s.len() >= 2 && t.len() >= 6 => {
+            (t[3] - t[0] * s[0], t[4] + t[1] * s[1], s[0], s[1])
+        }
         (_, _, Some(m)) if m.len() >= 16 => {
             if m[1].abs() > 1e-12 || m[4].abs() > 1e-12 {
                 bail!("{name}: rotated ModelTransformation is not supported");
             }
             (m[3], m[7], m[0], -m[5])
         }
-        _ => bail!("{name}: no georeferencing (ModelPixelScale + ModelTiepoint or ModelTransformation)"),
+        _ => bail!(
+            "{name}: no georeferencing (ModelPixelScale + ModelTiepoint or ModelTransformation)"
+        ),
     };
     if !(px.is_finite() && py.is_finite() && px > 0.0 && py > 0.0) {
         bail!("{name}: pixel size {px} x {py} is not positive");
     }
     let crs = crs_from_keys(keys.as_deref()).with_context(|| format!("{name}: unknown CRS"))?;
-    let img = dec.read_image().with_context(|| format!("{name}: cannot decode the raster"))?;
+    let img = dec
+        .read_image()
+        .with_context(|| format!("{name}: cannot decode the raster"))?;
     let n = cols as usize * rows as usize;
     let mut data: Vec<f32> = match img {
         DecodingResult::F32(v) => v,
@@ -61,7 +89,10 @@ pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
         _ => bail!("{name}: unsupported sample format"),
     };
     if data.len() != n {
-        bail!("{name}: {} samples for {cols} x {rows} pixels (more than one band?)", data.len());
+        bail!(
+            "{name}: {} samples for {cols} x {rows} pixels (more than one band?)",
+            data.len()
+        );
     }
     for h in &mut data {
         if !h.is_finite() || nodata.is_some_and(|nd| (*h as f64 - nd).abs() <= nd.abs() * 1e-6) {
@@ -106,8 +137,16 @@ fn crs_from_keys(keys: Option<&[u16]>) -> Result<Crs> {
     // writes for datums without an EPSG UTM code.
     if projected == Some(32767) {
         return match projection {
-            Some(p @ 16001..=16060) => Ok(Crs::Utm { zone: (p - 16000) as u8, south: false, epsg: None }),
-            Some(p @ 16101..=16160) => Ok(Crs::Utm { zone: (p - 16100) as u8, south: true, epsg: None }),
+            Some(p @ 16001..=16060) => Ok(Crs::Utm {
+                zone: (p - 16000) as u8,
+                south: false,
+                epsg: None,
+            }),
+            Some(p @ 16101..=16160) => Ok(Crs::Utm {
+                zone: (p - 16100) as u8,
+                south: true,
+                epsg: None,
+            }),
             Some(p) => bail!("user-defined projection {p} is not UTM"),
             None => bail!("user-defined projected CRS without a projection key"),
         };

@@ -57,18 +57,14 @@ impl Raster {
         if !(c >= 0.0 && r >= 0.0 && c <= (self.cols - 1) as f64 && r <= (self.rows - 1) as f64) {
             return f32::NAN;
         }
-        let (c0, r0) = ((c.floor() as usize).min(self.cols - 2), (r.floor() as usize).min(self.rows - 2));
+        let (c0, r0) = (
+            (c.floor() as usize).min(self.cols - 2),
+            (r.floor() as usize).min(self.rows - 2),
+        );
         let (fc, fr) = ((c - c0 as f64) as f32, (r - r0 as f64) as f32);
         let at = |cc: usize, rr: usize| self.data[rr * self.cols + cc];
         let top = at(c0, r0) + (at(c0 + 1, r0) - at(c0, r0)) * fc;
         let bottom = at(c0, r0 + 1) + (at(c0 + 1, r0 + 1) - at(c0, r0 + 1)) * fc;
         top + (bottom - top) * fr
-    }
-
-    /// Lowest and highest valid height.
-    pub fn range(&self) -> Option<(f32, f32)> {
-        let mut it = self.data.iter().copied().filter(|h| h.is_finite());
-        let first = it.next()?;
-        Some(it.fold((first, first), |(lo, hi), h| (lo.min(h), hi.max(h))))
     }
 }

@@ -26,7 +26,11 @@ impl Frame {
         let (l, t, w, h) = self.rect;
         let px = l + (x - x0) / (x1 - x0) * w;
         let fy = (y - y0) / (y1 - y0);
-        let py = if self.y_north { t + (1.0 - fy) * h } else { t + fy * h };
+        let py = if self.y_north {
+            t + (1.0 - fy) * h
+        } else {
+            t + fy * h
+        };
         (px, py)
     }
 
@@ -43,7 +47,8 @@ pub fn ramp(stops: &[(f64, [u8; 3])], t: f64) -> [u8; 3] {
         let ((a, ca), (b, cb)) = (w[0], w[1]);
         if t <= b {
             let f = if b > a { (t - a) / (b - a) } else { 0.0 };
-            return [0, 1, 2].map(|k| (ca[k] as f64 + (cb[k] as f64 - ca[k] as f64) * f).round() as u8);
+            return [0, 1, 2]
+                .map(|k| (ca[k] as f64 + (cb[k] as f64 - ca[k] as f64) * f).round() as u8);
         }
     }
     stops.last().map(|s| s.1).unwrap_or([0, 0, 0])
@@ -76,7 +81,11 @@ pub fn ticks(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     let span = (hi - lo).abs().max(1e-12);
     let raw = span / n.max(1) as f64;
     let mag = 10f64.powf(raw.log10().floor());
-    let step = [1.0, 2.0, 5.0, 10.0].iter().map(|m| m * mag).find(|s| *s >= raw).unwrap_or(10.0 * mag);
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * mag)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * mag);
     let mut v = (lo / step).ceil() * step;
     let mut out = Vec::new();
     while v <= hi + step * 1e-9 {

@@ -8,11 +8,20 @@ use super::{TERRAIN_RAMP, ramp};
 /// Renders `terrain` at `w x h` pixels, north up when `y_north`; returns PNG bytes.
 pub fn hillshade_png(terrain: &Terrain<'_>, w: usize, h: usize, y_north: bool) -> Result<Vec<u8>> {
     let s = terrain.spec();
-    let (x0, x1, y0, y1) = (s.x0 as f64, terrain.x_max() as f64, s.y0 as f64, terrain.y_max() as f64);
+    let (x0, x1, y0, y1) = (
+        s.x0 as f64,
+        terrain.x_max() as f64,
+        s.y0 as f64,
+        terrain.y_max() as f64,
+    );
     let mut z = vec![f64::NAN; w * h];
     for r in 0..h {
         let fy = (r as f64 + 0.5) / h as f64;
-        let y = if y_north { y1 - fy * (y1 - y0) } else { y0 + fy * (y1 - y0) };
+        let y = if y_north {
+            y1 - fy * (y1 - y0)
+        } else {
+            y0 + fy * (y1 - y0)
+        };
         for c in 0..w {
             let x = x0 + (c as f64 + 0.5) / w as f64 * (x1 - x0);
             z[r * w + c] = terrain.bilinear::<f64>(x, y).unwrap_or(f64::NAN);
@@ -21,7 +30,9 @@ pub fn hillshade_png(terrain: &Terrain<'_>, w: usize, h: usize, y_north: bool) -
     let (lo, hi) = z
         .iter()
         .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
     let span = (hi - lo).max(1e-6);
     // Pixel size in world units, so slopes are true slopes.
     let (pw, ph) = ((x1 - x0) / w as f64, (y1 - y0) / h as f64);
@@ -40,12 +51,15 @@ pub fn hillshade_png(terrain: &Terrain<'_>, w: usize, h: usize, y_north: bool) -
                 px.copy_from_slice(&[200, 200, 200]);
                 continue;
             }
-            let dzdx = (at(r as isize, c as isize + 1) - at(r as isize, c as isize - 1)) / (2.0 * pw);
+            let dzdx =
+                (at(r as isize, c as isize + 1) - at(r as isize, c as isize - 1)) / (2.0 * pw);
             // Page rows go south when y is north-up.
-            let dzdy = (at(r as isize - 1, c as isize) - at(r as isize + 1, c as isize)) / (2.0 * ph);
+            let dzdy =
+                (at(r as isize - 1, c as isize) - at(r as isize + 1, c as isize)) / (2.0 * ph);
             let slope = dzdx.hypot(dzdy).atan();
             let aspect = dzdy.atan2(-dzdx);
-            let shade = (alt.sin() * slope.cos() + alt.cos() * slope.sin() * (az - aspect).cos()).clamp(0.0, 1.0);
+            let shade = (alt.sin() * slope.cos() + alt.cos() * slope.sin() * (az - aspect).cos())
+                .clamp(0.0, 1.0);
             let base = ramp(&TERRAIN_RAMP, (v - lo) / span);
             let k = 0.45 + 0.55 * shade;
             for i in 0..3 {

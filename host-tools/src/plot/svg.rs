@@ -11,7 +11,10 @@ pub struct Svg {
 
 /// Escapes text for XML content and attributes.
 pub fn esc(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
 impl Svg {
@@ -22,7 +25,9 @@ impl Svg {
             width,
             height,
         };
-        s.raw(&format!(r#"<rect width="{width}" height="{height}" fill="white"/>"#));
+        s.raw(&format!(
+            r#"<rect width="{width}" height="{height}" fill="white"/>"#
+        ));
         s
     }
 

@@ -24,7 +24,11 @@ pub fn draw(sc: &OwnedScenario, plan: Option<&PlanRecord>, title: &str) -> Resul
     let s = t.spec();
     let extent = (s.x0 as f64, t.x_max() as f64, s.y0 as f64, t.y_max() as f64);
     let (ew, eh) = (extent.1 - extent.0, extent.3 - extent.2);
-    let (w, h) = if ew >= eh { (PLOT, PLOT * eh / ew) } else { (PLOT * ew / eh, PLOT) };
+    let (w, h) = if ew >= eh {
+        (PLOT, PLOT * eh / ew)
+    } else {
+        (PLOT * ew / eh, PLOT)
+    };
     let frame = Frame {
         extent,
         rect: (LEFT, TOP, w, h),
@@ -34,7 +38,10 @@ pub fn draw(sc: &OwnedScenario, plan: Option<&PlanRecord>, title: &str) -> Resul
     svg.text((LEFT, 28.0), 16.0, "start", title);
 
     // Terrain.
-    let (iw, ih) = ((w as usize).min(s.nx as usize * 2).max(2), (h as usize).min(s.ny as usize * 2).max(2));
+    let (iw, ih) = (
+        (w as usize).min(s.nx as usize * 2).max(2),
+        (h as usize).min(s.ny as usize * 2).max(2),
+    );
     let png = raster::hillshade_png(t, iw, ih, frame.y_north)?;
     svg.png(frame.rect, &png);
     contours(&mut svg, t, &frame);
@@ -42,7 +49,13 @@ pub fn draw(sc: &OwnedScenario, plan: Option<&PlanRecord>, title: &str) -> Resul
     // Threats.
     for (k, th) in core.threats().iter().enumerate() {
         let c = frame.map(th.x as f64, th.y as f64);
-        svg.circle(c, th.radius as f64 * frame.scale(), "rgba(220,30,30,0.22)", "#b00000", r#"stroke-width="1.5""#);
+        svg.circle(
+            c,
+            th.radius as f64 * frame.scale(),
+            "rgba(220,30,30,0.22)",
+            "#b00000",
+            r#"stroke-width="1.5""#,
+        );
         svg.text((c.0, c.1 + 4.0), 11.0, "middle", &format!("T{}", k + 1));
     }
 
@@ -87,14 +100,18 @@ fn contours(svg: &mut Svg, t: &Terrain<'_>, frame: &Frame) {
     let mut z = vec![f64::NAN; (n + 1) * (m + 1)];
     for j in 0..=m {
         for i in 0..=n {
-            z[j * (n + 1) + i] = t.bilinear::<f64>(gx(i).min(x1), gy(j).min(y1)).unwrap_or(f64::NAN);
+            z[j * (n + 1) + i] = t
+                .bilinear::<f64>(gx(i).min(x1), gy(j).min(y1))
+                .unwrap_or(f64::NAN);
         }
     }
     let (lo, hi) = z
         .iter()
         .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
-    if !(hi > lo) {
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
         return;
     }
     let levels = ticks(lo, hi, 10);
@@ -120,7 +137,10 @@ fn contours(svg: &mut Svg, t: &Terrain<'_>, frame: &Frame) {
                     }
                 }
                 for pair in cross.chunks_exact(2) {
-                    d.push_str(&format!("M{:.1} {:.1}L{:.1} {:.1}", pair[0].0, pair[0].1, pair[1].0, pair[1].1));
+                    d.push_str(&format!(
+                        "M{:.1} {:.1}L{:.1} {:.1}",
+                        pair[0].0, pair[0].1, pair[1].0, pair[1].1
+                    ));
                 }
             }
         }
@@ -147,8 +167,17 @@ fn axes(svg: &mut Svg, frame: &Frame, unit: &str) {
         svg.line((l - 5.0, py), (l, py), "black", 1.0);
         svg.text((l - 8.0, py + 4.0), 11.0, "end", &format!("{v}"));
     }
-    svg.text((l + w / 2.0, t + h + 38.0), 12.0, "middle", &format!("x ({unit}, east)"));
-    let lab = if frame.y_north { "y (north)" } else { "y (row index, grows south)" };
+    svg.text(
+        (l + w / 2.0, t + h + 38.0),
+        12.0,
+        "middle",
+        &format!("x ({unit}, east)"),
+    );
+    let lab = if frame.y_north {
+        "y (north)"
+    } else {
+        "y (row index, grows south)"
+    };
     svg.raw(&format!(
         r#"<text x="{:.1}" y="{:.1}" font-size="12" text-anchor="middle" font-family="sans-serif" transform="rotate(-90 {:.1} {:.1})">{lab} ({unit})</text>"#,
         l - 48.0,
@@ -158,7 +187,11 @@ fn axes(svg: &mut Svg, frame: &Frame, unit: &str) {
     ));
     // Scale bar: a nice length near a fifth of the width.
     let target = (x1 - x0) / 5.0;
-    let len = ticks(0.0, target, 1).last().copied().filter(|v| *v > 0.0).unwrap_or(target);
+    let len = ticks(0.0, target, 1)
+        .last()
+        .copied()
+        .filter(|v| *v > 0.0)
+        .unwrap_or(target);
     let px = len * frame.scale();
     let (bx, by) = (l + 12.0, t + h - 14.0);
     svg.raw(&format!(
@@ -170,11 +203,22 @@ fn axes(svg: &mut Svg, frame: &Frame, unit: &str) {
         by,
         px / 2.0
     ));
-    svg.text((bx + px / 2.0, by - 4.0), 11.0, "middle", &format!("{len} {unit}"));
+    svg.text(
+        (bx + px / 2.0, by - 4.0),
+        11.0,
+        "middle",
+        &format!("{len} {unit}"),
+    );
 }
 
 /// The legend to the right of the plot.
-fn legend(svg: &mut Svg, frame: &Frame, sc: &OwnedScenario, plan: Option<&PlanRecord>, agl: (f64, f64)) {
+fn legend(
+    svg: &mut Svg,
+    frame: &Frame,
+    sc: &OwnedScenario,
+    plan: Option<&PlanRecord>,
+    agl: (f64, f64),
+) {
     let x = frame.rect.0 + frame.rect.2 + 20.0;
     let mut y = frame.rect.1 + 10.0;
     svg.text((x, y), 13.0, "start", "height above ground");
@@ -182,7 +226,12 @@ fn legend(svg: &mut Svg, frame: &Frame, sc: &OwnedScenario, plan: Option<&PlanRe
     for k in 0..=5 {
         let f = k as f64 / 5.0;
         let v = agl.0 + f * (agl.1 - agl.0);
-        svg.line((x, y + 12.0), (x + 30.0, y + 12.0), &hex(ramp(&AGL_RAMP, f)), 4.0);
+        svg.line(
+            (x, y + 12.0),
+            (x + 30.0, y + 12.0),
+            &hex(ramp(&AGL_RAMP, f)),
+            4.0,
+        );
         svg.text((x + 38.0, y + 16.0), 11.0, "start", &format!("{v:.0} m"));
         y += 18.0;
     }
@@ -197,7 +246,11 @@ fn legend(svg: &mut Svg, frame: &Frame, sc: &OwnedScenario, plan: Option<&PlanRe
         let lines = [
             format!("{} / {}", p.algorithm, p.cost_model),
             format!("cost {:.2}", p.cost),
-            if p.feasible { "feasible".to_string() } else { format!("INFEASIBLE (V = {:.3})", p.violation) },
+            if p.feasible {
+                "feasible".to_string()
+            } else {
+                format!("INFEASIBLE (V = {:.3})", p.violation)
+            },
             format!("length {:.0} {}", p.length, sc.unit),
             match p.min_response_time_s {
                 Some(t) => format!("min response {t:.2} s"),

@@ -14,11 +14,16 @@ use crate::cost::Violations;
 use crate::cost::geometry::Legs;
 use crate::float::Real;
 use crate::path::{Path, PathPoint};
-use crate::terrain::Lookup;
 use crate::scenario::Scenario;
+use crate::terrain::Lookup;
 
 /// Fills the geometric kinds of `v` (all but response time and collisions).
-pub fn check<F: Real, const T: usize>(sc: &Scenario<'_, T>, path: &Path<F>, legs: &Legs<F>, v: &mut Violations<F>) {
+pub fn check<F: Real, const T: usize>(
+    sc: &Scenario<'_, T>,
+    path: &Path<F>,
+    legs: &Legs<F>,
+    v: &mut Violations<F>,
+) {
     let lim = &sc.params().limits;
     let band = F::from_f32(lim.z_max - lim.z_min);
     let (z_min, z_max) = (F::from_f32(lim.z_min), F::from_f32(lim.z_max));
@@ -60,7 +65,11 @@ pub fn check<F: Real, const T: usize>(sc: &Scenario<'_, T>, path: &Path<F>, legs
 
 /// Lowest and highest height above ground along the leg `a -> b`, exact for
 /// bilinear terrain (see the module docs).
-fn extremes_bilinear<F: Real, const T: usize>(sc: &Scenario<'_, T>, a: &PathPoint<F>, b: &PathPoint<F>) -> (F, F) {
+fn extremes_bilinear<F: Real, const T: usize>(
+    sc: &Scenario<'_, T>,
+    a: &PathPoint<F>,
+    b: &PathPoint<F>,
+) -> (F, F) {
     let t = sc.terrain();
     let spec = t.spec();
     let (za, zb) = (a.z_abs(), b.z_abs());
@@ -146,7 +155,10 @@ fn extremes_sampled<F: Real, const T: usize>(
     let (za, zb) = (a.z_abs(), b.z_abs());
     for s in 1..steps {
         let t = F::from_usize(s) * inv;
-        if let Some(g) = sc.terrain().height(lookup, a.x + (b.x - a.x) * t, a.y + (b.y - a.y) * t) {
+        if let Some(g) = sc
+            .terrain()
+            .height(lookup, a.x + (b.x - a.x) * t, a.y + (b.y - a.y) * t)
+        {
             let agl = za + (zb - za) * t - g;
             lo = lo.min(agl);
             hi = hi.max(agl);

@@ -146,7 +146,9 @@ impl<F: Real> AnyCost<F> {
     pub fn new<const T: usize>(kind: CostKind, sc: &Scenario<'_, T>, generation: usize) -> Self {
         match kind {
             CostKind::Paper => AnyCost::Paper(paper::PaperCost::fixed(sc)),
-            CostKind::PaperNormalization => AnyCost::Paper(paper::PaperCost::per_generation(sc, generation)),
+            CostKind::PaperNormalization => {
+                AnyCost::Paper(paper::PaperCost::per_generation(sc, generation))
+            }
             CostKind::Weighted => AnyCost::Weighted(weighted::WeightedCost::table1()),
             CostKind::Spso => AnyCost::Spso(spso::SpsoCost::default()),
         }

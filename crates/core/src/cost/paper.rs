@@ -78,7 +78,8 @@ impl<F: Real> PaperCost<F> {
         let p = sc.params();
         let dx = F::from_f32(p.goal.x - p.start.x);
         let dy = F::from_f32(p.goal.y - p.start.y);
-        let dz = F::from_f32((p.goal.z_agl + sc.goal_ground()) - (p.start.z_agl + sc.start_ground()));
+        let dz =
+            F::from_f32((p.goal.z_agl + sc.goal_ground()) - (p.start.z_agl + sc.start_ground()));
         let straight = (dx.sq() + dy.sq() + dz.sq()).sqrt().max(F::ONE);
         let band = F::from_f32(p.limits.z_max - p.limits.z_min);
         let threat_ref = (F::from_usize(sc.waypoints()) * band * F::from_f64(0.5)).max(F::ONE);
@@ -127,7 +128,11 @@ impl<F: Real> PaperCost<F> {
                     None => fixed,
                     Some(w) => core::array::from_fn(|k| {
                         let span = w.hi[k] - w.lo[k];
-                        if span > F::ZERO { (obj[k] - w.lo[k]) / span } else { F::ZERO }
+                        if span > F::ZERO {
+                            (obj[k] - w.lo[k]) / span
+                        } else {
+                            F::ZERO
+                        }
                     }),
                 };
                 if *seen == *size {

@@ -78,7 +78,10 @@ impl<F: Real> CostModel<F> for SpsoCost {
         // J1: 3D length over absolute altitudes.
         let mut j1 = F::ZERO;
         for w in pts.windows(2) {
-            j1 += ((w[1].x - w[0].x).sq() + (w[1].y - w[0].y).sq() + (w[1].z_abs() - w[0].z_abs()).sq()).sqrt();
+            j1 += ((w[1].x - w[0].x).sq()
+                + (w[1].y - w[0].y).sq()
+                + (w[1].z_abs() - w[0].z_abs()).sq())
+            .sqrt();
         }
         // J2: threats.
         let drone = F::from_f32(self.drone_size);
@@ -127,8 +130,12 @@ impl<F: Real> CostModel<F> for SpsoCost {
                 j += 1;
                 s2 = proj(j);
             }
-            let climb1 = (pts[i + 1].z_abs() - pts[i].z_abs()).atan2(s1.0.hypot(s1.1)).to_degrees();
-            let climb2 = (pts[i + 2].z_abs() - pts[i + 1].z_abs()).atan2(s2.0.hypot(s2.1)).to_degrees();
+            let climb1 = (pts[i + 1].z_abs() - pts[i].z_abs())
+                .atan2(s1.0.hypot(s1.1))
+                .to_degrees();
+            let climb2 = (pts[i + 2].z_abs() - pts[i + 1].z_abs())
+                .atan2(s2.0.hypot(s2.1))
+                .to_degrees();
             let cross = (s1.0 * s2.1 - s1.1 * s2.0).abs();
             let dot = s1.0 * s2.0 + s1.1 * s2.1;
             let turning = cross.atan2(dot).to_degrees().abs();
@@ -142,7 +149,10 @@ impl<F: Real> CostModel<F> for SpsoCost {
         }
         v.no_ground += F::from_usize(path.missing_ground as usize);
         let b = self.weights;
-        let cost = F::from_f32(b[0]) * j1 + F::from_f32(b[1]) * j2 + F::from_f32(b[2]) * j3 + F::from_f32(b[3]) * j4;
+        let cost = F::from_f32(b[0]) * j1
+            + F::from_f32(b[1]) * j2
+            + F::from_f32(b[2]) * j3
+            + F::from_f32(b[3]) * j4;
         let mut terms = [F::ZERO; MAX_TERMS];
         terms[..4].copy_from_slice(&[j1, j2, j3, j4]);
         Evaluation {

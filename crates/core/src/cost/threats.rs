@@ -33,7 +33,11 @@ pub struct ThreatReport<F> {
 }
 
 /// Computes the detection threat and response times of `path`.
-pub fn assess<F: Real, const T: usize>(sc: &Scenario<'_, T>, path: &Path<F>, legs: &Legs<F>) -> ThreatReport<F> {
+pub fn assess<F: Real, const T: usize>(
+    sc: &Scenario<'_, T>,
+    path: &Path<F>,
+    legs: &Legs<F>,
+) -> ThreatReport<F> {
     let dyn_ = &sc.params().dynamics;
     let t_min = F::from_f32(dyn_.t_min);
     let influence = F::from_f32(dyn_.influence);

@@ -68,7 +68,9 @@ impl<F: Real> CostModel<F> for WeightedCost {
             high / (n * band * F::from_f64(0.5)),
             smooth / ((n + F::ONE) * F::from_f32(lim.turn_max)),
         ];
-        let cost = (0..4).fold(F::ZERO, |acc, k| acc + F::from_f32(self.weights[k]) * scaled[k]);
+        let cost = (0..4).fold(F::ZERO, |acc, k| {
+            acc + F::from_f32(self.weights[k]) * scaled[k]
+        });
         let mut terms = [F::ZERO; MAX_TERMS];
         terms[..4].copy_from_slice(&[length, threat.detect, high, smooth]);
         Evaluation {

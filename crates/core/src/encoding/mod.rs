@@ -40,7 +40,12 @@ impl Encoding {
     }
 
     /// Decodes `x` into `path`.
-    pub fn decode<F: Real, const T: usize>(self, sc: &Scenario<'_, T>, x: &[F], path: &mut Path<F>) {
+    pub fn decode<F: Real, const T: usize>(
+        self,
+        sc: &Scenario<'_, T>,
+        x: &[F],
+        path: &mut Path<F>,
+    ) {
         match self {
             Encoding::Cartesian => cartesian::decode(sc, x, path),
             Encoding::Spherical => spherical::decode(sc, x, path),

@@ -24,7 +24,10 @@ pub fn bounds<F: Real, const T: usize>(sc: &Scenario<'_, T>, j: usize) -> (F, F)
     let dz = F::from_f32(p.goal.z_agl) - F::from_f32(p.start.z_agl);
     let range = F::from_f64(ANGLE_RANGE);
     match j / n {
-        0 => (F::ZERO, F::from_f64(2.0) * (dx.sq() + dy.sq() + dz.sq()).sqrt() / F::from_usize(n)),
+        0 => (
+            F::ZERO,
+            F::from_f64(2.0) * (dx.sq() + dy.sq() + dz.sq()).sqrt() / F::from_usize(n),
+        ),
         1 => (-range, range),
         _ => {
             let phi0 = dy.atan2(dx);
@@ -38,9 +41,18 @@ pub fn decode<F: Real, const T: usize>(sc: &Scenario<'_, T>, v: &[F], path: &mut
     let n = sc.waypoints();
     let p = sc.params();
     let (x0, x1, y0, y1) = sc.extent();
-    let (xl, xh, yl, yh) = (F::from_f32(x0), F::from_f32(x1), F::from_f32(y0), F::from_f32(y1));
+    let (xl, xh, yl, yh) = (
+        F::from_f32(x0),
+        F::from_f32(x1),
+        F::from_f32(y0),
+        F::from_f32(y1),
+    );
     let (zl, zh) = (F::from_f32(p.limits.z_min), F::from_f32(p.limits.z_max));
-    let (mut x, mut y, mut z) = (F::from_f32(p.start.x), F::from_f32(p.start.y), F::from_f32(p.start.z_agl));
+    let (mut x, mut y, mut z) = (
+        F::from_f32(p.start.x),
+        F::from_f32(p.start.y),
+        F::from_f32(p.start.z_agl),
+    );
     path.fill(sc, n, |i| {
         let (r, psi, phi) = (v[i], v[n + i], v[2 * n + i]);
         let horiz = r * psi.cos();

@@ -222,15 +222,28 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
         }
         let total = |m: u32| pop + (1..=m).map(|t| self.iteration_cost(t, m, dim)).sum::<u64>();
         // Cost grows with the iteration count: binary search the largest that fits.
-        let (mut lo, mut hi) = (0u32, ((evaluations - pop) / pop).min(u32::MAX as u64) as u32);
+        let (mut lo, mut hi) = (
+            0u32,
+            ((evaluations - pop) / pop).min(u32::MAX as u64) as u32,
+        );
         while lo < hi {
             let mid = lo + (hi - lo).div_ceil(2);
-            if total(mid) <= evaluations { lo = mid } else { hi = mid - 1 }
+            if total(mid) <= evaluations {
+                lo = mid
+            } else {
+                hi = mid - 1
+            }
         }
         lo
     }
 
-    fn init<Q: Problem<F>>(&mut self, p: &mut Q, ev: &mut Evaluator<F, D>, rng: &mut Rng, t_max: u32) -> bool {
+    fn init<Q: Problem<F>>(
+        &mut self,
+        p: &mut Q,
+        ev: &mut Evaluator<F, D>,
+        rng: &mut Rng,
+        t_max: u32,
+    ) -> bool {
         self.dim = p.dim();
         self.t_max = t_max.max(1);
         for j in 0..self.dim {
@@ -255,7 +268,13 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
         true
     }
 
-    fn step<Q: Problem<F>>(&mut self, p: &mut Q, ev: &mut Evaluator<F, D>, rng: &mut Rng, t: u32) -> bool {
+    fn step<Q: Problem<F>>(
+        &mut self,
+        p: &mut Q,
+        ev: &mut Evaluator<F, D>,
+        rng: &mut Rng,
+        t: u32,
+    ) -> bool {
         let pr = self.params;
         let (n_roll, n_breed, n_small, _) = pr.groups();
         let pop = pr.pop;
@@ -290,10 +309,16 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
             for i in 0..n_roll {
                 let mut x = self.px[i];
                 if straight {
-                    let a = if rng.uniform_f64() < pr.a_positive { F::ONE } else { -F::ONE };
+                    let a = if rng.uniform_f64() < pr.a_positive {
+                        F::ONE
+                    } else {
+                        -F::ONE
+                    };
                     let (k, b) = (F::from_f64(pr.k), F::from_f64(pr.b));
                     for j in 0..dim {
-                        x[j] = self.px[i][j] + b * (self.px[i][j] - worst[j]).abs() + a * k * self.xx[i][j];
+                        x[j] = self.px[i][j]
+                            + b * (self.px[i][j] - worst[j]).abs()
+                            + a * k * self.xx[i][j];
                     }
                 } else {
                     let deg = 1 + rng.below(180);
@@ -349,7 +374,10 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
             let mut x = [F::ZERO; D];
             for j in 0..dim {
                 let (b1, b2) = if st.spiral {
-                    (strategies::spiral(rng, spiral_i), strategies::spiral(rng, spiral_i))
+                    (
+                        strategies::spiral(rng, spiral_i),
+                        strategies::spiral(rng, spiral_i),
+                    )
                 } else {
                     (rng.uniform::<F>(), rng.uniform::<F>())
                 };
@@ -377,11 +405,20 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
 
         // Foraging (eq. 26 / 35).
         for i in n_roll + n_breed..n_roll + n_breed + n_small {
-            let c1: F = if st.spiral { strategies::spiral(rng, spiral_i) } else { rng.normal() };
+            let c1: F = if st.spiral {
+                strategies::spiral(rng, spiral_i)
+            } else {
+                rng.normal()
+            };
             let mut x = [F::ZERO; D];
             for j in 0..dim {
-                let c2: F = if st.spiral { strategies::spiral(rng, spiral_i) } else { rng.uniform() };
-                x[j] = self.px[i][j] + c1 * (self.px[i][j] - lbb[j]) + c2 * (self.px[i][j] - ubb[j]);
+                let c2: F = if st.spiral {
+                    strategies::spiral(rng, spiral_i)
+                } else {
+                    rng.uniform()
+                };
+                x[j] =
+                    self.px[i][j] + c1 * (self.px[i][j] - lbb[j]) + c2 * (self.px[i][j] - ubb[j]);
             }
             self.clamp(&mut x, &lb, &ub);
             self.x[i] = x;
@@ -400,7 +437,10 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
             let mut x = [F::ZERO; D];
             for j in 0..dim {
                 let g: F = rng.normal();
-                x[j] = best[j] + s_factor * g * ((self.px[i][j] - star[j]).abs() + (self.px[i][j] - best[j]).abs());
+                x[j] = best[j]
+                    + s_factor
+                        * g
+                        * ((self.px[i][j] - star[j]).abs() + (self.px[i][j] - best[j]).abs());
             }
             self.clamp(&mut x, &lb, &ub);
             self.x[i] = x;
@@ -438,7 +478,9 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
 
         // Dimension-by-dimension mutation of the best (eq. 39-40).
         if st.mutation {
-            let damp = (F::PI * F::from_f64(t as f64) / (F::from_f64(2.0) * F::from_f64(self.t_max as f64))).cos();
+            let damp = (F::PI * F::from_f64(t as f64)
+                / (F::from_f64(2.0) * F::from_f64(self.t_max as f64)))
+            .cos();
             for j in 0..dim {
                 let other = self.px[rng.below(pop)][j];
                 let mut x = self.best;

@@ -74,10 +74,16 @@ impl core::error::Error for OptimError {}
 impl core::fmt::Display for OptimError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
-            OptimError::DimensionTooLarge { capacity } => write!(f, "problem dimension exceeds the capacity of {capacity}"),
+            OptimError::DimensionTooLarge { capacity } => {
+                write!(f, "problem dimension exceeds the capacity of {capacity}")
+            }
             OptimError::EmptyProblem => f.write_str("problem has no dimensions"),
-            OptimError::PopulationTooLarge { capacity } => write!(f, "population exceeds the capacity of {capacity}"),
-            OptimError::PopulationTooSmall { minimum } => write!(f, "population must be at least {minimum}"),
+            OptimError::PopulationTooLarge { capacity } => {
+                write!(f, "population exceeds the capacity of {capacity}")
+            }
+            OptimError::PopulationTooSmall { minimum } => {
+                write!(f, "population must be at least {minimum}")
+            }
             OptimError::BadBounds => f.write_str("problem bounds are not finite or are reversed"),
             OptimError::BadParameter => f.write_str("an optimizer parameter is out of range"),
         }
@@ -158,9 +164,21 @@ pub trait Optimizer<F: Real, const D: usize> {
     fn iterations_for(&self, evaluations: u64, dim: usize) -> u32;
     /// Creates and evaluates the initial population; `t_max` is the planned
     /// number of iterations. Returns `false` when the budget ran out.
-    fn init<P: Problem<F>>(&mut self, p: &mut P, ev: &mut Evaluator<F, D>, rng: &mut Rng, t_max: u32) -> bool;
+    fn init<P: Problem<F>>(
+        &mut self,
+        p: &mut P,
+        ev: &mut Evaluator<F, D>,
+        rng: &mut Rng,
+        t_max: u32,
+    ) -> bool;
     /// Runs iteration `t` (1-based). Returns `false` when the budget ran out.
-    fn step<P: Problem<F>>(&mut self, p: &mut P, ev: &mut Evaluator<F, D>, rng: &mut Rng, t: u32) -> bool;
+    fn step<P: Problem<F>>(
+        &mut self,
+        p: &mut P,
+        ev: &mut Evaluator<F, D>,
+        rng: &mut Rng,
+        t: u32,
+    ) -> bool;
 }
 
 /// What the observer sees after each iteration.
@@ -223,7 +241,12 @@ pub struct Run<F: Real, O, const D: usize> {
 
 impl<F: Real, O: Optimizer<F, D>, const D: usize> Run<F, O, D> {
     /// Prepares a run of `optimizer` on `p` with `budget` and `seed`.
-    pub fn new<P: Problem<F>>(optimizer: O, p: &P, budget: Budget, seed: u64) -> Result<Self, OptimError> {
+    pub fn new<P: Problem<F>>(
+        optimizer: O,
+        p: &P,
+        budget: Budget,
+        seed: u64,
+    ) -> Result<Self, OptimError> {
         let dim = p.dim();
         if dim == 0 {
             return Err(OptimError::EmptyProblem);
@@ -261,7 +284,8 @@ impl<F: Real, O: Optimizer<F, D>, const D: usize> Run<F, O, D> {
         }
         let ok = if !self.started {
             self.started = true;
-            self.optimizer.init(p, &mut self.ev, &mut self.rng, self.t_max)
+            self.optimizer
+                .init(p, &mut self.ev, &mut self.rng, self.t_max)
         } else {
             self.t += 1;
             self.optimizer.step(p, &mut self.ev, &mut self.rng, self.t)
@@ -391,10 +415,22 @@ impl<F: Real, O: Optimizer<F, D> + ?Sized, const D: usize> Optimizer<F, D> for &
     fn iterations_for(&self, evaluations: u64, dim: usize) -> u32 {
         (**self).iterations_for(evaluations, dim)
     }
-    fn init<P: Problem<F>>(&mut self, p: &mut P, ev: &mut Evaluator<F, D>, rng: &mut Rng, t_max: u32) -> bool {
+    fn init<P: Problem<F>>(
+        &mut self,
+        p: &mut P,
+        ev: &mut Evaluator<F, D>,
+        rng: &mut Rng,
+        t_max: u32,
+    ) -> bool {
         (**self).init(p, ev, rng, t_max)
     }
-    fn step<P: Problem<F>>(&mut self, p: &mut P, ev: &mut Evaluator<F, D>, rng: &mut Rng, t: u32) -> bool {
+    fn step<P: Problem<F>>(
+        &mut self,
+        p: &mut P,
+        ev: &mut Evaluator<F, D>,
+        rng: &mut Rng,
+        t: u32,
+    ) -> bool {
         (**self).step(p, ev, rng, t)
     }
 }

@@ -97,7 +97,14 @@ pub fn qobl_count(p: &DboParams, t: u32, t_max: u32) -> usize {
 }
 
 /// Eq. 37: a point uniformly between the box centre and the opposite of `x`.
-pub fn quasi_opposite<F: Real, const D: usize>(x: &[F; D], lb: &[F; D], ub: &[F; D], dim: usize, rng: &mut Rng, out: &mut [F; D]) {
+pub fn quasi_opposite<F: Real, const D: usize>(
+    x: &[F; D],
+    lb: &[F; D],
+    ub: &[F; D],
+    dim: usize,
+    rng: &mut Rng,
+    out: &mut [F; D],
+) {
     let half = F::from_f64(0.5);
     for j in 0..dim {
         let c = (lb[j] + ub[j]) * half;
@@ -116,7 +123,12 @@ pub struct OffsetModel<F, const D: usize> {
 
 impl<F: Real, const D: usize> OffsetModel<F, D> {
     /// Fits the model to the better half of the personal bests `xs` (fitness `fs`).
-    pub fn fit<const P: usize>(xs: &[[F; D]; P], fs: &[Fitness<F>; P], pop: usize, dim: usize) -> Self {
+    pub fn fit<const P: usize>(
+        xs: &[[F; D]; P],
+        fs: &[Fitness<F>; P],
+        pop: usize,
+        dim: usize,
+    ) -> Self {
         let mut order = [0usize; P];
         for (i, o) in order.iter_mut().enumerate().take(pop) {
             *o = i;
@@ -152,7 +164,8 @@ impl<F: Real, const D: usize> OffsetModel<F, D> {
             trace += cov[r][r];
         }
         // Jitter: start near the scalar's resolution of the mean variance, grow 10x.
-        let scale = (trace / F::from_usize(dim.max(1))).max(F::from_f64(1e-300_f64.max(f64::MIN_POSITIVE)));
+        let scale =
+            (trace / F::from_usize(dim.max(1))).max(F::from_f64(1e-300_f64.max(f64::MIN_POSITIVE)));
         let mut jitter = scale * F::EPSILON * F::from_f64(16.0);
         let mut chol = cov;
         let mut ok = F::cholesky(&mut chol, dim);

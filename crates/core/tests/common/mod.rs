@@ -38,8 +38,16 @@ pub fn ridge(col: usize, extra: u16) -> Vec<u16> {
 /// Start (0, 0, 50 AGL) to goal (900, 0, 50), band 10-110 m, Table 1's dynamics.
 pub fn params(waypoints: u8) -> Params {
     Params {
-        start: Point { x: 0.0, y: 0.0, z_agl: 50.0 },
-        goal: Point { x: 900.0, y: 0.0, z_agl: 50.0 },
+        start: Point {
+            x: 0.0,
+            y: 0.0,
+            z_agl: 50.0,
+        },
+        goal: Point {
+            x: 900.0,
+            y: 0.0,
+            z_agl: 50.0,
+        },
         waypoints,
         limits: Limits {
             z_min: 10.0,

@@ -1,0 +1,236 @@
+//! End-to-end tests: run the `scarab` binary as a user would and check what it
+//! prints and writes.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn scarab(args: &[&str], cwd: Option<&std::path::Path>) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_scarab"));
+    c.args(args);
+    if let Some(d) = cwd {
+        c.current_dir(d);
+    }
+    c.output().expect("scarab runs")
+}
+
+fn json_of(o: &Output) -> Value {
+    assert!(
+        o.status.success(),
+        "scarab failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    serde_json::from_slice(&o.stdout).expect("one JSON object on stdout")
+}
+
+fn data(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../tests/data")
+        .join(name)
+}
+
+fn tmpdir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("scarab-e2e-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// The SPSO reference path, rewritten in the `"waypoints": [[x, y, z]]` form.
+fn spso_reference_path(dir: &std::path::Path) -> (PathBuf, Value) {
+    let r: Value =
+        serde_json::from_str(&std::fs::read_to_string(data("spso_reference_seed1.json")).unwrap())
+            .unwrap();
+    let w = &r["waypoints"];
+    let rows: Vec<Value> = (0..10)
+        .map(|i| serde_json::json!([w["x"][i], w["y"][i], w["z_rel"][i]]))
+        .collect();
+    let p = dir.join("P.json");
+    std::fs::write(&p, serde_json::json!({ "waypoints": rows }).to_string()).unwrap();
+    (p, r["expected"].clone())
+}
+
+#[test]
+fn spso_reference_vector_costs_4702_19_in_f32_and_f64() {
+    let dir = tmpdir("spso-ref");
+    let (p, want) = spso_reference_path(&dir);
+    for precision in ["f32", "f64"] {
+        let o = scarab(
+            &[
+                "eval",
+                "--scenario",
+                "spso",
+                "--path",
+                p.to_str().unwrap(),
+                "--json",
+                "--precision",
+                precision,
+            ],
+            None,
+        );
+        let v = json_of(&o);
+        let cost = v["cost"].as_f64().unwrap();
+        assert!((cost - 4702.19).abs() <= 0.01, "{precision}: cost {cost}");
+        assert!((cost - want["cost"].as_f64().unwrap()).abs() <= 0.01);
+        for k in ["J1", "J2", "J3", "J4"] {
+            let (got, exp) = (v["terms"][k].as_f64().unwrap(), want[k].as_f64().unwrap());
+            assert!((got - exp).abs() <= 0.01, "{precision} {k}: {got} vs {exp}");
+        }
+        assert_eq!(v["feasible"], Value::Bool(true));
+    }
+    // The object form of the reference file is accepted as it is.
+    let o = scarab(
+        &[
+            "eval",
+            "--scenario",
+            "spso",
+            "--path",
+            data("spso_reference_seed1.json").to_str().unwrap(),
+            "--json",
+        ],
+        None,
+    );
+    assert!((json_of(&o)["cost"].as_f64().unwrap() - 4702.19).abs() <= 0.01);
+}
+
+#[test]
+fn spso_dbo_plan_is_feasible_and_deterministic() {
+    let dir = tmpdir("spso-plan");
+    let args = [
+        "plan",
+        "--scenario",
+        "spso",
+        "--algo",
+        "dbo",
+        "--evals",
+        "100500",
+        "--seed",
+        "1",
+        "--json",
+        "--out",
+        dir.to_str().unwrap(),
+    ];
+    let mut a = json_of(&scarab(&args, None));
+    let mut b = json_of(&scarab(&args, None));
+    assert_eq!(a["feasible"], Value::Bool(true));
+    assert_eq!(a["evaluations"], Value::from(100500));
+    for k in [
+        "scenario",
+        "algorithm",
+        "seed",
+        "evaluations",
+        "feasible",
+        "cost",
+        "terms",
+        "violation",
+        "min_response_time_s",
+        "waypoints",
+        "elapsed_ms",
+    ] {
+        assert!(a.get(k).is_some(), "missing key {k}");
+    }
+    a.as_object_mut().unwrap().remove("elapsed_ms");
+    b.as_object_mut().unwrap().remove("elapsed_ms");
+    assert_eq!(a, b);
+    // A different seed gives a different plan.
+    let mut other = args;
+    other[8] = "2";
+    let c = json_of(&scarab(&other, None));
+    assert_ne!(a["waypoints"], c["waypoints"]);
+}
+
+#[test]
+fn plan_with_no_arguments_writes_a_feasible_plan_and_pictures() {
+    let dir = tmpdir("default");
+    let o = scarab(&["plan"], Some(&dir));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("FEASIBLE"), "{out}");
+    assert!(out.contains("minimum response time"));
+    let plan: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("out/plan.json")).unwrap()).unwrap();
+    assert_eq!(plan["feasible"], Value::Bool(true));
+    assert_eq!(plan["waypoints"].as_array().unwrap().len(), 10);
+    let svg = std::fs::read_to_string(dir.join("out/plan.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    assert!(svg.contains("data:image/png;base64,") && svg.contains("<polyline"));
+    // The plan's own waypoints evaluate to the plan's own cost.
+    let o = scarab(
+        &[
+            "eval",
+            "--scenario",
+            "field",
+            "--path",
+            dir.join("out/plan.json").to_str().unwrap(),
+            "--json",
+        ],
+        None,
+    );
+    let v = json_of(&o);
+    assert_eq!(v["cost"], plan["cost"]);
+}
+
+#[test]
+fn bad_inputs_get_clear_errors_not_panics() {
+    let dir = tmpdir("bad");
+    let write = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let cases = [
+        (
+            write("trunc.json", r#"{"waypoints": [[1, 2"#),
+            "not valid JSON",
+        ),
+        (
+            write("nokey.json", r#"{"points": []}"#),
+            "no \"waypoints\" key",
+        ),
+        (
+            write("nan.json", r#"{"waypoints": [["NaN", 2, 3]]}"#),
+            "not a number",
+        ),
+        (
+            write("short.json", r#"{"waypoints": [[1, 2]]}"#),
+            "is not [x, y, z]",
+        ),
+        (write("empty.json", r#"{"waypoints": []}"#), "0 waypoints"),
+    ];
+    for (p, msg) in &cases {
+        let o = scarab(
+            &["eval", "--scenario", "spso", "--path", p.to_str().unwrap()],
+            None,
+        );
+        assert!(!o.status.success());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains(msg) && err.contains(p.file_name().unwrap().to_str().unwrap()),
+            "{err}"
+        );
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    let o = scarab(&["plan", "--scenario", "moon"], None);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("unknown scenario 'moon'"));
+    let o = scarab(&["plan", "--pop", "2"], None);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("population must be at least 4"));
+    let o = scarab(&["plan", "--algo", "sgd"], None);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("unknown algorithm 'sgd'"));
+    // Off-grid waypoints are infeasible, not a crash.
+    let p = write("offgrid.json", r#"{"waypoints": [[-5000, 2, 150]]}"#);
+    let v = json_of(&scarab(
+        &[
+            "eval",
+            "--scenario",
+            "spso",
+            "--path",
+            p.to_str().unwrap(),
+            "--json",
+        ],
+        None,
+    ));
+    assert_eq!(v["feasible"], Value::Bool(false));
+    assert!(v["violations"]["no_ground"].as_f64().unwrap() > 0.0);
+}
