@@ -78,9 +78,9 @@ pub trait Real:
     fn round(self) -> Self;
     /// `true` unless NaN or infinite.
     fn is_finite(self) -> bool;
-    /// The smaller of two values (NaN-ignoring, as `libm::fmin`).
+    /// The smaller of two values (a NaN `o` is ignored).
     fn min(self, o: Self) -> Self;
-    /// The larger of two values (NaN-ignoring, as `libm::fmax`).
+    /// The larger of two values (a NaN `o` is ignored).
     fn max(self, o: Self) -> Self;
     /// Hypotenuse of the legs `self` and `o`.
     fn hypot(self, o: Self) -> Self {
@@ -121,7 +121,7 @@ pub trait Real:
 macro_rules! impl_real {
     ($t:ty, $sqrt:path, $sin:path, $cos:path, $tan:path, $atan2:path, $acos:path,
      $exp:path, $ln:path, $pow:path, $fabs:path, $floor:path, $round:path,
-     $fmin:path, $fmax:path, $pi:expr) => {
+     $pi:expr) => {
         impl Real for $t {
             const ZERO: Self = 0.0;
             const ONE: Self = 1.0;
@@ -183,7 +183,15 @@ macro_rules! impl_real {
             }
             #[inline]
             fn floor(self) -> Self {
-                $floor(self)
+                // Truncation is exact below 2^23 (f32; 2^52 for f64 still fits
+                // i64): this avoids a libm call in the terrain walk's inner loop
+                // and stays bit-exact everywhere.
+                if self.abs() < 8_388_608.0 {
+                    let t = (self as i64) as $t;
+                    if t > self { t - 1.0 } else { t }
+                } else {
+                    $floor(self)
+                }
             }
             #[inline]
             fn round(self) -> Self {
@@ -195,11 +203,13 @@ macro_rules! impl_real {
             }
             #[inline]
             fn min(self, o: Self) -> Self {
-                $fmin(self, o)
+                // Inline compare (libm's fmin is an out-of-line call); a NaN `o`
+                // is ignored as fmin would.
+                if o < self { o } else { self }
             }
             #[inline]
             fn max(self, o: Self) -> Self {
-                $fmax(self, o)
+                if o > self { o } else { self }
             }
             fn cholesky<const D: usize>(m: &mut [[Self; D]; D], n: usize) -> bool {
                 // Pad the unused block with the identity: the factor of
@@ -245,8 +255,6 @@ impl_real!(
     libm::fabsf,
     libm::floorf,
     libm::roundf,
-    libm::fminf,
-    libm::fmaxf,
     core::f32::consts::PI
 );
 impl_real!(
@@ -263,14 +271,27 @@ impl_real!(
     libm::fabs,
     libm::floor,
     libm::round,
-    libm::fmin,
-    libm::fmax,
     core::f64::consts::PI
 );
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn floor_matches_libm_on_both_sides_of_zero() {
+        for v in [
+            -2.5f32, -2.0, -0.5, -0.0, 0.0, 0.3, 1.0, 7.99, -1e-30, 1e9, -1e9,
+        ] {
+            assert_eq!(
+                Real::floor(v).to_bits() & 0x7fff_ffff,
+                libm::floorf(v).to_bits() & 0x7fff_ffff,
+                "{v}"
+            );
+        }
+        assert_eq!(Real::floor(-3.25f64), -4.0);
+        assert_eq!(Real::min(1.0f32, f32::NAN), 1.0);
+    }
 
     #[test]
     fn round_is_half_away_from_zero() {

@@ -155,6 +155,29 @@ impl<'a> Terrain<'a> {
         }
     }
 
+    /// The four post heights of cell `(i, j)` as `[h00, h10, h01, h11]`
+    /// (`h10` is the post east of `(i, j)`, `h01` the one north), or `None` when
+    /// the cell is off the grid or touches NODATA.
+    #[inline]
+    pub fn cell<F: Real>(&self, i: usize, j: usize) -> Option<[F; 4]> {
+        let nx = self.spec.nx as usize;
+        if i + 1 >= nx || j + 1 >= self.spec.ny as usize {
+            return None;
+        }
+        let k = j * nx + i;
+        let q = [
+            self.posts[k],
+            self.posts[k + 1],
+            self.posts[k + nx],
+            self.posts[k + nx + 1],
+        ];
+        if q.contains(&NODATA) {
+            return None;
+        }
+        let (o, sc) = (F::from_f32(self.spec.offset), F::from_f32(self.spec.scale));
+        Some(q.map(|c| o + F::from_f32(c as f32) * sc))
+    }
+
     /// Ground height at `(x, y)` with the given lookup; `None` off the grid or
     /// next to NODATA.
     #[inline]

@@ -82,7 +82,22 @@ impl Threat {
             return F::ZERO;
         }
         let t = ((z - F::from_f32(self.z)) / F::from_f32(self.half_height)).abs();
-        t.powf(F::from_f32(2.0 * self.exponent))
+        let e = 2.0 * self.exponent;
+        // Whole exponents (the usual f = 2, 4, 8) by repeated squaring: this is
+        // evaluated for every (leg, zone) pair, and powf dominates it otherwise.
+        if e == libm::floorf(e) && e <= 64.0 {
+            let (mut base, mut n, mut acc) = (t, e as u32, F::ONE);
+            while n > 0 {
+                if n & 1 == 1 {
+                    acc *= base;
+                }
+                base *= base;
+                n >>= 1;
+            }
+            acc
+        } else {
+            t.powf(F::from_f32(e))
+        }
     }
 
     /// The zone's horizontal radius at altitude `z`, 0 above or below it.

@@ -64,7 +64,8 @@ pub fn check<F: Real, const T: usize>(
 }
 
 /// Lowest and highest height above ground along the leg `a -> b`, exact for
-/// bilinear terrain (see the module docs).
+/// bilinear terrain (see the module docs). The leg is cut where it crosses grid
+/// lines; each piece lies in one cell, whose four posts are read once.
 fn extremes_bilinear<F: Real, const T: usize>(
     sc: &Scenario<'_, T>,
     a: &PathPoint<F>,
@@ -73,19 +74,21 @@ fn extremes_bilinear<F: Real, const T: usize>(
     let t = sc.terrain();
     let spec = t.spec();
     let (za, zb) = (a.z_abs(), b.z_abs());
-    let (hx, hy) = (b.x - a.x, b.y - a.y);
-    // Height above ground at leg parameter s; off-grid points are not the
-    // terrain check's business (the no-ground count covers the nodes).
-    let agl = |s: F| -> Option<F> {
-        let g = t.bilinear(a.x + hx * s, a.y + hy * s)?;
-        Some(za + (zb - za) * s - g)
-    };
-    // Grid coordinates of both ends, for the crossings.
-    let gx = |x: F| (x - F::from_f32(spec.x0)) / F::from_f32(spec.dx);
-    let gy = |y: F| (y - F::from_f32(spec.y0)) / F::from_f32(spec.dy);
-    let crossing = |g0: F, g1: F| -> (F, F) {
-        // (first crossing parameter, parameter step between crossings)
-        let d = g1 - g0;
+    let two = F::from_f64(2.0);
+    let half = F::from_f64(0.5);
+    // Grid coordinates of both ends.
+    let (idx, idy) = (F::ONE / F::from_f32(spec.dx), F::ONE / F::from_f32(spec.dy));
+    let (gxa, gya) = (
+        (a.x - F::from_f32(spec.x0)) * idx,
+        (a.y - F::from_f32(spec.y0)) * idy,
+    );
+    let (gxb, gyb) = (
+        (b.x - F::from_f32(spec.x0)) * idx,
+        (b.y - F::from_f32(spec.y0)) * idy,
+    );
+    let (dgx, dgy) = (gxb - gxa, gyb - gya);
+    // (first crossing parameter, parameter step between crossings) along one axis.
+    let crossing = |g0: F, d: F| -> (F, F) {
         if d > F::ZERO {
             (((g0.floor() + F::ONE) - g0) / d, F::ONE / d)
         } else if d < F::ZERO {
@@ -96,33 +99,46 @@ fn extremes_bilinear<F: Real, const T: usize>(
             (F::INFINITY, F::INFINITY)
         }
     };
-    let (mut tx, stepx) = crossing(gx(a.x), gx(b.x));
-    let (mut ty, stepy) = crossing(gy(a.y), gy(b.y));
+    let (mut tx, stepx) = crossing(gxa, dgx);
+    let (mut ty, stepy) = crossing(gya, dgy);
+    let (imax, jmax) = (spec.nx as usize - 2, spec.ny as usize - 2);
     let (mut lo, mut hi) = (a.z_agl.min(b.z_agl), a.z_agl.max(b.z_agl));
-    let (mut s0, mut g0) = (F::ZERO, a.z_agl);
-    let half = F::from_f64(0.5);
+    let mut s0 = F::ZERO;
     // A leg crosses at most nx + ny grid lines; the bound only guards rounding.
-    let max_cells = (spec.nx + spec.ny) as usize + 2;
-    for _ in 0..max_cells {
+    for _ in 0..(spec.nx + spec.ny) as usize + 2 {
         let s1 = tx.min(ty).min(F::ONE);
-        let g1 = if s1 >= F::ONE { Some(b.z_agl) } else { agl(s1) };
-        if let (Some(gm), Some(g1)) = (agl((s0 + s1) * half), g1) {
-            lo = lo.min(g1).min(gm);
-            hi = hi.max(g1).max(gm);
-            // The quadratic through (0, g0), (1/2, gm), (1, g1) on [s0, s1].
-            let qa = F::from_f64(2.0) * (g1 + g0 - F::from_f64(2.0) * gm);
-            let qb = g1 - g0 - qa;
-            if qa != F::ZERO {
-                let v = -qb / (F::from_f64(2.0) * qa);
-                if v > F::ZERO && v < F::ONE {
-                    let gv = g0 - qb * qb / (F::from_f64(4.0) * qa);
-                    lo = lo.min(gv);
-                    hi = hi.max(gv);
+        // The cell holding this piece, from its midpoint (robust at crossings).
+        let sm = (s0 + s1) * half;
+        let (gxm, gym) = (gxa + dgx * sm, gya + dgy * sm);
+        if gxm >= F::ZERO && gym >= F::ZERO {
+            // Non-negative, so truncation is the floor; clamp onto the last cell.
+            let ci = (gxm.to_f64() as usize).min(imax);
+            let cj = (gym.to_f64() as usize).min(jmax);
+            if let Some([h00, h10, h01, h11]) = t.cell::<F>(ci, cj) {
+                let (fi, fj) = (F::from_usize(ci), F::from_usize(cj));
+                // Ground along the piece: bilinear in (u, v), both linear in s.
+                let ground = |s: F| {
+                    let u = gxa + dgx * s - fi;
+                    let v = gya + dgy * s - fj;
+                    let south = h00 + (h10 - h00) * u;
+                    south + (h01 + (h11 - h01) * u - south) * v
+                };
+                let agl = |s: F| za + (zb - za) * s - ground(s);
+                let (g0, gm, g1) = (agl(s0), agl(sm), agl(s1));
+                lo = lo.min(g0).min(g1);
+                hi = hi.max(g0).max(g1);
+                // The quadratic through g0, gm, g1 on [s0, s1]: its vertex.
+                let qa = two * (g1 + g0 - two * gm);
+                let qb = g1 - g0 - qa;
+                if qa != F::ZERO {
+                    let v = -qb / (two * qa);
+                    if v > F::ZERO && v < F::ONE {
+                        let gv = g0 - qb * qb / (two * two * qa);
+                        lo = lo.min(gv);
+                        hi = hi.max(gv);
+                    }
                 }
             }
-            g0 = g1;
-        } else if let Some(g1) = g1 {
-            g0 = g1;
         }
         if s1 >= F::ONE {
             break;
