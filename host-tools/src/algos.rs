@@ -3,7 +3,11 @@
 use anyhow::{Result, bail};
 use scarab_core::float::Real;
 use scarab_core::optim::dbo::{Dbo, DboParams};
+use scarab_core::optim::de::{De, DeParams};
+use scarab_core::optim::gwo::Gwo;
+use scarab_core::optim::pso::{Pso, PsoParams};
 use scarab_core::optim::strategies::Strategies;
+use scarab_core::optim::woa::Woa;
 use scarab_core::optim::{Budget, Observer, Outcome, run};
 use scarab_core::problem::Problem;
 
@@ -13,7 +17,7 @@ pub const MAX_POP: usize = 512;
 pub const MAX_DIM: usize = 48;
 
 /// The names `--algo` accepts.
-pub const NAMES: [&str; 3] = ["dbo", "sdbo", "emsdbo"];
+pub const NAMES: [&str; 8] = ["dbo", "sdbo", "emsdbo", "pso", "spso", "gwo", "woa", "de"];
 
 /// An algorithm and its settings, parsed from the command line.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -26,15 +30,41 @@ pub struct AlgoSpec {
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Kind {
     Beetles(Strategies),
+    Pso,
+    Spso,
+    Gwo,
+    Woa,
+    De,
 }
 
 impl AlgoSpec {
+    /// Parses a name as `--algos` spells it: a plain name, or `emsdbo-S` for
+    /// EMSDBO without strategy `S` (the ablation).
+    pub fn parse_label(label: &str) -> Result<Self> {
+        match label.strip_prefix("emsdbo-") {
+            Some(w) => Self::parse("emsdbo", &[w.to_string()]),
+            None => Self::parse(label, &[]),
+        }
+    }
+
     /// Parses `name` with the strategies named in `without` switched off.
     pub fn parse(name: &str, without: &[String]) -> Result<Self> {
+        let peer = |label, kind| {
+            if without.is_empty() {
+                Ok(AlgoSpec { label, kind })
+            } else {
+                bail!("--without applies to emsdbo only")
+            }
+        };
         let base = match name {
             "dbo" => Strategies::NONE,
             "sdbo" => Strategies::SPIRAL_ONLY,
             "emsdbo" => Strategies::ALL,
+            "pso" => return peer("pso", Kind::Pso),
+            "spso" => return peer("spso", Kind::Spso),
+            "gwo" => return peer("gwo", Kind::Gwo),
+            "woa" => return peer("woa", Kind::Woa),
+            "de" => return peer("de", Kind::De),
             other => bail!("unknown algorithm '{other}' (known: {})", NAMES.join(", ")),
         };
         if !without.is_empty() && name != "emsdbo" {
@@ -80,6 +110,28 @@ impl AlgoSpec {
                     strategies: s,
                     ..DboParams::dbo(pop)
                 }));
+                run(&mut *o, p, budget, seed, observer)
+            }
+            Kind::Pso | Kind::Spso => {
+                let params = if self.kind == Kind::Pso {
+                    PsoParams::standard(pop)
+                } else {
+                    PsoParams::spso(pop)
+                };
+                let mut o: Box<Pso<F, MAX_POP, MAX_DIM>> = Box::new(Pso::new(params));
+                run(&mut *o, p, budget, seed, observer)
+            }
+            Kind::Gwo => {
+                let mut o: Box<Gwo<F, MAX_POP, MAX_DIM>> = Box::new(Gwo::new(pop));
+                run(&mut *o, p, budget, seed, observer)
+            }
+            Kind::Woa => {
+                let mut o: Box<Woa<F, MAX_POP, MAX_DIM>> = Box::new(Woa::new(pop));
+                run(&mut *o, p, budget, seed, observer)
+            }
+            Kind::De => {
+                let mut o: Box<De<F, MAX_POP, MAX_DIM>> =
+                    Box::new(De::new(DeParams::standard(pop)));
                 run(&mut *o, p, budget, seed, observer)
             }
         };

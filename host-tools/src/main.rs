@@ -12,6 +12,7 @@ mod plot;
 mod record;
 mod report;
 mod scenarios;
+mod stats;
 
 use std::process::ExitCode;
 
@@ -33,6 +34,8 @@ enum Command {
     Eval(cmd::eval::EvalArgs),
     /// Measure cost evaluations per second and the time of full plans.
     Bench(cmd::bench::BenchArgs),
+    /// Run algorithms x problems x seeds in parallel; write statistics and pictures.
+    Experiment(cmd::experiment::ExperimentArgs),
 }
 
 fn main() -> ExitCode {
@@ -41,6 +44,7 @@ fn main() -> ExitCode {
         Command::Plan(a) => cmd::plan::run(a),
         Command::Eval(a) => cmd::eval::run(a),
         Command::Bench(a) => cmd::bench::run(a),
+        Command::Experiment(a) => cmd::experiment::run(a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

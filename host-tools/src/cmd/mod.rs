@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod eval;
+pub mod experiment;
 pub mod plan;
 
 use anyhow::{Result, bail};

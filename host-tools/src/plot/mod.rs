@@ -4,6 +4,8 @@
 //! [`Frame`] maps world coordinates to the page with north up; [`raster`]
 //! shades terrain; [`topview`] draws a plan over it.
 
+pub mod curves;
+pub mod paths;
 pub mod raster;
 pub mod svg;
 pub mod topview;
@@ -69,6 +71,12 @@ pub const AGL_RAMP: [(f64, [u8; 3]); 4] = [
     (0.35, [253, 174, 97]),
     (0.65, [43, 131, 186]),
     (1.0, [94, 60, 153]),
+];
+
+/// Distinct colours for algorithms in one picture.
+pub const PALETTE: [&str; 10] = [
+    "#e41a1c", "#377eb8", "#4daf4a", "#984ea3", "#ff7f00", "#a65628", "#f781bf", "#17becf",
+    "#666666", "#bcbd22",
 ];
 
 /// `#rrggbb`.

@@ -59,6 +59,19 @@ impl Svg {
         );
     }
 
+    /// A closed, filled polygon.
+    pub fn polygon(&mut self, pts: &[(f64, f64)], fill: &str, stroke: &str, width: f64) {
+        let mut p = String::new();
+        for (x, y) in pts {
+            let _ = write!(p, "{x:.1},{y:.1} ");
+        }
+        let _ = writeln!(
+            self.body,
+            r#"<polygon points="{}" fill="{fill}" stroke="{stroke}" stroke-width="{width}"/>"#,
+            p.trim_end()
+        );
+    }
+
     /// A circle.
     pub fn circle(&mut self, c: (f64, f64), r: f64, fill: &str, stroke: &str, extra: &str) {
         let _ = writeln!(

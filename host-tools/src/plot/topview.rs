@@ -17,8 +17,9 @@ const TOP: f64 = 50.0;
 const RIGHT: f64 = 190.0;
 const BOTTOM: f64 = 60.0;
 
-/// Draws `plan` (or just the scenario when `None`) as an SVG document.
-pub fn draw(sc: &OwnedScenario, plan: Option<&PlanRecord>, title: &str) -> Result<String> {
+/// The page with terrain, contours, threats, start, goal and axes drawn, and
+/// the frame that maps world coordinates onto it.
+pub fn canvas(sc: &OwnedScenario, title: &str) -> Result<(Svg, Frame)> {
     let core = sc.scenario()?;
     let t = core.terrain();
     let s = t.spec();
@@ -36,8 +37,6 @@ pub fn draw(sc: &OwnedScenario, plan: Option<&PlanRecord>, title: &str) -> Resul
     };
     let mut svg = Svg::new(LEFT + w + RIGHT, TOP + h + BOTTOM);
     svg.text((LEFT, 28.0), 16.0, "start", title);
-
-    // Terrain.
     let (iw, ih) = (
         (w as usize).min(s.nx as usize * 2).max(2),
         (h as usize).min(s.ny as usize * 2).max(2),
@@ -45,8 +44,6 @@ pub fn draw(sc: &OwnedScenario, plan: Option<&PlanRecord>, title: &str) -> Resul
     let png = raster::hillshade_png(t, iw, ih, frame.y_north)?;
     svg.png(frame.rect, &png);
     contours(&mut svg, t, &frame);
-
-    // Threats.
     for (k, th) in core.threats().iter().enumerate() {
         let c = frame.map(th.x as f64, th.y as f64);
         svg.circle(
@@ -58,7 +55,23 @@ pub fn draw(sc: &OwnedScenario, plan: Option<&PlanRecord>, title: &str) -> Resul
         );
         svg.text((c.0, c.1 + 4.0), 11.0, "middle", &format!("T{}", k + 1));
     }
+    let st = frame.map(sc.params.start.x as f64, sc.params.start.y as f64);
+    let go = frame.map(sc.params.goal.x as f64, sc.params.goal.y as f64);
+    svg.circle(st, 7.0, "#1a9641", "black", r#"stroke-width="1.5""#);
+    svg.text((st.0 + 10.0, st.1 - 8.0), 13.0, "start", "start");
+    svg.raw(&format!(
+        r##"<rect x="{:.1}" y="{:.1}" width="13" height="13" fill="#d7191c" stroke="black" stroke-width="1.5"/>"##,
+        go.0 - 6.5,
+        go.1 - 6.5
+    ));
+    svg.text((go.0 + 10.0, go.1 - 8.0), 13.0, "start", "goal");
+    axes(&mut svg, &frame, sc.unit);
+    Ok((svg, frame))
+}
 
+/// Draws `plan` (or just the scenario when `None`) as an SVG document.
+pub fn draw(sc: &OwnedScenario, plan: Option<&PlanRecord>, title: &str) -> Result<String> {
+    let (mut svg, frame) = canvas(sc, title)?;
     // Path, each leg coloured by the mean height above ground of its ends.
     let lim = &sc.params.limits;
     let agl_span = (lim.z_min as f64, lim.z_max as f64);
@@ -74,18 +87,6 @@ pub fn draw(sc: &OwnedScenario, plan: Option<&PlanRecord>, title: &str) -> Resul
             svg.circle(*q, 3.5, "white", "black", "");
         }
     }
-    let st = frame.map(sc.params.start.x as f64, sc.params.start.y as f64);
-    let go = frame.map(sc.params.goal.x as f64, sc.params.goal.y as f64);
-    svg.circle(st, 7.0, "#1a9641", "black", r#"stroke-width="1.5""#);
-    svg.text((st.0 + 10.0, st.1 - 8.0), 13.0, "start", "start");
-    svg.raw(&format!(
-        r##"<rect x="{:.1}" y="{:.1}" width="13" height="13" fill="#d7191c" stroke="black" stroke-width="1.5"/>"##,
-        go.0 - 6.5,
-        go.1 - 6.5
-    ));
-    svg.text((go.0 + 10.0, go.1 - 8.0), 13.0, "start", "goal");
-
-    axes(&mut svg, &frame, sc.unit);
     legend(&mut svg, &frame, sc, plan, agl_span);
     Ok(svg.finish())
 }

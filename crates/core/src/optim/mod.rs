@@ -15,7 +15,11 @@
 //! or particles of dimension at most `D`.
 
 pub mod dbo;
+pub mod de;
+pub mod gwo;
+pub mod pso;
 pub mod strategies;
+pub mod woa;
 
 use crate::fitness::Fitness;
 use crate::float::Real;
