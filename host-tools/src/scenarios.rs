@@ -12,9 +12,11 @@ use scarab_core::presets::{self, Region};
 use scarab_core::scenario::{Params, Scenario};
 use scarab_core::terrain::{GridSpec, Quantization, Terrain, quantize};
 use scarab_core::threat::Threat;
-use serde::{Deserialize, Serialize};
 
-use crate::dem::{Crs, Raster, geotiff};
+use scarab_core::blob::{self, BlobHeader};
+pub use scarab_core::geo::Georef;
+
+use crate::dem::{Raster, geotiff};
 
 /// The bundled DEM (ChrismasTerrain.tif, BSD-2-clause, see `assets/README.md`).
 static CHRISTMAS_TIF: &[u8] = include_bytes!("../../assets/ChrismasTerrain.tif");
@@ -27,21 +29,6 @@ pub fn christmas() -> Result<&'static Raster> {
     }
     let r = geotiff::read(Cursor::new(CHRISTMAS_TIF), "assets/ChrismasTerrain.tif")?;
     Ok(CELL.get_or_init(|| r))
-}
-
-/// How world coordinates map to the CRS: `e = e0 + ex x`, `n = n0 + ny y`.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Georef {
-    /// The CRS of `(e, n)`.
-    pub crs: Crs,
-    /// Easting (or longitude) of world x = 0.
-    pub e0: f64,
-    /// CRS units per world unit along x.
-    pub ex: f64,
-    /// Northing (or latitude) of world y = 0.
-    pub n0: f64,
-    /// CRS units per world unit along y (negative when y grows southward).
-    pub ny: f64,
 }
 
 /// A scenario with owned terrain storage, the form the host passes around.
@@ -81,6 +68,69 @@ impl OwnedScenario {
     /// `true` when world y grows northward (the screen's top is the largest y).
     pub fn y_north(&self) -> bool {
         self.georef.is_none_or(|g| g.ny > 0.0)
+    }
+
+    /// The blob header of this scenario.
+    pub fn header(&self) -> Result<BlobHeader> {
+        let mut name = heapless::String::new();
+        for c in self.name.chars().take(32) {
+            if name.push(c).is_err() {
+                break;
+            }
+        }
+        let mut threats = heapless::Vec::new();
+        for t in &self.threats {
+            threats.push(*t).map_err(|_| {
+                anyhow::anyhow!(
+                    "scenario {}: more than {} threats",
+                    self.name,
+                    scarab_core::scenario::MAX_THREATS
+                )
+            })?;
+        }
+        Ok(BlobHeader {
+            name,
+            spec: self.spec,
+            params: self.params,
+            threats,
+            georef: self.georef,
+            cost: self.cost,
+            encoding: self.encoding,
+        })
+    }
+
+    /// The scenario as a blob (what `scarab scenario build` writes and the firmware loads).
+    pub fn to_blob(&self) -> Result<Vec<u8>> {
+        self.scenario()?;
+        let mut out = vec![0u8; blob::encoded_len_bound(self.spec.nx, self.spec.ny)];
+        let n = blob::encode(&self.header()?, &self.posts, &mut out)
+            .map_err(|e| anyhow::anyhow!("scenario {}: {e}", self.name))?;
+        out.truncate(n);
+        Ok(out)
+    }
+
+    /// Decodes a blob; `file` labels errors.
+    pub fn from_blob(bytes: &[u8], file: &str) -> Result<Self> {
+        let info = blob::peek(bytes).map_err(|e| anyhow::anyhow!("{file}: {e}"))?;
+        let mut posts = vec![0u16; info.posts()];
+        let (h, _) = blob::decode(bytes, &mut posts).map_err(|e| anyhow::anyhow!("{file}: {e}"))?;
+        let quant = quant_of(&h.spec, &posts);
+        Ok(OwnedScenario {
+            name: h.name.as_str().to_string(),
+            spec: h.spec,
+            posts,
+            params: h.params,
+            threats: h.threats.to_vec(),
+            quant,
+            georef: h.georef,
+            encoding: h.encoding,
+            cost: h.cost,
+            unit: if h.georef.is_some_and(|g| g.ex.abs() != 1.0) {
+                "px"
+            } else {
+                "m"
+            },
+        })
     }
 
     /// One of the built-in scenarios by name.
@@ -198,4 +248,21 @@ fn georef(dem: &Raster, region: &Region) -> Option<Georef> {
         n0,
         ny,
     })
+}
+
+/// The quantization facts of posts already quantized under `spec`.
+pub fn quant_of(spec: &GridSpec, posts: &[u16]) -> Quantization {
+    let valid = posts.iter().filter(|&&q| q != scarab_core::terrain::NODATA);
+    let (lo, hi) = valid.fold((u16::MAX, 0u16), |(a, b), &q| (a.min(q), b.max(q)));
+    Quantization {
+        scale: spec.scale,
+        offset: spec.offset,
+        min: spec.offset + lo as f32 * spec.scale,
+        max: spec.offset + hi as f32 * spec.scale,
+        max_error: spec.scale / 2.0,
+        nodata: posts
+            .iter()
+            .filter(|&&q| q == scarab_core::terrain::NODATA)
+            .count() as u32,
+    }
 }

@@ -36,6 +36,8 @@
 //! - [`optim`]: the evaluation-budgeted optimizer interface and the algorithms.
 //! - [`pareto`]: the non-dominated archive of the two objectives.
 //! - [`presets`]: the built-in scenarios as data.
+//! - [`blob`]: the self-checking scenario blob (magic, version, capacities,
+//!   CRC-32C) that files and the serial line carry; [`geo`]: its CRS.
 //!
 //! Capacities are type parameters (`Scenario<T>` threats, `Dbo<F, P, D>`
 //! beetles and dimensions) or constants ([`scenario::MAX_FREE_WAYPOINTS`]);
@@ -45,10 +47,12 @@
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod blob;
 pub mod cost;
 pub mod encoding;
 pub mod fitness;
 pub mod float;
+pub mod geo;
 pub mod optim;
 pub mod pareto;
 pub mod path;

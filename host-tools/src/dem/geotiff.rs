@@ -72,7 +72,8 @@ pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
     if !(px.is_finite() && py.is_finite() && px > 0.0 && py > 0.0) {
         bail!("{name}: pixel size {px} x {py} is not positive");
     }
-    let crs = crs_from_keys(keys.as_deref()).with_context(|| format!("{name}: unknown CRS"))?;
+    let (crs, epsg) =
+        crs_from_keys(keys.as_deref()).with_context(|| format!("{name}: unknown CRS"))?;
     let img = dec
         .read_image()
         .with_context(|| format!("{name}: cannot decode the raster"))?;
@@ -108,13 +109,14 @@ pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
         px,
         py,
         crs,
+        epsg,
     })
 }
 
 /// The CRS from a GeoKeyDirectory: UTM zones by EPSG code (WGS84 326xx/327xx,
 /// GDA94 MGA 283xx, NAD83 269xx north, or user-defined with a UTM projection
 /// key 160xx/161xx), WGS84 geographic (4326, or model type 2).
-fn crs_from_keys(keys: Option<&[u16]>) -> Result<Crs> {
+fn crs_from_keys(keys: Option<&[u16]>) -> Result<(Crs, Option<u16>)> {
     let Some(k) = keys else {
         bail!("no GeoKeyDirectory");
     };
@@ -137,25 +139,33 @@ fn crs_from_keys(keys: Option<&[u16]>) -> Result<Crs> {
     // writes for datums without an EPSG UTM code.
     if projected == Some(32767) {
         return match projection {
-            Some(p @ 16001..=16060) => Ok(Crs::Utm {
-                zone: (p - 16000) as u8,
-                south: false,
-                epsg: None,
-            }),
-            Some(p @ 16101..=16160) => Ok(Crs::Utm {
-                zone: (p - 16100) as u8,
-                south: true,
-                epsg: None,
-            }),
+            Some(p @ 16001..=16060) => Ok((
+                Crs::Utm {
+                    zone: (p - 16000) as u8,
+                    south: false,
+                },
+                None,
+            )),
+            Some(p @ 16101..=16160) => Ok((
+                Crs::Utm {
+                    zone: (p - 16100) as u8,
+                    south: true,
+                },
+                None,
+            )),
             Some(p) => bail!("user-defined projection {p} is not UTM"),
             None => bail!("user-defined projected CRS without a projection key"),
         };
     }
     if let Some(code) = projected {
-        let utm = |zone: u16, south: bool| Crs::Utm {
-            zone: zone as u8,
-            south,
-            epsg: Some(code),
+        let utm = |zone: u16, south: bool| {
+            (
+                Crs::Utm {
+                    zone: zone as u8,
+                    south,
+                },
+                Some(code),
+            )
         };
         return Ok(match code {
             32601..=32660 => utm(code - 32600, false),
@@ -166,7 +176,8 @@ fn crs_from_keys(keys: Option<&[u16]>) -> Result<Crs> {
         });
     }
     match (model_type, geographic) {
-        (_, Some(4326)) | (Some(2), None) => Ok(Crs::Geographic),
+        (_, Some(4326)) => Ok((Crs::Geographic, Some(4326))),
+        (Some(2), None) => Ok((Crs::Geographic, None)),
         (_, Some(code)) => bail!("geographic CRS EPSG:{code} is not WGS84"),
         _ => bail!("no projected or geographic CRS key"),
     }

@@ -6,27 +6,36 @@
 //! quantizing into a [`scarab_core::terrain::Terrain`] happen in
 //! [`crate::scenarios`].
 
+pub mod asc;
 pub mod geotiff;
+pub mod hgt;
 
-use serde::{Deserialize, Serialize};
+use std::path::Path;
 
-/// The coordinate reference system of a raster or scenario.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
-pub enum Crs {
-    /// UTM on the WGS84 ellipsoid (or a datum equal to it at this accuracy, as GDA94).
-    Utm {
-        /// Zone 1..=60.
-        zone: u8,
-        /// Southern hemisphere.
-        south: bool,
-        /// The EPSG code the file named, when it named one.
-        epsg: Option<u16>,
-    },
-    /// Geographic latitude/longitude in degrees (WGS84).
-    Geographic,
-    /// A local frame in metres with no known geodetic anchor.
-    Local,
+use anyhow::{Context, Result, bail};
+pub use scarab_core::geo::Crs;
+
+/// Reads a DEM file, choosing the reader by extension (and, for GeoTIFF, the
+/// magic bytes): `.tif`/`.tiff`, `.asc`, `.hgt`.
+pub fn read(path: &Path) -> Result<Raster> {
+    let name = path.display().to_string();
+    let bytes = std::fs::read(path).with_context(|| format!("cannot read {name}"))?;
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    let tiff_magic = bytes.starts_with(b"II*\0") || bytes.starts_with(b"MM\0*");
+    match ext.as_str() {
+        "tif" | "tiff" if tiff_magic => geotiff::read(std::io::Cursor::new(bytes), &name),
+        "tif" | "tiff" => bail!("{name}: not a TIFF file (bad magic bytes)"),
+        "asc" => asc::read(&bytes, &name),
+        "hgt" => hgt::read(&bytes, path, &name),
+        _ if tiff_magic => geotiff::read(std::io::Cursor::new(bytes), &name),
+        _ => bail!(
+            "{name}: unknown DEM format (known: GeoTIFF .tif, ESRI ASCII grid .asc, SRTM .hgt)"
+        ),
+    }
 }
 
 /// A grid of heights as read from a file.
@@ -48,6 +57,8 @@ pub struct Raster {
     pub py: f64,
     /// The CRS.
     pub crs: Crs,
+    /// The EPSG code the file named, when it named one.
+    pub epsg: Option<u16>,
 }
 
 impl Raster {
@@ -66,5 +77,63 @@ impl Raster {
         let top = at(c0, r0) + (at(c0 + 1, r0) - at(c0, r0)) * fc;
         let bottom = at(c0, r0 + 1) + (at(c0 + 1, r0 + 1) - at(c0, r0 + 1)) * fc;
         top + (bottom - top) * fr
+    }
+}
+
+impl Raster {
+    /// Lowest and highest valid height, or `None` when every post is missing.
+    pub fn range(&self) -> Option<(f32, f32)> {
+        let mut it = self.data.iter().copied().filter(|h| h.is_finite());
+        let first = it.next()?;
+        Some(it.fold((first, first), |(lo, hi), h| (lo.min(h), hi.max(h))))
+    }
+
+    /// Missing posts.
+    pub fn holes(&self) -> usize {
+        self.data.iter().filter(|h| !h.is_finite()).count()
+    }
+
+    /// Fills holes from their valid neighbours, ring by ring (the mean of the
+    /// valid 8-neighbours, repeated until none is left); returns how many were
+    /// filled. Does nothing when every post is missing.
+    pub fn fill_holes(&mut self) -> usize {
+        let (c, r) = (self.cols, self.rows);
+        let mut filled = 0;
+        if self.holes() == self.data.len() {
+            return 0;
+        }
+        loop {
+            let mut next = self.data.clone();
+            let mut changed = 0;
+            for y in 0..r {
+                for x in 0..c {
+                    if self.data[y * c + x].is_finite() {
+                        continue;
+                    }
+                    let (mut s, mut n) = (0.0f64, 0);
+                    for dy in -1i64..=1 {
+                        for dx in -1i64..=1 {
+                            let (xx, yy) = (x as i64 + dx, y as i64 + dy);
+                            if xx >= 0 && yy >= 0 && (xx as usize) < c && (yy as usize) < r {
+                                let v = self.data[yy as usize * c + xx as usize];
+                                if v.is_finite() {
+                                    s += v as f64;
+                                    n += 1;
+                                }
+                            }
+                        }
+                    }
+                    if n > 0 {
+                        next[y * c + x] = (s / n as f64) as f32;
+                        changed += 1;
+                    }
+                }
+            }
+            self.data = next;
+            filled += changed;
+            if changed == 0 {
+                return filled;
+            }
+        }
     }
 }

@@ -51,7 +51,9 @@ pub struct DboParams {
     /// Which EMSDBO strategies are on.
     pub strategies: Strategies,
     /// Share of the population that tries quasi-opposition at the first
-    /// iteration (`pop_max / pop` of eq. 38).
+    /// iteration (`pop_max / pop` of eq. 38). The paper gives no value; 1.0
+    /// measured better than 0.5 on `spso` (33,500 evaluations, 20 seeds, pop
+    /// 100: median 4735 against 4779).
     pub qobl_max_fraction: f64,
     /// Beetles that still try it at the last iteration (`pop_min`).
     pub qobl_min: usize,
@@ -75,7 +77,7 @@ impl DboParams {
             a_positive: 0.9,
             s: 0.5,
             strategies: Strategies::NONE,
-            qobl_max_fraction: 0.5,
+            qobl_max_fraction: 1.0,
             qobl_min: 1,
             ordered_breeding_bounds: false,
         }

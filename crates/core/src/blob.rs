@@ -1,0 +1,301 @@
+//! The scenario blob: one self-checking byte string that carries a scenario
+//! from the host to the firmware (over the serial line) or to a file.
+//!
+//! ```text
+//! 0   magic "SCRB"           4 bytes
+//! 4   format version         u8 (1)
+//! 5   kind                   u8 (1 = scenario)
+//! 6   reserved               2 bytes, zero
+//! 8   capacities it needs    nx u32, ny u32, threats u16, waypoints u8, reserved u8
+//! 20  header length          u32, bytes of the postcard header
+//! 24  posts length           u32, bytes (= 2 nx ny)
+//! 28  header                 postcard(BlobHeader)
+//! ..  posts                  nx ny little-endian u16, row-major
+//! end CRC-32C                u32 LE of every byte before it
+//! ```
+//!
+//! The fixed part is read first, so a receiver knows the storage a blob needs
+//! ([`peek`]) before it decodes anything, and refuses one that does not fit
+//! with [`BlobError::CapacityExceeded`] instead of failing half-way. Every
+//! value goes through [`Scenario::new`] after decoding: a blob that checks out
+//! byte-wise but holds a start underground is [`BlobError::Invalid`].
+
+use heapless::{String, Vec};
+use serde::{Deserialize, Serialize};
+
+use crate::cost::CostKind;
+use crate::encoding::Encoding;
+use crate::geo::Georef;
+use crate::scenario::{MAX_FREE_WAYPOINTS, MAX_THREATS, Params, Scenario, ScenarioError};
+use crate::terrain::{GridSpec, Terrain};
+use crate::threat::Threat;
+
+/// The four bytes every blob starts with.
+pub const MAGIC: [u8; 4] = *b"SCRB";
+/// The format version this code writes and reads.
+pub const VERSION: u8 = 1;
+/// Kind byte of a scenario blob.
+pub const KIND_SCENARIO: u8 = 1;
+/// Bytes of the fixed part before the header.
+pub const FIXED_LEN: usize = 28;
+/// Bytes of the trailing CRC.
+pub const CRC_LEN: usize = 4;
+/// Longest postcard header accepted.
+pub const MAX_HEADER_LEN: usize = 4096;
+
+const CRC: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISCSI);
+
+/// CRC-32C (Castagnoli) of `bytes`, the checksum of blobs and serial frames.
+pub fn crc32c(bytes: &[u8]) -> u32 {
+    CRC.checksum(bytes)
+}
+
+/// Everything in a scenario but its posts.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BlobHeader {
+    /// A name for reports.
+    pub name: String<32>,
+    /// Grid geometry and quantization.
+    pub spec: GridSpec,
+    /// Start, goal, limits, dynamics.
+    pub params: Params,
+    /// Threat zones.
+    pub threats: Vec<Threat, MAX_THREATS>,
+    /// Georeferencing of the world frame, when known.
+    pub georef: Option<Georef>,
+    /// The cost model the scenario is meant for.
+    pub cost: CostKind,
+    /// The encoding the scenario is meant for.
+    pub encoding: Encoding,
+}
+
+/// What the fixed part of a blob says.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct BlobInfo {
+    /// Posts along x.
+    pub nx: u32,
+    /// Posts along y.
+    pub ny: u32,
+    /// Threat zones.
+    pub threats: u16,
+    /// Free waypoints.
+    pub waypoints: u8,
+    /// Total length in bytes, CRC included.
+    pub len: usize,
+}
+
+impl BlobInfo {
+    /// Posts the blob's grid needs.
+    pub fn posts(&self) -> usize {
+        self.nx as usize * self.ny as usize
+    }
+}
+
+/// Why a blob was refused.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum BlobError {
+    /// Shorter than its fixed part or than the lengths it declares.
+    Truncated,
+    /// Longer than the lengths it declares.
+    TrailingBytes,
+    /// Does not start with `SCRB`.
+    BadMagic,
+    /// A format version this code does not know.
+    UnknownVersion(u8),
+    /// A kind this code does not know.
+    UnknownKind(u8),
+    /// The checksum does not match.
+    BadCrc,
+    /// Declared lengths disagree (posts length is not 2 nx ny, header too long).
+    BadLength,
+    /// Needs more storage than the receiver has.
+    CapacityExceeded {
+        /// What was exceeded.
+        what: Capacity,
+    },
+    /// The header does not decode, or disagrees with the fixed part.
+    Malformed,
+    /// The decoded scenario is not valid.
+    Invalid(ScenarioError),
+    /// The output buffer is too small (encoding).
+    BufferTooSmall,
+}
+
+/// The capacity a blob exceeded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Capacity {
+    /// DEM posts.
+    Posts,
+    /// Threat zones.
+    Threats,
+    /// Free waypoints.
+    Waypoints,
+}
+
+impl core::error::Error for BlobError {}
+
+impl core::fmt::Display for BlobError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            BlobError::Truncated => f.write_str("blob is truncated"),
+            BlobError::TrailingBytes => f.write_str("blob has bytes past its declared end"),
+            BlobError::BadMagic => f.write_str("not a Scarab blob (bad magic)"),
+            BlobError::UnknownVersion(v) => write!(f, "unknown blob format version {v}"),
+            BlobError::UnknownKind(k) => write!(f, "unknown blob kind {k}"),
+            BlobError::BadCrc => f.write_str("blob checksum (CRC-32C) does not match"),
+            BlobError::BadLength => f.write_str("blob lengths are inconsistent"),
+            BlobError::CapacityExceeded { what } => {
+                write!(f, "blob needs more {what:?} than this receiver holds")
+            }
+            BlobError::Malformed => f.write_str("blob header does not decode"),
+            BlobError::Invalid(e) => write!(f, "blob scenario is invalid: {e}"),
+            BlobError::BufferTooSmall => f.write_str("output buffer too small for the blob"),
+        }
+    }
+}
+
+fn u32_at(b: &[u8], at: usize) -> u32 {
+    u32::from_le_bytes([b[at], b[at + 1], b[at + 2], b[at + 3]])
+}
+
+/// Reads and checks the fixed part and the CRC of a complete blob.
+pub fn peek(bytes: &[u8]) -> Result<BlobInfo, BlobError> {
+    if bytes.len() < FIXED_LEN + CRC_LEN {
+        return Err(BlobError::Truncated);
+    }
+    if bytes[..4] != MAGIC {
+        return Err(BlobError::BadMagic);
+    }
+    if bytes[4] != VERSION {
+        return Err(BlobError::UnknownVersion(bytes[4]));
+    }
+    if bytes[5] != KIND_SCENARIO {
+        return Err(BlobError::UnknownKind(bytes[5]));
+    }
+    let (nx, ny) = (u32_at(bytes, 8), u32_at(bytes, 12));
+    let threats = u16::from_le_bytes([bytes[16], bytes[17]]);
+    let waypoints = bytes[18];
+    let (hlen, plen) = (u32_at(bytes, 20) as usize, u32_at(bytes, 24) as usize);
+    let posts = (nx as u64) * (ny as u64);
+    if hlen > MAX_HEADER_LEN || posts.checked_mul(2) != Some(plen as u64) {
+        return Err(BlobError::BadLength);
+    }
+    let len = FIXED_LEN + hlen + plen + CRC_LEN;
+    if bytes.len() < len {
+        return Err(BlobError::Truncated);
+    }
+    if bytes.len() > len {
+        return Err(BlobError::TrailingBytes);
+    }
+    let want = u32_at(bytes, len - CRC_LEN);
+    if crc32c(&bytes[..len - CRC_LEN]) != want {
+        return Err(BlobError::BadCrc);
+    }
+    Ok(BlobInfo {
+        nx,
+        ny,
+        threats,
+        waypoints,
+        len,
+    })
+}
+
+/// Decodes a blob, copying its posts into `posts` (which must hold at least
+/// `nx ny`), and validates the scenario it holds.
+pub fn decode<'p>(
+    bytes: &[u8],
+    posts: &'p mut [u16],
+) -> Result<(BlobHeader, Scenario<'p>), BlobError> {
+    let info = peek(bytes)?;
+    if info.posts() > posts.len() {
+        return Err(BlobError::CapacityExceeded {
+            what: Capacity::Posts,
+        });
+    }
+    if info.threats as usize > MAX_THREATS {
+        return Err(BlobError::CapacityExceeded {
+            what: Capacity::Threats,
+        });
+    }
+    if info.waypoints as usize > MAX_FREE_WAYPOINTS {
+        return Err(BlobError::CapacityExceeded {
+            what: Capacity::Waypoints,
+        });
+    }
+    let hlen = u32_at(bytes, 20) as usize;
+    let hbytes = &bytes[FIXED_LEN..FIXED_LEN + hlen];
+    let header: BlobHeader = match postcard::take_from_bytes::<BlobHeader>(hbytes) {
+        Ok((h, [])) => h,
+        _ => return Err(BlobError::Malformed),
+    };
+    if header.spec.nx != info.nx
+        || header.spec.ny != info.ny
+        || header.threats.len() != info.threats as usize
+        || header.params.waypoints != info.waypoints
+    {
+        return Err(BlobError::Malformed);
+    }
+    if header.georef.is_some_and(|g| !g.is_valid()) {
+        return Err(BlobError::Invalid(ScenarioError::NotFinite(
+            crate::scenario::Field::Limits,
+        )));
+    }
+    let n = info.posts();
+    let raw = &bytes[FIXED_LEN + hlen..FIXED_LEN + hlen + 2 * n];
+    for (q, b) in posts[..n].iter_mut().zip(raw.chunks_exact(2)) {
+        *q = u16::from_le_bytes([b[0], b[1]]);
+    }
+    let posts: &'p [u16] = &posts[..n];
+    let terrain = Terrain::new(header.spec, posts)
+        .map_err(|e| BlobError::Invalid(ScenarioError::Terrain(e)))?;
+    let sc = Scenario::new(terrain, header.params, &header.threats).map_err(BlobError::Invalid)?;
+    Ok((header, sc))
+}
+
+/// Encodes a scenario into `out`; returns the blob's length.
+pub fn encode(header: &BlobHeader, posts: &[u16], out: &mut [u8]) -> Result<usize, BlobError> {
+    let n = header.spec.nx as usize * header.spec.ny as usize;
+    if posts.len() != n {
+        return Err(BlobError::BadLength);
+    }
+    if out.len() < FIXED_LEN + CRC_LEN {
+        return Err(BlobError::BufferTooSmall);
+    }
+    let hlen = {
+        let room = &mut out[FIXED_LEN..];
+        let room_len = room.len().min(MAX_HEADER_LEN);
+        postcard::to_slice(header, &mut room[..room_len])
+            .map_err(|_| BlobError::BufferTooSmall)?
+            .len()
+    };
+    let len = FIXED_LEN + hlen + 2 * n + CRC_LEN;
+    if out.len() < len {
+        return Err(BlobError::BufferTooSmall);
+    }
+    out[..4].copy_from_slice(&MAGIC);
+    out[4] = VERSION;
+    out[5] = KIND_SCENARIO;
+    out[6..8].fill(0);
+    out[8..12].copy_from_slice(&header.spec.nx.to_le_bytes());
+    out[12..16].copy_from_slice(&header.spec.ny.to_le_bytes());
+    out[16..18].copy_from_slice(&(header.threats.len() as u16).to_le_bytes());
+    out[18] = header.params.waypoints;
+    out[19] = 0;
+    out[20..24].copy_from_slice(&(hlen as u32).to_le_bytes());
+    out[24..28].copy_from_slice(&((2 * n) as u32).to_le_bytes());
+    let at = FIXED_LEN + hlen;
+    for (i, q) in posts.iter().enumerate() {
+        out[at + 2 * i..at + 2 * i + 2].copy_from_slice(&q.to_le_bytes());
+    }
+    let crc = crc32c(&out[..len - CRC_LEN]);
+    out[len - CRC_LEN..len].copy_from_slice(&crc.to_le_bytes());
+    Ok(len)
+}
+
+/// The length [`encode`] needs for a header of at most `header_len` bytes.
+pub fn encoded_len_bound(nx: u32, ny: u32) -> usize {
+    FIXED_LEN + MAX_HEADER_LEN + 2 * nx as usize * ny as usize + CRC_LEN
+}

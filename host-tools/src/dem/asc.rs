@@ -1,0 +1,98 @@
+//! ESRI ASCII grids (`.asc`): a header of `key value` lines (`ncols`, `nrows`,
+//! `xllcorner` or `xllcenter`, `yllcorner` or `yllcenter`, `cellsize`,
+//! optional `NODATA_value`, keys in any case), then `nrows` rows of `ncols`
+//! numbers, north first. The format names no CRS: cell sizes below one are
+//! taken as degrees (WGS84 geographic), larger ones as a local metric frame.
+
+use anyhow::{Context, Result, bail};
+
+use super::{Crs, Raster};
+
+/// Parses an ESRI ASCII grid; `name` labels errors.
+pub fn read(bytes: &[u8], name: &str) -> Result<Raster> {
+    let text = std::str::from_utf8(bytes).with_context(|| format!("{name}: not a text file"))?;
+    let mut tokens = text.split_ascii_whitespace().peekable();
+    let (mut ncols, mut nrows, mut cell) = (None, None, None);
+    let (mut xll, mut yll, mut centre) = (None, None, false);
+    let mut nodata = None;
+    while let Some(t) = tokens.peek() {
+        if t.parse::<f64>().is_ok() {
+            break;
+        }
+        let key = tokens.next().unwrap_or_default().to_ascii_lowercase();
+        let val = tokens
+            .next()
+            .with_context(|| format!("{name}: header key '{key}' has no value"))?;
+        let num = || {
+            val.parse::<f64>()
+                .with_context(|| format!("{name}: header '{key}' value '{val}' is not a number"))
+        };
+        match key.as_str() {
+            "ncols" => ncols = Some(num()? as usize),
+            "nrows" => nrows = Some(num()? as usize),
+            "cellsize" => cell = Some(num()?),
+            "xllcorner" => xll = Some(num()?),
+            "yllcorner" => yll = Some(num()?),
+            "xllcenter" => {
+                xll = Some(num()?);
+                centre = true;
+            }
+            "yllcenter" => {
+                yll = Some(num()?);
+                centre = true;
+            }
+            "nodata_value" => nodata = Some(num()?),
+            other => bail!("{name}: unknown header key '{other}'"),
+        }
+    }
+    let (Some(c), Some(r), Some(cs), Some(x), Some(y)) = (ncols, nrows, cell, xll, yll) else {
+        bail!(
+            "{name}: header lacks one of ncols, nrows, cellsize, xllcorner/xllcenter, yllcorner/yllcenter"
+        );
+    };
+    if c < 2 || r < 2 {
+        bail!("{name}: {c} x {r} cells is too small for a terrain grid");
+    }
+    if !(cs.is_finite() && cs > 0.0) {
+        bail!("{name}: cellsize {cs} is not positive");
+    }
+    let mut data = Vec::with_capacity(c * r);
+    for (i, t) in tokens.enumerate() {
+        let v: f64 = t
+            .parse()
+            .with_context(|| format!("{name}: value {} ('{t}') is not a number", i + 1))?;
+        data.push(if !v.is_finite() || nodata == Some(v) {
+            f32::NAN
+        } else {
+            v as f32
+        });
+    }
+    if data.len() != c * r {
+        bail!(
+            "{name}: {} values for {c} x {r} cells (truncated or wrong size)",
+            data.len()
+        );
+    }
+    // Upper-left corner of the raster.
+    let (x_ul, y_ul) = if centre {
+        (x - cs / 2.0, y + (r as f64 - 0.5) * cs)
+    } else {
+        (x, y + r as f64 * cs)
+    };
+    let crs = if cs < 1.0 {
+        Crs::Geographic
+    } else {
+        Crs::Local
+    };
+    Ok(Raster {
+        cols: c,
+        rows: r,
+        data,
+        x_ul,
+        y_ul,
+        px: cs,
+        py: cs,
+        crs,
+        epsg: None,
+    })
+}

@@ -1,0 +1,122 @@
+//! Latitude/longitude from and to UTM (WGS84), by Krüger's series (accurate to
+//! well under a millimetre within a zone), and the world-to-geographic mapping
+//! of a scenario.
+
+use anyhow::{Result, bail};
+use scarab_core::geo::{Crs, Georef};
+
+const A: f64 = 6_378_137.0;
+const F: f64 = 1.0 / 298.257_223_563;
+const K0: f64 = 0.9996;
+const FALSE_E: f64 = 500_000.0;
+const FALSE_N_SOUTH: f64 = 10_000_000.0;
+
+fn series() -> (f64, [f64; 3], [f64; 3]) {
+    let n = F / (2.0 - F);
+    let a_big = A / (1.0 + n) * (1.0 + n * n / 4.0 + n.powi(4) / 64.0);
+    let alpha = [
+        n / 2.0 - 2.0 * n * n / 3.0 + 5.0 * n.powi(3) / 16.0,
+        13.0 * n * n / 48.0 - 3.0 * n.powi(3) / 5.0,
+        61.0 * n.powi(3) / 240.0,
+    ];
+    let beta = [
+        n / 2.0 - 2.0 * n * n / 3.0 + 37.0 * n.powi(3) / 96.0,
+        n * n / 48.0 + n.powi(3) / 15.0,
+        17.0 * n.powi(3) / 480.0,
+    ];
+    (a_big, alpha, beta)
+}
+
+fn central_meridian(zone: u8) -> f64 {
+    (zone as f64 * 6.0 - 183.0).to_radians()
+}
+
+/// UTM `(easting, northing)` of `(lat, lon)` in degrees, in `zone`.
+pub fn to_utm(lat: f64, lon: f64, zone: u8, south: bool) -> (f64, f64) {
+    let (a_big, alpha, _) = series();
+    let n = F / (2.0 - F);
+    let phi = lat.to_radians();
+    let lam = lon.to_radians() - central_meridian(zone);
+    let c = 2.0 * n.sqrt() / (1.0 + n);
+    let t = (phi.sin().atanh() - c * (c * phi.sin()).atanh()).sinh();
+    let xi = t.atan2(lam.cos());
+    let eta = (lam.sin() / (1.0 + t * t).sqrt()).atanh();
+    let (mut e, mut nn) = (eta, xi);
+    for (j, a) in alpha.iter().enumerate() {
+        let k = 2.0 * (j + 1) as f64;
+        e += a * (k * xi).cos() * (k * eta).sinh();
+        nn += a * (k * xi).sin() * (k * eta).cosh();
+    }
+    let easting = FALSE_E + K0 * a_big * e;
+    let northing = K0 * a_big * nn + if south { FALSE_N_SOUTH } else { 0.0 };
+    (easting, northing)
+}
+
+/// `(lat, lon)` in degrees of a UTM point.
+pub fn from_utm(easting: f64, northing: f64, zone: u8, south: bool) -> (f64, f64) {
+    let (a_big, _, beta) = series();
+    let n = F / (2.0 - F);
+    let xi = (northing - if south { FALSE_N_SOUTH } else { 0.0 }) / (K0 * a_big);
+    let eta = (easting - FALSE_E) / (K0 * a_big);
+    let (mut xp, mut ep) = (xi, eta);
+    for (j, b) in beta.iter().enumerate() {
+        let k = 2.0 * (j + 1) as f64;
+        xp -= b * (k * xi).sin() * (k * eta).cosh();
+        ep -= b * (k * xi).cos() * (k * eta).sinh();
+    }
+    let chi = (xp.sin() / ep.cosh()).asin();
+    // Conformal to geodetic latitude by Newton iteration on the exact relation.
+    let e2 = F * (2.0 - F);
+    let ecc = e2.sqrt();
+    let mut phi = chi;
+    for _ in 0..8 {
+        let s = phi.sin();
+        let f = ((1.0 + s) / (1.0 - s)).ln() / 2.0 - ecc * ((1.0 + ecc * s) / (1.0 - ecc * s)).ln() / 2.0 - chi.tan().asinh();
+        let df = (1.0 - e2) / ((1.0 - e2 * s * s) * phi.cos());
+        phi -= f / df;
+    }
+    let _ = n;
+    let lam = ep.sinh().atan2(xp.cos());
+    (phi.to_degrees(), (central_meridian(zone) + lam).to_degrees())
+}
+
+/// `(lat, lon)` of world `(x, y)` under `g`.
+pub fn world_to_latlon(g: &Georef, x: f64, y: f64) -> Result<(f64, f64)> {
+    let (e, n) = g.to_crs(x, y);
+    match g.crs {
+        Crs::Utm { zone, south } => Ok(from_utm(e, n, zone, south)),
+        Crs::Geographic => Ok((n, e)),
+        Crs::Local => bail!("the scenario has a local frame with no geographic anchor"),
+    }
+}
+
+/// World `(x, y)` of `(lat, lon)` under `g`.
+pub fn latlon_to_world(g: &Georef, lat: f64, lon: f64) -> Result<(f64, f64)> {
+    match g.crs {
+        Crs::Utm { zone, south } => {
+            let (e, n) = to_utm(lat, lon, zone, south);
+            Ok(g.to_world(e, n))
+        }
+        Crs::Geographic => Ok(g.to_world(lon, lat)),
+        Crs::Local => bail!("the scenario has a local frame with no geographic anchor"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn utm_round_trips_and_matches_a_known_point() {
+        // Christmas Island DEM corner, GDA94 / MGA 48 (= WGS84 at this accuracy).
+        let (lat, lon) = from_utm(566_710.0, 8_842_640.0, 48, true);
+        assert!((lat + 10.4687).abs() < 1e-3 && (lon - 105.6116).abs() < 1e-3, "{lat} {lon}");
+        let (e, n) = to_utm(lat, lon, 48, true);
+        assert!((e - 566_710.0).abs() < 1e-6 && (n - 8_842_640.0).abs() < 1e-6);
+        // Mt Washington, zone 19 N: 44.2706 N, 71.3033 W.
+        let (e, n) = to_utm(44.2706, -71.3033, 19, false);
+        let (la, lo) = from_utm(e, n, 19, false);
+        assert!((la - 44.2706).abs() < 1e-10 && (lo + 71.3033).abs() < 1e-10);
+        assert!((e - 316_400.0).abs() < 1500.0 && (n - 4_904_600.0).abs() < 1500.0, "{e} {n}");
+    }
+}
