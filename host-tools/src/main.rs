@@ -8,9 +8,12 @@
 mod algos;
 mod cmd;
 mod dem;
+mod export;
+mod geo;
 mod plot;
 mod record;
 mod report;
+mod scenario_file;
 mod scenarios;
 mod stats;
 
@@ -36,6 +39,14 @@ enum Command {
     Bench(cmd::bench::BenchArgs),
     /// Run algorithms x problems x seeds in parallel; write statistics and pictures.
     Experiment(cmd::experiment::ExperimentArgs),
+    /// Build and inspect scenario blobs.
+    #[command(subcommand)]
+    Scenario(cmd::scenario::ScenarioCommand),
+    /// Export a plan as a mission (QGroundControl, Mission Planner, GeoJSON, CSV).
+    Export(cmd::export::ExportArgs),
+    /// Import DEM files.
+    #[command(subcommand)]
+    Dem(cmd::dem::DemCommand),
 }
 
 fn main() -> ExitCode {
@@ -45,6 +56,9 @@ fn main() -> ExitCode {
         Command::Eval(a) => cmd::eval::run(a),
         Command::Bench(a) => cmd::bench::run(a),
         Command::Experiment(a) => cmd::experiment::run(a),
+        Command::Dem(c) => cmd::dem::run(c),
+        Command::Export(a) => cmd::export::run(a),
+        Command::Scenario(c) => cmd::scenario::run(c),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

@@ -62,6 +62,12 @@ pub struct PlanRecord {
     pub path: Vec<PointRecord>,
     /// Non-dominated `(f_oil, f_threat)` pairs seen during the search.
     pub pareto: Vec<[f64; 2]>,
+    /// Threat zones `(x, y, radius)`, for exports and pictures.
+    #[serde(default)]
+    pub threats: Vec<[f64; 3]>,
+    /// World to CRS, so the plan can be given in latitude/longitude.
+    #[serde(default)]
+    pub georef: Option<scarab_core::geo::Georef>,
     /// Wall time of the run, milliseconds.
     pub elapsed_ms: f64,
 }
@@ -113,6 +119,8 @@ impl PlanRecord {
                 })
                 .collect(),
             pareto: Vec::new(),
+            threats: Vec::new(),
+            georef: None,
             elapsed_ms: 0.0,
         }
     }

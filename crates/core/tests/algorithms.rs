@@ -17,6 +17,11 @@ use scarab_core::testfns::Benchmark;
 const P: usize = 40;
 const D: usize = 30;
 
+/// Runs one configured algorithm: `(problem, evaluations, seed) -> outcome`.
+type RunFn = Box<dyn FnMut(&mut Watched, u64, u64) -> Outcome<f64, D>>;
+/// Makes a fresh [`RunFn`].
+type Maker = Box<dyn Fn() -> RunFn>;
+
 /// Counts evaluations and out-of-bounds components.
 struct Watched {
     inner: Benchmark,
@@ -45,13 +50,8 @@ impl Problem<f64> for Watched {
     }
 }
 
-fn algorithms() -> Vec<(
-    &'static str,
-    Box<dyn Fn() -> Box<dyn FnMut(&mut Watched, u64, u64) -> Outcome<f64, D>>>,
-)> {
-    fn mk<O: Optimizer<f64, D> + 'static>(
-        f: impl Fn() -> O + 'static,
-    ) -> Box<dyn Fn() -> Box<dyn FnMut(&mut Watched, u64, u64) -> Outcome<f64, D>>> {
+fn algorithms() -> Vec<(&'static str, Maker)> {
+    fn mk<O: Optimizer<f64, D> + 'static>(f: impl Fn() -> O + 'static) -> Maker {
         Box::new(move || {
             let mut o = Box::new(f());
             Box::new(move |p: &mut Watched, evals: u64, seed: u64| {

@@ -1,9 +1,12 @@
 //! One module per subcommand, plus the options they share.
 
 pub mod bench;
+pub mod dem;
 pub mod eval;
 pub mod experiment;
+pub mod export;
 pub mod plan;
+pub mod scenario;
 
 use anyhow::{Result, bail};
 use clap::ValueEnum;
@@ -72,13 +75,20 @@ pub fn encoding_name(e: Encoding) -> &'static str {
     }
 }
 
-/// A built-in scenario by name (scenario files come with the blob format).
+/// A built-in scenario by name, a scenario file (`.toml`) or a blob.
 pub fn load_scenario(name: &str) -> Result<OwnedScenario> {
     if scarab_core::presets::NAMES.contains(&name) {
         return OwnedScenario::builtin(name);
     }
-    if std::path::Path::new(name).exists() {
-        bail!("{name}: scenario files are not supported yet (built-in: spso, paper, field)");
+    let path = std::path::Path::new(name);
+    if path.exists() {
+        if path.extension().is_some_and(|e| e == "toml") {
+            return crate::scenario_file::load(path);
+        }
+        let bytes = std::fs::read(path).map_err(|e| anyhow::anyhow!("cannot read {name}: {e}"))?;
+        return OwnedScenario::from_blob(&bytes, name);
     }
-    bail!("unknown scenario '{name}' (built-in: spso, paper, field)")
+    bail!(
+        "unknown scenario '{name}' (built-in: spso, paper, field; or a .toml file or .scarab blob)"
+    )
 }

@@ -49,7 +49,7 @@ pub struct PlanArgs {
     /// Cost model (default: the scenario's).
     #[arg(long, value_enum)]
     pub cost: Option<CostArg>,
-    /// Directory for plan.json, plan.svg and convergence.csv.
+    /// Directory for plan.json, plan.svg, plan-3d.svg, plan-profile.svg and convergence.csv.
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
     /// Print the plan record as one JSON object instead of the summary.
@@ -121,6 +121,12 @@ pub fn plan(owned: &OwnedScenario, a: &PlanArgs, show_progress: bool) -> Result<
         .map(|p| [p[0] as f64, p[1] as f64])
         .collect();
     r.elapsed_ms = elapsed.as_secs_f64() * 1e3;
+    r.threats = owned
+        .threats
+        .iter()
+        .map(|t| [t.x as f64, t.y as f64, t.radius as f64])
+        .collect();
+    r.georef = owned.georef;
     Ok(Planned { record: r, curve })
 }
 
@@ -140,6 +146,15 @@ pub fn run(a: PlanArgs) -> Result<()> {
     let svg = topview::draw(&owned, Some(r), &title)?;
     let ps = a.out.join("plan.svg");
     fs::write(&ps, svg).with_context(|| format!("cannot write {}", ps.display()))?;
+    let p3 = a.out.join("plan-3d.svg");
+    fs::write(
+        &p3,
+        crate::plot::paths::perspective(&owned, &[(r.algorithm.clone(), r.clone())])?,
+    )
+    .with_context(|| format!("cannot write {}", p3.display()))?;
+    let pp = a.out.join("plan-profile.svg");
+    fs::write(&pp, crate::plot::profile::draw(&owned, r)?)
+        .with_context(|| format!("cannot write {}", pp.display()))?;
     let mut csv = String::from("evaluations,best_cost,best_violation\n");
     for (e, c, v) in &planned.curve {
         csv.push_str(&format!("{e},{c},{v}\n"));
@@ -155,7 +170,14 @@ pub fn run(a: PlanArgs) -> Result<()> {
             s.nx, s.ny, s.dx, owned.unit, q.min, q.max, q.scale, q.max_error
         );
         print_summary(r, owned.unit);
-        println!("wrote {}, {}, {}", pj.display(), ps.display(), pc.display());
+        println!(
+            "wrote {}, {}, {}, {}, {}",
+            pj.display(),
+            ps.display(),
+            p3.display(),
+            pp.display(),
+            pc.display()
+        );
     }
     Ok(())
 }

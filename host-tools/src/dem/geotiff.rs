@@ -19,7 +19,7 @@ const PROJECTION: u16 = 3074;
 /// Reads a single-band GeoTIFF from `r`; `name` labels errors.
 pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
     let mut dec = Decoder::new(r)
-        .with_context(|| format!("{name}: not a TIFF file"))?
+        .with_context(|| format!("{name}: cannot read the TIFF structure (truncated or corrupt)"))?
         .with_limits(tiff::decoder::Limits::unlimited());
     let (cols, rows) = dec
         .dimensions()

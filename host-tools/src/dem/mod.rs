@@ -8,6 +8,7 @@
 
 pub mod asc;
 pub mod geotiff;
+pub mod grid;
 pub mod hgt;
 
 use std::path::Path;
@@ -81,13 +82,6 @@ impl Raster {
 }
 
 impl Raster {
-    /// Lowest and highest valid height, or `None` when every post is missing.
-    pub fn range(&self) -> Option<(f32, f32)> {
-        let mut it = self.data.iter().copied().filter(|h| h.is_finite());
-        let first = it.next()?;
-        Some(it.fold((first, first), |(lo, hi), h| (lo.min(h), hi.max(h))))
-    }
-
     /// Missing posts.
     pub fn holes(&self) -> usize {
         self.data.iter().filter(|h| !h.is_finite()).count()

@@ -6,6 +6,7 @@
 
 pub mod curves;
 pub mod paths;
+pub mod profile;
 pub mod raster;
 pub mod svg;
 pub mod topview;

@@ -1,0 +1,170 @@
+//! `scarab dem import`: read a DEM file (GeoTIFF, ESRI ASCII grid, SRTM .hgt),
+//! crop, resample, fill holes, quantize, report, and save it as a `.dem` file
+//! that scenario files can name.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, Subcommand};
+use scarab_core::blob::crc32c;
+use scarab_core::geo::{Crs, Georef};
+use scarab_core::terrain::{GridSpec, Quantization};
+use serde::{Deserialize, Serialize};
+
+use crate::dem::{self, grid};
+
+/// `scarab dem` subcommands.
+#[derive(Subcommand, Debug)]
+pub enum DemCommand {
+    /// Import a DEM file into a quantized planning grid.
+    Import(ImportArgs),
+}
+
+/// Options of `scarab dem import`.
+#[derive(Args, Debug)]
+pub struct ImportArgs {
+    /// GeoTIFF (.tif), ESRI ASCII grid (.asc) or SRTM tile (.hgt).
+    pub file: PathBuf,
+    /// Crop window X0,Y0,X1,Y1 in the file's CRS units (degrees for geographic files).
+    #[arg(long, value_delimiter = ',')]
+    pub crop: Option<Vec<f64>>,
+    /// Resample to NX,NY posts.
+    #[arg(long, value_delimiter = ',', conflicts_with = "cell")]
+    pub resample: Option<Vec<usize>>,
+    /// Resample to this cell size in metres.
+    #[arg(long)]
+    pub cell: Option<f64>,
+    /// Output file (a Scarab .dem).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+const DEM_MAGIC: [u8; 4] = *b"SCDM";
+const DEM_VERSION: u8 = 1;
+
+/// A quantized grid on disk.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct DemFile {
+    /// Geometry and quantization.
+    pub spec: GridSpec,
+    /// World to CRS.
+    pub georef: Georef,
+    /// Quantization report.
+    pub quant: Quantization,
+    /// Posts, row-major, row 0 south.
+    pub posts: Vec<u16>,
+}
+
+impl DemFile {
+    /// Serializes with magic, version and CRC-32C.
+    pub fn to_bytes(&self) -> Result<Vec<u8>> {
+        let mut out = DEM_MAGIC.to_vec();
+        out.push(DEM_VERSION);
+        out.extend(postcard::to_allocvec(self)?);
+        let crc = crc32c(&out);
+        out.extend(crc.to_le_bytes());
+        Ok(out)
+    }
+
+    /// Reads what [`DemFile::to_bytes`] wrote; `name` labels errors.
+    pub fn from_bytes(b: &[u8], name: &str) -> Result<Self> {
+        if b.len() < 9 || b[..4] != DEM_MAGIC {
+            bail!("{name}: not a Scarab .dem file");
+        }
+        if b[4] != DEM_VERSION {
+            bail!("{name}: unknown .dem version {}", b[4]);
+        }
+        let (body, crc) = b.split_at(b.len() - 4);
+        if crc32c(body).to_le_bytes() != crc {
+            bail!("{name}: checksum does not match (corrupt or truncated)");
+        }
+        let d: DemFile = postcard::from_bytes(&body[5..])
+            .with_context(|| format!("{name}: malformed .dem body"))?;
+        if d.posts.len() != d.spec.nx as usize * d.spec.ny as usize {
+            bail!("{name}: post count does not match the grid size");
+        }
+        Ok(d)
+    }
+}
+
+/// A one-line description of a CRS.
+pub fn crs_text(c: &Crs) -> String {
+    match c {
+        Crs::Utm { zone, south } => {
+            format!("UTM zone {zone} {}", if *south { "south" } else { "north" })
+        }
+        Crs::Geographic => "WGS84 geographic".into(),
+        Crs::Local => "local metric frame (no geodetic anchor)".into(),
+    }
+}
+
+/// Imports `file` as `a` says.
+pub fn import(file: &Path, o: &grid::GridOptions) -> Result<(dem::Raster, grid::Grid)> {
+    let r = dem::read(file)?;
+    let g = grid::build(&r, o, &file.display().to_string())?;
+    Ok((r, g))
+}
+
+/// Runs `scarab dem ...`.
+pub fn run(c: DemCommand) -> Result<()> {
+    let DemCommand::Import(a) = c;
+    if a.crop.as_ref().is_some_and(|v| v.len() != 4) {
+        bail!("--crop takes four numbers: X0,Y0,X1,Y1");
+    }
+    if a.resample.as_ref().is_some_and(|v| v.len() != 2) {
+        bail!("--resample takes two numbers: NX,NY");
+    }
+    let o = grid::GridOptions {
+        crop: a.crop.map(|v| [v[0], v[1], v[2], v[3]]),
+        resample: a.resample.map(|v| (v[0], v[1])),
+        cell: a.cell,
+    };
+    let (r, g) = import(&a.file, &o)?;
+    let name = a.file.display();
+    println!(
+        "{name}: {} x {} pixels, {} holes, CRS {}{}",
+        r.cols,
+        r.rows,
+        r.holes(),
+        crs_text(&r.crs),
+        r.epsg.map(|e| format!(" (EPSG:{e})")).unwrap_or_default()
+    );
+    let q = &g.quant;
+    println!(
+        "grid: {} x {} posts, {:.2} x {:.2} m cells, elevation {:.2}..{:.2} m, CRS {}",
+        g.spec.nx,
+        g.spec.ny,
+        g.spec.dx,
+        g.spec.dy,
+        q.min,
+        q.max,
+        crs_text(&g.georef.crs)
+    );
+    println!(
+        "origin (south-west post): {:.3}, {:.3}",
+        g.georef.e0, g.georef.n0
+    );
+    println!(
+        "quantization: u16, scale {:.6} m, offset {:.3} m, error bound {:.6} m (measured max {:.6} m)",
+        q.scale,
+        q.offset,
+        q.scale / 2.0,
+        q.max_error
+    );
+    if g.filled > 0 {
+        println!("filled {} holes from their neighbours", g.filled);
+    }
+    if let Some(out) = a.out {
+        let d = DemFile {
+            spec: g.spec,
+            georef: g.georef,
+            quant: g.quant,
+            posts: g.posts,
+        };
+        fs::write(&out, d.to_bytes()?)
+            .with_context(|| format!("cannot write {}", out.display()))?;
+        println!("wrote {}", out.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,171 @@
+//! From a raster as read to a quantized, metric planning grid: crop, project
+//! geographic rasters to UTM, resample, fill holes, quantize.
+
+use anyhow::{Result, bail};
+use scarab_core::geo::{Crs, Georef};
+use scarab_core::terrain::{GridSpec, Quantization, quantize};
+
+use super::Raster;
+use crate::geo;
+
+/// World-metres-to-source mapping.
+type ToSource = Box<dyn Fn(f64, f64) -> (f64, f64)>;
+/// Output CRS, origin (e, n), extent (width, height), native cell and mapping.
+type Target = (Crs, f64, f64, f64, f64, f64, ToSource);
+
+/// How to cut and resample.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct GridOptions {
+    /// `[x0, y0, x1, y1]` in the raster's CRS units (degrees for geographic).
+    pub crop: Option<[f64; 4]>,
+    /// Output posts `(nx, ny)`.
+    pub resample: Option<(usize, usize)>,
+    /// Output cell size in metres.
+    pub cell: Option<f64>,
+}
+
+/// A grid ready for a scenario.
+#[derive(Clone, Debug)]
+pub struct Grid {
+    /// Geometry and quantization; world (0, 0) is post (0, 0), the south-west one.
+    pub spec: GridSpec,
+    /// Quantized posts, row-major, row 0 south.
+    pub posts: Vec<u16>,
+    /// What quantization reported.
+    pub quant: Quantization,
+    /// World metres to the CRS.
+    pub georef: Georef,
+    /// Holes filled from their neighbours.
+    pub filled: usize,
+}
+
+/// Builds the planning grid of `r` under `o`; `name` labels errors.
+pub fn build(r: &Raster, o: &GridOptions, name: &str) -> Result<Grid> {
+    // Fill holes in the source first: a bilinear sample next to one is missing too.
+    let owned;
+    let mut filled = 0;
+    let r = if r.holes() > 0 {
+        if r.holes() == r.data.len() {
+            bail!("{name}: every post is NODATA");
+        }
+        let mut c = r.clone();
+        filled = c.fill_holes();
+        owned = c;
+        &owned
+    } else {
+        r
+    };
+    // Extent of pixel centres in the raster's CRS.
+    let (cx0, cx1) = (r.x_ul + r.px / 2.0, r.x_ul + (r.cols as f64 - 0.5) * r.px);
+    let (cy0, cy1) = (r.y_ul - (r.rows as f64 - 0.5) * r.py, r.y_ul - r.py / 2.0);
+    let [x0, y0, x1, y1] = match o.crop {
+        Some(c) => {
+            let c = [c[0].max(cx0), c[1].max(cy0), c[2].min(cx1), c[3].min(cy1)];
+            if !(c[2] > c[0] && c[3] > c[1]) {
+                bail!(
+                    "{name}: the crop window does not overlap the raster ({cx0:.6}..{cx1:.6}, {cy0:.6}..{cy1:.6})"
+                );
+            }
+            c
+        }
+        None => [cx0, cy0, cx1, cy1],
+    };
+    // Sampling: world metres -> raster CRS -> fractional pixel.
+    let pixel = |e: f64, n: f64| ((e - r.x_ul) / r.px - 0.5, (r.y_ul - n) / r.py - 0.5);
+    let (crs, e_origin, n_origin, width, height, native_cell, to_src): Target = match r.crs {
+        Crs::Geographic => {
+            let (lat_c, lon_c) = ((y0 + y1) / 2.0, (x0 + x1) / 2.0);
+            let zone = (((lon_c + 180.0) / 6.0).floor() as i64).clamp(0, 59) as u8 + 1;
+            let south = lat_c < 0.0;
+            // The UTM box inside the four projected corners.
+            let c: Vec<(f64, f64)> = [(y0, x0), (y0, x1), (y1, x0), (y1, x1)]
+                .iter()
+                .map(|&(la, lo)| geo::to_utm(la, lo, zone, south))
+                .collect();
+            let (e0, e1) = (c[0].0.max(c[2].0), c[1].0.min(c[3].0));
+            let (n0, n1) = (c[0].1.max(c[1].1), c[2].1.min(c[3].1));
+            let cell = r.px * 111_320.0 * lat_c.to_radians().cos();
+            let f = move |e: f64, n: f64| {
+                let (la, lo) = geo::from_utm(e, n, zone, south);
+                (lo, la)
+            };
+            (
+                Crs::Utm { zone, south },
+                e0,
+                n0,
+                e1 - e0,
+                n1 - n0,
+                cell.min(r.py * 111_320.0),
+                Box::new(f),
+            )
+        }
+        crs => (crs, x0, y0, x1 - x0, y1 - y0, r.px, Box::new(|e, n| (e, n))),
+    };
+    let (nx, ny) = match (o.resample, o.cell) {
+        (Some((nx, ny)), _) => (nx, ny),
+        (None, cell) => {
+            let c = cell.unwrap_or(native_cell);
+            if !(c.is_finite() && c > 0.0) {
+                bail!("{name}: cell size {c} is not positive");
+            }
+            (
+                (width / c).floor() as usize + 1,
+                (height / c).floor() as usize + 1,
+            )
+        }
+    };
+    if nx < 2 || ny < 2 {
+        bail!("{name}: the grid would have {nx} x {ny} posts; at least 2 x 2 are needed");
+    }
+    if nx.saturating_mul(ny) > 50_000_000 {
+        bail!("{name}: {nx} x {ny} posts is too many; crop or choose a coarser --cell");
+    }
+    let (dx, dy) = (width / (nx - 1) as f64, height / (ny - 1) as f64);
+    let mut heights = vec![f32::NAN; nx * ny];
+    for j in 0..ny {
+        for i in 0..nx {
+            let (sx, sy) = to_src(e_origin + i as f64 * dx, n_origin + j as f64 * dy);
+            let (pc, pr) = pixel(sx, sy);
+            heights[j * nx + i] = r.sample(pc, pr);
+        }
+    }
+    let mut grid = Raster {
+        cols: nx,
+        rows: ny,
+        data: heights,
+        x_ul: 0.0,
+        y_ul: 0.0,
+        px: 1.0,
+        py: 1.0,
+        crs,
+        epsg: None,
+    };
+    if grid.holes() == grid.data.len() {
+        bail!("{name}: every post in the window is NODATA");
+    }
+    filled += grid.fill_holes();
+    let mut posts = vec![0u16; nx * ny];
+    let quant = quantize(&grid.data, None, &mut posts)?;
+    Ok(Grid {
+        spec: GridSpec {
+            nx: nx as u32,
+            ny: ny as u32,
+            x0: 0.0,
+            y0: 0.0,
+            dx: dx as f32,
+            dy: dy as f32,
+            scale: quant.scale,
+            offset: quant.offset,
+        },
+        posts,
+        quant,
+        georef: Georef {
+            crs,
+            e0: e_origin,
+            ex: 1.0,
+            n0: n_origin,
+            ny: 1.0,
+        },
+        filled,
+    })
+}

@@ -1,0 +1,285 @@
+//! Scenario files (TOML): a DEM, start and goal, threats, limits and weights,
+//! in the DEM's CRS or in latitude/longitude, with altitudes above ground or
+//! above sea level. `scarab scenario build` turns one into a blob.
+//!
+//! ```toml
+//! name = "christmas-ridge"
+//! dem = "../assets/ChrismasTerrain.tif"    # relative to this file; .tif .asc .hgt .dem
+//! crop = [566900, 8840000, 567700, 8840800] # optional, in the DEM's CRS units
+//! cell = 5.0                                # optional resampling, metres
+//! waypoints = 10
+//! cost = "paper"                            # paper | paper-normalization | weighted | spso
+//! encoding = "spherical"                    # spherical | cartesian
+//! [start]
+//! lat = -10.47                              # or e = .., n = .. (CRS coordinates)
+//! lon = 105.62
+//! agl = 30                                  # or amsl = ..
+//! [goal]
+//! ...
+//! [[threats]]
+//! e = 567300                                # or lat/lon
+//! n = 8840400
+//! radius = 60
+//! height = 200                              # above the ground at the axis
+//! [limits]                                  # optional, agricultural defaults
+//! z_min = 10
+//! ```
+
+use std::path::Path;
+
+use anyhow::{Context, Result, bail};
+use scarab_core::cost::CostKind;
+use scarab_core::encoding::Encoding;
+use scarab_core::geo::Georef;
+use scarab_core::scenario::{Dynamics, Limits, Params, Point};
+use scarab_core::terrain::{Lookup, Terrain};
+use scarab_core::threat::Threat;
+use serde::Deserialize;
+
+use crate::cmd::dem::DemFile;
+use crate::dem::{self, grid};
+use crate::geo;
+use crate::scenarios::OwnedScenario;
+
+/// A position as the file gives it.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Place {
+    lat: Option<f64>,
+    lon: Option<f64>,
+    e: Option<f64>,
+    n: Option<f64>,
+    agl: Option<f64>,
+    amsl: Option<f64>,
+}
+
+/// A threat as the file gives it.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ThreatSpec {
+    lat: Option<f64>,
+    lon: Option<f64>,
+    e: Option<f64>,
+    n: Option<f64>,
+    radius: f64,
+    /// Height above the ground at the axis (cylinder with a rounded cap).
+    height: Option<f64>,
+    /// Or eq. 1's parameters: centre altitude AMSL, half-height, exponent.
+    z0: Option<f64>,
+    half_height: Option<f64>,
+    exponent: Option<f64>,
+}
+
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct LimitsSpec {
+    z_min: Option<f32>,
+    z_max: Option<f32>,
+    turn_max_deg: Option<f32>,
+    climb_max_deg: Option<f32>,
+    leg_min: Option<f32>,
+    length_max: Option<f32>,
+}
+
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct DynamicsSpec {
+    v_cruise: Option<f32>,
+    v_manoeuvre: Option<f32>,
+    v_hard: Option<f32>,
+    turn_threshold_deg: Option<f32>,
+    climb_threshold_deg: Option<f32>,
+    t_min: Option<f32>,
+    influence: Option<f32>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileSpec {
+    name: Option<String>,
+    dem: String,
+    crop: Option<[f64; 4]>,
+    cell: Option<f64>,
+    resample: Option<[usize; 2]>,
+    waypoints: Option<u8>,
+    cost: Option<String>,
+    encoding: Option<String>,
+    start: Place,
+    goal: Place,
+    #[serde(default)]
+    threats: Vec<ThreatSpec>,
+    #[serde(default)]
+    limits: LimitsSpec,
+    #[serde(default)]
+    dynamics: DynamicsSpec,
+}
+
+fn world_of(
+    g: &Georef,
+    lat: Option<f64>,
+    lon: Option<f64>,
+    e: Option<f64>,
+    n: Option<f64>,
+    what: &str,
+) -> Result<(f64, f64)> {
+    match (lat, lon, e, n) {
+        (Some(la), Some(lo), None, None) => geo::latlon_to_world(g, la, lo),
+        (None, None, Some(e), Some(n)) => Ok(g.to_world(e, n)),
+        _ => bail!("{what}: give either lat and lon, or e and n"),
+    }
+}
+
+/// Builds the scenario `file` describes.
+pub fn load(file: &Path) -> Result<OwnedScenario> {
+    let name = file.display().to_string();
+    let text = std::fs::read_to_string(file).with_context(|| format!("cannot read {name}"))?;
+    let f: FileSpec =
+        toml::from_str(&text).with_context(|| format!("{name}: not a valid scenario file"))?;
+    let dem_path = file.parent().unwrap_or(Path::new(".")).join(&f.dem);
+    let g = if dem_path.extension().is_some_and(|e| e == "dem") {
+        let b = std::fs::read(&dem_path)
+            .with_context(|| format!("{name}: cannot read the DEM {}", dem_path.display()))?;
+        let d = DemFile::from_bytes(&b, &dem_path.display().to_string())?;
+        grid::Grid {
+            spec: d.spec,
+            posts: d.posts,
+            quant: d.quant,
+            georef: d.georef,
+            filled: 0,
+        }
+    } else {
+        let r = dem::read(&dem_path).with_context(|| format!("{name}: the DEM"))?;
+        let o = grid::GridOptions {
+            crop: f.crop,
+            resample: f.resample.map(|v| (v[0], v[1])),
+            cell: f.cell,
+        };
+        grid::build(&r, &o, &dem_path.display().to_string())
+            .with_context(|| format!("{name}: the DEM"))?
+    };
+    let terrain = Terrain::new(g.spec, &g.posts).with_context(|| format!("{name}: terrain"))?;
+    let ground = |x: f64, y: f64, what: &str| -> Result<f64> {
+        terrain.bilinear::<f64>(x, y).with_context(|| {
+            format!("{name}: {what} ({x:.1}, {y:.1} m in the grid) is outside the terrain grid")
+        })
+    };
+    let place = |p: &Place, what: &str| -> Result<Point> {
+        let (x, y) = world_of(
+            &g.georef,
+            p.lat,
+            p.lon,
+            p.e,
+            p.n,
+            &format!("{name}: {what}"),
+        )?;
+        let gr = ground(x, y, what)?;
+        let z_agl = match (p.agl, p.amsl) {
+            (Some(a), None) => a,
+            (None, Some(m)) => m - gr,
+            _ => bail!("{name}: {what}: give either agl or amsl"),
+        };
+        Ok(Point {
+            x: x as f32,
+            y: y as f32,
+            z_agl: z_agl as f32,
+        })
+    };
+    let start = place(&f.start, "start")?;
+    let goal = place(&f.goal, "goal")?;
+    let mut threats = Vec::new();
+    for (k, t) in f.threats.iter().enumerate() {
+        let what = format!("threat {}", k + 1);
+        let (x, y) = world_of(
+            &g.georef,
+            t.lat,
+            t.lon,
+            t.e,
+            t.n,
+            &format!("{name}: {what}"),
+        )?;
+        let th = match (t.height, t.z0, t.half_height) {
+            (Some(h), None, None) => Threat::standing(
+                x as f32,
+                y as f32,
+                ground(x, y, &what)? as f32,
+                t.radius as f32,
+                h as f32,
+            ),
+            (None, Some(z0), Some(c)) => Threat {
+                x: x as f32,
+                y: y as f32,
+                z: z0 as f32,
+                radius: t.radius as f32,
+                half_height: c as f32,
+                exponent: t.exponent.unwrap_or(4.0) as f32,
+            },
+            _ => bail!("{name}: {what}: give either height, or z0 and half_height"),
+        };
+        threats.push(th);
+    }
+    let l = &f.limits;
+    let deg = |v: Option<f32>, d: f32| v.unwrap_or(d).to_radians();
+    let limits = Limits {
+        z_min: l.z_min.unwrap_or(10.0),
+        z_max: l.z_max.unwrap_or(120.0),
+        turn_max: deg(l.turn_max_deg, 45.0),
+        climb_max: deg(l.climb_max_deg, 45.0),
+        leg_min: l.leg_min.unwrap_or(30.0),
+        length_max: l.length_max.unwrap_or(f32::INFINITY),
+    };
+    let d = &f.dynamics;
+    let p0 = Dynamics::PAPER;
+    let dynamics = Dynamics {
+        v_cruise: d.v_cruise.unwrap_or(p0.v_cruise),
+        v_manoeuvre: d.v_manoeuvre.unwrap_or(p0.v_manoeuvre),
+        v_hard: d.v_hard.unwrap_or(p0.v_hard),
+        turn_threshold: d
+            .turn_threshold_deg
+            .map(f32::to_radians)
+            .unwrap_or(p0.turn_threshold),
+        climb_threshold: d
+            .climb_threshold_deg
+            .map(f32::to_radians)
+            .unwrap_or(p0.climb_threshold),
+        t_min: d.t_min.unwrap_or(p0.t_min),
+        influence: d.influence.unwrap_or(p0.influence),
+    };
+    let cost = match f.cost.as_deref().unwrap_or("paper") {
+        "paper" => CostKind::Paper,
+        "paper-normalization" => CostKind::PaperNormalization,
+        "weighted" => CostKind::Weighted,
+        "spso" => CostKind::Spso,
+        other => bail!("{name}: unknown cost model '{other}'"),
+    };
+    let encoding = match f.encoding.as_deref().unwrap_or("spherical") {
+        "spherical" => Encoding::Spherical,
+        "cartesian" => Encoding::Cartesian,
+        other => bail!("{name}: unknown encoding '{other}'"),
+    };
+    let o = OwnedScenario {
+        name: f.name.unwrap_or_else(|| {
+            file.file_stem()
+                .and_then(|s| s.to_str())
+                .unwrap_or("scenario")
+                .to_string()
+        }),
+        spec: g.spec,
+        posts: g.posts,
+        params: Params {
+            start,
+            goal,
+            waypoints: f.waypoints.unwrap_or(10),
+            limits,
+            dynamics,
+            lookup: Lookup::Bilinear,
+        },
+        threats,
+        quant: g.quant,
+        georef: Some(g.georef),
+        encoding,
+        cost,
+        unit: "m",
+    };
+    o.scenario().map_err(|e| anyhow::anyhow!("{name}: {e:#}"))?;
+    Ok(o)
+}

@@ -1,0 +1,325 @@
+//! End-to-end: DEM import, scenario files and blobs, mission export, and the
+//! bad files each reader must refuse with a clear message naming the file.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn scarab(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_scarab"))
+        .args(args)
+        .output()
+        .expect("scarab runs")
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn tmpdir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("scarab-fmt-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn ok(o: &Output) -> String {
+    assert!(
+        o.status.success(),
+        "failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn fails_with(o: &Output, file: &str, msg: &str) {
+    assert!(
+        !o.status.success(),
+        "should fail: {}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains(file) && e.contains(msg),
+        "expected '{msg}' about {file}, got: {e}"
+    );
+    assert!(!e.contains("panicked"), "{e}");
+}
+
+#[test]
+fn dem_import_reports_the_christmas_terrain() {
+    let d = tmpdir("dem");
+    let out = d.join("c.dem");
+    let tif = root().join("assets/ChrismasTerrain.tif");
+    let s = ok(&scarab(&[
+        "dem",
+        "import",
+        tif.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]));
+    for want in [
+        "1045 x 879 posts",
+        "5.00 x 5.00 m cells",
+        "elevation 48.92..296.04 m",
+        "UTM zone 48 south",
+        "error bound 0.0018",
+    ] {
+        assert!(s.contains(want), "missing '{want}' in:\n{s}");
+    }
+    assert!(out.exists());
+    // Crop and resample.
+    let s = ok(&scarab(&[
+        "dem",
+        "import",
+        tif.to_str().unwrap(),
+        "--crop",
+        "567000,8839500,568000,8840500",
+        "--cell",
+        "20",
+    ]));
+    assert!(
+        s.contains("51 x 51 posts") && s.contains("20.00 x 20.00 m cells"),
+        "{s}"
+    );
+}
+
+#[test]
+fn example_scenario_builds_plans_and_exports_to_every_format() {
+    let d = tmpdir("mission");
+    let blob = d.join("ridge.scarab");
+    let toml = root().join("examples/christmas-ridge.toml");
+    ok(&scarab(&[
+        "scenario",
+        "build",
+        toml.to_str().unwrap(),
+        "--out",
+        blob.to_str().unwrap(),
+    ]));
+    let s = ok(&scarab(&["scenario", "inspect", blob.to_str().unwrap()]));
+    assert!(
+        s.contains("101 x 101 posts") && s.contains("UTM zone 48 south") && s.contains("threat 3"),
+        "{s}"
+    );
+    let out = d.join("plan");
+    let s = ok(&scarab(&[
+        "plan",
+        "--scenario",
+        blob.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]));
+    assert!(s.contains("FEASIBLE"), "{s}");
+    for f in ["plan.svg", "plan-3d.svg", "plan-profile.svg"] {
+        let t = std::fs::read_to_string(out.join(f)).unwrap();
+        assert!(
+            t.starts_with("<svg") && t.trim_end().ends_with("</svg>"),
+            "{f}"
+        );
+    }
+    let plan = out.join("plan.json");
+    for (fmt, ext) in [
+        ("qgc-plan", "plan"),
+        ("wpl", "waypoints"),
+        ("geojson", "geojson"),
+        ("csv", "csv"),
+    ] {
+        ok(&scarab(&[
+            "export",
+            plan.to_str().unwrap(),
+            "--format",
+            fmt,
+            "--alt-mode",
+            "terrain",
+        ]));
+        assert!(plan.with_extension(ext).exists(), "{fmt}");
+    }
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(plan.with_extension("plan")).unwrap())
+            .unwrap();
+    assert_eq!(v["fileType"], "Plan");
+    assert_eq!(v["mission"]["version"], 2);
+    let items = v["mission"]["items"].as_array().unwrap();
+    assert_eq!(items.len(), 11);
+    assert!(items.iter().all(|i| i["command"] == 16
+        && i["frame"] == 10
+        && i["params"].as_array().unwrap().len() == 7));
+    assert_eq!(
+        v["mission"]["plannedHomePosition"]
+            .as_array()
+            .unwrap()
+            .len(),
+        3
+    );
+    assert_eq!(v["geoFence"]["circles"].as_array().unwrap().len(), 3);
+    // The same plan evaluates identically from the blob and from the TOML.
+    let a: serde_json::Value = serde_json::from_str(&ok(&scarab(&[
+        "eval",
+        "--scenario",
+        blob.to_str().unwrap(),
+        "--path",
+        plan.to_str().unwrap(),
+        "--json",
+    ])))
+    .unwrap();
+    let b: serde_json::Value = serde_json::from_str(&ok(&scarab(&[
+        "eval",
+        "--scenario",
+        toml.to_str().unwrap(),
+        "--path",
+        plan.to_str().unwrap(),
+        "--json",
+    ])))
+    .unwrap();
+    assert_eq!(a["cost"], b["cost"]);
+}
+
+fn write(d: &Path, name: &str, bytes: &[u8]) -> String {
+    let p = d.join(name);
+    std::fs::write(&p, bytes).unwrap();
+    p.to_str().unwrap().to_string()
+}
+
+#[test]
+fn bad_dem_files_get_clear_errors() {
+    let d = tmpdir("bad-dem");
+    let asc_ok = "ncols 3\nNROWS 3\nxllcorner 0\nyllcorner 0\ncellsize 10\nNODATA_value -9999\n1 2 3\n4 5 6\n7 8 9\n";
+    let f = write(&d, "good.asc", asc_ok.as_bytes());
+    let s = ok(&scarab(&["dem", "import", &f]));
+    assert!(
+        s.contains("3 x 3 posts") && s.contains("elevation 1.00..9.00 m"),
+        "{s}"
+    );
+    let f = write(&d, "hole.asc", asc_ok.replace("5 6", "-9999 6").as_bytes());
+    assert!(ok(&scarab(&["dem", "import", &f])).contains("filled 1 holes"));
+    let cases: Vec<(String, &str)> = vec![
+        (
+            write(&d, "trunc.asc", &asc_ok.as_bytes()[..asc_ok.len() - 4]),
+            "7 values for 3 x 3 cells",
+        ),
+        (write(&d, "nohead.asc", b"ncols 3\n1 2 3\n"), "header lacks"),
+        (
+            write(&d, "word.asc", asc_ok.replace("8 9", "8 x").as_bytes()),
+            "is not a number",
+        ),
+        (
+            write(
+                &d,
+                "allnodata.asc",
+                asc_ok
+                    .replace(
+                        "1 2 3\n4 5 6\n7 8 9",
+                        "-9999 -9999 -9999\n-9999 -9999 -9999\n-9999 -9999 -9999",
+                    )
+                    .as_bytes(),
+            ),
+            "every post is NODATA",
+        ),
+        (
+            write(&d, "N44W072.hgt", &[0u8; 1000]),
+            "neither a 1201 x 1201",
+        ),
+        (
+            write(&d, "tile.hgt", &vec![0u8; 1201 * 1201 * 2]),
+            "file name does not give the tile corner",
+        ),
+        (
+            write(&d, "garbage.tif", b"not a tiff at all"),
+            "not a TIFF file",
+        ),
+        (
+            write(
+                &d,
+                "cut.tif",
+                &std::fs::read(root().join("assets/ChrismasTerrain.tif")).unwrap()[..5000],
+            ),
+            "truncated or corrupt",
+        ),
+        (write(&d, "heights.xyz", b"1 2 3"), "unknown DEM format"),
+    ];
+    for (f, msg) in &cases {
+        let name = Path::new(f).file_name().unwrap().to_str().unwrap();
+        fails_with(&scarab(&["dem", "import", f]), name, msg);
+    }
+}
+
+#[test]
+fn bad_scenarios_and_blobs_get_clear_errors() {
+    let d = tmpdir("bad-scn");
+    let base = std::fs::read_to_string(root().join("examples/christmas-ridge.toml")).unwrap();
+    let dem = root().join("assets/ChrismasTerrain.tif");
+    let base = base.replace("../assets/ChrismasTerrain.tif", dem.to_str().unwrap());
+    let cases = [
+        (
+            "under.toml",
+            base.replacen("agl = 30", "agl = -5", 1),
+            "inside the terrain",
+        ),
+        (
+            "inthreat.toml",
+            base.replacen("e = 567050\nn = 8839550", "e = 567400\nn = 8839900", 1),
+            "inside threat",
+        ),
+        (
+            "offgrid.toml",
+            base.replacen("e = 567050", "e = 500000", 1),
+            "outside the terrain grid",
+        ),
+        (
+            "nodata.toml",
+            base.replace(
+                "crop = [567000, 8839500, 568000, 8840500]",
+                "crop = [0, 0, 10, 10]",
+            ),
+            "does not overlap",
+        ),
+        (
+            "typo.toml",
+            base.replace("waypoints = 10", "waypionts = 10"),
+            "not a valid scenario file",
+        ),
+    ];
+    for (name, text, msg) in cases {
+        let f = write(&d, name, text.as_bytes());
+        fails_with(
+            &scarab(&[
+                "scenario",
+                "build",
+                &f,
+                "--out",
+                d.join("x.scarab").to_str().unwrap(),
+            ]),
+            name,
+            msg,
+        );
+    }
+    let blob = d.join("ok.scarab");
+    ok(&scarab(&[
+        "scenario",
+        "build",
+        "field",
+        "--out",
+        blob.to_str().unwrap(),
+    ]));
+    let bytes = std::fs::read(&blob).unwrap();
+    let mut flipped = bytes.clone();
+    flipped[bytes.len() / 2] ^= 1;
+    let cases = [
+        (write(&d, "flip.scarab", &flipped), "checksum"),
+        (
+            write(&d, "short.scarab", &bytes[..bytes.len() - 10]),
+            "truncated",
+        ),
+        (
+            write(
+                &d,
+                "magic.scarab",
+                b"NOPE and some more bytes to pass the length check",
+            ),
+            "bad magic",
+        ),
+    ];
+    for (f, msg) in &cases {
+        let name = Path::new(f).file_name().unwrap().to_str().unwrap();
+        fails_with(&scarab(&["scenario", "inspect", f]), name, msg);
+    }
+}
