@@ -44,9 +44,20 @@ enum Command {
     Scenario(cmd::scenario::ScenarioCommand),
     /// Export a plan as a mission (QGroundControl, Mission Planner, GeoJSON, CSV).
     Export(cmd::export::ExportArgs),
+    /// Talk to a board (or QEMU) over the serial protocol.
+    Console(cmd::console::ConsoleArgs),
+    /// Run the firmware under QEMU and open the console on it.
+    #[command(subcommand)]
+    Firmware(FirmwareCommand),
     /// Import DEM files.
     #[command(subcommand)]
     Dem(cmd::dem::DemCommand),
+}
+
+#[derive(Subcommand)]
+enum FirmwareCommand {
+    /// Start QEMU (mps2-an386) with the firmware and open the console.
+    Run(cmd::console::FirmwareRunArgs),
 }
 
 fn main() -> ExitCode {
@@ -57,6 +68,8 @@ fn main() -> ExitCode {
         Command::Bench(a) => cmd::bench::run(a),
         Command::Experiment(a) => cmd::experiment::run(a),
         Command::Dem(c) => cmd::dem::run(c),
+        Command::Console(a) => cmd::console::run(a),
+        Command::Firmware(FirmwareCommand::Run(a)) => cmd::console::firmware_run(a),
         Command::Export(a) => cmd::export::run(a),
         Command::Scenario(c) => cmd::scenario::run(c),
     };

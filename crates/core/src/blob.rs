@@ -299,3 +299,45 @@ pub fn encode(header: &BlobHeader, posts: &[u16], out: &mut [u8]) -> Result<usiz
 pub fn encoded_len_bound(nx: u32, ny: u32) -> usize {
     FIXED_LEN + MAX_HEADER_LEN + 2 * nx as usize * ny as usize + CRC_LEN
 }
+
+/// Checks a blob held in `buf` and rearranges it in place for zero-copy use:
+/// the posts move to an even offset as native-endian `u16` bytes. Returns the
+/// header and the byte range of the posts, which a caller whose buffer is
+/// 2-aligned can view as `&[u16]`. The scenario is *not* validated here (that
+/// needs the terrain); the blob's bytes no longer check out afterwards.
+pub fn decode_in_place(buf: &mut [u8]) -> Result<(BlobHeader, core::ops::Range<usize>), BlobError> {
+    let info = peek(buf)?;
+    if info.threats as usize > MAX_THREATS {
+        return Err(BlobError::CapacityExceeded {
+            what: Capacity::Threats,
+        });
+    }
+    if info.waypoints as usize > MAX_FREE_WAYPOINTS {
+        return Err(BlobError::CapacityExceeded {
+            what: Capacity::Waypoints,
+        });
+    }
+    let hlen = u32_at(buf, 20) as usize;
+    let header: BlobHeader =
+        match postcard::take_from_bytes::<BlobHeader>(&buf[FIXED_LEN..FIXED_LEN + hlen]) {
+            Ok((h, [])) => h,
+            _ => return Err(BlobError::Malformed),
+        };
+    if header.spec.nx != info.nx
+        || header.spec.ny != info.ny
+        || header.threats.len() != info.threats as usize
+        || header.params.waypoints != info.waypoints
+    {
+        return Err(BlobError::Malformed);
+    }
+    let n = 2 * info.posts();
+    let from = FIXED_LEN + hlen;
+    // An even start at or before the current one (FIXED_LEN is even).
+    let to = from & !1;
+    buf.copy_within(from..from + n, to);
+    for pair in buf[to..to + n].chunks_exact_mut(2) {
+        let v = u16::from_le_bytes([pair[0], pair[1]]);
+        pair.copy_from_slice(&v.to_ne_bytes());
+    }
+    Ok((header, to..to + n))
+}

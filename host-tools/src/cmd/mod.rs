@@ -1,6 +1,7 @@
 //! One module per subcommand, plus the options they share.
 
 pub mod bench;
+pub mod console;
 pub mod dem;
 pub mod eval;
 pub mod experiment;

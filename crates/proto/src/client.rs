@@ -1,0 +1,185 @@
+//! A blocking client over any `Read + Write` byte stream (a TCP socket to QEMU,
+//! a serial port), for the console and the end-to-end tests.
+
+use std::io::{Read, Write};
+use std::time::{Duration, Instant};
+
+use crate::frame::{self, Deframer, MAX_FRAME, MAX_PAYLOAD};
+use crate::message::{self, CHUNK, EVENT_SEQ, Envelope, PROTOCOL_VERSION, Request, Response};
+
+/// What went wrong on the host side.
+#[derive(Debug)]
+pub enum ClientError {
+    /// The stream failed.
+    Io(std::io::Error),
+    /// No answer in time.
+    Timeout,
+    /// The request does not fit one frame.
+    TooLarge,
+}
+
+impl std::fmt::Display for ClientError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ClientError::Io(e) => write!(f, "serial I/O: {e}"),
+            ClientError::Timeout => f.write_str("no answer from the board in time"),
+            ClientError::TooLarge => f.write_str("request too large for one frame"),
+        }
+    }
+}
+
+impl std::error::Error for ClientError {}
+
+impl From<std::io::Error> for ClientError {
+    fn from(e: std::io::Error) -> Self {
+        ClientError::Io(e)
+    }
+}
+
+/// A request/response client; events that arrive while waiting go to a callback.
+pub struct Client<S> {
+    stream: S,
+    deframer: Deframer,
+    /// Bytes read but not yet fed to the deframer (a read may hold several frames).
+    pending: std::collections::VecDeque<u8>,
+    seq: u16,
+    /// How long to wait for one answer.
+    pub timeout: Duration,
+}
+
+impl<S: Read + Write> Client<S> {
+    /// Wraps a stream whose reads time out (set a read timeout on sockets) or block.
+    pub fn new(stream: S) -> Self {
+        Client {
+            stream,
+            deframer: Deframer::new(),
+            pending: Default::default(),
+            seq: 0,
+            timeout: Duration::from_secs(10),
+        }
+    }
+
+    /// The underlying stream (to send raw bytes in tests).
+    pub fn stream(&mut self) -> &mut S {
+        &mut self.stream
+    }
+
+    /// Sends `r` and returns its sequence number.
+    pub fn send(&mut self, r: &Request) -> Result<u16, ClientError> {
+        self.seq = self.seq.wrapping_add(1).max(1);
+        let mut payload = [0u8; MAX_PAYLOAD];
+        let env = Envelope {
+            version: PROTOCOL_VERSION,
+            seq: self.seq,
+            body: r.clone(),
+        };
+        let p = message::to_bytes(&env, &mut payload).ok_or(ClientError::TooLarge)?;
+        let mut out = [0u8; MAX_FRAME];
+        let n = frame::encode(p, &mut out).ok_or(ClientError::TooLarge)?;
+        self.stream.write_all(&out[..n])?;
+        self.stream.flush()?;
+        Ok(self.seq)
+    }
+
+    /// The next decoded message, or a timeout.
+    fn next(&mut self, deadline: Instant) -> Result<Envelope<Response>, ClientError> {
+        let mut buf = [0u8; 256];
+        loop {
+            while let Some(b) = self.pending.pop_front() {
+                if let Some(Ok(p)) = self.deframer.push(b) {
+                    if let Some(env) = message::from_bytes::<Response>(p) {
+                        return Ok(env);
+                    }
+                }
+            }
+            if Instant::now() > deadline {
+                return Err(ClientError::Timeout);
+            }
+            match self.stream.read(&mut buf) {
+                Ok(0) => return Err(ClientError::Io(std::io::ErrorKind::UnexpectedEof.into())),
+                Ok(n) => self.pending.extend(&buf[..n]),
+                Err(e)
+                    if matches!(
+                        e.kind(),
+                        std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+                    ) => {}
+                Err(e) => return Err(e.into()),
+            }
+        }
+    }
+
+    /// Waits for the answer with sequence number `seq`; every other message
+    /// (progress events, stale answers) goes to `on_event`.
+    pub fn wait(
+        &mut self,
+        seq: u16,
+        on_event: &mut dyn FnMut(u16, &Response),
+    ) -> Result<Response, ClientError> {
+        let deadline = Instant::now() + self.timeout;
+        loop {
+            let env = self.next(deadline)?;
+            if env.seq == seq && env.seq != EVENT_SEQ {
+                return Ok(env.body);
+            }
+            on_event(env.seq, &env.body);
+        }
+    }
+
+    /// Waits up to `timeout` for an event (sequence number 0) that `want`
+    /// accepts; other messages go to `on_event`.
+    pub fn wait_event(
+        &mut self,
+        timeout: Duration,
+        want: &dyn Fn(&Response) -> bool,
+        on_event: &mut dyn FnMut(u16, &Response),
+    ) -> Result<Response, ClientError> {
+        let deadline = Instant::now() + timeout;
+        loop {
+            let env = self.next(deadline)?;
+            if env.seq == EVENT_SEQ && want(&env.body) {
+                return Ok(env.body);
+            }
+            on_event(env.seq, &env.body);
+        }
+    }
+
+    /// Sends `r` and waits for its answer.
+    pub fn call(
+        &mut self,
+        r: &Request,
+        on_event: &mut dyn FnMut(u16, &Response),
+    ) -> Result<Response, ClientError> {
+        let seq = self.send(r)?;
+        self.wait(seq, on_event)
+    }
+
+    /// Uploads a scenario blob in chunks; returns the board's answer to `UploadEnd`.
+    pub fn upload(&mut self, blob: &[u8]) -> Result<Response, ClientError> {
+        let crc = scarab_core::blob::crc32c(blob);
+        let mut ignore = |_: u16, _: &Response| {};
+        let r = self.call(
+            &Request::UploadBegin {
+                len: blob.len() as u32,
+                crc,
+            },
+            &mut ignore,
+        )?;
+        if r != Response::Ack {
+            return Ok(r);
+        }
+        for (i, c) in blob.chunks(CHUNK).enumerate() {
+            let data = heapless::Vec::from_slice(c).map_err(|_| ClientError::TooLarge)?;
+            let r = self.call(
+                &Request::UploadChunk {
+                    offset: (i * CHUNK) as u32,
+                    data,
+                },
+                &mut ignore,
+            )?;
+            if r != Response::Ack {
+                return Ok(r);
+            }
+        }
+        self.call(&Request::UploadEnd, &mut ignore)
+    }
+}

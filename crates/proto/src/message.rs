@@ -1,0 +1,248 @@
+//! Requests, responses and the envelope that carries them (postcard).
+
+use heapless::Vec;
+use scarab_core::scenario::{MAX_FREE_WAYPOINTS, Point};
+use scarab_core::threat::Threat;
+use serde::{Deserialize, Serialize};
+
+/// The protocol version this code speaks.
+pub const PROTOCOL_VERSION: u8 = 1;
+/// Bytes of blob an upload chunk carries at most.
+pub const CHUNK: usize = 256;
+/// Sequence number of unsolicited events (progress).
+pub const EVENT_SEQ: u16 = 0;
+
+/// One message: version, sequence number (echoed by the reply), body.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Envelope<B> {
+    /// [`PROTOCOL_VERSION`].
+    pub version: u8,
+    /// Chosen by the requester; 0 is reserved for events.
+    pub seq: u16,
+    /// The request or response.
+    pub body: B,
+}
+
+/// Which optimizer a plan uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Algorithm {
+    /// The reference DBO.
+    Dbo,
+    /// DBO with the variable spiral.
+    Sdbo,
+    /// All four EMSDBO strategies.
+    Emsdbo,
+}
+
+/// What the host asks.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Request {
+    /// Are you there? Answered with [`Response::Pong`].
+    Ping,
+    /// Start a scenario upload of `len` bytes whose CRC-32C is `crc`.
+    UploadBegin {
+        /// Blob length.
+        len: u32,
+        /// CRC-32C of the whole blob.
+        crc: u32,
+    },
+    /// A chunk of the blob at `offset`.
+    UploadChunk {
+        /// Byte offset in the blob.
+        offset: u32,
+        /// The bytes.
+        data: Vec<u8, CHUNK>,
+    },
+    /// Check the whole blob and make it the active scenario.
+    UploadEnd,
+    /// Replace the start point.
+    SetStart(Point),
+    /// Replace the goal point.
+    SetGoal(Point),
+    /// Add a threat zone (a new zone appeared: replan).
+    AddThreat(Threat),
+    /// Remove every threat zone.
+    ClearThreats,
+    /// Plan on the active scenario.
+    Plan(PlanRequest),
+    /// Stop the running plan and keep its best so far.
+    Cancel,
+    /// What is the planner doing?
+    GetStatus,
+    /// The last plan.
+    GetPlan,
+}
+
+/// The parameters of a plan.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct PlanRequest {
+    /// Optimizer.
+    pub algorithm: Algorithm,
+    /// PRNG seed.
+    pub seed: u64,
+    /// Cost-evaluation budget.
+    pub evaluations: u32,
+    /// Population size.
+    pub pop: u16,
+    /// Optional iteration cap.
+    pub iterations: Option<u32>,
+    /// Optional deadline in milliseconds from the request: the best so far is returned then.
+    pub deadline_ms: Option<u32>,
+    /// Send a progress event every this many iterations (0: none).
+    pub progress_every: u16,
+}
+
+/// Typed errors the board reports.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum ErrorCode {
+    /// A frame's CRC did not match.
+    BadCrc,
+    /// A frame was not valid COBS or too short.
+    BadFrame,
+    /// A frame was larger than the receive buffer.
+    Oversize,
+    /// The payload did not decode as a request.
+    UnknownRequest,
+    /// The protocol version differs.
+    BadVersion,
+    /// Planning needs an active scenario.
+    NoScenario,
+    /// A plan is running.
+    Busy,
+    /// Larger than the board's storage (blob, threats, population, waypoints).
+    CapacityExceeded,
+    /// A chunk outside the announced blob, or an upload not begun.
+    BadUpload,
+    /// The uploaded blob's CRC does not match the announced one.
+    UploadCrc,
+    /// The blob was refused by the decoder (magic, version, CRC, values).
+    BadBlob,
+    /// A value is out of range (NaN, outside the grid, underground, in a zone).
+    OutOfRange,
+    /// No plan yet.
+    NoPlan,
+}
+
+/// Where the planner is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum State {
+    /// Nothing loaded.
+    Empty,
+    /// A scenario is loaded, no plan running.
+    Idle,
+    /// A plan is running.
+    Planning,
+}
+
+/// Why a plan ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Ended {
+    /// Budget spent or iterations done.
+    Completed,
+    /// Cancelled by a request.
+    Cancelled,
+    /// The deadline passed.
+    Deadline,
+}
+
+/// Progress of a running plan.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct ProgressReport {
+    /// Iterations done.
+    pub iteration: u32,
+    /// Planned iterations.
+    pub planned: u32,
+    /// Evaluations spent.
+    pub evaluations: u32,
+    /// Best cost so far.
+    pub best_cost: f32,
+    /// Its violation.
+    pub best_violation: f32,
+}
+
+/// A finished plan.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PlanReply {
+    /// Why it ended.
+    pub ended: Ended,
+    /// No constraint violated.
+    pub feasible: bool,
+    /// Scalar cost.
+    pub cost: f32,
+    /// Total violation.
+    pub violation: f32,
+    /// Cost terms, in the scenario cost model's order.
+    pub terms: [f32; 6],
+    /// Minimum response time, seconds (infinite when no zone is in range).
+    pub min_response_time: f32,
+    /// Evaluations spent.
+    pub evaluations: u32,
+    /// Iterations completed.
+    pub iterations: u32,
+    /// Free waypoints `(x, y, z_agl)`.
+    pub waypoints: Vec<[f32; 3], MAX_FREE_WAYPOINTS>,
+}
+
+/// Board capacities, in the `Pong`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Capacities {
+    /// Largest blob in bytes.
+    pub blob_bytes: u32,
+    /// DEM posts.
+    pub posts: u32,
+    /// Threat zones.
+    pub threats: u16,
+    /// Free waypoints.
+    pub waypoints: u8,
+    /// Population.
+    pub pop: u16,
+}
+
+/// What the board answers.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Response {
+    /// To `Ping`.
+    Pong {
+        /// Protocol version.
+        version: u8,
+        /// Storage limits.
+        capacities: Capacities,
+    },
+    /// Done.
+    Ack,
+    /// Refused, and why.
+    Error(ErrorCode),
+    /// An event while planning (sequence number 0).
+    Progress(ProgressReport),
+    /// To `GetStatus`.
+    Status {
+        /// State.
+        state: State,
+        /// Progress of the running or last plan.
+        progress: Option<ProgressReport>,
+        /// Deepest stack use so far, bytes (from the stack paint).
+        stack_high_water: u32,
+    },
+    /// A plan: to `GetPlan`, and as an event (sequence number of the `Plan` request) when one ends.
+    Plan(PlanReply),
+}
+
+/// Serializes an envelope into `out`; returns the bytes used.
+pub fn to_bytes<'a, B: Serialize>(e: &Envelope<B>, out: &'a mut [u8]) -> Option<&'a mut [u8]> {
+    postcard::to_slice(e, out).ok()
+}
+
+/// Parses an envelope.
+pub fn from_bytes<'de, B: Deserialize<'de>>(b: &'de [u8]) -> Option<Envelope<B>> {
+    match postcard::take_from_bytes::<Envelope<B>>(b) {
+        Ok((e, [])) => Some(e),
+        _ => None,
+    }
+}

@@ -1,0 +1,406 @@
+//! The protocol loop: requests in, responses out, plans run one iteration at a
+//! time between reads of the serial line.
+//!
+//! Storage is static and sized for the `field` scenario class: two blob
+//! buffers (the active scenario and the upload in progress, swapped only when
+//! an upload checks out, so a bad upload never costs the active scenario), the
+//! swarm, and the frame buffers.
+
+use embedded_io::{Read, ReadReady, Write};
+use heapless::Vec;
+use scarab_core::blob::{self, BlobHeader};
+use scarab_core::cost::{AnyCost, CostModel};
+use scarab_core::optim::dbo::{Dbo, DboParams};
+use scarab_core::optim::{Budget, Run, StopReason};
+use scarab_core::problem::PathProblem;
+use scarab_core::scenario::{Params, Scenario, ScenarioError};
+use scarab_core::terrain::Terrain;
+use scarab_core::threat::Threat;
+use scarab_proto::frame::{self, Deframer, FrameError, MAX_FRAME, MAX_PAYLOAD};
+use scarab_proto::message::{
+    self, Algorithm, Capacities, EVENT_SEQ, Ended, Envelope, ErrorCode, PROTOCOL_VERSION,
+    PlanReply, PlanRequest, ProgressReport, Request, Response, State,
+};
+
+use crate::clock::Clock;
+
+/// Largest blob, in 16-bit words (a 128 x 128 grid and its header fit).
+pub const BLOB_WORDS: usize = 17_408;
+/// Largest population.
+pub const POP: usize = 32;
+/// Largest dimension: 10 free waypoints x 3.
+pub const DIM: usize = 30;
+
+/// The swarm the board plans with.
+pub type Swarm = Dbo<f32, POP, DIM>;
+
+/// A scenario as the board keeps it: the blob buffer holding its posts, and the
+/// header with any start, goal and threat changes applied.
+struct Active {
+    slot: usize,
+    posts: core::ops::Range<usize>,
+    header: BlobHeader,
+}
+
+/// The serial line and the clock.
+struct Link<S> {
+    serial: S,
+    clock: Clock,
+    deframer: Deframer,
+}
+
+/// The board's state between requests.
+pub struct App<'s, S> {
+    link: Link<S>,
+    blobs: &'s mut [[u16; BLOB_WORDS]; 2],
+    swarm: &'s mut Swarm,
+    upload: Option<(u32, u32)>,
+    active: Option<Active>,
+    last_plan: Option<PlanReply>,
+    last_progress: Option<ProgressReport>,
+}
+
+fn bytes_mut(words: &mut [u16; BLOB_WORDS]) -> &mut [u8] {
+    bytemuck::cast_slice_mut(words)
+}
+
+/// The posts of `a` as words (the range was made even by `decode_in_place`).
+fn posts<'b>(blobs: &'b [[u16; BLOB_WORDS]; 2], a: &Active) -> &'b [u16] {
+    &blobs[a.slot][a.posts.start / 2..a.posts.end / 2]
+}
+
+fn scenario<'b>(
+    blobs: &'b [[u16; BLOB_WORDS]; 2],
+    a: &Active,
+    params: Params,
+    threats: &[Threat],
+) -> Result<Scenario<'b>, ScenarioError> {
+    let t = Terrain::new(a.header.spec, posts(blobs, a)).map_err(ScenarioError::Terrain)?;
+    Scenario::new(t, params, threats)
+}
+
+impl<S: Read + ReadReady + Write> Link<S> {
+    fn send(&mut self, seq: u16, r: &Response) {
+        let mut payload = [0u8; MAX_PAYLOAD];
+        let env = Envelope {
+            version: PROTOCOL_VERSION,
+            seq,
+            body: r.clone(),
+        };
+        let Some(p) = message::to_bytes(&env, &mut payload) else {
+            return;
+        };
+        let mut out = [0u8; MAX_FRAME];
+        if let Some(n) = frame::encode(p, &mut out) {
+            let _ = self.serial.write_all(&out[..n]);
+        }
+    }
+
+    /// The next complete request, if bytes for one are waiting; frame errors
+    /// are answered on the spot (sequence number 0: the frame's is unknown).
+    fn poll(&mut self) -> Option<(u16, Request)> {
+        while self.serial.read_ready().unwrap_or(false) {
+            let mut b = [0u8; 1];
+            if self.serial.read(&mut b).unwrap_or(0) == 0 {
+                return None;
+            }
+            let got = match self.deframer.push(b[0]) {
+                None => continue,
+                Some(Ok(p)) => match message::from_bytes::<Request>(p) {
+                    Some(env) if env.version == PROTOCOL_VERSION => Ok((env.seq, env.body)),
+                    Some(env) => Err((env.seq, ErrorCode::BadVersion)),
+                    None => Err((EVENT_SEQ, ErrorCode::UnknownRequest)),
+                },
+                Some(Err(e)) => Err((
+                    EVENT_SEQ,
+                    match e {
+                        FrameError::BadCrc => ErrorCode::BadCrc,
+                        FrameError::BadFrame => ErrorCode::BadFrame,
+                        FrameError::Oversize => ErrorCode::Oversize,
+                    },
+                )),
+            };
+            match got {
+                Ok(r) => return Some(r),
+                Err((seq, code)) => self.send(seq, &Response::Error(code)),
+            }
+        }
+        None
+    }
+}
+
+impl<'s, S: Read + ReadReady + Write> App<'s, S> {
+    /// The app over a serial line and its static storage.
+    pub fn new(
+        serial: S,
+        clock: Clock,
+        blobs: &'s mut [[u16; BLOB_WORDS]; 2],
+        swarm: &'s mut Swarm,
+    ) -> Self {
+        App {
+            link: Link {
+                serial,
+                clock,
+                deframer: Deframer::new(),
+            },
+            blobs,
+            swarm,
+            upload: None,
+            active: None,
+            last_plan: None,
+            last_progress: None,
+        }
+    }
+
+    /// Serves requests forever.
+    pub fn run(&mut self) -> ! {
+        loop {
+            if let Some((seq, req)) = self.link.poll() {
+                let r = self.handle(seq, req);
+                if let Some(r) = r {
+                    self.link.send(seq, &r);
+                }
+            }
+        }
+    }
+
+    fn capacities() -> Capacities {
+        Capacities {
+            blob_bytes: (BLOB_WORDS * 2) as u32,
+            posts: (BLOB_WORDS * 2 / 2) as u32,
+            threats: scarab_core::scenario::MAX_THREATS as u16,
+            waypoints: (DIM / 3) as u8,
+            pop: POP as u16,
+        }
+    }
+
+    fn handle(&mut self, seq: u16, req: Request) -> Option<Response> {
+        Some(match req {
+            Request::Ping => Response::Pong {
+                version: PROTOCOL_VERSION,
+                capacities: Self::capacities(),
+            },
+            Request::UploadBegin { len, crc } => {
+                if len as usize > BLOB_WORDS * 2 {
+                    Response::Error(ErrorCode::CapacityExceeded)
+                } else {
+                    self.upload = Some((len, crc));
+                    Response::Ack
+                }
+            }
+            Request::UploadChunk { offset, data } => match self.upload {
+                Some((len, _)) if offset as usize + data.len() <= len as usize => {
+                    let slot = self.staging();
+                    let o = offset as usize;
+                    bytes_mut(&mut self.blobs[slot])[o..o + data.len()].copy_from_slice(&data);
+                    Response::Ack
+                }
+                _ => Response::Error(ErrorCode::BadUpload),
+            },
+            Request::UploadEnd => self.commit(),
+            Request::SetStart(p) => self.edit(|params, _| params.start = p),
+            Request::SetGoal(p) => self.edit(|params, _| params.goal = p),
+            Request::AddThreat(t) => {
+                let full = self
+                    .active
+                    .as_ref()
+                    .is_some_and(|a| a.header.threats.is_full());
+                if full {
+                    Response::Error(ErrorCode::CapacityExceeded)
+                } else {
+                    self.edit(|_, th| {
+                        let _ = th.push(t);
+                    })
+                }
+            }
+            Request::ClearThreats => self.edit(|_, th| th.clear()),
+            Request::Plan(p) => return self.plan(seq, p),
+            Request::Cancel => Response::Error(ErrorCode::NoPlan),
+            Request::GetStatus => Response::Status {
+                state: if self.active.is_some() {
+                    State::Idle
+                } else {
+                    State::Empty
+                },
+                progress: self.last_progress,
+                stack_high_water: crate::stack_high_water() as u32,
+            },
+            Request::GetPlan => match &self.last_plan {
+                Some(p) => Response::Plan(p.clone()),
+                None => Response::Error(ErrorCode::NoPlan),
+            },
+        })
+    }
+
+    fn staging(&self) -> usize {
+        match &self.active {
+            Some(a) => 1 - a.slot,
+            None => 0,
+        }
+    }
+
+    /// Checks the uploaded blob and makes it the active scenario.
+    fn commit(&mut self) -> Response {
+        let Some((len, crc)) = self.upload.take() else {
+            return Response::Error(ErrorCode::BadUpload);
+        };
+        let slot = self.staging();
+        let buf = &mut bytes_mut(&mut self.blobs[slot])[..len as usize];
+        if blob::crc32c(buf) != crc {
+            return Response::Error(ErrorCode::UploadCrc);
+        }
+        let (header, range) = match blob::decode_in_place(buf) {
+            Ok(x) => x,
+            Err(blob::BlobError::CapacityExceeded { .. }) => {
+                return Response::Error(ErrorCode::CapacityExceeded);
+            }
+            Err(_) => return Response::Error(ErrorCode::BadBlob),
+        };
+        if header.params.waypoints as usize * 3 > DIM {
+            return Response::Error(ErrorCode::CapacityExceeded);
+        }
+        let cand = Active {
+            slot,
+            posts: range,
+            header,
+        };
+        if scenario(self.blobs, &cand, cand.header.params, &cand.header.threats).is_err() {
+            return Response::Error(ErrorCode::OutOfRange);
+        }
+        self.active = Some(cand);
+        self.last_plan = None;
+        Response::Ack
+    }
+
+    /// Applies a change to the active scenario if the result is still valid.
+    fn edit(
+        &mut self,
+        f: impl FnOnce(&mut Params, &mut Vec<Threat, { scarab_core::scenario::MAX_THREATS }>),
+    ) -> Response {
+        let Some(a) = &self.active else {
+            return Response::Error(ErrorCode::NoScenario);
+        };
+        let (mut params, mut threats) = (a.header.params, a.header.threats.clone());
+        f(&mut params, &mut threats);
+        if scenario(self.blobs, a, params, &threats).is_err() {
+            return Response::Error(ErrorCode::OutOfRange);
+        }
+        if let Some(a) = &mut self.active {
+            a.header.params = params;
+            a.header.threats = threats;
+        }
+        Response::Ack
+    }
+
+    /// Runs a plan to its end, serving the serial line between iterations.
+    fn plan(&mut self, seq: u16, req: PlanRequest) -> Option<Response> {
+        let Some(a) = self.active.take() else {
+            return Some(Response::Error(ErrorCode::NoScenario));
+        };
+        let r = self.plan_on(seq, &a, req);
+        self.active = Some(a);
+        r
+    }
+
+    fn plan_on(&mut self, seq: u16, a: &Active, req: PlanRequest) -> Option<Response> {
+        if req.pop as usize > POP {
+            return Some(Response::Error(ErrorCode::CapacityExceeded));
+        }
+        let blobs: &[[u16; BLOB_WORDS]; 2] = self.blobs;
+        let Ok(sc) = scenario(blobs, a, a.header.params, &a.header.threats) else {
+            return Some(Response::Error(ErrorCode::OutOfRange));
+        };
+        let pop = req.pop as usize;
+        let params = match req.algorithm {
+            Algorithm::Dbo => DboParams::dbo(pop),
+            Algorithm::Sdbo => DboParams::sdbo(pop),
+            Algorithm::Emsdbo => DboParams::emsdbo(pop),
+        };
+        *self.swarm = Dbo::new(params);
+        let cost = AnyCost::<f32>::new(a.header.cost, &sc, pop);
+        let mut problem = PathProblem::new(&sc, a.header.encoding, cost);
+        let budget = Budget {
+            evaluations: req.evaluations as u64,
+            iterations: req.iterations,
+        };
+        let mut run = match Run::new(&mut *self.swarm, &problem, budget, req.seed) {
+            Ok(r) => r,
+            Err(_) => return Some(Response::Error(ErrorCode::CapacityExceeded)),
+        };
+        self.link.send(seq, &Response::Ack);
+        let t0 = self.link.clock.ms();
+        let mut ended = Ended::Completed;
+        while let Some(p) = run.step(&mut problem) {
+            let report = ProgressReport {
+                iteration: p.iteration,
+                planned: p.planned,
+                evaluations: p.evaluations as u32,
+                best_cost: p.best.cost,
+                best_violation: p.best.violation,
+            };
+            self.last_progress = Some(report);
+            if req.progress_every > 0 && p.iteration % req.progress_every as u32 == 0 {
+                self.link.send(EVENT_SEQ, &Response::Progress(report));
+            }
+            // Serve the line between iterations.
+            while let Some((s2, r2)) = self.link.poll() {
+                let reply = match r2 {
+                    Request::Ping => Response::Pong {
+                        version: PROTOCOL_VERSION,
+                        capacities: Self::capacities(),
+                    },
+                    Request::GetStatus => Response::Status {
+                        state: State::Planning,
+                        progress: Some(report),
+                        stack_high_water: crate::stack_high_water() as u32,
+                    },
+                    Request::Cancel => {
+                        run.stop();
+                        ended = Ended::Cancelled;
+                        Response::Ack
+                    }
+                    Request::GetPlan => match &self.last_plan {
+                        Some(p) => Response::Plan(p.clone()),
+                        None => Response::Error(ErrorCode::NoPlan),
+                    },
+                    _ => Response::Error(ErrorCode::Busy),
+                };
+                self.link.send(s2, &reply);
+            }
+            if let Some(d) = req.deadline_ms {
+                if run.finished().is_none() && self.link.clock.ms().saturating_sub(t0) >= d as u64 {
+                    run.stop();
+                    ended = Ended::Deadline;
+                }
+            }
+        }
+        if run.finished() != Some(StopReason::Stopped) {
+            ended = Ended::Completed;
+        }
+        let progress = run.progress();
+        let mut x = [0f32; DIM];
+        let dim = run.best_x().len();
+        x[..dim].copy_from_slice(run.best_x());
+        let (path, e) = problem.inspect(&x[..dim]);
+        let pts = path.points();
+        let mut wps = Vec::new();
+        for p in &pts[1..pts.len() - 1] {
+            let _ = wps.push([p.x, p.y, p.z_agl]);
+        }
+        let reply = PlanReply {
+            ended,
+            feasible: e.fitness.is_feasible(),
+            cost: e.fitness.cost,
+            violation: e.fitness.violation,
+            terms: e.terms,
+            min_response_time: e.min_response_time,
+            evaluations: progress.evaluations as u32,
+            iterations: progress.iteration,
+            waypoints: wps,
+        };
+        let _ = problem.cost().term_names();
+        self.last_plan = Some(reply.clone());
+        self.link.send(EVENT_SEQ, &Response::Plan(reply));
+        None
+    }
+}

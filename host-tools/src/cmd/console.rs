@@ -1,0 +1,425 @@
+//! `scarab console`: talk to a board (or QEMU) over the serial protocol, at a
+//! prompt or from a script; and `scarab firmware run`, which starts QEMU with
+//! the firmware and opens the console on it.
+
+use std::io::{BufRead, Read, Write};
+use std::net::TcpStream;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use scarab_core::scenario::Point;
+use scarab_core::threat::Threat;
+use scarab_proto::client::Client;
+use scarab_proto::message::{Algorithm, PlanReply, PlanRequest, Request, Response};
+
+use super::load_scenario;
+use crate::scenarios::OwnedScenario;
+
+/// A byte stream to the board.
+pub trait Link: Read + Write + Send {}
+impl<T: Read + Write + Send> Link for T {}
+
+/// Options of `scarab console`.
+#[derive(Args, Debug)]
+pub struct ConsoleArgs {
+    /// Connect to QEMU's serial socket (HOST:PORT).
+    #[arg(long, conflicts_with = "serial")]
+    pub tcp: Option<String>,
+    /// Serial device of a real board.
+    #[arg(long)]
+    pub serial: Option<String>,
+    /// Baud rate of the serial device.
+    #[arg(long, default_value_t = 115_200)]
+    pub baud: u32,
+    /// Run the commands of FILE (or `-` for stdin) and exit non-zero on the first error.
+    #[arg(long)]
+    pub script: Option<String>,
+}
+
+/// Options of `scarab firmware run`.
+#[derive(Args, Debug)]
+pub struct FirmwareRunArgs {
+    /// Firmware ELF (default: build firmware/ in release mode).
+    #[arg(long)]
+    pub elf: Option<PathBuf>,
+    /// Run these console commands instead of the prompt.
+    #[arg(long)]
+    pub script: Option<String>,
+}
+
+/// Opens a TCP link with short read timeouts.
+pub fn tcp(addr: &str) -> Result<Box<dyn Link>> {
+    let s = TcpStream::connect(addr).with_context(|| format!("cannot connect to {addr}"))?;
+    s.set_nodelay(true)?;
+    s.set_read_timeout(Some(Duration::from_millis(20)))?;
+    Ok(Box::new(s))
+}
+
+/// The console's state.
+pub struct Console {
+    client: Client<Box<dyn Link>>,
+    scenario: Option<OwnedScenario>,
+    last: Option<PlanReply>,
+    history: Vec<String>,
+}
+
+const HELP: &str = "commands:
+  ping                         board version and capacities
+  upload SCENARIO              send a scenario (built-in name, .toml or .scarab)
+  start X Y Z | goal X Y Z     move the start or goal (world metres, Z above ground)
+  threat X Y RADIUS HEIGHT     add a zone standing on the ground
+  clear-threats                remove every zone
+  plan [ALGO] [SEED] [EVALS] [POP] [DEADLINE_MS]   plan (dbo|sdbo|emsdbo), with progress
+  status | cancel | get        state, stop the running plan, the last plan
+  save FILE                    write the last plan as plan.json (for scarab export)
+  history | help | quit";
+
+impl Console {
+    /// A console over `link`; waits for the board to answer a ping.
+    pub fn connect(link: Box<dyn Link>) -> Result<Self> {
+        let mut client = Client::new(link);
+        client.timeout = Duration::from_millis(500);
+        let t0 = Instant::now();
+        loop {
+            match client.call(&Request::Ping, &mut |_, _| {}) {
+                Ok(Response::Pong { .. }) => break,
+                _ if t0.elapsed() < Duration::from_secs(20) => continue,
+                _ => bail!("the board does not answer"),
+            }
+        }
+        client.timeout = Duration::from_secs(30);
+        Ok(Console {
+            client,
+            scenario: None,
+            last: None,
+            history: Vec::new(),
+        })
+    }
+
+    fn show(r: &Response) -> String {
+        match r {
+            Response::Progress(p) => format!(
+                "progress: iteration {}/{}, {} evaluations, best {}",
+                p.iteration,
+                p.planned,
+                p.evaluations,
+                if p.best_violation > 0.0 {
+                    format!("infeasible (V = {:.4})", p.best_violation)
+                } else {
+                    format!("{:.4}", p.best_cost)
+                }
+            ),
+            Response::Plan(p) => {
+                let mut s = format!(
+                    "plan ({:?}): {} cost {:.4}, violation {:.4}, min response {:.2} s, {} evaluations, {} iterations\n",
+                    p.ended,
+                    if p.feasible { "FEASIBLE" } else { "INFEASIBLE" },
+                    p.cost,
+                    p.violation,
+                    p.min_response_time,
+                    p.evaluations,
+                    p.iterations
+                );
+                for (i, w) in p.waypoints.iter().enumerate() {
+                    s.push_str(&format!(
+                        "  {:>2} {:>9.2} {:>9.2} {:>7.2}\n",
+                        i + 1,
+                        w[0],
+                        w[1],
+                        w[2]
+                    ));
+                }
+                s.trim_end().to_string()
+            }
+            other => format!("{other:?}"),
+        }
+    }
+
+    /// Runs one command line; `Ok(false)` means quit. Board errors are errors.
+    pub fn exec(&mut self, line: &str, out: &mut dyn Write) -> Result<bool> {
+        let w: Vec<&str> = line.split_whitespace().collect();
+        let Some(&cmd) = w.first() else {
+            return Ok(true);
+        };
+        if cmd.starts_with('#') {
+            return Ok(true);
+        }
+        self.history.push(line.to_string());
+        let num = |i: usize, what: &str| -> Result<f64> {
+            w.get(i)
+                .with_context(|| format!("{cmd}: missing {what}"))?
+                .parse::<f64>()
+                .with_context(|| format!("{cmd}: {what} is not a number"))
+        };
+        let mut printer = |_: u16, r: &Response| {
+            let _ = writeln!(std::io::stdout(), "{}", Self::show(r));
+        };
+        let reply = match cmd {
+            "help" => {
+                writeln!(out, "{HELP}")?;
+                return Ok(true);
+            }
+            "history" => {
+                for (i, h) in self.history.iter().enumerate() {
+                    writeln!(out, "{:>3} {h}", i + 1)?;
+                }
+                return Ok(true);
+            }
+            "quit" | "exit" => return Ok(false),
+            "ping" => self.client.call(&Request::Ping, &mut printer)?,
+            "upload" => {
+                let name = w.get(1).context("upload: missing SCENARIO")?;
+                let o = load_scenario(name)?;
+                let blob = o.to_blob()?;
+                writeln!(out, "uploading {} ({} bytes)", o.name, blob.len())?;
+                let r = self.client.upload(&blob)?;
+                if r == Response::Ack {
+                    self.scenario = Some(o);
+                }
+                r
+            }
+            "start" | "goal" => {
+                let p = Point {
+                    x: num(1, "X")? as f32,
+                    y: num(2, "Y")? as f32,
+                    z_agl: num(3, "Z")? as f32,
+                };
+                let r = if cmd == "start" {
+                    Request::SetStart(p)
+                } else {
+                    Request::SetGoal(p)
+                };
+                self.client.call(&r, &mut printer)?
+            }
+            "threat" => {
+                let (x, y, r, h) = (
+                    num(1, "X")?,
+                    num(2, "Y")?,
+                    num(3, "RADIUS")?,
+                    num(4, "HEIGHT")?,
+                );
+                let ground = self
+                    .scenario
+                    .as_ref()
+                    .and_then(|o| o.scenario().ok().and_then(|s| s.terrain().bilinear::<f64>(x, y)))
+                    .context("threat: upload a scenario first (its terrain gives the ground under the zone)")?;
+                let t = Threat::standing(x as f32, y as f32, ground as f32, r as f32, h as f32);
+                let rep = self.client.call(&Request::AddThreat(t), &mut printer)?;
+                if rep == Response::Ack {
+                    if let Some(o) = &mut self.scenario {
+                        o.threats.push(t);
+                    }
+                }
+                rep
+            }
+            "clear-threats" => {
+                let r = self.client.call(&Request::ClearThreats, &mut printer)?;
+                if let Some(o) = &mut self.scenario {
+                    o.threats.clear();
+                }
+                r
+            }
+            "plan" => {
+                let algorithm = match w.get(1).copied().unwrap_or("dbo") {
+                    "dbo" => Algorithm::Dbo,
+                    "sdbo" => Algorithm::Sdbo,
+                    "emsdbo" => Algorithm::Emsdbo,
+                    other => bail!("plan: unknown algorithm '{other}'"),
+                };
+                let req = PlanRequest {
+                    algorithm,
+                    seed: w.get(2).map(|s| s.parse()).transpose()?.unwrap_or(1),
+                    evaluations: w.get(3).map(|s| s.parse()).transpose()?.unwrap_or(30_000),
+                    pop: w.get(4).map(|s| s.parse()).transpose()?.unwrap_or(30),
+                    iterations: None,
+                    deadline_ms: w.get(5).map(|s| s.parse()).transpose()?,
+                    progress_every: 50,
+                };
+                let r = self.client.call(&Request::Plan(req), &mut printer)?;
+                if r != Response::Ack {
+                    r
+                } else {
+                    self.client.wait_event(
+                        Duration::from_secs(3600),
+                        &|r| matches!(r, Response::Plan(_)),
+                        &mut printer,
+                    )?
+                }
+            }
+            "status" => self.client.call(&Request::GetStatus, &mut printer)?,
+            "cancel" => self.client.call(&Request::Cancel, &mut printer)?,
+            "get" => self.client.call(&Request::GetPlan, &mut printer)?,
+            "save" => {
+                let file = w.get(1).context("save: missing FILE")?;
+                let (p, o) = (
+                    self.last.as_ref().context("save: no plan yet")?,
+                    self.scenario
+                        .as_ref()
+                        .context("save: no scenario uploaded")?,
+                );
+                let wps: Vec<[f64; 3]> = p
+                    .waypoints
+                    .iter()
+                    .map(|v| [v[0] as f64, v[1] as f64, v[2] as f64])
+                    .collect();
+                let sc = o.scenario()?;
+                let mut r = crate::cmd::eval::evaluate::<f32>(&sc, o.cost, &wps);
+                r.scenario = o.name.clone();
+                r.algorithm = "firmware".into();
+                r.evaluations = p.evaluations as u64;
+                r.iterations = p.iterations;
+                r.georef = o.georef;
+                r.threats = o
+                    .threats
+                    .iter()
+                    .map(|t| [t.x as f64, t.y as f64, t.radius as f64])
+                    .collect();
+                std::fs::write(file, serde_json::to_string_pretty(&r)?)
+                    .with_context(|| format!("cannot write {file}"))?;
+                writeln!(out, "wrote {file}")?;
+                return Ok(true);
+            }
+            other => bail!("unknown command '{other}' (try help)"),
+        };
+        if let Response::Plan(p) = &reply {
+            self.last = Some(p.clone());
+        }
+        writeln!(out, "{}", Self::show(&reply))?;
+        if let Response::Error(e) = reply {
+            bail!("the board refused: {e:?}");
+        }
+        Ok(true)
+    }
+
+    /// The prompt (`script` = None) or a script; a script stops at the first error.
+    pub fn session(&mut self, script: Option<&str>) -> Result<()> {
+        let stdin = std::io::stdin();
+        let interactive = script.is_none();
+        let lines: Box<dyn Iterator<Item = std::io::Result<String>>> = match script {
+            None | Some("-") => Box::new(stdin.lock().lines()),
+            Some(f) => Box::new(
+                std::io::BufReader::new(
+                    std::fs::File::open(f).with_context(|| format!("cannot read {f}"))?,
+                )
+                .lines(),
+            ),
+        };
+        if interactive {
+            println!("connected; type help");
+            print!("scarab> ");
+            std::io::stdout().flush()?;
+        }
+        for line in lines {
+            let line = line?;
+            match self.exec(&line, &mut std::io::stdout()) {
+                Ok(true) => {}
+                Ok(false) => return Ok(()),
+                Err(e) if interactive => println!("error: {e:#}"),
+                Err(e) => return Err(e.context(format!("script line '{line}'"))),
+            }
+            if interactive {
+                print!("scarab> ");
+                std::io::stdout().flush()?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Runs `scarab console`.
+pub fn run(a: ConsoleArgs) -> Result<()> {
+    let link: Box<dyn Link> = match (&a.tcp, &a.serial) {
+        (Some(addr), _) => tcp(addr)?,
+        (None, Some(dev)) => Box::new(
+            serialport::new(dev, a.baud)
+                .timeout(Duration::from_millis(20))
+                .open()
+                .with_context(|| format!("cannot open {dev}"))?,
+        ),
+        _ => bail!("give --tcp HOST:PORT or --serial DEVICE"),
+    };
+    Console::connect(link)?.session(a.script.as_deref())
+}
+
+/// The firmware ELF, built when missing.
+pub fn firmware_elf(root: &Path) -> Result<PathBuf> {
+    let elf = root.join("firmware/target/thumbv7em-none-eabihf/release/scarab-firmware");
+    let status = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
+        .args(["build", "--release", "--quiet"])
+        .current_dir(root.join("firmware"))
+        .status()
+        .context("cannot run cargo to build the firmware")?;
+    if !status.success() || !elf.exists() {
+        bail!("building the firmware failed (is the thumbv7em-none-eabihf target installed?)");
+    }
+    Ok(elf)
+}
+
+/// QEMU running the firmware with UART0 on a loopback socket.
+pub struct Qemu {
+    child: Child,
+    /// Where its serial line listens.
+    pub addr: String,
+}
+
+impl Drop for Qemu {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// Starts QEMU's mps2-an386 with `elf` on a free loopback port.
+pub fn start_qemu(elf: &Path) -> Result<Qemu> {
+    let port = std::net::TcpListener::bind("127.0.0.1:0")?
+        .local_addr()?
+        .port();
+    let child = Command::new("qemu-system-arm")
+        .args([
+            "-M",
+            "mps2-an386",
+            "-cpu",
+            "cortex-m4",
+            "-display",
+            "none",
+            "-monitor",
+            "none",
+        ])
+        .args(["-semihosting-config", "enable=on,target=native"])
+        .args([
+            "-chardev",
+            &format!("socket,id=u0,host=127.0.0.1,port={port},server=on,wait=off,nodelay=on"),
+        ])
+        .args(["-serial", "chardev:u0", "-kernel"])
+        .arg(elf)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .spawn()
+        .context("cannot start qemu-system-arm (apt-get install qemu-system-arm)")?;
+    let addr = format!("127.0.0.1:{port}");
+    let t0 = Instant::now();
+    while TcpStream::connect(&addr).is_err() {
+        if t0.elapsed() > Duration::from_secs(10) {
+            bail!("QEMU did not open its serial socket");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    Ok(Qemu { child, addr })
+}
+
+/// Runs `scarab firmware run`.
+pub fn firmware_run(a: FirmwareRunArgs) -> Result<()> {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let elf = match a.elf {
+        Some(e) => e,
+        None => firmware_elf(&root)?,
+    };
+    let q = start_qemu(&elf)?;
+    println!("QEMU mps2-an386 running {} on {}", elf.display(), q.addr);
+    let r = Console::connect(tcp(&q.addr)?)?.session(a.script.as_deref());
+    drop(q);
+    r
+}
