@@ -4,6 +4,6 @@ MEMORY
   FLASH : ORIGIN = 0x08000000, LENGTH = 1M
   RAM   : ORIGIN = 0x20000000, LENGTH = 128K
 }
-/* Keep at least 24 KB for the stack above .bss: fail the link otherwise. */
-_stack_reserve = 24K;
-ASSERT(ORIGIN(RAM) + LENGTH(RAM) - __ebss >= _stack_reserve, "Scarab does not fit: less than 24 KB of RAM left for the stack");
+/* Keep at least 40 KB for the stack above .bss (a field plan measured 31 KB): fail the link otherwise. */
+_stack_reserve = 40K;
+ASSERT(ORIGIN(RAM) + LENGTH(RAM) - __ebss >= _stack_reserve, "Scarab does not fit: less than 40 KB of RAM left for the stack");

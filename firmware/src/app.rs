@@ -329,6 +329,7 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
         };
         self.link.send(seq, &Response::Ack);
         let t0 = self.link.clock.ms();
+        plan_started();
         let mut ended = Ended::Completed;
         while let Some(p) = run.step(&mut problem) {
             let report = ProgressReport {
@@ -367,13 +368,15 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
                 };
                 self.link.send(s2, &reply);
             }
-            if let Some(d) = req.deadline_ms {
-                if run.finished().is_none() && self.link.clock.ms().saturating_sub(t0) >= d as u64 {
-                    run.stop();
-                    ended = Ended::Deadline;
-                }
+            if let Some(d) = req.deadline_ms
+                && run.finished().is_none()
+                && self.link.clock.ms().saturating_sub(t0) >= d as u64
+            {
+                run.stop();
+                ended = Ended::Deadline;
             }
         }
+        plan_finished();
         if run.finished() != Some(StopReason::Stopped) {
             ended = Ended::Completed;
         }
@@ -403,4 +406,20 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
         self.link.send(EVENT_SEQ, &Response::Plan(reply));
         None
     }
+}
+
+/// Marks the start of a plan's iterations for the instruction counter
+/// (`tools/qemu-insn-count`); distinct bodies so LLVM cannot merge the two.
+#[inline(never)]
+
+pub fn plan_started() {
+    cortex_m::asm::nop();
+}
+
+/// Marks the end of a plan's iterations.
+#[inline(never)]
+
+pub fn plan_finished() {
+    cortex_m::asm::nop();
+    cortex_m::asm::nop();
 }

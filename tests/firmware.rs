@@ -1,0 +1,262 @@
+//! End-to-end: the firmware under QEMU (mps2-an386, Cortex-M4F), driven over
+//! its serial line exactly as a flight stack or the console would.
+//!
+//! Needs `qemu-system-arm` and the `thumbv7em-none-eabihf` target (`./test.sh`
+//! installs both); the firmware is built once per test run.
+
+use std::io::Write;
+use std::net::TcpStream;
+use std::path::PathBuf;
+use std::process::{Child, Command, Output, Stdio};
+use std::sync::OnceLock;
+use std::time::{Duration, Instant};
+
+use scarab_proto::client::Client;
+use scarab_proto::frame::{self, MAX_FRAME};
+use scarab_proto::message::{Algorithm, Ended, ErrorCode, PlanReply, PlanRequest, Request, Response};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn scarab(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_scarab")).args(args).output().expect("scarab runs")
+}
+
+fn elf() -> PathBuf {
+    static ELF: OnceLock<PathBuf> = OnceLock::new();
+    ELF.get_or_init(|| {
+        let st = Command::new(env!("CARGO"))
+            .args(["build", "--release", "--quiet"])
+            .current_dir(root().join("firmware"))
+            .status()
+            .expect("cargo runs");
+        assert!(st.success(), "the firmware does not build");
+        root().join("firmware/target/thumbv7em-none-eabihf/release/scarab-firmware")
+    })
+    .clone()
+}
+
+struct Board {
+    qemu: Child,
+    client: Client<TcpStream>,
+}
+
+impl Drop for Board {
+    fn drop(&mut self) {
+        let _ = self.qemu.kill();
+        let _ = self.qemu.wait();
+    }
+}
+
+fn boot() -> Board {
+    let port = std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
+    let qemu = Command::new("qemu-system-arm")
+        .args(["-M", "mps2-an386", "-cpu", "cortex-m4", "-display", "none", "-monitor", "none"])
+        .args(["-semihosting-config", "enable=on,target=native"])
+        .args(["-chardev", &format!("socket,id=u0,host=127.0.0.1,port={port},server=on,wait=off,nodelay=on")])
+        .args(["-serial", "chardev:u0", "-kernel"])
+        .arg(elf())
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .spawn()
+        .expect("qemu-system-arm is installed");
+    let t0 = Instant::now();
+    let s = loop {
+        if let Ok(s) = TcpStream::connect(("127.0.0.1", port)) {
+            break s;
+        }
+        assert!(t0.elapsed() < Duration::from_secs(10), "QEMU did not open its serial socket");
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    s.set_nodelay(true).unwrap();
+    s.set_read_timeout(Some(Duration::from_millis(20))).unwrap();
+    let mut client = Client::new(s);
+    // Bytes sent before the socket connected are lost: sync with pings.
+    client.timeout = Duration::from_millis(300);
+    let t0 = Instant::now();
+    while !matches!(client.call(&Request::Ping, &mut |_, _| {}), Ok(Response::Pong { .. })) {
+        assert!(t0.elapsed() < Duration::from_secs(20), "the firmware does not answer");
+    }
+    client.timeout = Duration::from_secs(60);
+    Board { qemu, client }
+}
+
+fn field_blob() -> Vec<u8> {
+    static BLOB: OnceLock<Vec<u8>> = OnceLock::new();
+    BLOB.get_or_init(|| {
+        let f = std::env::temp_dir().join(format!("scarab-fw-field-{}.scarab", std::process::id()));
+        let o = scarab(&["scenario", "build", "field", "--out", f.to_str().unwrap()]);
+        assert!(o.status.success());
+        std::fs::read(f).unwrap()
+    })
+    .clone()
+}
+
+fn plan_req(seed: u64, evaluations: u32) -> PlanRequest {
+    PlanRequest {
+        algorithm: Algorithm::Dbo,
+        seed,
+        evaluations,
+        pop: 30,
+        iterations: None,
+        deadline_ms: None,
+        progress_every: 10,
+    }
+}
+
+/// Sends a plan and waits for its end; returns the reply and the progress events seen.
+fn plan(b: &mut Board, req: PlanRequest) -> (PlanReply, usize) {
+    let mut events = 0;
+    let r = b.client.call(&Request::Plan(req), &mut |_, _| {}).unwrap();
+    assert_eq!(r, Response::Ack);
+    let mut count = |_: u16, r: &Response| {
+        if matches!(r, Response::Progress(_)) {
+            events += 1;
+        }
+    };
+    let end = b.client.wait_event(Duration::from_secs(300), &|r| matches!(r, Response::Plan(_)), &mut count).unwrap();
+    let Response::Plan(p) = end else { unreachable!() };
+    (p, events)
+}
+
+#[test]
+fn plan_on_the_board_is_bit_identical_to_the_host() {
+    let mut b = boot();
+    assert_eq!(b.client.upload(&field_blob()).unwrap(), Response::Ack);
+    let (p, events) = plan(&mut b, plan_req(7, 30_000));
+    assert!(events > 10, "progress events while planning");
+    assert_eq!(p.ended, Ended::Completed);
+    assert_eq!(p.evaluations, 30_000);
+    let host: serde_json::Value = serde_json::from_slice(&scarab(&["plan", "--scenario", "field", "--seed", "7", "--json", "--out", std::env::temp_dir().to_str().unwrap()]).stdout).unwrap();
+    assert_eq!(host["cost"].as_f64().unwrap() as f32, p.cost, "cost");
+    let hw = host["waypoints"].as_array().unwrap();
+    assert_eq!(hw.len(), p.waypoints.len());
+    for (h, w) in hw.iter().zip(&p.waypoints) {
+        for k in 0..3 {
+            assert_eq!((h[k].as_f64().unwrap() as f32).to_bits(), w[k].to_bits(), "waypoint {h:?} vs {w:?}");
+        }
+    }
+    assert_eq!(host["feasible"].as_bool().unwrap(), p.feasible);
+}
+
+#[test]
+fn a_new_threat_on_the_path_is_avoided_on_replanning() {
+    let mut b = boot();
+    assert_eq!(b.client.upload(&field_blob()).unwrap(), Response::Ack);
+    let (p, _) = plan(&mut b, plan_req(3, 9_000));
+    assert!(p.feasible);
+    // A zone on the middle waypoint of the first plan.
+    let m = p.waypoints[p.waypoints.len() / 2];
+    let zone = scarab_core::threat::Threat::standing(m[0], m[1], 0.0, 35.0, 2000.0);
+    assert_eq!(b.client.call(&Request::AddThreat(zone), &mut |_, _| {}).unwrap(), Response::Ack);
+    let (q, _) = plan(&mut b, plan_req(3, 30_000));
+    assert!(q.feasible, "replanned path is feasible: {q:?}");
+    // No leg of the new path comes within the zone's radius.
+    let mut pts = vec![[20.0f32, 20.0, 0.0]];
+    pts.extend(q.waypoints.iter().copied());
+    pts.push([615.0, 615.0, 0.0]);
+    for w in pts.windows(2) {
+        let (a, c) = (w[0], w[1]);
+        let (hx, hy) = (c[0] - a[0], c[1] - a[1]);
+        let l2 = hx * hx + hy * hy;
+        let s = if l2 > 0.0 { (((m[0] - a[0]) * hx + (m[1] - a[1]) * hy) / l2).clamp(0.0, 1.0) } else { 0.0 };
+        let d = (a[0] + s * hx - m[0]).hypot(a[1] + s * hy - m[1]);
+        assert!(d >= 35.0, "a leg passes {d:.1} m from the new zone's axis");
+    }
+}
+
+#[test]
+fn garbage_and_broken_frames_do_not_stop_good_requests() {
+    let mut b = boot();
+    let mut good = [0u8; MAX_FRAME];
+    let mut ping_frame = |seq: u16| -> Vec<u8> {
+        let env = scarab_proto::message::Envelope { version: 1, seq, body: Request::Ping };
+        let mut p = [0u8; 64];
+        let body = scarab_proto::message::to_bytes(&env, &mut p).unwrap().to_vec();
+        let n = frame::encode(&body, &mut good).unwrap();
+        good[..n].to_vec()
+    };
+    let f = ping_frame(100);
+    let mut bad_crc = f.clone();
+    bad_crc[1] ^= 0x10;
+    let streams: Vec<Vec<u8>> = vec![
+        b"\x01\x02 random line noise \xff\xfe".to_vec(),
+        f[..f.len() / 2].to_vec(),
+        bad_crc,
+        vec![0x55; MAX_FRAME * 3],
+        vec![0x00, 0x00, 0x00],
+        {
+            // A valid frame whose payload is not a request.
+            let n = frame::encode(&[0xde, 0xad, 0xbe, 0xef, 0x99], &mut good).unwrap();
+            good[..n].to_vec()
+        },
+    ];
+    for (i, junk) in streams.iter().enumerate() {
+        let mut errors = Vec::new();
+        b.client.stream().write_all(junk).unwrap();
+        b.client.stream().write_all(&[0]).unwrap();
+        let seq = b.client.send(&Request::Ping).unwrap();
+        let r = b.client.wait(seq, &mut |_, r| {
+            if let Response::Error(e) = r {
+                errors.push(*e);
+            }
+        });
+        assert!(matches!(r, Ok(Response::Pong { .. })), "after junk {i}: {r:?}");
+        if i == 5 {
+            assert!(errors.contains(&ErrorCode::UnknownRequest), "{errors:?}");
+        }
+        if i == 3 {
+            assert!(errors.contains(&ErrorCode::Oversize), "{errors:?}");
+        }
+    }
+    // A corrupted upload is refused and the board still has no scenario, then
+    // a good one is accepted.
+    let mut blob = field_blob();
+    blob[100] ^= 1;
+    assert_eq!(b.client.upload(&blob).unwrap(), Response::Error(ErrorCode::BadBlob));
+    let r = b.client.call(&Request::Plan(plan_req(1, 100)), &mut |_, _| {}).unwrap();
+    assert_eq!(r, Response::Error(ErrorCode::NoScenario));
+    assert_eq!(b.client.upload(&field_blob()).unwrap(), Response::Ack);
+    // Out-of-range edits are refused and leave the scenario as it was.
+    let under = scarab_core::scenario::Point { x: 20.0, y: 20.0, z_agl: -10.0 };
+    assert_eq!(b.client.call(&Request::SetStart(under), &mut |_, _| {}).unwrap(), Response::Error(ErrorCode::OutOfRange));
+    let (p, _) = plan(&mut b, plan_req(7, 600));
+    assert_eq!(p.evaluations, 600);
+}
+
+#[test]
+fn cancel_returns_the_best_so_far() {
+    let mut b = boot();
+    assert_eq!(b.client.upload(&field_blob()).unwrap(), Response::Ack);
+    let mut req = plan_req(5, 50_000_000);
+    req.progress_every = 5;
+    assert_eq!(b.client.call(&Request::Plan(req), &mut |_, _| {}).unwrap(), Response::Ack);
+    b.client.wait_event(Duration::from_secs(60), &|r| matches!(r, Response::Progress(p) if p.iteration >= 20), &mut |_, _| {}).unwrap();
+    // Served while planning.
+    let st = b.client.call(&Request::GetStatus, &mut |_, _| {}).unwrap();
+    assert!(matches!(st, Response::Status { state: scarab_proto::message::State::Planning, .. }), "{st:?}");
+    assert_eq!(b.client.call(&Request::Cancel, &mut |_, _| {}).unwrap(), Response::Ack);
+    let end = b.client.wait_event(Duration::from_secs(30), &|r| matches!(r, Response::Plan(_)), &mut |_, _| {}).unwrap();
+    let Response::Plan(p) = end else { unreachable!() };
+    assert_eq!(p.ended, Ended::Cancelled);
+    assert!(p.evaluations < 50_000_000 && p.evaluations >= 600);
+    assert_eq!(p.waypoints.len(), 10);
+    assert!(p.cost.is_finite());
+    assert_eq!(b.client.call(&Request::GetPlan, &mut |_, _| {}).unwrap(), Response::Plan(p));
+}
+
+#[test]
+fn a_plan_past_its_deadline_returns_in_time_with_its_best() {
+    let mut b = boot();
+    assert_eq!(b.client.upload(&field_blob()).unwrap(), Response::Ack);
+    let mut req = plan_req(9, 50_000_000);
+    req.deadline_ms = Some(1500);
+    let t0 = Instant::now();
+    let (p, _) = plan(&mut b, req);
+    let wall = t0.elapsed();
+    assert_eq!(p.ended, Ended::Deadline);
+    assert!(wall < Duration::from_secs(8), "took {wall:?}");
+    assert!(p.evaluations > 30 && p.evaluations < 50_000_000);
+    assert_eq!(p.waypoints.len(), 10);
+}
