@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Runs every check and test of Scarab, installing what they need when it is missing.
+# Runs every check and test of Scarab, installing what they need when it is
+# missing (the thumbv7em-none-eabihf target, rustfmt, clippy, qemu-system-arm).
 # This is the README's test command and what CI (.ci/run) runs.
 set -euo pipefail
 cd "$(dirname "$0")"
@@ -20,13 +21,23 @@ need_component() {
 need_target thumbv7em-none-eabihf
 need_component rustfmt
 need_component clippy
+if ! command -v qemu-system-arm >/dev/null 2>&1; then
+  echo "== installing qemu-system-arm"
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq qemu-system-arm
+fi
 
 echo "== cargo fmt --check"
 cargo fmt --all -- --check
+(cd firmware && cargo fmt -- --check)
 echo "== cargo clippy --all-targets -- -D warnings"
 cargo clippy --workspace --all-targets -- -D warnings
-echo "== scarab-core builds no_std for thumbv7em-none-eabihf"
-cargo build -p scarab-core --target thumbv7em-none-eabihf --release
-echo "== tests"
+(cd firmware && cargo clippy --release -- -D warnings)
+echo "== scarab-core and scarab-proto build no_std for thumbv7em-none-eabihf"
+cargo build -p scarab-core -p scarab-proto --target thumbv7em-none-eabihf --release
+echo "== the firmware links for QEMU mps2-an386 and fits an STM32F405 (1 MB flash, 128 KB RAM)"
+(cd firmware && cargo build --release --features stm32f405 && cargo build --release)
+echo "== tests (host, end-to-end CLI, firmware under QEMU)"
 cargo test --workspace --release
 echo "== all checks passed"

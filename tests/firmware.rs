@@ -13,14 +13,19 @@ use std::time::{Duration, Instant};
 
 use scarab_proto::client::Client;
 use scarab_proto::frame::{self, MAX_FRAME};
-use scarab_proto::message::{Algorithm, Ended, ErrorCode, PlanReply, PlanRequest, Request, Response};
+use scarab_proto::message::{
+    Algorithm, Ended, ErrorCode, PlanReply, PlanRequest, Request, Response,
+};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
 fn scarab(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_scarab")).args(args).output().expect("scarab runs")
+    Command::new(env!("CARGO_BIN_EXE_scarab"))
+        .args(args)
+        .output()
+        .expect("scarab runs")
 }
 
 fn elf() -> PathBuf {
@@ -50,11 +55,27 @@ impl Drop for Board {
 }
 
 fn boot() -> Board {
-    let port = std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
     let qemu = Command::new("qemu-system-arm")
-        .args(["-M", "mps2-an386", "-cpu", "cortex-m4", "-display", "none", "-monitor", "none"])
+        .args([
+            "-M",
+            "mps2-an386",
+            "-cpu",
+            "cortex-m4",
+            "-display",
+            "none",
+            "-monitor",
+            "none",
+        ])
         .args(["-semihosting-config", "enable=on,target=native"])
-        .args(["-chardev", &format!("socket,id=u0,host=127.0.0.1,port={port},server=on,wait=off,nodelay=on")])
+        .args([
+            "-chardev",
+            &format!("socket,id=u0,host=127.0.0.1,port={port},server=on,wait=off,nodelay=on"),
+        ])
         .args(["-serial", "chardev:u0", "-kernel"])
         .arg(elf())
         .stdin(Stdio::null())
@@ -66,7 +87,10 @@ fn boot() -> Board {
         if let Ok(s) = TcpStream::connect(("127.0.0.1", port)) {
             break s;
         }
-        assert!(t0.elapsed() < Duration::from_secs(10), "QEMU did not open its serial socket");
+        assert!(
+            t0.elapsed() < Duration::from_secs(10),
+            "QEMU did not open its serial socket"
+        );
         std::thread::sleep(Duration::from_millis(50));
     };
     s.set_nodelay(true).unwrap();
@@ -75,8 +99,14 @@ fn boot() -> Board {
     // Bytes sent before the socket connected are lost: sync with pings.
     client.timeout = Duration::from_millis(300);
     let t0 = Instant::now();
-    while !matches!(client.call(&Request::Ping, &mut |_, _| {}), Ok(Response::Pong { .. })) {
-        assert!(t0.elapsed() < Duration::from_secs(20), "the firmware does not answer");
+    while !matches!(
+        client.call(&Request::Ping, &mut |_, _| {}),
+        Ok(Response::Pong { .. })
+    ) {
+        assert!(
+            t0.elapsed() < Duration::from_secs(20),
+            "the firmware does not answer"
+        );
     }
     client.timeout = Duration::from_secs(60);
     Board { qemu, client }
@@ -115,8 +145,17 @@ fn plan(b: &mut Board, req: PlanRequest) -> (PlanReply, usize) {
             events += 1;
         }
     };
-    let end = b.client.wait_event(Duration::from_secs(300), &|r| matches!(r, Response::Plan(_)), &mut count).unwrap();
-    let Response::Plan(p) = end else { unreachable!() };
+    let end = b
+        .client
+        .wait_event(
+            Duration::from_secs(300),
+            &|r| matches!(r, Response::Plan(_)),
+            &mut count,
+        )
+        .unwrap();
+    let Response::Plan(p) = end else {
+        unreachable!()
+    };
     (p, events)
 }
 
@@ -128,13 +167,30 @@ fn plan_on_the_board_is_bit_identical_to_the_host() {
     assert!(events > 10, "progress events while planning");
     assert_eq!(p.ended, Ended::Completed);
     assert_eq!(p.evaluations, 30_000);
-    let host: serde_json::Value = serde_json::from_slice(&scarab(&["plan", "--scenario", "field", "--seed", "7", "--json", "--out", std::env::temp_dir().to_str().unwrap()]).stdout).unwrap();
+    let host: serde_json::Value = serde_json::from_slice(
+        &scarab(&[
+            "plan",
+            "--scenario",
+            "field",
+            "--seed",
+            "7",
+            "--json",
+            "--out",
+            std::env::temp_dir().to_str().unwrap(),
+        ])
+        .stdout,
+    )
+    .unwrap();
     assert_eq!(host["cost"].as_f64().unwrap() as f32, p.cost, "cost");
     let hw = host["waypoints"].as_array().unwrap();
     assert_eq!(hw.len(), p.waypoints.len());
     for (h, w) in hw.iter().zip(&p.waypoints) {
         for k in 0..3 {
-            assert_eq!((h[k].as_f64().unwrap() as f32).to_bits(), w[k].to_bits(), "waypoint {h:?} vs {w:?}");
+            assert_eq!(
+                (h[k].as_f64().unwrap() as f32).to_bits(),
+                w[k].to_bits(),
+                "waypoint {h:?} vs {w:?}"
+            );
         }
     }
     assert_eq!(host["feasible"].as_bool().unwrap(), p.feasible);
@@ -149,7 +205,12 @@ fn a_new_threat_on_the_path_is_avoided_on_replanning() {
     // A zone on the middle waypoint of the first plan.
     let m = p.waypoints[p.waypoints.len() / 2];
     let zone = scarab_core::threat::Threat::standing(m[0], m[1], 0.0, 35.0, 2000.0);
-    assert_eq!(b.client.call(&Request::AddThreat(zone), &mut |_, _| {}).unwrap(), Response::Ack);
+    assert_eq!(
+        b.client
+            .call(&Request::AddThreat(zone), &mut |_, _| {})
+            .unwrap(),
+        Response::Ack
+    );
     let (q, _) = plan(&mut b, plan_req(3, 30_000));
     assert!(q.feasible, "replanned path is feasible: {q:?}");
     // No leg of the new path comes within the zone's radius.
@@ -160,7 +221,11 @@ fn a_new_threat_on_the_path_is_avoided_on_replanning() {
         let (a, c) = (w[0], w[1]);
         let (hx, hy) = (c[0] - a[0], c[1] - a[1]);
         let l2 = hx * hx + hy * hy;
-        let s = if l2 > 0.0 { (((m[0] - a[0]) * hx + (m[1] - a[1]) * hy) / l2).clamp(0.0, 1.0) } else { 0.0 };
+        let s = if l2 > 0.0 {
+            (((m[0] - a[0]) * hx + (m[1] - a[1]) * hy) / l2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
         let d = (a[0] + s * hx - m[0]).hypot(a[1] + s * hy - m[1]);
         assert!(d >= 35.0, "a leg passes {d:.1} m from the new zone's axis");
     }
@@ -171,9 +236,15 @@ fn garbage_and_broken_frames_do_not_stop_good_requests() {
     let mut b = boot();
     let mut good = [0u8; MAX_FRAME];
     let mut ping_frame = |seq: u16| -> Vec<u8> {
-        let env = scarab_proto::message::Envelope { version: 1, seq, body: Request::Ping };
+        let env = scarab_proto::message::Envelope {
+            version: 1,
+            seq,
+            body: Request::Ping,
+        };
         let mut p = [0u8; 64];
-        let body = scarab_proto::message::to_bytes(&env, &mut p).unwrap().to_vec();
+        let body = scarab_proto::message::to_bytes(&env, &mut p)
+            .unwrap()
+            .to_vec();
         let n = frame::encode(&body, &mut good).unwrap();
         good[..n].to_vec()
     };
@@ -202,7 +273,10 @@ fn garbage_and_broken_frames_do_not_stop_good_requests() {
                 errors.push(*e);
             }
         });
-        assert!(matches!(r, Ok(Response::Pong { .. })), "after junk {i}: {r:?}");
+        assert!(
+            matches!(r, Ok(Response::Pong { .. })),
+            "after junk {i}: {r:?}"
+        );
         if i == 5 {
             assert!(errors.contains(&ErrorCode::UnknownRequest), "{errors:?}");
         }
@@ -214,13 +288,28 @@ fn garbage_and_broken_frames_do_not_stop_good_requests() {
     // a good one is accepted.
     let mut blob = field_blob();
     blob[100] ^= 1;
-    assert_eq!(b.client.upload(&blob).unwrap(), Response::Error(ErrorCode::BadBlob));
-    let r = b.client.call(&Request::Plan(plan_req(1, 100)), &mut |_, _| {}).unwrap();
+    assert_eq!(
+        b.client.upload(&blob).unwrap(),
+        Response::Error(ErrorCode::BadBlob)
+    );
+    let r = b
+        .client
+        .call(&Request::Plan(plan_req(1, 100)), &mut |_, _| {})
+        .unwrap();
     assert_eq!(r, Response::Error(ErrorCode::NoScenario));
     assert_eq!(b.client.upload(&field_blob()).unwrap(), Response::Ack);
     // Out-of-range edits are refused and leave the scenario as it was.
-    let under = scarab_core::scenario::Point { x: 20.0, y: 20.0, z_agl: -10.0 };
-    assert_eq!(b.client.call(&Request::SetStart(under), &mut |_, _| {}).unwrap(), Response::Error(ErrorCode::OutOfRange));
+    let under = scarab_core::scenario::Point {
+        x: 20.0,
+        y: 20.0,
+        z_agl: -10.0,
+    };
+    assert_eq!(
+        b.client
+            .call(&Request::SetStart(under), &mut |_, _| {})
+            .unwrap(),
+        Response::Error(ErrorCode::OutOfRange)
+    );
     let (p, _) = plan(&mut b, plan_req(7, 600));
     assert_eq!(p.evaluations, 600);
 }
@@ -231,19 +320,52 @@ fn cancel_returns_the_best_so_far() {
     assert_eq!(b.client.upload(&field_blob()).unwrap(), Response::Ack);
     let mut req = plan_req(5, 50_000_000);
     req.progress_every = 5;
-    assert_eq!(b.client.call(&Request::Plan(req), &mut |_, _| {}).unwrap(), Response::Ack);
-    b.client.wait_event(Duration::from_secs(60), &|r| matches!(r, Response::Progress(p) if p.iteration >= 20), &mut |_, _| {}).unwrap();
+    assert_eq!(
+        b.client.call(&Request::Plan(req), &mut |_, _| {}).unwrap(),
+        Response::Ack
+    );
+    b.client
+        .wait_event(
+            Duration::from_secs(60),
+            &|r| matches!(r, Response::Progress(p) if p.iteration >= 20),
+            &mut |_, _| {},
+        )
+        .unwrap();
     // Served while planning.
     let st = b.client.call(&Request::GetStatus, &mut |_, _| {}).unwrap();
-    assert!(matches!(st, Response::Status { state: scarab_proto::message::State::Planning, .. }), "{st:?}");
-    assert_eq!(b.client.call(&Request::Cancel, &mut |_, _| {}).unwrap(), Response::Ack);
-    let end = b.client.wait_event(Duration::from_secs(30), &|r| matches!(r, Response::Plan(_)), &mut |_, _| {}).unwrap();
-    let Response::Plan(p) = end else { unreachable!() };
+    assert!(
+        matches!(
+            st,
+            Response::Status {
+                state: scarab_proto::message::State::Planning,
+                ..
+            }
+        ),
+        "{st:?}"
+    );
+    assert_eq!(
+        b.client.call(&Request::Cancel, &mut |_, _| {}).unwrap(),
+        Response::Ack
+    );
+    let end = b
+        .client
+        .wait_event(
+            Duration::from_secs(30),
+            &|r| matches!(r, Response::Plan(_)),
+            &mut |_, _| {},
+        )
+        .unwrap();
+    let Response::Plan(p) = end else {
+        unreachable!()
+    };
     assert_eq!(p.ended, Ended::Cancelled);
     assert!(p.evaluations < 50_000_000 && p.evaluations >= 600);
     assert_eq!(p.waypoints.len(), 10);
     assert!(p.cost.is_finite());
-    assert_eq!(b.client.call(&Request::GetPlan, &mut |_, _| {}).unwrap(), Response::Plan(p));
+    assert_eq!(
+        b.client.call(&Request::GetPlan, &mut |_, _| {}).unwrap(),
+        Response::Plan(p)
+    );
 }
 
 #[test]

@@ -48,16 +48,19 @@ pub trait Real:
     fn from_f32(v: f32) -> Self;
     /// Widens to `f64` (exact for both implementations).
     fn to_f64(self) -> f64;
-    /// Converts from a small integer (exact below 2^24).
-    fn from_usize(v: usize) -> Self {
-        Self::from_f64(v as f64)
-    }
+    /// Converts from a small integer (exact below 2^24), directly: on the
+    /// Cortex-M4F a detour through `f64` is a software call.
+    fn from_usize(v: usize) -> Self;
+    /// Truncates towards zero into an index (NaN and negatives give 0), directly.
+    fn to_usize(self) -> usize;
     /// Square root.
     fn sqrt(self) -> Self;
     /// Sine.
     fn sin(self) -> Self;
     /// Cosine.
     fn cos(self) -> Self;
+    /// Sine and cosine together (one argument reduction).
+    fn sin_cos(self) -> (Self, Self);
     /// Tangent.
     fn tan(self) -> Self;
     /// Four-quadrant arctangent of `self / x`.
@@ -118,8 +121,42 @@ pub trait Real:
     fn cholesky<const D: usize>(m: &mut [[Self; D]; D], n: usize) -> bool;
 }
 
+/// `f32` square root. IEEE 754 requires it correctly rounded, so the
+/// Cortex-M4F's `vsqrt.f32` and libm's software `sqrtf` give the same bits;
+/// the instruction is about 14 cycles against hundreds for the software loop,
+/// and the cost models take a dozen square roots per leg.
+#[inline]
+fn sqrt_f32(x: f32) -> f32 {
+    #[cfg(all(target_arch = "arm", target_abi = "eabihf"))]
+    {
+        let bits: u32;
+        // SAFETY: the eabihf targets always have the VFP unit. rustc only lets
+        // `sreg` operands through with a `vfp2` feature the target does not
+        // declare (enabling it would allow double-precision code the M4F cannot
+        // run), so the value travels in a core register and `s0` is saved and
+        // restored around the instruction: no other state is touched.
+        #[allow(unsafe_code)]
+        unsafe {
+            core::arch::asm!(
+                "vpush {{s0}}",
+                "vmov s0, {x}",
+                "vsqrt.f32 s0, s0",
+                "vmov {r}, s0",
+                "vpop {{s0}}",
+                x = in(reg) x.to_bits(),
+                r = lateout(reg) bits,
+            );
+        }
+        f32::from_bits(bits)
+    }
+    #[cfg(not(all(target_arch = "arm", target_abi = "eabihf")))]
+    {
+        libm::sqrtf(x)
+    }
+}
+
 macro_rules! impl_real {
-    ($t:ty, $sqrt:path, $sin:path, $cos:path, $tan:path, $atan2:path, $acos:path,
+    ($t:ty, $int:ty, $sqrt:path, $sin:path, $cos:path, $sincos:path, $tan:path, $atan2:path, $acos:path,
      $exp:path, $ln:path, $pow:path, $fabs:path, $floor:path, $round:path,
      $pi:expr) => {
         impl Real for $t {
@@ -142,6 +179,14 @@ macro_rules! impl_real {
                 self as f64
             }
             #[inline]
+            fn from_usize(v: usize) -> Self {
+                v as $t
+            }
+            #[inline]
+            fn to_usize(self) -> usize {
+                self as usize
+            }
+            #[inline]
             fn sqrt(self) -> Self {
                 $sqrt(self)
             }
@@ -152,6 +197,10 @@ macro_rules! impl_real {
             #[inline]
             fn cos(self) -> Self {
                 $cos(self)
+            }
+            #[inline]
+            fn sin_cos(self) -> (Self, Self) {
+                $sincos(self)
             }
             #[inline]
             fn tan(self) -> Self {
@@ -183,11 +232,11 @@ macro_rules! impl_real {
             }
             #[inline]
             fn floor(self) -> Self {
-                // Truncation is exact below 2^23 (f32; 2^52 for f64 still fits
-                // i64): this avoids a libm call in the terrain walk's inner loop
-                // and stays bit-exact everywhere.
+                // Below 2^23 every value's integer part fits the integer type and
+                // truncation is exact: a hardware conversion (on the M4F too, with
+                // i32 for f32) instead of a libm call in the terrain walk.
                 if self.abs() < 8_388_608.0 {
-                    let t = (self as i64) as $t;
+                    let t = (self as $int) as $t;
                     if t > self { t - 1.0 } else { t }
                 } else {
                     $floor(self)
@@ -243,9 +292,11 @@ macro_rules! impl_real {
 
 impl_real!(
     f32,
-    libm::sqrtf,
+    i32,
+    sqrt_f32,
     libm::sinf,
     libm::cosf,
+    libm::sincosf,
     libm::tanf,
     libm::atan2f,
     libm::acosf,
@@ -259,9 +310,11 @@ impl_real!(
 );
 impl_real!(
     f64,
+    i64,
     libm::sqrt,
     libm::sin,
     libm::cos,
+    libm::sincos,
     libm::tan,
     libm::atan2,
     libm::acos,
@@ -291,6 +344,19 @@ mod tests {
         }
         assert_eq!(Real::floor(-3.25f64), -4.0);
         assert_eq!(Real::min(1.0f32, f32::NAN), 1.0);
+    }
+
+    #[test]
+    fn sqrt_and_sin_cos_match_libm() {
+        for v in [0.0f32, 1e-30, 0.5, 2.0, 12345.678, 3.4e38] {
+            assert_eq!(Real::sqrt(v).to_bits(), libm::sqrtf(v).to_bits());
+            let (s, c) = Real::sin_cos(v);
+            assert_eq!(
+                (s.to_bits(), c.to_bits()),
+                (libm::sinf(v).to_bits(), libm::cosf(v).to_bits()),
+                "{v}"
+            );
+        }
     }
 
     #[test]

@@ -44,7 +44,7 @@
 //! exceeding one is a typed error, never a panic.
 
 #![cfg_attr(not(test), no_std)]
-#![deny(unsafe_code)]
+#![deny(unsafe_code)] // one argued exception: the M4F square root in `float`
 #![warn(missing_docs)]
 
 pub mod blob;

@@ -198,8 +198,8 @@ impl<'a> Terrain<'a> {
         let nx = self.spec.nx as usize;
         let ny = self.spec.ny as usize;
         // On the far edge, use the last cell with a fraction of 1.
-        let i = (gx.floor().to_f64() as usize).min(nx - 2);
-        let j = (gy.floor().to_f64() as usize).min(ny - 2);
+        let i = (gx.floor().to_usize()).min(nx - 2);
+        let j = (gy.floor().to_usize()).min(ny - 2);
         let fx = gx - F::from_usize(i);
         let fy = gy - F::from_usize(j);
         let h00 = self.post::<F>(i, j)?;
@@ -224,7 +224,7 @@ impl<'a> Terrain<'a> {
         if gx < F::ZERO || gy < F::ZERO {
             return None;
         }
-        self.post(gx.to_f64() as usize, gy.to_f64() as usize)
+        self.post(gx.to_usize(), gy.to_usize())
     }
 }
 

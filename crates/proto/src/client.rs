@@ -86,10 +86,10 @@ impl<S: Read + Write> Client<S> {
         let mut buf = [0u8; 256];
         loop {
             while let Some(b) = self.pending.pop_front() {
-                if let Some(Ok(p)) = self.deframer.push(b) {
-                    if let Some(env) = message::from_bytes::<Response>(p) {
-                        return Ok(env);
-                    }
+                if let Some(Ok(p)) = self.deframer.push(b)
+                    && let Some(env) = message::from_bytes::<Response>(p)
+                {
+                    return Ok(env);
                 }
             }
             if Instant::now() > deadline {

@@ -36,6 +36,9 @@ pub enum Algorithm {
 }
 
 /// What the host asks.
+// No allocator to box the upload chunk into: a request is a short-lived
+// stack value of bounded size (CHUNK bytes), so the size gap is accepted.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Request {
     /// Are you there? Answered with [`Response::Pong`].
@@ -206,6 +209,8 @@ pub struct Capacities {
 }
 
 /// What the board answers.
+// As for `Request`: bounded, short-lived, no allocator.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Response {
     /// To `Ping`.

@@ -208,10 +208,10 @@ impl Console {
                     .context("threat: upload a scenario first (its terrain gives the ground under the zone)")?;
                 let t = Threat::standing(x as f32, y as f32, ground as f32, r as f32, h as f32);
                 let rep = self.client.call(&Request::AddThreat(t), &mut printer)?;
-                if rep == Response::Ack {
-                    if let Some(o) = &mut self.scenario {
-                        o.threats.push(t);
-                    }
+                if rep == Response::Ack
+                    && let Some(o) = &mut self.scenario
+                {
+                    o.threats.push(t);
                 }
                 rep
             }

@@ -112,8 +112,8 @@ fn extremes_bilinear<F: Real, const T: usize>(
         let (gxm, gym) = (gxa + dgx * sm, gya + dgy * sm);
         if gxm >= F::ZERO && gym >= F::ZERO {
             // Non-negative, so truncation is the floor; clamp onto the last cell.
-            let ci = (gxm.to_f64() as usize).min(imax);
-            let cj = (gym.to_f64() as usize).min(jmax);
+            let ci = (gxm.to_usize()).min(imax);
+            let cj = (gym.to_usize()).min(jmax);
             if let Some([h00, h10, h01, h11]) = t.cell::<F>(ci, cj) {
                 let (fi, fj) = (F::from_usize(ci), F::from_usize(cj));
                 // Ground along the piece: bilinear in (u, v), both linear in s.
@@ -166,7 +166,7 @@ fn extremes_sampled<F: Real, const T: usize>(
     let spec = sc.terrain().spec();
     let cell = F::from_f32(spec.dx.min(spec.dy));
     let (mut lo, mut hi) = (a.z_agl.min(b.z_agl), a.z_agl.max(b.z_agl));
-    let steps = (hlen / cell).floor().to_f64() as usize + 1;
+    let steps = (hlen / cell).floor().to_usize() + 1;
     let inv = F::ONE / F::from_usize(steps);
     let (za, zb) = (a.z_abs(), b.z_abs());
     for s in 1..steps {

@@ -55,10 +55,12 @@ pub fn decode<F: Real, const T: usize>(sc: &Scenario<'_, T>, v: &[F], path: &mut
     );
     path.fill(sc, n, |i| {
         let (r, psi, phi) = (v[i], v[n + i], v[2 * n + i]);
-        let horiz = r * psi.cos();
-        x = (x + horiz * phi.sin()).clamp_to(xl, xh);
-        y = (y + horiz * phi.cos()).clamp_to(yl, yh);
-        z = (z + r * psi.sin()).clamp_to(zl, zh);
+        let (sin_psi, cos_psi) = psi.sin_cos();
+        let (sin_phi, cos_phi) = phi.sin_cos();
+        let horiz = r * cos_psi;
+        x = (x + horiz * sin_phi).clamp_to(xl, xh);
+        y = (y + horiz * cos_phi).clamp_to(yl, yh);
+        z = (z + r * sin_psi).clamp_to(zl, zh);
         (x, y, z)
     });
 }
