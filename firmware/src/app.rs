@@ -411,14 +411,12 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
 /// Marks the start of a plan's iterations for the instruction counter
 /// (`tools/qemu-insn-count`); distinct bodies so LLVM cannot merge the two.
 #[inline(never)]
-
 pub fn plan_started() {
     cortex_m::asm::nop();
 }
 
 /// Marks the end of a plan's iterations.
 #[inline(never)]
-
 pub fn plan_finished() {
     cortex_m::asm::nop();
     cortex_m::asm::nop();
