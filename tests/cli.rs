@@ -234,3 +234,84 @@ fn bad_inputs_get_clear_errors_not_panics() {
     assert_eq!(v["feasible"], Value::Bool(false));
     assert!(v["violations"]["no_ground"].as_f64().unwrap() > 0.0);
 }
+
+#[test]
+fn experiment_results_do_not_depend_on_the_thread_count() {
+    let strip = |v: &mut Value| {
+        v.as_object_mut().unwrap().remove("wall_seconds");
+        v.as_object_mut().unwrap().remove("threads");
+        for c in v["cells"].as_array_mut().unwrap() {
+            c.as_object_mut().unwrap().remove("mean_ms");
+            for r in c["runs"].as_array_mut().unwrap() {
+                r.as_object_mut().unwrap().remove("ms");
+            }
+        }
+    };
+    let mut got = Vec::new();
+    for threads in ["1", "2"] {
+        let dir = tmpdir(&format!("exp-{threads}"));
+        let o = scarab(
+            &[
+                "experiment",
+                "--scenario",
+                "field",
+                "--algos",
+                "dbo,emsdbo",
+                "--runs",
+                "4",
+                "--evals",
+                "1500",
+                "--threads",
+                threads,
+                "--out",
+                dir.to_str().unwrap(),
+            ],
+            None,
+        );
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let mut v: Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap())
+                .unwrap();
+        strip(&mut v);
+        for f in [
+            "summary.md",
+            "convergence-field.svg",
+            "paths-field.svg",
+            "paths3d-field.svg",
+        ] {
+            assert!(dir.join(f).exists(), "{f}");
+        }
+        got.push(v);
+    }
+    assert_eq!(got[0], got[1]);
+    assert_eq!(got[0]["cells"].as_array().unwrap().len(), 2);
+    // The suite runs too, and the rank test compares against the baseline.
+    let dir = tmpdir("suite");
+    let o = scarab(
+        &[
+            "experiment",
+            "--suite",
+            "classic",
+            "--functions",
+            "F1,F9",
+            "--algos",
+            "dbo,emsdbo",
+            "--runs",
+            "3",
+            "--evals",
+            "3000",
+            "--out",
+            dir.to_str().unwrap(),
+        ],
+        None,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let md = std::fs::read_to_string(dir.join("summary.md")).unwrap();
+    assert!(
+        md.contains("### F1")
+            && md.contains("### F9")
+            && md.contains("p vs emsdbo")
+            && md.contains("wins"),
+        "{md}"
+    );
+}
