@@ -10,6 +10,8 @@ fn main() {
     };
     fs::copy(map, out.join("memory.x")).expect("memory map exists");
     println!("cargo:rustc-link-search={}", out.display());
+    // defmt's log sections, for the firmware binary only (not for build scripts or tests).
+    println!("cargo:rustc-link-arg-bins=-Tdefmt.x");
     println!("cargo:rerun-if-changed={map}");
     println!("cargo:rerun-if-changed=build.rs");
 }

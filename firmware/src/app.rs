@@ -247,6 +247,7 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
         let slot = self.staging();
         let buf = &mut bytes_mut(&mut self.blobs[slot])[..len as usize];
         if blob::crc32c(buf) != crc {
+            defmt::warn!("upload refused: CRC mismatch");
             return Response::Error(ErrorCode::UploadCrc);
         }
         let (header, range) = match blob::decode_in_place(buf) {
@@ -267,6 +268,12 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
         if scenario(self.blobs, &cand, cand.header.params, &cand.header.threats).is_err() {
             return Response::Error(ErrorCode::OutOfRange);
         }
+        defmt::info!(
+            "scenario accepted: {=u32} x {=u32} posts, {=usize} threats",
+            cand.header.spec.nx,
+            cand.header.spec.ny,
+            cand.header.threats.len()
+        );
         self.active = Some(cand);
         self.last_plan = None;
         Response::Ack
@@ -329,6 +336,12 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
         };
         self.link.send(seq, &Response::Ack);
         let t0 = self.link.clock.ms();
+        defmt::info!(
+            "plan: {} seed {=u64}, {=u32} evaluations",
+            req.algorithm,
+            req.seed,
+            req.evaluations
+        );
         plan_started();
         let mut ended = Ended::Completed;
         while let Some(p) = run.step(&mut problem) {
@@ -402,6 +415,13 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
             waypoints: wps,
         };
         let _ = problem.cost().term_names();
+        defmt::info!(
+            "plan ended ({}): cost {=f32}, violation {=f32}, {=u32} evaluations",
+            ended,
+            reply.cost,
+            reply.violation,
+            reply.evaluations
+        );
         self.last_plan = Some(reply.clone());
         self.link.send(EVENT_SEQ, &Response::Plan(reply));
         None

@@ -16,6 +16,9 @@ mod uart;
 use core::panic::PanicInfo;
 
 use cortex_m_rt::entry;
+// The defmt logger: frames go out over semihosting (QEMU's stdout; decode with
+// `defmt-print -e ELF`). On a real board, swap for an RTT or UART logger.
+use defmt_semihosting as _;
 
 /// Stack high-water mark in bytes, measured from cortex-m-rt's stack paint
 /// (`paint-stack`): the first word from the bottom that lost its 0xCCCCCCCC.
@@ -45,6 +48,12 @@ fn main() -> ! {
         .expect("taken once");
     let uart = uart::CmsdkUart::new(uart::CmsdkUart::UART0);
     let clock = clock::Clock::start();
+    defmt::info!(
+        "scarab firmware up: blob capacity {=usize} bytes, pop {=usize}, dim {=usize}",
+        app::BLOB_WORDS * 2,
+        app::POP,
+        app::DIM
+    );
     app::App::new(uart, clock, blobs, swarm).run()
 }
 
