@@ -324,7 +324,7 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
             Algorithm::Emsdbo => DboParams::emsdbo(pop),
         };
         *self.swarm = Dbo::new(params);
-        let cost = AnyCost::<f32>::new(a.header.cost, &sc, pop);
+        let cost = AnyCost::<f32>::with_weights(a.header.cost, &sc, pop, &a.header.weights);
         let mut problem = PathProblem::new(&sc, a.header.encoding, cost);
         let budget = Budget {
             evaluations: req.evaluations as u64,

@@ -23,6 +23,8 @@
 //! height = 200                              # above the ground at the axis
 //! [limits]                                  # optional, agricultural defaults
 //! z_min = 10
+//! [weights]                                 # optional: eq. 17's alpha1/alpha2,
+//! alpha1 = 0.6                              # Table 1's w1..w4
 //! ```
 
 use std::path::Path;
@@ -93,6 +95,17 @@ struct DynamicsSpec {
     influence: Option<f32>,
 }
 
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct WeightsSpec {
+    alpha1: Option<f32>,
+    alpha2: Option<f32>,
+    w1: Option<f32>,
+    w2: Option<f32>,
+    w3: Option<f32>,
+    w4: Option<f32>,
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct FileSpec {
@@ -112,6 +125,8 @@ struct FileSpec {
     limits: LimitsSpec,
     #[serde(default)]
     dynamics: DynamicsSpec,
+    #[serde(default)]
+    weights: WeightsSpec,
 }
 
 fn world_of(
@@ -256,6 +271,21 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
         "cartesian" => Encoding::Cartesian,
         other => bail!("{name}: unknown encoding '{other}'"),
     };
+    let d = scarab_core::cost::Weights::default();
+    let ws = &f.weights;
+    let weights = scarab_core::cost::Weights {
+        alpha1: ws.alpha1.unwrap_or(d.alpha1),
+        alpha2: ws.alpha2.unwrap_or(d.alpha2),
+        w: [
+            ws.w1.unwrap_or(d.w[0]),
+            ws.w2.unwrap_or(d.w[1]),
+            ws.w3.unwrap_or(d.w[2]),
+            ws.w4.unwrap_or(d.w[3]),
+        ],
+    };
+    if !weights.is_valid() {
+        bail!("{name}: weights must be finite and not negative");
+    }
     let o = OwnedScenario {
         name: f.name.unwrap_or_else(|| {
             file.file_stem()
@@ -279,6 +309,7 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
         encoding,
         cost,
         unit: "m",
+        weights,
     };
     o.scenario().map_err(|e| anyhow::anyhow!("{name}: {e:#}"))?;
     Ok(o)

@@ -54,6 +54,8 @@ pub struct OwnedScenario {
     pub cost: CostKind,
     /// Name of the horizontal unit ("m", or "px" for SPSO's pixels).
     pub unit: &'static str,
+    /// Weights of the cost model.
+    pub weights: scarab_core::cost::Weights,
 }
 
 impl OwnedScenario {
@@ -96,6 +98,7 @@ impl OwnedScenario {
             georef: self.georef,
             cost: self.cost,
             encoding: self.encoding,
+            weights: self.weights,
         })
     }
 
@@ -125,6 +128,7 @@ impl OwnedScenario {
             georef: h.georef,
             encoding: h.encoding,
             cost: h.cost,
+            weights: h.weights,
             unit: if h.georef.is_some_and(|g| g.ex.abs() != 1.0) {
                 "px"
             } else {
@@ -150,6 +154,7 @@ impl OwnedScenario {
                     encoding: Encoding::Spherical,
                     cost: CostKind::Spso,
                     unit: "px",
+                    weights: Default::default(),
                 })
             }
             "paper" | "field" => {
@@ -178,6 +183,7 @@ impl OwnedScenario {
                     encoding: Encoding::Spherical,
                     cost: CostKind::Paper,
                     unit: "m",
+                    weights: Default::default(),
                 })
             }
             other => bail!(

@@ -23,7 +23,7 @@
 use heapless::{String, Vec};
 use serde::{Deserialize, Serialize};
 
-use crate::cost::CostKind;
+use crate::cost::{CostKind, Weights};
 use crate::encoding::Encoding;
 use crate::geo::Georef;
 use crate::scenario::{MAX_FREE_WAYPOINTS, MAX_THREATS, Params, Scenario, ScenarioError};
@@ -67,6 +67,8 @@ pub struct BlobHeader {
     pub cost: CostKind,
     /// The encoding the scenario is meant for.
     pub encoding: Encoding,
+    /// Weights of the cost model.
+    pub weights: Weights,
 }
 
 /// What the fixed part of a blob says.

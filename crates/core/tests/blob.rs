@@ -23,6 +23,7 @@ fn header() -> BlobHeader {
         georef: None,
         cost: CostKind::Paper,
         encoding: Encoding::Spherical,
+        weights: Default::default(),
     }
 }
 

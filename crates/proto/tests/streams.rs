@@ -7,7 +7,11 @@ use scarab_proto::frame::{self, Deframer, FrameError, MAX_FRAME};
 use scarab_proto::message::{self, Envelope, Request};
 
 fn good_frame(seq: u16) -> Vec<u8> {
-    let env = Envelope { version: 1, seq, body: Request::Ping };
+    let env = Envelope {
+        version: 1,
+        seq,
+        body: Request::Ping,
+    };
     let mut p = [0u8; 64];
     let body = message::to_bytes(&env, &mut p).unwrap().to_vec();
     let mut out = [0u8; MAX_FRAME];
@@ -23,7 +27,10 @@ fn random_and_mutated_streams_never_break_the_receiver() {
         let env = Envelope {
             version: 1,
             seq: 7,
-            body: Request::UploadChunk { offset: 3, data: heapless::Vec::from_slice(&[0u8, 1, 2, 0, 255]).unwrap() },
+            body: Request::UploadChunk {
+                offset: 3,
+                data: heapless::Vec::from_slice(&[0u8, 1, 2, 0, 255]).unwrap(),
+            },
         };
         let mut p = [0u8; 512];
         let body = message::to_bytes(&env, &mut p).unwrap().to_vec();
@@ -35,9 +42,15 @@ fn random_and_mutated_streams_never_break_the_receiver() {
     for i in 0..100_000u32 {
         // Junk: random bytes, or a good frame mutated (flip, cut, extend).
         let mut junk: Vec<u8> = if i % 2 == 0 {
-            (0..rng.below(2 * MAX_FRAME)).map(|_| rng.next_u64() as u8).collect()
+            (0..rng.below(2 * MAX_FRAME))
+                .map(|_| rng.next_u64() as u8)
+                .collect()
         } else {
-            let mut f = if i % 4 == 1 { upload.clone() } else { good_frame(5) };
+            let mut f = if i % 4 == 1 {
+                upload.clone()
+            } else {
+                good_frame(5)
+            };
             match rng.below(3) {
                 0 => {
                     let k = rng.below(f.len());
@@ -90,6 +103,10 @@ fn the_request_decoder_refuses_random_payloads() {
     assert!(accepted < 100_000);
     let mut d = Deframer::new();
     let big = vec![1u8; MAX_FRAME + 1];
-    let errs: Vec<_> = big.iter().chain(&[0]).filter_map(|&b| d.push(b).map(|r| r.err())).collect();
+    let errs: Vec<_> = big
+        .iter()
+        .chain(&[0])
+        .filter_map(|&b| d.push(b).map(|r| r.err()))
+        .collect();
     assert_eq!(errs, vec![Some(FrameError::Oversize)]);
 }

@@ -266,7 +266,7 @@ impl Console {
                     .map(|v| [v[0] as f64, v[1] as f64, v[2] as f64])
                     .collect();
                 let sc = o.scenario()?;
-                let mut r = crate::cmd::eval::evaluate::<f32>(&sc, o.cost, &wps);
+                let mut r = crate::cmd::eval::evaluate::<f32>(&sc, o.cost, &o.weights, &wps);
                 r.scenario = o.name.clone();
                 r.algorithm = "firmware".into();
                 r.evaluations = p.evaluations as u64;

@@ -105,9 +105,10 @@ pub fn read_waypoints(file: &std::path::Path) -> Result<Vec<[f64; 3]>> {
 pub fn evaluate<F: Real>(
     sc: &scarab_core::scenario::Scenario<'_>,
     kind: CostKind,
+    weights: &scarab_core::cost::Weights,
     wps: &[[f64; 3]],
 ) -> PlanRecord {
-    let cost = AnyCost::<F>::new(kind, sc, 1);
+    let cost = AnyCost::<F>::with_weights(kind, sc, 1, weights);
     let names = cost.term_names();
     let mut problem = PathProblem::new(sc, sc_encoding(), cost);
     let w: Vec<(F, F, F)> = wps
@@ -130,8 +131,8 @@ pub fn run(a: EvalArgs) -> Result<()> {
     let wps = read_waypoints(&a.path)?;
     let kind: CostKind = a.cost.map(Into::into).unwrap_or(owned.cost);
     let mut r = match a.precision {
-        Precision::F32 => evaluate::<f32>(&sc, kind, &wps),
-        Precision::F64 => evaluate::<f64>(&sc, kind, &wps),
+        Precision::F32 => evaluate::<f32>(&sc, kind, &owned.weights, &wps),
+        Precision::F64 => evaluate::<f64>(&sc, kind, &owned.weights, &wps),
     };
     r.scenario = owned.name.clone();
     r.cost_model = cost_name(kind).into();

@@ -229,7 +229,7 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
                 let algo = &algos[ai];
                 let r = match (&problems, &scenario) {
                     (Problems::Scenario(o), Some(sc)) => {
-                        let cost = AnyCost::<f32>::new(o.cost, sc, a.pop);
+                        let cost = AnyCost::<f32>::with_weights(o.cost, sc, a.pop, &o.weights);
                         let terms = cost.term_names();
                         let mut p = PathProblem::new(sc, o.encoding, cost);
                         run_one(algo, a.pop, &mut p, a.evals, seed).map(|(mut r, x)| {

@@ -71,7 +71,7 @@ pub fn plan(owned: &OwnedScenario, a: &PlanArgs, show_progress: bool) -> Result<
     let encoding: Encoding = a.encoding.map(Into::into).unwrap_or(owned.encoding);
     let kind: CostKind = a.cost.map(Into::into).unwrap_or(owned.cost);
     let algo = AlgoSpec::parse(&a.algo, &a.without)?;
-    let cost = AnyCost::<f32>::new(kind, &sc, a.pop);
+    let cost = AnyCost::<f32>::with_weights(kind, &sc, a.pop, &owned.weights);
     let names = cost.term_names();
     let mut problem = PathProblem::new(&sc, encoding, cost);
     let budget = Budget {

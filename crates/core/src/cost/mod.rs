@@ -129,6 +129,39 @@ pub enum CostKind {
     Spso,
 }
 
+/// The weights of the scalarized models, as a scenario file sets them.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Weights {
+    /// Eq. 17's `alpha1` (fuel), paper model.
+    pub alpha1: f32,
+    /// Eq. 17's `alpha2` (threat), paper model.
+    pub alpha2: f32,
+    /// Table 1's `w1..w4` (length, detection, height, smoothness), weighted model.
+    pub w: [f32; 4],
+}
+
+impl Default for Weights {
+    /// Table 1 and eq. 17's values: 0.6 / 0.4 and 0.4 / 0.2 / 0.2 / 0.2.
+    fn default() -> Self {
+        Weights {
+            alpha1: 0.6,
+            alpha2: 0.4,
+            w: [0.4, 0.2, 0.2, 0.2],
+        }
+    }
+}
+
+impl Weights {
+    /// `true` when every weight is finite and not negative.
+    pub fn is_valid(&self) -> bool {
+        [self.alpha1, self.alpha2]
+            .iter()
+            .chain(self.w.iter())
+            .all(|v| v.is_finite() && *v >= 0.0)
+    }
+}
+
 /// A cost model chosen at run time (enum dispatch, no trait objects).
 #[derive(Clone, Debug)]
 pub enum AnyCost<F> {
@@ -144,12 +177,27 @@ impl<F: Real> AnyCost<F> {
     /// Builds the model `kind` for `sc`; `generation` is the population size the
     /// per-generation normalization windows over.
     pub fn new<const T: usize>(kind: CostKind, sc: &Scenario<'_, T>, generation: usize) -> Self {
+        Self::with_weights(kind, sc, generation, &Weights::default())
+    }
+
+    /// As [`AnyCost::new`] with the scenario's own weights (SPSO's cost has fixed ones).
+    pub fn with_weights<const T: usize>(
+        kind: CostKind,
+        sc: &Scenario<'_, T>,
+        generation: usize,
+        w: &Weights,
+    ) -> Self {
+        let paper = |mut c: paper::PaperCost<F>| {
+            c.alpha1 = F::from_f32(w.alpha1);
+            c.alpha2 = F::from_f32(w.alpha2);
+            c
+        };
         match kind {
-            CostKind::Paper => AnyCost::Paper(paper::PaperCost::fixed(sc)),
+            CostKind::Paper => AnyCost::Paper(paper(paper::PaperCost::fixed(sc))),
             CostKind::PaperNormalization => {
-                AnyCost::Paper(paper::PaperCost::per_generation(sc, generation))
+                AnyCost::Paper(paper(paper::PaperCost::per_generation(sc, generation)))
             }
-            CostKind::Weighted => AnyCost::Weighted(weighted::WeightedCost::table1()),
+            CostKind::Weighted => AnyCost::Weighted(weighted::WeightedCost { weights: w.w }),
             CostKind::Spso => AnyCost::Spso(spso::SpsoCost::default()),
         }
     }
