@@ -72,7 +72,7 @@ fn random_and_mutated_streams_never_break_the_receiver() {
         let mut got = None;
         for &b in &good_frame(seq) {
             if let Some(r) = d.push(b) {
-                got = Some(r.map(|p| message::from_bytes::<Request>(p)));
+                got = Some(r.map(message::from_bytes::<Request>));
             }
         }
         match got {
