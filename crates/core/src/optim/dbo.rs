@@ -29,7 +29,7 @@
 use crate::fitness::Fitness;
 use crate::float::Real;
 use crate::optim::strategies::{self, Strategies};
-use crate::optim::{Evaluator, OptimError, Optimizer};
+use crate::optim::{Evaluator, OptimError, Optimizer, bounds, check_pop, random_population};
 use crate::problem::Problem;
 use crate::rng::Rng;
 
@@ -205,12 +205,7 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
     }
 
     fn check<Q: Problem<F>>(&self, p: &Q) -> Result<(), OptimError> {
-        if self.params.pop > P {
-            return Err(OptimError::PopulationTooLarge { capacity: P as u16 });
-        }
-        if self.params.pop < 4 {
-            return Err(OptimError::PopulationTooSmall { minimum: 4 });
-        }
+        check_pop(self.params.pop, P, 4)?;
         if p.dim() > D {
             return Err(OptimError::DimensionTooLarge { capacity: D as u16 });
         }
@@ -248,17 +243,19 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
     ) -> bool {
         self.dim = p.dim();
         self.t_max = t_max.max(1);
-        for j in 0..self.dim {
-            self.lb[j] = p.lower(j);
-            self.ub[j] = p.upper(j);
-        }
-        for i in 0..self.params.pop {
-            for j in 0..self.dim {
-                self.x[i][j] = rng.range(self.lb[j], self.ub[j]);
-            }
-            if !self.eval_slot(p, ev, i) {
-                return false;
-            }
+        bounds(p, &mut self.lb, &mut self.ub);
+        let pop = self.params.pop;
+        let ok = random_population(
+            p,
+            ev,
+            rng,
+            &self.lb,
+            &self.ub,
+            pop,
+            &mut self.x,
+            &mut self.fit,
+        );
+        for i in 0..pop {
             self.px[i] = self.x[i];
             self.pfit[i] = self.fit[i];
             self.xx[i] = self.x[i];
@@ -267,7 +264,7 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
                 self.best = self.x[i];
             }
         }
-        true
+        ok
     }
 
     fn step<Q: Problem<F>>(

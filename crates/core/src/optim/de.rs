@@ -9,8 +9,9 @@
 
 use crate::fitness::Fitness;
 use crate::float::Real;
-use crate::optim::pso::{bounds, check_pop, plain_iterations};
-use crate::optim::{Evaluator, OptimError, Optimizer};
+use crate::optim::{
+    Evaluator, OptimError, Optimizer, bounds, check_pop, plain_iterations, random_population,
+};
 use crate::problem::Problem;
 use crate::rng::Rng;
 
@@ -88,16 +89,17 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for De<F, P, D> {
     ) -> bool {
         self.dim = p.dim();
         bounds(p, &mut self.lb, &mut self.ub);
-        for i in 0..self.params.pop {
-            for j in 0..self.dim {
-                self.x[i][j] = rng.range(self.lb[j], self.ub[j]);
-            }
-            let Some(f) = ev.eval(p, &self.x[i][..self.dim]) else {
-                return false;
-            };
-            self.fit[i] = f;
-        }
-        true
+        let pop = self.params.pop;
+        random_population(
+            p,
+            ev,
+            rng,
+            &self.lb,
+            &self.ub,
+            pop,
+            &mut self.x,
+            &mut self.fit,
+        )
     }
 
     fn step<Q: Problem<F>>(

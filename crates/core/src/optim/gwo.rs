@@ -7,8 +7,9 @@
 
 use crate::fitness::Fitness;
 use crate::float::Real;
-use crate::optim::pso::{bounds, check_pop, plain_iterations};
-use crate::optim::{Evaluator, OptimError, Optimizer};
+use crate::optim::{
+    Evaluator, OptimError, Optimizer, bounds, check_pop, plain_iterations, random_population,
+};
 use crate::problem::Problem;
 use crate::rng::Rng;
 
@@ -22,6 +23,7 @@ pub struct Gwo<F, const P: usize, const D: usize> {
     lb: [F; D],
     ub: [F; D],
     x: [[F; D]; P],
+    fit: [Fitness<F>; P],
     leaders: [[F; D]; 3],
     lfit: [Fitness<F>; 3],
 }
@@ -36,6 +38,7 @@ impl<F: Real, const P: usize, const D: usize> Gwo<F, P, D> {
             lb: [F::ZERO; D],
             ub: [F::ZERO; D],
             x: [[F::ZERO; D]; P],
+            fit: [Fitness::WORST; P],
             leaders: [[F::ZERO; D]; 3],
             lfit: [Fitness::WORST; 3],
         }
@@ -85,16 +88,20 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Gwo<F, P, D> {
         self.dim = p.dim();
         self.t_max = t_max.max(1);
         bounds(p, &mut self.lb, &mut self.ub);
+        let ok = random_population(
+            p,
+            ev,
+            rng,
+            &self.lb,
+            &self.ub,
+            self.pop,
+            &mut self.x,
+            &mut self.fit,
+        );
         for i in 0..self.pop {
-            for j in 0..self.dim {
-                self.x[i][j] = rng.range(self.lb[j], self.ub[j]);
-            }
-            let Some(f) = ev.eval(p, &self.x[i][..self.dim]) else {
-                return false;
-            };
-            self.rank(i, f);
+            self.rank(i, self.fit[i]);
         }
-        true
+        ok
     }
 
     fn step<Q: Problem<F>>(

@@ -12,7 +12,9 @@
 
 use crate::fitness::Fitness;
 use crate::float::Real;
-use crate::optim::{Evaluator, OptimError, Optimizer};
+use crate::optim::{
+    Evaluator, OptimError, Optimizer, bounds, check_pop, plain_iterations, random_population,
+};
 use crate::problem::Problem;
 use crate::rng::Rng;
 
@@ -129,22 +131,26 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Pso<F, P, D> {
         self.t_max = t_max.max(1);
         self.w = self.params.w_start;
         bounds(p, &mut self.lb, &mut self.ub);
-        for i in 0..self.params.pop {
-            for j in 0..self.dim {
-                self.x[i][j] = rng.range(self.lb[j], self.ub[j]);
-                self.v[i][j] = F::ZERO;
-            }
-            let Some(f) = ev.eval(p, &self.x[i][..self.dim]) else {
-                return false;
-            };
+        let pop = self.params.pop;
+        let ok = random_population(
+            p,
+            ev,
+            rng,
+            &self.lb,
+            &self.ub,
+            pop,
+            &mut self.x,
+            &mut self.pfit,
+        );
+        for i in 0..pop {
+            self.v[i] = [F::ZERO; D];
             self.px[i] = self.x[i];
-            self.pfit[i] = f;
-            if f.better_than(&self.gfit) {
-                self.gfit = f;
+            if self.pfit[i].better_than(&self.gfit) {
+                self.gfit = self.pfit[i];
                 self.g = self.x[i];
             }
         }
-        true
+        ok
     }
 
     fn step<Q: Problem<F>>(
@@ -195,37 +201,5 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Pso<F, P, D> {
             self.w *= d;
         }
         true
-    }
-}
-
-/// Checks a population size against the capacity and a minimum.
-pub(crate) fn check_pop(pop: usize, cap: usize, min: usize) -> Result<(), OptimError> {
-    if pop > cap {
-        return Err(OptimError::PopulationTooLarge {
-            capacity: cap as u16,
-        });
-    }
-    if pop < min {
-        return Err(OptimError::PopulationTooSmall {
-            minimum: min as u16,
-        });
-    }
-    Ok(())
-}
-
-/// Iterations of `pop` evaluations after an initial population of `pop`.
-pub(crate) fn plain_iterations(evaluations: u64, pop: usize) -> u32 {
-    (evaluations.saturating_sub(pop as u64) / pop.max(1) as u64).min(u32::MAX as u64) as u32
-}
-
-/// Caches the problem's bounds.
-pub(crate) fn bounds<F: Real, Q: Problem<F>, const D: usize>(
-    p: &Q,
-    lb: &mut [F; D],
-    ub: &mut [F; D],
-) {
-    for j in 0..p.dim() {
-        lb[j] = p.lower(j);
-        ub[j] = p.upper(j);
     }
 }
