@@ -26,6 +26,8 @@ use crate::clock::Clock;
 
 /// Largest blob, in 16-bit words (a 128 x 128 grid and its header fit).
 pub const BLOB_WORDS: usize = 17_408;
+/// Most DEM posts a blob may carry (128 x 128; the rest of a buffer is its header).
+pub const MAX_POSTS: usize = 16_384;
 /// Largest population.
 pub const POP: usize = 32;
 /// Largest dimension: 10 free waypoints x 3.
@@ -167,7 +169,7 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
     fn capacities() -> Capacities {
         Capacities {
             blob_bytes: (BLOB_WORDS * 2) as u32,
-            posts: (BLOB_WORDS * 2 / 2) as u32,
+            posts: MAX_POSTS as u32,
             threats: scarab_core::scenario::MAX_THREATS as u16,
             waypoints: (DIM / 3) as u8,
             pop: POP as u16,
@@ -257,7 +259,8 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
             }
             Err(_) => return Response::Error(ErrorCode::BadBlob),
         };
-        if header.params.waypoints as usize * 3 > DIM {
+        let posts = header.spec.nx as usize * header.spec.ny as usize;
+        if header.params.waypoints as usize * 3 > DIM || posts > MAX_POSTS {
             return Response::Error(ErrorCode::CapacityExceeded);
         }
         let cand = Active {
@@ -414,7 +417,6 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
             iterations: progress.iteration,
             waypoints: wps,
         };
-        let _ = problem.cost().term_names();
         defmt::info!(
             "plan ended ({}): cost {=f32}, violation {=f32}, {=u32} evaluations",
             ended,

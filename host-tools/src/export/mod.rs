@@ -42,7 +42,7 @@ pub struct MissionPoint {
     pub amsl: f64,
     /// Height above ground, metres.
     pub agl: f64,
-    /// Altitude above the start's ground... relative to home (the start point).
+    /// Altitude relative to home (the start point), metres.
     pub relative: f64,
 }
 
