@@ -9,7 +9,7 @@
 use embedded_io::{Read, ReadReady, Write};
 use heapless::Vec;
 use scarab_core::blob::{self, BlobHeader};
-use scarab_core::cost::{AnyCost, CostModel};
+use scarab_core::cost::AnyCost;
 use scarab_core::optim::dbo::{Dbo, DboParams};
 use scarab_core::optim::{Budget, Run, StopReason};
 use scarab_core::problem::PathProblem;
