@@ -37,7 +37,7 @@ cargo clippy --workspace --all-targets -- -D warnings
 echo "== scarab-core and scarab-proto build no_std for thumbv7em-none-eabihf"
 cargo build -p scarab-core -p scarab-proto --target thumbv7em-none-eabihf --release
 echo "== the firmware links for QEMU mps2-an386 and fits an STM32F405 (1 MB flash, 128 KB RAM)"
-(cd firmware && cargo build --release --features stm32f405 && cargo build --release)
+(cd firmware && cargo build --release --target-dir target --features stm32f405 && cargo build --release --target-dir target)
 echo "== tests (host, end-to-end CLI, firmware under QEMU)"
 cargo test --workspace --release
 echo "== all checks passed"

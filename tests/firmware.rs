@@ -31,8 +31,12 @@ fn scarab(args: &[&str]) -> Output {
 fn elf() -> PathBuf {
     static ELF: OnceLock<PathBuf> = OnceLock::new();
     ELF.get_or_init(|| {
+        // The firmware is its own workspace with its own target directory,
+        // whatever CARGO_TARGET_DIR says for the host.
         let st = Command::new(env!("CARGO"))
-            .args(["build", "--release", "--quiet"])
+            .args(["build", "--release", "--quiet", "--target-dir"])
+            .arg(root().join("firmware/target"))
+            .env_remove("CARGO_TARGET_DIR")
             .current_dir(root().join("firmware"))
             .status()
             .expect("cargo runs");

@@ -348,7 +348,9 @@ pub fn run(a: ConsoleArgs) -> Result<()> {
 pub fn firmware_elf(root: &Path) -> Result<PathBuf> {
     let elf = root.join("firmware/target/thumbv7em-none-eabihf/release/scarab-firmware");
     let status = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
-        .args(["build", "--release", "--quiet"])
+        .args(["build", "--release", "--quiet", "--target-dir"])
+        .arg(root.join("firmware/target"))
+        .env_remove("CARGO_TARGET_DIR")
         .current_dir(root.join("firmware"))
         .status()
         .context("cannot run cargo to build the firmware")?;
