@@ -7,7 +7,7 @@
 use std::io::Write;
 use std::net::TcpStream;
 use std::path::PathBuf;
-use std::process::{Child, Command, Output, Stdio};
+use std::process::{Command, Output};
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
@@ -16,6 +16,7 @@ use scarab_proto::frame::{self, MAX_FRAME};
 use scarab_proto::message::{
     Algorithm, Ended, ErrorCode, PlanReply, PlanRequest, Request, Response,
 };
+use scarab_proto::qemu::Qemu;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
@@ -47,59 +48,14 @@ fn elf() -> PathBuf {
 }
 
 struct Board {
-    qemu: Child,
+    // Dropped after the client: QEMU stops when the board goes.
     client: Client<TcpStream>,
-}
-
-impl Drop for Board {
-    fn drop(&mut self) {
-        let _ = self.qemu.kill();
-        let _ = self.qemu.wait();
-    }
+    _qemu: Qemu,
 }
 
 fn boot() -> Board {
-    let port = std::net::TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port();
-    let qemu = Command::new("qemu-system-arm")
-        .args([
-            "-M",
-            "mps2-an386",
-            "-cpu",
-            "cortex-m4",
-            "-display",
-            "none",
-            "-monitor",
-            "none",
-        ])
-        .args(["-semihosting-config", "enable=on,target=native"])
-        .args([
-            "-chardev",
-            &format!("socket,id=u0,host=127.0.0.1,port={port},server=on,wait=off,nodelay=on"),
-        ])
-        .args(["-serial", "chardev:u0", "-kernel"])
-        .arg(elf())
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .spawn()
-        .expect("qemu-system-arm is installed");
-    let t0 = Instant::now();
-    let s = loop {
-        if let Ok(s) = TcpStream::connect(("127.0.0.1", port)) {
-            break s;
-        }
-        assert!(
-            t0.elapsed() < Duration::from_secs(10),
-            "QEMU did not open its serial socket"
-        );
-        std::thread::sleep(Duration::from_millis(50));
-    };
-    s.set_nodelay(true).unwrap();
-    s.set_read_timeout(Some(Duration::from_millis(20))).unwrap();
-    let mut client = Client::new(s);
+    let qemu = Qemu::start(&elf()).expect("qemu-system-arm starts");
+    let mut client = Client::new(qemu.connect().expect("serial socket"));
     // Bytes sent before the socket connected are lost: sync with pings.
     client.timeout = Duration::from_millis(300);
     let t0 = Instant::now();
@@ -113,7 +69,10 @@ fn boot() -> Board {
         );
     }
     client.timeout = Duration::from_secs(60);
-    Board { qemu, client }
+    Board {
+        client,
+        _qemu: qemu,
+    }
 }
 
 fn field_blob() -> Vec<u8> {

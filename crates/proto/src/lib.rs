@@ -10,7 +10,8 @@
 //! - [`message`]: what a payload means: a postcard [`message::Envelope`] with
 //!   the protocol version, a sequence number and a request or a response.
 //!
-//! [`client`] (feature `std`) is a blocking client for the console and tests.
+//! [`client`] and [`qemu`] (feature `std`) are a blocking client and an
+//! emulated-board launcher for the console and the tests.
 //!
 //! The firmware serves requests between optimizer iterations, so a `Ping`,
 //! `GetStatus` or `Cancel` is answered while a plan runs; `Progress` events are
@@ -25,6 +26,8 @@ pub mod message;
 
 #[cfg(feature = "std")]
 pub mod client;
+#[cfg(feature = "std")]
+pub mod qemu;
 
 pub use frame::{Deframer, FrameError, MAX_FRAME};
 pub use message::{Envelope, Request, Response};

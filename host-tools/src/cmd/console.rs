@@ -5,7 +5,7 @@
 use std::io::{BufRead, Read, Write};
 use std::net::TcpStream;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::process::Command;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
@@ -14,6 +14,7 @@ use scarab_core::scenario::Point;
 use scarab_core::threat::Threat;
 use scarab_proto::client::Client;
 use scarab_proto::message::{Algorithm, PlanReply, PlanRequest, Request, Response};
+use scarab_proto::qemu::Qemu;
 
 use super::load_scenario;
 use crate::scenarios::OwnedScenario;
@@ -360,58 +361,6 @@ pub fn firmware_elf(root: &Path) -> Result<PathBuf> {
     Ok(elf)
 }
 
-/// QEMU running the firmware with UART0 on a loopback socket.
-pub struct Qemu {
-    child: Child,
-    /// Where its serial line listens.
-    pub addr: String,
-}
-
-impl Drop for Qemu {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
-
-/// Starts QEMU's mps2-an386 with `elf` on a free loopback port.
-pub fn start_qemu(elf: &Path) -> Result<Qemu> {
-    let port = std::net::TcpListener::bind("127.0.0.1:0")?
-        .local_addr()?
-        .port();
-    let child = Command::new("qemu-system-arm")
-        .args([
-            "-M",
-            "mps2-an386",
-            "-cpu",
-            "cortex-m4",
-            "-display",
-            "none",
-            "-monitor",
-            "none",
-        ])
-        .args(["-semihosting-config", "enable=on,target=native"])
-        .args([
-            "-chardev",
-            &format!("socket,id=u0,host=127.0.0.1,port={port},server=on,wait=off,nodelay=on"),
-        ])
-        .args(["-serial", "chardev:u0", "-kernel"])
-        .arg(elf)
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .spawn()
-        .context("cannot start qemu-system-arm (apt-get install qemu-system-arm)")?;
-    let addr = format!("127.0.0.1:{port}");
-    let t0 = Instant::now();
-    while TcpStream::connect(&addr).is_err() {
-        if t0.elapsed() > Duration::from_secs(10) {
-            bail!("QEMU did not open its serial socket");
-        }
-        std::thread::sleep(Duration::from_millis(50));
-    }
-    Ok(Qemu { child, addr })
-}
-
 /// Runs `scarab firmware run`.
 pub fn firmware_run(a: FirmwareRunArgs) -> Result<()> {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
@@ -419,7 +368,8 @@ pub fn firmware_run(a: FirmwareRunArgs) -> Result<()> {
         Some(e) => e,
         None => firmware_elf(&root)?,
     };
-    let q = start_qemu(&elf)?;
+    let q = Qemu::start(&elf)
+        .context("cannot start qemu-system-arm (apt-get install qemu-system-arm)")?;
     println!("QEMU mps2-an386 running {} on {}", elf.display(), q.addr);
     let r = Console::connect(tcp(&q.addr)?)?.session(a.script.as_deref());
     drop(q);

@@ -1,0 +1,76 @@
+//! The emulated board on a host: QEMU's `mps2-an386` (Cortex-M4F) running a
+//! firmware ELF with UART0 on a loopback socket, for the console and the
+//! end-to-end tests (`std` feature).
+
+use std::io;
+use std::net::TcpStream;
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// A running QEMU; killed when dropped.
+pub struct Qemu {
+    child: Child,
+    /// Where its serial line listens (`127.0.0.1:PORT`).
+    pub addr: String,
+}
+
+impl Drop for Qemu {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+impl Qemu {
+    /// Starts `qemu-system-arm` with `elf` on a free loopback port and waits
+    /// (up to 10 s) for its serial socket. Bytes sent before a client connects
+    /// are lost (`wait=off`): sync with a ping first.
+    pub fn start(elf: &Path) -> io::Result<Qemu> {
+        let port = std::net::TcpListener::bind("127.0.0.1:0")?
+            .local_addr()?
+            .port();
+        let chardev =
+            format!("socket,id=u0,host=127.0.0.1,port={port},server=on,wait=off,nodelay=on");
+        let child = Command::new("qemu-system-arm")
+            .args([
+                "-M",
+                "mps2-an386",
+                "-cpu",
+                "cortex-m4",
+                "-display",
+                "none",
+                "-monitor",
+                "none",
+            ])
+            .args(["-semihosting-config", "enable=on,target=native"])
+            .args(["-chardev", &chardev, "-serial", "chardev:u0", "-kernel"])
+            .arg(elf)
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .spawn()?;
+        let q = Qemu {
+            child,
+            addr: format!("127.0.0.1:{port}"),
+        };
+        let t0 = Instant::now();
+        while TcpStream::connect(&q.addr).is_err() {
+            if t0.elapsed() > Duration::from_secs(10) {
+                return Err(io::Error::new(
+                    io::ErrorKind::TimedOut,
+                    "QEMU did not open its serial socket",
+                ));
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        Ok(q)
+    }
+
+    /// A connected socket to the serial line, with short read timeouts.
+    pub fn connect(&self) -> io::Result<TcpStream> {
+        let s = TcpStream::connect(&self.addr)?;
+        s.set_nodelay(true)?;
+        s.set_read_timeout(Some(Duration::from_millis(20)))?;
+        Ok(s)
+    }
+}
