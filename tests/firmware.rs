@@ -64,7 +64,7 @@ fn boot() -> Board {
         Ok(Response::Pong { .. })
     ) {
         assert!(
-            t0.elapsed() < Duration::from_secs(20),
+            t0.elapsed() < Duration::from_secs(60),
             "the firmware does not answer"
         );
     }

@@ -23,9 +23,8 @@ impl Drop for Qemu {
 }
 
 impl Qemu {
-    /// Starts `qemu-system-arm` with `elf` on a free loopback port and waits
-    /// (up to 10 s) for its serial socket. Bytes sent before a client connects
-    /// are lost (`wait=off`): sync with a ping first.
+    /// Starts `qemu-system-arm` with `elf` on a free loopback port. Bytes sent
+    /// before a client connects are lost (`wait=off`): sync with a ping first.
     pub fn start(elf: &Path) -> io::Result<Qemu> {
         let port = std::net::TcpListener::bind("127.0.0.1:0")?
             .local_addr()?
