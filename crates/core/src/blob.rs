@@ -205,6 +205,40 @@ pub fn peek(bytes: &[u8]) -> Result<BlobInfo, BlobError> {
     })
 }
 
+/// Checks the capacities a blob declares, decodes its header and checks that
+/// it agrees with the fixed part and holds only usable values.
+fn header_of(bytes: &[u8], info: &BlobInfo) -> Result<BlobHeader, BlobError> {
+    if info.threats as usize > MAX_THREATS {
+        return Err(BlobError::CapacityExceeded {
+            what: Capacity::Threats,
+        });
+    }
+    if info.waypoints as usize > MAX_FREE_WAYPOINTS {
+        return Err(BlobError::CapacityExceeded {
+            what: Capacity::Waypoints,
+        });
+    }
+    let hlen = u32_at(bytes, 20) as usize;
+    let header: BlobHeader =
+        match postcard::take_from_bytes::<BlobHeader>(&bytes[FIXED_LEN..FIXED_LEN + hlen]) {
+            Ok((h, [])) => h,
+            _ => return Err(BlobError::Malformed),
+        };
+    if header.spec.nx != info.nx
+        || header.spec.ny != info.ny
+        || header.threats.len() != info.threats as usize
+        || header.params.waypoints != info.waypoints
+    {
+        return Err(BlobError::Malformed);
+    }
+    if header.georef.is_some_and(|g| !g.is_valid()) || !header.weights.is_valid() {
+        return Err(BlobError::Invalid(ScenarioError::NotFinite(
+            crate::scenario::Field::Limits,
+        )));
+    }
+    Ok(header)
+}
+
 /// Decodes a blob, copying its posts into `posts` (which must hold at least
 /// `nx ny`), and validates the scenario it holds.
 pub fn decode<'p>(
@@ -217,36 +251,10 @@ pub fn decode<'p>(
             what: Capacity::Posts,
         });
     }
-    if info.threats as usize > MAX_THREATS {
-        return Err(BlobError::CapacityExceeded {
-            what: Capacity::Threats,
-        });
-    }
-    if info.waypoints as usize > MAX_FREE_WAYPOINTS {
-        return Err(BlobError::CapacityExceeded {
-            what: Capacity::Waypoints,
-        });
-    }
-    let hlen = u32_at(bytes, 20) as usize;
-    let hbytes = &bytes[FIXED_LEN..FIXED_LEN + hlen];
-    let header: BlobHeader = match postcard::take_from_bytes::<BlobHeader>(hbytes) {
-        Ok((h, [])) => h,
-        _ => return Err(BlobError::Malformed),
-    };
-    if header.spec.nx != info.nx
-        || header.spec.ny != info.ny
-        || header.threats.len() != info.threats as usize
-        || header.params.waypoints != info.waypoints
-    {
-        return Err(BlobError::Malformed);
-    }
-    if header.georef.is_some_and(|g| !g.is_valid()) {
-        return Err(BlobError::Invalid(ScenarioError::NotFinite(
-            crate::scenario::Field::Limits,
-        )));
-    }
+    let header = header_of(bytes, &info)?;
     let n = info.posts();
-    let raw = &bytes[FIXED_LEN + hlen..FIXED_LEN + hlen + 2 * n];
+    let at = FIXED_LEN + u32_at(bytes, 20) as usize;
+    let raw = &bytes[at..at + 2 * n];
     for (q, b) in posts[..n].iter_mut().zip(raw.chunks_exact(2)) {
         *q = u16::from_le_bytes([b[0], b[1]]);
     }
@@ -309,31 +317,9 @@ pub fn encoded_len_bound(nx: u32, ny: u32) -> usize {
 /// needs the terrain); the blob's bytes no longer check out afterwards.
 pub fn decode_in_place(buf: &mut [u8]) -> Result<(BlobHeader, core::ops::Range<usize>), BlobError> {
     let info = peek(buf)?;
-    if info.threats as usize > MAX_THREATS {
-        return Err(BlobError::CapacityExceeded {
-            what: Capacity::Threats,
-        });
-    }
-    if info.waypoints as usize > MAX_FREE_WAYPOINTS {
-        return Err(BlobError::CapacityExceeded {
-            what: Capacity::Waypoints,
-        });
-    }
-    let hlen = u32_at(buf, 20) as usize;
-    let header: BlobHeader =
-        match postcard::take_from_bytes::<BlobHeader>(&buf[FIXED_LEN..FIXED_LEN + hlen]) {
-            Ok((h, [])) => h,
-            _ => return Err(BlobError::Malformed),
-        };
-    if header.spec.nx != info.nx
-        || header.spec.ny != info.ny
-        || header.threats.len() != info.threats as usize
-        || header.params.waypoints != info.waypoints
-    {
-        return Err(BlobError::Malformed);
-    }
+    let header = header_of(buf, &info)?;
     let n = 2 * info.posts();
-    let from = FIXED_LEN + hlen;
+    let from = FIXED_LEN + u32_at(buf, 20) as usize;
     // An even start at or before the current one (FIXED_LEN is even).
     let to = from & !1;
     buf.copy_within(from..from + n, to);

@@ -125,35 +125,28 @@ pub fn perspective(sc: &OwnedScenario, plans: &[(String, PlanRecord)]) -> Result
         (x, y, t.bilinear::<f64>(x.min(x1), y.min(y1)).unwrap_or(zlo))
     };
     let yy = |v: f64| if sc.y_north() { v } else { y0 + y1 - v };
-    // Wireframe, far lines first.
+    // Wireframe, far lines first: rows along x, then columns along y, each
+    // segment tinted by its mean height.
+    let mut edge = |a: (f64, f64, f64), b: (f64, f64, f64)| {
+        let c = hex(ramp(
+            &TERRAIN_RAMP,
+            ((a.2 + b.2) / 2.0 - zlo) / (zhi - zlo).max(1e-9),
+        ));
+        svg.line(
+            view.project(a.0, yy(a.1), a.2),
+            view.project(b.0, yy(b.1), b.2),
+            &c,
+            0.8,
+        );
+    };
     for j in (0..=n).rev() {
         for i in 0..n {
-            let (a, b) = (at(i, j), at(i + 1, j));
-            let c = hex(ramp(
-                &TERRAIN_RAMP,
-                ((a.2 + b.2) / 2.0 - zlo) / (zhi - zlo).max(1e-9),
-            ));
-            svg.line(
-                view.project(a.0, yy(a.1), a.2),
-                view.project(b.0, yy(b.1), b.2),
-                &c,
-                0.8,
-            );
+            edge(at(i, j), at(i + 1, j));
         }
     }
     for i in 0..=n {
         for j in 0..n {
-            let (a, b) = (at(i, j), at(i, j + 1));
-            let c = hex(ramp(
-                &TERRAIN_RAMP,
-                ((a.2 + b.2) / 2.0 - zlo) / (zhi - zlo).max(1e-9),
-            ));
-            svg.line(
-                view.project(a.0, yy(a.1), a.2),
-                view.project(b.0, yy(b.1), b.2),
-                &c,
-                0.8,
-            );
+            edge(at(i, j), at(i, j + 1));
         }
     }
     let top_of = |th: &Threat| ((th.z + th.half_height) as f64).min(ztop);

@@ -115,6 +115,43 @@ pub trait CostModel<F: Real> {
     fn evaluate<const T: usize>(&mut self, sc: &Scenario<'_, T>, path: &Path<F>) -> Evaluation<F>;
 }
 
+/// What the paper's and the weighted model both measure on a path: its legs,
+/// the geometric and response-time violations, the detection threat, and the
+/// height threat `f_high` of eq. 10-11.
+pub struct Assessment<F> {
+    /// Per-leg geometry.
+    pub legs: geometry::Legs<F>,
+    /// Constraint breakdown (response time included).
+    pub violations: Violations<F>,
+    /// Detection threat and response times.
+    pub threat: threats::ThreatReport<F>,
+    /// `sum |z_agl - (z_max + z_min) / 2|` over the free waypoints.
+    pub high: F,
+}
+
+impl<F: Real> Assessment<F> {
+    /// Measures `path` in `sc`.
+    pub fn of<const T: usize>(sc: &Scenario<'_, T>, path: &Path<F>) -> Self {
+        let legs = geometry::Legs::of(path);
+        let mut violations = Violations::default();
+        constraints::check(sc, path, &legs, &mut violations);
+        let threat = threats::assess(sc, path, &legs);
+        violations.response = threat.violation;
+        let lim = &sc.params().limits;
+        let mid = F::from_f32((lim.z_max + lim.z_min) * 0.5);
+        let pts = path.points();
+        let high = pts[1..pts.len() - 1]
+            .iter()
+            .fold(F::ZERO, |acc, p| acc + (p.z_agl - mid).abs());
+        Assessment {
+            legs,
+            violations,
+            threat,
+            high,
+        }
+    }
+}
+
 /// Which cost model to use, chosen at run time.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]

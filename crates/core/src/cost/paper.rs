@@ -21,10 +21,7 @@
 //! the causal reading of "the current population" for an optimizer that
 //! evaluates one candidate at a time.
 
-use crate::cost::constraints;
-use crate::cost::geometry::Legs;
-use crate::cost::threats;
-use crate::cost::{CostModel, Evaluation, MAX_TERMS, Violations};
+use crate::cost::{Assessment, CostModel, Evaluation, MAX_TERMS};
 use crate::fitness::Fitness;
 use crate::float::Real;
 use crate::path::Path;
@@ -152,17 +149,12 @@ impl<F: Real> CostModel<F> for PaperCost<F> {
     }
 
     fn evaluate<const T: usize>(&mut self, sc: &Scenario<'_, T>, path: &Path<F>) -> Evaluation<F> {
-        let legs = Legs::of(path);
-        let mut v = Violations::default();
-        constraints::check(sc, path, &legs, &mut v);
-        let threat = threats::assess(sc, path, &legs);
-        v.response = threat.violation;
-        let lim = &sc.params().limits;
-        let mid = F::from_f32((lim.z_max + lim.z_min) * 0.5);
-        let pts = path.points();
-        let high = pts[1..pts.len() - 1]
-            .iter()
-            .fold(F::ZERO, |acc, p| acc + (p.z_agl - mid).abs());
+        let Assessment {
+            legs,
+            violations: v,
+            threat,
+            high,
+        } = Assessment::of(sc, path);
         let oil = self.alpha * legs.as_slice().iter().fold(F::ZERO, |acc, l| acc + l.len);
         let obj = [oil, threat.detect + high];
         let s = self.scale(obj);

@@ -6,10 +6,7 @@
 //! (sum of turn angles plus sum of |climb angles|) by `(n + 1) theta_max`.
 //! Constraints and response time are those of the paper's model.
 
-use crate::cost::constraints;
-use crate::cost::geometry::Legs;
-use crate::cost::threats;
-use crate::cost::{CostModel, Evaluation, MAX_TERMS, Violations};
+use crate::cost::{Assessment, CostModel, Evaluation, MAX_TERMS};
 use crate::fitness::Fitness;
 use crate::float::Real;
 use crate::path::Path;
@@ -40,19 +37,15 @@ impl<F: Real> CostModel<F> for WeightedCost {
     }
 
     fn evaluate<const T: usize>(&mut self, sc: &Scenario<'_, T>, path: &Path<F>) -> Evaluation<F> {
-        let legs = Legs::of(path);
-        let mut v = Violations::default();
-        constraints::check(sc, path, &legs, &mut v);
-        let threat = threats::assess(sc, path, &legs);
-        v.response = threat.violation;
+        let Assessment {
+            legs,
+            violations: v,
+            threat,
+            high,
+        } = Assessment::of(sc, path);
         let p = sc.params();
         let lim = &p.limits;
         let n = F::from_usize(sc.waypoints());
-        let mid = F::from_f32((lim.z_max + lim.z_min) * 0.5);
-        let pts = path.points();
-        let high = pts[1..pts.len() - 1]
-            .iter()
-            .fold(F::ZERO, |acc, q| acc + (q.z_agl - mid).abs());
         let (mut length, mut smooth) = (F::ZERO, F::ZERO);
         for l in legs.as_slice() {
             length += l.len;

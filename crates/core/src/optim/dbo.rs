@@ -29,7 +29,8 @@
 use crate::fitness::Fitness;
 use crate::float::Real;
 use crate::optim::strategies::{self, Strategies};
-use crate::optim::{Evaluator, OptimError, Optimizer, bounds, check_pop, random_population};
+use crate::optim::swarm::Swarm;
+use crate::optim::{Evaluator, OptimError, Optimizer, check_pop};
 use crate::problem::Problem;
 use crate::rng::Rng;
 
@@ -114,13 +115,7 @@ impl DboParams {
 pub struct Dbo<F, const P: usize, const D: usize> {
     /// The parameters this swarm runs with.
     pub params: DboParams,
-    dim: usize,
-    t_max: u32,
-    lb: [F; D],
-    ub: [F; D],
-    /// Current positions and their fitness.
-    x: [[F; D]; P],
-    fit: [Fitness<F>; P],
+    s: Swarm<F, P, D>,
     /// Personal bests `x(t)` and the previous iteration's `x(t-1)`.
     px: [[F; D]; P],
     pfit: [Fitness<F>; P],
@@ -135,12 +130,7 @@ impl<F: Real, const P: usize, const D: usize> Dbo<F, P, D> {
     pub fn new(params: DboParams) -> Self {
         Dbo {
             params,
-            dim: 0,
-            t_max: 1,
-            lb: [F::ZERO; D],
-            ub: [F::ZERO; D],
-            x: [[F::ZERO; D]; P],
-            fit: [Fitness::WORST; P],
+            s: Swarm::new(),
             px: [[F::ZERO; D]; P],
             pfit: [Fitness::WORST; P],
             xx: [[F::ZERO; D]; P],
@@ -162,28 +152,9 @@ impl<F: Real, const P: usize, const D: usize> Dbo<F, P, D> {
         c
     }
 
-    #[inline]
-    fn clamp(&self, x: &mut [F; D], lo: &[F; D], hi: &[F; D]) {
-        for j in 0..self.dim {
-            x[j] = x[j].clamp_to(lo[j], hi[j]);
-        }
-    }
-
-    /// Evaluates `x[i]` and records it; `false` once the budget is spent.
-    #[inline]
-    fn eval_slot<Q: Problem<F>>(&mut self, p: &mut Q, ev: &mut Evaluator<F, D>, i: usize) -> bool {
-        match ev.eval(p, &self.x[i][..self.dim]) {
-            Some(f) => {
-                self.fit[i] = f;
-                true
-            }
-            None => false,
-        }
-    }
-
     /// The global best point and fitness.
     pub fn best(&self) -> (&[F], Fitness<F>) {
-        (&self.best[..self.dim], self.best_fit)
+        (&self.best[..self.s.dim], self.best_fit)
     }
 
     /// Greedy keep of one candidate for beetle `i` (personal and global best).
@@ -241,27 +212,15 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
         rng: &mut Rng,
         t_max: u32,
     ) -> bool {
-        self.dim = p.dim();
-        self.t_max = t_max.max(1);
-        bounds(p, &mut self.lb, &mut self.ub);
         let pop = self.params.pop;
-        let ok = random_population(
-            p,
-            ev,
-            rng,
-            &self.lb,
-            &self.ub,
-            pop,
-            &mut self.x,
-            &mut self.fit,
-        );
+        let ok = self.s.start(p, ev, rng, t_max, pop);
         for i in 0..pop {
-            self.px[i] = self.x[i];
-            self.pfit[i] = self.fit[i];
-            self.xx[i] = self.x[i];
-            if self.fit[i].better_than(&self.best_fit) {
-                self.best_fit = self.fit[i];
-                self.best = self.x[i];
+            self.px[i] = self.s.x[i];
+            self.pfit[i] = self.s.fit[i];
+            self.xx[i] = self.s.x[i];
+            if self.s.fit[i].better_than(&self.best_fit) {
+                self.best_fit = self.s.fit[i];
+                self.best = self.s.x[i];
             }
         }
         ok
@@ -277,19 +236,12 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
         let pr = self.params;
         let (n_roll, n_breed, n_small, _) = pr.groups();
         let pop = pr.pop;
-        let dim = self.dim;
-        let (lb, ub) = (self.lb, self.ub);
+        let dim = self.s.dim;
+        let (lb, ub) = (self.s.lb, self.s.ub);
         let st = pr.strategies;
-        let spiral_i = strategies::spiral_shape::<F>(t, self.t_max);
+        let spiral_i = strategies::spiral_shape::<F>(t, self.s.t_max);
 
-        // Worst current position.
-        let mut w = 0;
-        for i in 1..pop {
-            if self.fit[w].better_than(&self.fit[i]) {
-                w = i;
-            }
-        }
-        let worst = self.x[w];
+        let worst = self.s.x[self.s.worst_of(pop)];
 
         // Ball rolling (eq. 18-20), or offset estimation (eq. 28-31) in EMSDBO.
         if st.offset_estimation {
@@ -297,9 +249,9 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
             for i in 0..n_roll {
                 let mut x = [F::ZERO; D];
                 model.sample(&self.best, &self.px[i], rng, &mut x, dim);
-                self.clamp(&mut x, &lb, &ub);
-                self.x[i] = x;
-                if !self.eval_slot(p, ev, i) {
+                self.s.clamp(&mut x);
+                self.s.x[i] = x;
+                if !self.s.eval(p, ev, i) {
                     return false;
                 }
             }
@@ -328,23 +280,17 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
                         }
                     }
                 }
-                self.clamp(&mut x, &lb, &ub);
-                self.x[i] = x;
-                if !self.eval_slot(p, ev, i) {
+                self.s.clamp(&mut x);
+                self.s.x[i] = x;
+                if !self.s.eval(p, ev, i) {
                     return false;
                 }
             }
         }
 
         // X*: best current position after the rolls.
-        let mut s = 0;
-        for i in 1..pop {
-            if self.fit[i].better_than(&self.fit[s]) {
-                s = i;
-            }
-        }
-        let star = self.x[s];
-        let r = F::ONE - F::from_f64(t as f64) / F::from_f64(self.t_max as f64);
+        let star = self.s.x[self.s.best_of(pop)];
+        let r = F::ONE - F::from_f64(t as f64) / F::from_f64(self.s.t_max as f64);
         // Eq. 21-22 and 24-25, as the reference computes them: `c (1 - R)` and
         // `c (1 + R)` clamped to the box, not reordered, so that where `c < 0`
         // the update formulas keep the reference's signs.
@@ -383,7 +329,7 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
                 x[j] = star[j] + b1 * (self.px[i][j] - lbs[j]) + b2 * (self.px[i][j] - ubs[j]);
             }
             if pr.ordered_breeding_bounds {
-                self.clamp(&mut x, &slo, &shi);
+                self.s.clamp_into(&mut x, &slo, &shi);
             } else {
                 // MATLAB's `Bounds(x, Lb*, Ub*)`: lower first, then upper, so
                 // where Lb* > Ub* every breeder lands on Ub*.
@@ -396,8 +342,8 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
                     }
                 }
             }
-            self.x[i] = x;
-            if !self.eval_slot(p, ev, i) {
+            self.s.x[i] = x;
+            if !self.s.eval(p, ev, i) {
                 return false;
             }
         }
@@ -419,9 +365,9 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
                 x[j] =
                     self.px[i][j] + c1 * (self.px[i][j] - lbb[j]) + c2 * (self.px[i][j] - ubb[j]);
             }
-            self.clamp(&mut x, &lb, &ub);
-            self.x[i] = x;
-            if !self.eval_slot(p, ev, i) {
+            self.s.clamp(&mut x);
+            self.s.x[i] = x;
+            if !self.s.eval(p, ev, i) {
                 return false;
             }
         }
@@ -441,9 +387,9 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
                         * g
                         * ((self.px[i][j] - star[j]).abs() + (self.px[i][j] - best[j]).abs());
             }
-            self.clamp(&mut x, &lb, &ub);
-            self.x[i] = x;
-            if !self.eval_slot(p, ev, i) {
+            self.s.clamp(&mut x);
+            self.s.x[i] = x;
+            if !self.s.eval(p, ev, i) {
                 return false;
             }
         }
@@ -451,13 +397,13 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
         // x(t-1) <- x(t); greedy keep.
         self.xx[..pop].copy_from_slice(&self.px[..pop]);
         for i in 0..pop {
-            let (x, f) = (self.x[i], self.fit[i]);
+            let (x, f) = (self.s.x[i], self.s.fit[i]);
             self.keep(i, &x, f);
         }
 
         // Quasi-opposition learning (eq. 37-38).
         if st.qobl {
-            let count = strategies::qobl_count(&pr, t, self.t_max);
+            let count = strategies::qobl_count(&pr, t, self.s.t_max);
             // The `count` worst personal bests try their quasi-opposites.
             let mut order = [0usize; P];
             for (i, o) in order.iter_mut().enumerate().take(pop) {
@@ -478,7 +424,7 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
         // Dimension-by-dimension mutation of the best (eq. 39-40).
         if st.mutation {
             let damp = (F::PI * F::from_f64(t as f64)
-                / (F::from_f64(2.0) * F::from_f64(self.t_max as f64)))
+                / (F::from_f64(2.0) * F::from_f64(self.s.t_max as f64)))
             .cos();
             for j in 0..dim {
                 let other = self.px[rng.below(pop)][j];

@@ -7,11 +7,9 @@
 //! reset uniformly between the parent's value and the violated bound, which
 //! keeps the parent's information (a common bounce-back rule).
 
-use crate::fitness::Fitness;
 use crate::float::Real;
-use crate::optim::{
-    Evaluator, OptimError, Optimizer, bounds, check_pop, plain_iterations, random_population,
-};
+use crate::optim::swarm::Swarm;
+use crate::optim::{Evaluator, OptimError, Optimizer, check_pop, plain_iterations};
 use crate::problem::Problem;
 use crate::rng::Rng;
 
@@ -42,11 +40,7 @@ impl DeParams {
 pub struct De<F, const P: usize, const D: usize> {
     /// The parameters.
     pub params: DeParams,
-    dim: usize,
-    lb: [F; D],
-    ub: [F; D],
-    x: [[F; D]; P],
-    fit: [Fitness<F>; P],
+    s: Swarm<F, P, D>,
 }
 
 impl<F: Real, const P: usize, const D: usize> De<F, P, D> {
@@ -54,11 +48,7 @@ impl<F: Real, const P: usize, const D: usize> De<F, P, D> {
     pub fn new(params: DeParams) -> Self {
         De {
             params,
-            dim: 0,
-            lb: [F::ZERO; D],
-            ub: [F::ZERO; D],
-            x: [[F::ZERO; D]; P],
-            fit: [Fitness::WORST; P],
+            s: Swarm::new(),
         }
     }
 }
@@ -85,21 +75,10 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for De<F, P, D> {
         p: &mut Q,
         ev: &mut Evaluator<F, D>,
         rng: &mut Rng,
-        _t_max: u32,
+        t_max: u32,
     ) -> bool {
-        self.dim = p.dim();
-        bounds(p, &mut self.lb, &mut self.ub);
         let pop = self.params.pop;
-        random_population(
-            p,
-            ev,
-            rng,
-            &self.lb,
-            &self.ub,
-            pop,
-            &mut self.x,
-            &mut self.fit,
-        )
+        self.s.start(p, ev, rng, t_max, pop)
     }
 
     fn step<Q: Problem<F>>(
@@ -121,25 +100,25 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for De<F, P, D> {
             let r1 = pick(&[i]);
             let r2 = pick(&[i, r1]);
             let r3 = pick(&[i, r1, r2]);
-            let jrand = rng.below(self.dim);
-            let mut u = self.x[i];
-            for j in 0..self.dim {
+            let jrand = rng.below(self.s.dim);
+            let mut u = self.s.x[i];
+            for j in 0..self.s.dim {
                 if j == jrand || rng.uniform_f64() < cr {
-                    let mut v = self.x[r1][j] + fw * (self.x[r2][j] - self.x[r3][j]);
-                    if v < self.lb[j] {
-                        v = rng.range(self.lb[j], self.x[i][j]);
-                    } else if v > self.ub[j] {
-                        v = rng.range(self.x[i][j], self.ub[j]);
+                    let mut v = self.s.x[r1][j] + fw * (self.s.x[r2][j] - self.s.x[r3][j]);
+                    if v < self.s.lb[j] {
+                        v = rng.range(self.s.lb[j], self.s.x[i][j]);
+                    } else if v > self.s.ub[j] {
+                        v = rng.range(self.s.x[i][j], self.s.ub[j]);
                     }
-                    u[j] = v.clamp_to(self.lb[j], self.ub[j]);
+                    u[j] = v.clamp_to(self.s.lb[j], self.s.ub[j]);
                 }
             }
-            let Some(f) = ev.eval(p, &u[..self.dim]) else {
+            let Some(f) = ev.eval(p, &u[..self.s.dim]) else {
                 return false;
             };
-            if !self.fit[i].better_than(&f) {
-                self.x[i] = u;
-                self.fit[i] = f;
+            if !self.s.fit[i].better_than(&f) {
+                self.s.x[i] = u;
+                self.s.fit[i] = f;
             }
         }
         true

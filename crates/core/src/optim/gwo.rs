@@ -7,9 +7,8 @@
 
 use crate::fitness::Fitness;
 use crate::float::Real;
-use crate::optim::{
-    Evaluator, OptimError, Optimizer, bounds, check_pop, plain_iterations, random_population,
-};
+use crate::optim::swarm::Swarm;
+use crate::optim::{Evaluator, OptimError, Optimizer, check_pop, plain_iterations};
 use crate::problem::Problem;
 use crate::rng::Rng;
 
@@ -18,12 +17,7 @@ use crate::rng::Rng;
 pub struct Gwo<F, const P: usize, const D: usize> {
     /// Pack size.
     pub pop: usize,
-    dim: usize,
-    t_max: u32,
-    lb: [F; D],
-    ub: [F; D],
-    x: [[F; D]; P],
-    fit: [Fitness<F>; P],
+    s: Swarm<F, P, D>,
     leaders: [[F; D]; 3],
     lfit: [Fitness<F>; 3],
 }
@@ -33,19 +27,14 @@ impl<F: Real, const P: usize, const D: usize> Gwo<F, P, D> {
     pub fn new(pop: usize) -> Self {
         Gwo {
             pop,
-            dim: 0,
-            t_max: 1,
-            lb: [F::ZERO; D],
-            ub: [F::ZERO; D],
-            x: [[F::ZERO; D]; P],
-            fit: [Fitness::WORST; P],
+            s: Swarm::new(),
             leaders: [[F::ZERO; D]; 3],
             lfit: [Fitness::WORST; 3],
         }
     }
 
     fn rank(&mut self, i: usize, f: Fitness<F>) {
-        let x = self.x[i];
+        let x = self.s.x[i];
         if f.better_than(&self.lfit[0]) {
             self.leaders[2] = self.leaders[1];
             self.lfit[2] = self.lfit[1];
@@ -85,21 +74,10 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Gwo<F, P, D> {
         rng: &mut Rng,
         t_max: u32,
     ) -> bool {
-        self.dim = p.dim();
-        self.t_max = t_max.max(1);
-        bounds(p, &mut self.lb, &mut self.ub);
-        let ok = random_population(
-            p,
-            ev,
-            rng,
-            &self.lb,
-            &self.ub,
-            self.pop,
-            &mut self.x,
-            &mut self.fit,
-        );
+        let pop = self.pop;
+        let ok = self.s.start(p, ev, rng, t_max, pop);
         for i in 0..self.pop {
-            self.rank(i, self.fit[i]);
+            self.rank(i, self.s.fit[i]);
         }
         ok
     }
@@ -111,24 +89,25 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Gwo<F, P, D> {
         rng: &mut Rng,
         t: u32,
     ) -> bool {
-        let a = F::from_f64(2.0 - 2.0 * (t - 1) as f64 / self.t_max as f64);
+        let a = F::from_f64(2.0 - 2.0 * (t - 1) as f64 / self.s.t_max as f64);
         let two = F::from_f64(2.0);
         for i in 0..self.pop {
-            for j in 0..self.dim {
+            for j in 0..self.s.dim {
                 let mut sum = F::ZERO;
                 for l in 0..3 {
                     let r1: F = rng.uniform();
                     let r2: F = rng.uniform();
                     let big_a = two * a * r1 - a;
                     let c = two * r2;
-                    let d = (c * self.leaders[l][j] - self.x[i][j]).abs();
+                    let d = (c * self.leaders[l][j] - self.s.x[i][j]).abs();
                     sum += self.leaders[l][j] - big_a * d;
                 }
-                self.x[i][j] = (sum / F::from_f64(3.0)).clamp_to(self.lb[j], self.ub[j]);
+                self.s.x[i][j] = (sum / F::from_f64(3.0)).clamp_to(self.s.lb[j], self.s.ub[j]);
             }
-            let Some(f) = ev.eval(p, &self.x[i][..self.dim]) else {
+            if !self.s.eval(p, ev, i) {
                 return false;
-            };
+            }
+            let f = self.s.fit[i];
             self.rank(i, f);
         }
         true

@@ -19,6 +19,7 @@ pub mod de;
 pub mod gwo;
 pub mod pso;
 pub mod strategies;
+pub mod swarm;
 pub mod woa;
 
 use crate::fitness::Fitness;
@@ -413,53 +414,10 @@ pub fn plain_iterations(evaluations: u64, pop: usize) -> u32 {
     (evaluations.saturating_sub(pop as u64) / pop.max(1) as u64).min(u32::MAX as u64) as u32
 }
 
-/// Caches the problem's bounds.
-pub fn bounds<F: Real, Q: Problem<F>, const D: usize>(p: &Q, lb: &mut [F; D], ub: &mut [F; D]) {
-    for j in 0..p.dim() {
-        lb[j] = p.lower(j);
-        ub[j] = p.upper(j);
-    }
-}
-
-/// Fills `x[..pop]` uniformly inside `[lb, ub]` and evaluates each point into
-/// `fit`; stops early (returning `false`) when the budget runs out, leaving the
-/// unevaluated slots at [`Fitness::WORST`].
-#[allow(clippy::too_many_arguments)]
-pub fn random_population<F: Real, Q: Problem<F>, const P: usize, const D: usize>(
-    p: &mut Q,
-    ev: &mut Evaluator<F, D>,
-    rng: &mut Rng,
-    lb: &[F; D],
-    ub: &[F; D],
-    pop: usize,
-    x: &mut [[F; D]; P],
-    fit: &mut [Fitness<F>; P],
-) -> bool {
-    let dim = p.dim();
-    fit[..pop].fill(Fitness::WORST);
-    for i in 0..pop {
-        for j in 0..dim {
-            x[i][j] = rng.range(lb[j], ub[j]);
-        }
-        match ev.eval(p, &x[i][..dim]) {
-            Some(f) => fit[i] = f,
-            None => return false,
-        }
-    }
-    true
-}
-
 /// Fills `x` uniformly inside the problem's bounds.
 pub fn random_point<F: Real, P: Problem<F>>(p: &P, rng: &mut Rng, x: &mut [F]) {
     for (j, v) in x.iter_mut().enumerate().take(p.dim()) {
         *v = rng.range(p.lower(j), p.upper(j));
-    }
-}
-
-/// Clamps `x` into the problem's bounds.
-pub fn clamp_to_bounds<F: Real, P: Problem<F>>(p: &P, x: &mut [F]) {
-    for (j, v) in x.iter_mut().enumerate().take(p.dim()) {
-        *v = v.clamp_to(p.lower(j), p.upper(j));
     }
 }
 

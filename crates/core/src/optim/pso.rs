@@ -12,9 +12,8 @@
 
 use crate::fitness::Fitness;
 use crate::float::Real;
-use crate::optim::{
-    Evaluator, OptimError, Optimizer, bounds, check_pop, plain_iterations, random_population,
-};
+use crate::optim::swarm::Swarm;
+use crate::optim::{Evaluator, OptimError, Optimizer, check_pop, plain_iterations};
 use crate::problem::Problem;
 use crate::rng::Rng;
 
@@ -74,11 +73,7 @@ impl PsoParams {
 pub struct Pso<F, const P: usize, const D: usize> {
     /// The parameters this swarm runs with.
     pub params: PsoParams,
-    dim: usize,
-    t_max: u32,
-    lb: [F; D],
-    ub: [F; D],
-    x: [[F; D]; P],
+    s: Swarm<F, P, D>,
     v: [[F; D]; P],
     px: [[F; D]; P],
     pfit: [Fitness<F>; P],
@@ -92,11 +87,7 @@ impl<F: Real, const P: usize, const D: usize> Pso<F, P, D> {
     pub fn new(params: PsoParams) -> Self {
         Pso {
             params,
-            dim: 0,
-            t_max: 1,
-            lb: [F::ZERO; D],
-            ub: [F::ZERO; D],
-            x: [[F::ZERO; D]; P],
+            s: Swarm::new(),
             v: [[F::ZERO; D]; P],
             px: [[F::ZERO; D]; P],
             pfit: [Fitness::WORST; P],
@@ -127,27 +118,16 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Pso<F, P, D> {
         rng: &mut Rng,
         t_max: u32,
     ) -> bool {
-        self.dim = p.dim();
-        self.t_max = t_max.max(1);
         self.w = self.params.w_start;
-        bounds(p, &mut self.lb, &mut self.ub);
         let pop = self.params.pop;
-        let ok = random_population(
-            p,
-            ev,
-            rng,
-            &self.lb,
-            &self.ub,
-            pop,
-            &mut self.x,
-            &mut self.pfit,
-        );
+        let ok = self.s.start(p, ev, rng, t_max, pop);
         for i in 0..pop {
             self.v[i] = [F::ZERO; D];
-            self.px[i] = self.x[i];
+            self.px[i] = self.s.x[i];
+            self.pfit[i] = self.s.fit[i];
             if self.pfit[i].better_than(&self.gfit) {
                 self.gfit = self.pfit[i];
-                self.g = self.x[i];
+                self.g = self.s.x[i];
             }
         }
         ok
@@ -165,35 +145,36 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Pso<F, P, D> {
             Some(_) => self.w,
             None => {
                 pr.w_start
-                    + (pr.w_end - pr.w_start) * (t - 1) as f64 / (self.t_max.max(2) - 1) as f64
+                    + (pr.w_end - pr.w_start) * (t - 1) as f64 / (self.s.t_max.max(2) - 1) as f64
             }
         };
         let (w, c1, c2) = (F::from_f64(w), F::from_f64(pr.c1), F::from_f64(pr.c2));
         for i in 0..pr.pop {
-            for j in 0..self.dim {
-                let vmax = F::from_f64(pr.vmax_fraction) * (self.ub[j] - self.lb[j]);
+            for j in 0..self.s.dim {
+                let vmax = F::from_f64(pr.vmax_fraction) * (self.s.ub[j] - self.s.lb[j]);
                 let r1: F = rng.uniform();
                 let r2: F = rng.uniform();
                 let mut v = w * self.v[i][j]
-                    + c1 * r1 * (self.px[i][j] - self.x[i][j])
-                    + c2 * r2 * (self.g[j] - self.x[i][j]);
+                    + c1 * r1 * (self.px[i][j] - self.s.x[i][j])
+                    + c2 * r2 * (self.g[j] - self.s.x[i][j]);
                 v = v.clamp_to(-vmax, vmax);
-                let x = self.x[i][j] + v;
-                if pr.mirror && (x < self.lb[j] || x > self.ub[j]) {
+                let x = self.s.x[i][j] + v;
+                if pr.mirror && (x < self.s.lb[j] || x > self.s.ub[j]) {
                     v = -v;
                 }
                 self.v[i][j] = v;
-                self.x[i][j] = x.clamp_to(self.lb[j], self.ub[j]);
+                self.s.x[i][j] = x.clamp_to(self.s.lb[j], self.s.ub[j]);
             }
-            let Some(f) = ev.eval(p, &self.x[i][..self.dim]) else {
+            if !self.s.eval(p, ev, i) {
                 return false;
-            };
+            }
+            let f = self.s.fit[i];
             if f.better_than(&self.pfit[i]) {
                 self.pfit[i] = f;
-                self.px[i] = self.x[i];
+                self.px[i] = self.s.x[i];
                 if f.better_than(&self.gfit) {
                     self.gfit = f;
-                    self.g = self.x[i];
+                    self.g = self.s.x[i];
                 }
             }
         }

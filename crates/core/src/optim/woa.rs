@@ -7,9 +7,8 @@
 
 use crate::fitness::Fitness;
 use crate::float::Real;
-use crate::optim::{
-    Evaluator, OptimError, Optimizer, bounds, check_pop, plain_iterations, random_population,
-};
+use crate::optim::swarm::Swarm;
+use crate::optim::{Evaluator, OptimError, Optimizer, check_pop, plain_iterations};
 use crate::problem::Problem;
 use crate::rng::Rng;
 
@@ -18,12 +17,7 @@ use crate::rng::Rng;
 pub struct Woa<F, const P: usize, const D: usize> {
     /// Pod size.
     pub pop: usize,
-    dim: usize,
-    t_max: u32,
-    lb: [F; D],
-    ub: [F; D],
-    x: [[F; D]; P],
-    fit: [Fitness<F>; P],
+    s: Swarm<F, P, D>,
     best: [F; D],
     bfit: Fitness<F>,
 }
@@ -33,12 +27,7 @@ impl<F: Real, const P: usize, const D: usize> Woa<F, P, D> {
     pub fn new(pop: usize) -> Self {
         Woa {
             pop,
-            dim: 0,
-            t_max: 1,
-            lb: [F::ZERO; D],
-            ub: [F::ZERO; D],
-            x: [[F::ZERO; D]; P],
-            fit: [Fitness::WORST; P],
+            s: Swarm::new(),
             best: [F::ZERO; D],
             bfit: Fitness::WORST,
         }
@@ -65,23 +54,12 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Woa<F, P, D> {
         rng: &mut Rng,
         t_max: u32,
     ) -> bool {
-        self.dim = p.dim();
-        self.t_max = t_max.max(1);
-        bounds(p, &mut self.lb, &mut self.ub);
-        let ok = random_population(
-            p,
-            ev,
-            rng,
-            &self.lb,
-            &self.ub,
-            self.pop,
-            &mut self.x,
-            &mut self.fit,
-        );
+        let pop = self.pop;
+        let ok = self.s.start(p, ev, rng, t_max, pop);
         for i in 0..self.pop {
-            if self.fit[i].better_than(&self.bfit) {
-                self.bfit = self.fit[i];
-                self.best = self.x[i];
+            if self.s.fit[i].better_than(&self.bfit) {
+                self.bfit = self.s.fit[i];
+                self.best = self.s.x[i];
             }
         }
         ok
@@ -94,7 +72,7 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Woa<F, P, D> {
         rng: &mut Rng,
         t: u32,
     ) -> bool {
-        let frac = (t - 1) as f64 / self.t_max as f64;
+        let frac = (t - 1) as f64 / self.s.t_max as f64;
         let a = F::from_f64(2.0 - 2.0 * frac);
         let a2 = -1.0 - frac;
         let two = F::from_f64(2.0);
@@ -107,11 +85,11 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Woa<F, P, D> {
             let spiral = F::from_f64(libm::exp(l) * libm::cos(core::f64::consts::TAU * l));
             let encircle = rng.uniform_f64() < 0.5;
             let k = rng.below(self.pop);
-            for j in 0..self.dim {
-                let xij = self.x[i][j];
+            for j in 0..self.s.dim {
+                let xij = self.s.x[i][j];
                 let v = if encircle {
                     let target = if big_a.abs() >= F::ONE {
-                        self.x[k][j]
+                        self.s.x[k][j]
                     } else {
                         self.best[j]
                     };
@@ -119,14 +97,15 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Woa<F, P, D> {
                 } else {
                     (self.best[j] - xij).abs() * spiral + self.best[j]
                 };
-                self.x[i][j] = v.clamp_to(self.lb[j], self.ub[j]);
+                self.s.x[i][j] = v.clamp_to(self.s.lb[j], self.s.ub[j]);
             }
-            let Some(f) = ev.eval(p, &self.x[i][..self.dim]) else {
+            if !self.s.eval(p, ev, i) {
                 return false;
-            };
+            }
+            let f = self.s.fit[i];
             if f.better_than(&self.bfit) {
                 self.bfit = f;
-                self.best = self.x[i];
+                self.best = self.s.x[i];
             }
         }
         true

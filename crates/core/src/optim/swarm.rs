@@ -1,0 +1,125 @@
+//! The state every population-based optimizer here shares: the problem's
+//! cached bounds, the positions and their fitness, and the planned iteration
+//! count. Each algorithm keeps its own memories (personal bests, velocities,
+//! leaders) beside a [`Swarm`].
+
+use crate::fitness::Fitness;
+use crate::float::Real;
+use crate::optim::Evaluator;
+use crate::problem::Problem;
+use crate::rng::Rng;
+
+/// Positions of at most `P` agents in at most `D` dimensions, with the box.
+#[derive(Clone, Debug)]
+pub struct Swarm<F, const P: usize, const D: usize> {
+    /// The problem's dimension.
+    pub dim: usize,
+    /// Planned iterations (`T_max` of the time-dependent factors), at least 1.
+    pub t_max: u32,
+    /// Lower bounds, cached (the problem may compute them).
+    pub lb: [F; D],
+    /// Upper bounds, cached.
+    pub ub: [F; D],
+    /// Current positions.
+    pub x: [[F; D]; P],
+    /// Their fitness.
+    pub fit: [Fitness<F>; P],
+}
+
+impl<F: Real, const P: usize, const D: usize> Default for Swarm<F, P, D> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<F: Real, const P: usize, const D: usize> Swarm<F, P, D> {
+    /// An empty swarm.
+    pub fn new() -> Self {
+        Swarm {
+            dim: 0,
+            t_max: 1,
+            lb: [F::ZERO; D],
+            ub: [F::ZERO; D],
+            x: [[F::ZERO; D]; P],
+            fit: [Fitness::WORST; P],
+        }
+    }
+
+    /// Caches the problem's bounds, then places `pop` agents uniformly in the
+    /// box and evaluates them; `false` when the budget ran out first (the
+    /// unevaluated slots stay at [`Fitness::WORST`]).
+    pub fn start<Q: Problem<F>>(
+        &mut self,
+        p: &mut Q,
+        ev: &mut Evaluator<F, D>,
+        rng: &mut Rng,
+        t_max: u32,
+        pop: usize,
+    ) -> bool {
+        self.dim = p.dim();
+        self.t_max = t_max.max(1);
+        for j in 0..self.dim {
+            self.lb[j] = p.lower(j);
+            self.ub[j] = p.upper(j);
+        }
+        self.fit[..pop].fill(Fitness::WORST);
+        for i in 0..pop {
+            for j in 0..self.dim {
+                self.x[i][j] = rng.range(self.lb[j], self.ub[j]);
+            }
+            if !self.eval(p, ev, i) {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// Evaluates agent `i` into `fit[i]`; `false` once the budget is spent.
+    #[inline]
+    pub fn eval<Q: Problem<F>>(&mut self, p: &mut Q, ev: &mut Evaluator<F, D>, i: usize) -> bool {
+        match ev.eval(p, &self.x[i][..self.dim]) {
+            Some(f) => {
+                self.fit[i] = f;
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Clamps `x` into `[lo, hi]` over the problem's dimensions.
+    #[inline]
+    pub fn clamp_into(&self, x: &mut [F; D], lo: &[F; D], hi: &[F; D]) {
+        for j in 0..self.dim {
+            x[j] = x[j].clamp_to(lo[j], hi[j]);
+        }
+    }
+
+    /// Clamps `x` into the problem's box.
+    #[inline]
+    pub fn clamp(&self, x: &mut [F; D]) {
+        self.clamp_into(x, &self.lb, &self.ub);
+    }
+
+    /// The index of the best of the first `pop` agents under Deb's rules
+    /// (the first of equals).
+    pub fn best_of(&self, pop: usize) -> usize {
+        (1..pop).fold(0, |b, i| {
+            if self.fit[i].better_than(&self.fit[b]) {
+                i
+            } else {
+                b
+            }
+        })
+    }
+
+    /// The index of the worst of the first `pop` agents (the first of equals).
+    pub fn worst_of(&self, pop: usize) -> usize {
+        (1..pop).fold(0, |w, i| {
+            if self.fit[w].better_than(&self.fit[i]) {
+                i
+            } else {
+                w
+            }
+        })
+    }
+}
