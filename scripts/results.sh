@@ -8,10 +8,28 @@ cargo build --release -q -p scarab-host
 S=./target/release/scarab
 OUT=docs/results
 mkdir -p "$OUT"
+rm -rf "$OUT/settings" "$OUT/pop"
 ALL=dbo,sdbo,emsdbo,pso,spso,gwo,woa,de
 
 $S experiment --scenario spso --algos $ALL --runs 30 --evals 33500 --pop 100 --out $OUT/spso-33500 > /dev/null
 $S experiment --scenario spso --algos $ALL --runs 30 --evals 100500 --pop 100 --out $OUT/spso-100500 > /dev/null
+$S experiment --scenario spso --algos emsdbo,emsdbo-offset,emsdbo-spiral,emsdbo-qobl,emsdbo-mutation \
+  --runs 30 --evals 33500 --pop 100 --out $OUT/ablation-spso > /dev/null
+# EMSDBO's four settings, each set back to the paper's alone, on seeds the
+# tables above do not use.
+SETTINGS=("" "model-mutation=0" "offset-centre=paper" "shares=0.2/0.2/0.2333333" "ordered-breeding-bounds=false")
+for pop in 100 150; do
+  for i in "${!SETTINGS[@]}"; do
+    p=${SETTINGS[$i]}
+    $S experiment --scenario spso --algos emsdbo --runs 200 --first-seed 1001 --evals 33500 --pop $pop \
+      ${p:+--param $p} --no-pictures --out $OUT/settings/$pop-$i > /dev/null
+  done
+done
+# The population each algorithm is run with.
+for pop in 30 60 100 150 200; do
+  $S experiment --scenario spso --algos emsdbo,gwo,pso,de --runs 30 --evals 33500 --pop $pop \
+    --no-pictures --out $OUT/pop/$pop > /dev/null
+done
 $S experiment --suite classic --algos dbo,emsdbo --runs 30 --evals 15030 --pop 30 --out $OUT/classic > /dev/null
 $S experiment --scenario paper --algos emsdbo,emsdbo-offset,emsdbo-spiral,emsdbo-qobl,emsdbo-mutation,dbo \
   --runs 30 --evals 30000 --pop 50 --out $OUT/ablation-paper > /dev/null
@@ -22,7 +40,7 @@ cpu=$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')
   echo "# Results"
   echo
   echo "Produced by \`./scripts/results.sh\` on $(date -u +%Y-%m-%d), $(nproc) cores ($cpu),"
-  echo "$(rustc --version). Every run is reproducible from its seed (seeds 1..30);"
+  echo "$(rustc --version). Every run is reproducible from its seed (seeds 1..30 unless a section says otherwise);"
   echo "the statistics, the rank-sum p-values and the pictures come from \`scarab experiment\`"
   echo "(full data in each directory's \`summary.json\`)."
   echo
@@ -30,7 +48,8 @@ cpu=$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')
   echo
   echo "SPSO's MATLAB code reaches 4702.19 and 4741.02 with 100,500 evaluations (500 particles"
   echo "x 200 iterations, about 475 CPU seconds per run under Octave). Population 100 for every"
-  echo "algorithm; spherical encoding."
+  echo "algorithm (\`scarab experiment\`'s default on a scenario; the population table below"
+  echo "gives the others); spherical encoding."
   echo
   echo '```'
   echo "scarab experiment --scenario spso --algos $ALL --runs 30 --evals 33500 --pop 100"
@@ -51,6 +70,62 @@ cpu=$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')
   echo
   tail -n +3 $OUT/spso-100500/summary.md
   echo "![convergence](results/spso-100500/convergence-spso.svg)"
+  echo
+  echo "## Population on SPSO's scenario, 33,500 evaluations"
+  echo
+  echo "Median of 30 runs (seeds 1..30) at each population."
+  echo
+  echo '```'
+  echo "scarab experiment --scenario spso --algos emsdbo,gwo,pso,de --runs 30 --evals 33500 --pop N"
+  echo '```'
+  echo
+  python3 - "$OUT/pop" <<'PY'
+import json, sys, os
+root = sys.argv[1]
+pops = sorted(int(p) for p in os.listdir(root))
+rows = {}
+for p in pops:
+    for c in json.load(open(os.path.join(root, str(p), "summary.json")))["cells"]:
+        rows.setdefault(c["algorithm"], {})[p] = c["median"]
+print("| algorithm | " + " | ".join(f"pop {p}" for p in pops) + " |")
+print("|---|" + "---|" * len(pops))
+for a, m in rows.items():
+    print(f"| {a} | " + " | ".join(f"{m[p]:.1f}" for p in pops) + " |")
+PY
+  echo
+  echo "## Ablation on SPSO's scenario"
+  echo
+  echo "\`emsdbo-S\` is EMSDBO without strategy S. Population 100, 33,500 evaluations, 30 seeds."
+  echo
+  echo '```'
+  echo "scarab experiment --scenario spso --algos emsdbo,emsdbo-offset,emsdbo-spiral,emsdbo-qobl,emsdbo-mutation --runs 30 --evals 33500 --pop 100"
+  echo '```'
+  echo
+  tail -n +3 $OUT/ablation-spso/summary.md
+  echo
+  echo "## EMSDBO's settings"
+  echo
+  echo "EMSDBO departs from the printed equations in four settings (docs/MODEL.md gives the"
+  echo "reasons). Each row sets one back to the paper's; seeds 1001..1200, so that the choice"
+  echo "is not fitted to the seeds of the tables above. 33,500 evaluations; medians (means)."
+  echo "The settings were chosen at population 150."
+  echo
+  echo '```'
+  echo "scarab experiment --scenario spso --algos emsdbo --runs 200 --first-seed 1001 --evals 33500 --pop 100|150 [--param KEY=VALUE]"
+  echo '```'
+  echo
+  python3 - "$OUT/settings" "${SETTINGS[@]}" <<'PY'
+import json, sys, os
+root, settings = sys.argv[1], sys.argv[2:]
+pops = (100, 150)
+print("| setting | " + " | ".join(f"pop {p}" for p in pops) + " | feasible |")
+print("|---|" + "---|" * len(pops) + "---|")
+for i, p in enumerate(settings):
+    cells = [json.load(open(os.path.join(root, f"{q}-{i}", "summary.json")))["cells"][0] for q in pops]
+    name = f"`--param {p}`" if p else "EMSDBO as shipped"
+    feas = min(c["feasible_rate"] for c in cells)
+    print(f"| {name} | " + " | ".join(f"{c['median']:.1f} ({c['mean']:.1f})" for c in cells) + f" | {100 * feas:.0f} % |")
+PY
   echo
   echo "## The classical suite F1-F23, DBO against EMSDBO"
   echo

@@ -285,6 +285,46 @@ fn experiment_results_do_not_depend_on_the_thread_count() {
     }
     assert_eq!(got[0], got[1]);
     assert_eq!(got[0]["cells"].as_array().unwrap().len(), 2);
+    // `--first-seed 3 --runs 2` repeats runs 3 and 4 exactly; `--no-pictures`
+    // writes the statistics alone.
+    let dir = tmpdir("exp-seeds");
+    let o = scarab(
+        &[
+            "experiment",
+            "--scenario",
+            "field",
+            "--algos",
+            "dbo,emsdbo",
+            "--runs",
+            "2",
+            "--first-seed",
+            "3",
+            "--evals",
+            "1500",
+            "--no-pictures",
+            "--out",
+            dir.to_str().unwrap(),
+        ],
+        None,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut v: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    strip(&mut v);
+    for (part, whole) in v["cells"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(got[0]["cells"].as_array().unwrap())
+    {
+        assert_eq!(
+            part["runs"].as_array().unwrap()[..],
+            whole["runs"].as_array().unwrap()[2..]
+        );
+    }
+    assert!(dir.join("summary.md").exists());
+    assert!(!dir.join("convergence-field.svg").exists());
+    assert!(!dir.join("paths-field.svg").exists());
     // The suite runs too, and the rank test compares against the baseline.
     let dir = tmpdir("suite");
     let o = scarab(
@@ -314,4 +354,57 @@ fn experiment_results_do_not_depend_on_the_thread_count() {
             && md.contains("wins"),
         "{md}"
     );
+}
+
+#[test]
+fn emsdbo_spso_plan_is_feasible_and_param_sets_a_setting_back() {
+    let dir = tmpdir("emsdbo-plan");
+    let plan = |extra: &[&str]| {
+        let mut args = vec![
+            "plan",
+            "--scenario",
+            "spso",
+            "--algo",
+            "emsdbo",
+            "--evals",
+            "33500",
+            "--seed",
+            "1",
+            "--json",
+            "--out",
+            dir.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        json_of(&scarab(&args, None))
+    };
+    let a = plan(&[]);
+    assert_eq!(a["feasible"], Value::Bool(true));
+    assert!(a["evaluations"].as_u64().unwrap() <= 33500);
+    // Setting one of EMSDBO's choices back to the paper's changes the plan.
+    let b = plan(&["--param", "offset-centre=paper"]);
+    assert_eq!(b["feasible"], Value::Bool(true));
+    assert_ne!(a["waypoints"], b["waypoints"]);
+    // Bad settings are refused with the reason.
+    for (bad, says) in [
+        (vec!["--param", "offset-centre=middle"], "not paper or best"),
+        (
+            vec!["--param", "shares=0.5/0.5/0.5"],
+            "more than the whole population",
+        ),
+        (vec!["--param", "shares=0.5/0.5"], "three shares"),
+        (vec!["--param", "model-mutation=NaN"], "not a share"),
+        (vec!["--param", "speed=3"], "unknown --param key 'speed'"),
+        (vec!["--param", "qobl"], "not key=value"),
+        (
+            vec!["--algo", "gwo", "--param", "model-mutation=0"],
+            "--param applies to",
+        ),
+    ] {
+        let mut args = vec!["plan", "--scenario", "spso", "--evals", "300"];
+        args.extend_from_slice(&bad);
+        let o = scarab(&args, None);
+        assert!(!o.status.success(), "{bad:?} was accepted");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(says), "{bad:?}: {err}");
+    }
 }

@@ -2,7 +2,7 @@
 
 use anyhow::{Result, bail};
 use scarab_core::float::Real;
-use scarab_core::optim::dbo::{Dbo, DboParams};
+use scarab_core::optim::dbo::{Dbo, DboParams, OffsetCentre};
 use scarab_core::optim::de::{De, DeParams};
 use scarab_core::optim::gwo::Gwo;
 use scarab_core::optim::pso::{Pso, PsoParams};
@@ -25,16 +25,122 @@ pub struct AlgoSpec {
     /// Canonical name (with the ablation spelled out, e.g. `emsdbo-spiral`).
     pub label: &'static str,
     kind: Kind,
+    overrides: DboOverrides,
+}
+
+/// DBO-family settings given on the command line (`--param key=value`),
+/// applied over the variant's own.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DboOverrides {
+    ordered_breeding_bounds: Option<bool>,
+    shares: Option<[f64; 3]>,
+    offset_centre: Option<OffsetCentre>,
+    model_mutation: Option<f64>,
+    qobl_max_fraction: Option<f64>,
+}
+
+/// The keys `--param` accepts.
+pub const PARAM_KEYS: &str = "ordered-breeding-bounds=true|false, shares=ROLL/BREED/SMALL, \
+     offset-centre=paper|best, model-mutation=SHARE, qobl-max-fraction=SHARE";
+
+impl DboOverrides {
+    /// Parses `key=value` items.
+    pub fn parse(items: &[String]) -> Result<Self> {
+        let mut o = DboOverrides::default();
+        for item in items {
+            let Some((key, value)) = item.split_once('=') else {
+                bail!("--param '{item}' is not key=value (keys: {PARAM_KEYS})");
+            };
+            let share = |v: &str| -> Result<f64> {
+                match v.parse::<f64>() {
+                    Ok(x) if (0.0..=1.0).contains(&x) => Ok(x),
+                    _ => bail!("--param {key}: '{v}' is not a share in [0, 1]"),
+                }
+            };
+            match key {
+                "ordered-breeding-bounds" => {
+                    o.ordered_breeding_bounds = Some(match value {
+                        "true" => true,
+                        "false" => false,
+                        _ => bail!("--param {key}: '{value}' is not true or false"),
+                    })
+                }
+                "shares" => {
+                    let v: Vec<f64> = value.split('/').map(share).collect::<Result<_>>()?;
+                    let [a, b, c] = v[..] else {
+                        bail!("--param shares: give three shares, ROLL/BREED/SMALL");
+                    };
+                    if a + b + c > 1.0 + 1e-9 {
+                        bail!("--param shares: {a} + {b} + {c} is more than the whole population");
+                    }
+                    o.shares = Some([a, b, c]);
+                }
+                "offset-centre" => {
+                    o.offset_centre = Some(match value {
+                        "paper" => OffsetCentre::Paper,
+                        "best" => OffsetCentre::Best,
+                        _ => bail!("--param {key}: '{value}' is not paper or best"),
+                    })
+                }
+                "model-mutation" => o.model_mutation = Some(share(value)?),
+                "qobl-max-fraction" => o.qobl_max_fraction = Some(share(value)?),
+                _ => bail!("unknown --param key '{key}' (keys: {PARAM_KEYS})"),
+            }
+        }
+        Ok(o)
+    }
+
+    /// Whether any setting is given.
+    pub fn is_empty(&self) -> bool {
+        *self == DboOverrides::default()
+    }
+
+    fn apply(&self, p: &mut DboParams) {
+        if let Some(v) = self.ordered_breeding_bounds {
+            p.ordered_breeding_bounds = v;
+        }
+        if let Some(v) = self.shares {
+            p.shares = v;
+        }
+        if let Some(v) = self.offset_centre {
+            p.offset_centre = v;
+        }
+        if let Some(v) = self.model_mutation {
+            p.model_mutation = v;
+        }
+        if let Some(v) = self.qobl_max_fraction {
+            p.qobl_max_fraction = v;
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Kind {
-    Beetles(Strategies),
+    /// A DBO-family swarm: the named variant's settings, these switches.
+    Beetles(Family, Strategies),
     Pso,
     Spso,
     Gwo,
     Woa,
     De,
+}
+
+/// The DBO-family variant whose settings a run starts from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Family {
+    Dbo,
+    Sdbo,
+    Emsdbo,
+}
+
+impl Family {
+    fn params(self, pop: usize) -> DboParams {
+        match self {
+            Family::Dbo => DboParams::dbo(pop),
+            Family::Sdbo => DboParams::sdbo(pop),
+            Family::Emsdbo => DboParams::emsdbo(pop),
+        }
+    }
 }
 
 impl AlgoSpec {
@@ -51,15 +157,19 @@ impl AlgoSpec {
     pub fn parse(name: &str, without: &[String]) -> Result<Self> {
         let peer = |label, kind| {
             if without.is_empty() {
-                Ok(AlgoSpec { label, kind })
+                Ok(AlgoSpec {
+                    label,
+                    kind,
+                    overrides: DboOverrides::default(),
+                })
             } else {
                 bail!("--without applies to emsdbo only")
             }
         };
-        let base = match name {
-            "dbo" => Strategies::NONE,
-            "sdbo" => Strategies::SPIRAL_ONLY,
-            "emsdbo" => Strategies::ALL,
+        let (family, base) = match name {
+            "dbo" => (Family::Dbo, Strategies::NONE),
+            "sdbo" => (Family::Sdbo, Strategies::SPIRAL_ONLY),
+            "emsdbo" => (Family::Emsdbo, Strategies::ALL),
             "pso" => return peer("pso", Kind::Pso),
             "spso" => return peer("spso", Kind::Spso),
             "gwo" => return peer("gwo", Kind::Gwo),
@@ -91,8 +201,27 @@ impl AlgoSpec {
         };
         Ok(AlgoSpec {
             label,
-            kind: Kind::Beetles(s),
+            kind: Kind::Beetles(family, s),
+            overrides: DboOverrides::default(),
         })
+    }
+
+    /// The same algorithm with DBO-family settings overridden; an error for
+    /// the peers, which have none of them.
+    pub fn with_overrides(mut self, o: DboOverrides) -> Result<Self> {
+        if !o.is_empty() && !matches!(self.kind, Kind::Beetles(..)) {
+            bail!(
+                "--param applies to dbo, sdbo and emsdbo, not {}",
+                self.label
+            );
+        }
+        self.overrides = o;
+        Ok(self)
+    }
+
+    /// Whether it is one of the DBO family (takes `--param`).
+    pub fn is_beetle(&self) -> bool {
+        matches!(self.kind, Kind::Beetles(..))
     }
 
     /// Runs it on `p`.
@@ -105,11 +234,14 @@ impl AlgoSpec {
         observer: &mut dyn Observer<F>,
     ) -> Result<Outcome<F, MAX_DIM>> {
         let out = match self.kind {
-            Kind::Beetles(s) => {
-                let mut o: Box<Dbo<F, MAX_POP, MAX_DIM>> = Box::new(Dbo::new(DboParams {
+            Kind::Beetles(family, s) => {
+                // An ablation keeps EMSDBO's settings; only the switches change.
+                let mut params = DboParams {
                     strategies: s,
-                    ..DboParams::dbo(pop)
-                }));
+                    ..family.params(pop)
+                };
+                self.overrides.apply(&mut params);
+                let mut o: Box<Dbo<F, MAX_POP, MAX_DIM>> = Box::new(Dbo::new(params));
                 run(&mut *o, p, budget, seed, observer)
             }
             Kind::Pso | Kind::Spso => {

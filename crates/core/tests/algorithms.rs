@@ -3,7 +3,7 @@
 //! strategy switch changes the run.
 
 use scarab_core::fitness::Fitness;
-use scarab_core::optim::dbo::{Dbo, DboParams};
+use scarab_core::optim::dbo::{Dbo, DboParams, OffsetCentre};
 use scarab_core::optim::de::{De, DeParams};
 use scarab_core::optim::gwo::Gwo;
 use scarab_core::optim::pso::{Pso, PsoParams};
@@ -156,7 +156,7 @@ fn each_emsdbo_strategy_switch_changes_the_run() {
     let go = |s: Strategies| {
         let mut o: Box<Dbo<f64, P, D>> = Box::new(Dbo::new(DboParams {
             strategies: s,
-            ..DboParams::dbo(30)
+            ..DboParams::emsdbo(30)
         }));
         run(
             &mut *o,
@@ -199,7 +199,7 @@ fn each_emsdbo_strategy_switch_changes_the_run() {
     let plan = |s: Strategies| {
         let o = Dbo::<f64, P, D>::new(DboParams {
             strategies: s,
-            ..DboParams::dbo(30)
+            ..DboParams::emsdbo(30)
         });
         Optimizer::<f64, D>::iterations_for(&o, 15_030, 30)
     };
@@ -221,4 +221,55 @@ fn each_emsdbo_strategy_switch_changes_the_run() {
             ..Strategies::ALL
         })
     );
+}
+
+#[test]
+fn each_emsdbo_setting_changes_the_run() {
+    let go = |p: DboParams| {
+        let mut o: Box<Dbo<f64, P, D>> = Box::new(Dbo::new(p));
+        run(
+            &mut *o,
+            &mut watched(9),
+            Budget::evaluations(3000),
+            5,
+            &mut |_: &Progress<f64>| Control::Continue,
+        )
+        .unwrap()
+    };
+    let base = DboParams::emsdbo(30);
+    let variants = [
+        base,
+        DboParams {
+            model_mutation: 0.0,
+            ..base
+        },
+        DboParams {
+            model_mutation: 1.0,
+            ..base
+        },
+        DboParams {
+            offset_centre: OffsetCentre::Paper,
+            ..base
+        },
+        DboParams {
+            shares: DboParams::dbo(30).shares,
+            ..base
+        },
+        DboParams {
+            ordered_breeding_bounds: false,
+            ..base
+        },
+    ];
+    let mut seen: Vec<Vec<f64>> = Vec::new();
+    for p in variants {
+        let o = go(p);
+        assert!(
+            !seen.iter().any(|x| x.as_slice() == o.x()),
+            "{p:?} ran like another variant"
+        );
+        seen.push(o.x().to_vec());
+    }
+    // EMSDBO's shares: half the swarm estimates offsets, a tenth steals.
+    assert_eq!(base.groups(), (15, 9, 3, 3));
+    assert_eq!(DboParams::emsdbo(150).groups(), (75, 45, 15, 15));
 }

@@ -234,4 +234,25 @@ fn group_sizes_follow_the_reference_for_30_and_scale_for_others() {
     let (a, b, c, d) = DboParams::dbo(4).groups();
     assert_eq!(a + b + c + d, 4);
     assert!(a >= 1 && b >= 1 && c >= 1 && d >= 1);
+    // Shares that overflow the swarm or are not numbers still give whole groups.
+    for shares in [
+        [0.9, 0.9, 0.9],
+        [f64::NAN, 0.5, f64::INFINITY],
+        [-1.0, 2.0, 0.0],
+    ] {
+        let p = DboParams {
+            shares,
+            ..DboParams::emsdbo(40)
+        };
+        let (a, b, c, d) = p.groups();
+        assert_eq!(a + b + c + d, 40, "{shares:?}");
+    }
+    assert_eq!(
+        DboParams {
+            shares: [0.9, 0.9, 0.9],
+            ..DboParams::emsdbo(40)
+        }
+        .groups(),
+        (36, 4, 0, 0)
+    );
 }

@@ -1,7 +1,7 @@
 //! `scarab experiment`: every (algorithm, problem, seed) in parallel, then the
 //! statistics, the rank tests and the pictures.
 //!
-//! Runs are independent and each owns its PRNG (seed = run number, the same
+//! Runs are independent and each owns its PRNG (seeds `--first-seed` onwards, the same
 //! seeds for every algorithm), so the results do not depend on the thread
 //! count or the order the threads pick runs in.
 
@@ -22,7 +22,7 @@ use scarab_core::testfns::{Benchmark, SUITE};
 use serde::Serialize;
 
 use super::{cost_name, encoding_name, load_scenario};
-use crate::algos::AlgoSpec;
+use crate::algos::{AlgoSpec, DboOverrides};
 use crate::plot::{curves, paths};
 use crate::record::PlanRecord;
 use crate::scenarios::OwnedScenario;
@@ -43,24 +43,45 @@ pub struct ExperimentArgs {
     /// Algorithms (`emsdbo-S` is EMSDBO without strategy S).
     #[arg(long, value_delimiter = ',', default_value = "dbo,emsdbo")]
     pub algos: Vec<String>,
+    /// DBO-family settings over each algorithm's own, for every dbo, sdbo and
+    /// emsdbo in `--algos` (keys: ordered-breeding-bounds, shares,
+    /// offset-centre, model-mutation, qobl-max-fraction).
+    #[arg(long = "param", value_name = "KEY=VALUE")]
+    pub params: Vec<String>,
     /// Algorithm the rank tests compare against.
     #[arg(long, default_value = "emsdbo")]
     pub baseline: String,
-    /// Runs (seeds 1..=N) per algorithm and problem.
+    /// Runs per algorithm and problem (seeds `--first-seed` onwards).
     #[arg(long, default_value_t = 30)]
     pub runs: u64,
+    /// Seed of the first run; the others follow. A second set of seeds checks
+    /// that a setting tuned on one set is not fitted to it.
+    #[arg(long, default_value_t = 1)]
+    pub first_seed: u64,
     /// Cost evaluations per run.
     #[arg(long, default_value_t = 15_030)]
     pub evals: u64,
-    /// Population size.
-    #[arg(long, default_value_t = 30)]
-    pub pop: usize,
+    /// Population size [default: 30 on the suite, as the reference DBO; 100
+    /// on a scenario, where 30 measured worse for EMSDBO and PSO (docs/RESULTS.md)].
+    #[arg(long)]
+    pub pop: Option<usize>,
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Write the statistics only, not the pictures (for sweeps of many runs).
+    #[arg(long)]
+    pub no_pictures: bool,
     /// Output directory.
     #[arg(long, default_value = "out/experiment")]
     pub out: PathBuf,
+}
+
+impl ExperimentArgs {
+    /// The population: `--pop`, or the default for the kind of problem.
+    pub fn population(&self) -> usize {
+        self.pop
+            .unwrap_or(if self.suite.is_some() { 30 } else { 100 })
+    }
 }
 
 /// Checkpoints of the convergence curves, in evaluations.
@@ -170,6 +191,17 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
         .iter()
         .map(|n| AlgoSpec::parse_label(n))
         .collect::<Result<_>>()?;
+    let overrides = DboOverrides::parse(&a.params)?;
+    let algos: Vec<AlgoSpec> = algos
+        .into_iter()
+        .map(|x| {
+            if x.is_beetle() {
+                x.with_overrides(overrides)
+            } else {
+                Ok(x)
+            }
+        })
+        .collect::<Result<_>>()?;
     let problems = match (&a.scenario, &a.suite) {
         (Some(s), None) => Problems::Scenario(Box::new(load_scenario(s)?)),
         (None, Some(s)) if s == "classic" => {
@@ -199,7 +231,7 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
     let mut tasks = Vec::new();
     for ai in 0..algos.len() {
         for pi in 0..names.len() {
-            for seed in 1..=a.runs {
+            for seed in a.first_seed..a.first_seed.saturating_add(a.runs) {
                 tasks.push((ai, pi, seed));
             }
         }
@@ -229,10 +261,11 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
                 let algo = &algos[ai];
                 let r = match (&problems, &scenario) {
                     (Problems::Scenario(o), Some(sc)) => {
-                        let cost = AnyCost::<f32>::with_weights(o.cost, sc, a.pop, &o.weights);
+                        let cost =
+                            AnyCost::<f32>::with_weights(o.cost, sc, a.population(), &o.weights);
                         let terms = cost.term_names();
                         let mut p = PathProblem::new(sc, o.encoding, cost);
-                        run_one(algo, a.pop, &mut p, a.evals, seed).map(|(mut r, x)| {
+                        run_one(algo, a.population(), &mut p, a.evals, seed).map(|(mut r, x)| {
                             let (path, e) = p.inspect(&x);
                             let mut plan = PlanRecord::from_evaluation(&path, &e, terms);
                             plan.algorithm = algo.label.into();
@@ -247,7 +280,8 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
                     }
                     (Problems::Suite(ids), _) => {
                         let mut f = Benchmark::new(ids[pi], seed).expect("ids checked");
-                        run_one::<f64, _>(algo, a.pop, &mut f, a.evals, seed).map(|(r, _)| r)
+                        run_one::<f64, _>(algo, a.population(), &mut f, a.evals, seed)
+                            .map(|(r, _)| r)
                     }
                     _ => unreachable!("scenario problems always have a scenario"),
                 };
@@ -320,8 +354,10 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
         "algorithms": algos.iter().map(|x| x.label).collect::<Vec<_>>(),
         "baseline": a.baseline,
         "runs": a.runs,
+        "first_seed": a.first_seed,
+        "params": a.params,
         "evaluations": a.evals,
-        "pop": a.pop,
+        "pop": a.population(),
         "threads": pool.current_num_threads(),
         "wall_seconds": wall,
         "cells": cells,
@@ -337,7 +373,8 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
 
     // Pictures: convergence per problem; the best path of each algorithm.
     let marks = checkpoints(a.evals);
-    for (pi, pname) in names.iter().enumerate() {
+    let pictures = if a.no_pictures { &[][..] } else { &names[..] };
+    for (pi, pname) in pictures.iter().enumerate() {
         let series: Vec<(String, Vec<Vec<f64>>)> = algos
             .iter()
             .enumerate()
@@ -388,8 +425,13 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
     }
     println!("{}", fs::read_to_string(a.out.join("summary.md"))?);
     println!(
-        "wrote {}/summary.json, summary.md and the pictures",
-        a.out.display()
+        "wrote {}/summary.json, summary.md{}",
+        a.out.display(),
+        if a.no_pictures {
+            ""
+        } else {
+            " and the pictures"
+        }
     );
     Ok(())
 }
@@ -414,9 +456,21 @@ fn markdown(
     threads: usize,
 ) -> String {
     let mut s = format!(
-        "{} runs per algorithm and problem, {} evaluations each, population {}, seeds 1..={}; {} threads, {:.1} s wall.\n\n",
-        a.runs, a.evals, a.pop, a.runs, threads, wall
+        "{} runs per algorithm and problem, {} evaluations each, population {}, seeds {}..={}; {} threads, {:.1} s wall.\n\n",
+        a.runs,
+        a.evals,
+        a.population(),
+        a.first_seed,
+        a.first_seed + a.runs.saturating_sub(1),
+        threads,
+        wall
     );
+    if !a.params.is_empty() {
+        s.push_str(&format!(
+            "DBO-family settings: `--param {}`.\n\n",
+            a.params.join(" --param ")
+        ));
+    }
     let path = cells.iter().any(|c| c.mean_min_response_time_s.is_some()) || a.scenario.is_some();
     for pname in names {
         s.push_str(&format!("### {pname}\n\n"));

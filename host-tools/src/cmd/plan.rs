@@ -13,7 +13,7 @@ use scarab_core::optim::{Budget, Control, Progress};
 use scarab_core::problem::PathProblem;
 
 use super::{CostArg, EncodingArg, cost_name, encoding_name, load_scenario};
-use crate::algos::AlgoSpec;
+use crate::algos::{AlgoSpec, DboOverrides};
 use crate::plot::topview;
 use crate::record::PlanRecord;
 use crate::report::print_summary;
@@ -31,6 +31,11 @@ pub struct PlanArgs {
     /// EMSDBO strategies to switch off (offset, spiral, qobl, mutation).
     #[arg(long, value_delimiter = ',')]
     pub without: Vec<String>,
+    /// DBO-family settings over the algorithm's own, e.g.
+    /// `--param offset-centre=paper` (keys: ordered-breeding-bounds, shares,
+    /// offset-centre, model-mutation, qobl-max-fraction).
+    #[arg(long = "param", value_name = "KEY=VALUE")]
+    pub params: Vec<String>,
     /// PRNG seed.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -70,7 +75,8 @@ pub fn plan(owned: &OwnedScenario, a: &PlanArgs, show_progress: bool) -> Result<
     let sc = owned.scenario()?;
     let encoding: Encoding = a.encoding.map(Into::into).unwrap_or(owned.encoding);
     let kind: CostKind = a.cost.map(Into::into).unwrap_or(owned.cost);
-    let algo = AlgoSpec::parse(&a.algo, &a.without)?;
+    let algo =
+        AlgoSpec::parse(&a.algo, &a.without)?.with_overrides(DboOverrides::parse(&a.params)?)?;
     let cost = AnyCost::<f32>::with_weights(kind, &sc, a.pop, &owned.weights);
     let names = cost.term_names();
     let mut problem = PathProblem::new(&sc, encoding, cost);

@@ -25,6 +25,9 @@
 //! [`Strategies`] switches on the four additions of the EMSDBO paper
 //! (eq. 28-40, in [`crate::optim::strategies`]); DBO has none, SDBO only the
 //! spiral, EMSDBO all four. Each can be switched off alone (the ablation).
+//! [`DboParams::emsdbo`] also changes four settings where the printed
+//! equations measured worse (group shares, the offset sample's centre, the
+//! breeding clamp, model steps in the mutation); its doc gives the figures.
 
 use crate::fitness::Fitness;
 use crate::float::Real;
@@ -60,11 +63,31 @@ pub struct DboParams {
     pub qobl_min: usize,
     /// Clamp breeders into the ordered `[min(Lb*, Ub*), max(Lb*, Ub*)]` as
     /// MODEL.md suggests, instead of the reference's lower-then-upper clamp.
-    /// Off by default: measured on F1 (D = 30, 15,030 evaluations, 20 seeds) the
-    /// ordered clamp gives a median near 1e-103 against 1e-133 for the
-    /// reference's, whose pinning of breeders to `X* (1 + R)` where `X* < 0`
-    /// is part of what the reference DBO's figures rest on.
+    /// Off for DBO and SDBO: measured on F1 (D = 30, 15,030 evaluations, 20
+    /// seeds) the ordered clamp gives a median near 1e-103 against 1e-133 for
+    /// the reference's, whose pinning of breeders to `X* (1 + R)` where
+    /// `X* < 0` is part of what the reference DBO's figures rest on. On for
+    /// EMSDBO, where it measured better (see [`DboParams::emsdbo`]).
     pub ordered_breeding_bounds: bool,
+    /// Shares of the population that roll, breed and forage; the rest steal.
+    /// The reference's 0.2 / 0.2 / 7/30 for DBO and SDBO.
+    pub shares: [f64; 3],
+    /// Where eq. 28 centres the rollers' Gaussian.
+    pub offset_centre: OffsetCentre,
+    /// Share of the mutation trials (eq. 39) that step the whole best along a
+    /// draw of the offset model, `cos(pi t / 2T) y`, `y ~ N(0, Cov)`, instead
+    /// of one coordinate. 0 is eq. 39 as printed.
+    pub model_mutation: f64,
+}
+
+/// The centre of the rollers' sample in eq. 28.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum OffsetCentre {
+    /// `(x_best + x_mean + x_i) / 3`, eq. 28 as printed.
+    Paper,
+    /// `x_best`: the Gaussian of the better half, around the best.
+    Best,
 }
 
 impl DboParams {
@@ -81,6 +104,9 @@ impl DboParams {
             qobl_max_fraction: 1.0,
             qobl_min: 1,
             ordered_breeding_bounds: false,
+            shares: [0.2, 0.2, 7.0 / 30.0],
+            offset_centre: OffsetCentre::Paper,
+            model_mutation: 0.0,
         }
     }
 
@@ -92,21 +118,47 @@ impl DboParams {
         }
     }
 
-    /// EMSDBO: all four strategies.
+    /// EMSDBO: all four strategies, with four settings the paper leaves open
+    /// or prints in a form that measured worse.
+    ///
+    /// Measured on `spso` (33,500 evaluations, pop 150, seeds 1001..=1200,
+    /// not the seeds `docs/RESULTS.md` reports): the median is 4684.6 with all
+    /// four and 4763.8 with all four as printed. Each set back alone:
+    ///
+    /// - `model_mutation = 1/3` (4690.8 at 0): eq. 39 moves one coordinate at
+    ///   a time, which cannot follow a correlated valley. The `spso` runs that
+    ///   stall do so on J3, a sum of absolute cumulative heights, where two
+    ///   climb angles compensate each other and only a joint move improves.
+    ///   A third of the trials step along the offset model instead. All of
+    ///   them (4689.0) loses the coordinate steps that separable functions
+    ///   need: F6's median goes from 1.5e-5 to 3.9e-2 (0 gives 3.2e-6);
+    /// - `offset_centre = Best` (4696.6 for eq. 28's centre);
+    /// - shares 0.5 / 0.3 / 0.1, thieves 0.1 (4694.2 for DBO's): the offset
+    ///   estimation is the operator that improves the best, and the thieves,
+    ///   all drawn around the best, make the swarm converge early;
+    /// - `ordered_breeding_bounds` (4686.1 for the reference clamp; on seeds
+    ///   2001..=2200, 4684.3 against 4688.6, mean 4732 against 4790).
+    ///
+    /// `scarab experiment --param` sets each back (see the CLI's help).
     pub fn emsdbo(pop: usize) -> Self {
         DboParams {
             strategies: Strategies::ALL,
+            ordered_breeding_bounds: true,
+            shares: [0.5, 0.3, 0.1],
+            offset_centre: OffsetCentre::Best,
+            model_mutation: 1.0 / 3.0,
             ..Self::dbo(pop)
         }
     }
 
-    /// Group sizes `(rollers, breeders, small, thieves)`.
+    /// Group sizes `(rollers, breeders, small, thieves)` from [`DboParams::shares`].
     pub fn groups(&self) -> (usize, usize, usize, usize) {
         let p = self.pop;
-        let roll = ((p as f64 * 0.2) + 0.5) as usize;
-        let breed = ((p as f64 * 0.2) + 0.5) as usize;
-        let small = ((p as f64 * 7.0 / 30.0) + 0.5) as usize;
-        (roll, breed, small, p.saturating_sub(roll + breed + small))
+        let n = |share: f64| ((p as f64 * share.clamp(0.0, 1.0)) + 0.5) as usize;
+        let roll = n(self.shares[0]).min(p);
+        let breed = n(self.shares[1]).min(p - roll);
+        let small = n(self.shares[2]).min(p - roll - breed);
+        (roll, breed, small, p - roll - breed - small)
     }
 }
 
@@ -243,12 +295,21 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
 
         let worst = self.s.x[self.s.worst_of(pop)];
 
-        // Ball rolling (eq. 18-20), or offset estimation (eq. 28-31) in EMSDBO.
-        if st.offset_estimation {
-            let model = strategies::OffsetModel::fit(&self.px, &self.pfit, pop, dim);
+        // The Gaussian of eq. 29-31: the rollers' update in EMSDBO, and the
+        // direction of the mutation's model steps.
+        let model_steps = st.mutation && pr.model_mutation > 0.0;
+        let model = (st.offset_estimation || model_steps)
+            .then(|| strategies::OffsetModel::fit(&self.px, &self.pfit, pop, dim));
+
+        // Ball rolling (eq. 18-20), or offset estimation (eq. 28) in EMSDBO.
+        if let (true, Some(model)) = (st.offset_estimation, &model) {
             for i in 0..n_roll {
                 let mut x = [F::ZERO; D];
-                model.sample(&self.best, &self.px[i], rng, &mut x, dim);
+                let centre = match pr.offset_centre {
+                    OffsetCentre::Paper => strategies::Centre::Paper(&self.px[i]),
+                    OffsetCentre::Best => strategies::Centre::Best,
+                };
+                model.sample(&self.best, centre, F::ONE, rng, &mut x, dim);
                 self.s.clamp(&mut x);
                 self.s.x[i] = x;
                 if !self.s.eval(p, ev, i) {
@@ -427,14 +488,25 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
                 / (F::from_f64(2.0) * F::from_f64(self.s.t_max as f64)))
             .cos();
             for j in 0..dim {
-                let other = self.px[rng.below(pop)][j];
                 let mut x = self.best;
-                x[j] = if rng.uniform_f64() < 0.5 {
-                    x[j] + rng.normal::<F>() * damp * (x[j] - other)
-                } else {
-                    x[j] + rng.cauchy::<F>() * x[j]
-                };
-                x[j] = x[j].clamp_to(lb[j], ub[j]);
+                match &model {
+                    Some(model) if model_steps && rng.uniform_f64() < pr.model_mutation => {
+                        let mut y = [F::ZERO; D];
+                        model.sample(&self.best, strategies::Centre::Zero, damp, rng, &mut y, dim);
+                        for (k, v) in x.iter_mut().enumerate().take(dim) {
+                            *v = (*v + y[k]).clamp_to(lb[k], ub[k]);
+                        }
+                    }
+                    _ => {
+                        let other = self.px[rng.below(pop)][j];
+                        x[j] = if rng.uniform_f64() < 0.5 {
+                            x[j] + rng.normal::<F>() * damp * (x[j] - other)
+                        } else {
+                            x[j] + rng.cauchy::<F>() * x[j]
+                        };
+                        x[j] = x[j].clamp_to(lb[j], ub[j]);
+                    }
+                }
                 let Some(f) = ev.eval(p, &x[..dim]) else {
                     return false;
                 };

@@ -7,7 +7,8 @@
 //!   dominant half is the estimation-of-distribution reading its citation uses).
 //!   `y ~ N(0, Cov)` is drawn as `L z` with `L` the Cholesky factor (nalgebra),
 //!   with jitter added to the diagonal until the factor exists. It replaces the
-//!   rollers' update.
+//!   rollers' update, centred where [`crate::optim::dbo::OffsetCentre`] says
+//!   (EMSDBO: on the best; eq. 28 prints `(x_b + x_mean + x_i) / 3`).
 //! - Variable spiral (eq. 32-36): eq. 33 is garbled. MODEL.md read it as
 //!   `I(t) = exp(cos(pi t / T))`, whose envelope `exp(I)` starts near 15: most
 //!   early spiral moves then land on the box bounds. The code uses
@@ -24,7 +25,10 @@
 //! - Dimension-by-dimension mutation (eq. 39-40): each dimension of the best in
 //!   turn gets a Gaussian step scaled by `cos(pi t / 2T)` towards a random
 //!   beetle's value, or a Cauchy step proportional to itself, each trial
-//!   evaluated and kept only if better.
+//!   evaluated and kept only if better. A share of the trials
+//!   ([`crate::optim::dbo::DboParams::model_mutation`]) moves the whole best by
+//!   `cos(pi t / 2T) y` with `y` drawn from the offset model instead: one
+//!   coordinate at a time cannot follow a correlated valley.
 //!
 //! Every trial evaluation counts against the budget.
 
@@ -118,6 +122,17 @@ pub fn quasi_opposite<F: Real, const D: usize>(
     }
 }
 
+/// Where [`OffsetModel::sample`] centres its draw.
+#[derive(Clone, Copy, Debug)]
+pub enum Centre<'a, F, const D: usize> {
+    /// `(x_best + x_mean + x_i) / 3` with this `x_i`: eq. 28 as printed.
+    Paper(&'a [F; D]),
+    /// `x_best`.
+    Best,
+    /// The origin: the draw is a step `y` alone.
+    Zero,
+}
+
 /// The Gaussian model of eq. 28-31.
 pub struct OffsetModel<F, const D: usize> {
     mean: [F; D],
@@ -193,8 +208,16 @@ impl<F: Real, const D: usize> OffsetModel<F, D> {
         OffsetModel { mean, chol }
     }
 
-    /// Eq. 28: `(x_best + x_mean + x_i) / 3 + y`, `y = L z`, `z ~ N(0, I)`.
-    pub fn sample(&self, best: &[F; D], xi: &[F; D], rng: &mut Rng, out: &mut [F; D], dim: usize) {
+    /// Eq. 28: `centre + scale y`, `y = L z`, `z ~ N(0, I)`.
+    pub fn sample(
+        &self,
+        best: &[F; D],
+        centre: Centre<'_, F, D>,
+        scale: F,
+        rng: &mut Rng,
+        out: &mut [F; D],
+        dim: usize,
+    ) {
         let mut z = [F::ZERO; D];
         for v in z.iter_mut().take(dim) {
             *v = rng.normal();
@@ -205,7 +228,12 @@ impl<F: Real, const D: usize> OffsetModel<F, D> {
             for c in 0..=r {
                 y += self.chol[r][c] * z[c];
             }
-            out[r] = (best[r] + self.mean[r] + xi[r]) * third + y;
+            let c = match centre {
+                Centre::Paper(xi) => (best[r] + self.mean[r] + xi[r]) * third,
+                Centre::Best => best[r],
+                Centre::Zero => F::ZERO,
+            };
+            out[r] = c + scale * y;
         }
     }
 }
