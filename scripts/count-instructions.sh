@@ -2,8 +2,10 @@
 # Exact instruction count of one `field` plan on the firmware (pop 30, 100
 # iterations) under QEMU, with the TCG plugin in tools/qemu-insn-count, plus the
 # wall time of that plan in QEMU. Prints flash/RAM sizes too.
-#   ./scripts/count-instructions.sh
+#   ./scripts/count-instructions.sh            # DBO
+#   ALGO=emsdbo ./scripts/count-instructions.sh
 set -euo pipefail
+ALGO=${ALGO:-dbo}
 cd "$(dirname "$0")/.."
 cargo build --release -q -p scarab-host
 (cd firmware && cargo build --release -q)
@@ -23,11 +25,11 @@ qemu-system-arm -M mps2-an386 -cpu cortex-m4 -display none -monitor none \
 QEMU=$!
 sleep 1
 SCRIPT=$(mktemp)
-printf 'upload field\nplan dbo 7 3030 30\nstatus\n' > "$SCRIPT"
+printf 'upload field\nplan %s 7 3030 30\nstatus\n' "$ALGO" > "$SCRIPT"
 T0=$(date +%s.%N)
 ./target/release/scarab console --tcp 127.0.0.1:$PORT --script "$SCRIPT" | grep -E "^plan|stack_high_water" | sed 's/^/   /'
 T1=$(date +%s.%N)
 kill -TERM $QEMU; wait $QEMU 2>/dev/null || true
-echo "== instructions between plan_started and plan_finished (pop 30, 100 iterations, 3030 evaluations)"
+echo "== instructions between plan_started and plan_finished ($ALGO, pop 30, 3030 evaluations)"
 grep -E "markcount|window" "$LOG"
 echo "== wall time of upload + plan in QEMU: $(python3 -c "print(round($T1-$T0,2))") s"

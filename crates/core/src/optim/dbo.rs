@@ -175,6 +175,9 @@ pub struct Dbo<F, const P: usize, const D: usize> {
     /// Global best.
     best: [F; D],
     best_fit: Fitness<F>,
+    /// The Gaussian of eq. 29-31, refitted each iteration (kept here, not on
+    /// the stack, for the firmware's sake).
+    model: strategies::OffsetModel<F, D>,
 }
 
 impl<F: Real, const P: usize, const D: usize> Dbo<F, P, D> {
@@ -188,6 +191,7 @@ impl<F: Real, const P: usize, const D: usize> Dbo<F, P, D> {
             xx: [[F::ZERO; D]; P],
             best: [F::ZERO; D],
             best_fit: Fitness::WORST,
+            model: strategies::OffsetModel::new(),
         }
     }
 
@@ -298,18 +302,20 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
         // The Gaussian of eq. 29-31: the rollers' update in EMSDBO, and the
         // direction of the mutation's model steps.
         let model_steps = st.mutation && pr.model_mutation > 0.0;
-        let model = (st.offset_estimation || model_steps)
-            .then(|| strategies::OffsetModel::fit(&self.px, &self.pfit, pop, dim));
+        if st.offset_estimation || model_steps {
+            self.model.fit(&self.px, &self.pfit, pop, dim);
+        }
 
         // Ball rolling (eq. 18-20), or offset estimation (eq. 28) in EMSDBO.
-        if let (true, Some(model)) = (st.offset_estimation, &model) {
+        if st.offset_estimation {
             for i in 0..n_roll {
                 let mut x = [F::ZERO; D];
                 let centre = match pr.offset_centre {
                     OffsetCentre::Paper => strategies::Centre::Paper(&self.px[i]),
                     OffsetCentre::Best => strategies::Centre::Best,
                 };
-                model.sample(&self.best, centre, F::ONE, rng, &mut x, dim);
+                self.model
+                    .sample(&self.best, centre, F::ONE, rng, &mut x, dim);
                 self.s.clamp(&mut x);
                 self.s.x[i] = x;
                 if !self.s.eval(p, ev, i) {
@@ -489,23 +495,21 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
             .cos();
             for j in 0..dim {
                 let mut x = self.best;
-                match &model {
-                    Some(model) if model_steps && rng.uniform_f64() < pr.model_mutation => {
-                        let mut y = [F::ZERO; D];
-                        model.sample(&self.best, strategies::Centre::Zero, damp, rng, &mut y, dim);
-                        for (k, v) in x.iter_mut().enumerate().take(dim) {
-                            *v = (*v + y[k]).clamp_to(lb[k], ub[k]);
-                        }
+                if model_steps && rng.uniform_f64() < pr.model_mutation {
+                    let mut y = [F::ZERO; D];
+                    let m = &self.model;
+                    m.sample(&self.best, strategies::Centre::Zero, damp, rng, &mut y, dim);
+                    for (k, v) in x.iter_mut().enumerate().take(dim) {
+                        *v = (*v + y[k]).clamp_to(lb[k], ub[k]);
                     }
-                    _ => {
-                        let other = self.px[rng.below(pop)][j];
-                        x[j] = if rng.uniform_f64() < 0.5 {
-                            x[j] + rng.normal::<F>() * damp * (x[j] - other)
-                        } else {
-                            x[j] + rng.cauchy::<F>() * x[j]
-                        };
-                        x[j] = x[j].clamp_to(lb[j], ub[j]);
-                    }
+                } else {
+                    let other = self.px[rng.below(pop)][j];
+                    x[j] = if rng.uniform_f64() < 0.5 {
+                        x[j] + rng.normal::<F>() * damp * (x[j] - other)
+                    } else {
+                        x[j] + rng.cauchy::<F>() * x[j]
+                    };
+                    x[j] = x[j].clamp_to(lb[j], ub[j]);
                 }
                 let Some(f) = ev.eval(p, &x[..dim]) else {
                     return false;

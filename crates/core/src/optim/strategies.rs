@@ -134,20 +134,38 @@ pub enum Centre<'a, F, const D: usize> {
 }
 
 /// The Gaussian model of eq. 28-31.
+#[derive(Clone, Debug)]
 pub struct OffsetModel<F, const D: usize> {
     mean: [F; D],
     /// Lower Cholesky factor of the weighted covariance.
     chol: [[F; D]; D],
 }
 
+impl<F: Real, const D: usize> Default for OffsetModel<F, D> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
 impl<F: Real, const D: usize> OffsetModel<F, D> {
-    /// Fits the model to the better half of the personal bests `xs` (fitness `fs`).
+    /// An empty model (zero mean, zero factor), to be [`OffsetModel::fit`]ted.
+    pub const fn new() -> Self {
+        OffsetModel {
+            mean: [F::ZERO; D],
+            chol: [[F::ZERO; D]; D],
+        }
+    }
+
+    /// Fits the model in place to the better half of the personal bests `xs`
+    /// (fitness `fs`). In place because the factor is `D x D`: on a Cortex-M4F
+    /// a model returned by value costs a second copy of it on the stack.
     pub fn fit<const P: usize>(
+        &mut self,
         xs: &[[F; D]; P],
         fs: &[Fitness<F>; P],
         pop: usize,
         dim: usize,
-    ) -> Self {
+    ) {
         let mut order = [0usize; P];
         for (i, o) in order.iter_mut().enumerate().take(pop) {
             *o = i;
@@ -158,7 +176,8 @@ impl<F: Real, const D: usize> OffsetModel<F, D> {
         let top = libm::log(h as f64 + 0.5);
         let sum: f64 = (1..=h).map(|i| top - libm::log(i as f64)).sum();
         let weight = |rank: usize| F::from_f64((top - libm::log(rank as f64 + 1.0)) / sum);
-        let mut mean = [F::ZERO; D];
+        let mean = &mut self.mean;
+        *mean = [F::ZERO; D];
         for (rank, &i) in order.iter().take(h).enumerate() {
             let w = weight(rank);
             for j in 0..dim {
@@ -186,26 +205,26 @@ impl<F: Real, const D: usize> OffsetModel<F, D> {
         let scale =
             (trace / F::from_usize(dim.max(1))).max(F::from_f64(1e-300_f64.max(f64::MIN_POSITIVE)));
         let mut jitter = scale * F::EPSILON * F::from_f64(16.0);
-        let mut chol = cov;
-        let mut ok = F::cholesky(&mut chol, dim);
+        let chol = &mut self.chol;
+        *chol = cov;
+        let mut ok = F::cholesky(chol, dim);
         let mut tries = 0;
         while !ok && tries < 12 {
-            chol = cov;
+            *chol = cov;
             for (k, row) in chol.iter_mut().enumerate().take(dim) {
                 row[k] += jitter;
             }
-            ok = F::cholesky(&mut chol, dim);
+            ok = F::cholesky(chol, dim);
             jitter *= F::from_f64(10.0);
             tries += 1;
         }
         if !ok {
             // Fall back to the diagonal (independent dimensions).
-            chol = [[F::ZERO; D]; D];
+            *chol = [[F::ZERO; D]; D];
             for (k, row) in chol.iter_mut().enumerate().take(dim) {
                 row[k] = cov[k][k].max(F::ZERO).sqrt();
             }
         }
-        OffsetModel { mean, chol }
     }
 
     /// Eq. 28: `centre + scale y`, `y = L z`, `z ~ N(0, I)`.
