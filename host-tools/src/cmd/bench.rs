@@ -85,23 +85,27 @@ pub fn run(a: BenchArgs) -> Result<()> {
         "{:<34} {:>10} {:>12} {:>14}",
         "run", "evals", "time (ms)", "best"
     );
-    let runs: [(&str, &str, u64); 3] = [
-        ("spso", "dbo", 100_500),
-        ("field", "dbo", 30_000),
-        ("paper", "dbo", 30_000),
+    // (scenario, algorithm, population, evaluations): the issues' two timed
+    // runs for DBO and EMSDBO, and a plan on each of the other scenarios.
+    let runs: [(&str, &str, usize, u64); 5] = [
+        ("spso", "dbo", 30, 100_500),
+        ("spso", "emsdbo", 100, 100_500),
+        ("spso", "emsdbo", 100, 33_500),
+        ("field", "dbo", 30, 30_000),
+        ("paper", "dbo", 30, 30_000),
     ];
-    for (scen, algo, evals) in runs {
+    for (scen, algo, pop, evals) in runs {
         let owned = OwnedScenario::builtin(scen)?;
         let sc = owned.scenario()?;
         let spec = AlgoSpec::parse(algo, &[])?;
         let mut p = PathProblem::new(
             &sc,
             owned.encoding,
-            AnyCost::<f32>::new(owned.cost, &sc, 30),
+            AnyCost::<f32>::new(owned.cost, &sc, pop),
         );
         let t0 = Instant::now();
         let out = spec.run(
-            30,
+            pop,
             &mut p,
             Budget::evaluations(evals),
             1,
@@ -110,26 +114,31 @@ pub fn run(a: BenchArgs) -> Result<()> {
         let ms = t0.elapsed().as_secs_f64() * 1e3;
         println!(
             "{:<34} {:>10} {:>12.1} {:>14.4}",
-            format!("plan {scen} {algo} pop 30 seed 1"),
+            format!("plan {scen} {algo} pop {pop} seed 1"),
             out.evaluations,
             ms,
             out.best.cost
         );
     }
-    let mut f1 = Benchmark::new(1, 1).expect("F1 exists");
-    let spec = AlgoSpec::parse("dbo", &[])?;
-    let t0 = Instant::now();
-    let out = spec.run::<f64, _>(
-        30,
-        &mut f1,
-        Budget::evaluations(15_030),
-        1,
-        &mut |_: &Progress<f64>| Control::Continue,
-    )?;
-    let ms = t0.elapsed().as_secs_f64() * 1e3;
-    println!(
-        "{:<34} {:>10} {:>12.1} {:>14.3e}",
-        "F1 D=30 dbo pop 30 seed 1 (f64)", out.evaluations, ms, out.best.cost
-    );
+    for algo in ["dbo", "emsdbo"] {
+        let mut f1 = Benchmark::new(1, 1).expect("F1 exists");
+        let spec = AlgoSpec::parse(algo, &[])?;
+        let t0 = Instant::now();
+        let out = spec.run::<f64, _>(
+            30,
+            &mut f1,
+            Budget::evaluations(15_030),
+            1,
+            &mut |_: &Progress<f64>| Control::Continue,
+        )?;
+        let ms = t0.elapsed().as_secs_f64() * 1e3;
+        println!(
+            "{:<34} {:>10} {:>12.1} {:>14.3e}",
+            format!("F1 D=30 {algo} pop 30 seed 1 (f64)"),
+            out.evaluations,
+            ms,
+            out.best.cost
+        );
+    }
     Ok(())
 }
