@@ -461,7 +461,7 @@ fn markdown(
         a.evals,
         a.population(),
         a.first_seed,
-        a.first_seed + a.runs.saturating_sub(1),
+        a.first_seed.saturating_add(a.runs.saturating_sub(1)),
         threads,
         wall
     );

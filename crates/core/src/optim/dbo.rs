@@ -496,12 +496,9 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
             for j in 0..dim {
                 let mut x = self.best;
                 if model_steps && rng.uniform_f64() < pr.model_mutation {
-                    let mut y = [F::ZERO; D];
                     let m = &self.model;
-                    m.sample(&self.best, strategies::Centre::Zero, damp, rng, &mut y, dim);
-                    for (k, v) in x.iter_mut().enumerate().take(dim) {
-                        *v = (*v + y[k]).clamp_to(lb[k], ub[k]);
-                    }
+                    m.sample(&self.best, strategies::Centre::Best, damp, rng, &mut x, dim);
+                    self.s.clamp(&mut x);
                 } else {
                     let other = self.px[rng.below(pop)][j];
                     x[j] = if rng.uniform_f64() < 0.5 {

@@ -129,8 +129,6 @@ pub enum Centre<'a, F, const D: usize> {
     Paper(&'a [F; D]),
     /// `x_best`.
     Best,
-    /// The origin: the draw is a step `y` alone.
-    Zero,
 }
 
 /// The Gaussian model of eq. 28-31.
@@ -250,7 +248,6 @@ impl<F: Real, const D: usize> OffsetModel<F, D> {
             let c = match centre {
                 Centre::Paper(xi) => (best[r] + self.mean[r] + xi[r]) * third,
                 Centre::Best => best[r],
-                Centre::Zero => F::ZERO,
             };
             out[r] = c + scale * y;
         }
