@@ -270,15 +270,12 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
     ) -> bool {
         let pop = self.params.pop;
         let ok = self.s.start(p, ev, rng, t_max, pop);
-        for i in 0..pop {
-            self.px[i] = self.s.x[i];
-            self.pfit[i] = self.s.fit[i];
-            self.xx[i] = self.s.x[i];
-            if self.s.fit[i].better_than(&self.best_fit) {
-                self.best_fit = self.s.fit[i];
-                self.best = self.s.x[i];
-            }
-        }
+        self.px[..pop].copy_from_slice(&self.s.x[..pop]);
+        self.xx[..pop].copy_from_slice(&self.s.x[..pop]);
+        self.pfit[..pop].copy_from_slice(&self.s.fit[..pop]);
+        let b = self.s.best_of(pop);
+        self.best = self.s.x[b];
+        self.best_fit = self.s.fit[b];
         ok
     }
 

@@ -56,12 +56,9 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Woa<F, P, D> {
     ) -> bool {
         let pop = self.pop;
         let ok = self.s.start(p, ev, rng, t_max, pop);
-        for i in 0..self.pop {
-            if self.s.fit[i].better_than(&self.bfit) {
-                self.bfit = self.s.fit[i];
-                self.best = self.s.x[i];
-            }
-        }
+        let b = self.s.best_of(pop);
+        self.best = self.s.x[b];
+        self.bfit = self.s.fit[b];
         ok
     }
 
