@@ -54,7 +54,7 @@ struct Board {
 }
 
 fn boot() -> Board {
-    let qemu = Qemu::start(&elf()).expect("qemu-system-arm starts");
+    let mut qemu = Qemu::start(&elf()).expect("qemu-system-arm starts");
     let mut client = Client::new(qemu.connect().expect("serial socket"));
     // Bytes sent before the socket connected are lost: sync with pings.
     client.timeout = Duration::from_millis(300);

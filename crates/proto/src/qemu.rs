@@ -48,28 +48,38 @@ impl Qemu {
             .stdin(Stdio::null())
             .stdout(Stdio::null())
             .spawn()?;
-        let q = Qemu {
+        Ok(Qemu {
             child,
             addr: format!("127.0.0.1:{port}"),
-        };
-        let t0 = Instant::now();
-        while TcpStream::connect(&q.addr).is_err() {
-            if t0.elapsed() > Duration::from_secs(10) {
-                return Err(io::Error::new(
-                    io::ErrorKind::TimedOut,
-                    "QEMU did not open its serial socket",
-                ));
-            }
-            std::thread::sleep(Duration::from_millis(50));
-        }
-        Ok(q)
+        })
     }
 
-    /// A connected socket to the serial line, with short read timeouts.
-    pub fn connect(&self) -> io::Result<TcpStream> {
-        let s = TcpStream::connect(&self.addr)?;
-        s.set_nodelay(true)?;
-        s.set_read_timeout(Some(Duration::from_millis(20)))?;
-        Ok(s)
+    /// A connected socket to the serial line, with short read timeouts,
+    /// waiting up to 10 s for QEMU to open it. QEMU serves one client, so this
+    /// is the only connection made: a probe before it would have to close and
+    /// leave a window where QEMU is not listening.
+    pub fn connect(&mut self) -> io::Result<TcpStream> {
+        let t0 = Instant::now();
+        loop {
+            if let Some(status) = self.child.try_wait()? {
+                return Err(io::Error::other(format!(
+                    "QEMU exited before its serial socket opened ({status})"
+                )));
+            }
+            match TcpStream::connect(&self.addr) {
+                Ok(s) => {
+                    s.set_nodelay(true)?;
+                    s.set_read_timeout(Some(Duration::from_millis(20)))?;
+                    return Ok(s);
+                }
+                Err(e) if t0.elapsed() > Duration::from_secs(10) => {
+                    return Err(io::Error::new(
+                        io::ErrorKind::TimedOut,
+                        format!("QEMU did not open its serial socket {}: {e}", self.addr),
+                    ));
+                }
+                Err(_) => std::thread::sleep(Duration::from_millis(50)),
+            }
+        }
     }
 }

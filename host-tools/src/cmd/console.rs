@@ -368,7 +368,7 @@ pub fn firmware_run(a: FirmwareRunArgs) -> Result<()> {
         Some(e) => e,
         None => firmware_elf(&root)?,
     };
-    let q = Qemu::start(&elf)
+    let mut q = Qemu::start(&elf)
         .context("cannot start qemu-system-arm (apt-get install qemu-system-arm)")?;
     println!("QEMU mps2-an386 running {} on {}", elf.display(), q.addr);
     let r = Console::connect(Box::new(q.connect()?))?.session(a.script.as_deref());
