@@ -56,18 +56,9 @@ struct Board {
 fn boot() -> Board {
     let mut qemu = Qemu::start(&elf()).expect("qemu-system-arm starts");
     let mut client = Client::new(qemu.connect().expect("serial socket"));
-    // Bytes sent before the socket connected are lost: sync with pings.
-    client.timeout = Duration::from_millis(300);
-    let t0 = Instant::now();
-    while !matches!(
-        client.call(&Request::Ping, &mut |_, _| {}),
-        Ok(Response::Pong { .. })
-    ) {
-        assert!(
-            t0.elapsed() < Duration::from_secs(60),
-            "the firmware does not answer"
-        );
-    }
+    client
+        .sync(Duration::from_secs(60))
+        .expect("the firmware answers a ping");
     client.timeout = Duration::from_secs(60);
     Board {
         client,

@@ -143,6 +143,30 @@ impl<S: Read + Write> Client<S> {
         }
     }
 
+    /// Pings until the board answers, for up to `within`. Bytes sent before
+    /// the line was up are lost, and a board still booting, or an emulator
+    /// short of CPU, answers late; each try waits twice as long as the one
+    /// before (200 ms up to 3 s), so a board that answers every ping a little
+    /// late is still matched to one. [`Client::timeout`] is left as it was.
+    pub fn sync(&mut self, within: Duration) -> Result<(), ClientError> {
+        let saved = self.timeout;
+        let t0 = Instant::now();
+        let mut wait = Duration::from_millis(200);
+        let r = loop {
+            self.timeout = wait.min(within.saturating_sub(t0.elapsed()));
+            match self.call(&Request::Ping, &mut |_, _| {}) {
+                Ok(Response::Pong { .. }) => break Ok(()),
+                Ok(_) | Err(ClientError::Timeout) if t0.elapsed() < within => {
+                    wait = (wait * 2).min(Duration::from_secs(3));
+                }
+                Ok(_) | Err(ClientError::Timeout) => break Err(ClientError::Timeout),
+                Err(e) => break Err(e),
+            }
+        };
+        self.timeout = saved;
+        r
+    }
+
     /// Sends `r` and waits for its answer.
     pub fn call(
         &mut self,

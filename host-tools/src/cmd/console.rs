@@ -6,7 +6,7 @@ use std::io::{BufRead, Read, Write};
 use std::net::TcpStream;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
@@ -82,15 +82,9 @@ impl Console {
     /// A console over `link`; waits for the board to answer a ping.
     pub fn connect(link: Box<dyn Link>) -> Result<Self> {
         let mut client = Client::new(link);
-        client.timeout = Duration::from_millis(500);
-        let t0 = Instant::now();
-        loop {
-            match client.call(&Request::Ping, &mut |_, _| {}) {
-                Ok(Response::Pong { .. }) => break,
-                _ if t0.elapsed() < Duration::from_secs(20) => continue,
-                _ => bail!("the board does not answer"),
-            }
-        }
+        client
+            .sync(Duration::from_secs(20))
+            .map_err(|e| anyhow::anyhow!("the board does not answer: {e}"))?;
         client.timeout = Duration::from_secs(30);
         Ok(Console {
             client,
@@ -370,8 +364,9 @@ pub fn firmware_run(a: FirmwareRunArgs) -> Result<()> {
     };
     let mut q = Qemu::start(&elf)
         .context("cannot start qemu-system-arm (apt-get install qemu-system-arm)")?;
+    let serial = q.connect()?;
     println!("QEMU mps2-an386 running {} on {}", elf.display(), q.addr);
-    let r = Console::connect(Box::new(q.connect()?))?.session(a.script.as_deref());
+    let r = Console::connect(Box::new(serial))?.session(a.script.as_deref());
     drop(q);
     r
 }
