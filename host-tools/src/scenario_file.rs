@@ -268,6 +268,7 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
     };
     let encoding = match f.encoding.as_deref().unwrap_or("spherical") {
         "spherical" => Encoding::Spherical,
+        "spherical-spso" => Encoding::SphericalSpso,
         "cartesian" => Encoding::Cartesian,
         other => bail!("{name}: unknown encoding '{other}'"),
     };

@@ -151,7 +151,7 @@ impl OwnedScenario {
                     params: presets::spso_params(),
                     threats: presets::spso_threats().to_vec(),
                     quant,
-                    encoding: Encoding::Spherical,
+                    encoding: Encoding::SphericalSpso,
                     cost: CostKind::Spso,
                     unit: "px",
                     weights: Default::default(),

@@ -231,10 +231,14 @@ fn header_of(bytes: &[u8], info: &BlobInfo) -> Result<BlobHeader, BlobError> {
     {
         return Err(BlobError::Malformed);
     }
-    if header.georef.is_some_and(|g| !g.is_valid()) || !header.weights.is_valid() {
-        return Err(BlobError::Invalid(ScenarioError::NotFinite(
-            crate::scenario::Field::Limits,
-        )));
+    if header.georef.is_some_and(|g| !g.is_valid()) {
+        return Err(BlobError::Malformed);
+    }
+    if !header.weights.is_valid() {
+        return Err(BlobError::Invalid(ScenarioError::OutOfRange {
+            field: crate::scenario::Field::Weights,
+            rule: "each in 0..=1e6, with a positive alpha and a positive w",
+        }));
     }
     Ok(header)
 }

@@ -34,23 +34,29 @@ impl<F: Real> Fitness<F> {
         }
     }
 
-    /// `true` when no constraint is violated.
+    /// The violation Deb's rules compare: a NaN in the cost or the violation
+    /// counts as an infinite violation, so a NaN can never pass as feasible.
     #[inline]
-    pub fn is_feasible(&self) -> bool {
-        self.violation <= F::ZERO
+    fn key(&self) -> F {
+        if self.violation.is_nan() || self.cost.is_nan() {
+            F::INFINITY
+        } else if self.violation > F::ZERO {
+            self.violation
+        } else {
+            F::ZERO
+        }
     }
 
-    /// Deb's rules as a total order (NaN, which evaluations never return, sorts last).
+    /// `true` when no constraint is violated and the cost is a number.
+    #[inline]
+    pub fn is_feasible(&self) -> bool {
+        self.key() == F::ZERO
+    }
+
+    /// Deb's rules as a total order; NaN anywhere makes a candidate infeasible.
     #[inline]
     pub fn compare(&self, other: &Self) -> Ordering {
-        let key = |f: &Self| {
-            if f.violation > F::ZERO {
-                f.violation
-            } else {
-                F::ZERO
-            }
-        };
-        let (va, vb) = (key(self), key(other));
+        let (va, vb) = (self.key(), other.key());
         if va == F::ZERO && vb == F::ZERO {
             cmp(self.cost, other.cost)
         } else {
@@ -100,5 +106,15 @@ mod tests {
     fn nan_sorts_last() {
         assert!(f(1.0, 0.0).better_than(&f(f64::NAN, 0.0)));
         assert!(!f(f64::NAN, 0.0).better_than(&f(1.0, 0.0)));
+    }
+
+    #[test]
+    fn nan_is_never_feasible() {
+        assert!(!f(1.0, f64::NAN).is_feasible());
+        assert!(!f(f64::NAN, 0.0).is_feasible());
+        // A NaN violation used to compare as 0, i.e. better than any infeasible point.
+        assert!(f(1.0, 5.0).better_than(&f(1.0, f64::NAN)));
+        assert!(!f(1.0, f64::NAN).better_than(&f(1.0, 5.0)));
+        assert!(f(1e9, 0.0).better_than(&f(1.0, f64::NAN)));
     }
 }

@@ -81,6 +81,11 @@ pub trait Real:
     fn round(self) -> Self;
     /// `true` unless NaN or infinite.
     fn is_finite(self) -> bool;
+    /// `true` for NaN.
+    #[inline]
+    fn is_nan(self) -> bool {
+        self.partial_cmp(&self).is_none()
+    }
     /// The smaller of two values (a NaN `o` is ignored).
     fn min(self, o: Self) -> Self;
     /// The larger of two values (a NaN `o` is ignored).

@@ -97,32 +97,151 @@ pub struct Params {
     pub lookup: Lookup,
 }
 
-/// Which value of the input was not finite.
+/// A scalar input that has a physical range (the names are the scenario
+/// file's keys, so an error points at the line to fix).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
 pub enum Field {
-    /// The start point.
-    Start,
-    /// The goal point.
-    Goal,
-    /// One of the limits.
-    Limits,
-    /// One of the dynamics parameters.
-    Dynamics,
+    /// `start.e` / world x of the start.
+    StartX,
+    /// World y of the start.
+    StartY,
+    /// `start.agl`.
+    StartAgl,
+    /// World x of the goal.
+    GoalX,
+    /// World y of the goal.
+    GoalY,
+    /// `goal.agl`.
+    GoalAgl,
+    /// `waypoints`.
+    Waypoints,
+    /// `limits.z_min`.
+    ZMin,
+    /// `limits.z_max`.
+    ZMax,
+    /// `limits.turn_max_deg`.
+    TurnMax,
+    /// `limits.climb_max_deg`.
+    ClimbMax,
+    /// `limits.leg_min`.
+    LegMin,
+    /// `limits.length_max`.
+    LengthMax,
+    /// `dynamics.v_cruise`.
+    VCruise,
+    /// `dynamics.v_manoeuvre`.
+    VManoeuvre,
+    /// `dynamics.v_hard`.
+    VHard,
+    /// `dynamics.turn_threshold_deg`.
+    TurnThreshold,
+    /// `dynamics.climb_threshold_deg`.
+    ClimbThreshold,
+    /// `dynamics.t_min`.
+    TMin,
+    /// `dynamics.influence`.
+    Influence,
+    /// `threats[k].e`, `.n` (the axis).
+    ThreatAxis,
+    /// `threats[k].z0` (centre altitude).
+    ThreatZ,
+    /// `threats[k].radius`.
+    ThreatRadius,
+    /// `threats[k].half_height` (or `height`).
+    ThreatHalfHeight,
+    /// `threats[k].exponent`.
+    ThreatExponent,
+    /// `weights.*` (eq. 17's alpha1/alpha2, Table 1's w1..w4).
+    Weights,
+}
+
+impl Field {
+    /// The key as a scenario file spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Field::StartX => "start x",
+            Field::StartY => "start y",
+            Field::StartAgl => "start.agl",
+            Field::GoalX => "goal x",
+            Field::GoalY => "goal y",
+            Field::GoalAgl => "goal.agl",
+            Field::Waypoints => "waypoints",
+            Field::ZMin => "limits.z_min",
+            Field::ZMax => "limits.z_max",
+            Field::TurnMax => "limits.turn_max_deg",
+            Field::ClimbMax => "limits.climb_max_deg",
+            Field::LegMin => "limits.leg_min",
+            Field::LengthMax => "limits.length_max",
+            Field::VCruise => "dynamics.v_cruise",
+            Field::VManoeuvre => "dynamics.v_manoeuvre",
+            Field::VHard => "dynamics.v_hard",
+            Field::TurnThreshold => "dynamics.turn_threshold_deg",
+            Field::ClimbThreshold => "dynamics.climb_threshold_deg",
+            Field::TMin => "dynamics.t_min",
+            Field::Influence => "dynamics.influence",
+            Field::ThreatAxis => "threat axis (e, n)",
+            Field::ThreatZ => "threat z0",
+            Field::ThreatRadius => "threat radius",
+            Field::ThreatHalfHeight => "threat half_height",
+            Field::ThreatExponent => "threat exponent",
+            Field::Weights => "weights",
+        }
+    }
+}
+
+/// The physical ranges every scenario value must lie in (MODEL.md lists them).
+/// A value outside its range is refused rather than clamped: each of these
+/// switched a constraint off or made the cost meaningless when accepted.
+pub mod ranges {
+    /// Largest `z_max` (and `z_min`), metres above ground.
+    pub const Z_MAX: f32 = 10_000.0;
+    /// Largest turn limit and turn threshold, radians (180 degrees).
+    pub const TURN_MAX: f32 = core::f32::consts::PI;
+    /// Largest climb limit and climb threshold, radians (just under 90 degrees:
+    /// a vertical leg has no heading and no finite climb-limited length).
+    pub const CLIMB_MAX: f32 = 89.0 * core::f32::consts::PI / 180.0;
+    /// Largest leg length limit, metres.
+    pub const LEG_MIN_MAX: f32 = 100_000.0;
+    /// Largest speed, m/s.
+    pub const SPEED_MAX: f32 = 300.0;
+    /// Largest response time, seconds.
+    pub const T_MIN_MAX: f32 = 3600.0;
+    /// Largest influence range, metres.
+    pub const INFLUENCE_MAX: f32 = 1_000_000.0;
+    /// Largest |coordinate| of a threat axis or centre, metres.
+    pub const COORD_MAX: f32 = 1.0e7;
+    /// Largest threat radius and finite half-height, metres.
+    pub const THREAT_SIZE_MAX: f32 = 1.0e6;
+    /// Largest cap exponent `f`.
+    pub const EXPONENT_MAX: f32 = 64.0;
+    /// Shortest horizontal start-goal distance, metres.
+    pub const MIN_TRIP: f32 = 1.0;
+    /// Largest weight of a cost model.
+    pub const WEIGHT_MAX: f32 = 1.0e6;
 }
 
 /// Why a scenario was refused.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
 pub enum ScenarioError {
     /// The terrain grid is unusable.
     Terrain(TerrainError),
-    /// A value is NaN or infinite.
-    NotFinite(Field),
+    /// A value is NaN, infinite where it must be finite, or outside its range.
+    OutOfRange {
+        /// The value.
+        field: Field,
+        /// Its allowed range, in words.
+        rule: &'static str,
+    },
     /// The start is off the grid.
     StartOutsideGrid,
     /// The goal is off the grid.
     GoalOutsideGrid,
+    /// Start and goal are (horizontally) the same place.
+    StartIsGoal,
     /// The start is below the ground (negative height above ground).
     StartUnderground,
     /// The goal is below the ground.
@@ -137,17 +256,20 @@ pub enum ScenarioError {
     StartInThreat(u8),
     /// The goal is inside a threat zone.
     GoalInThreat(u8),
-    /// A threat has a non-finite or non-positive field.
-    BadThreat(u8),
+    /// A threat has a value outside its range.
+    BadThreat {
+        /// Index of the threat, from 0.
+        index: u8,
+        /// The value.
+        field: Field,
+        /// Its allowed range.
+        rule: &'static str,
+    },
     /// More threats than the scenario's capacity.
     TooManyThreats {
         /// The capacity that was exceeded.
         capacity: u16,
     },
-    /// Zero or more free waypoints than [`MAX_FREE_WAYPOINTS`].
-    BadWaypointCount,
-    /// A limit is inconsistent (band empty, angle or length not positive).
-    BadLimits,
 }
 
 impl From<TerrainError> for ScenarioError {
@@ -162,9 +284,16 @@ impl core::fmt::Display for ScenarioError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
             ScenarioError::Terrain(e) => write!(f, "terrain: {e}"),
-            ScenarioError::NotFinite(field) => write!(f, "{field:?} has a NaN or infinite value"),
+            ScenarioError::OutOfRange { field, rule } => {
+                write!(f, "{} is out of range: must be {rule}", field.name())
+            }
             ScenarioError::StartOutsideGrid => f.write_str("start is outside the terrain grid"),
             ScenarioError::GoalOutsideGrid => f.write_str("goal is outside the terrain grid"),
+            ScenarioError::StartIsGoal => write!(
+                f,
+                "start and goal are less than {} m apart horizontally",
+                ranges::MIN_TRIP
+            ),
             ScenarioError::StartUnderground => {
                 f.write_str("start is inside the terrain (negative height above ground)")
             }
@@ -180,20 +309,119 @@ impl core::fmt::Display for ScenarioError {
             ScenarioError::NoGroundHeight => {
                 f.write_str("no ground height (NODATA) under the start or goal")
             }
-            ScenarioError::StartInThreat(k) => write!(f, "start is inside threat {k}"),
-            ScenarioError::GoalInThreat(k) => write!(f, "goal is inside threat {k}"),
-            ScenarioError::BadThreat(k) => {
-                write!(f, "threat {k} has a non-finite or non-positive field")
+            ScenarioError::StartInThreat(k) => write!(f, "start is inside threat {}", k + 1),
+            ScenarioError::GoalInThreat(k) => write!(f, "goal is inside threat {}", k + 1),
+            ScenarioError::BadThreat { index, field, rule } => {
+                write!(f, "threat {}: {} must be {rule}", index + 1, field.name())
             }
             ScenarioError::TooManyThreats { capacity } => write!(f, "more than {capacity} threats"),
-            ScenarioError::BadWaypointCount => {
-                write!(f, "free waypoints must be 1..={MAX_FREE_WAYPOINTS}")
-            }
-            ScenarioError::BadLimits => f.write_str(
-                "limits are inconsistent (empty band, or an angle or length not positive)",
-            ),
         }
     }
+}
+
+/// `Ok` when `lo <= v <= hi` (so NaN fails), else the range error for `field`.
+fn within(v: f32, lo: f32, hi: f32, field: Field, rule: &'static str) -> Result<(), ScenarioError> {
+    if v >= lo && v <= hi {
+        Ok(())
+    } else {
+        Err(ScenarioError::OutOfRange { field, rule })
+    }
+}
+
+/// `Ok` when `lo < v <= hi`.
+fn above(v: f32, lo: f32, hi: f32, field: Field, rule: &'static str) -> Result<(), ScenarioError> {
+    if v > lo && v <= hi {
+        Ok(())
+    } else {
+        Err(ScenarioError::OutOfRange { field, rule })
+    }
+}
+
+/// Checks every limit and dynamics value against its physical range.
+pub fn check_ranges(p: &Params) -> Result<(), ScenarioError> {
+    use ranges::*;
+    let l = &p.limits;
+    if p.waypoints == 0 || p.waypoints as usize > MAX_FREE_WAYPOINTS {
+        return Err(ScenarioError::OutOfRange {
+            field: Field::Waypoints,
+            rule: "1..=16",
+        });
+    }
+    within(l.z_min, 0.0, Z_MAX, Field::ZMin, "0..=10000 m")?;
+    above(
+        l.z_max,
+        l.z_min,
+        Z_MAX,
+        Field::ZMax,
+        "above z_min, at most 10000 m",
+    )?;
+    above(
+        l.turn_max,
+        0.0,
+        TURN_MAX,
+        Field::TurnMax,
+        "in (0, 180] degrees",
+    )?;
+    above(
+        l.climb_max,
+        0.0,
+        CLIMB_MAX,
+        Field::ClimbMax,
+        "in (0, 89] degrees",
+    )?;
+    within(l.leg_min, 0.0, LEG_MIN_MAX, Field::LegMin, "0..=100000 m")?;
+    let d = &p.dynamics;
+    let speed = "in (0, 300] m/s";
+    above(d.v_cruise, 0.0, SPEED_MAX, Field::VCruise, speed)?;
+    above(d.v_manoeuvre, 0.0, SPEED_MAX, Field::VManoeuvre, speed)?;
+    above(d.v_hard, 0.0, SPEED_MAX, Field::VHard, speed)?;
+    let turn = "in (0, 180] degrees";
+    above(d.turn_threshold, 0.0, TURN_MAX, Field::TurnThreshold, turn)?;
+    let climb = "in (0, 89] degrees";
+    above(
+        d.climb_threshold,
+        0.0,
+        CLIMB_MAX,
+        Field::ClimbThreshold,
+        climb,
+    )?;
+    within(d.t_min, 0.0, T_MIN_MAX, Field::TMin, "0..=3600 s")?;
+    within(
+        d.influence,
+        0.0,
+        INFLUENCE_MAX,
+        Field::Influence,
+        "0..=1e6 m",
+    )?;
+    Ok(())
+}
+
+/// Checks one threat's fields; `index` labels the error.
+pub fn check_threat(t: &Threat, index: u8) -> Result<(), ScenarioError> {
+    use ranges::*;
+    let bad = |field, rule| ScenarioError::BadThreat { index, field, rule };
+    let coord = |v: f32| v.is_finite() && libm::fabsf(v) <= COORD_MAX;
+    if !(coord(t.x) && coord(t.y)) {
+        return Err(bad(Field::ThreatAxis, "finite, |value| <= 1e7 m"));
+    }
+    if !coord(t.z) {
+        return Err(bad(Field::ThreatZ, "finite, |value| <= 1e7 m"));
+    }
+    if !(t.radius > 0.0 && t.radius <= THREAT_SIZE_MAX) {
+        return Err(bad(Field::ThreatRadius, "in (0, 1e6] m"));
+    }
+    if !(t.half_height > 0.0
+        && (t.half_height <= THREAT_SIZE_MAX || t.half_height == f32::INFINITY))
+    {
+        return Err(bad(
+            Field::ThreatHalfHeight,
+            "in (0, 1e6] m, or infinite for a column",
+        ));
+    }
+    if !(t.exponent > 1.0 && t.exponent <= EXPONENT_MAX) {
+        return Err(bad(Field::ThreatExponent, "in (1, 64]"));
+    }
+    Ok(())
 }
 
 /// A validated scenario over borrowed terrain, holding at most `T` threats.
@@ -213,43 +441,24 @@ impl<'a, const T: usize> Scenario<'a, T> {
         params: Params,
         threats: &[Threat],
     ) -> Result<Self, ScenarioError> {
-        let finite = |p: &Point| p.x.is_finite() && p.y.is_finite() && p.z_agl.is_finite();
-        if !finite(&params.start) {
-            return Err(ScenarioError::NotFinite(Field::Start));
-        }
-        if !finite(&params.goal) {
-            return Err(ScenarioError::NotFinite(Field::Goal));
-        }
+        let coord = |v: f32, field| {
+            if v.is_finite() {
+                Ok(())
+            } else {
+                Err(ScenarioError::OutOfRange {
+                    field,
+                    rule: "finite",
+                })
+            }
+        };
+        coord(params.start.x, Field::StartX)?;
+        coord(params.start.y, Field::StartY)?;
+        coord(params.start.z_agl, Field::StartAgl)?;
+        coord(params.goal.x, Field::GoalX)?;
+        coord(params.goal.y, Field::GoalY)?;
+        coord(params.goal.z_agl, Field::GoalAgl)?;
+        check_ranges(&params)?;
         let l = &params.limits;
-        let lv = [l.z_min, l.z_max, l.turn_max, l.climb_max, l.leg_min];
-        if lv.iter().any(|v| !v.is_finite()) || l.length_max.is_nan() {
-            return Err(ScenarioError::NotFinite(Field::Limits));
-        }
-        if l.z_min < 0.0
-            || l.z_max <= l.z_min
-            || l.turn_max <= 0.0
-            || l.climb_max <= 0.0
-            || l.leg_min < 0.0
-            || l.length_max <= 0.0
-        {
-            return Err(ScenarioError::BadLimits);
-        }
-        let d = &params.dynamics;
-        let dv = [
-            d.v_cruise,
-            d.v_manoeuvre,
-            d.v_hard,
-            d.turn_threshold,
-            d.climb_threshold,
-            d.t_min,
-            d.influence,
-        ];
-        if dv.iter().any(|v| !v.is_finite()) {
-            return Err(ScenarioError::NotFinite(Field::Dynamics));
-        }
-        if params.waypoints == 0 || params.waypoints as usize > MAX_FREE_WAYPOINTS {
-            return Err(ScenarioError::BadWaypointCount);
-        }
         if threats.len() > T {
             return Err(ScenarioError::TooManyThreats { capacity: T as u16 });
         }
@@ -258,6 +467,13 @@ impl<'a, const T: usize> Scenario<'a, T> {
         }
         if !terrain.contains(params.goal.x, params.goal.y) {
             return Err(ScenarioError::GoalOutsideGrid);
+        }
+        let (dx, dy) = (
+            params.goal.x - params.start.x,
+            params.goal.y - params.start.y,
+        );
+        if libm::hypotf(dx, dy) < ranges::MIN_TRIP {
+            return Err(ScenarioError::StartIsGoal);
         }
         if params.start.z_agl < 0.0 {
             return Err(ScenarioError::StartUnderground);
@@ -277,11 +493,19 @@ impl<'a, const T: usize> Scenario<'a, T> {
         let (Some(gs), Some(gg)) = (gs, gg) else {
             return Err(ScenarioError::NoGroundHeight);
         };
+        // The shortest possible flight is the straight line between the two
+        // altitudes; a smaller length limit can never be met.
+        let dz = (gg + params.goal.z_agl) - (gs + params.start.z_agl);
+        let straight = libm::sqrtf(dx * dx + dy * dy + dz * dz);
+        if l.length_max.is_nan() || l.length_max < straight {
+            return Err(ScenarioError::OutOfRange {
+                field: Field::LengthMax,
+                rule: "at least the straight start-goal distance (or infinite)",
+            });
+        }
         let mut list = Vec::new();
         for (k, t) in threats.iter().enumerate() {
-            if !t.is_valid() {
-                return Err(ScenarioError::BadThreat(k as u8));
-            }
+            check_threat(t, k as u8)?;
             if t.shape(params.start.x, params.start.y, gs + params.start.z_agl) < 1.0 {
                 return Err(ScenarioError::StartInThreat(k as u8));
             }
@@ -336,9 +560,9 @@ impl<'a, const T: usize> Scenario<'a, T> {
     }
 
     /// Adds a threat (replanning when a new zone appears); the threat comes back
-    /// when the scenario is full or the threat is invalid.
+    /// when the scenario is full or the threat is out of range.
     pub fn push_threat(&mut self, t: Threat) -> Result<(), Threat> {
-        if !t.is_valid() {
+        if check_threat(&t, self.threats.len() as u8).is_err() {
             return Err(t);
         }
         self.threats.push(t)

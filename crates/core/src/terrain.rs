@@ -13,6 +13,15 @@ use crate::float::Real;
 /// The post code that marks a missing elevation.
 pub const NODATA: u16 = u16::MAX;
 
+/// Smallest post spacing, metres.
+pub const SPACING_MIN: f32 = 0.001;
+/// Largest post spacing, metres.
+pub const SPACING_MAX: f32 = 100_000.0;
+/// Largest |origin|, metres.
+pub const ORIGIN_MAX: f32 = 1.0e7;
+/// Largest |height| a post may stand for, metres.
+pub const HEIGHT_MAX: f32 = 12_000.0;
+
 /// Geometry and quantization of a DEM grid, without its posts.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
@@ -38,13 +47,19 @@ pub struct GridSpec {
 /// Why a grid was refused.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
 pub enum TerrainError {
     /// Fewer than 2 x 2 posts: nothing to interpolate.
     TooSmall,
     /// The post buffer does not hold exactly `nx * ny` posts.
     SizeMismatch,
-    /// A spacing, origin, scale or offset is NaN, infinite or not positive.
-    BadGeometry,
+    /// A spacing, origin, scale or offset is outside its range.
+    OutOfRange {
+        /// The grid value (`dx`, `dy`, `x0`, `y0`, `scale`, `offset`).
+        field: &'static str,
+        /// Its allowed range, in words.
+        rule: &'static str,
+    },
     /// Every post is NODATA.
     AllNoData,
     /// Quantization input had no finite height.
@@ -57,12 +72,13 @@ impl core::error::Error for TerrainError {}
 
 impl core::fmt::Display for TerrainError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        if let TerrainError::OutOfRange { field, rule } = self {
+            return write!(f, "grid {field} is out of range: must be {rule}");
+        }
         f.write_str(match self {
             TerrainError::TooSmall => "grid has fewer than 2 x 2 posts",
             TerrainError::SizeMismatch => "post buffer length is not nx * ny",
-            TerrainError::BadGeometry => {
-                "grid spacing, origin, scale or offset is not finite and positive"
-            }
+            TerrainError::OutOfRange { .. } => "grid value out of range",
             TerrainError::AllNoData => "every post is NODATA",
             TerrainError::NoValidHeights => "no finite height to quantize",
             TerrainError::BufferMismatch => "quantization buffers differ in length",
@@ -96,14 +112,33 @@ impl<'a> Terrain<'a> {
         if (spec.nx as usize).checked_mul(spec.ny as usize) != Some(posts.len()) {
             return Err(TerrainError::SizeMismatch);
         }
-        let finite = [spec.x0, spec.y0, spec.dx, spec.dy, spec.scale, spec.offset]
-            .iter()
-            .all(|v| v.is_finite());
-        if !finite || spec.dx <= 0.0 || spec.dy <= 0.0 || spec.scale <= 0.0 {
-            return Err(TerrainError::BadGeometry);
-        }
-        if posts.iter().all(|&q| q == NODATA) {
+        let range = |v: f32, lo: f32, hi: f32, field, rule| {
+            if v >= lo && v <= hi {
+                Ok(())
+            } else {
+                Err(TerrainError::OutOfRange { field, rule })
+            }
+        };
+        let spacing = "0.001..=100000 m";
+        range(spec.dx, SPACING_MIN, SPACING_MAX, "dx", spacing)?;
+        range(spec.dy, SPACING_MIN, SPACING_MAX, "dy", spacing)?;
+        let origin = "finite, |value| <= 1e7 m";
+        range(spec.x0, -ORIGIN_MAX, ORIGIN_MAX, "x0", origin)?;
+        range(spec.y0, -ORIGIN_MAX, ORIGIN_MAX, "y0", origin)?;
+        let heights = "such that every height lies in -12000..=12000 m";
+        range(spec.offset, -HEIGHT_MAX, HEIGHT_MAX, "offset", heights)?;
+        // The highest code in use must stay a real height too (an overflowing
+        // scale made the ground infinite and every cost NaN).
+        let top = posts.iter().filter(|&&q| q != NODATA).max();
+        let Some(&top) = top else {
             return Err(TerrainError::AllNoData);
+        };
+        let highest = spec.offset + top as f32 * spec.scale;
+        if !(spec.scale > 0.0 && highest <= HEIGHT_MAX) {
+            return Err(TerrainError::OutOfRange {
+                field: "scale",
+                rule: heights,
+            });
         }
         Ok(Terrain { spec, posts })
     }
@@ -355,10 +390,16 @@ mod tests {
         );
         let mut s = spec(2, 2);
         s.dx = f32::NAN;
-        assert_eq!(
+        assert!(matches!(
             Terrain::new(s, &posts).unwrap_err(),
-            TerrainError::BadGeometry
-        );
+            TerrainError::OutOfRange { field: "dx", .. }
+        ));
+        let mut s = spec(2, 2);
+        s.scale = 1e30;
+        assert!(matches!(
+            Terrain::new(s, &[0, 1, 2, 3]).unwrap_err(),
+            TerrainError::OutOfRange { field: "scale", .. }
+        ));
         assert_eq!(
             Terrain::new(spec(2, 2), &[NODATA; 4]).unwrap_err(),
             TerrainError::AllNoData

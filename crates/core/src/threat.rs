@@ -54,20 +54,6 @@ impl Threat {
         }
     }
 
-    /// `true` when every field is usable: finite centre, positive radius and
-    /// half-height (infinity allowed), exponent above 1.
-    pub fn is_valid(&self) -> bool {
-        self.x.is_finite()
-            && self.y.is_finite()
-            && self.z.is_finite()
-            && self.radius.is_finite()
-            && self.radius > 0.0
-            && !self.half_height.is_nan()
-            && self.half_height > 0.0
-            && self.exponent.is_finite()
-            && self.exponent > 1.0
-    }
-
     /// Eq. 1: the shape function `E` at a point (`< 1` inside).
     pub fn shape<F: Real>(&self, x: F, y: F, z: F) -> F {
         let a = F::from_f32(self.radius);
@@ -82,22 +68,73 @@ impl Threat {
             return F::ZERO;
         }
         let t = ((z - F::from_f32(self.z)) / F::from_f32(self.half_height)).abs();
-        let e = 2.0 * self.exponent;
-        // Whole exponents (the usual f = 2, 4, 8) by repeated squaring: this is
-        // evaluated for every (leg, zone) pair, and powf dominates it otherwise.
-        if e == libm::floorf(e) && e <= 64.0 {
-            let (mut base, mut n, mut acc) = (t, e as u32, F::ONE);
-            while n > 0 {
-                if n & 1 == 1 {
-                    acc *= base;
-                }
-                base *= base;
-                n >>= 1;
-            }
-            acc
+        pow(t, 2.0 * self.exponent)
+    }
+
+    /// The smallest value of eq. 1's `E` along the straight 3D segment from
+    /// `(ax, ay, az)` to `(ax + hx, ay + hy, az + dz)`, and the parameter
+    /// `s` in `[0, 1]` where it is reached.
+    ///
+    /// `E(s)` is a convex quadratic (horizontal part) plus `|linear|^(2f)`
+    /// with `2f > 2` (vertical part), so it is convex and its derivative is
+    /// increasing: bisection on the derivative's sign finds the minimum to
+    /// `2^-30` of the leg. This is what catches a leg that passes over a
+    /// zone's rounded top and descends into its side, which a radius taken at
+    /// one altitude misses.
+    pub fn min_shape_on_segment<F: Real>(&self, a: [F; 3], h: [F; 3]) -> (F, F) {
+        let inv_a = F::ONE / F::from_f32(self.radius);
+        let (ux, uy) = (
+            (a[0] - F::from_f32(self.x)) * inv_a,
+            (a[1] - F::from_f32(self.y)) * inv_a,
+        );
+        let (hx, hy) = (h[0] * inv_a, h[1] * inv_a);
+        let unbounded = self.half_height == f32::INFINITY;
+        let inv_c = if unbounded {
+            F::ZERO
         } else {
-            t.powf(F::from_f32(e))
-        }
+            F::ONE / F::from_f32(self.half_height)
+        };
+        let w0 = (a[2] - F::from_f32(self.z)) * inv_c;
+        let dw = h[2] * inv_c;
+        let e2 = 2.0 * self.exponent;
+        let two = F::from_f64(2.0);
+        let f2 = F::from_f32(e2);
+        let slope = |s: F| {
+            let horiz = two * ((ux + hx * s) * hx + (uy + hy * s) * hy);
+            let w = w0 + dw * s;
+            let vert = if unbounded || w == F::ZERO {
+                F::ZERO
+            } else {
+                let g = f2 * pow(w.abs(), e2 - 1.0) * dw;
+                if w < F::ZERO { -g } else { g }
+            };
+            horiz + vert
+        };
+        let value = |s: F| {
+            let w = (w0 + dw * s).abs();
+            (ux + hx * s).sq() + (uy + hy * s).sq() + if unbounded { F::ZERO } else { pow(w, e2) }
+        };
+        // A NaN slope (NaN input) ends at 0 and gives a NaN value, which the
+        // caller's `e < 1` then treats as no penetration; NaN paths are
+        // infeasible by their violation anyway.
+        let (d0, d1) = (slope(F::ZERO), slope(F::ONE));
+        let s = if d0 >= F::ZERO || d0.is_nan() {
+            F::ZERO
+        } else if d1 <= F::ZERO || d1.is_nan() {
+            F::ONE
+        } else {
+            let (mut lo, mut hi) = (F::ZERO, F::ONE);
+            for _ in 0..30 {
+                let mid = (lo + hi) * F::from_f64(0.5);
+                if slope(mid) < F::ZERO {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            (lo + hi) * F::from_f64(0.5)
+        };
+        (value(s), s)
     }
 
     /// The zone's horizontal radius at altitude `z`, 0 above or below it.
@@ -109,6 +146,26 @@ impl Threat {
         } else {
             F::from_f32(self.radius) * (F::ONE - v).sqrt()
         }
+    }
+}
+
+/// `t^e` for `t >= 0`: whole exponents (the usual f = 2, 4, 8) by repeated
+/// squaring, since this runs for every (leg, zone) pair and `powf` dominates
+/// it otherwise.
+#[inline]
+fn pow<F: Real>(t: F, e: f32) -> F {
+    if e == libm::floorf(e) && e <= 128.0 {
+        let (mut base, mut n, mut acc) = (t, e as u32, F::ONE);
+        while n > 0 {
+            if n & 1 == 1 {
+                acc *= base;
+            }
+            base *= base;
+            n >>= 1;
+        }
+        acc
+    } else {
+        t.powf(F::from_f32(e))
     }
 }
 
@@ -131,12 +188,23 @@ mod tests {
     }
 
     #[test]
-    fn invalid_threats_are_detected() {
-        assert!(Threat::column(1.0, 2.0, 3.0).is_valid());
-        assert!(!Threat::column(f32::NAN, 2.0, 3.0).is_valid());
-        assert!(!Threat::column(1.0, 2.0, -3.0).is_valid());
-        let mut t = Threat::standing(0.0, 0.0, 0.0, 1.0, 1.0);
-        t.exponent = 1.0;
-        assert!(!t.is_valid());
+    fn segment_minimum_matches_a_dense_scan() {
+        let t = Threat::standing(500.0, 500.0, 100.0, 70.0, 60.0);
+        // Over the cap, then down into the side.
+        let a = [470.0f64, 470.0, 175.0];
+        let h = [110.0, 110.0, -42.0];
+        let (e, s) = t.min_shape_on_segment(a, h);
+        let scan = (0..=100_000)
+            .map(|i| {
+                let u = i as f64 / 100_000.0;
+                t.shape(a[0] + h[0] * u, a[1] + h[1] * u, a[2] + h[2] * u)
+            })
+            .fold(f64::INFINITY, f64::min);
+        assert!(e < 1.0, "the leg enters the solid");
+        assert!((e - scan).abs() < 1e-6, "{e} vs {scan}");
+        assert!((t.shape(a[0] + h[0] * s, a[1] + h[1] * s, a[2] + h[2] * s) - e).abs() < 1e-9);
+        // A leg that only passes beside: minimum equals the horizontal one.
+        let (e, _) = t.min_shape_on_segment([300.0f64, 400.0, 120.0], [400.0, 0.0, 0.0]);
+        assert!((e - (100.0f64 / 70.0).powi(2) - (20.0f64 / 60.0).powi(8)).abs() < 1e-9);
     }
 }

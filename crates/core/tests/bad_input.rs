@@ -16,6 +16,10 @@ fn try_new<'a>(
     Scenario::<4>::new(t, p, th)
 }
 
+fn oor(field: Field) -> ScenarioError {
+    ScenarioError::OutOfRange { field, rule: "" }
+}
+
 #[test]
 fn each_bad_scenario_has_its_error() {
     let posts = flat();
@@ -26,25 +30,21 @@ fn each_bad_scenario_has_its_error() {
         p
     };
     let cases: Vec<(scarab_core::scenario::Params, Vec<Threat>, ScenarioError)> = vec![
-        (
-            with(&|p| p.start.x = f32::NAN),
-            vec![],
-            ScenarioError::NotFinite(Field::Start),
-        ),
+        (with(&|p| p.start.x = f32::NAN), vec![], oor(Field::StartX)),
         (
             with(&|p| p.goal.z_agl = f32::INFINITY),
             vec![],
-            ScenarioError::NotFinite(Field::Goal),
+            oor(Field::GoalAgl),
         ),
         (
             with(&|p| p.limits.turn_max = f32::NAN),
             vec![],
-            ScenarioError::NotFinite(Field::Limits),
+            oor(Field::TurnMax),
         ),
         (
             with(&|p| p.dynamics.v_cruise = f32::NAN),
             vec![],
-            ScenarioError::NotFinite(Field::Dynamics),
+            oor(Field::VCruise),
         ),
         (
             with(&|p| p.start.x = -1.0),
@@ -76,21 +76,9 @@ fn each_bad_scenario_has_its_error() {
             vec![],
             ScenarioError::GoalOutsideBand,
         ),
-        (
-            with(&|p| p.limits.z_max = 5.0),
-            vec![],
-            ScenarioError::BadLimits,
-        ),
-        (
-            with(&|p| p.waypoints = 0),
-            vec![],
-            ScenarioError::BadWaypointCount,
-        ),
-        (
-            with(&|p| p.waypoints = 17),
-            vec![],
-            ScenarioError::BadWaypointCount,
-        ),
+        (with(&|p| p.limits.z_max = 5.0), vec![], oor(Field::ZMax)),
+        (with(&|p| p.waypoints = 0), vec![], oor(Field::Waypoints)),
+        (with(&|p| p.waypoints = 17), vec![], oor(Field::Waypoints)),
         (
             base,
             vec![Threat::standing(10.0, 10.0, 100.0, 50.0, 300.0)],
@@ -107,7 +95,11 @@ fn each_bad_scenario_has_its_error() {
         (
             base,
             vec![Threat::column(500.0, 500.0, -10.0)],
-            ScenarioError::BadThreat(0),
+            ScenarioError::BadThreat {
+                index: 0,
+                field: Field::ThreatRadius,
+                rule: "in (0, 1e6] m",
+            },
         ),
         (
             base,
@@ -116,7 +108,14 @@ fn each_bad_scenario_has_its_error() {
         ),
     ];
     for (p, th, want) in cases {
-        assert_eq!(try_new(&posts, p, &th).unwrap_err(), want);
+        let got = try_new(&posts, p, &th).unwrap_err();
+        match (got, want) {
+            (
+                ScenarioError::OutOfRange { field: a, .. },
+                ScenarioError::OutOfRange { field: b, .. },
+            ) => assert_eq!(a, b),
+            _ => assert_eq!(got, want),
+        }
     }
     assert!(try_new(&posts, base, &[Threat::column(500.0, 500.0, 10.0); 4]).is_ok());
 }
@@ -166,4 +165,73 @@ fn replanning_threat_list_refuses_overflow_and_invalid_zones() {
         y: 0.0,
         z_agl: 0.0,
     };
+}
+
+/// Values with no physical meaning used to switch constraints off; each is now
+/// refused with the field it concerns.
+#[test]
+fn values_without_physical_meaning_are_refused_by_field() {
+    let posts = flat();
+    let base = params(3);
+    type Edit = dyn Fn(&mut scarab_core::scenario::Params);
+    let cases: [(&Edit, Field); 14] = [
+        (&|p| p.dynamics.t_min = -1.0, Field::TMin),
+        (&|p| p.dynamics.v_cruise = -15.0, Field::VCruise),
+        (&|p| p.dynamics.v_manoeuvre = 0.0, Field::VManoeuvre),
+        (&|p| p.dynamics.v_hard = 1e30, Field::VHard),
+        (&|p| p.dynamics.influence = -300.0, Field::Influence),
+        (&|p| p.dynamics.turn_threshold = -0.1, Field::TurnThreshold),
+        (&|p| p.dynamics.climb_threshold = 2.0, Field::ClimbThreshold),
+        (&|p| p.limits.length_max = 800.0, Field::LengthMax),
+        (&|p| p.limits.length_max = -1.0, Field::LengthMax),
+        (
+            &|p| p.limits.climb_max = 90f32.to_radians(),
+            Field::ClimbMax,
+        ),
+        (&|p| p.limits.turn_max = 4.0, Field::TurnMax),
+        (&|p| p.limits.z_min = -5.0, Field::ZMin),
+        (&|p| p.limits.leg_min = f32::NAN, Field::LegMin),
+        (&|p| p.limits.z_max = 1e9, Field::ZMax),
+    ];
+    for (f, field) in cases {
+        let mut p = base;
+        f(&mut p);
+        match try_new(&posts, p, &[]) {
+            Err(ScenarioError::OutOfRange { field: got, rule }) => {
+                assert_eq!(got, field);
+                let msg = ScenarioError::OutOfRange { field, rule }.to_string();
+                assert!(msg.contains(field.name()) && msg.contains(rule), "{msg}");
+            }
+            other => panic!("{field:?}: expected a range error, got {other:?}"),
+        }
+    }
+    let mut p = base;
+    p.goal = p.start;
+    assert_eq!(
+        try_new(&posts, p, &[]).unwrap_err(),
+        ScenarioError::StartIsGoal
+    );
+    // Straight distance exactly: allowed (a straight flight meets it).
+    let mut p = base;
+    p.limits.length_max = 900.0;
+    assert!(try_new(&posts, p, &[]).is_ok());
+    let mut t = Threat::standing(500.0, 500.0, 100.0, 50.0, 100.0);
+    t.exponent = 1.0;
+    assert!(matches!(
+        try_new(&posts, base, &[t]).unwrap_err(),
+        ScenarioError::BadThreat {
+            index: 0,
+            field: Field::ThreatExponent,
+            ..
+        }
+    ));
+    let w = scarab_core::cost::Weights {
+        alpha1: 0.0,
+        alpha2: 0.0,
+        w: [0.4, 0.2, 0.2, 0.2],
+    };
+    assert!(
+        !w.is_valid(),
+        "all-zero alpha weights make every path cost 0"
+    );
 }

@@ -21,8 +21,10 @@ use crate::scenarios::OwnedScenario;
 pub enum EncodingArg {
     /// Eq. 2: (x, y, z above ground) per waypoint.
     Cartesian,
-    /// SPSO's spherical vectors (r, psi, phi) per leg.
+    /// SPSO's spherical vectors (r, psi, phi) per leg, around the goal's bearing.
     Spherical,
+    /// Spherical with SPSO's own azimuth centre (right only on the diagonal).
+    SphericalSpso,
 }
 
 impl From<EncodingArg> for Encoding {
@@ -30,6 +32,7 @@ impl From<EncodingArg> for Encoding {
         match e {
             EncodingArg::Cartesian => Encoding::Cartesian,
             EncodingArg::Spherical => Encoding::Spherical,
+            EncodingArg::SphericalSpso => Encoding::SphericalSpso,
         }
     }
 }
@@ -73,6 +76,7 @@ pub fn encoding_name(e: Encoding) -> &'static str {
     match e {
         Encoding::Cartesian => "cartesian",
         Encoding::Spherical => "spherical",
+        Encoding::SphericalSpso => "spherical-spso",
     }
 }
 

@@ -8,7 +8,9 @@
 //! parameter, so its extremes lie where the leg crosses a grid line or at the
 //! quadratic's vertex. The leg is walked cell by cell (two height reads per
 //! cell: the crossing and the cell's midpoint, which fix the quadratic). With
-//! nearest-post terrain it is sampled at least once per cell.
+//! nearest-post terrain the ground is constant on each post's square, walked
+//! the same way. A piece of leg over unknown ground (off the grid or touching
+//! NODATA) is a `no_ground` violation of the piece's share of the leg.
 
 use crate::cost::Violations;
 use crate::cost::geometry::Legs;
@@ -45,16 +47,18 @@ pub fn check<F: Real, const T: usize>(
         if leg.len < leg_min {
             v.leg += (leg_min - leg.len) / leg_min;
         }
-        let (low, high) = match lookup {
+        let e = match lookup {
             Lookup::Bilinear => extremes_bilinear(sc, &pts[i], &pts[i + 1]),
-            Lookup::Nearest => extremes_sampled(sc, &pts[i], &pts[i + 1], leg.hlen, lookup),
+            Lookup::Nearest => extremes_nearest(sc, &pts[i], &pts[i + 1]),
         };
-        if low < z_min {
-            v.clearance += (z_min - low) / band;
+        if e.lo < z_min {
+            v.clearance += (z_min - e.lo) / band;
         }
-        if high > z_max {
-            v.ceiling += (high - z_max) / band;
+        if e.hi > z_max {
+            v.ceiling += (e.hi - z_max) / band;
         }
+        // Ground nobody knows is not clear ground.
+        v.no_ground += e.unknown;
     }
     let length_max = F::from_f32(lim.length_max);
     if total > length_max {
@@ -63,30 +67,20 @@ pub fn check<F: Real, const T: usize>(
     v.no_ground += F::from_usize(path.missing_ground as usize);
 }
 
-/// Lowest and highest height above ground along the leg `a -> b`, exact for
-/// bilinear terrain (see the module docs). The leg is cut where it crosses grid
-/// lines; each piece lies in one cell, whose four posts are read once.
-fn extremes_bilinear<F: Real, const T: usize>(
-    sc: &Scenario<'_, T>,
-    a: &PathPoint<F>,
-    b: &PathPoint<F>,
-) -> (F, F) {
-    let t = sc.terrain();
-    let spec = t.spec();
-    let (za, zb) = (a.z_abs(), b.z_abs());
-    let two = F::from_f64(2.0);
+/// Visits the pieces of the grid-coordinate segment `(gxa, gya) -> (gxa + dgx,
+/// gya + dgy)` that lie in one unit cell each, in order: `piece(ci, cj, s0, sm,
+/// s1)` gets the cell (`None` when the piece's midpoint is off the `nx x ny`
+/// cells) and the leg parameters of the piece's ends and midpoint. A segment
+/// crosses at most `nx + ny` grid lines inside the grid, which bounds the
+/// loop whatever the input.
+#[inline]
+fn walk_cells<F: Real>(
+    (gxa, gya): (F, F),
+    (dgx, dgy): (F, F),
+    (nx, ny): (usize, usize),
+    mut piece: impl FnMut(Option<(usize, usize)>, F, F, F),
+) {
     let half = F::from_f64(0.5);
-    // Grid coordinates of both ends.
-    let (idx, idy) = (F::ONE / F::from_f32(spec.dx), F::ONE / F::from_f32(spec.dy));
-    let (gxa, gya) = (
-        (a.x - F::from_f32(spec.x0)) * idx,
-        (a.y - F::from_f32(spec.y0)) * idy,
-    );
-    let (gxb, gyb) = (
-        (b.x - F::from_f32(spec.x0)) * idx,
-        (b.y - F::from_f32(spec.y0)) * idy,
-    );
-    let (dgx, dgy) = (gxb - gxa, gyb - gya);
     // (first crossing parameter, parameter step between crossings) along one axis.
     let crossing = |g0: F, d: F| -> (F, F) {
         if d > F::ZERO {
@@ -101,47 +95,26 @@ fn extremes_bilinear<F: Real, const T: usize>(
     };
     let (mut tx, stepx) = crossing(gxa, dgx);
     let (mut ty, stepy) = crossing(gya, dgy);
-    let (imax, jmax) = (spec.nx as usize - 2, spec.ny as usize - 2);
-    let (mut lo, mut hi) = (a.z_agl.min(b.z_agl), a.z_agl.max(b.z_agl));
+    // Rounding in the grid coordinates of a point on the grid's edge must not
+    // make a sliver of unknown ground: a thousandth of a cell of slack.
+    let tol = F::from_f64(1e-3);
+    let (fnx, fny) = (F::from_usize(nx) + tol, F::from_usize(ny) + tol);
     let mut s0 = F::ZERO;
-    // A leg crosses at most nx + ny grid lines; the bound only guards rounding.
-    for _ in 0..(spec.nx + spec.ny) as usize + 2 {
+    for _ in 0..nx + ny + 2 {
         let s1 = tx.min(ty).min(F::ONE);
         // The cell holding this piece, from its midpoint (robust at crossings).
         let sm = (s0 + s1) * half;
         let (gxm, gym) = (gxa + dgx * sm, gya + dgy * sm);
-        if gxm >= F::ZERO && gym >= F::ZERO {
-            // Non-negative, so truncation is the floor; clamp onto the last cell.
-            let ci = (gxm.to_usize()).min(imax);
-            let cj = (gym.to_usize()).min(jmax);
-            if let Some([h00, h10, h01, h11]) = t.cell::<F>(ci, cj) {
-                let (fi, fj) = (F::from_usize(ci), F::from_usize(cj));
-                // Ground along the piece: bilinear in (u, v), both linear in s.
-                let ground = |s: F| {
-                    let u = gxa + dgx * s - fi;
-                    let v = gya + dgy * s - fj;
-                    let south = h00 + (h10 - h00) * u;
-                    south + (h01 + (h11 - h01) * u - south) * v
-                };
-                let agl = |s: F| za + (zb - za) * s - ground(s);
-                let (g0, gm, g1) = (agl(s0), agl(sm), agl(s1));
-                lo = lo.min(g0).min(g1);
-                hi = hi.max(g0).max(g1);
-                // The quadratic through g0, gm, g1 on [s0, s1]: its vertex.
-                let qa = two * (g1 + g0 - two * gm);
-                let qb = g1 - g0 - qa;
-                if qa != F::ZERO {
-                    let v = -qb / (two * qa);
-                    if v > F::ZERO && v < F::ONE {
-                        let gv = g0 - qb * qb / (two * two * qa);
-                        lo = lo.min(gv);
-                        hi = hi.max(gv);
-                    }
-                }
-            }
-        }
+        let cell = if gxm >= -tol && gym >= -tol && gxm <= fnx && gym <= fny {
+            // Truncation is the floor here (negatives give 0); a midpoint on
+            // the far edge belongs to the last cell.
+            Some((gxm.to_usize().min(nx - 1), gym.to_usize().min(ny - 1)))
+        } else {
+            None
+        };
+        piece(cell, s0, sm, s1);
         if s1 >= F::ONE {
-            break;
+            return;
         }
         if tx <= s1 {
             tx += stepx;
@@ -151,34 +124,118 @@ fn extremes_bilinear<F: Real, const T: usize>(
         }
         s0 = s1;
     }
-    (lo, hi)
 }
 
-/// Lowest and highest height above ground along the leg, sampled at least
-/// once per cell (for nearest-post terrain, which is piecewise constant).
-fn extremes_sampled<F: Real, const T: usize>(
+/// Lowest and highest height above ground along a leg, and the share of the
+/// leg over unknown ground (off the grid or touching NODATA).
+struct Extremes<F> {
+    lo: F,
+    hi: F,
+    unknown: F,
+}
+
+/// Extremes along the leg `a -> b` for bilinear terrain, exact (see the module
+/// docs). The leg is cut where it crosses grid lines; each piece lies in one
+/// cell, whose four posts are read once.
+fn extremes_bilinear<F: Real, const T: usize>(
     sc: &Scenario<'_, T>,
     a: &PathPoint<F>,
     b: &PathPoint<F>,
-    hlen: F,
-    lookup: Lookup,
-) -> (F, F) {
-    let spec = sc.terrain().spec();
-    let cell = F::from_f32(spec.dx.min(spec.dy));
-    let (mut lo, mut hi) = (a.z_agl.min(b.z_agl), a.z_agl.max(b.z_agl));
-    let steps = (hlen / cell).floor().to_usize() + 1;
-    let inv = F::ONE / F::from_usize(steps);
+) -> Extremes<F> {
+    let t = sc.terrain();
+    let spec = t.spec();
     let (za, zb) = (a.z_abs(), b.z_abs());
-    for s in 1..steps {
-        let t = F::from_usize(s) * inv;
-        if let Some(g) = sc
-            .terrain()
-            .height(lookup, a.x + (b.x - a.x) * t, a.y + (b.y - a.y) * t)
-        {
-            let agl = za + (zb - za) * t - g;
-            lo = lo.min(agl);
-            hi = hi.max(agl);
+    let two = F::from_f64(2.0);
+    let (idx, idy) = (F::ONE / F::from_f32(spec.dx), F::ONE / F::from_f32(spec.dy));
+    let ga = (
+        (a.x - F::from_f32(spec.x0)) * idx,
+        (a.y - F::from_f32(spec.y0)) * idy,
+    );
+    let gb = (
+        (b.x - F::from_f32(spec.x0)) * idx,
+        (b.y - F::from_f32(spec.y0)) * idy,
+    );
+    let d = (gb.0 - ga.0, gb.1 - ga.1);
+    let mut e = Extremes {
+        lo: a.z_agl.min(b.z_agl),
+        hi: a.z_agl.max(b.z_agl),
+        unknown: F::ZERO,
+    };
+    let cells = (spec.nx as usize - 1, spec.ny as usize - 1);
+    walk_cells(ga, d, cells, |cell, s0, sm, s1| {
+        let Some([h00, h10, h01, h11]) = cell.and_then(|(ci, cj)| t.cell::<F>(ci, cj)) else {
+            e.unknown += s1 - s0;
+            return;
+        };
+        let (ci, cj) = cell.unwrap_or_default();
+        let (fi, fj) = (F::from_usize(ci), F::from_usize(cj));
+        // Ground along the piece: bilinear in (u, v), both linear in s.
+        let ground = |s: F| {
+            let u = ga.0 + d.0 * s - fi;
+            let v = ga.1 + d.1 * s - fj;
+            let south = h00 + (h10 - h00) * u;
+            south + (h01 + (h11 - h01) * u - south) * v
+        };
+        let agl = |s: F| za + (zb - za) * s - ground(s);
+        let (g0, gm, g1) = (agl(s0), agl(sm), agl(s1));
+        e.lo = e.lo.min(g0).min(g1);
+        e.hi = e.hi.max(g0).max(g1);
+        // The quadratic through g0, gm, g1 on [s0, s1]: its vertex.
+        let qa = two * (g1 + g0 - two * gm);
+        let qb = g1 - g0 - qa;
+        if qa != F::ZERO {
+            let v = -qb / (two * qa);
+            if v > F::ZERO && v < F::ONE {
+                let gv = g0 - qb * qb / (two * two * qa);
+                e.lo = e.lo.min(gv);
+                e.hi = e.hi.max(gv);
+            }
         }
-    }
-    (lo, hi)
+    });
+    e
+}
+
+/// Extremes along the leg for nearest-post terrain, exact: the ground is
+/// constant on each post's square (grid lines shifted by half a cell), so the
+/// leg is walked square by square like the bilinear walk, and the height above
+/// ground, linear on each piece, takes its extremes at the piece's ends. Every
+/// square a leg touches is visited, corners clipped included.
+fn extremes_nearest<F: Real, const T: usize>(
+    sc: &Scenario<'_, T>,
+    a: &PathPoint<F>,
+    b: &PathPoint<F>,
+) -> Extremes<F> {
+    let t = sc.terrain();
+    let spec = t.spec();
+    let (za, zb) = (a.z_abs(), b.z_abs());
+    let half = F::from_f64(0.5);
+    let (idx, idy) = (F::ONE / F::from_f32(spec.dx), F::ONE / F::from_f32(spec.dy));
+    // Shifted so that post k's square is [k, k + 1) (MATLAB rounds halves up).
+    let ga = (
+        (a.x - F::from_f32(spec.x0)) * idx + half,
+        (a.y - F::from_f32(spec.y0)) * idy + half,
+    );
+    let gb = (
+        (b.x - F::from_f32(spec.x0)) * idx + half,
+        (b.y - F::from_f32(spec.y0)) * idy + half,
+    );
+    let d = (gb.0 - ga.0, gb.1 - ga.1);
+    let mut e = Extremes {
+        lo: a.z_agl.min(b.z_agl),
+        hi: a.z_agl.max(b.z_agl),
+        unknown: F::ZERO,
+    };
+    let posts = (spec.nx as usize, spec.ny as usize);
+    walk_cells(ga, d, posts, |cell, s0, _, s1| {
+        let Some(g) = cell.and_then(|(i, j)| t.post::<F>(i, j)) else {
+            e.unknown += s1 - s0;
+            return;
+        };
+        for s in [s0, s1] {
+            let agl = za + (zb - za) * s - g;
+            e.lo = e.lo.min(agl);
+            e.hi = e.hi.max(agl);
+        }
+    });
+    e
 }

@@ -85,9 +85,16 @@ impl<F: Real> Violations<F> {
         ]
     }
 
-    /// The total violation `V`.
+    /// The total violation `V`: the sum of the kinds, each taken as at least 0;
+    /// a NaN kind makes the total infinite (never feasible).
     pub fn total(&self) -> F {
-        self.as_array().iter().fold(F::ZERO, |a, &v| a + v)
+        self.as_array().iter().fold(F::ZERO, |a, &v| {
+            if v.is_nan() {
+                F::INFINITY
+            } else {
+                a + v.max(F::ZERO)
+            }
+        })
     }
 }
 
@@ -190,12 +197,15 @@ impl Default for Weights {
 }
 
 impl Weights {
-    /// `true` when every weight is finite and not negative.
+    /// `true` when every weight lies in `0..=1e6` and each model has a
+    /// positive weight (all-zero weights make every path cost 0).
     pub fn is_valid(&self) -> bool {
-        [self.alpha1, self.alpha2]
-            .iter()
-            .chain(self.w.iter())
-            .all(|v| v.is_finite() && *v >= 0.0)
+        let max = crate::scenario::ranges::WEIGHT_MAX;
+        let ok = |v: &f32| *v >= 0.0 && *v <= max;
+        [self.alpha1, self.alpha2].iter().all(ok)
+            && self.w.iter().all(ok)
+            && self.alpha1 + self.alpha2 > 0.0
+            && self.w.iter().sum::<f32>() > 0.0
     }
 }
 

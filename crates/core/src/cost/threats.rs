@@ -2,7 +2,11 @@
 //!
 //! Detection: for leg `i` and zone `k`, `d` is the horizontal distance from the
 //! zone's axis to the leg and `R` the zone's radius (eq. 1) at the altitude of
-//! the closest point; `T = R / d` when `d < R`, else 0. `d = 0` would make `T`
+//! the closest point; `T = R / d` when `d < R`, else 0. When that point is
+//! outside but the leg comes within the zone's full radius, the leg is tested
+//! against the whole solid ([`Threat::min_shape_on_segment`]): if it enters it
+//! anywhere, `d` and `R` are taken at its deepest point, so a leg over a
+//! rounded cap that descends into the side is a penetration too. `d = 0` would make `T`
 //! infinite: it is counted as `R / eps` and, as every penetration, as a
 //! response-time violation, so the search is steered out instead of blinded.
 //!
@@ -20,6 +24,8 @@ use crate::cost::geometry::{Legs, closest_on_segment};
 use crate::float::Real;
 use crate::path::Path;
 use crate::scenario::Scenario;
+#[cfg(doc)]
+use crate::threat::Threat;
 
 /// Detection sum and response-time outcome of one path.
 #[derive(Clone, Copy, Debug)]
@@ -64,8 +70,18 @@ pub fn assess<F: Real, const T: usize>(
         });
         for k in sc.threats() {
             let (cx, cy) = (F::from_f32(k.x), F::from_f32(k.y));
-            let (d, s) = closest_on_segment(a.x, a.y, leg.hx, leg.hy, cx, cy);
-            let r = k.radius_at(za + leg.dz * s);
+            let (mut d, s) = closest_on_segment(a.x, a.y, leg.hx, leg.hy, cx, cy);
+            let mut r = k.radius_at(za + leg.dz * s);
+            // The radius at the closest point's altitude can miss a leg that
+            // dips into a rounded cap elsewhere: within the zone's full radius,
+            // take the leg's deepest point in the solid instead.
+            if d >= r && d < F::from_f32(k.radius) && k.half_height != f32::INFINITY {
+                let (e, sm) = k.min_shape_on_segment([a.x, a.y, za], [leg.hx, leg.hy, leg.dz]);
+                if e < F::ONE {
+                    d = (a.x + leg.hx * sm - cx).hypot(a.y + leg.hy * sm - cy);
+                    r = k.radius_at(za + leg.dz * sm);
+                }
+            }
             let mut t = F::INFINITY;
             if d < r {
                 rep.detect += r / d.max(tiny);

@@ -21,8 +21,12 @@ use crate::scenario::Scenario;
 pub enum Encoding {
     /// `(x1..xn, y1..yn, z1..zn)`, z above ground (eq. 2).
     Cartesian,
-    /// `(r1..rn, psi1..psin, phi1..phin)`, SPSO's spherical legs.
+    /// `(r1..rn, psi1..psin, phi1..phin)`, SPSO's spherical legs, the azimuth
+    /// window centred on the goal's bearing.
     Spherical,
+    /// As [`Encoding::Spherical`] with SPSO's own window centre `atan2(dy, dx)`,
+    /// to reproduce its benchmark; wrong away from the diagonal.
+    SphericalSpso,
 }
 
 impl Encoding {
@@ -35,7 +39,8 @@ impl Encoding {
     pub fn bounds<F: Real, const T: usize>(self, sc: &Scenario<'_, T>, j: usize) -> (F, F) {
         match self {
             Encoding::Cartesian => cartesian::bounds(sc, j),
-            Encoding::Spherical => spherical::bounds(sc, j),
+            Encoding::Spherical => spherical::bounds(sc, j, spherical::Convention::Bearing),
+            Encoding::SphericalSpso => spherical::bounds(sc, j, spherical::Convention::Spso),
         }
     }
 
@@ -48,7 +53,7 @@ impl Encoding {
     ) {
         match self {
             Encoding::Cartesian => cartesian::decode(sc, x, path),
-            Encoding::Spherical => spherical::decode(sc, x, path),
+            Encoding::Spherical | Encoding::SphericalSpso => spherical::decode(sc, x, path),
         }
     }
 }

@@ -3,9 +3,11 @@
 //! Decoding follows SPSO's `SphericalToCart.m` exactly, quirks included, so that
 //! its benchmark can be reproduced: `x += r cos(psi) sin(phi)`,
 //! `y += r cos(psi) cos(phi)`, `z_agl += r sin(psi)`, each clamped to the search
-//! box after every leg; `phi` is centred on `atan2(dy, dx)` of the start-goal
-//! vector although it is used as an angle from the y axis (the bounds are
-//! +-45 degrees wide, so the search still covers the direction of the goal).
+//! box after every leg. `phi` is an azimuth from the +y axis, so its bounds
+//! are centred on the goal's bearing `atan2(dx, dy)`. SPSO centres them on
+//! `atan2(dy, dx)` instead, an angle from the x axis: the +-45 degree window
+//! then covers the goal only near the diagonal (due east it points north).
+//! [`Convention::Spso`] keeps that quirk for the `spso` benchmark alone.
 
 use crate::float::Real;
 use crate::path::Path;
@@ -14,9 +16,22 @@ use crate::scenario::Scenario;
 /// SPSO's angular half-range for psi and phi.
 const ANGLE_RANGE: f64 = core::f64::consts::FRAC_PI_4;
 
+/// Where the azimuth window is centred.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Convention {
+    /// On the goal's bearing from +y, `atan2(dx, dy)`.
+    Bearing,
+    /// On SPSO's `atan2(dy, dx)` (right only on the diagonal).
+    Spso,
+}
+
 /// Bounds of component `j`: `r` in `[0, 2 |goal - start| / n]`, psi in +-45
-/// degrees, phi within +-45 degrees of the start-goal direction.
-pub fn bounds<F: Real, const T: usize>(sc: &Scenario<'_, T>, j: usize) -> (F, F) {
+/// degrees, phi within +-45 degrees of the window's centre.
+pub fn bounds<F: Real, const T: usize>(
+    sc: &Scenario<'_, T>,
+    j: usize,
+    convention: Convention,
+) -> (F, F) {
     let n = sc.waypoints();
     let p = sc.params();
     let dx = F::from_f32(p.goal.x) - F::from_f32(p.start.x);
@@ -30,7 +45,10 @@ pub fn bounds<F: Real, const T: usize>(sc: &Scenario<'_, T>, j: usize) -> (F, F)
         ),
         1 => (-range, range),
         _ => {
-            let phi0 = dy.atan2(dx);
+            let phi0 = match convention {
+                Convention::Bearing => dx.atan2(dy),
+                Convention::Spso => dy.atan2(dx),
+            };
             (phi0 - range, phi0 + range)
         }
     }
