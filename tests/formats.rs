@@ -139,10 +139,14 @@ fn example_scenario_builds_plans_and_exports_to_every_format() {
     assert_eq!(v["fileType"], "Plan");
     assert_eq!(v["mission"]["version"], 2);
     let items = v["mission"]["items"].as_array().unwrap();
-    assert_eq!(items.len(), 11);
-    assert!(items.iter().all(|i| i["command"] == 16
-        && i["frame"] == 10
+    // Takeoff to the start's height, the 10 free waypoints and the goal, land.
+    assert_eq!(items.len(), 13);
+    assert_eq!(items[0]["command"], 22);
+    assert_eq!(items[12]["command"], 21);
+    assert!(items.iter().all(|i| i["frame"] == 10
+        && i["AltitudeMode"] == 4
         && i["params"].as_array().unwrap().len() == 7));
+    assert!(items[1..12].iter().all(|i| i["command"] == 16));
     assert_eq!(
         v["mission"]["plannedHomePosition"]
             .as_array()

@@ -68,6 +68,18 @@ pub struct PlanRecord {
     /// World to CRS, so the plan can be given in latitude/longitude.
     #[serde(default)]
     pub georef: Option<scarab_core::geo::Georef>,
+    /// How to load the scenario again: a built-in name or the file's absolute
+    /// path (what `scarab eval` uses when no `--scenario` is given).
+    #[serde(default)]
+    pub scenario_source: Option<String>,
+    /// CRC-32C of the scenario's blob, so that `scarab eval` can tell when a
+    /// `--scenario` is not the one the plan was made on.
+    #[serde(default)]
+    pub scenario_crc: Option<u32>,
+    /// The grid's horizontal extent `[x_lo, x_hi, y_lo, y_hi]` (world units);
+    /// the exporters refuse points outside it.
+    #[serde(default)]
+    pub extent: Option<[f64; 4]>,
     /// Wall time of the run, milliseconds.
     pub elapsed_ms: f64,
 }
@@ -121,6 +133,9 @@ impl PlanRecord {
             pareto: Vec::new(),
             threats: Vec::new(),
             georef: None,
+            scenario_source: None,
+            scenario_crc: None,
+            extent: None,
             elapsed_ms: 0.0,
         }
     }

@@ -263,7 +263,9 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
         "paper" => CostKind::Paper,
         "paper-normalization" => CostKind::PaperNormalization,
         "weighted" => CostKind::Weighted,
-        "spso" => CostKind::Spso,
+        "spso" => bail!(
+            "{name}: cost 'spso' is SPSO's benchmark cost, offered only on the built-in spso scenario (it does not check clearance along legs, the ceiling or the turn limits)"
+        ),
         other => bail!("{name}: unknown cost model '{other}'"),
     };
     let encoding = match f.encoding.as_deref().unwrap_or("spherical") {
@@ -285,7 +287,9 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
         ],
     };
     if !weights.is_valid() {
-        bail!("{name}: weights must be finite and not negative");
+        bail!(
+            "{name}: weights: each must be in 0..=1e6, with alpha1 + alpha2 > 0 and w1 + .. + w4 > 0"
+        );
     }
     let o = OwnedScenario {
         name: f.name.unwrap_or_else(|| {

@@ -67,6 +67,38 @@ impl OwnedScenario {
             .map_err(|e| anyhow::anyhow!("scenario {}: {e}", self.name))
     }
 
+    /// Writes what a plan record must say of its scenario: the name, where it
+    /// came from (`source`, when it can be loaded again), its blob's CRC, the
+    /// grid's extent, the zones and the georeferencing.
+    pub fn stamp(&self, r: &mut crate::record::PlanRecord, source: Option<&str>) -> Result<()> {
+        r.scenario = self.name.clone();
+        r.scenario_source = source.map(source_of);
+        r.scenario_crc = Some(self.crc()?);
+        let t = Terrain::new(self.spec, &self.posts)?;
+        r.extent = Some([
+            self.spec.x0 as f64,
+            t.x_max() as f64,
+            self.spec.y0 as f64,
+            t.y_max() as f64,
+        ]);
+        r.threats = self
+            .threats
+            .iter()
+            .map(|t| [t.x as f64, t.y as f64, t.radius as f64])
+            .collect();
+        r.georef = self.georef;
+        Ok(())
+    }
+
+    /// CRC-32C of the scenario's blob: equal for the same terrain, zones,
+    /// limits and settings.
+    pub fn crc(&self) -> Result<u32> {
+        let b = self.to_blob()?;
+        Ok(u32::from_le_bytes(
+            b[b.len() - blob::CRC_LEN..].try_into().unwrap_or([0; 4]),
+        ))
+    }
+
     /// `true` when world y grows northward (the screen's top is the largest y).
     pub fn y_north(&self) -> bool {
         self.georef.is_none_or(|g| g.ny > 0.0)
@@ -192,6 +224,17 @@ impl OwnedScenario {
             ),
         }
     }
+}
+
+/// A scenario argument as it can be loaded from anywhere: a built-in name
+/// stays a name, a file becomes its absolute path.
+pub fn source_of(arg: &str) -> String {
+    if presets::NAMES.contains(&arg) {
+        return arg.to_string();
+    }
+    std::fs::canonicalize(arg)
+        .map(|p| p.display().to_string())
+        .unwrap_or_else(|_| arg.to_string())
 }
 
 /// Cuts `region` out of `dem`, resampling bilinearly, and quantizes it.

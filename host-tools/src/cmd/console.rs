@@ -262,16 +262,12 @@ impl Console {
                     .collect();
                 let sc = o.scenario()?;
                 let mut r = crate::cmd::eval::evaluate::<f32>(&sc, o.cost, &o.weights, &wps);
-                r.scenario = o.name.clone();
+                // The board's scenario was edited (zones, start, goal) after
+                // upload: no source to reload, but its CRC and zones are kept.
+                o.stamp(&mut r, None)?;
                 r.algorithm = "firmware".into();
                 r.evaluations = p.evaluations as u64;
                 r.iterations = p.iterations;
-                r.georef = o.georef;
-                r.threats = o
-                    .threats
-                    .iter()
-                    .map(|t| [t.x as f64, t.y as f64, t.radius as f64])
-                    .collect();
                 std::fs::write(file, serde_json::to_string_pretty(&r)?)
                     .with_context(|| format!("cannot write {file}"))?;
                 writeln!(out, "wrote {file}")?;

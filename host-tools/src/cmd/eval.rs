@@ -27,9 +27,10 @@ pub enum Precision {
 /// Options of `scarab eval`.
 #[derive(Args, Debug)]
 pub struct EvalArgs {
-    /// Built-in scenario (spso, paper, field).
-    #[arg(long, default_value = "field")]
-    pub scenario: String,
+    /// Scenario: a built-in name, a .toml file or a blob. Default: the one the
+    /// plan record names (a plan made on another scenario is refused).
+    #[arg(long)]
+    pub scenario: Option<String>,
     /// JSON file with `"waypoints": [[x, y, z_above_ground], ...]` (a plan.json
     /// works too), or `{"x": [..], "y": [..], "z_rel": [..]}`.
     #[arg(long)]
@@ -124,17 +125,51 @@ fn sc_encoding() -> scarab_core::encoding::Encoding {
     scarab_core::encoding::Encoding::Cartesian
 }
 
+/// What a plan record says of its scenario: `(source, crc)`, when it says it.
+fn recorded_scenario(file: &std::path::Path) -> (Option<String>, Option<u32>) {
+    let v: Option<Value> = fs::read_to_string(file)
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok());
+    let source = v
+        .as_ref()
+        .and_then(|v| v.get("scenario_source")?.as_str().map(String::from));
+    let crc = v
+        .as_ref()
+        .and_then(|v| v.get("scenario_crc")?.as_u64())
+        .and_then(|c| u32::try_from(c).ok());
+    (source, crc)
+}
+
 /// Runs `scarab eval`.
 pub fn run(a: EvalArgs) -> Result<()> {
-    let owned = load_scenario(&a.scenario)?;
+    let (source, crc) = recorded_scenario(&a.path);
+    let name = match (&a.scenario, &source) {
+        (Some(s), _) => s.clone(),
+        (None, Some(s)) => s.clone(),
+        (None, None) => bail!(
+            "{}: the file does not name its scenario; give --scenario",
+            a.path.display()
+        ),
+    };
+    let owned = load_scenario(&name)?;
+    if let Some(want) = crc
+        && owned.crc()? != want
+    {
+        bail!(
+            "{}: the plan was made on another scenario ({}); evaluating it on '{name}' would score a different problem",
+            a.path.display(),
+            source.as_deref().unwrap_or("unknown")
+        );
+    }
     let sc = owned.scenario()?;
     let wps = read_waypoints(&a.path)?;
     let kind: CostKind = a.cost.map(Into::into).unwrap_or(owned.cost);
+    super::check_cost(&owned, kind)?;
     let mut r = match a.precision {
         Precision::F32 => evaluate::<f32>(&sc, kind, &owned.weights, &wps),
         Precision::F64 => evaluate::<f64>(&sc, kind, &owned.weights, &wps),
     };
-    r.scenario = owned.name.clone();
+    owned.stamp(&mut r, Some(&name))?;
     r.cost_model = cost_name(kind).into();
     r.encoding = "waypoints".into();
     if a.json {

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 
-use crate::export::{self, AltMode};
+use crate::export::{self, AltMode, Autopilot, End, MissionOptions, Vehicle};
 use crate::record::PlanRecord;
 
 /// `--format` values.
@@ -31,9 +31,23 @@ pub struct ExportArgs {
     /// Output format.
     #[arg(long, value_enum)]
     pub format: Format,
-    /// Altitude reference for the flight controller.
+    /// Altitude reference: relative (to home, the ground at the start), amsl,
+    /// or terrain (MAV_FRAME_GLOBAL_TERRAIN_ALT, QGC's TerrainFrame).
     #[arg(long, value_enum, default_value = "relative")]
     pub alt_mode: AltMode,
+    /// Flight stack the mission is for.
+    #[arg(long, value_enum, default_value = "ardupilot")]
+    pub autopilot: Autopilot,
+    /// Airframe.
+    #[arg(long, value_enum, default_value = "multirotor")]
+    pub vehicle: Vehicle,
+    /// After the goal: land there, return to launch (an unplanned straight
+    /// line at the autopilot's RTL altitude), or hold.
+    #[arg(long, value_enum, default_value = "land")]
+    pub end: End,
+    /// Export even a plan that is infeasible or has non-finite or off-map points.
+    #[arg(long)]
+    pub force: bool,
     /// Output file (default: next to the plan, with the format's extension).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -45,11 +59,33 @@ pub fn run(a: ExportArgs) -> Result<()> {
     let text = fs::read_to_string(&a.plan).with_context(|| format!("cannot read {name}"))?;
     let r: PlanRecord =
         serde_json::from_str(&text).with_context(|| format!("{name}: not a Scarab plan record"))?;
+    let o = MissionOptions {
+        alt_mode: a.alt_mode,
+        autopilot: a.autopilot,
+        vehicle: a.vehicle,
+        end: a.end,
+        force: a.force,
+    };
+    if let Some(why) = export::unsafe_reason(&r)
+        && a.force
+    {
+        eprintln!("warning: exporting a plan that is not safe to fly: {why}");
+    }
+    if a.alt_mode == AltMode::Terrain {
+        eprintln!(
+            "note: in the terrain frame the autopilot follows its own terrain data between waypoints; Scarab checked the straight lines between them"
+        );
+    }
+    if a.end == End::Rtl {
+        eprintln!(
+            "note: RTL flies back in a straight line at the autopilot's RTL altitude; that leg is not planned or checked by Scarab"
+        );
+    }
     let (body, ext) = match a.format {
-        Format::QgcPlan => (export::qgc_plan(&r, a.alt_mode), "plan"),
-        Format::Wpl => (export::wpl(&r, a.alt_mode), "waypoints"),
-        Format::Geojson => (export::geojson(&r), "geojson"),
-        Format::Csv => (export::csv(&r), "csv"),
+        Format::QgcPlan => (export::qgc_plan(&r, o), "plan"),
+        Format::Wpl => (export::wpl(&r, o), "waypoints"),
+        Format::Geojson => (export::geojson(&r, o), "geojson"),
+        Format::Csv => (export::csv(&r, o), "csv"),
     };
     let body = body.with_context(|| format!("{name}: cannot export"))?;
     let out = a.out.unwrap_or_else(|| a.plan.with_extension(ext));

@@ -80,6 +80,19 @@ pub fn encoding_name(e: Encoding) -> &'static str {
     }
 }
 
+/// Refuses SPSO's cost on any scenario but SPSO's own: it checks waypoints
+/// only (no clearance along legs, no ceiling, no turn or climb limit), so on
+/// another scenario it would call a plan FEASIBLE that breaks them.
+pub fn check_cost(owned: &OwnedScenario, kind: CostKind) -> Result<()> {
+    if kind == CostKind::Spso && owned.cost != CostKind::Spso {
+        bail!(
+            "--cost spso is SPSO's benchmark cost and is only offered on the spso scenario: it does not check clearance along legs, the ceiling or the turn and climb limits of '{}'",
+            owned.name
+        );
+    }
+    Ok(())
+}
+
 /// A built-in scenario by name, a scenario file (`.toml`) or a blob.
 pub fn load_scenario(name: &str) -> Result<OwnedScenario> {
     if scarab_core::presets::NAMES.contains(&name) {

@@ -75,6 +75,7 @@ pub fn plan(owned: &OwnedScenario, a: &PlanArgs, show_progress: bool) -> Result<
     let sc = owned.scenario()?;
     let encoding: Encoding = a.encoding.map(Into::into).unwrap_or(owned.encoding);
     let kind: CostKind = a.cost.map(Into::into).unwrap_or(owned.cost);
+    super::check_cost(owned, kind)?;
     let algo =
         AlgoSpec::parse(&a.algo, &a.without)?.with_overrides(DboOverrides::parse(&a.params)?)?;
     let cost = AnyCost::<f32>::with_weights(kind, &sc, a.pop, &owned.weights);
@@ -112,7 +113,7 @@ pub fn plan(owned: &OwnedScenario, a: &PlanArgs, show_progress: bool) -> Result<
     bar.finish_and_clear();
     let (path, eval) = problem.inspect(out.x());
     let mut r = PlanRecord::from_evaluation(&path, &eval, names);
-    r.scenario = owned.name.clone();
+    owned.stamp(&mut r, Some(&a.scenario))?;
     r.algorithm = algo.label.to_string();
     r.encoding = encoding_name(encoding).into();
     r.cost_model = cost_name(kind).into();
@@ -127,12 +128,6 @@ pub fn plan(owned: &OwnedScenario, a: &PlanArgs, show_progress: bool) -> Result<
         .map(|p| [p[0] as f64, p[1] as f64])
         .collect();
     r.elapsed_ms = elapsed.as_secs_f64() * 1e3;
-    r.threats = owned
-        .threats
-        .iter()
-        .map(|t| [t.x as f64, t.y as f64, t.radius as f64])
-        .collect();
-    r.georef = owned.georef;
     Ok(Planned { record: r, curve })
 }
 

@@ -1,7 +1,13 @@
 //! Mission files for flight controllers and GIS tools, from a plan record.
 //!
-//! Every format is written from the same list of [`MissionPoint`]s (latitude,
-//! longitude and the three altitudes), so the formats cannot disagree.
+//! Every format is written from the same [`Mission`]: the path's points in
+//! latitude/longitude with their three altitudes, the home position (the
+//! ground under the start, where the vehicle arms), and the mission's
+//! beginning and end. An autopilot flies relative altitudes above its home,
+//! which is the ground at the start: so a waypoint's relative altitude is its
+//! altitude above sea level minus that ground, and the mission starts with a
+//! takeoff to the start's height above ground. Plans that are not safe to fly
+//! (infeasible, non-finite or off the map) are refused unless forced.
 
 use anyhow::{Result, bail};
 use serde_json::json;
@@ -12,11 +18,13 @@ use crate::record::PlanRecord;
 /// How altitudes are given to the flight controller.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum AltMode {
-    /// Above the home (start) position: MAV_FRAME_GLOBAL_RELATIVE_ALT (3).
+    /// Above the home position (the ground at the start): MAV_FRAME_GLOBAL_RELATIVE_ALT (3).
     Relative,
     /// Above mean sea level: MAV_FRAME_GLOBAL (0).
     Amsl,
-    /// Above the terrain: MAV_FRAME_GLOBAL_TERRAIN_ALT (10).
+    /// Above the terrain under each waypoint: MAV_FRAME_GLOBAL_TERRAIN_ALT (10).
+    /// The autopilot then follows its own terrain data between waypoints, so
+    /// the altitude between them is not the planned straight line.
     Terrain,
 }
 
@@ -27,6 +35,95 @@ impl AltMode {
             AltMode::Relative => 3,
             AltMode::Amsl => 0,
             AltMode::Terrain => 10,
+        }
+    }
+
+    /// QGroundControl's `AltMode` (QGroundControlQmlGlobal.h: Mixed 0,
+    /// Relative 1, Absolute 2, CalcAboveTerrain 3, TerrainFrame 4). The terrain
+    /// frame is TerrainFrame: CalcAboveTerrain would make QGC turn the heights
+    /// into AMSL from its own terrain tiles.
+    pub fn qgc(self) -> u8 {
+        match self {
+            AltMode::Relative => 1,
+            AltMode::Amsl => 2,
+            AltMode::Terrain => 4,
+        }
+    }
+}
+
+/// The flight stack the mission is for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Autopilot {
+    /// ArduPilot (MAV_AUTOPILOT_ARDUPILOTMEGA, 3).
+    Ardupilot,
+    /// PX4 (MAV_AUTOPILOT_PX4, 12).
+    Px4,
+}
+
+impl Autopilot {
+    /// The MAV_AUTOPILOT number QGC's `firmwareType` takes.
+    pub fn mav_autopilot(self) -> u8 {
+        match self {
+            Autopilot::Ardupilot => 3,
+            Autopilot::Px4 => 12,
+        }
+    }
+}
+
+/// The airframe.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Vehicle {
+    /// A multirotor (MAV_TYPE_QUADROTOR, 2): vertical takeoff and landing.
+    Multirotor,
+    /// A fixed-wing aircraft (MAV_TYPE_FIXED_WING, 1).
+    FixedWing,
+}
+
+impl Vehicle {
+    /// The MAV_TYPE number.
+    pub fn mav_type(self) -> u8 {
+        match self {
+            Vehicle::Multirotor => 2,
+            Vehicle::FixedWing => 1,
+        }
+    }
+}
+
+/// What the mission does after the goal.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum End {
+    /// Land at the goal (MAV_CMD_NAV_LAND, 21).
+    Land,
+    /// Return to launch (MAV_CMD_NAV_RETURN_TO_LAUNCH, 20): the way back is
+    /// the autopilot's straight line at its RTL altitude, not planned here.
+    Rtl,
+    /// Nothing: the vehicle holds at the goal.
+    None,
+}
+
+/// How to write a mission.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MissionOptions {
+    /// Altitude frame.
+    pub alt_mode: AltMode,
+    /// Flight stack.
+    pub autopilot: Autopilot,
+    /// Airframe.
+    pub vehicle: Vehicle,
+    /// After the goal.
+    pub end: End,
+    /// Export even a plan that is not safe to fly.
+    pub force: bool,
+}
+
+impl Default for MissionOptions {
+    fn default() -> Self {
+        MissionOptions {
+            alt_mode: AltMode::Relative,
+            autopilot: Autopilot::Ardupilot,
+            vehicle: Vehicle::Multirotor,
+            end: End::Land,
+            force: false,
         }
     }
 }
@@ -42,7 +139,7 @@ pub struct MissionPoint {
     pub amsl: f64,
     /// Height above ground, metres.
     pub agl: f64,
-    /// Altitude relative to home (the start point), metres.
+    /// Altitude above the home position (the ground at the start), metres.
     pub relative: f64,
 }
 
@@ -57,15 +154,92 @@ impl MissionPoint {
     }
 }
 
-/// The mission points of `r` (start and goal included), home = the start.
-pub fn points(r: &PlanRecord) -> Result<Vec<MissionPoint>> {
+/// MAVLink command numbers the missions use.
+mod cmd {
+    pub const WAYPOINT: u16 = 16;
+    pub const RTL: u16 = 20;
+    pub const LAND: u16 = 21;
+    pub const TAKEOFF: u16 = 22;
+}
+
+/// One mission item: a command at a point (or none) and its altitude.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Item {
+    /// MAV_CMD.
+    pub command: u16,
+    /// MAV_FRAME (2, MAV_FRAME_MISSION, for commands without a position).
+    pub frame: u8,
+    /// Latitude, longitude and altitude in `frame` (zeros without a position).
+    pub lat: f64,
+    /// Longitude.
+    pub lon: f64,
+    /// Altitude in the item's frame.
+    pub alt: f64,
+}
+
+/// A plan as the autopilot will fly it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mission {
+    /// Where the vehicle arms: the start's position at its ground height (AMSL).
+    pub home: MissionPoint,
+    /// The path's points, start first.
+    pub points: Vec<MissionPoint>,
+    /// The items after home: takeoff, the waypoints, the end.
+    pub items: Vec<Item>,
+    /// How it was written.
+    pub options: MissionOptions,
+}
+
+/// Why `r` is not safe to fly as exported, if it is not.
+pub fn unsafe_reason(r: &PlanRecord) -> Option<String> {
+    if r.path.len() < 2 {
+        return Some(format!(
+            "the plan has {} points; a mission needs a start and a goal",
+            r.path.len()
+        ));
+    }
+    if !r.feasible {
+        let kinds: Vec<String> = r
+            .violations
+            .iter()
+            .map(|(k, v)| format!("{k} {v:.4}"))
+            .collect();
+        return Some(format!("the plan is INFEASIBLE ({})", kinds.join(", ")));
+    }
+    for (i, p) in r.path.iter().enumerate() {
+        if ![p.x, p.y, p.z_agl, p.ground, p.z_abs]
+            .iter()
+            .all(|v| v.is_finite())
+        {
+            return Some(format!("point {i} has a non-finite coordinate"));
+        }
+        if let Some([x0, x1, y0, y1]) = r.extent
+            && !(p.x >= x0 && p.x <= x1 && p.y >= y0 && p.y <= y1)
+        {
+            return Some(format!("point {i} ({:.1}, {:.1}) is off the map", p.x, p.y));
+        }
+    }
+    None
+}
+
+/// The mission of `r` under `o`.
+pub fn mission(r: &PlanRecord, o: MissionOptions) -> Result<Mission> {
+    if let Some(why) = unsafe_reason(r) {
+        if !o.force {
+            bail!("refusing to export: {why} (--force exports it anyway)");
+        }
+        if r.path.len() < 2 {
+            bail!("cannot export: {why}");
+        }
+    }
     let Some(g) = &r.georef else {
         bail!(
             "the plan has no georeferencing (its scenario has no CRS); it cannot be given in latitude/longitude"
         );
     };
-    let home = r.path.first().map(|p| p.z_abs).unwrap_or(0.0);
-    r.path
+    let home_ground = r.path[0].ground;
+    let points = r
+        .path
         .iter()
         .map(|p| {
             let (lat, lon) = world_to_latlon(g, p.x, p.y)?;
@@ -74,10 +248,124 @@ pub fn points(r: &PlanRecord) -> Result<Vec<MissionPoint>> {
                 lon,
                 amsl: p.z_abs,
                 agl: p.z_agl,
-                relative: p.z_abs - home,
+                relative: p.z_abs - home_ground,
             })
         })
-        .collect()
+        .collect::<Result<Vec<_>>>()?;
+    let start = points[0];
+    let home = MissionPoint {
+        amsl: home_ground,
+        agl: 0.0,
+        relative: 0.0,
+        ..start
+    };
+    let frame = o.alt_mode.frame();
+    let at = |command, p: &MissionPoint| Item {
+        command,
+        frame,
+        lat: p.lat,
+        lon: p.lon,
+        alt: p.alt(o.alt_mode),
+    };
+    let mut items = vec![at(cmd::TAKEOFF, &start)];
+    items.extend(points[1..].iter().map(|p| at(cmd::WAYPOINT, p)));
+    let goal = points[points.len() - 1];
+    match o.end {
+        End::Land => items.push(Item {
+            alt: 0.0,
+            ..at(cmd::LAND, &goal)
+        }),
+        End::Rtl => items.push(Item {
+            command: cmd::RTL,
+            frame: 2,
+            lat: 0.0,
+            lon: 0.0,
+            alt: 0.0,
+        }),
+        End::None => {}
+    }
+    Ok(Mission {
+        home,
+        points,
+        items,
+        options: o,
+    })
+}
+
+/// QGroundControl `.plan` (JSON, mission version 2).
+pub fn qgc_plan(r: &PlanRecord, o: MissionOptions) -> Result<String> {
+    let m = mission(r, o)?;
+    let items: Vec<_> = m
+        .items
+        .iter()
+        .enumerate()
+        .map(|(i, it)| {
+            let positioned = it.frame != 2;
+            let mut v = json!({
+                "type": "SimpleItem",
+                "command": it.command,
+                "frame": it.frame,
+                "params": if positioned {
+                    json!([0, 0, 0, null, it.lat, it.lon, it.alt])
+                } else {
+                    json!([0, 0, 0, 0, 0, 0, 0])
+                },
+                "autoContinue": true,
+                "doJumpId": i + 1,
+            });
+            if positioned {
+                v["Altitude"] = json!(it.alt);
+                v["AltitudeMode"] = json!(o.alt_mode.qgc());
+                v["AMSLAltAboveTerrain"] = json!(null);
+            }
+            v
+        })
+        .collect();
+    let fence: Vec<_> = circles(r)?
+        .iter()
+        .map(|(la, lo, rad)| json!({"circle": {"center": [la, lo], "radius": rad}, "inclusion": false, "version": 1}))
+        .collect();
+    let doc = json!({
+        "fileType": "Plan",
+        "version": 1,
+        "groundStation": "Scarab",
+        "mission": {
+            "version": 2,
+            "firmwareType": o.autopilot.mav_autopilot(),
+            "vehicleType": o.vehicle.mav_type(),
+            "cruiseSpeed": 15,
+            "hoverSpeed": 5,
+            "globalPlanAltitudeMode": o.alt_mode.qgc(),
+            "plannedHomePosition": [m.home.lat, m.home.lon, m.home.amsl],
+            "items": items,
+        },
+        "geoFence": {"version": 2, "circles": fence, "polygons": []},
+        "rallyPoints": {"version": 2, "points": []},
+    });
+    Ok(serde_json::to_string_pretty(&doc)?)
+}
+
+/// QGC WPL 110 text (Mission Planner): line 0 is home (AMSL, the ground at
+/// the start), then one item a line.
+pub fn wpl(r: &PlanRecord, o: MissionOptions) -> Result<String> {
+    let m = mission(r, o)?;
+    let mut s = String::from("QGC WPL 110\n");
+    s.push_str(&format!(
+        "0\t1\t0\t16\t0\t0\t0\t0\t{:.9}\t{:.9}\t{:.3}\t1\n",
+        m.home.lat, m.home.lon, m.home.amsl
+    ));
+    for (i, it) in m.items.iter().enumerate() {
+        s.push_str(&format!(
+            "{}\t0\t{}\t{}\t0\t0\t0\t0\t{:.9}\t{:.9}\t{:.3}\t1\n",
+            i + 1,
+            it.frame,
+            it.command,
+            it.lat,
+            it.lon,
+            it.alt
+        ));
+    }
+    Ok(s)
 }
 
 /// Threat circles as `(lat, lon, radius)`.
@@ -95,77 +383,13 @@ pub fn circles(r: &PlanRecord) -> Result<Vec<(f64, f64, f64)>> {
         .collect()
 }
 
-/// QGroundControl `.plan` (JSON, mission version 2).
-pub fn qgc_plan(r: &PlanRecord, mode: AltMode) -> Result<String> {
-    let pts = points(r)?;
-    let home = pts[0];
-    let items: Vec<_> = pts[1..]
-        .iter()
-        .enumerate()
-        .map(|(i, p)| {
-            json!({
-                "type": "SimpleItem",
-                "command": 16,
-                "frame": mode.frame(),
-                "params": [0, 0, 0, null, p.lat, p.lon, p.alt(mode)],
-                "autoContinue": true,
-                "doJumpId": i + 1,
-                "Altitude": p.alt(mode),
-                "AltitudeMode": match mode { AltMode::Relative => 1, AltMode::Amsl => 2, AltMode::Terrain => 3 },
-                "AMSLAltAboveTerrain": null,
-            })
-        })
-        .collect();
-    let fence: Vec<_> = circles(r)?
-        .iter()
-        .map(|(la, lo, rad)| json!({"circle": {"center": [la, lo], "radius": rad}, "inclusion": false, "version": 1}))
-        .collect();
-    let doc = json!({
-        "fileType": "Plan",
-        "version": 1,
-        "groundStation": "Scarab",
-        "mission": {
-            "version": 2,
-            "firmwareType": 12,
-            "vehicleType": 2,
-            "cruiseSpeed": 15,
-            "hoverSpeed": 5,
-            "globalPlanAltitudeMode": match mode { AltMode::Relative => 1, AltMode::Amsl => 2, AltMode::Terrain => 3 },
-            "plannedHomePosition": [home.lat, home.lon, home.amsl],
-            "items": items,
-        },
-        "geoFence": {"version": 2, "circles": fence, "polygons": []},
-        "rallyPoints": {"version": 2, "points": []},
-    });
-    Ok(serde_json::to_string_pretty(&doc)?)
-}
-
-/// QGC WPL 110 text (Mission Planner): line 0 is home, then one waypoint a line.
-pub fn wpl(r: &PlanRecord, mode: AltMode) -> Result<String> {
-    let pts = points(r)?;
-    let mut s = String::from("QGC WPL 110\n");
-    s.push_str(&format!(
-        "0\t1\t0\t16\t0\t0\t0\t0\t{:.9}\t{:.9}\t{:.3}\t1\n",
-        pts[0].lat, pts[0].lon, pts[0].amsl
-    ));
-    for (i, p) in pts[1..].iter().enumerate() {
-        s.push_str(&format!(
-            "{}\t0\t{}\t16\t0\t0\t0\t0\t{:.9}\t{:.9}\t{:.3}\t1\n",
-            i + 1,
-            mode.frame(),
-            p.lat,
-            p.lon,
-            p.alt(mode)
-        ));
-    }
-    Ok(s)
-}
-
 /// GeoJSON: the path as a LineString `[lon, lat, amsl]`, start and goal as
 /// points, threats as 64-gon polygons.
-pub fn geojson(r: &PlanRecord) -> Result<String> {
-    let pts = points(r)?;
-    let g = r.georef.as_ref().expect("points() checked the georef");
+pub fn geojson(r: &PlanRecord, o: MissionOptions) -> Result<String> {
+    let pts = mission(r, o)?.points;
+    let Some(g) = r.georef.as_ref() else {
+        bail!("the plan has no georeferencing");
+    };
     let line: Vec<_> = pts.iter().map(|p| json!([p.lon, p.lat, p.amsl])).collect();
     let mut features = vec![json!({
         "type": "Feature",
@@ -195,8 +419,8 @@ pub fn geojson(r: &PlanRecord) -> Result<String> {
 }
 
 /// CSV: one row per point.
-pub fn csv(r: &PlanRecord) -> Result<String> {
-    let pts = points(r)?;
+pub fn csv(r: &PlanRecord, o: MissionOptions) -> Result<String> {
+    let pts = mission(r, o)?.points;
     let mut s = String::from("index,lat,lon,alt_amsl_m,alt_agl_m,alt_relative_m,x,y\n");
     for (i, (p, w)) in pts.iter().zip(&r.path).enumerate() {
         s.push_str(&format!(
@@ -259,114 +483,193 @@ mod tests {
                 n0: 8_839_500.0,
                 ny: 1.0,
             }),
+            scenario_source: None,
+            scenario_crc: None,
+            extent: Some([0.0, 1000.0, 0.0, 1000.0]),
             elapsed_ms: 0.0,
         }
     }
 
-    /// Checks read-back `(lat, lon, alt)` against the plan: 1e-7 degrees, and
-    /// back to the world frame within 2 cm.
-    fn check(r: &PlanRecord, got: &[(f64, f64, f64)], alt: impl Fn(&MissionPoint) -> f64) {
-        let want = points(r).unwrap();
-        assert_eq!(got.len(), want.len());
-        let g = r.georef.unwrap();
-        for ((la, lo, al), (w, p)) in got.iter().zip(want.iter().zip(&r.path)) {
-            assert!(
-                (la - w.lat).abs() < 1e-7 && (lo - w.lon).abs() < 1e-7,
-                "{la} {lo} vs {} {}",
-                w.lat,
-                w.lon
-            );
-            assert!((al - alt(w)).abs() < 1e-3);
-            let (x, y) = latlon_to_world(&g, *la, *lo).unwrap();
-            assert!(
-                (x - p.x).abs() < 0.02 && (y - p.y).abs() < 0.02,
-                "{x} {y} vs {} {}",
-                p.x,
-                p.y
-            );
+    fn opts(alt_mode: AltMode) -> MissionOptions {
+        MissionOptions {
+            alt_mode,
+            ..Default::default()
+        }
+    }
+
+    /// The altitude the autopilot flies at each path point, above ground:
+    /// home ground + relative, AMSL as is, terrain as is.
+    fn flown_agl(r: &PlanRecord, mode: AltMode, alt: f64, i: usize) -> f64 {
+        let p = &r.path[i];
+        match mode {
+            AltMode::Relative => r.path[0].ground + alt - p.ground,
+            AltMode::Amsl => alt - p.ground,
+            AltMode::Terrain => alt,
         }
     }
 
     #[test]
-    fn qgc_plan_round_trips() {
+    fn relative_altitudes_are_above_the_ground_at_home() {
         let r = plan();
         for mode in [AltMode::Relative, AltMode::Amsl, AltMode::Terrain] {
-            let v: serde_json::Value = serde_json::from_str(&qgc_plan(&r, mode).unwrap()).unwrap();
-            assert_eq!(v["fileType"], "Plan");
-            assert_eq!(v["mission"]["version"], 2);
-            let home = &v["mission"]["plannedHomePosition"];
-            let mut got = vec![(
-                home[0].as_f64().unwrap(),
-                home[1].as_f64().unwrap(),
-                f64::NAN,
-            )];
-            for it in v["mission"]["items"].as_array().unwrap() {
-                assert_eq!(it["type"], "SimpleItem");
-                assert_eq!(it["command"], 16);
-                assert_eq!(it["frame"], mode.frame());
-                let p = it["params"].as_array().unwrap();
-                got.push((
-                    p[4].as_f64().unwrap(),
-                    p[5].as_f64().unwrap(),
-                    p[6].as_f64().unwrap(),
-                ));
+            let m = mission(&r, opts(mode)).unwrap();
+            assert_eq!(m.home.amsl, 170.0, "home is the ground at the start");
+            // takeoff, two waypoints, land
+            let cmds: Vec<u16> = m.items.iter().map(|i| i.command).collect();
+            assert_eq!(cmds, [22, 16, 16, 21]);
+            // The takeoff climbs to the start's planned height above ground.
+            assert!((flown_agl(&r, mode, m.items[0].alt, 0) - 30.0).abs() < 1e-9);
+            for (k, it) in m.items[1..3].iter().enumerate() {
+                let i = k + 1;
+                let agl = flown_agl(&r, mode, it.alt, i);
+                assert!((agl - r.path[i].z_agl).abs() < 1e-9, "{mode:?} {i}: {agl}");
+                assert_eq!(it.frame, mode.frame());
             }
-            got[0].2 = points(&r).unwrap()[0].alt(mode);
-            check(&r, &got, |m| m.alt(mode));
-            assert_eq!(v["geoFence"]["circles"].as_array().unwrap().len(), 1);
-            assert!(
-                (v["geoFence"]["circles"][0]["circle"]["radius"]
-                    .as_f64()
-                    .unwrap()
-                    - 70.0)
-                    .abs()
-                    < 1e-9
-            );
         }
+        // The wave-1 bug: relative to the start's flying altitude flew every
+        // waypoint 30 m low. Relative to the ground at home it is exact.
+        let m = mission(&r, opts(AltMode::Relative)).unwrap();
+        assert!((m.items[1].alt - (220.0 - 170.0)).abs() < 1e-9);
     }
 
     #[test]
-    fn wpl_geojson_and_csv_round_trip() {
+    fn ends_and_autopilots() {
         let r = plan();
-        let text = wpl(&r, AltMode::Terrain).unwrap();
+        let rtl = MissionOptions {
+            end: End::Rtl,
+            ..Default::default()
+        };
+        let m = mission(&r, rtl).unwrap();
+        assert_eq!(m.items.last().map(|i| (i.command, i.frame)), Some((20, 2)));
+        let none = MissionOptions {
+            end: End::None,
+            ..Default::default()
+        };
+        assert_eq!(mission(&r, none).unwrap().items.len(), 3);
+        let px4 = MissionOptions {
+            autopilot: Autopilot::Px4,
+            alt_mode: AltMode::Terrain,
+            ..Default::default()
+        };
+        let v: serde_json::Value = serde_json::from_str(&qgc_plan(&r, px4).unwrap()).unwrap();
+        assert_eq!(v["mission"]["firmwareType"], 12);
+        assert_eq!(v["mission"]["vehicleType"], 2);
+        assert_eq!(v["mission"]["globalPlanAltitudeMode"], 4);
+        assert_eq!(v["mission"]["items"][1]["frame"], 10);
+        assert_eq!(v["mission"]["items"][1]["AltitudeMode"], 4);
+    }
+
+    #[test]
+    fn unsafe_plans_are_refused_unless_forced() {
+        let mut r = plan();
+        r.feasible = false;
+        r.violations.insert("clearance".into(), 0.3);
+        let e = wpl(&r, MissionOptions::default()).unwrap_err().to_string();
+        assert!(e.contains("INFEASIBLE") && e.contains("clearance"), "{e}");
+        let forced = MissionOptions {
+            force: true,
+            ..Default::default()
+        };
+        assert!(wpl(&r, forced).is_ok());
+        let mut r = plan();
+        r.path[1].x = f64::NAN;
+        let e = qgc_plan(&r, MissionOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("non-finite"), "{e}");
+        let mut r = plan();
+        r.path[1].y = 5000.0;
+        assert!(
+            csv(&r, MissionOptions::default())
+                .unwrap_err()
+                .to_string()
+                .contains("off the map")
+        );
+        // An empty path is refused, even forced (it used to panic).
+        let mut r = plan();
+        r.path.clear();
+        for f in [qgc_plan, wpl] {
+            assert!(f(&r, forced).is_err());
+        }
+        assert!(geojson(&r, forced).is_err());
+        assert!(csv(&r, forced).is_err());
+    }
+
+    /// Checks read-back `(lat, lon)` against the plan's points: 1e-7 degrees,
+    /// and back to the world frame within 2 cm.
+    fn check_position(r: &PlanRecord, i: usize, la: f64, lo: f64) {
+        let g = r.georef.unwrap();
+        let (x, y) = latlon_to_world(&g, la, lo).unwrap();
+        let p = &r.path[i];
+        assert!(
+            (x - p.x).abs() < 0.02 && (y - p.y).abs() < 0.02,
+            "{x} {y} vs {} {}",
+            p.x,
+            p.y
+        );
+    }
+
+    #[test]
+    fn qgc_plan_and_wpl_round_trip() {
+        let r = plan();
+        let v: serde_json::Value =
+            serde_json::from_str(&qgc_plan(&r, MissionOptions::default()).unwrap()).unwrap();
+        assert_eq!(v["fileType"], "Plan");
+        assert_eq!(v["mission"]["version"], 2);
+        let home = &v["mission"]["plannedHomePosition"];
+        check_position(&r, 0, home[0].as_f64().unwrap(), home[1].as_f64().unwrap());
+        assert_eq!(home[2].as_f64(), Some(170.0));
+        let items = v["mission"]["items"].as_array().unwrap();
+        for (i, it) in items[..3].iter().enumerate() {
+            let p = it["params"].as_array().unwrap();
+            check_position(&r, i, p[4].as_f64().unwrap(), p[5].as_f64().unwrap());
+        }
+        assert!(
+            (v["geoFence"]["circles"][0]["circle"]["radius"]
+                .as_f64()
+                .unwrap()
+                - 70.0)
+                .abs()
+                < 1e-9
+        );
+        let text = wpl(&r, opts(AltMode::Terrain)).unwrap();
         let mut lines = text.lines();
         assert_eq!(lines.next(), Some("QGC WPL 110"));
-        let got: Vec<(f64, f64, f64)> = lines
-            .map(|l| {
-                let f: Vec<f64> = l.split('\t').map(|x| x.parse().unwrap()).collect();
-                assert_eq!(f.len(), 12);
-                (f[8], f[9], f[10])
-            })
+        let rows: Vec<Vec<f64>> = lines
+            .map(|l| l.split('\t').map(|x| x.parse().unwrap()).collect())
             .collect();
-        let mut w = got.clone();
-        w[0].2 = points(&r).unwrap()[0].agl; // home carries AMSL
-        check(&r, &w, |m| m.agl);
-        let v: serde_json::Value = serde_json::from_str(&geojson(&r).unwrap()).unwrap();
+        assert_eq!(rows.len(), 5);
+        assert!(rows.iter().all(|f| f.len() == 12));
+        assert_eq!(rows[0][10], 170.0);
+        for i in 0..3 {
+            check_position(&r, i, rows[i + 1][8], rows[i + 1][9]);
+        }
+        assert_eq!(rows[2][10], 40.0);
+    }
+
+    #[test]
+    fn geojson_and_csv_carry_the_points() {
+        let r = plan();
+        let v: serde_json::Value =
+            serde_json::from_str(&geojson(&r, MissionOptions::default()).unwrap()).unwrap();
         let line = v["features"][0]["geometry"]["coordinates"]
             .as_array()
             .unwrap();
-        let got: Vec<(f64, f64, f64)> = line
-            .iter()
-            .map(|c| {
-                (
-                    c[1].as_f64().unwrap(),
-                    c[0].as_f64().unwrap(),
-                    c[2].as_f64().unwrap(),
-                )
-            })
-            .collect();
-        check(&r, &got, |m| m.amsl);
+        for (i, c) in line.iter().enumerate() {
+            check_position(&r, i, c[1].as_f64().unwrap(), c[0].as_f64().unwrap());
+            assert_eq!(c[2].as_f64(), Some(r.path[i].z_abs));
+        }
         assert_eq!(v["features"][3]["geometry"]["type"], "Polygon");
-        let got: Vec<(f64, f64, f64)> = csv(&r)
+        for (i, l) in csv(&r, MissionOptions::default())
             .unwrap()
             .lines()
             .skip(1)
-            .map(|l| {
-                let f: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
-                (f[1], f[2], f[3])
-            })
-            .collect();
-        check(&r, &got, |m| m.amsl);
+            .enumerate()
+        {
+            let f: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            check_position(&r, i, f[1], f[2]);
+            assert_eq!(f[5], r.path[i].z_abs - 170.0);
+        }
     }
 
     #[test]
@@ -374,7 +677,7 @@ mod tests {
         let mut r = plan();
         r.georef = None;
         assert!(
-            qgc_plan(&r, AltMode::Relative)
+            qgc_plan(&r, MissionOptions::default())
                 .unwrap_err()
                 .to_string()
                 .contains("no georeferencing")
