@@ -62,7 +62,8 @@ fn dem_import_reports_the_christmas_terrain() {
         "5.00 x 5.00 m cells",
         "elevation 48.92..296.04 m",
         "UTM zone 48 south",
-        "error bound 0.0018",
+        "heights rounded up by 0..=0.0038",
+        "surface at most 0.004 m above the source",
     ] {
         assert!(s.contains(want), "missing '{want}' in:\n{s}");
     }
@@ -193,8 +194,20 @@ fn bad_dem_files_get_clear_errors() {
         s.contains("3 x 3 posts") && s.contains("elevation 1.00..9.00 m"),
         "{s}"
     );
-    let f = write(&d, "hole.asc", asc_ok.replace("5 6", "-9999 6").as_bytes());
-    assert!(ok(&scarab(&["dem", "import", &f])).contains("filled 1 holes"));
+    // Holes stay unknown unless filling is asked for, and either way it is said:
+    // a corner hole makes its cell's four posts unknown.
+    let asc4 = "ncols 4\nnrows 4\nxllcorner 0\nyllcorner 0\ncellsize 10\nNODATA_value -9999\n-9999 2 3 4\n5 6 7 8\n9 10 11 12\n13 14 15 16\n";
+    let f = write(&d, "hole.asc", asc4.as_bytes());
+    let s = ok(&scarab(&["dem", "import", &f]));
+    assert!(s.contains("4 posts unknown (NODATA, 25.0 %"), "{s}");
+    assert!(ok(&scarab(&["dem", "import", &f, "--fill-holes"])).contains("filled 1 holes"));
+    // A hole in the middle of a 3 x 3 grid leaves no known cell at all.
+    let f = write(&d, "hole3.asc", asc_ok.replace("5 6", "-9999 6").as_bytes());
+    fails_with(
+        &scarab(&["dem", "import", &f]),
+        "hole3.asc",
+        "every post in the window is NODATA",
+    );
     let cases: Vec<(String, &str)> = vec![
         (
             write(&d, "trunc.asc", &asc_ok.as_bytes()[..asc_ok.len() - 4]),

@@ -76,6 +76,11 @@ pub struct PlanRecord {
     /// `--scenario` is not the one the plan was made on.
     #[serde(default)]
     pub scenario_crc: Option<u32>,
+    /// The terrain's excess (metres the grid may stand above the source DEM):
+    /// the exported home is given that much below the grid's ground at the
+    /// start, so the aircraft flies at or above the plan.
+    #[serde(default)]
+    pub terrain_excess: f64,
     /// The grid's horizontal extent `[x_lo, x_hi, y_lo, y_hi]` (world units);
     /// the exporters refuse points outside it.
     #[serde(default)]
@@ -135,6 +140,7 @@ impl PlanRecord {
             georef: None,
             scenario_source: None,
             scenario_crc: None,
+            terrain_excess: 0.0,
             extent: None,
             elapsed_ms: 0.0,
         }

@@ -7,6 +7,8 @@
 //! dem = "../assets/ChrismasTerrain.tif"    # relative to this file; .tif .asc .hgt .dem
 //! crop = [566900, 8840000, 567700, 8840800] # optional, in the DEM's CRS units
 //! cell = 5.0                                # optional resampling, metres
+//! crs = "utm:48s"                           # optional: the DEM's CRS (overrides)
+//! fill_holes = false                        # NODATA stays unknown (not flown over)
 //! waypoints = 10
 //! cost = "paper"                            # paper | paper-normalization | weighted | spso
 //! encoding = "spherical"                    # spherical | cartesian
@@ -114,6 +116,10 @@ struct FileSpec {
     crop: Option<[f64; 4]>,
     cell: Option<f64>,
     resample: Option<[usize; 2]>,
+    /// The DEM's CRS when the file does not say it (or says it wrong).
+    crs: Option<String>,
+    /// Fill NODATA from the neighbours instead of keeping it unknown.
+    fill_holes: Option<bool>,
     waypoints: Option<u8>,
     cost: Option<String>,
     encoding: Option<String>,
@@ -161,13 +167,17 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
             quant: d.quant,
             georef: d.georef,
             filled: 0,
+            nodata: 0,
+            lift: (0.0, 0.0),
         }
     } else {
-        let r = dem::read(&dem_path).with_context(|| format!("{name}: the DEM"))?;
+        let crs = f.crs.as_deref().map(dem::parse_crs).transpose()?;
+        let r = dem::read_as(&dem_path, crs).with_context(|| format!("{name}: the DEM"))?;
         let o = grid::GridOptions {
             crop: f.crop,
             resample: f.resample.map(|v| (v[0], v[1])),
             cell: f.cell,
+            fill_holes: f.fill_holes.unwrap_or(false),
         };
         grid::build(&r, &o, &dem_path.display().to_string())
             .with_context(|| format!("{name}: the DEM"))?
@@ -175,7 +185,9 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
     let terrain = Terrain::new(g.spec, &g.posts).with_context(|| format!("{name}: terrain"))?;
     let ground = |x: f64, y: f64, what: &str| -> Result<f64> {
         terrain.bilinear::<f64>(x, y).with_context(|| {
-            format!("{name}: {what} ({x:.1}, {y:.1} m in the grid) is outside the terrain grid")
+            format!(
+                "{name}: {what} ({x:.1}, {y:.1} m in the grid) has no ground height: outside the terrain grid or on NODATA (fill_holes = true fills holes)"
+            )
         })
     };
     let place = |p: &Place, what: &str| -> Result<Point> {

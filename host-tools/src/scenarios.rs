@@ -74,6 +74,7 @@ impl OwnedScenario {
         r.scenario = self.name.clone();
         r.scenario_source = source.map(source_of);
         r.scenario_crc = Some(self.crc()?);
+        r.terrain_excess = self.spec.excess as f64;
         let t = Terrain::new(self.spec, &self.posts)?;
         r.extent = Some([
             self.spec.x0 as f64,
@@ -237,7 +238,8 @@ pub fn source_of(arg: &str) -> String {
         .unwrap_or_else(|_| arg.to_string())
 }
 
-/// Cuts `region` out of `dem`, resampling bilinearly, and quantizes it.
+/// Cuts `region` out of `dem`, resampling conservatively (the surface never
+/// below the DEM's, see [`crate::dem::resample`]), and quantizes it.
 pub fn cut(dem: &Raster, region: &Region) -> Result<(GridSpec, Vec<u16>, Quantization)> {
     let (nx, ny) = (region.nx as usize, region.ny as usize);
     if region.col0 + region.cols > dem.cols as u32 || region.row0 + region.rows > dem.rows as u32 {
@@ -245,19 +247,20 @@ pub fn cut(dem: &Raster, region: &Region) -> Result<(GridSpec, Vec<u16>, Quantiz
     }
     let sc = (region.cols - 1) as f64 / (nx - 1) as f64;
     let sr = (region.rows - 1) as f64 / (ny - 1) as f64;
-    let mut heights = vec![0f32; nx * ny];
-    for j in 0..ny {
-        let r = if region.north_up {
-            region.row0 as f64 + (region.rows - 1) as f64 - j as f64 * sr
-        } else {
-            region.row0 as f64 + j as f64 * sr
-        };
-        for i in 0..nx {
-            heights[j * nx + i] = dem.sample(region.col0 as f64 + i as f64 * sc, r);
-        }
-    }
+    let px: Vec<(f64, f64)> = (0..ny)
+        .flat_map(|j| (0..nx).map(move |i| (i, j)))
+        .map(|(i, j)| {
+            let r = if region.north_up {
+                region.row0 as f64 + (region.rows - 1) as f64 - j as f64 * sr
+            } else {
+                region.row0 as f64 + j as f64 * sr
+            };
+            (region.col0 as f64 + i as f64 * sc, r)
+        })
+        .collect();
+    let res = crate::dem::resample::conservative(dem, nx, ny, &px);
     let mut posts = vec![0u16; nx * ny];
-    let quant = quantize(&heights, None, &mut posts)?;
+    let quant = quantize(&res.heights, None, &mut posts)?;
     let spec = GridSpec {
         nx: region.nx,
         ny: region.ny,
@@ -267,6 +270,7 @@ pub fn cut(dem: &Raster, region: &Region) -> Result<(GridSpec, Vec<u16>, Quantiz
         dy: region.cell,
         scale: quant.scale,
         offset: quant.offset,
+        excess: crate::dem::grid::excess_of(res.excess, &quant),
     };
     Ok((spec, posts, quant))
 }
@@ -308,7 +312,8 @@ pub fn quant_of(spec: &GridSpec, posts: &[u16]) -> Quantization {
         offset: spec.offset,
         min: spec.offset + lo as f32 * spec.scale,
         max: spec.offset + hi as f32 * spec.scale,
-        max_error: spec.scale / 2.0,
+        // Heights were rounded up by at most one step.
+        max_error: spec.scale,
         nodata: posts
             .iter()
             .filter(|&&q| q == scarab_core::terrain::NODATA)

@@ -3,7 +3,7 @@
 //!
 //! ```text
 //! 0   magic "SCRB"           4 bytes
-//! 4   format version         u8 (1)
+//! 4   format version         u8 (2: the grid carries its excess)
 //! 5   kind                   u8 (1 = scenario)
 //! 6   reserved               2 bytes, zero
 //! 8   capacities it needs    nx u32, ny u32, threats u16, waypoints u8, reserved u8
@@ -33,7 +33,7 @@ use crate::threat::Threat;
 /// The four bytes every blob starts with.
 pub const MAGIC: [u8; 4] = *b"SCRB";
 /// The format version this code writes and reads.
-pub const VERSION: u8 = 1;
+pub const VERSION: u8 = 2;
 /// Kind byte of a scenario blob.
 pub const KIND_SCENARIO: u8 = 1;
 /// Bytes of the fixed part before the header.

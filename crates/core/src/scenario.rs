@@ -301,10 +301,10 @@ impl core::fmt::Display for ScenarioError {
                 f.write_str("goal is inside the terrain (negative height above ground)")
             }
             ScenarioError::StartOutsideBand => {
-                f.write_str("start height is outside the [z_min, z_max] band")
+                f.write_str("start height is outside the band [z_min, ceiling]")
             }
             ScenarioError::GoalOutsideBand => {
-                f.write_str("goal height is outside the [z_min, z_max] band")
+                f.write_str("goal height is outside the band [z_min, ceiling]")
             }
             ScenarioError::NoGroundHeight => {
                 f.write_str("no ground height (NODATA) under the start or goal")
@@ -481,7 +481,14 @@ impl<'a, const T: usize> Scenario<'a, T> {
         if params.goal.z_agl < 0.0 {
             return Err(ScenarioError::GoalUnderground);
         }
-        let band = |z: f32| z >= l.z_min && z <= l.z_max;
+        let ceiling = l.z_max - 2.0 * terrain.spec().excess;
+        if ceiling <= l.z_min {
+            return Err(ScenarioError::OutOfRange {
+                field: Field::ZMax,
+                rule: "above z_min + 2 x the terrain's excess (a coarser grid lifts the ground more: use finer cells or a wider band)",
+            });
+        }
+        let band = |z: f32| z >= l.z_min && z <= ceiling;
         if !band(params.start.z_agl) {
             return Err(ScenarioError::StartOutsideBand);
         }
@@ -541,6 +548,16 @@ impl<'a, const T: usize> Scenario<'a, T> {
     /// Number of free waypoints.
     pub fn waypoints(&self) -> usize {
         self.params.waypoints as usize
+    }
+
+    /// The highest height above (this grid's) ground a path may reach:
+    /// `z_max` less twice the terrain's excess. One excess because the real
+    /// ground under the path may be that much lower than the grid's; one
+    /// because the exported home (the ground at the start, where relative
+    /// altitudes begin) is given that much low, so that the aircraft flies at
+    /// or above the plan whatever the real ground at home is.
+    pub fn ceiling(&self) -> f32 {
+        self.params.limits.z_max - 2.0 * self.terrain.spec().excess
     }
 
     /// Ground height under the start.

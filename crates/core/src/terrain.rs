@@ -21,6 +21,8 @@ pub const SPACING_MAX: f32 = 100_000.0;
 pub const ORIGIN_MAX: f32 = 1.0e7;
 /// Largest |height| a post may stand for, metres.
 pub const HEIGHT_MAX: f32 = 12_000.0;
+/// Largest terrain excess (see [`GridSpec::excess`]), metres.
+pub const EXCESS_MAX: f32 = 1000.0;
 
 /// Geometry and quantization of a DEM grid, without its posts.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -42,6 +44,12 @@ pub struct GridSpec {
     pub scale: f32,
     /// Height of code 0, metres.
     pub offset: f32,
+    /// How far this grid's surface may lie above the real ground it was
+    /// made from, metres: the conservative resampling and the upward rounding
+    /// of quantization lift it (never lower it), by at most this much. The
+    /// ceiling is checked with this margin so that the real height above
+    /// ground stays in the band too.
+    pub excess: f32,
 }
 
 /// Why a grid was refused.
@@ -125,6 +133,7 @@ impl<'a> Terrain<'a> {
         let origin = "finite, |value| <= 1e7 m";
         range(spec.x0, -ORIGIN_MAX, ORIGIN_MAX, "x0", origin)?;
         range(spec.y0, -ORIGIN_MAX, ORIGIN_MAX, "y0", origin)?;
+        range(spec.excess, 0.0, EXCESS_MAX, "excess", "0..=1000 m")?;
         let heights = "such that every height lies in -12000..=12000 m";
         range(spec.offset, -HEIGHT_MAX, HEIGHT_MAX, "offset", heights)?;
         // The highest code in use must stay a real height too (an overflowing
@@ -274,15 +283,17 @@ pub struct Quantization {
     pub min: f32,
     /// Highest valid input height.
     pub max: f32,
-    /// Largest |quantized - input| over the valid posts, metres (at most `scale / 2`
-    /// plus `f32` rounding).
+    /// Largest `quantized - input` over the valid posts, metres, as measured:
+    /// heights are rounded up, so it lies in `0..=scale`.
     pub max_error: f32,
     /// Posts that became NODATA (non-finite input or equal to the input's NODATA).
     pub nodata: u32,
 }
 
-/// Quantizes `heights` into `out` with the finest step that spans their range;
-/// non-finite heights and `nodata` (when given) become [`NODATA`].
+/// Quantizes `heights` into `out` with the finest step that spans their range,
+/// rounding every height *up* (a terrain check must never see the ground
+/// lower than it is); non-finite heights and `nodata` (when given) become
+/// [`NODATA`].
 pub fn quantize(
     heights: &[f32],
     nodata: Option<f32>,
@@ -300,19 +311,24 @@ pub fn quantize(
     if min > max {
         return Err(TerrainError::NoValidHeights);
     }
-    // 65534 steps keep code 65535 free for NODATA; a flat field still needs scale > 0.
+    // 65533 steps over the range leave one step of headroom for rounding up
+    // and code 65535 free for NODATA; a flat field still needs scale > 0.
     let scale = if max > min {
-        (max - min) / 65534.0
+        (max - min) / 65533.0
     } else {
         1.0
     };
     let (mut max_error, mut holes) = (0.0f32, 0u32);
     for (q, &h) in out.iter_mut().zip(heights) {
         if valid(h) {
-            let code = libm::roundf((h - min) / scale).clamp(0.0, 65534.0);
+            let mut code = libm::ceilf((h - min) / scale).clamp(0.0, 65534.0);
+            // f32 rounding in the division or the product can still land a
+            // hair below: one more step then.
+            if min + code * scale < h && code < 65534.0 {
+                code += 1.0;
+            }
             *q = code as u16;
-            let back = min + code * scale;
-            max_error = max_error.max(libm::fabsf(back - h));
+            max_error = max_error.max(min + code * scale - h);
         } else {
             *q = NODATA;
             holes += 1;
@@ -342,6 +358,7 @@ mod tests {
             dy: 5.0,
             scale: 0.5,
             offset: 100.0,
+            excess: 0.0,
         }
     }
 
@@ -407,7 +424,7 @@ mod tests {
     }
 
     #[test]
-    fn quantization_error_is_within_half_a_step() {
+    fn quantization_rounds_up_by_at_most_a_step() {
         let h = [48.924694f32, 296.0362, 100.123, f32::NAN, -9999.0, 200.0];
         let mut q = [0u16; 6];
         let info = quantize(&h, Some(-9999.0), &mut q).unwrap();
@@ -415,8 +432,14 @@ mod tests {
         assert_eq!(q[3], NODATA);
         assert_eq!(q[4], NODATA);
         assert_eq!(q[0], 0);
-        assert_eq!(q[1], 65534);
-        assert!(info.max_error <= info.scale * 0.5 + 1e-4);
+        assert!(q[1] >= 65533 && q[1] <= 65534);
+        assert!(info.max_error <= info.scale, "{info:?}");
+        // Never below the input.
+        for (&c, &hh) in q.iter().zip(&h) {
+            if c != NODATA {
+                assert!(info.offset + c as f32 * info.scale >= hh, "{c} {hh}");
+            }
+        }
         assert_eq!(
             quantize(&[f32::NAN], None, &mut [0]).unwrap_err(),
             TerrainError::NoValidHeights

@@ -27,7 +27,7 @@ pub struct ImportArgs {
     /// GeoTIFF (.tif), ESRI ASCII grid (.asc) or SRTM tile (.hgt).
     pub file: PathBuf,
     /// Crop window X0,Y0,X1,Y1 in the file's CRS units (degrees for geographic files).
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub crop: Option<Vec<f64>>,
     /// Resample to NX,NY posts.
     #[arg(long, value_delimiter = ',', conflicts_with = "cell")]
@@ -35,13 +35,21 @@ pub struct ImportArgs {
     /// Resample to this cell size in metres.
     #[arg(long)]
     pub cell: Option<f64>,
+    /// Fill NODATA from the neighbours (reported) instead of keeping it as
+    /// unknown ground, which the planner refuses to fly over.
+    #[arg(long)]
+    pub fill_holes: bool,
+    /// The file's CRS, overriding what it says (or does not say): utm:ZONE[n|s],
+    /// epsg:CODE (WGS84 UTM 326xx/327xx, 4326), geographic, local.
+    #[arg(long)]
+    pub crs: Option<String>,
     /// Output file (a Scarab .dem).
     #[arg(long)]
     pub out: Option<PathBuf>,
 }
 
 const DEM_MAGIC: [u8; 4] = *b"SCDM";
-const DEM_VERSION: u8 = 1;
+const DEM_VERSION: u8 = 2;
 
 /// A quantized grid on disk.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -99,9 +107,13 @@ pub fn crs_text(c: &Crs) -> String {
     }
 }
 
-/// Imports `file` as `a` says.
-pub fn import(file: &Path, o: &grid::GridOptions) -> Result<(dem::Raster, grid::Grid)> {
-    let r = dem::read(file)?;
+/// Imports `file` as `o` says, its CRS overridden by `crs` when given.
+pub fn import(
+    file: &Path,
+    o: &grid::GridOptions,
+    crs: Option<&str>,
+) -> Result<(dem::Raster, grid::Grid)> {
+    let r = dem::read_as(file, crs.map(dem::parse_crs).transpose()?)?;
     let g = grid::build(&r, o, &file.display().to_string())?;
     Ok((r, g))
 }
@@ -119,8 +131,9 @@ pub fn run(c: DemCommand) -> Result<()> {
         crop: a.crop.map(|v| [v[0], v[1], v[2], v[3]]),
         resample: a.resample.map(|v| (v[0], v[1])),
         cell: a.cell,
+        fill_holes: a.fill_holes,
     };
-    let (r, g) = import(&a.file, &o)?;
+    let (r, g) = import(&a.file, &o, a.crs.as_deref())?;
     let name = a.file.display();
     println!(
         "{name}: {} x {} pixels, {} holes, CRS {}{}",
@@ -145,15 +158,30 @@ pub fn run(c: DemCommand) -> Result<()> {
         "origin (south-west post): {:.3}, {:.3}",
         g.georef.e0, g.georef.n0
     );
+    // The bound: one step, plus the f32 rounding of `offset + code * scale`.
+    let bound = q.scale + 2.0 * f32::EPSILON * q.max.abs().max(q.min.abs());
     println!(
-        "quantization: u16, scale {:.6} m, offset {:.3} m, error bound {:.6} m (measured max {:.6} m)",
-        q.scale,
-        q.offset,
-        q.scale / 2.0,
-        q.max_error
+        "quantization: u16, scale {:.6} m, offset {:.3} m, heights rounded up by 0..={:.6} m (measured max {:.6} m)",
+        q.scale, q.offset, bound, q.max_error
     );
+    println!(
+        "conservative resampling: posts lifted by up to {:.3} m (mean {:.3} m); surface at most {:.3} m above the source (excess, with quantization)",
+        g.lift.0, g.lift.1, g.spec.excess
+    );
+    let posts = g.spec.nx as f64 * g.spec.ny as f64;
     if g.filled > 0 {
-        println!("filled {} holes from their neighbours", g.filled);
+        println!(
+            "filled {} holes from their neighbours ({:.1} % of the posts): filled ground is a guess",
+            g.filled,
+            100.0 * g.filled as f64 / posts.max(1.0)
+        );
+    }
+    if g.nodata > 0 {
+        println!(
+            "{} posts unknown (NODATA, {:.1} % of the grid): the planner will not fly over them (--fill-holes fills them)",
+            g.nodata,
+            100.0 * g.nodata as f64 / posts
+        );
     }
     if let Some(out) = a.out {
         let d = DemFile {

@@ -1,8 +1,9 @@
 //! ESRI ASCII grids (`.asc`): a header of `key value` lines (`ncols`, `nrows`,
 //! `xllcorner` or `xllcenter`, `yllcorner` or `yllcenter`, `cellsize`,
 //! optional `NODATA_value`, keys in any case), then `nrows` rows of `ncols`
-//! numbers, north first. The format names no CRS: cell sizes below one are
-//! taken as degrees (WGS84 geographic), larger ones as a local metric frame.
+//! numbers, north first. The format names no CRS: a `.prj` beside the file
+//! (ESRI WKT) gives it; without one, cell sizes below one are taken as degrees
+//! (WGS84 geographic), larger ones as a local metric frame; `--crs` overrides.
 
 use anyhow::{Context, Result, bail};
 
@@ -95,4 +96,67 @@ pub fn read(bytes: &[u8], name: &str) -> Result<Raster> {
         crs,
         epsg: None,
     })
+}
+
+/// The CRS an ESRI `.prj` (WKT) names: a UTM projection (`UTM zone 33N`,
+/// `UTM_Zone_33N`, `UTM_Zone_33_Southern_Hemisphere`), or a bare geographic
+/// CRS on WGS84.
+pub fn crs_from_prj(wkt: &str) -> Result<Crs> {
+    let w = wkt.to_ascii_lowercase();
+    if w.contains("projcs") || w.contains("projcrs") {
+        let Some(at) = w.find("utm") else {
+            bail!("the .prj names a projection that is not UTM");
+        };
+        let tail: String = w[at + 3..]
+            .chars()
+            .skip_while(|c| !c.is_ascii_digit())
+            .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+            .collect();
+        let digits: String = tail.chars().take_while(|c| c.is_ascii_digit()).collect();
+        let zone: u8 = digits
+            .parse()
+            .with_context(|| format!("the .prj's UTM zone is unreadable ({tail})"))?;
+        if !(1..=60).contains(&zone) {
+            bail!("the .prj's UTM zone {zone} is not in 1..=60");
+        }
+        let rest = &tail[digits.len()..];
+        let south = rest.starts_with('s') || rest.contains("south") || w.contains("southern");
+        return Ok(Crs::Utm { zone, south });
+    }
+    if w.contains("geogcs") || w.contains("geogcrs") {
+        if w.contains("wgs") || w.contains("4326") {
+            return Ok(Crs::Geographic);
+        }
+        bail!("the .prj names a geographic CRS that is not WGS84");
+    }
+    bail!("the .prj is not a WKT CRS")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn prj_files_name_their_crs() {
+        let utm = r#"PROJCS["WGS_1984_UTM_Zone_13N",GEOGCS["GCS_WGS_1984",DATUM["D_WGS_1984"]],PROJECTION["Transverse_Mercator"]]"#;
+        assert_eq!(
+            crs_from_prj(utm).unwrap(),
+            Crs::Utm {
+                zone: 13,
+                south: false
+            }
+        );
+        let s = r#"PROJCS["WGS 84 / UTM zone 56S",GEOGCS["WGS 84"]]"#;
+        assert_eq!(
+            crs_from_prj(s).unwrap(),
+            Crs::Utm {
+                zone: 56,
+                south: true
+            }
+        );
+        let g = r#"GEOGCS["GCS_WGS_1984",DATUM["D_WGS_1984",SPHEROID["WGS_1984",6378137,298.257223563]]]"#;
+        assert_eq!(crs_from_prj(g).unwrap(), Crs::Geographic);
+        assert!(crs_from_prj(r#"PROJCS["Lambert",GEOGCS["x"]]"#).is_err());
+        assert!(crs_from_prj("hello").is_err());
+    }
 }

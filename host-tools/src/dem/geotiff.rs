@@ -15,6 +15,9 @@ const GT_MODEL_TYPE: u16 = 1024;
 const GEOGRAPHIC_TYPE: u16 = 2048;
 const PROJECTED_CS_TYPE: u16 = 3072;
 const PROJECTION: u16 = 3074;
+const RASTER_TYPE: u16 = 1025;
+/// GTRasterTypeGeoKey value: the tiepoint is a pixel's centre, not its corner.
+const PIXEL_IS_POINT: u16 = 2;
 
 /// Reads a single-band GeoTIFF from `r`; `name` labels errors.
 pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
@@ -72,6 +75,13 @@ pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
     if !(px.is_finite() && py.is_finite() && px > 0.0 && py > 0.0) {
         bail!("{name}: pixel size {px} x {py} is not positive");
     }
+    // PixelIsPoint: the georeferencing names pixel centres; the raster model
+    // here is the upper-left corner of pixel (0, 0), half a pixel further out.
+    let (x_ul, y_ul) = if key_value(keys.as_deref(), RASTER_TYPE) == Some(PIXEL_IS_POINT) {
+        (x_ul - px / 2.0, y_ul + py / 2.0)
+    } else {
+        (x_ul, y_ul)
+    };
     let (crs, epsg) =
         crs_from_keys(keys.as_deref()).with_context(|| format!("{name}: unknown CRS"))?;
     let img = dec
@@ -111,6 +121,15 @@ pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
         crs,
         epsg,
     })
+}
+
+/// The value of GeoKey `id` when it is stored inline in the directory.
+fn key_value(keys: Option<&[u16]>, id: u16) -> Option<u16> {
+    keys?
+        .get(4..)?
+        .chunks_exact(4)
+        .find(|e| e[0] == id && e[1] == 0)
+        .map(|e| e[3])
 }
 
 /// The CRS from a GeoKeyDirectory: UTM zones by EPSG code (WGS84 326xx/327xx,

@@ -1,5 +1,6 @@
 //! From a raster as read to a quantized, metric planning grid: crop, project
-//! geographic rasters to UTM, resample, fill holes, quantize.
+//! geographic rasters to UTM, resample conservatively ([`super::resample`]),
+//! keep holes as NODATA (or fill them when asked), quantize rounding up.
 
 use anyhow::{Result, bail};
 use scarab_core::geo::{Crs, Georef};
@@ -22,6 +23,9 @@ pub struct GridOptions {
     pub resample: Option<(usize, usize)>,
     /// Output cell size in metres.
     pub cell: Option<f64>,
+    /// Fill NODATA from the neighbours instead of keeping it unknown (the
+    /// planner treats unknown ground as a violation).
+    pub fill_holes: bool,
 }
 
 /// A grid ready for a scenario.
@@ -35,19 +39,24 @@ pub struct Grid {
     pub quant: Quantization,
     /// World metres to the CRS.
     pub georef: Georef,
-    /// Holes filled from their neighbours.
+    /// Holes filled from their neighbours (source and output posts).
     pub filled: usize,
+    /// Output posts left NODATA (holes not filled).
+    pub nodata: usize,
+    /// Largest and mean lift of a post over the plain bilinear sample, metres.
+    pub lift: (f64, f64),
 }
 
 /// Builds the planning grid of `r` under `o`; `name` labels errors.
 pub fn build(r: &Raster, o: &GridOptions, name: &str) -> Result<Grid> {
-    // Fill holes in the source first: a bilinear sample next to one is missing too.
+    // Fill holes in the source first (when asked): a bilinear sample next to
+    // one is missing too.
     let owned;
     let mut filled = 0;
-    let r = if r.holes() > 0 {
-        if r.holes() == r.data.len() {
-            bail!("{name}: every post is NODATA");
-        }
+    if r.holes() == r.data.len() {
+        bail!("{name}: every post is NODATA");
+    }
+    let r = if r.holes() > 0 && o.fill_holes {
         let mut c = r.clone();
         filled = c.fill_holes();
         owned = c;
@@ -121,18 +130,18 @@ pub fn build(r: &Raster, o: &GridOptions, name: &str) -> Result<Grid> {
         bail!("{name}: {nx} x {ny} posts is too many; crop or choose a coarser --cell");
     }
     let (dx, dy) = (width / (nx - 1) as f64, height / (ny - 1) as f64);
-    let mut heights = vec![f32::NAN; nx * ny];
-    for j in 0..ny {
-        for i in 0..nx {
+    let px: Vec<(f64, f64)> = (0..ny)
+        .flat_map(|j| (0..nx).map(move |i| (i, j)))
+        .map(|(i, j)| {
             let (sx, sy) = to_src(e_origin + i as f64 * dx, n_origin + j as f64 * dy);
-            let (pc, pr) = pixel(sx, sy);
-            heights[j * nx + i] = r.sample(pc, pr);
-        }
-    }
+            pixel(sx, sy)
+        })
+        .collect();
+    let res = super::resample::conservative(r, nx, ny, &px);
     let mut grid = Raster {
         cols: nx,
         rows: ny,
-        data: heights,
+        data: res.heights,
         x_ul: 0.0,
         y_ul: 0.0,
         px: 1.0,
@@ -143,9 +152,13 @@ pub fn build(r: &Raster, o: &GridOptions, name: &str) -> Result<Grid> {
     if grid.holes() == grid.data.len() {
         bail!("{name}: every post in the window is NODATA");
     }
-    filled += grid.fill_holes();
+    if o.fill_holes {
+        filled += grid.fill_holes();
+    }
+    let nodata = grid.holes();
     let mut posts = vec![0u16; nx * ny];
     let quant = quantize(&grid.data, None, &mut posts)?;
+    let excess = excess_of(res.excess, &quant);
     Ok(Grid {
         spec: GridSpec {
             nx: nx as u32,
@@ -156,6 +169,7 @@ pub fn build(r: &Raster, o: &GridOptions, name: &str) -> Result<Grid> {
             dy: dy as f32,
             scale: quant.scale,
             offset: quant.offset,
+            excess,
         },
         posts,
         quant,
@@ -167,5 +181,15 @@ pub fn build(r: &Raster, o: &GridOptions, name: &str) -> Result<Grid> {
             ny: 1.0,
         },
         filled,
+        nodata,
+        lift: (res.lift_max, res.lift_mean),
     })
+}
+
+/// The grid's excess (see `GridSpec::excess`): the resampling's plus the
+/// upward rounding of quantization, as an `f32` no smaller than their sum.
+pub fn excess_of(resampled: f64, q: &Quantization) -> f32 {
+    let e = resampled.max(0.0) + q.max_error as f64;
+    let f = e as f32;
+    if (f as f64) < e { f.next_up() } else { f }
 }

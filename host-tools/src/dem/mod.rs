@@ -10,14 +10,71 @@ pub mod asc;
 pub mod geotiff;
 pub mod grid;
 pub mod hgt;
+pub mod resample;
 
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 pub use scarab_core::geo::Crs;
 
+/// Reads a DEM file as [`read`] does, then sets its CRS to `crs` when given.
+pub fn read_as(path: &Path, crs: Option<Crs>) -> Result<Raster> {
+    let mut r = read(path)?;
+    if let Some(c) = crs {
+        r.crs = c;
+        r.epsg = None;
+    }
+    Ok(r)
+}
+
+/// Parses a CRS as the command line and scenario files give it:
+/// `utm:33n`, `utm:33s`, `epsg:326ZZ` / `epsg:327ZZ` (WGS84 UTM),
+/// `epsg:283ZZ` (GDA94 MGA), `epsg:4326` or `geographic`, `local`.
+pub fn parse_crs(s: &str) -> Result<Crs> {
+    let t = s.trim().to_ascii_lowercase();
+    let utm = |zone: u32, south: bool| -> Result<Crs> {
+        if !(1..=60).contains(&zone) {
+            bail!("CRS '{s}': UTM zone {zone} is not in 1..=60");
+        }
+        Ok(Crs::Utm {
+            zone: zone as u8,
+            south,
+        })
+    };
+    if t == "geographic" || t == "wgs84" || t == "epsg:4326" {
+        return Ok(Crs::Geographic);
+    }
+    if t == "local" {
+        return Ok(Crs::Local);
+    }
+    if let Some(z) = t.strip_prefix("utm:") {
+        let (num, hemi) = z.split_at(z.len().saturating_sub(1));
+        let zone: u32 = num
+            .parse()
+            .with_context(|| format!("CRS '{s}': expected utm:ZONE followed by n or s"))?;
+        return match hemi {
+            "n" => utm(zone, false),
+            "s" => utm(zone, true),
+            _ => bail!("CRS '{s}': expected utm:ZONE followed by n or s"),
+        };
+    }
+    if let Some(c) = t.strip_prefix("epsg:") {
+        let code: u32 = c
+            .parse()
+            .with_context(|| format!("CRS '{s}': not an EPSG code"))?;
+        return match code {
+            32601..=32660 => utm(code - 32600, false),
+            32701..=32760 => utm(code - 32700, true),
+            28348..=28358 => utm(code - 28300, true),
+            _ => bail!("CRS '{s}': EPSG:{code} is not a supported UTM zone or WGS84"),
+        };
+    }
+    bail!("unknown CRS '{s}' (utm:ZONE[n|s], epsg:CODE, geographic, local)")
+}
+
 /// Reads a DEM file, choosing the reader by extension (and, for GeoTIFF, the
-/// magic bytes): `.tif`/`.tiff`, `.asc`, `.hgt`.
+/// magic bytes, classic or BigTIFF): `.tif`/`.tiff`, `.asc` (with the CRS of a
+/// `.prj` beside it), `.hgt`.
 pub fn read(path: &Path) -> Result<Raster> {
     let name = path.display().to_string();
     let bytes = std::fs::read(path).with_context(|| format!("cannot read {name}"))?;
@@ -26,11 +83,21 @@ pub fn read(path: &Path) -> Result<Raster> {
         .and_then(|e| e.to_str())
         .unwrap_or("")
         .to_ascii_lowercase();
-    let tiff_magic = bytes.starts_with(b"II*\0") || bytes.starts_with(b"MM\0*");
+    let tiff_magic = [b"II*\0", b"MM\0*", b"II+\0", b"MM\0+"]
+        .iter()
+        .any(|m| bytes.starts_with(*m));
     match ext.as_str() {
         "tif" | "tiff" if tiff_magic => geotiff::read(std::io::Cursor::new(bytes), &name),
         "tif" | "tiff" => bail!("{name}: not a TIFF file (bad magic bytes)"),
-        "asc" => asc::read(&bytes, &name),
+        "asc" => {
+            let mut r = asc::read(&bytes, &name)?;
+            let prj = path.with_extension("prj");
+            if let Ok(wkt) = std::fs::read_to_string(&prj) {
+                r.crs =
+                    asc::crs_from_prj(&wkt).with_context(|| format!("{}: CRS", prj.display()))?;
+            }
+            Ok(r)
+        }
         "hgt" => hgt::read(&bytes, path, &name),
         _ if tiff_magic => geotiff::read(std::io::Cursor::new(bytes), &name),
         _ => bail!(

@@ -6,7 +6,10 @@
 //! beginning and end. An autopilot flies relative altitudes above its home,
 //! which is the ground at the start: so a waypoint's relative altitude is its
 //! altitude above sea level minus that ground, and the mission starts with a
-//! takeoff to the start's height above ground. Plans that are not safe to fly
+//! takeoff to the start's height above ground. The home is given as the grid's
+//! ground less the terrain's excess (the most the grid may stand above the
+//! real ground): an aircraft armed anywhere in between flies at or above the
+//! plan, never below (the planner's ceiling allows for it). Plans that are not safe to fly
 //! (infeasible, non-finite or off the map) are refused unless forced.
 
 use anyhow::{Result, bail};
@@ -237,7 +240,7 @@ pub fn mission(r: &PlanRecord, o: MissionOptions) -> Result<Mission> {
             "the plan has no georeferencing (its scenario has no CRS); it cannot be given in latitude/longitude"
         );
     };
-    let home_ground = r.path[0].ground;
+    let home_ground = r.path[0].ground - r.terrain_excess.max(0.0);
     let points = r
         .path
         .iter()
@@ -485,6 +488,7 @@ mod tests {
             }),
             scenario_source: None,
             scenario_crc: None,
+            terrain_excess: 0.0,
             extent: Some([0.0, 1000.0, 0.0, 1000.0]),
             elapsed_ms: 0.0,
         }
@@ -530,6 +534,16 @@ mod tests {
         // waypoint 30 m low. Relative to the ground at home it is exact.
         let m = mission(&r, opts(AltMode::Relative)).unwrap();
         assert!((m.items[1].alt - (220.0 - 170.0)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_home_is_the_lowest_the_real_ground_can_be() {
+        let mut r = plan();
+        r.terrain_excess = 2.5;
+        let m = mission(&r, opts(AltMode::Relative)).unwrap();
+        assert_eq!(m.home.amsl, 167.5);
+        // Home + relative is still the planned altitude.
+        assert!((m.home.amsl + m.items[1].alt - r.path[1].z_abs).abs() < 1e-9);
     }
 
     #[test]

@@ -28,7 +28,7 @@ pub fn check<F: Real, const T: usize>(
 ) {
     let lim = &sc.params().limits;
     let band = F::from_f32(lim.z_max - lim.z_min);
-    let (z_min, z_max) = (F::from_f32(lim.z_min), F::from_f32(lim.z_max));
+    let (z_min, z_max) = (F::from_f32(lim.z_min), F::from_f32(sc.ceiling()));
     let turn_max = F::from_f32(lim.turn_max);
     let climb_max = F::from_f32(lim.climb_max);
     let leg_min = F::from_f32(lim.leg_min);

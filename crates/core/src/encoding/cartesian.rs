@@ -4,7 +4,7 @@ use crate::float::Real;
 use crate::path::Path;
 use crate::scenario::Scenario;
 
-/// Bounds of component `j`: the grid's extent for x and y, the height band for z.
+/// Bounds of component `j`: the grid's extent for x and y, `[z_min, ceiling]` for z.
 pub fn bounds<F: Real, const T: usize>(sc: &Scenario<'_, T>, j: usize) -> (F, F) {
     let n = sc.waypoints();
     let (x0, x1, y0, y1) = sc.extent();
@@ -12,7 +12,7 @@ pub fn bounds<F: Real, const T: usize>(sc: &Scenario<'_, T>, j: usize) -> (F, F)
     let (lo, hi) = match j / n {
         0 => (x0, x1),
         1 => (y0, y1),
-        _ => (l.z_min, l.z_max),
+        _ => (l.z_min, sc.ceiling()),
     };
     (F::from_f32(lo), F::from_f32(hi))
 }

@@ -65,7 +65,7 @@ pub fn decode<F: Real, const T: usize>(sc: &Scenario<'_, T>, v: &[F], path: &mut
         F::from_f32(y0),
         F::from_f32(y1),
     );
-    let (zl, zh) = (F::from_f32(p.limits.z_min), F::from_f32(p.limits.z_max));
+    let (zl, zh) = (F::from_f32(p.limits.z_min), F::from_f32(sc.ceiling()));
     let (mut x, mut y, mut z) = (
         F::from_f32(p.start.x),
         F::from_f32(p.start.y),

@@ -18,6 +18,7 @@ pub fn spec(offset: f32) -> GridSpec {
         dy: 100.0,
         scale: 1.0,
         offset,
+        excess: 0.0,
     }
 }
 
