@@ -25,8 +25,11 @@ pub struct PlanArgs {
     /// Built-in scenario (spso, paper, field).
     #[arg(long, default_value = "field")]
     pub scenario: String,
-    /// Algorithm.
-    #[arg(long, default_value = "dbo")]
+    /// Algorithm (dbo, sdbo, emsdbo, pso, spso, gwo, woa, de). The default,
+    /// EMSDBO, was measured best: on 16 bearings x 3 seeds across a 1 km crop
+    /// (scripts/bearings.py) DBO at pop 30 was feasible 47/48 times with paths
+    /// up to 1.54 times the straight line, EMSDBO 48/48 within 1.02.
+    #[arg(long, default_value = "emsdbo")]
     pub algo: String,
     /// EMSDBO strategies to switch off (offset, spiral, qobl, mutation).
     #[arg(long, value_delimiter = ',')]
@@ -45,8 +48,9 @@ pub struct PlanArgs {
     /// Optional cap on iterations.
     #[arg(long)]
     pub iters: Option<u32>,
-    /// Population size.
-    #[arg(long, default_value_t = 30)]
+    /// Population size (100: EMSDBO's median on spso at 33,500 evaluations is
+    /// 4688 at 100 against 4719 at 30, see docs/RESULTS.md).
+    #[arg(long, default_value_t = 100)]
     pub pop: usize,
     /// Decision-vector encoding (default: the scenario's).
     #[arg(long, value_enum)]
