@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Runs every check and test of Scarab, installing what they need when it is
-# missing (the thumbv7em-none-eabihf target, rustfmt, clippy, qemu-system-arm).
+# missing (the thumbv7em-none-eabihf target, rustfmt, clippy, qemu-system-arm,
+# the Python packages of the independent safety check).
 # This is the README's test command and what CI (.ci/run) runs.
 set -euo pipefail
 cd "$(dirname "$0")"
@@ -28,6 +29,11 @@ if ! command -v qemu-system-arm >/dev/null 2>&1; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq qemu-system-arm
 fi
 
+if ! python3 -c "import pymavlink, pyproj, rasterio, numpy" >/dev/null 2>&1; then
+  echo "== installing the safety check's Python packages"
+  python3 -m pip install --quiet -r tests/safety/requirements.txt
+fi
+
 echo "== cargo fmt --check"
 cargo fmt --all -- --check
 (cd firmware && cargo fmt -- --check)
@@ -40,4 +46,6 @@ echo "== the firmware links for QEMU mps2-an386 and fits an STM32F405 (1 MB flas
 (cd firmware && cargo build --release --target-dir target --features stm32f405 && cargo build --release --target-dir target)
 echo "== tests (host, end-to-end CLI, firmware under QEMU)"
 cargo test --workspace --release
+echo "== independent safety check: 500 random scenarios over four real DEMs, missions read by pymavlink"
+python3 tests/safety/check.py --scenarios 500
 echo "== all checks passed"

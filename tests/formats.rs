@@ -131,6 +131,8 @@ fn example_scenario_builds_plans_and_exports_to_every_format() {
             fmt,
             "--alt-mode",
             "terrain",
+            "--max-leg",
+            "100000",
         ]));
         assert!(plan.with_extension(ext).exists(), "{fmt}");
     }

@@ -85,6 +85,29 @@ pub fn from_utm(easting: f64, northing: f64, zone: u8, south: bool) -> (f64, f64
     )
 }
 
+/// The map's point scale at world `(x, y)`: grid metres per metre on the
+/// ground (UTM's `k`, 0.9996 on the central meridian, up to about 1.0004 at a
+/// zone's edge); 1 for frames that are not a projection. A zone's radius given
+/// in ground metres is this many grid metres.
+pub fn grid_scale(g: &Georef, x: f64, y: f64) -> f64 {
+    let Crs::Utm { .. } = g.crs else {
+        return 1.0;
+    };
+    let (Ok((la0, lo0)), Ok((la1, lo1))) =
+        (world_to_latlon(g, x, y), world_to_latlon(g, x + 1.0, y))
+    else {
+        return 1.0;
+    };
+    // Ground length of that metre of grid: meridian and prime-vertical radii.
+    let e2 = F * (2.0 - F);
+    let phi = ((la0 + la1) / 2.0).to_radians();
+    let w = (1.0 - e2 * phi.sin().powi(2)).sqrt();
+    let (m, n) = (A * (1.0 - e2) / w.powi(3), A / w);
+    let ground = ((la1 - la0).to_radians() * m).hypot((lo1 - lo0).to_radians() * n * phi.cos());
+    let grid = g.ex.abs();
+    if ground > 0.0 { grid / ground } else { 1.0 }
+}
+
 /// `(lat, lon)` of world `(x, y)` under `g`.
 pub fn world_to_latlon(g: &Georef, x: f64, y: f64) -> Result<(f64, f64)> {
     let (e, n) = g.to_crs(x, y);
@@ -110,6 +133,25 @@ pub fn latlon_to_world(g: &Georef, lat: f64, lon: f64) -> Result<(f64, f64)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn utm_point_scale_is_k0_on_the_meridian_and_grows_off_it() {
+        let g = |e0: f64| Georef {
+            crs: Crs::Utm {
+                zone: 32,
+                south: false,
+            },
+            e0,
+            ex: 1.0,
+            n0: 5_300_000.0,
+            ny: 1.0,
+        };
+        assert!((grid_scale(&g(500_000.0), 0.0, 0.0) - 0.9996).abs() < 1e-6);
+        // 200 km off the meridian: k0 (1 + x^2 / 2R^2) with R about 6381 km.
+        let k = grid_scale(&g(700_000.0), 0.0, 0.0);
+        let want = 0.9996 * (1.0 + 200_000f64.powi(2) / (2.0 * 6_381_000f64.powi(2)));
+        assert!((k - want).abs() < 2e-6, "{k} vs {want}");
+    }
 
     #[test]
     fn utm_round_trips_and_matches_a_known_point() {

@@ -224,19 +224,21 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
             t.n,
             &format!("{name}: {what}"),
         )?;
+        // The radius is metres on the ground; the grid's metres are the map's.
+        let radius = t.radius * geo::grid_scale(&g.georef, x, y);
         let th = match (t.height, t.z0, t.half_height) {
             (Some(h), None, None) => Threat::standing(
                 x as f32,
                 y as f32,
                 ground(x, y, &what)? as f32,
-                t.radius as f32,
+                radius as f32,
                 h as f32,
             ),
             (None, Some(z0), Some(c)) => Threat {
                 x: x as f32,
                 y: y as f32,
                 z: z0 as f32,
-                radius: t.radius as f32,
+                radius: radius as f32,
                 half_height: c as f32,
                 exponent: t.exponent.unwrap_or(4.0) as f32,
             },

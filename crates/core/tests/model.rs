@@ -78,7 +78,7 @@ fn response_time_is_distance_to_boundary_over_closing_speed() {
     let th = [Threat::standing(100.0, 0.0, 100.0, 60.0, 500.0)];
     let sc = scenario(&posts, p, &th);
     let e = eval(&mut PaperCost::fixed(&sc), &sc, &[(30.0, 0.0, 50.0)]);
-    let r60 = th[0].radius_at(150.0f64);
+    let r60 = th[0].radius_at(150.0f64, 0.0);
     close(e.min_response_time, (100.0 - r60) / 15.0, 1e-9);
     close(
         e.violations.response,
@@ -104,7 +104,7 @@ fn speed_drops_when_turn_and_climb_exceed_their_thresholds() {
     let th = [Threat::standing(100.0, 300.0, 100.0, 60.0, 500.0)];
     let sc = scenario(&posts, p, &th);
     let e = eval(&mut PaperCost::fixed(&sc), &sc, &[(100.0, 0.0, 60.0)]);
-    let r = th[0].radius_at(160.0f64);
+    let r = th[0].radius_at(160.0f64, 0.0);
     close(e.min_response_time, (300.0 - r) / 10.0, 1e-9);
 }
 

@@ -48,6 +48,11 @@ pub struct ExportArgs {
     /// Export even a plan that is infeasible or has non-finite or off-map points.
     #[arg(long)]
     pub force: bool,
+    /// Longest exported leg in metres: longer planned legs get waypoints on
+    /// the planned line (an autopilot's "straight" line between distant
+    /// waypoints departs from the map's by metres over 10 km).
+    #[arg(long, default_value_t = 250.0)]
+    pub max_leg: f64,
     /// Output file (default: next to the plan, with the format's extension).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -65,6 +70,7 @@ pub fn run(a: ExportArgs) -> Result<()> {
         vehicle: a.vehicle,
         end: a.end,
         force: a.force,
+        max_leg: a.max_leg,
     };
     if let Some(why) = export::unsafe_reason(&r)
         && a.force

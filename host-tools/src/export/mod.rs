@@ -105,7 +105,7 @@ pub enum End {
 }
 
 /// How to write a mission.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MissionOptions {
     /// Altitude frame.
     pub alt_mode: AltMode,
@@ -117,6 +117,9 @@ pub struct MissionOptions {
     pub end: End,
     /// Export even a plan that is not safe to fly.
     pub force: bool,
+    /// Longest exported leg, metres (world units): longer planned legs get
+    /// intermediate waypoints on the planned line.
+    pub max_leg: f64,
 }
 
 impl Default for MissionOptions {
@@ -127,6 +130,7 @@ impl Default for MissionOptions {
             vehicle: Vehicle::Multirotor,
             end: End::Land,
             force: false,
+            max_leg: 250.0,
         }
     }
 }
@@ -185,7 +189,7 @@ pub struct Item {
 pub struct Mission {
     /// Where the vehicle arms: the start's position at its ground height (AMSL).
     pub home: MissionPoint,
-    /// The path's points, start first.
+    /// The path's points, start first, long legs cut at most `max_leg` long.
     pub points: Vec<MissionPoint>,
     /// The items after home: takeoff, the waypoints, the end.
     pub items: Vec<Item>,
@@ -241,20 +245,50 @@ pub fn mission(r: &PlanRecord, o: MissionOptions) -> Result<Mission> {
         );
     };
     let home_ground = r.path[0].ground - r.terrain_excess.max(0.0);
-    let points = r
-        .path
-        .iter()
-        .map(|p| {
-            let (lat, lon) = world_to_latlon(g, p.x, p.y)?;
-            Ok(MissionPoint {
-                lat,
-                lon,
-                amsl: p.z_abs,
-                agl: p.z_agl,
-                relative: p.z_abs - home_ground,
-            })
+    let point = |x: f64, y: f64, amsl: f64, agl: f64| -> Result<MissionPoint> {
+        let (lat, lon) = world_to_latlon(g, x, y)?;
+        Ok(MissionPoint {
+            lat,
+            lon,
+            amsl,
+            agl,
+            relative: amsl - home_ground,
         })
-        .collect::<Result<Vec<_>>>()?;
+    };
+    // A "straight" leg between two latitude/longitude waypoints is not one
+    // line: autopilots fly it in their own local frames, which part from the
+    // planned straight line in the map by metres over 10 km (about L^2 / 8R).
+    // Short exported legs on the planned line keep that well under a centimetre.
+    let max_leg = if o.max_leg.is_finite() && o.max_leg > 0.0 {
+        o.max_leg
+    } else {
+        f64::INFINITY
+    };
+    let mut points = vec![point(
+        r.path[0].x,
+        r.path[0].y,
+        r.path[0].z_abs,
+        r.path[0].z_agl,
+    )?];
+    for w in r.path.windows(2) {
+        let (a, b) = (&w[0], &w[1]);
+        let len = (b.x - a.x).hypot(b.y - a.y);
+        let pieces = if len.is_finite() && max_leg.is_finite() {
+            ((len / max_leg).ceil() as usize).clamp(1, 10_000)
+        } else {
+            1
+        };
+        for k in 1..=pieces {
+            let t = k as f64 / pieces as f64;
+            let lerp = |u: f64, v: f64| u + (v - u) * t;
+            points.push(point(
+                lerp(a.x, b.x),
+                lerp(a.y, b.y),
+                lerp(a.z_abs, b.z_abs),
+                lerp(a.z_agl, b.z_agl),
+            )?);
+        }
+    }
     let start = points[0];
     let home = MissionPoint {
         amsl: home_ground,
@@ -497,6 +531,7 @@ mod tests {
     fn opts(alt_mode: AltMode) -> MissionOptions {
         MissionOptions {
             alt_mode,
+            max_leg: f64::INFINITY,
             ..Default::default()
         }
     }
@@ -547,23 +582,43 @@ mod tests {
     }
 
     #[test]
+    fn long_legs_get_waypoints_on_the_planned_line() {
+        let r = plan();
+        let o = MissionOptions {
+            max_leg: 100.0,
+            ..Default::default()
+        };
+        let m = mission(&r, o).unwrap();
+        // Legs of 445 m and 840 m: 5 + 9 pieces.
+        assert_eq!(m.points.len(), 1 + 5 + 9);
+        let last = m.points.last().unwrap();
+        assert_eq!((last.amsl, last.agl), (180.0, 30.0));
+        let g = r.georef.unwrap();
+        for w in m.points.windows(2) {
+            let (x0, y0) = latlon_to_world(&g, w[0].lat, w[0].lon).unwrap();
+            let (x1, y1) = latlon_to_world(&g, w[1].lat, w[1].lon).unwrap();
+            assert!((x1 - x0).hypot(y1 - y0) <= 100.0 + 1e-6);
+        }
+    }
+
+    #[test]
     fn ends_and_autopilots() {
         let r = plan();
         let rtl = MissionOptions {
             end: End::Rtl,
-            ..Default::default()
+            ..opts(AltMode::Relative)
         };
         let m = mission(&r, rtl).unwrap();
         assert_eq!(m.items.last().map(|i| (i.command, i.frame)), Some((20, 2)));
         let none = MissionOptions {
             end: End::None,
-            ..Default::default()
+            ..opts(AltMode::Relative)
         };
         assert_eq!(mission(&r, none).unwrap().items.len(), 3);
         let px4 = MissionOptions {
             autopilot: Autopilot::Px4,
             alt_mode: AltMode::Terrain,
-            ..Default::default()
+            ..opts(AltMode::Relative)
         };
         let v: serde_json::Value = serde_json::from_str(&qgc_plan(&r, px4).unwrap()).unwrap();
         assert_eq!(v["mission"]["firmwareType"], 12);
@@ -578,23 +633,23 @@ mod tests {
         let mut r = plan();
         r.feasible = false;
         r.violations.insert("clearance".into(), 0.3);
-        let e = wpl(&r, MissionOptions::default()).unwrap_err().to_string();
+        let e = wpl(&r, opts(AltMode::Relative)).unwrap_err().to_string();
         assert!(e.contains("INFEASIBLE") && e.contains("clearance"), "{e}");
         let forced = MissionOptions {
             force: true,
-            ..Default::default()
+            ..opts(AltMode::Relative)
         };
         assert!(wpl(&r, forced).is_ok());
         let mut r = plan();
         r.path[1].x = f64::NAN;
-        let e = qgc_plan(&r, MissionOptions::default())
+        let e = qgc_plan(&r, opts(AltMode::Relative))
             .unwrap_err()
             .to_string();
         assert!(e.contains("non-finite"), "{e}");
         let mut r = plan();
         r.path[1].y = 5000.0;
         assert!(
-            csv(&r, MissionOptions::default())
+            csv(&r, opts(AltMode::Relative))
                 .unwrap_err()
                 .to_string()
                 .contains("off the map")
@@ -627,7 +682,7 @@ mod tests {
     fn qgc_plan_and_wpl_round_trip() {
         let r = plan();
         let v: serde_json::Value =
-            serde_json::from_str(&qgc_plan(&r, MissionOptions::default()).unwrap()).unwrap();
+            serde_json::from_str(&qgc_plan(&r, opts(AltMode::Relative)).unwrap()).unwrap();
         assert_eq!(v["fileType"], "Plan");
         assert_eq!(v["mission"]["version"], 2);
         let home = &v["mission"]["plannedHomePosition"];
@@ -665,7 +720,7 @@ mod tests {
     fn geojson_and_csv_carry_the_points() {
         let r = plan();
         let v: serde_json::Value =
-            serde_json::from_str(&geojson(&r, MissionOptions::default()).unwrap()).unwrap();
+            serde_json::from_str(&geojson(&r, opts(AltMode::Relative)).unwrap()).unwrap();
         let line = v["features"][0]["geometry"]["coordinates"]
             .as_array()
             .unwrap();
@@ -674,7 +729,7 @@ mod tests {
             assert_eq!(c[2].as_f64(), Some(r.path[i].z_abs));
         }
         assert_eq!(v["features"][3]["geometry"]["type"], "Polygon");
-        for (i, l) in csv(&r, MissionOptions::default())
+        for (i, l) in csv(&r, opts(AltMode::Relative))
             .unwrap()
             .lines()
             .skip(1)
@@ -691,7 +746,7 @@ mod tests {
         let mut r = plan();
         r.georef = None;
         assert!(
-            qgc_plan(&r, MissionOptions::default())
+            qgc_plan(&r, opts(AltMode::Relative))
                 .unwrap_err()
                 .to_string()
                 .contains("no georeferencing")

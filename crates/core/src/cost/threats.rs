@@ -50,6 +50,10 @@ pub fn assess<F: Real, const T: usize>(
     let turn0 = F::from_f32(dyn_.turn_threshold);
     let climb0 = F::from_f32(dyn_.climb_threshold);
     let tiny = F::from_f64(1e-6);
+    // Flying relative to a home given at the lowest the real ground can be,
+    // the aircraft flies up to the terrain's excess above the plan (see
+    // `Scenario::ceiling`); zones are checked over that whole range.
+    let slack = F::from_f32(sc.terrain().spec().excess);
     let pts = path.points();
     let mut rep = ThreatReport {
         detect: F::ZERO,
@@ -71,15 +75,16 @@ pub fn assess<F: Real, const T: usize>(
         for k in sc.threats() {
             let (cx, cy) = (F::from_f32(k.x), F::from_f32(k.y));
             let (mut d, s) = closest_on_segment(a.x, a.y, leg.hx, leg.hy, cx, cy);
-            let mut r = k.radius_at(za + leg.dz * s);
+            let mut r = k.radius_at(za + leg.dz * s, slack);
             // The radius at the closest point's altitude can miss a leg that
             // dips into a rounded cap elsewhere: within the zone's full radius,
             // take the leg's deepest point in the solid instead.
             if d >= r && d < F::from_f32(k.radius) && k.half_height != f32::INFINITY {
-                let (e, sm) = k.min_shape_on_segment([a.x, a.y, za], [leg.hx, leg.hy, leg.dz]);
+                let (e, sm) =
+                    k.min_shape_on_segment([a.x, a.y, za], [leg.hx, leg.hy, leg.dz], slack);
                 if e < F::ONE {
                     d = (a.x + leg.hx * sm - cx).hypot(a.y + leg.hy * sm - cy);
-                    r = k.radius_at(za + leg.dz * sm);
+                    r = k.radius_at(za + leg.dz * sm, slack);
                 }
             }
             let mut t = F::INFINITY;
@@ -87,7 +92,7 @@ pub fn assess<F: Real, const T: usize>(
                 rep.detect += r / d.max(tiny);
                 t = (d - r) / v;
             } else {
-                let r0 = k.radius_at(za);
+                let r0 = k.radius_at(za, slack);
                 let (ux, uy) = (cx - a.x, cy - a.y);
                 let dist = ux.hypot(uy);
                 if r0 > F::ZERO && dist - r0 < influence && dist > F::ZERO {

@@ -1,0 +1,326 @@
+//! End-to-end regressions of "a FEASIBLE plan is safe to fly as exported":
+//! goals in every direction, values without physical meaning, cost models
+//! that dropped constraints, plans evaluated on the wrong scenario, missions
+//! that flew lower than planned. (The independent check over 500 random
+//! scenarios is `tests/safety/check.py`, run by `./test.sh`.)
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn scarab(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_scarab"))
+        .args(args)
+        .output()
+        .expect("scarab runs")
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn tmpdir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("scarab-safety-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn json_of(o: &Output) -> Value {
+    assert!(
+        o.status.success(),
+        "scarab failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let out = String::from_utf8_lossy(&o.stdout);
+    serde_json::from_str(out.lines().last().unwrap_or("")).expect("one JSON object")
+}
+
+fn fails(o: &Output, want: &[&str]) -> String {
+    assert!(
+        !o.status.success(),
+        "should fail: {}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    let e = String::from_utf8_lossy(&o.stderr).to_string();
+    for w in want {
+        assert!(e.contains(w), "expected '{w}' in: {e}");
+    }
+    assert!(!e.contains("panicked"), "{e}");
+    e
+}
+
+/// A scenario over a 1 km crop of the bundled DEM (10 m cells), start and
+/// goal 900 m apart through the centre at `bearing` degrees; `extra` is
+/// appended (zones, limits).
+fn crop_scenario(dir: &Path, name: &str, bearing: f64, extra: &str) -> PathBuf {
+    let (ce, cn) = (567_500.0, 8_840_000.0);
+    let (s, c) = bearing.to_radians().sin_cos();
+    let text = format!(
+        "name = \"{name}\"\ndem = \"{}\"\ncrop = [567000, 8839500, 568000, 8840500]\ncell = 10.0\n\
+         [start]\ne = {}\nn = {}\nagl = 30\n[goal]\ne = {}\nn = {}\nagl = 30\n{extra}",
+        root().join("assets/ChrismasTerrain.tif").display(),
+        ce - 450.0 * s,
+        cn - 450.0 * c,
+        ce + 450.0 * s,
+        cn + 450.0 * c,
+    );
+    let p = dir.join(format!("{name}.toml"));
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn plan(scenario: &Path, out: &Path, extra: &[&str]) -> Value {
+    let mut args = vec![
+        "plan",
+        "--scenario",
+        scenario.to_str().unwrap(),
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    json_of(&scarab(&args))
+}
+
+/// Due east, north, west and south were covered only near the diagonal by the
+/// spherical decoder (due east ran north to the grid edge, 1,542 m for 900 m).
+#[test]
+fn goals_in_every_direction_get_short_feasible_plans() {
+    let d = tmpdir("bearings");
+    for bearing in [0.0, 90.0, 180.0, 270.0, 112.5] {
+        let f = crop_scenario(&d, &format!("b{bearing}"), bearing, "");
+        let r = plan(&f, &d.join(format!("o{bearing}")), &["--evals", "15000"]);
+        assert_eq!(r["feasible"], Value::Bool(true), "bearing {bearing}: {r}");
+        let p = r["path"].as_array().unwrap();
+        let (a, b) = (&p[0], &p[p.len() - 1]);
+        let straight = ((b["x"].as_f64().unwrap() - a["x"].as_f64().unwrap()).powi(2)
+            + (b["y"].as_f64().unwrap() - a["y"].as_f64().unwrap()).powi(2)
+            + (b["z_abs"].as_f64().unwrap() - a["z_abs"].as_f64().unwrap()).powi(2))
+        .sqrt();
+        let ratio = r["length"].as_f64().unwrap() / straight;
+        assert!(
+            ratio < 1.3,
+            "bearing {bearing}: {ratio:.3} times the straight line"
+        );
+    }
+}
+
+/// The zone-cap case of the issue as a path: over a 60 m tall zone's rounded
+/// top and down into its side is INFEASIBLE (response time: a penetration).
+#[test]
+fn a_path_through_a_zone_cap_is_infeasible() {
+    let d = tmpdir("cap");
+    let zone = "[[threats]]\ne = 567500\nn = 8840000\nradius = 70\nheight = 60\n";
+    let f = crop_scenario(&d, "cap", 45.0, zone);
+    // World frame: the crop's south-west post. The zone axis is at the centre.
+    let probe = d.join("probe.json");
+    std::fs::write(&probe, r#"{"waypoints": [[100, 100, 30]]}"#).unwrap();
+    let r = json_of(&scarab(&[
+        "eval",
+        "--scenario",
+        f.to_str().unwrap(),
+        "--path",
+        probe.to_str().unwrap(),
+        "--json",
+    ]));
+    let p = &r["path"];
+    let (x0, y0) = (p[0]["x"].as_f64().unwrap(), p[0]["y"].as_f64().unwrap());
+    let (cx, cy) = (x0 + 450.0 * 0.5f64.sqrt(), y0 + 450.0 * 0.5f64.sqrt());
+    // (470, 470, 75 AGL) -> (580, 580, 33 AGL) around the zone at (500, 500).
+    let wps = format!(
+        r#"{{"waypoints": [[{}, {}, 75], [{}, {}, 54], [{}, {}, 33]]}}"#,
+        cx - 30.0,
+        cy - 30.0,
+        cx + 25.0,
+        cy + 25.0,
+        cx + 80.0,
+        cy + 80.0
+    );
+    std::fs::write(&probe, wps).unwrap();
+    let r = json_of(&scarab(&[
+        "eval",
+        "--scenario",
+        f.to_str().unwrap(),
+        "--path",
+        probe.to_str().unwrap(),
+        "--json",
+    ]));
+    assert_eq!(r["feasible"], Value::Bool(false), "{r}");
+    assert!(
+        r["violations"]["response_time"].as_f64().unwrap() > 0.0,
+        "{r}"
+    );
+}
+
+/// Values with no physical meaning are refused when the file is read, naming
+/// the field and its range; zero weights, start = goal, SPSO's cost too.
+#[test]
+fn meaningless_values_are_refused_with_the_field() {
+    let d = tmpdir("ranges");
+    let cases = [
+        (
+            "[dynamics]\nt_min = -1\n",
+            "dynamics.t_min is out of range: must be 0..=3600 s",
+        ),
+        (
+            "[dynamics]\nv_cruise = -15\n",
+            "dynamics.v_cruise is out of range",
+        ),
+        (
+            "[dynamics]\ninfluence = -300\n",
+            "dynamics.influence is out of range",
+        ),
+        (
+            "[limits]\nlength_max = 500\n",
+            "limits.length_max is out of range: must be at least the straight",
+        ),
+        (
+            "[limits]\nclimb_max_deg = 90\n",
+            "limits.climb_max_deg is out of range",
+        ),
+        ("[limits]\nz_min = -3\n", "limits.z_min is out of range"),
+        (
+            "[weights]\nalpha1 = 0\nalpha2 = 0\n",
+            "weights: each must be in 0..=1e6",
+        ),
+        (
+            "cost = \"spso\"\n",
+            "offered only on the built-in spso scenario",
+        ),
+    ];
+    for (k, (extra, want)) in cases.iter().enumerate() {
+        // Top-level keys must come before the tables.
+        let f = if extra.starts_with('[') {
+            crop_scenario(&d, &format!("r{k}"), 90.0, extra)
+        } else {
+            let p = crop_scenario(&d, &format!("r{k}"), 90.0, "");
+            let t = std::fs::read_to_string(&p).unwrap();
+            std::fs::write(&p, format!("{extra}{t}")).unwrap();
+            p
+        };
+        fails(
+            &scarab(&[
+                "scenario",
+                "build",
+                f.to_str().unwrap(),
+                "--out",
+                d.join("x.scarab").to_str().unwrap(),
+            ]),
+            &[want],
+        );
+    }
+    let f = crop_scenario(&d, "same", 90.0, "");
+    let t = std::fs::read_to_string(&f)
+        .unwrap()
+        .replace("e = 567950", "e = 567050");
+    std::fs::write(&f, t).unwrap();
+    fails(
+        &scarab(&["plan", "--scenario", f.to_str().unwrap()]),
+        &["start and goal are less than 1 m apart"],
+    );
+    fails(
+        &scarab(&["plan", "--cost", "spso"]),
+        &["--cost spso is SPSO's benchmark cost"],
+    );
+}
+
+/// `scarab eval` of a plan made on a scenario file uses that file, and
+/// refuses another scenario instead of silently scoring a different problem.
+#[test]
+fn eval_uses_the_plan_s_own_scenario() {
+    let d = tmpdir("eval");
+    let f = crop_scenario(&d, "ev", 135.0, "");
+    let r = plan(&f, &d, &["--evals", "3000"]);
+    let pj = d.join("plan.json");
+    let e = json_of(&scarab(&["eval", "--path", pj.to_str().unwrap(), "--json"]));
+    assert_eq!(e["cost"], r["cost"]);
+    assert_eq!(e["scenario"], Value::String("ev".into()));
+    fails(
+        &scarab(&[
+            "eval",
+            "--scenario",
+            "field",
+            "--path",
+            pj.to_str().unwrap(),
+        ]),
+        &["the plan was made on another scenario"],
+    );
+}
+
+/// The exported mission: home at the ground of the start, a takeoff to the
+/// start's height above ground, every waypoint flown at its planned height
+/// above ground; an infeasible or empty plan is refused.
+#[test]
+fn exported_missions_fly_the_planned_heights() {
+    let d = tmpdir("export");
+    let f = crop_scenario(&d, "ex", 200.0, "");
+    let r = plan(&f, &d, &["--evals", "6000"]);
+    assert_eq!(r["feasible"], Value::Bool(true));
+    let pj = d.join("plan.json");
+    let wpl = d.join("m.waypoints");
+    let o = scarab(&[
+        "export",
+        pj.to_str().unwrap(),
+        "--format",
+        "wpl",
+        "--out",
+        wpl.to_str().unwrap(),
+        "--max-leg",
+        "1e9",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rows: Vec<Vec<f64>> = std::fs::read_to_string(&wpl)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split('\t').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    let path = r["path"].as_array().unwrap();
+    let g = |i: usize, k: &str| path[i][k].as_f64().unwrap();
+    let excess = r["terrain_excess"].as_f64().unwrap();
+    assert!(
+        (rows[0][10] - (g(0, "ground") - excess)).abs() < 1e-3,
+        "home = ground at the start"
+    );
+    assert_eq!(rows[1][3], 22.0, "takeoff first");
+    assert!((rows[0][10] + rows[1][10] - g(0, "z_abs")).abs() < 1e-3);
+    for i in 1..path.len() {
+        let row = &rows[i + 1];
+        assert_eq!((row[2], row[3]), (3.0, 16.0));
+        // The height above ground the autopilot flies at waypoint i.
+        let agl = rows[0][10] + row[10] - g(i, "ground");
+        assert!((agl - g(i, "z_agl")).abs() < 2e-3, "waypoint {i}: {agl}");
+    }
+    assert_eq!(rows.last().unwrap()[3], 21.0, "land at the goal");
+    // An infeasible plan is refused unless forced; an empty one always.
+    let mut bad: Value = serde_json::from_str(&std::fs::read_to_string(&pj).unwrap()).unwrap();
+    bad["feasible"] = Value::Bool(false);
+    bad["violations"] = serde_json::json!({"clearance": 0.4});
+    let bp = d.join("bad.json");
+    std::fs::write(&bp, bad.to_string()).unwrap();
+    fails(
+        &scarab(&["export", bp.to_str().unwrap(), "--format", "qgc-plan"]),
+        &["INFEASIBLE", "clearance", "--force"],
+    );
+    assert!(
+        scarab(&[
+            "export",
+            bp.to_str().unwrap(),
+            "--format",
+            "qgc-plan",
+            "--force"
+        ])
+        .status
+        .success()
+    );
+    bad["path"] = Value::Array(vec![]);
+    std::fs::write(&bp, bad.to_string()).unwrap();
+    for fmt in ["qgc-plan", "wpl", "geojson", "csv"] {
+        fails(
+            &scarab(&["export", bp.to_str().unwrap(), "--format", fmt, "--force"]),
+            &["0 points"],
+        );
+    }
+}
