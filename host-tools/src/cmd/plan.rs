@@ -171,8 +171,16 @@ pub fn run(a: PlanArgs) -> Result<()> {
     } else {
         let (s, q) = (&owned.spec, &owned.quant);
         println!(
-            "terrain {} x {} posts, {} {} cells, {:.2}..{:.2} m, quantized to {:.4} m steps (error <= {:.4} m)",
-            s.nx, s.ny, s.dx, owned.unit, q.min, q.max, q.scale, q.max_error
+            "terrain {} x {} posts, {} {} cells, {:.2}..{:.2} m, quantized to {:.4} m steps (rounded up), excess {:.3} m: ceiling {:.2} m above the grid's ground",
+            s.nx,
+            s.ny,
+            s.dx,
+            owned.unit,
+            q.min,
+            q.max,
+            q.scale,
+            s.excess,
+            owned.scenario()?.ceiling()
         );
         print_summary(r, owned.unit);
         println!(
