@@ -342,3 +342,65 @@ fn bad_scenarios_and_blobs_get_clear_errors() {
         fails_with(&scarab(&["scenario", "inspect", f]), name, msg);
     }
 }
+
+/// Interpolation shaved peaks: the Front Range's 4320 m summit came out at
+/// 4310 m, the Rhine's 3532 m at 3472 m. Conservative resampling keeps every
+/// imported grid at or above the source, and says how much it lifted.
+#[test]
+fn imported_terrain_is_never_below_the_source() {
+    let dems = root().join("tests/data/dems");
+    for (file, source_max, extra) in [
+        ("landlab_SRTMGL3_FrontRange_758x758.asc", 4320.0, vec![]),
+        ("pyflwdir_rhine_elv0.tif", 3532.1, vec!["--cell", "600"]),
+        ("N44W072.hgt", 1908.0, vec![]),
+    ] {
+        let f = dems.join(file);
+        let mut args = vec!["dem", "import", f.to_str().unwrap()];
+        args.extend(extra);
+        let s = ok(&scarab(&args));
+        let (lo, hi) = s
+            .split("elevation ")
+            .nth(1)
+            .and_then(|t| t.split(" m").next())
+            .and_then(|t| t.split_once(".."))
+            .unwrap_or_else(|| panic!("no elevation range in {s}"));
+        let hi: f64 = hi.parse().unwrap();
+        assert!(
+            hi >= source_max,
+            "{file}: imported maximum {hi} below the source's {source_max} ({lo})"
+        );
+        assert!(
+            s.contains("conservative resampling: posts lifted by up to"),
+            "{s}"
+        );
+    }
+}
+
+/// A `.prj` beside an `.asc` names its CRS; `--crs` overrides what a file says.
+#[test]
+fn prj_files_and_crs_overrides_are_honoured() {
+    let d = tmpdir("prj");
+    let asc =
+        "ncols 3\nnrows 3\nxllcorner 500000\nyllcorner 5000000\ncellsize 10\n1 2 3\n4 5 6\n7 8 9\n";
+    let f = write(&d, "utm.asc", asc.as_bytes());
+    assert!(ok(&scarab(&["dem", "import", &f])).contains("local metric frame"));
+    write(
+        &d,
+        "utm.prj",
+        br#"PROJCS["WGS_1984_UTM_Zone_33N",GEOGCS["GCS_WGS_1984"]]"#,
+    );
+    assert!(ok(&scarab(&["dem", "import", &f])).contains("CRS UTM zone 33 north"));
+    let s = ok(&scarab(&["dem", "import", &f, "--crs", "utm:34s"]));
+    assert!(s.contains("CRS UTM zone 34 south"), "{s}");
+    fails_with(
+        &scarab(&["dem", "import", &f, "--crs", "utm:61n"]),
+        "utm:61n",
+        "not in 1..=60",
+    );
+    write(
+        &d,
+        "utm.prj",
+        br#"PROJCS["Lambert_Conformal_Conic",GEOGCS["x"]]"#,
+    );
+    fails_with(&scarab(&["dem", "import", &f]), "utm.prj", "not UTM");
+}

@@ -201,3 +201,66 @@ fn crs_from_keys(keys: Option<&[u16]>) -> Result<(Crs, Option<u16>)> {
         _ => bail!("no projected or geographic CRS key"),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::Cursor;
+    use tiff::encoder::{TiffEncoder, TiffKind, colortype};
+
+    /// A 3 x 2 float GeoTIFF, UTM 33 N (EPSG:32633), tiepoint (0, 0) at
+    /// (500000, 5000000), 10 m pixels, with the given raster type.
+    fn write<K: TiffKind>(mut enc: TiffEncoder<&mut Cursor<Vec<u8>>, K>, raster_type: u16) {
+        let mut img = enc.new_image::<colortype::Gray32Float>(3, 2).unwrap();
+        let e = img.encoder();
+        e.write_tag(Tag::ModelPixelScaleTag, &[10.0f64, 10.0, 0.0][..])
+            .unwrap();
+        e.write_tag(
+            Tag::ModelTiepointTag,
+            &[0.0f64, 0.0, 0.0, 500_000.0, 5_000_000.0, 0.0][..],
+        )
+        .unwrap();
+        let keys: [u16; 12] = [
+            1,
+            1,
+            0,
+            2,
+            RASTER_TYPE,
+            0,
+            1,
+            raster_type,
+            PROJECTED_CS_TYPE,
+            0,
+            1,
+            32633,
+        ];
+        e.write_tag(Tag::GeoKeyDirectoryTag, &keys[..]).unwrap();
+        img.write_data(&[1.0f32, 2.0, 3.0, 4.0, 5.0, 6.0]).unwrap();
+    }
+
+    #[test]
+    fn pixel_is_point_moves_the_raster_half_a_pixel_and_bigtiff_reads() {
+        let mut a = Cursor::new(Vec::new());
+        write(TiffEncoder::new(&mut a).unwrap(), 1);
+        let area = read(Cursor::new(a.into_inner()), "area.tif").unwrap();
+        assert_eq!((area.x_ul, area.y_ul), (500_000.0, 5_000_000.0));
+        let mut p = Cursor::new(Vec::new());
+        write(TiffEncoder::new(&mut p).unwrap(), PIXEL_IS_POINT);
+        let point = read(Cursor::new(p.into_inner()), "point.tif").unwrap();
+        // The tiepoint is the centre of pixel (0, 0): its corner is 5 m out.
+        assert_eq!((point.x_ul, point.y_ul), (499_995.0, 5_000_005.0));
+        let mut b = Cursor::new(Vec::new());
+        write(TiffEncoder::new_big(&mut b).unwrap(), 1);
+        let bytes = b.into_inner();
+        assert!(bytes.starts_with(b"II+\0"));
+        let big = read(Cursor::new(bytes), "big.tif").unwrap();
+        assert_eq!(big.data, area.data);
+        assert_eq!(
+            big.crs,
+            Crs::Utm {
+                zone: 33,
+                south: false
+            }
+        );
+    }
+}
