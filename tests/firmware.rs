@@ -340,3 +340,48 @@ fn a_plan_past_its_deadline_returns_in_time_with_its_best() {
     assert!(p.evaluations > 30 && p.evaluations < 50_000_000);
     assert_eq!(p.waypoints.len(), 10);
 }
+
+/// Hostile uploads that crashed the board: a chunk offset that wraps the
+/// 32-bit bounds check, and a 169-byte blob whose declared lengths wrap a
+/// 32-bit sum. Each is refused and the board keeps answering, its active
+/// scenario intact.
+#[test]
+fn hostile_uploads_are_refused_and_the_board_keeps_its_scenario() {
+    let mut b = boot();
+    let mut ignore = |_: u16, _: &Response| {};
+    assert_eq!(b.client.upload(&field_blob()).unwrap(), Response::Ack);
+    let r = b
+        .client
+        .call(&Request::UploadBegin { len: 1000, crc: 0 }, &mut ignore)
+        .unwrap();
+    assert_eq!(r, Response::Ack);
+    let data = heapless::Vec::from_slice(&[0xAAu8; 256]).unwrap();
+    let r = b
+        .client
+        .call(
+            &Request::UploadChunk {
+                offset: 0xFFFF_FF00,
+                data,
+            },
+            &mut ignore,
+        )
+        .unwrap();
+    assert_eq!(r, Response::Error(ErrorCode::BadUpload));
+    // 169 bytes: nx = 0x7FFF_FFFF, ny = 1, posts 0xFFFF_FFFE bytes, CRC valid.
+    let mut bad = field_blob()[..169].to_vec();
+    bad[8..12].copy_from_slice(&0x7FFF_FFFFu32.to_le_bytes());
+    bad[12..16].copy_from_slice(&1u32.to_le_bytes());
+    bad[24..28].copy_from_slice(&0xFFFF_FFFEu32.to_le_bytes());
+    // 28 + 139 + 0xFFFF_FFFE + 4 is 169 modulo 2^32.
+    bad[20..24].copy_from_slice(&139u32.to_le_bytes());
+    let n = bad.len() - 4;
+    let c = scarab_core::blob::crc32c(&bad[..n]);
+    bad[n..].copy_from_slice(&c.to_le_bytes());
+    let r = b.client.upload(&bad).unwrap();
+    assert_eq!(r, Response::Error(ErrorCode::BadBlob));
+    // Still alive, still planning on the field scenario.
+    let r = b.client.call(&Request::Ping, &mut ignore).unwrap();
+    assert!(matches!(r, Response::Pong { .. }), "{r:?}");
+    let (p, _) = plan(&mut b, plan_req(3, 600));
+    assert_eq!(p.ended, Ended::Completed);
+}

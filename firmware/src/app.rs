@@ -190,15 +190,25 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
                     Response::Ack
                 }
             }
-            Request::UploadChunk { offset, data } => match self.upload {
-                Some((len, _)) if offset as usize + data.len() <= len as usize => {
-                    let slot = self.staging();
-                    let o = offset as usize;
-                    bytes_mut(&mut self.blobs[slot])[o..o + data.len()].copy_from_slice(&data);
-                    Response::Ack
+            Request::UploadChunk { offset, data } => {
+                // u64: offset + len cannot wrap (a u32 sum did, and the slice panicked).
+                let end = offset as u64 + data.len() as u64;
+                match self.upload {
+                    Some((len, _)) if end <= len as u64 => {
+                        let slot = self.staging();
+                        let o = offset as usize;
+                        let room = bytes_mut(&mut self.blobs[slot]);
+                        match room.get_mut(o..o + data.len()) {
+                            Some(dst) => {
+                                dst.copy_from_slice(&data);
+                                Response::Ack
+                            }
+                            None => Response::Error(ErrorCode::BadUpload),
+                        }
+                    }
+                    _ => Response::Error(ErrorCode::BadUpload),
                 }
-                _ => Response::Error(ErrorCode::BadUpload),
-            },
+            }
             Request::UploadEnd => self.commit(),
             Request::SetStart(p) => self.edit(|params, _| params.start = p),
             Request::SetGoal(p) => self.edit(|params, _| params.goal = p),

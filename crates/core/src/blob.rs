@@ -97,6 +97,7 @@ impl BlobInfo {
 /// Why a blob was refused.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
 pub enum BlobError {
     /// Shorter than its fixed part or than the lengths it declares.
     Truncated,
@@ -119,6 +120,8 @@ pub enum BlobError {
     },
     /// The header does not decode, or disagrees with the fixed part.
     Malformed,
+    /// The header decodes but is not postcard's canonical (shortest) encoding.
+    NonCanonical,
     /// The decoded scenario is not valid.
     Invalid(ScenarioError),
     /// The output buffer is too small (encoding).
@@ -128,6 +131,7 @@ pub enum BlobError {
 /// The capacity a blob exceeded.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
 pub enum Capacity {
     /// DEM posts.
     Posts,
@@ -150,97 +154,201 @@ impl core::fmt::Display for BlobError {
             BlobError::BadCrc => f.write_str("blob checksum (CRC-32C) does not match"),
             BlobError::BadLength => f.write_str("blob lengths are inconsistent"),
             BlobError::CapacityExceeded { what } => {
-                write!(f, "blob needs more {what:?} than this receiver holds")
+                let what = match what {
+                    Capacity::Posts => "DEM posts",
+                    Capacity::Threats => "threat zones",
+                    Capacity::Waypoints => "free waypoints",
+                };
+                write!(f, "blob needs more {what} than this receiver holds")
             }
             BlobError::Malformed => f.write_str("blob header does not decode"),
+            BlobError::NonCanonical => {
+                f.write_str("blob header is not in canonical form (over-long varints)")
+            }
             BlobError::Invalid(e) => write!(f, "blob scenario is invalid: {e}"),
             BlobError::BufferTooSmall => f.write_str("output buffer too small for the blob"),
         }
     }
 }
 
+/// A blob whose fixed part, lengths and CRC have been checked: every accessor
+/// reads inside the validated length, so none of them can panic (the manner
+/// of smoltcp's `Packet::new_checked`). The one place that turns the declared
+/// sizes into byte ranges, in `u64` arithmetic so that nothing wraps on a
+/// 32-bit board.
+#[derive(Clone, Copy, Debug)]
+pub struct BlobView<'a> {
+    bytes: &'a [u8],
+    header_len: usize,
+    posts_len: usize,
+}
+
+/// Field offsets of the fixed part.
+mod field {
+    pub const MAGIC: core::ops::Range<usize> = 0..4;
+    pub const VERSION: usize = 4;
+    pub const KIND: usize = 5;
+    pub const NX: usize = 8;
+    pub const NY: usize = 12;
+    pub const THREATS: usize = 16;
+    pub const WAYPOINTS: usize = 18;
+    pub const HEADER_LEN: usize = 20;
+    pub const POSTS_LEN: usize = 24;
+}
+
 fn u32_at(b: &[u8], at: usize) -> u32 {
-    u32::from_le_bytes([b[at], b[at + 1], b[at + 2], b[at + 3]])
+    match b.get(at..at + 4) {
+        Some(&[a, b1, c, d]) => u32::from_le_bytes([a, b1, c, d]),
+        _ => 0,
+    }
+}
+
+impl<'a> BlobView<'a> {
+    /// Checks the magic, version, kind, declared lengths (header at most
+    /// [`MAX_HEADER_LEN`], posts `2 nx ny`, total equal to `bytes.len()`) and
+    /// the CRC.
+    pub fn new_checked(bytes: &'a [u8]) -> Result<Self, BlobError> {
+        if bytes.len() < FIXED_LEN + CRC_LEN {
+            return Err(BlobError::Truncated);
+        }
+        if bytes[field::MAGIC] != MAGIC {
+            return Err(BlobError::BadMagic);
+        }
+        if bytes[field::VERSION] != VERSION {
+            return Err(BlobError::UnknownVersion(bytes[field::VERSION]));
+        }
+        if bytes[field::KIND] != KIND_SCENARIO {
+            return Err(BlobError::UnknownKind(bytes[field::KIND]));
+        }
+        let (nx, ny) = (u32_at(bytes, field::NX), u32_at(bytes, field::NY));
+        let hlen = u32_at(bytes, field::HEADER_LEN) as u64;
+        let plen = u32_at(bytes, field::POSTS_LEN) as u64;
+        if hlen > MAX_HEADER_LEN as u64 || (nx as u64) * (ny as u64) * 2 != plen {
+            return Err(BlobError::BadLength);
+        }
+        // u64: FIXED_LEN + 4096 + (2^32 - 1) + 4 cannot overflow it.
+        let len = (FIXED_LEN + CRC_LEN) as u64 + hlen + plen;
+        if (bytes.len() as u64) < len {
+            return Err(BlobError::Truncated);
+        }
+        if bytes.len() as u64 > len {
+            return Err(BlobError::TrailingBytes);
+        }
+        // len == bytes.len() now, so every range below fits in usize.
+        let view = BlobView {
+            bytes,
+            header_len: hlen as usize,
+            posts_len: plen as usize,
+        };
+        let body = view.bytes.len() - CRC_LEN;
+        if crc32c(&view.bytes[..body]) != u32_at(view.bytes, body) {
+            return Err(BlobError::BadCrc);
+        }
+        Ok(view)
+    }
+
+    /// Posts along x.
+    pub fn nx(&self) -> u32 {
+        u32_at(self.bytes, field::NX)
+    }
+
+    /// Posts along y.
+    pub fn ny(&self) -> u32 {
+        u32_at(self.bytes, field::NY)
+    }
+
+    /// Threat zones the header holds.
+    pub fn threats(&self) -> u16 {
+        u16::from_le_bytes([self.bytes[field::THREATS], self.bytes[field::THREATS + 1]])
+    }
+
+    /// Free waypoints.
+    pub fn waypoints(&self) -> u8 {
+        self.bytes[field::WAYPOINTS]
+    }
+
+    /// Byte range of the postcard header.
+    pub fn header_range(&self) -> core::ops::Range<usize> {
+        FIXED_LEN..FIXED_LEN + self.header_len
+    }
+
+    /// Byte range of the posts (little-endian `u16`).
+    pub fn posts_range(&self) -> core::ops::Range<usize> {
+        let at = FIXED_LEN + self.header_len;
+        at..at + self.posts_len
+    }
+
+    /// The postcard header's bytes.
+    pub fn header_bytes(&self) -> &'a [u8] {
+        &self.bytes[self.header_range()]
+    }
+
+    /// The posts' bytes.
+    pub fn post_bytes(&self) -> &'a [u8] {
+        &self.bytes[self.posts_range()]
+    }
+
+    /// What the fixed part says.
+    pub fn info(&self) -> BlobInfo {
+        BlobInfo {
+            nx: self.nx(),
+            ny: self.ny(),
+            threats: self.threats(),
+            waypoints: self.waypoints(),
+            len: self.bytes.len(),
+        }
+    }
+
+    /// Checks the capacities the blob declares, decodes its header and checks
+    /// that it agrees with the fixed part and holds only usable values. The
+    /// header must be postcard's canonical encoding: postcard accepts
+    /// over-long varints, which only ever make an encoding longer, so a header
+    /// longer than its value's own encoding is refused and a scenario has
+    /// exactly one blob.
+    pub fn header(&self) -> Result<BlobHeader, BlobError> {
+        if self.threats() as usize > MAX_THREATS {
+            return Err(BlobError::CapacityExceeded {
+                what: Capacity::Threats,
+            });
+        }
+        if self.waypoints() as usize > MAX_FREE_WAYPOINTS {
+            return Err(BlobError::CapacityExceeded {
+                what: Capacity::Waypoints,
+            });
+        }
+        let raw = self.header_bytes();
+        let header: BlobHeader = match postcard::take_from_bytes::<BlobHeader>(raw) {
+            Ok((h, [])) => h,
+            _ => return Err(BlobError::Malformed),
+        };
+        let canonical =
+            postcard::serialize_with_flavor(&header, postcard::ser_flavors::Size::default());
+        if canonical != Ok(raw.len()) {
+            return Err(BlobError::NonCanonical);
+        }
+        if header.spec.nx != self.nx()
+            || header.spec.ny != self.ny()
+            || header.threats.len() != self.threats() as usize
+            || header.params.waypoints != self.waypoints()
+        {
+            return Err(BlobError::Malformed);
+        }
+        if header.georef.is_some_and(|g| !g.is_valid()) {
+            return Err(BlobError::Malformed);
+        }
+        if !header.weights.is_valid() {
+            return Err(BlobError::Invalid(ScenarioError::OutOfRange {
+                field: crate::scenario::Field::Weights,
+                rule: "each in 0..=1e6, with a positive alpha and a positive w",
+            }));
+        }
+        Ok(header)
+    }
 }
 
 /// Reads and checks the fixed part and the CRC of a complete blob.
 pub fn peek(bytes: &[u8]) -> Result<BlobInfo, BlobError> {
-    if bytes.len() < FIXED_LEN + CRC_LEN {
-        return Err(BlobError::Truncated);
-    }
-    if bytes[..4] != MAGIC {
-        return Err(BlobError::BadMagic);
-    }
-    if bytes[4] != VERSION {
-        return Err(BlobError::UnknownVersion(bytes[4]));
-    }
-    if bytes[5] != KIND_SCENARIO {
-        return Err(BlobError::UnknownKind(bytes[5]));
-    }
-    let (nx, ny) = (u32_at(bytes, 8), u32_at(bytes, 12));
-    let threats = u16::from_le_bytes([bytes[16], bytes[17]]);
-    let waypoints = bytes[18];
-    let (hlen, plen) = (u32_at(bytes, 20) as usize, u32_at(bytes, 24) as usize);
-    let posts = (nx as u64) * (ny as u64);
-    if hlen > MAX_HEADER_LEN || posts.checked_mul(2) != Some(plen as u64) {
-        return Err(BlobError::BadLength);
-    }
-    let len = FIXED_LEN + hlen + plen + CRC_LEN;
-    if bytes.len() < len {
-        return Err(BlobError::Truncated);
-    }
-    if bytes.len() > len {
-        return Err(BlobError::TrailingBytes);
-    }
-    let want = u32_at(bytes, len - CRC_LEN);
-    if crc32c(&bytes[..len - CRC_LEN]) != want {
-        return Err(BlobError::BadCrc);
-    }
-    Ok(BlobInfo {
-        nx,
-        ny,
-        threats,
-        waypoints,
-        len,
-    })
-}
-
-/// Checks the capacities a blob declares, decodes its header and checks that
-/// it agrees with the fixed part and holds only usable values.
-fn header_of(bytes: &[u8], info: &BlobInfo) -> Result<BlobHeader, BlobError> {
-    if info.threats as usize > MAX_THREATS {
-        return Err(BlobError::CapacityExceeded {
-            what: Capacity::Threats,
-        });
-    }
-    if info.waypoints as usize > MAX_FREE_WAYPOINTS {
-        return Err(BlobError::CapacityExceeded {
-            what: Capacity::Waypoints,
-        });
-    }
-    let hlen = u32_at(bytes, 20) as usize;
-    let header: BlobHeader =
-        match postcard::take_from_bytes::<BlobHeader>(&bytes[FIXED_LEN..FIXED_LEN + hlen]) {
-            Ok((h, [])) => h,
-            _ => return Err(BlobError::Malformed),
-        };
-    if header.spec.nx != info.nx
-        || header.spec.ny != info.ny
-        || header.threats.len() != info.threats as usize
-        || header.params.waypoints != info.waypoints
-    {
-        return Err(BlobError::Malformed);
-    }
-    if header.georef.is_some_and(|g| !g.is_valid()) {
-        return Err(BlobError::Malformed);
-    }
-    if !header.weights.is_valid() {
-        return Err(BlobError::Invalid(ScenarioError::OutOfRange {
-            field: crate::scenario::Field::Weights,
-            rule: "each in 0..=1e6, with a positive alpha and a positive w",
-        }));
-    }
-    Ok(header)
+    BlobView::new_checked(bytes).map(|v| v.info())
 }
 
 /// Decodes a blob, copying its posts into `posts` (which must hold at least
@@ -249,16 +357,16 @@ pub fn decode<'p>(
     bytes: &[u8],
     posts: &'p mut [u16],
 ) -> Result<(BlobHeader, Scenario<'p>), BlobError> {
-    let info = peek(bytes)?;
-    if info.posts() > posts.len() {
+    let view = BlobView::new_checked(bytes)?;
+    // posts_len = 2 nx ny was checked and fits in the blob, so n fits in usize.
+    let raw = view.post_bytes();
+    let n = raw.len() / 2;
+    if n > posts.len() {
         return Err(BlobError::CapacityExceeded {
             what: Capacity::Posts,
         });
     }
-    let header = header_of(bytes, &info)?;
-    let n = info.posts();
-    let at = FIXED_LEN + u32_at(bytes, 20) as usize;
-    let raw = &bytes[at..at + 2 * n];
+    let header = view.header()?;
     for (q, b) in posts[..n].iter_mut().zip(raw.chunks_exact(2)) {
         *q = u16::from_le_bytes([b[0], b[1]]);
     }
@@ -320,13 +428,14 @@ pub fn encoded_len_bound(nx: u32, ny: u32) -> usize {
 /// 2-aligned can view as `&[u16]`. The scenario is *not* validated here (that
 /// needs the terrain); the blob's bytes no longer check out afterwards.
 pub fn decode_in_place(buf: &mut [u8]) -> Result<(BlobHeader, core::ops::Range<usize>), BlobError> {
-    let info = peek(buf)?;
-    let header = header_of(buf, &info)?;
-    let n = 2 * info.posts();
-    let from = FIXED_LEN + u32_at(buf, 20) as usize;
+    let (header, from) = {
+        let view = BlobView::new_checked(buf)?;
+        (view.header()?, view.posts_range())
+    };
+    let n = from.len();
     // An even start at or before the current one (FIXED_LEN is even).
-    let to = from & !1;
-    buf.copy_within(from..from + n, to);
+    let to = from.start & !1;
+    buf.copy_within(from, to);
     for pair in buf[to..to + n].chunks_exact_mut(2) {
         let v = u16::from_le_bytes([pair[0], pair[1]]);
         pair.copy_from_slice(&v.to_ne_bytes());

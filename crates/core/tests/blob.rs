@@ -170,3 +170,126 @@ fn a_hundred_thousand_random_and_mutated_blobs_never_panic() {
     // Random overwrites can restore the original byte; nothing else gets through.
     assert!(accepted < 1000, "{accepted} corrupted blobs accepted");
 }
+
+/// Rewrites the CRC of `b` so that a mutation reaches the parser behind it.
+fn fix_crc(b: &mut [u8]) {
+    if b.len() >= 4 {
+        let n = b.len() - 4;
+        let c = blob::crc32c(&b[..n]);
+        b[n..].copy_from_slice(&c.to_le_bytes());
+    }
+}
+
+/// Mutations with the CRC fixed afterwards, so that they get past the CRC
+/// gate and into the length checks, postcard and scenario validation; the
+/// owned and in-place decoders must agree on every one.
+#[test]
+fn a_hundred_thousand_mutated_blobs_with_valid_crcs_never_panic() {
+    let good = encoded(&header());
+    let mut rng = Rng::new(9);
+    let mut posts = [0u16; 100];
+    let (mut accepted, mut past_crc) = (0, 0);
+    for _ in 0..100_000u32 {
+        let mut b = good.clone();
+        for _ in 0..1 + rng.below(4) {
+            match rng.below(5) {
+                0 => {
+                    let k = rng.below(b.len());
+                    b[k] ^= 1 << rng.below(8);
+                }
+                1 => {
+                    // Inside the fixed part and the header, where the parser is.
+                    let k = rng.below(b.len().min(200));
+                    b[k] = rng.next_u64() as u8;
+                }
+                2 if b.len() >= 28 => {
+                    let k = 8 + 4 * rng.below(5);
+                    let v = [
+                        0u32,
+                        1,
+                        2,
+                        0xFFFF,
+                        0x7FFF_FFFF,
+                        0xFFFF_FFFF,
+                        rng.next_u64() as u32,
+                    ];
+                    b[k..k + 4].copy_from_slice(&v[rng.below(v.len())].to_le_bytes());
+                }
+                3 => b.truncate(rng.below(b.len()).max(1)),
+                _ => b.extend((0..1 + rng.below(16)).map(|_| rng.next_u64() as u8)),
+            }
+        }
+        fix_crc(&mut b);
+        let owned = blob::decode(&b, &mut posts);
+        if !matches!(owned, Err(BlobError::BadCrc | BlobError::Truncated)) {
+            past_crc += 1;
+        }
+        let mut buf = b.clone();
+        let inplace = blob::decode_in_place(&mut buf);
+        match (&owned, &inplace) {
+            (Ok((h, _)), Ok((h2, _))) => assert_eq!(h, h2),
+            // The in-place decoder does not validate the scenario (no terrain yet).
+            (Err(BlobError::Invalid(_)), Ok(_)) => {}
+            (
+                Err(BlobError::CapacityExceeded {
+                    what: Capacity::Posts,
+                }),
+                _,
+            ) => {}
+            (Err(a), Err(b)) => assert_eq!(a, b),
+            (a, b) => panic!("owned {a:?} but in place {b:?}"),
+        }
+        if owned.is_ok() {
+            accepted += 1;
+        }
+    }
+    assert!(
+        past_crc > 50_000,
+        "only {past_crc} mutations reached the parser"
+    );
+    assert!(
+        accepted > 0,
+        "some harmless mutations (posts, names) decode"
+    );
+}
+
+/// Lengths that wrap a 32-bit sum: posts of 0xFFFF_FFFE bytes with a small
+/// header made a 169-byte blob pass the length check on the board.
+#[test]
+fn declared_lengths_cannot_wrap() {
+    let good = encoded(&header());
+    let mut b = good[..169].to_vec();
+    b[8..12].copy_from_slice(&0x7FFF_FFFFu32.to_le_bytes());
+    b[12..16].copy_from_slice(&1u32.to_le_bytes());
+    b[24..28].copy_from_slice(&0xFFFF_FFFEu32.to_le_bytes());
+    // 28 + 139 + 0xFFFF_FFFE + 4 is 169 modulo 2^32.
+    b[20..24].copy_from_slice(&139u32.to_le_bytes());
+    fix_crc(&mut b);
+    assert_eq!(blob::peek(&b).unwrap_err(), BlobError::Truncated);
+    let mut buf = b.clone();
+    assert_eq!(
+        blob::decode_in_place(&mut buf).unwrap_err(),
+        BlobError::Truncated
+    );
+}
+
+/// postcard accepts over-long varints; the blob refuses them, so a scenario
+/// has exactly one encoding.
+#[test]
+fn non_canonical_headers_are_refused() {
+    let good = encoded(&header());
+    // The header starts with the name's length, 4 ("unit"): as 0x84 0x00.
+    assert_eq!(good[28], 4);
+    let mut b = good[..28].to_vec();
+    b.extend_from_slice(&[0x84, 0x00]);
+    b.extend_from_slice(&good[29..]);
+    let hlen = u32::from_le_bytes(b[20..24].try_into().unwrap()) + 1;
+    b[20..24].copy_from_slice(&hlen.to_le_bytes());
+    fix_crc(&mut b);
+    let mut posts = [0u16; 100];
+    assert_eq!(
+        blob::decode(&b, &mut posts).unwrap_err(),
+        BlobError::NonCanonical
+    );
+    assert!(blob::decode(&good, &mut posts).is_ok());
+}

@@ -51,9 +51,12 @@ fn rate<P: Problem<f32>>(p: &mut P, secs: f64) -> f64 {
 
 /// Runs `scarab bench`.
 pub fn run(a: BenchArgs) -> Result<()> {
+    if !(a.seconds > 0.0 && a.seconds <= 3600.0) {
+        anyhow::bail!("--seconds must be in (0, 3600], got {}", a.seconds);
+    }
     println!("cost evaluations per second (single thread, f32, random paths in the search box)");
     println!(
-        "{:<8} {:<10} {:<20} {:>14}",
+        "{:<8} {:<14} {:<20} {:>14}",
         "scenario", "encoding", "cost model", "evals/s"
     );
     for name in scarab_core::presets::NAMES {
@@ -68,7 +71,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
             let mut p = PathProblem::new(&sc, owned.encoding, AnyCost::<f32>::new(kind, &sc, 30));
             let r = rate(&mut p, a.seconds);
             println!(
-                "{:<8} {:<10} {:<20} {:>14.0}",
+                "{:<8} {:<14} {:<20} {:>14.0}",
                 name,
                 encoding_name(owned.encoding),
                 cost_name(kind),
