@@ -220,7 +220,7 @@ fn bad_inputs_get_clear_errors_not_panics() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("unknown algorithm 'sgd'"));
     // Off-grid waypoints are infeasible, not a crash.
     let p = write("offgrid.json", r#"{"waypoints": [[-5000, 2, 150]]}"#);
-    let v = json_of(&scarab(
+    let o = scarab(
         &[
             "eval",
             "--scenario",
@@ -230,7 +230,10 @@ fn bad_inputs_get_clear_errors_not_panics() {
             "--json",
         ],
         None,
-    ));
+    );
+    // An INFEASIBLE result has its own exit code, and still its record.
+    assert_eq!(o.status.code(), Some(3));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["feasible"], Value::Bool(false));
     assert!(v["violations"]["no_ground"].as_f64().unwrap() > 0.0);
 }
@@ -407,4 +410,66 @@ fn emsdbo_spso_plan_is_feasible_and_param_sets_a_setting_back() {
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(err.contains(says), "{bad:?}: {err}");
     }
+}
+
+/// Files that made the tools abort, hang or allocate without bound: each is a
+/// clear error now. Exit codes: 1 error, 2 usage.
+#[test]
+fn hostile_files_and_values_get_errors_not_aborts() {
+    let d = tmpdir("hostile");
+    let huge = "ncols 100000000\nnrows 100000000\nxllcorner 0\nyllcorner 0\ncellsize 10\n1 2 3 4\n";
+    let f = d.join("huge.asc");
+    std::fs::write(&f, huge).unwrap();
+    let o = scarab(&["dem", "import", f.to_str().unwrap()], None);
+    assert_eq!(o.status.code(), Some(1));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("100000000 x 100000000 cells is more than"),
+        "{e}"
+    );
+    let f = d.join("neg.asc");
+    std::fs::write(&f, huge.replace("100000000\nnrows", "-3\nnrows")).unwrap();
+    let o = scarab(&["dem", "import", f.to_str().unwrap()], None);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("is not a whole number"));
+    for s in ["-1", "NaN", "1e30"] {
+        let o = scarab(&["bench", &format!("--seconds={s}")], None);
+        assert!(!o.status.success(), "--seconds {s}");
+        assert!(!String::from_utf8_lossy(&o.stderr).contains("panicked"));
+    }
+    let o = scarab(&["plan", "--evals"], None);
+    assert_eq!(o.status.code(), Some(2), "usage errors exit with 2");
+    // A 2 cm wide crop: the top view's contour grid was sized by the aspect
+    // ratio (206 GB for a 0.01 m crop); now it is capped.
+    let dem = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/ChrismasTerrain.tif");
+    let toml = format!(
+        "dem = \"{}\"\ncrop = [567000, 8839500, 567000.02, 8839600]\ncell = 0.005\n\
+         [start]\ne = 567000.005\nn = 8839510\nagl = 30\n[goal]\ne = 567000.01\nn = 8839590\nagl = 30\n\
+         [limits]\nleg_min = 0\n",
+        dem.display()
+    );
+    let f = d.join("sliver.toml");
+    std::fs::write(&f, toml).unwrap();
+    let out = d.join("sliver");
+    let o = scarab(
+        &[
+            "plan",
+            "--scenario",
+            f.to_str().unwrap(),
+            "--evals",
+            "300",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        None,
+    );
+    assert!(
+        matches!(o.status.code(), Some(0 | 3)),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        std::fs::read_to_string(out.join("plan.svg"))
+            .unwrap()
+            .ends_with("</svg>\n")
+    );
 }

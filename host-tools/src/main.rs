@@ -23,7 +23,13 @@ use clap::{Parser, Subcommand};
 
 /// Scarab: an onboard 3D flight-path planner for agricultural UAVs (DBO / EMSDBO).
 #[derive(Parser)]
-#[command(name = "scarab", version, about, long_about = None)]
+#[command(
+    name = "scarab",
+    version,
+    about,
+    long_about = None,
+    after_help = "Exit codes: 0 success; 1 error (bad input, I/O; the message says which field or limit); 2 usage (unknown option or value); 3 the plan or evaluated path is INFEASIBLE (plan.json is still written)."
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -60,21 +66,27 @@ enum FirmwareCommand {
     Run(cmd::console::FirmwareRunArgs),
 }
 
+/// Exit code of a plan or evaluation that ended INFEASIBLE, so scripts notice.
+const EXIT_INFEASIBLE: u8 = 3;
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    let feasible = |r: anyhow::Result<bool>| r.map(|ok| (!ok).then_some(EXIT_INFEASIBLE));
+    let none = |r: anyhow::Result<()>| r.map(|()| None);
     let r = match cli.command {
-        Command::Plan(a) => cmd::plan::run(a),
-        Command::Eval(a) => cmd::eval::run(a),
-        Command::Bench(a) => cmd::bench::run(a),
-        Command::Experiment(a) => cmd::experiment::run(a),
-        Command::Dem(c) => cmd::dem::run(c),
-        Command::Console(a) => cmd::console::run(a),
-        Command::Firmware(FirmwareCommand::Run(a)) => cmd::console::firmware_run(a),
-        Command::Export(a) => cmd::export::run(a),
-        Command::Scenario(c) => cmd::scenario::run(c),
+        Command::Plan(a) => feasible(cmd::plan::run(a)),
+        Command::Eval(a) => feasible(cmd::eval::run(a)),
+        Command::Bench(a) => none(cmd::bench::run(a)),
+        Command::Experiment(a) => none(cmd::experiment::run(a)),
+        Command::Dem(c) => none(cmd::dem::run(c)),
+        Command::Console(a) => none(cmd::console::run(a)),
+        Command::Firmware(FirmwareCommand::Run(a)) => none(cmd::console::firmware_run(a)),
+        Command::Export(a) => none(cmd::export::run(a)),
+        Command::Scenario(c) => none(cmd::scenario::run(c)),
     };
     match r {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(None) => ExitCode::SUCCESS,
+        Ok(Some(code)) => ExitCode::from(code),
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE

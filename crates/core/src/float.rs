@@ -99,15 +99,15 @@ pub trait Real:
     fn sq(self) -> Self {
         self * self
     }
-    /// Clamps into `[lo, hi]`; `lo <= hi` is the caller's duty.
+    /// Clamps into `[lo, hi]`; `lo <= hi` is the caller's duty. NaN becomes
+    /// `lo`: a NaN coordinate must not pass a box bound (it did, and an
+    /// optimizer returned a best point with NaN coordinates).
     #[inline]
     fn clamp_to(self, lo: Self, hi: Self) -> Self {
-        if self < lo {
-            lo
-        } else if self > hi {
-            hi
+        if self >= lo {
+            if self > hi { hi } else { self }
         } else {
-            self
+            lo
         }
     }
     /// Converts an angle in degrees to radians.
@@ -362,6 +362,15 @@ mod tests {
                 "{v}"
             );
         }
+    }
+
+    #[test]
+    fn clamp_sends_nan_into_the_box() {
+        assert_eq!(f32::NAN.clamp_to(-1.0, 2.0), -1.0);
+        assert_eq!(5.0f64.clamp_to(-1.0, 2.0), 2.0);
+        assert_eq!((-5.0f32).clamp_to(-1.0, 2.0), -1.0);
+        assert_eq!(0.5f32.clamp_to(-1.0, 2.0), 0.5);
+        assert_eq!(f64::INFINITY.clamp_to(-1.0, 2.0), 2.0);
     }
 
     #[test]

@@ -13,6 +13,8 @@ use crate::float::Real;
 /// The post code that marks a missing elevation.
 pub const NODATA: u16 = u16::MAX;
 
+/// Most posts along one side of a grid.
+pub const MAX_SIDE: u32 = 65_536;
 /// Smallest post spacing, metres.
 pub const SPACING_MIN: f32 = 0.001;
 /// Largest post spacing, metres.
@@ -116,6 +118,13 @@ impl<'a> Terrain<'a> {
     pub fn new(spec: GridSpec, posts: &'a [u16]) -> Result<Self, TerrainError> {
         if spec.nx < 2 || spec.ny < 2 {
             return Err(TerrainError::TooSmall);
+        }
+        // Bounds the work of a leg's walk (at most nx + ny cells).
+        if spec.nx > MAX_SIDE || spec.ny > MAX_SIDE {
+            return Err(TerrainError::OutOfRange {
+                field: if spec.nx > MAX_SIDE { "nx" } else { "ny" },
+                rule: "2..=65536 posts",
+            });
         }
         if (spec.nx as usize).checked_mul(spec.ny as usize) != Some(posts.len()) {
             return Err(TerrainError::SizeMismatch);

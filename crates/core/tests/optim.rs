@@ -225,6 +225,29 @@ fn bad_setups_get_typed_errors() {
     let mut o: Box<Dbo<f64, 30, 8>> = Box::new(Dbo::new(DboParams::dbo(30)));
     let e = run(&mut *o, &mut f1, Budget::evaluations(100), 1, &mut nop).unwrap_err();
     assert_eq!(e, OptimError::DimensionTooLarge { capacity: 8 });
+    // A budget past the ceiling is refused before anything runs.
+    let mut o: Box<Swarm64> = Box::new(Dbo::new(DboParams::emsdbo(30)));
+    let e = run(&mut *o, &mut f1, Budget::evaluations(u64::MAX), 1, &mut nop).unwrap_err();
+    assert_eq!(e, OptimError::BudgetTooLarge);
+}
+
+/// The iteration count of a huge budget comes from the closed-form schedule
+/// sum; its run fits the budget exactly as the per-iteration costs add up.
+#[test]
+fn the_largest_budget_plans_its_iterations_without_running_them() {
+    let mut f1 = Benchmark::new(1, 30).unwrap();
+    let mut planned = 0;
+    let mut stop = |p: &Progress<f64>| {
+        planned = p.planned;
+        Control::Stop
+    };
+    let mut o: Box<Swarm64> = Box::new(Dbo::new(DboParams::emsdbo(30)));
+    let budget = scarab_core::optim::MAX_EVALUATIONS;
+    let out = run(&mut *o, &mut f1, Budget::evaluations(budget), 1, &mut stop).unwrap();
+    assert_eq!(out.reason, StopReason::Stopped);
+    // Each iteration costs pop + dim (mutation) + 0..=pop (quasi-opposition).
+    let (lo, hi) = (budget / (30 + 30 + 30), budget / (30 + 30));
+    assert!((lo..=hi).contains(&(planned as u64)), "{planned}");
 }
 
 #[test]

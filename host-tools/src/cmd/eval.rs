@@ -140,8 +140,8 @@ fn recorded_scenario(file: &std::path::Path) -> (Option<String>, Option<u32>) {
     (source, crc)
 }
 
-/// Runs `scarab eval`.
-pub fn run(a: EvalArgs) -> Result<()> {
+/// Runs `scarab eval`; `Ok(false)` when the path is INFEASIBLE.
+pub fn run(a: EvalArgs) -> Result<bool> {
     let (source, crc) = recorded_scenario(&a.path);
     let name = match (&a.scenario, &source) {
         (Some(s), _) => s.clone(),
@@ -177,5 +177,5 @@ pub fn run(a: EvalArgs) -> Result<()> {
     } else {
         print_summary(&r, owned.unit);
     }
-    Ok(())
+    Ok(r.feasible)
 }

@@ -135,8 +135,8 @@ pub fn plan(owned: &OwnedScenario, a: &PlanArgs, show_progress: bool) -> Result<
     Ok(Planned { record: r, curve })
 }
 
-/// Runs `scarab plan`.
-pub fn run(a: PlanArgs) -> Result<()> {
+/// Runs `scarab plan`; `Ok(false)` when the plan ends INFEASIBLE.
+pub fn run(a: PlanArgs) -> Result<bool> {
     let owned = load_scenario(&a.scenario)?;
     let planned = plan(&owned, &a, !a.json)?;
     let r = &planned.record;
@@ -192,5 +192,5 @@ pub fn run(a: PlanArgs) -> Result<()> {
             pc.display()
         );
     }
-    Ok(())
+    Ok(r.feasible)
 }

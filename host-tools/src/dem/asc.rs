@@ -29,8 +29,17 @@ pub fn read(bytes: &[u8], name: &str) -> Result<Raster> {
                 .with_context(|| format!("{name}: header '{key}' value '{val}' is not a number"))
         };
         match key.as_str() {
-            "ncols" => ncols = Some(num()? as usize),
-            "nrows" => nrows = Some(num()? as usize),
+            "ncols" | "nrows" => {
+                let v = num()?;
+                if !(v >= 0.0 && v == v.floor() && v <= u32::MAX as f64) {
+                    bail!("{name}: header '{key}' {v} is not a whole number of cells");
+                }
+                if key == "ncols" {
+                    ncols = Some(v as u64)
+                } else {
+                    nrows = Some(v as u64)
+                }
+            }
             "cellsize" => cell = Some(num()?),
             "xllcorner" => xll = Some(num()?),
             "yllcorner" => yll = Some(num()?),
@@ -54,10 +63,13 @@ pub fn read(bytes: &[u8], name: &str) -> Result<Raster> {
     if c < 2 || r < 2 {
         bail!("{name}: {c} x {r} cells is too small for a terrain grid");
     }
+    let n = super::checked_posts(c, r, name)?;
+    let (c, r) = (c as usize, r as usize);
     if !(cs.is_finite() && cs > 0.0) {
         bail!("{name}: cellsize {cs} is not positive");
     }
-    let mut data = Vec::with_capacity(c * r);
+    // Never more than the file can hold (a value and a separator each).
+    let mut data = Vec::with_capacity(n.min(bytes.len() / 2));
     for (i, t) in tokens.enumerate() {
         let v: f64 = t
             .parse()
@@ -68,7 +80,7 @@ pub fn read(bytes: &[u8], name: &str) -> Result<Raster> {
             v as f32
         });
     }
-    if data.len() != c * r {
+    if data.len() != n {
         bail!(
             "{name}: {} values for {c} x {r} cells (truncated or wrong size)",
             data.len()

@@ -23,13 +23,14 @@ const PIXEL_IS_POINT: u16 = 2;
 pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
     let mut dec = Decoder::new(r)
         .with_context(|| format!("{name}: cannot read the TIFF structure (truncated or corrupt)"))?
-        .with_limits(tiff::decoder::Limits::unlimited());
+        .with_limits(limits());
     let (cols, rows) = dec
         .dimensions()
         .with_context(|| format!("{name}: no image dimensions"))?;
     if cols < 2 || rows < 2 {
         bail!("{name}: {cols} x {rows} pixels is too small for a terrain grid");
     }
+    super::checked_posts(cols as u64, rows as u64, name)?;
     let nodata = match dec.find_tag(Tag::GdalNodata) {
         Ok(Some(Value::Ascii(s))) => s.trim_matches(char::from(0)).trim().parse::<f64>().ok(),
         _ => None,
@@ -130,6 +131,16 @@ fn key_value(keys: Option<&[u16]>, id: u16) -> Option<u16> {
         .chunks_exact(4)
         .find(|e| e[0] == id && e[1] == 0)
         .map(|e| e[3])
+}
+
+/// Decoder limits: a raster of [`super::MAX_RASTER_POSTS`] 64-bit samples at
+/// most, instead of trusting the file's sizes.
+fn limits() -> tiff::decoder::Limits {
+    let mut l = tiff::decoder::Limits::default();
+    l.decoding_buffer_size = super::MAX_RASTER_POSTS * 8;
+    l.intermediate_buffer_size = 512 * 1024 * 1024;
+    l.ifd_value_size = 64 * 1024 * 1024;
+    l
 }
 
 /// The CRS from a GeoKeyDirectory: UTM zones by EPSG code (WGS84 326xx/327xx,

@@ -17,6 +17,20 @@ use std::path::Path;
 use anyhow::{Context, Result, bail};
 pub use scarab_core::geo::Crs;
 
+/// The most posts a raster may have (400 MB of `f32`): sizes are checked
+/// against it before anything is allocated.
+pub const MAX_RASTER_POSTS: usize = 100_000_000;
+
+/// `cols x rows` when it is within [`MAX_RASTER_POSTS`], else an error naming them.
+pub fn checked_posts(cols: u64, rows: u64, name: &str) -> Result<usize> {
+    match cols.checked_mul(rows) {
+        Some(n) if n <= MAX_RASTER_POSTS as u64 => Ok(n as usize),
+        _ => bail!(
+            "{name}: {cols} x {rows} cells is more than the {MAX_RASTER_POSTS} this tool reads; crop the file first"
+        ),
+    }
+}
+
 /// Reads a DEM file as [`read`] does, then sets its CRS to `crs` when given.
 pub fn read_as(path: &Path, crs: Option<Crs>) -> Result<Raster> {
     let mut r = read(path)?;

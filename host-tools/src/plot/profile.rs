@@ -18,14 +18,27 @@ pub fn draw(sc: &OwnedScenario, r: &PlanRecord) -> Result<String> {
     let core = sc.scenario()?;
     let t = core.terrain();
     let lim = &sc.params.limits;
-    let step = (t.spec().dx.min(t.spec().dy) as f64 / 2.0).max(1e-6);
+    // Half a cell, but at most 20,000 samples whatever the grid.
+    let total: f64 = r
+        .path
+        .windows(2)
+        .map(|w| (w[1].x - w[0].x).hypot(w[1].y - w[0].y))
+        .filter(|l| l.is_finite())
+        .sum();
+    let step = (t.spec().dx.min(t.spec().dy) as f64 / 2.0)
+        .max(total / 20_000.0)
+        .max(1e-6);
     // (distance, ground, flight altitude) sampled along every leg.
     let mut s = Vec::new();
     let mut dist = 0.0;
     for w in r.path.windows(2) {
         let (a, b) = (&w[0], &w[1]);
         let len = (b.x - a.x).hypot(b.y - a.y);
-        let n = ((len / step).ceil() as usize).max(1);
+        let n = if len.is_finite() {
+            ((len / step).ceil() as usize).clamp(1, 20_000)
+        } else {
+            1
+        };
         for k in 0..n {
             let f = k as f64 / n as f64;
             let (x, y) = (a.x + (b.x - a.x) * f, a.y + (b.y - a.y) * f);

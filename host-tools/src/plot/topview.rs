@@ -95,7 +95,10 @@ pub fn draw(sc: &OwnedScenario, plan: Option<&PlanRecord>, title: &str) -> Resul
 fn contours(svg: &mut Svg, t: &Terrain<'_>, frame: &Frame) {
     let (x0, x1, y0, y1) = frame.extent;
     let n = 160usize;
-    let m = ((n as f64) * (y1 - y0) / (x1 - x0)).round().max(2.0) as usize;
+    // A sliver of a grid (0.01 m wide) made this ratio huge: at most 4 n rows.
+    let m = ((n as f64) * (y1 - y0) / (x1 - x0))
+        .round()
+        .clamp(2.0, 4.0 * n as f64) as usize;
     let gx = |i: usize| x0 + (x1 - x0) * i as f64 / n as f64;
     let gy = |j: usize| y0 + (y1 - y0) * j as f64 / m as f64;
     let mut z = vec![f64::NAN; (n + 1) * (m + 1)];

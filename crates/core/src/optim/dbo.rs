@@ -195,19 +195,6 @@ impl<F: Real, const P: usize, const D: usize> Dbo<F, P, D> {
         }
     }
 
-    /// Evaluations of iteration `t` of `t_max` for dimension `dim`.
-    fn iteration_cost(&self, t: u32, t_max: u32, dim: usize) -> u64 {
-        let s = &self.params.strategies;
-        let mut c = self.params.pop as u64;
-        if s.qobl {
-            c += strategies::qobl_count(&self.params, t, t_max) as u64;
-        }
-        if s.mutation {
-            c += dim as u64;
-        }
-        c
-    }
-
     /// The global best point and fitness.
     pub fn best(&self) -> (&[F], Fitness<F>) {
         (&self.best[..self.s.dim], self.best_fit)
@@ -244,7 +231,20 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
         if evaluations <= pop {
             return 0;
         }
-        let total = |m: u32| pop + (1..=m).map(|t| self.iteration_cost(t, m, dim)).sum::<u64>();
+        // The cost of a run of m iterations, summed in closed form (see
+        // `strategies::qobl_total`): the same count as adding iteration_cost
+        // over t = 1..=m, in time logarithmic in the budget.
+        let s = &self.params.strategies;
+        let per = pop + if s.mutation { dim as u64 } else { 0 };
+        let total = |m: u32| {
+            let q = if s.qobl {
+                strategies::qobl_total(&self.params, m)
+            } else {
+                0
+            };
+            pop.saturating_add((m as u64).saturating_mul(per))
+                .saturating_add(q)
+        };
         // Cost grows with the iteration count: binary search the largest that fits.
         let (mut lo, mut hi) = (
             0u32,

@@ -47,9 +47,14 @@ impl Budget {
     }
 }
 
+/// The largest evaluation budget a run accepts (an hour or more on a desktop,
+/// weeks on a board): beyond it a request is refused, not started.
+pub const MAX_EVALUATIONS: u64 = 1_000_000_000;
+
 /// Why an optimizer could not start.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
 pub enum OptimError {
     /// The problem has more dimensions than the optimizer's capacity `D`.
     DimensionTooLarge {
@@ -72,6 +77,8 @@ pub enum OptimError {
     BadBounds,
     /// A parameter is outside its documented range.
     BadParameter,
+    /// The evaluation budget exceeds [`MAX_EVALUATIONS`].
+    BudgetTooLarge,
 }
 
 impl core::error::Error for OptimError {}
@@ -91,6 +98,9 @@ impl core::fmt::Display for OptimError {
             }
             OptimError::BadBounds => f.write_str("problem bounds are not finite or are reversed"),
             OptimError::BadParameter => f.write_str("an optimizer parameter is out of range"),
+            OptimError::BudgetTooLarge => {
+                write!(f, "the evaluation budget exceeds {MAX_EVALUATIONS}")
+            }
         }
     }
 }
@@ -266,6 +276,9 @@ impl<F: Real, O: Optimizer<F, D>, const D: usize> Run<F, O, D> {
             }
         }
         optimizer.check(p)?;
+        if budget.evaluations > MAX_EVALUATIONS {
+            return Err(OptimError::BudgetTooLarge);
+        }
         let mut t_max = optimizer.iterations_for(budget.evaluations, dim);
         if let Some(cap) = budget.iterations {
             t_max = t_max.min(cap);

@@ -104,6 +104,51 @@ pub fn qobl_count(p: &DboParams, t: u32, t_max: u32) -> usize {
     libm::round(v).max(0.0) as usize
 }
 
+/// The quasi-opposition trials of a whole run, `sum_{t=1..t_max} qobl_count(t)`,
+/// in `O(log t_max)` instead of a loop over the iterations (which made a plan
+/// request with a large budget take seconds before its first answer).
+///
+/// With `A` and `B = A - min` the whole counts of eq. 38's ends, the count at
+/// `t` is `round((A T - B t) / T)`, halves up; the `f64` expression of
+/// [`qobl_count`] gives the same integer, since the exact value is either a
+/// half-integer (representable) or at least `1 / 2T` away from one. So the sum
+/// is `sum_{u<T} floor((2B u + (2A - 2B + 1) T) / 2T)`, a floor sum.
+pub fn qobl_total(p: &DboParams, t_max: u32) -> u64 {
+    let m = t_max.max(1) as u128;
+    let max = libm::round(p.qobl_max_fraction * p.pop as f64).clamp(0.0, p.pop as f64);
+    let min = (p.qobl_min as f64).min(max);
+    let (a, b) = (max as u128, (max - min) as u128);
+    let sum = floor_sum(m, 2 * m, 2 * b, (2 * (a - b) + 1) * m);
+    if t_max == 0 {
+        // qobl_count(0, 0) is evaluated with t_max taken as 1: no iterations.
+        return 0;
+    }
+    sum.min(u64::MAX as u128) as u64
+}
+
+/// `sum_{i=0}^{n-1} floor((a i + b) / d)` for `d > 0` (the Euclid-like
+/// reduction: each step swaps the roles of `a` and `d`).
+fn floor_sum(mut n: u128, mut d: u128, mut a: u128, mut b: u128) -> u128 {
+    let mut acc = 0u128;
+    loop {
+        if a >= d {
+            acc += n * (n - 1) / 2 * (a / d);
+            a %= d;
+        }
+        if b >= d {
+            acc += n * (b / d);
+            b %= d;
+        }
+        let y = a * n + b;
+        if y < d {
+            return acc;
+        }
+        n = y / d;
+        b = y % d;
+        core::mem::swap(&mut d, &mut a);
+    }
+}
+
 /// Eq. 37: a point uniformly between the box centre and the opposite of `x`.
 pub fn quasi_opposite<F: Real, const D: usize>(
     x: &[F; D],
@@ -250,6 +295,33 @@ impl<F: Real, const D: usize> OffsetModel<F, D> {
                 Centre::Best => best[r],
             };
             out[r] = c + scale * y;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn qobl_total_is_the_sum_of_the_counts() {
+        let mut p = DboParams::dbo(30);
+        for pop in [4usize, 7, 30, 100, 151] {
+            for frac in [0.0, 0.1, 0.5, 0.77, 1.0] {
+                for min in [0usize, 1, 3, 500] {
+                    p.pop = pop;
+                    p.qobl_max_fraction = frac;
+                    p.qobl_min = min;
+                    for m in (0u32..60).chain([97, 333, 1000, 4321]) {
+                        let direct: u64 = (1..=m).map(|t| qobl_count(&p, t, m) as u64).sum();
+                        assert_eq!(
+                            qobl_total(&p, m),
+                            direct,
+                            "pop {pop} frac {frac} min {min} m {m}"
+                        );
+                    }
+                }
+            }
         }
     }
 }
