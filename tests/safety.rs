@@ -27,9 +27,10 @@ fn tmpdir(tag: &str) -> PathBuf {
     d
 }
 
+/// The record a plan or eval printed: exit 0 (FEASIBLE) or 3 (INFEASIBLE).
 fn json_of(o: &Output) -> Value {
     assert!(
-        o.status.success(),
+        matches!(o.status.code(), Some(0 | 3)),
         "scarab failed: {}",
         String::from_utf8_lossy(&o.stderr)
     );
@@ -152,6 +153,18 @@ fn a_path_through_a_zone_cap_is_infeasible() {
         r["violations"]["response_time"].as_f64().unwrap() > 0.0,
         "{r}"
     );
+}
+
+fn o3(f: &Path, probe: &Path) -> Option<i32> {
+    scarab(&[
+        "eval",
+        "--scenario",
+        f.to_str().unwrap(),
+        "--path",
+        probe.to_str().unwrap(),
+    ])
+    .status
+    .code()
 }
 
 /// Values with no physical meaning are refused when the file is read, naming
