@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Runs every check and test of Scarab, installing what they need when it is
-# missing (the thumbv7em-none-eabihf target, rustfmt, clippy, qemu-system-arm,
-# the Python packages of the independent safety check).
+# missing (the thumbv7em-none-eabihf and i686-unknown-linux-gnu targets,
+# rustfmt, clippy, qemu-system-arm, gcc-multilib, the Python packages of the
+# independent safety check).
 # This is the README's test command and what CI (.ci/run) runs.
 set -euo pipefail
 cd "$(dirname "$0")"
@@ -20,6 +21,7 @@ need_component() {
 }
 
 need_target thumbv7em-none-eabihf
+need_target i686-unknown-linux-gnu
 need_component rustfmt
 need_component clippy
 if ! command -v qemu-system-arm >/dev/null 2>&1; then
@@ -29,6 +31,12 @@ if ! command -v qemu-system-arm >/dev/null 2>&1; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq qemu-system-arm
 fi
 
+if ! echo 'int main(void){return 0;}' | gcc -m32 -x c -o /dev/null - >/dev/null 2>&1; then
+  echo "== installing gcc-multilib (32-bit linking for the i686 tests)"
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq gcc-multilib
+fi
 if ! python3 -c "import pymavlink, pyproj, rasterio, numpy" >/dev/null 2>&1; then
   echo "== installing the safety check's Python packages"
   python3 -m pip install --quiet -r tests/safety/requirements.txt
@@ -46,6 +54,8 @@ echo "== the firmware links for QEMU mps2-an386 and fits an STM32F405 (1 MB flas
 (cd firmware && cargo build --release --target-dir target --features stm32f405 && cargo build --release --target-dir target)
 echo "== tests (host, end-to-end CLI, firmware under QEMU)"
 cargo test --workspace --release
+echo "== the core's and the protocol's tests on a 32-bit target (i686): sizes and offsets from outside in 32-bit arithmetic"
+cargo test -p scarab-core -p scarab-proto --target i686-unknown-linux-gnu --release
 echo "== independent safety check: 500 random scenarios over four real DEMs, missions read by pymavlink"
 python3 tests/safety/check.py --scenarios 500
 echo "== all checks passed"
