@@ -156,3 +156,26 @@ fn nan_candidates_are_never_feasible() {
         assert!(v >= 0.0 || v.is_nan());
     }
 }
+
+/// `t_min = -0.0` passed the range check and divided a penetration's
+/// violation into -inf, which the total dropped: a path through a zone was
+/// FEASIBLE (found by the blob_decode fuzz target). `t_min = 0` too.
+#[test]
+fn a_zero_response_time_still_makes_penetrations_violations() {
+    let posts = flat();
+    for t_min in [0.0f32, -0.0] {
+        let mut p = params(1);
+        p.dynamics.t_min = t_min;
+        let sc = scenario(&posts, p, &[Threat::column(450.0, 0.0, 60.0)]);
+        let e = eval(
+            &sc,
+            &[(0.0, 0.0, 50.0), (450.0, 0.0, 50.0), (900.0, 0.0, 50.0)],
+        );
+        assert!(
+            e.violations.response > 0.0 && e.violations.response.is_finite(),
+            "{t_min}: {:?}",
+            e.violations
+        );
+        assert!(!e.fitness.is_feasible());
+    }
+}

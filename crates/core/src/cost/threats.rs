@@ -18,7 +18,8 @@
 //! zone has `t = (d_min - R) / v < 0`. The speed `v` is `v1`, `v2` or `v3` as
 //! neither, one or both of the turn into the leg and its climb exceed their
 //! thresholds. The constraint is `t >= t_min`; the violation is
-//! `(t_min - t) / t_min` per offending (leg, zone) pair.
+//! `(t_min - t) / max(t_min, 1 s)` per offending (leg, zone) pair (the floor
+//! keeps a penetration a finite, positive violation when `t_min` is 0).
 
 use crate::cost::geometry::{Legs, closest_on_segment};
 use crate::float::Real;
@@ -46,6 +47,9 @@ pub fn assess<F: Real, const T: usize>(
 ) -> ThreatReport<F> {
     let dyn_ = &sc.params().dynamics;
     let t_min = F::from_f32(dyn_.t_min);
+    // Dividing by t_min itself made t_min = -0.0 turn a penetration into a
+    // violation of -inf, which the total then dropped (found by fuzzing).
+    let t_scale = t_min.max(F::ONE);
     let influence = F::from_f32(dyn_.influence);
     let turn0 = F::from_f32(dyn_.turn_threshold);
     let climb0 = F::from_f32(dyn_.climb_threshold);
@@ -105,7 +109,7 @@ pub fn assess<F: Real, const T: usize>(
             }
             rep.min_response_time = rep.min_response_time.min(t);
             if t < t_min {
-                rep.violation += (t_min - t) / t_min;
+                rep.violation += (t_min - t) / t_scale;
             }
         }
     }
