@@ -385,3 +385,74 @@ fn hostile_uploads_are_refused_and_the_board_keeps_its_scenario() {
     let (p, _) = plan(&mut b, plan_req(3, 600));
     assert_eq!(p.ended, Ended::Completed);
 }
+
+/// The firmware built with `fault-injection`, in its own target directory.
+fn fault_elf() -> PathBuf {
+    static ELF: OnceLock<PathBuf> = OnceLock::new();
+    ELF.get_or_init(|| {
+        let dir = root().join("firmware/target/fault-injection");
+        let st = Command::new(env!("CARGO"))
+            .args([
+                "build",
+                "--release",
+                "--quiet",
+                "--features",
+                "fault-injection",
+                "--target-dir",
+            ])
+            .arg(&dir)
+            .env_remove("CARGO_TARGET_DIR")
+            .current_dir(root().join("firmware"))
+            .status()
+            .expect("cargo runs");
+        assert!(st.success(), "the fault-injection firmware does not build");
+        dir.join("thumbv7em-none-eabihf/release/scarab-firmware")
+    })
+    .clone()
+}
+
+/// A panic, a HardFault and a hang each reset the board (the hang through
+/// the watchdog); the client sees a fresh boot with its reason, not a dead
+/// link, and the board plans again once the scenario is uploaded again.
+#[test]
+fn faults_reset_the_board_and_the_client_sees_the_boot() {
+    use scarab_proto::client::ClientError;
+    use scarab_proto::message::{BootReason, Fault};
+    let mut qemu = Qemu::start(&fault_elf()).expect("qemu-system-arm starts");
+    let mut client = Client::new(qemu.connect().expect("serial socket"));
+    client
+        .sync(Duration::from_secs(60))
+        .expect("the firmware answers a ping");
+    client.timeout = Duration::from_secs(30);
+    let mut ignore = |_: u16, _: &Response| {};
+    for (fault, want) in [
+        (Fault::Panic, BootReason::Fault),
+        (Fault::HardFault, BootReason::Fault),
+        (Fault::Hang, BootReason::Watchdog),
+    ] {
+        assert_eq!(client.upload(&field_blob()).unwrap(), Response::Ack);
+        match client.call(&Request::Fault(fault), &mut ignore) {
+            Err(ClientError::Rebooted(r)) => assert_eq!(r, want, "{fault:?}"),
+            other => panic!("{fault:?}: expected a reboot, got {other:?}"),
+        }
+        // Nothing survived: no scenario until it is uploaded again.
+        let r = client
+            .call(&Request::Plan(plan_req(1, 300)), &mut ignore)
+            .unwrap();
+        assert_eq!(r, Response::Error(ErrorCode::NoScenario), "{fault:?}");
+    }
+    assert_eq!(client.upload(&field_blob()).unwrap(), Response::Ack);
+    let mut b = Board {
+        client,
+        _qemu: qemu,
+    };
+    let (p, _) = plan(&mut b, plan_req(2, 600));
+    assert_eq!(p.ended, Ended::Completed);
+    // The normal build refuses the request.
+    let mut n = boot();
+    let r = n
+        .client
+        .call(&Request::Fault(Fault::Panic), &mut ignore)
+        .unwrap();
+    assert_eq!(r, Response::Error(ErrorCode::UnknownRequest));
+}

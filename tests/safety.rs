@@ -149,6 +149,7 @@ fn a_path_through_a_zone_cap_is_infeasible() {
         "--json",
     ]));
     assert_eq!(r["feasible"], Value::Bool(false), "{r}");
+    assert_eq!(o3(&f, &probe), Some(3), "INFEASIBLE exits with 3");
     assert!(
         r["violations"]["response_time"].as_f64().unwrap() > 0.0,
         "{r}"

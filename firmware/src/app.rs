@@ -18,11 +18,12 @@ use scarab_core::terrain::Terrain;
 use scarab_core::threat::Threat;
 use scarab_proto::frame::{self, Deframer, FrameError, MAX_FRAME, MAX_PAYLOAD};
 use scarab_proto::message::{
-    self, Algorithm, Capacities, EVENT_SEQ, Ended, Envelope, ErrorCode, PROTOCOL_VERSION,
-    PlanReply, PlanRequest, ProgressReport, Request, Response, State,
+    self, Algorithm, BootReason, Capacities, EVENT_SEQ, Ended, Envelope, ErrorCode, Fault,
+    PROTOCOL_VERSION, PlanReply, PlanRequest, ProgressReport, Request, Response, State,
 };
 
 use crate::clock::Clock;
+use crate::watchdog::Watchdog;
 
 /// Largest blob, in 16-bit words (a 128 x 128 grid and its header fit).
 pub const BLOB_WORDS: usize = 17_408;
@@ -48,6 +49,7 @@ struct Active {
 struct Link<S> {
     serial: S,
     clock: Clock,
+    watchdog: Watchdog,
     deframer: Deframer,
 }
 
@@ -60,6 +62,30 @@ pub struct App<'s, S> {
     active: Option<Active>,
     last_plan: Option<PlanReply>,
     last_progress: Option<ProgressReport>,
+}
+
+/// Provokes `f` (test builds with the `fault-injection` feature), to check
+/// that the board resets itself and says so; other builds refuse it.
+#[cfg(feature = "fault-injection")]
+#[allow(unsafe_code)]
+fn inject(f: Fault) -> Option<Response> {
+    match f {
+        Fault::Panic => panic!("fault injection"),
+        // SAFETY: deliberately reads an address with nothing behind it (a
+        // bus fault escalated to HardFault); the handler resets the board.
+        Fault::HardFault => unsafe {
+            core::ptr::read_volatile(0xF000_0000usize as *const u32);
+        },
+        Fault::Hang => loop {
+            cortex_m::asm::nop();
+        },
+    }
+    Some(Response::Ack)
+}
+
+#[cfg(not(feature = "fault-injection"))]
+fn inject(_: Fault) -> Option<Response> {
+    Some(Response::Error(ErrorCode::UnknownRequest))
 }
 
 fn bytes_mut(words: &mut [u16; BLOB_WORDS]) -> &mut [u8] {
@@ -101,6 +127,9 @@ impl<S: Read + ReadReady + Write> Link<S> {
     /// The next complete request, if bytes for one are waiting; frame errors
     /// are answered on the spot (sequence number 0: the frame's is unknown).
     fn poll(&mut self) -> Option<(u16, Request)> {
+        // Every poll proves the loop is alive: the main loop and the plan's
+        // iterations both come through here.
+        self.watchdog.feed();
         while self.serial.read_ready().unwrap_or(false) {
             let mut b = [0u8; 1];
             if self.serial.read(&mut b).unwrap_or(0) == 0 {
@@ -119,6 +148,7 @@ impl<S: Read + ReadReady + Write> Link<S> {
                         FrameError::BadCrc => ErrorCode::BadCrc,
                         FrameError::BadFrame => ErrorCode::BadFrame,
                         FrameError::Oversize => ErrorCode::Oversize,
+                        _ => ErrorCode::BadFrame,
                     },
                 )),
             };
@@ -136,6 +166,7 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
     pub fn new(
         serial: S,
         clock: Clock,
+        watchdog: Watchdog,
         blobs: &'s mut [[u16; BLOB_WORDS]; 2],
         swarm: &'s mut Swarm,
     ) -> Self {
@@ -143,6 +174,7 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
             link: Link {
                 serial,
                 clock,
+                watchdog,
                 deframer: Deframer::new(),
             },
             blobs,
@@ -155,7 +187,16 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
     }
 
     /// Serves requests forever.
-    pub fn run(&mut self) -> ! {
+    /// Says it has started (and why), then serves requests forever.
+    pub fn run(&mut self, reason: BootReason) -> ! {
+        defmt::info!("boot: {}", reason);
+        self.link.send(
+            EVENT_SEQ,
+            &Response::Boot {
+                version: PROTOCOL_VERSION,
+                reason,
+            },
+        );
         loop {
             if let Some((seq, req)) = self.link.poll() {
                 let r = self.handle(seq, req);
@@ -241,6 +282,7 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
                 Some(p) => Response::Plan(p.clone()),
                 None => Response::Error(ErrorCode::NoPlan),
             },
+            Request::Fault(f) => return inject(f),
         })
     }
 

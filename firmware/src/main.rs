@@ -12,10 +12,11 @@
 mod app;
 mod clock;
 mod uart;
+mod watchdog;
 
 use core::panic::PanicInfo;
 
-use cortex_m_rt::entry;
+use cortex_m_rt::{ExceptionFrame, entry, exception};
 // The defmt logger: frames go out over semihosting (QEMU's stdout; decode with
 // `defmt-print -e ELF`). On a real board, swap for an RTT or UART logger.
 use defmt_semihosting as _;
@@ -46,23 +47,46 @@ fn main() -> ! {
         .expect("taken once");
     let swarm = cortex_m::singleton!(: app::Swarm = app::Swarm::new(scarab_core::optim::dbo::DboParams::dbo(30)))
         .expect("taken once");
+    let reason = watchdog::boot_reason();
     let uart = uart::CmsdkUart::new(uart::CmsdkUart::UART0);
     let clock = clock::Clock::start();
+    let dog = watchdog::Watchdog::start();
     defmt::info!(
         "scarab firmware up: blob capacity {=usize} bytes, pop {=usize}, dim {=usize}",
         app::BLOB_WORDS * 2,
         app::POP,
         app::DIM
     );
-    app::App::new(uart, clock, blobs, swarm).run()
+    app::App::new(uart, clock, dog, blobs, swarm).run(reason)
+}
+
+/// Resets the board after a failure, noting it for the next boot's `Boot`
+/// event: a board in the field must come back, not lock up.
+fn reset_after_fault() -> ! {
+    watchdog::mark_fault();
+    cortex_m::peripheral::SCB::sys_reset()
 }
 
 #[panic_handler]
-fn panic(_: &PanicInfo) -> ! {
+fn panic(info: &PanicInfo) -> ! {
     // The core and the protocol return typed errors instead of panicking;
-    // reaching this is a bug: stop the emulator (or the board) visibly.
-    cortex_m_semihosting::debug::exit(cortex_m_semihosting::debug::EXIT_FAILURE);
-    loop {
-        cortex_m::asm::bkpt();
+    // reaching this is a bug. Say where, then reset (the host sees a Boot).
+    if let Some(l) = info.location() {
+        defmt::error!("panic at {=str}:{=u32}", l.file(), l.line());
     }
+    reset_after_fault()
+}
+
+#[exception]
+#[allow(unsafe_code)]
+unsafe fn HardFault(_: &ExceptionFrame) -> ! {
+    reset_after_fault()
+}
+
+#[exception]
+#[allow(unsafe_code)]
+unsafe fn NonMaskableInt() {
+    // The watchdog's first timeout (its interrupt is the NMI on mps2): left
+    // uncleared, the second one resets the board. Note why first.
+    watchdog::mark_watchdog();
 }

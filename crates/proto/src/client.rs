@@ -16,6 +16,9 @@ pub enum ClientError {
     Timeout,
     /// The request does not fit one frame.
     TooLarge,
+    /// The board restarted while we waited (watchdog, panic, fault or power):
+    /// its state is gone, the request was not answered.
+    Rebooted(crate::message::BootReason),
 }
 
 impl std::fmt::Display for ClientError {
@@ -24,6 +27,10 @@ impl std::fmt::Display for ClientError {
             ClientError::Io(e) => write!(f, "serial I/O: {e}"),
             ClientError::Timeout => f.write_str("no answer from the board in time"),
             ClientError::TooLarge => f.write_str("request too large for one frame"),
+            ClientError::Rebooted(r) => write!(
+                f,
+                "the board restarted ({r:?}) and lost its scenario: upload it again"
+            ),
         }
     }
 }
@@ -122,6 +129,9 @@ impl<S: Read + Write> Client<S> {
                 return Ok(env.body);
             }
             on_event(env.seq, &env.body);
+            if let Response::Boot { reason, .. } = env.body {
+                return Err(ClientError::Rebooted(reason));
+            }
         }
     }
 
@@ -156,10 +166,15 @@ impl<S: Read + Write> Client<S> {
             self.timeout = wait.min(within.saturating_sub(t0.elapsed()));
             match self.call(&Request::Ping, &mut |_, _| {}) {
                 Ok(Response::Pong { .. }) => break Ok(()),
-                Ok(_) | Err(ClientError::Timeout) if t0.elapsed() < within => {
+                // A board that is just starting says so first: keep pinging.
+                Ok(_) | Err(ClientError::Timeout | ClientError::Rebooted(_))
+                    if t0.elapsed() < within =>
+                {
                     wait = (wait * 2).min(Duration::from_secs(3));
                 }
-                Ok(_) | Err(ClientError::Timeout) => break Err(ClientError::Timeout),
+                Ok(_) | Err(ClientError::Timeout | ClientError::Rebooted(_)) => {
+                    break Err(ClientError::Timeout);
+                }
                 Err(e) => break Err(e),
             }
         };

@@ -10,6 +10,7 @@ pub const MAX_FRAME: usize = MAX_PAYLOAD + 4 + MAX_PAYLOAD / 254 + 2 + 1;
 /// What can be wrong with a received frame.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
 pub enum FrameError {
     /// More bytes than [`MAX_FRAME`] before a delimiter; dropped up to the next 0x00.
     Oversize,

@@ -75,6 +75,22 @@ pub enum Request {
     GetStatus,
     /// The last plan.
     GetPlan,
+    /// Test builds only (firmware feature `fault-injection`): make the board
+    /// fail this way, to check that it resets and says so. Other builds
+    /// answer `UnknownRequest`.
+    Fault(Fault),
+}
+
+/// A failure [`Request::Fault`] provokes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Fault {
+    /// A Rust panic.
+    Panic,
+    /// A HardFault (a read from an address with nothing behind it).
+    HardFault,
+    /// An endless loop that stops feeding the watchdog.
+    Hang,
 }
 
 /// The parameters of a plan.
@@ -97,9 +113,11 @@ pub struct PlanRequest {
     pub progress_every: u16,
 }
 
-/// Typed errors the board reports.
+/// Typed errors the board reports (new codes go at the end: postcard sends
+/// the variant's index).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
 pub enum ErrorCode {
     /// A frame's CRC did not match.
     BadCrc,
@@ -127,6 +145,32 @@ pub enum ErrorCode {
     OutOfRange,
     /// No plan yet.
     NoPlan,
+}
+
+impl core::fmt::Display for ErrorCode {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            ErrorCode::BadCrc => "a frame's CRC-32C did not match (line noise?)",
+            ErrorCode::BadFrame => "a frame was not valid COBS or shorter than its CRC",
+            ErrorCode::Oversize => "a frame was larger than the board's receive buffer",
+            ErrorCode::UnknownRequest => "the payload is not a request this board knows",
+            ErrorCode::BadVersion => "the protocol version differs from the board's",
+            ErrorCode::NoScenario => "no active scenario: upload one first",
+            ErrorCode::Busy => "a plan is running: cancel it or wait",
+            ErrorCode::CapacityExceeded => {
+                "larger than the board's storage (blob, posts, threats, population or waypoints)"
+            }
+            ErrorCode::BadUpload => "a chunk outside the announced blob, or no upload begun",
+            ErrorCode::UploadCrc => "the uploaded blob's CRC-32C differs from the announced one",
+            ErrorCode::BadBlob => {
+                "the blob was refused (magic, version, lengths, CRC or a non-canonical header)"
+            }
+            ErrorCode::OutOfRange => {
+                "a value is out of its range (NaN, off the grid, underground, in a zone, or a limit)"
+            }
+            ErrorCode::NoPlan => "no plan yet",
+        })
+    }
 }
 
 /// Where the planner is.
@@ -237,6 +281,27 @@ pub enum Response {
     },
     /// A plan: to `GetPlan`, and as an event (sequence number of the `Plan` request) when one ends.
     Plan(PlanReply),
+    /// An event (sequence number 0) the board sends when it starts: after
+    /// power-up, and after a reset by its watchdog, a panic or a fault.
+    /// Nothing survives a reset: upload the scenario again.
+    Boot {
+        /// Protocol version.
+        version: u8,
+        /// Why it started (as far as the board can tell).
+        reason: BootReason,
+    },
+}
+
+/// Why a board (re)started.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum BootReason {
+    /// Power-up, or a reset the board cannot tell apart from one.
+    PowerOn,
+    /// The previous run panicked or faulted and reset itself.
+    Fault,
+    /// The watchdog fired: the previous run stopped answering.
+    Watchdog,
 }
 
 /// Serializes an envelope into `out`; returns the bytes used.

@@ -280,7 +280,7 @@ impl Console {
         }
         writeln!(out, "{}", Self::show(&reply))?;
         if let Response::Error(e) = reply {
-            bail!("the board refused: {e:?}");
+            bail!("the board refused: {e}");
         }
         Ok(true)
     }
