@@ -47,10 +47,12 @@ for t in "${ORDER[@]}"; do
   corpus=$(mktemp -d)
   log=$(mktemp)
   rc=0
+  t0=$(date +%s.%N)
   cargo +nightly fuzz run -O "$t" "$corpus" "fuzz/seeds/$t" -- \
     -runs="${RUNS[$t]}" -print_final_stats=1 -rss_limit_mb=2048 >"$log" 2>&1 || rc=$?
   n=$(grep -o 'stat::number_of_executed_units: [0-9]*' "$log" | awk '{print $2}' | tail -1)
-  rate=$(grep -o 'stat::average_exec_per_sec: [0-9]*' "$log" | awk '{print $2}' | tail -1)
+  t1=$(date +%s.%N)
+  rate=$(awk -v n="${n:-0}" -v a="$t0" -v b="$t1" 'BEGIN { printf "%.0f", n / (b - a) }')
   c=0
   if [ "$rc" -ne 0 ]; then
     c=1

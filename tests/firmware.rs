@@ -456,3 +456,378 @@ fn faults_reset_the_board_and_the_client_sees_the_boot() {
         .unwrap();
     assert_eq!(r, Response::Error(ErrorCode::UnknownRequest));
 }
+
+/// Faults a proxy injects on the serial link, per byte or per chunk read.
+#[derive(Clone, Copy)]
+struct LinkFaults {
+    flip: f64,
+    drop: f64,
+    dup: f64,
+    burst: f64,
+    pause: f64,
+}
+
+/// What the proxy did.
+#[derive(Default)]
+struct LinkStats {
+    flips: std::sync::atomic::AtomicU64,
+    drops: std::sync::atomic::AtomicU64,
+    dups: std::sync::atomic::AtomicU64,
+    bursts: std::sync::atomic::AtomicU64,
+    pauses: std::sync::atomic::AtomicU64,
+    resets: std::sync::atomic::AtomicU64,
+    /// Frames (0x00 delimiters) forwarded host -> board.
+    frames_up: std::sync::atomic::AtomicU64,
+    /// Inject a reset (a Fault::Panic frame) once frames_up reaches this.
+    reset_at: std::sync::atomic::AtomicU64,
+}
+
+/// Copies `src` to `dst`, damaging the bytes as `f` says (seeded). Host to
+/// board (`up`), it also injects a board reset when `stats.reset_at` comes.
+fn pump(
+    mut src: TcpStream,
+    mut dst: TcpStream,
+    f: LinkFaults,
+    stats: std::sync::Arc<LinkStats>,
+    seed: u64,
+    up: bool,
+) {
+    use std::io::Read;
+    use std::sync::atomic::Ordering::Relaxed;
+    let mut rng = scarab_core::rng::Rng::new(seed);
+    src.set_read_timeout(Some(Duration::from_millis(5)))
+        .unwrap();
+    let mut buf = [0u8; 512];
+    loop {
+        let n = match src.read(&mut buf) {
+            Ok(0) => return,
+            Ok(n) => n,
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+                ) =>
+            {
+                continue;
+            }
+            Err(_) => return,
+        };
+        let mut out = Vec::with_capacity(2 * n);
+        if rng.uniform_f64() < f.burst {
+            stats.bursts.fetch_add(1, Relaxed);
+            out.extend((0..1 + rng.below(64)).map(|_| rng.next_u64() as u8));
+        }
+        for &b in &buf[..n] {
+            let r = rng.uniform_f64();
+            if r < f.drop {
+                stats.drops.fetch_add(1, Relaxed);
+                continue;
+            }
+            if r < f.drop + f.flip {
+                stats.flips.fetch_add(1, Relaxed);
+                out.push(b ^ (1 << rng.below(8)));
+                continue;
+            }
+            out.push(b);
+            if r < f.drop + f.flip + f.dup {
+                stats.dups.fetch_add(1, Relaxed);
+                out.push(b);
+            }
+            if up && b == 0 {
+                let k = stats.frames_up.fetch_add(1, Relaxed) + 1;
+                if k == stats.reset_at.load(Relaxed) {
+                    stats.resets.fetch_add(1, Relaxed);
+                    let env = scarab_proto::message::Envelope {
+                        version: scarab_proto::message::PROTOCOL_VERSION,
+                        seq: 0xFFF0,
+                        body: Request::Fault(scarab_proto::message::Fault::Panic),
+                    };
+                    let mut p = [0u8; 64];
+                    let body = scarab_proto::message::to_bytes(&env, &mut p)
+                        .unwrap()
+                        .to_vec();
+                    let mut fr = [0u8; MAX_FRAME];
+                    let m = frame::encode(&body, &mut fr).unwrap();
+                    out.extend_from_slice(&fr[..m]);
+                }
+            }
+        }
+        if rng.uniform_f64() < f.pause {
+            stats.pauses.fetch_add(1, Relaxed);
+            std::thread::sleep(Duration::from_millis(20 + rng.below(200) as u64));
+        }
+        if dst.write_all(&out).is_err() {
+            return;
+        }
+    }
+}
+
+/// A small scenario blob (6 x 6 posts, one zone: `fuzz/seed-scenario`), so
+/// that the link test spends its requests on the link, not on one upload.
+fn small_blob() -> (PathBuf, Vec<u8>) {
+    static BLOB: OnceLock<(PathBuf, Vec<u8>)> = OnceLock::new();
+    BLOB.get_or_init(|| {
+        let f = std::env::temp_dir().join(format!("scarab-fw-small-{}.scarab", std::process::id()));
+        let o = scarab(&[
+            "scenario",
+            "build",
+            root()
+                .join("fuzz/seed-scenario/tiny.toml")
+                .to_str()
+                .unwrap(),
+            "--out",
+            f.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let b = std::fs::read(&f).unwrap();
+        (f, b)
+    })
+    .clone()
+}
+
+/// The host's plan on `scenario` for `seed` (DBO, pop 30, 300 evaluations):
+/// what the board gives over a clean link, bit for bit (see the bit-identity test).
+fn host_plan(scenario: &std::path::Path, seed: u64) -> (f32, Vec<[f32; 3]>) {
+    let v: serde_json::Value = serde_json::from_slice(
+        &scarab(&[
+            "plan",
+            "--scenario",
+            scenario.to_str().unwrap(),
+            "--seed",
+            &seed.to_string(),
+            "--algo",
+            "dbo",
+            "--pop",
+            "30",
+            "--evals",
+            "300",
+            "--json",
+            "--out",
+            std::env::temp_dir().to_str().unwrap(),
+        ])
+        .stdout,
+    )
+    .unwrap();
+    let w = v["waypoints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            let a = p.as_array().unwrap();
+            [0, 1, 2].map(|k| a[k].as_f64().unwrap() as f32)
+        })
+        .collect();
+    (v["cost"].as_f64().unwrap() as f32, w)
+}
+
+/// Over a proxy that flips, drops and duplicates bytes, inserts bursts of
+/// garbage, pauses, and resets the board in the middle of uploads, at least
+/// 10,000 requests all get answered thanks to the client's retries (same
+/// sequence number, the board answering a repeat with its first answer), the
+/// board never stops, and every plan is bit-identical to the host's.
+#[test]
+fn a_faulty_link_loses_no_request_and_changes_no_plan() {
+    use scarab_proto::client::{ClientError, Retry};
+    use std::sync::Arc;
+    use std::sync::atomic::Ordering::Relaxed;
+    let mut qemu = Qemu::start(&fault_elf()).expect("qemu-system-arm starts");
+    let board = qemu.connect().expect("serial socket");
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let addr = listener.local_addr().unwrap();
+    let stats = Arc::new(LinkStats::default());
+    let f = LinkFaults {
+        flip: 2e-4,
+        drop: 2e-4,
+        dup: 1e-4,
+        burst: 0.01,
+        pause: 0.005,
+    };
+    let host = TcpStream::connect(addr).unwrap();
+    let (proxied, _) = listener.accept().unwrap();
+    // Small frames both ways: Nagle's algorithm would hold each for an ACK.
+    for sock in [&host, &proxied, &board] {
+        sock.set_nodelay(true).unwrap();
+    }
+    for (src, dst, seed, up) in [
+        (
+            proxied.try_clone().unwrap(),
+            board.try_clone().unwrap(),
+            11,
+            true,
+        ),
+        (board, proxied, 12, false),
+    ] {
+        let st = stats.clone();
+        std::thread::spawn(move || pump(src, dst, f, st, seed, up));
+    }
+    host.set_read_timeout(Some(Duration::from_millis(20)))
+        .unwrap();
+    let mut client = Client::new(host);
+    client
+        .sync(Duration::from_secs(60))
+        .expect("the board answers through the proxy");
+    client.retry = Some(Retry {
+        after: Duration::from_millis(60),
+        attempts: 150,
+    });
+    let mut ignore = |_: u16, _: &Response| {};
+    let (mut requests, mut plans, mut reboots, mut round) = (0u64, 0u32, 0u32, 0u32);
+    // Resets noticed only by their effect (the Boot event was damaged).
+    let mut unseen = 0u32;
+    let seeds = [3u64, 5, 8];
+    let (blob_file, blob) = small_blob();
+    let want: Vec<_> = seeds.iter().map(|&s| host_plan(&blob_file, s)).collect();
+    let target: u64 = std::env::var("SCARAB_LINK_REQUESTS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(10_000);
+    let t0 = Instant::now();
+    let chunks = blob.len().div_ceil(scarab_proto::message::CHUNK) as u64;
+    'rounds: while requests < target {
+        round += 1;
+        if round % 4 == 2 {
+            // A reset in the middle of the next upload.
+            stats
+                .reset_at
+                .store(stats.frames_up.load(Relaxed) + 2 + chunks / 2, Relaxed);
+        }
+        let before = client.resent;
+        let r = client.upload(&blob);
+        requests += chunks + 2;
+        match r {
+            Ok(Response::Ack) => {}
+            Err(ClientError::Rebooted(_)) => {
+                reboots += 1;
+                continue 'rounds;
+            }
+            // A reset whose Boot event the line ate: the upload was lost.
+            Ok(Response::Error(ErrorCode::BadUpload | ErrorCode::UploadCrc)) => {
+                unseen += 1;
+                continue 'rounds;
+            }
+            other => panic!("round {round}: upload {other:?}"),
+        }
+        for k in 0..100u32 {
+            let req = match k % 4 {
+                0 => Request::Ping,
+                1 => Request::GetStatus,
+                2 => Request::AddThreat(scarab_core::threat::Threat::column(
+                    600.0,
+                    100.0 + k as f32,
+                    5.0,
+                )),
+                _ => Request::ClearThreats,
+            };
+            requests += 1;
+            match client.call(&req, &mut ignore) {
+                Ok(Response::Error(ErrorCode::NoScenario)) => {
+                    unseen += 1;
+                    continue 'rounds;
+                }
+                Ok(Response::Error(e)) => panic!("round {round}: {req:?} refused: {e}"),
+                Ok(_) => {}
+                Err(ClientError::Rebooted(_)) => {
+                    reboots += 1;
+                    continue 'rounds;
+                }
+                Err(e) => panic!(
+                    "round {round}: {req:?}: {e} (resent {})",
+                    client.resent - before
+                ),
+            }
+        }
+        // Back to the uploaded zones, then a plan.
+        requests += 1;
+        match client.upload(&blob) {
+            Ok(Response::Ack) => requests += chunks + 1,
+            Err(ClientError::Rebooted(_)) => {
+                reboots += 1;
+                continue 'rounds;
+            }
+            Ok(Response::Error(ErrorCode::BadUpload | ErrorCode::UploadCrc)) => {
+                unseen += 1;
+                continue 'rounds;
+            }
+            other => panic!("round {round}: upload {other:?}"),
+        }
+        let i = round as usize % seeds.len();
+        requests += 1;
+        // A retried plan request can be answered (its Ack again) after the
+        // result event went by: keep the event if it comes first.
+        let mut early = None;
+        let mut keep = |_: u16, r: &Response| {
+            if let Response::Plan(p) = r {
+                early = Some(p.clone());
+            }
+        };
+        match client.call(
+            &Request::Plan(PlanRequest {
+                progress_every: 0,
+                ..plan_req(seeds[i], 300)
+            }),
+            &mut keep,
+        ) {
+            Ok(Response::Ack) => {}
+            Err(ClientError::Rebooted(_)) => {
+                reboots += 1;
+                continue 'rounds;
+            }
+            Ok(Response::Error(ErrorCode::NoScenario)) => {
+                unseen += 1;
+                continue 'rounds;
+            }
+            other => panic!("round {round}: plan {other:?}"),
+        }
+        // The result comes as an event; if the line ate it, ask for it.
+        let event = match early {
+            Some(p) => Ok(Response::Plan(p)),
+            None => client.wait_event(
+                Duration::from_secs(3),
+                &|r| matches!(r, Response::Plan(_)),
+                &mut ignore,
+            ),
+        };
+        let p = match event {
+            Ok(Response::Plan(p)) => p,
+            _ => {
+                requests += 1;
+                match client.call(&Request::GetPlan, &mut ignore) {
+                    Ok(Response::Plan(p)) => p,
+                    Err(ClientError::Rebooted(_)) => {
+                        reboots += 1;
+                        continue 'rounds;
+                    }
+                    other => panic!("round {round}: get plan {other:?}"),
+                }
+            }
+        };
+        plans += 1;
+        assert_eq!(p.ended, Ended::Completed);
+        assert_eq!(p.cost.to_bits(), want[i].0.to_bits(), "round {round}: cost");
+        assert_eq!(p.waypoints.len(), want[i].1.len());
+        for (a, b) in p.waypoints.iter().zip(&want[i].1) {
+            assert_eq!(a.map(f32::to_bits), b.map(f32::to_bits), "round {round}");
+        }
+    }
+    let s = |a: &std::sync::atomic::AtomicU64| a.load(Relaxed);
+    println!(
+        "link faults: {requests} requests in {:.0} s, {plans} plans identical to the host's, {} resent; injected {} bit flips, {} dropped and {} duplicated bytes, {} garbage bursts, {} pauses, {} resets mid-upload ({reboots} seen by their Boot event, {unseen} by the lost state)",
+        t0.elapsed().as_secs_f64(),
+        client.resent,
+        s(&stats.flips),
+        s(&stats.drops),
+        s(&stats.dups),
+        s(&stats.bursts),
+        s(&stats.pauses),
+        s(&stats.resets),
+    );
+    assert!(requests >= target && client.resent > 0);
+    if target >= 10_000 {
+        assert!(plans >= 20 && s(&stats.resets) >= 3);
+    }
+    assert_eq!(
+        (reboots + unseen) as u64,
+        s(&stats.resets),
+        "every reboot was one we caused"
+    );
+}

@@ -46,6 +46,13 @@ struct Active {
 }
 
 /// The serial line and the clock.
+/// Who asked: a request's sequence number and its payload's CRC.
+#[derive(Clone, Copy, PartialEq, Eq)]
+struct Id {
+    seq: u16,
+    crc: u32,
+}
+
 struct Link<S> {
     serial: S,
     clock: Clock,
@@ -62,6 +69,10 @@ pub struct App<'s, S> {
     active: Option<Active>,
     last_plan: Option<PlanReply>,
     last_progress: Option<ProgressReport>,
+    /// The last request answered and its answer: a client that lost the
+    /// answer sends the same request again, and gets the same answer without
+    /// the request being done twice (an `AddThreat` adds one zone).
+    answered: Option<(Id, Response)>,
 }
 
 /// Provokes `f` (test builds with the `fault-injection` feature), to check
@@ -124,9 +135,11 @@ impl<S: Read + ReadReady + Write> Link<S> {
         }
     }
 
-    /// The next complete request, if bytes for one are waiting; frame errors
+    /// The next complete request, if bytes for one are waiting, with its
+    /// identity (sequence number and the payload's CRC-32C, which tells a
+    /// retried request from a new one that reuses the number); frame errors
     /// are answered on the spot (sequence number 0: the frame's is unknown).
-    fn poll(&mut self) -> Option<(u16, Request)> {
+    fn poll(&mut self) -> Option<(Id, Request)> {
         // Every poll proves the loop is alive: the main loop and the plan's
         // iterations both come through here.
         self.watchdog.feed();
@@ -138,7 +151,13 @@ impl<S: Read + ReadReady + Write> Link<S> {
             let got = match self.deframer.push(b[0]) {
                 None => continue,
                 Some(Ok(p)) => match message::from_bytes::<Request>(p) {
-                    Some(env) if env.version == PROTOCOL_VERSION => Ok((env.seq, env.body)),
+                    Some(env) if env.version == PROTOCOL_VERSION => Ok((
+                        Id {
+                            seq: env.seq,
+                            crc: blob::crc32c(p),
+                        },
+                        env.body,
+                    )),
                     Some(env) => Err((env.seq, ErrorCode::BadVersion)),
                     None => Err((EVENT_SEQ, ErrorCode::UnknownRequest)),
                 },
@@ -183,6 +202,7 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
             active: None,
             last_plan: None,
             last_progress: None,
+            answered: None,
         }
     }
 
@@ -198,10 +218,24 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
             },
         );
         loop {
-            if let Some((seq, req)) = self.link.poll() {
-                let r = self.handle(seq, req);
-                if let Some(r) = r {
-                    self.link.send(seq, &r);
+            if let Some((id, req)) = self.link.poll() {
+                if let Some((done, r)) = &self.answered
+                    && *done == id
+                {
+                    self.link.send(id.seq, r);
+                    continue;
+                }
+                let is_plan = matches!(req, Request::Plan(_));
+                match self.handle(id, req) {
+                    Some(r) => {
+                        self.link.send(id.seq, &r);
+                        self.answered = Some((id, r));
+                    }
+                    // A plan was acknowledged when it started and has sent its
+                    // result as an event: a retry gets the Ack (GetPlan fetches
+                    // a lost result), and never runs it twice.
+                    None if is_plan => self.answered = Some((id, Response::Ack)),
+                    None => {}
                 }
             }
         }
@@ -217,7 +251,7 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
         }
     }
 
-    fn handle(&mut self, seq: u16, req: Request) -> Option<Response> {
+    fn handle(&mut self, id: Id, req: Request) -> Option<Response> {
         Some(match req {
             Request::Ping => Response::Pong {
                 version: PROTOCOL_VERSION,
@@ -267,7 +301,7 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
                 }
             }
             Request::ClearThreats => self.edit(|_, th| th.clear()),
-            Request::Plan(p) => return self.plan(seq, p),
+            Request::Plan(p) => return self.plan(id, p),
             Request::Cancel => Response::Error(ErrorCode::NoPlan),
             Request::GetStatus => Response::Status {
                 state: if self.active.is_some() {
@@ -355,16 +389,16 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
     }
 
     /// Runs a plan to its end, serving the serial line between iterations.
-    fn plan(&mut self, seq: u16, req: PlanRequest) -> Option<Response> {
+    fn plan(&mut self, id: Id, req: PlanRequest) -> Option<Response> {
         let Some(a) = self.active.take() else {
             return Some(Response::Error(ErrorCode::NoScenario));
         };
-        let r = self.plan_on(seq, &a, req);
+        let r = self.plan_on(id, &a, req);
         self.active = Some(a);
         r
     }
 
-    fn plan_on(&mut self, seq: u16, a: &Active, req: PlanRequest) -> Option<Response> {
+    fn plan_on(&mut self, id: Id, a: &Active, req: PlanRequest) -> Option<Response> {
         if req.pop as usize > POP {
             return Some(Response::Error(ErrorCode::CapacityExceeded));
         }
@@ -389,7 +423,7 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
             Ok(r) => r,
             Err(_) => return Some(Response::Error(ErrorCode::CapacityExceeded)),
         };
-        self.link.send(seq, &Response::Ack);
+        self.link.send(id.seq, &Response::Ack);
         let t0 = self.link.clock.ms();
         defmt::info!(
             "plan: {} seed {=u64}, {=u32} evaluations",
@@ -412,7 +446,13 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
                 self.link.send(EVENT_SEQ, &Response::Progress(report));
             }
             // Serve the line between iterations.
-            while let Some((s2, r2)) = self.link.poll() {
+            while let Some((id2, r2)) = self.link.poll() {
+                if id2 == id {
+                    // The plan request again (its sender lost our silence):
+                    // the plan's answer will come when it ends.
+                    continue;
+                }
+                let s2 = id2.seq;
                 let reply = match r2 {
                     Request::Ping => Response::Pong {
                         version: PROTOCOL_VERSION,

@@ -43,6 +43,17 @@ impl From<std::io::Error> for ClientError {
     }
 }
 
+/// How a request is sent again when its answer does not come (a lossy line).
+/// The board answers a request it has seen already (same sequence number,
+/// same bytes) with the answer it gave, without doing it twice.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Retry {
+    /// Wait this long for an answer before sending the request again.
+    pub after: Duration,
+    /// Give up (Timeout) after this many sends.
+    pub attempts: u32,
+}
+
 /// A request/response client; events that arrive while waiting go to a callback.
 pub struct Client<S> {
     stream: S,
@@ -50,8 +61,12 @@ pub struct Client<S> {
     /// Bytes read but not yet fed to the deframer (a read may hold several frames).
     pending: std::collections::VecDeque<u8>,
     seq: u16,
-    /// How long to wait for one answer.
+    /// How long to wait for one answer (without [`Client::retry`]).
     pub timeout: Duration,
+    /// Send again when an answer is late (off: wait [`Client::timeout`] once).
+    pub retry: Option<Retry>,
+    /// Requests sent again so far.
+    pub resent: u64,
 }
 
 impl<S: Read + Write> Client<S> {
@@ -63,6 +78,8 @@ impl<S: Read + Write> Client<S> {
             pending: Default::default(),
             seq: 0,
             timeout: Duration::from_secs(10),
+            retry: None,
+            resent: 0,
         }
     }
 
@@ -74,10 +91,16 @@ impl<S: Read + Write> Client<S> {
     /// Sends `r` and returns its sequence number.
     pub fn send(&mut self, r: &Request) -> Result<u16, ClientError> {
         self.seq = self.seq.wrapping_add(1).max(1);
+        self.send_as(self.seq, r)?;
+        Ok(self.seq)
+    }
+
+    /// Sends `r` under sequence number `seq` (a retry sends the same bytes).
+    fn send_as(&mut self, seq: u16, r: &Request) -> Result<(), ClientError> {
         let mut payload = [0u8; MAX_PAYLOAD];
         let env = Envelope {
             version: PROTOCOL_VERSION,
-            seq: self.seq,
+            seq,
             body: r.clone(),
         };
         let p = message::to_bytes(&env, &mut payload).ok_or(ClientError::TooLarge)?;
@@ -85,7 +108,7 @@ impl<S: Read + Write> Client<S> {
         let n = frame::encode(p, &mut out).ok_or(ClientError::TooLarge)?;
         self.stream.write_all(&out[..n])?;
         self.stream.flush()?;
-        Ok(self.seq)
+        Ok(())
     }
 
     /// The next decoded message, or a timeout.
@@ -122,7 +145,17 @@ impl<S: Read + Write> Client<S> {
         seq: u16,
         on_event: &mut dyn FnMut(u16, &Response),
     ) -> Result<Response, ClientError> {
-        let deadline = Instant::now() + self.timeout;
+        let t = self.timeout;
+        self.wait_for(seq, t, on_event)
+    }
+
+    fn wait_for(
+        &mut self,
+        seq: u16,
+        timeout: Duration,
+        on_event: &mut dyn FnMut(u16, &Response),
+    ) -> Result<Response, ClientError> {
+        let deadline = Instant::now() + timeout;
         loop {
             let env = self.next(deadline)?;
             if env.seq == seq && env.seq != EVENT_SEQ {
@@ -182,14 +215,28 @@ impl<S: Read + Write> Client<S> {
         r
     }
 
-    /// Sends `r` and waits for its answer.
+    /// Sends `r` and waits for its answer, sending it again as
+    /// [`Client::retry`] says when the answer is late.
     pub fn call(
         &mut self,
         r: &Request,
         on_event: &mut dyn FnMut(u16, &Response),
     ) -> Result<Response, ClientError> {
         let seq = self.send(r)?;
-        self.wait(seq, on_event)
+        let Some(retry) = self.retry else {
+            return self.wait(seq, on_event);
+        };
+        let mut sent = 1;
+        loop {
+            match self.wait_for(seq, retry.after, on_event) {
+                Err(ClientError::Timeout) if sent < retry.attempts => {
+                    self.send_as(seq, r)?;
+                    self.resent += 1;
+                    sent += 1;
+                }
+                other => return other,
+            }
+        }
     }
 
     /// Uploads a scenario blob in chunks; returns the board's answer to `UploadEnd`.
