@@ -467,9 +467,10 @@ fn hostile_files_and_values_get_errors_not_aborts() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
-    assert!(
-        std::fs::read_to_string(out.join("plan.svg"))
-            .unwrap()
-            .ends_with("</svg>\n")
-    );
+    for pic in ["plan.svg", "plan-profile.svg", "plan-3d.svg"] {
+        let t = std::fs::read_to_string(out.join(pic)).unwrap();
+        assert!(t.trim_end().ends_with("</svg>"), "{pic}");
+        // The profile is capped at 20,000 samples whatever the grid.
+        assert!(t.len() < 5_000_000, "{pic}: {} bytes", t.len());
+    }
 }

@@ -27,7 +27,10 @@ impl Clock {
         }
     }
 
-    /// Milliseconds since [`Clock::start`] (call more often than every 170 s).
+    /// Milliseconds since [`Clock::start`], in 64 bits (no wrap within a
+    /// flight). The 32-bit counter wraps every 171 s, so this must be read more
+    /// often than that: the protocol loop reads it at every plan iteration, and
+    /// the watchdog resets a board whose loop stops for more than 2 s.
     #[allow(unsafe_code)]
     pub fn ms(&mut self) -> u64 {
         // SAFETY: reading timer0's VALUE register has no side effect.

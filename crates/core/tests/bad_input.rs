@@ -137,6 +137,22 @@ fn bad_grids_and_missing_ground_are_refused() {
         try_new(&holes, p, &[]).unwrap_err(),
         ScenarioError::NoGroundHeight
     );
+    // dy = 1e-6 made one evaluation walk ~1e9 grid lines (36 s); a spacing
+    // that small is refused, and so is a side over 65,536 posts.
+    let mut s = spec(100.0);
+    s.dy = 1e-6;
+    assert!(matches!(
+        Terrain::new(s, &flat()).unwrap_err(),
+        TerrainError::OutOfRange { field: "dy", .. }
+    ));
+    let mut s = spec(100.0);
+    s.nx = 70_000;
+    s.ny = 2;
+    let wide = vec![0u16; 140_000];
+    assert!(matches!(
+        Terrain::new(s, &wide).unwrap_err(),
+        TerrainError::OutOfRange { field: "nx", .. }
+    ));
     let empty: [u16; 0] = [];
     let mut s = spec(100.0);
     s.nx = 0;
