@@ -5,7 +5,7 @@
 #
 #   scripts/fuzz.sh [--runs N] [--target NAME]
 #
-# Without --runs each target gets its default share of 10.5 million
+# Without --runs each target gets its default share of 10.8 million
 # executions; --runs N gives every target N. A crash stops the run and
 # leaves its input in fuzz/artifacts/TARGET/ (exit 1).
 set -euo pipefail
@@ -17,8 +17,9 @@ declare -A RUNS=(
   [request_decode]=3000000
   [scenario_plan]=1250000
   [blob_roundtrip]=1250000
+  [service_requests]=300000
 )
-ORDER=(blob_decode deframer request_decode scenario_plan blob_roundtrip)
+ORDER=(blob_decode deframer request_decode scenario_plan blob_roundtrip service_requests)
 only=""
 while [ $# -gt 0 ]; do
   case "$1" in

@@ -1,15 +1,16 @@
 //! Scarab's firmware for Cortex-M4F boards (QEMU's mps2-an386 by default).
 //!
-//! The planner is `scarab-core`, the protocol `scarab-proto`; this crate only
-//! binds a UART ([`uart`]), a millisecond clock ([`clock`]) and static storage
-//! to the protocol loop ([`app`]). A real board needs another `uart` and
+//! The planner is `scarab-core`, the protocol `scarab-proto`, the request
+//! handling `scarab-service`; this crate only binds a UART ([`uart`]), a
+//! millisecond clock ([`clock`]), the watchdog ([`watchdog`]) and static
+//! storage to it ([`board`]). A real board needs another `uart` and
 //! `clock` and its `memory-*.x`.
 
 #![no_std]
 #![no_main]
 #![deny(unsafe_code)]
 
-mod app;
+mod board;
 mod clock;
 mod uart;
 mod watchdog;
@@ -17,6 +18,7 @@ mod watchdog;
 use core::panic::PanicInfo;
 
 use cortex_m_rt::{ExceptionFrame, entry, exception};
+use scarab_service as app;
 // The defmt logger: frames go out over semihosting (QEMU's stdout; decode with
 // `defmt-print -e ELF`). On a real board, swap for an RTT or UART logger.
 use defmt_semihosting as _;
@@ -57,7 +59,11 @@ fn main() -> ! {
         app::POP,
         app::DIM
     );
-    app::App::new(uart, clock, dog, blobs, swarm).run(reason)
+    let board = board::Mps2 {
+        clock,
+        watchdog: dog,
+    };
+    app::App::new(uart, board, blobs, swarm).run(reason)
 }
 
 /// Resets the board after a failure, noting it for the next boot's `Boot`

@@ -1,10 +1,23 @@
-//! The protocol loop: requests in, responses out, plans run one iteration at a
-//! time between reads of the serial line.
+//! # scarab-service: the board's request handling
 //!
-//! Storage is static and sized for the `field` scenario class: two blob
-//! buffers (the active scenario and the upload in progress, swapped only when
-//! an upload checks out, so a bad upload never costs the active scenario), the
-//! swarm, and the frame buffers.
+//! The protocol loop: requests in, responses out, plans run one iteration at a
+//! time between reads of the serial line. It is portable: the serial line is
+//! any `embedded-io` stream, and what only a board has (a clock, a watchdog,
+//! its stack paint, its fault hooks) comes through the [`Board`] trait, so the
+//! firmware binds it to the mps2 peripherals and a host (a test, a fuzz
+//! target, a server) to its own, with one implementation of the requests.
+//!
+//! Storage is owned by the caller and sized for the `field` scenario class:
+//! two blob buffers (the active scenario and the upload in progress, swapped
+//! only when an upload checks out, so a bad upload never costs the active
+//! scenario), the swarm, and the frame buffers.
+
+#![cfg_attr(not(feature = "std"), no_std)]
+#![deny(unsafe_code)]
+#![warn(missing_docs)]
+
+#[cfg(feature = "std")]
+pub mod mem;
 
 use embedded_io::{Read, ReadReady, Write};
 use heapless::Vec;
@@ -22,8 +35,35 @@ use scarab_proto::message::{
     PROTOCOL_VERSION, PlanReply, PlanRequest, ProgressReport, Request, Response, State,
 };
 
-use crate::clock::Clock;
-use crate::watchdog::Watchdog;
+/// Logs through defmt when the `defmt` feature is on, else not at all.
+macro_rules! log {
+    ($level:ident, $($t:tt)*) => {
+        #[cfg(feature = "defmt")]
+        defmt::$level!($($t)*);
+    };
+}
+
+/// What the request handling needs of the board it runs on.
+pub trait Board {
+    /// Milliseconds since start, never wrapping within a flight.
+    fn now_ms(&mut self) -> u64;
+    /// Called at every poll of the line (the main loop and between plan
+    /// iterations): proves the loop alive, so a board feeds its watchdog here.
+    fn alive(&mut self);
+    /// Deepest stack use so far, bytes (0 when unknown).
+    fn stack_high_water(&self) -> u32 {
+        0
+    }
+    /// Provokes `f` for a reset test, or refuses (the default).
+    fn fault(&mut self, f: Fault) -> Option<Response> {
+        let _ = f;
+        Some(Response::Error(ErrorCode::UnknownRequest))
+    }
+    /// Marks the start of a plan's iterations (for instruction counting).
+    fn plan_started(&mut self) {}
+    /// Marks their end.
+    fn plan_finished(&mut self) {}
+}
 
 /// Largest blob, in 16-bit words (a 128 x 128 grid and its header fit).
 pub const BLOB_WORDS: usize = 17_408;
@@ -45,7 +85,7 @@ struct Active {
     header: BlobHeader,
 }
 
-/// The serial line and the clock.
+/// The serial line and the board.
 /// Who asked: a request's sequence number and its payload's CRC.
 #[derive(Clone, Copy, PartialEq, Eq)]
 struct Id {
@@ -53,16 +93,15 @@ struct Id {
     crc: u32,
 }
 
-struct Link<S> {
+struct Link<S, B> {
     serial: S,
-    clock: Clock,
-    watchdog: Watchdog,
+    board: B,
     deframer: Deframer,
 }
 
 /// The board's state between requests.
-pub struct App<'s, S> {
-    link: Link<S>,
+pub struct App<'s, S, B> {
+    link: Link<S, B>,
     blobs: &'s mut [[u16; BLOB_WORDS]; 2],
     swarm: &'s mut Swarm,
     upload: Option<(u32, u32)>,
@@ -73,30 +112,6 @@ pub struct App<'s, S> {
     /// answer sends the same request again, and gets the same answer without
     /// the request being done twice (an `AddThreat` adds one zone).
     answered: Option<(Id, Response)>,
-}
-
-/// Provokes `f` (test builds with the `fault-injection` feature), to check
-/// that the board resets itself and says so; other builds refuse it.
-#[cfg(feature = "fault-injection")]
-#[allow(unsafe_code)]
-fn inject(f: Fault) -> Option<Response> {
-    match f {
-        Fault::Panic => panic!("fault injection"),
-        // SAFETY: deliberately reads an address with nothing behind it (a
-        // bus fault escalated to HardFault); the handler resets the board.
-        Fault::HardFault => unsafe {
-            core::ptr::read_volatile(0xF000_0000usize as *const u32);
-        },
-        Fault::Hang => loop {
-            cortex_m::asm::nop();
-        },
-    }
-    Some(Response::Ack)
-}
-
-#[cfg(not(feature = "fault-injection"))]
-fn inject(_: Fault) -> Option<Response> {
-    Some(Response::Error(ErrorCode::UnknownRequest))
 }
 
 fn bytes_mut(words: &mut [u16; BLOB_WORDS]) -> &mut [u8] {
@@ -118,7 +133,7 @@ fn scenario<'b>(
     Scenario::new(t, params, threats)
 }
 
-impl<S: Read + ReadReady + Write> Link<S> {
+impl<S: Read + ReadReady + Write, B: Board> Link<S, B> {
     fn send(&mut self, seq: u16, r: &Response) {
         let mut payload = [0u8; MAX_PAYLOAD];
         let env = Envelope {
@@ -142,7 +157,7 @@ impl<S: Read + ReadReady + Write> Link<S> {
     fn poll(&mut self) -> Option<(Id, Request)> {
         // Every poll proves the loop is alive: the main loop and the plan's
         // iterations both come through here.
-        self.watchdog.feed();
+        self.board.alive();
         while self.serial.read_ready().unwrap_or(false) {
             let mut b = [0u8; 1];
             if self.serial.read(&mut b).unwrap_or(0) == 0 {
@@ -180,20 +195,18 @@ impl<S: Read + ReadReady + Write> Link<S> {
     }
 }
 
-impl<'s, S: Read + ReadReady + Write> App<'s, S> {
-    /// The app over a serial line and its static storage.
+impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
+    /// The app over a serial line, a board and their storage.
     pub fn new(
         serial: S,
-        clock: Clock,
-        watchdog: Watchdog,
+        board: B,
         blobs: &'s mut [[u16; BLOB_WORDS]; 2],
         swarm: &'s mut Swarm,
     ) -> Self {
         App {
             link: Link {
                 serial,
-                clock,
-                watchdog,
+                board,
                 deframer: Deframer::new(),
             },
             blobs,
@@ -209,7 +222,20 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
     /// Serves requests forever.
     /// Says it has started (and why), then serves requests forever.
     pub fn run(&mut self, reason: BootReason) -> ! {
-        defmt::info!("boot: {}", reason);
+        self.boot(reason);
+        loop {
+            self.serve();
+        }
+    }
+
+    /// The serial line (a host test or server reads and writes it here).
+    pub fn line(&mut self) -> &mut S {
+        &mut self.link.serial
+    }
+
+    /// Sends the `Boot` event (at start, before serving).
+    pub fn boot(&mut self, reason: BootReason) {
+        log!(info, "boot: {}", reason);
         self.link.send(
             EVENT_SEQ,
             &Response::Boot {
@@ -217,28 +243,33 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
                 reason,
             },
         );
-        loop {
-            if let Some((id, req)) = self.link.poll() {
-                if let Some((done, r)) = &self.answered
-                    && *done == id
-                {
-                    self.link.send(id.seq, r);
-                    continue;
-                }
-                let is_plan = matches!(req, Request::Plan(_));
-                match self.handle(id, req) {
-                    Some(r) => {
-                        self.link.send(id.seq, &r);
-                        self.answered = Some((id, r));
-                    }
-                    // A plan was acknowledged when it started and has sent its
-                    // result as an event: a retry gets the Ack (GetPlan fetches
-                    // a lost result), and never runs it twice.
-                    None if is_plan => self.answered = Some((id, Response::Ack)),
-                    None => {}
-                }
-            }
+    }
+
+    /// Serves what the line holds: at most one request (and its plan, if it
+    /// is one); returns `false` when no request was waiting.
+    pub fn serve(&mut self) -> bool {
+        let Some((id, req)) = self.link.poll() else {
+            return false;
+        };
+        if let Some((done, r)) = &self.answered
+            && *done == id
+        {
+            self.link.send(id.seq, r);
+            return true;
         }
+        let is_plan = matches!(req, Request::Plan(_));
+        match self.handle(id, req) {
+            Some(r) => {
+                self.link.send(id.seq, &r);
+                self.answered = Some((id, r));
+            }
+            // A plan was acknowledged when it started and has sent its
+            // result as an event: a retry gets the Ack (GetPlan fetches
+            // a lost result), and never runs it twice.
+            None if is_plan => self.answered = Some((id, Response::Ack)),
+            None => {}
+        }
+        true
     }
 
     fn capacities() -> Capacities {
@@ -310,13 +341,13 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
                     State::Empty
                 },
                 progress: self.last_progress,
-                stack_high_water: crate::stack_high_water() as u32,
+                stack_high_water: self.link.board.stack_high_water(),
             },
             Request::GetPlan => match &self.last_plan {
                 Some(p) => Response::Plan(p.clone()),
                 None => Response::Error(ErrorCode::NoPlan),
             },
-            Request::Fault(f) => return inject(f),
+            Request::Fault(f) => return self.link.board.fault(f),
         })
     }
 
@@ -335,7 +366,7 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
         let slot = self.staging();
         let buf = &mut bytes_mut(&mut self.blobs[slot])[..len as usize];
         if blob::crc32c(buf) != crc {
-            defmt::warn!("upload refused: CRC mismatch");
+            log!(warn, "upload refused: CRC mismatch");
             return Response::Error(ErrorCode::UploadCrc);
         }
         let (header, range) = match blob::decode_in_place(buf) {
@@ -357,7 +388,8 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
         if scenario(self.blobs, &cand, cand.header.params, &cand.header.threats).is_err() {
             return Response::Error(ErrorCode::OutOfRange);
         }
-        defmt::info!(
+        log!(
+            info,
             "scenario accepted: {=u32} x {=u32} posts, {=usize} threats",
             cand.header.spec.nx,
             cand.header.spec.ny,
@@ -424,14 +456,15 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
             Err(_) => return Some(Response::Error(ErrorCode::CapacityExceeded)),
         };
         self.link.send(id.seq, &Response::Ack);
-        let t0 = self.link.clock.ms();
-        defmt::info!(
+        let t0 = self.link.board.now_ms();
+        log!(
+            info,
             "plan: {} seed {=u64}, {=u32} evaluations",
             req.algorithm,
             req.seed,
             req.evaluations
         );
-        plan_started();
+        self.link.board.plan_started();
         let mut ended = Ended::Completed;
         while let Some(p) = run.step(&mut problem) {
             let report = ProgressReport {
@@ -461,7 +494,7 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
                     Request::GetStatus => Response::Status {
                         state: State::Planning,
                         progress: Some(report),
-                        stack_high_water: crate::stack_high_water() as u32,
+                        stack_high_water: self.link.board.stack_high_water(),
                     },
                     Request::Cancel => {
                         run.stop();
@@ -478,13 +511,13 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
             }
             if let Some(d) = req.deadline_ms
                 && run.finished().is_none()
-                && self.link.clock.ms().saturating_sub(t0) >= d as u64
+                && self.link.board.now_ms().saturating_sub(t0) >= d as u64
             {
                 run.stop();
                 ended = Ended::Deadline;
             }
         }
-        plan_finished();
+        self.link.board.plan_finished();
         if run.finished() != Some(StopReason::Stopped) {
             ended = Ended::Completed;
         }
@@ -509,7 +542,8 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
             iterations: progress.iteration,
             waypoints: wps,
         };
-        defmt::info!(
+        log!(
+            info,
             "plan ended ({}): cost {=f32}, violation {=f32}, {=u32} evaluations",
             ended,
             reply.cost,
@@ -520,18 +554,4 @@ impl<'s, S: Read + ReadReady + Write> App<'s, S> {
         self.link.send(EVENT_SEQ, &Response::Plan(reply));
         None
     }
-}
-
-/// Marks the start of a plan's iterations for the instruction counter
-/// (`tools/qemu-insn-count`); distinct bodies so LLVM cannot merge the two.
-#[inline(never)]
-pub fn plan_started() {
-    cortex_m::asm::nop();
-}
-
-/// Marks the end of a plan's iterations.
-#[inline(never)]
-pub fn plan_finished() {
-    cortex_m::asm::nop();
-    cortex_m::asm::nop();
 }

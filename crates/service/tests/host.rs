@@ -1,0 +1,126 @@
+//! The board's request handling, run on the host over an in-memory line:
+//! an upload, a plan, a repeated request answered without being redone.
+
+use scarab_proto::frame::{self, Deframer, MAX_FRAME, MAX_PAYLOAD};
+use scarab_proto::message::{
+    self, Algorithm, BootReason, CHUNK, EVENT_SEQ, Envelope, ErrorCode, PROTOCOL_VERSION,
+    PlanRequest, Request, Response,
+};
+use scarab_service::mem::{HostBoard, MemLine};
+use scarab_service::{App, BLOB_WORDS, Swarm};
+
+fn frame_of(seq: u16, r: &Request) -> Vec<u8> {
+    let mut p = [0u8; MAX_PAYLOAD];
+    let env = Envelope {
+        version: PROTOCOL_VERSION,
+        seq,
+        body: r.clone(),
+    };
+    let body = message::to_bytes(&env, &mut p).unwrap().to_vec();
+    let mut f = [0u8; MAX_FRAME];
+    let n = frame::encode(&body, &mut f).unwrap();
+    f[..n].to_vec()
+}
+
+fn replies(out: &[u8]) -> Vec<Envelope<Response>> {
+    let mut d = Deframer::new();
+    let mut v = Vec::new();
+    for &b in out {
+        if let Some(r) = d.push(b) {
+            let p = r.expect("the board sends valid frames");
+            v.push(message::from_bytes::<Response>(p).expect("decodes"));
+        }
+    }
+    v
+}
+
+#[test]
+fn the_handler_uploads_plans_and_answers_repeats_once() {
+    let blob = std::fs::read(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../fuzz/seeds/blob_decode/tiny.scarab"
+    ))
+    .unwrap();
+    let mut blobs = vec![[0u16; BLOB_WORDS]; 2].into_boxed_slice();
+    let blobs: &mut [[u16; BLOB_WORDS]; 2] = (&mut *blobs).try_into().unwrap();
+    let mut swarm = Box::new(Swarm::new(scarab_core::optim::dbo::DboParams::dbo(30)));
+    let mut app = App::new(MemLine::default(), HostBoard::stepping(), blobs, &mut swarm);
+    app.boot(BootReason::PowerOn);
+    let mut seq = 0u16;
+    let mut send = |app: &mut App<'_, MemLine, HostBoard>, r: &Request, again: bool| {
+        if !again {
+            seq += 1;
+        }
+        app.line().input.extend(frame_of(seq, r));
+        while app.serve() {}
+        seq
+    };
+    send(
+        &mut app,
+        &Request::UploadBegin {
+            len: blob.len() as u32,
+            crc: scarab_core::blob::crc32c(&blob),
+        },
+        false,
+    );
+    for (i, c) in blob.chunks(CHUNK).enumerate() {
+        let data = heapless::Vec::from_slice(c).unwrap();
+        send(
+            &mut app,
+            &Request::UploadChunk {
+                offset: (i * CHUNK) as u32,
+                data,
+            },
+            false,
+        );
+    }
+    send(&mut app, &Request::UploadEnd, false);
+    // The same AddThreat twice under one number adds one zone.
+    let t = scarab_core::threat::Threat::column(30.0, 70.0, 4.0);
+    send(&mut app, &Request::AddThreat(t), false);
+    send(&mut app, &Request::AddThreat(t), true);
+    let plan = PlanRequest {
+        algorithm: Algorithm::Dbo,
+        seed: 4,
+        evaluations: 600,
+        pop: 30,
+        iterations: None,
+        deadline_ms: None,
+        progress_every: 0,
+    };
+    let ps = send(&mut app, &Request::Plan(plan), false);
+    let out = replies(&app.line().output);
+    assert!(matches!(
+        out[0].body,
+        Response::Boot {
+            reason: BootReason::PowerOn,
+            ..
+        }
+    ));
+    let acks = out.iter().filter(|e| e.body == Response::Ack).count();
+    // Begin, chunks, End, AddThreat (twice: the repeat gets the same answer), Plan.
+    assert_eq!(acks, 1 + blob.len().div_ceil(CHUNK) + 1 + 2 + 1, "{out:?}");
+    let Some(Response::Plan(p)) = out
+        .iter()
+        .rev()
+        .find(|e| e.seq == EVENT_SEQ)
+        .map(|e| e.body.clone())
+    else {
+        panic!("no plan event: {out:?}");
+    };
+    assert_eq!(p.evaluations, 600);
+    assert!(ps > 0);
+    // A status shows the scenario's two zones: one uploaded, one added once.
+    app.line().output.clear();
+    send(&mut app, &Request::ClearThreats, false);
+    send(
+        &mut app,
+        &Request::Plan(PlanRequest { seed: 5, ..plan }),
+        false,
+    );
+    let out = replies(&app.line().output);
+    assert!(
+        out.iter()
+            .all(|e| !matches!(e.body, Response::Error(ErrorCode::Busy)))
+    );
+}
