@@ -48,14 +48,14 @@ cargo fmt --all -- --check
 echo "== cargo clippy --all-targets -- -D warnings"
 cargo clippy --workspace --all-targets -- -D warnings
 (cd firmware && cargo clippy --release -- -D warnings)
-echo "== scarab-core and scarab-proto build no_std for thumbv7em-none-eabihf"
-cargo build -p scarab-core -p scarab-proto --target thumbv7em-none-eabihf --release
+echo "== scarab-core, scarab-proto and scarab-service build no_std for thumbv7em-none-eabihf"
+cargo build -p scarab-core -p scarab-proto -p scarab-service --target thumbv7em-none-eabihf --release
 echo "== the firmware links for QEMU mps2-an386 and fits an STM32F405 (1 MB flash, 128 KB RAM)"
 (cd firmware && cargo build --release --target-dir target --features stm32f405 && cargo build --release --target-dir target)
 echo "== tests (host, end-to-end CLI, firmware under QEMU)"
 cargo test --workspace --release
-echo "== the core's and the protocol's tests on a 32-bit target (i686): sizes and offsets from outside in 32-bit arithmetic"
-cargo test -p scarab-core -p scarab-proto --target i686-unknown-linux-gnu --release
+echo "== the core's, the protocol's and the request handling's tests on a 32-bit target (i686): sizes and offsets from outside in 32-bit arithmetic"
+cargo test -p scarab-core -p scarab-proto -p scarab-service --target i686-unknown-linux-gnu --release
 echo "== independent safety check: 500 random scenarios over four real DEMs, missions read by pymavlink"
 python3 tests/safety/check.py --scenarios 500
 echo "== all checks passed"

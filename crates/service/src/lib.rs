@@ -25,7 +25,7 @@ use scarab_core::blob::{self, BlobHeader};
 use scarab_core::cost::AnyCost;
 use scarab_core::optim::dbo::{Dbo, DboParams};
 use scarab_core::optim::{Budget, Run, StopReason};
-use scarab_core::problem::PathProblem;
+use scarab_core::problem::{PathProblem, Problem};
 use scarab_core::scenario::{Params, Scenario, ScenarioError};
 use scarab_core::terrain::Terrain;
 use scarab_core::threat::Threat;
@@ -86,6 +86,94 @@ struct Active {
 }
 
 /// The serial line and the board.
+/// The line while a plan runs: pings, status, cancel and the last plan are
+/// answered, anything else is `Busy`, and repeats of the plan request itself
+/// are ignored (its answer comes when it ends).
+struct Serving<'l, S, B> {
+    link: &'l mut Link<S, B>,
+    plan: Id,
+    report: Option<ProgressReport>,
+    last_plan: Option<PlanReply>,
+    cancel: bool,
+}
+
+impl<S: Read + ReadReady + Write, B: Board> Serving<'_, S, B> {
+    fn serve(&mut self) {
+        while let Some((id, r)) = self.link.poll() {
+            if id == self.plan {
+                continue;
+            }
+            let reply = match r {
+                Request::Ping => Response::Pong {
+                    version: PROTOCOL_VERSION,
+                    capacities: capacities(),
+                },
+                Request::GetStatus => Response::Status {
+                    state: State::Planning,
+                    progress: self.report,
+                    stack_high_water: self.link.board.stack_high_water(),
+                },
+                Request::Cancel => {
+                    self.cancel = true;
+                    Response::Ack
+                }
+                Request::GetPlan => match &self.last_plan {
+                    Some(p) => Response::Plan(p.clone()),
+                    None => Response::Error(ErrorCode::NoPlan),
+                },
+                _ => Response::Error(ErrorCode::Busy),
+            };
+            self.link.send(id.seq, &reply);
+        }
+    }
+}
+
+/// How many evaluations pass between two services of the line inside an
+/// iteration (an initialization is a whole population's worth: 100
+/// evaluations, tens of milliseconds on the board).
+const SERVE_EVERY: u32 = 8;
+
+/// The plan's problem, serving the line every [`SERVE_EVERY`] evaluations, so
+/// that status and cancel are answered in every phase of a plan.
+struct Served<'l, P, S, B> {
+    inner: P,
+    line: Serving<'l, S, B>,
+    count: u32,
+}
+
+impl<P: Problem<f32>, S: Read + ReadReady + Write, B: Board> Problem<f32> for Served<'_, P, S, B> {
+    fn dim(&self) -> usize {
+        self.inner.dim()
+    }
+
+    fn lower(&self, j: usize) -> f32 {
+        self.inner.lower(j)
+    }
+
+    fn upper(&self, j: usize) -> f32 {
+        self.inner.upper(j)
+    }
+
+    fn evaluate(&mut self, x: &[f32]) -> scarab_core::Fitness<f32> {
+        self.count = self.count.wrapping_add(1);
+        if self.count.is_multiple_of(SERVE_EVERY) {
+            self.line.serve();
+        }
+        self.inner.evaluate(x)
+    }
+}
+
+/// What the board holds at most, for the `Pong`.
+fn capacities() -> Capacities {
+    Capacities {
+        blob_bytes: (BLOB_WORDS * 2) as u32,
+        posts: MAX_POSTS as u32,
+        threats: scarab_core::scenario::MAX_THREATS as u16,
+        waypoints: (DIM / 3) as u8,
+        pop: POP as u16,
+    }
+}
+
 /// Who asked: a request's sequence number and its payload's CRC.
 #[derive(Clone, Copy, PartialEq, Eq)]
 struct Id {
@@ -272,21 +360,11 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
         true
     }
 
-    fn capacities() -> Capacities {
-        Capacities {
-            blob_bytes: (BLOB_WORDS * 2) as u32,
-            posts: MAX_POSTS as u32,
-            threats: scarab_core::scenario::MAX_THREATS as u16,
-            waypoints: (DIM / 3) as u8,
-            pop: POP as u16,
-        }
-    }
-
     fn handle(&mut self, id: Id, req: Request) -> Option<Response> {
         Some(match req {
             Request::Ping => Response::Pong {
                 version: PROTOCOL_VERSION,
-                capacities: Self::capacities(),
+                capacities: capacities(),
             },
             Request::UploadBegin { len, crc } => {
                 if len as usize > BLOB_WORDS * 2 {
@@ -446,7 +524,7 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
         };
         *self.swarm = Dbo::new(params);
         let cost = AnyCost::<f32>::with_weights(a.header.cost, &sc, pop, &a.header.weights);
-        let mut problem = PathProblem::new(&sc, a.header.encoding, cost);
+        let problem = PathProblem::new(&sc, a.header.encoding, cost);
         let budget = Budget {
             evaluations: req.evaluations as u64,
             iterations: req.iterations,
@@ -466,7 +544,18 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
         );
         self.link.board.plan_started();
         let mut ended = Ended::Completed;
-        while let Some(p) = run.step(&mut problem) {
+        let mut served = Served {
+            inner: problem,
+            line: Serving {
+                link: &mut self.link,
+                plan: id,
+                report: self.last_progress,
+                last_plan: self.last_plan.clone(),
+                cancel: false,
+            },
+            count: 0,
+        };
+        while let Some(p) = run.step(&mut served) {
             let report = ProgressReport {
                 iteration: p.iteration,
                 planned: p.planned,
@@ -475,48 +564,26 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
                 best_violation: p.best.violation,
             };
             self.last_progress = Some(report);
+            let line = &mut served.line;
+            line.report = Some(report);
             if req.progress_every > 0 && p.iteration % req.progress_every as u32 == 0 {
-                self.link.send(EVENT_SEQ, &Response::Progress(report));
+                line.link.send(EVENT_SEQ, &Response::Progress(report));
             }
-            // Serve the line between iterations.
-            while let Some((id2, r2)) = self.link.poll() {
-                if id2 == id {
-                    // The plan request again (its sender lost our silence):
-                    // the plan's answer will come when it ends.
-                    continue;
-                }
-                let s2 = id2.seq;
-                let reply = match r2 {
-                    Request::Ping => Response::Pong {
-                        version: PROTOCOL_VERSION,
-                        capacities: Self::capacities(),
-                    },
-                    Request::GetStatus => Response::Status {
-                        state: State::Planning,
-                        progress: Some(report),
-                        stack_high_water: self.link.board.stack_high_water(),
-                    },
-                    Request::Cancel => {
-                        run.stop();
-                        ended = Ended::Cancelled;
-                        Response::Ack
-                    }
-                    Request::GetPlan => match &self.last_plan {
-                        Some(p) => Response::Plan(p.clone()),
-                        None => Response::Error(ErrorCode::NoPlan),
-                    },
-                    _ => Response::Error(ErrorCode::Busy),
-                };
-                self.link.send(s2, &reply);
+            // Serve the line between iterations (and inside them: `Served`).
+            line.serve();
+            if line.cancel && run.finished().is_none() {
+                run.stop();
+                ended = Ended::Cancelled;
             }
             if let Some(d) = req.deadline_ms
                 && run.finished().is_none()
-                && self.link.board.now_ms().saturating_sub(t0) >= d as u64
+                && line.link.board.now_ms().saturating_sub(t0) >= d as u64
             {
                 run.stop();
                 ended = Ended::Deadline;
             }
         }
+        let mut problem = served.inner;
         self.link.board.plan_finished();
         if run.finished() != Some(StopReason::Stopped) {
             ended = Ended::Completed;

@@ -124,3 +124,84 @@ fn the_handler_uploads_plans_and_answers_repeats_once() {
             .all(|e| !matches!(e.body, Response::Error(ErrorCode::Busy)))
     );
 }
+
+/// Status and cancel are served inside the initialization (a population's
+/// worth of evaluations), not only between iterations.
+#[test]
+fn status_and_cancel_are_served_during_the_initialization() {
+    let blob = std::fs::read(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../fuzz/seeds/blob_decode/tiny.scarab"
+    ))
+    .unwrap();
+    let mut blobs = vec![[0u16; BLOB_WORDS]; 2].into_boxed_slice();
+    let blobs: &mut [[u16; BLOB_WORDS]; 2] = (&mut *blobs).try_into().unwrap();
+    let mut swarm = Box::new(Swarm::new(scarab_core::optim::dbo::DboParams::dbo(30)));
+    let mut app = App::new(MemLine::default(), HostBoard::stepping(), blobs, &mut swarm);
+    let mut seq = 0u16;
+    let mut push = |app: &mut App<'_, MemLine, HostBoard>, r: &Request| {
+        seq += 1;
+        app.line().input.extend(frame_of(seq, r));
+    };
+    push(
+        &mut app,
+        &Request::UploadBegin {
+            len: blob.len() as u32,
+            crc: scarab_core::blob::crc32c(&blob),
+        },
+    );
+    for (i, c) in blob.chunks(CHUNK).enumerate() {
+        let data = heapless::Vec::from_slice(c).unwrap();
+        push(
+            &mut app,
+            &Request::UploadChunk {
+                offset: (i * CHUNK) as u32,
+                data,
+            },
+        );
+    }
+    push(&mut app, &Request::UploadEnd);
+    while app.serve() {}
+    app.line().output.clear();
+    let plan = PlanRequest {
+        algorithm: Algorithm::Emsdbo,
+        seed: 1,
+        evaluations: 1_000_000,
+        pop: 30,
+        iterations: None,
+        deadline_ms: None,
+        progress_every: 1,
+    };
+    // All three arrive together: the status and the cancel are read while
+    // the initial population is being evaluated.
+    push(&mut app, &Request::Plan(plan));
+    push(&mut app, &Request::GetStatus);
+    push(&mut app, &Request::Cancel);
+    while app.serve() {}
+    let out = replies(&app.line().output);
+    let status = out
+        .iter()
+        .position(|e| matches!(e.body, Response::Status { .. }))
+        .expect("status answered");
+    let progress = out
+        .iter()
+        .position(|e| matches!(e.body, Response::Progress(_)))
+        .expect("progress");
+    assert!(
+        status < progress,
+        "answered before the first iteration's report: {out:?}"
+    );
+    let Some(Response::Plan(p)) = out
+        .iter()
+        .rev()
+        .find(|e| matches!(e.body, Response::Plan(_)))
+        .map(|e| e.body.clone())
+    else {
+        panic!("{out:?}");
+    };
+    assert_eq!(p.ended, scarab_proto::message::Ended::Cancelled);
+    assert_eq!(
+        p.evaluations, 30,
+        "cancelled right after the initialization"
+    );
+}
