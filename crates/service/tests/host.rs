@@ -34,13 +34,30 @@ fn replies(out: &[u8]) -> Vec<Envelope<Response>> {
     v
 }
 
-#[test]
-fn the_handler_uploads_plans_and_answers_repeats_once() {
+/// The seed scenario (6 x 6 posts, one zone) as upload requests.
+fn upload_requests() -> Vec<Request> {
     let blob = std::fs::read(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../../fuzz/seeds/blob_decode/tiny.scarab"
     ))
     .unwrap();
+    let mut v = vec![Request::UploadBegin {
+        len: blob.len() as u32,
+        crc: scarab_core::blob::crc32c(&blob),
+    }];
+    for (i, c) in blob.chunks(CHUNK).enumerate() {
+        let data = heapless::Vec::from_slice(c).unwrap();
+        v.push(Request::UploadChunk {
+            offset: (i * CHUNK) as u32,
+            data,
+        });
+    }
+    v.push(Request::UploadEnd);
+    v
+}
+
+#[test]
+fn the_handler_uploads_plans_and_answers_repeats_once() {
     let mut blobs = vec![[0u16; BLOB_WORDS]; 2].into_boxed_slice();
     let blobs: &mut [[u16; BLOB_WORDS]; 2] = (&mut *blobs).try_into().unwrap();
     let mut swarm = Box::new(Swarm::new(scarab_core::optim::dbo::DboParams::dbo(30)));
@@ -55,26 +72,10 @@ fn the_handler_uploads_plans_and_answers_repeats_once() {
         while app.serve() {}
         seq
     };
-    send(
-        &mut app,
-        &Request::UploadBegin {
-            len: blob.len() as u32,
-            crc: scarab_core::blob::crc32c(&blob),
-        },
-        false,
-    );
-    for (i, c) in blob.chunks(CHUNK).enumerate() {
-        let data = heapless::Vec::from_slice(c).unwrap();
-        send(
-            &mut app,
-            &Request::UploadChunk {
-                offset: (i * CHUNK) as u32,
-                data,
-            },
-            false,
-        );
+    let upload = upload_requests();
+    for r in &upload {
+        send(&mut app, r, false);
     }
-    send(&mut app, &Request::UploadEnd, false);
     // The same AddThreat twice under one number adds one zone.
     let t = scarab_core::threat::Threat::column(30.0, 70.0, 4.0);
     send(&mut app, &Request::AddThreat(t), false);
@@ -99,7 +100,7 @@ fn the_handler_uploads_plans_and_answers_repeats_once() {
     ));
     let acks = out.iter().filter(|e| e.body == Response::Ack).count();
     // Begin, chunks, End, AddThreat (twice: the repeat gets the same answer), Plan.
-    assert_eq!(acks, 1 + blob.len().div_ceil(CHUNK) + 1 + 2 + 1, "{out:?}");
+    assert_eq!(acks, upload.len() + 2 + 1, "{out:?}");
     let Some(Response::Plan(p)) = out
         .iter()
         .rev()
@@ -129,11 +130,6 @@ fn the_handler_uploads_plans_and_answers_repeats_once() {
 /// worth of evaluations), not only between iterations.
 #[test]
 fn status_and_cancel_are_served_during_the_initialization() {
-    let blob = std::fs::read(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../fuzz/seeds/blob_decode/tiny.scarab"
-    ))
-    .unwrap();
     let mut blobs = vec![[0u16; BLOB_WORDS]; 2].into_boxed_slice();
     let blobs: &mut [[u16; BLOB_WORDS]; 2] = (&mut *blobs).try_into().unwrap();
     let mut swarm = Box::new(Swarm::new(scarab_core::optim::dbo::DboParams::dbo(30)));
@@ -143,24 +139,9 @@ fn status_and_cancel_are_served_during_the_initialization() {
         seq += 1;
         app.line().input.extend(frame_of(seq, r));
     };
-    push(
-        &mut app,
-        &Request::UploadBegin {
-            len: blob.len() as u32,
-            crc: scarab_core::blob::crc32c(&blob),
-        },
-    );
-    for (i, c) in blob.chunks(CHUNK).enumerate() {
-        let data = heapless::Vec::from_slice(c).unwrap();
-        push(
-            &mut app,
-            &Request::UploadChunk {
-                offset: (i * CHUNK) as u32,
-                data,
-            },
-        );
+    for r in &upload_requests() {
+        push(&mut app, r);
     }
-    push(&mut app, &Request::UploadEnd);
     while app.serve() {}
     app.line().output.clear();
     let plan = PlanRequest {

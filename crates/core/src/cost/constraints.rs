@@ -126,6 +126,22 @@ fn walk_cells<F: Real>(
     }
 }
 
+/// The leg `a -> b` in grid coordinates (shifted by `shift` cells): its
+/// start and its extent.
+#[inline]
+fn grid_leg<F: Real>(
+    spec: &crate::terrain::GridSpec,
+    a: &PathPoint<F>,
+    b: &PathPoint<F>,
+    shift: F,
+) -> ((F, F), (F, F)) {
+    let (idx, idy) = (F::ONE / F::from_f32(spec.dx), F::ONE / F::from_f32(spec.dy));
+    let (x0, y0) = (F::from_f32(spec.x0), F::from_f32(spec.y0));
+    let ga = ((a.x - x0) * idx + shift, (a.y - y0) * idy + shift);
+    let gb = ((b.x - x0) * idx + shift, (b.y - y0) * idy + shift);
+    (ga, (gb.0 - ga.0, gb.1 - ga.1))
+}
+
 /// Lowest and highest height above ground along a leg, and the share of the
 /// leg over unknown ground (off the grid or touching NODATA).
 struct Extremes<F> {
@@ -146,16 +162,7 @@ fn extremes_bilinear<F: Real, const T: usize>(
     let spec = t.spec();
     let (za, zb) = (a.z_abs(), b.z_abs());
     let two = F::from_f64(2.0);
-    let (idx, idy) = (F::ONE / F::from_f32(spec.dx), F::ONE / F::from_f32(spec.dy));
-    let ga = (
-        (a.x - F::from_f32(spec.x0)) * idx,
-        (a.y - F::from_f32(spec.y0)) * idy,
-    );
-    let gb = (
-        (b.x - F::from_f32(spec.x0)) * idx,
-        (b.y - F::from_f32(spec.y0)) * idy,
-    );
-    let d = (gb.0 - ga.0, gb.1 - ga.1);
+    let (ga, d) = grid_leg(spec, a, b, F::ZERO);
     let mut e = Extremes {
         lo: a.z_agl.min(b.z_agl),
         hi: a.z_agl.max(b.z_agl),
@@ -209,17 +216,8 @@ fn extremes_nearest<F: Real, const T: usize>(
     let spec = t.spec();
     let (za, zb) = (a.z_abs(), b.z_abs());
     let half = F::from_f64(0.5);
-    let (idx, idy) = (F::ONE / F::from_f32(spec.dx), F::ONE / F::from_f32(spec.dy));
     // Shifted so that post k's square is [k, k + 1) (MATLAB rounds halves up).
-    let ga = (
-        (a.x - F::from_f32(spec.x0)) * idx + half,
-        (a.y - F::from_f32(spec.y0)) * idy + half,
-    );
-    let gb = (
-        (b.x - F::from_f32(spec.x0)) * idx + half,
-        (b.y - F::from_f32(spec.y0)) * idy + half,
-    );
-    let d = (gb.0 - ga.0, gb.1 - ga.1);
+    let (ga, d) = grid_leg(spec, a, b, half);
     let mut e = Extremes {
         lo: a.z_agl.min(b.z_agl),
         hi: a.z_agl.max(b.z_agl),
