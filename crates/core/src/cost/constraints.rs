@@ -150,6 +150,17 @@ struct Extremes<F> {
     unknown: F,
 }
 
+impl<F: Real> Extremes<F> {
+    /// The leg's two ends, before the walk between them.
+    fn ends(a: &PathPoint<F>, b: &PathPoint<F>) -> Self {
+        Extremes {
+            lo: a.z_agl.min(b.z_agl),
+            hi: a.z_agl.max(b.z_agl),
+            unknown: F::ZERO,
+        }
+    }
+}
+
 /// Extremes along the leg `a -> b` for bilinear terrain, exact (see the module
 /// docs). The leg is cut where it crosses grid lines; each piece lies in one
 /// cell, whose four posts are read once.
@@ -163,11 +174,7 @@ fn extremes_bilinear<F: Real, const T: usize>(
     let (za, zb) = (a.z_abs(), b.z_abs());
     let two = F::from_f64(2.0);
     let (ga, d) = grid_leg(spec, a, b, F::ZERO);
-    let mut e = Extremes {
-        lo: a.z_agl.min(b.z_agl),
-        hi: a.z_agl.max(b.z_agl),
-        unknown: F::ZERO,
-    };
+    let mut e = Extremes::ends(a, b);
     let cells = (spec.nx as usize - 1, spec.ny as usize - 1);
     walk_cells(ga, d, cells, |cell, s0, sm, s1| {
         let Some([h00, h10, h01, h11]) = cell.and_then(|(ci, cj)| t.cell::<F>(ci, cj)) else {
@@ -218,11 +225,7 @@ fn extremes_nearest<F: Real, const T: usize>(
     let half = F::from_f64(0.5);
     // Shifted so that post k's square is [k, k + 1) (MATLAB rounds halves up).
     let (ga, d) = grid_leg(spec, a, b, half);
-    let mut e = Extremes {
-        lo: a.z_agl.min(b.z_agl),
-        hi: a.z_agl.max(b.z_agl),
-        unknown: F::ZERO,
-    };
+    let mut e = Extremes::ends(a, b);
     let posts = (spec.nx as usize, spec.ny as usize);
     walk_cells(ga, d, posts, |cell, s0, _, s1| {
         let Some(g) = cell.and_then(|(i, j)| t.post::<F>(i, j)) else {
