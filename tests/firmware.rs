@@ -484,19 +484,17 @@ struct LinkStats {
 
 /// Copies `src` to `dst`, damaging the bytes as `f` says (seeded). Host to
 /// board (`up`), it also injects a board reset when `stats.reset_at` comes.
+/// `src` must have a short read timeout: a read that times out just loops.
 fn pump(
-    mut src: TcpStream,
-    mut dst: TcpStream,
+    mut src: impl std::io::Read,
+    mut dst: impl Write,
     f: LinkFaults,
     stats: std::sync::Arc<LinkStats>,
     seed: u64,
     up: bool,
 ) {
-    use std::io::Read;
     use std::sync::atomic::Ordering::Relaxed;
     let mut rng = scarab_core::rng::Rng::new(seed);
-    src.set_read_timeout(Some(Duration::from_millis(5)))
-        .unwrap();
     let mut buf = [0u8; 512];
     loop {
         let n = match src.read(&mut buf) {
@@ -632,8 +630,7 @@ fn a_faulty_link_loses_no_request_and_changes_no_plan() {
     use std::sync::atomic::Ordering::Relaxed;
     let mut qemu = Qemu::start(&fault_elf()).expect("qemu-system-arm starts");
     let board = qemu.connect().expect("serial socket");
-    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
-    let addr = listener.local_addr().unwrap();
+    board.set_nodelay(true).unwrap();
     let stats = Arc::new(LinkStats::default());
     let f = LinkFaults {
         flip: 2e-4,
@@ -642,23 +639,18 @@ fn a_faulty_link_loses_no_request_and_changes_no_plan() {
         burst: 0.01,
         pause: 0.005,
     };
-    let host = TcpStream::connect(addr).unwrap();
-    let (proxied, _) = listener.accept().unwrap();
-    // Small frames both ways: Nagle's algorithm would hold each for an ACK.
-    for sock in [&host, &proxied, &board] {
-        sock.set_nodelay(true).unwrap();
-    }
-    for (src, dst, seed, up) in [
-        (
-            proxied.try_clone().unwrap(),
-            board.try_clone().unwrap(),
-            11,
-            true,
-        ),
-        (board, proxied, 12, false),
-    ] {
+    // The host's end is a socket pair, not a TCP port: another test's QEMU
+    // could be given a port this test had just let go of.
+    let (host, proxied) = std::os::unix::net::UnixStream::pair().unwrap();
+    let timeout = Some(Duration::from_millis(5));
+    proxied.set_read_timeout(timeout).unwrap();
+    board.set_read_timeout(timeout).unwrap();
+    {
+        let (up_src, up_dst) = (proxied.try_clone().unwrap(), board.try_clone().unwrap());
         let st = stats.clone();
-        std::thread::spawn(move || pump(src, dst, f, st, seed, up));
+        std::thread::spawn(move || pump(up_src, up_dst, f, st, 11, true));
+        let st = stats.clone();
+        std::thread::spawn(move || pump(board, proxied, f, st, 12, false));
     }
     host.set_read_timeout(Some(Duration::from_millis(20)))
         .unwrap();
