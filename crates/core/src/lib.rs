@@ -49,6 +49,7 @@
 
 pub mod blob;
 pub mod cost;
+pub mod coverage;
 pub mod encoding;
 pub mod fitness;
 pub mod float;
