@@ -7,6 +7,7 @@
 
 mod algos;
 mod cmd;
+mod cover;
 mod dem;
 mod export;
 mod geo;
@@ -39,6 +40,8 @@ struct Cli {
 enum Command {
     /// Plan a path on a scenario, print the result, write plan.json and plan.svg.
     Plan(cmd::plan::PlanArgs),
+    /// Plan the spraying of a field: swaths, terrain following, transits; write the mission.
+    Cover(cmd::cover::CoverArgs),
     /// Evaluate a given path (free waypoints) on a scenario.
     Eval(cmd::eval::EvalArgs),
     /// Measure cost evaluations per second and the time of full plans.
@@ -75,6 +78,7 @@ fn main() -> ExitCode {
     let none = |r: anyhow::Result<()>| r.map(|()| None);
     let r = match cli.command {
         Command::Plan(a) => feasible(cmd::plan::run(a)),
+        Command::Cover(a) => feasible(cmd::cover::run(a)),
         Command::Eval(a) => feasible(cmd::eval::run(a)),
         Command::Bench(a) => none(cmd::bench::run(a)),
         Command::Experiment(a) => none(cmd::experiment::run(a)),

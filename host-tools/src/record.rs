@@ -24,7 +24,7 @@ pub struct PointRecord {
 }
 
 /// A plan or an evaluated path, as JSON.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct PlanRecord {
     /// Scenario name or file.
     pub scenario: String,
@@ -85,6 +85,13 @@ pub struct PlanRecord {
     /// the exporters refuse points outside it.
     #[serde(default)]
     pub extent: Option<[f64; 4]>,
+    /// Per point of `path`: `true` when the leg that starts there sprays
+    /// (coverage plans; empty for transit plans).
+    #[serde(default)]
+    pub spray: Vec<bool>,
+    /// What a coverage plan adds: its field, settings and figures.
+    #[serde(default)]
+    pub coverage: Option<crate::cover::CoverageRecord>,
     /// Wall time of the run, milliseconds.
     pub elapsed_ms: f64,
 }
@@ -142,6 +149,8 @@ impl PlanRecord {
             scenario_crc: None,
             terrain_excess: 0.0,
             extent: None,
+            spray: Vec::new(),
+            coverage: None,
             elapsed_ms: 0.0,
         }
     }

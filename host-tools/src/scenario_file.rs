@@ -133,6 +133,63 @@ struct FileSpec {
     dynamics: DynamicsSpec,
     #[serde(default)]
     weights: WeightsSpec,
+    /// `scarab cover`'s settings (read by [`coverage`]).
+    #[serde(default)]
+    #[allow(dead_code)]
+    coverage: Option<toml::Value>,
+}
+
+/// The `[coverage]` section of a scenario file: what `scarab cover` takes
+/// when the command line does not say it.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CoverageFile {
+    /// The field's GeoJSON, relative to the scenario file.
+    pub field: Option<String>,
+    /// Its coordinates' frame: auto, wgs84 or dem.
+    pub field_crs: Option<String>,
+    /// Spray width, m.
+    pub swath: Option<f64>,
+    /// Overlap share of neighbouring swaths.
+    pub overlap: Option<f64>,
+    /// Headland width, m.
+    pub headland: Option<f64>,
+    /// Spray height above ground, m.
+    pub height: Option<f64>,
+    /// Tolerance on the spray height, m.
+    pub tolerance: Option<f64>,
+    /// Spraying speed, m/s.
+    pub speed: Option<f64>,
+    /// Transit speed, m/s.
+    pub transit_speed: Option<f64>,
+    /// Climb rate, m/s.
+    pub climb_rate: Option<f64>,
+    /// Smallest turn radius, m (absent: stop and turn).
+    pub turn_radius: Option<f64>,
+    /// Time of a stop-and-turn, s.
+    pub turn_time: Option<f64>,
+    /// Swath angle objective: turns, length or time.
+    pub objective: Option<String>,
+    /// Order: boustrophedon, snake or optimized.
+    pub order: Option<String>,
+    /// Fixed swath angle, degrees from east.
+    pub angle: Option<f64>,
+    /// Margin kept from zones, m.
+    pub zone_margin: Option<f64>,
+    /// Evaluations per transit plan.
+    pub evals: Option<u64>,
+}
+
+/// The `[coverage]` section of the scenario file `file`, if it has one.
+pub fn coverage(file: &Path) -> Result<Option<CoverageFile>> {
+    #[derive(Deserialize)]
+    struct Only {
+        coverage: Option<CoverageFile>,
+    }
+    let name = file.display().to_string();
+    let text = std::fs::read_to_string(file).with_context(|| format!("cannot read {name}"))?;
+    let o: Only = toml::from_str(&text).with_context(|| format!("{name}: [coverage]"))?;
+    Ok(o.coverage)
 }
 
 fn world_of(

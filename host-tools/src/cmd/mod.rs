@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod console;
+pub mod cover;
 pub mod dem;
 pub mod eval;
 pub mod experiment;

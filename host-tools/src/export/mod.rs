@@ -524,6 +524,8 @@ mod tests {
             scenario_crc: None,
             terrain_excess: 0.0,
             extent: Some([0.0, 1000.0, 0.0, 1000.0]),
+            spray: vec![],
+            coverage: None,
             elapsed_ms: 0.0,
         }
     }

@@ -4,6 +4,7 @@
 //! [`Frame`] maps world coordinates to the page with north up; [`raster`]
 //! shades terrain; [`topview`] draws a plan over it.
 
+pub mod coverage;
 pub mod curves;
 pub mod paths;
 pub mod profile;

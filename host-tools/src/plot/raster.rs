@@ -8,12 +8,24 @@ use super::{TERRAIN_RAMP, ramp};
 /// Renders `terrain` at `w x h` pixels, north up when `y_north`; returns PNG bytes.
 pub fn hillshade_png(terrain: &Terrain<'_>, w: usize, h: usize, y_north: bool) -> Result<Vec<u8>> {
     let s = terrain.spec();
-    let (x0, x1, y0, y1) = (
+    let extent = (
         s.x0 as f64,
         terrain.x_max() as f64,
         s.y0 as f64,
         terrain.y_max() as f64,
     );
+    hillshade_png_in(terrain, extent, w, h, y_north)
+}
+
+/// Renders the part `(x0, x1, y0, y1)` of `terrain` (grey off the grid).
+pub fn hillshade_png_in(
+    terrain: &Terrain<'_>,
+    extent: (f64, f64, f64, f64),
+    w: usize,
+    h: usize,
+    y_north: bool,
+) -> Result<Vec<u8>> {
+    let (x0, x1, y0, y1) = extent;
     let mut z = vec![f64::NAN; w * h];
     for r in 0..h {
         let fy = (r as f64 + 0.5) / h as f64;

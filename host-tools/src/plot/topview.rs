@@ -155,7 +155,8 @@ fn contours(svg: &mut Svg, t: &Terrain<'_>, frame: &Frame) {
 }
 
 /// Axes with ticks in world units, and a scale bar.
-fn axes(svg: &mut Svg, frame: &Frame, unit: &str) {
+/// The frame, tick labels, axis names and a scale bar.
+pub fn axes(svg: &mut Svg, frame: &Frame, unit: &str) {
     let (l, t, w, h) = frame.rect;
     let (x0, x1, y0, y1) = frame.extent;
     svg.raw(&format!(

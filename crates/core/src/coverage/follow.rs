@@ -188,68 +188,61 @@ pub fn follow<F: Real, const V: usize>(
     // A bound on the number of samples, so no input can loop for ever.
     let max_samples = (len / spec.step)
         .to_usize()
-        .saturating_add((len / dx).to_usize().saturating_add((len / dy).to_usize()));
-    let max_samples = max_samples.saturating_add(8);
-    let mut s_prev = F::ZERO;
-    let mut m_prev = F::ZERO;
-    let mut pending: Option<(F, F)> = None; // (s, ground) awaiting its right margin
-    let mut count = 0usize;
-    loop {
-        count += 1;
-        if count > max_samples {
-            return Err(CoverError::TooSteep { at: metres(s_prev) });
-        }
+        .saturating_add((len / dx).to_usize().saturating_add((len / dy).to_usize()))
+        .saturating_add(8);
+    let next_sample = |s_prev: F| -> F {
         let p = at(s_prev);
         let next = (s_prev + spec.step)
             .min(s_prev + next_grid_line(p[0], ux, x0, dx))
             .min(s_prev + next_grid_line(p[1], uy, y0, dy))
             .min(len);
         // Guard against a step that rounding made empty.
-        let next = if next > s_prev {
+        if next > s_prev {
             next
         } else {
             (s_prev + spec.step).min(len)
-        };
-        let g_next = ground(next)?;
-        let m = margin(s_prev, next);
-        if let Some((s, gr)) = pending.take() {
-            let mm = m_prev.max(m);
-            feed(
-                &mut f,
-                Sample {
-                    s,
-                    lo: gr + h - tol + mm,
-                    hi: gr + h + tol - mm,
-                    ground: gr,
-                },
-                h,
-                tan,
-                out,
-                &push,
-            )?;
         }
-        pending = Some((next, g_next));
-        m_prev = m;
+    };
+    // Pass 1: the largest chord margin along the line. One margin for the
+    // whole line keeps the band as smooth as the ground (a margin that
+    // jumped from gap to gap could shut the funnel right after a vertex).
+    let mut m = F::ZERO;
+    let (mut s_prev, mut count) = (F::ZERO, 0usize);
+    while s_prev < len {
+        count += 1;
+        if count > max_samples {
+            return Err(CoverError::TooSteep { at: metres(s_prev) });
+        }
+        let next = next_sample(s_prev);
+        m = m.max(margin(s_prev, next));
         s_prev = next;
-        if next >= len {
-            break;
-        }
     }
-    // The end sample has only its left margin.
-    if let Some((s, gr)) = pending {
-        let last = Sample {
-            s,
-            lo: gr + h - tol + m_prev,
-            hi: gr + h + tol - m_prev,
+    // Pass 2: the funnel.
+    let (mut s_prev, mut count) = (F::ZERO, 0usize);
+    let mut last = (F::ZERO, g0);
+    while s_prev < len {
+        count += 1;
+        if count > max_samples {
+            return Err(CoverError::TooSteep { at: metres(s_prev) });
+        }
+        let next = next_sample(s_prev);
+        let gr = ground(next)?;
+        let smp = Sample {
+            s: next,
+            lo: gr + h - tol + m,
+            hi: gr + h + tol - m,
             ground: gr,
         };
-        feed(&mut f, last, h, tan, out, &push)?;
-        // Close at the end: aim at the spray height within the window.
-        let d = s - f.s_v;
-        if d > F::ZERO {
-            let slope = ((gr + h - f.z_v) / d).clamp_to(f.slope_lo, f.slope_hi);
-            push(out, s, f.z_v + slope * d, gr)?;
-        }
+        feed(&mut f, smp, h, tan, out, &push)?;
+        last = (next, gr);
+        s_prev = next;
+    }
+    // Close at the end: aim at the spray height within the window.
+    let (s, gr) = last;
+    let d = s - f.s_v;
+    if d > F::ZERO {
+        let slope = ((gr + h - f.z_v) / d).clamp_to(f.slope_lo, f.slope_hi);
+        push(out, s, f.z_v + slope * d, gr)?;
     }
     Ok(())
 }

@@ -1,0 +1,223 @@
+//! `scarab cover`: plan the spraying of a field (headlands, swaths, terrain
+//! following, transits around the zones) and write the mission record, the
+//! field's GeoJSON and the pictures.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, ValueEnum};
+
+use crate::cover::field::{self, FieldCrs};
+use crate::cover::route::Order;
+use crate::cover::{CoverSpec, Objective, cover};
+use crate::record::PlanRecord;
+use crate::scenario_file;
+
+/// Options of `scarab cover` (each overrides the scenario file's `[coverage]`).
+#[derive(Args, Debug, Clone)]
+pub struct CoverArgs {
+    /// Scenario file (.toml: the DEM, launch point as `start`, zones) or blob.
+    #[arg(long)]
+    pub scenario: PathBuf,
+    /// Field boundary as GeoJSON (Polygon or MultiPolygon; holes are obstacles;
+    /// features with `"kind": "no-spray"` or `"no-fly"` are areas to keep off).
+    #[arg(long)]
+    pub field: Option<PathBuf>,
+    /// The field's coordinates: longitude/latitude, the DEM's CRS, or auto.
+    #[arg(long, value_enum)]
+    pub field_crs: Option<FieldCrs>,
+    /// Spray width of one pass, m (default 6).
+    #[arg(long)]
+    pub swath: Option<f64>,
+    /// Share of a swath its neighbour sprays again (default 0).
+    #[arg(long)]
+    pub overlap: Option<f64>,
+    /// Headland width, m, sprayed by rings along the boundary (default: the swath).
+    #[arg(long)]
+    pub headland: Option<f64>,
+    /// Spray height above ground, m (default 3).
+    #[arg(long)]
+    pub height: Option<f64>,
+    /// Largest departure from the spray height, m (default 0.5).
+    #[arg(long)]
+    pub tolerance: Option<f64>,
+    /// Spraying speed, m/s (default 5).
+    #[arg(long)]
+    pub speed: Option<f64>,
+    /// Smallest turn radius, m (default: stop and turn, as a multirotor does).
+    #[arg(long)]
+    pub turn_radius: Option<f64>,
+    /// What the swath angle search minimizes (default time).
+    #[arg(long, value_enum)]
+    pub objective: Option<Objective>,
+    /// Order of swaths and cells (default optimized).
+    #[arg(long, value_enum)]
+    pub order: Option<Order>,
+    /// A fixed swath angle, degrees from east (default: searched).
+    #[arg(long)]
+    pub angle: Option<f64>,
+    /// Evaluations per transit plan (default 20,000).
+    #[arg(long)]
+    pub evals: Option<u64>,
+    /// Seed of the transit plans.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Directory for plan.json, coverage.geojson, cover.svg and cover-profile.svg.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+    /// Print the plan record as one JSON object instead of the figures.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn parse_enum<T: ValueEnum>(v: &str, what: &str) -> Result<T> {
+    T::from_str(v, true).map_err(|_| anyhow::anyhow!("[coverage] {what}: unknown value '{v}'"))
+}
+
+/// The settings from the file, then the command line.
+fn settings(a: &CoverArgs) -> Result<(CoverSpec, Option<PathBuf>, FieldCrs)> {
+    let mut s = CoverSpec::default();
+    let mut field = None;
+    let mut crs = FieldCrs::Auto;
+    let mut headland_set = false;
+    if a.scenario.extension().is_some_and(|e| e == "toml")
+        && let Some(c) = scenario_file::coverage(&a.scenario)?
+    {
+        let dir = a.scenario.parent().unwrap_or(Path::new("."));
+        field = c.field.map(|f| dir.join(f));
+        if let Some(v) = c.field_crs {
+            crs = parse_enum(&v, "field_crs")?;
+        }
+        let set = |dst: &mut f64, v: Option<f64>| {
+            if let Some(v) = v {
+                *dst = v;
+            }
+        };
+        set(&mut s.swath, c.swath);
+        set(&mut s.overlap, c.overlap);
+        headland_set = c.headland.is_some();
+        set(&mut s.headland, c.headland);
+        set(&mut s.height, c.height);
+        set(&mut s.tolerance, c.tolerance);
+        set(&mut s.speed, c.speed);
+        set(&mut s.transit_speed, c.transit_speed);
+        set(&mut s.climb_rate, c.climb_rate);
+        set(&mut s.turn_time, c.turn_time);
+        set(&mut s.zone_margin, c.zone_margin);
+        s.turn_radius = c.turn_radius;
+        s.angle = c.angle;
+        if let Some(v) = c.objective {
+            s.objective = parse_enum(&v, "objective")?;
+        }
+        if let Some(v) = c.order {
+            s.order = parse_enum(&v, "order")?;
+        }
+        if let Some(v) = c.evals {
+            s.evals = v;
+        }
+    }
+    if let Some(f) = &a.field {
+        field = Some(f.clone());
+    }
+    if let Some(c) = a.field_crs {
+        crs = c;
+    }
+    macro_rules! over {
+        ($($f:ident),*) => { $( if let Some(v) = a.$f { s.$f = v; } )* };
+    }
+    over!(swath, overlap, height, tolerance, speed, objective, order, evals);
+    if a.headland.is_some() {
+        headland_set = true;
+    }
+    if let Some(h) = a.headland {
+        s.headland = h;
+    }
+    if !headland_set {
+        s.headland = s.swath;
+    }
+    if a.turn_radius.is_some() {
+        s.turn_radius = a.turn_radius;
+    }
+    if a.angle.is_some() {
+        s.angle = a.angle;
+    }
+    s.seed = a.seed;
+    Ok((s, field, crs))
+}
+
+/// Prints the figures of a coverage plan.
+pub fn print_figures(r: &PlanRecord) {
+    let Some(c) = &r.coverage else { return };
+    let f = &c.figures;
+    println!(
+        "coverage: swath {} m at {:.1} degrees from east, {} cells, {} swaths, {} headland m, height {} m +- {} m",
+        c.spec.swath, f.angle_deg, f.cells, f.swaths, c.spec.headland, c.spec.height, c.spec.tolerance
+    );
+    println!("  sprayable area        {:>12.1} m^2", f.sprayable_m2);
+    println!("  covered share         {:>12.3} %", f.covered_share * 100.0);
+    println!("  overlap share         {:>12.3} %", f.overlap_share * 100.0);
+    println!("  spray outside field   {:>12.3} % of the sprayed area", f.outside_share * 100.0);
+    println!("  spray on no-spray     {:>12.1} m^2", f.no_spray_m2);
+    println!("  sprayed length        {:>12.1} m", f.sprayed_length_m);
+    println!("  length in the field   {:>12.1} m", f.field_length_m);
+    println!("  total length          {:>12.1} m", f.total_length_m);
+    println!("  turns                 {:>12}", f.turns);
+    println!("  estimated flight time {:>12.1} s ({:.1} min)", f.time_s, f.time_s / 60.0);
+    println!(
+        "  height deviation      {:>12.3} m (tolerance {} m)",
+        f.height_deviation_m, f.tolerance_m
+    );
+    println!(
+        "  mission               {} ({} points, transit evaluations {})",
+        if r.feasible { "FEASIBLE" } else { "INFEASIBLE" },
+        r.path.len(),
+        r.evaluations
+    );
+    for (k, v) in &r.violations {
+        println!("  violated: {k} {v:.4}");
+    }
+}
+
+/// Runs `scarab cover`; `Ok(false)` when the mission is not safe to fly.
+pub fn run(a: CoverArgs) -> Result<bool> {
+    let (spec, field_file, crs) = settings(&a)?;
+    let Some(field_file) = field_file else {
+        bail!("no field: give --field F.geojson or field = \"F.geojson\" in the scenario's [coverage]");
+    };
+    let owned = super::load_scenario(&a.scenario.display().to_string())?;
+    let Some(g) = owned.georef else {
+        bail!("the scenario has no georeferencing; a field cannot be placed on it");
+    };
+    let sc = owned.scenario()?;
+    let areas = field::read(&field_file, &g, sc.terrain(), crs)?;
+    let quiet = a.json;
+    let t0 = std::time::Instant::now();
+    let mut progress = |s: &str| {
+        if !quiet {
+            eprintln!("[{:>6.1} s] {s}", t0.elapsed().as_secs_f64());
+        }
+    };
+    let mut done = cover(&owned, &areas, &spec, &mut progress)?;
+    done.record.scenario_source = Some(crate::scenarios::source_of(&a.scenario.display().to_string()));
+    done.record.elapsed_ms = t0.elapsed().as_secs_f64() * 1e3;
+    let r = &done.record;
+    fs::create_dir_all(&a.out).with_context(|| format!("cannot create {}", a.out.display()))?;
+    let write = |name: &str, body: &str| -> Result<PathBuf> {
+        let p = a.out.join(name);
+        fs::write(&p, body).with_context(|| format!("cannot write {}", p.display()))?;
+        Ok(p)
+    };
+    let pj = write("plan.json", &serde_json::to_string_pretty(r)?)?;
+    let opts = crate::export::MissionOptions { force: true, ..Default::default() };
+    let gj = write("coverage.geojson", &crate::export::geojson(r, opts)?)?;
+    let sv = write("cover.svg", &crate::plot::coverage::top(&owned, &done)?)?;
+    let pr = write("cover-profile.svg", &crate::plot::coverage::profile(&owned, r)?)?;
+    if a.json {
+        println!("{}", serde_json::to_string(r)?);
+    } else {
+        print_figures(r);
+        println!("wrote {}, {}, {}, {}", pj.display(), gj.display(), sv.display(), pr.display());
+    }
+    Ok(r.feasible)
+}

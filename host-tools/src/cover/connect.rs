@@ -1,0 +1,171 @@
+//! Links inside the field: the shortest way between two points that stays
+//! in the free region (the field without its holes, no-fly areas and zones),
+//! by a visibility graph over the region's vertices.
+
+use geo::{Contains, Coord, MultiPolygon, Point};
+
+/// The free region and its visibility graph.
+pub struct Links {
+    region: MultiPolygon<f64>,
+    nodes: Vec<[f64; 2]>,
+    edges: Vec<([f64; 2], [f64; 2])>,
+    /// `adj[i]`: the nodes node `i` sees, with distances.
+    adj: Vec<Vec<(usize, f64)>>,
+}
+
+fn cross(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
+    (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+}
+
+/// `true` when segments `ab` and `cd` cross at a point inside both.
+fn proper_cross(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> bool {
+    let e = 1e-9;
+    let (d1, d2) = (cross(c, d, a), cross(c, d, b));
+    let (d3, d4) = (cross(a, b, c), cross(a, b, d));
+    ((d1 > e && d2 < -e) || (d1 < -e && d2 > e)) && ((d3 > e && d4 < -e) || (d3 < -e && d4 > e))
+}
+
+fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (b[0] - a[0]).hypot(b[1] - a[1])
+}
+
+impl Links {
+    /// The graph of `region`.
+    pub fn new(region: MultiPolygon<f64>) -> Self {
+        let mut nodes = Vec::new();
+        let mut edges = Vec::new();
+        for p in &region {
+            for ring in std::iter::once(p.exterior()).chain(p.interiors()) {
+                let cs: Vec<Coord<f64>> = ring.coords().copied().collect();
+                for w in cs.windows(2) {
+                    edges.push(([w[0].x, w[0].y], [w[1].x, w[1].y]));
+                }
+                nodes.extend(cs.iter().skip(1).map(|c| [c.x, c.y]));
+            }
+        }
+        let mut l = Links {
+            region,
+            nodes,
+            edges,
+            adj: Vec::new(),
+        };
+        let n = l.nodes.len();
+        let mut adj = vec![Vec::new(); n];
+        for i in 0..n {
+            for j in i + 1..n {
+                if l.sees(l.nodes[i], l.nodes[j]) {
+                    let d = dist(l.nodes[i], l.nodes[j]);
+                    adj[i].push((j, d));
+                    adj[j].push((i, d));
+                }
+            }
+        }
+        l.adj = adj;
+        l
+    }
+
+    /// `true` when the segment `ab` stays in the region (its ends may lie
+    /// on the boundary).
+    pub fn sees(&self, a: [f64; 2], b: [f64; 2]) -> bool {
+        if self.edges.iter().any(|&(c, d)| proper_cross(a, b, c, d)) {
+            return false;
+        }
+        // No crossing: the segment is on one side of every edge; samples
+        // tell which (a segment along a boundary edge counts as inside).
+        [0.25, 0.5, 0.75].iter().all(|&t| {
+            let m = Point::new(a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t);
+            self.region.contains(&m) || self.on_boundary(m)
+        })
+    }
+
+    fn on_boundary(&self, m: Point<f64>) -> bool {
+        let p = [m.x(), m.y()];
+        self.edges.iter().any(|&(c, d)| {
+            let len = dist(c, d).max(1e-12);
+            (cross(c, d, p) / len).abs() < 1e-6
+                && (p[0] - c[0]) * (d[0] - c[0]) + (p[1] - c[1]) * (d[1] - c[1]) >= -1e-9
+                && (p[0] - d[0]) * (c[0] - d[0]) + (p[1] - d[1]) * (c[1] - d[1]) >= -1e-9
+        })
+    }
+
+    /// The shortest path from `a` to `b` in the region (ends included), or
+    /// `None` when the region does not connect them.
+    pub fn route(&self, a: [f64; 2], b: [f64; 2]) -> Option<Vec<[f64; 2]>> {
+        if self.sees(a, b) {
+            return Some(vec![a, b]);
+        }
+        let n = self.nodes.len();
+        // Dijkstra over the nodes plus a (n) and b (n + 1).
+        let mut best = vec![f64::INFINITY; n + 2];
+        let mut from = vec![usize::MAX; n + 2];
+        let mut done = vec![false; n + 2];
+        best[n] = 0.0;
+        let to_b: Vec<bool> = self.nodes.iter().map(|&p| self.sees(p, b)).collect();
+        loop {
+            let Some(u) = (0..n + 2)
+                .filter(|&k| !done[k] && best[k].is_finite())
+                .min_by(|&x, &y| best[x].total_cmp(&best[y]))
+            else {
+                return None;
+            };
+            if u == n + 1 {
+                break;
+            }
+            done[u] = true;
+            let here = if u == n { a } else { self.nodes[u] };
+            let mut relax = |v: usize, d: f64| {
+                if best[u] + d < best[v] {
+                    best[v] = best[u] + d;
+                    from[v] = u;
+                }
+            };
+            if u == n {
+                for (k, &p) in self.nodes.iter().enumerate() {
+                    if self.sees(a, p) {
+                        relax(k, dist(a, p));
+                    }
+                }
+            } else {
+                for &(v, d) in &self.adj[u] {
+                    relax(v, d);
+                }
+                if to_b[u] {
+                    relax(n + 1, dist(here, b));
+                }
+            }
+        }
+        let mut path = vec![b];
+        let mut k = from[n + 1];
+        while k != n {
+            if k == usize::MAX {
+                return None;
+            }
+            path.push(self.nodes[k]);
+            k = from[k];
+        }
+        path.push(a);
+        path.reverse();
+        Some(path)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use geo::polygon;
+
+    #[test]
+    fn links_go_round_a_hole() {
+        let p = polygon!(
+            exterior: [(x: 0.0, y: 0.0), (x: 100.0, y: 0.0), (x: 100.0, y: 100.0), (x: 0.0, y: 100.0)],
+            interiors: [[(x: 40.0, y: 20.0), (x: 60.0, y: 20.0), (x: 60.0, y: 80.0), (x: 40.0, y: 80.0)]],
+        );
+        let l = Links::new(MultiPolygon::new(vec![p]));
+        let r = l.route([10.0, 50.0], [90.0, 50.0]).unwrap();
+        assert_eq!(r.len(), 4, "{r:?}");
+        let len: f64 = r.windows(2).map(|w| dist(w[0], w[1])).sum();
+        let want = 2.0 * (30.0f64.hypot(30.0) + 10.0);
+        assert!((len - want).abs() < 1e-6, "{len} vs {want}");
+        assert_eq!(l.route([10.0, 5.0], [90.0, 5.0]).unwrap().len(), 2);
+    }
+}

@@ -1,0 +1,192 @@
+//! Field input: GeoJSON polygons (the field, its holes, no-spray and no-fly
+//! areas) into the scenario's world frame, validated.
+//!
+//! A feature's `properties.kind` says what it is: `field` (the default),
+//! `no-spray` or `no-fly`. Coordinates are longitude/latitude (RFC 7946) or
+//! the DEM's CRS; [`FieldCrs::Auto`] takes longitude/latitude when every
+//! coordinate is in range for it and the DEM's CRS otherwise.
+
+use std::path::Path;
+
+use anyhow::{Context, Result, bail};
+use geo::{Area, BooleanOps, Coord, LineString, MultiPolygon, Polygon, Validation};
+use geojson::{GeoJson, GeometryValue as Value};
+use scarab_core::geo::Georef;
+use scarab_core::terrain::Terrain;
+
+use crate::geo::latlon_to_world;
+
+/// The frame a GeoJSON file's coordinates are in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum FieldCrs {
+    /// Longitude/latitude when every coordinate fits, else the DEM's CRS.
+    Auto,
+    /// Longitude, latitude (WGS 84), as RFC 7946 says.
+    Wgs84,
+    /// The DEM's own CRS (e.g. UTM easting, northing).
+    Dem,
+}
+
+/// What a polygon is for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// Sprayed; its holes are obstacles (trees, houses, ponds).
+    Field,
+    /// Flown over but not sprayed.
+    NoSpray,
+    /// Neither flown over nor sprayed.
+    NoFly,
+}
+
+/// The polygons of a job, in world coordinates (metres of the grid).
+#[derive(Clone, Debug)]
+pub struct Areas {
+    /// The field (union of every field polygon), holes included.
+    pub field: MultiPolygon<f64>,
+    /// Areas not to spray.
+    pub no_spray: MultiPolygon<f64>,
+    /// Areas not to fly over.
+    pub no_fly: MultiPolygon<f64>,
+}
+
+fn kind_of(f: &geojson::Feature, index: usize) -> Result<Kind> {
+    let Some(k) = f.property("kind") else {
+        return Ok(Kind::Field);
+    };
+    match k.as_str() {
+        Some("field") => Ok(Kind::Field),
+        Some("no-spray") | Some("no_spray") => Ok(Kind::NoSpray),
+        Some("no-fly") | Some("no_fly") => Ok(Kind::NoFly),
+        _ => bail!("feature {index}: kind must be \"field\", \"no-spray\" or \"no-fly\", not {k}"),
+    }
+}
+
+/// Every polygon of `v` (Polygon or MultiPolygon) as raw rings.
+fn rings_of(v: &Value, index: usize) -> Result<Vec<Vec<Vec<Vec<f64>>>>> {
+    match v {
+        Value::Polygon { coordinates: p } => Ok(vec![
+            p.iter()
+                .map(|r| r.iter().map(|c| c.as_slice().to_vec()).collect())
+                .collect(),
+        ]),
+        Value::MultiPolygon { coordinates: mp } => Ok(mp
+            .iter()
+            .map(|p| {
+                p.iter()
+                    .map(|r| r.iter().map(|c| c.as_slice().to_vec()).collect())
+                    .collect()
+            })
+            .collect()),
+        other => bail!(
+            "feature {index}: a {} is not an area (give a Polygon or MultiPolygon)",
+            other.type_name()
+        ),
+    }
+}
+
+/// Reads `file` into world coordinates under `g`, checking every polygon.
+pub fn read(file: &Path, g: &Georef, terrain: &Terrain<'_>, crs: FieldCrs) -> Result<Areas> {
+    let name = file.display().to_string();
+    let text = std::fs::read_to_string(file).with_context(|| format!("cannot read {name}"))?;
+    parse(&text, &name, g, terrain, crs)
+}
+
+/// Parses GeoJSON `text` (named `name` in errors).
+pub fn parse(text: &str, name: &str, g: &Georef, terrain: &Terrain<'_>, crs: FieldCrs) -> Result<Areas> {
+    let gj: GeoJson = text
+        .parse()
+        .with_context(|| format!("{name}: not valid GeoJSON"))?;
+    let features: Vec<(Kind, Value)> = match gj {
+        GeoJson::FeatureCollection(fc) => fc
+            .features
+            .iter()
+            .enumerate()
+            .map(|(i, f)| {
+                let geom = f
+                    .geometry
+                    .as_ref()
+                    .with_context(|| format!("{name}: feature {i} has no geometry"))?;
+                Ok((kind_of(f, i)?, geom.value.clone()))
+            })
+            .collect::<Result<_>>()?,
+        GeoJson::Feature(f) => {
+            let geom = f
+                .geometry
+                .as_ref()
+                .with_context(|| format!("{name}: the feature has no geometry"))?;
+            vec![(kind_of(&f, 0)?, geom.value.clone())]
+        }
+        GeoJson::Geometry(geom) => vec![(Kind::Field, geom.value)],
+    };
+    let mut raw = Vec::new();
+    for (i, (k, v)) in features.iter().enumerate() {
+        for p in rings_of(v, i).with_context(|| name.to_string())? {
+            raw.push((i, *k, p));
+        }
+    }
+    if !raw.iter().any(|(_, k, _)| *k == Kind::Field) {
+        bail!("{name}: no field polygon (a feature without kind, or kind \"field\")");
+    }
+    let lonlat = match crs {
+        FieldCrs::Wgs84 => true,
+        FieldCrs::Dem => false,
+        FieldCrs::Auto => raw.iter().all(|(_, _, p)| {
+            p.iter()
+                .flatten()
+                .all(|c| c.len() >= 2 && c[0].abs() <= 180.0 && c[1].abs() <= 90.0)
+        }),
+    };
+    let none = || MultiPolygon::new(vec![]);
+    let mut areas = Areas {
+        field: none(),
+        no_spray: none(),
+        no_fly: none(),
+    };
+    for (i, k, p) in raw {
+        let mut rings = Vec::new();
+        for (r, ring) in p.iter().enumerate() {
+            let what = if r == 0 {
+                format!("{name}: feature {i}: exterior ring")
+            } else {
+                format!("{name}: feature {i}: hole {r}")
+            };
+            let mut cs = Vec::with_capacity(ring.len());
+            for (v, c) in ring.iter().enumerate() {
+                if c.len() < 2 || !c[0].is_finite() || !c[1].is_finite() {
+                    bail!("{what}: vertex {v} is not a finite position");
+                }
+                let (x, y) = if lonlat {
+                    latlon_to_world(g, c[1], c[0]).with_context(|| format!("{what}: vertex {v}"))?
+                } else {
+                    g.to_world(c[0], c[1])
+                };
+                if k != Kind::NoFly && terrain.bilinear::<f64>(x, y).is_none() {
+                    bail!(
+                        "{what}: vertex {v} ({}, {}) is outside the DEM grid or on NODATA",
+                        c[0],
+                        c[1]
+                    );
+                }
+                cs.push(Coord { x, y });
+            }
+            rings.push(LineString::new(cs));
+        }
+        let mut it = rings.into_iter();
+        let ext = it.next().unwrap_or_else(|| LineString::new(vec![]));
+        let poly = Polygon::new(ext, it.collect());
+        if let Some(e) = poly.validation_errors().first() {
+            bail!("{name}: feature {i}: invalid polygon: {e}");
+        }
+        if poly.unsigned_area() <= 0.0 {
+            bail!("{name}: feature {i}: the polygon has no area");
+        }
+        let mp = MultiPolygon::new(vec![poly]);
+        let slot = match k {
+            Kind::Field => &mut areas.field,
+            Kind::NoSpray => &mut areas.no_spray,
+            Kind::NoFly => &mut areas.no_fly,
+        };
+        *slot = slot.union(&mp);
+    }
+    Ok(areas)
+}

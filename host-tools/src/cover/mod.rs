@@ -1,0 +1,647 @@
+//! Coverage planning: spray a field in swaths at a constant height over the
+//! terrain, with the transit to and from it planned around the zones.
+//!
+//! The pipeline runs as interchangeable stages, each in its own file:
+//!
+//! ```text
+//! field (GeoJSON) ─> regions: free = field - no-fly - zones, sprayable = free - no-spray
+//!   ─> headland rings + inner region (polygon offsets)
+//!   ─> decompose::cells (boustrophedon, at the swath angle)
+//!   ─> core coverage::swath::swaths per cell
+//!   ─> route (ring and cell order, turns, links by connect::Links)
+//!   ─> core coverage::follow (terrain following of every leg in the field)
+//!   ─> transits (EMSDBO, the `scarab plan` machinery) ─> PlanRecord + figures
+//! ```
+//!
+//! The swath angle is searched (every `angle_step` degrees over 0..180) for
+//! the best objective: turns, length, or time with the climbs over the
+//! terrain. The figures are computed from the finished plan's points
+//! ([`figures`]), not from the stages that made them.
+
+pub mod connect;
+pub mod decompose;
+pub mod field;
+pub mod figures;
+pub mod route;
+
+use anyhow::{Context, Result, bail};
+use geo::{Area, BooleanOps, Buffer, Coord, LineString, MultiPolygon, Polygon};
+use geo::algorithm::buffer::{BufferStyle, LineJoin};
+use scarab_core::coverage::follow::{FollowSpec, Vertex, follow};
+use scarab_core::coverage::swath::{Swath, SwathSpec, swaths};
+use scarab_core::scenario::Point;
+use scarab_core::terrain::Terrain;
+use serde::{Deserialize, Serialize};
+
+use crate::cmd::plan::{PlanArgs, plan};
+use crate::record::{PlanRecord, PointRecord};
+use crate::scenarios::OwnedScenario;
+use connect::Links;
+pub use figures::Figures;
+use route::{Kind, Order, Piece, Turn};
+
+/// What the swath angle is chosen for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Objective {
+    /// Fewest turns (ties: shortest).
+    Turns,
+    /// Shortest route in the field.
+    Length,
+    /// Least time, climbs over the terrain and stops included.
+    Time,
+}
+
+/// The settings of a coverage plan.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CoverSpec {
+    /// Spray width of one pass, m.
+    pub swath: f64,
+    /// Share of a swath its neighbour sprays again.
+    pub overlap: f64,
+    /// Headland width, m (sprayed by rings along the boundary).
+    pub headland: f64,
+    /// Spray height above ground, m.
+    pub height: f64,
+    /// Largest departure from the spray height, m.
+    pub tolerance: f64,
+    /// Speed while spraying, m/s.
+    pub speed: f64,
+    /// Speed in transit, m/s.
+    pub transit_speed: f64,
+    /// Climb and descent rate, m/s.
+    pub climb_rate: f64,
+    /// Smallest turn radius, m (`None`: stop and turn).
+    pub turn_radius: Option<f64>,
+    /// Time a stop-and-turn costs, s.
+    pub turn_time: f64,
+    /// Swath angle objective.
+    pub objective: Objective,
+    /// Order of swaths and cells.
+    pub order: Order,
+    /// A fixed swath angle, degrees from east (`None`: searched).
+    pub angle: Option<f64>,
+    /// Step of the angle search, degrees.
+    pub angle_step: f64,
+    /// Margin kept from zones in the field, m.
+    pub zone_margin: f64,
+    /// Evaluations per transit plan.
+    pub evals: u64,
+    /// Seed of the transit plans.
+    pub seed: u64,
+}
+
+impl Default for CoverSpec {
+    fn default() -> Self {
+        CoverSpec {
+            swath: 6.0,
+            overlap: 0.0,
+            headland: 6.0,
+            height: 3.0,
+            tolerance: 0.5,
+            speed: 5.0,
+            transit_speed: 10.0,
+            climb_rate: 2.0,
+            turn_radius: None,
+            turn_time: 4.0,
+            objective: Objective::Time,
+            order: Order::Optimized,
+            angle: None,
+            angle_step: 1.0,
+            zone_margin: 5.0,
+            evals: 20_000,
+            seed: 1,
+        }
+    }
+}
+
+impl CoverSpec {
+    /// Checks the ranges, naming the setting.
+    pub fn check(&self) -> Result<()> {
+        let rule = |ok: bool, what: &str, r: &str| -> Result<()> {
+            if ok { Ok(()) } else { bail!("coverage {what} is out of range: must be {r}") }
+        };
+        rule(self.swath > 0.0 && self.swath <= 1000.0, "swath", "0 < swath <= 1000 m")?;
+        rule((0.0..=0.9).contains(&self.overlap), "overlap", "0 <= overlap <= 0.9")?;
+        rule((0.0..=1000.0).contains(&self.headland), "headland", "0 <= headland <= 1000 m")?;
+        rule(self.height > 0.0 && self.height <= 1000.0, "height", "0 < height <= 1000 m")?;
+        rule(self.tolerance > 0.0 && self.tolerance < self.height, "tolerance", "0 < tolerance < height")?;
+        rule(self.speed > 0.0 && self.speed <= 100.0, "speed", "0 < speed <= 100 m/s")?;
+        rule(self.transit_speed > 0.0 && self.transit_speed <= 100.0, "transit_speed", "0 < transit_speed <= 100 m/s")?;
+        rule(self.climb_rate > 0.0 && self.climb_rate <= 50.0, "climb_rate", "0 < climb_rate <= 50 m/s")?;
+        rule(self.turn_radius.is_none_or(|r| r > 0.0 && r <= 1000.0), "turn_radius", "0 < turn_radius <= 1000 m")?;
+        rule((0.0..=600.0).contains(&self.turn_time), "turn_time", "0 <= turn_time <= 600 s")?;
+        rule(self.angle.is_none_or(|a| a.is_finite() && a.abs() <= 3600.0), "angle", "finite degrees")?;
+        rule(self.angle_step >= 0.1 && self.angle_step <= 90.0, "angle_step", "0.1 <= angle_step <= 90 degrees")?;
+        rule((0.0..=1000.0).contains(&self.zone_margin), "zone_margin", "0 <= zone_margin <= 1000 m")?;
+        rule((100..=10_000_000).contains(&self.evals), "evals", "100..=10,000,000")?;
+        Ok(())
+    }
+
+    fn turn(&self) -> Turn {
+        match self.turn_radius {
+            Some(r) => Turn::Radius(r),
+            None => Turn::Stop { seconds: self.turn_time },
+        }
+    }
+}
+
+/// What a coverage plan's record carries besides the path.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CoverageRecord {
+    /// The settings.
+    pub spec: CoverSpec,
+    /// The figures.
+    pub figures: Figures,
+    /// The field polygons (rings of world `(x, y)`, exterior first).
+    pub field: Vec<Vec<Vec<[f64; 2]>>>,
+    /// The same for the sprayable area.
+    pub sprayable: Vec<Vec<Vec<[f64; 2]>>>,
+    /// Per path point, what the leg from it is (`swath`, `headland`, ...).
+    pub kinds: Vec<Kind>,
+    /// The swath angle search: `(angle_deg, turns, length_m, time_s)` per angle tried.
+    pub search: Vec<(f64, usize, f64, f64)>,
+}
+
+/// The regions of a job.
+pub struct Regions {
+    /// The field, holes excluded.
+    pub field: MultiPolygon<f64>,
+    /// Where the vehicle may fly in the field.
+    pub free: MultiPolygon<f64>,
+    /// Where it sprays.
+    pub sprayable: MultiPolygon<f64>,
+    /// No-spray areas.
+    pub no_spray: MultiPolygon<f64>,
+}
+
+/// A circle as a polygon that contains it.
+fn circle(x: f64, y: f64, r: f64) -> Polygon<f64> {
+    let n = 48;
+    let rr = r / (std::f64::consts::PI / n as f64).cos();
+    Polygon::new(
+        LineString::new(
+            (0..n)
+                .map(|k| {
+                    let a = k as f64 / n as f64 * std::f64::consts::TAU;
+                    Coord { x: x + rr * a.cos(), y: y + rr * a.sin() }
+                })
+                .collect(),
+        ),
+        vec![],
+    )
+}
+
+/// The regions of `areas` with the scenario's zones taken out.
+pub fn regions(owned: &OwnedScenario, areas: &field::Areas, margin: f64) -> Regions {
+    let zones: Vec<Polygon<f64>> = owned
+        .threats
+        .iter()
+        .map(|t| circle(t.x as f64, t.y as f64, t.radius as f64 + margin))
+        .collect();
+    let zones = geo::unary_union(&zones);
+    let free = areas.field.difference(&areas.no_fly).difference(&zones);
+    let sprayable = free.difference(&areas.no_spray);
+    Regions {
+        field: areas.field.clone(),
+        free,
+        sprayable,
+        no_spray: areas.no_spray.clone(),
+    }
+}
+
+fn offset(mp: &MultiPolygon<f64>, d: f64) -> MultiPolygon<f64> {
+    if d <= 0.0 {
+        return mp.clone();
+    }
+    mp.buffer_with_style(BufferStyle::new(-d).line_join(LineJoin::Miter(4.0)))
+}
+
+fn rings_of(mp: &MultiPolygon<f64>) -> Vec<Vec<[f64; 2]>> {
+    let mut v = Vec::new();
+    for p in mp {
+        for r in std::iter::once(p.exterior()).chain(p.interiors()) {
+            let mut pts: Vec<[f64; 2]> = r.coords().map(|c| [c.x, c.y]).collect();
+            pts.pop(); // closing point
+            if pts.len() >= 3 {
+                v.push(pts);
+            }
+        }
+    }
+    v
+}
+
+/// The work of one swath angle in the field.
+struct Layout {
+    angle: f64,
+    cells: Vec<Vec<Swath<f64>>>,
+    pieces: Vec<Piece>,
+}
+
+/// Headland rings and the inner region.
+fn headland(sprayable: &MultiPolygon<f64>, spec: &CoverSpec) -> (Vec<Vec<[f64; 2]>>, MultiPolygon<f64>) {
+    if spec.headland <= 0.0 {
+        return (Vec::new(), sprayable.clone());
+    }
+    let n = (spec.headland / (spec.swath * (1.0 - spec.overlap)) - 1e-9).ceil().max(1.0) as usize;
+    let step = spec.headland / n as f64;
+    let rings = (0..n)
+        .flat_map(|k| rings_of(&offset(sprayable, (k as f64 + 0.5) * step)))
+        .collect();
+    (rings, offset(sprayable, spec.headland))
+}
+
+fn layout(
+    rings: &[Vec<[f64; 2]>],
+    inner: &MultiPolygon<f64>,
+    spec: &CoverSpec,
+    angle_deg: f64,
+    links: &Links,
+    start: [f64; 2],
+) -> Result<Layout> {
+    let angle = angle_deg.to_radians();
+    let sw = SwathSpec { angle, width: spec.swath, overlap: spec.overlap };
+    let mut cells = Vec::new();
+    for (k, c) in decompose::cells(inner, angle).iter().enumerate() {
+        let mut out: heapless::Vec<Swath<f64>, 2048> = heapless::Vec::new();
+        swaths::<f64, 4096, 2048>(c, &sw, &mut out)
+            .map_err(|e| anyhow::anyhow!("cell {} at {angle_deg:.1} degrees: {e}", k + 1))?;
+        cells.push(out.to_vec());
+    }
+    let pieces = route::route(rings, &cells, spec.order, spec.turn(), links, start);
+    Ok(Layout { angle: angle_deg, cells, pieces })
+}
+
+fn length(pieces: &[Piece]) -> f64 {
+    pieces
+        .iter()
+        .flat_map(|p| p.pts.windows(2))
+        .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+        .sum()
+}
+
+/// The 3D points of the in-field pieces: `(vertex, kind of the leg from it)`.
+fn follow_pieces(
+    t: &Terrain<'_>,
+    pieces: &[Piece],
+    spec: &CoverSpec,
+    climb_max: f64,
+) -> Result<Vec<(Vertex<f64>, Kind)>> {
+    let fs = FollowSpec {
+        height: spec.height,
+        tolerance: spec.tolerance,
+        climb_max,
+        step: (spec.swath / 2.0).clamp(0.5, 5.0),
+    };
+    let mut out: Vec<(Vertex<f64>, Kind)> = Vec::new();
+    let mut buf: heapless::Vec<Vertex<f64>, 4096> = heapless::Vec::new();
+    for (n, p) in pieces.iter().enumerate() {
+        for w in p.pts.windows(2) {
+            let z0 = out.last().map(|v| v.0.z);
+            follow(t, w[0], w[1], z0, &fs, &mut buf).map_err(|e| {
+                anyhow::anyhow!(
+                    "terrain following of piece {} ({:?}) from ({:.1}, {:.1}): {e}",
+                    n + 1,
+                    p.kind,
+                    w[0][0],
+                    w[0][1]
+                )
+            })?;
+            let skip = usize::from(out.last().is_some_and(|l| {
+                (l.0.x - buf[0].x).hypot(l.0.y - buf[0].y) < 1e-9 && (l.0.z - buf[0].z).abs() < 1e-9
+            }));
+            if let Some(last) = out.last_mut() {
+                if skip == 1 {
+                    last.1 = p.kind;
+                }
+            }
+            for v in &buf[skip..] {
+                out.push((*v, p.kind));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Estimated time of a 3D polyline.
+fn time_of(pts: &[(f64, f64, f64)], speed: f64, climb: f64) -> f64 {
+    pts.windows(2)
+        .map(|w| {
+            let h = (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1);
+            (h / speed).max((w[1].2 - w[0].2).abs() / climb)
+        })
+        .sum()
+}
+
+/// `(turns, length, time)` of a layout.
+fn score(l: &Layout, t: &Terrain<'_>, spec: &CoverSpec, climb_max: f64, with_time: bool) -> Result<(usize, f64, f64)> {
+    let turns = route::count_turns(&l.pieces);
+    let len = length(&l.pieces);
+    let stops = if spec.turn_radius.is_none() { turns as f64 * spec.turn_time } else { 0.0 };
+    let time = if with_time {
+        let v = follow_pieces(t, &l.pieces, spec, climb_max)?;
+        let pts: Vec<(f64, f64, f64)> = v.iter().map(|(p, _)| (p.x, p.y, p.z)).collect();
+        time_of(&pts, spec.speed, spec.climb_rate) + stops
+    } else {
+        len / spec.speed + stops
+    };
+    Ok((turns, len, time))
+}
+
+/// A transit from `a` to `b` at `agl` above ground, planned with EMSDBO.
+fn transit(owned: &OwnedScenario, a: [f64; 2], b: [f64; 2], agl: f64, spec: &CoverSpec, what: &str) -> Result<PlanRecord> {
+    let mut o = owned.clone();
+    let d = (b[0] - a[0]).hypot(b[1] - a[1]);
+    let leg_min = o.params.limits.leg_min as f64;
+    let wps = ((d / (2.0 * leg_min.max(1.0))).floor() as u8).clamp(1, o.params.waypoints.max(1));
+    o.params.start = Point { x: a[0] as f32, y: a[1] as f32, z_agl: agl as f32 };
+    o.params.goal = Point { x: b[0] as f32, y: b[1] as f32, z_agl: agl as f32 };
+    o.params.waypoints = wps;
+    o.scenario().with_context(|| format!("the {what} transit"))?;
+    let args = PlanArgs {
+        scenario: o.name.clone(),
+        algo: "emsdbo".into(),
+        without: vec![],
+        params: vec![],
+        seed: spec.seed,
+        evals: spec.evals,
+        iters: None,
+        pop: 100,
+        encoding: None,
+        cost: None,
+        out: std::path::PathBuf::new(),
+        json: true,
+    };
+    Ok(plan(&o, &args, false)?.record)
+}
+
+/// A finished coverage plan.
+pub struct Covered {
+    /// The mission as a plan record (spray flags and figures included).
+    pub record: PlanRecord,
+    /// The regions it was planned on.
+    pub regions: Regions,
+    /// The headland rings and cells' swaths (for pictures).
+    pub swaths: Vec<Swath<f64>>,
+}
+
+fn rings_out(mp: &MultiPolygon<f64>) -> Vec<Vec<Vec<[f64; 2]>>> {
+    mp.iter()
+        .map(|p| {
+            std::iter::once(p.exterior())
+                .chain(p.interiors())
+                .map(|r| r.coords().map(|c| [c.x, c.y]).collect())
+                .collect()
+        })
+        .collect()
+}
+
+/// Plans the coverage of `areas` on `owned` with `spec`; `progress` gets a
+/// line per stage.
+pub fn cover(owned: &OwnedScenario, areas: &field::Areas, spec: &CoverSpec, progress: &mut dyn FnMut(&str)) -> Result<Covered> {
+    spec.check()?;
+    let sc = owned.scenario()?;
+    let t = *sc.terrain();
+    let climb_max = (owned.params.limits.climb_max as f64).min(1.4);
+    let reg = regions(owned, areas, spec.zone_margin);
+    let area = reg.sprayable.unsigned_area();
+    if area <= 0.0 {
+        bail!("nothing to spray: the field lies wholly in no-spray or no-fly areas or zones");
+    }
+    let (rings, inner) = headland(&reg.sprayable, spec);
+    if rings.is_empty() && inner.unsigned_area() <= 0.0 {
+        bail!("the swath ({} m) is wider than the field: nothing is left to spray after the headland", spec.swath);
+    }
+    if rings.is_empty() && spec.headland > 0.0 {
+        bail!(
+            "the field is narrower than one headland pass of {} m: give a smaller --swath or --headland 0",
+            spec.swath
+        );
+    }
+    let links = Links::new(reg.free.clone());
+    let launch = [owned.params.start.x as f64, owned.params.start.y as f64];
+    progress(&format!(
+        "field {:.0} m^2 sprayable, {} headland rings, inner {:.0} m^2",
+        area,
+        rings.len(),
+        inner.unsigned_area()
+    ));
+    let angles: Vec<f64> = match spec.angle {
+        Some(a) => vec![a.rem_euclid(180.0)],
+        None => {
+            let n = (180.0 / spec.angle_step).round().max(1.0) as usize;
+            (0..n).map(|k| k as f64 * 180.0 / n as f64).collect()
+        }
+    };
+    let with_time = spec.objective == Objective::Time;
+    let mut search = Vec::new();
+    let mut best: Option<(Layout, (usize, f64, f64))> = None;
+    for &a in &angles {
+        let l = layout(&rings, &inner, spec, a, &links, launch)?;
+        let s = score(&l, &t, spec, climb_max, with_time)?;
+        search.push((a, s.0, s.1, s.2));
+        let better = match (&best, spec.objective) {
+            (None, _) => true,
+            (Some((_, b)), Objective::Turns) => (s.0, s.1) < (b.0, b.1),
+            (Some((_, b)), Objective::Length) => s.1 < b.1,
+            (Some((_, b)), Objective::Time) => s.2 < b.2,
+        };
+        if better {
+            best = Some((l, s));
+        }
+    }
+    let Some((lay, _)) = best else { bail!("no swath angle to try") };
+    progress(&format!("swath angle {:.1} degrees ({} angles tried)", lay.angle, angles.len()));
+
+    // In-field pieces between in-field transits (when the free region does
+    // not connect two cells).
+    let transit_agl = owned.params.start.z_agl as f64;
+    let mut path: Vec<(PointRecord, Kind)> = Vec::new();
+    let mut feasible = true;
+    let mut evaluations = 0;
+    let mut violations = std::collections::BTreeMap::new();
+    let mut push_transit = |path: &mut Vec<(PointRecord, Kind)>, r: &PlanRecord| {
+        evaluations += r.evaluations;
+        if !r.feasible {
+            feasible = false;
+            for (k, v) in &r.violations {
+                *violations.entry(format!("transit {k}")).or_insert(0.0) += v;
+            }
+        }
+        for p in &r.path {
+            path.push((*p, Kind::Transit));
+        }
+    };
+    let mut chunk: Vec<Piece> = Vec::new();
+    let mut from = launch;
+    let mut outbound = true;
+    let follow_chunk = |path: &mut Vec<(PointRecord, Kind)>, chunk: &[Piece]| -> Result<()> {
+        for (p, k) in follow_pieces(&t, chunk, spec, climb_max)? {
+            path.push((
+                PointRecord {
+                    x: p.x,
+                    y: p.y,
+                    z_agl: p.z - p.ground,
+                    ground: p.ground,
+                    z_abs: p.z,
+                },
+                k,
+            ));
+        }
+        // The leg from the chunk's last point leads out of the field.
+        if let Some(l) = path.last_mut() {
+            l.1 = Kind::Transit;
+        }
+        Ok(())
+    };
+    let mut all = lay.pieces.clone();
+    all.push(Piece {
+        kind: Kind::Transit,
+        pts: vec![],
+    }); // the way home
+    for p in all {
+        if p.kind != Kind::Transit {
+            chunk.push(p);
+            continue;
+        }
+        if let Some(to) = chunk.first().and_then(|c| c.pts.first()).copied() {
+            if outbound {
+                progress(&format!(
+                    "transit to the field ({:.0}, {:.0}): EMSDBO, {} evaluations",
+                    to[0], to[1], spec.evals
+                ));
+                let r = transit(owned, from, to, transit_agl, spec, "outbound")?;
+                push_transit(&mut path, &r);
+                outbound = false;
+            }
+            follow_chunk(&mut path, &chunk)?;
+            from = chunk.last().and_then(|c| c.pts.last()).copied().unwrap_or(to);
+            chunk.clear();
+        }
+        match p.pts.last() {
+            None => {
+                progress("transit home: EMSDBO");
+                let r = transit(owned, from, launch, transit_agl, spec, "return")?;
+                push_transit(&mut path, &r);
+            }
+            Some(&next) => {
+                // Two cells the free region does not connect: out and back in.
+                progress("transit between cells: EMSDBO");
+                let r = transit(owned, from, next, transit_agl, spec, "between cells")?;
+                push_transit(&mut path, &r);
+                from = next;
+            }
+        }
+    }
+    // Drop repeated points (transit ends on the first swath's point, above it).
+    let mut pts: Vec<(PointRecord, Kind)> = Vec::new();
+    for (p, k) in path {
+        if let Some(l) = pts.last()
+            && (l.0.x - p.x).hypot(l.0.y - p.y) < 1e-9
+            && (l.0.z_abs - p.z_abs).abs() < 1e-6
+        {
+            continue;
+        }
+        pts.push((p, k));
+    }
+    // In the field nothing may enter a zone (the margin is kept when planning).
+    for w in pts.windows(2) {
+        if w[0].1 == Kind::Transit {
+            continue;
+        }
+        for (z, th) in owned.threats.iter().enumerate() {
+            let d = seg_dist([w[0].0.x, w[0].0.y], [w[1].0.x, w[1].0.y], [th.x as f64, th.y as f64]);
+            if d < th.radius as f64 {
+                feasible = false;
+                *violations.entry(format!("zone {} in the field", z + 1)).or_insert(0.0) += th.radius as f64 - d;
+            }
+        }
+    }
+    let mut r = PlanRecord::default();
+    owned.stamp(&mut r, None)?;
+    r.path = pts.iter().map(|p| p.0).collect();
+    r.spray = pts.iter().map(|p| p.1.sprays()).collect();
+    r.waypoints = r.path.iter().map(|p| [p.x, p.y, p.z_agl]).collect();
+    r.algorithm = "cover+emsdbo".into();
+    r.encoding = "-".into();
+    r.cost_model = "coverage".into();
+    r.seed = spec.seed;
+    r.pop = 100;
+    r.evaluations = evaluations;
+    r.feasible = feasible;
+    r.violations = violations;
+    r.violation = r.violations.values().sum();
+    r.length = r.path.windows(2).map(|w| {
+        ((w[1].x - w[0].x).powi(2) + (w[1].y - w[0].y).powi(2) + (w[1].z_abs - w[0].z_abs).powi(2)).sqrt()
+    }).sum();
+    r.cost = r.length;
+    let kinds: Vec<Kind> = pts.iter().map(|p| p.1).collect();
+    let (sprayable_m2, covered_share, overlap_share, outside_share, no_spray_m2) =
+        figures::coverage(&r, &reg.field, &reg.sprayable, &reg.no_spray, spec.swath);
+    let hl = |pred: &dyn Fn(usize) -> bool| -> f64 {
+        (0..r.path.len().saturating_sub(1))
+            .filter(|&i| pred(i))
+            .map(|i| (r.path[i + 1].x - r.path[i].x).hypot(r.path[i + 1].y - r.path[i].y))
+            .sum()
+    };
+    let sprayed_length_m = hl(&|i| r.spray[i]);
+    let field_length_m = hl(&|i| kinds[i] != Kind::Transit);
+    let total_length_m = hl(&|_| true);
+    let turns = route::count_turns(&lay.pieces);
+    let work: Vec<(f64, f64, f64)> = (0..r.path.len()).filter(|&i| kinds[i] != Kind::Transit).map(|i| (r.path[i].x, r.path[i].y, r.path[i].z_abs)).collect();
+    let tr: f64 = (0..r.path.len().saturating_sub(1))
+        .filter(|&i| kinds[i] == Kind::Transit)
+        .map(|i| {
+            let (p, q) = (&r.path[i], &r.path[i + 1]);
+            time_of(&[(p.x, p.y, p.z_abs), (q.x, q.y, q.z_abs)], spec.transit_speed, spec.climb_rate)
+        })
+        .sum();
+    let stops = if spec.turn_radius.is_none() { turns as f64 * spec.turn_time } else { 0.0 };
+    let time_s = time_of(&work, spec.speed, spec.climb_rate) + stops + tr;
+    let height_deviation_m = figures::height_deviation(&r, &t, spec.height);
+    if height_deviation_m > spec.tolerance + 1e-6 {
+        r.feasible = false;
+        r.violations.insert("spray height".into(), height_deviation_m - spec.tolerance);
+    }
+    let figs = Figures {
+        sprayable_m2,
+        covered_share,
+        overlap_share,
+        outside_share,
+        no_spray_m2,
+        sprayed_length_m,
+        total_length_m,
+        field_length_m,
+        turns,
+        time_s,
+        height_deviation_m,
+        tolerance_m: spec.tolerance,
+        angle_deg: lay.angle,
+        cells: lay.cells.iter().filter(|c| !c.is_empty()).count(),
+        swaths: lay.cells.iter().map(|c| c.len()).sum(),
+    };
+    r.terms = [
+        ("covered_share".to_string(), covered_share),
+        ("time_s".to_string(), time_s),
+    ]
+    .into_iter()
+    .collect();
+    r.coverage = Some(CoverageRecord {
+        spec: spec.clone(),
+        figures: figs,
+        field: rings_out(&reg.field),
+        sprayable: rings_out(&reg.sprayable),
+        kinds,
+        search,
+    });
+    let swaths = lay.cells.iter().flatten().copied().collect();
+    Ok(Covered { record: r, regions: reg, swaths })
+}
+
+/// Distance from `p` to the segment `ab`.
+fn seg_dist(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> f64 {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let l2 = dx * dx + dy * dy;
+    let f = if l2 > 0.0 { (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0) } else { 0.0 };
+    (a[0] + f * dx - p[0]).hypot(a[1] + f * dy - p[1])
+}

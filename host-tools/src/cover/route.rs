@@ -1,0 +1,327 @@
+//! The order of the work: headland rings first, then the cells, each swept
+//! back and forth, with the links between them.
+//!
+//! A cell can be entered at either end of its first or of its last swath
+//! (four ways); for a fixed order of cells the cheapest ways follow by
+//! dynamic programming over the link lengths. [`Order::Optimized`] also
+//! chooses the order of the cells: nearest neighbour, then 2-opt.
+
+use scarab_core::coverage::swath::Swath;
+
+use super::connect::Links;
+
+/// How swaths and cells are ordered.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Order {
+    /// Swaths one after the other, cells in the decomposition's order.
+    Boustrophedon,
+    /// Every other swath out and the ones between on the way back (wider
+    /// turns for a vehicle with a turn radius), cells in the decomposition's order.
+    Snake,
+    /// Swaths one after the other, cells by nearest neighbour and 2-opt.
+    Optimized,
+}
+
+/// How the vehicle turns between swaths.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Turn {
+    /// Stop, turn on the spot, go on (multirotors): corners cost `seconds`.
+    Stop {
+        /// Time a stop-and-turn costs, seconds.
+        seconds: f64,
+    },
+    /// A smallest turn radius, metres: turns are Dubins paths.
+    Radius(f64),
+}
+
+/// What a piece of the route is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Kind {
+    /// A swath inside a cell (spray on).
+    Swath,
+    /// A headland ring (spray on).
+    Headland,
+    /// A turn from one swath to the next in a cell (spray off).
+    Turn,
+    /// A link between rings and cells inside the field (spray off).
+    Link,
+    /// A transit outside the field, planned by the optimizer.
+    Transit,
+}
+
+impl Kind {
+    /// `true` for the pieces that spray.
+    pub fn sprays(self) -> bool {
+        matches!(self, Kind::Swath | Kind::Headland)
+    }
+}
+
+/// One piece of the route, as a horizontal polyline.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Piece {
+    /// What it is.
+    pub kind: Kind,
+    /// Its points, world `(x, y)`.
+    pub pts: Vec<[f64; 2]>,
+}
+
+/// The swaths of one cell in the order flown, and their directions.
+fn sweep(swaths: &[Swath<f64>], order: Order, reverse: bool, flip: bool) -> Vec<(usize, bool)> {
+    let n = swaths.len();
+    let mut idx: Vec<usize> = match order {
+        Order::Snake if n > 2 => (0..n)
+            .step_by(2)
+            .chain((1..n).step_by(2).rev())
+            .collect(),
+        _ => (0..n).collect(),
+    };
+    if reverse {
+        idx.reverse();
+    }
+    idx.iter()
+        .enumerate()
+        .map(|(k, &i)| (i, (k % 2 == 0) != flip))
+        .collect()
+}
+
+fn ends(s: &Swath<f64>, forward: bool) -> ([f64; 2], [f64; 2]) {
+    if forward { (s.a, s.b) } else { (s.b, s.a) }
+}
+
+/// Entry and exit of a cell swept in way `w` (0..4).
+fn entry_exit(swaths: &[Swath<f64>], order: Order, w: usize) -> ([f64; 2], [f64; 2]) {
+    let sw = sweep(swaths, order, w & 1 == 1, w & 2 == 2);
+    let (first, last) = (sw[0], sw[sw.len() - 1]);
+    (ends(&swaths[first.0], first.1).0, ends(&swaths[last.0], last.1).1)
+}
+
+fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (b[0] - a[0]).hypot(b[1] - a[1])
+}
+
+/// The cheapest ways through `cells` in the order `seq` from `start`:
+/// `(length of the links, the way of each cell)`.
+fn ways(cells: &[Vec<Swath<f64>>], seq: &[usize], order: Order, start: [f64; 2]) -> (f64, Vec<usize>) {
+    if seq.is_empty() {
+        return (0.0, Vec::new());
+    }
+    let ee: Vec<[([f64; 2], [f64; 2]); 4]> = seq
+        .iter()
+        .map(|&c| [0, 1, 2, 3].map(|w| entry_exit(&cells[c], order, w)))
+        .collect();
+    let mut cost = [0.0f64; 4];
+    let mut back: Vec<[usize; 4]> = vec![[0; 4]; seq.len()];
+    for w in 0..4 {
+        cost[w] = dist(start, ee[0][w].0);
+    }
+    for k in 1..seq.len() {
+        let mut next = [f64::INFINITY; 4];
+        for w in 0..4 {
+            for p in 0..4 {
+                let c = cost[p] + dist(ee[k - 1][p].1, ee[k][w].0);
+                if c < next[w] {
+                    next[w] = c;
+                    back[k][w] = p;
+                }
+            }
+        }
+        cost = next;
+    }
+    let mut w = (0..4).min_by(|&a, &b| cost[a].total_cmp(&cost[b])).unwrap_or(0);
+    let total = cost[w];
+    let mut out = vec![0; seq.len()];
+    for k in (0..seq.len()).rev() {
+        out[k] = w;
+        w = back[k][w];
+    }
+    (total, out)
+}
+
+/// The order of the cells.
+fn cell_order(cells: &[Vec<Swath<f64>>], order: Order, start: [f64; 2]) -> (Vec<usize>, Vec<usize>) {
+    let live: Vec<usize> = (0..cells.len()).filter(|&c| !cells[c].is_empty()).collect();
+    let mut seq = live.clone();
+    if order == Order::Optimized && seq.len() > 1 {
+        // Nearest neighbour from the start.
+        let mut left = live.clone();
+        let mut here = start;
+        seq.clear();
+        while !left.is_empty() {
+            let (k, w) = (0..left.len())
+                .flat_map(|k| (0..4).map(move |w| (k, w)))
+                .min_by(|&(k1, w1), &(k2, w2)| {
+                    let d1 = dist(here, entry_exit(&cells[left[k1]], order, w1).0);
+                    let d2 = dist(here, entry_exit(&cells[left[k2]], order, w2).0);
+                    d1.total_cmp(&d2)
+                })
+                .unwrap_or((0, 0));
+            here = entry_exit(&cells[left[k]], order, w).1;
+            seq.push(left.remove(k));
+        }
+        // 2-opt on the order, the ways re-chosen each time.
+        let mut best = ways(cells, &seq, order, start).0;
+        let mut improved = true;
+        let mut rounds = 0;
+        while improved && rounds < 50 {
+            improved = false;
+            rounds += 1;
+            for i in 0..seq.len() {
+                for j in i + 1..seq.len() {
+                    seq[i..=j].reverse();
+                    let c = ways(cells, &seq, order, start).0;
+                    if c + 1e-9 < best {
+                        best = c;
+                        improved = true;
+                    } else {
+                        seq[i..=j].reverse();
+                    }
+                }
+            }
+        }
+    }
+    let w = ways(cells, &seq, order, start).1;
+    (seq, w)
+}
+
+/// A closed ring flown from its vertex nearest to `here`.
+fn ring_from(ring: &[[f64; 2]], here: [f64; 2]) -> Vec<[f64; 2]> {
+    let k = (0..ring.len())
+        .min_by(|&a, &b| dist(ring[a], here).total_cmp(&dist(ring[b], here)))
+        .unwrap_or(0);
+    let mut v: Vec<[f64; 2]> = ring[k..].iter().chain(ring[..k].iter()).copied().collect();
+    v.push(ring[k]);
+    v
+}
+
+/// A turn from the end of one swath (heading `h0`) to the start of the next
+/// (heading `h1`) as the vehicle flies it.
+fn turn(a: [f64; 2], h0: f64, b: [f64; 2], h1: f64, t: Turn) -> Vec<[f64; 2]> {
+    match t {
+        Turn::Stop { .. } => vec![a, b],
+        Turn::Radius(r) => {
+            use dubins_paths::f64::{DubinsPath, PosRot};
+            let q0 = PosRot::from_floats(a[0], a[1], h0);
+            let q1 = PosRot::from_floats(b[0], b[1], h1);
+            match DubinsPath::shortest_from(q0, q1, r) {
+                Ok(p) => {
+                    let mut v: Vec<[f64; 2]> = p
+                        .sample_many((r / 8.0).clamp(0.5, 5.0))
+                        .iter()
+                        .map(|q| [q.x(), q.y()])
+                        .collect();
+                    v.insert(0, a);
+                    v.push(b);
+                    v.dedup_by(|p, q| dist(*p, *q) < 1e-6);
+                    v
+                }
+                Err(_) => vec![a, b],
+            }
+        }
+    }
+}
+
+fn heading(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (b[1] - a[1]).atan2(b[0] - a[0])
+}
+
+/// The whole in-field route from `start`: rings, then cells, linked; it
+/// ends at the last swath's end.
+pub fn route(
+    rings: &[Vec<[f64; 2]>],
+    cells: &[Vec<Swath<f64>>],
+    order: Order,
+    turns: Turn,
+    links: &Links,
+    start: [f64; 2],
+) -> Vec<Piece> {
+    let mut out: Vec<Piece> = Vec::new();
+    let mut here = start;
+    let link = |out: &mut Vec<Piece>, from: [f64; 2], to: [f64; 2]| {
+        if dist(from, to) < 1e-6 {
+            return;
+        }
+        match links.route(from, to) {
+            Some(pts) => out.push(Piece { kind: Kind::Link, pts }),
+            None => out.push(Piece {
+                kind: Kind::Transit,
+                pts: vec![from, to],
+            }),
+        }
+    };
+    // Rings by nearest neighbour.
+    let mut left: Vec<&Vec<[f64; 2]>> = rings.iter().filter(|r| r.len() >= 3).collect();
+    let mut first = true;
+    while !left.is_empty() {
+        let k = (0..left.len())
+            .min_by(|&a, &b| {
+                let da = left[a].iter().map(|p| dist(*p, here)).fold(f64::INFINITY, f64::min);
+                let db = left[b].iter().map(|p| dist(*p, here)).fold(f64::INFINITY, f64::min);
+                da.total_cmp(&db)
+            })
+            .unwrap_or(0);
+        let r = ring_from(left.remove(k), here);
+        if !first {
+            link(&mut out, here, r[0]);
+        }
+        first = false;
+        here = r[r.len() - 1];
+        out.push(Piece {
+            kind: Kind::Headland,
+            pts: r,
+        });
+    }
+    let (seq, ws) = cell_order(cells, order, here);
+    for (&c, &w) in seq.iter().zip(&ws) {
+        let sw = sweep(&cells[c], order, w & 1 == 1, w & 2 == 2);
+        for (k, &(i, fwd)) in sw.iter().enumerate() {
+            let (a, b) = ends(&cells[c][i], fwd);
+            if k == 0 {
+                if !first {
+                    link(&mut out, here, a);
+                }
+            } else {
+                let prev = out.last().map(|p| p.pts.clone()).unwrap_or_default();
+                let h0 = if prev.len() >= 2 {
+                    heading(prev[prev.len() - 2], prev[prev.len() - 1])
+                } else {
+                    0.0
+                };
+                let pts = turn(here, h0, a, heading(a, b), turns);
+                // A turn that leaves the free region goes the linked way.
+                if pts.windows(2).all(|s| links.sees(s[0], s[1])) {
+                    out.push(Piece { kind: Kind::Turn, pts });
+                } else {
+                    link(&mut out, here, a);
+                }
+            }
+            first = false;
+            out.push(Piece {
+                kind: Kind::Swath,
+                pts: vec![a, b],
+            });
+            here = b;
+        }
+    }
+    out
+}
+
+/// Heading changes of more than 30 degrees along the route's polyline.
+pub fn count_turns(pieces: &[Piece]) -> usize {
+    let mut pts: Vec<[f64; 2]> = Vec::new();
+    for p in pieces {
+        for &q in &p.pts {
+            if pts.last().is_none_or(|l| dist(*l, q) > 0.05) {
+                pts.push(q);
+            }
+        }
+    }
+    pts.windows(3)
+        .filter(|w| {
+            let d = heading(w[1], w[2]) - heading(w[0], w[1]);
+            let d = (d + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+            d.abs() > 30f64.to_radians()
+        })
+        .count()
+}
