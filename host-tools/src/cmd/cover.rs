@@ -126,7 +126,9 @@ fn settings(a: &CoverArgs) -> Result<(CoverSpec, Option<PathBuf>, FieldCrs)> {
     macro_rules! over {
         ($($f:ident),*) => { $( if let Some(v) = a.$f { s.$f = v; } )* };
     }
-    over!(swath, overlap, height, tolerance, speed, objective, order, evals);
+    over!(
+        swath, overlap, height, tolerance, speed, objective, order, evals
+    );
     if a.headland.is_some() {
         headland_set = true;
     }
@@ -152,18 +154,37 @@ pub fn print_figures(r: &PlanRecord) {
     let f = &c.figures;
     println!(
         "coverage: swath {} m at {:.1} degrees from east, {} cells, {} swaths, {} headland m, height {} m +- {} m",
-        c.spec.swath, f.angle_deg, f.cells, f.swaths, c.spec.headland, c.spec.height, c.spec.tolerance
+        c.spec.swath,
+        f.angle_deg,
+        f.cells,
+        f.swaths,
+        c.spec.headland,
+        c.spec.height,
+        c.spec.tolerance
     );
     println!("  sprayable area        {:>12.1} m^2", f.sprayable_m2);
-    println!("  covered share         {:>12.3} %", f.covered_share * 100.0);
-    println!("  overlap share         {:>12.3} %", f.overlap_share * 100.0);
-    println!("  spray outside field   {:>12.3} % of the sprayed area", f.outside_share * 100.0);
+    println!(
+        "  covered share         {:>12.3} %",
+        f.covered_share * 100.0
+    );
+    println!(
+        "  overlap share         {:>12.3} %",
+        f.overlap_share * 100.0
+    );
+    println!(
+        "  spray outside field   {:>12.3} % of the sprayed area",
+        f.outside_share * 100.0
+    );
     println!("  spray on no-spray     {:>12.1} m^2", f.no_spray_m2);
     println!("  sprayed length        {:>12.1} m", f.sprayed_length_m);
     println!("  length in the field   {:>12.1} m", f.field_length_m);
     println!("  total length          {:>12.1} m", f.total_length_m);
     println!("  turns                 {:>12}", f.turns);
-    println!("  estimated flight time {:>12.1} s ({:.1} min)", f.time_s, f.time_s / 60.0);
+    println!(
+        "  estimated flight time {:>12.1} s ({:.1} min)",
+        f.time_s,
+        f.time_s / 60.0
+    );
     println!(
         "  height deviation      {:>12.3} m (tolerance {} m)",
         f.height_deviation_m, f.tolerance_m
@@ -183,7 +204,9 @@ pub fn print_figures(r: &PlanRecord) {
 pub fn run(a: CoverArgs) -> Result<bool> {
     let (spec, field_file, crs) = settings(&a)?;
     let Some(field_file) = field_file else {
-        bail!("no field: give --field F.geojson or field = \"F.geojson\" in the scenario's [coverage]");
+        bail!(
+            "no field: give --field F.geojson or field = \"F.geojson\" in the scenario's [coverage]"
+        );
     };
     let owned = super::load_scenario(&a.scenario.display().to_string())?;
     let Some(g) = owned.georef else {
@@ -199,7 +222,9 @@ pub fn run(a: CoverArgs) -> Result<bool> {
         }
     };
     let mut done = cover(&owned, &areas, &spec, &mut progress)?;
-    done.record.scenario_source = Some(crate::scenarios::source_of(&a.scenario.display().to_string()));
+    done.record.scenario_source = Some(crate::scenarios::source_of(
+        &a.scenario.display().to_string(),
+    ));
     done.record.elapsed_ms = t0.elapsed().as_secs_f64() * 1e3;
     let r = &done.record;
     fs::create_dir_all(&a.out).with_context(|| format!("cannot create {}", a.out.display()))?;
@@ -209,15 +234,27 @@ pub fn run(a: CoverArgs) -> Result<bool> {
         Ok(p)
     };
     let pj = write("plan.json", &serde_json::to_string_pretty(r)?)?;
-    let opts = crate::export::MissionOptions { force: true, ..Default::default() };
+    let opts = crate::export::MissionOptions {
+        force: true,
+        ..Default::default()
+    };
     let gj = write("coverage.geojson", &crate::export::geojson(r, opts)?)?;
     let sv = write("cover.svg", &crate::plot::coverage::top(&owned, &done)?)?;
-    let pr = write("cover-profile.svg", &crate::plot::coverage::profile(&owned, r)?)?;
+    let pr = write(
+        "cover-profile.svg",
+        &crate::plot::coverage::profile(&owned, r)?,
+    )?;
     if a.json {
         println!("{}", serde_json::to_string(r)?);
     } else {
         print_figures(r);
-        println!("wrote {}, {}, {}, {}", pj.display(), gj.display(), sv.display(), pr.display());
+        println!(
+            "wrote {}, {}, {}, {}",
+            pj.display(),
+            gj.display(),
+            sv.display(),
+            pr.display()
+        );
     }
     Ok(r.feasible)
 }

@@ -59,9 +59,19 @@ pub fn cells(region: &MultiPolygon<f64>, angle: f64) -> Vec<Vec<[f64; 2]>> {
                     continue;
                 }
                 edges.push(if ay < by {
-                    Edge { x0: ax, y0: ay, x1: bx, y1: by }
+                    Edge {
+                        x0: ax,
+                        y0: ay,
+                        x1: bx,
+                        y1: by,
+                    }
                 } else {
-                    Edge { x0: bx, y0: by, x1: ax, y1: ay }
+                    Edge {
+                        x0: bx,
+                        y0: by,
+                        x1: ax,
+                        y1: ay,
+                    }
                 });
             }
         }
@@ -92,7 +102,8 @@ pub fn cells(region: &MultiPolygon<f64>, angle: f64) -> Vec<Vec<[f64; 2]>> {
         strips.push(traps);
     }
     // Neighbours across each strip boundary.
-    let touches = |a: &Trap, b: &Trap| (a.r1.min(b.r0) - a.l1.max(b.l0)) > 1e-9 && (a.y1 - b.y0).abs() < 1e-9;
+    let touches =
+        |a: &Trap, b: &Trap| (a.r1.min(b.r0) - a.l1.max(b.l0)) > 1e-9 && (a.y1 - b.y0).abs() < 1e-9;
     let mut cells: Vec<Vec<Trap>> = Vec::new();
     // `open[k]`: the cell that trapezoid k of the previous strip belongs to.
     let mut open: Vec<usize> = Vec::new();

@@ -92,7 +92,13 @@ pub fn read(file: &Path, g: &Georef, terrain: &Terrain<'_>, crs: FieldCrs) -> Re
 }
 
 /// Parses GeoJSON `text` (named `name` in errors).
-pub fn parse(text: &str, name: &str, g: &Georef, terrain: &Terrain<'_>, crs: FieldCrs) -> Result<Areas> {
+pub fn parse(
+    text: &str,
+    name: &str,
+    g: &Georef,
+    terrain: &Terrain<'_>,
+    crs: FieldCrs,
+) -> Result<Areas> {
     let gj: GeoJson = text
         .parse()
         .with_context(|| format!("{name}: not valid GeoJSON"))?;

@@ -120,7 +120,11 @@ pub fn coverage(
     let covered = fp.intersection(sprayable).unsigned_area();
     let inside_sum: f64 = rects
         .iter()
-        .map(|p| MultiPolygon::new(vec![p.clone()]).intersection(sprayable).unsigned_area())
+        .map(|p| {
+            MultiPolygon::new(vec![p.clone()])
+                .intersection(sprayable)
+                .unsigned_area()
+        })
         .sum();
     let sprayed = fp.unsigned_area();
     let outside = fp.difference(field).unsigned_area();

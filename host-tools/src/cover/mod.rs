@@ -25,8 +25,9 @@ pub mod figures;
 pub mod route;
 
 use anyhow::{Context, Result, bail};
-use geo::{Area, BooleanOps, Buffer, Coord, LineString, MultiPolygon, Polygon};
 use geo::algorithm::buffer::{BufferStyle, LineJoin};
+use geo::orient::{Direction, Orient};
+use geo::{Area, BooleanOps, Buffer, Coord, LineString, MultiPolygon, Polygon};
 use scarab_core::coverage::follow::{FollowSpec, Vertex, follow};
 use scarab_core::coverage::swath::{Swath, SwathSpec, swaths};
 use scarab_core::scenario::Point;
@@ -119,29 +120,92 @@ impl CoverSpec {
     /// Checks the ranges, naming the setting.
     pub fn check(&self) -> Result<()> {
         let rule = |ok: bool, what: &str, r: &str| -> Result<()> {
-            if ok { Ok(()) } else { bail!("coverage {what} is out of range: must be {r}") }
+            if ok {
+                Ok(())
+            } else {
+                bail!("coverage {what} is out of range: must be {r}")
+            }
         };
-        rule(self.swath > 0.0 && self.swath <= 1000.0, "swath", "0 < swath <= 1000 m")?;
-        rule((0.0..=0.9).contains(&self.overlap), "overlap", "0 <= overlap <= 0.9")?;
-        rule((0.0..=1000.0).contains(&self.headland), "headland", "0 <= headland <= 1000 m")?;
-        rule(self.height > 0.0 && self.height <= 1000.0, "height", "0 < height <= 1000 m")?;
-        rule(self.tolerance > 0.0 && self.tolerance < self.height, "tolerance", "0 < tolerance < height")?;
-        rule(self.speed > 0.0 && self.speed <= 100.0, "speed", "0 < speed <= 100 m/s")?;
-        rule(self.transit_speed > 0.0 && self.transit_speed <= 100.0, "transit_speed", "0 < transit_speed <= 100 m/s")?;
-        rule(self.climb_rate > 0.0 && self.climb_rate <= 50.0, "climb_rate", "0 < climb_rate <= 50 m/s")?;
-        rule(self.turn_radius.is_none_or(|r| r > 0.0 && r <= 1000.0), "turn_radius", "0 < turn_radius <= 1000 m")?;
-        rule((0.0..=600.0).contains(&self.turn_time), "turn_time", "0 <= turn_time <= 600 s")?;
-        rule(self.angle.is_none_or(|a| a.is_finite() && a.abs() <= 3600.0), "angle", "finite degrees")?;
-        rule(self.angle_step >= 0.1 && self.angle_step <= 90.0, "angle_step", "0.1 <= angle_step <= 90 degrees")?;
-        rule((0.0..=1000.0).contains(&self.zone_margin), "zone_margin", "0 <= zone_margin <= 1000 m")?;
-        rule((100..=10_000_000).contains(&self.evals), "evals", "100..=10,000,000")?;
+        rule(
+            self.swath > 0.0 && self.swath <= 1000.0,
+            "swath",
+            "0 < swath <= 1000 m",
+        )?;
+        rule(
+            (0.0..=0.9).contains(&self.overlap),
+            "overlap",
+            "0 <= overlap <= 0.9",
+        )?;
+        rule(
+            (0.0..=1000.0).contains(&self.headland),
+            "headland",
+            "0 <= headland <= 1000 m",
+        )?;
+        rule(
+            self.height > 0.0 && self.height <= 1000.0,
+            "height",
+            "0 < height <= 1000 m",
+        )?;
+        rule(
+            self.tolerance > 0.0 && self.tolerance < self.height,
+            "tolerance",
+            "0 < tolerance < height",
+        )?;
+        rule(
+            self.speed > 0.0 && self.speed <= 100.0,
+            "speed",
+            "0 < speed <= 100 m/s",
+        )?;
+        rule(
+            self.transit_speed > 0.0 && self.transit_speed <= 100.0,
+            "transit_speed",
+            "0 < transit_speed <= 100 m/s",
+        )?;
+        rule(
+            self.climb_rate > 0.0 && self.climb_rate <= 50.0,
+            "climb_rate",
+            "0 < climb_rate <= 50 m/s",
+        )?;
+        rule(
+            self.turn_radius.is_none_or(|r| r > 0.0 && r <= 1000.0),
+            "turn_radius",
+            "0 < turn_radius <= 1000 m",
+        )?;
+        rule(
+            (0.0..=600.0).contains(&self.turn_time),
+            "turn_time",
+            "0 <= turn_time <= 600 s",
+        )?;
+        rule(
+            self.angle
+                .is_none_or(|a| a.is_finite() && a.abs() <= 3600.0),
+            "angle",
+            "finite degrees",
+        )?;
+        rule(
+            self.angle_step >= 0.1 && self.angle_step <= 90.0,
+            "angle_step",
+            "0.1 <= angle_step <= 90 degrees",
+        )?;
+        rule(
+            (0.0..=1000.0).contains(&self.zone_margin),
+            "zone_margin",
+            "0 <= zone_margin <= 1000 m",
+        )?;
+        rule(
+            (100..=10_000_000).contains(&self.evals),
+            "evals",
+            "100..=10,000,000",
+        )?;
         Ok(())
     }
 
     fn turn(&self) -> Turn {
         match self.turn_radius {
             Some(r) => Turn::Radius(r),
-            None => Turn::Stop { seconds: self.turn_time },
+            None => Turn::Stop {
+                seconds: self.turn_time,
+            },
         }
     }
 }
@@ -184,7 +248,10 @@ fn circle(x: f64, y: f64, r: f64) -> Polygon<f64> {
             (0..n)
                 .map(|k| {
                     let a = k as f64 / n as f64 * std::f64::consts::TAU;
-                    Coord { x: x + rr * a.cos(), y: y + rr * a.sin() }
+                    Coord {
+                        x: x + rr * a.cos(),
+                        y: y + rr * a.sin(),
+                    }
                 })
                 .collect(),
         ),
@@ -210,16 +277,19 @@ pub fn regions(owned: &OwnedScenario, areas: &field::Areas, margin: f64) -> Regi
     }
 }
 
+/// `mp` shrunk by `d`: its convex corners stay sharp, its reflex ones
+/// become arcs (a ring flown along an arc leaves no gap in its footprint).
 fn offset(mp: &MultiPolygon<f64>, d: f64) -> MultiPolygon<f64> {
     if d <= 0.0 {
         return mp.clone();
     }
-    mp.buffer_with_style(BufferStyle::new(-d).line_join(LineJoin::Miter(4.0)))
+    mp.buffer_with_style(BufferStyle::new(-d).line_join(LineJoin::Round(0.25)))
 }
 
+/// The rings of `mp`, each with the region on its left.
 fn rings_of(mp: &MultiPolygon<f64>) -> Vec<Vec<[f64; 2]>> {
     let mut v = Vec::new();
-    for p in mp {
+    for p in &mp.orient(Direction::Default) {
         for r in std::iter::once(p.exterior()).chain(p.interiors()) {
             let mut pts: Vec<[f64; 2]> = r.coords().map(|c| [c.x, c.y]).collect();
             pts.pop(); // closing point
@@ -239,11 +309,16 @@ struct Layout {
 }
 
 /// Headland rings and the inner region.
-fn headland(sprayable: &MultiPolygon<f64>, spec: &CoverSpec) -> (Vec<Vec<[f64; 2]>>, MultiPolygon<f64>) {
+fn headland(
+    sprayable: &MultiPolygon<f64>,
+    spec: &CoverSpec,
+) -> (Vec<Vec<[f64; 2]>>, MultiPolygon<f64>) {
     if spec.headland <= 0.0 {
         return (Vec::new(), sprayable.clone());
     }
-    let n = (spec.headland / (spec.swath * (1.0 - spec.overlap)) - 1e-9).ceil().max(1.0) as usize;
+    let n = (spec.headland / (spec.swath * (1.0 - spec.overlap)) - 1e-9)
+        .ceil()
+        .max(1.0) as usize;
     let step = spec.headland / n as f64;
     let rings = (0..n)
         .flat_map(|k| rings_of(&offset(sprayable, (k as f64 + 0.5) * step)))
@@ -260,7 +335,11 @@ fn layout(
     start: [f64; 2],
 ) -> Result<Layout> {
     let angle = angle_deg.to_radians();
-    let sw = SwathSpec { angle, width: spec.swath, overlap: spec.overlap };
+    let sw = SwathSpec {
+        angle,
+        width: spec.swath,
+        overlap: spec.overlap,
+    };
     let mut cells = Vec::new();
     for (k, c) in decompose::cells(inner, angle).iter().enumerate() {
         let mut out: heapless::Vec<Swath<f64>, 2048> = heapless::Vec::new();
@@ -268,8 +347,20 @@ fn layout(
             .map_err(|e| anyhow::anyhow!("cell {} at {angle_deg:.1} degrees: {e}", k + 1))?;
         cells.push(out.to_vec());
     }
-    let pieces = route::route(rings, &cells, spec.order, spec.turn(), links, start);
-    Ok(Layout { angle: angle_deg, cells, pieces })
+    let pieces = route::route(
+        rings,
+        &cells,
+        spec.order,
+        spec.turn(),
+        links,
+        start,
+        spec.swath,
+    );
+    Ok(Layout {
+        angle: angle_deg,
+        cells,
+        pieces,
+    })
 }
 
 fn length(pieces: &[Piece]) -> f64 {
@@ -334,10 +425,20 @@ fn time_of(pts: &[(f64, f64, f64)], speed: f64, climb: f64) -> f64 {
 }
 
 /// `(turns, length, time)` of a layout.
-fn score(l: &Layout, t: &Terrain<'_>, spec: &CoverSpec, climb_max: f64, with_time: bool) -> Result<(usize, f64, f64)> {
+fn score(
+    l: &Layout,
+    t: &Terrain<'_>,
+    spec: &CoverSpec,
+    climb_max: f64,
+    with_time: bool,
+) -> Result<(usize, f64, f64)> {
     let turns = route::count_turns(&l.pieces);
     let len = length(&l.pieces);
-    let stops = if spec.turn_radius.is_none() { turns as f64 * spec.turn_time } else { 0.0 };
+    let stops = if spec.turn_radius.is_none() {
+        turns as f64 * spec.turn_time
+    } else {
+        0.0
+    };
     let time = if with_time {
         let v = follow_pieces(t, &l.pieces, spec, climb_max)?;
         let pts: Vec<(f64, f64, f64)> = v.iter().map(|(p, _)| (p.x, p.y, p.z)).collect();
@@ -348,16 +449,84 @@ fn score(l: &Layout, t: &Terrain<'_>, spec: &CoverSpec, climb_max: f64, with_tim
     Ok((turns, len, time))
 }
 
-/// A transit from `a` to `b` at `agl` above ground, planned with EMSDBO.
-fn transit(owned: &OwnedScenario, a: [f64; 2], b: [f64; 2], agl: f64, spec: &CoverSpec, what: &str) -> Result<PlanRecord> {
+/// The straight line from `a` to `b` at `agl` above ground (terrain
+/// followed within the scenario's band), or `None` when it passes through a
+/// zone or the terrain is too steep for it.
+fn direct(owned: &OwnedScenario, a: [f64; 2], b: [f64; 2], agl: f64) -> Option<PlanRecord> {
+    if owned
+        .threats
+        .iter()
+        .any(|t| seg_dist(a, b, [t.x as f64, t.y as f64]) < t.radius as f64)
+    {
+        return None;
+    }
+    let sc = owned.scenario().ok()?;
+    let l = &owned.params.limits;
+    let tol = (agl - l.z_min as f64)
+        .min(l.z_max as f64 - agl)
+        .min(5.0)
+        .max(0.1)
+        .min(agl * 0.9);
+    let fs = FollowSpec {
+        height: agl,
+        tolerance: tol,
+        climb_max: (l.climb_max as f64).min(1.4),
+        step: 2.0,
+    };
+    let mut buf: heapless::Vec<Vertex<f64>, 4096> = heapless::Vec::new();
+    follow(sc.terrain(), a, b, None, &fs, &mut buf).ok()?;
+    let mut r = PlanRecord {
+        feasible: true,
+        algorithm: "direct".into(),
+        ..Default::default()
+    };
+    r.path = buf
+        .iter()
+        .map(|v| PointRecord {
+            x: v.x,
+            y: v.y,
+            z_agl: v.z - v.ground,
+            ground: v.ground,
+            z_abs: v.z,
+        })
+        .collect();
+    Some(r)
+}
+
+/// A transit from `a` to `b` at `agl` above ground, planned with EMSDBO
+/// (the straight line when it is short or the plan fails and the line is
+/// clear).
+fn transit(
+    owned: &OwnedScenario,
+    a: [f64; 2],
+    b: [f64; 2],
+    agl: f64,
+    spec: &CoverSpec,
+    what: &str,
+) -> Result<PlanRecord> {
     let mut o = owned.clone();
     let d = (b[0] - a[0]).hypot(b[1] - a[1]);
     let leg_min = o.params.limits.leg_min as f64;
+    // Too short for the planner's legs of at least `leg_min`.
+    if d < 3.0 * leg_min
+        && let Some(r) = direct(owned, a, b, agl)
+    {
+        return Ok(r);
+    }
     let wps = ((d / (2.0 * leg_min.max(1.0))).floor() as u8).clamp(1, o.params.waypoints.max(1));
-    o.params.start = Point { x: a[0] as f32, y: a[1] as f32, z_agl: agl as f32 };
-    o.params.goal = Point { x: b[0] as f32, y: b[1] as f32, z_agl: agl as f32 };
+    o.params.start = Point {
+        x: a[0] as f32,
+        y: a[1] as f32,
+        z_agl: agl as f32,
+    };
+    o.params.goal = Point {
+        x: b[0] as f32,
+        y: b[1] as f32,
+        z_agl: agl as f32,
+    };
     o.params.waypoints = wps;
-    o.scenario().with_context(|| format!("the {what} transit"))?;
+    o.scenario()
+        .with_context(|| format!("the {what} transit"))?;
     let args = PlanArgs {
         scenario: o.name.clone(),
         algo: "emsdbo".into(),
@@ -372,7 +541,14 @@ fn transit(owned: &OwnedScenario, a: [f64; 2], b: [f64; 2], agl: f64, spec: &Cov
         out: std::path::PathBuf::new(),
         json: true,
     };
-    Ok(plan(&o, &args, false)?.record)
+    let r = plan(&o, &args, false)?.record;
+    if !r.feasible
+        && let Some(mut s) = direct(owned, a, b, agl)
+    {
+        s.evaluations = r.evaluations;
+        return Ok(s);
+    }
+    Ok(r)
 }
 
 /// A finished coverage plan.
@@ -381,8 +557,6 @@ pub struct Covered {
     pub record: PlanRecord,
     /// The regions it was planned on.
     pub regions: Regions,
-    /// The headland rings and cells' swaths (for pictures).
-    pub swaths: Vec<Swath<f64>>,
 }
 
 fn rings_out(mp: &MultiPolygon<f64>) -> Vec<Vec<Vec<[f64; 2]>>> {
@@ -398,7 +572,12 @@ fn rings_out(mp: &MultiPolygon<f64>) -> Vec<Vec<Vec<[f64; 2]>>> {
 
 /// Plans the coverage of `areas` on `owned` with `spec`; `progress` gets a
 /// line per stage.
-pub fn cover(owned: &OwnedScenario, areas: &field::Areas, spec: &CoverSpec, progress: &mut dyn FnMut(&str)) -> Result<Covered> {
+pub fn cover(
+    owned: &OwnedScenario,
+    areas: &field::Areas,
+    spec: &CoverSpec,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Covered> {
     spec.check()?;
     let sc = owned.scenario()?;
     let t = *sc.terrain();
@@ -410,7 +589,10 @@ pub fn cover(owned: &OwnedScenario, areas: &field::Areas, spec: &CoverSpec, prog
     }
     let (rings, inner) = headland(&reg.sprayable, spec);
     if rings.is_empty() && inner.unsigned_area() <= 0.0 {
-        bail!("the swath ({} m) is wider than the field: nothing is left to spray after the headland", spec.swath);
+        bail!(
+            "the swath ({} m) is wider than the field: nothing is left to spray after the headland",
+            spec.swath
+        );
     }
     if rings.is_empty() && spec.headland > 0.0 {
         bail!(
@@ -450,8 +632,14 @@ pub fn cover(owned: &OwnedScenario, areas: &field::Areas, spec: &CoverSpec, prog
             best = Some((l, s));
         }
     }
-    let Some((lay, _)) = best else { bail!("no swath angle to try") };
-    progress(&format!("swath angle {:.1} degrees ({} angles tried)", lay.angle, angles.len()));
+    let Some((lay, _)) = best else {
+        bail!("no swath angle to try")
+    };
+    progress(&format!(
+        "swath angle {:.1} degrees ({} angles tried)",
+        lay.angle,
+        angles.len()
+    ));
 
     // In-field pieces between in-field transits (when the free region does
     // not connect two cells).
@@ -515,7 +703,11 @@ pub fn cover(owned: &OwnedScenario, areas: &field::Areas, spec: &CoverSpec, prog
                 outbound = false;
             }
             follow_chunk(&mut path, &chunk)?;
-            from = chunk.last().and_then(|c| c.pts.last()).copied().unwrap_or(to);
+            from = chunk
+                .last()
+                .and_then(|c| c.pts.last())
+                .copied()
+                .unwrap_or(to);
             chunk.clear();
         }
         match p.pts.last() {
@@ -550,10 +742,16 @@ pub fn cover(owned: &OwnedScenario, areas: &field::Areas, spec: &CoverSpec, prog
             continue;
         }
         for (z, th) in owned.threats.iter().enumerate() {
-            let d = seg_dist([w[0].0.x, w[0].0.y], [w[1].0.x, w[1].0.y], [th.x as f64, th.y as f64]);
+            let d = seg_dist(
+                [w[0].0.x, w[0].0.y],
+                [w[1].0.x, w[1].0.y],
+                [th.x as f64, th.y as f64],
+            );
             if d < th.radius as f64 {
                 feasible = false;
-                *violations.entry(format!("zone {} in the field", z + 1)).or_insert(0.0) += th.radius as f64 - d;
+                *violations
+                    .entry(format!("zone {} in the field", z + 1))
+                    .or_insert(0.0) += th.radius as f64 - d;
             }
         }
     }
@@ -571,9 +769,16 @@ pub fn cover(owned: &OwnedScenario, areas: &field::Areas, spec: &CoverSpec, prog
     r.feasible = feasible;
     r.violations = violations;
     r.violation = r.violations.values().sum();
-    r.length = r.path.windows(2).map(|w| {
-        ((w[1].x - w[0].x).powi(2) + (w[1].y - w[0].y).powi(2) + (w[1].z_abs - w[0].z_abs).powi(2)).sqrt()
-    }).sum();
+    r.length = r
+        .path
+        .windows(2)
+        .map(|w| {
+            ((w[1].x - w[0].x).powi(2)
+                + (w[1].y - w[0].y).powi(2)
+                + (w[1].z_abs - w[0].z_abs).powi(2))
+            .sqrt()
+        })
+        .sum();
     r.cost = r.length;
     let kinds: Vec<Kind> = pts.iter().map(|p| p.1).collect();
     let (sprayable_m2, covered_share, overlap_share, outside_share, no_spray_m2) =
@@ -588,20 +793,32 @@ pub fn cover(owned: &OwnedScenario, areas: &field::Areas, spec: &CoverSpec, prog
     let field_length_m = hl(&|i| kinds[i] != Kind::Transit);
     let total_length_m = hl(&|_| true);
     let turns = route::count_turns(&lay.pieces);
-    let work: Vec<(f64, f64, f64)> = (0..r.path.len()).filter(|&i| kinds[i] != Kind::Transit).map(|i| (r.path[i].x, r.path[i].y, r.path[i].z_abs)).collect();
+    let work: Vec<(f64, f64, f64)> = (0..r.path.len())
+        .filter(|&i| kinds[i] != Kind::Transit)
+        .map(|i| (r.path[i].x, r.path[i].y, r.path[i].z_abs))
+        .collect();
     let tr: f64 = (0..r.path.len().saturating_sub(1))
         .filter(|&i| kinds[i] == Kind::Transit)
         .map(|i| {
             let (p, q) = (&r.path[i], &r.path[i + 1]);
-            time_of(&[(p.x, p.y, p.z_abs), (q.x, q.y, q.z_abs)], spec.transit_speed, spec.climb_rate)
+            time_of(
+                &[(p.x, p.y, p.z_abs), (q.x, q.y, q.z_abs)],
+                spec.transit_speed,
+                spec.climb_rate,
+            )
         })
         .sum();
-    let stops = if spec.turn_radius.is_none() { turns as f64 * spec.turn_time } else { 0.0 };
+    let stops = if spec.turn_radius.is_none() {
+        turns as f64 * spec.turn_time
+    } else {
+        0.0
+    };
     let time_s = time_of(&work, spec.speed, spec.climb_rate) + stops + tr;
     let height_deviation_m = figures::height_deviation(&r, &t, spec.height);
     if height_deviation_m > spec.tolerance + 1e-6 {
         r.feasible = false;
-        r.violations.insert("spray height".into(), height_deviation_m - spec.tolerance);
+        r.violations
+            .insert("spray height".into(), height_deviation_m - spec.tolerance);
     }
     let figs = Figures {
         sprayable_m2,
@@ -634,14 +851,20 @@ pub fn cover(owned: &OwnedScenario, areas: &field::Areas, spec: &CoverSpec, prog
         kinds,
         search,
     });
-    let swaths = lay.cells.iter().flatten().copied().collect();
-    Ok(Covered { record: r, regions: reg, swaths })
+    Ok(Covered {
+        record: r,
+        regions: reg,
+    })
 }
 
 /// Distance from `p` to the segment `ab`.
 fn seg_dist(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> f64 {
     let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
     let l2 = dx * dx + dy * dy;
-    let f = if l2 > 0.0 { (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0) } else { 0.0 };
+    let f = if l2 > 0.0 {
+        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     (a[0] + f * dx - p[0]).hypot(a[1] + f * dy - p[1])
 }

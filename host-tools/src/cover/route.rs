@@ -11,7 +11,9 @@ use scarab_core::coverage::swath::Swath;
 use super::connect::Links;
 
 /// How swaths and cells are ordered.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum Order {
     /// Swaths one after the other, cells in the decomposition's order.
@@ -71,10 +73,7 @@ pub struct Piece {
 fn sweep(swaths: &[Swath<f64>], order: Order, reverse: bool, flip: bool) -> Vec<(usize, bool)> {
     let n = swaths.len();
     let mut idx: Vec<usize> = match order {
-        Order::Snake if n > 2 => (0..n)
-            .step_by(2)
-            .chain((1..n).step_by(2).rev())
-            .collect(),
+        Order::Snake if n > 2 => (0..n).step_by(2).chain((1..n).step_by(2).rev()).collect(),
         _ => (0..n).collect(),
     };
     if reverse {
@@ -94,7 +93,10 @@ fn ends(s: &Swath<f64>, forward: bool) -> ([f64; 2], [f64; 2]) {
 fn entry_exit(swaths: &[Swath<f64>], order: Order, w: usize) -> ([f64; 2], [f64; 2]) {
     let sw = sweep(swaths, order, w & 1 == 1, w & 2 == 2);
     let (first, last) = (sw[0], sw[sw.len() - 1]);
-    (ends(&swaths[first.0], first.1).0, ends(&swaths[last.0], last.1).1)
+    (
+        ends(&swaths[first.0], first.1).0,
+        ends(&swaths[last.0], last.1).1,
+    )
 }
 
 fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
@@ -103,7 +105,12 @@ fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
 
 /// The cheapest ways through `cells` in the order `seq` from `start`:
 /// `(length of the links, the way of each cell)`.
-fn ways(cells: &[Vec<Swath<f64>>], seq: &[usize], order: Order, start: [f64; 2]) -> (f64, Vec<usize>) {
+fn ways(
+    cells: &[Vec<Swath<f64>>],
+    seq: &[usize],
+    order: Order,
+    start: [f64; 2],
+) -> (f64, Vec<usize>) {
     if seq.is_empty() {
         return (0.0, Vec::new());
     }
@@ -129,7 +136,9 @@ fn ways(cells: &[Vec<Swath<f64>>], seq: &[usize], order: Order, start: [f64; 2])
         }
         cost = next;
     }
-    let mut w = (0..4).min_by(|&a, &b| cost[a].total_cmp(&cost[b])).unwrap_or(0);
+    let mut w = (0..4)
+        .min_by(|&a, &b| cost[a].total_cmp(&cost[b]))
+        .unwrap_or(0);
     let total = cost[w];
     let mut out = vec![0; seq.len()];
     for k in (0..seq.len()).rev() {
@@ -140,7 +149,11 @@ fn ways(cells: &[Vec<Swath<f64>>], seq: &[usize], order: Order, start: [f64; 2])
 }
 
 /// The order of the cells.
-fn cell_order(cells: &[Vec<Swath<f64>>], order: Order, start: [f64; 2]) -> (Vec<usize>, Vec<usize>) {
+fn cell_order(
+    cells: &[Vec<Swath<f64>>],
+    order: Order,
+    start: [f64; 2],
+) -> (Vec<usize>, Vec<usize>) {
     let live: Vec<usize> = (0..cells.len()).filter(|&c| !cells[c].is_empty()).collect();
     let mut seq = live.clone();
     if order == Order::Optimized && seq.len() > 1 {
@@ -185,14 +198,60 @@ fn cell_order(cells: &[Vec<Swath<f64>>], order: Order, start: [f64; 2]) -> (Vec<
     (seq, w)
 }
 
-/// A closed ring flown from its vertex nearest to `here`.
-fn ring_from(ring: &[[f64; 2]], here: [f64; 2]) -> Vec<[f64; 2]> {
-    let k = (0..ring.len())
+/// A closed ring (the sprayed region on its left) flown from its vertex
+/// nearest to `here`, as spraying sides and the moves between them.
+///
+/// A side's footprint ends flat at the ring's vertex, which leaves the
+/// field's corner unsprayed where the ring turns towards the region (a
+/// convex corner). Both sides are lengthened there by `w/2 tan(phi/2)` (`phi`
+/// the turn), to the corner's projection on them, so their footprints reach
+/// the corner; the vehicle crosses between the two ends with the sprayer
+/// off. Turns away from the region are the offset's round arcs, whose
+/// footprint has no gap.
+fn ring_pieces(ring: &[[f64; 2]], here: [f64; 2], w: f64) -> Vec<Piece> {
+    let n = ring.len();
+    let k0 = (0..n)
         .min_by(|&a, &b| dist(ring[a], here).total_cmp(&dist(ring[b], here)))
         .unwrap_or(0);
-    let mut v: Vec<[f64; 2]> = ring[k..].iter().chain(ring[..k].iter()).copied().collect();
-    v.push(ring[k]);
-    v
+    let v: Vec<[f64; 2]> = (0..n).map(|i| ring[(k0 + i) % n]).collect();
+    let unit = |a: [f64; 2], b: [f64; 2]| {
+        let d = dist(a, b).max(1e-12);
+        [(b[0] - a[0]) / d, (b[1] - a[1]) / d]
+    };
+    let dirs: Vec<[f64; 2]> = (0..n).map(|i| unit(v[i], v[(i + 1) % n])).collect();
+    // Lengthening at each vertex (0 where the ring turns away or barely turns).
+    let ext: Vec<f64> = (0..n)
+        .map(|i| {
+            let (u1, u2) = (dirs[(i + n - 1) % n], dirs[i]);
+            let cross = u1[0] * u2[1] - u1[1] * u2[0];
+            let phi = cross.atan2(u1[0] * u2[0] + u1[1] * u2[1]);
+            if phi > 10f64.to_radians() {
+                (w / 2.0 * (phi / 2.0).tan()).min(2.0 * w)
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let mut out = Vec::new();
+    for i in 0..n {
+        let (a, b, u) = (v[i], v[(i + 1) % n], dirs[i]);
+        let (e0, e1) = (ext[i], ext[(i + 1) % n]);
+        let s = [a[0] - u[0] * e0, a[1] - u[1] * e0];
+        let t = [b[0] + u[0] * e1, b[1] + u[1] * e1];
+        if let Some(prev) = out.last().map(|p: &Piece| p.pts[p.pts.len() - 1])
+            && dist(prev, s) > 1e-6
+        {
+            out.push(Piece {
+                kind: Kind::Turn,
+                pts: vec![prev, s],
+            });
+        }
+        out.push(Piece {
+            kind: Kind::Headland,
+            pts: vec![s, t],
+        });
+    }
+    out
 }
 
 /// A turn from the end of one swath (heading `h0`) to the start of the next
@@ -235,6 +294,7 @@ pub fn route(
     turns: Turn,
     links: &Links,
     start: [f64; 2],
+    width: f64,
 ) -> Vec<Piece> {
     let mut out: Vec<Piece> = Vec::new();
     let mut here = start;
@@ -243,7 +303,10 @@ pub fn route(
             return;
         }
         match links.route(from, to) {
-            Some(pts) => out.push(Piece { kind: Kind::Link, pts }),
+            Some(pts) => out.push(Piece {
+                kind: Kind::Link,
+                pts,
+            }),
             None => out.push(Piece {
                 kind: Kind::Transit,
                 pts: vec![from, to],
@@ -256,21 +319,27 @@ pub fn route(
     while !left.is_empty() {
         let k = (0..left.len())
             .min_by(|&a, &b| {
-                let da = left[a].iter().map(|p| dist(*p, here)).fold(f64::INFINITY, f64::min);
-                let db = left[b].iter().map(|p| dist(*p, here)).fold(f64::INFINITY, f64::min);
+                let da = left[a]
+                    .iter()
+                    .map(|p| dist(*p, here))
+                    .fold(f64::INFINITY, f64::min);
+                let db = left[b]
+                    .iter()
+                    .map(|p| dist(*p, here))
+                    .fold(f64::INFINITY, f64::min);
                 da.total_cmp(&db)
             })
             .unwrap_or(0);
-        let r = ring_from(left.remove(k), here);
+        let r = ring_pieces(left.remove(k), here, width);
+        let (Some(a), Some(b)) = (r.first(), r.last()) else {
+            continue;
+        };
         if !first {
-            link(&mut out, here, r[0]);
+            link(&mut out, here, a.pts[0]);
         }
         first = false;
-        here = r[r.len() - 1];
-        out.push(Piece {
-            kind: Kind::Headland,
-            pts: r,
-        });
+        here = b.pts[b.pts.len() - 1];
+        out.extend(r);
     }
     let (seq, ws) = cell_order(cells, order, here);
     for (&c, &w) in seq.iter().zip(&ws) {
@@ -291,7 +360,10 @@ pub fn route(
                 let pts = turn(here, h0, a, heading(a, b), turns);
                 // A turn that leaves the free region goes the linked way.
                 if pts.windows(2).all(|s| links.sees(s[0], s[1])) {
-                    out.push(Piece { kind: Kind::Turn, pts });
+                    out.push(Piece {
+                        kind: Kind::Turn,
+                        pts,
+                    });
                 } else {
                     link(&mut out, here, a);
                 }
@@ -320,7 +392,8 @@ pub fn count_turns(pieces: &[Piece]) -> usize {
     pts.windows(3)
         .filter(|w| {
             let d = heading(w[1], w[2]) - heading(w[0], w[1]);
-            let d = (d + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+            let d =
+                (d + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
             d.abs() > 30f64.to_radians()
         })
         .count()

@@ -148,6 +148,10 @@ pub struct MissionPoint {
     pub agl: f64,
     /// Altitude above the home position (the ground at the start), metres.
     pub relative: f64,
+    /// The leg that starts here sprays (coverage plans).
+    pub spray: bool,
+    /// World x and y (the plan's frame).
+    pub xy: [f64; 2],
 }
 
 impl MissionPoint {
@@ -167,6 +171,8 @@ mod cmd {
     pub const RTL: u16 = 20;
     pub const LAND: u16 = 21;
     pub const TAKEOFF: u16 = 22;
+    pub const DO_SET_ACTUATOR: u16 = 187;
+    pub const DO_SPRAYER: u16 = 216;
 }
 
 /// One mission item: a command at a point (or none) and its altitude.
@@ -182,6 +188,9 @@ pub struct Item {
     pub lon: f64,
     /// Altitude in the item's frame.
     pub alt: f64,
+    /// Parameters 1-7 of a command without a position (frame 2); NaN is
+    /// MAVLink's "no change" (null in a `.plan`).
+    pub params: [f64; 7],
 }
 
 /// A plan as the autopilot will fly it.
@@ -245,7 +254,7 @@ pub fn mission(r: &PlanRecord, o: MissionOptions) -> Result<Mission> {
         );
     };
     let home_ground = r.path[0].ground - r.terrain_excess.max(0.0);
-    let point = |x: f64, y: f64, amsl: f64, agl: f64| -> Result<MissionPoint> {
+    let point = |x: f64, y: f64, amsl: f64, agl: f64, spray: bool| -> Result<MissionPoint> {
         let (lat, lon) = world_to_latlon(g, x, y)?;
         Ok(MissionPoint {
             lat,
@@ -253,8 +262,11 @@ pub fn mission(r: &PlanRecord, o: MissionOptions) -> Result<Mission> {
             amsl,
             agl,
             relative: amsl - home_ground,
+            spray,
+            xy: [x, y],
         })
     };
+    let sprays = |i: usize| r.spray.get(i).copied().unwrap_or(false);
     // A "straight" leg between two latitude/longitude waypoints is not one
     // line: autopilots fly it in their own local frames, which part from the
     // planned straight line in the map by metres over 10 km (about L^2 / 8R).
@@ -269,8 +281,9 @@ pub fn mission(r: &PlanRecord, o: MissionOptions) -> Result<Mission> {
         r.path[0].y,
         r.path[0].z_abs,
         r.path[0].z_agl,
+        sprays(0),
     )?];
-    for w in r.path.windows(2) {
+    for (i, w) in r.path.windows(2).enumerate() {
         let (a, b) = (&w[0], &w[1]);
         let len = (b.x - a.x).hypot(b.y - a.y);
         let pieces = if len.is_finite() && max_leg.is_finite() {
@@ -286,6 +299,7 @@ pub fn mission(r: &PlanRecord, o: MissionOptions) -> Result<Mission> {
                 lerp(a.y, b.y),
                 lerp(a.z_abs, b.z_abs),
                 lerp(a.z_agl, b.z_agl),
+                if k < pieces { sprays(i) } else { sprays(i + 1) },
             )?);
         }
     }
@@ -303,9 +317,44 @@ pub fn mission(r: &PlanRecord, o: MissionOptions) -> Result<Mission> {
         lat: p.lat,
         lon: p.lon,
         alt: p.alt(o.alt_mode),
+        params: [0.0; 7],
+    };
+    // The sprayer switches after the waypoint where its leg begins (a DO
+    // command runs once the NAV item before it is reached).
+    let sprayer = |on: bool| {
+        let n = f64::NAN;
+        Item {
+            command: match o.autopilot {
+                Autopilot::Ardupilot => cmd::DO_SPRAYER,
+                Autopilot::Px4 => cmd::DO_SET_ACTUATOR,
+            },
+            frame: 2,
+            lat: 0.0,
+            lon: 0.0,
+            alt: 0.0,
+            params: match (o.autopilot, on) {
+                (Autopilot::Ardupilot, on) => {
+                    [f64::from(u8::from(on)), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+                }
+                // Peripheral via Actuator Set 1: +1 on, -1 off; 2-6 unchanged.
+                (Autopilot::Px4, on) => [if on { 1.0 } else { -1.0 }, n, n, n, n, n, 0.0],
+            },
+        }
     };
     let mut items = vec![at(cmd::TAKEOFF, &start)];
-    items.extend(points[1..].iter().map(|p| at(cmd::WAYPOINT, p)));
+    let mut on = false;
+    for (k, p) in points.iter().enumerate() {
+        if k > 0 {
+            items.push(at(cmd::WAYPOINT, p));
+        }
+        if p.spray != on && k + 1 < points.len() {
+            on = p.spray;
+            items.push(sprayer(on));
+        }
+    }
+    if on {
+        items.push(sprayer(false));
+    }
     let goal = points[points.len() - 1];
     match o.end {
         End::Land => items.push(Item {
@@ -318,6 +367,7 @@ pub fn mission(r: &PlanRecord, o: MissionOptions) -> Result<Mission> {
             lat: 0.0,
             lon: 0.0,
             alt: 0.0,
+            params: [0.0; 7],
         }),
         End::None => {}
     }
@@ -345,7 +395,7 @@ pub fn qgc_plan(r: &PlanRecord, o: MissionOptions) -> Result<String> {
                 "params": if positioned {
                     json!([0, 0, 0, null, it.lat, it.lon, it.alt])
                 } else {
-                    json!([0, 0, 0, 0, 0, 0, 0])
+                    json!(it.params)
                 },
                 "autoContinue": true,
                 "doJumpId": i + 1,
@@ -392,6 +442,16 @@ pub fn wpl(r: &PlanRecord, o: MissionOptions) -> Result<String> {
         m.home.lat, m.home.lon, m.home.amsl
     ));
     for (i, it) in m.items.iter().enumerate() {
+        if it.frame == 2 {
+            let p: Vec<String> = it.params.iter().map(|v| format!("{v}")).collect();
+            s.push_str(&format!(
+                "{}\t0\t2\t{}\t{}\t1\n",
+                i + 1,
+                it.command,
+                p.join("\t")
+            ));
+            continue;
+        }
         s.push_str(&format!(
             "{}\t0\t{}\t{}\t0\t0\t0\t0\t{:.9}\t{:.9}\t{:.3}\t1\n",
             i + 1,
@@ -450,19 +510,88 @@ pub fn geojson(r: &PlanRecord, o: MissionOptions) -> Result<String> {
             "geometry": {"type": "Polygon", "coordinates": [ring]},
         }));
     }
+    if let Some(c) = &r.coverage {
+        features.extend(coverage_features(r, c, g)?);
+    }
     Ok(serde_json::to_string_pretty(
         &json!({"type": "FeatureCollection", "features": features}),
     )?)
 }
 
+/// The field, the spraying legs and the sprayed footprint of a coverage plan.
+fn coverage_features(
+    r: &PlanRecord,
+    c: &crate::cover::CoverageRecord,
+    g: &scarab_core::geo::Georef,
+) -> Result<Vec<serde_json::Value>> {
+    let ll = |x: f64, y: f64| -> Result<serde_json::Value> {
+        let (la, lo) = world_to_latlon(g, x, y)?;
+        Ok(json!([lo, la]))
+    };
+    let polys = |ps: &[Vec<Vec<[f64; 2]>>]| -> Result<Vec<serde_json::Value>> {
+        ps.iter()
+            .map(|p| {
+                p.iter()
+                    .map(|ring| {
+                        ring.iter()
+                            .map(|q| ll(q[0], q[1]))
+                            .collect::<Result<Vec<_>>>()
+                    })
+                    .collect::<Result<Vec<_>>>()
+                    .map(|v| json!(v))
+            })
+            .collect()
+    };
+    let legs: Vec<serde_json::Value> = crate::cover::figures::spray_legs(r)
+        .iter()
+        .map(|&(i, j)| {
+            let (a, b) = (&r.path[i], &r.path[j]);
+            let (la0, lo0) = world_to_latlon(g, a.x, a.y)?;
+            let (la1, lo1) = world_to_latlon(g, b.x, b.y)?;
+            Ok(json!([[lo0, la0, a.z_abs], [lo1, la1, b.z_abs]]))
+        })
+        .collect::<Result<_>>()?;
+    let (fp, _) = crate::cover::figures::footprint(r, c.spec.swath);
+    let fp: Vec<Vec<Vec<[f64; 2]>>> = fp
+        .iter()
+        .map(|p| {
+            std::iter::once(p.exterior())
+                .chain(p.interiors())
+                .map(|ring| ring.coords().map(|q| [q.x, q.y]).collect())
+                .collect()
+        })
+        .collect();
+    let f = &c.figures;
+    Ok(vec![
+        json!({"type": "Feature", "properties": {"kind": "field"},
+               "geometry": {"type": "MultiPolygon", "coordinates": polys(&c.field)?}}),
+        json!({"type": "Feature", "properties": {"kind": "sprayable"},
+               "geometry": {"type": "MultiPolygon", "coordinates": polys(&c.sprayable)?}}),
+        json!({"type": "Feature",
+               "properties": {"kind": "spray-legs", "swath_m": c.spec.swath, "height_m": c.spec.height},
+               "geometry": {"type": "MultiLineString", "coordinates": legs}}),
+        json!({"type": "Feature",
+               "properties": {"kind": "footprint", "covered_share": f.covered_share,
+                              "overlap_share": f.overlap_share, "outside_share": f.outside_share},
+               "geometry": {"type": "MultiPolygon", "coordinates": polys(&fp)?}}),
+    ])
+}
+
 /// CSV: one row per point.
 pub fn csv(r: &PlanRecord, o: MissionOptions) -> Result<String> {
     let pts = mission(r, o)?.points;
-    let mut s = String::from("index,lat,lon,alt_amsl_m,alt_agl_m,alt_relative_m,x,y\n");
-    for (i, (p, w)) in pts.iter().zip(&r.path).enumerate() {
+    let mut s = String::from("index,lat,lon,alt_amsl_m,alt_agl_m,alt_relative_m,x,y,spray\n");
+    for (i, p) in pts.iter().enumerate() {
         s.push_str(&format!(
-            "{i},{:.9},{:.9},{:.3},{:.3},{:.3},{:.3},{:.3}\n",
-            p.lat, p.lon, p.amsl, p.agl, p.relative, w.x, w.y
+            "{i},{:.9},{:.9},{:.3},{:.3},{:.3},{:.3},{:.3},{}\n",
+            p.lat,
+            p.lon,
+            p.amsl,
+            p.agl,
+            p.relative,
+            p.xy[0],
+            p.xy[1],
+            u8::from(p.spray)
         ));
     }
     Ok(s)

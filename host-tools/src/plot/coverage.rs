@@ -26,7 +26,12 @@ pub fn top(sc: &OwnedScenario, c: &Covered) -> Result<String> {
     let core = sc.scenario()?;
     let t = core.terrain();
     // Field, path and launch, with a margin.
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
     for p in &r.path {
         x0 = x0.min(p.x);
         x1 = x1.max(p.x);
@@ -36,8 +41,16 @@ pub fn top(sc: &OwnedScenario, c: &Covered) -> Result<String> {
     let pad = 0.06 * (x1 - x0).max(y1 - y0).max(10.0);
     let (x0, x1, y0, y1) = (x0 - pad, x1 + pad, y0 - pad, y1 + pad);
     let (ew, eh) = (x1 - x0, y1 - y0);
-    let (w, h) = if ew >= eh { (PLOT, PLOT * eh / ew) } else { (PLOT * ew / eh, PLOT) };
-    let frame = Frame { extent: (x0, x1, y0, y1), rect: (LEFT, TOP, w, h), y_north: sc.y_north() };
+    let (w, h) = if ew >= eh {
+        (PLOT, PLOT * eh / ew)
+    } else {
+        (PLOT * ew / eh, PLOT)
+    };
+    let frame = Frame {
+        extent: (x0, x1, y0, y1),
+        rect: (LEFT, TOP, w, h),
+        y_north: sc.y_north(),
+    };
     let mut svg = Svg::new(LEFT + w + 240.0, TOP + h + 70.0);
     let cov = r.coverage.as_ref();
     let title = match cov {
@@ -51,22 +64,52 @@ pub fn top(sc: &OwnedScenario, c: &Covered) -> Result<String> {
         None => format!("Scarab coverage: {}", sc.name),
     };
     svg.text((LEFT, 28.0), 16.0, "start", &title);
-    let png = raster::hillshade_png_in(t, frame.extent, (w as usize).max(2), (h as usize).max(2), frame.y_north)?;
+    let png = raster::hillshade_png_in(
+        t,
+        frame.extent,
+        (w as usize).max(2),
+        (h as usize).max(2),
+        frame.y_north,
+    )?;
     svg.png(frame.rect, &png);
+    // Everything on the map stays inside the plot's frame.
+    svg.raw(&format!(
+        r#"<clipPath id="plot"><rect x="{LEFT}" y="{TOP}" width="{w:.1}" height="{h:.1}"/></clipPath><g clip-path="url(#plot)">"#
+    ));
     // Zones.
     for (k, th) in sc.threats.iter().enumerate() {
         let ctr = frame.map(th.x as f64, th.y as f64);
-        svg.circle(ctr, th.radius as f64 * frame.scale(), "rgba(220,30,30,0.25)", "#b00000", r#"stroke-width="1.5""#);
+        svg.circle(
+            ctr,
+            th.radius as f64 * frame.scale(),
+            "rgba(220,30,30,0.25)",
+            "#b00000",
+            r#"stroke-width="1.5""#,
+        );
         svg.text((ctr.0, ctr.1 + 4.0), 11.0, "middle", &format!("T{}", k + 1));
     }
     // Field (holes drawn over in grey) and the sprayable area.
     if let Some(cv) = cov {
         for poly in &cv.field {
             for (i, ring) in poly.iter().enumerate() {
-                let fill = if i == 0 { "rgba(255,255,255,0.25)" } else { "rgba(90,90,90,0.6)" };
+                let fill = if i == 0 {
+                    "rgba(255,255,255,0.25)"
+                } else {
+                    "rgba(90,90,90,0.6)"
+                };
                 svg.polygon(&ring_pts(&frame, ring), fill, "#1a5e1a", 2.0);
             }
         }
+    }
+    // No-spray areas.
+    for p in &c.regions.no_spray {
+        let pts: Vec<[f64; 2]> = p.exterior().coords().map(|q| [q.x, q.y]).collect();
+        svg.polygon(
+            &ring_pts(&frame, &pts),
+            "rgba(255,160,0,0.35)",
+            "#c06000",
+            1.5,
+        );
     }
     // Footprint.
     let width = cov.map(|c| c.spec.swath).unwrap_or(1.0);
@@ -76,11 +119,16 @@ pub fn top(sc: &OwnedScenario, c: &Covered) -> Result<String> {
         for ring in std::iter::once(p.exterior()).chain(p.interiors()) {
             for (k, c) in ring.coords().enumerate() {
                 let (px, py) = frame.map(c.x, c.y);
-                d.push_str(&format!("{}{px:.1},{py:.1} ", if k == 0 { "M" } else { "L" }));
+                d.push_str(&format!(
+                    "{}{px:.1},{py:.1} ",
+                    if k == 0 { "M" } else { "L" }
+                ));
             }
             d.push('Z');
         }
-        svg.raw(&format!(r##"<path d="{d}" fill="rgba(30,120,220,0.35)" fill-rule="evenodd" stroke="none"/>"##));
+        svg.raw(&format!(
+            r##"<path d="{d}" fill="rgba(30,120,220,0.35)" fill-rule="evenodd" stroke="none"/>"##
+        ));
     }
     // The path by kind.
     let kinds = cov.map(|c| c.kinds.clone()).unwrap_or_default();
@@ -104,6 +152,7 @@ pub fn top(sc: &OwnedScenario, c: &Covered) -> Result<String> {
         svg.circle(s, 7.0, "#1a9641", "black", r#"stroke-width="1.5""#);
         svg.text((s.0 + 10.0, s.1 - 8.0), 13.0, "start", "launch");
     }
+    svg.raw("</g>");
     topview::axes(&mut svg, &frame, sc.unit);
     // Legend.
     let lx = LEFT + w + 20.0;
@@ -150,7 +199,9 @@ pub fn profile(sc: &OwnedScenario, r: &PlanRecord) -> Result<String> {
     let core = sc.scenario()?;
     let t = core.terrain();
     let cov = r.coverage.as_ref();
-    let (h, tol) = cov.map(|c| (c.spec.height, c.spec.tolerance)).unwrap_or((3.0, 0.5));
+    let (h, tol) = cov
+        .map(|c| (c.spec.height, c.spec.tolerance))
+        .unwrap_or((3.0, 0.5));
     let kinds = cov.map(|c| c.kinds.clone()).unwrap_or_default();
     // Runs of consecutive swath legs; the longest.
     let mut best = (0usize, 0usize, 0.0f64);
@@ -179,20 +230,30 @@ pub fn profile(sc: &OwnedScenario, r: &PlanRecord) -> Result<String> {
         let n = ((len / 0.25).ceil() as usize).clamp(1, 20_000);
         for j in 0..=n {
             let f = j as f64 / n as f64;
-            let g = t.bilinear::<f64>(a.x + (b.x - a.x) * f, a.y + (b.y - a.y) * f).unwrap_or(f64::NAN);
+            let g = t
+                .bilinear::<f64>(a.x + (b.x - a.x) * f, a.y + (b.y - a.y) * f)
+                .unwrap_or(f64::NAN);
             smp.push((d0 + len * f, g, a.z_abs + (b.z_abs - a.z_abs) * f));
         }
         d0 += len;
     }
-    let (W, H, L, T) = (860.0, 340.0, 80.0, 50.0);
+    let (pw, ph, pl, pt) = (860.0, 340.0, 80.0, 50.0);
     let zlo = smp.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
-    let zhi = smp.iter().map(|p| p.2.max(p.1 + h + tol)).fold(f64::NEG_INFINITY, f64::max);
+    let zhi = smp
+        .iter()
+        .map(|p| p.2.max(p.1 + h + tol))
+        .fold(f64::NEG_INFINITY, f64::max);
     let pad = 0.08 * (zhi - zlo).max(1.0);
     let (y0, y1) = (zlo - pad, zhi + pad);
-    let px = |d: f64| L + d / total.max(1e-9) * W;
-    let py = |z: f64| T + (1.0 - (z - y0) / (y1 - y0).max(1e-9)) * H;
-    let mut svg = Svg::new(W + L + 40.0, H + T + 80.0);
-    svg.text((L, 28.0), 15.0, "start", &format!("Swath profile: {} / longest swath, {:.0} m", sc.name, total));
+    let px = |d: f64| pl + d / total.max(1e-9) * pw;
+    let py = |z: f64| pt + (1.0 - (z - y0) / (y1 - y0).max(1e-9)) * ph;
+    let mut svg = Svg::new(pw + pl + 40.0, ph + pt + 80.0);
+    svg.text(
+        (pl, 28.0),
+        15.0,
+        "start",
+        &format!("Swath profile: {} / longest swath, {:.0} m", sc.name, total),
+    );
     let mut band: Vec<(f64, f64)> = smp.iter().map(|p| (px(p.0), py(p.1 + h + tol))).collect();
     band.extend(smp.iter().rev().map(|p| (px(p.0), py(p.1 + h - tol))));
     svg.polygon(&band, "rgba(43,131,186,0.25)", "none", 0.0);
@@ -209,18 +270,25 @@ pub fn profile(sc: &OwnedScenario, r: &PlanRecord) -> Result<String> {
         }
         svg.circle((px(d), py(r.path[k].z_abs)), 3.0, "white", "black", "");
     }
-    svg.raw(&format!(r#"<rect x="{L}" y="{T}" width="{W}" height="{H}" fill="none" stroke="black"/>"#));
+    svg.raw(&format!(
+        r#"<rect x="{pl}" y="{pt}" width="{pw}" height="{ph}" fill="none" stroke="black"/>"#
+    ));
     for v in ticks(0.0, total, 8) {
-        svg.line((px(v), T + H), (px(v), T + H + 5.0), "black", 1.0);
-        svg.text((px(v), T + H + 18.0), 11.0, "middle", &format!("{v}"));
+        svg.line((px(v), pt + ph), (px(v), pt + ph + 5.0), "black", 1.0);
+        svg.text((px(v), pt + ph + 18.0), 11.0, "middle", &format!("{v}"));
     }
     for v in ticks(y0, y1, 6) {
-        svg.line((L - 5.0, py(v)), (L, py(v)), "black", 1.0);
-        svg.text((L - 8.0, py(v) + 4.0), 11.0, "end", &format!("{v}"));
+        svg.line((pl - 5.0, py(v)), (pl, py(v)), "black", 1.0);
+        svg.text((pl - 8.0, py(v) + 4.0), 11.0, "end", &format!("{v}"));
     }
-    svg.text((L + W / 2.0, T + H + 38.0), 12.0, "middle", "distance along the swath (m)");
     svg.text(
-        (L, T + H + 60.0),
+        (pl + pw / 2.0, pt + ph + 38.0),
+        12.0,
+        "middle",
+        "distance along the swath (m)",
+    );
+    svg.text(
+        (pl, pt + ph + 60.0),
         11.0,
         "start",
         &format!("red: flown altitude (vertices as dots); brown: terrain; blue band: {h} m +- {tol} m above ground; m AMSL"),

@@ -192,11 +192,13 @@ pub fn axes(svg: &mut Svg, frame: &Frame, unit: &str) {
     ));
     // Scale bar: a nice length near a fifth of the width.
     let target = (x1 - x0) / 5.0;
-    let len = ticks(0.0, target, 1)
-        .last()
-        .copied()
-        .filter(|v| *v > 0.0)
-        .unwrap_or(target);
+    // The largest 1, 2 or 5 times a power of ten not above it.
+    let mag = 10f64.powf(target.max(1e-12).log10().floor());
+    let len = [5.0, 2.0, 1.0]
+        .iter()
+        .map(|m| m * mag)
+        .find(|v| *v <= target)
+        .unwrap_or(mag);
     let px = len * frame.scale();
     let (bx, by) = (l + 12.0, t + h - 14.0);
     svg.raw(&format!(
