@@ -180,6 +180,7 @@ pub fn print_figures(r: &PlanRecord) {
     println!("  length in the field   {:>12.1} m", f.field_length_m);
     println!("  total length          {:>12.1} m", f.total_length_m);
     println!("  turns                 {:>12}", f.turns);
+    println!("  stops (heading > 30)  {:>12}", f.stops);
     println!(
         "  estimated flight time {:>12.1} s ({:.1} min)",
         f.time_s,

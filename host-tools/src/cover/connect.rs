@@ -102,12 +102,9 @@ impl Links {
         best[n] = 0.0;
         let to_b: Vec<bool> = self.nodes.iter().map(|&p| self.sees(p, b)).collect();
         loop {
-            let Some(u) = (0..n + 2)
+            let u = (0..n + 2)
                 .filter(|&k| !done[k] && best[k].is_finite())
-                .min_by(|&x, &y| best[x].total_cmp(&best[y]))
-            else {
-                return None;
-            };
+                .min_by(|&x, &y| best[x].total_cmp(&best[y]))?;
             if u == n + 1 {
                 break;
             }

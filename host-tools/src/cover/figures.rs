@@ -29,8 +29,10 @@ pub struct Figures {
     pub total_length_m: f64,
     /// Horizontal length inside the field (work, turns and links), m.
     pub field_length_m: f64,
-    /// Heading changes of more than 30 degrees in the field.
+    /// Turns between work segments (swath to swath, side to side, links).
     pub turns: usize,
+    /// Heading changes of more than 30 degrees in the field (a multirotor's stops).
+    pub stops: usize,
     /// Estimated flight time, s.
     pub time_s: f64,
     /// Largest |height above ground - spray height| along the spraying legs,

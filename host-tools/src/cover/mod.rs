@@ -237,6 +237,8 @@ pub struct Regions {
     pub sprayable: MultiPolygon<f64>,
     /// No-spray areas.
     pub no_spray: MultiPolygon<f64>,
+    /// Where turns may not go: holes, no-fly areas, zones with their margin.
+    pub forbidden: MultiPolygon<f64>,
 }
 
 /// A circle as a polygon that contains it.
@@ -269,11 +271,22 @@ pub fn regions(owned: &OwnedScenario, areas: &field::Areas, margin: f64) -> Regi
     let zones = geo::unary_union(&zones);
     let free = areas.field.difference(&areas.no_fly).difference(&zones);
     let sprayable = free.difference(&areas.no_spray);
+    let holes: Vec<Polygon<f64>> = areas
+        .field
+        .iter()
+        .flat_map(|p| {
+            p.interiors()
+                .iter()
+                .map(|r| Polygon::new(r.clone(), vec![]))
+        })
+        .collect();
+    let forbidden = zones.union(&areas.no_fly).union(&MultiPolygon::new(holes));
     Regions {
         field: areas.field.clone(),
         free,
         sprayable,
         no_spray: areas.no_spray.clone(),
+        forbidden,
     }
 }
 
@@ -331,7 +344,7 @@ fn layout(
     inner: &MultiPolygon<f64>,
     spec: &CoverSpec,
     angle_deg: f64,
-    links: &Links,
+    (links, forbidden): (&Links, &MultiPolygon<f64>),
     start: [f64; 2],
 ) -> Result<Layout> {
     let angle = angle_deg.to_radians();
@@ -347,15 +360,14 @@ fn layout(
             .map_err(|e| anyhow::anyhow!("cell {} at {angle_deg:.1} degrees: {e}", k + 1))?;
         cells.push(out.to_vec());
     }
-    let pieces = route::route(
-        rings,
-        &cells,
-        spec.order,
-        spec.turn(),
+    let ctx = route::Context {
+        order: spec.order,
+        turns: spec.turn(),
         links,
-        start,
-        spec.swath,
-    );
+        forbidden,
+        width: spec.swath,
+    };
+    let pieces = route::route(rings, &cells, &ctx, start);
     Ok(Layout {
         angle: angle_deg,
         cells,
@@ -401,10 +413,10 @@ fn follow_pieces(
             let skip = usize::from(out.last().is_some_and(|l| {
                 (l.0.x - buf[0].x).hypot(l.0.y - buf[0].y) < 1e-9 && (l.0.z - buf[0].z).abs() < 1e-9
             }));
-            if let Some(last) = out.last_mut() {
-                if skip == 1 {
-                    last.1 = p.kind;
-                }
+            if let Some(last) = out.last_mut()
+                && skip == 1
+            {
+                last.1 = p.kind;
             }
             for v in &buf[skip..] {
                 out.push((*v, p.kind));
@@ -433,9 +445,10 @@ fn score(
     with_time: bool,
 ) -> Result<(usize, f64, f64)> {
     let turns = route::count_turns(&l.pieces);
+    let n_stops = route::count_stops(&l.pieces);
     let len = length(&l.pieces);
     let stops = if spec.turn_radius.is_none() {
-        turns as f64 * spec.turn_time
+        n_stops as f64 * spec.turn_time
     } else {
         0.0
     };
@@ -462,11 +475,10 @@ fn direct(owned: &OwnedScenario, a: [f64; 2], b: [f64; 2], agl: f64) -> Option<P
     }
     let sc = owned.scenario().ok()?;
     let l = &owned.params.limits;
-    let tol = (agl - l.z_min as f64)
-        .min(l.z_max as f64 - agl)
-        .min(5.0)
-        .max(0.1)
-        .min(agl * 0.9);
+    // Half the band's room on the nearer side, at most 5 m, at least 0.1 m,
+    // always under the height itself.
+    let room = (agl - l.z_min as f64).min(l.z_max as f64 - agl).min(5.0);
+    let tol = if room > 0.1 { room } else { 0.1 }.min(agl * 0.9);
     let fs = FollowSpec {
         height: agl,
         tolerance: tol,
@@ -619,7 +631,7 @@ pub fn cover(
     let mut search = Vec::new();
     let mut best: Option<(Layout, (usize, f64, f64))> = None;
     for &a in &angles {
-        let l = layout(&rings, &inner, spec, a, &links, launch)?;
+        let l = layout(&rings, &inner, spec, a, (&links, &reg.forbidden), launch)?;
         let s = score(&l, &t, spec, climb_max, with_time)?;
         search.push((a, s.0, s.1, s.2));
         let better = match (&best, spec.objective) {
@@ -793,6 +805,7 @@ pub fn cover(
     let field_length_m = hl(&|i| kinds[i] != Kind::Transit);
     let total_length_m = hl(&|_| true);
     let turns = route::count_turns(&lay.pieces);
+    let n_stops = route::count_stops(&lay.pieces);
     let work: Vec<(f64, f64, f64)> = (0..r.path.len())
         .filter(|&i| kinds[i] != Kind::Transit)
         .map(|i| (r.path[i].x, r.path[i].y, r.path[i].z_abs))
@@ -809,7 +822,7 @@ pub fn cover(
         })
         .sum();
     let stops = if spec.turn_radius.is_none() {
-        turns as f64 * spec.turn_time
+        n_stops as f64 * spec.turn_time
     } else {
         0.0
     };
@@ -830,6 +843,7 @@ pub fn cover(
         total_length_m,
         field_length_m,
         turns,
+        stops: n_stops,
         time_s,
         height_deviation_m,
         tolerance_m: spec.tolerance,

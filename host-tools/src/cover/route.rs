@@ -285,17 +285,36 @@ fn heading(a: [f64; 2], b: [f64; 2]) -> f64 {
     (b[1] - a[1]).atan2(b[0] - a[0])
 }
 
+/// What the route is made under.
+#[derive(Clone, Copy)]
+pub struct Context<'a> {
+    /// Order of swaths and cells.
+    pub order: Order,
+    /// How the vehicle turns.
+    pub turns: Turn,
+    /// Links inside the field.
+    pub links: &'a Links,
+    /// Where turns may not go.
+    pub forbidden: &'a geo::MultiPolygon<f64>,
+    /// Spray width, m.
+    pub width: f64,
+}
+
 /// The whole in-field route from `start`: rings, then cells, linked; it
 /// ends at the last swath's end.
 pub fn route(
     rings: &[Vec<[f64; 2]>],
     cells: &[Vec<Swath<f64>>],
-    order: Order,
-    turns: Turn,
-    links: &Links,
+    ctx: &Context<'_>,
     start: [f64; 2],
-    width: f64,
 ) -> Vec<Piece> {
+    let Context {
+        order,
+        turns,
+        links,
+        forbidden,
+        width,
+    } = *ctx;
     let mut out: Vec<Piece> = Vec::new();
     let mut here = start;
     let link = |out: &mut Vec<Piece>, from: [f64; 2], to: [f64; 2]| {
@@ -358,8 +377,11 @@ pub fn route(
                     0.0
                 };
                 let pts = turn(here, h0, a, heading(a, b), turns);
-                // A turn that leaves the free region goes the linked way.
-                if pts.windows(2).all(|s| links.sees(s[0], s[1])) {
+                // A turn may leave the field but not cross a hole, a
+                // no-fly area or a zone; one that would goes the linked way.
+                let line =
+                    geo::LineString::from(pts.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>());
+                if !geo::Intersects::intersects(&line, forbidden) {
                     out.push(Piece {
                         kind: Kind::Turn,
                         pts,
@@ -379,8 +401,18 @@ pub fn route(
     out
 }
 
-/// Heading changes of more than 30 degrees along the route's polyline.
+/// Turns between work segments (swaths, headland sides): the turn and link
+/// pieces, as Fields2Cover counts them.
 pub fn count_turns(pieces: &[Piece]) -> usize {
+    pieces
+        .iter()
+        .filter(|p| matches!(p.kind, Kind::Turn | Kind::Link))
+        .count()
+}
+
+/// Heading changes of more than 30 degrees along the route's polyline: where
+/// a multirotor stops to turn.
+pub fn count_stops(pieces: &[Piece]) -> usize {
     let mut pts: Vec<[f64; 2]> = Vec::new();
     for p in pieces {
         for &q in &p.pts {

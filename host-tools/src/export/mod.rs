@@ -873,6 +873,49 @@ mod tests {
     }
 
     #[test]
+    fn the_sprayer_switches_after_the_waypoint_its_leg_starts_at() {
+        let mut r = plan();
+        // Spray the second leg only.
+        r.spray = vec![false, true, false];
+        let o = opts(AltMode::Relative);
+        let m = mission(&r, o).unwrap();
+        let cmds: Vec<(u16, f64)> = m.items.iter().map(|i| (i.command, i.params[0])).collect();
+        assert_eq!(
+            cmds,
+            [
+                (22, 0.0),
+                (16, 0.0),
+                (216, 1.0),
+                (16, 0.0),
+                (216, 0.0),
+                (21, 0.0)
+            ]
+        );
+        // Cut legs keep their state: the sprayed leg's pieces all spray.
+        let cut = MissionOptions {
+            max_leg: 100.0,
+            ..o
+        };
+        let m = mission(&r, cut).unwrap();
+        let on: Vec<bool> = m.points.iter().map(|p| p.spray).collect();
+        assert_eq!(on.iter().filter(|s| **s).count(), 9, "{on:?}");
+        // PX4: actuator set 1 to +1 / -1, the other five unchanged (null).
+        let px4 = MissionOptions {
+            autopilot: Autopilot::Px4,
+            ..o
+        };
+        let v: serde_json::Value = serde_json::from_str(&qgc_plan(&r, px4).unwrap()).unwrap();
+        let items = v["mission"]["items"].as_array().unwrap();
+        assert_eq!(items[2]["command"], 187);
+        assert_eq!(items[2]["params"][0], 1.0);
+        assert!(items[2]["params"][1].is_null());
+        assert_eq!(items[4]["params"][0], -1.0);
+        let w = wpl(&r, px4).unwrap();
+        let row: Vec<&str> = w.lines().nth(4).unwrap().split('\t').collect();
+        assert_eq!((row[3], row[4], row[5]), ("187", "1", "NaN"));
+    }
+
+    #[test]
     fn a_plan_without_georeferencing_is_refused() {
         let mut r = plan();
         r.georef = None;

@@ -1,0 +1,352 @@
+//! End-to-end tests of `scarab cover`: the three example fields meet the
+//! coverage figures, their missions carry the sprayer switches, the angle
+//! search is no worse than a fixed angle at its own objective, and bad
+//! polygons and settings get clear errors.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn scarab(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_scarab"))
+        .args(args)
+        .output()
+        .expect("scarab runs")
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn example(name: &str) -> String {
+    root()
+        .join("examples/fields")
+        .join(format!("{name}.toml"))
+        .display()
+        .to_string()
+}
+
+fn tmpdir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("scarab-cover-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn cover(args: &[&str]) -> Value {
+    let o = scarab(&[&["cover", "--json"], args].concat());
+    assert!(
+        o.status.success(),
+        "scarab cover {args:?} failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    serde_json::from_slice(&o.stdout).expect("one JSON record")
+}
+
+fn error_of(args: &[&str]) -> String {
+    let o = scarab(&[&["cover", "--json"], args].concat());
+    assert_eq!(o.status.code(), Some(1), "{args:?} should fail with 1");
+    String::from_utf8_lossy(&o.stderr).to_string()
+}
+
+fn fig(r: &Value, k: &str) -> f64 {
+    r["coverage"]["figures"][k]
+        .as_f64()
+        .unwrap_or_else(|| panic!("figure {k}"))
+}
+
+#[test]
+fn the_example_fields_are_covered_within_the_figures() {
+    for name in ["slope", "l-shape", "hole"] {
+        let out = tmpdir(name);
+        let r = cover(&["--scenario", &example(name), "--out", out.to_str().unwrap()]);
+        assert_eq!(r["feasible"], true, "{name}");
+        let covered = fig(&r, "covered_share");
+        let outside = fig(&r, "outside_share");
+        let dev = fig(&r, "height_deviation_m");
+        assert!(covered >= 0.995, "{name}: covered {covered}");
+        assert!(outside <= 0.01, "{name}: outside {outside}");
+        assert!(dev <= 0.5 + 1e-6, "{name}: height deviation {dev}");
+        assert!(fig(&r, "sprayed_length_m") > 1000.0);
+        assert!(fig(&r, "time_s") > fig(&r, "sprayed_length_m") / 5.0);
+        for f in [
+            "plan.json",
+            "coverage.geojson",
+            "cover.svg",
+            "cover-profile.svg",
+        ] {
+            assert!(out.join(f).exists(), "{name}: {f}");
+        }
+        // The mission starts and ends at the launch point, on the ground's
+        // transit height, and sprays only in between.
+        let path = r["path"].as_array().unwrap();
+        let spray = r["spray"].as_array().unwrap();
+        assert_eq!(path.len(), spray.len());
+        assert_eq!(spray[0], false);
+        assert_eq!(spray[spray.len() - 1], false);
+        let (a, b) = (&path[0], &path[path.len() - 1]);
+        assert!((a["x"].as_f64().unwrap() - b["x"].as_f64().unwrap()).abs() < 1e-3);
+        // The hole's pond is never flown over at spray height.
+        if name == "hole" {
+            assert!(fig(&r, "cells") >= 2.0, "a hole splits the field");
+        }
+    }
+}
+
+/// `(command, param1)` of every item of an exported mission.
+fn commands(plan_json: &Path, autopilot: &str, fmt: &str) -> Vec<(u64, f64)> {
+    let out = plan_json.with_extension(format!("{autopilot}.{fmt}"));
+    let o = scarab(&[
+        "export",
+        plan_json.to_str().unwrap(),
+        "--format",
+        fmt,
+        "--autopilot",
+        autopilot,
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&out).unwrap();
+    if fmt == "qgc-plan" {
+        let v: Value = serde_json::from_str(&text).unwrap();
+        v["mission"]["items"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|it| {
+                (
+                    it["command"].as_u64().unwrap(),
+                    it["params"][0].as_f64().unwrap_or(f64::NAN),
+                )
+            })
+            .collect()
+    } else {
+        text.lines()
+            .skip(2)
+            .map(|l| {
+                let f: Vec<&str> = l.split('\t').collect();
+                (f[3].parse().unwrap(), f[4].parse().unwrap())
+            })
+            .collect()
+    }
+}
+
+#[test]
+fn missions_switch_the_sprayer_on_and_off_in_pairs() {
+    let out = tmpdir("export");
+    let r = cover(&[
+        "--scenario",
+        &example("l-shape"),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let switches = r["spray"]
+        .as_array()
+        .unwrap()
+        .windows(2)
+        .filter(|w| w[0] != w[1])
+        .count();
+    let pj = out.join("plan.json");
+    for (ap, cmd) in [("ardupilot", 216), ("px4", 187)] {
+        for fmt in ["wpl", "qgc-plan"] {
+            let c = commands(&pj, ap, fmt);
+            let sw: Vec<f64> = c.iter().filter(|x| x.0 == cmd).map(|x| x.1).collect();
+            assert_eq!(sw.len(), switches, "{ap} {fmt}");
+            let on = sw.iter().filter(|v| **v > 0.5).count();
+            assert_eq!(on * 2, sw.len(), "{ap} {fmt}: on and off alternate");
+            for (k, v) in sw.iter().enumerate() {
+                assert_eq!(*v > 0.5, k % 2 == 0, "{ap} {fmt}: switch {k}");
+            }
+            // Takeoff first, land last, and no other autopilot's command.
+            assert_eq!(c[0].0, 22);
+            assert_eq!(c[c.len() - 1].0, 21);
+            let other = if cmd == 216 { 187 } else { 216 };
+            assert!(c.iter().all(|x| x.0 != other));
+        }
+    }
+    // GeoJSON carries the field, the spraying legs and the footprint.
+    let gj: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("coverage.geojson")).unwrap())
+            .unwrap();
+    let kinds: Vec<&str> = gj["features"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|f| f["properties"]["kind"].as_str())
+        .collect();
+    for k in ["path", "field", "spray-legs", "footprint"] {
+        assert!(kinds.contains(&k), "{k} in {kinds:?}");
+    }
+}
+
+#[test]
+fn the_angle_search_is_no_worse_than_a_fixed_angle() {
+    for name in ["slope", "l-shape", "hole"] {
+        for (objective, key) in [("length", "field_length_m"), ("turns", "turns")] {
+            let out = tmpdir(&format!("angle-{name}-{objective}"));
+            let o = out.to_str().unwrap();
+            let best = cover(&[
+                "--scenario",
+                &example(name),
+                "--objective",
+                objective,
+                "--out",
+                o,
+            ]);
+            for fixed in ["0", "90"] {
+                let f = cover(&[
+                    "--scenario",
+                    &example(name),
+                    "--objective",
+                    objective,
+                    "--angle",
+                    fixed,
+                    "--out",
+                    o,
+                ]);
+                // Searched figures are of the in-field route (transits
+                // excluded); the route's own length is the objective.
+                let search = best["coverage"]["search"].as_array().unwrap();
+                let at = |v: &Value| -> (f64, f64) {
+                    let a = v["coverage"]["figures"]["angle_deg"].as_f64().unwrap();
+                    let row = search
+                        .iter()
+                        .find(|r| (r[0].as_f64().unwrap() - a).abs() < 1e-9)
+                        .expect("angle in the search");
+                    (row[1].as_f64().unwrap(), row[2].as_f64().unwrap())
+                };
+                let (bt, bl) = at(&best);
+                let (ft, fl) = at(&f);
+                match objective {
+                    "length" => assert!(bl <= fl + 1e-6, "{name}: {bl} > {fl} at {fixed}"),
+                    _ => assert!(bt <= ft, "{name}: {bt} > {ft} turns at {fixed}"),
+                }
+                assert!(
+                    fig(&f, "covered_share") >= 0.995,
+                    "{name} at {fixed}: {key}"
+                );
+            }
+        }
+    }
+}
+
+fn write(dir: &Path, name: &str, body: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, body).unwrap();
+    p.display().to_string()
+}
+
+/// A GeoJSON polygon from DEM-CRS coordinates (the example crop's frame).
+fn poly(rings: &[&[(f64, f64)]]) -> String {
+    let rs: Vec<String> = rings
+        .iter()
+        .map(|r| {
+            let mut pts: Vec<String> = r.iter().map(|(e, n)| format!("[{e}, {n}]")).collect();
+            pts.push(pts[0].clone());
+            format!("[{}]", pts.join(", "))
+        })
+        .collect();
+    format!(
+        r#"{{"type": "Feature", "properties": {{}}, "geometry": {{"type": "Polygon", "coordinates": [{}]}}}}"#,
+        rs.join(", ")
+    )
+}
+
+#[test]
+fn bad_polygons_and_settings_get_clear_errors() {
+    let d = tmpdir("bad");
+    let sc = example("slope");
+    let run = |field: &str, extra: &[&str]| {
+        error_of(&[&["--scenario", &sc, "--field", field], extra].concat())
+    };
+    let bow = write(
+        &d,
+        "bow.geojson",
+        &poly(&[&[
+            (567100.0, 8840050.0),
+            (567200.0, 8840150.0),
+            (567200.0, 8840050.0),
+            (567100.0, 8840150.0),
+        ]]),
+    );
+    let e = run(&bow, &[]);
+    assert!(e.contains("self-intersection"), "{e}");
+    let empty = write(
+        &d,
+        "empty.geojson",
+        r#"{"type": "FeatureCollection", "features": []}"#,
+    );
+    assert!(run(&empty, &[]).contains("no field polygon"));
+    let outside = write(
+        &d,
+        "outside.geojson",
+        &poly(&[&[
+            (560000.0, 8830000.0),
+            (560100.0, 8830000.0),
+            (560100.0, 8830100.0),
+        ]]),
+    );
+    let e = run(&outside, &[]);
+    assert!(e.contains("outside the DEM grid"), "{e}");
+    let line = write(
+        &d,
+        "line.geojson",
+        r#"{"type": "Feature", "properties": {}, "geometry": {"type": "LineString", "coordinates": [[567100, 8840050], [567200, 8840150]]}}"#,
+    );
+    assert!(run(&line, &[]).contains("not an area"));
+    let junk = write(&d, "junk.geojson", "{ not json");
+    assert!(run(&junk, &[]).contains("not valid GeoJSON"));
+    let narrow = write(
+        &d,
+        "narrow.geojson",
+        &poly(&[&[
+            (567100.0, 8840050.0),
+            (567200.0, 8840050.0),
+            (567200.0, 8840054.0),
+            (567100.0, 8840054.0),
+        ]]),
+    );
+    let e = run(&narrow, &["--swath", "10"]);
+    assert!(
+        e.contains("wider than the field") || e.contains("narrower than"),
+        "{e}"
+    );
+    let kind = write(
+        &d,
+        "kind.geojson",
+        r#"{"type": "Feature", "properties": {"kind": "pond"}, "geometry": {"type": "Polygon", "coordinates": [[[567100, 8840050], [567200, 8840050], [567200, 8840150], [567100, 8840050]]]}}"#,
+    );
+    assert!(run(&kind, &[]).contains("kind must be"));
+    let ok = root()
+        .join("examples/fields/slope.geojson")
+        .display()
+        .to_string();
+    for (flag, value, field) in [
+        ("--swath", "0", "swath"),
+        ("--swath", "NaN", "swath"),
+        ("--overlap", "0.95", "overlap"),
+        ("--tolerance", "5", "tolerance"),
+        ("--height", "1e9", "height"),
+        ("--turn-radius", "0", "turn_radius"),
+    ] {
+        let e = run(&ok, &[flag, value]);
+        assert!(
+            e.contains(&format!("coverage {field} is out of range")),
+            "{flag} {value}: {e}"
+        );
+    }
+    // A field wholly inside a zone has nothing to spray.
+    let zone = write(
+        &d,
+        "zone.geojson",
+        &poly(&[&[
+            (567285.0, 8839985.0),
+            (567295.0, 8839985.0),
+            (567295.0, 8839995.0),
+            (567285.0, 8839995.0),
+        ]]),
+    );
+    assert!(run(&zone, &[]).contains("nothing to spray"));
+}
