@@ -228,6 +228,7 @@ pub struct CoverageRecord {
 }
 
 /// The regions of a job.
+#[derive(Clone)]
 pub struct Regions {
     /// The field, holes excluded.
     pub field: MultiPolygon<f64>,
@@ -436,13 +437,16 @@ fn time_of(pts: &[(f64, f64, f64)], speed: f64, climb: f64) -> f64 {
         .sum()
 }
 
-/// `(turns, length, time)` of a layout.
+/// `(turns, length, time)` of a layout; the time counts the way to and from
+/// `launch` as straight lines at the transit speed with the climbs from and
+/// to `transit_agl` (the planned transits are a little longer).
 fn score(
     l: &Layout,
     t: &Terrain<'_>,
     spec: &CoverSpec,
     climb_max: f64,
     with_time: bool,
+    (launch, transit_agl): ([f64; 2], f64),
 ) -> Result<(usize, f64, f64)> {
     let turns = route::count_turns(&l.pieces);
     let n_stops = route::count_stops(&l.pieces);
@@ -452,12 +456,23 @@ fn score(
     } else {
         0.0
     };
+    let ends = match (
+        l.pieces.first().and_then(|p| p.pts.first()),
+        l.pieces.last().and_then(|p| p.pts.last()),
+    ) {
+        (Some(a), Some(b)) => {
+            let d = |p: &[f64; 2]| (p[0] - launch[0]).hypot(p[1] - launch[1]);
+            (d(a) + d(b)) / spec.transit_speed
+                + 2.0 * (transit_agl - spec.height).abs() / spec.climb_rate
+        }
+        _ => 0.0,
+    };
     let time = if with_time {
         let v = follow_pieces(t, &l.pieces, spec, climb_max)?;
         let pts: Vec<(f64, f64, f64)> = v.iter().map(|(p, _)| (p.x, p.y, p.z)).collect();
-        time_of(&pts, spec.speed, spec.climb_rate) + stops
+        time_of(&pts, spec.speed, spec.climb_rate) + stops + ends
     } else {
-        len / spec.speed + stops
+        len / spec.speed + stops + ends
     };
     Ok((turns, len, time))
 }
@@ -629,30 +644,72 @@ pub fn cover(
     };
     let with_time = spec.objective == Objective::Time;
     let mut search = Vec::new();
-    let mut best: Option<(Layout, (usize, f64, f64))> = None;
+    let mut cands: Vec<(Layout, (usize, f64, f64))> = Vec::new();
     for &a in &angles {
         let l = layout(&rings, &inner, spec, a, (&links, &reg.forbidden), launch)?;
-        let s = score(&l, &t, spec, climb_max, with_time)?;
+        let s = score(
+            &l,
+            &t,
+            spec,
+            climb_max,
+            with_time,
+            (launch, owned.params.start.z_agl as f64),
+        )?;
         search.push((a, s.0, s.1, s.2));
-        let better = match (&best, spec.objective) {
-            (None, _) => true,
-            (Some((_, b)), Objective::Turns) => (s.0, s.1) < (b.0, b.1),
-            (Some((_, b)), Objective::Length) => s.1 < b.1,
-            (Some((_, b)), Objective::Time) => s.2 < b.2,
+        cands.push((l, s));
+    }
+    let key = |s: &(usize, f64, f64)| match spec.objective {
+        Objective::Turns => (s.0 as f64, s.1),
+        Objective::Length => (s.1, 0.0),
+        Objective::Time => (s.2, 0.0),
+    };
+    cands.sort_by(|x, y| {
+        key(&x.1)
+            .partial_cmp(&key(&y.1))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    // The time with the planned transits decides among the best few by the
+    // estimate (a transit round a zone can cost more than the estimate saw).
+    let finalists = if spec.objective == Objective::Time {
+        5
+    } else {
+        1
+    };
+    let mut best: Option<Covered> = None;
+    for (lay, _) in cands.into_iter().take(finalists) {
+        progress(&format!(
+            "swath angle {:.1} degrees ({} angles tried): transits",
+            lay.angle,
+            angles.len()
+        ));
+        let c = finish(owned, spec, &reg, &t, climb_max, lay, &search, progress)?;
+        let time = |c: &Covered| {
+            c.record
+                .coverage
+                .as_ref()
+                .map_or(f64::INFINITY, |v| v.figures.time_s)
         };
-        if better {
-            best = Some((l, s));
+        if best.as_ref().is_none_or(|b| time(&c) < time(b)) {
+            best = Some(c);
         }
     }
-    let Some((lay, _)) = best else {
-        bail!("no swath angle to try")
-    };
-    progress(&format!(
-        "swath angle {:.1} degrees ({} angles tried)",
-        lay.angle,
-        angles.len()
-    ));
+    best.context("no swath angle to try")
+}
 
+/// The mission of one layout: transits, terrain following, the record and
+/// its figures.
+#[allow(clippy::too_many_arguments)]
+fn finish(
+    owned: &OwnedScenario,
+    spec: &CoverSpec,
+    reg: &Regions,
+    t: &Terrain<'_>,
+    climb_max: f64,
+    lay: Layout,
+    search: &[(f64, usize, f64, f64)],
+    progress: &mut dyn FnMut(&str),
+) -> Result<Covered> {
+    let launch = [owned.params.start.x as f64, owned.params.start.y as f64];
     // In-field pieces between in-field transits (when the free region does
     // not connect two cells).
     let transit_agl = owned.params.start.z_agl as f64;
@@ -863,11 +920,11 @@ pub fn cover(
         field: rings_out(&reg.field),
         sprayable: rings_out(&reg.sprayable),
         kinds,
-        search,
+        search: search.to_vec(),
     });
     Ok(Covered {
         record: r,
-        regions: reg,
+        regions: reg.clone(),
     })
 }
 
