@@ -682,7 +682,14 @@ pub fn cover(
             lay.angle,
             angles.len()
         ));
-        let c = finish(owned, spec, &reg, &t, climb_max, lay, &search, progress)?;
+        let job = Job {
+            owned,
+            spec,
+            reg: &reg,
+            t: &t,
+            climb_max,
+        };
+        let c = finish(&job, lay, &search, progress)?;
         let time = |c: &Covered| {
             c.record
                 .coverage
@@ -696,19 +703,30 @@ pub fn cover(
     best.context("no swath angle to try")
 }
 
+/// What every layout of one job shares.
+struct Job<'a> {
+    owned: &'a OwnedScenario,
+    spec: &'a CoverSpec,
+    reg: &'a Regions,
+    t: &'a Terrain<'a>,
+    climb_max: f64,
+}
+
 /// The mission of one layout: transits, terrain following, the record and
 /// its figures.
-#[allow(clippy::too_many_arguments)]
 fn finish(
-    owned: &OwnedScenario,
-    spec: &CoverSpec,
-    reg: &Regions,
-    t: &Terrain<'_>,
-    climb_max: f64,
+    job: &Job<'_>,
     lay: Layout,
     search: &[(f64, usize, f64, f64)],
     progress: &mut dyn FnMut(&str),
 ) -> Result<Covered> {
+    let Job {
+        owned,
+        spec,
+        reg,
+        t,
+        climb_max,
+    } = *job;
     let launch = [owned.params.start.x as f64, owned.params.start.y as f64];
     // In-field pieces between in-field transits (when the free region does
     // not connect two cells).
@@ -733,7 +751,7 @@ fn finish(
     let mut from = launch;
     let mut outbound = true;
     let follow_chunk = |path: &mut Vec<(PointRecord, Kind)>, chunk: &[Piece]| -> Result<()> {
-        for (p, k) in follow_pieces(&t, chunk, spec, climb_max)? {
+        for (p, k) in follow_pieces(t, chunk, spec, climb_max)? {
             path.push((
                 PointRecord {
                     x: p.x,
@@ -884,7 +902,7 @@ fn finish(
         0.0
     };
     let time_s = time_of(&work, spec.speed, spec.climb_rate) + stops + tr;
-    let height_deviation_m = figures::height_deviation(&r, &t, spec.height);
+    let height_deviation_m = figures::height_deviation(&r, t, spec.height);
     if height_deviation_m > spec.tolerance + 1e-6 {
         r.feasible = false;
         r.violations
