@@ -2,7 +2,7 @@
 # Runs every check and test of Scarab, installing what they need when it is
 # missing (the thumbv7em-none-eabihf and i686-unknown-linux-gnu targets,
 # rustfmt, clippy, qemu-system-arm, gcc-multilib, the Python packages of the
-# independent safety check).
+# independent safety and coverage checks).
 # This is the README's test command and what CI (.ci/run) runs.
 set -euo pipefail
 cd "$(dirname "$0")"
@@ -37,9 +37,9 @@ if ! echo 'int main(void){return 0;}' | gcc -m32 -x c -o /dev/null - >/dev/null 
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq gcc-multilib
 fi
-if ! python3 -c "import pymavlink, pyproj, rasterio, numpy" >/dev/null 2>&1; then
-  echo "== installing the safety check's Python packages"
-  python3 -m pip install --quiet -r tests/safety/requirements.txt
+if ! python3 -c "import pymavlink, pyproj, rasterio, numpy, shapely" >/dev/null 2>&1; then
+  echo "== installing the safety and coverage checks' Python packages"
+  python3 -m pip install --quiet -r tests/safety/requirements.txt -r tests/coverage/requirements.txt
 fi
 
 echo "== cargo fmt --check"
@@ -58,4 +58,6 @@ echo "== the core's, the protocol's and the request handling's tests on a 32-bit
 cargo test -p scarab-core -p scarab-proto -p scarab-service --target i686-unknown-linux-gnu --release
 echo "== independent safety check: 500 random scenarios over four real DEMs, missions read by pymavlink"
 python3 tests/safety/check.py --scenarios 500
+echo "== independent coverage check: the three example fields and 40 random ones, missions read by pymavlink, areas by shapely"
+python3 tests/coverage/check.py --random 40
 echo "== all checks passed"

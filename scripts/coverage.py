@@ -17,7 +17,7 @@ import subprocess
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 S = os.path.join(ROOT, "target", "release", "scarab")
 FIELDS = [
-    ("slope", "a convex field on a slope (29 m of rise)"),
+    ("slope", "a convex field on a slope, 29 m of rise"),
     ("l-shape", "an L-shaped field"),
     ("hole", "a field with a pond and a zone beside it"),
 ]
@@ -102,6 +102,16 @@ def main():
         "",
     ]
     open(os.path.join(ROOT, "docs", "COVERAGE.md"), "w").write("\n".join(lines))
+    # The README's copy of the figures table, between its markers.
+    readme = os.path.join(ROOT, "README.md")
+    text = open(readme).read()
+    start = "<!-- coverage-table: written by scripts/coverage.py -->"
+    end = "<!-- /coverage-table -->"
+    a, b = text.index(start) + len(start), text.index(end)
+    table = "\n".join(l for l in lines if l.startswith("|") and "angle chosen" not in l)
+    table = "\n".join(table.splitlines()[:5])
+    text = text[:a] + "\n" + table + "\n" + text[b:]
+    open(readme, "w").write(text)
     print("\n".join(lines[:20] + search_rows))
 
 

@@ -381,6 +381,39 @@ mod tests {
     }
 
     #[test]
+    fn f32_on_the_board_follows_within_the_band_too() {
+        let mut posts = [0u16; 400];
+        for j in 0..20 {
+            for i in 0..20 {
+                // Up to about 22 degrees, under the 34-degree climb limit.
+                posts[j * 20 + i] = (5000.0
+                    + 40.0 * ((i as f32) * 0.5).sin()
+                    + 30.0 * (j as f32 * 0.4).cos()) as u16;
+            }
+        }
+        let t = grid(&posts, 20, 20, 5.0);
+        let spec = FollowSpec::<f32> {
+            height: 3.0,
+            tolerance: 0.5,
+            climb_max: 0.6,
+            step: 1.0,
+        };
+        let mut out: Vec<Vertex<f32>, 128> = Vec::new();
+        follow(&t, [1.0f32, 2.0], [93.0, 80.0], None, &spec, &mut out).unwrap();
+        let v64: std::vec::Vec<Vertex<f64>> = out
+            .iter()
+            .map(|v| Vertex {
+                x: v.x as f64,
+                y: v.y as f64,
+                z: v.z as f64,
+                ground: v.ground as f64,
+            })
+            .collect();
+        // f32 rounding of altitudes near 540 m is about 0.03 mm.
+        assert!(worst(&t, &v64, 3.0) <= 0.5 + 1e-3);
+    }
+
+    #[test]
     fn cliffs_off_grid_and_bad_specs_are_errors() {
         let mut posts = [0u16; 16];
         posts[2] = 3000; // a 300 m spike
