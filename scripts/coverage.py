@@ -111,6 +111,11 @@ def main():
     table = "\n".join(l for l in lines if l.startswith("|") and "angle chosen" not in l)
     table = "\n".join(table.splitlines()[:5])
     text = text[:a] + "\n" + table + "\n" + text[b:]
+    start = "<!-- angle-table: written by scripts/coverage.py -->"
+    end = "<!-- /angle-table -->"
+    a, b = text.index(start) + len(start), text.index(end)
+    head = "| field | angle chosen by | angle | cells | swaths | turns | length in field m | time min | covered |\n|---|---|---|---|---|---|---|---|---|"
+    text = text[:a] + "\n" + head + "\n" + "\n".join(search_rows) + "\n" + text[b:]
     open(readme, "w").write(text)
     print("\n".join(lines[:20] + search_rows))
 

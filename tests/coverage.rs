@@ -350,3 +350,117 @@ fn bad_polygons_and_settings_get_clear_errors() {
     );
     assert!(run(&zone, &[]).contains("nothing to spray"));
 }
+
+/// A FeatureCollection of DEM-CRS polygons with their kinds.
+fn collection(features: &[(&str, &[(f64, f64)])]) -> String {
+    let fs: Vec<String> = features
+        .iter()
+        .map(|(kind, ring)| {
+            let mut pts: Vec<String> = ring.iter().map(|(e, n)| format!("[{e}, {n}]")).collect();
+            pts.push(pts[0].clone());
+            format!(
+                r#"{{"type": "Feature", "properties": {{"kind": "{kind}"}}, "geometry": {{"type": "Polygon", "coordinates": [[{}]]}}}}"#,
+                pts.join(", ")
+            )
+        })
+        .collect();
+    format!(
+        r#"{{"type": "FeatureCollection", "features": [{}]}}"#,
+        fs.join(", ")
+    )
+}
+
+fn sq(e0: f64, n0: f64, e1: f64, n1: f64) -> [(f64, f64); 4] {
+    [(e0, n0), (e1, n0), (e1, n1), (e0, n1)]
+}
+
+#[test]
+fn no_spray_areas_stay_dry_and_no_fly_areas_are_not_flown_over() {
+    let d = tmpdir("areas");
+    // The slope field's frame: world = DEM CRS - the crop's origin.
+    let (e0, n0) = (566902.5, 8839402.5);
+    let field = sq(567060.0, 8840010.0, 567240.0, 8840190.0);
+    let dry = sq(567100.0, 8840060.0, 567140.0, 8840100.0);
+    let nofly = sq(567170.0, 8840120.0, 567200.0, 8840150.0);
+    let f = write(
+        &d,
+        "areas.geojson",
+        &collection(&[("field", &field), ("no-spray", &dry), ("no-fly", &nofly)]),
+    );
+    let r = cover(&[
+        "--scenario",
+        &example("slope"),
+        "--field",
+        &f,
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert_eq!(r["feasible"], true);
+    // Sprayable = field - no-spray - no-fly (and no zone reaches it).
+    let want = 180.0 * 180.0 - 40.0 * 40.0 - 30.0 * 30.0;
+    assert!(
+        (fig(&r, "sprayable_m2") - want).abs() < 1.0,
+        "{}",
+        fig(&r, "sprayable_m2")
+    );
+    assert!(fig(&r, "covered_share") >= 0.995);
+    // The headland ring round the dry square keeps its footprint outside.
+    assert!(fig(&r, "no_spray_m2") < 1.0, "{}", fig(&r, "no_spray_m2"));
+    // No in-field point inside the no-fly square (transits fly high over it).
+    let path = r["path"].as_array().unwrap();
+    let kinds = r["coverage"]["kinds"].as_array().unwrap();
+    let inside = |x: f64, y: f64, s: &[(f64, f64); 4]| {
+        x > s[0].0 - e0 && x < s[1].0 - e0 && y > s[0].1 - n0 && y < s[2].1 - n0
+    };
+    for (p, k) in path.iter().zip(kinds) {
+        let (x, y) = (p["x"].as_f64().unwrap(), p["y"].as_f64().unwrap());
+        if k != "transit" {
+            assert!(!inside(x, y, &nofly), "({x}, {y}) in the no-fly area");
+        }
+    }
+}
+
+#[test]
+fn a_turn_radius_gives_dubins_turns_that_cover_the_field() {
+    let d = tmpdir("radius");
+    let r = cover(&[
+        "--scenario",
+        &example("slope"),
+        "--turn-radius",
+        "8",
+        "--order",
+        "snake",
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert_eq!(r["feasible"], true);
+    assert!(fig(&r, "covered_share") >= 0.995);
+    // The turns are arcs: consecutive turn points change heading by at
+    // most the sampling step over the radius (plus straight joins).
+    let path = r["path"].as_array().unwrap();
+    let kinds = r["coverage"]["kinds"].as_array().unwrap();
+    let turn_points = kinds.iter().filter(|k| *k == "turn").count();
+    assert!(turn_points > 10 * 20, "{turn_points} turn points");
+    let xy = |i: usize| {
+        (
+            path[i]["x"].as_f64().unwrap(),
+            path[i]["y"].as_f64().unwrap(),
+        )
+    };
+    for i in 1..path.len() - 1 {
+        if kinds[i - 1] == "turn" && kinds[i] == "turn" {
+            let (a, b, c) = (xy(i - 1), xy(i), xy(i + 1));
+            let h0 = (b.1 - a.1).atan2(b.0 - a.0);
+            let h1 = (c.1 - b.1).atan2(c.0 - b.0);
+            let dh = (h1 - h0 + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                - std::f64::consts::PI;
+            let step = (c.0 - b.0).hypot(c.1 - b.1);
+            if step > 0.2 {
+                assert!(
+                    dh.abs() <= step / 8.0 * 1.5 + 0.05,
+                    "turn {i}: {dh} over {step} m"
+                );
+            }
+        }
+    }
+}
