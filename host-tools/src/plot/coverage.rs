@@ -5,7 +5,7 @@
 use anyhow::Result;
 
 use super::svg::Svg;
-use super::{Frame, raster, ticks, topview};
+use super::{Frame, boxed_axes, raster, topview};
 use crate::cover::Covered;
 use crate::cover::figures::footprint;
 use crate::cover::route::Kind;
@@ -270,17 +270,7 @@ pub fn profile(sc: &OwnedScenario, r: &PlanRecord) -> Result<String> {
         }
         svg.circle((px(d), py(r.path[k].z_abs)), 3.0, "white", "black", "");
     }
-    svg.raw(&format!(
-        r#"<rect x="{pl}" y="{pt}" width="{pw}" height="{ph}" fill="none" stroke="black"/>"#
-    ));
-    for v in ticks(0.0, total, 8) {
-        svg.line((px(v), pt + ph), (px(v), pt + ph + 5.0), "black", 1.0);
-        svg.text((px(v), pt + ph + 18.0), 11.0, "middle", &format!("{v}"));
-    }
-    for v in ticks(y0, y1, 6) {
-        svg.line((pl - 5.0, py(v)), (pl, py(v)), "black", 1.0);
-        svg.text((pl - 8.0, py(v) + 4.0), 11.0, "end", &format!("{v}"));
-    }
+    boxed_axes(&mut svg, (pl, pt, pw, ph), ((0.0, total), (y0, y1)), px, py);
     svg.text(
         (pl + pw / 2.0, pt + ph + 38.0),
         12.0,

@@ -104,3 +104,26 @@ pub fn ticks(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     }
     out
 }
+
+/// A plot's frame with ticks and labels: `rect` is `(left, top, width,
+/// height)`, `px`/`py` map data to the page, `xs`/`ys` the data ranges.
+pub fn boxed_axes(
+    svg: &mut svg::Svg,
+    rect: (f64, f64, f64, f64),
+    (xs, ys): ((f64, f64), (f64, f64)),
+    px: impl Fn(f64) -> f64,
+    py: impl Fn(f64) -> f64,
+) {
+    let (l, t, w, h) = rect;
+    svg.raw(&format!(
+        r#"<rect x="{l}" y="{t}" width="{w}" height="{h}" fill="none" stroke="black"/>"#
+    ));
+    for v in ticks(xs.0, xs.1, 8) {
+        svg.line((px(v), t + h), (px(v), t + h + 5.0), "black", 1.0);
+        svg.text((px(v), t + h + 18.0), 11.0, "middle", &format!("{v}"));
+    }
+    for v in ticks(ys.0, ys.1, 6) {
+        svg.line((l - 5.0, py(v)), (l, py(v)), "black", 1.0);
+        svg.text((l - 8.0, py(v) + 4.0), 11.0, "end", &format!("{v}"));
+    }
+}

@@ -4,7 +4,6 @@
 use anyhow::Result;
 
 use super::svg::Svg;
-use super::ticks;
 use crate::record::PlanRecord;
 use crate::scenarios::OwnedScenario;
 
@@ -91,17 +90,7 @@ pub fn draw(sc: &OwnedScenario, r: &PlanRecord) -> Result<String> {
         }
         svg.circle((px(d), py(w.z_abs)), 3.0, "white", "black", "");
     }
-    svg.raw(&format!(
-        r#"<rect x="{L}" y="{T}" width="{W}" height="{H}" fill="none" stroke="black"/>"#
-    ));
-    for v in ticks(0.0, dist, 8) {
-        svg.line((px(v), T + H), (px(v), T + H + 5.0), "black", 1.0);
-        svg.text((px(v), T + H + 18.0), 11.0, "middle", &format!("{v}"));
-    }
-    for v in ticks(y0, y1, 6) {
-        svg.line((L - 5.0, py(v)), (L, py(v)), "black", 1.0);
-        svg.text((L - 8.0, py(v) + 4.0), 11.0, "end", &format!("{v}"));
-    }
+    super::boxed_axes(&mut svg, (L, T, W, H), ((0.0, dist), (y0, y1)), px, py);
     svg.text(
         (L + W / 2.0, T + H + 38.0),
         12.0,
