@@ -464,3 +464,48 @@ fn a_turn_radius_gives_dubins_turns_that_cover_the_field() {
         }
     }
 }
+
+#[test]
+fn two_separate_fields_are_done_one_after_the_other() {
+    let d = tmpdir("two");
+    let a = sq(567060.0, 8840010.0, 567160.0, 8840090.0);
+    let b = sq(567200.0, 8840120.0, 567280.0, 8840200.0);
+    let ring = |s: &[(f64, f64); 4]| {
+        let mut v: Vec<String> = s.iter().map(|(e, n)| format!("[{e}, {n}]")).collect();
+        v.push(v[0].clone());
+        format!("[[{}]]", v.join(", "))
+    };
+    let f = write(
+        &d,
+        "two.geojson",
+        &format!(
+            r#"{{"type": "Feature", "properties": {{}}, "geometry": {{"type": "MultiPolygon", "coordinates": [{}, {}]}}}}"#,
+            ring(&a),
+            ring(&b)
+        ),
+    );
+    let r = cover(&[
+        "--scenario",
+        &example("slope"),
+        "--field",
+        &f,
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert_eq!(r["feasible"], true);
+    assert!(fig(&r, "covered_share") >= 0.995);
+    assert!((fig(&r, "sprayable_m2") - (100.0 * 80.0 + 80.0 * 80.0)).abs() < 1.0);
+    // Out, one hop between the fields, home: three runs of transit legs.
+    let kinds: Vec<&str> = r["coverage"]["kinds"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|k| k.as_str().unwrap())
+        .collect();
+    let runs = kinds
+        .windows(2)
+        .filter(|w| w[0] != "transit" && w[1] == "transit")
+        .count()
+        + usize::from(kinds[0] == "transit");
+    assert_eq!(runs, 3, "{kinds:?}");
+}

@@ -340,9 +340,15 @@ fn headland(
     (rings, offset(sprayable, spec.headland))
 }
 
+/// One connected piece of the sprayable area: its headland rings and the
+/// inner region the swaths cover.
+struct Part {
+    rings: Vec<Vec<[f64; 2]>>,
+    inner: MultiPolygon<f64>,
+}
+
 fn layout(
-    rings: &[Vec<[f64; 2]>],
-    inner: &MultiPolygon<f64>,
+    parts: &[Part],
     spec: &CoverSpec,
     angle_deg: f64,
     (links, forbidden): (&Links, &MultiPolygon<f64>),
@@ -354,13 +360,6 @@ fn layout(
         width: spec.swath,
         overlap: spec.overlap,
     };
-    let mut cells = Vec::new();
-    for (k, c) in decompose::cells(inner, angle).iter().enumerate() {
-        let mut out: heapless::Vec<Swath<f64>, 2048> = heapless::Vec::new();
-        swaths::<f64, 4096, 2048>(c, &sw, &mut out)
-            .map_err(|e| anyhow::anyhow!("cell {} at {angle_deg:.1} degrees: {e}", k + 1))?;
-        cells.push(out.to_vec());
-    }
     let ctx = route::Context {
         order: spec.order,
         turns: spec.turn(),
@@ -368,10 +367,64 @@ fn layout(
         forbidden,
         width: spec.swath,
     };
-    let pieces = route::route(rings, &cells, &ctx, start);
+    let mut all_cells = Vec::new();
+    let mut pieces: Vec<Piece> = Vec::new();
+    let mut here = start;
+    // Parts one after the other, each finished before the next (nearest first).
+    let mut left: Vec<&Part> = parts.iter().collect();
+    while !left.is_empty() {
+        let near = |p: &Part| {
+            p.rings
+                .iter()
+                .flatten()
+                .chain(
+                    p.inner
+                        .iter()
+                        .flat_map(|q| q.exterior().coords())
+                        .map(|c| [c.x, c.y])
+                        .collect::<Vec<_>>()
+                        .iter(),
+                )
+                .map(|q| (q[0] - here[0]).hypot(q[1] - here[1]))
+                .fold(f64::INFINITY, f64::min)
+        };
+        let k = (0..left.len())
+            .min_by(|&a, &b| near(left[a]).total_cmp(&near(left[b])))
+            .unwrap_or(0);
+        let part = left.remove(k);
+        let mut cells = Vec::new();
+        for (n, c) in decompose::cells(&part.inner, angle).iter().enumerate() {
+            let mut out: heapless::Vec<Swath<f64>, 2048> = heapless::Vec::new();
+            swaths::<f64, 4096, 2048>(c, &sw, &mut out).map_err(|e| {
+                anyhow::anyhow!(
+                    "cell {} at {angle_deg:.1} degrees: {e}",
+                    all_cells.len() + n + 1
+                )
+            })?;
+            cells.push(out.to_vec());
+        }
+        let ps = route::route(&part.rings, &cells, &ctx, here);
+        if let (false, Some(first)) = (pieces.is_empty(), ps.first().and_then(|p| p.pts.first())) {
+            match links.route(here, *first) {
+                Some(pts) => pieces.push(Piece {
+                    kind: Kind::Link,
+                    pts,
+                }),
+                None => pieces.push(Piece {
+                    kind: Kind::Transit,
+                    pts: vec![here, *first],
+                }),
+            }
+        }
+        if let Some(end) = ps.last().and_then(|p| p.pts.last()) {
+            here = *end;
+        }
+        pieces.extend(ps);
+        all_cells.extend(cells);
+    }
     Ok(Layout {
         angle: angle_deg,
-        cells,
+        cells: all_cells,
         pieces,
     })
 }
@@ -614,8 +667,17 @@ pub fn cover(
     if area <= 0.0 {
         bail!("nothing to spray: the field lies wholly in no-spray or no-fly areas or zones");
     }
-    let (rings, inner) = headland(&reg.sprayable, spec);
-    if rings.is_empty() && inner.unsigned_area() <= 0.0 {
+    let parts: Vec<Part> = reg
+        .sprayable
+        .iter()
+        .map(|p| {
+            let (rings, inner) = headland(&MultiPolygon::new(vec![p.clone()]), spec);
+            Part { rings, inner }
+        })
+        .collect();
+    let rings: Vec<&Vec<[f64; 2]>> = parts.iter().flat_map(|p| &p.rings).collect();
+    let inner_area: f64 = parts.iter().map(|p| p.inner.unsigned_area()).sum();
+    if rings.is_empty() && inner_area <= 0.0 {
         bail!(
             "the swath ({} m) is wider than the field: nothing is left to spray after the headland",
             spec.swath
@@ -633,7 +695,7 @@ pub fn cover(
         "field {:.0} m^2 sprayable, {} headland rings, inner {:.0} m^2",
         area,
         rings.len(),
-        inner.unsigned_area()
+        inner_area
     ));
     let angles: Vec<f64> = match spec.angle {
         Some(a) => vec![a.rem_euclid(180.0)],
@@ -646,7 +708,7 @@ pub fn cover(
     let mut search = Vec::new();
     let mut cands: Vec<(Layout, (usize, f64, f64))> = Vec::new();
     for &a in &angles {
-        let l = layout(&rings, &inner, spec, a, (&links, &reg.forbidden), launch)?;
+        let l = layout(&parts, spec, a, (&links, &reg.forbidden), launch)?;
         let s = score(
             &l,
             &t,
@@ -676,9 +738,10 @@ pub fn cover(
         1
     };
     let mut best: Option<Covered> = None;
-    for (lay, _) in cands.into_iter().take(finalists) {
+    for (i, (lay, _)) in cands.into_iter().take(finalists).enumerate() {
         progress(&format!(
-            "swath angle {:.1} degrees ({} angles tried): transits",
+            "candidate {}/{finalists}: swath angle {:.1} degrees (best of {} tried by the estimate)",
+            i + 1,
             lay.angle,
             angles.len()
         ));
