@@ -6,6 +6,7 @@ use scarab_core::optim::dbo::{Dbo, DboParams, OffsetCentre};
 use scarab_core::optim::de::{De, DeParams};
 use scarab_core::optim::gwo::Gwo;
 use scarab_core::optim::pso::{Pso, PsoParams};
+use scarab_core::optim::refine::{RefineParams, Refined};
 use scarab_core::optim::strategies::Strategies;
 use scarab_core::optim::woa::Woa;
 use scarab_core::optim::{Budget, Observer, Outcome, run};
@@ -17,7 +18,17 @@ pub const MAX_POP: usize = 512;
 pub const MAX_DIM: usize = 48;
 
 /// The names `--algo` accepts.
-pub const NAMES: [&str; 8] = ["dbo", "sdbo", "emsdbo", "pso", "spso", "gwo", "woa", "de"];
+pub const NAMES: [&str; 9] = [
+    "dbo",
+    "sdbo",
+    "emsdbo",
+    "emsdbo-refined",
+    "pso",
+    "spso",
+    "gwo",
+    "woa",
+    "de",
+];
 
 /// An algorithm and its settings, parsed from the command line.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -37,11 +48,15 @@ pub struct DboOverrides {
     offset_centre: Option<OffsetCentre>,
     model_mutation: Option<f64>,
     qobl_max_fraction: Option<f64>,
+    refine_share: Option<f64>,
+    refine_sigma0: Option<f64>,
+    refine_kick: Option<f64>,
 }
 
 /// The keys `--param` accepts.
 pub const PARAM_KEYS: &str = "ordered-breeding-bounds=true|false, shares=ROLL/BREED/SMALL, \
-     offset-centre=paper|best, model-mutation=SHARE, qobl-max-fraction=SHARE";
+     offset-centre=paper|best, model-mutation=SHARE, qobl-max-fraction=SHARE, \
+     refine-share=SHARE, refine-sigma0=SHARE (emsdbo-refined)";
 
 impl DboOverrides {
     /// Parses `key=value` items.
@@ -84,6 +99,9 @@ impl DboOverrides {
                 }
                 "model-mutation" => o.model_mutation = Some(share(value)?),
                 "qobl-max-fraction" => o.qobl_max_fraction = Some(share(value)?),
+                "refine-share" => o.refine_share = Some(share(value)?),
+                "refine-sigma0" => o.refine_sigma0 = Some(share(value)?),
+                "refine-kick" => o.refine_kick = Some(share(value)?),
                 _ => bail!("unknown --param key '{key}' (keys: {PARAM_KEYS})"),
             }
         }
@@ -118,6 +136,8 @@ impl DboOverrides {
 enum Kind {
     /// A DBO-family swarm: the named variant's settings, these switches.
     Beetles(Family, Strategies),
+    /// EMSDBO, then the (1+1)-CMA-ES refinement of its best.
+    Refined,
     Pso,
     Spso,
     Gwo,
@@ -147,6 +167,9 @@ impl AlgoSpec {
     /// Parses a name as `--algos` spells it: a plain name, or `emsdbo-S` for
     /// EMSDBO without strategy `S` (the ablation).
     pub fn parse_label(label: &str) -> Result<Self> {
+        if label == "emsdbo-refined" {
+            return Self::parse(label, &[]);
+        }
         match label.strip_prefix("emsdbo-") {
             Some(w) => Self::parse("emsdbo", &[w.to_string()]),
             None => Self::parse(label, &[]),
@@ -170,6 +193,16 @@ impl AlgoSpec {
             "dbo" => (Family::Dbo, Strategies::NONE),
             "sdbo" => (Family::Sdbo, Strategies::SPIRAL_ONLY),
             "emsdbo" => (Family::Emsdbo, Strategies::ALL),
+            "emsdbo-refined" => {
+                if !without.is_empty() {
+                    bail!("--without applies to emsdbo only");
+                }
+                return Ok(AlgoSpec {
+                    label: "emsdbo-refined",
+                    kind: Kind::Refined,
+                    overrides: DboOverrides::default(),
+                });
+            }
             "pso" => return peer("pso", Kind::Pso),
             "spso" => return peer("spso", Kind::Spso),
             "gwo" => return peer("gwo", Kind::Gwo),
@@ -209,7 +242,7 @@ impl AlgoSpec {
     /// The same algorithm with DBO-family settings overridden; an error for
     /// the peers, which have none of them.
     pub fn with_overrides(mut self, o: DboOverrides) -> Result<Self> {
-        if !o.is_empty() && !matches!(self.kind, Kind::Beetles(..)) {
+        if !o.is_empty() && !matches!(self.kind, Kind::Beetles(..) | Kind::Refined) {
             bail!(
                 "--param applies to dbo, sdbo and emsdbo, not {}",
                 self.label
@@ -221,7 +254,7 @@ impl AlgoSpec {
 
     /// Whether it is one of the DBO family (takes `--param`).
     pub fn is_beetle(&self) -> bool {
-        matches!(self.kind, Kind::Beetles(..))
+        matches!(self.kind, Kind::Beetles(..) | Kind::Refined)
     }
 
     /// Runs it on `p`.
@@ -242,6 +275,23 @@ impl AlgoSpec {
                 };
                 self.overrides.apply(&mut params);
                 let mut o: Box<Dbo<F, MAX_POP, MAX_DIM>> = Box::new(Dbo::new(params));
+                run(&mut *o, p, budget, seed, observer)
+            }
+            Kind::Refined => {
+                let mut params = DboParams::emsdbo(pop);
+                self.overrides.apply(&mut params);
+                let mut rp = RefineParams::default();
+                if let Some(v) = self.overrides.refine_share {
+                    rp.share = v;
+                }
+                if let Some(v) = self.overrides.refine_sigma0 {
+                    rp.sigma0 = v;
+                }
+                if let Some(v) = self.overrides.refine_kick {
+                    rp.kick = v;
+                }
+                let mut o: Box<Refined<F, Dbo<F, MAX_POP, MAX_DIM>, MAX_DIM>> =
+                    Box::new(Refined::new(Dbo::new(params), rp));
                 run(&mut *o, p, budget, seed, observer)
             }
             Kind::Pso | Kind::Spso => {

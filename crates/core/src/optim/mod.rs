@@ -18,6 +18,7 @@ pub mod dbo;
 pub mod de;
 pub mod gwo;
 pub mod pso;
+pub mod refine;
 pub mod strategies;
 pub mod swarm;
 pub mod woa;

@@ -1,0 +1,323 @@
+//! A refinement stage after any optimizer: the inner algorithm runs its whole
+//! schedule on part of the budget, then a (1+1)-CMA-ES (Igel, Suttorp &
+//! Hansen 2006, the Cholesky form) refines the best point found with the
+//! rest.
+//!
+//! Population methods end in the right basin but stop short of its bottom:
+//! on `spso` EMSDBO's runs at 33,500 evaluations end 20-40 above the best
+//! known cost, most of it in J3, a sum of cumulative heights whose valleys are
+//! narrow and correlated. A (1+1)-ES learns that correlation from its own
+//! successes (a rank-one update of the Cholesky factor per success, O(n^2))
+//! and shrinks its step by the 1/5th rule, which a swarm does not do. The
+//! inner algorithm keeps its own schedule (`R = 1 - t/T`, the spiral, the
+//! quasi-opposition count) over its share, so it ends converged rather than
+//! cut off. Steps are taken in box-normalized coordinates and projected into
+//! the box; acceptance follows Deb's rules (`y` replaces `x` unless worse).
+//! When the step size collapses the search restarts from the best with the
+//! initial step.
+
+use crate::fitness::Fitness;
+use crate::float::Real;
+use crate::optim::{Evaluator, OptimError, Optimizer};
+use crate::problem::Problem;
+use crate::rng::Rng;
+
+/// Settings of the refinement stage.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RefineParams {
+    /// Share of the budget the refinement gets (the inner optimizer the rest).
+    pub share: f64,
+    /// Initial step, as a share of each coordinate's range.
+    pub sigma0: f64,
+    /// Restart kick, as a share of each coordinate's range (0: restart at the best).
+    pub kick: f64,
+}
+
+impl Default for RefineParams {
+    /// The settings measured best on `spso` tuning seeds 101-130 (see
+    /// docs/RESULTS.md for the report seeds and the generated scenarios).
+    fn default() -> Self {
+        RefineParams {
+            share: 0.3,
+            sigma0: 0.01,
+            kick: 0.0,
+        }
+    }
+}
+
+/// An inner optimizer `O` followed by a (1+1)-CMA-ES on its best point.
+#[derive(Clone, Debug)]
+pub struct Refined<F, O, const D: usize> {
+    /// The population stage.
+    pub inner: O,
+    /// The refinement's settings.
+    pub params: RefineParams,
+    t_inner: u32,
+    dim: usize,
+    lb: [F; D],
+    width: [F; D],
+    started: bool,
+    x: [F; D],
+    fx: Fitness<F>,
+    sigma: F,
+    /// Cholesky factor of the covariance and its inverse (normalized space).
+    a: [[F; D]; D],
+    a_inv: [[F; D]; D],
+    pc: [F; D],
+    p_succ: F,
+}
+
+impl<F: Real, O, const D: usize> Refined<F, O, D> {
+    /// `inner` followed by the refinement.
+    pub fn new(inner: O, params: RefineParams) -> Self {
+        Refined {
+            inner,
+            params,
+            t_inner: 0,
+            dim: 0,
+            lb: [F::ZERO; D],
+            width: [F::ZERO; D],
+            started: false,
+            x: [F::ZERO; D],
+            fx: Fitness::WORST,
+            sigma: F::ZERO,
+            a: [[F::ZERO; D]; D],
+            a_inv: [[F::ZERO; D]; D],
+            pc: [F::ZERO; D],
+            p_succ: F::ZERO,
+        }
+    }
+
+    fn inner_budget(&self, evaluations: u64) -> u64 {
+        ((evaluations as f64) * (1.0 - self.params.share.clamp(0.0, 1.0))) as u64
+    }
+
+    fn reset_shape(&mut self) {
+        let n = self.dim;
+        for i in 0..n {
+            for j in 0..n {
+                let v = if i == j { F::ONE } else { F::ZERO };
+                self.a[i][j] = v;
+                self.a_inv[i][j] = v;
+            }
+            self.pc[i] = F::ZERO;
+        }
+        self.sigma = F::from_f64(self.params.sigma0);
+        self.p_succ = F::from_f64(2.0 / 11.0);
+    }
+
+    /// One (1+1)-CMA-ES trial; `false` when the budget is spent.
+    fn trial<P: Problem<F>>(&mut self, p: &mut P, ev: &mut Evaluator<F, D>, rng: &mut Rng) -> bool {
+        let n = self.dim;
+        let nf = F::from_usize(n);
+        let p_target = F::from_f64(2.0 / 11.0);
+        let c_p = F::from_f64(1.0 / 12.0);
+        let damping = F::ONE + nf / F::from_f64(2.0);
+        let c_c = F::from_f64(2.0) / (nf + F::from_f64(2.0));
+        let c_cov = F::from_f64(2.0) / (nf * nf + F::from_f64(6.0));
+        let p_thresh = F::from_f64(0.44);
+        let mut z = [F::ZERO; D];
+        for v in z.iter_mut().take(n) {
+            *v = rng.normal();
+        }
+        // s = A z (the normalized step's direction).
+        let mut s = [F::ZERO; D];
+        for i in 0..n {
+            let mut acc = F::ZERO;
+            for j in 0..n {
+                acc += self.a[i][j] * z[j];
+            }
+            s[i] = acc;
+        }
+        let mut y = self.x;
+        for j in 0..n {
+            let v = self.x[j] + self.sigma * self.width[j] * s[j];
+            y[j] = v.clamp_to(self.lb[j], self.lb[j] + self.width[j]);
+        }
+        let Some(fy) = ev.eval(p, &y[..n]) else {
+            return false;
+        };
+        let success = !self.fx.better_than(&fy);
+        let lambda = if success { F::ONE } else { F::ZERO };
+        self.p_succ = (F::ONE - c_p) * self.p_succ + c_p * lambda;
+        self.sigma *= ((self.p_succ - p_target) / (damping * (F::ONE - p_target))).exp();
+        if success {
+            self.x = y;
+            self.fx = fy;
+            let alpha = if self.p_succ < p_thresh {
+                let k = (c_c * (F::from_f64(2.0) - c_c)).sqrt();
+                for j in 0..n {
+                    self.pc[j] = (F::ONE - c_c) * self.pc[j] + k * s[j];
+                }
+                F::ONE - c_cov
+            } else {
+                for j in 0..n {
+                    self.pc[j] = (F::ONE - c_c) * self.pc[j];
+                }
+                F::ONE - c_cov + c_cov * c_c * (F::from_f64(2.0) - c_c)
+            };
+            // Rank-one update of A and its inverse: C' = alpha C + c_cov pc pc^T.
+            let mut w = [F::ZERO; D];
+            let mut w2 = F::ZERO;
+            for i in 0..n {
+                let mut acc = F::ZERO;
+                for j in 0..n {
+                    acc += self.a_inv[i][j] * self.pc[j];
+                }
+                w[i] = acc;
+                w2 += acc * acc;
+            }
+            let ra = alpha.sqrt();
+            if w2 > F::EPSILON {
+                let root = (F::ONE + c_cov / alpha * w2).sqrt();
+                let b = ra / w2 * (root - F::ONE);
+                let binv = F::ONE / (ra * w2) * (F::ONE - F::ONE / root);
+                // wT A^-1, before A^-1 changes.
+                let mut wa = [F::ZERO; D];
+                for j in 0..n {
+                    let mut acc = F::ZERO;
+                    for i in 0..n {
+                        acc += w[i] * self.a_inv[i][j];
+                    }
+                    wa[j] = acc;
+                }
+                for i in 0..n {
+                    for j in 0..n {
+                        self.a[i][j] = ra * self.a[i][j] + b * self.pc[i] * w[j];
+                        self.a_inv[i][j] = self.a_inv[i][j] / ra - binv * w[i] * wa[j];
+                    }
+                }
+            }
+        }
+        // A collapsed or runaway step starts again near the best: a kick of
+        // `kick` (normalized) in every coordinate, accepted unseen.
+        let live = self.sigma > F::from_f64(1e-5) && self.sigma < F::ONE;
+        if !live {
+            self.x[..n].copy_from_slice(ev.best_x());
+            let kick = F::from_f64(self.params.kick);
+            for j in 0..n {
+                let v = self.x[j] + kick * self.width[j] * rng.normal::<F>();
+                self.x[j] = v.clamp_to(self.lb[j], self.lb[j] + self.width[j]);
+            }
+            self.fx = if self.params.kick > 0.0 {
+                Fitness::WORST
+            } else {
+                ev.best()
+            };
+            self.reset_shape();
+        }
+        true
+    }
+}
+
+impl<F: Real, O: Optimizer<F, D>, const D: usize> Optimizer<F, D> for Refined<F, O, D> {
+    fn name(&self) -> &'static str {
+        "refined"
+    }
+
+    fn check<P: Problem<F>>(&self, p: &P) -> Result<(), OptimError> {
+        let share_ok = (0.0..1.0).contains(&self.params.share);
+        let sigma_ok = self.params.sigma0 > 0.0 && self.params.sigma0 < 1.0;
+        let kick_ok = (0.0..1.0).contains(&self.params.kick);
+        if !(share_ok && sigma_ok && kick_ok) {
+            return Err(OptimError::BadParameter);
+        }
+        self.inner.check(p)
+    }
+
+    fn iterations_for(&self, evaluations: u64, dim: usize) -> u32 {
+        let inner = self.inner_budget(evaluations);
+        let t = self.inner.iterations_for(inner, dim);
+        // Refinement iterations of `dim` trials each, more than the budget
+        // can pay for (the inner stage may leave some of its share), so the
+        // run ends on the budget.
+        let rest = evaluations / dim.max(1) as u64 + 1;
+        t.saturating_add(rest.min(u32::MAX as u64) as u32)
+    }
+
+    fn init<P: Problem<F>>(
+        &mut self,
+        p: &mut P,
+        ev: &mut Evaluator<F, D>,
+        rng: &mut Rng,
+        _t_max: u32,
+    ) -> bool {
+        self.dim = p.dim().min(D);
+        for j in 0..self.dim {
+            self.lb[j] = p.lower(j);
+            self.width[j] = p.upper(j) - p.lower(j);
+        }
+        self.started = false;
+        let inner = self.inner_budget(ev.remaining());
+        self.t_inner = self.inner.iterations_for(inner, self.dim);
+        self.inner.init(p, ev, rng, self.t_inner)
+    }
+
+    fn step<P: Problem<F>>(
+        &mut self,
+        p: &mut P,
+        ev: &mut Evaluator<F, D>,
+        rng: &mut Rng,
+        t: u32,
+    ) -> bool {
+        if t <= self.t_inner {
+            return self.inner.step(p, ev, rng, t);
+        }
+        if !self.started {
+            self.started = true;
+            self.x[..self.dim].copy_from_slice(ev.best_x());
+            self.fx = ev.best();
+            self.reset_shape();
+        }
+        for _ in 0..self.dim.max(1) {
+            if !self.trial(p, ev, rng) {
+                return false;
+            }
+        }
+        true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::optim::dbo::{Dbo, DboParams};
+    use crate::optim::{Budget, run};
+    use crate::testfns::Benchmark;
+
+    #[test]
+    fn refinement_reaches_the_bottom_of_an_ill_conditioned_valley() {
+        // F5 (Rosenbrock, D = 10): a curved narrow valley.
+        let mut p = Benchmark::with_dim(5, 10, 0).unwrap();
+        let budget = Budget {
+            evaluations: 20_000,
+            iterations: None,
+        };
+        let plain = run(
+            Dbo::<f64, 30, 16>::new(DboParams::emsdbo(30)),
+            &mut p,
+            budget,
+            3,
+            &mut |_: &_| crate::optim::Control::Continue,
+        )
+        .unwrap();
+        let refined = run(
+            Refined::<f64, _, 16>::new(
+                Dbo::<f64, 30, 16>::new(DboParams::emsdbo(30)),
+                RefineParams::default(),
+            ),
+            &mut p,
+            budget,
+            3,
+            &mut |_: &_| crate::optim::Control::Continue,
+        )
+        .unwrap();
+        assert_eq!(refined.evaluations, 20_000);
+        assert!(
+            refined.best.cost < plain.best.cost,
+            "{} vs {}",
+            refined.best.cost,
+            plain.best.cost
+        );
+    }
+}
