@@ -2,11 +2,12 @@
 
 use anyhow::{Result, bail};
 use scarab_core::float::Real;
-use scarab_core::optim::dbo::{Dbo, DboParams, OffsetCentre};
+use scarab_core::optim::dbo::{Dbo, DboParams};
 use scarab_core::optim::de::{De, DeParams};
 use scarab_core::optim::gwo::Gwo;
 use scarab_core::optim::pso::{Pso, PsoParams};
 use scarab_core::optim::refine::{RefineParams, Refined};
+use scarab_core::optim::strategies::OffsetCentre;
 use scarab_core::optim::strategies::Strategies;
 use scarab_core::optim::woa::Woa;
 use scarab_core::optim::{Budget, Observer, Outcome, run};
@@ -127,7 +128,7 @@ impl DboOverrides {
             p.model_mutation = v;
         }
         if let Some(v) = self.qobl_max_fraction {
-            p.qobl_max_fraction = v;
+            p.qobl.max_fraction = v;
         }
     }
 }

@@ -3,10 +3,11 @@
 //! strategy switch changes the run.
 
 use scarab_core::fitness::Fitness;
-use scarab_core::optim::dbo::{Dbo, DboParams, OffsetCentre};
+use scarab_core::optim::dbo::{Dbo, DboParams};
 use scarab_core::optim::de::{De, DeParams};
 use scarab_core::optim::gwo::Gwo;
 use scarab_core::optim::pso::{Pso, PsoParams};
+use scarab_core::optim::strategies::OffsetCentre;
 use scarab_core::optim::strategies::Strategies;
 use scarab_core::optim::woa::Woa;
 use scarab_core::optim::{Budget, Control, Optimizer, Outcome, Progress, random_point, run};

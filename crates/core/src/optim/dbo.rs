@@ -23,15 +23,16 @@
 //!   `S = 0.5`; all other moves clamped to `[Lb, Ub]`.
 //!
 //! [`Strategies`] switches on the four additions of the EMSDBO paper
-//! (eq. 28-40, in [`crate::optim::strategies`]); DBO has none, SDBO only the
-//! spiral, EMSDBO all four. Each can be switched off alone (the ablation).
+//! (eq. 28-40): their building blocks are in [`crate::optim::strategies`],
+//! the steps that use them on the swarm in [`crate::optim::emsdbo`]; DBO has
+//! none, SDBO only the spiral, EMSDBO all four. Each can be switched off alone (the ablation).
 //! [`DboParams::emsdbo`] also changes four settings where the printed
 //! equations measured worse (group shares, the offset sample's centre, the
 //! breeding clamp, model steps in the mutation); its doc gives the figures.
 
 use crate::fitness::Fitness;
 use crate::float::Real;
-use crate::optim::strategies::{self, Strategies};
+use crate::optim::strategies::{self, OffsetCentre, QoblSchedule, Strategies};
 use crate::optim::swarm::Swarm;
 use crate::optim::{Evaluator, OptimError, Optimizer, check_pop};
 use crate::problem::Problem;
@@ -54,13 +55,8 @@ pub struct DboParams {
     pub s: f64,
     /// Which EMSDBO strategies are on.
     pub strategies: Strategies,
-    /// Share of the population that tries quasi-opposition at the first
-    /// iteration (`pop_max / pop` of eq. 38). The paper gives no value; 1.0
-    /// measured better than 0.5 on `spso` (33,500 evaluations, 20 seeds, pop
-    /// 100: median 4735 against 4779).
-    pub qobl_max_fraction: f64,
-    /// Beetles that still try it at the last iteration (`pop_min`).
-    pub qobl_min: usize,
+    /// Eq. 38's quasi-opposition schedule.
+    pub qobl: QoblSchedule,
     /// Clamp breeders into the ordered `[min(Lb*, Ub*), max(Lb*, Ub*)]` as
     /// MODEL.md suggests, instead of the reference's lower-then-upper clamp.
     /// Off for DBO and SDBO: measured on F1 (D = 30, 15,030 evaluations, 20
@@ -80,16 +76,6 @@ pub struct DboParams {
     pub model_mutation: f64,
 }
 
-/// The centre of the rollers' sample in eq. 28.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-pub enum OffsetCentre {
-    /// `(x_best + x_mean + x_i) / 3`, eq. 28 as printed.
-    Paper,
-    /// `x_best`: the Gaussian of the better half, around the best.
-    Best,
-}
-
 impl DboParams {
     /// The reference DBO's settings for `pop` beetles.
     pub fn dbo(pop: usize) -> Self {
@@ -101,8 +87,10 @@ impl DboParams {
             a_positive: 0.9,
             s: 0.5,
             strategies: Strategies::NONE,
-            qobl_max_fraction: 1.0,
-            qobl_min: 1,
+            qobl: QoblSchedule {
+                max_fraction: 1.0,
+                min: 1,
+            },
             ordered_breeding_bounds: false,
             shares: [0.2, 0.2, 7.0 / 30.0],
             offset_centre: OffsetCentre::Paper,
@@ -167,17 +155,17 @@ impl DboParams {
 pub struct Dbo<F, const P: usize, const D: usize> {
     /// The parameters this swarm runs with.
     pub params: DboParams,
-    s: Swarm<F, P, D>,
+    pub(super) s: Swarm<F, P, D>,
     /// Personal bests `x(t)` and the previous iteration's `x(t-1)`.
-    px: [[F; D]; P],
-    pfit: [Fitness<F>; P],
-    xx: [[F; D]; P],
+    pub(super) px: [[F; D]; P],
+    pub(super) pfit: [Fitness<F>; P],
+    pub(super) xx: [[F; D]; P],
     /// Global best.
-    best: [F; D],
-    best_fit: Fitness<F>,
+    pub(super) best: [F; D],
+    pub(super) best_fit: Fitness<F>,
     /// The Gaussian of eq. 29-31, refitted each iteration (kept here, not on
     /// the stack, for the firmware's sake).
-    model: strategies::OffsetModel<F, D>,
+    pub(super) model: strategies::OffsetModel<F, D>,
 }
 
 impl<F: Real, const P: usize, const D: usize> Dbo<F, P, D> {
@@ -201,7 +189,7 @@ impl<F: Real, const P: usize, const D: usize> Dbo<F, P, D> {
     }
 
     /// Greedy keep of one candidate for beetle `i` (personal and global best).
-    fn keep(&mut self, i: usize, x: &[F; D], f: Fitness<F>) {
+    pub(super) fn keep(&mut self, i: usize, x: &[F; D], f: Fitness<F>) {
         if f.better_than(&self.pfit[i]) {
             self.pfit[i] = f;
             self.px[i] = *x;
@@ -232,13 +220,13 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
             return 0;
         }
         // The cost of a run of m iterations, summed in closed form (see
-        // `strategies::qobl_total`): the same count as adding iteration_cost
+        // `QoblSchedule::total`): the same count as adding iteration_cost
         // over t = 1..=m, in time logarithmic in the budget.
         let s = &self.params.strategies;
         let per = pop + if s.mutation { dim as u64 } else { 0 };
         let total = |m: u32| {
             let q = if s.qobl {
-                strategies::qobl_total(&self.params, m)
+                self.params.qobl.total(self.params.pop, m)
             } else {
                 0
             };
@@ -305,19 +293,8 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
 
         // Ball rolling (eq. 18-20), or offset estimation (eq. 28) in EMSDBO.
         if st.offset_estimation {
-            for i in 0..n_roll {
-                let mut x = [F::ZERO; D];
-                let centre = match pr.offset_centre {
-                    OffsetCentre::Paper => strategies::Centre::Paper(&self.px[i]),
-                    OffsetCentre::Best => strategies::Centre::Best,
-                };
-                self.model
-                    .sample(&self.best, centre, F::ONE, rng, &mut x, dim);
-                self.s.clamp(&mut x);
-                self.s.x[i] = x;
-                if !self.s.eval(p, ev, i) {
-                    return false;
-                }
+            if !self.offset_rolls(p, ev, rng, n_roll) {
+                return false;
             }
         } else {
             let straight = rng.uniform_f64() < pr.roll_probability;
@@ -466,62 +443,13 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
         }
 
         // Quasi-opposition learning (eq. 37-38).
-        if st.qobl {
-            let count = strategies::qobl_count(&pr, t, self.s.t_max);
-            // The `count` worst personal bests try their quasi-opposites.
-            let mut order = [0usize; P];
-            for (i, o) in order.iter_mut().enumerate().take(pop) {
-                *o = i;
-            }
-            let pf = &self.pfit;
-            order[..pop].sort_unstable_by(|&a, &b| pf[b].compare(&pf[a]));
-            for &i in order.iter().take(count) {
-                let mut x = [F::ZERO; D];
-                strategies::quasi_opposite(&self.px[i], &lb, &ub, dim, rng, &mut x);
-                let Some(f) = ev.eval(p, &x[..dim]) else {
-                    return false;
-                };
-                self.keep(i, &x, f);
-            }
+        if st.qobl && !self.quasi_opposition(p, ev, rng, t) {
+            return false;
         }
 
         // Dimension-by-dimension mutation of the best (eq. 39-40).
-        if st.mutation {
-            let damp = (F::PI * F::from_f64(t as f64)
-                / (F::from_f64(2.0) * F::from_f64(self.s.t_max as f64)))
-            .cos();
-            for j in 0..dim {
-                let mut x = self.best;
-                if model_steps && rng.uniform_f64() < pr.model_mutation {
-                    let m = &self.model;
-                    m.sample(&self.best, strategies::Centre::Best, damp, rng, &mut x, dim);
-                    self.s.clamp(&mut x);
-                } else {
-                    let other = self.px[rng.below(pop)][j];
-                    x[j] = if rng.uniform_f64() < 0.5 {
-                        x[j] + rng.normal::<F>() * damp * (x[j] - other)
-                    } else {
-                        x[j] + rng.cauchy::<F>() * x[j]
-                    };
-                    x[j] = x[j].clamp_to(lb[j], ub[j]);
-                }
-                let Some(f) = ev.eval(p, &x[..dim]) else {
-                    return false;
-                };
-                if f.better_than(&self.best_fit) {
-                    self.best = x;
-                    self.best_fit = f;
-                    // The best beetle moves too, so the swarm follows the improvement.
-                    let mut b = 0;
-                    for i in 1..pop {
-                        if self.pfit[i].better_than(&self.pfit[b]) {
-                            b = i;
-                        }
-                    }
-                    self.px[b] = x;
-                    self.pfit[b] = f;
-                }
-            }
+        if st.mutation && !self.mutate_best(p, ev, rng, t, model_steps) {
+            return false;
         }
         true
     }

@@ -16,6 +16,7 @@
 
 pub mod dbo;
 pub mod de;
+pub mod emsdbo;
 pub mod gwo;
 pub mod pso;
 pub mod refine;

@@ -7,7 +7,7 @@
 //!   dominant half is the estimation-of-distribution reading its citation uses).
 //!   `y ~ N(0, Cov)` is drawn as `L z` with `L` the Cholesky factor (nalgebra),
 //!   with jitter added to the diagonal until the factor exists. It replaces the
-//!   rollers' update, centred where [`crate::optim::dbo::OffsetCentre`] says
+//!   rollers' update, centred where [`OffsetCentre`] says
 //!   (EMSDBO: on the best; eq. 28 prints `(x_b + x_mean + x_i) / 3`).
 //! - Variable spiral (eq. 32-36): eq. 33 is garbled. MODEL.md read it as
 //!   `I(t) = exp(cos(pi t / T))`, whose envelope `exp(I)` starts near 15: most
@@ -21,7 +21,7 @@
 //!   dimension) and stealing (`S` becomes `S beta` per beetle).
 //! - Quasi-opposition (eq. 37-38): the `pop'` worst beetles try a point drawn
 //!   uniformly between the centre of the box and their opposite, kept greedily;
-//!   `pop'` shrinks linearly from `pop_max` to `pop_min`.
+//!   `pop'` shrinks linearly from `pop_max` to `pop_min` ([`QoblSchedule`]).
 //! - Dimension-by-dimension mutation (eq. 39-40): each dimension of the best in
 //!   turn gets a Gaussian step scaled by `cos(pi t / 2T)` towards a random
 //!   beetle's value, or a Cauchy step proportional to itself, each trial
@@ -34,7 +34,6 @@
 
 use crate::fitness::Fitness;
 use crate::float::Real;
-use crate::optim::dbo::DboParams;
 use crate::rng::Rng;
 
 /// Which of EMSDBO's strategies are switched on.
@@ -96,34 +95,55 @@ pub fn spiral<F: Real>(rng: &mut Rng, shape: F) -> F {
     F::from_f64(libm::exp(shape.to_f64() * b) * libm::cos(core::f64::consts::TAU * b))
 }
 
-/// Eq. 38: beetles that try quasi-opposition at iteration `t` of `t_max`.
-pub fn qobl_count(p: &DboParams, t: u32, t_max: u32) -> usize {
-    let max = libm::round(p.qobl_max_fraction * p.pop as f64).clamp(0.0, p.pop as f64);
-    let min = (p.qobl_min as f64).min(max);
-    let v = (min - max) * t as f64 / t_max.max(1) as f64 + max;
-    libm::round(v).max(0.0) as usize
+/// Eq. 38's schedule: how many beetles try quasi-opposition, shrinking
+/// linearly over the run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct QoblSchedule {
+    /// Share of the population that tries it at the first iteration
+    /// (`pop_max / pop`). The paper gives no value; 1.0 measured better than
+    /// 0.5 on `spso` (33,500 evaluations, 20 seeds, pop 100: median 4735
+    /// against 4779).
+    pub max_fraction: f64,
+    /// Beetles that still try it at the last iteration (`pop_min`).
+    pub min: usize,
 }
 
-/// The quasi-opposition trials of a whole run, `sum_{t=1..t_max} qobl_count(t)`,
-/// in `O(log t_max)` instead of a loop over the iterations (which made a plan
-/// request with a large budget take seconds before its first answer).
-///
-/// With `A` and `B = A - min` the whole counts of eq. 38's ends, the count at
-/// `t` is `round((A T - B t) / T)`, halves up; the `f64` expression of
-/// [`qobl_count`] gives the same integer, since the exact value is either a
-/// half-integer (representable) or at least `1 / 2T` away from one. So the sum
-/// is `sum_{u<T} floor((2B u + (2A - 2B + 1) T) / 2T)`, a floor sum.
-pub fn qobl_total(p: &DboParams, t_max: u32) -> u64 {
-    let m = t_max.max(1) as u128;
-    let max = libm::round(p.qobl_max_fraction * p.pop as f64).clamp(0.0, p.pop as f64);
-    let min = (p.qobl_min as f64).min(max);
-    let (a, b) = (max as u128, (max - min) as u128);
-    let sum = floor_sum(m, 2 * m, 2 * b, (2 * (a - b) + 1) * m);
-    if t_max == 0 {
-        // qobl_count(0, 0) is evaluated with t_max taken as 1: no iterations.
-        return 0;
+impl QoblSchedule {
+    /// The whole counts of the schedule's two ends for `pop` beetles.
+    fn ends(&self, pop: usize) -> (f64, f64) {
+        let max = libm::round(self.max_fraction * pop as f64).clamp(0.0, pop as f64);
+        (max, (self.min as f64).min(max))
     }
-    sum.min(u64::MAX as u128) as u64
+
+    /// Beetles that try quasi-opposition at iteration `t` of `t_max`.
+    pub fn count(&self, pop: usize, t: u32, t_max: u32) -> usize {
+        let (max, min) = self.ends(pop);
+        let v = (min - max) * t as f64 / t_max.max(1) as f64 + max;
+        libm::round(v).max(0.0) as usize
+    }
+
+    /// The trials of a whole run, `sum_{t=1..t_max} count(t)`, in
+    /// `O(log t_max)` instead of a loop over the iterations (which made a
+    /// plan request with a large budget take seconds before its first answer).
+    ///
+    /// With `A` and `B = A - min` the whole counts of the ends, the count at
+    /// `t` is `round((A T - B t) / T)`, halves up; the `f64` expression of
+    /// [`QoblSchedule::count`] gives the same integer, since the exact value
+    /// is either a half-integer (representable) or at least `1 / 2T` away
+    /// from one. So the sum is `sum_{u<T} floor((2B u + (2A - 2B + 1) T) / 2T)`,
+    /// a floor sum.
+    pub fn total(&self, pop: usize, t_max: u32) -> u64 {
+        let m = t_max.max(1) as u128;
+        let (max, min) = self.ends(pop);
+        let (a, b) = (max as u128, (max - min) as u128);
+        let sum = floor_sum(m, 2 * m, 2 * b, (2 * (a - b) + 1) * m);
+        if t_max == 0 {
+            // count(0, 0) is evaluated with t_max taken as 1: no iterations.
+            return 0;
+        }
+        sum.min(u64::MAX as u128) as u64
+    }
 }
 
 /// `sum_{i=0}^{n-1} floor((a i + b) / d)` for `d > 0` (the Euclid-like
@@ -167,12 +187,13 @@ pub fn quasi_opposite<F: Real, const D: usize>(
     }
 }
 
-/// Where [`OffsetModel::sample`] centres its draw.
-#[derive(Clone, Copy, Debug)]
-pub enum Centre<'a, F, const D: usize> {
-    /// `(x_best + x_mean + x_i) / 3` with this `x_i`: eq. 28 as printed.
-    Paper(&'a [F; D]),
-    /// `x_best`.
+/// Where [`OffsetModel::sample`] centres its draw (eq. 28's centre).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum OffsetCentre {
+    /// `(x_best + x_mean + x_i) / 3`: eq. 28 as printed.
+    Paper,
+    /// `x_best`: the Gaussian of the better half, around the best.
     Best,
 }
 
@@ -270,11 +291,14 @@ impl<F: Real, const D: usize> OffsetModel<F, D> {
         }
     }
 
-    /// Eq. 28: `centre + scale y`, `y = L z`, `z ~ N(0, I)`.
+    /// Eq. 28: `centre + scale y`, `y = L z`, `z ~ N(0, I)`; `xi` is the
+    /// beetle's own position (used by [`OffsetCentre::Paper`]).
+    #[allow(clippy::too_many_arguments)]
     pub fn sample(
         &self,
         best: &[F; D],
-        centre: Centre<'_, F, D>,
+        centre: OffsetCentre,
+        xi: &[F; D],
         scale: F,
         rng: &mut Rng,
         out: &mut [F; D],
@@ -291,8 +315,8 @@ impl<F: Real, const D: usize> OffsetModel<F, D> {
                 y += self.chol[r][c] * z[c];
             }
             let c = match centre {
-                Centre::Paper(xi) => (best[r] + self.mean[r] + xi[r]) * third,
-                Centre::Best => best[r],
+                OffsetCentre::Paper => (best[r] + self.mean[r] + xi[r]) * third,
+                OffsetCentre::Best => best[r],
             };
             out[r] = c + scale * y;
         }
@@ -305,17 +329,17 @@ mod tests {
 
     #[test]
     fn qobl_total_is_the_sum_of_the_counts() {
-        let mut p = DboParams::dbo(30);
         for pop in [4usize, 7, 30, 100, 151] {
             for frac in [0.0, 0.1, 0.5, 0.77, 1.0] {
                 for min in [0usize, 1, 3, 500] {
-                    p.pop = pop;
-                    p.qobl_max_fraction = frac;
-                    p.qobl_min = min;
+                    let q = QoblSchedule {
+                        max_fraction: frac,
+                        min,
+                    };
                     for m in (0u32..60).chain([97, 333, 1000, 4321]) {
-                        let direct: u64 = (1..=m).map(|t| qobl_count(&p, t, m) as u64).sum();
+                        let direct: u64 = (1..=m).map(|t| q.count(pop, t, m) as u64).sum();
                         assert_eq!(
-                            qobl_total(&p, m),
+                            q.total(pop, m),
                             direct,
                             "pop {pop} frac {frac} min {min} m {m}"
                         );
