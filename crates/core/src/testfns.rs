@@ -258,12 +258,18 @@ const H6_P: [[f64; 6]; 4] = [
 ];
 const H_C: [f64; 4] = [1.0, 1.2, 3.0, 3.2];
 
+/// Most dimensions a shifted function takes.
+pub const SHIFT_MAX_DIM: usize = 64;
+
 /// One benchmark function as a [`Problem`].
 #[derive(Clone, Debug)]
 pub struct Benchmark {
     spec: Spec,
     dim: usize,
     noise: Rng,
+    /// `f(x - shift)` when set: the optimum moved off the origin, so that
+    /// moves drawn towards the origin (or the box centre) cannot help.
+    shift: Option<[f64; SHIFT_MAX_DIM]>,
 }
 
 impl Benchmark {
@@ -274,7 +280,37 @@ impl Benchmark {
             spec,
             dim: spec.dim,
             noise: Rng::new(noise_seed),
+            shift: None,
         })
+    }
+
+    /// F1-F13 (`id`) at dimension `dim` with the optimum shifted by a vector
+    /// drawn from `shift_seed`: each coordinate uniform in 80 % of the box
+    /// (F8, whose optimum sits at 420.97 near the box's edge, within +-50),
+    /// so the shifted optimum stays inside the box. `None` for other ids or
+    /// more than [`SHIFT_MAX_DIM`] dimensions.
+    pub fn shifted(id: u8, dim: usize, shift_seed: u64, noise_seed: u64) -> Option<Self> {
+        if !(1..=13).contains(&id) || !(2..=SHIFT_MAX_DIM).contains(&dim) {
+            return None;
+        }
+        let mut b = Self::with_dim(id, dim, noise_seed)?;
+        let mut rng = Rng::new(shift_seed);
+        let (lo, hi) = if id == 8 {
+            (-50.0, 50.0)
+        } else {
+            (0.8 * b.spec.lb, 0.8 * b.spec.ub)
+        };
+        let mut o = [0.0; SHIFT_MAX_DIM];
+        for v in o.iter_mut().take(dim) {
+            *v = rng.range(lo, hi);
+        }
+        b.shift = Some(o);
+        Some(b)
+    }
+
+    /// The shift of the optimum, if any.
+    pub fn shift(&self) -> Option<&[f64]> {
+        self.shift.as_ref().map(|o| &o[..self.dim])
     }
 
     /// Function `id` at dimension `dim` (F1-F13 only; others keep their own).
@@ -300,8 +336,20 @@ impl Benchmark {
         }
     }
 
-    /// The function value at `x`, in the caller's scalar (noise included for F7).
+    /// The function value at `x`, in the caller's scalar (noise included for
+    /// F7), shifted when [`Benchmark::shifted`] made it.
     pub fn value<F: Real>(&mut self, x: &[F]) -> F {
+        if let Some(o) = self.shift {
+            let mut z = [F::ZERO; SHIFT_MAX_DIM];
+            for j in 0..self.dim {
+                z[j] = x[j] - F::from_f64(o[j]);
+            }
+            return self.raw_value(&z[..self.dim]);
+        }
+        self.raw_value(x)
+    }
+
+    fn raw_value<F: Real>(&mut self, x: &[F]) -> F {
         let d = self.dim;
         let x = &x[..d];
         let c = F::from_f64;
@@ -477,6 +525,33 @@ impl<F: Real> Problem<F> for Benchmark {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn shifted_functions_take_their_optimum_at_the_shift() {
+        for id in 1..=13u8 {
+            let mut b = Benchmark::shifted(id, 30, 7, 0).unwrap();
+            let o: std::vec::Vec<f64> = b.shift().unwrap().to_vec();
+            let mut x = argmin(id, 30);
+            for j in 0..30 {
+                x[j] += o[j];
+                assert!(
+                    x[j] >= b.spec.lb && x[j] <= b.spec.ub,
+                    "F{id}: optimum off the box"
+                );
+            }
+            let v: f64 = b.value(&x);
+            let at0: f64 = b.value(&argmin(id, 30));
+            if id != 7 {
+                assert!(
+                    (v - b.optimum()).abs() < 1e-6 * b.optimum().abs().max(1.0),
+                    "F{id}: {v}"
+                );
+                assert!(at0 > v + 1e-6, "F{id}: the unshifted optimum is not one");
+            }
+        }
+        assert!(Benchmark::shifted(14, 2, 1, 0).is_none());
+        assert!(Benchmark::shifted(1, 65, 1, 0).is_none());
+    }
 
     /// A point where each function takes its known optimum.
     fn argmin(id: u8, dim: usize) -> [f64; 30] {

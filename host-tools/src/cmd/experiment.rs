@@ -34,7 +34,8 @@ pub struct ExperimentArgs {
     /// A built-in scenario to plan on.
     #[arg(long, conflicts_with = "suite")]
     pub scenario: Option<String>,
-    /// A benchmark suite: `classic` (F1-F23).
+    /// A benchmark suite: `classic` (F1-F23) or `shifted` (F1-F13 at D = 30
+    /// with the optimum moved by a random vector, fixed per seed).
     #[arg(long)]
     pub suite: Option<String>,
     /// Only these functions of the suite (e.g. F1,F5,F9).
@@ -181,7 +182,8 @@ fn run_one<F: Real, P: Problem<F>>(
 
 enum Problems {
     Scenario(Box<OwnedScenario>),
-    Suite(Vec<u8>),
+    /// Function ids, and whether shifted.
+    Suite(Vec<u8>, bool),
 }
 
 /// Runs `scarab experiment`.
@@ -204,9 +206,11 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
         .collect::<Result<_>>()?;
     let problems = match (&a.scenario, &a.suite) {
         (Some(s), None) => Problems::Scenario(Box::new(load_scenario(s)?)),
-        (None, Some(s)) if s == "classic" => {
+        (None, Some(s)) if s == "classic" || s == "shifted" => {
+            let shifted = s == "shifted";
+            let last = if shifted { 13 } else { 23 };
             let ids: Vec<u8> = if a.functions.is_empty() {
-                SUITE.iter().map(|f| f.id).collect()
+                SUITE.iter().map(|f| f.id).filter(|&i| i <= last).collect()
             } else {
                 a.functions
                     .iter()
@@ -214,19 +218,20 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
                         f.trim_start_matches(['F', 'f'])
                             .parse::<u8>()
                             .ok()
-                            .filter(|id| (1..=23).contains(id))
-                            .with_context(|| format!("unknown function '{f}' (F1..F23)"))
+                            .filter(|id| (1..=last).contains(id))
+                            .with_context(|| format!("unknown function '{f}' (F1..F{last})"))
                     })
                     .collect::<Result<_>>()?
             };
-            Problems::Suite(ids)
+            Problems::Suite(ids, shifted)
         }
-        (None, Some(s)) => bail!("unknown suite '{s}' (known: classic)"),
-        _ => bail!("give --scenario S or --suite classic"),
+        (None, Some(s)) => bail!("unknown suite '{s}' (known: classic, shifted)"),
+        _ => bail!("give --scenario S or --suite classic|shifted"),
     };
     let names: Vec<String> = match &problems {
         Problems::Scenario(o) => vec![o.name.clone()],
-        Problems::Suite(ids) => ids.iter().map(|i| format!("F{i}")).collect(),
+        Problems::Suite(ids, false) => ids.iter().map(|i| format!("F{i}")).collect(),
+        Problems::Suite(ids, true) => ids.iter().map(|i| format!("F{i}-shifted")).collect(),
     };
     let mut tasks = Vec::new();
     for ai in 0..algos.len() {
@@ -250,7 +255,7 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
     );
     let scenario = match &problems {
         Problems::Scenario(o) => Some(o.scenario()?),
-        Problems::Suite(_) => None,
+        Problems::Suite(..) => None,
     };
     let first_error: Mutex<Option<String>> = Mutex::new(None);
     let t0 = Instant::now();
@@ -278,8 +283,14 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
                             r
                         })
                     }
-                    (Problems::Suite(ids), _) => {
-                        let mut f = Benchmark::new(ids[pi], seed).expect("ids checked");
+                    (Problems::Suite(ids, shifted), _) => {
+                        // The shift is fixed per seed (the same for every algorithm).
+                        let mut f = if *shifted {
+                            Benchmark::shifted(ids[pi], 30, seed ^ 0x5348_4946_5445_4421, seed)
+                        } else {
+                            Benchmark::new(ids[pi], seed)
+                        }
+                        .expect("ids checked");
                         run_one::<f64, _>(algo, a.population(), &mut f, a.evals, seed)
                             .map(|(r, _)| r)
                     }
