@@ -474,3 +474,73 @@ fn hostile_files_and_values_get_errors_not_aborts() {
         assert!(t.len() < 5_000_000, "{pic}: {} bytes", t.len());
     }
 }
+
+#[test]
+fn every_archived_trade_off_can_be_exported() {
+    let out = tmpdir("pareto");
+    let o = out.to_str().unwrap();
+    let r = json_of(&scarab(
+        &[
+            "plan",
+            "--scenario",
+            "field",
+            "--evals",
+            "6000",
+            "--json",
+            "--out",
+            o,
+        ],
+        None,
+    ));
+    let pareto = r["pareto"].as_array().unwrap();
+    let paths = r["pareto_paths"].as_array().unwrap();
+    assert!(pareto.len() >= 2, "{} trade-offs", pareto.len());
+    assert_eq!(pareto.len(), paths.len());
+    for (k, (p, q)) in pareto.iter().zip(paths).enumerate() {
+        assert_eq!(q["feasible"], true);
+        assert_eq!(p[0], q["objectives"][0]);
+        if k > 0 {
+            assert!(
+                p[0].as_f64() >= pareto[k - 1][0].as_f64(),
+                "sorted by f_oil"
+            );
+        }
+    }
+    let plan = out.join("plan.json");
+    let wpl = out.join("t1.waypoints");
+    let e = scarab(
+        &[
+            "export",
+            plan.to_str().unwrap(),
+            "--format",
+            "wpl",
+            "--pareto",
+            "1",
+            "--max-leg",
+            "1e9",
+            "--out",
+            wpl.to_str().unwrap(),
+        ],
+        None,
+    );
+    assert!(e.status.success(), "{}", String::from_utf8_lossy(&e.stderr));
+    // Home, takeoff, the trade-off's points after the start, land.
+    let n = std::fs::read_to_string(&wpl).unwrap().lines().count();
+    assert_eq!(
+        n,
+        1 + 1 + 1 + (paths[0]["path"].as_array().unwrap().len() - 1) + 1
+    );
+    let bad = scarab(
+        &[
+            "export",
+            plan.to_str().unwrap(),
+            "--format",
+            "wpl",
+            "--pareto",
+            "999",
+        ],
+        None,
+    );
+    assert_eq!(bad.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("archives"));
+}

@@ -60,8 +60,11 @@ pub struct PlanRecord {
     pub waypoints: Vec<[f64; 3]>,
     /// The full path with ground heights.
     pub path: Vec<PointRecord>,
-    /// Non-dominated `(f_oil, f_threat)` pairs seen during the search.
+    /// Non-dominated `(f_oil, f_threat)` pairs seen during the search, by f_oil.
     pub pareto: Vec<[f64; 2]>,
+    /// The path behind each of `pareto` (same order), for `scarab export --pareto K`.
+    #[serde(default)]
+    pub pareto_paths: Vec<ParetoPath>,
     /// Threat zones `(x, y, radius)`, for exports and pictures.
     #[serde(default)]
     pub threats: Vec<[f64; 3]>,
@@ -94,6 +97,32 @@ pub struct PlanRecord {
     pub coverage: Option<crate::cover::CoverageRecord>,
     /// Wall time of the run, milliseconds.
     pub elapsed_ms: f64,
+}
+
+/// One archived trade-off's path.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ParetoPath {
+    /// `(f_oil, f_threat)`.
+    pub objectives: [f64; 2],
+    /// Its scalar cost.
+    pub cost: f64,
+    /// No constraint violated (the archive keeps feasible points only).
+    pub feasible: bool,
+    /// The full path with ground heights.
+    pub path: Vec<PointRecord>,
+}
+
+impl ParetoPath {
+    /// The trade-off of `path`, evaluated as `e`.
+    pub fn of<F: Real>(path: &Path<F>, e: &Evaluation<F>) -> Self {
+        let r = PlanRecord::from_evaluation(path, e, &[]);
+        ParetoPath {
+            objectives: [e.objectives[0].to_f64(), e.objectives[1].to_f64()],
+            cost: r.cost,
+            feasible: r.feasible,
+            path: r.path,
+        }
+    }
 }
 
 impl PlanRecord {
@@ -143,6 +172,7 @@ impl PlanRecord {
                 })
                 .collect(),
             pareto: Vec::new(),
+            pareto_paths: Vec::new(),
             threats: Vec::new(),
             georef: None,
             scenario_source: None,

@@ -25,19 +25,30 @@ pub trait Problem<F: Real> {
     fn evaluate(&mut self, x: &[F]) -> Fitness<F>;
 }
 
-/// A scenario, an encoding and a cost model as one [`Problem`].
-pub struct PathProblem<'s, 'a, F: Real, C, const T: usize> {
+/// A scenario, an encoding and a cost model as one [`Problem`]; the Pareto
+/// archive keeps the first `X` coordinates of each trade-off's point (0 on a
+/// board; the host keeps whole points so `scarab export --pareto` can fly one).
+pub struct PathProblem<'s, 'a, F: Real, C, const T: usize, const X: usize = 0> {
     scenario: &'s Scenario<'a, T>,
     encoding: Encoding,
     cost: C,
     path: Path<F>,
     /// Non-dominated `(f_oil, f_threat)` of the feasible plans seen so far.
-    pub archive: Archive<F, 16>,
+    pub archive: Archive<F, 16, X>,
 }
 
-impl<'s, 'a, F: Real, C: CostModel<F>, const T: usize> PathProblem<'s, 'a, F, C, T> {
-    /// Joins the parts.
+impl<'s, 'a, F: Real, C: CostModel<F>, const T: usize> PathProblem<'s, 'a, F, C, T, 0> {
+    /// Joins the parts (the archive keeps objectives only).
     pub fn new(scenario: &'s Scenario<'a, T>, encoding: Encoding, cost: C) -> Self {
+        Self::with_archive(scenario, encoding, cost)
+    }
+}
+
+impl<'s, 'a, F: Real, C: CostModel<F>, const T: usize, const X: usize>
+    PathProblem<'s, 'a, F, C, T, X>
+{
+    /// Joins the parts; the archive keeps `X` coordinates per trade-off.
+    pub fn with_archive(scenario: &'s Scenario<'a, T>, encoding: Encoding, cost: C) -> Self {
         PathProblem {
             scenario,
             encoding,
@@ -78,7 +89,9 @@ impl<'s, 'a, F: Real, C: CostModel<F>, const T: usize> PathProblem<'s, 'a, F, C,
     }
 }
 
-impl<F: Real, C: CostModel<F>, const T: usize> Problem<F> for PathProblem<'_, '_, F, C, T> {
+impl<F: Real, C: CostModel<F>, const T: usize, const X: usize> Problem<F>
+    for PathProblem<'_, '_, F, C, T, X>
+{
     fn dim(&self) -> usize {
         self.encoding.dim(self.scenario.waypoints())
     }
@@ -96,7 +109,7 @@ impl<F: Real, C: CostModel<F>, const T: usize> Problem<F> for PathProblem<'_, '_
         self.encoding.decode(self.scenario, x, &mut self.path);
         let e = self.cost.evaluate(self.scenario, &self.path);
         if e.fitness.is_feasible() {
-            self.archive.offer(e.objectives);
+            self.archive.offer_with(e.objectives, x);
         }
         e.fitness
     }

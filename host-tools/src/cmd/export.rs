@@ -4,7 +4,7 @@
 use std::fs;
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 
 use crate::export::{self, AltMode, Autopilot, End, MissionOptions, Vehicle};
@@ -53,6 +53,10 @@ pub struct ExportArgs {
     /// waypoints departs from the map's by metres over 10 km).
     #[arg(long, default_value_t = 250.0)]
     pub max_leg: f64,
+    /// Export the K-th archived trade-off (1 = least f_oil) instead of the
+    /// plan's best; `--pareto 0` lists them.
+    #[arg(long, value_name = "K")]
+    pub pareto: Option<usize>,
     /// Output file (default: next to the plan, with the format's extension).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -62,8 +66,53 @@ pub struct ExportArgs {
 pub fn run(a: ExportArgs) -> Result<()> {
     let name = a.plan.display().to_string();
     let text = fs::read_to_string(&a.plan).with_context(|| format!("cannot read {name}"))?;
-    let r: PlanRecord =
+    let mut r: PlanRecord =
         serde_json::from_str(&text).with_context(|| format!("{name}: not a Scarab plan record"))?;
+    if let Some(k) = a.pareto {
+        let n = r.pareto_paths.len();
+        if k == 0 || k > n {
+            let list: Vec<String> = r
+                .pareto_paths
+                .iter()
+                .enumerate()
+                .map(|(i, p)| {
+                    format!(
+                        "  {}: f_oil {:.4}, f_threat {:.4}, cost {:.4}",
+                        i + 1,
+                        p.objectives[0],
+                        p.objectives[1],
+                        p.cost
+                    )
+                })
+                .collect();
+            if k == 0 {
+                println!("{n} trade-offs in {name}:\n{}", list.join("\n"));
+                return Ok(());
+            }
+            bail!(
+                "--pareto {k}: {name} archives {n} trade-offs (1..={n}){}",
+                if n == 0 {
+                    "; plans made before this version keep none"
+                } else {
+                    ""
+                }
+            );
+        }
+        let p = r.pareto_paths[k - 1].clone();
+        r.waypoints = p.path[1..p.path.len().saturating_sub(1)]
+            .iter()
+            .map(|q| [q.x, q.y, q.z_agl])
+            .collect();
+        r.path = p.path;
+        r.feasible = p.feasible;
+        r.cost = p.cost;
+        r.violations.clear();
+        r.violation = 0.0;
+        eprintln!(
+            "exporting trade-off {k} of {n}: f_oil {:.4}, f_threat {:.4}",
+            p.objectives[0], p.objectives[1]
+        );
+    }
     let o = MissionOptions {
         alt_mode: a.alt_mode,
         autopilot: a.autopilot,

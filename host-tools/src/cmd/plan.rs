@@ -84,7 +84,10 @@ pub fn plan(owned: &OwnedScenario, a: &PlanArgs, show_progress: bool) -> Result<
         AlgoSpec::parse(&a.algo, &a.without)?.with_overrides(DboOverrides::parse(&a.params)?)?;
     let cost = AnyCost::<f32>::with_weights(kind, &sc, a.pop, &owned.weights);
     let names = cost.term_names();
-    let mut problem = PathProblem::new(&sc, encoding, cost);
+    // The archive keeps each trade-off's point, so `scarab export --pareto`
+    // can fly it.
+    let mut problem =
+        PathProblem::<f32, _, _, { crate::algos::MAX_DIM }>::with_archive(&sc, encoding, cost);
     let budget = Budget {
         evaluations: a.evals,
         iterations: a.iters,
@@ -125,11 +128,25 @@ pub fn plan(owned: &OwnedScenario, a: &PlanArgs, show_progress: bool) -> Result<
     r.pop = a.pop;
     r.evaluations = out.evaluations;
     r.iterations = out.iterations;
-    r.pareto = problem
+    // Trade-offs by f_oil, each with its decoded path.
+    let mut trade: Vec<([f32; 2], Vec<f32>)> = problem
         .archive
         .points()
         .iter()
-        .map(|p| [p[0] as f64, p[1] as f64])
+        .zip(problem.archive.xs())
+        .map(|(p, x)| (*p, x[..out.dim].to_vec()))
+        .collect();
+    trade.sort_by(|a, b| a.0[0].total_cmp(&b.0[0]));
+    r.pareto = trade
+        .iter()
+        .map(|(p, _)| [p[0] as f64, p[1] as f64])
+        .collect();
+    r.pareto_paths = trade
+        .iter()
+        .map(|(_, x)| {
+            let (path, e) = problem.inspect(x);
+            crate::record::ParetoPath::of(&path, &e)
+        })
         .collect();
     r.elapsed_ms = elapsed.as_secs_f64() * 1e3;
     Ok(Planned { record: r, curve })

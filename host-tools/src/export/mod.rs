@@ -638,6 +638,7 @@ mod tests {
             waypoints: vec![[300.0, 420.0, 40.0]],
             path,
             pareto: vec![],
+            pareto_paths: vec![],
             threats: vec![[400.0, 400.0, 70.0]],
             georef: Some(Georef {
                 crs: Crs::Utm {
