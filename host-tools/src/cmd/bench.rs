@@ -27,6 +27,31 @@ pub struct BenchArgs {
     pub no_plans: bool,
 }
 
+/// A problem that times its own evaluations, so a real run's rate can be
+/// split into the evaluation and the optimizer around it.
+struct Timed<'p, P> {
+    inner: &'p mut P,
+    spent: Duration,
+}
+
+impl<P: Problem<f32>> Problem<f32> for Timed<'_, P> {
+    fn dim(&self) -> usize {
+        self.inner.dim()
+    }
+    fn lower(&self, j: usize) -> f32 {
+        self.inner.lower(j)
+    }
+    fn upper(&self, j: usize) -> f32 {
+        self.inner.upper(j)
+    }
+    fn evaluate(&mut self, x: &[f32]) -> scarab_core::Fitness<f32> {
+        let t0 = Instant::now();
+        let f = self.inner.evaluate(x);
+        self.spent += t0.elapsed();
+        f
+    }
+}
+
 /// Evaluations per second of `p` on random points (fixed seed), over `secs`.
 fn rate<P: Problem<f32>>(p: &mut P, secs: f64) -> f64 {
     let mut rng = Rng::new(12345);
@@ -83,10 +108,12 @@ pub fn run(a: BenchArgs) -> Result<()> {
         return Ok(());
     }
     println!();
-    println!("full runs (single thread, wall time)");
     println!(
-        "{:<34} {:>10} {:>12} {:>14}",
-        "run", "evals", "time (ms)", "best"
+        "full runs (single thread, wall time; evals/s of the whole run, optimizer included, and the share of it spent evaluating)"
+    );
+    println!(
+        "{:<34} {:>10} {:>12} {:>12} {:>8} {:>14}",
+        "run", "evals", "time (ms)", "evals/s", "eval %", "best"
     );
     // (scenario, algorithm, population, evaluations): the issues' two timed
     // runs for DBO and EMSDBO, and a plan on each of the other scenarios.
@@ -106,6 +133,8 @@ pub fn run(a: BenchArgs) -> Result<()> {
             owned.encoding,
             AnyCost::<f32>::new(owned.cost, &sc, pop),
         );
+        // Untimed first (the wall time), then timed per evaluation (the split:
+        // the clock calls add a little to the evaluation share).
         let t0 = Instant::now();
         let out = spec.run(
             pop,
@@ -115,11 +144,26 @@ pub fn run(a: BenchArgs) -> Result<()> {
             &mut |_: &Progress<f32>| Control::Continue,
         )?;
         let ms = t0.elapsed().as_secs_f64() * 1e3;
+        let mut timed = Timed {
+            inner: &mut p,
+            spent: Duration::ZERO,
+        };
+        let t1 = Instant::now();
+        spec.run(
+            pop,
+            &mut timed,
+            Budget::evaluations(evals),
+            1,
+            &mut |_: &Progress<f32>| Control::Continue,
+        )?;
+        let share = timed.spent.as_secs_f64() / t1.elapsed().as_secs_f64();
         println!(
-            "{:<34} {:>10} {:>12.1} {:>14.4}",
+            "{:<34} {:>10} {:>12.1} {:>12.0} {:>7.0}% {:>14.4}",
             format!("plan {scen} {algo} pop {pop} seed 1"),
             out.evaluations,
             ms,
+            out.evaluations as f64 / (ms / 1e3),
+            share * 100.0,
             out.best.cost
         );
     }
@@ -136,10 +180,12 @@ pub fn run(a: BenchArgs) -> Result<()> {
         )?;
         let ms = t0.elapsed().as_secs_f64() * 1e3;
         println!(
-            "{:<34} {:>10} {:>12.1} {:>14.3e}",
+            "{:<34} {:>10} {:>12.1} {:>12.0} {:>8} {:>14.3e}",
             format!("F1 D=30 {algo} pop 30 seed 1 (f64)"),
             out.evaluations,
             ms,
+            out.evaluations as f64 / (ms / 1e3),
+            "-",
             out.best.cost
         );
     }
