@@ -25,6 +25,82 @@ pub struct BenchArgs {
     /// Skip the full-plan timings.
     #[arg(long)]
     pub no_plans: bool,
+    /// Write the `spso` problem (terrain, zones, bounds), the 256 vectors the
+    /// SPSO-cost rate is measured on, their costs and that rate (measured now)
+    /// to this JSON file (heights beside it as `.f32`), for
+    /// `scripts/numba-bench.py`; nothing else runs.
+    #[arg(long, value_name = "FILE")]
+    pub dump: Option<std::path::PathBuf>,
+}
+
+/// The vectors [`rate`] measures on.
+fn points<P: Problem<f32>>(p: &P) -> Vec<Vec<f32>> {
+    let mut rng = Rng::new(12345);
+    let dim = p.dim();
+    (0..256)
+        .map(|_| {
+            (0..dim)
+                .map(|j| rng.range(p.lower(j), p.upper(j)))
+                .collect()
+        })
+        .collect()
+}
+
+/// `scarab bench --dump`.
+fn dump(file: &std::path::Path, secs: f64) -> Result<()> {
+    use anyhow::Context;
+    let owned = OwnedScenario::builtin("spso")?;
+    let sc = owned.scenario()?;
+    let mut p = PathProblem::new(
+        &sc,
+        owned.encoding,
+        AnyCost::<f32>::new(CostKind::Spso, &sc, 30),
+    );
+    let pts = points(&p);
+    let fits: Vec<(f32, f32)> = pts
+        .iter()
+        .map(|x| {
+            let f = p.evaluate(x);
+            (f.cost, f.violation)
+        })
+        .collect();
+    let r = rate(&mut p, secs);
+    let t = sc.terrain();
+    let g = t.spec();
+    let heights: Vec<u8> = (0..g.ny as usize)
+        .flat_map(|j| (0..g.nx as usize).map(move |i| (i, j)))
+        .flat_map(|(i, j)| t.post::<f32>(i, j).unwrap_or(f32::NAN).to_le_bytes())
+        .collect();
+    let hf = file.with_extension("f32");
+    std::fs::write(&hf, heights).with_context(|| format!("cannot write {}", hf.display()))?;
+    let pr = sc.params();
+    let (x0, x1, y0, y1) = sc.extent();
+    let dimn = p.dim();
+    let bounds: Vec<[f32; 2]> = (0..dimn).map(|j| [p.lower(j), p.upper(j)]).collect();
+    let doc = serde_json::json!({
+        "what": "spso scenario, SPSO cost, spherical-spso encoding, nearest-post terrain",
+        "nx": g.nx, "ny": g.ny, "x0": g.x0, "y0": g.y0, "dx": g.dx, "dy": g.dy,
+        "heights": hf.file_name().and_then(|n| n.to_str()).unwrap_or(""),
+        "waypoints": sc.waypoints(),
+        "start": [pr.start.x, pr.start.y, pr.start.z_agl, sc.start_ground()],
+        "goal": [pr.goal.x, pr.goal.y, pr.goal.z_agl, sc.goal_ground()],
+        "extent": [x0, x1, y0, y1],
+        "z_min": pr.limits.z_min, "z_max": pr.limits.z_max, "ceiling": sc.ceiling(),
+        "threats": sc.threats().iter().map(|t| [t.x, t.y, t.radius]).collect::<Vec<_>>(),
+        "bounds": bounds,
+        "vectors": pts,
+        "costs": fits.iter().map(|f| f.0).collect::<Vec<_>>(),
+        "violations": fits.iter().map(|f| f.1).collect::<Vec<_>>(),
+        "scarab_evals_per_s": r,
+    });
+    std::fs::write(file, serde_json::to_string(&doc)?)
+        .with_context(|| format!("cannot write {}", file.display()))?;
+    println!(
+        "scarab: {r:.0} SPSO-cost evaluations/s; wrote {} and {}",
+        file.display(),
+        hf.display()
+    );
+    Ok(())
 }
 
 /// A problem that times its own evaluations, so a real run's rate can be
@@ -54,15 +130,7 @@ impl<P: Problem<f32>> Problem<f32> for Timed<'_, P> {
 
 /// Evaluations per second of `p` on random points (fixed seed), over `secs`.
 fn rate<P: Problem<f32>>(p: &mut P, secs: f64) -> f64 {
-    let mut rng = Rng::new(12345);
-    let dim = p.dim();
-    let pts: Vec<Vec<f32>> = (0..256)
-        .map(|_| {
-            (0..dim)
-                .map(|j| rng.range(p.lower(j), p.upper(j)))
-                .collect()
-        })
-        .collect();
+    let pts = points(p);
     let t0 = Instant::now();
     let mut n = 0u64;
     while t0.elapsed() < Duration::from_secs_f64(secs) {
@@ -78,6 +146,9 @@ fn rate<P: Problem<f32>>(p: &mut P, secs: f64) -> f64 {
 pub fn run(a: BenchArgs) -> Result<()> {
     if !(a.seconds > 0.0 && a.seconds <= 3600.0) {
         anyhow::bail!("--seconds must be in (0, 3600], got {}", a.seconds);
+    }
+    if let Some(f) = &a.dump {
+        return dump(f, a.seconds);
     }
     println!("cost evaluations per second (single thread, f32, random paths in the search box)");
     println!(
