@@ -9,7 +9,7 @@ S=./target/release/scarab
 OUT=docs/results
 mkdir -p "$OUT"
 rm -rf "$OUT/settings" "$OUT/pop"
-ALL=dbo,sdbo,emsdbo,pso,spso,gwo,woa,de
+ALL=dbo,sdbo,emsdbo,emsdbo-refined,pso,spso,gwo,woa,de
 
 $S experiment --scenario spso --algos $ALL --runs 30 --evals 33500 --pop 100 --out $OUT/spso-33500 > /dev/null
 $S experiment --scenario spso --algos $ALL --runs 30 --evals 100500 --pop 100 --out $OUT/spso-100500 > /dev/null
@@ -31,6 +31,15 @@ for pop in 30 60 100 150 200; do
     --no-pictures --out $OUT/pop/$pop > /dev/null
 done
 $S experiment --suite classic --algos dbo,emsdbo --runs 30 --evals 15030 --pop 30 --out $OUT/classic > /dev/null
+$S experiment --suite shifted --algos dbo,emsdbo --runs 30 --evals 15030 --pop 30 --no-pictures --out $OUT/shifted > /dev/null
+# SPSO at its own setting: 500 particles x 200 iterations, its inertia damping.
+$S experiment --scenario spso --algos spso,emsdbo --runs 30 --evals 100500 --pop 500 --no-pictures \
+  --out $OUT/spso-own > /dev/null
+# The refinement stage on its tuning seeds, and everything on generated scenarios.
+$S experiment --scenario spso --algos emsdbo,emsdbo-refined --runs 30 --first-seed 101 --evals 33500 --pop 100 \
+  --no-pictures --out $OUT/refine-tuning > /dev/null
+python3 scripts/generated.py --scenarios 30 --out target/generated > $OUT/generated.md
+NUMBA=$(python3 scripts/numba-bench.py --seconds 1 2>&1 || echo "(numba not installed: pip install numba)")
 $S experiment --scenario paper --algos emsdbo,emsdbo-offset,emsdbo-spiral,emsdbo-qobl,emsdbo-mutation,dbo \
   --runs 30 --evals 30000 --pop 50 --out $OUT/ablation-paper > /dev/null
 BENCH=$($S bench --seconds 1)
@@ -127,6 +136,45 @@ for i, p in enumerate(settings):
     print(f"| {name} | " + " | ".join(f"{c['median']:.1f} ({c['mean']:.1f})" for c in cells) + f" | {100 * feas:.0f} % |")
 PY
   echo
+  echo "## SPSO at its own setting"
+  echo
+  echo "SPSO's MATLAB setting is 500 particles x 200 iterations (100,500 evaluations) with its"
+  echo "inertia damping 0.98; the peer \\`spso\\` runs exactly that, next to EMSDBO at the same"
+  echo "population and budget."
+  echo
+  echo '```'
+  echo "scarab experiment --scenario spso --algos spso,emsdbo --runs 30 --evals 100500 --pop 500"
+  echo '```'
+  echo
+  tail -n +3 $OUT/spso-own/summary.md
+  echo
+  echo "## The refinement stage (\\`emsdbo-refined\\`)"
+  echo
+  echo "EMSDBO on 70 % of the budget (its whole schedule), then a (1+1)-CMA-ES from its best on"
+  echo "the rest (\\`crates/core/src/optim/refine.rs\\`). Issue 13's target was a median of at most"
+  echo "4665 on \\`spso\\` at 33,500 evaluations: **missed**. The tuning seeds (101-130, shares"
+  echo "0.1/0.3/0.5, initial steps 0.001-0.03, restart kicks 0-0.05) moved the median by at"
+  echo "most 1.5; the runs end at kinks of the cost (J4's 45-degree thresholds, J2's ring), where a"
+  echo "local search has no descent, not at the bottom of a smooth basin. Tuning seeds:"
+  echo
+  echo '```'
+  echo "scarab experiment --scenario spso --algos emsdbo,emsdbo-refined --runs 30 --first-seed 101 --evals 33500 --pop 100"
+  echo '```'
+  echo
+  tail -n +3 $OUT/refine-tuning/summary.md
+  echo
+  echo "Report seeds 1-30 are in the first table (row \\`emsdbo-refined\\`). On scenarios generated"
+  echo "at random over the four real DEMs (the safety check's generator: crops, bearings, bands,"
+  echo "0-8 standing and floating zones, limits; the paper cost), wins/ties/losses of"
+  echo "\\`emsdbo-refined\\` by rank-sum (p < 0.05) against each algorithm, and each scenario's"
+  echo "medians (feasible share):"
+  echo
+  echo '```'
+  echo "python3 scripts/generated.py --scenarios 30"
+  echo '```'
+  echo
+  cat $OUT/generated.md
+  echo
   echo "## The classical suite F1-F23, DBO against EMSDBO"
   echo
   echo "F1-F13 at D = 30, F14-F23 at their own dimensions, population 30, 15,030 evaluations"
@@ -137,6 +185,21 @@ PY
   echo '```'
   echo
   tail -n +3 $OUT/classic/summary.md
+  echo
+  echo "## F1-F13 shifted"
+  echo
+  echo "The same functions with the optimum moved by a random vector (each coordinate uniform in"
+  echo "80 % of the box, F8 within +-50; fixed per seed, the same for both algorithms), so that"
+  echo "moves drawn towards the origin cannot help. D = 30, population 30, 15,030 evaluations."
+  echo "DBO's near-zero figures on F1-F4 and F9-F11 above come from its breeding clamp pinning"
+  echo "beetles to \\`X* (1 + R)\\` where \\`X* < 0\\`: a pull towards the origin. Shifted, that pull"
+  echo "is gone and EMSDBO is ahead on every function."
+  echo
+  echo '```'
+  echo "scarab experiment --suite shifted --algos dbo,emsdbo --runs 30 --evals 15030 --pop 30"
+  echo '```'
+  echo
+  tail -n +3 $OUT/shifted/summary.md
   echo
   echo "## Ablation on the paper's scenario"
   echo
@@ -159,5 +222,15 @@ PY
   echo "scarab bench"
   echo "$BENCH"
   echo '```'
+  echo
+  echo "The SPSO cost against a numba port of it (\\`scripts/numba-bench.py\\`: the same 256"
+  echo "vectors, the decode and J1-J4 ported to numba in f64, checked against Scarab's costs,"
+  echo "the loop compiled too; measured right after \\`scarab bench --dump\\` in the same run):"
+  echo
+  echo '```'
+  echo "$NUMBA"
+  echo '```'
+  echo
+  echo "Issue 13's target of 2 M SPSO-cost evaluations/s single-threaded is not reached (above)."
 } > docs/RESULTS.md
 echo "wrote docs/RESULTS.md"

@@ -544,3 +544,22 @@ fn every_archived_trade_off_can_be_exported() {
     assert_eq!(bad.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("archives"));
 }
+
+#[test]
+fn json_plans_skip_the_pictures_unless_asked() {
+    let out = tmpdir("nopics");
+    let o = out.to_str().unwrap();
+    json_of(&scarab(
+        &["plan", "--evals", "600", "--json", "--out", o],
+        None,
+    ));
+    assert!(out.join("plan.json").exists());
+    assert!(!out.join("plan.svg").exists());
+    json_of(&scarab(
+        &["plan", "--evals", "600", "--json", "--pictures", "--out", o],
+        None,
+    ));
+    for pic in ["plan.svg", "plan-3d.svg", "plan-profile.svg"] {
+        assert!(out.join(pic).exists(), "{pic}");
+    }
+}

@@ -61,9 +61,13 @@ pub struct PlanArgs {
     /// Directory for plan.json, plan.svg, plan-3d.svg, plan-profile.svg and convergence.csv.
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
-    /// Print the plan record as one JSON object instead of the summary.
+    /// Print the plan record as one JSON object instead of the summary
+    /// (and skip the pictures, which cost more than a short plan).
     #[arg(long)]
     pub json: bool,
+    /// Write the pictures even with `--json`.
+    #[arg(long)]
+    pub pictures: bool,
 }
 
 /// The result of one plan, for callers that need more than the printout.
@@ -161,22 +165,24 @@ pub fn run(a: PlanArgs) -> Result<bool> {
     let json = serde_json::to_string_pretty(r)?;
     let pj = a.out.join("plan.json");
     fs::write(&pj, &json).with_context(|| format!("cannot write {}", pj.display()))?;
-    let title = format!(
-        "Scarab plan: {} / {} / seed {}",
-        r.scenario, r.algorithm, r.seed
-    );
-    let svg = topview::draw(&owned, Some(r), &title)?;
     let ps = a.out.join("plan.svg");
-    fs::write(&ps, svg).with_context(|| format!("cannot write {}", ps.display()))?;
     let p3 = a.out.join("plan-3d.svg");
-    fs::write(
-        &p3,
-        crate::plot::paths::perspective(&owned, &[(r.algorithm.clone(), r.clone())])?,
-    )
-    .with_context(|| format!("cannot write {}", p3.display()))?;
     let pp = a.out.join("plan-profile.svg");
-    fs::write(&pp, crate::plot::profile::draw(&owned, r)?)
-        .with_context(|| format!("cannot write {}", pp.display()))?;
+    if !a.json || a.pictures {
+        let title = format!(
+            "Scarab plan: {} / {} / seed {}",
+            r.scenario, r.algorithm, r.seed
+        );
+        let svg = topview::draw(&owned, Some(r), &title)?;
+        fs::write(&ps, svg).with_context(|| format!("cannot write {}", ps.display()))?;
+        fs::write(
+            &p3,
+            crate::plot::paths::perspective(&owned, &[(r.algorithm.clone(), r.clone())])?,
+        )
+        .with_context(|| format!("cannot write {}", p3.display()))?;
+        fs::write(&pp, crate::plot::profile::draw(&owned, r)?)
+            .with_context(|| format!("cannot write {}", pp.display()))?;
+    }
     let mut csv = String::from("evaluations,best_cost,best_violation\n");
     for (e, c, v) in &planned.curve {
         csv.push_str(&format!("{e},{c},{v}\n"));

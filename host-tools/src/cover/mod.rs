@@ -620,6 +620,7 @@ fn transit(
         cost: None,
         out: std::path::PathBuf::new(),
         json: true,
+        pictures: false,
     };
     let r = plan(&o, &args, false)?.record;
     if !r.feasible
