@@ -139,7 +139,7 @@ PY
   echo "## SPSO at its own setting"
   echo
   echo "SPSO's MATLAB setting is 500 particles x 200 iterations (100,500 evaluations) with its"
-  echo "inertia damping 0.98; the peer \\`spso\\` runs exactly that, next to EMSDBO at the same"
+  echo "inertia damping 0.98; the peer \`spso\` runs exactly that, next to EMSDBO at the same"
   echo "population and budget."
   echo
   echo '```'
@@ -148,11 +148,11 @@ PY
   echo
   tail -n +3 $OUT/spso-own/summary.md
   echo
-  echo "## The refinement stage (\\`emsdbo-refined\\`)"
+  echo "## The refinement stage (\`emsdbo-refined\`)"
   echo
   echo "EMSDBO on 70 % of the budget (its whole schedule), then a (1+1)-CMA-ES from its best on"
-  echo "the rest (\\`crates/core/src/optim/refine.rs\\`). Issue 13's target was a median of at most"
-  echo "4665 on \\`spso\\` at 33,500 evaluations: **missed**. The tuning seeds (101-130, shares"
+  echo "the rest (\`crates/core/src/optim/refine.rs\`). Issue 13's target was a median of at most"
+  echo "4665 on \`spso\` at 33,500 evaluations: **missed**. The tuning seeds (101-130, shares"
   echo "0.1/0.3/0.5, initial steps 0.001-0.03, restart kicks 0-0.05) moved the median by at"
   echo "most 1.5; the runs end at kinks of the cost (J4's 45-degree thresholds, J2's ring), where a"
   echo "local search has no descent, not at the bottom of a smooth basin. Tuning seeds:"
@@ -163,10 +163,10 @@ PY
   echo
   tail -n +3 $OUT/refine-tuning/summary.md
   echo
-  echo "Report seeds 1-30 are in the first table (row \\`emsdbo-refined\\`). On scenarios generated"
+  echo "Report seeds 1-30 are in the first table (row \`emsdbo-refined\`). On scenarios generated"
   echo "at random over the four real DEMs (the safety check's generator: crops, bearings, bands,"
   echo "0-8 standing and floating zones, limits; the paper cost), wins/ties/losses of"
-  echo "\\`emsdbo-refined\\` by rank-sum (p < 0.05) against each algorithm, and each scenario's"
+  echo "\`emsdbo-refined\` by rank-sum (p < 0.05) against each algorithm, and each scenario's"
   echo "medians (feasible share):"
   echo
   echo '```'
@@ -192,7 +192,7 @@ PY
   echo "80 % of the box, F8 within +-50; fixed per seed, the same for both algorithms), so that"
   echo "moves drawn towards the origin cannot help. D = 30, population 30, 15,030 evaluations."
   echo "DBO's near-zero figures on F1-F4 and F9-F11 above come from its breeding clamp pinning"
-  echo "beetles to \\`X* (1 + R)\\` where \\`X* < 0\\`: a pull towards the origin. Shifted, that pull"
+  echo "beetles to \`X* (1 + R)\` where \`X* < 0\`: a pull towards the origin. Shifted, that pull"
   echo "is gone and EMSDBO is ahead on every function."
   echo
   echo '```'
@@ -223,9 +223,9 @@ PY
   echo "$BENCH"
   echo '```'
   echo
-  echo "The SPSO cost against a numba port of it (\\`scripts/numba-bench.py\\`: the same 256"
+  echo "The SPSO cost against a numba port of it (\`scripts/numba-bench.py\`: the same 256"
   echo "vectors, the decode and J1-J4 ported to numba in f64, checked against Scarab's costs,"
-  echo "the loop compiled too; measured right after \\`scarab bench --dump\\` in the same run):"
+  echo "the loop compiled too; measured right after \`scarab bench --dump\` in the same run):"
   echo
   echo '```'
   echo "$NUMBA"

@@ -549,13 +549,15 @@ fn every_archived_trade_off_can_be_exported() {
 fn json_plans_skip_the_pictures_unless_asked() {
     let out = tmpdir("nopics");
     let o = out.to_str().unwrap();
-    json_of(&scarab(
+    // A short plan may end INFEASIBLE (exit 3); it is written either way.
+    let ran = |o: Output| assert!(matches!(o.status.code(), Some(0 | 3)), "{o:?}");
+    ran(scarab(
         &["plan", "--evals", "600", "--json", "--out", o],
         None,
     ));
     assert!(out.join("plan.json").exists());
     assert!(!out.join("plan.svg").exists());
-    json_of(&scarab(
+    ran(scarab(
         &["plan", "--evals", "600", "--json", "--pictures", "--out", o],
         None,
     ));

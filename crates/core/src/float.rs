@@ -42,6 +42,9 @@ pub trait Real:
     const MAX: Self;
     /// Machine epsilon.
     const EPSILON: Self;
+    /// `true` for `f32`: the random draws then stay in single precision (the
+    /// board's FPU has no double precision), `f64` runs keep `f64` draws.
+    const SINGLE: bool;
     /// Converts (rounding) from `f64`; used for constants and parameters.
     fn from_f64(v: f64) -> Self;
     /// Converts from `f32` exactly (scenario data is stored in `f32`).
@@ -171,6 +174,7 @@ macro_rules! impl_real {
             const INFINITY: Self = <$t>::INFINITY;
             const MAX: Self = <$t>::MAX;
             const EPSILON: Self = <$t>::EPSILON;
+            const SINGLE: bool = core::mem::size_of::<$t>() == 4;
             #[inline]
             fn from_f64(v: f64) -> Self {
                 v as $t

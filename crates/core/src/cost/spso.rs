@@ -87,10 +87,24 @@ impl<F: Real> CostModel<F> for SpsoCost {
         let drone = F::from_f32(self.drone_size);
         let danger = F::from_f32(self.danger_dist);
         let mut j2 = F::ZERO;
+        // A leg whose bounding box lies farther from a zone's axis than the
+        // danger ring costs nothing: skip it without the square roots. The
+        // slack (1e-4 relative + 1 mm) keeps the skip exact: the computed
+        // distance then certainly exceeds the ring too, so the sum is the
+        // same bit for bit.
+        let slack = F::from_f64(1.0 + 1e-4);
+        let mm = F::from_f64(1e-3);
         for k in sc.threats() {
             let (tx, ty, r) = (F::from_f32(k.x), F::from_f32(k.y), F::from_f32(k.radius));
+            let far = (r + drone + danger) * slack + mm;
             for w in pts.windows(2) {
-                let dist = dist_p2s(tx, ty, &w[0], &w[1]);
+                let (a, b) = (&w[0], &w[1]);
+                let gap_x = (a.x.min(b.x) - tx).max(tx - a.x.max(b.x));
+                let gap_y = (a.y.min(b.y) - ty).max(ty - a.y.max(b.y));
+                if gap_x > far || gap_y > far {
+                    continue;
+                }
+                let dist = dist_p2s(tx, ty, a, b);
                 if dist > r + drone + danger {
                     continue;
                 } else if dist < r + drone {
@@ -117,6 +131,18 @@ impl<F: Real> CostModel<F> for SpsoCost {
         let climb_max = F::from_f32(self.climb_max_deg);
         let mut j4 = F::ZERO;
         let proj = |j: usize| (pts[j + 1].x - pts[j].x, pts[j + 1].y - pts[j].y);
+        let climb = |j: usize, s: (F, F)| {
+            (pts[j + 1].z_abs() - pts[j].z_abs())
+                .atan2(s.0.hypot(s.1))
+                .to_degrees()
+        };
+        // The climb of leg i + 1 at step i is the climb of leg i + 1 at step
+        // i + 1 whenever that leg has a horizontal length (the same inputs):
+        // kept rather than computed twice.
+        let mut carried: Option<F> = None;
+        // A turn counts only above 45 degrees: where `cross < dot` by a clear
+        // margin the angle is under 44.97 and atan2 is not needed.
+        let clear = F::from_f64(1.0 - 1e-3);
         for i in 0..n_pts.saturating_sub(2) {
             let mut s1 = proj(i);
             let mut j = i;
@@ -130,17 +156,21 @@ impl<F: Real> CostModel<F> for SpsoCost {
                 j += 1;
                 s2 = proj(j);
             }
-            let climb1 = (pts[i + 1].z_abs() - pts[i].z_abs())
-                .atan2(s1.0.hypot(s1.1))
-                .to_degrees();
-            let climb2 = (pts[i + 2].z_abs() - pts[i + 1].z_abs())
-                .atan2(s2.0.hypot(s2.1))
-                .to_degrees();
+            let own1 = proj(i);
+            let climb1 = match carried {
+                Some(c) if !(own1.0 == F::ZERO && own1.1 == F::ZERO) => c,
+                _ => climb(i, s1),
+            };
+            let climb2 = climb(i + 1, s2);
+            let own2 = proj(i + 1);
+            carried = (!(own2.0 == F::ZERO && own2.1 == F::ZERO)).then_some(climb2);
             let cross = (s1.0 * s2.1 - s1.1 * s2.0).abs();
             let dot = s1.0 * s2.0 + s1.1 * s2.1;
-            let turning = cross.atan2(dot).to_degrees().abs();
-            if turning > turning_max {
-                j4 += turning;
+            if !(dot > F::ZERO && cross < dot * clear) || turning_max < F::from_f64(44.97) {
+                let turning = cross.atan2(dot).to_degrees().abs();
+                if turning > turning_max {
+                    j4 += turning;
+                }
             }
             let dc = (climb2 - climb1).abs();
             if dc > climb_max {

@@ -88,9 +88,15 @@ pub fn spiral_shape<F: Real>(t: u32, t_max: u32) -> F {
     F::from_f64(libm::cos(x / 2.0))
 }
 
-/// Eq. 32: one spiral factor `exp(I B) cos(2 pi B)`, `B ~ U[-1, 1]`.
+/// Eq. 32: one spiral factor `exp(I B) cos(2 pi B)`, `B ~ U[-1, 1]`, in
+/// single precision for `f32` runs (the board has no double-precision FPU).
 #[inline]
 pub fn spiral<F: Real>(rng: &mut Rng, shape: F) -> F {
+    if F::SINGLE {
+        let b = 2.0 * rng.uniform_f32() - 1.0;
+        let s = shape.to_f64() as f32;
+        return F::from_f32(libm::expf(s * b) * libm::cosf(core::f32::consts::TAU * b));
+    }
     let b = 2.0 * rng.uniform_f64() - 1.0;
     F::from_f64(libm::exp(shape.to_f64() * b) * libm::cos(core::f64::consts::TAU * b))
 }

@@ -1,8 +1,14 @@
 //! The deterministic random source every optimizer draws from.
 //!
 //! One [`Rng`] per run, seeded from a `u64`: the same seed gives the same stream
-//! on every machine. Draws are computed in `f64` with `libm` and converted to the
-//! caller's scalar at the end, so an `f32` and an `f64` run see the same stream.
+//! on every machine. Draws in the caller's scalar: for `f32` (plans, on the
+//! host and on the board alike) uniforms take 24 bits of a word and normals
+//! come from the ziggurat ([`ziggurat`]), all in single precision; for `f64`
+//! (the benchmark functions) uniforms take 53 bits and normals come from the
+//! Box-Muller transform in `f64`. Everything goes through `libm` or plain
+//! IEEE arithmetic, so the bits do not depend on the machine.
+
+pub mod ziggurat;
 
 use rand_core::{Rng as _, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -35,9 +41,18 @@ impl Rng {
         (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
     }
 
+    /// Uniform in `[0, 1)` with 24 random bits, in `f32` (exact: no rounding).
+    #[inline]
+    pub fn uniform_f32(&mut self) -> f32 {
+        (self.next_u64() >> 40) as f32 * (1.0 / (1u32 << 24) as f32)
+    }
+
     /// Uniform in `[0, 1)`, in the caller's scalar type (never rounds up to 1).
     #[inline]
     pub fn uniform<F: Real>(&mut self) -> F {
+        if F::SINGLE {
+            return F::from_f32(self.uniform_f32());
+        }
         let u = F::from_f64(self.uniform_f64());
         if u >= F::ONE { F::ZERO } else { u }
     }
@@ -48,13 +63,49 @@ impl Rng {
         lo + (hi - lo) * self.uniform::<F>()
     }
 
-    /// Standard normal N(0, 1) by the Box-Muller transform (one draw per call, so
-    /// the stream position does not depend on hidden cached state).
+    /// Standard normal N(0, 1): the ziggurat in `f32` for `f32` callers, the
+    /// Box-Muller transform in `f64` otherwise (one draw per call either way,
+    /// so the stream position does not depend on hidden cached state).
+    #[inline]
     pub fn normal<F: Real>(&mut self) -> F {
+        if F::SINGLE {
+            return F::from_f32(self.normal_f32());
+        }
         let u1 = 1.0 - self.uniform_f64(); // (0, 1]: ln stays finite
         let u2 = self.uniform_f64();
         let r = libm::sqrt(-2.0 * libm::log(u1));
         F::from_f64(r * libm::cos(core::f64::consts::TAU * u2))
+    }
+
+    /// Standard normal in `f32` by Marsaglia and Tsang's ziggurat.
+    #[inline]
+    pub fn normal_f32(&mut self) -> f32 {
+        use ziggurat::{FN_BITS, KN, R, WN_BITS};
+        loop {
+            let hz = (self.next_u64() >> 32) as u32 as i32;
+            let iz = (hz & 127) as usize;
+            let x = hz as f32 * f32::from_bits(WN_BITS[iz]);
+            if hz.unsigned_abs() < KN[iz] {
+                return x;
+            }
+            if iz == 0 {
+                // The tail beyond R (Marsaglia's method).
+                loop {
+                    let u1 = 1.0 - self.uniform_f32();
+                    let u2 = 1.0 - self.uniform_f32();
+                    let t = -libm::logf(u1) / R;
+                    let y = -libm::logf(u2);
+                    if y + y >= t * t {
+                        return if hz > 0 { R + t } else { -R - t };
+                    }
+                }
+            }
+            // The wedge: accept under the density.
+            let (f0, f1) = (f32::from_bits(FN_BITS[iz]), f32::from_bits(FN_BITS[iz - 1]));
+            if f0 + self.uniform_f32() * (f1 - f0) < libm::expf(-0.5 * x * x) {
+                return x;
+            }
+        }
     }
 
     /// Standard Cauchy draw, `tan(pi (u - 1/2))`.
@@ -95,6 +146,47 @@ mod tests {
         let vc: [u64; 4] = core::array::from_fn(|_| c.next_u64());
         assert_eq!(va, vb);
         assert_ne!(va, vc);
+    }
+
+    #[test]
+    fn the_f32_draws_have_the_right_moments_and_tails() {
+        let mut r = Rng::new(3);
+        let n = 400_000;
+        let (mut s, mut s2, mut s4, mut tail) = (0.0f64, 0.0f64, 0.0f64, 0usize);
+        let mut below = [0usize; 8];
+        for _ in 0..n {
+            let g = r.normal_f32() as f64;
+            s += g;
+            s2 += g * g;
+            s4 += g * g * g * g;
+            if g.abs() > 3.0 {
+                tail += 1;
+            }
+            // P(g < -2 + k/2) against the normal's CDF.
+            for (k, b) in below.iter_mut().enumerate() {
+                if g < -2.0 + k as f64 * 0.5 {
+                    *b += 1;
+                }
+            }
+            let u = r.uniform_f32();
+            assert!((0.0..1.0).contains(&u));
+        }
+        let nf = n as f64;
+        assert!((s / nf).abs() < 0.01);
+        assert!((s2 / nf - 1.0).abs() < 0.01);
+        assert!((s4 / nf - 3.0).abs() < 0.05, "kurtosis {}", s4 / nf);
+        // P(|g| > 3) = 0.0027.
+        assert!((tail as f64 / nf - 0.0027).abs() < 0.0004, "{tail}");
+        let cdf = [
+            0.02275, 0.06681, 0.15866, 0.30854, 0.5, 0.69146, 0.84134, 0.93319,
+        ];
+        for (b, c) in below.iter().zip(cdf) {
+            assert!(
+                (*b as f64 / nf - c).abs() < 0.003,
+                "{} vs {c}",
+                *b as f64 / nf
+            );
+        }
     }
 
     #[test]
