@@ -170,8 +170,28 @@ impl OwnedScenario {
         })
     }
 
-    /// One of the built-in scenarios by name.
+    /// One of the built-in scenarios by name, from its blob in
+    /// `assets/presets/` (built into the binary): a few milliseconds, where
+    /// cutting it from the bundled DEM again takes about 0.2 s.
     pub fn builtin(name: &str) -> Result<Self> {
+        let bytes: &[u8] = match name {
+            "spso" => include_bytes!("../../assets/presets/spso.scarab"),
+            "paper" => include_bytes!("../../assets/presets/paper.scarab"),
+            "field" => include_bytes!("../../assets/presets/field.scarab"),
+            other => bail!(
+                "unknown scenario '{other}' (built-in: {})",
+                presets::NAMES.join(", ")
+            ),
+        };
+        let mut o = Self::from_blob(bytes, &format!("assets/presets/{name}.scarab"))?;
+        // The blob keeps the grid, not the measured quantization error.
+        o.quant = quant_of(&o.spec, &o.posts);
+        Ok(o)
+    }
+
+    /// A built-in scenario cut from the bundled DEM (what the preset blobs
+    /// are built from: `scarab scenario build NAME --from-dem`).
+    pub fn build_builtin(name: &str) -> Result<Self> {
         let dem = christmas()?;
         match name {
             "spso" => {
@@ -318,5 +338,27 @@ pub fn quant_of(spec: &GridSpec, posts: &[u16]) -> Quantization {
             .iter()
             .filter(|&&q| q == scarab_core::terrain::NODATA)
             .count() as u32,
+    }
+}
+
+#[cfg(test)]
+mod preset_tests {
+    use super::*;
+
+    #[test]
+    fn the_preset_blobs_are_what_the_dem_gives() {
+        // A change to the presets or the gridding without
+        // `scarab scenario build NAME --from-dem --out assets/presets/NAME.scarab`
+        // fails here.
+        for name in presets::NAMES {
+            let fresh = OwnedScenario::build_builtin(name).unwrap();
+            let shipped = OwnedScenario::builtin(name).unwrap();
+            assert!(
+                fresh.to_blob().unwrap() == shipped.to_blob().unwrap(),
+                "assets/presets/{name}.scarab is stale"
+            );
+            assert_eq!(fresh.unit, shipped.unit);
+            assert_eq!(fresh.georef, shipped.georef);
+        }
     }
 }

@@ -26,6 +26,10 @@ pub struct BuildArgs {
     /// Output blob.
     #[arg(long)]
     pub out: PathBuf,
+    /// For a built-in name: cut it from the bundled DEM again rather than
+    /// copy its shipped blob (how `assets/presets/` is made).
+    #[arg(long)]
+    pub from_dem: bool,
 }
 
 /// Options of `scarab scenario inspect`.
@@ -39,7 +43,14 @@ pub struct InspectArgs {
 pub fn run(c: ScenarioCommand) -> Result<()> {
     match c {
         ScenarioCommand::Build(a) => {
-            let o = load_scenario(&a.file)?;
+            let o = if a.from_dem {
+                if !scarab_core::presets::NAMES.contains(&a.file.as_str()) {
+                    anyhow::bail!("--from-dem applies to the built-in scenarios only");
+                }
+                crate::scenarios::OwnedScenario::build_builtin(&a.file)?
+            } else {
+                load_scenario(&a.file)?
+            };
             let b = o.to_blob()?;
             fs::write(&a.out, &b).with_context(|| format!("cannot write {}", a.out.display()))?;
             println!(
