@@ -65,7 +65,7 @@ def main():
         line = [f"g{k:03} ({src[0]}, {len(sc['zones'])} zones)"]
         for o in algos:
             c = cells[o]
-            line.append(f"{c['median']:.1f} ({100 * c['feasible_rate']:.0f} %)")
+            line.append(f"{c['median']:.5g} ({100 * c['feasible_rate']:.0f} %)")
         rows.append(line)
         for o in algos[1:]:
             c = cells[o]

@@ -152,10 +152,12 @@ PY
   echo
   echo "EMSDBO on 70 % of the budget (its whole schedule), then a (1+1)-CMA-ES from its best on"
   echo "the rest (\`crates/core/src/optim/refine.rs\`). Issue 13's target was a median of at most"
-  echo "4665 on \`spso\` at 33,500 evaluations: **missed**. The tuning seeds (101-130, shares"
-  echo "0.1/0.3/0.5, initial steps 0.001-0.03, restart kicks 0-0.05) moved the median by at"
-  echo "most 1.5; the runs end at kinks of the cost (J4's 45-degree thresholds, J2's ring), where a"
-  echo "local search has no descent, not at the bottom of a smooth basin. Tuning seeds:"
+  echo "4665 on \`spso\` at 33,500 evaluations: **missed**. On the tuning seeds (101-130), before the"
+  echo "f32 draws changed every trajectory, shares 0.1/0.3/0.5, initial steps 0.001-0.03 and restart"
+  echo "kicks 0-0.05 all stayed within 1.5 of EMSDBO's median (4691.3); the settings kept (share 0.3,"
+  echo "step 0.01, no kick) are re-run below with the current draws. The runs end at kinks of the"
+  echo "cost (J4's 45-degree thresholds, J2's ring), where a local search has no descent, not at the"
+  echo "bottom of a smooth basin. Tuning seeds:"
   echo
   echo '```'
   echo "scarab experiment --scenario spso --algos emsdbo,emsdbo-refined --runs 30 --first-seed 101 --evals 33500 --pop 100"

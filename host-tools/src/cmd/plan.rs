@@ -25,12 +25,17 @@ pub struct PlanArgs {
     /// Built-in scenario (spso, paper, field).
     #[arg(long, default_value = "field")]
     pub scenario: String,
-    /// Algorithm (dbo, sdbo, emsdbo, pso, spso, gwo, woa, de). The default,
-    /// EMSDBO, was measured best: on 16 bearings x 3 seeds across a 1 km crop
-    /// (scripts/bearings.py) DBO at pop 30 was feasible 47/48 times with paths
-    /// up to 1.54 times the straight line, EMSDBO 48/48 within 1.02.
-    #[arg(long, default_value = "emsdbo")]
-    pub algo: String,
+    /// Algorithm (emsdbo, emsdbo-refined, dbo, sdbo, pso, spso, gwo, woa, de).
+    /// Default: the best measured for the scenario (docs/DEFAULTS.md, seeds
+    /// 501-510 at 30,000 evaluations): spso emsdbo at pop 100, paper de at 30,
+    /// field emsdbo at 150; scenario files and blobs emsdbo at 100 (on 30
+    /// generated scenarios the EMSDBO family won, tied and lost 9/18/3 by
+    /// rank-sum against GWO, 4/24/2 against PSO, 19/7/4 against DE,
+    /// docs/RESULTS.md; on the bearing sweep of scripts/bearings.py it was
+    /// feasible 48/48 within 1.02 of the straight line where DBO at 30
+    /// strayed to 1.54).
+    #[arg(long)]
+    pub algo: Option<String>,
     /// EMSDBO strategies to switch off (offset, spiral, qobl, mutation).
     #[arg(long, value_delimiter = ',')]
     pub without: Vec<String>,
@@ -48,10 +53,9 @@ pub struct PlanArgs {
     /// Optional cap on iterations.
     #[arg(long)]
     pub iters: Option<u32>,
-    /// Population size (100: EMSDBO's median on spso at 33,500 evaluations is
-    /// 4688 at 100 against 4719 at 30, see docs/RESULTS.md).
-    #[arg(long, default_value_t = 100)]
-    pub pop: usize,
+    /// Population size. Default: the scenario's measured best (see `--algo`).
+    #[arg(long)]
+    pub pop: Option<usize>,
     /// Decision-vector encoding (default: the scenario's).
     #[arg(long, value_enum)]
     pub encoding: Option<EncodingArg>,
@@ -70,6 +74,29 @@ pub struct PlanArgs {
     pub pictures: bool,
 }
 
+/// The algorithm and population `scarab plan` uses on `scenario` when the
+/// command line does not say (docs/DEFAULTS.md, written by scripts/defaults.py).
+pub fn default_for(scenario: &str) -> (&'static str, usize) {
+    match scenario {
+        "spso" => ("emsdbo", 100),
+        "paper" => ("de", 30),
+        "field" => ("emsdbo", 150),
+        _ => ("emsdbo", 100),
+    }
+}
+
+impl PlanArgs {
+    /// The algorithm and population this plan runs with.
+    pub fn resolved(&self) -> (String, usize) {
+        let (algo, pop) = default_for(&self.scenario);
+        // An explicit algorithm without a population gets its own best on
+        // this scenario only when it is the default one; otherwise 100.
+        let a = self.algo.clone().unwrap_or_else(|| algo.to_string());
+        let p = self.pop.unwrap_or(if a == algo { pop } else { 100 });
+        (a, p)
+    }
+}
+
 /// The result of one plan, for callers that need more than the printout.
 pub struct Planned {
     /// The record written to plan.json.
@@ -84,9 +111,10 @@ pub fn plan(owned: &OwnedScenario, a: &PlanArgs, show_progress: bool) -> Result<
     let encoding: Encoding = a.encoding.map(Into::into).unwrap_or(owned.encoding);
     let kind: CostKind = a.cost.map(Into::into).unwrap_or(owned.cost);
     super::check_cost(owned, kind)?;
+    let (algo_name, pop) = a.resolved();
     let algo =
-        AlgoSpec::parse(&a.algo, &a.without)?.with_overrides(DboOverrides::parse(&a.params)?)?;
-    let cost = AnyCost::<f32>::with_weights(kind, &sc, a.pop, &owned.weights);
+        AlgoSpec::parse(&algo_name, &a.without)?.with_overrides(DboOverrides::parse(&a.params)?)?;
+    let cost = AnyCost::<f32>::with_weights(kind, &sc, pop, &owned.weights);
     let names = cost.term_names();
     // The archive keeps each trade-off's point, so `scarab export --pareto`
     // can fly it.
@@ -119,7 +147,7 @@ pub fn plan(owned: &OwnedScenario, a: &PlanArgs, show_progress: bool) -> Result<
         Control::Continue
     };
     let t0 = Instant::now();
-    let out = algo.run(a.pop, &mut problem, budget, a.seed, &mut observe)?;
+    let out = algo.run(pop, &mut problem, budget, a.seed, &mut observe)?;
     let elapsed = t0.elapsed();
     bar.finish_and_clear();
     let (path, eval) = problem.inspect(out.x());
@@ -129,7 +157,7 @@ pub fn plan(owned: &OwnedScenario, a: &PlanArgs, show_progress: bool) -> Result<
     r.encoding = encoding_name(encoding).into();
     r.cost_model = cost_name(kind).into();
     r.seed = a.seed;
-    r.pop = a.pop;
+    r.pop = pop;
     r.evaluations = out.evaluations;
     r.iterations = out.iterations;
     // Trade-offs by f_oil, each with its decoded path.

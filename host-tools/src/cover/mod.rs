@@ -609,13 +609,13 @@ fn transit(
         .with_context(|| format!("the {what} transit"))?;
     let args = PlanArgs {
         scenario: o.name.clone(),
-        algo: "emsdbo".into(),
+        algo: Some("emsdbo".into()),
         without: vec![],
         params: vec![],
         seed: spec.seed,
         evals: spec.evals,
         iters: None,
-        pop: 100,
+        pop: Some(100),
         encoding: None,
         cost: None,
         out: std::path::PathBuf::new(),
