@@ -30,6 +30,23 @@ for pop in 30 60 100 150 200; do
   $S experiment --scenario spso --algos emsdbo,gwo,pso,de --runs 30 --evals 33500 --pop $pop \
     --no-pictures --out $OUT/pop/$pop > /dev/null
 done
+# Every peer at its own best population from the sweep above (median), side by side.
+rm -rf "$OUT/best-pop"
+python3 - "$OUT/pop" <<'PY' > /tmp/scarab-best-pops
+import json, sys, os
+root = sys.argv[1]
+best = {}
+for p in sorted(int(x) for x in os.listdir(root)):
+    for c in json.load(open(os.path.join(root, str(p), "summary.json")))["cells"]:
+        if c["algorithm"] not in best or c["median"] < best[c["algorithm"]][1]:
+            best[c["algorithm"]] = (p, c["median"])
+for a, (p, _) in best.items():
+    print(a, p)
+PY
+while read -r algo pop; do
+  $S experiment --scenario spso --algos $algo --runs 30 --evals 33500 --pop $pop --no-pictures \
+    --out $OUT/best-pop/$algo > /dev/null
+done < /tmp/scarab-best-pops
 $S experiment --suite classic --algos dbo,emsdbo --runs 30 --evals 15030 --pop 30 --out $OUT/classic > /dev/null
 $S experiment --suite shifted --algos dbo,emsdbo --runs 30 --evals 15030 --pop 30 --no-pictures --out $OUT/shifted > /dev/null
 # SPSO at its own setting: 500 particles x 200 iterations, its inertia damping.
@@ -100,6 +117,22 @@ print("| algorithm | " + " | ".join(f"pop {p}" for p in pops) + " |")
 print("|---|" + "---|" * len(pops))
 for a, m in rows.items():
     print(f"| {a} | " + " | ".join(f"{m[p]:.1f}" for p in pops) + " |")
+PY
+  echo
+  echo "## Every algorithm at its best population"
+  echo
+  echo "Each algorithm of the population table at the population where its median is lowest"
+  echo "there; the same seeds 1..30 and 33,500 evaluations."
+  echo
+  python3 - "$OUT/best-pop" <<'PY'
+import json, sys, os
+root = sys.argv[1]
+print("| algorithm | population | best | mean | median | feasible |")
+print("|---|---|---|---|---|---|")
+for a in sorted(os.listdir(root)):
+    s = json.load(open(os.path.join(root, a, "summary.json")))
+    c = s["cells"][0]
+    print(f"| {a} | {s['pop']} | {c['best']:.1f} | {c['mean']:.1f} | {c['median']:.1f} | {100 * c['feasible_rate']:.0f} % |")
 PY
   echo
   echo "## Ablation on SPSO's scenario"

@@ -47,10 +47,11 @@ impl Default for SpsoCost {
     }
 }
 
-/// SPSO's `DistP2S`: distance from `x` to the segment `a b`, in the plane.
+/// SPSO's `DistP2S`: distance from `x` to the segment `a b`, in the plane;
+/// `d_ab` is the segment's length `(a.x - b.x).hypot(a.y - b.y)`, computed
+/// once per leg rather than once per zone.
 #[inline]
-fn dist_p2s<F: Real>(px: F, py: F, a: &PathPoint<F>, b: &PathPoint<F>) -> F {
-    let d_ab = (a.x - b.x).hypot(a.y - b.y);
+fn dist_p2s<F: Real>(px: F, py: F, a: &PathPoint<F>, b: &PathPoint<F>, d_ab: F) -> F {
     let d_ax = (a.x - px).hypot(a.y - py);
     if d_ab == F::ZERO {
         return d_ax;
@@ -75,6 +76,12 @@ impl<F: Real> CostModel<F> for SpsoCost {
         let pts = path.points();
         let n_pts = pts.len();
         let mut v = Violations::default();
+        // Each leg's horizontal length, shared by J2 and J4 (`(-d)^2 = d^2`
+        // exactly, so either orientation gives the same bits).
+        let mut horiz = [F::ZERO; crate::scenario::MAX_FREE_WAYPOINTS + 1];
+        for (k, w) in pts.windows(2).enumerate().take(horiz.len()) {
+            horiz[k] = (w[0].x - w[1].x).hypot(w[0].y - w[1].y);
+        }
         // J1: 3D length over absolute altitudes.
         let mut j1 = F::ZERO;
         for w in pts.windows(2) {
@@ -97,14 +104,14 @@ impl<F: Real> CostModel<F> for SpsoCost {
         for k in sc.threats() {
             let (tx, ty, r) = (F::from_f32(k.x), F::from_f32(k.y), F::from_f32(k.radius));
             let far = (r + drone + danger) * slack + mm;
-            for w in pts.windows(2) {
+            for (k, w) in pts.windows(2).enumerate() {
                 let (a, b) = (&w[0], &w[1]);
                 let gap_x = (a.x.min(b.x) - tx).max(tx - a.x.max(b.x));
                 let gap_y = (a.y.min(b.y) - ty).max(ty - a.y.max(b.y));
                 if gap_x > far || gap_y > far {
                     continue;
                 }
-                let dist = dist_p2s(tx, ty, a, b);
+                let dist = dist_p2s(tx, ty, a, b, horiz[k]);
                 if dist > r + drone + danger {
                     continue;
                 } else if dist < r + drone {
@@ -131,9 +138,11 @@ impl<F: Real> CostModel<F> for SpsoCost {
         let climb_max = F::from_f32(self.climb_max_deg);
         let mut j4 = F::ZERO;
         let proj = |j: usize| (pts[j + 1].x - pts[j].x, pts[j + 1].y - pts[j].y);
-        let climb = |j: usize, s: (F, F)| {
+        // The climb of leg `j` over the horizontal length of leg `h` (SPSO
+        // takes the next non-vertical leg's when leg `j` has none).
+        let climb = |j: usize, h: usize| {
             (pts[j + 1].z_abs() - pts[j].z_abs())
-                .atan2(s.0.hypot(s.1))
+                .atan2(horiz[h])
                 .to_degrees()
         };
         // The climb of leg i + 1 at step i is the climb of leg i + 1 at step
@@ -145,23 +154,23 @@ impl<F: Real> CostModel<F> for SpsoCost {
         let clear = F::from_f64(1.0 - 1e-3);
         for i in 0..n_pts.saturating_sub(2) {
             let mut s1 = proj(i);
-            let mut j = i;
-            while s1.0 == F::ZERO && s1.1 == F::ZERO && j > 0 {
-                j -= 1;
-                s1 = proj(j);
+            let mut h1 = i;
+            while s1.0 == F::ZERO && s1.1 == F::ZERO && h1 > 0 {
+                h1 -= 1;
+                s1 = proj(h1);
             }
             let mut s2 = proj(i + 1);
-            let mut j = i + 1;
-            while s2.0 == F::ZERO && s2.1 == F::ZERO && j + 2 < n_pts {
-                j += 1;
-                s2 = proj(j);
+            let mut h2 = i + 1;
+            while s2.0 == F::ZERO && s2.1 == F::ZERO && h2 + 2 < n_pts {
+                h2 += 1;
+                s2 = proj(h2);
             }
             let own1 = proj(i);
             let climb1 = match carried {
                 Some(c) if !(own1.0 == F::ZERO && own1.1 == F::ZERO) => c,
-                _ => climb(i, s1),
+                _ => climb(i, h1),
             };
-            let climb2 = climb(i + 1, s2);
+            let climb2 = climb(i + 1, h2);
             let own2 = proj(i + 1);
             carried = (!(own2.0 == F::ZERO && own2.1 == F::ZERO)).then_some(climb2);
             let cross = (s1.0 * s2.1 - s1.1 * s2.0).abs();
