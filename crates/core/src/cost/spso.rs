@@ -165,14 +165,26 @@ impl<F: Real> CostModel<F> for SpsoCost {
                 h2 += 1;
                 s2 = proj(h2);
             }
-            let own1 = proj(i);
-            let climb1 = match carried {
-                Some(c) if !(own1.0 == F::ZERO && own1.1 == F::ZERO) => c,
-                _ => climb(i, h1),
+            // Two climbs under 22.3 degrees each (|dz| < 0.41 h) differ by
+            // under 44.6: the climb term cannot count them, no atan2 needed.
+            let gentle = |j: usize, h: usize| {
+                (pts[j + 1].z_abs() - pts[j].z_abs()).abs() < F::from_f64(0.41) * horiz[h]
             };
-            let climb2 = climb(i + 1, h2);
+            let own1 = proj(i);
             let own2 = proj(i + 1);
-            carried = (!(own2.0 == F::ZERO && own2.1 == F::ZERO)).then_some(climb2);
+            let skip_climbs = climb_max >= F::from_f64(44.7) && gentle(i, h1) && gentle(i + 1, h2);
+            let (climb1, climb2) = if skip_climbs {
+                carried = None;
+                (F::ZERO, F::ZERO)
+            } else {
+                let c1 = match carried {
+                    Some(c) if !(own1.0 == F::ZERO && own1.1 == F::ZERO) => c,
+                    _ => climb(i, h1),
+                };
+                let c2 = climb(i + 1, h2);
+                carried = (!(own2.0 == F::ZERO && own2.1 == F::ZERO)).then_some(c2);
+                (c1, c2)
+            };
             let cross = (s1.0 * s2.1 - s1.1 * s2.0).abs();
             let dot = s1.0 * s2.0 + s1.1 * s2.1;
             if !(dot > F::ZERO && cross < dot * clear) || turning_max < F::from_f64(44.97) {
