@@ -12,7 +12,7 @@ import subprocess
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 ALGOS = "emsdbo,gwo,pso,de,dbo"
-POPS = (30, 60, 100, 150)
+POPS = (30, 60, 100, 150, 200)
 
 
 def main():

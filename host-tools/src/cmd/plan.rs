@@ -28,7 +28,7 @@ pub struct PlanArgs {
     /// Algorithm (emsdbo, emsdbo-refined, dbo, sdbo, pso, spso, gwo, woa, de).
     /// Default: the best measured for the scenario (docs/DEFAULTS.md, seeds
     /// 501-510 at 30,000 evaluations): spso emsdbo at pop 100, paper de at 30,
-    /// field emsdbo at 150; scenario files and blobs emsdbo at 100 (on 30
+    /// field emsdbo at 200; scenario files and blobs emsdbo at 100 (on 30
     /// generated scenarios the EMSDBO family won, tied and lost 9/18/3 by
     /// rank-sum against GWO, 4/24/2 against PSO, 19/7/4 against DE,
     /// docs/RESULTS.md; on the bearing sweep of scripts/bearings.py it was
@@ -80,7 +80,7 @@ pub fn default_for(scenario: &str) -> (&'static str, usize) {
     match scenario {
         "spso" => ("emsdbo", 100),
         "paper" => ("de", 30),
-        "field" => ("emsdbo", 150),
+        "field" => ("emsdbo", 200),
         _ => ("emsdbo", 100),
     }
 }
