@@ -238,20 +238,26 @@ fn write(dir: &Path, name: &str, body: &str) -> String {
     p.display().to_string()
 }
 
-/// A GeoJSON polygon from DEM-CRS coordinates (the example crop's frame).
-fn poly(rings: &[&[(f64, f64)]]) -> String {
-    let rs: Vec<String> = rings
-        .iter()
-        .map(|r| {
-            let mut pts: Vec<String> = r.iter().map(|(e, n)| format!("[{e}, {n}]")).collect();
-            pts.push(pts[0].clone());
-            format!("[{}]", pts.join(", "))
-        })
-        .collect();
+/// A closed GeoJSON ring from DEM-CRS coordinates (the example crop's frame).
+fn ring_json(r: &[(f64, f64)]) -> String {
+    let mut pts: Vec<String> = r.iter().map(|(e, n)| format!("[{e}, {n}]")).collect();
+    pts.push(pts[0].clone());
+    format!("[{}]", pts.join(", "))
+}
+
+/// A GeoJSON Polygon feature (exterior, then holes), of `kind` if given.
+fn feature(kind: Option<&str>, rings: &[&[(f64, f64)]]) -> String {
+    let rs: Vec<String> = rings.iter().map(|r| ring_json(r)).collect();
+    let props = kind.map_or(String::new(), |k| format!(r#""kind": "{k}""#));
     format!(
-        r#"{{"type": "Feature", "properties": {{}}, "geometry": {{"type": "Polygon", "coordinates": [{}]}}}}"#,
+        r#"{{"type": "Feature", "properties": {{{props}}}, "geometry": {{"type": "Polygon", "coordinates": [{}]}}}}"#,
         rs.join(", ")
     )
+}
+
+/// A field polygon without properties.
+fn poly(rings: &[&[(f64, f64)]]) -> String {
+    feature(None, rings)
 }
 
 #[test]
@@ -355,14 +361,7 @@ fn bad_polygons_and_settings_get_clear_errors() {
 fn collection(features: &[(&str, &[(f64, f64)])]) -> String {
     let fs: Vec<String> = features
         .iter()
-        .map(|(kind, ring)| {
-            let mut pts: Vec<String> = ring.iter().map(|(e, n)| format!("[{e}, {n}]")).collect();
-            pts.push(pts[0].clone());
-            format!(
-                r#"{{"type": "Feature", "properties": {{"kind": "{kind}"}}, "geometry": {{"type": "Polygon", "coordinates": [[{}]]}}}}"#,
-                pts.join(", ")
-            )
-        })
+        .map(|(kind, ring)| feature(Some(kind), &[ring]))
         .collect();
     format!(
         r#"{{"type": "FeatureCollection", "features": [{}]}}"#,
@@ -470,11 +469,7 @@ fn two_separate_fields_are_done_one_after_the_other() {
     let d = tmpdir("two");
     let a = sq(567060.0, 8840010.0, 567160.0, 8840090.0);
     let b = sq(567200.0, 8840120.0, 567280.0, 8840200.0);
-    let ring = |s: &[(f64, f64); 4]| {
-        let mut v: Vec<String> = s.iter().map(|(e, n)| format!("[{e}, {n}]")).collect();
-        v.push(v[0].clone());
-        format!("[[{}]]", v.join(", "))
-    };
+    let ring = |s: &[(f64, f64); 4]| format!("[{}]", ring_json(s));
     let f = write(
         &d,
         "two.geojson",
