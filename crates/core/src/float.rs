@@ -3,9 +3,10 @@
 //! The Cortex-M4F has a single-precision FPU, so onboard planning runs in `f32`;
 //! the classical benchmark functions need `f64` (F1 reaches values far below the
 //! smallest normal `f32`). Every optimizer, cost model and benchmark function is
-//! generic over [`Real`], which both types implement through `libm` so that the
-//! same inputs give the same bits on every target (no platform `libm`, no fused
-//! multiply-add).
+//! generic over [`Real`], which both types implement through `libm` (and
+//! `f32`'s trigonometry through [`crate::trig`], in single precision) so that
+//! the same inputs give the same bits on every target (no platform `libm`, no
+//! fused multiply-add).
 
 use core::fmt::Debug;
 use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
@@ -303,10 +304,10 @@ impl_real!(
     f32,
     i32,
     sqrt_f32,
-    libm::sinf,
-    libm::cosf,
-    libm::sincosf,
-    libm::tanf,
+    crate::trig::sin,
+    crate::trig::cos,
+    crate::trig::sin_cos,
+    crate::trig::tan,
     libm::atan2f,
     libm::acosf,
     libm::expf,
@@ -356,13 +357,13 @@ mod tests {
     }
 
     #[test]
-    fn sqrt_and_sin_cos_match_libm() {
+    fn sqrt_matches_libm_and_f32_trig_is_single_precision() {
         for v in [0.0f32, 1e-30, 0.5, 2.0, 12345.678, 3.4e38] {
             assert_eq!(Real::sqrt(v).to_bits(), libm::sqrtf(v).to_bits());
             let (s, c) = Real::sin_cos(v);
             assert_eq!(
                 (s.to_bits(), c.to_bits()),
-                (libm::sinf(v).to_bits(), libm::cosf(v).to_bits()),
+                (crate::trig::sin(v).to_bits(), crate::trig::cos(v).to_bits()),
                 "{v}"
             );
         }

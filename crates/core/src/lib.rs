@@ -22,9 +22,12 @@
 //! ```
 //!
 //! - [`float`]: the scalar trait [`Real`], implemented for `f32` (the onboard
-//!   path, single-precision FPU) and `f64` (the benchmark functions).
+//!   path, single-precision FPU) and `f64` (the benchmark functions); [`trig`]:
+//!   `f32` sine and cosine in single precision (libm's use `f64`).
 //! - [`rng`]: the deterministic PRNG and its uniform, normal, Cauchy draws.
-//! - [`terrain`]: the quantized `u16` DEM grid, bilinear and nearest lookups.
+//! - [`terrain`]: the quantized `u16` DEM grid, bilinear and nearest lookups;
+//!   [`relief`]: its block minima and maxima, which let the clearance check
+//!   skip legs that cannot break the band.
 //! - [`threat`]: eq. 1's cylinders with rounded caps.
 //! - [`scenario`]: start, goal, threats, limits and their validation.
 //! - [`encoding`] and [`path`]: decision vectors (Cartesian eq. 2, SPSO's
@@ -59,11 +62,13 @@ pub mod pareto;
 pub mod path;
 pub mod presets;
 pub mod problem;
+pub mod relief;
 pub mod rng;
 pub mod scenario;
 pub mod terrain;
 pub mod testfns;
 pub mod threat;
+pub mod trig;
 
 pub use fitness::Fitness;
 pub use float::Real;

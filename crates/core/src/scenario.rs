@@ -8,6 +8,7 @@
 use heapless::Vec;
 use serde::{Deserialize, Serialize};
 
+use crate::relief::Relief;
 use crate::terrain::{Lookup, Terrain, TerrainError};
 use crate::threat::Threat;
 
@@ -432,6 +433,8 @@ pub struct Scenario<'a, const T: usize = MAX_THREATS> {
     threats: Vec<Threat, T>,
     /// Ground height under the start and goal, cached at validation.
     ground: [f32; 2],
+    /// Block minima and maxima of the terrain, for the clearance check's skips.
+    relief: Relief,
 }
 
 impl<'a, const T: usize> Scenario<'a, T> {
@@ -523,6 +526,7 @@ impl<'a, const T: usize> Scenario<'a, T> {
             let _ = list.push(*t);
         }
         Ok(Scenario {
+            relief: Relief::of(&terrain),
             terrain,
             params,
             threats: list,
@@ -533,6 +537,19 @@ impl<'a, const T: usize> Scenario<'a, T> {
     /// The terrain grid.
     pub fn terrain(&self) -> &Terrain<'a> {
         &self.terrain
+    }
+
+    /// The terrain's block minima and maxima.
+    pub fn relief(&self) -> &Relief {
+        &self.relief
+    }
+
+    /// The same scenario with a relief that never lets a leg skip (for the
+    /// tests that check the skips change nothing).
+    #[cfg(test)]
+    pub(crate) fn without_skips(mut self) -> Self {
+        self.relief = Relief::never();
+        self
     }
 
     /// Start, goal, limits and dynamics.

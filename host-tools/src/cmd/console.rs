@@ -59,6 +59,17 @@ pub fn tcp(addr: &str) -> Result<Box<dyn Link>> {
     Ok(Box::new(s))
 }
 
+/// An optional positional argument: absent or `-` is none.
+fn optional<T: std::str::FromStr>(w: Option<&&str>) -> Result<Option<T>>
+where
+    T::Err: std::error::Error + Send + Sync + 'static,
+{
+    match w {
+        None | Some(&"-") => Ok(None),
+        Some(s) => Ok(Some(s.parse()?)),
+    }
+}
+
 /// The console's state.
 pub struct Console {
     client: Client<Box<dyn Link>>,
@@ -73,7 +84,8 @@ const HELP: &str = "commands:
   start X Y Z | goal X Y Z     move the start or goal (world metres, Z above ground)
   threat X Y RADIUS HEIGHT     add a zone standing on the ground
   clear-threats                remove every zone
-  plan [ALGO] [SEED] [EVALS] [POP] [DEADLINE_MS]   plan (dbo|sdbo|emsdbo), with progress
+  plan [ALGO] [SEED] [EVALS] [POP] [DEADLINE_MS] [ITERATIONS]
+                               plan (dbo|sdbo|emsdbo), with progress; - skips an optional one
   status | cancel | get        state, stop the running plan, the last plan
   save FILE                    write the last plan as plan.json (for scarab export)
   history | help | quit";
@@ -229,8 +241,8 @@ impl Console {
                     seed: w.get(2).map(|s| s.parse()).transpose()?.unwrap_or(1),
                     evaluations: w.get(3).map(|s| s.parse()).transpose()?.unwrap_or(30_000),
                     pop: w.get(4).map(|s| s.parse()).transpose()?.unwrap_or(30),
-                    iterations: None,
-                    deadline_ms: w.get(5).map(|s| s.parse()).transpose()?,
+                    iterations: optional(w.get(6))?,
+                    deadline_ms: optional(w.get(5))?,
                     progress_every: 50,
                 };
                 let r = self.client.call(&Request::Plan(req), &mut printer)?;

@@ -9,6 +9,7 @@ pub mod experiment;
 pub mod export;
 pub mod plan;
 pub mod scenario;
+pub mod serve;
 
 use anyhow::{Result, bail};
 use clap::ValueEnum;

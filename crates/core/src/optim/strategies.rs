@@ -95,7 +95,7 @@ pub fn spiral<F: Real>(rng: &mut Rng, shape: F) -> F {
     if F::SINGLE {
         let b = 2.0 * rng.uniform_f32() - 1.0;
         let s = shape.to_f64() as f32;
-        return F::from_f32(libm::expf(s * b) * libm::cosf(core::f32::consts::TAU * b));
+        return F::from_f32(libm::expf(s * b) * crate::trig::cos(core::f32::consts::TAU * b));
     }
     let b = 2.0 * rng.uniform_f64() - 1.0;
     F::from_f64(libm::exp(shape.to_f64() * b) * libm::cos(core::f64::consts::TAU * b))
@@ -242,10 +242,14 @@ impl<F: Real, const D: usize> OffsetModel<F, D> {
         }
         order[..pop].sort_unstable_by(|&a, &b| fs[a].compare(&fs[b]));
         let h = (pop / 2).max(1);
-        // Eq. 31: log-rank weights, best first.
-        let top = libm::log(h as f64 + 0.5);
-        let sum: f64 = (1..=h).map(|i| top - libm::log(i as f64)).sum();
-        let weight = |rank: usize| F::from_f64((top - libm::log(rank as f64 + 1.0)) / sum);
+        // Eq. 31: log-rank weights, best first (in F: software f64 on the
+        // board cost more than the rest of the fit).
+        let top = (F::from_usize(h) + F::from_f64(0.5)).ln();
+        let mut sum = F::ZERO;
+        for i in 1..=h {
+            sum += top - F::from_usize(i).ln();
+        }
+        let weight = |rank: usize| (top - F::from_usize(rank + 1).ln()) / sum;
         let mean = &mut self.mean;
         *mean = [F::ZERO; D];
         for (rank, &i) in order.iter().take(h).enumerate() {

@@ -44,7 +44,8 @@ impl Rng {
     /// Uniform in `[0, 1)` with 24 random bits, in `f32` (exact: no rounding).
     #[inline]
     pub fn uniform_f32(&mut self) -> f32 {
-        (self.next_u64() >> 40) as f32 * (1.0 / (1u32 << 24) as f32)
+        // Through u32: a u64 -> f32 conversion is a software call on the M4F.
+        ((self.next_u64() >> 40) as u32) as f32 * (1.0 / (1u32 << 24) as f32)
     }
 
     /// Uniform in `[0, 1)`, in the caller's scalar type (never rounds up to 1).

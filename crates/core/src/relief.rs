@@ -1,0 +1,186 @@
+//! The lowest and highest ground over blocks of the grid, so that the
+//! clearance check can skip legs (and pieces of legs) whose terrain cannot
+//! break the band.
+//!
+//! The grid's cells are grouped into at most [`SIDE`] x [`SIDE`] square blocks
+//! of `2^shift` cells; each block keeps the lowest and highest post code of
+//! the posts at its cells' corners (bilinear ground inside a cell lies between
+//! its four posts), or `NODATA` when one is missing. The summary is 1 KB
+//! whatever the grid's size and is built in one pass over the posts, when a
+//! [`crate::scenario::Scenario`] is made. A skip is exact, not an
+//! approximation: it only drops work whose result could not change the
+//! violation (see `cost::constraints`).
+
+use crate::float::Real;
+use crate::terrain::{NODATA, Terrain};
+
+/// Most blocks along one side.
+pub const SIDE: usize = 16;
+
+/// Block minima and maxima of a grid's post codes.
+#[derive(Clone, Debug)]
+pub struct Relief {
+    shift: u32,
+    blocks: (usize, usize),
+    lo: [u16; SIDE * SIDE],
+    hi: [u16; SIDE * SIDE],
+}
+
+impl Relief {
+    /// Summarizes `t`.
+    pub fn of(t: &Terrain<'_>) -> Self {
+        let s = t.spec();
+        let (nx, ny) = (s.nx as usize, s.ny as usize);
+        // Cells per block side: the smallest power of two that fits the
+        // larger side's cells into SIDE blocks.
+        let cells = (nx - 1).max(ny - 1);
+        let mut shift = 0;
+        while (cells + (1 << shift) - 1) >> shift > SIDE {
+            shift += 1;
+        }
+        let blocks = ((nx - 1).div_ceil(1 << shift), (ny - 1).div_ceil(1 << shift));
+        let mut r = Relief {
+            shift,
+            blocks,
+            lo: [u16::MAX - 1; SIDE * SIDE],
+            hi: [0; SIDE * SIDE],
+        };
+        let posts = t.posts();
+        for j in 0..ny {
+            // A post on a block border belongs to the blocks on both sides.
+            let bj = block_range(j, shift, blocks.1);
+            for i in 0..nx {
+                let q = posts[j * nx + i];
+                for b in bj.clone() {
+                    for a in block_range(i, shift, blocks.0) {
+                        let k = b * SIDE + a;
+                        if q == NODATA || r.lo[k] == NODATA {
+                            r.lo[k] = NODATA;
+                        } else {
+                            r.lo[k] = r.lo[k].min(q);
+                            r.hi[k] = r.hi[k].max(q);
+                        }
+                    }
+                }
+            }
+        }
+        r
+    }
+
+    /// A relief with no data anywhere: nothing is ever skipped.
+    #[cfg(test)]
+    pub(crate) fn never() -> Self {
+        Relief {
+            shift: 0,
+            blocks: (0, 0),
+            lo: [NODATA; SIDE * SIDE],
+            hi: [0; SIDE * SIDE],
+        }
+    }
+
+    /// log2 of the cells per block side.
+    #[inline]
+    pub fn shift(&self) -> u32 {
+        self.shift
+    }
+
+    /// Lowest and highest ground (metres) of block `(a, b)`, or `None` when it
+    /// touches NODATA or lies off the grid.
+    #[inline]
+    pub fn block<F: Real>(&self, t: &Terrain<'_>, a: usize, b: usize) -> Option<(F, F)> {
+        if a >= self.blocks.0 || b >= self.blocks.1 {
+            return None;
+        }
+        let k = b * SIDE + a;
+        if self.lo[k] == NODATA {
+            return None;
+        }
+        let s = t.spec();
+        let (o, sc) = (F::from_f32(s.offset), F::from_f32(s.scale));
+        Some((
+            o + F::from_f32(self.lo[k] as f32) * sc,
+            o + F::from_f32(self.hi[k] as f32) * sc,
+        ))
+    }
+
+    /// Lowest and highest ground over the cells `i0..=i1` x `j0..=j1`, or
+    /// `None` when a block they touch has no full data or lies off the grid.
+    pub fn cells<F: Real>(
+        &self,
+        t: &Terrain<'_>,
+        (i0, i1): (usize, usize),
+        (j0, j1): (usize, usize),
+    ) -> Option<(F, F)> {
+        let (mut lo, mut hi) = (F::INFINITY, -F::INFINITY);
+        for b in j0 >> self.shift..=j1 >> self.shift {
+            for a in i0 >> self.shift..=i1 >> self.shift {
+                let (l, h) = self.block::<F>(t, a, b)?;
+                lo = lo.min(l);
+                hi = hi.max(h);
+            }
+        }
+        Some((lo, hi))
+    }
+}
+
+/// The blocks (below `n`) holding post `p` as a corner of their cells.
+fn block_range(p: usize, shift: u32, n: usize) -> core::ops::Range<usize> {
+    let hi = (p >> shift).min(n - 1);
+    let lo = if p > 0 { (p - 1) >> shift } else { 0 };
+    lo..hi + 1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::terrain::GridSpec;
+
+    fn spec(nx: u32, ny: u32) -> GridSpec {
+        GridSpec {
+            nx,
+            ny,
+            x0: 0.0,
+            y0: 0.0,
+            dx: 1.0,
+            dy: 1.0,
+            scale: 0.5,
+            offset: 10.0,
+            excess: 0.0,
+        }
+    }
+
+    #[test]
+    fn blocks_bound_every_cell_they_cover() {
+        let (nx, ny) = (70usize, 37usize);
+        let posts: std::vec::Vec<u16> = (0..nx * ny).map(|k| ((k * 7919) % 1000) as u16).collect();
+        let t = Terrain::new(spec(nx as u32, ny as u32), &posts).unwrap();
+        let r = Relief::of(&t);
+        assert_eq!(r.shift(), 3); // 69 cells need blocks of 8 to fit in 16
+        for cj in 0..ny - 1 {
+            for ci in 0..nx - 1 {
+                let (lo, hi) = r.block::<f64>(&t, ci >> 3, cj >> 3).unwrap();
+                for h in t.cell::<f64>(ci, cj).unwrap() {
+                    assert!(lo <= h && h <= hi, "cell {ci},{cj}");
+                }
+            }
+        }
+        // The whole grid's range.
+        let (lo, hi) = r.cells::<f64>(&t, (0, nx - 2), (0, ny - 2)).unwrap();
+        assert_eq!((lo, hi), (10.0, 10.0 + 999.0 * 0.5));
+        assert!(r.block::<f64>(&t, 9, 0).is_none());
+    }
+
+    #[test]
+    fn nodata_poisons_only_its_blocks() {
+        let mut posts = std::vec![100u16; 20 * 20];
+        posts[5 * 20 + 5] = NODATA;
+        let t = Terrain::new(spec(20, 20), &posts).unwrap();
+        let r = Relief::of(&t);
+        assert_eq!(r.shift(), 1);
+        // Post (5, 5) is a corner of cells 4..=5 x 4..=5: blocks 2 x 2.
+        assert!(r.block::<f32>(&t, 2, 2).is_none());
+        assert!(r.block::<f32>(&t, 3, 2).is_some());
+        assert!(r.cells::<f32>(&t, (0, 18), (0, 18)).is_none());
+        assert_eq!(r.cells::<f32>(&t, (12, 18), (0, 18)), Some((60.0, 60.0)));
+    }
+}

@@ -1,0 +1,114 @@
+//! Sine and cosine of `f32` in `f32` arithmetic.
+//!
+//! libm's `sinf`/`cosf` reduce and evaluate in `f64`: bit-identical everywhere,
+//! but on the Cortex-M4F (single-precision FPU only) each call is about 2,000
+//! instructions of software `f64`, and a path decode takes about 20 of them.
+//! These use Cody-Waite reduction by π/4 with a three-part constant (exact for
+//! |x| < 8192, where the product of the octant and the first part needs no
+//! rounding) and Cephes' single-precision minimax polynomials on [-π/4, π/4]:
+//! under 2 ulp from the true value, and the same bits on every IEEE-754 target
+//! because they are plain `f32` operations without fused multiply-adds.
+//! Larger arguments (none arise in planning) fall back to libm.
+
+/// |x| below this reduces exactly.
+const REDUCE_MAX: f32 = 8192.0;
+const FOUR_OVER_PI: f32 = 1.273_239_5;
+// π/4 = DP1 + DP2 + DP3, DP1 with 8 significant bits.
+const DP1: f32 = 0.785_156_25;
+const DP2: f32 = 2.418_756_5e-4;
+const DP3: f32 = 3.774_895e-8;
+
+/// `(sin x, cos x)`.
+#[inline]
+pub fn sin_cos(x: f32) -> (f32, f32) {
+    let a = libm::fabsf(x);
+    if a.is_nan() || a >= REDUCE_MAX {
+        // Huge, infinite or NaN (libm gives NaN for the last two).
+        return (libm::sinf(x), libm::cosf(x));
+    }
+    // Octant, rounded up to even so the remainder lies in [-π/4, π/4].
+    let mut j = (FOUR_OVER_PI * a) as u32;
+    let mut y = j as f32;
+    if j & 1 == 1 {
+        j += 1;
+        y += 1.0;
+    }
+    let r = ((a - y * DP1) - y * DP2) - y * DP3;
+    let z = r * r;
+    let s = ((-1.951_529_6e-4 * z + 8.332_161e-3) * z - 1.666_665_5e-1) * z * r + r;
+    let c = ((2.443_315_7e-5 * z - 1.388_731_6e-3) * z + 4.166_664_6e-2) * z * z - 0.5 * z + 1.0;
+    let (sa, ca) = match (j >> 1) & 3 {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    };
+    (if x.is_sign_negative() { -sa } else { sa }, ca)
+}
+
+/// `sin x`.
+#[inline]
+pub fn sin(x: f32) -> f32 {
+    sin_cos(x).0
+}
+
+/// `cos x`.
+#[inline]
+pub fn cos(x: f32) -> f32 {
+    sin_cos(x).1
+}
+
+/// `tan x`, as the ratio of [`sin_cos`].
+#[inline]
+pub fn tan(x: f32) -> f32 {
+    let (s, c) = sin_cos(x);
+    s / c
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Units in the last place between `got` and the `f64` truth.
+    fn ulps(got: f32, truth: f64) -> f64 {
+        let t = truth as f32;
+        let ulp = (f32::from_bits(t.abs().to_bits() + 1) - t.abs()) as f64;
+        ((got as f64) - truth).abs() / ulp.max(f32::MIN_POSITIVE as f64)
+    }
+
+    #[test]
+    fn within_two_ulps_over_the_planning_range() {
+        let mut worst = 0.0f64;
+        let mut k = 0u32;
+        // A dense sweep of [-20, 20] plus values around the octant borders.
+        while k <= 400_000 {
+            let x = -20.0f32 + k as f32 * 1e-4;
+            let (s, c) = sin_cos(x);
+            let (ts, tc) = ((x as f64).sin(), (x as f64).cos());
+            // Near a zero of the function the relative error is meaningless:
+            // judge those by absolute error against the argument's scale.
+            for (g, t) in [(s, ts), (c, tc)] {
+                if t.abs() > 1e-3 {
+                    worst = worst.max(ulps(g, t));
+                } else {
+                    assert!((g as f64 - t).abs() < 2e-7 * x.abs().max(1.0) as f64, "{x}");
+                }
+            }
+            k += 1;
+        }
+        assert!(worst <= 2.0, "worst {worst} ulp");
+        for x in [1e-30f32, -1e-20, 0.0, -0.0, 8191.9, -8191.9, 1000.0] {
+            let (s, c) = sin_cos(x);
+            assert!((s as f64 - (x as f64).sin()).abs() < 2e-6, "{x}");
+            assert!((c as f64 - (x as f64).cos()).abs() < 2e-6, "{x}");
+        }
+        assert_eq!(sin(-0.0).to_bits(), (-0.0f32).to_bits());
+    }
+
+    #[test]
+    fn out_of_range_falls_back_and_nan_stays_nan() {
+        assert!(sin(f32::NAN).is_nan() && cos(f32::INFINITY).is_nan());
+        assert_eq!(sin(1e6).to_bits(), libm::sinf(1e6).to_bits());
+        assert!((tan(0.5) as f64 - 0.5f64.tan()).abs() < 1e-6);
+    }
+}

@@ -1,0 +1,164 @@
+//! `scarab serve`: the board's protocol on a Linux companion computer (a
+//! Raspberry Pi, a Jetson), over a serial device or TCP.
+//!
+//! This is not a second implementation: it runs `scarab-service`'s [`App`],
+//! the request handling the firmware runs, over a std serial port or socket
+//! and a wall-clock [`HostBoard`], so the console and the tests talk to either
+//! the same way and get the same plans, to the bit.
+
+use std::io::{ErrorKind, Read, Write};
+use std::net::{TcpListener, TcpStream};
+use std::time::Duration;
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use scarab_proto::message::BootReason;
+use scarab_service::mem::HostBoard;
+use scarab_service::{App, BLOB_WORDS, Swarm};
+
+/// Options of `scarab serve`.
+#[derive(Args, Debug)]
+pub struct ServeArgs {
+    /// Listen on HOST:PORT (one client at a time; the scenario survives reconnects).
+    #[arg(long, conflicts_with = "serial")]
+    pub tcp: Option<String>,
+    /// Serial device to answer on (e.g. /dev/ttyAMA0, /dev/ttyUSB0).
+    #[arg(long)]
+    pub serial: Option<String>,
+    /// Baud rate of the serial device.
+    #[arg(long, default_value_t = 115_200)]
+    pub baud: u32,
+}
+
+/// The line `App` reads and writes: a serial port, or the current TCP client
+/// (a new one is accepted when it leaves).
+enum Line {
+    Tcp {
+        listener: TcpListener,
+        client: Option<TcpStream>,
+    },
+    Serial(Box<dyn serialport::SerialPort>),
+}
+
+impl Line {
+    /// The TCP client, accepting one if none is connected (non-blocking).
+    fn client(listener: &TcpListener, client: &mut Option<TcpStream>) -> Option<TcpStream> {
+        if client.is_none()
+            && let Ok((s, peer)) = listener.accept()
+        {
+            let _ = s.set_nodelay(true);
+            let _ = s.set_nonblocking(false);
+            eprintln!("scarab serve: client {peer} connected");
+            *client = Some(s);
+        }
+        client.as_ref().and_then(|s| s.try_clone().ok())
+    }
+}
+
+impl embedded_io::ErrorType for Line {
+    type Error = embedded_io::ErrorKind;
+}
+
+impl embedded_io::ReadReady for Line {
+    fn read_ready(&mut self) -> Result<bool, Self::Error> {
+        match self {
+            Line::Serial(p) => Ok(p.bytes_to_read().unwrap_or(0) > 0),
+            Line::Tcp { listener, client } => {
+                let Some(s) = Line::client(listener, client) else {
+                    return Ok(false);
+                };
+                let _ = s.set_nonblocking(true);
+                let r = s.peek(&mut [0u8; 1]);
+                let _ = s.set_nonblocking(false);
+                match r {
+                    Ok(0) => {
+                        eprintln!("scarab serve: client left");
+                        *client = None;
+                        Ok(false)
+                    }
+                    Ok(_) => Ok(true),
+                    Err(e) if e.kind() == ErrorKind::WouldBlock => Ok(false),
+                    Err(_) => {
+                        *client = None;
+                        Ok(false)
+                    }
+                }
+            }
+        }
+    }
+}
+
+impl embedded_io::Read for Line {
+    fn read(&mut self, buf: &mut [u8]) -> Result<usize, Self::Error> {
+        let r = match self {
+            Line::Serial(p) => p.read(buf),
+            Line::Tcp { client, .. } => match client {
+                Some(s) => s.read(buf),
+                None => Ok(0),
+            },
+        };
+        Ok(r.unwrap_or(0))
+    }
+}
+
+impl embedded_io::Write for Line {
+    fn write(&mut self, buf: &[u8]) -> Result<usize, Self::Error> {
+        let r = match self {
+            Line::Serial(p) => p.write_all(buf),
+            Line::Tcp { client, .. } => match client {
+                Some(s) => s.write_all(buf),
+                // Nobody listening: the answer is dropped, as on a serial
+                // line with nothing attached (clients sync with a ping).
+                None => Ok(()),
+            },
+        };
+        if r.is_err()
+            && let Line::Tcp { client, .. } = self
+        {
+            *client = None;
+        }
+        Ok(buf.len())
+    }
+
+    fn flush(&mut self) -> Result<(), Self::Error> {
+        Ok(())
+    }
+}
+
+/// Runs the server until killed.
+pub fn run(a: &ServeArgs) -> Result<()> {
+    let line = match (&a.tcp, &a.serial) {
+        (Some(addr), _) => {
+            let listener =
+                TcpListener::bind(addr).with_context(|| format!("cannot listen on {addr}"))?;
+            listener.set_nonblocking(true)?;
+            eprintln!("scarab serve: listening on {}", listener.local_addr()?);
+            Line::Tcp {
+                listener,
+                client: None,
+            }
+        }
+        (None, Some(dev)) => {
+            let p = serialport::new(dev, a.baud)
+                .timeout(Duration::from_millis(5))
+                .open()
+                .with_context(|| format!("cannot open {dev}"))?;
+            eprintln!("scarab serve: answering on {dev} at {} baud", a.baud);
+            Line::Serial(p)
+        }
+        _ => bail!("give --tcp HOST:PORT or --serial DEVICE"),
+    };
+    // The board's static storage, on the heap here.
+    let mut blobs: Box<[[u16; BLOB_WORDS]; 2]> = vec![[0u16; BLOB_WORDS]; 2]
+        .into_boxed_slice()
+        .try_into()
+        .map_err(|_| anyhow::anyhow!("blob storage"))?;
+    let mut swarm = Box::new(Swarm::new(scarab_core::optim::dbo::DboParams::dbo(30)));
+    let mut app = App::new(line, HostBoard::wall_clock(), &mut blobs, &mut swarm);
+    app.boot(BootReason::PowerOn);
+    loop {
+        if !app.serve() {
+            std::thread::sleep(Duration::from_millis(1));
+        }
+    }
+}
