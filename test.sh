@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Runs every check and test of Scarab, installing what they need when it is
-# missing (the thumbv7em-none-eabihf and i686-unknown-linux-gnu targets,
-# rustfmt, clippy, qemu-system-arm, gcc-multilib, the Python packages of the
-# independent safety and coverage checks).
+# missing (the thumbv7em-none-eabihf, i686-unknown-linux-gnu and
+# aarch64-unknown-linux-gnu targets, rustfmt, clippy, llvm-tools,
+# qemu-system-arm, qemu-user, gcc-multilib, gcc-aarch64-linux-gnu, the Python
+# packages of the independent safety and coverage checks).
 # This is the README's test command and what CI (.ci/run) runs.
 set -euo pipefail
 cd "$(dirname "$0")"
@@ -22,8 +23,20 @@ need_component() {
 
 need_target thumbv7em-none-eabihf
 need_target i686-unknown-linux-gnu
+need_target aarch64-unknown-linux-gnu
 need_component rustfmt
 need_component clippy
+need_component llvm-tools
+need_deb() {
+  if ! command -v "$1" >/dev/null 2>&1; then
+    echo "== installing $2"
+    SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+    $SUDO apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq $2
+  fi
+}
+need_deb qemu-aarch64 qemu-user
+need_deb aarch64-linux-gnu-gcc "gcc-aarch64-linux-gnu libc6-dev-arm64-cross"
 if ! command -v qemu-system-arm >/dev/null 2>&1; then
   echo "== installing qemu-system-arm"
   SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
@@ -52,7 +65,7 @@ echo "== scarab-core, scarab-proto and scarab-service build no_std for thumbv7em
 cargo build -p scarab-core -p scarab-proto -p scarab-service --target thumbv7em-none-eabihf --release
 echo "== the firmware links for QEMU mps2-an386 and fits an STM32F405 (1 MB flash, 128 KB RAM)"
 (cd firmware && cargo build --release --target-dir target --features stm32f405 && cargo build --release --target-dir target)
-echo "== tests (host, end-to-end CLI, firmware under QEMU)"
+echo "== tests (host, end-to-end CLI, firmware under QEMU, the aarch64 server under qemu-aarch64)"
 cargo test --workspace --release
 echo "== the core's, the protocol's and the request handling's tests on a 32-bit target (i686): sizes and offsets from outside in 32-bit arithmetic"
 cargo test -p scarab-core -p scarab-proto -p scarab-service --target i686-unknown-linux-gnu --release
@@ -60,4 +73,6 @@ echo "== independent safety check: 500 random scenarios over four real DEMs, mis
 python3 tests/safety/check.py --scenarios 500
 echo "== independent coverage check: the three example fields and 40 random ones, missions read by pymavlink, areas by shapely"
 python3 tests/coverage/check.py --random 40
+echo "== instruction counts of one field plan on the firmware (figures, not a timed test)"
+./scripts/count-instructions.sh
 echo "== all checks passed"
