@@ -125,6 +125,7 @@ fn plan(c: &mut Client<TcpStream>, blob: &[u8], algorithm: Algorithm) -> PlanRep
         iterations: None,
         deadline_ms: None,
         progress_every: 0,
+        deadline_aware: false,
     };
     assert_eq!(
         c.call(&Request::Plan(req), &mut |_, _| {}).unwrap(),

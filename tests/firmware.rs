@@ -11,10 +11,11 @@ use std::process::{Command, Output};
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
+use scarab_core::scenario::Point;
 use scarab_proto::client::Client;
 use scarab_proto::frame::{self, MAX_FRAME};
 use scarab_proto::message::{
-    Algorithm, Ended, ErrorCode, PlanReply, PlanRequest, Request, Response,
+    Algorithm, Ended, ErrorCode, PlanReply, PlanRequest, ReplanRequest, Request, Response,
 };
 use scarab_proto::qemu::Qemu;
 
@@ -86,6 +87,7 @@ fn plan_req(seed: u64, evaluations: u32) -> PlanRequest {
         iterations: None,
         deadline_ms: None,
         progress_every: 10,
+        deadline_aware: false,
     }
 }
 
@@ -755,6 +757,7 @@ fn a_faulty_link_loses_no_request_and_changes_no_plan() {
         match client.call(
             &Request::Plan(PlanRequest {
                 progress_every: 0,
+                deadline_aware: false,
                 ..plan_req(seeds[i], 300)
             }),
             &mut keep,
@@ -822,4 +825,128 @@ fn a_faulty_link_loses_no_request_and_changes_no_plan() {
         s(&stats.resets),
         "every reboot was one we caused"
     );
+}
+
+/// Turn between two horizontal directions, radians.
+fn turn(a: (f32, f32), b: (f32, f32)) -> f32 {
+    (a.0 * b.1 - a.1 * b.0).abs().atan2(a.0 * b.0 + a.1 * b.1)
+}
+
+#[test]
+fn replanning_mid_flight_starts_at_the_uav_heading_its_way_around_a_new_zone() {
+    let mut b = boot();
+    assert_eq!(b.client.upload(&field_blob()).unwrap(), Response::Ack);
+    let (p, _) = plan(&mut b, plan_req(3, 9_000));
+    assert!(p.feasible);
+    // The UAV has flown past waypoint 3 and is halfway to waypoint 4 (index 3),
+    // heading along that leg; a zone appears on waypoint 6 of the old plan.
+    let (w2, w3) = (p.waypoints[2], p.waypoints[3]);
+    let pos = Point {
+        x: (w2[0] + w3[0]) / 2.0,
+        y: (w2[1] + w3[1]) / 2.0,
+        z_agl: (w2[2] + w3[2]) / 2.0,
+    };
+    let heading = (w3[1] - w2[1]).atan2(w3[0] - w2[0]);
+    let m = p.waypoints[5];
+    let zone = scarab_core::threat::Threat::standing(m[0], m[1], 0.0, 30.0, 2000.0);
+    let call = |b: &mut Board, r: Request| b.client.call(&r, &mut |_, _| {}).unwrap();
+    assert_eq!(call(&mut b, Request::AddThreat(zone)), Response::Ack);
+    let req = ReplanRequest {
+        position: pos,
+        heading,
+        next_waypoint: 3,
+        warm: true,
+        plan: plan_req(5, 6_000),
+    };
+    assert_eq!(call(&mut b, Request::Replan(req)), Response::Ack);
+    let Response::Plan(q) = b
+        .client
+        .wait_event(
+            Duration::from_secs(300),
+            &|r| matches!(r, Response::Plan(_)),
+            &mut |_, _| {},
+        )
+        .unwrap()
+    else {
+        unreachable!()
+    };
+    assert!(q.feasible, "replanned path is feasible: {q:?}");
+    // The new path starts at the UAV: its first leg turns at most 45 degrees
+    // from the heading, and no leg comes within the zone's radius.
+    let first = (q.waypoints[0][0] - pos.x, q.waypoints[0][1] - pos.y);
+    let t = turn((heading.cos(), heading.sin()), first);
+    assert!(
+        t <= 45f32.to_radians() + 1e-4,
+        "first leg turns {:.1} deg",
+        t.to_degrees()
+    );
+    let mut pts = vec![[pos.x, pos.y, 0.0]];
+    pts.extend(q.waypoints.iter().copied());
+    pts.push([615.0, 615.0, 0.0]);
+    for w in pts.windows(2) {
+        let (a, c) = (w[0], w[1]);
+        let (hx, hy) = (c[0] - a[0], c[1] - a[1]);
+        let l2 = hx * hx + hy * hy;
+        let s = if l2 > 0.0 {
+            (((m[0] - a[0]) * hx + (m[1] - a[1]) * hy) / l2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let d = (a[0] + s * hx - m[0]).hypot(a[1] + s * hy - m[1]);
+        assert!(d >= 30.0, "a leg passes {d:.1} m from the new zone's axis");
+    }
+    // A replan with no plan to warm from is refused with a typed error, and
+    // a heading that is not a number is out of range.
+    let mut fresh = boot();
+    assert_eq!(fresh.client.upload(&field_blob()).unwrap(), Response::Ack);
+    assert_eq!(
+        fresh
+            .client
+            .call(&Request::Replan(req), &mut |_, _| {})
+            .unwrap(),
+        Response::Error(ErrorCode::NoPlan)
+    );
+    let bad = ReplanRequest {
+        heading: f32::NAN,
+        ..req
+    };
+    assert_eq!(
+        call(&mut b, Request::Replan(bad)),
+        Response::Error(ErrorCode::OutOfRange)
+    );
+}
+
+#[test]
+fn zones_added_and_removed_by_message_plan_as_if_only_the_rest_were_there() {
+    let call = |b: &mut Board, r: Request| b.client.call(&r, &mut |_, _| {}).unwrap();
+    // The field's own plan, and zone B on its sixth waypoint (A off its way).
+    let mut three = boot();
+    assert_eq!(three.client.upload(&field_blob()).unwrap(), Response::Ack);
+    let (p4, _) = plan(&mut three, plan_req(9, 3_030));
+    let m = p4.waypoints[5];
+    let za = scarab_core::threat::Threat::standing(600.0, 100.0, 0.0, 40.0, 2000.0);
+    let zb = scarab_core::threat::Threat::standing(m[0], m[1], 0.0, 30.0, 2000.0);
+    // Board 1: add A and B, remove A (index 5: after the field's five zones).
+    let mut one = boot();
+    assert_eq!(one.client.upload(&field_blob()).unwrap(), Response::Ack);
+    assert_eq!(call(&mut one, Request::AddThreat(za)), Response::Ack);
+    assert_eq!(call(&mut one, Request::AddThreat(zb)), Response::Ack);
+    assert_eq!(call(&mut one, Request::RemoveThreat(5)), Response::Ack);
+    assert_eq!(
+        call(&mut one, Request::RemoveThreat(6)),
+        Response::Error(ErrorCode::OutOfRange),
+        "only six zones are left"
+    );
+    let (p1, _) = plan(&mut one, plan_req(9, 3_030));
+    // Board 2: only B was ever added.
+    let mut two = boot();
+    assert_eq!(two.client.upload(&field_blob()).unwrap(), Response::Ack);
+    assert_eq!(call(&mut two, Request::AddThreat(zb)), Response::Ack);
+    let (p2, _) = plan(&mut two, plan_req(9, 3_030));
+    assert_eq!(p1, p2, "removing a zone leaves exactly the others");
+    assert_ne!(p1, p4, "zone B changes the plan");
+    // Removing B too gives the field's own plan back.
+    assert_eq!(call(&mut two, Request::RemoveThreat(5)), Response::Ack);
+    let (p3, _) = plan(&mut two, plan_req(9, 3_030));
+    assert_eq!(p3, p4);
 }

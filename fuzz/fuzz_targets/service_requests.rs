@@ -138,6 +138,7 @@ fuzz_target!(|ops: Vec<Op>| {
                             iterations: iters.map(u32::from),
                             deadline_ms: deadline.map(u32::from),
                             progress_every: 3,
+                            deadline_aware: false,
                         }),
                         &mut bytes,
                         &mut seq,

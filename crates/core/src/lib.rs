@@ -38,6 +38,8 @@
 //! - [`problem`]: what an optimizer minimizes; [`testfns`]: F1-F23.
 //! - [`optim`]: the evaluation-budgeted optimizer interface and the algorithms.
 //! - [`pareto`]: the non-dominated archive of the two objectives.
+//! - [`replan`]: the rest of the current route as a warm start, for
+//!   replanning in flight.
 //! - [`presets`]: the built-in scenarios as data.
 //! - [`blob`]: the self-checking scenario blob (magic, version, capacities,
 //!   CRC-32C) that files and the serial line carry; [`geo`]: its CRS.
@@ -63,6 +65,7 @@ pub mod path;
 pub mod presets;
 pub mod problem;
 pub mod relief;
+pub mod replan;
 pub mod rng;
 pub mod scenario;
 pub mod terrain;

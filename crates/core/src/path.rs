@@ -39,6 +39,9 @@ pub struct Path<F> {
     points: Vec<PathPoint<F>, MAX_PATH_POINTS>,
     /// Points whose ground height is unknown (off the grid or NODATA).
     pub missing_ground: u8,
+    /// The horizontal unit vector the aircraft flies along at the start, when
+    /// it is already flying (replanning): the first leg's turn is taken from it.
+    pub heading: Option<(F, F)>,
 }
 
 impl<F: Real> Path<F> {
@@ -47,6 +50,7 @@ impl<F: Real> Path<F> {
         Path {
             points: Vec::new(),
             missing_ground: 0,
+            heading: None,
         }
     }
 
@@ -67,6 +71,10 @@ impl<F: Real> Path<F> {
     ) {
         self.points.clear();
         self.missing_ground = 0;
+        self.heading = sc.heading().map(|h| {
+            let (s, c) = F::from_f32(h).sin_cos();
+            (c, s)
+        });
         let p = sc.params();
         let _ = self.points.push(PathPoint {
             x: F::from_f32(p.start.x),

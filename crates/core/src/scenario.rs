@@ -435,6 +435,9 @@ pub struct Scenario<'a, const T: usize = MAX_THREATS> {
     ground: [f32; 2],
     /// Block minima and maxima of the terrain, for the clearance check's skips.
     relief: Relief,
+    /// Direction of flight at the start, radians counterclockwise from +x
+    /// (east), when replanning in flight.
+    heading: Option<f32>,
 }
 
 impl<'a, const T: usize> Scenario<'a, T> {
@@ -527,6 +530,7 @@ impl<'a, const T: usize> Scenario<'a, T> {
         }
         Ok(Scenario {
             relief: Relief::of(&terrain),
+            heading: None,
             terrain,
             params,
             threats: list,
@@ -537,6 +541,25 @@ impl<'a, const T: usize> Scenario<'a, T> {
     /// The terrain grid.
     pub fn terrain(&self) -> &Terrain<'a> {
         &self.terrain
+    }
+
+    /// Sets the direction the aircraft flies at the start (radians
+    /// counterclockwise from +x, east), so the first leg's turn counts against
+    /// the turn limit; `None` for a start from rest. A heading that is not
+    /// finite comes back.
+    pub fn set_heading(&mut self, heading: Option<f32>) -> Result<(), f32> {
+        match heading {
+            Some(h) if !h.is_finite() => Err(h),
+            _ => {
+                self.heading = heading;
+                Ok(())
+            }
+        }
+    }
+
+    /// The direction of flight at the start, if already flying.
+    pub fn heading(&self) -> Option<f32> {
+        self.heading
     }
 
     /// The terrain's block minima and maxima.

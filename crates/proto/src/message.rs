@@ -6,7 +6,7 @@ use scarab_core::threat::Threat;
 use serde::{Deserialize, Serialize};
 
 /// The protocol version this code speaks.
-pub const PROTOCOL_VERSION: u8 = 1;
+pub const PROTOCOL_VERSION: u8 = 2;
 /// Bytes of blob an upload chunk carries at most.
 pub const CHUNK: usize = 256;
 /// Sequence number of unsolicited events (progress).
@@ -79,6 +79,31 @@ pub enum Request {
     /// fail this way, to check that it resets and says so. Other builds
     /// answer `UnknownRequest`.
     Fault(Fault),
+    /// Plan again from where the UAV is (in flight), warm-started from the
+    /// rest of the last plan; answered like [`Request::Plan`].
+    Replan(ReplanRequest),
+    /// Remove threat zone `k` (in the order they were added; the zones after
+    /// it move up one).
+    RemoveThreat(u8),
+}
+
+/// Where the UAV is when it asks for a new plan.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct ReplanRequest {
+    /// Its position: world metres and height above ground. It becomes the
+    /// active scenario's start.
+    pub position: Point,
+    /// The direction it flies, radians counterclockwise from +x (east): the
+    /// first leg's turn counts against the turn limit from it.
+    pub heading: f32,
+    /// Index of the next free waypoint of the last plan it was flying to
+    /// (waypoints before it are behind).
+    pub next_waypoint: u8,
+    /// Start from the rest of the last plan (`true`) or from scratch.
+    pub warm: bool,
+    /// The optimizer and budget.
+    pub plan: PlanRequest,
 }
 
 /// A failure [`Request::Fault`] provokes.
@@ -111,6 +136,10 @@ pub struct PlanRequest {
     pub deadline_ms: Option<u32>,
     /// Send a progress event every this many iterations (0: none).
     pub progress_every: u16,
+    /// With a deadline: fit the schedules (DBO's `R = 1 - t/T`, the spiral,
+    /// the quasi-opposition count) to the iterations the measured rate
+    /// allows before it, so the plan at the deadline is a finished one.
+    pub deadline_aware: bool,
 }
 
 /// Typed errors the board reports (new codes go at the end: postcard sends

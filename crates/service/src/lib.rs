@@ -26,13 +26,16 @@ use scarab_core::cost::AnyCost;
 use scarab_core::optim::dbo::{Dbo, DboParams};
 use scarab_core::optim::{Budget, Run, StopReason};
 use scarab_core::problem::{PathProblem, Problem};
+use scarab_core::replan;
+use scarab_core::scenario::Point;
 use scarab_core::scenario::{Params, Scenario, ScenarioError};
 use scarab_core::terrain::Terrain;
 use scarab_core::threat::Threat;
 use scarab_proto::frame::{self, Deframer, FrameError, MAX_FRAME, MAX_PAYLOAD};
 use scarab_proto::message::{
     self, Algorithm, BootReason, Capacities, EVENT_SEQ, Ended, Envelope, ErrorCode, Fault,
-    PROTOCOL_VERSION, PlanReply, PlanRequest, ProgressReport, Request, Response, State,
+    PROTOCOL_VERSION, PlanReply, PlanRequest, ProgressReport, ReplanRequest, Request, Response,
+    State,
 };
 
 /// Logs through defmt when the `defmt` feature is on, else not at all.
@@ -85,7 +88,18 @@ struct Active {
     header: BlobHeader,
 }
 
-/// The serial line and the board.
+/// A plan in flight: where the UAV is, where it heads, and the rest of its
+/// last plan as a decision vector (when warm).
+struct Flight {
+    position: Point,
+    heading: f32,
+    warm: Option<[f32; DIM]>,
+}
+
+/// Share of a deadline the schedule plans to use: the rest covers the last
+/// iteration's spread and the answer.
+const DEADLINE_SHARE: f32 = 0.9;
+
 /// The line while a plan runs: pings, status, cancel and the last plan are
 /// answered, anything else is `Busy`, and repeats of the plan request itself
 /// are ignored (its answer comes when it ends).
@@ -410,7 +424,21 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
                 }
             }
             Request::ClearThreats => self.edit(|_, th| th.clear()),
+            Request::RemoveThreat(k) => {
+                let known = self
+                    .active
+                    .as_ref()
+                    .map(|a| (k as usize) < a.header.threats.len());
+                match known {
+                    None => Response::Error(ErrorCode::NoScenario),
+                    Some(false) => Response::Error(ErrorCode::OutOfRange),
+                    Some(true) => self.edit(|_, th| {
+                        th.remove(k as usize);
+                    }),
+                }
+            }
             Request::Plan(p) => return self.plan(id, p),
+            Request::Replan(r) => return self.replan(id, r),
             Request::Cancel => Response::Error(ErrorCode::NoPlan),
             Request::GetStatus => Response::Status {
                 state: if self.active.is_some() {
@@ -503,19 +531,66 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
         let Some(a) = self.active.take() else {
             return Some(Response::Error(ErrorCode::NoScenario));
         };
-        let r = self.plan_on(id, &a, req);
+        let r = self.plan_on(id, &a, req, None);
         self.active = Some(a);
         r
     }
 
-    fn plan_on(&mut self, id: Id, a: &Active, req: PlanRequest) -> Option<Response> {
+    /// Plans from where the UAV is, warm-started from the rest of the last
+    /// plan; the position becomes the scenario's start once the plan runs.
+    fn replan(&mut self, id: Id, r: ReplanRequest) -> Option<Response> {
+        let Some(mut a) = self.active.take() else {
+            return Some(Response::Error(ErrorCode::NoScenario));
+        };
+        let Some(last) = &self.last_plan else {
+            self.active = Some(a);
+            return Some(Response::Error(ErrorCode::NoPlan));
+        };
+        let p = a.header.params;
+        let n = (p.waypoints as usize).min(DIM / 3);
+        let route = replan::rest_of_route(
+            r.position,
+            &last.waypoints,
+            r.next_waypoint as usize,
+            p.goal,
+            n,
+        );
+        let mut x = [0f32; DIM];
+        let warm = r.warm && replan::warm_vector(a.header.encoding, &route[..n], &mut x[..3 * n]);
+        let flight = Flight {
+            position: r.position,
+            heading: r.heading,
+            warm: warm.then_some(x),
+        };
+        let res = self.plan_on(id, &a, r.plan, Some(flight));
+        if res.is_none() {
+            a.header.params.start = r.position;
+        }
+        self.active = Some(a);
+        res
+    }
+
+    fn plan_on(
+        &mut self,
+        id: Id,
+        a: &Active,
+        req: PlanRequest,
+        flight: Option<Flight>,
+    ) -> Option<Response> {
         if req.pop as usize > POP {
             return Some(Response::Error(ErrorCode::CapacityExceeded));
         }
         let blobs: &[[u16; BLOB_WORDS]; 2] = self.blobs;
-        let Ok(sc) = scenario(blobs, a, a.header.params, &a.header.threats) else {
+        let mut params = a.header.params;
+        if let Some(f) = &flight {
+            params.start = f.position;
+        }
+        let Ok(mut sc) = scenario(blobs, a, params, &a.header.threats) else {
             return Some(Response::Error(ErrorCode::OutOfRange));
         };
+        if sc.set_heading(flight.as_ref().map(|f| f.heading)).is_err() {
+            return Some(Response::Error(ErrorCode::OutOfRange));
+        }
         let pop = req.pop as usize;
         let params = match req.algorithm {
             Algorithm::Dbo => DboParams::dbo(pop),
@@ -523,8 +598,13 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
             Algorithm::Emsdbo => DboParams::emsdbo(pop),
         };
         *self.swarm = Dbo::new(params);
+        if let Some(x) = flight.as_ref().and_then(|f| f.warm.as_ref()) {
+            // Perturbations of 5 % of each bound's width around the old route.
+            self.swarm.warm_start(x, 0.05);
+        }
         let cost = AnyCost::<f32>::with_weights(a.header.cost, &sc, pop, &a.header.weights);
         let problem = PathProblem::new(&sc, a.header.encoding, cost);
+        let dim = problem.dim();
         let budget = Budget {
             evaluations: req.evaluations as u64,
             iterations: req.iterations,
@@ -577,10 +657,19 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
             }
             if let Some(d) = req.deadline_ms
                 && run.finished().is_none()
-                && line.link.board.now_ms().saturating_sub(t0) >= d as u64
             {
-                run.stop();
-                ended = Ended::Deadline;
+                let spent = line.link.board.now_ms().saturating_sub(t0);
+                if spent >= d as u64 {
+                    run.stop();
+                    ended = Ended::Deadline;
+                } else if req.deadline_aware && p.iteration > 0 && spent > 0 {
+                    // The iterations the measured rate allows in the rest of
+                    // the deadline (u32 and f32: no software f64 on the board).
+                    let per_iteration = spent as f32 / p.iteration as f32;
+                    let left = (d as f32 * DEADLINE_SHARE - spent as f32).max(0.0);
+                    let more = (left / per_iteration) as u32;
+                    run.set_planned(p.iteration.saturating_add(more), dim);
+                }
             }
         }
         let mut problem = served.inner;

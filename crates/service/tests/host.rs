@@ -88,6 +88,7 @@ fn the_handler_uploads_plans_and_answers_repeats_once() {
         iterations: None,
         deadline_ms: None,
         progress_every: 0,
+        deadline_aware: false,
     };
     let ps = send(&mut app, &Request::Plan(plan), false);
     let out = replies(&app.line().output);
@@ -152,6 +153,7 @@ fn status_and_cancel_are_served_during_the_initialization() {
         iterations: None,
         deadline_ms: None,
         progress_every: 1,
+        deadline_aware: false,
     };
     // All three arrive together: the status and the cancel are read while
     // the initial population is being evaluated.

@@ -13,7 +13,7 @@ use clap::Args;
 use scarab_core::scenario::Point;
 use scarab_core::threat::Threat;
 use scarab_proto::client::Client;
-use scarab_proto::message::{Algorithm, PlanReply, PlanRequest, Request, Response};
+use scarab_proto::message::{Algorithm, PlanReply, PlanRequest, ReplanRequest, Request, Response};
 use scarab_proto::qemu::Qemu;
 
 use super::load_scenario;
@@ -84,8 +84,13 @@ const HELP: &str = "commands:
   start X Y Z | goal X Y Z     move the start or goal (world metres, Z above ground)
   threat X Y RADIUS HEIGHT     add a zone standing on the ground
   clear-threats                remove every zone
-  plan [ALGO] [SEED] [EVALS] [POP] [DEADLINE_MS] [ITERATIONS]
-                               plan (dbo|sdbo|emsdbo), with progress; - skips an optional one
+  plan [ALGO] [SEED] [EVALS] [POP] [DEADLINE_MS] [ITERATIONS] [fixed]
+                               plan (dbo|sdbo|emsdbo), with progress; - skips an optional one;
+                               with a deadline the schedules fit it unless `fixed`
+  replan X Y Z HEADING_DEG NEXT [cold] [ALGO] [SEED] [EVALS] [POP]
+                               plan from the UAV's position and heading (degrees from east,
+                               counterclockwise), warm from the last plan's waypoints NEXT..
+  remove-threat K              remove zone K (0 = the first added)
   status | cancel | get        state, stop the running plan, the last plan
   save FILE                    write the last plan as plan.json (for scarab export)
   history | help | quit";
@@ -244,6 +249,7 @@ impl Console {
                     iterations: optional(w.get(6))?,
                     deadline_ms: optional(w.get(5))?,
                     progress_every: 50,
+                    deadline_aware: w.get(7) != Some(&"fixed"),
                 };
                 let r = self.client.call(&Request::Plan(req), &mut printer)?;
                 if r != Response::Ack {
@@ -255,6 +261,71 @@ impl Console {
                         &mut printer,
                     )?
                 }
+            }
+            "replan" => {
+                let num = |k: usize, what: &str| -> Result<f32> {
+                    w.get(k)
+                        .with_context(|| format!("replan: missing {what}"))?
+                        .parse::<f32>()
+                        .with_context(|| format!("replan: {what} is not a number"))
+                };
+                let cold = w.get(6) == Some(&"cold");
+                let o = if cold { 7 } else { 6 };
+                let algorithm = match w.get(o).copied().unwrap_or("dbo") {
+                    "dbo" => Algorithm::Dbo,
+                    "sdbo" => Algorithm::Sdbo,
+                    "emsdbo" => Algorithm::Emsdbo,
+                    other => bail!("replan: unknown algorithm '{other}'"),
+                };
+                let req = ReplanRequest {
+                    position: Point {
+                        x: num(1, "X")?,
+                        y: num(2, "Y")?,
+                        z_agl: num(3, "Z")?,
+                    },
+                    heading: num(4, "HEADING_DEG")?.to_radians(),
+                    next_waypoint: w.get(5).context("replan: missing NEXT")?.parse()?,
+                    warm: !cold,
+                    plan: PlanRequest {
+                        algorithm,
+                        seed: w.get(o + 1).map(|s| s.parse()).transpose()?.unwrap_or(1),
+                        evaluations: w
+                            .get(o + 2)
+                            .map(|s| s.parse())
+                            .transpose()?
+                            .unwrap_or(3_030),
+                        pop: w.get(o + 3).map(|s| s.parse()).transpose()?.unwrap_or(30),
+                        iterations: None,
+                        deadline_ms: None,
+                        progress_every: 50,
+                        deadline_aware: false,
+                    },
+                };
+                let r = self.client.call(&Request::Replan(req), &mut printer)?;
+                if r != Response::Ack {
+                    r
+                } else {
+                    self.client.wait_event(
+                        Duration::from_secs(3600),
+                        &|r| matches!(r, Response::Plan(_)),
+                        &mut printer,
+                    )?
+                }
+            }
+            "remove-threat" => {
+                let k: u8 = w
+                    .get(1)
+                    .context("remove-threat: missing K")?
+                    .parse()
+                    .context("remove-threat: K is a zone index (0-255)")?;
+                let r = self.client.call(&Request::RemoveThreat(k), &mut printer)?;
+                if r == Response::Ack
+                    && let Some(o) = &mut self.scenario
+                    && (k as usize) < o.threats.len()
+                {
+                    o.threats.remove(k as usize);
+                }
+                r
             }
             "status" => self.client.call(&Request::GetStatus, &mut printer)?,
             "cancel" => self.client.call(&Request::Cancel, &mut printer)?,

@@ -18,7 +18,8 @@ pub struct Leg<F> {
     pub len: F,
     /// Climb (+) or dive (-) angle, radians.
     pub climb: F,
-    /// Turn from the previous leg's horizontal direction, radians (0 for the first).
+    /// Turn from the previous leg's horizontal direction, radians (for the
+    /// first, from the path's heading when it has one, else 0).
     pub turn: F,
 }
 
@@ -40,7 +41,10 @@ impl<F: Real> Legs<F> {
             let (hx, hy, dz) = (b.x - a.x, b.y - a.y, b.z_abs() - a.z_abs());
             let hlen = hx.hypot(hy);
             let turn = if i == 0 {
-                F::ZERO
+                match path.heading {
+                    Some((ux, uy)) if hlen > F::ZERO => turn_angle(ux, uy, hx, hy),
+                    _ => F::ZERO,
+                }
             } else {
                 let p: &Leg<F> = &legs[i - 1];
                 if p.hlen > F::ZERO && hlen > F::ZERO {

@@ -33,7 +33,7 @@
 use crate::fitness::Fitness;
 use crate::float::Real;
 use crate::optim::strategies::{self, OffsetCentre, QoblSchedule, Strategies};
-use crate::optim::swarm::Swarm;
+use crate::optim::swarm::{Swarm, Warm};
 use crate::optim::{Evaluator, OptimError, Optimizer, check_pop};
 use crate::problem::Problem;
 use crate::rng::Rng;
@@ -169,6 +169,15 @@ pub struct Dbo<F, const P: usize, const D: usize> {
 }
 
 impl<F: Real, const P: usize, const D: usize> Dbo<F, P, D> {
+    /// Starts the next run from `x` (replanning from the current plan): see
+    /// [`Warm`]. Used once, by the next initialization.
+    pub fn warm_start(&mut self, x: &[F], spread: F) {
+        let mut w = [F::ZERO; D];
+        let n = x.len().min(D);
+        w[..n].copy_from_slice(&x[..n]);
+        self.s.warm = Some(Warm { x: w, spread });
+    }
+
     /// A swarm with the given parameters (population checked when the run starts).
     pub fn new(params: DboParams) -> Self {
         Dbo {
@@ -212,6 +221,10 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
             return Err(OptimError::DimensionTooLarge { capacity: D as u16 });
         }
         Ok(())
+    }
+
+    fn set_t_max(&mut self, t_max: u32) {
+        self.s.t_max = t_max.max(1);
     }
 
     fn iterations_for(&self, evaluations: u64, dim: usize) -> u32 {

@@ -196,6 +196,12 @@ pub trait Optimizer<F: Real, const D: usize> {
         rng: &mut Rng,
         t: u32,
     ) -> bool;
+    /// Re-plans the run's length mid-run (a deadline's measured rate):
+    /// schedules that depend on `T_max` follow it from the next iteration.
+    /// Algorithms without such schedules ignore it.
+    fn set_t_max(&mut self, t_max: u32) {
+        let _ = t_max;
+    }
 }
 
 /// What the observer sees after each iteration.
@@ -316,6 +322,20 @@ impl<F: Real, O: Optimizer<F, D>, const D: usize> Run<F, O, D> {
             self.done = Some(StopReason::Iterations);
         }
         Some(self.progress())
+    }
+
+    /// Changes the planned iterations mid-run (at least one more than done,
+    /// at most what the evaluation budget allows): a deadline's schedule.
+    pub fn set_planned(&mut self, t_max: u32, dim: usize) {
+        if self.done.is_some() {
+            return;
+        }
+        let cap = self
+            .optimizer
+            .iterations_for(self.ev.used() + self.ev.remaining(), dim);
+        let t_max = t_max.min(cap).max(self.t + 1);
+        self.t_max = t_max;
+        self.optimizer.set_t_max(t_max);
     }
 
     /// Ends the run now, keeping the best so far.
@@ -465,5 +485,8 @@ impl<F: Real, O: Optimizer<F, D> + ?Sized, const D: usize> Optimizer<F, D> for &
         t: u32,
     ) -> bool {
         (**self).step(p, ev, rng, t)
+    }
+    fn set_t_max(&mut self, t_max: u32) {
+        (**self).set_t_max(t_max)
     }
 }

@@ -24,6 +24,20 @@ pub struct Swarm<F, const P: usize, const D: usize> {
     pub x: [[F; D]; P],
     /// Their fitness.
     pub fit: [Fitness<F>; P],
+    /// A point to start from (replanning): see [`Swarm::start`].
+    pub warm: Option<Warm<F, D>>,
+}
+
+/// A warm start: the initial population holds `x` itself, and a third of it
+/// are Gaussian perturbations of `x` with deviation `spread` times each
+/// bound's width; the rest is drawn uniformly as in a cold start, to keep the
+/// search wide when the old route no longer suits.
+#[derive(Clone, Copy, Debug)]
+pub struct Warm<F, const D: usize> {
+    /// The point (clamped into the bounds).
+    pub x: [F; D],
+    /// Perturbation deviation, as a share of each bound's width.
+    pub spread: F,
 }
 
 impl<F: Real, const P: usize, const D: usize> Default for Swarm<F, P, D> {
@@ -42,6 +56,7 @@ impl<F: Real, const P: usize, const D: usize> Swarm<F, P, D> {
             ub: [F::ZERO; D],
             x: [[F::ZERO; D]; P],
             fit: [Fitness::WORST; P],
+            warm: None,
         }
     }
 
@@ -63,9 +78,22 @@ impl<F: Real, const P: usize, const D: usize> Swarm<F, P, D> {
             self.ub[j] = p.upper(j);
         }
         self.fit[..pop].fill(Fitness::WORST);
+        let warm = self.warm.take();
+        let near = if warm.is_some() { pop.div_ceil(3) } else { 0 };
         for i in 0..pop {
             for j in 0..self.dim {
-                self.x[i][j] = rng.range(self.lb[j], self.ub[j]);
+                self.x[i][j] = match &warm {
+                    Some(w) if i < near => {
+                        let (lo, hi) = (self.lb[j], self.ub[j]);
+                        let kick = if i == 0 {
+                            F::ZERO
+                        } else {
+                            rng.normal::<F>() * w.spread * (hi - lo)
+                        };
+                        (w.x[j] + kick).clamp_to(lo, hi)
+                    }
+                    _ => rng.range(self.lb[j], self.ub[j]),
+                };
             }
             if !self.eval(p, ev, i) {
                 return false;
