@@ -55,6 +55,8 @@ enum Command {
     Export(cmd::export::ExportArgs),
     /// Talk to a board (or QEMU) over the serial protocol.
     Console(cmd::console::ConsoleArgs),
+    /// Replanning events on `field`: warm against cold at equal evaluations, through the board's request handling.
+    ReplanBench(cmd::replan_bench::ReplanBenchArgs),
     /// Answer the board's protocol here (a Linux companion computer), over a serial device or TCP.
     Serve(cmd::serve::ServeArgs),
     /// Run the firmware under QEMU and open the console on it.
@@ -87,6 +89,7 @@ fn main() -> ExitCode {
         Command::Dem(c) => none(cmd::dem::run(c)),
         Command::Console(a) => none(cmd::console::run(a)),
         Command::Serve(a) => none(cmd::serve::run(&a)),
+        Command::ReplanBench(a) => none(cmd::replan_bench::run_bench(&a)),
         Command::Firmware(FirmwareCommand::Run(a)) => none(cmd::console::firmware_run(a)),
         Command::Export(a) => none(cmd::export::run(a)),
         Command::Scenario(c) => none(cmd::scenario::run(c)),

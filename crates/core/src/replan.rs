@@ -9,7 +9,7 @@
 //! for the optimizer's warm start ([`crate::optim::dbo::Dbo::warm_start`]),
 //! whose perturbations repair it where the new zone cuts it.
 
-use crate::encoding::{Encoding, cartesian};
+use crate::encoding::{Encoding, cartesian, spherical};
 use crate::scenario::{MAX_FREE_WAYPOINTS, Point};
 
 /// The remaining route from `position` through `plan[next..]` (free
@@ -65,15 +65,24 @@ pub fn rest_of_route(
     out
 }
 
-/// Encodes `n` waypoints of [`rest_of_route`] as a decision vector of
-/// `encoding` into `out` (length at least `3 n`); returns `false` (and leaves
-/// a cold start to the caller) for the spherical encodings, which have no
-/// inverse here.
-pub fn warm_vector(encoding: Encoding, waypoints: &[(f32, f32, f32)], out: &mut [f32]) -> bool {
-    if encoding != Encoding::Cartesian || out.len() < 3 * waypoints.len() {
+/// Encodes `n` waypoints of [`rest_of_route`], flown from `start`, as a
+/// decision vector of `encoding` into `out`; returns `false` (a cold start
+/// for the caller) when `out` is shorter than `3 n`.
+pub fn warm_vector(
+    encoding: Encoding,
+    start: Point,
+    waypoints: &[(f32, f32, f32)],
+    out: &mut [f32],
+) -> bool {
+    if out.len() < 3 * waypoints.len() {
         return false;
     }
-    cartesian::encode(waypoints, out);
+    match encoding {
+        Encoding::Cartesian => cartesian::encode(waypoints, out),
+        Encoding::Spherical | Encoding::SphericalSpso => {
+            spherical::encode((start.x, start.y, start.z_agl), waypoints, out)
+        }
+    }
     true
 }
 
@@ -97,9 +106,30 @@ mod tests {
         // Past the end: straight to the goal.
         let w = rest_of_route(pt(0.0, 0.0, 10.0), &plan, 9, pt(100.0, 0.0, 30.0), 1);
         assert_eq!(w[0], (50.0, 0.0, 20.0));
-        let mut x = [0.0f32; 9];
-        assert!(warm_vector(Encoding::Cartesian, &w[..3], &mut x));
-        assert!(!warm_vector(Encoding::Spherical, &w[..3], &mut x));
+        let mut x = [0.0f32; 3];
+        assert!(warm_vector(
+            Encoding::Cartesian,
+            pt(0.0, 0.0, 10.0),
+            &w[..1],
+            &mut x
+        ));
+        assert_eq!(x, [50.0, 0.0, 20.0]);
+        // Spherical: 50 m east and 10 m up from the start.
+        assert!(warm_vector(
+            Encoding::Spherical,
+            pt(0.0, 0.0, 10.0),
+            &w[..1],
+            &mut x
+        ));
+        assert!((x[0] - 2600f32.sqrt()).abs() < 1e-4);
+        assert!((x[1] - 0.2f32.atan()).abs() < 1e-6);
+        assert!((x[2] - core::f32::consts::FRAC_PI_2).abs() < 1e-6);
+        assert!(!warm_vector(
+            Encoding::Spherical,
+            pt(0.0, 0.0, 10.0),
+            &w[..2],
+            &mut x
+        ));
     }
 
     #[test]

@@ -556,7 +556,8 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
             n,
         );
         let mut x = [0f32; DIM];
-        let warm = r.warm && replan::warm_vector(a.header.encoding, &route[..n], &mut x[..3 * n]);
+        let warm = r.warm
+            && replan::warm_vector(a.header.encoding, r.position, &route[..n], &mut x[..3 * n]);
         let flight = Flight {
             position: r.position,
             heading: r.heading,

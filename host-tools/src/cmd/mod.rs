@@ -8,6 +8,7 @@ pub mod eval;
 pub mod experiment;
 pub mod export;
 pub mod plan;
+pub mod replan_bench;
 pub mod scenario;
 pub mod serve;
 

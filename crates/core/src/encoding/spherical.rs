@@ -82,3 +82,20 @@ pub fn decode<F: Real, const T: usize>(sc: &Scenario<'_, T>, v: &[F], path: &mut
         (x, y, z)
     });
 }
+
+/// Encodes free waypoints `(x, y, z_agl)` flown from `start` back into
+/// spherical legs (the inverse of [`decode`] where no clamp acted): `r` the
+/// leg's length, `psi` its climb, `phi` its azimuth from +y. The result may
+/// lie outside [`bounds`]; a caller clamps it.
+pub fn encode<F: Real>(start: (F, F, F), waypoints: &[(F, F, F)], out: &mut [F]) {
+    let n = waypoints.len();
+    let mut prev = start;
+    for (i, &w) in waypoints.iter().enumerate() {
+        let (dx, dy, dz) = (w.0 - prev.0, w.1 - prev.1, w.2 - prev.2);
+        let h = dx.hypot(dy);
+        out[i] = (h.sq() + dz.sq()).sqrt();
+        out[n + i] = dz.atan2(h);
+        out[2 * n + i] = dx.atan2(dy);
+        prev = w;
+    }
+}
