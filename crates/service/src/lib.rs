@@ -465,6 +465,9 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
     }
 
     /// Checks the uploaded blob and makes it the active scenario.
+    // Out of line: each keeps its scenario copies in its own frame, not
+    // in `handle`'s, which every request would then pay for.
+    #[inline(never)]
     fn commit(&mut self) -> Response {
         let Some((len, crc)) = self.upload.take() else {
             return Response::Error(ErrorCode::BadUpload);
@@ -507,6 +510,9 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
     }
 
     /// Applies a change to the active scenario if the result is still valid.
+    // Out of line: each keeps its scenario copies in its own frame, not
+    // in `handle`'s, which every request would then pay for.
+    #[inline(never)]
     fn edit(
         &mut self,
         f: impl FnOnce(&mut Params, &mut Vec<Threat, { scarab_core::scenario::MAX_THREATS }>),
@@ -527,6 +533,9 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
     }
 
     /// Runs a plan to its end, serving the serial line between iterations.
+    // Out of line: each keeps its scenario copies in its own frame, not
+    // in `handle`'s, which every request would then pay for.
+    #[inline(never)]
     fn plan(&mut self, id: Id, req: PlanRequest) -> Option<Response> {
         let Some(a) = self.active.take() else {
             return Some(Response::Error(ErrorCode::NoScenario));
@@ -538,6 +547,9 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
 
     /// Plans from where the UAV is, warm-started from the rest of the last
     /// plan; the position becomes the scenario's start once the plan runs.
+    // Out of line: each keeps its scenario copies in its own frame, not
+    // in `handle`'s, which every request would then pay for.
+    #[inline(never)]
     fn replan(&mut self, id: Id, r: ReplanRequest) -> Option<Response> {
         let Some(mut a) = self.active.take() else {
             return Some(Response::Error(ErrorCode::NoScenario));
@@ -571,6 +583,9 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
         res
     }
 
+    // Out of line: each keeps its scenario copies in its own frame, not
+    // in `handle`'s, which every request would then pay for.
+    #[inline(never)]
     fn plan_on(
         &mut self,
         id: Id,
