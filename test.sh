@@ -2,7 +2,7 @@
 # Runs every check and test of Scarab, installing what they need when it is
 # missing (the thumbv7em-none-eabihf, i686-unknown-linux-gnu and
 # aarch64-unknown-linux-gnu targets, rustfmt, clippy, llvm-tools,
-# qemu-system-arm, qemu-user, gcc-multilib, gcc-aarch64-linux-gnu, the Python
+# qemu-system-arm, qemu-user, 32-bit libgcc and libc, gcc-aarch64-linux-gnu, the Python
 # packages of the independent safety and coverage checks).
 # This is the README's test command and what CI (.ci/run) runs.
 set -euo pipefail
@@ -45,10 +45,12 @@ if ! command -v qemu-system-arm >/dev/null 2>&1; then
 fi
 
 if ! echo 'int main(void){return 0;}' | gcc -m32 -x c -o /dev/null - >/dev/null 2>&1; then
-  echo "== installing gcc-multilib (32-bit linking for the i686 tests)"
+  # Not gcc-multilib: Debian does not let it live with the aarch64 cross gcc.
+  GCCV=$(gcc -dumpversion 2>/dev/null | cut -d. -f1); GCCV=${GCCV:-12}
+  echo "== installing lib32gcc-$GCCV-dev and libc6-dev-i386 (32-bit linking for the i686 tests)"
   SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
   $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq gcc-multilib
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "lib32gcc-$GCCV-dev" libc6-dev-i386
 fi
 if ! python3 -c "import pymavlink, pyproj, rasterio, numpy, shapely" >/dev/null 2>&1; then
   echo "== installing the safety and coverage checks' Python packages"
