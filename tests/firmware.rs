@@ -126,6 +126,7 @@ fn plan_on_the_board_is_bit_identical_to_the_host() {
     let host: serde_json::Value = serde_json::from_slice(
         &scarab(&[
             "plan",
+            "--packed",
             "--scenario",
             "field",
             "--seed",
@@ -591,6 +592,7 @@ fn host_plan(scenario: &std::path::Path, seed: u64) -> (f32, Vec<[f32; 3]>) {
     let v: serde_json::Value = serde_json::from_slice(
         &scarab(&[
             "plan",
+            "--packed",
             "--scenario",
             scenario.to_str().unwrap(),
             "--seed",

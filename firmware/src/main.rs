@@ -45,17 +45,17 @@ pub fn stack_high_water() -> usize {
 
 #[entry]
 fn main() -> ! {
-    let blobs = cortex_m::singleton!(: [[u16; app::BLOB_WORDS]; 2] = [[0; app::BLOB_WORDS]; 2])
-        .expect("taken once");
-    let swarm = cortex_m::singleton!(: app::Swarm = app::Swarm::new(scarab_core::optim::dbo::DboParams::dbo(30)))
-        .expect("taken once");
+    // cortex-m-rt hands a `static mut` of the entry function out as a
+    // `&'static mut`, safely: the storage is all zero bytes, so it sits in
+    // .bss (no flash, no copy through the stack at start).
+    static mut STORAGE: app::Storage = app::Storage::new();
     let reason = watchdog::boot_reason();
     let uart = uart::CmsdkUart::new(uart::CmsdkUart::UART0);
     let clock = clock::Clock::start();
     let dog = watchdog::Watchdog::start();
     defmt::info!(
         "scarab firmware up: blob capacity {=usize} bytes, pop {=usize}, dim {=usize}",
-        app::BLOB_WORDS * 2,
+        app::MAX_BLOB,
         app::POP,
         app::DIM
     );
@@ -63,7 +63,7 @@ fn main() -> ! {
         clock,
         watchdog: dog,
     };
-    app::App::new(uart, board, blobs, swarm).run(reason)
+    app::App::new(uart, board, STORAGE).run(reason)
 }
 
 /// Resets the board after a failure, noting it for the next boot's `Boot`

@@ -15,7 +15,7 @@ use scarab_proto::message::{
     Response,
 };
 use scarab_service::mem::{HostBoard, MemLine};
-use scarab_service::{App, BLOB_WORDS, Swarm};
+use scarab_service::{App, Storage};
 
 static SEED_BLOB: &[u8] = include_bytes!("../seeds/blob_decode/tiny.scarab");
 
@@ -39,16 +39,8 @@ enum Op {
     Repeat,
 }
 
-struct Storage {
-    blobs: Box<[[u16; BLOB_WORDS]; 2]>,
-    swarm: Box<Swarm>,
-}
-
 thread_local! {
-    static STORE: RefCell<Storage> = RefCell::new(Storage {
-        blobs: vec![[0u16; BLOB_WORDS]; 2].into_boxed_slice().try_into().unwrap(),
-        swarm: Box::new(Swarm::new(scarab_core::optim::dbo::DboParams::dbo(30))),
-    });
+    static STORE: RefCell<Box<Storage>> = RefCell::new(Box::new(Storage::new()));
 }
 
 fn frame_of(seq: u16, r: &Request, out: &mut Vec<u8>) {
@@ -65,8 +57,7 @@ fn frame_of(seq: u16, r: &Request, out: &mut Vec<u8>) {
 fuzz_target!(|ops: Vec<Op>| {
     STORE.with(|st| {
         let mut st = st.borrow_mut();
-        let Storage { blobs, swarm } = &mut *st;
-        let mut app = App::new(MemLine::default(), HostBoard::stepping(), blobs, swarm);
+        let mut app = App::new(MemLine::default(), HostBoard::stepping(), &mut st);
         app.boot(BootReason::PowerOn);
         let mut seq = 0u16;
         let mut last: Option<Request> = None;

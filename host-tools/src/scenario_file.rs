@@ -386,6 +386,7 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
         cost,
         unit: "m",
         weights,
+        packed: None,
     };
     o.scenario().map_err(|e| anyhow::anyhow!("{name}: {e:#}"))?;
     Ok(o)

@@ -56,15 +56,43 @@ pub struct OwnedScenario {
     pub unit: &'static str,
     /// Weights of the cost model.
     pub weights: scarab_core::cost::Weights,
+    /// The terrain as a board packs it, when planning as the board does
+    /// ([`OwnedScenario::packed`]); `posts` then stay the source's.
+    pub packed: Option<std::sync::Arc<scarab_service::Grid>>,
 }
 
 impl OwnedScenario {
     /// Validates and borrows it as a core scenario.
     pub fn scenario(&self) -> Result<Scenario<'_>> {
-        let t = Terrain::new(self.spec, &self.posts)
-            .with_context(|| format!("scenario {}: terrain", self.name))?;
+        let t = match &self.packed {
+            Some(g) => Terrain::packed(self.spec, g.view()),
+            None => Terrain::new(self.spec, &self.posts),
+        }
+        .with_context(|| format!("scenario {}: terrain", self.name))?;
         Scenario::new(t, self.params, &self.threats)
             .map_err(|e| anyhow::anyhow!("scenario {}: {e}", self.name))
+    }
+
+    /// The scenario as a board keeps it: its blob received and packed by the
+    /// board's own code (`scarab_core::receive` into a `scarab_service::Grid`,
+    /// a byte a post, rounded up), its excess raised by the rise. Plans on it
+    /// are the board's to the bit.
+    pub fn packed(&self) -> Result<OwnedScenario> {
+        use scarab_core::receive::{Receiver, packed_spec};
+        let bytes = self.to_blob()?;
+        let mut grid = Box::new(scarab_service::Grid::new());
+        let mut rx: Box<Receiver<{ scarab_service::MAX_HEADER }, { 8 * scarab_service::MAX_ROW }>> =
+            Box::new(Receiver::new());
+        let refused =
+            |e: blob::BlobError| anyhow::anyhow!("scenario {}: a board refuses it: {e}", self.name);
+        rx.reset(Some(bytes.len() as u64));
+        rx.push(&bytes, &mut grid).map_err(refused)?;
+        let header = rx.finish(&grid).map_err(refused)?;
+        let mut out = self.clone();
+        out.spec = packed_spec(header.spec, &grid);
+        out.packed = Some(std::sync::Arc::from(grid));
+        out.scenario()?;
+        Ok(out)
     }
 
     /// Writes what a plan record must say of its scenario: the name, where it
@@ -162,6 +190,7 @@ impl OwnedScenario {
             encoding: h.encoding,
             cost: h.cost,
             weights: h.weights,
+            packed: None,
             unit: if h.georef.is_some_and(|g| g.ex.abs() != 1.0) {
                 "px"
             } else {
@@ -208,6 +237,7 @@ impl OwnedScenario {
                     cost: CostKind::Spso,
                     unit: "px",
                     weights: Default::default(),
+                    packed: None,
                 })
             }
             "paper" | "field" => {
@@ -237,6 +267,7 @@ impl OwnedScenario {
                     cost: CostKind::Paper,
                     unit: "m",
                     weights: Default::default(),
+                    packed: None,
                 })
             }
             other => bail!(

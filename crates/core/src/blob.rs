@@ -139,6 +139,10 @@ pub enum Capacity {
     Threats,
     /// Free waypoints.
     Waypoints,
+    /// Header bytes (a receiver that does not hold the whole blob).
+    Header,
+    /// Posts along a row (a receiver that packs bands of rows).
+    RowLength,
 }
 
 impl core::error::Error for BlobError {}
@@ -158,6 +162,8 @@ impl core::fmt::Display for BlobError {
                     Capacity::Posts => "DEM posts",
                     Capacity::Threats => "threat zones",
                     Capacity::Waypoints => "free waypoints",
+                    Capacity::Header => "header bytes",
+                    Capacity::RowLength => "posts along a row",
                 };
                 write!(f, "blob needs more {what} than this receiver holds")
             }
@@ -211,21 +217,8 @@ impl<'a> BlobView<'a> {
         if bytes.len() < FIXED_LEN + CRC_LEN {
             return Err(BlobError::Truncated);
         }
-        if bytes[field::MAGIC] != MAGIC {
-            return Err(BlobError::BadMagic);
-        }
-        if bytes[field::VERSION] != VERSION {
-            return Err(BlobError::UnknownVersion(bytes[field::VERSION]));
-        }
-        if bytes[field::KIND] != KIND_SCENARIO {
-            return Err(BlobError::UnknownKind(bytes[field::KIND]));
-        }
-        let (nx, ny) = (u32_at(bytes, field::NX), u32_at(bytes, field::NY));
-        let hlen = u32_at(bytes, field::HEADER_LEN) as u64;
-        let plen = u32_at(bytes, field::POSTS_LEN) as u64;
-        if hlen > MAX_HEADER_LEN as u64 || (nx as u64) * (ny as u64) * 2 != plen {
-            return Err(BlobError::BadLength);
-        }
+        let (hlen, plen) = fixed_lengths(bytes)?;
+        let (hlen, plen) = (hlen as u64, plen as u64);
         // u64: FIXED_LEN + 4096 + (2^32 - 1) + 4 cannot overflow it.
         let len = (FIXED_LEN + CRC_LEN) as u64 + hlen + plen;
         if (bytes.len() as u64) < len {
@@ -306,44 +299,88 @@ impl<'a> BlobView<'a> {
     /// longer than its value's own encoding is refused and a scenario has
     /// exactly one blob.
     pub fn header(&self) -> Result<BlobHeader, BlobError> {
-        if self.threats() as usize > MAX_THREATS {
-            return Err(BlobError::CapacityExceeded {
-                what: Capacity::Threats,
-            });
-        }
-        if self.waypoints() as usize > MAX_FREE_WAYPOINTS {
-            return Err(BlobError::CapacityExceeded {
-                what: Capacity::Waypoints,
-            });
-        }
-        let raw = self.header_bytes();
-        let header: BlobHeader = match postcard::take_from_bytes::<BlobHeader>(raw) {
-            Ok((h, [])) => h,
-            _ => return Err(BlobError::Malformed),
-        };
-        let canonical =
-            postcard::serialize_with_flavor(&header, postcard::ser_flavors::Size::default());
-        if canonical != Ok(raw.len()) {
-            return Err(BlobError::NonCanonical);
-        }
-        if header.spec.nx != self.nx()
-            || header.spec.ny != self.ny()
-            || header.threats.len() != self.threats() as usize
-            || header.params.waypoints != self.waypoints()
-        {
-            return Err(BlobError::Malformed);
-        }
-        if header.georef.is_some_and(|g| !g.is_valid()) {
-            return Err(BlobError::Malformed);
-        }
-        if !header.weights.is_valid() {
-            return Err(BlobError::Invalid(ScenarioError::OutOfRange {
-                field: crate::scenario::Field::Weights,
-                rule: "each in 0..=1e6, with a positive alpha and a positive w",
-            }));
-        }
-        Ok(header)
+        parse_header(self.header_bytes(), &self.info())
     }
+}
+
+/// Checks a fixed part (the first [`FIXED_LEN`] bytes of `bytes`): magic,
+/// version, kind, a header of at most [`MAX_HEADER_LEN`] bytes and posts of
+/// `2 nx ny` bytes. Returns the header's and the posts' lengths.
+pub(crate) fn fixed_lengths(bytes: &[u8]) -> Result<(u32, u32), BlobError> {
+    if bytes.len() < FIXED_LEN {
+        return Err(BlobError::Truncated);
+    }
+    if bytes[field::MAGIC] != MAGIC {
+        return Err(BlobError::BadMagic);
+    }
+    if bytes[field::VERSION] != VERSION {
+        return Err(BlobError::UnknownVersion(bytes[field::VERSION]));
+    }
+    if bytes[field::KIND] != KIND_SCENARIO {
+        return Err(BlobError::UnknownKind(bytes[field::KIND]));
+    }
+    let (nx, ny) = (u32_at(bytes, field::NX), u32_at(bytes, field::NY));
+    let hlen = u32_at(bytes, field::HEADER_LEN);
+    let plen = u32_at(bytes, field::POSTS_LEN);
+    if hlen as usize > MAX_HEADER_LEN || (nx as u64) * (ny as u64) * 2 != plen as u64 {
+        return Err(BlobError::BadLength);
+    }
+    Ok((hlen, plen))
+}
+
+/// What a fixed part says, without the total length's check.
+pub(crate) fn fixed_info(bytes: &[u8]) -> BlobInfo {
+    BlobInfo {
+        nx: u32_at(bytes, field::NX),
+        ny: u32_at(bytes, field::NY),
+        threats: u16::from_le_bytes([bytes[field::THREATS], bytes[field::THREATS + 1]]),
+        waypoints: bytes[field::WAYPOINTS],
+        len: FIXED_LEN
+            + CRC_LEN
+            + u32_at(bytes, field::HEADER_LEN) as usize
+            + u32_at(bytes, field::POSTS_LEN) as usize,
+    }
+}
+
+/// Decodes a postcard header `raw` and checks it against the fixed part's
+/// `info` (see [`BlobView::header`]).
+pub(crate) fn parse_header(raw: &[u8], info: &BlobInfo) -> Result<BlobHeader, BlobError> {
+    if info.threats as usize > MAX_THREATS {
+        return Err(BlobError::CapacityExceeded {
+            what: Capacity::Threats,
+        });
+    }
+    if info.waypoints as usize > MAX_FREE_WAYPOINTS {
+        return Err(BlobError::CapacityExceeded {
+            what: Capacity::Waypoints,
+        });
+    }
+    let header: BlobHeader = match postcard::take_from_bytes::<BlobHeader>(raw) {
+        Ok((h, [])) => h,
+        _ => return Err(BlobError::Malformed),
+    };
+    let canonical =
+        postcard::serialize_with_flavor(&header, postcard::ser_flavors::Size::default());
+    if canonical != Ok(raw.len()) {
+        return Err(BlobError::NonCanonical);
+    }
+    if header.spec.nx != info.nx
+        || header.spec.ny != info.ny
+        || header.threats.len() != info.threats as usize
+        || header.params.waypoints != info.waypoints
+    {
+        return Err(BlobError::Malformed);
+    }
+    if header.georef.is_some_and(|g| !g.is_valid()) {
+        return Err(BlobError::Malformed);
+    }
+    if !header.weights.is_valid() {
+        return Err(BlobError::Invalid(ScenarioError::OutOfRange {
+            field: crate::scenario::Field::Weights,
+            rule: "each in 0..=1e6, with a positive alpha and a positive w",
+        }));
+    }
+    Ok(header)
 }
 
 /// Reads and checks the fixed part and the CRC of a complete blob.

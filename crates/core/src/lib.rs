@@ -27,7 +27,8 @@
 //! - [`rng`]: the deterministic PRNG and its uniform, normal, Cauchy draws.
 //! - [`terrain`]: the quantized `u16` DEM grid, bilinear and nearest lookups;
 //!   [`relief`]: its block minima and maxima, which let the clearance check
-//!   skip legs that cannot break the band.
+//!   skip legs that cannot break the band; [`packed`]: the grid at a byte a
+//!   post, rounded up, for boards with little RAM.
 //! - [`threat`]: eq. 1's cylinders with rounded caps.
 //! - [`scenario`]: start, goal, threats, limits and their validation.
 //! - [`encoding`] and [`path`]: decision vectors (Cartesian eq. 2, SPSO's
@@ -42,7 +43,8 @@
 //!   replanning in flight.
 //! - [`presets`]: the built-in scenarios as data.
 //! - [`blob`]: the self-checking scenario blob (magic, version, capacities,
-//!   CRC-32C) that files and the serial line carry; [`geo`]: its CRS.
+//!   CRC-32C) that files and the serial line carry; [`geo`]: its CRS;
+//!   [`receive`]: a blob checked and packed as its bytes arrive (boards).
 //!
 //! Capacities are type parameters (`Scenario<T>` threats, `Dbo<F, P, D>`
 //! beetles and dimensions) or constants ([`scenario::MAX_FREE_WAYPOINTS`]);
@@ -60,10 +62,12 @@ pub mod fitness;
 pub mod float;
 pub mod geo;
 pub mod optim;
+pub mod packed;
 pub mod pareto;
 pub mod path;
 pub mod presets;
 pub mod problem;
+pub mod receive;
 pub mod relief;
 pub mod replan;
 pub mod rng;

@@ -5,14 +5,14 @@
 //! The grid's cells are grouped into at most [`SIDE`] x [`SIDE`] square blocks
 //! of `2^shift` cells; each block keeps the lowest and highest post code of
 //! the posts at its cells' corners (bilinear ground inside a cell lies between
-//! its four posts), or `NODATA` when one is missing. The summary is 1 KB
+//! its four posts), or none when one is missing. The summary is 1 KB
 //! whatever the grid's size and is built in one pass over the posts, when a
 //! [`crate::scenario::Scenario`] is made. A skip is exact, not an
 //! approximation: it only drops work whose result could not change the
 //! violation (see `cost::constraints`).
 
 use crate::float::Real;
-use crate::terrain::{NODATA, Terrain};
+use crate::terrain::Terrain;
 
 /// Most blocks along one side.
 pub const SIDE: usize = 16;
@@ -25,6 +25,10 @@ pub struct Relief {
     lo: [u16; SIDE * SIDE],
     hi: [u16; SIDE * SIDE],
 }
+
+/// `lo` of a block with no full data, or with a packed code above `u16`'s
+/// range (it is then walked, never skipped: exact and rare).
+const NO_BLOCK: u16 = u16::MAX;
 
 impl Relief {
     /// Summarizes `t`.
@@ -45,20 +49,20 @@ impl Relief {
             lo: [u16::MAX - 1; SIDE * SIDE],
             hi: [0; SIDE * SIDE],
         };
-        let posts = t.posts();
         for j in 0..ny {
             // A post on a block border belongs to the blocks on both sides.
             let bj = block_range(j, shift, blocks.1);
             for i in 0..nx {
-                let q = posts[j * nx + i];
+                let q = t.code(i, j);
                 for b in bj.clone() {
                     for a in block_range(i, shift, blocks.0) {
                         let k = b * SIDE + a;
-                        if q == NODATA || r.lo[k] == NODATA {
-                            r.lo[k] = NODATA;
-                        } else {
-                            r.lo[k] = r.lo[k].min(q);
-                            r.hi[k] = r.hi[k].max(q);
+                        match q {
+                            Some(q) if q < NO_BLOCK as u32 && r.lo[k] != NO_BLOCK => {
+                                r.lo[k] = r.lo[k].min(q as u16);
+                                r.hi[k] = r.hi[k].max(q as u16);
+                            }
+                            _ => r.lo[k] = NO_BLOCK,
                         }
                     }
                 }
@@ -73,7 +77,7 @@ impl Relief {
         Relief {
             shift: 0,
             blocks: (0, 0),
-            lo: [NODATA; SIDE * SIDE],
+            lo: [NO_BLOCK; SIDE * SIDE],
             hi: [0; SIDE * SIDE],
         }
     }
@@ -92,7 +96,7 @@ impl Relief {
             return None;
         }
         let k = b * SIDE + a;
-        if self.lo[k] == NODATA {
+        if self.lo[k] == NO_BLOCK {
             return None;
         }
         let s = t.spec();
@@ -133,7 +137,7 @@ fn block_range(p: usize, shift: u32, n: usize) -> core::ops::Range<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::terrain::GridSpec;
+    use crate::terrain::{GridSpec, NODATA};
 
     fn spec(nx: u32, ny: u32) -> GridSpec {
         GridSpec {

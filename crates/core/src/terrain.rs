@@ -9,6 +9,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::float::Real;
+use crate::packed::PackedView;
 
 /// The post code that marks a missing elevation.
 pub const NODATA: u16 = u16::MAX;
@@ -106,59 +107,59 @@ pub enum Lookup {
     Nearest,
 }
 
+/// Where a grid's post codes are: `u16` a post, or packed a byte a post
+/// ([`crate::packed`], on boards).
+#[derive(Clone, Copy, Debug)]
+enum Posts<'a> {
+    Codes(&'a [u16]),
+    Packed(PackedView<'a>),
+}
+
+impl Posts<'_> {
+    /// The code of post `(i, j)`, `k = j nx + i` (in range), `None` for NODATA.
+    #[inline]
+    fn code(&self, i: usize, j: usize, k: usize) -> Option<u32> {
+        match self {
+            Posts::Codes(c) => {
+                let q = c[k];
+                if q == NODATA { None } else { Some(q as u32) }
+            }
+            Posts::Packed(p) => p.code_at(i, j, k),
+        }
+    }
+}
+
 /// A validated read-only DEM grid over borrowed posts.
 #[derive(Clone, Copy, Debug)]
 pub struct Terrain<'a> {
     spec: GridSpec,
-    posts: &'a [u16],
+    posts: Posts<'a>,
 }
 
 impl<'a> Terrain<'a> {
     /// Wraps `posts` (row-major, `nx * ny`) after checking them against `spec`.
     pub fn new(spec: GridSpec, posts: &'a [u16]) -> Result<Self, TerrainError> {
-        if spec.nx < 2 || spec.ny < 2 {
-            return Err(TerrainError::TooSmall);
-        }
-        // Bounds the work of a leg's walk (at most nx + ny cells).
-        if spec.nx > MAX_SIDE || spec.ny > MAX_SIDE {
-            return Err(TerrainError::OutOfRange {
-                field: if spec.nx > MAX_SIDE { "nx" } else { "ny" },
-                rule: "2..=65536 posts",
-            });
-        }
-        if (spec.nx as usize).checked_mul(spec.ny as usize) != Some(posts.len()) {
-            return Err(TerrainError::SizeMismatch);
-        }
-        let range = |v: f32, lo: f32, hi: f32, field, rule| {
-            if v >= lo && v <= hi {
-                Ok(())
-            } else {
-                Err(TerrainError::OutOfRange { field, rule })
-            }
-        };
-        let spacing = "0.001..=100000 m";
-        range(spec.dx, SPACING_MIN, SPACING_MAX, "dx", spacing)?;
-        range(spec.dy, SPACING_MIN, SPACING_MAX, "dy", spacing)?;
-        let origin = "finite, |value| <= 1e7 m";
-        range(spec.x0, -ORIGIN_MAX, ORIGIN_MAX, "x0", origin)?;
-        range(spec.y0, -ORIGIN_MAX, ORIGIN_MAX, "y0", origin)?;
-        range(spec.excess, 0.0, EXCESS_MAX, "excess", "0..=1000 m")?;
-        let heights = "such that every height lies in -12000..=12000 m";
-        range(spec.offset, -HEIGHT_MAX, HEIGHT_MAX, "offset", heights)?;
-        // The highest code in use must stay a real height too (an overflowing
-        // scale made the ground infinite and every cost NaN).
-        let top = posts.iter().filter(|&&q| q != NODATA).max();
-        let Some(&top) = top else {
-            return Err(TerrainError::AllNoData);
-        };
-        let highest = spec.offset + top as f32 * spec.scale;
-        if !(spec.scale > 0.0 && highest <= HEIGHT_MAX) {
-            return Err(TerrainError::OutOfRange {
-                field: "scale",
-                rule: heights,
-            });
-        }
-        Ok(Terrain { spec, posts })
+        let top = posts
+            .iter()
+            .filter(|&&q| q != NODATA)
+            .max()
+            .map(|&q| q as u32);
+        check(&spec, posts.len(), top)?;
+        Ok(Terrain {
+            spec,
+            posts: Posts::Codes(posts),
+        })
+    }
+
+    /// Wraps a packed grid ([`crate::packed`]) after checking it against
+    /// `spec` (whose excess must include the packing's rise: the caller's).
+    pub fn packed(spec: GridSpec, posts: PackedView<'a>) -> Result<Self, TerrainError> {
+        let top = (0..posts.len()).filter_map(|k| posts.code(k)).max();
+        check(&spec, posts.len(), top)?;
+        Ok(Terrain {
+            spec,
+            posts: Posts::Packed(posts),
+        })
     }
 
     /// The grid's geometry and quantization.
@@ -166,9 +167,22 @@ impl<'a> Terrain<'a> {
         &self.spec
     }
 
-    /// The raw posts, row-major.
-    pub fn posts(&self) -> &'a [u16] {
-        self.posts
+    /// The `u16` posts, row-major, when the grid is not packed.
+    pub fn posts(&self) -> Option<&'a [u16]> {
+        match self.posts {
+            Posts::Codes(c) => Some(c),
+            Posts::Packed(_) => None,
+        }
+    }
+
+    /// The code of post `(i, j)` (height `offset + code scale`), `None` for
+    /// NODATA or off the grid. Packed codes may exceed `u16::MAX - 1`.
+    #[inline]
+    pub fn code(&self, i: usize, j: usize) -> Option<u32> {
+        if i >= self.spec.nx as usize || j >= self.spec.ny as usize {
+            return None;
+        }
+        self.posts.code(i, j, j * self.spec.nx as usize + i)
     }
 
     /// World x of the last column.
@@ -197,15 +211,8 @@ impl<'a> Terrain<'a> {
         if i >= self.spec.nx as usize || j >= self.spec.ny as usize {
             return None;
         }
-        let q = self.posts[j * self.spec.nx as usize + i];
-        if q == NODATA {
-            None
-        } else {
-            Some(
-                F::from_f32(self.spec.offset)
-                    + F::from_f32(q as f32) * F::from_f32(self.spec.scale),
-            )
-        }
+        let q = self.posts.code(i, j, j * self.spec.nx as usize + i)?;
+        Some(F::from_f32(self.spec.offset) + F::from_f32(q as f32) * F::from_f32(self.spec.scale))
     }
 
     /// The four post heights of cell `(i, j)` as `[h00, h10, h01, h11]`
@@ -219,14 +226,11 @@ impl<'a> Terrain<'a> {
         }
         let k = j * nx + i;
         let q = [
-            self.posts[k],
-            self.posts[k + 1],
-            self.posts[k + nx],
-            self.posts[k + nx + 1],
+            self.posts.code(i, j, k)?,
+            self.posts.code(i + 1, j, k + 1)?,
+            self.posts.code(i, j + 1, k + nx)?,
+            self.posts.code(i + 1, j + 1, k + nx + 1)?,
         ];
-        if q.contains(&NODATA) {
-            return None;
-        }
         let (o, sc) = (F::from_f32(self.spec.offset), F::from_f32(self.spec.scale));
         Some(q.map(|c| o + F::from_f32(c as f32) * sc))
     }
@@ -279,6 +283,53 @@ impl<'a> Terrain<'a> {
         }
         self.post(gx.to_usize(), gy.to_usize())
     }
+}
+
+/// The checks of [`Terrain::new`] and [`Terrain::packed`]: `len` posts, the
+/// highest code `top` (`None`: every post is NODATA).
+fn check(spec: &GridSpec, len: usize, top: Option<u32>) -> Result<(), TerrainError> {
+    if spec.nx < 2 || spec.ny < 2 {
+        return Err(TerrainError::TooSmall);
+    }
+    // Bounds the work of a leg's walk (at most nx + ny cells).
+    if spec.nx > MAX_SIDE || spec.ny > MAX_SIDE {
+        return Err(TerrainError::OutOfRange {
+            field: if spec.nx > MAX_SIDE { "nx" } else { "ny" },
+            rule: "2..=65536 posts",
+        });
+    }
+    if (spec.nx as usize).checked_mul(spec.ny as usize) != Some(len) {
+        return Err(TerrainError::SizeMismatch);
+    }
+    let range = |v: f32, lo: f32, hi: f32, field, rule| {
+        if v >= lo && v <= hi {
+            Ok(())
+        } else {
+            Err(TerrainError::OutOfRange { field, rule })
+        }
+    };
+    let spacing = "0.001..=100000 m";
+    range(spec.dx, SPACING_MIN, SPACING_MAX, "dx", spacing)?;
+    range(spec.dy, SPACING_MIN, SPACING_MAX, "dy", spacing)?;
+    let origin = "finite, |value| <= 1e7 m";
+    range(spec.x0, -ORIGIN_MAX, ORIGIN_MAX, "x0", origin)?;
+    range(spec.y0, -ORIGIN_MAX, ORIGIN_MAX, "y0", origin)?;
+    range(spec.excess, 0.0, EXCESS_MAX, "excess", "0..=1000 m")?;
+    let heights = "such that every height lies in -12000..=12000 m";
+    range(spec.offset, -HEIGHT_MAX, HEIGHT_MAX, "offset", heights)?;
+    // The highest code in use must stay a real height too (an overflowing
+    // scale made the ground infinite and every cost NaN).
+    let Some(top) = top else {
+        return Err(TerrainError::AllNoData);
+    };
+    let highest = spec.offset + top as f32 * spec.scale;
+    if !(spec.scale > 0.0 && highest <= HEIGHT_MAX) {
+        return Err(TerrainError::OutOfRange {
+            field: "scale",
+            rule: heights,
+        });
+    }
+    Ok(())
 }
 
 /// What quantizing a height field produced.

@@ -48,7 +48,7 @@ fn round_trip_keeps_every_field_and_post() {
     let (back, sc) = blob::decode(&b, &mut posts).unwrap();
     assert_eq!(back, h);
     assert_eq!(sc.threats().len(), 1);
-    assert_eq!(sc.terrain().posts(), &common::ridge(4, 30)[..]);
+    assert_eq!(sc.terrain().posts(), Some(&common::ridge(4, 30)[..]));
 }
 
 #[test]

@@ -7,10 +7,14 @@
 //! firmware binds it to the mps2 peripherals and a host (a test, a fuzz
 //! target, a server) to its own, with one implementation of the requests.
 //!
-//! Storage is owned by the caller and sized for the `field` scenario class:
-//! two blob buffers (the active scenario and the upload in progress, swapped
-//! only when an upload checks out, so a bad upload never costs the active
-//! scenario), the swarm, and the frame buffers.
+//! Storage ([`Storage`]) is owned by the caller and sized for the `field`
+//! scenario class (128 x 128 posts): the active terrain packed at a byte a
+//! post ([`scarab_core::packed`], rounded up, the grid's excess raised to
+//! match), and one area shared by the upload in progress and the swarm. An
+//! upload is checked and packed as its chunks arrive
+//! ([`scarab_core::receive`]) and copied over the active terrain only when the
+//! whole blob checks out, so a bad upload never costs the active scenario; a
+//! plan cannot run during an upload, so the swarm takes the same memory.
 
 #![cfg_attr(not(feature = "std"), no_std)]
 #![deny(unsafe_code)]
@@ -25,7 +29,9 @@ use scarab_core::blob::{self, BlobHeader};
 use scarab_core::cost::AnyCost;
 use scarab_core::optim::dbo::{Dbo, DboParams};
 use scarab_core::optim::{Budget, Run, StopReason};
+use scarab_core::packed::Packed;
 use scarab_core::problem::{PathProblem, Problem};
+use scarab_core::receive::{self, Receiver};
 use scarab_core::replan;
 use scarab_core::scenario::Point;
 use scarab_core::scenario::{Params, Scenario, ScenarioError};
@@ -68,10 +74,16 @@ pub trait Board {
     fn plan_finished(&mut self) {}
 }
 
-/// Largest blob, in 16-bit words (a 128 x 128 grid and its header fit).
-pub const BLOB_WORDS: usize = 17_408;
-/// Most DEM posts a blob may carry (128 x 128; the rest of a buffer is its header).
+/// Most DEM posts a scenario may carry (128 x 128).
 pub const MAX_POSTS: usize = 16_384;
+/// Most blocks of 8 x 8 posts (a 128 x 128 grid has 256).
+pub const MAX_BLOCKS: usize = 256;
+/// Longest blob header (postcard) an upload may carry.
+pub const MAX_HEADER: usize = 1024;
+/// Most posts along a row: an upload is packed in bands of 8 rows.
+pub const MAX_ROW: usize = 128;
+/// Largest blob an upload may carry, bytes.
+pub const MAX_BLOB: usize = blob::FIXED_LEN + MAX_HEADER + 2 * MAX_POSTS + blob::CRC_LEN;
 /// Largest population.
 pub const POP: usize = 32;
 /// Largest dimension: 10 free waypoints x 3.
@@ -80,11 +92,55 @@ pub const DIM: usize = 30;
 /// The swarm the board plans with.
 pub type Swarm = Dbo<f32, POP, DIM>;
 
-/// A scenario as the board keeps it: the blob buffer holding its posts, and the
-/// header with any start, goal and threat changes applied.
+/// A terrain as the board keeps it: a byte a post ([`scarab_core::packed`]).
+pub type Grid = Packed<MAX_POSTS, MAX_BLOCKS>;
+
+/// The memory that holds either the upload being received or the swarm: an
+/// upload cannot arrive while a plan runs (it is `Busy`), and a plan needs no
+/// staging, so the two share it and a board needs one 17 KB area less.
+#[allow(clippy::large_enum_variant)]
+pub enum Shared {
+    /// Neither (at start).
+    Free,
+    /// The grid an upload is packed into, copied to the active one when the
+    /// whole blob checks out.
+    Staging(Grid),
+    /// The optimizer's state while (and after) a plan runs.
+    Swarm(Swarm),
+}
+
+/// Everything the request handling stores, owned by the caller (a static on
+/// the board, a box on a host): about 37 KB at the capacities above. All zero
+/// bytes when new, so a static one costs no flash.
+pub struct Storage {
+    /// The active scenario's terrain.
+    active: Grid,
+    /// The upload in progress, or the swarm.
+    shared: Shared,
+    /// The upload's decoder (its header bytes and a band of 8 rows).
+    receiver: Receiver<MAX_HEADER, { 8 * MAX_ROW }>,
+}
+
+impl Default for Storage {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Storage {
+    /// Empty storage.
+    pub const fn new() -> Self {
+        Storage {
+            active: Packed::new(),
+            shared: Shared::Free,
+            receiver: Receiver::new(),
+        }
+    }
+}
+
+/// A scenario as the board keeps it: the header with any start, goal and
+/// threat changes applied, and its grid spec (excess raised by the packing).
 struct Active {
-    slot: usize,
-    posts: core::ops::Range<usize>,
     header: BlobHeader,
 }
 
@@ -180,11 +236,19 @@ impl<P: Problem<f32>, S: Read + ReadReady + Write, B: Board> Problem<f32> for Se
 /// What the board holds at most, for the `Pong`.
 fn capacities() -> Capacities {
     Capacities {
-        blob_bytes: (BLOB_WORDS * 2) as u32,
+        blob_bytes: MAX_BLOB as u32,
         posts: MAX_POSTS as u32,
         threats: scarab_core::scenario::MAX_THREATS as u16,
         waypoints: (DIM / 3) as u8,
         pop: POP as u16,
+    }
+}
+
+/// The protocol's code for a refused blob.
+fn blob_error(e: blob::BlobError) -> ErrorCode {
+    match e {
+        blob::BlobError::CapacityExceeded { .. } => ErrorCode::CapacityExceeded,
+        _ => ErrorCode::BadBlob,
     }
 }
 
@@ -204,8 +268,7 @@ struct Link<S, B> {
 /// The board's state between requests.
 pub struct App<'s, S, B> {
     link: Link<S, B>,
-    blobs: &'s mut [[u16; BLOB_WORDS]; 2],
-    swarm: &'s mut Swarm,
+    storage: &'s mut Storage,
     upload: Option<(u32, u32)>,
     active: Option<Active>,
     last_plan: Option<PlanReply>,
@@ -216,22 +279,13 @@ pub struct App<'s, S, B> {
     answered: Option<(Id, Response)>,
 }
 
-fn bytes_mut(words: &mut [u16; BLOB_WORDS]) -> &mut [u8] {
-    bytemuck::cast_slice_mut(words)
-}
-
-/// The posts of `a` as words (the range was made even by `decode_in_place`).
-fn posts<'b>(blobs: &'b [[u16; BLOB_WORDS]; 2], a: &Active) -> &'b [u16] {
-    &blobs[a.slot][a.posts.start / 2..a.posts.end / 2]
-}
-
 fn scenario<'b>(
-    blobs: &'b [[u16; BLOB_WORDS]; 2],
+    grid: &'b Grid,
     a: &Active,
     params: Params,
     threats: &[Threat],
 ) -> Result<Scenario<'b>, ScenarioError> {
-    let t = Terrain::new(a.header.spec, posts(blobs, a)).map_err(ScenarioError::Terrain)?;
+    let t = Terrain::packed(a.header.spec, grid.view()).map_err(ScenarioError::Terrain)?;
     Scenario::new(t, params, threats)
 }
 
@@ -299,20 +353,14 @@ impl<S: Read + ReadReady + Write, B: Board> Link<S, B> {
 
 impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
     /// The app over a serial line, a board and their storage.
-    pub fn new(
-        serial: S,
-        board: B,
-        blobs: &'s mut [[u16; BLOB_WORDS]; 2],
-        swarm: &'s mut Swarm,
-    ) -> Self {
+    pub fn new(serial: S, board: B, storage: &'s mut Storage) -> Self {
         App {
             link: Link {
                 serial,
                 board,
                 deframer: Deframer::new(),
             },
-            blobs,
-            swarm,
+            storage,
             upload: None,
             active: None,
             last_plan: None,
@@ -374,6 +422,9 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
         true
     }
 
+    // Out of line, as the requests below: the frames of the arms that do not
+    // plan stay out of the planning chain's stack.
+    #[inline(never)]
     fn handle(&mut self, id: Id, req: Request) -> Option<Response> {
         Some(match req {
             Request::Ping => Response::Pong {
@@ -381,32 +432,19 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
                 capacities: capacities(),
             },
             Request::UploadBegin { len, crc } => {
-                if len as usize > BLOB_WORDS * 2 {
+                if len as usize > MAX_BLOB {
                     Response::Error(ErrorCode::CapacityExceeded)
                 } else {
                     self.upload = Some((len, crc));
+                    let st = &mut *self.storage;
+                    st.receiver.reset(Some(len as u64));
+                    if !matches!(st.shared, Shared::Staging(_)) {
+                        st.shared = Shared::Staging(Packed::new());
+                    }
                     Response::Ack
                 }
             }
-            Request::UploadChunk { offset, data } => {
-                // u64: offset + len cannot wrap (a u32 sum did, and the slice panicked).
-                let end = offset as u64 + data.len() as u64;
-                match self.upload {
-                    Some((len, _)) if end <= len as u64 => {
-                        let slot = self.staging();
-                        let o = offset as usize;
-                        let room = bytes_mut(&mut self.blobs[slot]);
-                        match room.get_mut(o..o + data.len()) {
-                            Some(dst) => {
-                                dst.copy_from_slice(&data);
-                                Response::Ack
-                            }
-                            None => Response::Error(ErrorCode::BadUpload),
-                        }
-                    }
-                    _ => Response::Error(ErrorCode::BadUpload),
-                }
-            }
+            Request::UploadChunk { offset, data } => self.chunk(offset, &data),
             Request::UploadEnd => self.commit(),
             Request::SetStart(p) => self.edit(|params, _| params.start = p),
             Request::SetGoal(p) => self.edit(|params, _| params.goal = p),
@@ -457,53 +495,75 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
         })
     }
 
-    fn staging(&self) -> usize {
-        match &self.active {
-            Some(a) => 1 - a.slot,
-            None => 0,
+    /// Takes the next bytes of the upload: chunks come in order (a repeat of
+    /// bytes already taken is acknowledged and ignored), and each is checked
+    /// and packed as it comes; an error ends the upload.
+    fn chunk(&mut self, offset: u32, data: &[u8]) -> Response {
+        let Some((len, _)) = self.upload else {
+            return Response::Error(ErrorCode::BadUpload);
+        };
+        // u64: offset + len cannot wrap (a u32 sum did, and a slice panicked).
+        let end = offset as u64 + data.len() as u64;
+        let st = &mut *self.storage;
+        let Shared::Staging(grid) = &mut st.shared else {
+            return Response::Error(ErrorCode::BadUpload);
+        };
+        let got = st.receiver.received();
+        if end > len as u64 || offset as u64 > got {
+            return Response::Error(ErrorCode::BadUpload);
+        }
+        if end <= got {
+            return Response::Ack;
+        }
+        if (offset as u64) < got {
+            return Response::Error(ErrorCode::BadUpload);
+        }
+        match st.receiver.push(data, grid) {
+            Ok(()) => Response::Ack,
+            Err(e) => {
+                self.upload = None;
+                Response::Error(blob_error(e))
+            }
         }
     }
 
     /// Checks the uploaded blob and makes it the active scenario.
-    // Out of line: each keeps its scenario copies in its own frame, not
-    // in `handle`'s, which every request would then pay for.
-    #[inline(never)]
     fn commit(&mut self) -> Response {
         let Some((len, crc)) = self.upload.take() else {
             return Response::Error(ErrorCode::BadUpload);
         };
-        let slot = self.staging();
-        let buf = &mut bytes_mut(&mut self.blobs[slot])[..len as usize];
-        if blob::crc32c(buf) != crc {
+        let st = &mut *self.storage;
+        let Shared::Staging(grid) = &st.shared else {
+            return Response::Error(ErrorCode::BadUpload);
+        };
+        if st.receiver.received() != len as u64 {
+            return Response::Error(ErrorCode::BadUpload);
+        }
+        if st.receiver.whole_crc() != Some(crc) {
             log!(warn, "upload refused: CRC mismatch");
             return Response::Error(ErrorCode::UploadCrc);
         }
-        let (header, range) = match blob::decode_in_place(buf) {
-            Ok(x) => x,
-            Err(blob::BlobError::CapacityExceeded { .. }) => {
-                return Response::Error(ErrorCode::CapacityExceeded);
-            }
-            Err(_) => return Response::Error(ErrorCode::BadBlob),
+        let mut header = match st.receiver.finish(grid) {
+            Ok(h) => h,
+            Err(e) => return Response::Error(blob_error(e)),
         };
-        let posts = header.spec.nx as usize * header.spec.ny as usize;
-        if header.params.waypoints as usize * 3 > DIM || posts > MAX_POSTS {
+        if header.params.waypoints as usize * 3 > DIM {
             return Response::Error(ErrorCode::CapacityExceeded);
         }
-        let cand = Active {
-            slot,
-            posts: range,
-            header,
-        };
-        if scenario(self.blobs, &cand, cand.header.params, &cand.header.threats).is_err() {
+        header.spec = receive::packed_spec(header.spec, grid);
+        let cand = Active { header };
+        if scenario(grid, &cand, cand.header.params, &cand.header.threats).is_err() {
             return Response::Error(ErrorCode::OutOfRange);
         }
         log!(
             info,
-            "scenario accepted: {=u32} x {=u32} posts, {=usize} threats",
+            "scenario accepted: {=u32} x {=u32} posts, {=usize} threats, packed rise {=u16} codes",
             cand.header.spec.nx,
             cand.header.spec.ny,
-            cand.header.threats.len()
+            cand.header.threats.len(),
+            grid.rise()
         );
+        st.active.copy_from(grid);
         self.active = Some(cand);
         self.last_plan = None;
         Response::Ack
@@ -522,7 +582,7 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
         };
         let (mut params, mut threats) = (a.header.params, a.header.threats.clone());
         f(&mut params, &mut threats);
-        if scenario(self.blobs, a, params, &threats).is_err() {
+        if scenario(&self.storage.active, a, params, &threats).is_err() {
             return Response::Error(ErrorCode::OutOfRange);
         }
         if let Some(a) = &mut self.active {
@@ -596,12 +656,12 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
         if req.pop as usize > POP {
             return Some(Response::Error(ErrorCode::CapacityExceeded));
         }
-        let blobs: &[[u16; BLOB_WORDS]; 2] = self.blobs;
+        let Storage { active, shared, .. } = &mut *self.storage;
         let mut params = a.header.params;
         if let Some(f) = &flight {
             params.start = f.position;
         }
-        let Ok(mut sc) = scenario(blobs, a, params, &a.header.threats) else {
+        let Ok(mut sc) = scenario(active, a, params, &a.header.threats) else {
             return Some(Response::Error(ErrorCode::OutOfRange));
         };
         if sc.set_heading(flight.as_ref().map(|f| f.heading)).is_err() {
@@ -613,10 +673,22 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
             Algorithm::Sdbo => DboParams::sdbo(pop),
             Algorithm::Emsdbo => DboParams::emsdbo(pop),
         };
-        *self.swarm = Dbo::new(params);
+        let swarm = match shared {
+            Shared::Swarm(s) => {
+                s.reset(params);
+                s
+            }
+            other => {
+                *other = Shared::Swarm(Swarm::new(params));
+                match other {
+                    Shared::Swarm(s) => s,
+                    _ => return Some(Response::Error(ErrorCode::Busy)),
+                }
+            }
+        };
         if let Some(x) = flight.as_ref().and_then(|f| f.warm.as_ref()) {
             // Perturbations of 5 % of each bound's width around the old route.
-            self.swarm.warm_start(x, 0.05);
+            swarm.warm_start(x, 0.05);
         }
         let cost = AnyCost::<f32>::with_weights(a.header.cost, &sc, pop, &a.header.weights);
         let problem = PathProblem::new(&sc, a.header.encoding, cost);
@@ -625,7 +697,7 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
             evaluations: req.evaluations as u64,
             iterations: req.iterations,
         };
-        let mut run = match Run::new(&mut *self.swarm, &problem, budget, req.seed) {
+        let mut run = match Run::new(swarm, &problem, budget, req.seed) {
             Ok(r) => r,
             Err(_) => return Some(Response::Error(ErrorCode::CapacityExceeded)),
         };

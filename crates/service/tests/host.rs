@@ -7,7 +7,7 @@ use scarab_proto::message::{
     PlanRequest, Request, Response,
 };
 use scarab_service::mem::{HostBoard, MemLine};
-use scarab_service::{App, BLOB_WORDS, Swarm};
+use scarab_service::{App, Storage};
 
 fn frame_of(seq: u16, r: &Request) -> Vec<u8> {
     let mut p = [0u8; MAX_PAYLOAD];
@@ -58,10 +58,8 @@ fn upload_requests() -> Vec<Request> {
 
 #[test]
 fn the_handler_uploads_plans_and_answers_repeats_once() {
-    let mut blobs = vec![[0u16; BLOB_WORDS]; 2].into_boxed_slice();
-    let blobs: &mut [[u16; BLOB_WORDS]; 2] = (&mut *blobs).try_into().unwrap();
-    let mut swarm = Box::new(Swarm::new(scarab_core::optim::dbo::DboParams::dbo(30)));
-    let mut app = App::new(MemLine::default(), HostBoard::stepping(), blobs, &mut swarm);
+    let mut storage = Box::new(Storage::new());
+    let mut app = App::new(MemLine::default(), HostBoard::stepping(), &mut storage);
     app.boot(BootReason::PowerOn);
     let mut seq = 0u16;
     let mut send = |app: &mut App<'_, MemLine, HostBoard>, r: &Request, again: bool| {
@@ -131,10 +129,8 @@ fn the_handler_uploads_plans_and_answers_repeats_once() {
 /// worth of evaluations), not only between iterations.
 #[test]
 fn status_and_cancel_are_served_during_the_initialization() {
-    let mut blobs = vec![[0u16; BLOB_WORDS]; 2].into_boxed_slice();
-    let blobs: &mut [[u16; BLOB_WORDS]; 2] = (&mut *blobs).try_into().unwrap();
-    let mut swarm = Box::new(Swarm::new(scarab_core::optim::dbo::DboParams::dbo(30)));
-    let mut app = App::new(MemLine::default(), HostBoard::stepping(), blobs, &mut swarm);
+    let mut storage = Box::new(Storage::new());
+    let mut app = App::new(MemLine::default(), HostBoard::stepping(), &mut storage);
     let mut seq = 0u16;
     let mut push = |app: &mut App<'_, MemLine, HostBoard>, r: &Request| {
         seq += 1;

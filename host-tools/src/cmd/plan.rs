@@ -72,6 +72,11 @@ pub struct PlanArgs {
     /// Write the pictures even with `--json`.
     #[arg(long)]
     pub pictures: bool,
+    /// Plan on the terrain as a board keeps it: packed at a byte a post,
+    /// rounded up, the excess raised to match (the firmware's and `scarab
+    /// serve`'s code), so the plan is the board's to the bit.
+    #[arg(long)]
+    pub packed: bool,
 }
 
 /// The algorithm and population `scarab plan` uses on `scenario` when the
@@ -186,7 +191,10 @@ pub fn plan(owned: &OwnedScenario, a: &PlanArgs, show_progress: bool) -> Result<
 
 /// Runs `scarab plan`; `Ok(false)` when the plan ends INFEASIBLE.
 pub fn run(a: PlanArgs) -> Result<bool> {
-    let owned = load_scenario(&a.scenario)?;
+    let mut owned = load_scenario(&a.scenario)?;
+    if a.packed {
+        owned = owned.packed()?;
+    }
     let planned = plan(&owned, &a, !a.json)?;
     let r = &planned.record;
     fs::create_dir_all(&a.out).with_context(|| format!("cannot create {}", a.out.display()))?;

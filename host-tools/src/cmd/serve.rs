@@ -14,7 +14,7 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 use scarab_proto::message::BootReason;
 use scarab_service::mem::HostBoard;
-use scarab_service::{App, BLOB_WORDS, Swarm};
+use scarab_service::{App, Storage};
 
 /// Options of `scarab serve`.
 #[derive(Args, Debug)]
@@ -149,12 +149,8 @@ pub fn run(a: &ServeArgs) -> Result<()> {
         _ => bail!("give --tcp HOST:PORT or --serial DEVICE"),
     };
     // The board's static storage, on the heap here.
-    let mut blobs: Box<[[u16; BLOB_WORDS]; 2]> = vec![[0u16; BLOB_WORDS]; 2]
-        .into_boxed_slice()
-        .try_into()
-        .map_err(|_| anyhow::anyhow!("blob storage"))?;
-    let mut swarm = Box::new(Swarm::new(scarab_core::optim::dbo::DboParams::dbo(30)));
-    let mut app = App::new(line, HostBoard::wall_clock(), &mut blobs, &mut swarm);
+    let mut storage = Box::new(Storage::new());
+    let mut app = App::new(line, HostBoard::wall_clock(), &mut storage);
     app.boot(BootReason::PowerOn);
     loop {
         if !app.serve() {

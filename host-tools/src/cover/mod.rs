@@ -621,6 +621,7 @@ fn transit(
         out: std::path::PathBuf::new(),
         json: true,
         pictures: false,
+        packed: false,
     };
     let r = plan(&o, &args, false)?.record;
     if !r.feasible

@@ -178,6 +178,15 @@ impl<F: Real, const P: usize, const D: usize> Dbo<F, P, D> {
         self.s.warm = Some(Warm { x: w, spread });
     }
 
+    /// Readies the swarm for a new run with `params`, in place: every array
+    /// a run reads is written by its initialization first. (A fresh [`Dbo`]
+    /// is 16 KB at the board's capacities: built on the board's stack and
+    /// copied, it was the largest part of a plan's stack.)
+    pub fn reset(&mut self, params: DboParams) {
+        self.params = params;
+        self.s.warm = None;
+    }
+
     /// A swarm with the given parameters (population checked when the run starts).
     pub fn new(params: DboParams) -> Self {
         Dbo {

@@ -207,8 +207,11 @@ pub enum OffsetCentre {
 #[derive(Clone, Debug)]
 pub struct OffsetModel<F, const D: usize> {
     mean: [F; D],
-    /// Lower Cholesky factor of the weighted covariance.
+    /// Lower Cholesky factor of the weighted covariance (during a fit, the
+    /// covariance's strict upper triangle shares it: see [`OffsetModel::fit`]).
     chol: [[F; D]; D],
+    /// The covariance's diagonal, kept while the factor takes its place.
+    diag: [F; D],
 }
 
 impl<F: Real, const D: usize> Default for OffsetModel<F, D> {
@@ -223,6 +226,7 @@ impl<F: Real, const D: usize> OffsetModel<F, D> {
         OffsetModel {
             mean: [F::ZERO; D],
             chol: [[F::ZERO; D]; D],
+            diag: [F::ZERO; D],
         }
     }
 
@@ -258,45 +262,50 @@ impl<F: Real, const D: usize> OffsetModel<F, D> {
                 mean[j] += w * xs[i][j];
             }
         }
-        let mut cov = [[F::ZERO; D]; D];
+        // The covariance goes into the upper triangle of `chol` and its
+        // diagonal into `diag`; the factor is written into the lower triangle,
+        // so a failed attempt leaves the covariance for the next one. No
+        // second D x D matrix (on the board's stack it was three: nalgebra's
+        // input, its factor and the copy out, 11 KB at D = 30).
+        let m = &mut self.chol;
+        *m = [[F::ZERO; D]; D];
         for (rank, &i) in order.iter().take(h).enumerate() {
             let w = weight(rank);
             for r in 0..dim {
                 let dr = xs[i][r] - mean[r];
-                for c in 0..=r {
-                    cov[r][c] += w * dr * (xs[i][c] - mean[c]);
+                for c in r..dim {
+                    m[r][c] += w * dr * (xs[i][c] - mean[c]);
                 }
             }
         }
         let mut trace = F::ZERO;
         for r in 0..dim {
-            for c in 0..r {
-                cov[c][r] = cov[r][c];
-            }
-            trace += cov[r][r];
+            self.diag[r] = m[r][r];
+            trace += m[r][r];
         }
         // Jitter: start near the scalar's resolution of the mean variance, grow 10x.
         let scale =
             (trace / F::from_usize(dim.max(1))).max(F::from_f64(1e-300_f64.max(f64::MIN_POSITIVE)));
         let mut jitter = scale * F::EPSILON * F::from_f64(16.0);
-        let chol = &mut self.chol;
-        *chol = cov;
-        let mut ok = F::cholesky(chol, dim);
+        let mut ok = factor(m, &self.diag, dim, F::ZERO);
         let mut tries = 0;
         while !ok && tries < 12 {
-            *chol = cov;
-            for (k, row) in chol.iter_mut().enumerate().take(dim) {
-                row[k] += jitter;
-            }
-            ok = F::cholesky(chol, dim);
+            ok = factor(m, &self.diag, dim, jitter);
             jitter *= F::from_f64(10.0);
             tries += 1;
         }
+        for r in 0..D {
+            for c in 0..D {
+                let keep = ok && r < dim && c <= r;
+                if !keep {
+                    m[r][c] = F::ZERO;
+                }
+            }
+        }
         if !ok {
             // Fall back to the diagonal (independent dimensions).
-            *chol = [[F::ZERO; D]; D];
-            for (k, row) in chol.iter_mut().enumerate().take(dim) {
-                row[k] = cov[k][k].max(F::ZERO).sqrt();
+            for k in 0..dim {
+                m[k][k] = self.diag[k].max(F::ZERO).sqrt();
             }
         }
     }
@@ -333,9 +342,72 @@ impl<F: Real, const D: usize> OffsetModel<F, D> {
     }
 }
 
+/// Cholesky factor of the `n x n` matrix whose strict upper triangle is in
+/// `m` and whose diagonal is `diag` (plus `jitter`), written into `m`'s lower
+/// triangle and diagonal; the upper triangle is only read. `false` when the
+/// matrix is not positive definite (the lower part is then partly written).
+fn factor<F: Real, const D: usize>(
+    m: &mut [[F; D]; D],
+    diag: &[F; D],
+    n: usize,
+    jitter: F,
+) -> bool {
+    for j in 0..n.min(D) {
+        let mut d = diag[j] + jitter;
+        for k in 0..j {
+            d -= m[j][k] * m[j][k];
+        }
+        if d.is_nan() || d <= F::ZERO {
+            return false;
+        }
+        let l = d.sqrt();
+        m[j][j] = l;
+        for i in j + 1..n.min(D) {
+            let mut s = m[j][i];
+            for k in 0..j {
+                s -= m[i][k] * m[j][k];
+            }
+            m[i][j] = s / l;
+        }
+    }
+    true
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn factor_reproduces_the_matrix_and_survives_a_failed_attempt() {
+        // A = B B^T + I, 5 x 5, in a 7 x 7 buffer: upper triangle and diagonal.
+        let b = [
+            [1.0, 2.0, 0.5, -1.0, 0.0],
+            [0.0, 1.5, -0.5, 2.0, 1.0],
+            [3.0, 0.0, 1.0, 0.5, -2.0],
+            [0.5, 0.5, 0.5, 0.5, 0.5],
+            [-1.0, 2.0, 0.0, 1.0, 3.0],
+        ];
+        let a = |r: usize, c: usize| -> f64 {
+            (0..5).map(|k| b[r][k] * b[c][k]).sum::<f64>() + if r == c { 1.0 } else { 0.0 }
+        };
+        let mut m = [[0.0f64; 7]; 7];
+        let mut diag = [0.0f64; 7];
+        for r in 0..5 {
+            diag[r] = a(r, r);
+            for c in r + 1..5 {
+                m[r][c] = a(r, c);
+            }
+        }
+        // A failed attempt (a huge negative jitter) leaves the matrix usable.
+        assert!(!factor(&mut m, &diag, 5, -1e6));
+        assert!(factor(&mut m, &diag, 5, 0.0));
+        for r in 0..5 {
+            for c in 0..=r {
+                let v: f64 = (0..=c).map(|k| m[r][k] * m[c][k]).sum();
+                assert!((v - a(r, c)).abs() < 1e-9, "{r},{c}: {v} vs {}", a(r, c));
+            }
+        }
+    }
 
     #[test]
     fn qobl_total_is_the_sum_of_the_counts() {
