@@ -224,6 +224,35 @@ impl PackedView<'_> {
         Some(self.base[b] as u32 + l as u32 * self.step[b] as u32)
     }
 
+    /// The codes of the cell whose south-west post is `(i, j)` (`k = j nx +
+    /// i`; `i + 1 < nx`, `j + 1` within the grid) as `[sw, se, nw, ne]`, `None`
+    /// when one is NODATA. Most cells lie inside one block: its base and step
+    /// are then read once.
+    #[inline]
+    pub fn cell(&self, i: usize, j: usize, k: usize) -> Option<[u32; 4]> {
+        let nx = self.nx;
+        let l = [
+            self.levels[k],
+            self.levels[k + 1],
+            self.levels[k + nx],
+            self.levels[k + nx + 1],
+        ];
+        if l.contains(&LEVEL_NODATA) {
+            return None;
+        }
+        if (i + 1) % BLOCK != 0 && (j + 1) % BLOCK != 0 {
+            let b = (j / BLOCK) * self.nbx + i / BLOCK;
+            let (base, step) = (self.base[b] as u32, self.step[b] as u32);
+            return Some(l.map(|l| base + l as u32 * step));
+        }
+        Some([
+            self.code_at(i, j, k)?,
+            self.code_at(i + 1, j, k + 1)?,
+            self.code_at(i, j + 1, k + nx)?,
+            self.code_at(i + 1, j + 1, k + nx + 1)?,
+        ])
+    }
+
     /// The code of post `k` (row-major, below [`PackedView::len`]), `None`
     /// for NODATA.
     #[inline]
@@ -270,6 +299,19 @@ mod tests {
             }
         }
         assert_eq!(worst, p.rise() as u32);
+        // A cell's four codes, read at once, are the posts' own.
+        for j in 0..ny as usize - 1 {
+            for i in 0..nx as usize - 1 {
+                let k = j * nx as usize + i;
+                let each = [k, k + 1, k + nx as usize, k + nx as usize + 1].map(|k| v.code(k));
+                let whole = v.cell(i, j, k);
+                if each.contains(&None) {
+                    assert_eq!(whole, None);
+                } else {
+                    assert_eq!(whole, Some(each.map(|c| c.unwrap())), "cell {i},{j}");
+                }
+            }
+        }
         assert!(p.top() >= 65534);
     }
 

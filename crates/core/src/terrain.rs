@@ -225,12 +225,16 @@ impl<'a> Terrain<'a> {
             return None;
         }
         let k = j * nx + i;
-        let q = [
-            self.posts.code(i, j, k)?,
-            self.posts.code(i + 1, j, k + 1)?,
-            self.posts.code(i, j + 1, k + nx)?,
-            self.posts.code(i + 1, j + 1, k + nx + 1)?,
-        ];
+        let q = match &self.posts {
+            Posts::Codes(c) => {
+                let q = [c[k], c[k + 1], c[k + nx], c[k + nx + 1]];
+                if q.contains(&NODATA) {
+                    return None;
+                }
+                q.map(|q| q as u32)
+            }
+            Posts::Packed(p) => p.cell(i, j, k)?,
+        };
         let (o, sc) = (F::from_f32(self.spec.offset), F::from_f32(self.spec.scale));
         Some(q.map(|c| o + F::from_f32(c as f32) * sc))
     }

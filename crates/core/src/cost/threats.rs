@@ -45,6 +45,17 @@ pub fn assess<F: Real, const T: usize>(
     path: &Path<F>,
     legs: &Legs<F>,
 ) -> ThreatReport<F> {
+    assess_with(sc, path, legs, true)
+}
+
+/// [`assess`], with the exact skip of out-of-reach pairs on or off (the
+/// tests check that it changes nothing).
+fn assess_with<F: Real, const T: usize>(
+    sc: &Scenario<'_, T>,
+    path: &Path<F>,
+    legs: &Legs<F>,
+    skip: bool,
+) -> ThreatReport<F> {
     let dyn_ = &sc.params().dynamics;
     let t_min = F::from_f32(dyn_.t_min);
     // Dividing by t_min itself made t_min = -0.0 turn a penetration into a
@@ -76,8 +87,24 @@ pub fn assess<F: Real, const T: usize>(
             1 => dyn_.v_manoeuvre,
             _ => dyn_.v_hard,
         });
+        let (x0, x1) = (a.x.min(a.x + leg.hx), a.x.max(a.x + leg.hx));
+        let (y0, y1) = (a.y.min(a.y + leg.hy), a.y.max(a.y + leg.hy));
         for k in sc.threats() {
             let (cx, cy) = (F::from_f32(k.x), F::from_f32(k.y));
+            // A zone whose widest radius the leg's box keeps clear of, and
+            // whose boundary is beyond the influence range of the leg's start
+            // (with a margin over the rounding of the distance), adds
+            // nothing: no detection, and an infinite response time.
+            if skip {
+                let rad = F::from_f32(k.radius);
+                let reach = (rad + influence) * F::from_f64(1.0001);
+                let (ux, uy) = (cx - a.x, cy - a.y);
+                if ux * ux + uy * uy >= reach * reach
+                    && (cx < x0 - rad || cx > x1 + rad || cy < y0 - rad || cy > y1 + rad)
+                {
+                    continue;
+                }
+            }
             let (mut d, s) = closest_on_segment(a.x, a.y, leg.hx, leg.hy, cx, cy);
             let mut r = k.radius_at(za + leg.dz * s, slack);
             // The radius at the closest point's altitude can miss a leg that
@@ -114,4 +141,119 @@ pub fn assess<F: Real, const T: usize>(
         }
     }
     rep
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::presets::field_params;
+    use crate::rng::Rng;
+    use crate::terrain::{GridSpec, Terrain};
+    use crate::threat::Threat;
+
+    /// Skipping out-of-reach pairs changes no report, to the bit, over random
+    /// paths and zones (standing ones and columns), in both precisions.
+    #[test]
+    fn skipping_out_of_reach_pairs_changes_nothing() {
+        let posts = std::vec![1000u16; 80 * 80];
+        let spec = GridSpec {
+            nx: 80,
+            ny: 80,
+            x0: 0.0,
+            y0: 0.0,
+            dx: 10.0,
+            dy: 10.0,
+            scale: 0.1,
+            offset: 0.0,
+            excess: 0.0,
+        };
+        let t = Terrain::new(spec, &posts).unwrap();
+        let mut params = field_params();
+        params.start.x = 5.0;
+        params.start.y = 5.0;
+        params.goal.x = 785.0;
+        params.goal.y = 785.0;
+        params.limits.length_max = f32::INFINITY;
+        let mut rng = Rng::new(5);
+        let (mut skipped, mut total) = (0u32, 0u32);
+        for round in 0..200 {
+            params.dynamics.influence = 20.0 + 300.0 * rng.uniform_f32();
+            let mut zones = std::vec::Vec::new();
+            for z in 0..6 {
+                let (x, y) = (
+                    100.0 + 600.0 * rng.uniform_f32(),
+                    100.0 + 600.0 * rng.uniform_f32(),
+                );
+                let r = 10.0 + 60.0 * rng.uniform_f32();
+                zones.push(if z % 3 == 2 {
+                    Threat::column(x, y, r)
+                } else {
+                    Threat::standing(x, y, 100.0, r, 50.0 + 100.0 * rng.uniform_f32())
+                });
+            }
+            let Ok(sc) = Scenario::<'_, 8>::new(t, params, &zones) else {
+                continue;
+            };
+            let wp: std::vec::Vec<(f32, f32, f32)> = (0..10)
+                .map(|_| {
+                    (
+                        800.0 * rng.uniform_f32(),
+                        800.0 * rng.uniform_f32(),
+                        150.0 * rng.uniform_f32(),
+                    )
+                })
+                .collect();
+            let mut p32 = Path::<f32>::new();
+            p32.fill(&sc, 10, |i| wp[i]);
+            let l32 = Legs::of(&p32);
+            let (a, b) = (
+                assess_with(&sc, &p32, &l32, true),
+                assess_with(&sc, &p32, &l32, false),
+            );
+            let bits = |r: &ThreatReport<f32>| {
+                [
+                    r.detect.to_bits(),
+                    r.min_response_time.to_bits(),
+                    r.violation.to_bits(),
+                ]
+            };
+            assert_eq!(bits(&a), bits(&b), "round {round}");
+            let mut p64 = Path::<f64>::new();
+            p64.fill(&sc, 10, |i| {
+                (wp[i].0 as f64, wp[i].1 as f64, wp[i].2 as f64)
+            });
+            let l64 = Legs::of(&p64);
+            let (a, b) = (
+                assess_with(&sc, &p64, &l64, true),
+                assess_with(&sc, &p64, &l64, false),
+            );
+            assert_eq!(
+                [
+                    a.detect.to_bits(),
+                    a.min_response_time.to_bits(),
+                    a.violation.to_bits()
+                ],
+                [
+                    b.detect.to_bits(),
+                    b.min_response_time.to_bits(),
+                    b.violation.to_bits()
+                ]
+            );
+            // Count the pairs a skip drops, so that the test means something.
+            for (i, leg) in l32.as_slice().iter().enumerate() {
+                let a = &p32.points()[i];
+                for k in sc.threats() {
+                    total += 1;
+                    let reach = (k.radius + params.dynamics.influence) * 1.0001;
+                    let (ux, uy) = (k.x - a.x, k.y - a.y);
+                    let out = k.x < a.x.min(a.x + leg.hx) - k.radius
+                        || k.x > a.x.max(a.x + leg.hx) + k.radius
+                        || k.y < a.y.min(a.y + leg.hy) - k.radius
+                        || k.y > a.y.max(a.y + leg.hy) + k.radius;
+                    skipped += (ux * ux + uy * uy >= reach * reach && out) as u32;
+                }
+            }
+        }
+        assert!(skipped > total / 10, "{skipped} of {total} pairs skipped");
+    }
 }
