@@ -240,7 +240,7 @@ impl PackedView<'_> {
         if l.contains(&LEVEL_NODATA) {
             return None;
         }
-        if (i + 1) % BLOCK != 0 && (j + 1) % BLOCK != 0 {
+        if !(i + 1).is_multiple_of(BLOCK) && !(j + 1).is_multiple_of(BLOCK) {
             let b = (j / BLOCK) * self.nbx + i / BLOCK;
             let (base, step) = (self.base[b] as u32, self.step[b] as u32);
             return Some(l.map(|l| base + l as u32 * step));
