@@ -8,10 +8,13 @@
 # qemu-system-arm (./test.sh and .ci/run install them).
 #   ./scripts/count-instructions.sh               # DBO and EMSDBO
 #   ALGOS=emsdbo TOP=40 ./scripts/count-instructions.sh
+#   EVALS=3030 ITERS=- ./scripts/count-instructions.sh   # a budget, no iteration cap
 set -euo pipefail
 ALGOS=${ALGOS:-"dbo emsdbo"}
 TOP=${TOP:-25}
 SEED=${SEED:-7}
+EVALS=${EVALS:-1000000}
+ITERS=${ITERS:-100}
 cd "$(dirname "$0")/.."
 cargo build --release -q -p scarab-host
 (cd firmware && cargo build --release -q --target-dir target)
@@ -42,8 +45,8 @@ for ALGO in $ALGOS; do
   QEMU=$!
   for _ in $(seq 50); do (exec 3<>/dev/tcp/127.0.0.1/$PORT) 2>/dev/null && break; sleep 0.1; done
   SCRIPT=$(mktemp)
-  printf 'upload field\nplan %s %s 1000000 30 - 100\nstatus\n' "$ALGO" "$SEED" > "$SCRIPT"
-  echo "== $ALGO: one field plan, pop 30, 100 iterations, seed $SEED"
+  printf 'upload field\nplan %s %s %s 30 - %s\nstatus\n' "$ALGO" "$SEED" "$EVALS" "$ITERS" > "$SCRIPT"
+  echo "== $ALGO: one field plan, pop 30, $ITERS iterations at most, $EVALS evaluations at most, seed $SEED"
   OUT=$(./target/release/scarab console --tcp 127.0.0.1:$PORT --script "$SCRIPT")
   kill -TERM $QEMU; wait $QEMU 2>/dev/null || true
   echo "$OUT" | grep -E "^plan" | sed 's/^/   /'

@@ -175,9 +175,17 @@ fn a_new_threat_on_the_path_is_avoided_on_replanning() {
     let (q, _) = plan(&mut b, plan_req(3, 30_000));
     assert!(q.feasible, "replanned path is feasible: {q:?}");
     // No leg of the new path comes within the zone's radius.
-    let mut pts = vec![[20.0f32, 20.0, 0.0]];
-    pts.extend(q.waypoints.iter().copied());
+    let d = closest_leg([20.0, 20.0], &q.waypoints, m);
+    assert!(d >= 35.0, "a leg passes {d:.1} m from the new zone's axis");
+}
+
+/// The smallest horizontal distance from `m` to the path from `start`
+/// through `waypoints` to the field's goal.
+fn closest_leg(start: [f32; 2], waypoints: &[[f32; 3]], m: [f32; 3]) -> f32 {
+    let mut pts = vec![[start[0], start[1], 0.0]];
+    pts.extend(waypoints.iter().copied());
     pts.push([615.0, 615.0, 0.0]);
+    let mut best = f32::INFINITY;
     for w in pts.windows(2) {
         let (a, c) = (w[0], w[1]);
         let (hx, hy) = (c[0] - a[0], c[1] - a[1]);
@@ -187,9 +195,9 @@ fn a_new_threat_on_the_path_is_avoided_on_replanning() {
         } else {
             0.0
         };
-        let d = (a[0] + s * hx - m[0]).hypot(a[1] + s * hy - m[1]);
-        assert!(d >= 35.0, "a leg passes {d:.1} m from the new zone's axis");
+        best = best.min((a[0] + s * hx - m[0]).hypot(a[1] + s * hy - m[1]));
     }
+    best
 }
 
 #[test]
@@ -882,21 +890,8 @@ fn replanning_mid_flight_starts_at_the_uav_heading_its_way_around_a_new_zone() {
         "first leg turns {:.1} deg",
         t.to_degrees()
     );
-    let mut pts = vec![[pos.x, pos.y, 0.0]];
-    pts.extend(q.waypoints.iter().copied());
-    pts.push([615.0, 615.0, 0.0]);
-    for w in pts.windows(2) {
-        let (a, c) = (w[0], w[1]);
-        let (hx, hy) = (c[0] - a[0], c[1] - a[1]);
-        let l2 = hx * hx + hy * hy;
-        let s = if l2 > 0.0 {
-            (((m[0] - a[0]) * hx + (m[1] - a[1]) * hy) / l2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let d = (a[0] + s * hx - m[0]).hypot(a[1] + s * hy - m[1]);
-        assert!(d >= 30.0, "a leg passes {d:.1} m from the new zone's axis");
-    }
+    let d = closest_leg([pos.x, pos.y], &q.waypoints, m);
+    assert!(d >= 30.0, "a leg passes {d:.1} m from the new zone's axis");
     // A replan with no plan to warm from is refused with a typed error, and
     // a heading that is not a number is out of range.
     let mut fresh = boot();

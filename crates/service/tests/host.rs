@@ -184,3 +184,133 @@ fn status_and_cancel_are_served_during_the_initialization() {
         "cancelled right after the initialization"
     );
 }
+
+/// Sends `r` under the next sequence number, serves it, returns its answer.
+fn call(app: &mut App<'_, MemLine, HostBoard>, seq: &mut u16, r: &Request) -> Response {
+    *seq += 1;
+    app.line().output.clear();
+    app.line().input.extend(frame_of(*seq, r));
+    while app.serve() {}
+    let out = replies(&app.line().output);
+    out.iter()
+        .rev()
+        .find(|e| e.seq == *seq)
+        .map(|e| e.body.clone())
+        .expect("an answer")
+}
+
+/// Plans and returns the plan event.
+fn plan_of(
+    app: &mut App<'_, MemLine, HostBoard>,
+    seq: &mut u16,
+    plan: PlanRequest,
+) -> scarab_proto::message::PlanReply {
+    assert_eq!(call(app, seq, &Request::Plan(plan)), Response::Ack);
+    let out = replies(&app.line().output);
+    out.iter()
+        .rev()
+        .find_map(|e| match &e.body {
+            Response::Plan(p) if e.seq == EVENT_SEQ => Some(p.clone()),
+            _ => None,
+        })
+        .expect("a plan")
+}
+
+/// An upload is taken in order and packed as it comes: a repeated chunk is
+/// acknowledged and not taken twice, a gap or an overlap is refused, a blob
+/// whose fixed part disagrees with the announced length or whose rows are too
+/// long for the board is refused at once, and after every refusal the active
+/// scenario plans exactly as before.
+#[test]
+fn uploads_are_taken_in_order_and_a_refused_one_keeps_the_active_scenario() {
+    let mut storage = Box::new(Storage::new());
+    let mut app = App::new(MemLine::default(), HostBoard::stepping(), &mut storage);
+    let seq = &mut 0u16;
+    let upload = upload_requests();
+    for r in &upload {
+        assert_eq!(call(&mut app, seq, r), Response::Ack, "{r:?}");
+    }
+    let plan = PlanRequest {
+        algorithm: Algorithm::Dbo,
+        seed: 8,
+        evaluations: 300,
+        pop: 30,
+        iterations: None,
+        deadline_ms: None,
+        progress_every: 0,
+        deadline_aware: false,
+    };
+    let before = plan_of(&mut app, seq, plan);
+    // The same upload again, with the first chunk repeated and then a gap.
+    let [begin, first, rest @ ..] = &upload[..] else {
+        panic!("the tiny blob is more than one chunk")
+    };
+    assert_eq!(call(&mut app, seq, begin), Response::Ack);
+    assert_eq!(call(&mut app, seq, first), Response::Ack);
+    assert_eq!(
+        call(&mut app, seq, first),
+        Response::Ack,
+        "a repeat is taken once"
+    );
+    let Some(Request::UploadChunk { offset, data }) = rest.first() else {
+        panic!("a second chunk")
+    };
+    let gap = Request::UploadChunk {
+        offset: offset + 1,
+        data: data.clone(),
+    };
+    assert_eq!(
+        call(&mut app, seq, &gap),
+        Response::Error(ErrorCode::BadUpload)
+    );
+    let overlap = Request::UploadChunk {
+        offset: offset - 1,
+        data: data.clone(),
+    };
+    assert_eq!(
+        call(&mut app, seq, &overlap),
+        Response::Error(ErrorCode::BadUpload)
+    );
+    assert_eq!(
+        call(&mut app, seq, &Request::UploadEnd),
+        Response::Error(ErrorCode::BadUpload),
+        "an incomplete upload does not commit"
+    );
+    // A fixed part that announces a length other than the upload's.
+    let blob = std::fs::read(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../fuzz/seeds/blob_decode/tiny.scarab"
+    ))
+    .unwrap();
+    let begin = Request::UploadBegin {
+        len: blob.len() as u32 + 2,
+        crc: 0,
+    };
+    assert_eq!(call(&mut app, seq, &begin), Response::Ack);
+    let chunk = |bytes: &[u8]| Request::UploadChunk {
+        offset: 0,
+        data: heapless::Vec::from_slice(&bytes[..64]).unwrap(),
+    };
+    assert_eq!(
+        call(&mut app, seq, &chunk(&blob)),
+        Response::Error(ErrorCode::BadBlob)
+    );
+    // Rows of 200 posts: more than a band holds (128).
+    let mut wide = blob.clone();
+    wide[8..12].copy_from_slice(&200u32.to_le_bytes());
+    wide[12..16].copy_from_slice(&1u32.to_le_bytes());
+    wide[24..28].copy_from_slice(&400u32.to_le_bytes());
+    let hlen = u32::from_le_bytes([wide[20], wide[21], wide[22], wide[23]]) as usize;
+    let begin = Request::UploadBegin {
+        len: (28 + hlen + 400 + 4) as u32,
+        crc: 0,
+    };
+    assert_eq!(call(&mut app, seq, &begin), Response::Ack);
+    assert_eq!(
+        call(&mut app, seq, &chunk(&wide)),
+        Response::Error(ErrorCode::CapacityExceeded)
+    );
+    // The active scenario plans exactly as before.
+    let after = plan_of(&mut app, seq, plan);
+    assert_eq!(before, after);
+}

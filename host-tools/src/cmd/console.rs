@@ -150,6 +150,24 @@ impl Console {
         }
     }
 
+    /// Sends a plan or replan request and waits for its plan (the board
+    /// acknowledges it at once, then sends progress and the plan as events).
+    fn planning(
+        &mut self,
+        r: &Request,
+        printer: &mut dyn FnMut(u16, &Response),
+    ) -> Result<Response> {
+        let a = self.client.call(r, printer)?;
+        if a != Response::Ack {
+            return Ok(a);
+        }
+        Ok(self.client.wait_event(
+            Duration::from_secs(3600),
+            &|r| matches!(r, Response::Plan(_)),
+            printer,
+        )?)
+    }
+
     /// Runs one command line; `Ok(false)` means quit. Board errors are errors.
     pub fn exec(&mut self, line: &str, out: &mut dyn Write) -> Result<bool> {
         let w: Vec<&str> = line.split_whitespace().collect();
@@ -251,16 +269,7 @@ impl Console {
                     progress_every: 50,
                     deadline_aware: w.get(7) != Some(&"fixed"),
                 };
-                let r = self.client.call(&Request::Plan(req), &mut printer)?;
-                if r != Response::Ack {
-                    r
-                } else {
-                    self.client.wait_event(
-                        Duration::from_secs(3600),
-                        &|r| matches!(r, Response::Plan(_)),
-                        &mut printer,
-                    )?
-                }
+                self.planning(&Request::Plan(req), &mut printer)?
             }
             "replan" => {
                 let num = |k: usize, what: &str| -> Result<f32> {
@@ -301,16 +310,7 @@ impl Console {
                         deadline_aware: false,
                     },
                 };
-                let r = self.client.call(&Request::Replan(req), &mut printer)?;
-                if r != Response::Ack {
-                    r
-                } else {
-                    self.client.wait_event(
-                        Duration::from_secs(3600),
-                        &|r| matches!(r, Response::Plan(_)),
-                        &mut printer,
-                    )?
-                }
+                self.planning(&Request::Replan(req), &mut printer)?
             }
             "remove-threat" => {
                 let k: u8 = w
