@@ -29,7 +29,7 @@ def main():
              "cost model. Best per scenario in bold: what `scarab plan` runs when `--algo` and `--pop`",
              "are not given. Scenario files and blobs get EMSDBO at 100: on 30 scenarios generated over",
              "four real DEMs the EMSDBO family (`emsdbo-refined`, tied with `emsdbo` on 29) won, tied and",
-             "lost 9/18/3 by rank-sum against GWO, 4/24/2 against PSO and 19/7/4 against DE (RESULTS.md).",
+             "lost 9/19/2 by rank-sum against GWO, 4/24/2 against PSO and 21/6/3 against DE (RESULTS.md).",
              "With `--algo` but no `--pop`, an algorithm other than the scenario's default runs at 100.", ""]
     for scen in ("spso", "paper", "field"):
         cells = {}

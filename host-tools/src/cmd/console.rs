@@ -310,7 +310,14 @@ impl Console {
                         deadline_aware: false,
                     },
                 };
-                self.planning(&Request::Replan(req), &mut printer)?
+                let r = self.planning(&Request::Replan(req), &mut printer)?;
+                // The board now starts from the UAV's position.
+                if matches!(r, Response::Plan(_))
+                    && let Some(o) = &mut self.scenario
+                {
+                    o.params.start = req.position;
+                }
+                r
             }
             "remove-threat" => {
                 let k: u8 = w
@@ -343,7 +350,10 @@ impl Console {
                     .iter()
                     .map(|v| [v[0] as f64, v[1] as f64, v[2] as f64])
                     .collect();
-                let sc = o.scenario()?;
+                // Evaluated on the terrain as the board packed it, so the
+                // record says what the board computed.
+                let packed = o.packed()?;
+                let sc = packed.scenario()?;
                 let mut r = crate::cmd::eval::evaluate::<f32>(&sc, o.cost, &o.weights, &wps);
                 // The board's scenario was edited (zones, start, goal) after
                 // upload: no source to reload, but its CRC and zones are kept.

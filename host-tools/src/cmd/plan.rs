@@ -27,10 +27,10 @@ pub struct PlanArgs {
     pub scenario: String,
     /// Algorithm (emsdbo, emsdbo-refined, dbo, sdbo, pso, spso, gwo, woa, de).
     /// Default: the best measured for the scenario (docs/DEFAULTS.md, seeds
-    /// 501-510 at 30,000 evaluations): spso emsdbo at pop 100, paper de at 30,
+    /// 501-510 at 30,000 evaluations): spso emsdbo at pop 60, paper emsdbo at 200,
     /// field emsdbo at 200; scenario files and blobs emsdbo at 100 (on 30
-    /// generated scenarios the EMSDBO family won, tied and lost 9/18/3 by
-    /// rank-sum against GWO, 4/24/2 against PSO, 19/7/4 against DE,
+    /// generated scenarios the EMSDBO family won, tied and lost 9/19/2 by
+    /// rank-sum against GWO, 4/24/2 against PSO, 21/6/3 against DE,
     /// docs/RESULTS.md; on the bearing sweep of scripts/bearings.py it was
     /// feasible 48/48 within 1.02 of the straight line where DBO at 30
     /// strayed to 1.54).
@@ -83,8 +83,8 @@ pub struct PlanArgs {
 /// command line does not say (docs/DEFAULTS.md, written by scripts/defaults.py).
 pub fn default_for(scenario: &str) -> (&'static str, usize) {
     match scenario {
-        "spso" => ("emsdbo", 100),
-        "paper" => ("de", 30),
+        "spso" => ("emsdbo", 60),
+        "paper" => ("emsdbo", 200),
         "field" => ("emsdbo", 200),
         _ => ("emsdbo", 100),
     }
