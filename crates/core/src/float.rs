@@ -124,10 +124,6 @@ pub trait Real:
     fn to_degrees(self) -> Self {
         self * Self::from_f64(180.0) / Self::PI
     }
-    /// Computes the lower Cholesky factor of the leading `n x n` block of `m`
-    /// in place (nalgebra, fixed size `D`); entries outside that block are
-    /// ignored and zeroed. Returns `false` when the block is not positive definite.
-    fn cholesky<const D: usize>(m: &mut [[Self; D]; D], n: usize) -> bool;
 }
 
 /// `f32` square root. IEEE 754 requires it correctly rounded, so the
@@ -270,32 +266,6 @@ macro_rules! impl_real {
             fn max(self, o: Self) -> Self {
                 if o > self { o } else { self }
             }
-            fn cholesky<const D: usize>(m: &mut [[Self; D]; D], n: usize) -> bool {
-                // Pad the unused block with the identity: the factor of
-                // [[A, 0], [0, I]] is [[L, 0], [0, I]], so one fixed-size
-                // nalgebra type serves every problem dimension up to D.
-                let mat = nalgebra::SMatrix::<$t, D, D>::from_fn(|r, c| {
-                    if r < n && c < n {
-                        m[r][c]
-                    } else if r == c {
-                        1.0
-                    } else {
-                        0.0
-                    }
-                });
-                match mat.cholesky() {
-                    Some(ch) => {
-                        let l = ch.l();
-                        for r in 0..D {
-                            for c in 0..D {
-                                m[r][c] = if r < n && c < n { l[(r, c)] } else { 0.0 };
-                            }
-                        }
-                        true
-                    }
-                    None => false,
-                }
-            }
         }
     };
 }
@@ -383,26 +353,5 @@ mod tests {
         assert_eq!(Real::round(2.5f64), 3.0);
         assert_eq!(Real::round(-2.5f64), -3.0);
         assert_eq!(Real::round(2.4999f32), 2.0);
-    }
-
-    #[test]
-    fn cholesky_factor_reproduces_matrix_and_ignores_padding() {
-        let mut m = [[0.0f64; 4]; 4];
-        m[0] = [4.0, 2.0, 0.0, 99.0];
-        m[1] = [2.0, 3.0, 0.0, 99.0];
-        m[2] = [0.0, 0.0, 0.0, 99.0];
-        let orig = m;
-        assert!(f64::cholesky(&mut m, 2));
-        for r in 0..2 {
-            for c in 0..2 {
-                let v: f64 = (0..2).map(|k| m[r][k] * m[c][k]).sum();
-                assert!((v - orig[r][c]).abs() < 1e-12);
-            }
-        }
-        assert_eq!(m[0][3], 0.0);
-        let mut bad = [[0.0f32; 2]; 2];
-        bad[0] = [1.0, 2.0];
-        bad[1] = [2.0, 1.0];
-        assert!(!f32::cholesky(&mut bad, 2));
     }
 }

@@ -5,8 +5,8 @@
 //!   covariance about the weighted mean (eq. 29 is garbled in the source: it
 //!   multiplies the new position by the old one; the weighted covariance of the
 //!   dominant half is the estimation-of-distribution reading its citation uses).
-//!   `y ~ N(0, Cov)` is drawn as `L z` with `L` the Cholesky factor (nalgebra),
-//!   with jitter added to the diagonal until the factor exists. It replaces the
+//!   `y ~ N(0, Cov)` is drawn as `L z` with `L` the Cholesky factor (computed
+//!   in place, `factor`), with jitter added to the diagonal until it exists. It replaces the
 //!   rollers' update, centred where [`OffsetCentre`] says
 //!   (EMSDBO: on the best; eq. 28 prints `(x_b + x_mean + x_i) / 3`).
 //! - Variable spiral (eq. 32-36): eq. 33 is garbled. MODEL.md read it as
