@@ -50,10 +50,10 @@ for ALGO in $ALGOS; do
   OUT=$(./target/release/scarab console --tcp 127.0.0.1:$PORT --script "$SCRIPT")
   kill -TERM $QEMU; wait $QEMU 2>/dev/null || true
   echo "$OUT" | grep -E "^plan" | sed 's/^/   /'
-  EVALS=$(echo "$OUT" | grep -E "^plan" | sed -E 's/.* ([0-9]+) evaluations.*/\1/')
+  SPENT=$(echo "$OUT" | grep -E "^plan" | sed -E 's/.* ([0-9]+) evaluations.*/\1/')
   echo "   stack high-water mark: $(echo "$OUT" | grep -oE 'stack_high_water: [0-9]+' | tail -1 | cut -d' ' -f2) bytes"
   INSNS=$(grep -oE 'window\[0\]=[0-9]+' "$LOG" | cut -d= -f2)
-  python3 - "$PROF" target/firmware.syms "$INSNS" "$EVALS" "$TOP" <<'PY'
+  python3 - "$PROF" target/firmware.syms "$INSNS" "$SPENT" "$TOP" <<'PY'
 import bisect, re, sys
 prof, syms, insns, evals, top = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4]), int(sys.argv[5])
 addrs, names = [], []
