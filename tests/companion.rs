@@ -14,9 +14,8 @@ use scarab_proto::client::Client;
 use scarab_proto::message::{Algorithm, PlanReply, PlanRequest, Request, Response};
 use scarab_proto::qemu::Qemu;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
-}
+mod common;
+use common::{elf, root};
 
 const AARCH64: &str = "aarch64-unknown-linux-gnu";
 
@@ -40,18 +39,6 @@ fn aarch64_scarab() -> PathBuf {
         target.join(AARCH64).join("release/scarab")
     })
     .clone()
-}
-
-fn firmware_elf() -> PathBuf {
-    let st = Command::new(env!("CARGO"))
-        .args(["build", "--release", "--quiet", "--target-dir"])
-        .arg(root().join("firmware/target"))
-        .env_remove("CARGO_TARGET_DIR")
-        .current_dir(root().join("firmware"))
-        .status()
-        .expect("cargo runs");
-    assert!(st.success(), "the firmware does not build");
-    root().join("firmware/target/thumbv7em-none-eabihf/release/scarab-firmware")
 }
 
 /// A `scarab serve --tcp` process; killed when dropped.
@@ -166,7 +153,7 @@ fn aarch64_server_plans_bit_identically_to_x86_64_and_the_board() {
         &["-L", "/usr/aarch64-linux-gnu", bin.to_str().unwrap()],
     );
     let x86 = serve(env!("CARGO_BIN_EXE_scarab"), &[]);
-    let mut qemu = Qemu::start(&firmware_elf()).expect("qemu-system-arm starts");
+    let mut qemu = Qemu::start(&elf()).expect("qemu-system-arm starts");
     let mut board = Client::new(qemu.connect().expect("serial socket"));
     board.sync(Duration::from_secs(60)).unwrap();
     board.timeout = Duration::from_secs(120);

@@ -19,33 +19,14 @@ use scarab_proto::message::{
 };
 use scarab_proto::qemu::Qemu;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
-}
+mod common;
+use common::{elf, root};
 
 fn scarab(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_scarab"))
         .args(args)
         .output()
         .expect("scarab runs")
-}
-
-fn elf() -> PathBuf {
-    static ELF: OnceLock<PathBuf> = OnceLock::new();
-    ELF.get_or_init(|| {
-        // The firmware is its own workspace with its own target directory,
-        // whatever CARGO_TARGET_DIR says for the host.
-        let st = Command::new(env!("CARGO"))
-            .args(["build", "--release", "--quiet", "--target-dir"])
-            .arg(root().join("firmware/target"))
-            .env_remove("CARGO_TARGET_DIR")
-            .current_dir(root().join("firmware"))
-            .status()
-            .expect("cargo runs");
-        assert!(st.success(), "the firmware does not build");
-        root().join("firmware/target/thumbv7em-none-eabihf/release/scarab-firmware")
-    })
-    .clone()
 }
 
 struct Board {
