@@ -328,17 +328,15 @@ pub(crate) fn fixed_lengths(bytes: &[u8]) -> Result<(u32, u32), BlobError> {
     Ok((hlen, plen))
 }
 
-/// What a fixed part says, without the total length's check.
-pub(crate) fn fixed_info(bytes: &[u8]) -> BlobInfo {
+/// What a fixed part says, for a blob of `len` bytes (the caller's: a sum
+/// of the declared lengths can overflow a 32-bit `usize`).
+pub(crate) fn fixed_info(bytes: &[u8], len: usize) -> BlobInfo {
     BlobInfo {
         nx: u32_at(bytes, field::NX),
         ny: u32_at(bytes, field::NY),
         threats: u16::from_le_bytes([bytes[field::THREATS], bytes[field::THREATS + 1]]),
         waypoints: bytes[field::WAYPOINTS],
-        len: FIXED_LEN
-            + CRC_LEN
-            + u32_at(bytes, field::HEADER_LEN) as usize
-            + u32_at(bytes, field::POSTS_LEN) as usize,
+        len,
     }
 }
 

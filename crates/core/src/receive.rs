@@ -10,9 +10,7 @@
 //! the header with [`crate::blob`]'s checks. Nothing of the active scenario is
 //! touched: the caller packs into a staging grid and swaps only on success.
 
-use crate::blob::{
-    self, BlobError, BlobHeader, BlobInfo, CRC_LEN, Capacity, FIXED_LEN, MAX_HEADER_LEN,
-};
+use crate::blob::{self, BlobError, BlobHeader, CRC_LEN, Capacity, FIXED_LEN, MAX_HEADER_LEN};
 use crate::packed::{BLOCK, PackError, Packed};
 
 static CRC: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISCSI);
@@ -180,7 +178,7 @@ impl<const H: usize, const S: usize> Receiver<H, S> {
         if self.announced.is_some_and(|a| a != total) {
             return Err(BlobError::BadLength);
         }
-        let info = blob::fixed_info(&self.fixed);
+        let info = blob::fixed_info(&self.fixed, 0);
         if hlen as usize > H.min(MAX_HEADER_LEN) {
             return Err(cap(Capacity::Header));
         }
@@ -221,10 +219,8 @@ impl<const H: usize, const S: usize> Receiver<H, S> {
             return Err(BlobError::BadCrc);
         }
         let (hlen, _) = self.lens.unwrap_or_default();
-        let info = BlobInfo {
-            len: total as usize,
-            ..blob::fixed_info(&self.fixed)
-        };
+        // The posts fit the grid, so the total fits a usize.
+        let info = blob::fixed_info(&self.fixed, total as usize);
         blob::parse_header(&self.header[..hlen], &info)
     }
 }
@@ -362,6 +358,23 @@ mod tests {
                 what: Capacity::RowLength
             }
         );
+        // Lengths whose sum overflows a 32-bit usize: refused by capacity,
+        // with or without an announced length.
+        let mut huge = b[..FIXED_LEN].to_vec();
+        huge[8..12].copy_from_slice(&0x7FFF_FFFFu32.to_le_bytes());
+        huge[12..16].copy_from_slice(&1u32.to_le_bytes());
+        huge[24..28].copy_from_slice(&0xFFFF_FFFEu32.to_le_bytes());
+        let mut r: Receiver<512, 256> = Receiver::new();
+        let mut g: Packed<1024, 16> = Packed::new();
+        r.reset(None);
+        assert_eq!(
+            r.push(&huge, &mut g).unwrap_err(),
+            BlobError::CapacityExceeded {
+                what: Capacity::RowLength
+            }
+        );
+        r.reset(Some(u32::MAX as u64));
+        assert_eq!(r.push(&huge, &mut g).unwrap_err(), BlobError::BadLength);
         let big = blob_of(32, 33, &posts(32, 33));
         assert!(matches!(
             run(&big, blob::crc32c(&big)).unwrap_err(),

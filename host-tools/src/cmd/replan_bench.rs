@@ -240,8 +240,17 @@ pub fn run_bench(a: &ReplanBenchArgs) -> Result<()> {
             wc.push(w.cost as f64);
             cc.push(cp.cost as f64);
         }
-        let wins = (w.feasible && !cp.feasible) || (w.feasible == cp.feasible && w.cost < cp.cost);
-        let tie = w.feasible == cp.feasible && w.cost == cp.cost;
+        // Deb's rules: feasible first, then the smaller violation, then the cost.
+        let key = |p: &PlanReply| {
+            (
+                !p.feasible,
+                if p.feasible { 0.0 } else { p.violation },
+                p.cost,
+            )
+        };
+        let (kw, kc) = (key(&w), key(&cp));
+        let wins = kw.partial_cmp(&kc) == Some(std::cmp::Ordering::Less);
+        let tie = kw == kc;
         better += wins as u32;
         ties += tie as u32;
         // An event never feasible counts at the budget (a lower bound for it).
