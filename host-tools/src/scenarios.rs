@@ -175,9 +175,11 @@ impl OwnedScenario {
 
     /// Decodes a blob; `file` labels errors.
     pub fn from_blob(bytes: &[u8], file: &str) -> Result<Self> {
-        let info = blob::peek(bytes).map_err(|e| anyhow::anyhow!("{file}: {e}"))?;
-        let mut posts = vec![0u16; info.posts()];
+        // Two bytes a post in the blob bound the posts, so one checked decode
+        // (one CRC pass) suffices where `peek` first would make two.
+        let mut posts = vec![0u16; bytes.len() / 2];
         let (h, _) = blob::decode(bytes, &mut posts).map_err(|e| anyhow::anyhow!("{file}: {e}"))?;
+        posts.truncate(h.spec.nx as usize * h.spec.ny as usize);
         let quant = quant_of(&h.spec, &posts);
         Ok(OwnedScenario {
             name: h.name.as_str().to_string(),

@@ -43,7 +43,13 @@ pub const CRC_LEN: usize = 4;
 /// Longest postcard header accepted.
 pub const MAX_HEADER_LEN: usize = 4096;
 
-const CRC: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISCSI);
+// A byte-at-a-time table (1 KB) for boards; hosts take slice-by-16 (16 KB,
+// several times faster on a multi-megabyte DEM). The checksum is the same.
+#[cfg(not(feature = "fast-crc"))]
+static CRC: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISCSI);
+#[cfg(feature = "fast-crc")]
+static CRC: crc::Crc<u32, crc::Table<16>> =
+    crc::Crc::<u32, crc::Table<16>>::new(&crc::CRC_32_ISCSI);
 
 /// CRC-32C (Castagnoli) of `bytes`, the checksum of blobs and serial frames.
 pub fn crc32c(bytes: &[u8]) -> u32 {

@@ -285,7 +285,7 @@ impl_real!(
     libm::powf,
     libm::fabsf,
     libm::floorf,
-    libm::roundf,
+    round_f32,
     core::f32::consts::PI
 );
 impl_real!(
@@ -303,13 +303,92 @@ impl_real!(
     libm::pow,
     libm::fabs,
     libm::floor,
-    libm::round,
+    round_f64,
     core::f64::consts::PI
 );
+
+/// `roundf` (halves away from zero) inline: libm's is an out-of-line bit
+/// routine, and the SPSO cost rounds every waypoint to a pixel. Equal to
+/// libm's for every input (`round_matches_libm`): below 2^23 the truncation
+/// is exact and `a - t` is exact (Sterbenz), above it every float is whole.
+#[inline]
+fn round_f32(x: f32) -> f32 {
+    let a = x.abs();
+    if a >= 8_388_608.0 || a.is_nan() {
+        return x; // whole, infinite or NaN
+    }
+    let t = (a as u32) as f32;
+    let r = if a - t >= 0.5 { t + 1.0 } else { t };
+    r.copysign(x)
+}
+
+/// [`round_f32`] for `f64` (whole above 2^52).
+#[inline]
+fn round_f64(x: f64) -> f64 {
+    let a = x.abs();
+    if a >= 4_503_599_627_370_496.0 || a.is_nan() {
+        return x;
+    }
+    let t = (a as u64) as f64;
+    let r = if a - t >= 0.5 { t + 1.0 } else { t };
+    r.copysign(x)
+}
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn round_matches_libm() {
+        // Every 65,537th bit pattern (all exponents, both signs) and the edges.
+        let edges = [
+            0.5f32,
+            -0.5,
+            0.49999997,
+            -0.49999997,
+            1.5,
+            2.5,
+            -2.5,
+            8_388_607.5,
+            8_388_608.0,
+            4_194_303.5,
+            0.0,
+            -0.0,
+            f32::MIN_POSITIVE,
+            f32::MAX,
+            f32::INFINITY,
+            f32::NAN,
+        ];
+        let sample = (0..=u32::MAX / 65_537).map(|k| f32::from_bits(k * 65_537));
+        for v in edges.into_iter().chain(sample) {
+            let (ours, libm) = (round_f32(v), libm::roundf(v));
+            // NaN stays NaN (libm also quiets a signalling one: no matter).
+            assert!(
+                ours.to_bits() == libm.to_bits() || ours.is_nan() && libm.is_nan(),
+                "{v:e}"
+            );
+        }
+        let sample =
+            (0..=u64::MAX / 0x1_0001_0001_0001).map(|k| f64::from_bits(k * 0x1_0001_0001_0001));
+        for v in [
+            0.5f64,
+            -0.5,
+            0.49999999999999994,
+            2.5,
+            4_503_599_627_370_495.5,
+            -0.0,
+            f64::NAN,
+        ]
+        .into_iter()
+        .chain(sample)
+        {
+            let (ours, libm) = (round_f64(v), libm::round(v));
+            assert!(
+                ours.to_bits() == libm.to_bits() || ours.is_nan() && libm.is_nan(),
+                "{v:e}"
+            );
+        }
+    }
 
     #[test]
     fn floor_matches_libm_on_both_sides_of_zero() {

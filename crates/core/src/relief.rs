@@ -12,7 +12,7 @@
 //! violation (see `cost::constraints`).
 
 use crate::float::Real;
-use crate::terrain::Terrain;
+use crate::terrain::{NODATA, Terrain};
 
 /// Most blocks along one side.
 pub const SIDE: usize = 16;
@@ -49,6 +49,44 @@ impl Relief {
             lo: [u16::MAX - 1; SIDE * SIDE],
             hi: [0; SIDE * SIDE],
         };
+        match t.posts() {
+            Some(codes) => r.fill_from_codes(codes, nx, ny),
+            None => r.fill_from(t, nx, ny),
+        }
+        r
+    }
+
+    /// One pass over `u16` codes a row at a time: each row's run of posts
+    /// under a block reduces to a min and a max (NODATA is `u16::MAX`, so a
+    /// run that holds one has that max), which vectorizes; the same blocks as
+    /// [`Relief::fill_from`] (`tests::the_row_pass_equals_the_post_pass`).
+    fn fill_from_codes(&mut self, codes: &[u16], nx: usize, ny: usize) {
+        let (shift, blocks) = (self.shift, self.blocks);
+        for (j, row) in codes.chunks_exact(nx).take(ny).enumerate() {
+            let bj = block_range(j, shift, blocks.1);
+            for a in 0..blocks.0 {
+                let i0 = a << shift;
+                let i1 = ((a + 1) << shift).min(nx - 1);
+                let (lo, hi) = row[i0..=i1]
+                    .iter()
+                    .fold((u16::MAX, 0u16), |(l, h), &q| (l.min(q), h.max(q)));
+                for b in bj.clone() {
+                    let k = b * SIDE + a;
+                    if hi == NODATA || self.lo[k] == NO_BLOCK {
+                        self.lo[k] = NO_BLOCK;
+                    } else {
+                        self.lo[k] = self.lo[k].min(lo);
+                        self.hi[k] = self.hi[k].max(hi);
+                    }
+                }
+            }
+        }
+    }
+
+    /// One pass over any terrain, post by post.
+    fn fill_from(&mut self, t: &Terrain<'_>, nx: usize, ny: usize) {
+        let (shift, blocks) = (self.shift, self.blocks);
+        let r = self;
         for j in 0..ny {
             // A post on a block border belongs to the blocks on both sides.
             let bj = block_range(j, shift, blocks.1);
@@ -68,7 +106,6 @@ impl Relief {
                 }
             }
         }
-        r
     }
 
     /// A relief with no data anywhere: nothing is ever skipped.
@@ -137,7 +174,7 @@ fn block_range(p: usize, shift: u32, n: usize) -> core::ops::Range<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::terrain::{GridSpec, NODATA};
+    use crate::terrain::GridSpec;
 
     fn spec(nx: u32, ny: u32) -> GridSpec {
         GridSpec {
@@ -172,6 +209,53 @@ mod tests {
         let (lo, hi) = r.cells::<f64>(&t, (0, nx - 2), (0, ny - 2)).unwrap();
         assert_eq!((lo, hi), (10.0, 10.0 + 999.0 * 0.5));
         assert!(r.block::<f64>(&t, 9, 0).is_none());
+    }
+
+    #[test]
+    fn the_row_pass_equals_the_post_pass() {
+        // Odd sizes (partial last blocks), NODATA scattered and on borders.
+        for (nx, ny, seed) in [
+            (70usize, 37usize, 1u64),
+            (2, 2, 2),
+            (33, 129, 3),
+            (300, 17, 4),
+        ] {
+            let mut x = seed;
+            let mut posts: std::vec::Vec<u16> = (0..nx * ny)
+                .map(|_| {
+                    x = x
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    if (x >> 33) % 97 == 0 {
+                        NODATA
+                    } else {
+                        ((x >> 40) % 20000) as u16
+                    }
+                })
+                .collect();
+            posts[nx * ny / 2 + 1] = NODATA;
+            let t = Terrain::new(spec(nx as u32, ny as u32), &posts).unwrap();
+            let fast = Relief::of(&t);
+            let mut slow = Relief {
+                lo: [u16::MAX - 1; SIDE * SIDE],
+                hi: [0; SIDE * SIDE],
+                ..fast.clone()
+            };
+            slow.fill_from(&t, nx, ny);
+            // What a caller sees (a poisoned block's `hi` is never read).
+            for k in 0..SIDE * SIDE {
+                let (a, b) = (k % SIDE, k / SIDE);
+                assert_eq!(
+                    fast.block::<f32>(&t, a, b),
+                    slow.block::<f32>(&t, a, b),
+                    "{nx} x {ny}: {a},{b}"
+                );
+            }
+            assert!(
+                fast.lo.contains(&NO_BLOCK),
+                "{nx} x {ny}: NODATA reached no block"
+            );
+        }
     }
 
     #[test]
