@@ -52,12 +52,14 @@ pub struct DboOverrides {
     refine_share: Option<f64>,
     refine_sigma0: Option<f64>,
     refine_kick: Option<f64>,
+    refine_chart: Option<bool>,
 }
 
 /// The keys `--param` accepts.
 pub const PARAM_KEYS: &str = "ordered-breeding-bounds=true|false, shares=ROLL/BREED/SMALL, \
      offset-centre=paper|best, model-mutation=SHARE, qobl-max-fraction=SHARE, \
-     refine-share=SHARE, refine-sigma0=SHARE (emsdbo-refined)";
+     refine-share=SHARE, refine-sigma0=SHARE, refine-kick=SHARE, \
+     refine-chart=true|false (emsdbo-refined)";
 
 impl DboOverrides {
     /// Parses `key=value` items.
@@ -103,6 +105,13 @@ impl DboOverrides {
                 "refine-share" => o.refine_share = Some(share(value)?),
                 "refine-sigma0" => o.refine_sigma0 = Some(share(value)?),
                 "refine-kick" => o.refine_kick = Some(share(value)?),
+                "refine-chart" => {
+                    o.refine_chart = Some(match value {
+                        "true" => true,
+                        "false" => false,
+                        _ => bail!("--param {key}: '{value}' is not true or false"),
+                    })
+                }
                 _ => bail!("unknown --param key '{key}' (keys: {PARAM_KEYS})"),
             }
         }
@@ -290,6 +299,9 @@ impl AlgoSpec {
                 }
                 if let Some(v) = self.overrides.refine_kick {
                     rp.kick = v;
+                }
+                if let Some(v) = self.overrides.refine_chart {
+                    rp.chart = v;
                 }
                 let mut o: Box<Refined<F, Dbo<F, MAX_POP, MAX_DIM>, MAX_DIM>> =
                     Box::new(Refined::new(Dbo::new(params), rp));

@@ -395,3 +395,58 @@ mod preset_tests {
         }
     }
 }
+
+#[cfg(test)]
+mod chart_tests {
+    use super::*;
+    use scarab_core::cost::AnyCost;
+    use scarab_core::problem::{PathProblem, Problem};
+
+    #[test]
+    fn the_waypoint_chart_is_the_inverse_of_its_unchart() {
+        // Waypoints near the straight line, turned into spherical legs (SPSO's
+        // window and the bearing one) and charted back, are the same
+        // waypoints: the refinement's moves in the chart land where aimed.
+        for name in ["spso", "field"] {
+            let o = OwnedScenario::builtin(name).unwrap();
+            let sc = o.scenario().unwrap();
+            let cost = AnyCost::<f64>::with_weights(o.cost, &sc, 1, &o.weights);
+            let mut p = PathProblem::new(&sc, o.encoding, cost);
+            let n = p.dim() / 3;
+            let (s, g) = (o.params.start, o.params.goal);
+            let mut state = 12345u64;
+            let mut noise = |scale: f64| {
+                state = state.wrapping_mul(6364136223846793005).wrapping_add(1);
+                ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * scale
+            };
+            let mut checked = 0;
+            for _ in 0..200 {
+                let mut u = vec![0.0; 3 * n];
+                for i in 0..n {
+                    let t = (i + 1) as f64 / (n + 1) as f64;
+                    let len = ((g.x - s.x) as f64).hypot((g.y - s.y) as f64);
+                    u[i] = s.x as f64 + t * (g.x - s.x) as f64 + noise(0.05 * len);
+                    u[n + i] = s.y as f64 + t * (g.y - s.y) as f64 + noise(0.05 * len);
+                    u[2 * n + i] = s.z_agl as f64 + t * (g.z_agl - s.z_agl) as f64 + noise(10.0);
+                }
+                let mut x = vec![0.0; 3 * n];
+                p.unchart(&u, &mut x);
+                if !(0..3 * n).all(|j| x[j] > p.lower(j) && x[j] < p.upper(j)) {
+                    continue;
+                }
+                let mut again = vec![0.0; 3 * n];
+                assert!(p.chart(&x, &mut again), "{name}: spherical has a chart");
+                for j in 0..3 * n {
+                    assert!(
+                        (u[j] - again[j]).abs() < 1e-6 * (1.0 + u[j].abs()),
+                        "{name} {j}: {} vs {}",
+                        u[j],
+                        again[j]
+                    );
+                }
+                checked += 1;
+            }
+            assert!(checked > 50, "{name}: only {checked} routes fit the box");
+        }
+    }
+}

@@ -6,7 +6,7 @@
 //! `F + lambda V` form that penalty-based peers use.
 
 use crate::cost::{CostModel, Evaluation};
-use crate::encoding::Encoding;
+use crate::encoding::{Encoding, spherical};
 use crate::fitness::Fitness;
 use crate::float::Real;
 use crate::pareto::Archive;
@@ -23,6 +23,27 @@ pub trait Problem<F: Real> {
     fn upper(&self, j: usize) -> F;
     /// Scores `x` (length [`Problem::dim`], inside the bounds).
     fn evaluate(&mut self, x: &[F]) -> Fitness<F>;
+
+    /// Where a local search is better conditioned in other coordinates than
+    /// the decision vector's (a path's waypoints, where SPSO's spherical legs
+    /// couple every later point to each angle): writes `x`'s coordinates
+    /// there into `u` (length [`Problem::dim`]) and returns `true`. The
+    /// default has none.
+    fn chart(&mut self, _x: &[F], _u: &mut [F]) -> bool {
+        false
+    }
+
+    /// The box of chart coordinate `j` (only read after [`Problem::chart`]
+    /// returned `true`).
+    fn chart_bounds(&self, _j: usize) -> (F, F) {
+        (F::ZERO, F::ZERO)
+    }
+
+    /// The decision vector of chart point `u` (the inverse of
+    /// [`Problem::chart`]; it may leave the box, and the caller clamps it).
+    fn unchart(&mut self, u: &[F], x: &mut [F]) {
+        x.copy_from_slice(u);
+    }
 }
 
 /// A scenario, an encoding and a cost model as one [`Problem`]; the Pareto
@@ -112,6 +133,45 @@ impl<F: Real, C: CostModel<F>, const T: usize, const X: usize> Problem<F>
             self.archive.offer_with(e.objectives, x);
         }
         e.fitness
+    }
+
+    /// Spherical legs chart to their waypoints `(x.., y.., z_agl..)` as
+    /// decoded (clamps included); Cartesian vectors already are waypoints.
+    fn chart(&mut self, x: &[F], u: &mut [F]) -> bool {
+        if self.encoding == Encoding::Cartesian {
+            return false;
+        }
+        let n = self.scenario.waypoints();
+        spherical::walk(self.scenario, x, |i, (wx, wy, wz)| {
+            u[i] = wx;
+            u[n + i] = wy;
+            u[2 * n + i] = wz;
+        });
+        true
+    }
+
+    fn chart_bounds(&self, j: usize) -> (F, F) {
+        let sc = self.scenario;
+        let (x0, x1, y0, y1) = sc.extent();
+        match j / sc.waypoints() {
+            0 => (F::from_f32(x0), F::from_f32(x1)),
+            1 => (F::from_f32(y0), F::from_f32(y1)),
+            _ => (
+                F::from_f32(sc.params().limits.z_min),
+                F::from_f32(sc.ceiling()),
+            ),
+        }
+    }
+
+    fn unchart(&mut self, u: &[F], x: &mut [F]) {
+        let n = self.scenario.waypoints();
+        let s = self.scenario.params().start;
+        let mut w = [(F::ZERO, F::ZERO, F::ZERO); crate::scenario::MAX_FREE_WAYPOINTS];
+        for (i, p) in w.iter_mut().enumerate().take(n) {
+            *p = (u[i], u[n + i], u[2 * n + i]);
+        }
+        let start = (F::from_f32(s.x), F::from_f32(s.y), F::from_f32(s.z_agl));
+        spherical::encode(start, &w[..n], x);
     }
 }
 

@@ -56,6 +56,23 @@ pub fn bounds<F: Real, const T: usize>(
 
 /// Decodes `v` (length `3 n`) into `path`.
 pub fn decode<F: Real, const T: usize>(sc: &Scenario<'_, T>, v: &[F], path: &mut Path<F>) {
+    let mut at = [(F::ZERO, F::ZERO, F::ZERO); crate::scenario::MAX_FREE_WAYPOINTS];
+    let n = sc.waypoints().min(at.len());
+    walk(sc, v, |i, p| {
+        if let Some(a) = at.get_mut(i) {
+            *a = p;
+        }
+    });
+    path.fill(sc, n, |i| at[i]);
+}
+
+/// The free waypoints `(x, y, z_agl)` of `v`, in order, to `emit(i, point)`:
+/// [`decode`] without the ground (a local search's chart, `Problem::chart`).
+pub fn walk<F: Real, const T: usize>(
+    sc: &Scenario<'_, T>,
+    v: &[F],
+    mut emit: impl FnMut(usize, (F, F, F)),
+) {
     let n = sc.waypoints();
     let p = sc.params();
     let (x0, x1, y0, y1) = sc.extent();
@@ -71,7 +88,7 @@ pub fn decode<F: Real, const T: usize>(sc: &Scenario<'_, T>, v: &[F], path: &mut
         F::from_f32(p.start.y),
         F::from_f32(p.start.z_agl),
     );
-    path.fill(sc, n, |i| {
+    for i in 0..n {
         let (r, psi, phi) = (v[i], v[n + i], v[2 * n + i]);
         let (sin_psi, cos_psi) = psi.sin_cos();
         let (sin_phi, cos_phi) = phi.sin_cos();
@@ -79,8 +96,8 @@ pub fn decode<F: Real, const T: usize>(sc: &Scenario<'_, T>, v: &[F], path: &mut
         x = (x + horiz * sin_phi).clamp_to(xl, xh);
         y = (y + horiz * cos_phi).clamp_to(yl, yh);
         z = (z + r * sin_psi).clamp_to(zl, zh);
-        (x, y, z)
-    });
+        emit(i, (x, y, z));
+    }
 }
 
 /// Encodes free waypoints `(x, y, z_agl)` flown from `start` back into

@@ -15,6 +15,15 @@
 //! the box; acceptance follows Deb's rules (`y` replaces `x` unless worse).
 //! When the step size collapses the search restarts from the best with the
 //! initial step.
+//!
+//! Where the problem has a chart ([`Problem::chart`]: a path's free
+//! waypoints) the ES searches there rather than in the decision vector. In
+//! SPSO's spherical legs every angle moves every later waypoint, so a step
+//! that should move one waypoint needs a coordinated change of two legs'
+//! six components; in the chart it is three coordinates of one point. On
+//! `spso` at 33,500 evaluations (tuning seeds 101-130, pop 100) the median
+//! went from 4698 to 4685 with the chart; docs/RESULTS.md has the report
+//! seeds and the generated scenarios.
 
 use crate::fitness::Fitness;
 use crate::float::Real;
@@ -31,6 +40,9 @@ pub struct RefineParams {
     pub sigma0: f64,
     /// Restart kick, as a share of each coordinate's range (0: restart at the best).
     pub kick: f64,
+    /// Search in the problem's chart ([`Problem::chart`], a path's
+    /// waypoints) where it has one, rather than in the decision vector.
+    pub chart: bool,
 }
 
 impl Default for RefineParams {
@@ -38,9 +50,10 @@ impl Default for RefineParams {
     /// docs/RESULTS.md for the report seeds and the generated scenarios).
     fn default() -> Self {
         RefineParams {
-            share: 0.3,
+            share: 0.2,
             sigma0: 0.01,
             kick: 0.0,
+            chart: true,
         }
     }
 }
@@ -54,8 +67,13 @@ pub struct Refined<F, O, const D: usize> {
     pub params: RefineParams,
     t_inner: u32,
     dim: usize,
+    /// The search space's box: the chart's, or the decision vector's.
     lb: [F; D],
     width: [F; D],
+    /// The decision vector's box.
+    xl: [F; D],
+    xw: [F; D],
+    charted: bool,
     started: bool,
     x: [F; D],
     fx: Fitness<F>,
@@ -77,6 +95,9 @@ impl<F: Real, O, const D: usize> Refined<F, O, D> {
             dim: 0,
             lb: [F::ZERO; D],
             width: [F::ZERO; D],
+            xl: [F::ZERO; D],
+            xw: [F::ZERO; D],
+            charted: false,
             started: false,
             x: [F::ZERO; D],
             fx: Fitness::WORST,
@@ -85,6 +106,25 @@ impl<F: Real, O, const D: usize> Refined<F, O, D> {
             a_inv: [[F::ZERO; D]; D],
             pc: [F::ZERO; D],
             p_succ: F::ZERO,
+        }
+    }
+
+    /// Puts the search at the best point found, in the chart where it has one.
+    fn restart_at_best<P: Problem<F>>(&mut self, p: &mut P, ev: &Evaluator<F, D>) {
+        let n = self.dim;
+        let mut u = [F::ZERO; D];
+        self.charted = self.params.chart && p.chart(ev.best_x(), &mut u[..n]);
+        if self.charted {
+            self.x = u;
+            for j in 0..n {
+                let (lo, hi) = p.chart_bounds(j);
+                self.lb[j] = lo;
+                self.width[j] = hi - lo;
+            }
+        } else {
+            self.x[..n].copy_from_slice(ev.best_x());
+            self.lb = self.xl;
+            self.width = self.xw;
         }
     }
 
@@ -134,9 +174,20 @@ impl<F: Real, O, const D: usize> Refined<F, O, D> {
             let v = self.x[j] + self.sigma * self.width[j] * s[j];
             y[j] = v.clamp_to(self.lb[j], self.lb[j] + self.width[j]);
         }
-        let Some(fy) = ev.eval(p, &y[..n]) else {
+        let mut xd = y;
+        if self.charted {
+            p.unchart(&y[..n], &mut xd[..n]);
+            for j in 0..n {
+                xd[j] = xd[j].clamp_to(self.xl[j], self.xl[j] + self.xw[j]);
+            }
+        }
+        let Some(fy) = ev.eval(p, &xd[..n]) else {
             return false;
         };
+        if self.charted {
+            // Where the box clamped the legs the waypoints moved too.
+            p.chart(&xd[..n], &mut y[..n]);
+        }
         let success = !self.fx.better_than(&fy);
         let lambda = if success { F::ONE } else { F::ZERO };
         self.p_succ = (F::ONE - c_p) * self.p_succ + c_p * lambda;
@@ -193,7 +244,7 @@ impl<F: Real, O, const D: usize> Refined<F, O, D> {
         // `kick` (normalized) in every coordinate, accepted unseen.
         let live = self.sigma > F::from_f64(1e-5) && self.sigma < F::ONE;
         if !live {
-            self.x[..n].copy_from_slice(ev.best_x());
+            self.restart_at_best(p, ev);
             let kick = F::from_f64(self.params.kick);
             for j in 0..n {
                 let v = self.x[j] + kick * self.width[j] * rng.normal::<F>();
@@ -244,8 +295,8 @@ impl<F: Real, O: Optimizer<F, D>, const D: usize> Optimizer<F, D> for Refined<F,
     ) -> bool {
         self.dim = p.dim().min(D);
         for j in 0..self.dim {
-            self.lb[j] = p.lower(j);
-            self.width[j] = p.upper(j) - p.lower(j);
+            self.xl[j] = p.lower(j);
+            self.xw[j] = p.upper(j) - p.lower(j);
         }
         self.started = false;
         let inner = self.inner_budget(ev.remaining());
@@ -265,7 +316,7 @@ impl<F: Real, O: Optimizer<F, D>, const D: usize> Optimizer<F, D> for Refined<F,
         }
         if !self.started {
             self.started = true;
-            self.x[..self.dim].copy_from_slice(ev.best_x());
+            self.restart_at_best(p, ev);
             self.fx = ev.best();
             self.reset_shape();
         }
