@@ -139,11 +139,15 @@ pub struct Terrain<'a> {
 impl<'a> Terrain<'a> {
     /// Wraps `posts` (row-major, `nx * ny`) after checking them against `spec`.
     pub fn new(spec: GridSpec, posts: &'a [u16]) -> Result<Self, TerrainError> {
+        // NODATA (u16::MAX) wraps to 0 and every code to itself plus one: a
+        // plain max (which vectorizes) then skips NODATA; 0 means none.
+        const _: () = assert!(NODATA == u16::MAX);
         let top = posts
             .iter()
-            .filter(|&&q| q != NODATA)
+            .map(|&q| q.wrapping_add(1))
             .max()
-            .map(|&q| q as u32);
+            .and_then(|m| m.checked_sub(1))
+            .map(u32::from);
         check(&spec, posts.len(), top)?;
         Ok(Terrain {
             spec,

@@ -65,9 +65,90 @@ pub fn tan(x: f32) -> f32 {
     s / c
 }
 
+/// `cos(2 pi b)`: the spiral's factor, reduced in turns rather than
+/// radians. `b` minus its nearest quarter turn is exact (Sterbenz), so no
+/// multi-part constant is needed, and the quadrant is chosen by a select and
+/// a sign flip: the spiral draws `b` at random, where [`sin_cos`]'s
+/// branches mispredict half the time. Under 2 ulp (`tests`).
+#[inline]
+pub fn cos_turns(b: f32) -> f32 {
+    if libm::fabsf(b) > 1_048_576.0 || b.is_nan() {
+        return libm::cosf(core::f32::consts::TAU * b); // huge or NaN
+    }
+    let q = (4.0 * b + 0.5f32.copysign(b)) as i32;
+    let t = (b - q as f32 * 0.25) * core::f32::consts::TAU;
+    let z = t * t;
+    let s = ((-1.951_529_6e-4 * z + 8.332_161e-3) * z - 1.666_665_5e-1) * z * t + t;
+    let c = ((2.443_315_7e-5 * z - 1.388_731_6e-3) * z + 4.166_664_6e-2) * z * z - 0.5 * z + 1.0;
+    // cos(t + m pi/2): c, -s, -c, s.
+    let m = q & 3;
+    let v = if m & 1 == 0 { c } else { s };
+    f32::from_bits(v.to_bits() ^ ((((m + 1) & 2) as u32) << 30))
+}
+
+const LOG2_E: f32 = core::f32::consts::LOG2_E;
+// ln 2 = LN2_HI + LN2_LO, LN2_HI with trailing zeros so k LN2_HI is exact.
+const LN2_HI: f32 = 6.931_457_5e-1;
+const LN2_LO: f32 = 1.428_606_8e-6;
+
+/// `e^x` in `f32` arithmetic without branches on the argument for
+/// |x| <= 87 (libm's `expf` branches on the argument's range, which the
+/// spiral draws at random): `2^k e^r`, |r| <= ln2 / 2, by the degree-7 Taylor
+/// polynomial (truncation under 3e-9). Under 2 ulp (`tests`); larger or NaN
+/// arguments fall back to libm.
+#[inline]
+pub fn exp(x: f32) -> f32 {
+    if libm::fabsf(x) > 87.0 || x.is_nan() {
+        return libm::expf(x);
+    }
+    let k = (x * LOG2_E + 0.5f32.copysign(x)) as i32;
+    let kf = k as f32;
+    let r = (x - kf * LN2_HI) - kf * LN2_LO;
+    let p = 1.0
+        + r * (1.0
+            + r * (0.5
+                + r * (1.0 / 6.0
+                    + r * (1.0 / 24.0
+                        + r * (1.0 / 120.0 + r * (1.0 / 720.0 + r * (1.0 / 5040.0)))))));
+    p * f32::from_bits(((k + 127) as u32) << 23)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_spiral_functions_are_within_two_ulps() {
+        let (mut worst_cos, mut worst_exp) = (0.0f64, 0.0f64);
+        // Every 2^-20 over [-2, 2] turns: the spiral's [-1, 1] and beyond.
+        for k in 0..=(4 << 20) {
+            let b = -2.0f32 + k as f32 / (1 << 20) as f32;
+            let t = (core::f64::consts::TAU * b as f64).cos();
+            let g = cos_turns(b);
+            if t.abs() > 1e-3 {
+                worst_cos = worst_cos.max(ulps(g, t));
+            } else {
+                assert!((g as f64 - t).abs() < 2e-7, "cos_turns({b})");
+            }
+            worst_exp = worst_exp.max(ulps(exp(b), (b as f64).exp()));
+        }
+        // exp over its whole branch-free range.
+        for k in 0..=1_740_000 {
+            let x = -87.0f32 + k as f32 * 1e-4;
+            worst_exp = worst_exp.max(ulps(exp(x), (x as f64).exp()));
+        }
+        assert!(worst_cos <= 2.0, "cos_turns: worst {worst_cos} ulp");
+        assert!(worst_exp <= 2.0, "exp: worst {worst_exp} ulp");
+        assert_eq!(exp(0.0), 1.0);
+        assert_eq!(cos_turns(0.0), 1.0);
+        assert!(exp(f32::NAN).is_nan() && cos_turns(f32::NAN).is_nan());
+        assert_eq!(exp(100.0), f32::INFINITY);
+        assert_eq!(exp(-200.0), 0.0);
+        assert_eq!(
+            cos_turns(3e6).to_bits(),
+            libm::cosf(core::f32::consts::TAU * 3e6).to_bits()
+        );
+    }
 
     /// Units in the last place between `got` and the `f64` truth.
     fn ulps(got: f32, truth: f64) -> f64 {

@@ -89,13 +89,16 @@ pub fn spiral_shape<F: Real>(t: u32, t_max: u32) -> F {
 }
 
 /// Eq. 32: one spiral factor `exp(I B) cos(2 pi B)`, `B ~ U[-1, 1]`, in
-/// single precision for `f32` runs (the board has no double-precision FPU).
+/// single precision for `f32` runs (the board has no double-precision FPU),
+/// by branch-free `f32` routines (`trig::exp`, `trig::cos_turns`): the
+/// spiral is drawn per coordinate, and libm's range branches on a random
+/// argument cost more than the arithmetic.
 #[inline]
 pub fn spiral<F: Real>(rng: &mut Rng, shape: F) -> F {
     if F::SINGLE {
         let b = 2.0 * rng.uniform_f32() - 1.0;
         let s = shape.to_f64() as f32;
-        return F::from_f32(libm::expf(s * b) * crate::trig::cos(core::f32::consts::TAU * b));
+        return F::from_f32(crate::trig::exp(s * b) * crate::trig::cos_turns(b));
     }
     let b = 2.0 * rng.uniform_f64() - 1.0;
     F::from_f64(libm::exp(shape.to_f64() * b) * libm::cos(core::f64::consts::TAU * b))
