@@ -27,9 +27,9 @@ def main():
              f"of {a.runs} runs, seeds {a.first_seed}..{a.first_seed + a.runs - 1} (not the seeds RESULTS.md reports),",
              f"{a.evals:,} evaluations (the plan's default budget), each built-in scenario with its own",
              "cost model. Best per scenario in bold: what `scarab plan` runs when `--algo` and `--pop`",
-             "are not given. Scenario files and blobs get EMSDBO at 100: on 30 scenarios generated over",
-             "four real DEMs the EMSDBO family (`emsdbo-refined`, tied with `emsdbo` on 29) won, tied and",
-             "lost 9/19/2 by rank-sum against GWO, 4/24/2 against PSO and 21/6/3 against DE (RESULTS.md).",
+             "are not given. Scenario files and blobs get `emsdbo-refined` at 100: on 30 scenarios generated",
+             "over four real DEMs it won, tied and lost 3/27/0 by rank-sum against EMSDBO, 15/13/2 against",
+             "GWO, 11/19/0 against PSO and 21/7/2 against DE (RESULTS.md).",
              "With `--algo` but no `--pop`, an algorithm other than the scenario's default runs at 100.", ""]
     for scen in ("spso", "paper", "field"):
         cells = {}

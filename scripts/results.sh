@@ -183,17 +183,21 @@ PY
   echo
   echo "## The refinement stage (\`emsdbo-refined\`)"
   echo
-  echo "EMSDBO on 70 % of the budget (its whole schedule), then a (1+1)-CMA-ES from its best on"
-  echo "the rest (\`crates/core/src/optim/refine.rs\`). Issue 13's target was a median of at most"
-  echo "4665 on \`spso\` at 33,500 evaluations: **missed**. On the tuning seeds (101-130), before the"
-  echo "f32 draws changed every trajectory, shares 0.1/0.3/0.5, initial steps 0.001-0.03 and restart"
-  echo "kicks 0-0.05 all stayed within 1.5 of EMSDBO's median (4691.3); the settings kept (share 0.3,"
-  echo "step 0.01, no kick) are re-run below with the current draws. The runs end at kinks of the"
-  echo "cost (J4's 45-degree thresholds, J2's ring), where a local search has no descent, not at the"
-  echo "bottom of a smooth basin. Tuning seeds:"
+  echo "EMSDBO on 80 % of the budget (its whole schedule), then a (1+1)-CMA-ES from its best on"
+  echo "the rest (\`crates/core/src/optim/refine.rs\`), stepping in the waypoint chart: the free"
+  echo "waypoints (x, y, z) rather than SPSO's spherical legs, where every angle moves every later"
+  echo "waypoint. Issue 13's target was a median of at most 4665 on \`spso\` at 33,500 evaluations:"
+  echo "**missed**. In the decision vector (the first version) shares 0.1-0.5, initial steps"
+  echo "0.001-0.03 and restart kicks 0-0.05 stayed within 1.5 of EMSDBO's median on the tuning seeds"
+  echo "(101-130); the chart took it about 10 lower at every population tried (60, 100, 200), and"
+  echo "share 0.2 measured best of 0.1/0.2/0.3/0.5 at pops 100 and 200. What keeps the median above"
+  echo "4665 is where the runs end, not how they finish: a fifth of them end in another basin"
+  echo "(costs above 5,400), and the rest spread over 4670-4720, where the cost's kinks (J4's"
+  echo "45-degree thresholds, J2's ring) stop a local search. Tuning seeds:"
   echo
   echo '```'
   echo "scarab experiment --scenario spso --algos emsdbo,emsdbo-refined --runs 30 --first-seed 101 --evals 33500 --pop 100"
+  echo "scarab experiment --scenario spso --algos emsdbo-refined --param refine-chart=false ...   # the decision-vector ES"
   echo '```'
   echo
   tail -n +3 $OUT/refine-tuning/summary.md

@@ -28,12 +28,12 @@ pub struct PlanArgs {
     /// Algorithm (emsdbo, emsdbo-refined, dbo, sdbo, pso, spso, gwo, woa, de).
     /// Default: the best measured for the scenario (docs/DEFAULTS.md, seeds
     /// 501-510 at 30,000 evaluations): spso emsdbo at pop 60, paper emsdbo at 200,
-    /// field emsdbo at 200; scenario files and blobs emsdbo at 100 (on 30
-    /// generated scenarios the EMSDBO family won, tied and lost 9/19/2 by
-    /// rank-sum against GWO, 4/24/2 against PSO, 21/6/3 against DE,
-    /// docs/RESULTS.md; on the bearing sweep of scripts/bearings.py it was
-    /// feasible 48/48 within 1.02 of the straight line where DBO at 30
-    /// strayed to 1.54).
+    /// field emsdbo at 200; scenario files and blobs emsdbo-refined at 100 (on
+    /// 30 generated scenarios it won, tied and lost 3/27/0 by rank-sum
+    /// against EMSDBO, 15/13/2 against GWO, 11/19/0 against PSO, 21/7/2
+    /// against DE, docs/RESULTS.md; on the bearing sweep of
+    /// scripts/bearings.py it is feasible 48/48 within 1.016 of the
+    /// straight line, where DBO at 30 strayed to 1.54).
     #[arg(long)]
     pub algo: Option<String>,
     /// EMSDBO strategies to switch off (offset, spiral, qobl, mutation).
@@ -86,7 +86,7 @@ pub fn default_for(scenario: &str) -> (&'static str, usize) {
         "spso" => ("emsdbo", 60),
         "paper" => ("emsdbo", 200),
         "field" => ("emsdbo", 200),
-        _ => ("emsdbo", 100),
+        _ => ("emsdbo-refined", 100),
     }
 }
 
