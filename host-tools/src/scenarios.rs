@@ -450,3 +450,76 @@ mod chart_tests {
         }
     }
 }
+
+#[cfg(test)]
+mod screening_tests {
+    use super::*;
+    use scarab_core::cost::{AnyCost, CostKind};
+    use scarab_core::optim::dbo::{Dbo, DboParams};
+    use scarab_core::optim::{Budget, Control, Progress, run};
+    use scarab_core::problem::PathProblem;
+    use scarab_core::terrain::Lookup;
+
+    /// Best point, fitness bits, evaluations and the best after every
+    /// iteration, with the breach screen on or off; and how many it stopped.
+    fn trace(
+        o: &OwnedScenario,
+        kind: CostKind,
+        emsdbo: bool,
+        seed: u64,
+        screen: bool,
+    ) -> (Vec<u32>, u64, u64) {
+        let sc = o.scenario().unwrap();
+        let cost = AnyCost::<f32>::with_weights(kind, &sc, 30, &o.weights);
+        let mut p = PathProblem::new(&sc, o.encoding, cost);
+        p.screen = screen;
+        let params = if emsdbo {
+            DboParams::emsdbo(30)
+        } else {
+            DboParams::dbo(30)
+        };
+        let mut bits = Vec::new();
+        let mut obs = |g: &Progress<f32>| {
+            bits.extend([g.best.cost.to_bits(), g.best.violation.to_bits()]);
+            Control::Continue
+        };
+        let budget = Budget {
+            evaluations: 3030,
+            iterations: None,
+        };
+        let r = run(
+            Dbo::<f32, 30, 48>::new(params),
+            &mut p,
+            budget,
+            seed,
+            &mut obs,
+        )
+        .unwrap();
+        bits.extend(r.best_x[..r.dim].iter().map(|v| v.to_bits()));
+        (bits, r.evaluations, p.screened)
+    }
+
+    #[test]
+    fn stopping_at_a_certain_breach_changes_no_plan() {
+        let mut stopped = 0;
+        for name in ["field", "paper"] {
+            for lookup in [Lookup::Bilinear, Lookup::Nearest] {
+                let mut o = OwnedScenario::builtin(name).unwrap();
+                o.params.lookup = lookup;
+                for kind in [CostKind::Paper, CostKind::Weighted] {
+                    for (emsdbo, seed) in [(false, 1), (true, 2), (true, 3)] {
+                        let (on, n_on, s_on) = trace(&o, kind, emsdbo, seed, true);
+                        let (off, n_off, s_off) = trace(&o, kind, emsdbo, seed, false);
+                        let case =
+                            format!("{name} {lookup:?} {kind:?} emsdbo={emsdbo} seed {seed}");
+                        assert_eq!(s_off, 0, "{case}");
+                        assert_eq!((n_on, &on), (n_off, &off), "{case}");
+                        stopped += s_on;
+                    }
+                }
+            }
+        }
+        // The screen did stop evaluations (else the test shows nothing).
+        assert!(stopped > 1000, "only {stopped} evaluations stopped early");
+    }
+}

@@ -24,6 +24,16 @@ pub trait Problem<F: Real> {
     /// Scores `x` (length [`Problem::dim`], inside the bounds).
     fn evaluate(&mut self, x: &[F]) -> Fitness<F>;
 
+    /// Scores `x` for a caller that compares it with `reference` under Deb's
+    /// rules (a greedy keep): when `reference` is feasible the problem may
+    /// stop as soon as `x` is certainly infeasible and return `None` (`x`
+    /// loses to `reference`). A `Some` is [`Problem::evaluate`]'s to the bit.
+    /// The default always evaluates.
+    fn evaluate_against(&mut self, x: &[F], reference: &Fitness<F>) -> Option<Fitness<F>> {
+        let _ = reference;
+        Some(self.evaluate(x))
+    }
+
     /// Where a local search is better conditioned in other coordinates than
     /// the decision vector's (a path's waypoints, where SPSO's spherical legs
     /// couple every later point to each angle): writes `x`'s coordinates
@@ -56,6 +66,11 @@ pub struct PathProblem<'s, 'a, F: Real, C, const T: usize, const X: usize = 0> {
     path: Path<F>,
     /// Non-dominated `(f_oil, f_threat)` of the feasible plans seen so far.
     pub archive: Archive<F, 16, X>,
+    /// Whether [`Problem::evaluate_against`] may stop at a certain breach
+    /// (on by default; off only to show that it changes nothing).
+    pub screen: bool,
+    /// Evaluations [`Problem::evaluate_against`] stopped at a certain breach.
+    pub screened: u64,
 }
 
 impl<'s, 'a, F: Real, C: CostModel<F>, const T: usize> PathProblem<'s, 'a, F, C, T, 0> {
@@ -76,6 +91,8 @@ impl<'s, 'a, F: Real, C: CostModel<F>, const T: usize, const X: usize>
             cost,
             path: Path::new(),
             archive: Archive::new(),
+            screen: true,
+            screened: 0,
         }
     }
 
@@ -133,6 +150,27 @@ impl<F: Real, C: CostModel<F>, const T: usize, const X: usize> Problem<F>
             self.archive.offer_with(e.objectives, x);
         }
         e.fitness
+    }
+
+    /// Screens by the cost model ([`CostModel::evaluate_screened`]); an
+    /// infeasible path never enters the archive, so it loses nothing there.
+    fn evaluate_against(&mut self, x: &[F], reference: &Fitness<F>) -> Option<Fitness<F>> {
+        if !(self.screen && reference.is_feasible()) {
+            return Some(self.evaluate(x));
+        }
+        self.encoding.decode(self.scenario, x, &mut self.path);
+        match self.cost.evaluate_screened(self.scenario, &self.path) {
+            Some(e) => {
+                if e.fitness.is_feasible() {
+                    self.archive.offer_with(e.objectives, x);
+                }
+                Some(e.fitness)
+            }
+            None => {
+                self.screened += 1;
+                None
+            }
+        }
     }
 
     /// Spherical legs chart to their waypoints `(x.., y.., z_agl..)` as

@@ -231,6 +231,18 @@ impl<P: Problem<f32>, S: Read + ReadReady + Write, B: Board> Problem<f32> for Se
         }
         self.inner.evaluate(x)
     }
+
+    fn evaluate_against(
+        &mut self,
+        x: &[f32],
+        reference: &scarab_core::Fitness<f32>,
+    ) -> Option<scarab_core::Fitness<f32>> {
+        self.count = self.count.wrapping_add(1);
+        if self.count.is_multiple_of(SERVE_EVERY) {
+            self.line.serve();
+        }
+        self.inner.evaluate_against(x, reference)
+    }
 }
 
 /// What the board holds at most, for the `Pong`.

@@ -36,6 +36,25 @@ pub fn check<F: Real, const T: usize>(
     legs: &Legs<F>,
     v: &mut Violations<F>,
 ) {
+    check_until(sc, path, legs, v, false);
+}
+
+/// [`check`], and with `stop` it returns `true` as soon as the path is
+/// certainly infeasible: the cheap per-leg limits first, then each leg's
+/// walk, which ends at its first piece outside the band (a partial walk's
+/// lowest height is no lower than the whole walk's, its unknown share no
+/// larger, so what it finds the whole walk would). `v` is then partial. When
+/// it returns `false`, `v` is [`check`]'s to the bit: each kind is summed
+/// over the legs in the same order, only the kinds' loops are apart.
+/// (Walking first the leg that breached last, for the next candidate, was
+/// tried: 1.3 % more instructions on the board.)
+pub fn check_until<F: Real, const T: usize>(
+    sc: &Scenario<'_, T>,
+    path: &Path<F>,
+    legs: &Legs<F>,
+    v: &mut Violations<F>,
+    stop: bool,
+) -> bool {
     let lim = &sc.params().limits;
     let band = F::from_f32(lim.z_max - lim.z_min);
     let (z_min, z_max) = (F::from_f32(lim.z_min), F::from_f32(sc.ceiling()));
@@ -45,7 +64,7 @@ pub fn check<F: Real, const T: usize>(
     let lookup = sc.params().lookup;
     let pts = path.points();
     let mut total = F::ZERO;
-    for (i, leg) in legs.as_slice().iter().enumerate() {
+    for leg in legs.as_slice() {
         total += leg.len;
         if leg.turn > turn_max {
             v.turn += (leg.turn - turn_max) / turn_max;
@@ -57,9 +76,19 @@ pub fn check<F: Real, const T: usize>(
         if leg.len < leg_min {
             v.leg += (leg_min - leg.len) / leg_min;
         }
+    }
+    let length_max = F::from_f32(lim.length_max);
+    if total > length_max {
+        v.length += (total - length_max) / length_max;
+    }
+    // Unknown ground under a waypoint adds at least one to `no_ground`.
+    if stop && (v.total() > F::ZERO || path.missing_ground > 0) {
+        return true;
+    }
+    for i in 0..legs.as_slice().len() {
         let e = match lookup {
-            Lookup::Bilinear => extremes_bilinear(sc, &pts[i], &pts[i + 1], (z_min, z_max)),
-            Lookup::Nearest => extremes_nearest(sc, &pts[i], &pts[i + 1], (z_min, z_max)),
+            Lookup::Bilinear => extremes_bilinear(sc, &pts[i], &pts[i + 1], (z_min, z_max), stop),
+            Lookup::Nearest => extremes_nearest(sc, &pts[i], &pts[i + 1], (z_min, z_max), stop),
         };
         if e.lo < z_min {
             v.clearance += (z_min - e.lo) / band;
@@ -69,12 +98,12 @@ pub fn check<F: Real, const T: usize>(
         }
         // Ground nobody knows is not clear ground.
         v.no_ground += e.unknown;
-    }
-    let length_max = F::from_f32(lim.length_max);
-    if total > length_max {
-        v.length += (total - length_max) / length_max;
+        if stop && v.total() > F::ZERO {
+            return true;
+        }
     }
     v.no_ground += F::from_usize(path.missing_ground as usize);
+    false
 }
 
 /// One axis of a walk: the next grid line the segment crosses, and the
@@ -159,7 +188,7 @@ fn walk_cells<F: Real>(
     (dgx, dgy): (F, F),
     (nx, ny): (usize, usize),
     mut blocks: Option<(u32, BlockTest<'_, F>)>,
-    mut piece: impl FnMut(Option<(usize, usize)>, F, F, F),
+    mut piece: impl FnMut(Option<(usize, usize)>, F, F, F) -> bool,
 ) {
     let half = F::from_f64(0.5);
     let (mut ax, mut ay) = (Axis::new(gxa, dgx), Axis::new(gya, dgy));
@@ -202,8 +231,7 @@ fn walk_cells<F: Real>(
                 }
             }
         }
-        piece(cell, s0, sm, s1);
-        if s1 >= F::ONE {
+        if !piece(cell, s0, sm, s1) || s1 >= F::ONE {
             return;
         }
         if tx <= s1 {
@@ -273,6 +301,13 @@ struct Extremes<F> {
 }
 
 impl<F: Real> Extremes<F> {
+    /// `true` once the leg certainly leaves `band` or flies over unknown
+    /// ground (NaN counts, as it does in the violations).
+    #[inline]
+    fn breaks(&self, (z_min, z_max): (F, F)) -> bool {
+        self.lo < z_min || self.hi > z_max || self.unknown != F::ZERO
+    }
+
     /// The leg's two ends, before the walk between them.
     fn ends(a: &PathPoint<F>, b: &PathPoint<F>) -> Self {
         Extremes {
@@ -291,6 +326,7 @@ fn extremes_bilinear<F: Real, const T: usize>(
     a: &PathPoint<F>,
     b: &PathPoint<F>,
     band: (F, F),
+    stop: bool,
 ) -> Extremes<F> {
     let t = sc.terrain();
     let relief = sc.relief();
@@ -299,6 +335,9 @@ fn extremes_bilinear<F: Real, const T: usize>(
     let two = F::from_f64(2.0);
     let (ga, d) = grid_leg(spec, a, b, F::ZERO);
     let mut e = Extremes::ends(a, b);
+    if stop && e.breaks(band) {
+        return e;
+    }
     let cells = (spec.nx as usize - 1, spec.ny as usize - 1);
     // A block whose ground keeps the leg's stretch over it inside the band
     // is jumped over (see the module docs).
@@ -315,7 +354,7 @@ fn extremes_bilinear<F: Real, const T: usize>(
         |cell, s0, sm, s1| {
             let Some([h00, h10, h01, h11]) = cell.and_then(|(ci, cj)| t.cell::<F>(ci, cj)) else {
                 e.unknown += s1 - s0;
-                return;
+                return !(stop && e.breaks(band));
             };
             let (ci, cj) = cell.unwrap_or_default();
             let (fi, fj) = (F::from_usize(ci), F::from_usize(cj));
@@ -341,6 +380,7 @@ fn extremes_bilinear<F: Real, const T: usize>(
                     e.hi = e.hi.max(gv);
                 }
             }
+            !(stop && e.breaks(band))
         },
     );
     e
@@ -357,6 +397,7 @@ fn extremes_nearest<F: Real, const T: usize>(
     a: &PathPoint<F>,
     b: &PathPoint<F>,
     band: (F, F),
+    stop: bool,
 ) -> Extremes<F> {
     let t = sc.terrain();
     let spec = t.spec();
@@ -365,6 +406,9 @@ fn extremes_nearest<F: Real, const T: usize>(
     // Shifted so that post k's square is [k, k + 1) (MATLAB rounds halves up).
     let (ga, d) = grid_leg(spec, a, b, half);
     let mut e = Extremes::ends(a, b);
+    if stop && e.breaks(band) {
+        return e;
+    }
     let posts = (spec.nx as usize, spec.ny as usize);
     // Squares i0..=i1 hold posts i0..=i1, which are corners of cells
     // i0 - 1..=i1: the relief of those cells bounds them.
@@ -383,13 +427,14 @@ fn extremes_nearest<F: Real, const T: usize>(
     walk_cells(ga, d, posts, None, |cell, s0, _, s1| {
         let Some(g) = cell.and_then(|(i, j)| t.post::<F>(i, j)) else {
             e.unknown += s1 - s0;
-            return;
+            return !(stop && e.breaks(band));
         };
         for s in [s0, s1] {
             let agl = za + (zb - za) * s - g;
             e.lo = e.lo.min(agl);
             e.hi = e.hi.max(agl);
         }
+        !(stop && e.breaks(band))
     });
     e
 }

@@ -120,6 +120,21 @@ pub trait CostModel<F: Real> {
     /// Scores `path` in `sc`. Takes `&mut self` because the per-generation
     /// normalization keeps running extrema.
     fn evaluate<const T: usize>(&mut self, sc: &Scenario<'_, T>, path: &Path<F>) -> Evaluation<F>;
+
+    /// [`CostModel::evaluate`], or `None` as soon as `path` is certainly
+    /// infeasible, without the rest of the work (the terrain walks after the
+    /// first breach, the threats). For callers that only need to know
+    /// whether `path` beats a feasible reference. A `Some` is
+    /// [`CostModel::evaluate`]'s to the bit. The default always evaluates;
+    /// a model whose state follows every evaluation (the per-generation
+    /// normalization) must keep it.
+    fn evaluate_screened<const T: usize>(
+        &mut self,
+        sc: &Scenario<'_, T>,
+        path: &Path<F>,
+    ) -> Option<Evaluation<F>> {
+        Some(self.evaluate(sc, path))
+    }
 }
 
 /// What the paper's and the weighted model both measure on a path: its legs,
@@ -142,6 +157,27 @@ impl<F: Real> Assessment<F> {
         let legs = geometry::Legs::of(path);
         let mut violations = Violations::default();
         constraints::check(sc, path, &legs, &mut violations);
+        Self::with_geometry(sc, path, legs, violations)
+    }
+
+    /// [`Assessment::of`], or `None` as soon as the geometric constraints
+    /// are certainly broken ([`constraints::check_until`]).
+    pub fn screened<const T: usize>(sc: &Scenario<'_, T>, path: &Path<F>) -> Option<Self> {
+        let legs = geometry::Legs::of(path);
+        let mut violations = Violations::default();
+        if constraints::check_until(sc, path, &legs, &mut violations, true) {
+            return None;
+        }
+        Some(Self::with_geometry(sc, path, legs, violations))
+    }
+
+    /// The threats and heights, after the geometric constraints.
+    fn with_geometry<const T: usize>(
+        sc: &Scenario<'_, T>,
+        path: &Path<F>,
+        legs: geometry::Legs<F>,
+        mut violations: Violations<F>,
+    ) -> Self {
         let threat = threats::assess(sc, path, &legs);
         violations.response = threat.violation;
         let lim = &sc.params().limits;
@@ -265,6 +301,19 @@ impl<F: Real> CostModel<F> for AnyCost<F> {
             AnyCost::Paper(c) => c.evaluate(sc, path),
             AnyCost::Weighted(c) => c.evaluate(sc, path),
             AnyCost::Spso(c) => c.evaluate(sc, path),
+        }
+    }
+
+    #[inline]
+    fn evaluate_screened<const T: usize>(
+        &mut self,
+        sc: &Scenario<'_, T>,
+        path: &Path<F>,
+    ) -> Option<Evaluation<F>> {
+        match self {
+            AnyCost::Paper(c) => c.evaluate_screened(sc, path),
+            AnyCost::Weighted(c) => c.evaluate_screened(sc, path),
+            AnyCost::Spso(c) => c.evaluate_screened(sc, path),
         }
     }
 }

@@ -149,12 +149,31 @@ impl<F: Real> CostModel<F> for PaperCost<F> {
     }
 
     fn evaluate<const T: usize>(&mut self, sc: &Scenario<'_, T>, path: &Path<F>) -> Evaluation<F> {
+        self.finish(Assessment::of(sc, path))
+    }
+
+    fn evaluate_screened<const T: usize>(
+        &mut self,
+        sc: &Scenario<'_, T>,
+        path: &Path<F>,
+    ) -> Option<Evaluation<F>> {
+        match self.scaling {
+            // Every evaluation moves the window's extrema: none may be skipped.
+            Scaling::PerGeneration { .. } => Some(self.evaluate(sc, path)),
+            Scaling::Fixed => Assessment::screened(sc, path).map(|a| self.finish(a)),
+        }
+    }
+}
+
+impl<F: Real> PaperCost<F> {
+    /// The objectives, their scaling and the fitness of an assessment.
+    fn finish(&mut self, a: Assessment<F>) -> Evaluation<F> {
         let Assessment {
             legs,
             violations: v,
             threat,
             high,
-        } = Assessment::of(sc, path);
+        } = a;
         let oil = self.alpha * legs.as_slice().iter().fold(F::ZERO, |acc, l| acc + l.len);
         let obj = [oil, threat.detect + high];
         let s = self.scale(obj);

@@ -37,12 +37,31 @@ impl<F: Real> CostModel<F> for WeightedCost {
     }
 
     fn evaluate<const T: usize>(&mut self, sc: &Scenario<'_, T>, path: &Path<F>) -> Evaluation<F> {
+        self.finish(sc, Assessment::of(sc, path))
+    }
+
+    fn evaluate_screened<const T: usize>(
+        &mut self,
+        sc: &Scenario<'_, T>,
+        path: &Path<F>,
+    ) -> Option<Evaluation<F>> {
+        Assessment::screened(sc, path).map(|a| self.finish(sc, a))
+    }
+}
+
+impl WeightedCost {
+    /// Table 1's scaled terms and the fitness of an assessment.
+    fn finish<F: Real, const T: usize>(
+        &self,
+        sc: &Scenario<'_, T>,
+        a: Assessment<F>,
+    ) -> Evaluation<F> {
         let Assessment {
             legs,
             violations: v,
             threat,
             high,
-        } = Assessment::of(sc, path);
+        } = a;
         let p = sc.params();
         let lim = &p.limits;
         let n = F::from_usize(sc.waypoints());

@@ -36,7 +36,7 @@ use crate::optim::strategies::{self, OffsetCentre, QoblSchedule, Strategies};
 use crate::optim::swarm::{Swarm, Warm};
 use crate::optim::{Evaluator, OptimError, Optimizer, check_pop};
 use crate::problem::Problem;
-use crate::rng::Rng;
+use crate::rng::{Chance, Rng};
 
 /// Parameters of the DBO family.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -207,6 +207,23 @@ impl<F: Real, const P: usize, const D: usize> Dbo<F, P, D> {
     }
 
     /// Greedy keep of one candidate for beetle `i` (personal and global best).
+    /// Evaluates candidate `i` against its parent ([`Swarm::eval_against`])
+    /// when `screen`, else in full; `false` once the budget is spent.
+    #[inline]
+    pub(super) fn eval_candidate<Q: Problem<F>>(
+        &mut self,
+        p: &mut Q,
+        ev: &mut Evaluator<F, D>,
+        i: usize,
+        screen: bool,
+    ) -> bool {
+        if screen {
+            self.s.eval_against(p, ev, i, &self.pfit[i])
+        } else {
+            self.s.eval(p, ev, i)
+        }
+    }
+
     pub(super) fn keep(&mut self, i: usize, x: &[F; D], f: Fitness<F>) {
         if f.better_than(&self.pfit[i]) {
             self.pfit[i] = f;
@@ -305,6 +322,11 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
         let spiral_i = strategies::spiral_shape::<F>(t, self.s.t_max);
 
         let worst = self.s.x[self.s.worst_of(pop)];
+        // A candidate screened out as worse than its parent has no exact
+        // fitness, which the next iteration's `worst` (DBO's rolling) would
+        // read: only where offset estimation replaces the rolling (EMSDBO)
+        // are candidates screened. `star` below completes them if it must.
+        let screen = st.offset_estimation;
 
         // The Gaussian of eq. 29-31: the rollers' update in EMSDBO, and the
         // direction of the mutation's model steps.
@@ -319,11 +341,11 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
                 return false;
             }
         } else {
-            let straight = rng.uniform_f64() < pr.roll_probability;
+            let straight = rng.hit(Chance::new(pr.roll_probability));
             for i in 0..n_roll {
                 let mut x = self.px[i];
                 if straight {
-                    let a = if rng.uniform_f64() < pr.a_positive {
+                    let a = if rng.hit(Chance::new(pr.a_positive)) {
                         F::ONE
                     } else {
                         -F::ONE
@@ -345,15 +367,15 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
                 }
                 self.s.clamp(&mut x);
                 self.s.x[i] = x;
-                if !self.s.eval(p, ev, i) {
+                if !self.eval_candidate(p, ev, i, screen) {
                     return false;
                 }
             }
         }
 
         // X*: best current position after the rolls.
-        let star = self.s.x[self.s.best_of(pop)];
-        let r = F::ONE - F::from_f64(t as f64) / F::from_f64(self.s.t_max as f64);
+        let star = self.s.x[self.s.best_of_complete(p, pop)];
+        let r = F::ONE - F::from_usize(t as usize) / F::from_usize(self.s.t_max as usize);
         // Eq. 21-22 and 24-25, as the reference computes them: `c (1 - R)` and
         // `c (1 + R)` clamped to the box, not reordered, so that where `c < 0`
         // the update formulas keep the reference's signs.
@@ -406,7 +428,7 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
                 }
             }
             self.s.x[i] = x;
-            if !self.s.eval(p, ev, i) {
+            if !self.eval_candidate(p, ev, i, screen) {
                 return false;
             }
         }
@@ -430,7 +452,7 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
             }
             self.s.clamp(&mut x);
             self.s.x[i] = x;
-            if !self.s.eval(p, ev, i) {
+            if !self.eval_candidate(p, ev, i, screen) {
                 return false;
             }
         }
@@ -452,7 +474,7 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
             }
             self.s.clamp(&mut x);
             self.s.x[i] = x;
-            if !self.s.eval(p, ev, i) {
+            if !self.eval_candidate(p, ev, i, screen) {
                 return false;
             }
         }

@@ -11,7 +11,7 @@ use crate::optim::Evaluator;
 use crate::optim::dbo::Dbo;
 use crate::optim::strategies::{self, OffsetCentre};
 use crate::problem::Problem;
-use crate::rng::Rng;
+use crate::rng::{Chance, Rng};
 
 impl<F: Real, const P: usize, const D: usize> Dbo<F, P, D> {
     /// Eq. 28: the first `n_roll` beetles are drawn from the offset model
@@ -31,7 +31,7 @@ impl<F: Real, const P: usize, const D: usize> Dbo<F, P, D> {
                 .sample(&self.best, centre, &self.px[i], F::ONE, rng, &mut x, dim);
             self.s.clamp(&mut x);
             self.s.x[i] = x;
-            if !self.s.eval(p, ev, i) {
+            if !self.eval_candidate(p, ev, i, true) {
                 return false;
             }
         }
@@ -60,10 +60,13 @@ impl<F: Real, const P: usize, const D: usize> Dbo<F, P, D> {
         for &i in order.iter().take(count) {
             let mut x = [F::ZERO; D];
             strategies::quasi_opposite(&self.px[i], &lb, &ub, dim, rng, &mut x);
-            let Some(f) = ev.eval(p, &x[..dim]) else {
+            let Some(f) = ev.eval_against(p, &x[..dim], &self.pfit[i]) else {
                 return false;
             };
-            self.keep(i, &x, f);
+            // Screened out: worse than the parent, not kept.
+            if let Some(f) = f {
+                self.keep(i, &x, f);
+            }
         }
         true
     }
@@ -83,27 +86,32 @@ impl<F: Real, const P: usize, const D: usize> Dbo<F, P, D> {
         let pop = self.params.pop;
         let dim = self.s.dim;
         let (lb, ub) = (self.s.lb, self.s.ub);
-        let damp = (F::PI * F::from_f64(t as f64)
-            / (F::from_f64(2.0) * F::from_f64(self.s.t_max as f64)))
+        let damp = (F::PI * F::from_usize(t as usize)
+            / (F::from_f64(2.0) * F::from_usize(self.s.t_max as usize)))
         .cos();
+        let model_share = Chance::new(self.params.model_mutation);
+        let half = Chance::new(0.5);
         for j in 0..dim {
             let mut x = self.best;
-            if model_steps && rng.uniform_f64() < self.params.model_mutation {
+            if model_steps && rng.hit(model_share) {
                 let best = self.best;
                 self.model
                     .sample(&best, OffsetCentre::Best, &best, damp, rng, &mut x, dim);
                 self.s.clamp(&mut x);
             } else {
                 let other = self.px[rng.below(pop)][j];
-                x[j] = if rng.uniform_f64() < 0.5 {
+                x[j] = if rng.hit(half) {
                     x[j] + rng.normal::<F>() * damp * (x[j] - other)
                 } else {
                     x[j] + rng.cauchy::<F>() * x[j]
                 };
                 x[j] = x[j].clamp_to(lb[j], ub[j]);
             }
-            let Some(f) = ev.eval(p, &x[..dim]) else {
+            let Some(f) = ev.eval_against(p, &x[..dim], &self.best_fit) else {
                 return false;
+            };
+            let Some(f) = f else {
+                continue; // screened out: worse than the best
             };
             if f.better_than(&self.best_fit) {
                 self.best = x;

@@ -144,6 +144,31 @@ impl<F: Real, const D: usize> Evaluator<F, D> {
         Some(f)
     }
 
+    /// [`Evaluator::eval`] for a candidate that only has to beat `reference`
+    /// ([`Problem::evaluate_against`]): `Some(None)` when it was screened out
+    /// as certainly worse. That counts as an evaluation, and such a candidate
+    /// cannot be the best: `reference` was evaluated here, so the best is at
+    /// least as good.
+    pub fn eval_against<P: Problem<F>>(
+        &mut self,
+        p: &mut P,
+        x: &[F],
+        reference: &Fitness<F>,
+    ) -> Option<Option<Fitness<F>>> {
+        if self.used >= self.limit {
+            return None;
+        }
+        self.used += 1;
+        let f = p.evaluate_against(x, reference);
+        if let Some(f) = f
+            && f.better_than(&self.best)
+        {
+            self.best = f;
+            self.best_x[..self.dim].copy_from_slice(&x[..self.dim]);
+        }
+        Some(f)
+    }
+
     /// Evaluations spent.
     pub fn used(&self) -> u64 {
         self.used

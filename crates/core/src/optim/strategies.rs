@@ -84,6 +84,10 @@ impl Strategies {
 
 /// Eq. 33 as read here: `I(t) = cos(pi t / 2T)`, from 1 down to 0.
 pub fn spiral_shape<F: Real>(t: u32, t_max: u32) -> F {
+    if F::SINGLE {
+        let x = core::f32::consts::PI * t as f32 / t_max.max(1) as f32;
+        return F::from_f32(crate::trig::cos(x / 2.0));
+    }
     let x = core::f64::consts::PI * t as f64 / t_max.max(1) as f64;
     F::from_f64(libm::cos(x / 2.0))
 }

@@ -24,6 +24,10 @@ pub struct Swarm<F, const P: usize, const D: usize> {
     pub x: [[F; D]; P],
     /// Their fitness.
     pub fit: [Fitness<F>; P],
+    /// Agents whose evaluation was screened out as worse than their parent
+    /// ([`Swarm::eval_against`]): `fit` holds [`Fitness::WORST`] for them
+    /// until [`Swarm::best_of_complete`] needs them in full.
+    pub screened: [bool; P],
     /// A point to start from (replanning): see [`Swarm::start`].
     pub warm: Option<Warm<F, D>>,
 }
@@ -56,6 +60,7 @@ impl<F: Real, const P: usize, const D: usize> Swarm<F, P, D> {
             ub: [F::ZERO; D],
             x: [[F::ZERO; D]; P],
             fit: [Fitness::WORST; P],
+            screened: [false; P],
             warm: None,
         }
     }
@@ -108,10 +113,49 @@ impl<F: Real, const P: usize, const D: usize> Swarm<F, P, D> {
         match ev.eval(p, &self.x[i][..self.dim]) {
             Some(f) => {
                 self.fit[i] = f;
+                self.screened[i] = false;
                 true
             }
             None => false,
         }
+    }
+
+    /// [`Swarm::eval`] for a candidate kept only if it beats `reference`
+    /// (its parent): see [`Evaluator::eval_against`].
+    #[inline]
+    pub fn eval_against<Q: Problem<F>>(
+        &mut self,
+        p: &mut Q,
+        ev: &mut Evaluator<F, D>,
+        i: usize,
+        reference: &Fitness<F>,
+    ) -> bool {
+        match ev.eval_against(p, &self.x[i][..self.dim], reference) {
+            Some(f) => {
+                self.fit[i] = f.unwrap_or(Fitness::WORST);
+                self.screened[i] = f.is_none();
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// The index of the best of the first `pop` agents, exact although some
+    /// were screened: a screened agent is infeasible, so it matters only when
+    /// no agent is feasible, and then the screened ones are evaluated in full
+    /// (the rest of the same evaluation: the budget is not charged again).
+    pub fn best_of_complete<Q: Problem<F>>(&mut self, p: &mut Q, pop: usize) -> usize {
+        let b = self.best_of(pop);
+        if self.fit[b].is_feasible() {
+            return b;
+        }
+        for i in 0..pop {
+            if self.screened[i] {
+                self.fit[i] = p.evaluate(&self.x[i][..self.dim]);
+                self.screened[i] = false;
+            }
+        }
+        self.best_of(pop)
     }
 
     /// Clamps `x` into `[lo, hi]` over the problem's dimensions.

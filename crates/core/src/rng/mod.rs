@@ -21,6 +21,27 @@ pub struct Rng {
     inner: Xoshiro256PlusPlus,
 }
 
+/// A probability as the threshold [`Rng::hit`] compares a 53-bit draw with:
+/// `k 2^-53 < p` exactly when `k < ceil(p 2^53)` (scaling by a power of two
+/// is exact), so the outcome equals `uniform_f64() < p` bit for bit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Chance(u64);
+
+impl Chance {
+    /// The threshold of `p` (0 below zero or NaN, every draw from 1 up).
+    pub fn new(p: f64) -> Self {
+        if p.is_nan() || p <= 0.0 {
+            return Chance(0);
+        }
+        if p >= 1.0 {
+            return Chance(1 << 53);
+        }
+        let s = p * (1u64 << 53) as f64;
+        let t = s as u64;
+        Chance(if (t as f64) < s { t + 1 } else { t })
+    }
+}
+
 impl Rng {
     /// Creates the stream for `seed` (expanded by SplitMix64, as `rand_xoshiro` does).
     pub fn new(seed: u64) -> Self {
@@ -39,6 +60,14 @@ impl Rng {
     #[inline]
     pub fn uniform_f64(&mut self) -> f64 {
         (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+
+    /// `uniform_f64() < p` decided on the integer draw against
+    /// [`Chance::new`]'s threshold: the same outcome for the same word, without
+    /// the `f64` conversion and compare (software calls on the M4F).
+    #[inline]
+    pub fn hit(&mut self, p: Chance) -> bool {
+        (self.next_u64() >> 11) < p.0
     }
 
     /// Uniform in `[0, 1)` with 24 random bits, in `f32` (exact: no rounding).
@@ -109,8 +138,15 @@ impl Rng {
         }
     }
 
-    /// Standard Cauchy draw, `tan(pi (u - 1/2))`.
+    /// Standard Cauchy draw, `tan(pi (u - 1/2))`, in `f32` for `f32` callers.
     pub fn cauchy<F: Real>(&mut self) -> F {
+        if F::SINGLE {
+            let mut u = self.uniform_f32();
+            if u == 0.0 {
+                u = 0.5;
+            }
+            return F::from_f32(crate::trig::tan(core::f32::consts::PI * (u - 0.5)));
+        }
         let mut u = self.uniform_f64();
         if u == 0.0 {
             // tan(-pi/2) would be -1.6e16: take the next draw instead.
@@ -136,6 +172,37 @@ impl Rng {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn hit_decides_as_the_f64_compare_does() {
+        let ps = [
+            0.0,
+            1e-20,
+            0.1,
+            0.25,
+            0.5,
+            0.7,
+            1.0 / 3.0,
+            0.999_999_999_999,
+            1.0,
+            -1.0,
+            2.0,
+            f64::NAN,
+        ];
+        for &p in &ps {
+            let (mut a, mut b) = (Rng::new(7), Rng::new(7));
+            let c = Chance::new(p);
+            for _ in 0..20_000 {
+                assert_eq!(a.hit(c), b.uniform_f64() < p, "p = {p}");
+            }
+        }
+        // At the threshold itself: the largest draw below p and the smallest not.
+        for &p in &[0.1f64, 0.7, 1.0 / 3.0] {
+            let t = Chance::new(p).0;
+            assert!(((t - 1) as f64) * (1.0 / (1u64 << 53) as f64) < p);
+            assert!((t as f64) * (1.0 / (1u64 << 53) as f64) >= p);
+        }
+    }
 
     #[test]
     fn same_seed_same_stream_different_seed_different_stream() {
