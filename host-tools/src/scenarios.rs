@@ -467,12 +467,13 @@ mod screening_tests {
         kind: CostKind,
         emsdbo: bool,
         seed: u64,
-        screen: bool,
+        (screen, keep_archive): (bool, bool),
     ) -> (Vec<u32>, u64, u64) {
         let sc = o.scenario().unwrap();
         let cost = AnyCost::<f32>::with_weights(kind, &sc, 30, &o.weights);
         let mut p = PathProblem::new(&sc, o.encoding, cost);
         p.screen = screen;
+        p.keep_archive = keep_archive;
         let params = if emsdbo {
             DboParams::emsdbo(30)
         } else {
@@ -508,13 +509,16 @@ mod screening_tests {
                 o.params.lookup = lookup;
                 for kind in [CostKind::Paper, CostKind::Weighted] {
                     for (emsdbo, seed) in [(false, 1), (true, 2), (true, 3)] {
-                        let (on, n_on, s_on) = trace(&o, kind, emsdbo, seed, true);
-                        let (off, n_off, s_off) = trace(&o, kind, emsdbo, seed, false);
+                        let (off, n_off, s_off) = trace(&o, kind, emsdbo, seed, (false, true));
                         let case =
                             format!("{name} {lookup:?} {kind:?} emsdbo={emsdbo} seed {seed}");
                         assert_eq!(s_off, 0, "{case}");
-                        assert_eq!((n_on, &on), (n_off, &off), "{case}");
-                        stopped += s_on;
+                        // Breaches only (the host's archive), and costs too (a board's).
+                        for keep in [true, false] {
+                            let (on, n_on, s_on) = trace(&o, kind, emsdbo, seed, (true, keep));
+                            assert_eq!((n_on, &on), (n_off, &off), "{case} keep_archive={keep}");
+                            stopped += s_on;
+                        }
                     }
                 }
             }

@@ -5,7 +5,7 @@
 //! [`crate::testfns`] are problems too; [`Penalized`] turns any problem into the
 //! `F + lambda V` form that penalty-based peers use.
 
-use crate::cost::{CostModel, Evaluation};
+use crate::cost::{CostModel, Evaluation, Screened};
 use crate::encoding::{Encoding, spherical};
 use crate::fitness::Fitness;
 use crate::float::Real;
@@ -26,12 +26,12 @@ pub trait Problem<F: Real> {
 
     /// Scores `x` for a caller that compares it with `reference` under Deb's
     /// rules (a greedy keep): when `reference` is feasible the problem may
-    /// stop as soon as `x` is certainly infeasible and return `None` (`x`
-    /// loses to `reference`). A `Some` is [`Problem::evaluate`]'s to the bit.
-    /// The default always evaluates.
-    fn evaluate_against(&mut self, x: &[F], reference: &Fitness<F>) -> Option<Fitness<F>> {
+    /// stop as soon as `x` certainly does not beat it ([`Judged::Worse`]).
+    /// A [`Judged::Exact`] is [`Problem::evaluate`]'s to the bit. The default
+    /// always evaluates.
+    fn evaluate_against(&mut self, x: &[F], reference: &Fitness<F>) -> Judged<F> {
         let _ = reference;
-        Some(self.evaluate(x))
+        Judged::Exact(self.evaluate(x))
     }
 
     /// Where a local search is better conditioned in other coordinates than
@@ -56,6 +56,17 @@ pub trait Problem<F: Real> {
     }
 }
 
+/// What [`Problem::evaluate_against`] found.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Judged<F> {
+    /// The fitness itself.
+    Exact(Fitness<F>),
+    /// No better than the reference (so not kept against it); the exact
+    /// fitness is no better than this bound under Deb's rules, which ranks
+    /// it among others until it is needed exactly.
+    Worse(Fitness<F>),
+}
+
 /// A scenario, an encoding and a cost model as one [`Problem`]; the Pareto
 /// archive keeps the first `X` coordinates of each trade-off's point (0 on a
 /// board; the host keeps whole points so `scarab export --pareto` can fly one).
@@ -69,8 +80,12 @@ pub struct PathProblem<'s, 'a, F: Real, C, const T: usize, const X: usize = 0> {
     /// Whether [`Problem::evaluate_against`] may stop at a certain breach
     /// (on by default; off only to show that it changes nothing).
     pub screen: bool,
-    /// Evaluations [`Problem::evaluate_against`] stopped at a certain breach.
+    /// Evaluations [`Problem::evaluate_against`] stopped early.
     pub screened: u64,
+    /// Whether every feasible path must be offered to the archive (on by
+    /// default). A board reports no trade-offs and turns it off, so that a
+    /// candidate costing at least its feasible parent is not walked.
+    pub keep_archive: bool,
 }
 
 impl<'s, 'a, F: Real, C: CostModel<F>, const T: usize> PathProblem<'s, 'a, F, C, T, 0> {
@@ -93,6 +108,7 @@ impl<'s, 'a, F: Real, C: CostModel<F>, const T: usize, const X: usize>
             archive: Archive::new(),
             screen: true,
             screened: 0,
+            keep_archive: true,
         }
     }
 
@@ -152,23 +168,27 @@ impl<F: Real, C: CostModel<F>, const T: usize, const X: usize> Problem<F>
         e.fitness
     }
 
-    /// Screens by the cost model ([`CostModel::evaluate_screened`]); an
-    /// infeasible path never enters the archive, so it loses nothing there.
-    fn evaluate_against(&mut self, x: &[F], reference: &Fitness<F>) -> Option<Fitness<F>> {
+    /// Screens by the cost model ([`CostModel::evaluate_screened`]): by
+    /// breaches always (an infeasible path never enters the archive), by
+    /// cost only without [`PathProblem::keep_archive`].
+    fn evaluate_against(&mut self, x: &[F], reference: &Fitness<F>) -> Judged<F> {
         if !(self.screen && reference.is_feasible()) {
-            return Some(self.evaluate(x));
+            return Judged::Exact(self.evaluate(x));
         }
         self.encoding.decode(self.scenario, x, &mut self.path);
-        match self.cost.evaluate_screened(self.scenario, &self.path) {
-            Some(e) => {
+        // A path as costly as the reference cannot beat it, but may be a
+        // trade-off the archive wants.
+        let bar = (!self.keep_archive).then_some(reference.cost);
+        match self.cost.evaluate_screened(self.scenario, &self.path, bar) {
+            Screened::Evaluated(e) => {
                 if e.fitness.is_feasible() {
                     self.archive.offer_with(e.objectives, x);
                 }
-                Some(e.fitness)
+                Judged::Exact(e.fitness)
             }
-            None => {
+            Screened::Worse(bound) => {
                 self.screened += 1;
-                None
+                Judged::Worse(bound)
             }
         }
     }

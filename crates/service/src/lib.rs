@@ -236,7 +236,7 @@ impl<P: Problem<f32>, S: Read + ReadReady + Write, B: Board> Problem<f32> for Se
         &mut self,
         x: &[f32],
         reference: &scarab_core::Fitness<f32>,
-    ) -> Option<scarab_core::Fitness<f32>> {
+    ) -> scarab_core::problem::Judged<f32> {
         self.count = self.count.wrapping_add(1);
         if self.count.is_multiple_of(SERVE_EVERY) {
             self.line.serve();
@@ -703,7 +703,10 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
             swarm.warm_start(x, 0.05);
         }
         let cost = AnyCost::<f32>::with_weights(a.header.cost, &sc, pop, &a.header.weights);
-        let problem = PathProblem::new(&sc, a.header.encoding, cost);
+        let mut problem = PathProblem::new(&sc, a.header.encoding, cost);
+        // The board reports the best plan, not the trade-offs: a candidate
+        // as costly as its feasible parent need not be walked.
+        problem.keep_archive = false;
         let dim = problem.dim();
         let budget = Budget {
             evaluations: req.evaluations as u64,

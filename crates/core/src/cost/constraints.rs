@@ -36,33 +36,20 @@ pub fn check<F: Real, const T: usize>(
     legs: &Legs<F>,
     v: &mut Violations<F>,
 ) {
-    check_until(sc, path, legs, v, false);
+    check_limits(sc, legs, v);
+    check_walks(sc, path, legs, v, false);
 }
 
-/// [`check`], and with `stop` it returns `true` as soon as the path is
-/// certainly infeasible: the cheap per-leg limits first, then each leg's
-/// walk, which ends at its first piece outside the band (a partial walk's
-/// lowest height is no lower than the whole walk's, its unknown share no
-/// larger, so what it finds the whole walk would). `v` is then partial. When
-/// it returns `false`, `v` is [`check`]'s to the bit: each kind is summed
-/// over the legs in the same order, only the kinds' loops are apart.
-/// (Walking first the leg that breached last, for the next candidate, was
-/// tried: 1.3 % more instructions on the board.)
-pub fn check_until<F: Real, const T: usize>(
+/// The kinds of `v` that need no terrain: turn, climb, leg and total length.
+pub fn check_limits<F: Real, const T: usize>(
     sc: &Scenario<'_, T>,
-    path: &Path<F>,
     legs: &Legs<F>,
     v: &mut Violations<F>,
-    stop: bool,
-) -> bool {
+) {
     let lim = &sc.params().limits;
-    let band = F::from_f32(lim.z_max - lim.z_min);
-    let (z_min, z_max) = (F::from_f32(lim.z_min), F::from_f32(sc.ceiling()));
     let turn_max = F::from_f32(lim.turn_max);
     let climb_max = F::from_f32(lim.climb_max);
     let leg_min = F::from_f32(lim.leg_min);
-    let lookup = sc.params().lookup;
-    let pts = path.points();
     let mut total = F::ZERO;
     for leg in legs.as_slice() {
         total += leg.len;
@@ -81,8 +68,28 @@ pub fn check_until<F: Real, const T: usize>(
     if total > length_max {
         v.length += (total - length_max) / length_max;
     }
+}
+
+/// The kinds of `v` the terrain decides (clearance, ceiling, unknown
+/// ground), leg by leg. With `stop` it returns `true` as soon as one is
+/// certainly positive: a leg's walk then ends at its first piece outside the
+/// band (a partial walk's lowest height is no lower than the whole walk's,
+/// its unknown share no larger, so what it finds the whole walk would), and
+/// `v` is partial. Otherwise (`false`) `v` is the whole walks' to the bit.
+pub fn check_walks<F: Real, const T: usize>(
+    sc: &Scenario<'_, T>,
+    path: &Path<F>,
+    legs: &Legs<F>,
+    v: &mut Violations<F>,
+    stop: bool,
+) -> bool {
+    let lim = &sc.params().limits;
+    let band = F::from_f32(lim.z_max - lim.z_min);
+    let (z_min, z_max) = (F::from_f32(lim.z_min), F::from_f32(sc.ceiling()));
+    let lookup = sc.params().lookup;
+    let pts = path.points();
     // Unknown ground under a waypoint adds at least one to `no_ground`.
-    if stop && (v.total() > F::ZERO || path.missing_ground > 0) {
+    if stop && path.missing_ground > 0 {
         return true;
     }
     for i in 0..legs.as_slice().len() {
@@ -98,7 +105,7 @@ pub fn check_until<F: Real, const T: usize>(
         }
         // Ground nobody knows is not clear ground.
         v.no_ground += e.unknown;
-        if stop && v.total() > F::ZERO {
+        if stop && (v.clearance > F::ZERO || v.ceiling > F::ZERO || v.no_ground != F::ZERO) {
             return true;
         }
     }

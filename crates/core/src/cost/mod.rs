@@ -121,19 +121,23 @@ pub trait CostModel<F: Real> {
     /// normalization keeps running extrema.
     fn evaluate<const T: usize>(&mut self, sc: &Scenario<'_, T>, path: &Path<F>) -> Evaluation<F>;
 
-    /// [`CostModel::evaluate`], or `None` as soon as `path` is certainly
-    /// infeasible, without the rest of the work (the terrain walks after the
-    /// first breach, the threats). For callers that only need to know
-    /// whether `path` beats a feasible reference. A `Some` is
-    /// [`CostModel::evaluate`]'s to the bit. The default always evaluates;
+    /// [`CostModel::evaluate`] for a caller that only needs to know whether
+    /// `path` beats a feasible reference: [`Screened::Worse`] as soon as it
+    /// certainly does not, without the rest of the work. It does not when it
+    /// breaks a limit or a threat's response time (before any terrain walk),
+    /// when its cost is at least `bar` (the reference's cost, where no
+    /// trade-off archive needs the cost of every feasible path), or at the
+    /// first piece of a leg outside the band. The default always evaluates;
     /// a model whose state follows every evaluation (the per-generation
     /// normalization) must keep it.
     fn evaluate_screened<const T: usize>(
         &mut self,
         sc: &Scenario<'_, T>,
         path: &Path<F>,
-    ) -> Option<Evaluation<F>> {
-        Some(self.evaluate(sc, path))
+        bar: Option<F>,
+    ) -> Screened<F> {
+        let _ = bar;
+        Screened::Evaluated(self.evaluate(sc, path))
     }
 }
 
@@ -154,32 +158,21 @@ pub struct Assessment<F> {
 impl<F: Real> Assessment<F> {
     /// Measures `path` in `sc`.
     pub fn of<const T: usize>(sc: &Scenario<'_, T>, path: &Path<F>) -> Self {
-        let legs = geometry::Legs::of(path);
-        let mut violations = Violations::default();
-        constraints::check(sc, path, &legs, &mut violations);
-        Self::with_geometry(sc, path, legs, violations)
+        let mut a = Self::geometry(sc, path);
+        a.walk(sc, path, false);
+        a.threats(sc, path);
+        a
     }
 
-    /// [`Assessment::of`], or `None` as soon as the geometric constraints
-    /// are certainly broken ([`constraints::check_until`]).
-    pub fn screened<const T: usize>(sc: &Scenario<'_, T>, path: &Path<F>) -> Option<Self> {
+    /// The part that needs neither terrain nor threats: legs, the limits,
+    /// heights; `threat` is empty (no detection, nothing in range) until
+    /// [`Assessment::threats`], and the clearance unknown until
+    /// [`Assessment::walk`]. Each kind of violation is its own sum, so the
+    /// order of the three changes no bit.
+    pub fn geometry<const T: usize>(sc: &Scenario<'_, T>, path: &Path<F>) -> Self {
         let legs = geometry::Legs::of(path);
         let mut violations = Violations::default();
-        if constraints::check_until(sc, path, &legs, &mut violations, true) {
-            return None;
-        }
-        Some(Self::with_geometry(sc, path, legs, violations))
-    }
-
-    /// The threats and heights, after the geometric constraints.
-    fn with_geometry<const T: usize>(
-        sc: &Scenario<'_, T>,
-        path: &Path<F>,
-        legs: geometry::Legs<F>,
-        mut violations: Violations<F>,
-    ) -> Self {
-        let threat = threats::assess(sc, path, &legs);
-        violations.response = threat.violation;
+        constraints::check_limits(sc, &legs, &mut violations);
         let lim = &sc.params().limits;
         let mid = F::from_f32((lim.z_max + lim.z_min) * 0.5);
         let pts = path.points();
@@ -189,10 +182,76 @@ impl<F: Real> Assessment<F> {
         Assessment {
             legs,
             violations,
-            threat,
+            threat: threats::ThreatReport {
+                detect: F::ZERO,
+                min_response_time: F::INFINITY,
+                violation: F::ZERO,
+            },
             high,
         }
     }
+
+    /// Walks the legs over the terrain into the violations
+    /// ([`constraints::check_walks`]); with `stop`, `true` at the first
+    /// certain breach (the violations are then partial).
+    pub fn walk<const T: usize>(
+        &mut self,
+        sc: &Scenario<'_, T>,
+        path: &Path<F>,
+        stop: bool,
+    ) -> bool {
+        constraints::check_walks(sc, path, &self.legs, &mut self.violations, stop)
+    }
+
+    /// Assesses the threats: detection and the response-time violation.
+    pub fn threats<const T: usize>(&mut self, sc: &Scenario<'_, T>, path: &Path<F>) {
+        self.threat = threats::assess(sc, path, &self.legs);
+        self.violations.response = self.threat.violation;
+    }
+}
+
+/// What [`CostModel::evaluate_screened`] found.
+#[derive(Clone, Copy, Debug)]
+pub enum Screened<F> {
+    /// The whole evaluation, [`CostModel::evaluate`]'s to the bit.
+    Evaluated(Evaluation<F>),
+    /// Certainly no better than the reference; the exact fitness is no
+    /// better than this bound under Deb's rules (a cost with violation 0, or
+    /// a partial violation).
+    Worse(Fitness<F>),
+}
+
+/// The screen of the models built on an [`Assessment`]: the limits first,
+/// then the cost without threats against `bar` (detection only adds to a
+/// cost, and every operation after it is monotone, so it bounds the cost from
+/// below), then the walks stopping at their first breach, then the threats.
+/// `finish` turns an assessment into the model's evaluation (pure: only
+/// fixed-scale models are screened).
+pub(crate) fn screen<F: Real, const T: usize>(
+    sc: &Scenario<'_, T>,
+    path: &Path<F>,
+    bar: Option<F>,
+    mut finish: impl FnMut(&Assessment<F>) -> Evaluation<F>,
+) -> Screened<F> {
+    let breach = |a: &Assessment<F>| Fitness {
+        cost: F::ZERO,
+        violation: a.violations.total(),
+    };
+    let mut a = Assessment::geometry(sc, path);
+    if a.violations.total() > F::ZERO {
+        return Screened::Worse(breach(&a));
+    }
+    if let Some(bar) = bar {
+        let low = finish(&a).fitness.cost;
+        if low >= bar {
+            return Screened::Worse(Fitness::feasible(low));
+        }
+    }
+    if a.walk(sc, path, true) {
+        return Screened::Worse(breach(&a));
+    }
+    a.threats(sc, path);
+    Screened::Evaluated(finish(&a))
 }
 
 /// Which cost model to use, chosen at run time.
@@ -309,11 +368,12 @@ impl<F: Real> CostModel<F> for AnyCost<F> {
         &mut self,
         sc: &Scenario<'_, T>,
         path: &Path<F>,
-    ) -> Option<Evaluation<F>> {
+        bar: Option<F>,
+    ) -> Screened<F> {
         match self {
-            AnyCost::Paper(c) => c.evaluate_screened(sc, path),
-            AnyCost::Weighted(c) => c.evaluate_screened(sc, path),
-            AnyCost::Spso(c) => c.evaluate_screened(sc, path),
+            AnyCost::Paper(c) => c.evaluate_screened(sc, path, bar),
+            AnyCost::Weighted(c) => c.evaluate_screened(sc, path, bar),
+            AnyCost::Spso(c) => c.evaluate_screened(sc, path, bar),
         }
     }
 }

@@ -21,7 +21,7 @@
 //! the causal reading of "the current population" for an optimizer that
 //! evaluates one candidate at a time.
 
-use crate::cost::{Assessment, CostModel, Evaluation, MAX_TERMS};
+use crate::cost::{Assessment, CostModel, Evaluation, MAX_TERMS, Screened};
 use crate::fitness::Fitness;
 use crate::float::Real;
 use crate::path::Path;
@@ -149,31 +149,33 @@ impl<F: Real> CostModel<F> for PaperCost<F> {
     }
 
     fn evaluate<const T: usize>(&mut self, sc: &Scenario<'_, T>, path: &Path<F>) -> Evaluation<F> {
-        self.finish(Assessment::of(sc, path))
+        self.finish(&Assessment::of(sc, path))
     }
 
     fn evaluate_screened<const T: usize>(
         &mut self,
         sc: &Scenario<'_, T>,
         path: &Path<F>,
-    ) -> Option<Evaluation<F>> {
+        bar: Option<F>,
+    ) -> Screened<F> {
         match self.scaling {
             // Every evaluation moves the window's extrema: none may be skipped.
-            Scaling::PerGeneration { .. } => Some(self.evaluate(sc, path)),
-            Scaling::Fixed => Assessment::screened(sc, path).map(|a| self.finish(a)),
+            Scaling::PerGeneration { .. } => Screened::Evaluated(self.evaluate(sc, path)),
+            Scaling::Fixed => super::screen(sc, path, bar, |a| self.finish(a)),
         }
     }
 }
 
 impl<F: Real> PaperCost<F> {
     /// The objectives, their scaling and the fitness of an assessment.
-    fn finish(&mut self, a: Assessment<F>) -> Evaluation<F> {
+    fn finish(&mut self, a: &Assessment<F>) -> Evaluation<F> {
         let Assessment {
             legs,
             violations: v,
             threat,
             high,
         } = a;
+        let (v, high) = (*v, *high);
         let oil = self.alpha * legs.as_slice().iter().fold(F::ZERO, |acc, l| acc + l.len);
         let obj = [oil, threat.detect + high];
         let s = self.scale(obj);

@@ -6,7 +6,7 @@
 //! (sum of turn angles plus sum of |climb angles|) by `(n + 1) theta_max`.
 //! Constraints and response time are those of the paper's model.
 
-use crate::cost::{Assessment, CostModel, Evaluation, MAX_TERMS};
+use crate::cost::{Assessment, CostModel, Evaluation, MAX_TERMS, Screened};
 use crate::fitness::Fitness;
 use crate::float::Real;
 use crate::path::Path;
@@ -37,15 +37,16 @@ impl<F: Real> CostModel<F> for WeightedCost {
     }
 
     fn evaluate<const T: usize>(&mut self, sc: &Scenario<'_, T>, path: &Path<F>) -> Evaluation<F> {
-        self.finish(sc, Assessment::of(sc, path))
+        self.finish(sc, &Assessment::of(sc, path))
     }
 
     fn evaluate_screened<const T: usize>(
         &mut self,
         sc: &Scenario<'_, T>,
         path: &Path<F>,
-    ) -> Option<Evaluation<F>> {
-        Assessment::screened(sc, path).map(|a| self.finish(sc, a))
+        bar: Option<F>,
+    ) -> Screened<F> {
+        crate::cost::screen(sc, path, bar, |a| self.finish(sc, a))
     }
 }
 
@@ -54,7 +55,7 @@ impl WeightedCost {
     fn finish<F: Real, const T: usize>(
         &self,
         sc: &Scenario<'_, T>,
-        a: Assessment<F>,
+        a: &Assessment<F>,
     ) -> Evaluation<F> {
         let Assessment {
             legs,
@@ -62,6 +63,7 @@ impl WeightedCost {
             threat,
             high,
         } = a;
+        let (v, high) = (*v, *high);
         let p = sc.params();
         let lim = &p.limits;
         let n = F::from_usize(sc.waypoints());

@@ -482,8 +482,11 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
         // x(t-1) <- x(t); greedy keep.
         self.xx[..pop].copy_from_slice(&self.px[..pop]);
         for i in 0..pop {
-            let (x, f) = (self.s.x[i], self.s.fit[i]);
-            self.keep(i, &x, f);
+            // A screened candidate holds a bound, and lost to its parent.
+            if !self.s.screened[i] {
+                let (x, f) = (self.s.x[i], self.s.fit[i]);
+                self.keep(i, &x, f);
+            }
         }
 
         // Quasi-opposition learning (eq. 37-38).

@@ -10,7 +10,7 @@ use crate::float::Real;
 use crate::optim::Evaluator;
 use crate::optim::dbo::Dbo;
 use crate::optim::strategies::{self, OffsetCentre};
-use crate::problem::Problem;
+use crate::problem::{Judged, Problem};
 use crate::rng::{Chance, Rng};
 
 impl<F: Real, const P: usize, const D: usize> Dbo<F, P, D> {
@@ -64,7 +64,7 @@ impl<F: Real, const P: usize, const D: usize> Dbo<F, P, D> {
                 return false;
             };
             // Screened out: worse than the parent, not kept.
-            if let Some(f) = f {
+            if let Judged::Exact(f) = f {
                 self.keep(i, &x, f);
             }
         }
@@ -110,7 +110,7 @@ impl<F: Real, const P: usize, const D: usize> Dbo<F, P, D> {
             let Some(f) = ev.eval_against(p, &x[..dim], &self.best_fit) else {
                 return false;
             };
-            let Some(f) = f else {
+            let Judged::Exact(f) = f else {
                 continue; // screened out: worse than the best
             };
             if f.better_than(&self.best_fit) {

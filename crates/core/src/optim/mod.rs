@@ -26,7 +26,7 @@ pub mod woa;
 
 use crate::fitness::Fitness;
 use crate::float::Real;
-use crate::problem::Problem;
+use crate::problem::{Judged, Problem};
 use crate::rng::Rng;
 
 /// How much an optimizer may spend.
@@ -145,28 +145,27 @@ impl<F: Real, const D: usize> Evaluator<F, D> {
     }
 
     /// [`Evaluator::eval`] for a candidate that only has to beat `reference`
-    /// ([`Problem::evaluate_against`]): `Some(None)` when it was screened out
-    /// as certainly worse. That counts as an evaluation, and such a candidate
-    /// cannot be the best: `reference` was evaluated here, so the best is at
-    /// least as good.
+    /// ([`Problem::evaluate_against`]). A [`Judged::Worse`] counts as an
+    /// evaluation and cannot be the best: `reference` was evaluated here, so
+    /// the best is at least as good.
     pub fn eval_against<P: Problem<F>>(
         &mut self,
         p: &mut P,
         x: &[F],
         reference: &Fitness<F>,
-    ) -> Option<Option<Fitness<F>>> {
+    ) -> Option<Judged<F>> {
         if self.used >= self.limit {
             return None;
         }
         self.used += 1;
-        let f = p.evaluate_against(x, reference);
-        if let Some(f) = f
+        let j = p.evaluate_against(x, reference);
+        if let Judged::Exact(f) = j
             && f.better_than(&self.best)
         {
             self.best = f;
             self.best_x[..self.dim].copy_from_slice(&x[..self.dim]);
         }
-        Some(f)
+        Some(j)
     }
 
     /// Evaluations spent.

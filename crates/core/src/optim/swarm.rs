@@ -6,7 +6,7 @@
 use crate::fitness::Fitness;
 use crate::float::Real;
 use crate::optim::Evaluator;
-use crate::problem::Problem;
+use crate::problem::{Judged, Problem};
 use crate::rng::Rng;
 
 /// Positions of at most `P` agents in at most `D` dimensions, with the box.
@@ -25,8 +25,8 @@ pub struct Swarm<F, const P: usize, const D: usize> {
     /// Their fitness.
     pub fit: [Fitness<F>; P],
     /// Agents whose evaluation was screened out as worse than their parent
-    /// ([`Swarm::eval_against`]): `fit` holds [`Fitness::WORST`] for them
-    /// until [`Swarm::best_of_complete`] needs them in full.
+    /// ([`Swarm::eval_against`]): `fit` holds a bound for them (no worse
+    /// than the exact fitness) until [`Swarm::best_of_complete`] needs it.
     pub screened: [bool; P],
     /// A point to start from (replanning): see [`Swarm::start`].
     pub warm: Option<Warm<F, D>>,
@@ -83,6 +83,7 @@ impl<F: Real, const P: usize, const D: usize> Swarm<F, P, D> {
             self.ub[j] = p.upper(j);
         }
         self.fit[..pop].fill(Fitness::WORST);
+        self.screened[..pop].fill(false);
         let warm = self.warm.take();
         let near = if warm.is_some() { pop.div_ceil(3) } else { 0 };
         for i in 0..pop {
@@ -131,29 +132,34 @@ impl<F: Real, const P: usize, const D: usize> Swarm<F, P, D> {
         reference: &Fitness<F>,
     ) -> bool {
         match ev.eval_against(p, &self.x[i][..self.dim], reference) {
-            Some(f) => {
-                self.fit[i] = f.unwrap_or(Fitness::WORST);
-                self.screened[i] = f.is_none();
+            Some(Judged::Exact(f)) => {
+                self.fit[i] = f;
+                self.screened[i] = false;
+                true
+            }
+            Some(Judged::Worse(bound)) => {
+                self.fit[i] = bound;
+                self.screened[i] = true;
                 true
             }
             None => false,
         }
     }
 
-    /// The index of the best of the first `pop` agents, exact although some
-    /// were screened: a screened agent is infeasible, so it matters only when
-    /// no agent is feasible, and then the screened ones are evaluated in full
-    /// (the rest of the same evaluation: the budget is not charged again).
+    /// The index of the best of the first `pop` agents, as on exact
+    /// fitness although some were screened: while the best is a screened
+    /// agent's bound, that agent is evaluated in full (the rest of the same
+    /// evaluation: the budget is not charged again). A bound is no worse than
+    /// its exact fitness, so an exact best found so is the exact best, and
+    /// the first of equals as [`Swarm::best_of`] picks it.
     pub fn best_of_complete<Q: Problem<F>>(&mut self, p: &mut Q, pop: usize) -> usize {
-        let b = self.best_of(pop);
-        if self.fit[b].is_feasible() {
-            return b;
-        }
-        for i in 0..pop {
-            if self.screened[i] {
-                self.fit[i] = p.evaluate(&self.x[i][..self.dim]);
-                self.screened[i] = false;
+        for _ in 0..=pop {
+            let b = self.best_of(pop);
+            if !self.screened[b] {
+                return b;
             }
+            self.fit[b] = p.evaluate(&self.x[b][..self.dim]);
+            self.screened[b] = false;
         }
         self.best_of(pop)
     }
