@@ -27,12 +27,12 @@ pub struct PlanArgs {
     pub scenario: String,
     /// Algorithm (emsdbo, emsdbo-refined, dbo, sdbo, pso, spso, gwo, woa, de).
     /// Default: the best measured for the scenario (docs/DEFAULTS.md, seeds
-    /// 501-510 at 30,000 evaluations): spso emsdbo at pop 60, paper emsdbo at 200,
-    /// field emsdbo at 200; scenario files and blobs emsdbo-refined at 100 (on
-    /// 30 generated scenarios it won, tied and lost 3/27/0 by rank-sum
-    /// against EMSDBO, 15/13/2 against GWO, 11/19/0 against PSO, 21/7/2
-    /// against DE, docs/RESULTS.md; on the bearing sweep of
-    /// scripts/bearings.py it is feasible 48/48 within 1.016 of the
+    /// 501-510 at 30,000 evaluations): spso, paper and field emsdbo at pop 150;
+    /// scenario files and blobs emsdbo-refined at 100 (on 30 generated
+    /// scenarios it won, tied and lost 2/28/0 by rank-sum against EMSDBO,
+    /// 16/11/3 against GWO, 12/18/0 against PSO, 20/8/2 against DE,
+    /// docs/RESULTS.md; on the bearing sweep of
+    /// scripts/bearings.py it is feasible 48/48 within 1.015 of the
     /// straight line, where DBO at 30 strayed to 1.54).
     #[arg(long)]
     pub algo: Option<String>,
@@ -83,9 +83,9 @@ pub struct PlanArgs {
 /// command line does not say (docs/DEFAULTS.md, written by scripts/defaults.py).
 pub fn default_for(scenario: &str) -> (&'static str, usize) {
     match scenario {
-        "spso" => ("emsdbo", 60),
-        "paper" => ("emsdbo", 200),
-        "field" => ("emsdbo", 200),
+        "spso" => ("emsdbo", 150),
+        "paper" => ("emsdbo", 150),
+        "field" => ("emsdbo", 150),
         _ => ("emsdbo-refined", 100),
     }
 }

@@ -342,15 +342,12 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
             }
         } else {
             let straight = rng.hit(Chance::new(pr.roll_probability));
+            let positive = Chance::new(pr.a_positive);
+            let (k, b) = (F::from_f64(pr.k), F::from_f64(pr.b));
             for i in 0..n_roll {
                 let mut x = self.px[i];
                 if straight {
-                    let a = if rng.hit(Chance::new(pr.a_positive)) {
-                        F::ONE
-                    } else {
-                        -F::ONE
-                    };
-                    let (k, b) = (F::from_f64(pr.k), F::from_f64(pr.b));
+                    let a = if rng.hit(positive) { F::ONE } else { -F::ONE };
                     for j in 0..dim {
                         x[j] = self.px[i][j]
                             + b * (self.px[i][j] - worst[j]).abs()
