@@ -206,7 +206,6 @@ impl<F: Real, const P: usize, const D: usize> Dbo<F, P, D> {
         (&self.best[..self.s.dim], self.best_fit)
     }
 
-    /// Greedy keep of one candidate for beetle `i` (personal and global best).
     /// Evaluates candidate `i` against its parent ([`Swarm::eval_against`])
     /// when `screen`, else in full; `false` once the budget is spent.
     #[inline]
@@ -224,6 +223,7 @@ impl<F: Real, const P: usize, const D: usize> Dbo<F, P, D> {
         }
     }
 
+    /// Greedy keep of one candidate for beetle `i` (personal and global best).
     pub(super) fn keep(&mut self, i: usize, x: &[F; D], f: Fitness<F>) {
         if f.better_than(&self.pfit[i]) {
             self.pfit[i] = f;
@@ -321,7 +321,6 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
         let st = pr.strategies;
         let spiral_i = strategies::spiral_shape::<F>(t, self.s.t_max);
 
-        let worst = self.s.x[self.s.worst_of(pop)];
         // A candidate screened out as worse than its parent has no exact
         // fitness, which the next iteration's `worst` (DBO's rolling) would
         // read: only where offset estimation replaces the rolling (EMSDBO)
@@ -341,6 +340,7 @@ impl<F: Real, const P: usize, const D: usize> Optimizer<F, D> for Dbo<F, P, D> {
                 return false;
             }
         } else {
+            let worst = self.s.x[self.s.worst_of(pop)];
             let straight = rng.hit(Chance::new(pr.roll_probability));
             let positive = Chance::new(pr.a_positive);
             let (k, b) = (F::from_f64(pr.k), F::from_f64(pr.b));
