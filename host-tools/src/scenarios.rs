@@ -502,28 +502,35 @@ mod screening_tests {
 
     #[test]
     fn stopping_at_a_certain_breach_changes_no_plan() {
-        let mut stopped = 0;
-        for name in ["field", "paper"] {
+        let cases = [
+            ("field", CostKind::Paper),
+            ("field", CostKind::Weighted),
+            ("paper", CostKind::Paper),
+            ("paper", CostKind::Weighted),
+            ("spso", CostKind::Spso),
+        ];
+        for (name, kind) in cases {
             for lookup in [Lookup::Bilinear, Lookup::Nearest] {
                 let mut o = OwnedScenario::builtin(name).unwrap();
                 o.params.lookup = lookup;
-                for kind in [CostKind::Paper, CostKind::Weighted] {
-                    for (emsdbo, seed) in [(false, 1), (true, 2), (true, 3)] {
-                        let (off, n_off, s_off) = trace(&o, kind, emsdbo, seed, (false, true));
-                        let case =
-                            format!("{name} {lookup:?} {kind:?} emsdbo={emsdbo} seed {seed}");
-                        assert_eq!(s_off, 0, "{case}");
-                        // Breaches only (the host's archive), and costs too (a board's).
-                        for keep in [true, false] {
-                            let (on, n_on, s_on) = trace(&o, kind, emsdbo, seed, (true, keep));
-                            assert_eq!((n_on, &on), (n_off, &off), "{case} keep_archive={keep}");
-                            stopped += s_on;
-                        }
+                let mut stopped = 0;
+                for (emsdbo, seed) in [(false, 1), (true, 2), (true, 3)] {
+                    let (off, n_off, s_off) = trace(&o, kind, emsdbo, seed, (false, true));
+                    let case = format!("{name} {lookup:?} {kind:?} emsdbo={emsdbo} seed {seed}");
+                    assert_eq!(s_off, 0, "{case}");
+                    // Breaches only (the host's archive), and costs too (a board's).
+                    for keep in [true, false] {
+                        let (on, n_on, s_on) = trace(&o, kind, emsdbo, seed, (true, keep));
+                        assert_eq!((n_on, &on), (n_off, &off), "{case} keep_archive={keep}");
+                        stopped += s_on;
                     }
                 }
+                // The screen stopped evaluations here (else the case shows nothing).
+                assert!(
+                    stopped > 100,
+                    "{name} {lookup:?} {kind:?}: only {stopped} stopped early"
+                );
             }
         }
-        // The screen did stop evaluations (else the test shows nothing).
-        assert!(stopped > 1000, "only {stopped} evaluations stopped early");
     }
 }

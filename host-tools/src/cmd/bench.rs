@@ -126,6 +126,26 @@ impl<P: Problem<f32>> Problem<f32> for Timed<'_, P> {
         self.spent += t0.elapsed();
         f
     }
+    // A real plan screens candidates against their parents: so does the bench.
+    fn evaluate_against(
+        &mut self,
+        x: &[f32],
+        reference: &scarab_core::Fitness<f32>,
+    ) -> scarab_core::problem::Judged<f32> {
+        let t0 = Instant::now();
+        let j = self.inner.evaluate_against(x, reference);
+        self.spent += t0.elapsed();
+        j
+    }
+    fn chart(&mut self, x: &[f32], u: &mut [f32]) -> bool {
+        self.inner.chart(x, u)
+    }
+    fn chart_bounds(&self, j: usize) -> (f32, f32) {
+        self.inner.chart_bounds(j)
+    }
+    fn unchart(&mut self, u: &[f32], x: &mut [f32]) {
+        self.inner.unchart(u, x)
+    }
 }
 
 /// Evaluations per second of `p` on random points (fixed seed), over `secs`.

@@ -11,7 +11,7 @@
 //! waypoint below ground) become violations here, so the terms stay finite and
 //! the total of a feasible path is exactly SPSO's.
 
-use crate::cost::{CostModel, Evaluation, MAX_TERMS, Violations};
+use crate::cost::{CostModel, Evaluation, MAX_TERMS, Screened, Violations};
 use crate::fitness::Fitness;
 use crate::float::Real;
 use crate::path::{Path, PathPoint};
@@ -73,9 +73,63 @@ impl<F: Real> CostModel<F> for SpsoCost {
     }
 
     fn evaluate<const T: usize>(&mut self, sc: &Scenario<'_, T>, path: &Path<F>) -> Evaluation<F> {
+        match self.score(sc, path, false) {
+            Screened::Evaluated(e) => e,
+            // Only a screened score stops early.
+            Screened::Worse(f) => Evaluation {
+                fitness: f,
+                terms: [F::ZERO; MAX_TERMS],
+                violations: Violations::default(),
+                objectives: [F::INFINITY; 2],
+                min_response_time: F::INFINITY,
+            },
+        }
+    }
+
+    /// Stops at the first certain collision: a waypoint under ground or
+    /// unknown ground (before any term), or a leg inside a ring (after J2's
+    /// loop), skipping J1, J3 and J4's angles. A feasible path is scored by
+    /// the same code in the same order as [`CostModel::evaluate`].
+    fn evaluate_screened<const T: usize>(
+        &mut self,
+        sc: &Scenario<'_, T>,
+        path: &Path<F>,
+        _bar: Option<F>,
+    ) -> Screened<F> {
+        self.score(sc, path, true)
+    }
+}
+
+impl SpsoCost {
+    /// [`CostModel::evaluate`], stopping at a certain collision with `stop`.
+    fn score<F: Real, const T: usize>(
+        &self,
+        sc: &Scenario<'_, T>,
+        path: &Path<F>,
+        stop: bool,
+    ) -> Screened<F> {
         let pts = path.points();
         let n_pts = pts.len();
         let mut v = Violations::default();
+        let breach = |v: &Violations<F>| {
+            Screened::Worse(Fitness {
+                cost: F::ZERO,
+                violation: v.total(),
+            })
+        };
+        if stop {
+            v.no_ground = F::from_usize(path.missing_ground as usize);
+            if path.missing_ground > 0 || pts[1..n_pts - 1].iter().any(|p| p.z_agl < F::ZERO) {
+                // A lower bound: the exact collision sum adds J2's terms.
+                for p in &pts[1..n_pts - 1] {
+                    if p.z_agl < F::ZERO {
+                        v.collision += -p.z_agl / F::from_f32(sc.params().limits.z_max);
+                    }
+                }
+                return breach(&v);
+            }
+            v.no_ground = F::ZERO;
+        }
         // Each leg's horizontal length, shared by J2 and J4 (`(-d)^2 = d^2`
         // exactly, so either orientation gives the same bits).
         let mut horiz = [F::ZERO; crate::scenario::MAX_FREE_WAYPOINTS + 1];
@@ -121,6 +175,9 @@ impl<F: Real> CostModel<F> for SpsoCost {
                     j2 += (r + drone + danger) - dist;
                 }
             }
+        }
+        if stop && v.collision > F::ZERO {
+            return breach(&v);
         }
         // J3: altitude, heights above ground of the free waypoints.
         let lim = &sc.params().limits;
@@ -206,7 +263,7 @@ impl<F: Real> CostModel<F> for SpsoCost {
             + F::from_f32(b[3]) * j4;
         let mut terms = [F::ZERO; MAX_TERMS];
         terms[..4].copy_from_slice(&[j1, j2, j3, j4]);
-        Evaluation {
+        Screened::Evaluated(Evaluation {
             fitness: Fitness {
                 cost,
                 violation: v.total(),
@@ -215,6 +272,6 @@ impl<F: Real> CostModel<F> for SpsoCost {
             violations: v,
             objectives: [j1, j2 + j3],
             min_response_time: F::INFINITY,
-        }
+        })
     }
 }
