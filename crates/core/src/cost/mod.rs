@@ -377,3 +377,122 @@ impl<F: Real> CostModel<F> for AnyCost<F> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::presets::field_params;
+    use crate::rng::Rng;
+    use crate::terrain::{GridSpec, Terrain};
+    use crate::threat::Threat;
+
+    /// The screen's two promises, over random paths that cross the band, the
+    /// zones and the grid's edge, for each screened model: an `Evaluated` is
+    /// `evaluate`'s to the bit, and a `Worse` bound is no better than the
+    /// exact fitness under Deb's rules, and (with a bar) not below it.
+    #[test]
+    fn the_screen_agrees_with_the_whole_evaluation() {
+        let (nx, ny) = (60usize, 60usize);
+        let posts: std::vec::Vec<u16> = (0..nx * ny)
+            .map(|k| {
+                let (i, j) = ((k % nx) as f32, (k / nx) as f32);
+                (2000.0 + 600.0 * libm::sinf(i * 0.23) * libm::cosf(j * 0.19)) as u16
+            })
+            .collect();
+        let spec = GridSpec {
+            nx: 60,
+            ny: 60,
+            x0: 0.0,
+            y0: 0.0,
+            dx: 10.0,
+            dy: 10.0,
+            scale: 0.05,
+            offset: 100.0,
+            excess: 0.0,
+        };
+        let t = Terrain::new(spec, &posts).unwrap();
+        let mut params = field_params();
+        params.start.x = 15.0;
+        params.start.y = 15.0;
+        params.goal.x = 570.0;
+        params.goal.y = 560.0;
+        params.limits.z_min = 10.0;
+        params.limits.z_max = 80.0;
+        let zones = [
+            Threat::standing(300.0, 280.0, 100.0, 60.0, 150.0),
+            Threat::column(150.0, 420.0, 40.0),
+        ];
+        let sc: Scenario<'_, 4> = Scenario::new(t, params, &zones).unwrap();
+        let mut rng = Rng::new(3);
+        let (mut evaluated, mut worse, mut by_bar) = (0u32, 0u32, 0u32);
+        for kind in [CostKind::Paper, CostKind::Weighted, CostKind::Spso] {
+            let mut cost = AnyCost::<f32>::with_weights(kind, &sc, 30, &Weights::default());
+            for round in 0..3000 {
+                // Half near the straight line inside the band (mostly
+                // feasible), half anywhere (mostly not).
+                let near = round % 8 < 4;
+                let wp: std::vec::Vec<(f32, f32, f32)> = (0..6)
+                    .map(|i| {
+                        let t = (i + 1) as f32 / 7.0;
+                        if near {
+                            (
+                                15.0 + 555.0 * t + 20.0 * (rng.uniform_f32() - 0.5),
+                                15.0 + 545.0 * t + 20.0 * (rng.uniform_f32() - 0.5),
+                                30.0 + 25.0 * rng.uniform_f32(),
+                            )
+                        } else {
+                            (
+                                -20.0 + 640.0 * rng.uniform_f32(),
+                                -20.0 + 640.0 * rng.uniform_f32(),
+                                -10.0 + 110.0 * rng.uniform_f32(),
+                            )
+                        }
+                    })
+                    .collect();
+                let mut path = Path::new();
+                path.fill(&sc, wp.len(), |i| wp[i]);
+                let exact = cost.evaluate(&sc, &path);
+                // The bar: none, at the exact cost, or within 2 % of it.
+                let bar = match round % 4 {
+                    0 => None,
+                    1 => Some(exact.fitness.cost),
+                    _ => Some(exact.fitness.cost * (0.98 + 0.04 * rng.uniform_f32())),
+                };
+                match cost.evaluate_screened(&sc, &path, bar) {
+                    Screened::Evaluated(e) => {
+                        evaluated += 1;
+                        let bits = |e: &Evaluation<f32>| {
+                            (
+                                e.fitness.cost.to_bits(),
+                                e.fitness.violation.to_bits(),
+                                e.terms.map(f32::to_bits),
+                            )
+                        };
+                        assert_eq!(bits(&e), bits(&exact), "{kind:?} round {round}");
+                        assert_eq!(e.violations.as_array(), exact.violations.as_array());
+                    }
+                    Screened::Worse(bound) => {
+                        worse += 1;
+                        by_bar += u32::from(exact.fitness.is_feasible());
+                        // The bound ranks no lower than the exact fitness.
+                        assert!(
+                            !exact.fitness.better_than(&bound),
+                            "{kind:?} round {round}: {:?} beats its bound {bound:?}",
+                            exact.fitness
+                        );
+                        // It lost: infeasible, or feasible and at least the bar.
+                        assert!(
+                            !exact.fitness.is_feasible()
+                                || bar.is_some_and(|b| exact.fitness.cost >= b),
+                            "{kind:?} round {round}: screened a feasible path under the bar"
+                        );
+                    }
+                }
+            }
+        }
+        assert!(
+            evaluated > 500 && worse > 500 && by_bar > 100,
+            "evaluated {evaluated}, worse {worse} ({by_bar} feasible, by the bar)"
+        );
+    }
+}
