@@ -447,6 +447,11 @@ mod chart_tests {
                 checked += 1;
             }
             assert!(checked > 50, "{name}: only {checked} routes fit the box");
+            // Slices too short for the scenario's waypoints: no chart, no panic.
+            let mut short = vec![0.0; 3];
+            assert!(!p.chart(&vec![0.0; 3 * n], &mut short));
+            p.unchart(&[1.0; 2], &mut short);
+            assert_eq!(short, vec![0.0; 3]);
         }
     }
 }

@@ -52,7 +52,8 @@ pub trait Problem<F: Real> {
     /// The decision vector of chart point `u` (the inverse of
     /// [`Problem::chart`]; it may leave the box, and the caller clamps it).
     fn unchart(&mut self, u: &[F], x: &mut [F]) {
-        x.copy_from_slice(u);
+        let n = u.len().min(x.len());
+        x[..n].copy_from_slice(&u[..n]);
     }
 }
 
@@ -200,6 +201,9 @@ impl<F: Real, C: CostModel<F>, const T: usize, const X: usize> Problem<F>
             return false;
         }
         let n = self.scenario.waypoints();
+        if x.len() < 3 * n || u.len() < 3 * n {
+            return false;
+        }
         spherical::walk(self.scenario, x, |i, (wx, wy, wz)| {
             u[i] = wx;
             u[n + i] = wy;
@@ -222,7 +226,13 @@ impl<F: Real, C: CostModel<F>, const T: usize, const X: usize> Problem<F>
     }
 
     fn unchart(&mut self, u: &[F], x: &mut [F]) {
-        let n = self.scenario.waypoints();
+        let n = self
+            .scenario
+            .waypoints()
+            .min(crate::scenario::MAX_FREE_WAYPOINTS);
+        if u.len() < 3 * n || x.len() < 3 * n {
+            return;
+        }
         let s = self.scenario.params().start;
         let mut w = [(F::ZERO, F::ZERO, F::ZERO); crate::scenario::MAX_FREE_WAYPOINTS];
         for (i, p) in w.iter_mut().enumerate().take(n) {
