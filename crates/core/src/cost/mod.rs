@@ -411,23 +411,31 @@ mod tests {
             excess: 0.0,
         };
         let t = Terrain::new(spec, &posts).unwrap();
-        let mut params = field_params();
-        params.start.x = 15.0;
-        params.start.y = 15.0;
-        params.goal.x = 570.0;
-        params.goal.y = 560.0;
-        params.limits.z_min = 10.0;
-        params.limits.z_max = 80.0;
         let zones = [
             Threat::standing(300.0, 280.0, 100.0, 60.0, 150.0),
             Threat::column(150.0, 420.0, 40.0),
         ];
-        let sc: Scenario<'_, 4> = Scenario::new(t, params, &zones).unwrap();
         let mut rng = Rng::new(3);
         let (mut evaluated, mut worse, mut by_bar) = (0u32, 0u32, 0u32);
-        for kind in [CostKind::Paper, CostKind::Weighted, CostKind::Spso] {
+        // Goals in four directions: north-east, north-west, east, south.
+        let legs = [
+            ((15.0, 15.0), (570.0, 560.0)),
+            ((570.0, 30.0), (20.0, 580.0)),
+            ((15.0, 300.0), (580.0, 300.0)),
+            ((300.0, 580.0), (300.0, 15.0)),
+        ];
+        for (kind, ((sx, sy), (gx, gy))) in [CostKind::Paper, CostKind::Weighted, CostKind::Spso]
+            .into_iter()
+            .flat_map(|k| legs.map(|l| (k, l)))
+        {
+            let mut params = field_params();
+            (params.start.x, params.start.y) = (sx, sy);
+            (params.goal.x, params.goal.y) = (gx, gy);
+            params.limits.z_min = 10.0;
+            params.limits.z_max = 80.0;
+            let sc: Scenario<'_, 4> = Scenario::new(t, params, &zones).unwrap();
             let mut cost = AnyCost::<f32>::with_weights(kind, &sc, 30, &Weights::default());
-            for round in 0..3000 {
+            for round in 0..1000 {
                 // Half near the straight line inside the band (mostly
                 // feasible), half anywhere (mostly not).
                 let near = round % 8 < 4;
@@ -436,8 +444,8 @@ mod tests {
                         let t = (i + 1) as f32 / 7.0;
                         if near {
                             (
-                                15.0 + 555.0 * t + 20.0 * (rng.uniform_f32() - 0.5),
-                                15.0 + 545.0 * t + 20.0 * (rng.uniform_f32() - 0.5),
+                                sx + (gx - sx) * t + 20.0 * (rng.uniform_f32() - 0.5),
+                                sy + (gy - sy) * t + 20.0 * (rng.uniform_f32() - 0.5),
                                 30.0 + 25.0 * rng.uniform_f32(),
                             )
                         } else {
