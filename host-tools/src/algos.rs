@@ -53,13 +53,16 @@ pub struct DboOverrides {
     refine_sigma0: Option<f64>,
     refine_kick: Option<f64>,
     refine_chart: Option<bool>,
+    refine_jumps: Option<f64>,
+    refine_jump_side: Option<f64>,
+    refine_nudges: Option<f64>,
 }
 
 /// The keys `--param` accepts.
 pub const PARAM_KEYS: &str = "ordered-breeding-bounds=true|false, shares=ROLL/BREED/SMALL, \
      offset-centre=paper|best, model-mutation=SHARE, qobl-max-fraction=SHARE, \
      refine-share=SHARE, refine-sigma0=SHARE, refine-kick=SHARE, \
-     refine-chart=true|false (emsdbo-refined)";
+     refine-chart=true|false, refine-jumps=SHARE, refine-jump-side=SHARE, refine-nudges=SHARE (emsdbo-refined)";
 
 impl DboOverrides {
     /// Parses `key=value` items.
@@ -105,6 +108,9 @@ impl DboOverrides {
                 "refine-share" => o.refine_share = Some(share(value)?),
                 "refine-sigma0" => o.refine_sigma0 = Some(share(value)?),
                 "refine-kick" => o.refine_kick = Some(share(value)?),
+                "refine-jumps" => o.refine_jumps = Some(share(value)?),
+                "refine-jump-side" => o.refine_jump_side = Some(share(value)?),
+                "refine-nudges" => o.refine_nudges = Some(share(value)?),
                 "refine-chart" => {
                     o.refine_chart = Some(match value {
                         "true" => true,
@@ -302,6 +308,15 @@ impl AlgoSpec {
                 }
                 if let Some(v) = self.overrides.refine_chart {
                     rp.chart = v;
+                }
+                if let Some(v) = self.overrides.refine_jumps {
+                    rp.jumps = v;
+                }
+                if let Some(v) = self.overrides.refine_jump_side {
+                    rp.jump_side = v;
+                }
+                if let Some(v) = self.overrides.refine_nudges {
+                    rp.nudges = v;
                 }
                 let mut o: Box<Refined<F, Dbo<F, MAX_POP, MAX_DIM>, MAX_DIM>> =
                     Box::new(Refined::new(Dbo::new(params), rp));

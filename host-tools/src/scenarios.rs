@@ -454,6 +454,85 @@ mod chart_tests {
             assert_eq!(short, vec![0.0; 3]);
         }
     }
+
+    #[test]
+    fn the_chart_moves_merge_slide_and_nudge_waypoints_as_promised() {
+        let o = OwnedScenario::builtin("spso").unwrap();
+        let sc = o.scenario().unwrap();
+        let cost = AnyCost::<f64>::with_weights(o.cost, &sc, 1, &o.weights);
+        let mut p = PathProblem::new(&sc, o.encoding, cost);
+        let n = p.dim() / 3;
+        let (s, g) = (o.params.start, o.params.goal);
+        let (x0, x1, y0, y1) = sc.extent();
+        let span = (x1 - x0).max(y1 - y0) as f64;
+        let mut u = vec![0.0; 3 * n];
+        for i in 0..n {
+            let t = (i + 1) as f64 / (n + 1) as f64;
+            u[i] = s.x as f64 + t * (g.x - s.x) as f64 + 20.0 * (i as f64).sin();
+            u[n + i] = s.y as f64 + t * (g.y - s.y) as f64 + 20.0 * (i as f64).cos();
+            u[2 * n + i] = 100.0 + i as f64;
+        }
+        let wp = |u: &[f64], i: usize| (u[i], u[n + i], u[2 * n + i]);
+        // Merges put a waypoint exactly on a neighbour (the start for the first).
+        let mut m = u.clone();
+        assert!(p.jump(&mut m, 3, 0.0, 0.0));
+        assert_eq!(wp(&m, 3), wp(&u, 2));
+        assert!(p.jump(&mut m, 3 + n, 1.0, 0.0), "pick wraps to waypoint 3");
+        assert_eq!(wp(&m, 3), wp(&u, 4));
+        assert!(p.jump(&mut m, 0, 0.0, 0.0));
+        assert_eq!(wp(&m, 0), (s.x as f64, s.y as f64, s.z_agl as f64));
+        for i in (1..n).filter(|&i| i != 3) {
+            assert_eq!(wp(&m, i), wp(&u, i), "waypoint {i} must not move");
+        }
+        // A slide lands on the line between the neighbours, then `side` off it.
+        let mut l = u.clone();
+        assert!(p.jump(&mut l, 5, 0.25, 0.0));
+        let (a, b) = (wp(&u, 4), wp(&u, 6));
+        let on = wp(&l, 5);
+        assert!((on.0 - (a.0 + 0.25 * (b.0 - a.0))).abs() < 1e-9);
+        assert!((on.2 - (a.2 + 0.25 * (b.2 - a.2))).abs() < 1e-9);
+        let mut o2 = u.clone();
+        assert!(p.jump(&mut o2, 5, 0.25, 0.01));
+        let off = wp(&o2, 5);
+        let moved = (off.0 - on.0).hypot(off.1 - on.1);
+        assert!((moved - 0.01 * span).abs() < 1e-6, "{moved}");
+        let along = (off.0 - on.0) * (b.0 - a.0) + (off.1 - on.1) * (b.1 - a.1);
+        assert!(along.abs() < 1e-6, "square to the line");
+        // A nudge moves a merged group as one and keeps it merged.
+        let mut g3 = u.clone();
+        for i in 3..6 {
+            g3[i] = u[2];
+            g3[n + i] = u[n + 2];
+            g3[2 * n + i] = u[2 * n + 2];
+        }
+        let before = g3.clone();
+        assert!(p.nudge(&mut g3, 4, [0.001, -0.002, 0.0]));
+        for i in 2..6 {
+            assert!(
+                (g3[i] - (before[i] + 0.001 * span)).abs() < 1e-9,
+                "x of {i}"
+            );
+            assert!((g3[n + i] - (before[n + i] - 0.002 * span)).abs() < 1e-9);
+            assert_eq!(wp(&g3, i), wp(&g3, 2));
+        }
+        for i in (0..n).filter(|i| !(2..6).contains(i)) {
+            assert_eq!(
+                wp(&g3, i),
+                wp(&before, i),
+                "waypoint {i} is not in the group"
+            );
+        }
+        // Far steps stop at the box.
+        let mut far = u.clone();
+        assert!(p.nudge(&mut far, 7, [10.0, -10.0, 10.0]));
+        assert_eq!((far[7], far[n + 7]), (x1 as f64, y0 as f64));
+        assert_eq!(far[2 * n + 7], sc.ceiling() as f64);
+        // Slices too short: nothing moves, nothing panics.
+        let mut short = vec![1.0; 3];
+        assert!(!p.jump(&mut short, 0, 0.5, 0.1));
+        assert!(!p.nudge(&mut short, 0, [0.1; 3]));
+        assert_eq!(short, vec![1.0; 3]);
+    }
 }
 
 #[cfg(test)]
@@ -537,5 +616,60 @@ mod screening_tests {
                 );
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod refine_tests {
+    use super::*;
+    use scarab_core::cost::AnyCost;
+    use scarab_core::optim::dbo::{Dbo, DboParams};
+    use scarab_core::optim::refine::{RefineParams, Refined};
+    use scarab_core::optim::{Budget, Control, Progress, run};
+    use scarab_core::problem::PathProblem;
+
+    /// Final costs of `emsdbo-refined` on `name` over `seeds` at 33,500
+    /// evaluations, pop 100, with `params`.
+    fn finals(name: &str, params: RefineParams, seeds: std::ops::Range<u64>) -> Vec<f32> {
+        let o = OwnedScenario::builtin(name).unwrap();
+        let sc = o.scenario().unwrap();
+        let mut out = Vec::new();
+        for seed in seeds {
+            let cost = AnyCost::<f32>::with_weights(o.cost, &sc, 100, &o.weights);
+            let mut p = PathProblem::new(&sc, o.encoding, cost);
+            let budget = Budget {
+                evaluations: 33_500,
+                iterations: None,
+            };
+            let mut opt = Box::new(Refined::<f32, Dbo<f32, 100, 48>, 48>::new(
+                Dbo::new(DboParams::emsdbo(100)),
+                params,
+            ));
+            let r = run(&mut *opt, &mut p, budget, seed, &mut |_: &Progress<f32>| {
+                Control::Continue
+            })
+            .unwrap();
+            assert_eq!(r.evaluations, 33_500, "{name} seed {seed}: the moves count");
+            assert!(r.best.is_feasible(), "{name} seed {seed}");
+            out.push(r.best.cost);
+        }
+        out.sort_by(f32::total_cmp);
+        out
+    }
+
+    #[test]
+    fn the_chart_moves_find_lower_plans_than_steps_alone() {
+        // Steps alone leave waypoints stacked or on straight lines, where a
+        // step makes a sharp turn first; the merges, slides and group steps
+        // reach the plans below. Seeds outside the tuning and report sets.
+        let steps = RefineParams {
+            jumps: 0.0,
+            nudges: 0.0,
+            ..RefineParams::default()
+        };
+        let plain = finals("spso", steps, 901..910);
+        let moves = finals("spso", RefineParams::default(), 901..910);
+        let (a, b) = (plain[4], moves[4]);
+        assert!(b < a - 3.0, "median with moves {b} vs steps alone {a}");
     }
 }

@@ -119,3 +119,39 @@ impl<F: Real> Path<F> {
 pub fn leg_length<F: Real>(a: &PathPoint<F>, b: &PathPoint<F>) -> F {
     ((b.x - a.x).sq() + (b.y - a.y).sq() + (b.z_abs() - a.z_abs()).sq()).sqrt()
 }
+
+/// Moves free waypoint `k` of a chart point `u` (`n` waypoints laid out
+/// `x.., y.., z_agl..`, flown between `ends`: start, goal) to fraction `t`
+/// of the straight line between its neighbours, then `side` metres square
+/// to that line (to its left looking along it): `t = 0` with no side puts it
+/// exactly on the one before, 1 on the one after. Nothing moves when the
+/// sizes do not fit.
+pub fn slide<F: Real>(ends: [(F, F, F); 2], u: &mut [F], n: usize, k: usize, t: F, side: F) {
+    if k >= n || u.len() < 3 * n {
+        return;
+    }
+    let at = |u: &[F], i: usize| (u[i], u[n + i], u[2 * n + i]);
+    let a = if k == 0 { ends[0] } else { at(u, k - 1) };
+    let b = if k + 1 == n { ends[1] } else { at(u, k + 1) };
+    let p = if t <= F::ZERO {
+        a
+    } else if t >= F::ONE {
+        b
+    } else {
+        (
+            a.0 + t * (b.0 - a.0),
+            a.1 + t * (b.1 - a.1),
+            a.2 + t * (b.2 - a.2),
+        )
+    };
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let len = dx.hypot(dy);
+    let (ox, oy) = if len > F::ZERO && side != F::ZERO {
+        (-dy / len * side, dx / len * side)
+    } else {
+        (F::ZERO, F::ZERO)
+    };
+    u[k] = p.0 + ox;
+    u[n + k] = p.1 + oy;
+    u[2 * n + k] = p.2;
+}

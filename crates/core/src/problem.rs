@@ -55,6 +55,26 @@ pub trait Problem<F: Real> {
         let n = u.len().min(x.len());
         x[..n].copy_from_slice(&u[..n]);
     }
+
+    /// A discrete move of chart point `u` that small steps cannot make:
+    /// for a path, waypoint `pick % n` goes to fraction `t` of the straight
+    /// line between its neighbours and then `side` (a share of the box's
+    /// span) square to that line (0 and 1 with no side merge it into one of
+    /// them, which a step never does exactly, and SPSO's turn terms skip only
+    /// legs of exactly zero length). `false` when the chart has none.
+    fn jump(&mut self, u: &mut [F], pick: usize, t: F, side: F) -> bool {
+        let _ = (u, pick, t, side);
+        false
+    }
+
+    /// A step of one piece of chart point `u`: for a path, waypoint
+    /// `pick % n` and those exactly on it move together by `d` (shares of
+    /// the box's span in x, y and height), so a merged group stays merged.
+    /// `false` when the chart has none.
+    fn nudge(&mut self, u: &mut [F], pick: usize, d: [F; 3]) -> bool {
+        let _ = (u, pick, d);
+        false
+    }
 }
 
 /// What [`Problem::evaluate_against`] found.
@@ -223,6 +243,67 @@ impl<F: Real, C: CostModel<F>, const T: usize, const X: usize> Problem<F>
                 F::from_f32(sc.ceiling()),
             ),
         }
+    }
+
+    fn nudge(&mut self, u: &mut [F], pick: usize, d: [F; 3]) -> bool {
+        if self.encoding == Encoding::Cartesian {
+            return false;
+        }
+        let n = self.scenario.waypoints();
+        if n == 0 || u.len() < 3 * n {
+            return false;
+        }
+        let (x0, x1, y0, y1) = self.scenario.extent();
+        let span = F::from_f32((x1 - x0).max(y1 - y0));
+        let z = &self.scenario.params().limits;
+        let zspan = F::from_f32(self.scenario.ceiling() - z.z_min);
+        let k = pick % n;
+        let same = |u: &[F], i: usize| {
+            u[i] == u[k] && u[n + i] == u[n + k] && u[2 * n + i] == u[2 * n + k]
+        };
+        let (mut lo, mut hi) = (k, k);
+        while lo > 0 && same(u, lo - 1) {
+            lo -= 1;
+        }
+        while hi + 1 < n && same(u, hi + 1) {
+            hi += 1;
+        }
+        let to = (
+            (u[k] + d[0] * span).clamp_to(F::from_f32(x0), F::from_f32(x1)),
+            (u[n + k] + d[1] * span).clamp_to(F::from_f32(y0), F::from_f32(y1)),
+            (u[2 * n + k] + d[2] * zspan)
+                .clamp_to(F::from_f32(z.z_min), F::from_f32(self.scenario.ceiling())),
+        );
+        for i in lo..=hi {
+            u[i] = to.0;
+            u[n + i] = to.1;
+            u[2 * n + i] = to.2;
+        }
+        true
+    }
+
+    fn jump(&mut self, u: &mut [F], pick: usize, t: F, side: F) -> bool {
+        if self.encoding == Encoding::Cartesian {
+            return false;
+        }
+        let n = self.scenario.waypoints();
+        if n == 0 || u.len() < 3 * n {
+            return false;
+        }
+        let p = self.scenario.params();
+        let (s, g) = (p.start, p.goal);
+        let ends = [
+            (F::from_f32(s.x), F::from_f32(s.y), F::from_f32(s.z_agl)),
+            (F::from_f32(g.x), F::from_f32(g.y), F::from_f32(g.z_agl)),
+        ];
+        let (x0, x1, y0, y1) = self.scenario.extent();
+        let span = F::from_f32((x1 - x0).max(y1 - y0));
+        crate::path::slide(ends, u, n, pick % n, t, side * span);
+        let k = pick % n;
+        let (xl, xh, yl, yh) = (x0, x1, y0, y1);
+        u[k] = u[k].clamp_to(F::from_f32(xl), F::from_f32(xh));
+        u[n + k] = u[n + k].clamp_to(F::from_f32(yl), F::from_f32(yh));
+        true
     }
 
     fn unchart(&mut self, u: &[F], x: &mut [F]) {

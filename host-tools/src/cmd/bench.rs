@@ -146,6 +146,12 @@ impl<P: Problem<f32>> Problem<f32> for Timed<'_, P> {
     fn unchart(&mut self, u: &[f32], x: &mut [f32]) {
         self.inner.unchart(u, x)
     }
+    fn jump(&mut self, u: &mut [f32], pick: usize, t: f32, side: f32) -> bool {
+        self.inner.jump(u, pick, t, side)
+    }
+    fn nudge(&mut self, u: &mut [f32], pick: usize, d: [f32; 3]) -> bool {
+        self.inner.nudge(u, pick, d)
+    }
 }
 
 /// Evaluations per second of `p` on random points (fixed seed), over `secs`.

@@ -43,6 +43,15 @@ pub struct RefineParams {
     /// Search in the problem's chart ([`Problem::chart`], a path's
     /// waypoints) where it has one, rather than in the decision vector.
     pub chart: bool,
+    /// Share of the trials that are the chart's discrete moves
+    /// ([`Problem::jump`]: a waypoint merged into a neighbour or slid onto
+    /// the line between them) rather than steps.
+    pub jumps: f64,
+    /// Spread of a slid waypoint's sideways move, as a share of the box.
+    pub jump_side: f64,
+    /// Share of the trials that step one piece of the chart
+    /// ([`Problem::nudge`]: a waypoint with those merged into it).
+    pub nudges: f64,
 }
 
 impl Default for RefineParams {
@@ -54,6 +63,9 @@ impl Default for RefineParams {
             sigma0: 0.01,
             kick: 0.0,
             chart: true,
+            jumps: 0.4,
+            jump_side: 0.01,
+            nudges: 0.6,
         }
     }
 }
@@ -83,6 +95,8 @@ pub struct Refined<F, O, const D: usize> {
     a_inv: [[F; D]; D],
     pc: [F; D],
     p_succ: F,
+    /// The nudges' own step, adapted by the 1/5th rule.
+    sigma_nudge: F,
 }
 
 impl<F: Real, O, const D: usize> Refined<F, O, D> {
@@ -106,26 +120,30 @@ impl<F: Real, O, const D: usize> Refined<F, O, D> {
             a_inv: [[F::ZERO; D]; D],
             pc: [F::ZERO; D],
             p_succ: F::ZERO,
+            sigma_nudge: F::ZERO,
         }
     }
 
-    /// Puts the search at the best point found, in the chart where it has one.
-    fn restart_at_best<P: Problem<F>>(&mut self, p: &mut P, ev: &Evaluator<F, D>) {
+    /// Puts the search at the best point found, in the chart where it has
+    /// one, and its fitness in `fx`; `false` when the budget is spent.
+    fn restart_at_best<P: Problem<F>>(&mut self, p: &mut P, ev: &mut Evaluator<F, D>) -> bool {
         let n = self.dim;
         let mut u = [F::ZERO; D];
+        self.fx = ev.best();
         self.charted = self.params.chart && p.chart(ev.best_x(), &mut u[..n]);
-        if self.charted {
-            self.x = u;
-            for j in 0..n {
-                let (lo, hi) = p.chart_bounds(j);
-                self.lb[j] = lo;
-                self.width[j] = hi - lo;
-            }
-        } else {
+        if !self.charted {
             self.x[..n].copy_from_slice(ev.best_x());
             self.lb = self.xl;
             self.width = self.xw;
+            return true;
         }
+        self.x = u;
+        for j in 0..n {
+            let (lo, hi) = p.chart_bounds(j);
+            self.lb[j] = lo;
+            self.width[j] = hi - lo;
+        }
+        true
     }
 
     fn inner_budget(&self, evaluations: u64) -> u64 {
@@ -143,12 +161,86 @@ impl<F: Real, O, const D: usize> Refined<F, O, D> {
             self.pc[i] = F::ZERO;
         }
         self.sigma = F::from_f64(self.params.sigma0);
+        self.sigma_nudge = F::from_f64(self.params.sigma0);
         self.p_succ = F::from_f64(2.0 / 11.0);
+    }
+
+    /// One discrete move of the chart ([`Problem::jump`]), kept unless
+    /// worse; the step's shape and size do not learn from it. `false` when
+    /// the budget is spent.
+    fn jump<P: Problem<F>>(&mut self, p: &mut P, ev: &mut Evaluator<F, D>, rng: &mut Rng) -> bool {
+        let n = self.dim;
+        let mut y = self.x;
+        let (t, side) = match rng.below(4) {
+            0 => (F::ZERO, F::ZERO),
+            1 => (F::ONE, F::ZERO),
+            _ => (
+                rng.uniform(),
+                F::from_f64(self.params.jump_side) * rng.normal::<F>(),
+            ),
+        };
+        if !p.jump(&mut y[..n], rng.below(n.max(1)), t, side) {
+            return true;
+        }
+        let mut xd = y;
+        p.unchart(&y[..n], &mut xd[..n]);
+        for j in 0..n {
+            xd[j] = xd[j].clamp_to(self.xl[j], self.xl[j] + self.xw[j]);
+        }
+        let Some(fy) = ev.eval(p, &xd[..n]) else {
+            return false;
+        };
+        if !self.fx.better_than(&fy) {
+            p.chart(&xd[..n], &mut y[..n]);
+            self.x = y;
+            self.fx = fy;
+        }
+        true
+    }
+
+    /// One step of one piece of the chart ([`Problem::nudge`]) with its own
+    /// step size (the 1/5th rule), kept unless worse. `false` when the
+    /// budget is spent.
+    fn nudge<P: Problem<F>>(&mut self, p: &mut P, ev: &mut Evaluator<F, D>, rng: &mut Rng) -> bool {
+        let n = self.dim;
+        let mut y = self.x;
+        let s = self.sigma_nudge;
+        let d = [
+            s * rng.normal::<F>(),
+            s * rng.normal::<F>(),
+            s * rng.normal::<F>(),
+        ];
+        if !p.nudge(&mut y[..n], rng.below(n.max(1)), d) {
+            return true;
+        }
+        let mut xd = y;
+        p.unchart(&y[..n], &mut xd[..n]);
+        for j in 0..n {
+            xd[j] = xd[j].clamp_to(self.xl[j], self.xl[j] + self.xw[j]);
+        }
+        let Some(fy) = ev.eval(p, &xd[..n]) else {
+            return false;
+        };
+        if !self.fx.better_than(&fy) {
+            p.chart(&xd[..n], &mut y[..n]);
+            self.x = y;
+            self.fx = fy;
+            self.sigma_nudge = (s * F::from_f64(1.5)).min(F::from_f64(0.1));
+        } else {
+            self.sigma_nudge = (s * F::from_f64(0.9036)).max(F::from_f64(1e-6));
+        }
+        true
     }
 
     /// One (1+1)-CMA-ES trial; `false` when the budget is spent.
     fn trial<P: Problem<F>>(&mut self, p: &mut P, ev: &mut Evaluator<F, D>, rng: &mut Rng) -> bool {
         let n = self.dim;
+        if self.charted && self.params.jumps > 0.0 && rng.uniform_f64() < self.params.jumps {
+            return self.jump(p, ev, rng);
+        }
+        if self.charted && self.params.nudges > 0.0 && rng.uniform_f64() < self.params.nudges {
+            return self.nudge(p, ev, rng);
+        }
         let nf = F::from_usize(n);
         let p_target = F::from_f64(2.0 / 11.0);
         let c_p = F::from_f64(1.0 / 12.0);
@@ -244,17 +336,17 @@ impl<F: Real, O, const D: usize> Refined<F, O, D> {
         // `kick` (normalized) in every coordinate, accepted unseen.
         let live = self.sigma > F::from_f64(1e-5) && self.sigma < F::ONE;
         if !live {
-            self.restart_at_best(p, ev);
-            let kick = F::from_f64(self.params.kick);
-            for j in 0..n {
-                let v = self.x[j] + kick * self.width[j] * rng.normal::<F>();
-                self.x[j] = v.clamp_to(self.lb[j], self.lb[j] + self.width[j]);
+            if !self.restart_at_best(p, ev) {
+                return false;
             }
-            self.fx = if self.params.kick > 0.0 {
-                Fitness::WORST
-            } else {
-                ev.best()
-            };
+            if self.params.kick > 0.0 {
+                let kick = F::from_f64(self.params.kick);
+                for j in 0..n {
+                    let v = self.x[j] + kick * self.width[j] * rng.normal::<F>();
+                    self.x[j] = v.clamp_to(self.lb[j], self.lb[j] + self.width[j]);
+                }
+                self.fx = Fitness::WORST;
+            }
             self.reset_shape();
         }
         true
@@ -270,7 +362,10 @@ impl<F: Real, O: Optimizer<F, D>, const D: usize> Optimizer<F, D> for Refined<F,
         let share_ok = (0.0..1.0).contains(&self.params.share);
         let sigma_ok = self.params.sigma0 > 0.0 && self.params.sigma0 < 1.0;
         let kick_ok = (0.0..1.0).contains(&self.params.kick);
-        if !(share_ok && sigma_ok && kick_ok) {
+        let jumps_ok = (0.0..1.0).contains(&self.params.jumps)
+            && (0.0..1.0).contains(&self.params.jump_side)
+            && (0.0..1.0).contains(&self.params.nudges);
+        if !(share_ok && sigma_ok && kick_ok && jumps_ok) {
             return Err(OptimError::BadParameter);
         }
         self.inner.check(p)
@@ -316,8 +411,9 @@ impl<F: Real, O: Optimizer<F, D>, const D: usize> Optimizer<F, D> for Refined<F,
         }
         if !self.started {
             self.started = true;
-            self.restart_at_best(p, ev);
-            self.fx = ev.best();
+            if !self.restart_at_best(p, ev) {
+                return false;
+            }
             self.reset_shape();
         }
         for _ in 0..self.dim.max(1) {
