@@ -11,13 +11,13 @@ import os
 import subprocess
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-ALGOS = "emsdbo,gwo,pso,de,dbo"
+ALGOS = "emsdbo-refined,emsdbo,gwo,pso,de,dbo"
 POPS = (30, 60, 100, 150, 200)
 
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--runs", type=int, default=10)
+    ap.add_argument("--runs", type=int, default=30)
     ap.add_argument("--first-seed", type=int, default=501)
     ap.add_argument("--evals", type=int, default=30000)
     a = ap.parse_args()
@@ -28,8 +28,8 @@ def main():
              f"{a.evals:,} evaluations (the plan's default budget), each built-in scenario with its own",
              "cost model. Best per scenario in bold: what `scarab plan` runs when `--algo` and `--pop`",
              "are not given. Scenario files and blobs get `emsdbo-refined` at 100: on 30 scenarios generated",
-             "over four real DEMs it won, tied and lost 2/28/0 by rank-sum against EMSDBO, 16/11/3 against",
-             "GWO, 12/18/0 against PSO and 20/8/2 against DE (RESULTS.md).",
+             "over four real DEMs it won, tied and lost 12/18/0 by rank-sum against EMSDBO, 20/8/2 against",
+             "GWO, 17/13/0 against PSO and 21/7/2 against DE (RESULTS.md, `scripts/generated.py`).",
              "With `--algo` but no `--pop`, an algorithm other than the scenario's default runs at 100.", ""]
     for scen in ("spso", "paper", "field"):
         cells = {}

@@ -55,6 +55,10 @@ $S experiment --scenario spso --algos spso,emsdbo --runs 30 --evals 100500 --pop
 # The refinement stage on its tuning seeds, and everything on generated scenarios.
 $S experiment --scenario spso --algos emsdbo,emsdbo-refined --runs 30 --first-seed 101 --evals 33500 --pop 100 \
   --no-pictures --out $OUT/refine-tuning > /dev/null
+$S experiment --scenario spso --algos emsdbo-refined --runs 30 --first-seed 101 --evals 33500 --pop 100 \
+  --param refine-jumps=0 --param refine-nudges=0 --no-pictures --out $OUT/refine-steps-only > /dev/null
+$S experiment --scenario spso --algos emsdbo-refined,emsdbo --runs 30 --evals 33500 --pop 200 \
+  --no-pictures --out $OUT/refine-report-200 > /dev/null
 python3 scripts/generated.py --scenarios 30 --out target/generated > $OUT/generated.md
 NUMBA=$(python3 scripts/numba-bench.py --seconds 1 2>&1 || echo "(numba not installed: pip install numba)")
 $S experiment --scenario paper --algos emsdbo,emsdbo-offset,emsdbo-spiral,emsdbo-qobl,emsdbo-mutation,dbo \
@@ -184,23 +188,34 @@ PY
   echo "## The refinement stage (\`emsdbo-refined\`)"
   echo
   echo "EMSDBO on 80 % of the budget (its whole schedule), then a (1+1)-CMA-ES from its best on"
-  echo "the rest (\`crates/core/src/optim/refine.rs\`), stepping in the waypoint chart: the free"
-  echo "waypoints (x, y, z) rather than SPSO's spherical legs, where every angle moves every later"
-  echo "waypoint. Issue 13's target was a median of at most 4665 on \`spso\` at 33,500 evaluations:"
-  echo "**missed**. In the decision vector (the first version) shares 0.1-0.5, initial steps"
-  echo "0.001-0.03 and restart kicks 0-0.05 stayed within 1.5 of EMSDBO's median on the tuning seeds"
-  echo "(101-130); the chart took it about 10 lower at every population tried (60, 100, 200), and"
-  echo "share 0.2 measured best of 0.1/0.2/0.3/0.5 at pops 100 and 200. What keeps the median above"
-  echo "4665 is where the runs end, not how they finish: a fifth of them end in another basin"
-  echo "(costs above 5,400), and the rest spread over 4670-4720, where the cost's kinks (J4's"
-  echo "45-degree thresholds, J2's ring) stop a local search. Tuning seeds:"
+  echo "the rest (\`crates/core/src/optim/refine.rs\`), stepping in the waypoint chart (the free"
+  echo "waypoints rather than SPSO's spherical legs, where every angle moves every later waypoint),"
+  echo "with part of the trials discrete chart moves: a waypoint merged exactly into a neighbour or"
+  echo "slid onto the line between them and sideways (40 %), one waypoint stepped with those stacked"
+  echo "on it (60 % of the rest). Good \`spso\` paths stack their waypoints on four to seven corners,"
+  echo "where a step of every coordinate pulls stacked points apart into sharp turns (docs/MODEL.md)."
+  echo "Issue 13's target was a median of at most 4665 on \`spso\` at 33,500 evaluations over 30"
+  echo "seeds, every run feasible: **met** on the report seeds 1-30 (the first table's row"
+  echo "\`emsdbo-refined\`, pop 100, and pop 200 below). The shares, the sideways spread (1 % of the"
+  echo "box) and pop 200 were chosen on tuning seeds 101-130 and 201-230. About a fifth of the runs"
+  echo "at pop 100 still end in another basin (above 5,400), fewer at pop 200. Tuning seeds, with"
+  echo "the moves and with steps alone:"
   echo
   echo '```'
   echo "scarab experiment --scenario spso --algos emsdbo,emsdbo-refined --runs 30 --first-seed 101 --evals 33500 --pop 100"
-  echo "scarab experiment --scenario spso --algos emsdbo-refined --param refine-chart=false ...   # the decision-vector ES"
+  echo "scarab experiment --scenario spso --algos emsdbo-refined --param refine-jumps=0 --param refine-nudges=0 ...   # steps alone"
   echo '```'
   echo
-  tail -n +3 $OUT/refine-tuning/summary.md
+  tail -n +3 $OUT/refine-tuning/summary.md | sed '/^$/d'
+  grep '^| emsdbo-refined' $OUT/refine-steps-only/summary.md | sed 's/^| emsdbo-refined |/| emsdbo-refined, steps alone |/'
+  echo
+  echo "Report seeds 1-30 at pop 200:"
+  echo
+  echo '```'
+  echo "scarab experiment --scenario spso --algos emsdbo-refined,emsdbo --runs 30 --evals 33500 --pop 200"
+  echo '```'
+  echo
+  tail -n +3 $OUT/refine-report-200/summary.md
   echo
   echo "Report seeds 1-30 are in the first table (row \`emsdbo-refined\`). On scenarios generated"
   echo "at random over the four real DEMs (the safety check's generator: crops, bearings, bands,"

@@ -27,11 +27,11 @@ pub struct PlanArgs {
     pub scenario: String,
     /// Algorithm (emsdbo, emsdbo-refined, dbo, sdbo, pso, spso, gwo, woa, de).
     /// Default: the best measured for the scenario (docs/DEFAULTS.md, seeds
-    /// 501-510 at 30,000 evaluations): spso, paper and field emsdbo at pop 150;
-    /// scenario files and blobs emsdbo-refined at 100 (on 30 generated
-    /// scenarios it won, tied and lost 2/28/0 by rank-sum against EMSDBO,
-    /// 16/11/3 against GWO, 12/18/0 against PSO, 20/8/2 against DE,
-    /// docs/RESULTS.md; on the bearing sweep of
+    /// 501-530 at 30,000 evaluations): emsdbo-refined, at pop 60 on spso,
+    /// 200 on paper, 150 on field; scenario files and blobs emsdbo-refined at
+    /// 100 (on 30 generated scenarios it won, tied and lost 12/18/0 by
+    /// rank-sum against EMSDBO, 20/8/2 against GWO, 17/13/0 against PSO,
+    /// 21/7/2 against DE, docs/RESULTS.md; on the bearing sweep of
     /// scripts/bearings.py it is feasible 48/48 within 1.015 of the
     /// straight line, where DBO at 30 strayed to 1.54).
     #[arg(long)]
@@ -83,9 +83,9 @@ pub struct PlanArgs {
 /// command line does not say (docs/DEFAULTS.md, written by scripts/defaults.py).
 pub fn default_for(scenario: &str) -> (&'static str, usize) {
     match scenario {
-        "spso" => ("emsdbo", 150),
-        "paper" => ("emsdbo", 150),
-        "field" => ("emsdbo", 150),
+        "spso" => ("emsdbo-refined", 60),
+        "paper" => ("emsdbo-refined", 200),
+        "field" => ("emsdbo-refined", 150),
         _ => ("emsdbo-refined", 100),
     }
 }

@@ -22,8 +22,17 @@
 //! that should move one waypoint needs a coordinated change of two legs'
 //! six components; in the chart it is three coordinates of one point. On
 //! `spso` at 33,500 evaluations (tuning seeds 101-130, pop 100) the median
-//! went from 4698 to 4685 with the chart; docs/RESULTS.md has the report
-//! seeds and the generated scenarios.
+//! went from 4698 to 4685 with the chart.
+//!
+//! Part of the trials are the chart's discrete moves instead
+//! ([`Problem::jump`]: a waypoint merged into a neighbour, or slid onto the
+//! line between them and sideways; [`Problem::nudge`]: one waypoint stepped
+//! with those stacked on it). Good paths stack waypoints exactly on their
+//! few corners, where a Gaussian step of every coordinate cannot help: it
+//! pulls stacked points apart into sharp turns, and never stacks them
+//! again. With the moves the median went from 4679 to 4664 (tuning seeds,
+//! pop 100); docs/RESULTS.md has the report seeds and the generated
+//! scenarios.
 
 use crate::fitness::Fitness;
 use crate::float::Real;
