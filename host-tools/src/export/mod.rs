@@ -285,6 +285,14 @@ pub fn mission(r: &PlanRecord, o: MissionOptions) -> Result<Mission> {
     )?];
     for (i, w) in r.path.windows(2).enumerate() {
         let (a, b) = (&w[0], &w[1]);
+        if a.x == b.x && a.y == b.y && a.z_abs == b.z_abs {
+            // A waypoint stacked on the one before (the refinement merges
+            // them) adds nothing to fly; the leg after it sets the sprayer.
+            if let Some(last) = points.last_mut() {
+                last.spray = sprays(i + 1);
+            }
+            continue;
+        }
         let len = (b.x - a.x).hypot(b.y - a.y);
         let pieces = if len.is_finite() && max_leg.is_finite() {
             ((len / max_leg).ceil() as usize).clamp(1, 10_000)
@@ -914,6 +922,42 @@ mod tests {
         let w = wpl(&r, px4).unwrap();
         let row: Vec<&str> = w.lines().nth(4).unwrap().split('\t').collect();
         assert_eq!((row[3], row[4], row[5]), ("187", "1", "NaN"));
+    }
+
+    #[test]
+    fn stacked_waypoints_are_flown_once_and_keep_the_sprayer_of_the_leg_after() {
+        let mut r = plan();
+        let stacked = r.path[1].clone();
+        r.path.insert(1, stacked.clone());
+        r.path.insert(1, stacked);
+        // Legs: start -> 1 (sprayed), 1 -> 1, 1 -> 1 (zero), 1 -> goal (not sprayed).
+        r.spray = vec![true, true, true, false, false];
+        let m = mission(&r, opts(AltMode::Relative)).unwrap();
+        let plain = plan();
+        let once = mission(&plain, opts(AltMode::Relative)).unwrap();
+        assert_eq!(
+            m.points.len(),
+            once.points.len(),
+            "one point per distinct waypoint"
+        );
+        for (a, b) in m.points.iter().zip(&once.points) {
+            assert_eq!((a.lat, a.lon, a.amsl), (b.lat, b.lon, b.amsl));
+        }
+        assert_eq!(
+            m.points.iter().map(|p| p.spray).collect::<Vec<_>>(),
+            [true, false, false],
+            "the stacked point starts the unsprayed leg"
+        );
+        // A point that only looks stacked (another height) is kept.
+        let mut r2 = plan();
+        let mut above = r2.path[1].clone();
+        above.z_abs += 5.0;
+        above.z_agl += 5.0;
+        r2.path.insert(2, above);
+        assert_eq!(
+            mission(&r2, opts(AltMode::Relative)).unwrap().points.len(),
+            4
+        );
     }
 
     #[test]
