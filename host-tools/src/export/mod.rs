@@ -927,8 +927,8 @@ mod tests {
     #[test]
     fn stacked_waypoints_are_flown_once_and_keep_the_sprayer_of_the_leg_after() {
         let mut r = plan();
-        let stacked = r.path[1].clone();
-        r.path.insert(1, stacked.clone());
+        let stacked = r.path[1];
+        r.path.insert(1, stacked);
         r.path.insert(1, stacked);
         // Legs: start -> 1 (sprayed), 1 -> 1, 1 -> 1 (zero), 1 -> goal (not sprayed).
         r.spray = vec![true, true, true, false, false];
@@ -950,7 +950,7 @@ mod tests {
         );
         // A point that only looks stacked (another height) is kept.
         let mut r2 = plan();
-        let mut above = r2.path[1].clone();
+        let mut above = r2.path[1];
         above.z_abs += 5.0;
         above.z_agl += 5.0;
         r2.path.insert(2, above);
