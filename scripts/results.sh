@@ -64,6 +64,16 @@ NUMBA=$(python3 scripts/numba-bench.py --seconds 1 2>&1 || echo "(numba not inst
 $S experiment --scenario paper --algos emsdbo,emsdbo-offset,emsdbo-spiral,emsdbo-qobl,emsdbo-mutation,dbo \
   --runs 30 --evals 30000 --pop 50 --out $OUT/ablation-paper > /dev/null
 BENCH=$($S bench --seconds 1)
+PROCESS=$(python3 - "$S" <<'PY'
+import subprocess, sys, time
+cmd = [sys.argv[1], "plan", "--scenario", "spso", "--evals", "100500", "--json"]
+subprocess.run(cmd, stdout=subprocess.DEVNULL, check=True)
+t0 = time.perf_counter()
+for _ in range(10):
+    subprocess.run(cmd, stdout=subprocess.DEVNULL, check=True)
+print(f"{(time.perf_counter() - t0) / 10:.3f}")
+PY
+)
 
 cpu=$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')
 {
@@ -285,6 +295,12 @@ PY
   echo "$NUMBA"
   echo '```'
   echo
-  echo "Issue 13's target of 2 M SPSO-cost evaluations/s single-threaded is not reached (above)."
+  RATE=$(echo "$BENCH" | awk '$1 == "spso" && $2 == "spherical-spso" && $3 == "spso" {print $4; exit}')
+  if [ "${RATE:-0}" -ge 2000000 ]; then VERDICT="reached"; else VERDICT="not reached"; fi
+  echo "Issue 13's target of 2 M SPSO-cost evaluations/s single-threaded: $VERDICT in this run"
+  echo "($RATE evaluations/s, the \`spso spherical-spso spso\` row above)."
+  echo
+  echo "A 100,500-evaluation \`spso\` plan as a whole process (blob load, plan, JSON out; the"
+  echo "scenario's default algorithm and population), mean of 10 runs: $PROCESS s."
 } > docs/RESULTS.md
 echo "wrote docs/RESULTS.md"

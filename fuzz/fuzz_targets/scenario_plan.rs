@@ -9,6 +9,7 @@ use libfuzzer_sys::fuzz_target;
 use scarab_core::cost::{AnyCost, CostKind};
 use scarab_core::encoding::Encoding;
 use scarab_core::optim::dbo::{Dbo, DboParams};
+use scarab_core::optim::refine::{RefineParams, Refined};
 use scarab_core::optim::{Budget, Control, Progress, run};
 use scarab_core::problem::{PathProblem, Problem};
 use scarab_core::scenario::{Dynamics, Limits, Params, Point, Scenario};
@@ -121,8 +122,35 @@ fuzz_target!(|inp: Input| {
     let budget = 160;
     let mut nop = |_: &Progress<f32>| Control::Continue;
     let algo: Dbo<f32, 8, 48> = Dbo::new(DboParams::emsdbo(8));
-    let out = run(algo, &mut p, Budget::evaluations(budget), inp.seed, &mut nop)
-        .expect("a valid scenario and problem start a run");
+    let out = run(
+        algo,
+        &mut p,
+        Budget::evaluations(budget),
+        inp.seed,
+        &mut nop,
+    )
+    .expect("a valid scenario and problem start a run");
+    assert!(out.evaluations <= budget);
+    assert!(out.x().iter().all(|v| v.is_finite()), "{:?}", out.x());
+    let f = p.evaluate(out.x());
+    assert!(!(f.is_feasible() && f.cost.is_nan()));
+    // The refinement's chart moves (merges, slides, group steps) on the same
+    // hostile scenario, half the budget each.
+    let refined: Refined<f32, Dbo<f32, 8, 48>, 48> = Refined::new(
+        Dbo::new(DboParams::emsdbo(8)),
+        RefineParams {
+            share: 0.5,
+            ..RefineParams::default()
+        },
+    );
+    let out = run(
+        refined,
+        &mut p,
+        Budget::evaluations(budget),
+        inp.seed,
+        &mut nop,
+    )
+    .expect("a valid scenario and problem start a run");
     assert!(out.evaluations <= budget);
     assert!(out.x().iter().all(|v| v.is_finite()), "{:?}", out.x());
     let f = p.evaluate(out.x());
