@@ -10,7 +10,7 @@ use scarab_core::cost::{AnyCost, CostKind};
 use scarab_core::encoding::Encoding;
 use scarab_core::optim::dbo::{Dbo, DboParams};
 use scarab_core::optim::refine::{RefineParams, Refined};
-use scarab_core::optim::{Budget, Control, Progress, run};
+use scarab_core::optim::{Budget, Control, Optimizer, Progress, run};
 use scarab_core::problem::{PathProblem, Problem};
 use scarab_core::scenario::{Dynamics, Limits, Params, Point, Scenario};
 use scarab_core::terrain::{GridSpec, Lookup, Terrain};
@@ -119,40 +119,32 @@ fuzz_target!(|inp: Input| {
     };
     let cost = AnyCost::<f32>::new(kind, &sc, 8);
     let mut p = PathProblem::new(&sc, enc, cost);
-    let budget = 160;
-    let mut nop = |_: &Progress<f32>| Control::Continue;
-    let algo: Dbo<f32, 8, 48> = Dbo::new(DboParams::emsdbo(8));
-    let out = run(
-        algo,
+    // EMSDBO, then the refinement's chart moves (merges, slides, group
+    // steps) on half of the same budget.
+    plan_checked(
+        Dbo::<f32, 8, 48>::new(DboParams::emsdbo(8)),
         &mut p,
-        Budget::evaluations(budget),
         inp.seed,
-        &mut nop,
-    )
-    .expect("a valid scenario and problem start a run");
-    assert!(out.evaluations <= budget);
-    assert!(out.x().iter().all(|v| v.is_finite()), "{:?}", out.x());
-    let f = p.evaluate(out.x());
-    assert!(!(f.is_feasible() && f.cost.is_nan()));
-    // The refinement's chart moves (merges, slides, group steps) on the same
-    // hostile scenario, half the budget each.
-    let refined: Refined<f32, Dbo<f32, 8, 48>, 48> = Refined::new(
+    );
+    let refined = Refined::<f32, Dbo<f32, 8, 48>, 48>::new(
         Dbo::new(DboParams::emsdbo(8)),
         RefineParams {
             share: 0.5,
             ..RefineParams::default()
         },
     );
-    let out = run(
-        refined,
-        &mut p,
-        Budget::evaluations(budget),
-        inp.seed,
-        &mut nop,
-    )
-    .expect("a valid scenario and problem start a run");
+    plan_checked(refined, &mut p, inp.seed);
+});
+
+/// A short plan that must end within its budget at a finite point, and never
+/// call a NaN cost feasible.
+fn plan_checked<P: Problem<f32>, O: Optimizer<f32, 48>>(algo: O, p: &mut P, seed: u64) {
+    let budget = 160;
+    let mut nop = |_: &Progress<f32>| Control::Continue;
+    let out = run(algo, p, Budget::evaluations(budget), seed, &mut nop)
+        .expect("a valid scenario and problem start a run");
     assert!(out.evaluations <= budget);
     assert!(out.x().iter().all(|v| v.is_finite()), "{:?}", out.x());
     let f = p.evaluate(out.x());
     assert!(!(f.is_feasible() && f.cost.is_nan()));
-});
+}

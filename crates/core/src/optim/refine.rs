@@ -38,7 +38,7 @@ use crate::fitness::Fitness;
 use crate::float::Real;
 use crate::optim::{Evaluator, OptimError, Optimizer};
 use crate::problem::Problem;
-use crate::rng::Rng;
+use crate::rng::{Chance, Rng};
 
 /// Settings of the refinement stage.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -106,6 +106,10 @@ pub struct Refined<F, O, const D: usize> {
     p_succ: F,
     /// The nudges' own step, adapted by the 1/5th rule.
     sigma_nudge: F,
+    /// The shares of jumps and nudges as integer thresholds, set by `init`
+    /// (no `f64` per trial).
+    jumps: Chance,
+    nudges: Chance,
 }
 
 impl<F: Real, O, const D: usize> Refined<F, O, D> {
@@ -130,6 +134,8 @@ impl<F: Real, O, const D: usize> Refined<F, O, D> {
             pc: [F::ZERO; D],
             p_succ: F::ZERO,
             sigma_nudge: F::ZERO,
+            jumps: Chance::new(0.0),
+            nudges: Chance::new(0.0),
         }
     }
 
@@ -174,6 +180,30 @@ impl<F: Real, O, const D: usize> Refined<F, O, D> {
         self.p_succ = F::from_f64(2.0 / 11.0);
     }
 
+    /// Evaluates point `y` of the search space: in the chart, through its
+    /// decision vector clamped into the box, and `y` re-read from that vector
+    /// (where the box clamped the legs the waypoints moved too). `None` when
+    /// the budget is spent.
+    fn eval_at<P: Problem<F>>(
+        &self,
+        p: &mut P,
+        ev: &mut Evaluator<F, D>,
+        y: &mut [F; D],
+    ) -> Option<Fitness<F>> {
+        let n = self.dim;
+        if !self.charted {
+            return ev.eval(p, &y[..n]);
+        }
+        let mut xd = *y;
+        p.unchart(&y[..n], &mut xd[..n]);
+        for j in 0..n {
+            xd[j] = xd[j].clamp_to(self.xl[j], self.xl[j] + self.xw[j]);
+        }
+        let f = ev.eval(p, &xd[..n])?;
+        p.chart(&xd[..n], &mut y[..n]);
+        Some(f)
+    }
+
     /// One discrete move of the chart ([`Problem::jump`]), kept unless
     /// worse; the step's shape and size do not learn from it. `false` when
     /// the budget is spent.
@@ -191,16 +221,10 @@ impl<F: Real, O, const D: usize> Refined<F, O, D> {
         if !p.jump(&mut y[..n], rng.below(n.max(1)), t, side) {
             return true;
         }
-        let mut xd = y;
-        p.unchart(&y[..n], &mut xd[..n]);
-        for j in 0..n {
-            xd[j] = xd[j].clamp_to(self.xl[j], self.xl[j] + self.xw[j]);
-        }
-        let Some(fy) = ev.eval(p, &xd[..n]) else {
+        let Some(fy) = self.eval_at(p, ev, &mut y) else {
             return false;
         };
         if !self.fx.better_than(&fy) {
-            p.chart(&xd[..n], &mut y[..n]);
             self.x = y;
             self.fx = fy;
         }
@@ -222,16 +246,10 @@ impl<F: Real, O, const D: usize> Refined<F, O, D> {
         if !p.nudge(&mut y[..n], rng.below(n.max(1)), d) {
             return true;
         }
-        let mut xd = y;
-        p.unchart(&y[..n], &mut xd[..n]);
-        for j in 0..n {
-            xd[j] = xd[j].clamp_to(self.xl[j], self.xl[j] + self.xw[j]);
-        }
-        let Some(fy) = ev.eval(p, &xd[..n]) else {
+        let Some(fy) = self.eval_at(p, ev, &mut y) else {
             return false;
         };
         if !self.fx.better_than(&fy) {
-            p.chart(&xd[..n], &mut y[..n]);
             self.x = y;
             self.fx = fy;
             self.sigma_nudge = (s * F::from_f64(1.5)).min(F::from_f64(0.1));
@@ -244,10 +262,10 @@ impl<F: Real, O, const D: usize> Refined<F, O, D> {
     /// One (1+1)-CMA-ES trial; `false` when the budget is spent.
     fn trial<P: Problem<F>>(&mut self, p: &mut P, ev: &mut Evaluator<F, D>, rng: &mut Rng) -> bool {
         let n = self.dim;
-        if self.charted && self.params.jumps > 0.0 && rng.uniform_f64() < self.params.jumps {
+        if self.charted && self.params.jumps > 0.0 && rng.hit(self.jumps) {
             return self.jump(p, ev, rng);
         }
-        if self.charted && self.params.nudges > 0.0 && rng.uniform_f64() < self.params.nudges {
+        if self.charted && self.params.nudges > 0.0 && rng.hit(self.nudges) {
             return self.nudge(p, ev, rng);
         }
         let nf = F::from_usize(n);
@@ -275,20 +293,9 @@ impl<F: Real, O, const D: usize> Refined<F, O, D> {
             let v = self.x[j] + self.sigma * self.width[j] * s[j];
             y[j] = v.clamp_to(self.lb[j], self.lb[j] + self.width[j]);
         }
-        let mut xd = y;
-        if self.charted {
-            p.unchart(&y[..n], &mut xd[..n]);
-            for j in 0..n {
-                xd[j] = xd[j].clamp_to(self.xl[j], self.xl[j] + self.xw[j]);
-            }
-        }
-        let Some(fy) = ev.eval(p, &xd[..n]) else {
+        let Some(fy) = self.eval_at(p, ev, &mut y) else {
             return false;
         };
-        if self.charted {
-            // Where the box clamped the legs the waypoints moved too.
-            p.chart(&xd[..n], &mut y[..n]);
-        }
         let success = !self.fx.better_than(&fy);
         let lambda = if success { F::ONE } else { F::ZERO };
         self.p_succ = (F::ONE - c_p) * self.p_succ + c_p * lambda;
@@ -398,6 +405,8 @@ impl<F: Real, O: Optimizer<F, D>, const D: usize> Optimizer<F, D> for Refined<F,
         _t_max: u32,
     ) -> bool {
         self.dim = p.dim().min(D);
+        self.jumps = Chance::new(self.params.jumps);
+        self.nudges = Chance::new(self.params.nudges);
         for j in 0..self.dim {
             self.xl[j] = p.lower(j);
             self.xw[j] = p.upper(j) - p.lower(j);
