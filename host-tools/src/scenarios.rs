@@ -628,10 +628,13 @@ mod refine_tests {
     use scarab_core::optim::{Budget, Control, Progress, run};
     use scarab_core::problem::PathProblem;
 
-    /// Final costs of `emsdbo-refined` on `name` over `seeds` at 33,500
-    /// evaluations, pop 100, with `params`.
-    fn finals(name: &str, params: RefineParams, seeds: std::ops::Range<u64>) -> Vec<f32> {
-        let o = OwnedScenario::builtin(name).unwrap();
+    /// Final costs of `emsdbo-refined` (or EMSDBO alone, `params = None`) on
+    /// `o` over `seeds` at 33,500 evaluations, pop 100.
+    fn finals_on(
+        o: &OwnedScenario,
+        params: Option<RefineParams>,
+        seeds: std::ops::Range<u64>,
+    ) -> Vec<f32> {
         let sc = o.scenario().unwrap();
         let mut out = Vec::new();
         for seed in seeds {
@@ -641,20 +644,44 @@ mod refine_tests {
                 evaluations: 33_500,
                 iterations: None,
             };
-            let mut opt = Box::new(Refined::<f32, Dbo<f32, 100, 48>, 48>::new(
-                Dbo::new(DboParams::emsdbo(100)),
-                params,
-            ));
-            let r = run(&mut *opt, &mut p, budget, seed, &mut |_: &Progress<f32>| {
-                Control::Continue
-            })
-            .unwrap();
-            assert_eq!(r.evaluations, 33_500, "{name} seed {seed}: the moves count");
-            assert!(r.best.is_feasible(), "{name} seed {seed}");
+            let mut nop = |_: &Progress<f32>| Control::Continue;
+            let r = match params {
+                Some(rp) => {
+                    let mut opt = Box::new(Refined::<f32, Dbo<f32, 100, 48>, 48>::new(
+                        Dbo::new(DboParams::emsdbo(100)),
+                        rp,
+                    ));
+                    run(&mut *opt, &mut p, budget, seed, &mut nop).unwrap()
+                }
+                None => {
+                    let mut opt = Box::new(Dbo::<f32, 100, 48>::new(DboParams::emsdbo(100)));
+                    run(&mut *opt, &mut p, budget, seed, &mut nop).unwrap()
+                }
+            };
+            if params.is_some() {
+                assert_eq!(r.evaluations, 33_500, "seed {seed}: every move counts");
+            }
+            assert!(r.best.is_feasible(), "seed {seed}");
             out.push(r.best.cost);
         }
         out.sort_by(f32::total_cmp);
         out
+    }
+
+    #[test]
+    fn the_refinement_helps_away_from_the_diagonal_too() {
+        // `field` flown the other way (north-east to south-west) with the
+        // paper's cost: the moves must not cost the refinement its lead.
+        let mut o = OwnedScenario::builtin("field").unwrap();
+        std::mem::swap(&mut o.params.start, &mut o.params.goal);
+        let plain = finals_on(&o, None, 31..36);
+        let refined = finals_on(&o, Some(RefineParams::default()), 31..36);
+        assert!(
+            refined[2] < plain[2],
+            "median refined {} vs EMSDBO {}",
+            refined[2],
+            plain[2]
+        );
     }
 
     #[test]
@@ -667,8 +694,9 @@ mod refine_tests {
             nudges: 0.0,
             ..RefineParams::default()
         };
-        let plain = finals("spso", steps, 901..910);
-        let moves = finals("spso", RefineParams::default(), 901..910);
+        let o = OwnedScenario::builtin("spso").unwrap();
+        let plain = finals_on(&o, Some(steps), 901..910);
+        let moves = finals_on(&o, Some(RefineParams::default()), 901..910);
         let (a, b) = (plain[4], moves[4]);
         assert!(b < a - 3.0, "median with moves {b} vs steps alone {a}");
     }
