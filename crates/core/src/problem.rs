@@ -179,10 +179,13 @@ impl<F: Real, C: CostModel<F>, const T: usize, const X: usize> Problem<F>
         self.encoding.bounds::<F, T>(self.scenario, j).1
     }
 
+    /// The search reads the fitness and the objectives only, so zone pairs
+    /// that cannot breach `t_min` go untimed ([`CostModel::evaluate_untimed`]);
+    /// [`PathProblem::inspect`] reports the exact least response time.
     #[inline]
     fn evaluate(&mut self, x: &[F]) -> Fitness<F> {
         self.encoding.decode(self.scenario, x, &mut self.path);
-        let e = self.cost.evaluate(self.scenario, &self.path);
+        let e = self.cost.evaluate_untimed(self.scenario, &self.path);
         if e.fitness.is_feasible() {
             self.archive.offer_with(e.objectives, x);
         }

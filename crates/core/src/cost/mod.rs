@@ -121,6 +121,18 @@ pub trait CostModel<F: Real> {
     /// normalization keeps running extrema.
     fn evaluate<const T: usize>(&mut self, sc: &Scenario<'_, T>, path: &Path<F>) -> Evaluation<F>;
 
+    /// [`CostModel::evaluate`] for a search, which reads the fitness and the
+    /// objectives only: those, the terms and the violations are `evaluate`'s
+    /// to the bit, but `min_response_time` may be larger where no zone pair
+    /// breaches `t_min` ([`threats::assess_untimed`]). The default evaluates.
+    fn evaluate_untimed<const T: usize>(
+        &mut self,
+        sc: &Scenario<'_, T>,
+        path: &Path<F>,
+    ) -> Evaluation<F> {
+        self.evaluate(sc, path)
+    }
+
     /// [`CostModel::evaluate`] for a caller that only needs to know whether
     /// `path` beats a feasible reference: [`Screened::Worse`] as soon as it
     /// certainly does not, without the rest of the work. It does not when it
@@ -156,11 +168,13 @@ pub struct Assessment<F> {
 }
 
 impl<F: Real> Assessment<F> {
-    /// Measures `path` in `sc`.
-    pub fn of<const T: usize>(sc: &Scenario<'_, T>, path: &Path<F>) -> Self {
+    /// Measures `path` in `sc`; with `timed`, every zone pair in range is
+    /// timed ([`threats::assess`]), else only those that can breach `t_min`
+    /// ([`threats::assess_untimed`]: the same fitness, for a search).
+    pub fn of<const T: usize>(sc: &Scenario<'_, T>, path: &Path<F>, timed: bool) -> Self {
         let mut a = Self::geometry(sc, path);
         a.walk(sc, path, false);
-        a.threats(sc, path);
+        a.threats(sc, path, timed);
         a
     }
 
@@ -203,9 +217,14 @@ impl<F: Real> Assessment<F> {
         constraints::check_walks(sc, path, &self.legs, &mut self.violations, stop)
     }
 
-    /// Assesses the threats: detection and the response-time violation.
-    pub fn threats<const T: usize>(&mut self, sc: &Scenario<'_, T>, path: &Path<F>) {
-        self.threat = threats::assess(sc, path, &self.legs);
+    /// Assesses the threats: detection and the response-time violation, and
+    /// with `timed` the exact least response time (see [`Assessment::of`]).
+    pub fn threats<const T: usize>(&mut self, sc: &Scenario<'_, T>, path: &Path<F>, timed: bool) {
+        self.threat = if timed {
+            threats::assess(sc, path, &self.legs)
+        } else {
+            threats::assess_untimed(sc, path, &self.legs)
+        };
         self.violations.response = self.threat.violation;
     }
 }
@@ -250,7 +269,7 @@ pub(crate) fn screen<F: Real, const T: usize>(
     if a.walk(sc, path, true) {
         return Screened::Worse(breach(&a));
     }
-    a.threats(sc, path);
+    a.threats(sc, path, false);
     Screened::Evaluated(finish(&a))
 }
 
@@ -360,6 +379,19 @@ impl<F: Real> CostModel<F> for AnyCost<F> {
             AnyCost::Paper(c) => c.evaluate(sc, path),
             AnyCost::Weighted(c) => c.evaluate(sc, path),
             AnyCost::Spso(c) => c.evaluate(sc, path),
+        }
+    }
+
+    #[inline]
+    fn evaluate_untimed<const T: usize>(
+        &mut self,
+        sc: &Scenario<'_, T>,
+        path: &Path<F>,
+    ) -> Evaluation<F> {
+        match self {
+            AnyCost::Paper(c) => c.evaluate_untimed(sc, path),
+            AnyCost::Weighted(c) => c.evaluate_untimed(sc, path),
+            AnyCost::Spso(c) => c.evaluate_untimed(sc, path),
         }
     }
 

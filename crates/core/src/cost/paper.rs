@@ -149,7 +149,15 @@ impl<F: Real> CostModel<F> for PaperCost<F> {
     }
 
     fn evaluate<const T: usize>(&mut self, sc: &Scenario<'_, T>, path: &Path<F>) -> Evaluation<F> {
-        self.finish(&Assessment::of(sc, path))
+        self.finish(&Assessment::of(sc, path, true))
+    }
+
+    fn evaluate_untimed<const T: usize>(
+        &mut self,
+        sc: &Scenario<'_, T>,
+        path: &Path<F>,
+    ) -> Evaluation<F> {
+        self.finish(&Assessment::of(sc, path, false))
     }
 
     fn evaluate_screened<const T: usize>(

@@ -45,16 +45,34 @@ pub fn assess<F: Real, const T: usize>(
     path: &Path<F>,
     legs: &Legs<F>,
 ) -> ThreatReport<F> {
-    assess_with(sc, path, legs, true)
+    assess_with(sc, path, legs, true, true)
+}
+
+/// [`assess`] for a search, which reads the detection and the violation
+/// only: a pair that cannot detect (the leg's box keeps clear of the zone's
+/// widest radius) and cannot breach `t_min` (the boundary is more than
+/// `v t_min` from the leg's start, and no closing speed exceeds `v`) is not
+/// timed. `detect` and `violation` are [`assess`]'s to the bit;
+/// `min_response_time` is the least over the pairs timed, no less than
+/// [`assess`]'s, and equal to it whenever that one is under `t_min`. On
+/// `field` (influence 300 m over a 640 m field) it drops most pairs.
+pub fn assess_untimed<F: Real, const T: usize>(
+    sc: &Scenario<'_, T>,
+    path: &Path<F>,
+    legs: &Legs<F>,
+) -> ThreatReport<F> {
+    assess_with(sc, path, legs, true, false)
 }
 
 /// [`assess`], with the exact skip of out-of-reach pairs on or off (the
-/// tests check that it changes nothing).
+/// tests check that it changes nothing), and every pair in range timed or
+/// only those that can breach `t_min` ([`assess_untimed`]).
 fn assess_with<F: Real, const T: usize>(
     sc: &Scenario<'_, T>,
     path: &Path<F>,
     legs: &Legs<F>,
     skip: bool,
+    timed: bool,
 ) -> ThreatReport<F> {
     let dyn_ = &sc.params().dynamics;
     let t_min = F::from_f32(dyn_.t_min);
@@ -97,7 +115,15 @@ fn assess_with<F: Real, const T: usize>(
             // nothing: no detection, and an infinite response time.
             if skip {
                 let rad = F::from_f32(k.radius);
-                let reach = (rad + influence) * F::from_f64(1.0001);
+                // Untimed, a boundary beyond `v t_min` cannot breach: the
+                // time to it is at least its distance over `v` (the margins
+                // dwarf the rounding of the distance and of cos(beta)).
+                let far = if timed {
+                    influence
+                } else {
+                    influence.min(v * t_min.max(F::ZERO))
+                };
+                let reach = (rad + far) * F::from_f64(1.0001);
                 let (ux, uy) = (cx - a.x, cy - a.y);
                 if ux * ux + uy * uy >= reach * reach
                     && (cx < x0 - rad || cx > x1 + rad || cy < y0 - rad || cy > y1 + rad)
@@ -176,10 +202,13 @@ mod tests {
         params.limits.length_max = f32::INFINITY;
         let mut rng = Rng::new(5);
         let (mut skipped, mut total) = (0u32, 0u32);
+        let (mut untimed, mut breached) = (0u32, 0u32);
         for round in 0..200 {
             params.dynamics.influence = 20.0 + 300.0 * rng.uniform_f32();
+            // Up to 20 s: approaches, not only penetrations, breach it.
+            params.dynamics.t_min = 20.0 * rng.uniform_f32();
             let mut zones = std::vec::Vec::new();
-            for z in 0..6 {
+            for z in 0..1 + round % 6 {
                 let (x, y) = (
                     100.0 + 600.0 * rng.uniform_f32(),
                     100.0 + 600.0 * rng.uniform_f32(),
@@ -207,8 +236,8 @@ mod tests {
             p32.fill(&sc, 10, |i| wp[i]);
             let l32 = Legs::of(&p32);
             let (a, b) = (
-                assess_with(&sc, &p32, &l32, true),
-                assess_with(&sc, &p32, &l32, false),
+                assess_with(&sc, &p32, &l32, true, true),
+                assess_with(&sc, &p32, &l32, false, true),
             );
             let bits = |r: &ThreatReport<f32>| {
                 [
@@ -218,14 +247,54 @@ mod tests {
                 ]
             };
             assert_eq!(bits(&a), bits(&b), "round {round}");
+            // Untimed: the same detection and violation, a response time no
+            // shorter, and the same one wherever it breaches t_min; on this
+            // zigzag and on a straight route with a little noise, which
+            // often passes every zone.
+            let (x0, y0) = (800.0 * rng.uniform_f32(), 800.0 * rng.uniform_f32());
+            let (x1, y1) = (800.0 * rng.uniform_f32(), 800.0 * rng.uniform_f32());
+            let line: std::vec::Vec<(f32, f32, f32)> = (1..=10)
+                .map(|i| {
+                    let t = i as f32 / 11.0;
+                    (
+                        x0 + t * (x1 - x0) + 5.0 * rng.uniform_f32(),
+                        y0 + t * (y1 - y0) + 5.0 * rng.uniform_f32(),
+                        150.0 * rng.uniform_f32(),
+                    )
+                })
+                .collect();
+            for route in [&wp, &line] {
+                let mut q = Path::<f32>::new();
+                q.fill(&sc, 10, |i| route[i]);
+                let lq = Legs::of(&q);
+                let exact = assess(&sc, &q, &lq);
+                let u = assess_untimed(&sc, &q, &lq);
+                assert_eq!(
+                    [u.detect.to_bits(), u.violation.to_bits()],
+                    [exact.detect.to_bits(), exact.violation.to_bits()],
+                    "round {round}"
+                );
+                assert!(
+                    u.min_response_time >= exact.min_response_time,
+                    "round {round}"
+                );
+                if exact.min_response_time < params.dynamics.t_min {
+                    assert_eq!(
+                        u.min_response_time.to_bits(),
+                        exact.min_response_time.to_bits()
+                    );
+                    breached += 1;
+                }
+                untimed += (u.min_response_time > exact.min_response_time) as u32;
+            }
             let mut p64 = Path::<f64>::new();
             p64.fill(&sc, 10, |i| {
                 (wp[i].0 as f64, wp[i].1 as f64, wp[i].2 as f64)
             });
             let l64 = Legs::of(&p64);
             let (a, b) = (
-                assess_with(&sc, &p64, &l64, true),
-                assess_with(&sc, &p64, &l64, false),
+                assess_with(&sc, &p64, &l64, true, true),
+                assess_with(&sc, &p64, &l64, false, true),
             );
             assert_eq!(
                 [
@@ -255,5 +324,10 @@ mod tests {
             }
         }
         assert!(skipped > total / 10, "{skipped} of {total} pairs skipped");
+        // Paths where untimed pairs held the least time, and paths that breach.
+        assert!(
+            untimed > 20 && breached > 20,
+            "untimed {untimed}, breached {breached}"
+        );
     }
 }
