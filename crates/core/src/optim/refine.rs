@@ -221,14 +221,24 @@ impl<F: Real, O, const D: usize> Refined<F, O, D> {
         if !p.jump(&mut y[..n], rng.below(n.max(1)), t, side) {
             return true;
         }
-        let Some(fy) = self.eval_at(p, ev, &mut y) else {
-            return false;
-        };
-        if !self.fx.better_than(&fy) {
+        self.keep_unless_worse(p, ev, y).is_some()
+    }
+
+    /// Evaluates chart point `y` ([`Refined::eval_at`]) and moves there
+    /// unless it is worse; whether it moved, `None` when the budget is spent.
+    fn keep_unless_worse<P: Problem<F>>(
+        &mut self,
+        p: &mut P,
+        ev: &mut Evaluator<F, D>,
+        mut y: [F; D],
+    ) -> Option<bool> {
+        let fy = self.eval_at(p, ev, &mut y)?;
+        let kept = !self.fx.better_than(&fy);
+        if kept {
             self.x = y;
             self.fx = fy;
         }
-        true
+        Some(kept)
     }
 
     /// One step of one piece of the chart ([`Problem::nudge`]) with its own
@@ -246,16 +256,15 @@ impl<F: Real, O, const D: usize> Refined<F, O, D> {
         if !p.nudge(&mut y[..n], rng.below(n.max(1)), d) {
             return true;
         }
-        let Some(fy) = self.eval_at(p, ev, &mut y) else {
+        let Some(kept) = self.keep_unless_worse(p, ev, y) else {
             return false;
         };
-        if !self.fx.better_than(&fy) {
-            self.x = y;
-            self.fx = fy;
-            self.sigma_nudge = (s * F::from_f64(1.5)).min(F::from_f64(0.1));
+        // x1.5 on a success, x1.5^(-1/4) on a failure: one in five holds it.
+        self.sigma_nudge = if kept {
+            (s * F::from_f64(1.5)).min(F::from_f64(0.1))
         } else {
-            self.sigma_nudge = (s * F::from_f64(0.9036)).max(F::from_f64(1e-6));
-        }
+            (s * F::from_f64(0.9036)).max(F::from_f64(1e-6))
+        };
         true
     }
 
