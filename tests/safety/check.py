@@ -46,6 +46,9 @@ from pymavlink import mavwp
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 DEMS = os.path.join(ROOT, "tests", "data", "dems")
 TOL = 0.5
+# Degrees: geodesic azimuths along a straight line of the projected plan drift
+# by hundredths of a degree over a few kilometres.
+TURN_TOL = 0.5
 GEOD = pyproj.Geod(ellps="WGS84")
 
 
@@ -180,11 +183,20 @@ def draw(rng, k, dem, src):
         lines.append("[[threats]]")
         lines += ([f"lat = {zy!r}", f"lon = {zx!r}"] if dem.geographic else [f"e = {zx!r}", f"n = {zy!r}"])
         lines += [f"radius = {r!r}", f"z0 = {z0!r}", f"half_height = {c!r}", f"exponent = {f!r}"]
+    turn_max = rng.uniform(35, 90)
+    climb_max = rng.uniform(25, 60)
+    leg_min = rng.uniform(0, 0.01 * side)
+    # One scenario in four allows legs of any length, so waypoints may stack,
+    # with a tight turn limit (15-40 degrees) that a stacked corner must not
+    # hide (the draws stay those of the other three).
+    if k % 4 == 1:
+        leg_min = 0.0
+        turn_max = 15 + (turn_max - 35) * 25 / 55
     lines += ["[limits]", f"z_min = {z_min!r}", f"z_max = {z_max!r}",
-              f"turn_max_deg = {rng.uniform(35, 90)!r}", f"climb_max_deg = {rng.uniform(25, 60)!r}",
-              f"leg_min = {rng.uniform(0, 0.01 * side)!r}"]
+              f"turn_max_deg = {turn_max!r}", f"climb_max_deg = {climb_max!r}",
+              f"leg_min = {leg_min!r}"]
     return {"toml": "\n".join(lines) + "\n", "zones": zones, "band": (z_min, z_max),
-            "start": start, "goal": goal, "source": name}
+            "turn_max": turn_max, "start": start, "goal": goal, "source": name}
 
 
 def run(cmd):
@@ -211,6 +223,22 @@ def flown_samples(dem, items, home_amsl):
     else:
         xs, ys = dem.to_dem.transform(lons, lats)
     return np.asarray(xs), np.asarray(ys), lats, lons, alts
+
+
+def worst_turn(items):
+    """The largest horizontal turn, in degrees, between the mission's legs
+    from the takeoff point on (points on one another are one point), from
+    the positions pymavlink read; azimuths on the WGS84 ellipsoid (pyproj)."""
+    pts = [(it.x, it.y) for it in items if it.command in (22, 16)]
+    az = []
+    for (la0, lo0), (la1, lo1) in zip(pts, pts[1:]):
+        fwd, _, dist = GEOD.inv(lo0, la0, lo1, la1)
+        if dist > 1e-3:
+            az.append(fwd)
+    worst = 0.0
+    for a, b in zip(az, az[1:]):
+        worst = max(worst, abs((b - a + 180.0) % 360.0 - 180.0))
+    return worst
 
 
 def zone_margin(dem, zones, xs, ys, lats, lons, alts):
@@ -263,6 +291,7 @@ def check_plan(dem, sc, plan_json, work):
     agl = alts - ground
     z_min, z_max = sc["band"]
     return out | {
+        "turn": sc["turn_max"] - worst_turn(items[1:]),
         "unknown": unknown,
         "low": float(np.nanmin(agl) - z_min),
         "high": float(z_max - np.nanmax(agl)),
@@ -368,7 +397,7 @@ def main():
         results = list(ex.map(lambda k: one(k, a.seed, a.evals, work), range(a.scenarios)))
     feas = [r for r in results if r["status"] == "feasible"]
     breaches = [r for r in feas if "error" in r or r["unknown"] > 0 or r["low"] < -TOL
-                or r["high"] < -TOL or r["zone"] < -TOL]
+                or r["high"] < -TOL or r["zone"] < -TOL or r["turn"] < -TURN_TOL]
     print(f"scenarios {len(results)} (seed {a.seed}, {a.evals} evaluations each, work dir {work})")
     for name in [s[0] for s in SOURCES]:
         rs = [r for r in results if r["source"] == name]
@@ -381,6 +410,9 @@ def main():
               f"{st['refused']} refused; worst margins: above z_min {low:.2f} m, below z_max {high:.2f} m, "
               f"outside zones {zone:.2f} m")
     samples = sum(r.get("samples", 0) for r in feas)
+    turn = min((r["turn"] for r in feas if "turn" in r), default=float("nan"))
+    print(f"turns: worst margin under turn_max {turn:.2f} deg over every FEASIBLE plan "
+          f"({sum(1 for r in results if r['k'] % 4 == 1)} of the scenarios allow stacked waypoints)")
     print(f"FEASIBLE plans checked {len(feas)}, samples {samples}, breaches {len(breaches)}")
     free = [r for r in feas if r.get("free")]
     if free:

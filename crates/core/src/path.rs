@@ -36,7 +36,7 @@ impl<F: Real> PathPoint<F> {
 /// Start, free waypoints and goal, in flight order.
 #[derive(Clone, Debug, Default)]
 pub struct Path<F> {
-    points: Vec<PathPoint<F>, MAX_PATH_POINTS>,
+    pub(crate) points: Vec<PathPoint<F>, MAX_PATH_POINTS>,
     /// Points whose ground height is unknown (off the grid or NODATA).
     pub missing_ground: u8,
     /// The horizontal unit vector the aircraft flies along at the start, when

@@ -36,23 +36,22 @@ impl<F: Real> Legs<F> {
         let pts = path.points();
         let mut legs = [Leg::default(); MAX_PATH_POINTS];
         let count = pts.len().saturating_sub(1);
+        // The way the aircraft is flying: the start's heading, then the last
+        // leg that went anywhere. A leg with no horizontal length (a waypoint
+        // stacked on the one before) does not reset it, so the turn at a
+        // stacked corner is measured on the leg after the stack, not lost.
+        let mut along = path.heading;
         for i in 0..count {
             let (a, b) = (&pts[i], &pts[i + 1]);
             let (hx, hy, dz) = (b.x - a.x, b.y - a.y, b.z_abs() - a.z_abs());
             let hlen = hx.hypot(hy);
-            let turn = if i == 0 {
-                match path.heading {
-                    Some((ux, uy)) if hlen > F::ZERO => turn_angle(ux, uy, hx, hy),
-                    _ => F::ZERO,
-                }
-            } else {
-                let p: &Leg<F> = &legs[i - 1];
-                if p.hlen > F::ZERO && hlen > F::ZERO {
-                    turn_angle(p.hx, p.hy, hx, hy)
-                } else {
-                    F::ZERO
-                }
+            let turn = match along {
+                Some((ux, uy)) if hlen > F::ZERO => turn_angle(ux, uy, hx, hy),
+                _ => F::ZERO,
             };
+            if hlen > F::ZERO {
+                along = Some((hx, hy));
+            }
             legs[i] = Leg {
                 hx,
                 hy,
@@ -107,5 +106,41 @@ mod tests {
         assert!((d - 3.0).abs() < 1e-12 && (s - 0.4).abs() < 1e-12);
         let (d, s): (f64, f64) = closest_on_segment(0.0, 0.0, 10.0, 0.0, 13.0, 4.0);
         assert!((d - 5.0).abs() < 1e-12 && s == 1.0);
+    }
+
+    #[test]
+    fn a_turn_at_stacked_waypoints_is_measured_on_the_leg_after_them() {
+        use crate::path::PathPoint;
+        let at = |x: f64, y: f64| PathPoint {
+            x,
+            y,
+            z_agl: 30.0,
+            ground: 100.0,
+        };
+        // East 100 m, then the corner three times over, then north: a right
+        // angle, wherever the stack sits.
+        let mut path = Path::<f64>::new();
+        for p in [
+            at(0.0, 0.0),
+            at(100.0, 0.0),
+            at(100.0, 0.0),
+            at(100.0, 0.0),
+            at(100.0, 80.0),
+        ] {
+            path.points.push(p).unwrap();
+        }
+        let legs = Legs::of(&path);
+        let turns: std::vec::Vec<f64> = legs.as_slice().iter().map(|l| l.turn).collect();
+        assert_eq!(turns[..3], [0.0, 0.0, 0.0]);
+        assert!(
+            (turns[3] - core::f64::consts::FRAC_PI_2).abs() < 1e-12,
+            "{turns:?}"
+        );
+        // A heading held through stacked first waypoints counts too.
+        path.heading = Some((0.0, 1.0));
+        path.points[1] = at(0.0, 0.0);
+        let legs = Legs::of(&path);
+        assert_eq!(legs.as_slice()[0].turn, 0.0);
+        assert!((legs.as_slice()[1].turn - core::f64::consts::FRAC_PI_2).abs() < 1e-12);
     }
 }
