@@ -28,11 +28,11 @@ pub struct PlanArgs {
     /// Algorithm (emsdbo, emsdbo-refined, dbo, sdbo, pso, spso, gwo, woa, de).
     /// Default: the best measured for the scenario (docs/DEFAULTS.md, seeds
     /// 501-530 at 30,000 evaluations): emsdbo-refined, at pop 60 on spso,
-    /// 200 on paper, 150 on field; scenario files and blobs emsdbo-refined at
+    /// 200 on paper and field; scenario files and blobs emsdbo-refined at
     /// 100 (on 30 generated scenarios it won, tied and lost 12/18/0 by
-    /// rank-sum against EMSDBO, 20/8/2 against GWO, 17/13/0 against PSO,
-    /// 21/7/2 against DE, docs/RESULTS.md; on the bearing sweep of
-    /// scripts/bearings.py it is feasible 48/48 within 1.015 of the
+    /// rank-sum against EMSDBO, 23/5/2 against GWO, 13/17/0 against PSO,
+    /// 22/6/2 against DE, docs/RESULTS.md; on the bearing sweep of
+    /// scripts/bearings.py it is feasible 48/48 within 1.014 of the
     /// straight line, where DBO at 30 strayed to 1.54).
     #[arg(long)]
     pub algo: Option<String>,
@@ -85,7 +85,7 @@ pub fn default_for(scenario: &str) -> (&'static str, usize) {
     match scenario {
         "spso" => ("emsdbo-refined", 60),
         "paper" => ("emsdbo-refined", 200),
-        "field" => ("emsdbo-refined", 150),
+        "field" => ("emsdbo-refined", 200),
         _ => ("emsdbo-refined", 100),
     }
 }
