@@ -842,12 +842,18 @@ fn replanning_mid_flight_starts_at_the_uav_heading_its_way_around_a_new_zone() {
     let zone = scarab_core::threat::Threat::standing(m[0], m[1], 0.0, 30.0, 2000.0);
     let call = |b: &mut Board, r: Request| b.client.call(&r, &mut |_, _| {}).unwrap();
     assert_eq!(call(&mut b, Request::AddThreat(zone)), Response::Ack);
+    // EMSDBO replans: DBO's replans at this budget end feasible in about
+    // three events of five (`scarab replan-bench`), EMSDBO's in every seed
+    // tried (5-9).
     let req = ReplanRequest {
         position: pos,
         heading,
         next_waypoint: 3,
         warm: true,
-        plan: plan_req(5, 6_000),
+        plan: PlanRequest {
+            algorithm: Algorithm::Emsdbo,
+            ..plan_req(5, 6_000)
+        },
     };
     assert_eq!(call(&mut b, Request::Replan(req)), Response::Ack);
     let Response::Plan(q) = b
