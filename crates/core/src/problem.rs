@@ -155,6 +155,18 @@ impl<'s, 'a, F: Real, C: CostModel<F>, const T: usize, const X: usize>
         (self.path.clone(), e)
     }
 
+    /// For the chart's moves: the free waypoints' count, the scenario's
+    /// extent and its larger side, when the chart holds waypoints and a slice
+    /// of `len` holds them all.
+    fn waypoint_chart(&self, len: usize) -> Option<(usize, (f32, f32, f32, f32), F)> {
+        let n = self.scenario.waypoints();
+        if self.encoding == Encoding::Cartesian || n == 0 || len < 3 * n {
+            return None;
+        }
+        let (x0, x1, y0, y1) = self.scenario.extent();
+        Some((n, (x0, x1, y0, y1), F::from_f32((x1 - x0).max(y1 - y0))))
+    }
+
     /// Evaluates a path given directly (free waypoints `(x, y, z_agl)`), as
     /// `scarab eval` does; the encoding is bypassed.
     pub fn evaluate_waypoints(&mut self, wps: &[(F, F, F)]) -> (Path<F>, Evaluation<F>) {
@@ -249,15 +261,9 @@ impl<F: Real, C: CostModel<F>, const T: usize, const X: usize> Problem<F>
     }
 
     fn nudge(&mut self, u: &mut [F], pick: usize, d: [F; 3]) -> bool {
-        if self.encoding == Encoding::Cartesian {
+        let Some((n, (x0, x1, y0, y1), span)) = self.waypoint_chart(u.len()) else {
             return false;
-        }
-        let n = self.scenario.waypoints();
-        if n == 0 || u.len() < 3 * n {
-            return false;
-        }
-        let (x0, x1, y0, y1) = self.scenario.extent();
-        let span = F::from_f32((x1 - x0).max(y1 - y0));
+        };
         let z = &self.scenario.params().limits;
         let zspan = F::from_f32(self.scenario.ceiling() - z.z_min);
         let k = pick % n;
@@ -286,26 +292,19 @@ impl<F: Real, C: CostModel<F>, const T: usize, const X: usize> Problem<F>
     }
 
     fn jump(&mut self, u: &mut [F], pick: usize, t: F, side: F) -> bool {
-        if self.encoding == Encoding::Cartesian {
+        let Some((n, (x0, x1, y0, y1), span)) = self.waypoint_chart(u.len()) else {
             return false;
-        }
-        let n = self.scenario.waypoints();
-        if n == 0 || u.len() < 3 * n {
-            return false;
-        }
+        };
         let p = self.scenario.params();
         let (s, g) = (p.start, p.goal);
         let ends = [
             (F::from_f32(s.x), F::from_f32(s.y), F::from_f32(s.z_agl)),
             (F::from_f32(g.x), F::from_f32(g.y), F::from_f32(g.z_agl)),
         ];
-        let (x0, x1, y0, y1) = self.scenario.extent();
-        let span = F::from_f32((x1 - x0).max(y1 - y0));
-        crate::path::slide(ends, u, n, pick % n, t, side * span);
         let k = pick % n;
-        let (xl, xh, yl, yh) = (x0, x1, y0, y1);
-        u[k] = u[k].clamp_to(F::from_f32(xl), F::from_f32(xh));
-        u[n + k] = u[n + k].clamp_to(F::from_f32(yl), F::from_f32(yh));
+        crate::path::slide(ends, u, n, k, t, side * span);
+        u[k] = u[k].clamp_to(F::from_f32(x0), F::from_f32(x1));
+        u[n + k] = u[n + k].clamp_to(F::from_f32(y0), F::from_f32(y1));
         true
     }
 
