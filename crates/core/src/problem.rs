@@ -155,16 +155,16 @@ impl<'s, 'a, F: Real, C: CostModel<F>, const T: usize, const X: usize>
         (self.path.clone(), e)
     }
 
-    /// For the chart's moves: the free waypoints' count, the scenario's
-    /// extent and its larger side, when the chart holds waypoints and a slice
+    /// For the chart's moves: the free waypoints' count and the larger side
+    /// of the scenario's extent, when the chart holds waypoints and a slice
     /// of `len` holds them all.
-    fn waypoint_chart(&self, len: usize) -> Option<(usize, (f32, f32, f32, f32), F)> {
+    fn waypoint_chart(&self, len: usize) -> Option<(usize, F)> {
         let n = self.scenario.waypoints();
         if self.encoding == Encoding::Cartesian || n == 0 || len < 3 * n {
             return None;
         }
         let (x0, x1, y0, y1) = self.scenario.extent();
-        Some((n, (x0, x1, y0, y1), F::from_f32((x1 - x0).max(y1 - y0))))
+        Some((n, F::from_f32((x1 - x0).max(y1 - y0))))
     }
 
     /// Evaluates a path given directly (free waypoints `(x, y, z_agl)`), as
@@ -261,9 +261,10 @@ impl<F: Real, C: CostModel<F>, const T: usize, const X: usize> Problem<F>
     }
 
     fn nudge(&mut self, u: &mut [F], pick: usize, d: [F; 3]) -> bool {
-        let Some((n, (x0, x1, y0, y1), span)) = self.waypoint_chart(u.len()) else {
+        let Some((n, span)) = self.waypoint_chart(u.len()) else {
             return false;
         };
+        let (x0, x1, y0, y1) = self.scenario.extent();
         let z = &self.scenario.params().limits;
         let zspan = F::from_f32(self.scenario.ceiling() - z.z_min);
         let k = pick % n;
@@ -292,9 +293,10 @@ impl<F: Real, C: CostModel<F>, const T: usize, const X: usize> Problem<F>
     }
 
     fn jump(&mut self, u: &mut [F], pick: usize, t: F, side: F) -> bool {
-        let Some((n, (x0, x1, y0, y1), span)) = self.waypoint_chart(u.len()) else {
+        let Some((n, span)) = self.waypoint_chart(u.len()) else {
             return false;
         };
+        let (x0, x1, y0, y1) = self.scenario.extent();
         let p = self.scenario.params();
         let (s, g) = (p.start, p.goal);
         let ends = [
