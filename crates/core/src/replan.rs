@@ -6,11 +6,125 @@
 //! from it: [`rest_of_route`] resamples the remaining polyline (the position,
 //! the waypoints not yet reached, the goal) to the scenario's number of free
 //! waypoints, evenly by horizontal distance, and [`warm_vector`] encodes that
-//! for the optimizer's warm start ([`crate::optim::dbo::Dbo::warm_start`]),
-//! whose perturbations repair it where the new zone cuts it.
+//! for the optimizer's warm start ([`crate::optim::dbo::Dbo::warm_start`]).
+//! Where a new zone cuts the route, [`detour`] first bends it around the zone
+//! (the old route itself would start the search inside it), and the warm
+//! start's perturbations do the rest.
 
+use crate::cost::geometry::closest_on_segment;
 use crate::encoding::{Encoding, cartesian, spherical};
 use crate::scenario::{MAX_FREE_WAYPOINTS, Point};
+use crate::threat::Threat;
+
+/// Bends [`detour`] makes at most: one per zone the route cuts, and again
+/// where a bend leaves a leg inside.
+const DETOUR_ROUNDS: usize = 16;
+
+/// Bends the route `start -> waypoints -> goal` around the zones it cuts.
+/// While a leg passes inside a zone's radius, the deepest such cut is
+/// undone by a bend: the free waypoints within `margin` radii of the leg's
+/// closest point to the axis (along the route) move away from the axis until
+/// that point is `margin` radii from it, and those further along follow less
+/// and less over a taper long enough that the bend's heading change stays
+/// near `turn_max` (radians). At most [`DETOUR_ROUNDS`] bends; the waypoints
+/// stay in `extent` (`x_lo, x_hi, y_lo, y_hi`) and keep their heights above
+/// ground. With `far`, the first bend goes round the zone's other side
+/// (across the axis), so a caller can offer the search both ways round.
+/// Returns the bends made (0: the route cut no zone). A repair, not a plan:
+/// the search settles turns, terrain and time.
+pub fn detour(
+    start: Point,
+    goal: Point,
+    waypoints: &mut [(f32, f32, f32)],
+    zones: &[Threat],
+    (margin, turn_max): (f32, f32),
+    extent: (f32, f32, f32, f32),
+    far: bool,
+) -> usize {
+    let n = waypoints.len().min(MAX_FREE_WAYPOINTS);
+    let waypoints = &mut waypoints[..n];
+    let at = |w: &[(f32, f32, f32)], k: usize| match k {
+        0 => (start.x, start.y),
+        k if k <= n => (w[k - 1].0, w[k - 1].1),
+        _ => (goal.x, goal.y),
+    };
+    // A taper as long as the offset over tan(turn_max / 2): a cosine's
+    // steepest slope is then about the limit's.
+    let margin = if margin.is_finite() {
+        margin.max(1.0)
+    } else {
+        1.0
+    };
+    let turn = if turn_max.is_finite() { turn_max } else { 0.0 };
+    let slope = libm::tanf((turn * 0.5).clamp(0.05, 1.2));
+    for bend in 0..DETOUR_ROUNDS {
+        // The deepest cut: (depth in radii, zone, leg, parameter, distance).
+        let mut worst: Option<(f32, &Threat, usize, f32, f32)> = None;
+        for z in zones {
+            if !(z.radius.is_finite() && z.radius > 0.0) {
+                continue;
+            }
+            for i in 0..=n {
+                let (a, b) = (at(waypoints, i), at(waypoints, i + 1));
+                let (d, s) = closest_on_segment(a.0, a.1, b.0 - a.0, b.1 - a.1, z.x, z.y);
+                let depth = 1.0 - d / z.radius;
+                if depth > 0.0 && worst.is_none_or(|w| depth > w.0) {
+                    worst = Some((depth, z, i, s, d));
+                }
+            }
+        }
+        let Some((_, z, i, s, d)) = worst else {
+            return bend;
+        };
+        let (a, b) = (at(waypoints, i), at(waypoints, i + 1));
+        let (hx, hy) = (b.0 - a.0, b.1 - a.1);
+        let l = libm::hypotf(hx, hy);
+        // Away from the axis; to the leg's left when it runs through it.
+        let (qx, qy) = (a.0 + s * hx - z.x, a.1 + s * hy - z.y);
+        let (ux, uy) = if d > 1e-3 * z.radius {
+            (qx / d, qy / d)
+        } else if l > 0.0 {
+            (-hy / l, hx / l)
+        } else {
+            (1.0, 0.0)
+        };
+        let want = z.radius * margin;
+        let (ux, uy, h) = if far && bend == 0 {
+            (-ux, -uy, want + d)
+        } else {
+            (ux, uy, want - d)
+        };
+        let taper = (h / slope).max(want);
+        // Distance along the route of every point, and of the cut.
+        let mut along = [0f32; MAX_FREE_WAYPOINTS + 1];
+        for k in 1..=n {
+            let (p, q) = (at(waypoints, k - 1), at(waypoints, k));
+            along[k] = along[k - 1] + libm::hypotf(q.0 - p.0, q.1 - p.1);
+        }
+        let cut = along[i] + s * l;
+        let mut follow = [0f32; MAX_FREE_WAYPOINTS + 2];
+        for (k, f) in follow.iter_mut().enumerate().take(n + 1).skip(1) {
+            let t = libm::fabsf(along[k] - cut);
+            *f = if t <= want {
+                1.0
+            } else if t < want + taper {
+                0.5 * (1.0 + libm::cosf(core::f32::consts::PI * (t - want) / taper))
+            } else {
+                0.0
+            };
+        }
+        // The cut moves as its leg's ends do: scaled so that it moves by `h`
+        // (at most four times further, when an end is the start or the goal).
+        let moves = (1.0 - s) * follow[i] + s * follow[i + 1];
+        let h = h / moves.max(0.25);
+        for k in 1..=n {
+            let w = &mut waypoints[k - 1];
+            w.0 = (w.0 + ux * h * follow[k]).clamp(extent.0, extent.1);
+            w.1 = (w.1 + uy * h * follow[k]).clamp(extent.2, extent.3);
+        }
+    }
+    DETOUR_ROUNDS
+}
 
 /// The remaining route from `position` through `plan[next..]` (free
 /// waypoints `(x, y, z_agl)` of the current plan) to `goal`, resampled to `n`
@@ -92,6 +206,137 @@ mod tests {
 
     fn pt(x: f32, y: f32, z: f32) -> Point {
         Point { x, y, z_agl: z }
+    }
+
+    const BOX: (f32, f32, f32, f32) = (0.0, 1000.0, 0.0, 1000.0);
+
+    /// The closest any leg of `start -> w -> goal` comes to `z`'s axis, in radii.
+    fn nearest(start: Point, goal: Point, w: &[(f32, f32, f32)], z: &Threat) -> f32 {
+        let mut pts = vec![(start.x, start.y)];
+        pts.extend(w.iter().map(|p| (p.0, p.1)));
+        pts.push((goal.x, goal.y));
+        pts.windows(2)
+            .map(|p| {
+                let (h, _) =
+                    closest_on_segment(p[0].0, p[0].1, p[1].0 - p[0].0, p[1].1 - p[0].1, z.x, z.y);
+                h / z.radius
+            })
+            .fold(f32::INFINITY, f32::min)
+    }
+
+    #[test]
+    fn a_route_through_a_zone_bends_around_it_and_one_clear_of_it_stays() {
+        let (s, g) = (pt(100.0, 500.0, 30.0), pt(900.0, 500.0, 30.0));
+        let straight = rest_of_route(s, &[], 0, g, 10);
+        // Through the axis, off it, and clear of it; either way round.
+        for (zy, moves, far) in [
+            (500.0, true, false),
+            (520.0, true, false),
+            (520.0, true, true),
+            (600.0, false, false),
+            (600.0, false, true),
+        ] {
+            let z = Threat::column(500.0, zy, 40.0);
+            let mut w = straight;
+            let bends = detour(s, g, &mut w[..10], &[z], (1.5, 0.785), BOX, far);
+            assert_eq!(bends > 0, moves, "zone at y {zy}");
+            if moves {
+                assert!(nearest(s, g, &w[..10], &z) >= 1.0, "zone at y {zy}");
+                // The zone north of the route sends it south, or with `far`
+                // north round the other side.
+                let south = w.iter().take(10).all(|p| p.1 <= 500.0);
+                let north = w.iter().take(10).all(|p| p.1 >= 500.0);
+                assert!(zy == 500.0 || if far { north } else { south }, "{far}");
+            } else {
+                assert_eq!(w, straight);
+            }
+            // Heights are kept, the far waypoints are left where they were.
+            assert!(w.iter().take(10).all(|p| p.2 == 30.0));
+            assert_eq!(w[0], straight[0]);
+            assert_eq!(w[9], straight[9]);
+        }
+    }
+
+    #[test]
+    fn detours_of_random_routes_leave_the_zones_and_stay_in_the_box() {
+        let mut rng = crate::rng::Rng::new(77);
+        let mut cleared = 0;
+        for _ in 0..500 {
+            let mut p = || pt(rng.range(0.0, 1000.0), rng.range(0.0, 1000.0), 30.0);
+            let (s, g) = (p(), p());
+            // A gentle route: through a point off the middle by at most a
+            // fifth of the distance.
+            let off = (rng.range(-0.2, 0.2), rng.range(-0.2, 0.2));
+            let (dx, dy) = (g.x - s.x, g.y - s.y);
+            let via = [
+                ((s.x + g.x) / 2.0 - dy * off.0 + dx * off.1).clamp(0.0, 1000.0),
+                ((s.y + g.y) / 2.0 + dx * off.0 + dy * off.1).clamp(0.0, 1000.0),
+                50.0,
+            ];
+            let n = 5 + (rng.uniform_f32() * 6.0) as usize;
+            let mut w = rest_of_route(s, &[via], 0, g, n);
+            let z = Threat::column(
+                rng.range(0.0, 1000.0),
+                rng.range(0.0, 1000.0),
+                rng.range(10.0, 60.0),
+            );
+            let clear_of_ends = nearest(s, s, &[], &z) > 2.5 && nearest(g, g, &[], &z) > 2.5;
+            detour(s, g, &mut w[..n], &[z], (1.5, 0.785), BOX, false);
+            assert!(w.iter().take(n).all(|q| (0.0..=1000.0).contains(&q.0)
+                && (0.0..=1000.0).contains(&q.1)
+                && q.2.is_finite()));
+            // With room to bend (the ends clear, the zone inside the box),
+            // the route ends clear of the zone.
+            if clear_of_ends && (100.0..900.0).contains(&z.x) && (100.0..900.0).contains(&z.y) {
+                assert!(
+                    nearest(s, g, &w[..n], &z) >= 0.999,
+                    "{s:?} {g:?} {via:?} {n} {z:?} {:?} {}",
+                    &w[..n],
+                    nearest(s, g, &w[..n], &z)
+                );
+                cleared += 1;
+            }
+        }
+        assert!(cleared > 100, "{cleared}");
+    }
+
+    #[test]
+    fn detour_takes_any_input() {
+        let (s, g) = (pt(0.0, 0.0, 30.0), pt(100.0, 0.0, 30.0));
+        let mut w = rest_of_route(s, &[], 0, g, 5);
+        let nan = Threat::column(f32::NAN, 0.0, 10.0);
+        let zero = Threat::column(50.0, 0.0, 0.0);
+        let inf = Threat::column(50.0, 0.0, f32::INFINITY);
+        assert_eq!(
+            detour(
+                s,
+                g,
+                &mut w[..5],
+                &[nan, zero, inf],
+                (1.5, 0.785),
+                BOX,
+                false
+            ),
+            0
+        );
+        // No free waypoint: nothing to bend, a bounded loop.
+        let z = Threat::column(50.0, 0.0, 20.0);
+        assert_eq!(
+            detour(s, g, &mut [], &[z], (1.5, 0.785), BOX, false),
+            DETOUR_ROUNDS
+        );
+        // The start on the axis: bent as far as the rounds go, never NaN.
+        let mut w = rest_of_route(s, &[], 0, g, 5);
+        detour(
+            s,
+            g,
+            &mut w[..5],
+            &[Threat::column(0.0, 0.0, 20.0)],
+            (f32::NAN, f32::NAN),
+            BOX,
+            true,
+        );
+        assert!(w.iter().take(5).all(|p| p.0.is_finite() && p.1.is_finite()));
     }
 
     #[test]

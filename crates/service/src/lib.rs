@@ -33,8 +33,7 @@ use scarab_core::packed::Packed;
 use scarab_core::problem::{PathProblem, Problem};
 use scarab_core::receive::{self, Receiver};
 use scarab_core::replan;
-use scarab_core::scenario::Point;
-use scarab_core::scenario::{Params, Scenario, ScenarioError};
+use scarab_core::scenario::{MAX_FREE_WAYPOINTS, Params, Point, Scenario, ScenarioError};
 use scarab_core::terrain::Terrain;
 use scarab_core::threat::Threat;
 use scarab_proto::frame::{self, Deframer, FrameError, MAX_FRAME, MAX_PAYLOAD};
@@ -145,12 +144,16 @@ struct Active {
 }
 
 /// A plan in flight: where the UAV is, where it heads, and the rest of its
-/// last plan as a decision vector (when warm).
+/// last plan, resampled to the free waypoints (when warm).
 struct Flight {
     position: Point,
     heading: f32,
-    warm: Option<[f32; DIM]>,
+    warm: Option<[(f32, f32, f32); MAX_FREE_WAYPOINTS]>,
 }
+
+/// How far [`replan::detour`] bends a warm route from a zone's axis, in
+/// radii: clear of the zone, with room for the search's perturbations.
+const DETOUR_MARGIN: f32 = 1.5;
 
 /// Share of a deadline the schedule plans to use: the rest covers the last
 /// iteration's spread and the answer.
@@ -639,13 +642,10 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
             p.goal,
             n,
         );
-        let mut x = [0f32; DIM];
-        let warm = r.warm
-            && replan::warm_vector(a.header.encoding, r.position, &route[..n], &mut x[..3 * n]);
         let flight = Flight {
             position: r.position,
             heading: r.heading,
-            warm: warm.then_some(x),
+            warm: r.warm.then_some(route),
         };
         let res = self.plan_on(id, &a, r.plan, Some(flight));
         if res.is_none() {
@@ -698,9 +698,30 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
                 }
             }
         };
-        if let Some(x) = flight.as_ref().and_then(|f| f.warm.as_ref()) {
-            // Perturbations of 5 % of each bound's width around the old route.
-            swarm.warm_start(x, 0.05);
+        if let Some((f, route)) = flight.as_ref().and_then(|f| Some((f, f.warm?))) {
+            // The old route bent round the zones it cuts, either way round
+            // the first, and perturbations of 5 % of each bound's width
+            // around both.
+            let n = sc.waypoints().min(DIM / 3);
+            let mut x = [[0f32; DIM]; 2];
+            let mut ok = true;
+            for (far, x) in [false, true].into_iter().zip(x.iter_mut()) {
+                let mut bent = route;
+                replan::detour(
+                    f.position,
+                    sc.params().goal,
+                    &mut bent[..n],
+                    sc.threats(),
+                    (DETOUR_MARGIN, sc.params().limits.turn_max),
+                    sc.extent(),
+                    far,
+                );
+                ok &=
+                    replan::warm_vector(a.header.encoding, f.position, &bent[..n], &mut x[..3 * n]);
+            }
+            if ok {
+                swarm.warm_start(&[&x[0][..3 * n], &x[1][..3 * n]], 0.05);
+            }
         }
         let cost = AnyCost::<f32>::with_weights(a.header.cost, &sc, pop, &a.header.weights);
         let mut problem = PathProblem::new(&sc, a.header.encoding, cost);

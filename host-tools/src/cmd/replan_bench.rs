@@ -32,6 +32,9 @@ pub struct ReplanBenchArgs {
     /// Replanning events.
     #[arg(long, default_value_t = 20)]
     pub events: u64,
+    /// Number of the first event (events 1-20 are the reported ones; tune on others).
+    #[arg(long, default_value_t = 1)]
+    pub first_event: u64,
     /// Evaluations of each replan (warm and cold alike).
     #[arg(long, default_value_t = 3_030)]
     pub evals: u32,
@@ -157,7 +160,9 @@ pub fn run_bench(a: &ReplanBenchArgs) -> Result<()> {
     let (mut wf, mut cf, mut better, mut ties) = (Vec::new(), Vec::new(), 0, 0);
     let (mut wfeas, mut cfeas) = (0, 0);
     let (mut wc, mut cc) = (Vec::new(), Vec::new());
-    for k in 1..=a.events {
+    // warm / cold evaluations to the first feasible plan, where both got one.
+    let mut both = Vec::new();
+    for k in a.first_event..a.first_event.saturating_add(a.events) {
         let mut rng = Rng::new(1000 + k);
         // The plan flown, and the event on it.
         if c.upload(&blob)? != Response::Ack {
@@ -253,6 +258,9 @@ pub fn run_bench(a: &ReplanBenchArgs) -> Result<()> {
         let tie = kw == kc;
         better += wins as u32;
         ties += tie as u32;
+        if let (Some(w), Some(c)) = (w_first, c_first) {
+            both.push(w as f64 / c as f64);
+        }
         // An event never feasible counts at the budget (a lower bound for it).
         wf.push(w_first.unwrap_or(a.evals) as f64);
         cf.push(c_first.unwrap_or(a.evals) as f64);
@@ -276,6 +284,11 @@ pub fn run_bench(a: &ReplanBenchArgs) -> Result<()> {
         mw / mc,
         sw / n as f64,
         sc_ / n as f64
+    );
+    println!(
+        "where both became feasible ({} events): median of warm/cold per event {:.2}",
+        both.len(),
+        median(&mut both)
     );
     Ok(())
 }

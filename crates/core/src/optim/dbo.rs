@@ -33,7 +33,7 @@
 use crate::fitness::Fitness;
 use crate::float::Real;
 use crate::optim::strategies::{self, OffsetCentre, QoblSchedule, Strategies};
-use crate::optim::swarm::{Swarm, Warm};
+use crate::optim::swarm::{Swarm, WARM_STARTS, Warm};
 use crate::optim::{Evaluator, OptimError, Optimizer, check_pop};
 use crate::problem::Problem;
 use crate::rng::{Chance, Rng};
@@ -169,13 +169,21 @@ pub struct Dbo<F, const P: usize, const D: usize> {
 }
 
 impl<F: Real, const P: usize, const D: usize> Dbo<F, P, D> {
-    /// Starts the next run from `x` (replanning from the current plan): see
-    /// [`Warm`]. Used once, by the next initialization.
-    pub fn warm_start(&mut self, x: &[F], spread: F) {
-        let mut w = [F::ZERO; D];
-        let n = x.len().min(D);
-        w[..n].copy_from_slice(&x[..n]);
-        self.s.warm = Some(Warm { x: w, spread });
+    /// Starts the next run from `starts` (replanning from the current plan;
+    /// the first [`WARM_STARTS`] are used, each cut to `D`): see [`Warm`].
+    /// Used once, by the next initialization; no start means a cold one.
+    pub fn warm_start(&mut self, starts: &[&[F]], spread: F) {
+        let mut w = Warm {
+            x: [[F::ZERO; D]; WARM_STARTS],
+            count: 0,
+            spread,
+        };
+        for (slot, x) in w.x.iter_mut().zip(starts) {
+            let n = x.len().min(D);
+            slot[..n].copy_from_slice(&x[..n]);
+            w.count += 1;
+        }
+        self.s.warm = (w.count > 0).then_some(w);
     }
 
     /// Readies the swarm for a new run with `params`, in place: every array

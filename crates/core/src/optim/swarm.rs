@@ -32,14 +32,20 @@ pub struct Swarm<F, const P: usize, const D: usize> {
     pub warm: Option<Warm<F, D>>,
 }
 
-/// A warm start: the initial population holds `x` itself, and a third of it
-/// are Gaussian perturbations of `x` with deviation `spread` times each
-/// bound's width; the rest is drawn uniformly as in a cold start, to keep the
-/// search wide when the old route no longer suits.
+/// Most points a warm start starts from (a route bent either way round a
+/// new zone).
+pub const WARM_STARTS: usize = 2;
+
+/// A warm start: the initial population holds the points themselves, and a
+/// third of it are Gaussian perturbations of them in turn, with deviation
+/// `spread` times each bound's width; the rest is drawn uniformly as in a
+/// cold start, to keep the search wide when the old route no longer suits.
 #[derive(Clone, Copy, Debug)]
 pub struct Warm<F, const D: usize> {
-    /// The point (clamped into the bounds).
-    pub x: [F; D],
+    /// The points (clamped into the bounds), `count` of them.
+    pub x: [[F; D]; WARM_STARTS],
+    /// How many of `x` are set (at least one).
+    pub count: usize,
     /// Perturbation deviation, as a share of each bound's width.
     pub spread: F,
 }
@@ -91,12 +97,13 @@ impl<F: Real, const P: usize, const D: usize> Swarm<F, P, D> {
                 self.x[i][j] = match &warm {
                     Some(w) if i < near => {
                         let (lo, hi) = (self.lb[j], self.ub[j]);
-                        let kick = if i == 0 {
+                        let count = w.count.clamp(1, WARM_STARTS);
+                        let kick = if i < count {
                             F::ZERO
                         } else {
                             rng.normal::<F>() * w.spread * (hi - lo)
                         };
-                        (w.x[j] + kick).clamp_to(lo, hi)
+                        (w.x[i % count][j] + kick).clamp_to(lo, hi)
                     }
                     _ => rng.range(self.lb[j], self.ub[j]),
                 };
