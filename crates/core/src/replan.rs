@@ -119,8 +119,9 @@ pub fn detour(
         let h = h / moves.max(0.25);
         for k in 1..=n {
             let w = &mut waypoints[k - 1];
-            w.0 = (w.0 + ux * h * follow[k]).clamp(extent.0, extent.1);
-            w.1 = (w.1 + uy * h * follow[k]).clamp(extent.2, extent.3);
+            // max/min, not clamp: no panic whatever the extent.
+            w.0 = (w.0 + ux * h * follow[k]).max(extent.0).min(extent.1);
+            w.1 = (w.1 + uy * h * follow[k]).max(extent.2).min(extent.3);
         }
     }
     DETOUR_ROUNDS
@@ -337,6 +338,11 @@ mod tests {
             true,
         );
         assert!(w.iter().take(5).all(|p| p.0.is_finite() && p.1.is_finite()));
+        // An inverted or NaN extent does not panic (no `clamp`).
+        for bad in [(10.0, 0.0, 10.0, 0.0), (f32::NAN, f32::NAN, 0.0, 1.0)] {
+            let mut w = rest_of_route(s, &[], 0, g, 5);
+            detour(s, g, &mut w[..5], &[z], (1.5, 0.785), bad, false);
+        }
     }
 
     #[test]
