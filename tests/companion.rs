@@ -10,12 +10,14 @@ use std::process::{Child, Command, Stdio};
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
+use scarab_core::scenario::Point;
+use scarab_core::threat::Threat;
 use scarab_proto::client::Client;
-use scarab_proto::message::{Algorithm, PlanReply, PlanRequest, Request, Response};
+use scarab_proto::message::{Algorithm, PlanReply, PlanRequest, ReplanRequest, Request, Response};
 use scarab_proto::qemu::Qemu;
 
 mod common;
-use common::{elf, root};
+use common::{closest_leg, elf, root};
 
 const AARCH64: &str = "aarch64-unknown-linux-gnu";
 
@@ -101,23 +103,28 @@ fn field_blob() -> Vec<u8> {
     std::fs::read(f).unwrap()
 }
 
-/// Uploads the field and plans it with `algorithm`.
-fn plan(c: &mut Client<TcpStream>, blob: &[u8], algorithm: Algorithm) -> PlanReply {
-    assert_eq!(c.upload(blob).unwrap(), Response::Ack);
-    let req = PlanRequest {
+fn plan_req(algorithm: Algorithm, seed: u64, evaluations: u32) -> PlanRequest {
+    PlanRequest {
         algorithm,
-        seed: 11,
-        evaluations: 3_030,
+        seed,
+        evaluations,
         pop: 30,
         iterations: None,
         deadline_ms: None,
         progress_every: 0,
         deadline_aware: false,
-    };
-    assert_eq!(
-        c.call(&Request::Plan(req), &mut |_, _| {}).unwrap(),
-        Response::Ack
-    );
+    }
+}
+
+/// Uploads the field and plans it with `algorithm`.
+fn plan(c: &mut Client<TcpStream>, blob: &[u8], algorithm: Algorithm) -> PlanReply {
+    assert_eq!(c.upload(blob).unwrap(), Response::Ack);
+    run(c, &Request::Plan(plan_req(algorithm, 11, 3_030)))
+}
+
+/// Sends a plan or replan request and waits for its plan.
+fn run(c: &mut Client<TcpStream>, r: &Request) -> PlanReply {
+    assert_eq!(c.call(r, &mut |_, _| {}).unwrap(), Response::Ack);
     match c
         .wait_event(
             Duration::from_secs(600),
@@ -180,4 +187,58 @@ fn aarch64_server_plans_bit_identically_to_x86_64_and_the_board() {
         );
         assert_eq!(pa, pb);
     }
+}
+
+/// A warm replan starts from the old route bent round the zone that cut it
+/// (`scarab_core::replan::detour`): with a budget of the initial population
+/// alone (30 evaluations, no iteration), its best plan already keeps clear of
+/// a zone that appeared on the old route's way, in every event; the old
+/// route ran through the zone's axis.
+#[test]
+fn a_warm_replan_starts_from_the_old_route_bent_round_a_new_zone() {
+    let blob = field_blob();
+    let x86 = serve(env!("CARGO_BIN_EXE_scarab"), &[]);
+    let mut c = connect(&x86.1);
+    let mut events = 0;
+    for seed in 1..=8u64 {
+        assert_eq!(c.upload(&blob).unwrap(), Response::Ack);
+        let p = run(
+            &mut c,
+            &Request::Plan(plan_req(Algorithm::Dbo, seed, 9_000)),
+        );
+        // Replanning from a plan that was never flyable is not the point.
+        if !p.feasible {
+            continue;
+        }
+        // Halfway along leg k -> k + 1; a zone on waypoint k + 3.
+        let k = 1 + (seed as usize % 3);
+        let (a, b) = (p.waypoints[k], p.waypoints[k + 1]);
+        let pos = Point {
+            x: (a[0] + b[0]) / 2.0,
+            y: (a[1] + b[1]) / 2.0,
+            z_agl: (a[2] + b[2]) / 2.0,
+        };
+        let m = p.waypoints[k + 3];
+        let zone = Threat::standing(m[0], m[1], 0.0, 30.0, 2000.0);
+        assert_eq!(
+            c.call(&Request::AddThreat(zone), &mut |_, _| {}).unwrap(),
+            Response::Ack
+        );
+        let r = ReplanRequest {
+            position: pos,
+            heading: (b[1] - a[1]).atan2(b[0] - a[0]),
+            next_waypoint: (k + 1) as u8,
+            warm: true,
+            plan: plan_req(Algorithm::Dbo, seed, 30),
+        };
+        let q = run(&mut c, &Request::Replan(r));
+        assert_eq!((q.evaluations, q.iterations), (30, 0), "seed {seed}");
+        let d = closest_leg([pos.x, pos.y], &q.waypoints, m);
+        assert!(
+            d >= 30.0,
+            "seed {seed}: a leg passes {d:.1} m from the zone's axis"
+        );
+        events += 1;
+    }
+    assert!(events >= 5, "{events} events");
 }

@@ -20,7 +20,7 @@ use scarab_proto::message::{
 use scarab_proto::qemu::Qemu;
 
 mod common;
-use common::{elf, root};
+use common::{closest_leg, elf, root};
 
 fn scarab(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_scarab"))
@@ -158,27 +158,6 @@ fn a_new_threat_on_the_path_is_avoided_on_replanning() {
     // No leg of the new path comes within the zone's radius.
     let d = closest_leg([20.0, 20.0], &q.waypoints, m);
     assert!(d >= 35.0, "a leg passes {d:.1} m from the new zone's axis");
-}
-
-/// The smallest horizontal distance from `m` to the path from `start`
-/// through `waypoints` to the field's goal.
-fn closest_leg(start: [f32; 2], waypoints: &[[f32; 3]], m: [f32; 3]) -> f32 {
-    let mut pts = vec![[start[0], start[1], 0.0]];
-    pts.extend(waypoints.iter().copied());
-    pts.push([615.0, 615.0, 0.0]);
-    let mut best = f32::INFINITY;
-    for w in pts.windows(2) {
-        let (a, c) = (w[0], w[1]);
-        let (hx, hy) = (c[0] - a[0], c[1] - a[1]);
-        let l2 = hx * hx + hy * hy;
-        let s = if l2 > 0.0 {
-            (((m[0] - a[0]) * hx + (m[1] - a[1]) * hy) / l2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        best = best.min((a[0] + s * hx - m[0]).hypot(a[1] + s * hy - m[1]));
-    }
-    best
 }
 
 #[test]

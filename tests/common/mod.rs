@@ -29,3 +29,24 @@ pub fn elf() -> PathBuf {
     })
     .clone()
 }
+
+/// The smallest horizontal distance from `m` to the path from `start`
+/// through `waypoints` to the field's goal.
+pub fn closest_leg(start: [f32; 2], waypoints: &[[f32; 3]], m: [f32; 3]) -> f32 {
+    let mut pts = vec![[start[0], start[1], 0.0]];
+    pts.extend(waypoints.iter().copied());
+    pts.push([615.0, 615.0, 0.0]);
+    let mut best = f32::INFINITY;
+    for w in pts.windows(2) {
+        let (a, c) = (w[0], w[1]);
+        let (hx, hy) = (c[0] - a[0], c[1] - a[1]);
+        let l2 = hx * hx + hy * hy;
+        let s = if l2 > 0.0 {
+            (((m[0] - a[0]) * hx + (m[1] - a[1]) * hy) / l2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        best = best.min((a[0] + s * hx - m[0]).hypot(a[1] + s * hy - m[1]));
+    }
+    best
+}

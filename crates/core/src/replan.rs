@@ -5,14 +5,14 @@
 //! route it was flying is usually most of the answer, so the search starts
 //! from it: [`rest_of_route`] resamples the remaining polyline (the position,
 //! the waypoints not yet reached, the goal) to the scenario's number of free
-//! waypoints, evenly by horizontal distance, and [`warm_vector`] encodes that
-//! for the optimizer's warm start ([`crate::optim::dbo::Dbo::warm_start`]).
+//! waypoints, evenly by horizontal distance, and
+//! [`crate::encoding::Encoding::encode_within`] encodes that for the
+//! optimizer's warm start ([`crate::optim::dbo::Dbo::warm_start`]).
 //! Where a new zone cuts the route, [`detour`] first bends it around the zone
 //! (the old route itself would start the search inside it), and the warm
 //! start's perturbations do the rest.
 
 use crate::cost::geometry::closest_on_segment;
-use crate::encoding::{Encoding, cartesian, spherical};
 use crate::scenario::{MAX_FREE_WAYPOINTS, Point};
 use crate::threat::Threat;
 
@@ -180,27 +180,6 @@ pub fn rest_of_route(
     out
 }
 
-/// Encodes `n` waypoints of [`rest_of_route`], flown from `start`, as a
-/// decision vector of `encoding` into `out`; returns `false` (a cold start
-/// for the caller) when `out` is shorter than `3 n`.
-pub fn warm_vector(
-    encoding: Encoding,
-    start: Point,
-    waypoints: &[(f32, f32, f32)],
-    out: &mut [f32],
-) -> bool {
-    if out.len() < 3 * waypoints.len() {
-        return false;
-    }
-    match encoding {
-        Encoding::Cartesian => cartesian::encode(waypoints, out),
-        Encoding::Spherical | Encoding::SphericalSpso => {
-            spherical::encode((start.x, start.y, start.z_agl), waypoints, out)
-        }
-    }
-    true
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -357,30 +336,6 @@ mod tests {
         // Past the end: straight to the goal.
         let w = rest_of_route(pt(0.0, 0.0, 10.0), &plan, 9, pt(100.0, 0.0, 30.0), 1);
         assert_eq!(w[0], (50.0, 0.0, 20.0));
-        let mut x = [0.0f32; 3];
-        assert!(warm_vector(
-            Encoding::Cartesian,
-            pt(0.0, 0.0, 10.0),
-            &w[..1],
-            &mut x
-        ));
-        assert_eq!(x, [50.0, 0.0, 20.0]);
-        // Spherical: 50 m east and 10 m up from the start.
-        assert!(warm_vector(
-            Encoding::Spherical,
-            pt(0.0, 0.0, 10.0),
-            &w[..1],
-            &mut x
-        ));
-        assert!((x[0] - 2600f32.sqrt()).abs() < 1e-4);
-        assert!((x[1] - 0.2f32.atan()).abs() < 1e-6);
-        assert!((x[2] - core::f32::consts::FRAC_PI_2).abs() < 1e-6);
-        assert!(!warm_vector(
-            Encoding::Spherical,
-            pt(0.0, 0.0, 10.0),
-            &w[..2],
-            &mut x
-        ));
     }
 
     #[test]

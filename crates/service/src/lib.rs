@@ -704,7 +704,6 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
             // around both.
             let n = sc.waypoints().min(DIM / 3);
             let mut x = [[0f32; DIM]; 2];
-            let mut ok = true;
             for (far, x) in [false, true].into_iter().zip(x.iter_mut()) {
                 let mut bent = route;
                 replan::detour(
@@ -716,12 +715,12 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
                     sc.extent(),
                     far,
                 );
-                ok &=
-                    replan::warm_vector(a.header.encoding, f.position, &bent[..n], &mut x[..3 * n]);
+                // `sc` starts at the position: legs aimed from there.
+                a.header
+                    .encoding
+                    .encode_within(&sc, &bent[..n], &mut x[..3 * n]);
             }
-            if ok {
-                swarm.warm_start(&[&x[0][..3 * n], &x[1][..3 * n]], 0.05);
-            }
+            swarm.warm_start(&[&x[0][..3 * n], &x[1][..3 * n]], 0.05);
         }
         let cost = AnyCost::<f32>::with_weights(a.header.cost, &sc, pop, &a.header.weights);
         let mut problem = PathProblem::new(&sc, a.header.encoding, cost);

@@ -56,4 +56,41 @@ impl Encoding {
             Encoding::Spherical | Encoding::SphericalSpso => spherical::decode(sc, x, path),
         }
     }
+
+    /// Encodes free waypoints `(x, y, z_agl)` flown from the scenario's start
+    /// as a point inside the bounds, for a search to start from: each
+    /// component clamped, and spherical legs aimed from where the clamped
+    /// ones before them end ([`spherical::encode_within`]). `out` holds `3 n`
+    /// (`n` the scenario's free waypoints); missing waypoints are the goal.
+    pub fn encode_within<F: Real, const T: usize>(
+        self,
+        sc: &Scenario<'_, T>,
+        waypoints: &[(F, F, F)],
+        out: &mut [F],
+    ) {
+        let n = sc.waypoints().min(out.len() / 3);
+        match self {
+            Encoding::Cartesian => {
+                let p = sc.params();
+                let g = (
+                    F::from_f32(p.goal.x),
+                    F::from_f32(p.goal.y),
+                    F::from_f32(p.goal.z_agl),
+                );
+                for i in 0..n {
+                    let w = waypoints.get(i).copied().unwrap_or(g);
+                    for (k, v) in [w.0, w.1, w.2].into_iter().enumerate() {
+                        let (lo, hi) = cartesian::bounds::<F, T>(sc, k * n + i);
+                        out[k * n + i] = v.clamp_to(lo, hi);
+                    }
+                }
+            }
+            Encoding::Spherical => {
+                spherical::encode_within(sc, waypoints, out, spherical::Convention::Bearing)
+            }
+            Encoding::SphericalSpso => {
+                spherical::encode_within(sc, waypoints, out, spherical::Convention::Spso)
+            }
+        }
+    }
 }

@@ -100,6 +100,64 @@ pub fn walk<F: Real, const T: usize>(
     }
 }
 
+/// [`encode`] for a search's start: each leg aims at its waypoint from where
+/// the previous leg, clamped into [`bounds`], really ends (as [`walk`]
+/// decodes it), and is clamped in turn. A waypoint the chart cannot reach
+/// then moves that leg alone, not every leg after it. `out` holds `3 n` for
+/// the scenario's `n` free waypoints; missing waypoints aim at the goal.
+pub fn encode_within<F: Real, const T: usize>(
+    sc: &Scenario<'_, T>,
+    waypoints: &[(F, F, F)],
+    out: &mut [F],
+    convention: Convention,
+) {
+    let n = sc.waypoints().min(out.len() / 3);
+    let p = sc.params();
+    let (x0, x1, y0, y1) = sc.extent();
+    let (zl, zh) = (F::from_f32(p.limits.z_min), F::from_f32(sc.ceiling()));
+    let goal = (
+        F::from_f32(p.goal.x),
+        F::from_f32(p.goal.y),
+        F::from_f32(p.goal.z_agl),
+    );
+    let (mut x, mut y, mut z) = (
+        F::from_f32(p.start.x),
+        F::from_f32(p.start.y),
+        F::from_f32(p.start.z_agl),
+    );
+    let pi = F::from_f64(core::f64::consts::PI);
+    for i in 0..n {
+        let w = waypoints.get(i).copied().unwrap_or(goal);
+        let (dx, dy, dz) = (w.0 - x, w.1 - y, w.2 - z);
+        let h = dx.hypot(dy);
+        let clamp = |v: F, j: usize| {
+            let (lo, hi) = bounds::<F, T>(sc, j, convention);
+            v.clamp_to(lo, hi)
+        };
+        let r = clamp((h.sq() + dz.sq()).sqrt(), i);
+        let psi = clamp(dz.atan2(h), n + i);
+        // The azimuth on the branch nearest the window's centre.
+        let (lo, hi) = bounds::<F, T>(sc, 2 * n + i, convention);
+        let centre = (lo + hi) * F::from_f64(0.5);
+        let mut phi = dx.atan2(dy);
+        if phi - centre > pi {
+            phi -= pi + pi;
+        } else if centre - phi > pi {
+            phi += pi + pi;
+        }
+        let phi = phi.clamp_to(lo, hi);
+        out[i] = r;
+        out[n + i] = psi;
+        out[2 * n + i] = phi;
+        let (sin_psi, cos_psi) = psi.sin_cos();
+        let (sin_phi, cos_phi) = phi.sin_cos();
+        let horiz = r * cos_psi;
+        x = (x + horiz * sin_phi).clamp_to(F::from_f32(x0), F::from_f32(x1));
+        y = (y + horiz * cos_phi).clamp_to(F::from_f32(y0), F::from_f32(y1));
+        z = (z + r * sin_psi).clamp_to(zl, zh);
+    }
+}
+
 /// Encodes free waypoints `(x, y, z_agl)` flown from `start` back into
 /// spherical legs (the inverse of [`decode`] where no clamp acted): `r` the
 /// leg's length, `psi` its climb, `phi` its azimuth from +y. The result may
