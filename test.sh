@@ -67,6 +67,11 @@ echo "== scarab-core, scarab-proto and scarab-service build no_std for thumbv7em
 cargo build -p scarab-core -p scarab-proto -p scarab-service --target thumbv7em-none-eabihf --release
 echo "== the firmware links for QEMU mps2-an386 and fits an STM32F405 (1 MB flash, 128 KB RAM)"
 (cd firmware && cargo build --release --target-dir target --features stm32f405 && cargo build --release --target-dir target)
+echo "== the QEMU firmware's flash (.vector_table + .text + .rodata + .data) is at most 128 KB (issue 11's budget)"
+LLVM_BIN=$(rustc --print sysroot)/lib/rustlib/x86_64-unknown-linux-gnu/bin
+"$LLVM_BIN/llvm-size" -A firmware/target/thumbv7em-none-eabihf/release/scarab-firmware | awk '
+  $1 ~ /^\.(vector_table|text|rodata|data)$/ {flash += $2}
+  END {printf "   flash %d of 131072 bytes\n", flash; exit (flash > 131072)}'
 echo "== tests (host, end-to-end CLI, firmware under QEMU, the aarch64 server under qemu-aarch64)"
 cargo test --workspace --release
 echo "== the core's, the protocol's and the request handling's tests on a 32-bit target (i686): sizes and offsets from outside in 32-bit arithmetic"
