@@ -1,14 +1,14 @@
-//! `scarab replan-bench`: replanning events on the `field` scenario, warm
-//! against cold at equal evaluations, through the board's own request
-//! handling (a `scarab serve` child process: the firmware's code, the same
-//! plans to the bit).
+//! `scarab replan-bench`: replanning events on a scenario (`field` unless
+//! `--scenario` says otherwise), warm against cold at equal evaluations,
+//! through the board's own request handling (a `scarab serve` child process:
+//! the firmware's code, the same plans to the bit).
 //!
-//! Each event (seed k): plan the field cold; fly to a random point of that
+//! Each event (seed k): plan the scenario cold; fly to a random point of that
 //! plan (a random leg, a random fraction of it), heading along the leg; a zone
 //! appears across the rest of the route (on one of the waypoints still ahead,
-//! radius 25-40 m); replan from there warm (the rest of the old route and its
-//! perturbations) and, on a fresh server state, cold, with the same seed and
-//! budget. Printed per event and summarized: cost, feasibility, and the
+//! radius 25-40 m); replan from there warm (the rest of the old route, bent
+//! round the zone, and its perturbations) and, on a fresh server state, cold,
+//! with the same seed and budget. Printed per event and summarized: cost, feasibility, and the
 //! evaluations until the first feasible plan (from progress events every
 //! iteration).
 
@@ -44,6 +44,10 @@ pub struct ReplanBenchArgs {
     /// Optimizer: dbo, sdbo or emsdbo.
     #[arg(long, default_value = "dbo")]
     pub algo: String,
+    /// Scenario: a built-in name, a blob or a scenario file (it must fit the
+    /// board's capacities).
+    #[arg(long, default_value = "field")]
+    pub scenario: String,
 }
 
 struct Server(Child);
@@ -127,7 +131,7 @@ pub fn run_bench(a: &ReplanBenchArgs) -> Result<()> {
         "emsdbo" => Algorithm::Emsdbo,
         o => bail!("unknown algorithm '{o}'"),
     };
-    let sc = load_scenario("field")?;
+    let sc = load_scenario(&a.scenario)?;
     let blob = sc.to_blob()?;
     let port = std::net::TcpListener::bind("127.0.0.1:0")?
         .local_addr()?
