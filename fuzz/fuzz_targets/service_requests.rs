@@ -1,7 +1,7 @@
 //! The board's request handling run on the host (`scarab-service` over an
 //! in-memory line): structured requests (uploads of the seed blob, mutated or
 //! not, edits, plans with small budgets, cancels, repeats) mixed with raw
-//! bytes. It never panics, every byte it sends is a valid frame holding a
+//! bytes, and replans from any position and heading, warm or cold. It never panics, every byte it sends is a valid frame holding a
 //! decodable response, and a plan never spends more than its budget.
 #![no_main]
 
@@ -11,8 +11,8 @@ use arbitrary::Arbitrary;
 use libfuzzer_sys::fuzz_target;
 use scarab_proto::frame::{self, Deframer, MAX_FRAME, MAX_PAYLOAD};
 use scarab_proto::message::{
-    self, Algorithm, BootReason, CHUNK, Envelope, Fault, PROTOCOL_VERSION, PlanRequest, Request,
-    Response,
+    self, Algorithm, BootReason, CHUNK, Envelope, Fault, PROTOCOL_VERSION, PlanRequest, ReplanRequest,
+    Request, Response,
 };
 use scarab_service::mem::{HostBoard, MemLine};
 use scarab_service::{App, Storage};
@@ -31,6 +31,8 @@ enum Op {
     Threat([f32; 6]),
     Clear,
     Plan { algo: u8, seed: u64, evals: u16, pop: u8, iters: Option<u16>, deadline: Option<u16> },
+    Replan { pos: [f32; 3], heading: f32, next: u8, warm: bool, algo: u8, seed: u64, evals: u16 },
+    Remove(u8),
     Cancel,
     Status,
     GetPlan,
@@ -135,6 +137,31 @@ fuzz_target!(|ops: Vec<Op>| {
                         &mut seq,
                     )
                 }
+                Op::Replan { pos, heading, next, warm, algo, seed, evals } => {
+                    let evaluations = evals as u32 % 1500;
+                    budgets.push(evaluations);
+                    req(
+                        Request::Replan(ReplanRequest {
+                            position: scarab_core::scenario::Point { x: pos[0], y: pos[1], z_agl: pos[2] },
+                            heading,
+                            next_waypoint: next,
+                            warm,
+                            plan: PlanRequest {
+                                algorithm: [Algorithm::Dbo, Algorithm::Sdbo, Algorithm::Emsdbo][algo as usize % 3],
+                                seed,
+                                evaluations,
+                                pop: 30,
+                                iterations: None,
+                                deadline_ms: None,
+                                progress_every: 3,
+                                deadline_aware: false,
+                            },
+                        }),
+                        &mut bytes,
+                        &mut seq,
+                    )
+                }
+                Op::Remove(k) => req(Request::RemoveThreat(k), &mut bytes, &mut seq),
                 Op::Cancel => req(Request::Cancel, &mut bytes, &mut seq),
                 Op::Status => req(Request::GetStatus, &mut bytes, &mut seq),
                 Op::GetPlan => req(Request::GetPlan, &mut bytes, &mut seq),
