@@ -48,14 +48,14 @@ pub fn detour(
         k if k <= n => (w[k - 1].0, w[k - 1].1),
         _ => (goal.x, goal.y),
     };
-    // A taper as long as the offset over tan(turn_max / 2): a cosine's
-    // steepest slope is then about the limit's.
     let margin = if margin.is_finite() {
         margin.max(1.0)
     } else {
         1.0
     };
     let turn = if turn_max.is_finite() { turn_max } else { 0.0 };
+    // A taper as long as the offset over tan(turn_max / 2): a cosine's
+    // steepest slope is then about the limit's.
     let slope = libm::tanf((turn * 0.5).clamp(0.05, 1.2));
     for bend in 0..DETOUR_ROUNDS {
         // The deepest cut: (depth in radii, zone, leg, parameter, distance).
