@@ -242,3 +242,106 @@ fn a_warm_replan_starts_from_the_old_route_bent_round_a_new_zone() {
     }
     assert!(events >= 5, "{events} events");
 }
+
+/// The operator's side of a replan: `scarab console` against `scarab serve`
+/// moves the start, plans, adds a zone, replans in flight and saves both
+/// plans; the replan's mission keeps its home where the UAV armed (the
+/// autopilot's relative altitudes are above that ground), begins with a
+/// waypoint where the UAV was, not a takeoff, and its record says the
+/// heading the first turn counted from.
+#[test]
+fn a_replan_saved_at_the_console_exports_a_mission_flown_from_where_it_armed() {
+    let x86 = serve(env!("CARGO_BIN_EXE_scarab"), &[]);
+    drop(connect(&x86.1));
+    let dir = std::env::temp_dir().join(format!("scarab-console-replan-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let (a, b) = (dir.join("a.json"), dir.join("b.json"));
+    let script = dir.join("script.txt");
+    let ridge = root().join("examples/christmas-ridge.toml");
+    std::fs::write(
+        &script,
+        format!(
+            "upload {}\nstart 60 60 30\nplan emsdbo 3 3030 30\nsave {}\n\
+             threat 420 530 40 200\nreplan 330 430 50 49 4 emsdbo 3 3030 30\nsave {}\nquit\n",
+            ridge.display(),
+            a.display(),
+            b.display()
+        ),
+    )
+    .unwrap();
+    let scarab = |args: &[&str]| {
+        let o = Command::new(env!("CARGO_BIN_EXE_scarab"))
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "scarab {args:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    };
+    scarab(&[
+        "console",
+        "--tcp",
+        &x86.1,
+        "--script",
+        script.to_str().unwrap(),
+    ]);
+    let read = |p: &PathBuf| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+    };
+    let (ra, rb) = (read(&a), read(&b));
+    // The moved start is what the board planned from, and so is the record's.
+    assert_eq!(
+        (ra["path"][0]["x"].as_f64(), ra["path"][0]["y"].as_f64()),
+        (Some(60.0), Some(60.0))
+    );
+    assert!(ra["home"].is_null() && ra["heading_deg"].is_null());
+    assert_eq!(
+        (rb["path"][0]["x"].as_f64(), rb["path"][0]["y"].as_f64()),
+        (Some(330.0), Some(430.0))
+    );
+    assert_eq!(
+        (rb["home"]["x"].as_f64(), rb["home"]["y"].as_f64()),
+        (Some(60.0), Some(60.0))
+    );
+    assert_eq!(rb["home"]["ground"], ra["path"][0]["ground"]);
+    assert!((rb["heading_deg"].as_f64().unwrap() - 49.0).abs() < 1e-4);
+    assert_eq!(
+        rb["feasible"].as_bool(),
+        Some(true),
+        "the replan is FEASIBLE"
+    );
+    let wpl = |rec: &PathBuf, out: &str| -> Vec<Vec<String>> {
+        let f = dir.join(out);
+        scarab(&[
+            "export",
+            rec.to_str().unwrap(),
+            "--format",
+            "wpl",
+            "--out",
+            f.to_str().unwrap(),
+        ]);
+        std::fs::read_to_string(f)
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|l| l.split('\t').map(String::from).collect())
+            .collect()
+    };
+    let (wa, wb) = (wpl(&a, "a.waypoints"), wpl(&b, "b.waypoints"));
+    // Line 0 is home: the same place and ground AMSL in both missions.
+    assert_eq!(wa[0][8..11], wb[0][8..11]);
+    // A takeoff from the ground, a waypoint in the air.
+    assert_eq!((wa[1][3].as_str(), wb[1][3].as_str()), ("22", "16"));
+    let home: f64 = wb[0][10].parse().unwrap();
+    let rel: f64 = wb[1][10].parse().unwrap();
+    let z = rb["path"][0]["z_abs"].as_f64().unwrap();
+    assert!(
+        (home + rel - z).abs() < 2e-3,
+        "flies {:.3} m AMSL, planned {z:.3}",
+        home + rel
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

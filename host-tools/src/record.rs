@@ -95,8 +95,29 @@ pub struct PlanRecord {
     /// What a coverage plan adds: its field, settings and figures.
     #[serde(default)]
     pub coverage: Option<crate::cover::CoverageRecord>,
+    /// A plan made in flight (a replan) starts where the UAV was, not where
+    /// it armed: this is where it armed, whose ground its relative altitudes
+    /// are measured from. `None`: the plan starts at home, on the ground.
+    #[serde(default)]
+    pub home: Option<HomeRecord>,
+    /// The UAV's heading at the start of an in-flight plan (degrees
+    /// counterclockwise from world +x), against which the first leg's turn
+    /// was counted.
+    #[serde(default)]
+    pub heading_deg: Option<f64>,
     /// Wall time of the run, milliseconds.
     pub elapsed_ms: f64,
+}
+
+/// Where the vehicle armed, for a plan that starts in flight.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HomeRecord {
+    /// World x.
+    pub x: f64,
+    /// World y.
+    pub y: f64,
+    /// The grid's ground there (AMSL).
+    pub ground: f64,
 }
 
 /// One archived trade-off's path.
@@ -181,6 +202,8 @@ impl PlanRecord {
             extent: None,
             spray: Vec::new(),
             coverage: None,
+            home: None,
+            heading_deg: None,
             elapsed_ms: 0.0,
         }
     }

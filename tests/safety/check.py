@@ -19,6 +19,15 @@ it the way the aircraft will fly it:
 - every sample must be outside every zone solid of eq. 1, with horizontal
   distances measured on the ellipsoid (geodesic), 0.5 m of slack.
 
+One scenario in two is also planned by `scarab serve` (the board's request
+handling: f32, packed terrain, at most 128 posts a row) through `scarab
+console`, and replanned in flight: from a random point of that plan, heading
+the way it flies, after a zone appeared on a later waypoint. Both plans are
+checked as above when FEASIBLE; the replan's mission must keep its home where
+the vehicle armed (the source DEM's ground there is what relative altitudes
+are above), begin where the UAV was, and turn no more than `turn_max` from
+the heading it flew.
+
 It also plans along free straight lines (zones off the line, the line in the
 band) and reports how much longer than the line the plans are.
 
@@ -34,9 +43,11 @@ import math
 import os
 import random
 import re
+import socket
 import subprocess
 import sys
 import tempfile
+import time
 
 import numpy as np
 import pyproj
@@ -196,7 +207,7 @@ def draw(rng, k, dem, src):
               f"turn_max_deg = {turn_max!r}", f"climb_max_deg = {climb_max!r}",
               f"leg_min = {leg_min!r}"]
     return {"toml": "\n".join(lines) + "\n", "zones": zones, "band": (z_min, z_max),
-            "turn_max": turn_max, "start": start, "goal": goal, "source": name}
+            "turn_max": turn_max, "start": start, "goal": goal, "source": name, "side": side}
 
 
 def run(cmd):
@@ -262,26 +273,53 @@ def zone_margin(dem, zones, xs, ys, lats, lons, alts):
     return worst
 
 
-def check_plan(dem, sc, plan_json, work):
-    """Exports the plan to WPL and checks it; returns a dict of margins."""
+def load_mission(path):
+    loader = mavwp.MAVWPLoader()
+    n = loader.load(path)
+    return [loader.wp(i) for i in range(n)]
+
+
+def check_plan(dem, sc, plan_json, work, flight=None):
+    """Exports the plan to WPL and checks it; returns a dict of margins.
+
+    `flight` is None for a plan from the ground, or for a replan in flight a
+    dict: `home` (lat, lon) where the vehicle armed, `at` (lat, lon) where it
+    replanned, `azimuth` its heading there (degrees, geodesic) and `zones`
+    (the zones added since)."""
     wpl = os.path.join(work, "mission.waypoints")
     p = run([SCARAB, "export", plan_json, "--format", "wpl", "--out", wpl])
     if p.returncode != 0:
         return {"error": "export failed: " + p.stderr.strip()}
-    loader = mavwp.MAVWPLoader()
-    n = loader.load(wpl)
-    items = [loader.wp(i) for i in range(n)]
+    items = load_mission(wpl)
     home = items[0]
     out = {}
-    if home.frame != 0 or items[1].command != 22 or items[-1].command != 21:
+    first = 22 if flight is None else 16
+    if home.frame != 0 or items[1].command != first or items[-1].command != 21:
         out["error"] = f"mission layout: home frame {home.frame}, first {items[1].command}, last {items[-1].command}"
     if any(it.frame != 3 for it in items[1:] if it.command in (16, 22)):
         return {"error": "expected relative frames (3)"}
     t0 = next(it for it in items[1:] if it.command in (16, 22))
+    zones = sc["zones"]
+    turn_in = 0.0
+    if flight is not None:
+        zones = zones + flight["zones"]
+        # Home stays where the vehicle armed; the mission begins where it is.
+        for what, (la, lo), it in (("home", flight["home"], home), ("first item", flight["at"], t0)):
+            d = GEOD.inv(lo, la, it.y, it.x)[2]
+            if d > TOL:
+                out["error"] = f"the {what} is {d:.2f} m from where it should be"
+        # The first leg's turn from the heading the UAV flies.
+        nav = [(it.x, it.y) for it in items[1:] if it.command in (16, 22)]
+        for (la1, lo1) in nav[1:]:
+            fwd, _, dist = GEOD.inv(t0.y, t0.x, lo1, la1)
+            if dist > 1e-3:
+                turn_in = abs((fwd - flight["azimuth"] + 180.0) % 360.0 - 180.0)
+                break
+    # The ground where the vehicle armed (home's position), from the source DEM.
     if dem.geographic:
-        hx, hy = t0.y, t0.x
+        hx, hy = home.y, home.x
     else:
-        hx, hy = dem.to_dem.transform(t0.y, t0.x)
+        hx, hy = dem.to_dem.transform(home.y, home.x)
     home_real = float(dem.bilinear(np.array([hx]), np.array([hy]))[0])
     if home.z > home_real + TOL:
         out["error"] = f"home {home.z:.2f} m is above the ground at the start ({home_real:.2f} m)"
@@ -291,13 +329,162 @@ def check_plan(dem, sc, plan_json, work):
     agl = alts - ground
     z_min, z_max = sc["band"]
     return out | {
-        "turn": sc["turn_max"] - worst_turn(items[1:]),
+        "turn": sc["turn_max"] - max(worst_turn(items[1:]), turn_in),
         "unknown": unknown,
         "low": float(np.nanmin(agl) - z_min),
         "high": float(z_max - np.nanmax(agl)),
-        "zone": zone_margin(dem, sc["zones"], xs, ys, lats, lons, alts),
+        "zone": zone_margin(dem, zones, xs, ys, lats, lons, alts),
         "samples": int(len(agl)),
     }
+
+
+def world_to_lonlat(georef):
+    """World (x, y) to (lon, lat) from a record's georeferencing (an affine
+    map to UTM or to longitude/latitude); None for a local frame."""
+    if not georef:
+        return None
+    crs = georef["crs"]
+    e0, ex, n0, ny = georef["e0"], georef["ex"], georef["n0"], georef["ny"]
+    if crs == "Geographic":
+        return lambda x, y: (e0 + ex * x, n0 + ny * y)
+    if isinstance(crs, dict) and "Utm" in crs:
+        u = crs["Utm"]
+        code = (32700 if u["south"] else 32600) + u["zone"]
+        tr = pyproj.Transformer.from_crs(f"EPSG:{code}", "EPSG:4326", always_xy=True)
+        return lambda x, y: tr.transform(e0 + ex * x, n0 + ny * y)
+    return None
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class Console:
+    """`scarab console --script -`, fed a command at a time (the next one may
+    depend on what the last printed); `send` returns the output up to the
+    line that starts with `until`, or None once the console has exited."""
+
+    def __init__(self, addr):
+        self.p = subprocess.Popen([SCARAB, "console", "--tcp", addr, "--script", "-"],
+                                  stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                  stderr=subprocess.PIPE, text=True)
+
+    def send(self, lines, until="wrote "):
+        self.p.stdin.write("\n".join(lines) + "\n")
+        self.p.stdin.flush()
+        out = []
+        for line in self.p.stdout:
+            out.append(line)
+            if line.startswith(until):
+                return out
+        return None
+
+    def close(self):
+        try:
+            self.p.stdin.write("quit\n")
+            self.p.stdin.close()
+        except OSError:
+            pass
+        err = self.p.stderr.read()
+        self.p.wait()
+        return err
+
+
+def replan_event(k, rng, dem, sc, toml, work, evals):
+    """A zone appears across the rest of a board plan (`scarab serve`, the
+    firmware's request handling) at a random point of its flight; the UAV
+    replans from there, heading the way it flies. Both plans, when FEASIBLE,
+    are exported and checked as flown; returns a dict for the summary."""
+    port = free_port()
+    addr = f"127.0.0.1:{port}"
+    server = subprocess.Popen([SCARAB, "serve", "--tcp", addr],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        for _ in range(200):
+            try:
+                socket.create_connection(("127.0.0.1", port), timeout=0.2).close()
+                break
+            except OSError:
+                time.sleep(0.05)
+        # Within the board's capacities: at most 128 posts a row, 10 waypoints.
+        text = re.sub(r"^cell = .*$", f"cell = {max(float(re.search(r'^cell = (.*)$', open(toml).read(), re.M).group(1)), math.ceil(sc['side'] * 1.1 / 120.0))!r}",
+                      open(toml).read(), flags=re.M)
+        text = re.sub(r"^waypoints = (\d+)$", lambda m: f"waypoints = {min(int(m.group(1)), 10)}", text, flags=re.M)
+        toml = os.path.join(work, "board.toml")
+        with open(toml, "w") as fh:
+            fh.write(text)
+        a_json = os.path.join(work, "board.json")
+        seed = k + 1
+        con = Console(addr)
+        if con.send([f"upload {toml}", f"plan emsdbo {seed} {evals} 30", f"save {a_json}"]) is None:
+            return {"status": "refused", "why": con.close().strip().splitlines()[-1:]}
+        a = json.load(open(a_json))
+        if not a["feasible"]:
+            return {"status": "infeasible"}
+        res = {"status": "feasible"}
+        bw = os.path.join(work, "board")
+        os.makedirs(bw, exist_ok=True)
+        res["plan"] = check_plan(dem, sc, a_json, bw)
+        path = a["path"]
+        # World to latitude/longitude from the record's georeferencing, once
+        # it is seen to put the plan's start where this script put it.
+        to_ll = world_to_lonlat(a.get("georef"))
+        if to_ll is None:
+            return res | {"replan": "skipped (no georeferencing)"}
+        lo0, la0 = to_ll(path[0]["x"], path[0]["y"])
+        slo, sla = dem.from_dem.transform(*sc["start"]) if not dem.geographic else sc["start"]
+        if GEOD.inv(lo0, la0, slo, sla)[2] > TOL:
+            return res | {"replan": "error", "error": "the record's georeferencing misplaces the start"}
+        # Where the UAV is: on leg i (not a stacked one), a fraction t along it.
+        legs = [i for i in range(len(path) - 2)
+                if math.hypot(path[i + 1]["x"] - path[i]["x"], path[i + 1]["y"] - path[i]["y"]) >= 1.0]
+        if not legs:
+            return res | {"replan": "skipped (no leg before the last)"}
+        i = rng.choice(legs)
+        t = rng.uniform(0.25, 0.75)
+        lerp = lambda u, v: u + (v - u) * t
+        p0, p1 = path[i], path[i + 1]
+        x, y = lerp(p0["x"], p1["x"]), lerp(p0["y"], p1["y"])
+        lo, la = to_ll(x, y)
+        gx, gy = (lo, la) if dem.geographic else dem.to_dem.transform(lo, la)
+        g = float(dem.bilinear(np.array([gx]), np.array([gy]))[0])
+        z_min, z_max = sc["band"]
+        z = min(max(lerp(p0["z_abs"], p1["z_abs"]) - g, z_min + 1.0), z_max - 1.0)
+        heading = math.degrees(math.atan2(p1["y"] - p0["y"], p1["x"] - p0["x"]))
+        # The new zone stands on a later waypoint of the plan, a near-perfect
+        # cylinder at flying heights (its ground then hardly matters), clear
+        # of where the UAV is and of the goal.
+        j = rng.randrange(i + 1, len(path) - 1)
+        zx, zy = path[j]["x"], path[j]["y"]
+        room = min(math.hypot(zx - x, zy - y), math.hypot(zx - path[-1]["x"], zy - path[-1]["y"]))
+        side = math.hypot(path[-1]["x"] - path[0]["x"], path[-1]["y"] - path[0]["y"])
+        radius = min(0.7 * room, rng.uniform(0.04, 0.1) * side)
+        if radius < 1.0:
+            return res | {"replan": "skipped (no room for a zone)"}
+        zlo, zla = to_ll(zx, zy)
+        zdx, zdy = (zlo, zla) if dem.geographic else dem.to_dem.transform(zlo, zla)
+        z0 = float(dem.bilinear(np.array([zdx]), np.array([zdy]))[0])
+        height = 50_000.0
+        azimuth = GEOD.inv(lo, la, *to_ll(p1["x"], p1["y"]))[0]
+        b_json = os.path.join(work, "replan.json")
+        if con.send([f"threat {zx!r} {zy!r} {radius!r} {height!r}",
+                     f"replan {x!r} {y!r} {z!r} {heading!r} {i} emsdbo {seed} {evals} 30",
+                     f"save {b_json}"]) is None:
+            return res | {"replan": "refused", "why": con.close().strip().splitlines()[-1:]}
+        con.close()
+        b = json.load(open(b_json))
+        if not b["feasible"]:
+            return res | {"replan": "infeasible"}
+        rw = os.path.join(work, "replan")
+        os.makedirs(rw, exist_ok=True)
+        flight = {"home": (sla, slo), "at": (la, lo), "azimuth": azimuth,
+                  "zones": [(zdx, zdy, z0, radius, height, 4.0)]}
+        return res | {"replan": "feasible", "checked": check_plan(dem, sc, b_json, rw, flight)}
+    finally:
+        server.kill()
+        server.wait()
 
 
 def straight_free(dem, sc):
@@ -324,6 +511,18 @@ def straight_free(dem, sc):
         lons, lats = dem.from_dem.transform(xs, ys)
     return zone_margin(dem, sc["zones"], xs, ys, lats, lons, alts) > 0.1 * abs(
         GEOD.inv(*dem.from_dem.transform(*s), *dem.from_dem.transform(*g))[2]) if sc["zones"] else True
+
+
+# One scenario in REPLAN_EVERY is also planned by `scarab serve` (the board's
+# request handling, f32 on packed terrain) and replanned in flight.
+REPLAN_EVERY = 2
+BOARD_EVALS = 6000
+
+
+def breached(m):
+    """Whether a check_plan result breaks the promise FEASIBLE makes."""
+    return ("error" in m or m["unknown"] > 0 or m["low"] < -TOL or m["high"] < -TOL
+            or m["zone"] < -TOL or m["turn"] < -TURN_TOL)
 
 
 def one(k, seed, evals, work_root):
@@ -354,6 +553,8 @@ def one(k, seed, evals, work_root):
         s, g = rec["path"][0], rec["path"][-1]
         straight = math.dist((s["x"], s["y"], s["z_abs"]), (g["x"], g["y"], g["z_abs"]))
         res["ratio"] = rec["length"] / straight
+    if k % REPLAN_EVERY == 0:
+        res["board"] = replan_event(k, rng, dem, sc, toml, work, BOARD_EVALS)
     return res
 
 
@@ -396,8 +597,7 @@ def main():
     with cf.ThreadPoolExecutor(a.jobs) as ex:
         results = list(ex.map(lambda k: one(k, a.seed, a.evals, work), range(a.scenarios)))
     feas = [r for r in results if r["status"] == "feasible"]
-    breaches = [r for r in feas if "error" in r or r["unknown"] > 0 or r["low"] < -TOL
-                or r["high"] < -TOL or r["zone"] < -TOL or r["turn"] < -TURN_TOL]
+    breaches = [r for r in feas if breached(r)]
     print(f"scenarios {len(results)} (seed {a.seed}, {a.evals} evaluations each, work dir {work})")
     for name in [s[0] for s in SOURCES]:
         rs = [r for r in results if r["source"] == name]
@@ -431,9 +631,30 @@ def main():
     print("conservative resampling (scarab dem import, 3 km crops, 40 km for the Rhine):")
     for name, cell, side, lmax, lmean, exc in lift_report():
         print(f"  {name:16} cell {cell:4} m: posts lifted up to {lmax:.2f} m (mean {lmean:.3f} m), excess {exc:.2f} m")
+    boards = [r["board"] for r in results if "board" in r]
+    bfeas = [b for b in boards if b["status"] == "feasible"]
+    rp = {}
+    for b in bfeas:
+        rp[b.get("replan", "?")] = rp.get(b.get("replan", "?"), 0) + 1
+    rfeas = [b["checked"] for b in bfeas if b.get("replan") == "feasible"]
+    board_breaches = [(b, "board plan") for b in bfeas if breached(b["plan"])]
+    board_breaches += [(b, "replan") for b in bfeas if b.get("replan") == "feasible" and breached(b["checked"])]
+    board_breaches += [(b, "replan") for b in bfeas if b.get("replan") == "error"]
+    print(f"board plans (scarab serve, EMSDBO pop 30, {BOARD_EVALS} evaluations) on {len(boards)} scenarios: "
+          f"{len(bfeas)} FEASIBLE, {sum(1 for b in boards if b['status'] == 'infeasible')} infeasible, "
+          f"{sum(1 for b in boards if b['status'] == 'refused')} refused")
+    print("  replans in flight (a zone across the rest of the plan, from a random point of it, warm): "
+          + ", ".join(f"{n} {w}" for w, n in sorted(rp.items())))
+    if rfeas:
+        print(f"  FEASIBLE replans checked {len(rfeas)}: worst margins above z_min "
+              f"{min(m['low'] for m in rfeas):.2f} m, below z_max {min(m['high'] for m in rfeas):.2f} m, "
+              f"outside zones {min(m['zone'] for m in rfeas):.2f} m, under turn_max from the heading flown "
+              f"{min(m['turn'] for m in rfeas):.2f} deg")
     for r in breaches[:20]:
         print("BREACH", r)
-    bad = len(breaches) > 0
+    for b, what in board_breaches[:20]:
+        print("BREACH", what, b)
+    bad = len(breaches) > 0 or len(board_breaches) > 0
     if free and sorted(r["ratio"] for r in free)[len(free) // 2] > 1.1:
         print("plans on free straight lines are not short (median > 1.1)")
         bad = True

@@ -75,6 +75,11 @@ pub struct Console {
     client: Client<Box<dyn Link>>,
     scenario: Option<OwnedScenario>,
     last: Option<PlanReply>,
+    /// Where the vehicle arms: the uploaded start, or the last `start`.
+    home: Option<Point>,
+    /// The heading (radians) the last plan started with, when it was a
+    /// replan in flight.
+    heading: Option<f32>,
     history: Vec<String>,
 }
 
@@ -107,6 +112,8 @@ impl Console {
             client,
             scenario: None,
             last: None,
+            home: None,
+            heading: None,
             history: Vec::new(),
         })
     }
@@ -207,6 +214,7 @@ impl Console {
                 writeln!(out, "uploading {} ({} bytes)", o.name, blob.len())?;
                 let r = self.client.upload(&blob)?;
                 if r == Response::Ack {
+                    self.home = Some(o.params.start);
                     self.scenario = Some(o);
                 }
                 r
@@ -222,7 +230,19 @@ impl Console {
                 } else {
                     Request::SetGoal(p)
                 };
-                self.client.call(&r, &mut printer)?
+                let rep = self.client.call(&r, &mut printer)?;
+                // What the board now plans from and to, for `save`.
+                if rep == Response::Ack
+                    && let Some(o) = &mut self.scenario
+                {
+                    if cmd == "start" {
+                        o.params.start = p;
+                        self.home = Some(p);
+                    } else {
+                        o.params.goal = p;
+                    }
+                }
+                rep
             }
             "threat" => {
                 let (x, y, r, h) = (
@@ -269,7 +289,11 @@ impl Console {
                     progress_every: 50,
                     deadline_aware: w.get(7) != Some(&"fixed"),
                 };
-                self.planning(&Request::Plan(req), &mut printer)?
+                let r = self.planning(&Request::Plan(req), &mut printer)?;
+                if matches!(r, Response::Plan(_)) {
+                    self.heading = None;
+                }
+                r
             }
             "replan" => {
                 let num = |k: usize, what: &str| -> Result<f32> {
@@ -316,6 +340,7 @@ impl Console {
                     && let Some(o) = &mut self.scenario
                 {
                     o.params.start = req.position;
+                    self.heading = Some(req.heading);
                 }
                 r
             }
@@ -353,11 +378,33 @@ impl Console {
                 // Evaluated on the terrain as the board packed it, so the
                 // record says what the board computed.
                 let packed = o.packed()?;
-                let sc = packed.scenario()?;
+                let mut sc = packed.scenario()?;
+                // A replan's first turn counts from the heading it flew.
+                sc.set_heading(self.heading)
+                    .map_err(|h| anyhow::anyhow!("save: the heading {h} is not finite"))?;
                 let mut r = crate::cmd::eval::evaluate::<f32>(&sc, o.cost, &o.weights, &wps);
                 // The board's scenario was edited (zones, start, goal) after
                 // upload: no source to reload, but its CRC and zones are kept.
                 o.stamp(&mut r, None)?;
+                // The board's terrain is the packed one, a little higher.
+                r.terrain_excess = packed.spec.excess as f64;
+                r.heading_deg = self.heading.map(|h| f64::from(h).to_degrees());
+                // Started away from home (in flight): keep where it armed.
+                if let Some(h) = self.home
+                    && (h.x, h.y) != (o.params.start.x, o.params.start.y)
+                {
+                    // In f32, as the board's (and the path's) grounds are.
+                    let ground = sc
+                        .terrain()
+                        .bilinear::<f32>(h.x, h.y)
+                        .map(f64::from)
+                        .context("save: the home is off the terrain")?;
+                    r.home = Some(crate::record::HomeRecord {
+                        x: f64::from(h.x),
+                        y: f64::from(h.y),
+                        ground,
+                    });
+                }
                 r.algorithm = "firmware".into();
                 r.evaluations = p.evaluations as u64;
                 r.iterations = p.iterations;

@@ -6,7 +6,9 @@
 //! beginning and end. An autopilot flies relative altitudes above its home,
 //! which is the ground at the start: so a waypoint's relative altitude is its
 //! altitude above sea level minus that ground, and the mission starts with a
-//! takeoff to the start's height above ground. The home is given as the grid's
+//! takeoff to the start's height above ground. A plan made in flight (a
+//! replan) starts where the UAV was: its home stays where the vehicle armed
+//! (the record's `home`), and its first item is a waypoint, not a takeoff. The home is given as the grid's
 //! ground less the terrain's excess (the most the grid may stand above the
 //! real ground): an aircraft armed anywhere in between flies at or above the
 //! plan, never below (the planner's ceiling allows for it). Plans that are not safe to fly
@@ -235,6 +237,11 @@ pub fn unsafe_reason(r: &PlanRecord) -> Option<String> {
             return Some(format!("point {i} ({:.1}, {:.1}) is off the map", p.x, p.y));
         }
     }
+    if let (Some(h), Some([x0, x1, y0, y1])) = (r.home, r.extent)
+        && !(h.x >= x0 && h.x <= x1 && h.y >= y0 && h.y <= y1)
+    {
+        return Some(format!("the home ({:.1}, {:.1}) is off the map", h.x, h.y));
+    }
     None
 }
 
@@ -253,7 +260,17 @@ pub fn mission(r: &PlanRecord, o: MissionOptions) -> Result<Mission> {
             "the plan has no georeferencing (its scenario has no CRS); it cannot be given in latitude/longitude"
         );
     };
-    let home_ground = r.path[0].ground - r.terrain_excess.max(0.0);
+    // In flight (a replan), home stays where the vehicle armed: the
+    // autopilot's relative altitudes are above that ground, not the ground
+    // under the UAV when it replanned.
+    let (home_xy, home_grid) = match r.home {
+        Some(h) => ((h.x, h.y), h.ground),
+        None => ((r.path[0].x, r.path[0].y), r.path[0].ground),
+    };
+    if !(home_xy.0.is_finite() && home_xy.1.is_finite() && home_grid.is_finite()) {
+        bail!("the plan's home is not finite");
+    }
+    let home_ground = home_grid - r.terrain_excess.max(0.0);
     let point = |x: f64, y: f64, amsl: f64, agl: f64, spray: bool| -> Result<MissionPoint> {
         let (lat, lon) = world_to_latlon(g, x, y)?;
         Ok(MissionPoint {
@@ -316,7 +333,8 @@ pub fn mission(r: &PlanRecord, o: MissionOptions) -> Result<Mission> {
         amsl: home_ground,
         agl: 0.0,
         relative: 0.0,
-        ..start
+        spray: false,
+        ..point(home_xy.0, home_xy.1, home_ground, 0.0, false)?
     };
     let frame = o.alt_mode.frame();
     let at = |command, p: &MissionPoint| Item {
@@ -349,7 +367,14 @@ pub fn mission(r: &PlanRecord, o: MissionOptions) -> Result<Mission> {
             },
         }
     };
-    let mut items = vec![at(cmd::TAKEOFF, &start)];
+    // On the ground the mission climbs to the start; in flight it is
+    // already there, and the first item is where the UAV replanned.
+    let first = if r.home.is_some() {
+        cmd::WAYPOINT
+    } else {
+        cmd::TAKEOFF
+    };
+    let mut items = vec![at(first, &start)];
     let mut on = false;
     for (k, p) in points.iter().enumerate() {
         if k > 0 {
@@ -664,6 +689,8 @@ mod tests {
             extent: Some([0.0, 1000.0, 0.0, 1000.0]),
             spray: vec![],
             coverage: None,
+            home: None,
+            heading_deg: None,
             elapsed_ms: 0.0,
         }
     }
@@ -719,6 +746,39 @@ mod tests {
         assert_eq!(m.home.amsl, 167.5);
         // Home + relative is still the planned altitude.
         assert!((m.home.amsl + m.items[1].alt - r.path[1].z_abs).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_plan_made_in_flight_keeps_the_home_where_the_vehicle_armed() {
+        // A replan from (300, 420), 40 m over ground 180 m high; the UAV
+        // armed at (50, 50) on ground 170 m high, 10 m lower.
+        let mut r = plan();
+        r.path.remove(0);
+        r.home = Some(crate::record::HomeRecord {
+            x: 50.0,
+            y: 50.0,
+            ground: 170.0,
+        });
+        r.terrain_excess = 1.5;
+        let m = mission(&r, opts(AltMode::Relative)).unwrap();
+        let g = r.georef.unwrap();
+        let (hx, hy) = latlon_to_world(&g, m.home.lat, m.home.lon).unwrap();
+        assert!((hx - 50.0).abs() < 1e-3 && (hy - 50.0).abs() < 1e-3, "{hx} {hy}");
+        assert_eq!(m.home.amsl, 168.5);
+        // No takeoff in the air: the mission begins where the UAV is.
+        let cmds: Vec<u16> = m.items.iter().map(|i| i.command).collect();
+        assert_eq!(cmds, [16, 16, 21]);
+        for (it, p) in m.items.iter().zip(&r.path) {
+            // Relative to the ground at home, less its excess; relative to
+            // the ground under the replan it would fly 10 m low.
+            assert!((it.alt - (p.z_abs - 168.5)).abs() < 1e-9, "{}", it.alt);
+        }
+        let wpl = wpl(&r, opts(AltMode::Relative)).unwrap();
+        let line0: Vec<&str> = wpl.lines().nth(1).unwrap().split('\t').collect();
+        assert_eq!(line0[10], "168.500");
+        // A home that is not a place is refused.
+        r.home.as_mut().unwrap().ground = f64::NAN;
+        assert!(mission(&r, opts(AltMode::Relative)).is_err());
     }
 
     #[test]
