@@ -720,7 +720,9 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
                     .encoding
                     .encode_within(&sc, &bent[..n], &mut x[..3 * n]);
             }
-            swarm.warm_start(&[&x[0][..3 * n], &x[1][..3 * n]], 0.05);
+            // Both ways are one route when no zone is cut: start from it once.
+            let ways = if x[0] == x[1] { 1 } else { 2 };
+            swarm.warm_start(&[&x[0][..3 * n], &x[1][..3 * n]][..ways], 0.05);
         }
         let cost = AnyCost::<f32>::with_weights(a.header.cost, &sc, pop, &a.header.weights);
         let mut problem = PathProblem::new(&sc, a.header.encoding, cost);

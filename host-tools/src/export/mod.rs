@@ -763,7 +763,10 @@ mod tests {
         let m = mission(&r, opts(AltMode::Relative)).unwrap();
         let g = r.georef.unwrap();
         let (hx, hy) = latlon_to_world(&g, m.home.lat, m.home.lon).unwrap();
-        assert!((hx - 50.0).abs() < 1e-3 && (hy - 50.0).abs() < 1e-3, "{hx} {hy}");
+        assert!(
+            (hx - 50.0).abs() < 1e-3 && (hy - 50.0).abs() < 1e-3,
+            "{hx} {hy}"
+        );
         assert_eq!(m.home.amsl, 168.5);
         // No takeoff in the air: the mission begins where the UAV is.
         let cmds: Vec<u16> = m.items.iter().map(|i| i.command).collect();
