@@ -704,9 +704,11 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
             // around both.
             let n = sc.waypoints().min(DIM / 3);
             let mut x = [[0f32; DIM]; 2];
+            // Both ways are one route when it cuts no zone: start from it once.
+            let mut ways = 2;
             for (far, x) in [false, true].into_iter().zip(x.iter_mut()) {
                 let mut bent = route;
-                replan::detour(
+                let bends = replan::detour(
                     f.position,
                     sc.params().goal,
                     &mut bent[..n],
@@ -719,9 +721,11 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
                 a.header
                     .encoding
                     .encode_within(&sc, &bent[..n], &mut x[..3 * n]);
+                if bends == 0 {
+                    ways = 1;
+                    break;
+                }
             }
-            // Both ways are one route when no zone is cut: start from it once.
-            let ways = if x[0] == x[1] { 1 } else { 2 };
             swarm.warm_start(&[&x[0][..3 * n], &x[1][..3 * n]][..ways], 0.05);
         }
         let cost = AnyCost::<f32>::with_weights(a.header.cost, &sc, pop, &a.header.weights);
