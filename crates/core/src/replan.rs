@@ -21,7 +21,10 @@ use crate::threat::Threat;
 const DETOUR_ROUNDS: usize = 16;
 
 /// Bends the route `start -> waypoints -> goal` around the zones it cuts.
-/// While a leg passes inside a zone's radius, the deepest such cut is
+/// A leg cuts a zone when it enters the zone's solid (eq. 1, heights above
+/// `ground(x, y)`; a leg over a zone's rounded top or under a floating one
+/// does not), or, where `ground` knows nothing, when it passes inside the
+/// zone's radius. While a leg cuts one, the deepest such cut is
 /// undone by a bend: the free waypoints within `margin` radii of the leg's
 /// closest point to the axis (along the route) move away from the axis until
 /// that point is `margin` radii from it, and those further along follow less
@@ -33,13 +36,13 @@ const DETOUR_ROUNDS: usize = 16;
 /// Returns the bends made (0: the route cut no zone). A repair, not a plan:
 /// the search settles turns, terrain and time.
 pub fn detour(
-    start: Point,
-    goal: Point,
+    (start, goal): (Point, Point),
     waypoints: &mut [(f32, f32, f32)],
     zones: &[Threat],
     (margin, turn_max): (f32, f32),
     extent: (f32, f32, f32, f32),
     far: bool,
+    ground: impl Fn(f32, f32) -> Option<f32>,
 ) -> usize {
     let n = waypoints.len().min(MAX_FREE_WAYPOINTS);
     let waypoints = &mut waypoints[..n];
@@ -47,6 +50,25 @@ pub fn detour(
         0 => (start.x, start.y),
         k if k <= n => (w[k - 1].0, w[k - 1].1),
         _ => (goal.x, goal.y),
+    };
+    // Point k above the datum, where the ground there is known.
+    let above = |w: &[(f32, f32, f32)], k: usize| {
+        let (x, y) = at(w, k);
+        let agl = match k {
+            0 => start.z_agl,
+            k if k <= n => w[k - 1].2,
+            _ => goal.z_agl,
+        };
+        ground(x, y).map(|g| [x, y, g + agl])
+    };
+    let enters = |w: &[(f32, f32, f32)], z: &Threat, i: usize| match (above(w, i), above(w, i + 1))
+    {
+        (Some(a), Some(b)) => {
+            let h = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+            // NaN is not < 1: a leg nobody can place is left alone.
+            z.min_shape_on_segment(a, h, 0.0).0 < 1.0
+        }
+        _ => true,
     };
     let margin = if margin.is_finite() {
         margin.max(1.0)
@@ -68,7 +90,7 @@ pub fn detour(
                 let (a, b) = (at(waypoints, i), at(waypoints, i + 1));
                 let (d, s) = closest_on_segment(a.0, a.1, b.0 - a.0, b.1 - a.1, z.x, z.y);
                 let depth = 1.0 - d / z.radius;
-                if depth > 0.0 && worst.is_none_or(|w| depth > w.0) {
+                if depth > 0.0 && worst.is_none_or(|w| depth > w.0) && enters(waypoints, z, i) {
                     worst = Some((depth, z, i, s, d));
                 }
             }
@@ -184,6 +206,11 @@ pub fn rest_of_route(
 mod tests {
     use super::*;
 
+    /// Ground nobody knows: zones are cut by their radius alone.
+    fn none(_: f32, _: f32) -> Option<f32> {
+        None
+    }
+
     fn pt(x: f32, y: f32, z: f32) -> Point {
         Point { x, y, z_agl: z }
     }
@@ -218,7 +245,7 @@ mod tests {
         ] {
             let z = Threat::column(500.0, zy, 40.0);
             let mut w = straight;
-            let bends = detour(s, g, &mut w[..10], &[z], (1.5, 0.785), BOX, far);
+            let bends = detour((s, g), &mut w[..10], &[z], (1.5, 0.785), BOX, far, none);
             assert_eq!(bends > 0, moves, "zone at y {zy}");
             if moves {
                 assert!(nearest(s, g, &w[..10], &z) >= 1.0, "zone at y {zy}");
@@ -261,7 +288,7 @@ mod tests {
                 rng.range(10.0, 60.0),
             );
             let clear_of_ends = nearest(s, s, &[], &z) > 2.5 && nearest(g, g, &[], &z) > 2.5;
-            detour(s, g, &mut w[..n], &[z], (1.5, 0.785), BOX, false);
+            detour((s, g), &mut w[..n], &[z], (1.5, 0.785), BOX, false, none);
             assert!(w.iter().take(n).all(|q| (0.0..=1000.0).contains(&q.0)
                 && (0.0..=1000.0).contains(&q.1)
                 && q.2.is_finite()));
@@ -281,6 +308,45 @@ mod tests {
     }
 
     #[test]
+    fn only_zones_the_route_enters_are_cut() {
+        // A straight leg 30 m over flat ground through the axes of three
+        // zones: one standing 200 m high, one whose rounded top stays 20 m
+        // low, one floating above. Only the first is in the way.
+        let (s, g) = (pt(0.0, 500.0, 30.0), pt(1000.0, 500.0, 30.0));
+        let flat = |_: f32, _: f32| Some(100.0);
+        let tall = Threat::standing(200.0, 500.0, 100.0, 40.0, 200.0);
+        let low = Threat::standing(500.0, 500.0, 100.0, 40.0, 10.0);
+        let high = Threat {
+            z: 300.0,
+            ..Threat::standing(800.0, 500.0, 100.0, 40.0, 50.0)
+        };
+        for (zones, cut) in [(&[low, high][..], false), (&[tall, low, high][..], true)] {
+            let mut w = rest_of_route(s, &[], 0, g, 9);
+            let bends = detour((s, g), &mut w[..9], zones, (1.5, 0.785), BOX, false, flat);
+            assert_eq!(bends > 0, cut, "{bends}");
+            let w = &w[..9];
+            assert!(nearest(s, g, w, &tall) >= if cut { 1.0 } else { 0.0 });
+            // The low and the floating zone keep their leg over or under them.
+            if cut {
+                assert!(nearest(s, g, w, &low) < 1.0 || nearest(s, g, w, &high) < 1.0);
+            }
+        }
+        // Not knowing the ground, every radius is cut.
+        let mut w = rest_of_route(s, &[], 0, g, 9);
+        assert!(
+            detour(
+                (s, g),
+                &mut w[..9],
+                &[low, high],
+                (1.5, 0.785),
+                BOX,
+                false,
+                none
+            ) >= 2
+        );
+    }
+
+    #[test]
     fn detour_takes_any_input() {
         let (s, g) = (pt(0.0, 0.0, 30.0), pt(100.0, 0.0, 30.0));
         let mut w = rest_of_route(s, &[], 0, g, 5);
@@ -289,38 +355,38 @@ mod tests {
         let inf = Threat::column(50.0, 0.0, f32::INFINITY);
         assert_eq!(
             detour(
-                s,
-                g,
+                (s, g),
                 &mut w[..5],
                 &[nan, zero, inf],
                 (1.5, 0.785),
                 BOX,
-                false
+                false,
+                none
             ),
             0
         );
         // No free waypoint: nothing to bend, a bounded loop.
         let z = Threat::column(50.0, 0.0, 20.0);
         assert_eq!(
-            detour(s, g, &mut [], &[z], (1.5, 0.785), BOX, false),
+            detour((s, g), &mut [], &[z], (1.5, 0.785), BOX, false, none),
             DETOUR_ROUNDS
         );
         // The start on the axis: bent as far as the rounds go, never NaN.
         let mut w = rest_of_route(s, &[], 0, g, 5);
         detour(
-            s,
-            g,
+            (s, g),
             &mut w[..5],
             &[Threat::column(0.0, 0.0, 20.0)],
             (f32::NAN, f32::NAN),
             BOX,
             true,
+            |_, _| Some(f32::NAN),
         );
         assert!(w.iter().take(5).all(|p| p.0.is_finite() && p.1.is_finite()));
         // An inverted or NaN extent does not panic (no `clamp`).
         for bad in [(10.0, 0.0, 10.0, 0.0), (f32::NAN, f32::NAN, 0.0, 1.0)] {
             let mut w = rest_of_route(s, &[], 0, g, 5);
-            detour(s, g, &mut w[..5], &[z], (1.5, 0.785), bad, false);
+            detour((s, g), &mut w[..5], &[z], (1.5, 0.785), bad, false, none);
         }
     }
 

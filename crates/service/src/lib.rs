@@ -709,13 +709,13 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
             for (far, x) in [false, true].into_iter().zip(x.iter_mut()) {
                 let mut bent = route;
                 let bends = replan::detour(
-                    f.position,
-                    sc.params().goal,
+                    (f.position, sc.params().goal),
                     &mut bent[..n],
                     sc.threats(),
                     (DETOUR_MARGIN, sc.params().limits.turn_max),
                     sc.extent(),
                     far,
+                    |x, y| sc.terrain().bilinear::<f32>(x, y),
                 );
                 // `sc` starts at the position: legs aimed from there.
                 a.header
