@@ -210,6 +210,17 @@ def draw(rng, k, dem, src):
             "turn_max": turn_max, "start": start, "goal": goal, "source": name, "side": side}
 
 
+def board_toml(sc):
+    """The scenario file of `draw`'s `sc` within the board's capacities: at
+    most 128 posts a row (a coarser cell where needed), 10 waypoints."""
+    text = sc["toml"]
+    cell = float(re.search(r"^cell = (.*)$", text, re.M).group(1))
+    cell = max(cell, math.ceil(sc["side"] * 1.1 / 120.0))
+    text = re.sub(r"^cell = .*$", f"cell = {cell!r}", text, flags=re.M)
+    return re.sub(r"^waypoints = (\d+)$", lambda m: f"waypoints = {min(int(m.group(1)), 10)}",
+                  text, flags=re.M)
+
+
 def run(cmd):
     return subprocess.run(cmd, capture_output=True, text=True)
 
@@ -408,13 +419,9 @@ def replan_event(k, rng, dem, sc, toml, work, evals):
                 break
             except OSError:
                 time.sleep(0.05)
-        # Within the board's capacities: at most 128 posts a row, 10 waypoints.
-        text = re.sub(r"^cell = .*$", f"cell = {max(float(re.search(r'^cell = (.*)$', open(toml).read(), re.M).group(1)), math.ceil(sc['side'] * 1.1 / 120.0))!r}",
-                      open(toml).read(), flags=re.M)
-        text = re.sub(r"^waypoints = (\d+)$", lambda m: f"waypoints = {min(int(m.group(1)), 10)}", text, flags=re.M)
         toml = os.path.join(work, "board.toml")
         with open(toml, "w") as fh:
-            fh.write(text)
+            fh.write(board_toml(sc))
         a_json = os.path.join(work, "board.json")
         seed = k + 1
         con = Console(addr)
