@@ -176,7 +176,23 @@ pub fn run_bench(a: &ReplanBenchArgs) -> Result<()> {
         let n = p.waypoints.len();
         let mut route = vec![[sc.params.start.x, sc.params.start.y, sc.params.start.z_agl]];
         route.extend(p.waypoints.iter().copied());
-        let leg = 1 + (rng.uniform_f64() * (n - 2) as f64) as usize; // route[leg-1] -> route[leg]
+        // route[leg-1] -> route[leg], a leg that goes somewhere (a stacked
+        // one has no heading to fly).
+        let flown = |leg: usize| {
+            let (s, e) = (route[leg - 1], route[leg]);
+            (e[0] - s[0]).hypot(e[1] - s[1]) >= 1.0
+        };
+        let mut leg = 1 + (rng.uniform_f64() * (n - 2) as f64) as usize;
+        for _ in 0..50 {
+            if flown(leg) {
+                break;
+            }
+            leg = 1 + (rng.uniform_f64() * (n - 2) as f64) as usize;
+        }
+        if !flown(leg) {
+            println!("| {k} | no leg to fly | | | | | | |");
+            continue;
+        }
         let u = 0.2 + 0.6 * rng.uniform_f32();
         let (s, e) = (route[leg - 1], route[leg]);
         let pos = Point {
