@@ -15,7 +15,7 @@ use scarab_core::scenario::Point;
 use scarab_proto::client::Client;
 use scarab_proto::frame::{self, MAX_FRAME};
 use scarab_proto::message::{
-    Algorithm, Ended, ErrorCode, PlanReply, PlanRequest, ReplanRequest, Request, Response,
+    Algorithm, Ended, ErrorCode, PlanReply, PlanRequest, Refusal, ReplanRequest, Request, Response,
 };
 use scarab_proto::qemu::Qemu;
 
@@ -237,7 +237,7 @@ fn garbage_and_broken_frames_do_not_stop_good_requests() {
         b.client
             .call(&Request::SetStart(under), &mut |_, _| {})
             .unwrap(),
-        Response::Error(ErrorCode::OutOfRange)
+        Response::Refused(Refusal::StartUnderground)
     );
     let (p, _) = plan(&mut b, plan_req(7, 600));
     assert_eq!(p.evaluations, 600);
@@ -875,7 +875,20 @@ fn replanning_mid_flight_starts_at_the_uav_heading_its_way_around_a_new_zone() {
     };
     assert_eq!(
         call(&mut b, Request::Replan(bad)),
-        Response::Error(ErrorCode::OutOfRange)
+        Response::Refused(Refusal::Heading)
+    );
+    // A position in a zone names the zone (the field's first, at (200, 180)).
+    let inside = ReplanRequest {
+        position: scarab_core::scenario::Point {
+            x: 200.0,
+            y: 180.0,
+            z_agl: 40.0,
+        },
+        ..req
+    };
+    assert_eq!(
+        call(&mut b, Request::Replan(inside)),
+        Response::Refused(Refusal::StartInThreat(0))
     );
 }
 
@@ -897,7 +910,7 @@ fn zones_added_and_removed_by_message_plan_as_if_only_the_rest_were_there() {
     assert_eq!(call(&mut one, Request::RemoveThreat(5)), Response::Ack);
     assert_eq!(
         call(&mut one, Request::RemoveThreat(6)),
-        Response::Error(ErrorCode::OutOfRange),
+        Response::Refused(Refusal::NoSuchZone(6)),
         "only six zones are left"
     );
     let (p1, _) = plan(&mut one, plan_req(9, 3_030));

@@ -458,7 +458,9 @@ def replan_event(k, rng, dem, sc, toml, work, evals):
         gx, gy = (lo, la) if dem.geographic else dem.to_dem.transform(lo, la)
         g = float(dem.bilinear(np.array([gx]), np.array([gy]))[0])
         z_min, z_max = sc["band"]
-        z = min(max(lerp(p0["z_abs"], p1["z_abs"]) - g, z_min + 1.0), z_max - 1.0)
+        # Within the band the board allows a start: [z_min, z_max - 2 excess].
+        ceiling = z_max - 2.0 * a.get("terrain_excess", 0.0)
+        z = min(max(lerp(p0["z_abs"], p1["z_abs"]) - g, z_min + 1.0), ceiling - 1.0)
         heading = math.degrees(math.atan2(p1["y"] - p0["y"], p1["x"] - p0["x"]))
         # The new zone stands on a later waypoint of the plan, a near-perfect
         # cylinder at flying heights (its ground then hardly matters), clear
@@ -652,6 +654,8 @@ def main():
           f"{sum(1 for b in boards if b['status'] == 'refused')} refused")
     print("  replans in flight (a zone across the rest of the plan, from a random point of it, warm): "
           + ", ".join(f"{n} {w}" for w, n in sorted(rp.items())))
+    for b in [b for b in bfeas if b.get("replan") == "refused"][:5]:
+        print(f"  replan refused: {(b.get('why') or ['?'])[0][:200]}")
     if rfeas:
         print(f"  FEASIBLE replans checked {len(rfeas)}: worst margins above z_min "
               f"{min(m['low'] for m in rfeas):.2f} m, below z_max {min(m['high'] for m in rfeas):.2f} m, "

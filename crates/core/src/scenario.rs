@@ -100,7 +100,7 @@ pub struct Params {
 
 /// A scalar input that has a physical range (the names are the scenario
 /// file's keys, so an error points at the line to fix).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 #[non_exhaustive]
 pub enum Field {

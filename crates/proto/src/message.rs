@@ -1,12 +1,12 @@
 //! Requests, responses and the envelope that carries them (postcard).
 
 use heapless::Vec;
-use scarab_core::scenario::{MAX_FREE_WAYPOINTS, Point};
+use scarab_core::scenario::{Field, MAX_FREE_WAYPOINTS, Point, ScenarioError};
 use scarab_core::threat::Threat;
 use serde::{Deserialize, Serialize};
 
 /// The protocol version this code speaks.
-pub const PROTOCOL_VERSION: u8 = 2;
+pub const PROTOCOL_VERSION: u8 = 3;
 /// Bytes of blob an upload chunk carries at most.
 pub const CHUNK: usize = 256;
 /// Sequence number of unsolicited events (progress).
@@ -170,8 +170,6 @@ pub enum ErrorCode {
     UploadCrc,
     /// The blob was refused by the decoder (magic, version, CRC, values).
     BadBlob,
-    /// A value is out of range (NaN, outside the grid, underground, in a zone).
-    OutOfRange,
     /// No plan yet.
     NoPlan,
 }
@@ -194,11 +192,120 @@ impl core::fmt::Display for ErrorCode {
             ErrorCode::BadBlob => {
                 "the blob was refused (magic, version, lengths, CRC or a non-canonical header)"
             }
-            ErrorCode::OutOfRange => {
-                "a value is out of its range (NaN, off the grid, underground, in a zone, or a limit)"
-            }
             ErrorCode::NoPlan => "no plan yet",
         })
+    }
+}
+
+/// Which value the board refused, and why: the scenario's checks
+/// ([`ScenarioError`]) without their words, so that a console names the
+/// field or the limit. A replan's position is the start it checks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
+pub enum Refusal {
+    /// A value outside its range (docs/MODEL.md lists the ranges).
+    OutOfRange(Field),
+    /// A zone's value outside its range.
+    BadThreat {
+        /// The zone, from 0.
+        index: u8,
+        /// The value.
+        field: Field,
+    },
+    /// The terrain grid is unusable.
+    Terrain,
+    /// The start (or a replan's position) is off the grid.
+    StartOutsideGrid,
+    /// The goal is off the grid.
+    GoalOutsideGrid,
+    /// Start and goal are (horizontally) the same place.
+    StartIsGoal,
+    /// The start (or a replan's position) is below the ground.
+    StartUnderground,
+    /// The goal is below the ground.
+    GoalUnderground,
+    /// The start (or a replan's position) is outside the height band.
+    StartOutsideBand,
+    /// The goal is outside the height band.
+    GoalOutsideBand,
+    /// NODATA under the start or the goal.
+    NoGroundHeight,
+    /// The start (or a replan's position) is inside this zone (from 0).
+    StartInThreat(u8),
+    /// The goal is inside this zone (from 0).
+    GoalInThreat(u8),
+    /// More zones than the board holds.
+    TooManyThreats {
+        /// Its capacity.
+        capacity: u16,
+    },
+    /// A replan's heading is not finite.
+    Heading,
+    /// No zone has this index (from 0).
+    NoSuchZone(u8),
+}
+
+impl From<ScenarioError> for Refusal {
+    fn from(e: ScenarioError) -> Self {
+        match e {
+            ScenarioError::OutOfRange { field, .. } => Refusal::OutOfRange(field),
+            ScenarioError::BadThreat { index, field, .. } => Refusal::BadThreat { index, field },
+            ScenarioError::StartOutsideGrid => Refusal::StartOutsideGrid,
+            ScenarioError::GoalOutsideGrid => Refusal::GoalOutsideGrid,
+            ScenarioError::StartIsGoal => Refusal::StartIsGoal,
+            ScenarioError::StartUnderground => Refusal::StartUnderground,
+            ScenarioError::GoalUnderground => Refusal::GoalUnderground,
+            ScenarioError::StartOutsideBand => Refusal::StartOutsideBand,
+            ScenarioError::GoalOutsideBand => Refusal::GoalOutsideBand,
+            ScenarioError::NoGroundHeight => Refusal::NoGroundHeight,
+            ScenarioError::StartInThreat(k) => Refusal::StartInThreat(k),
+            ScenarioError::GoalInThreat(k) => Refusal::GoalInThreat(k),
+            ScenarioError::TooManyThreats { capacity } => Refusal::TooManyThreats { capacity },
+            // The terrain, and whatever a later check adds.
+            _ => Refusal::Terrain,
+        }
+    }
+}
+
+impl core::fmt::Display for Refusal {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        const START: &str = "the start (a replan's position)";
+        match self {
+            Refusal::OutOfRange(field) => write!(
+                f,
+                "{} is out of its range (docs/MODEL.md lists the ranges)",
+                field.name()
+            ),
+            Refusal::BadThreat { index, field } => {
+                write!(
+                    f,
+                    "zone {index} (from 0): {} is out of its range",
+                    field.name()
+                )
+            }
+            Refusal::Terrain => f.write_str("the terrain grid is unusable"),
+            Refusal::StartOutsideGrid => write!(f, "{START} is off the terrain grid"),
+            Refusal::GoalOutsideGrid => f.write_str("the goal is off the terrain grid"),
+            Refusal::StartIsGoal => f.write_str("start and goal are less than 1 m apart"),
+            Refusal::StartUnderground => write!(f, "{START} is below the ground"),
+            Refusal::GoalUnderground => f.write_str("the goal is below the ground"),
+            Refusal::StartOutsideBand => write!(
+                f,
+                "{START} is outside the height band [z_min, ceiling] (ceiling: z_max less twice the terrain's excess)"
+            ),
+            Refusal::GoalOutsideBand => {
+                f.write_str("the goal is outside the height band [z_min, ceiling]")
+            }
+            Refusal::NoGroundHeight => f.write_str("no ground height (NODATA) under start or goal"),
+            Refusal::StartInThreat(k) => write!(f, "{START} is inside zone {k} (from 0)"),
+            Refusal::GoalInThreat(k) => write!(f, "the goal is inside zone {k} (from 0)"),
+            Refusal::TooManyThreats { capacity } => {
+                write!(f, "more zones than the board holds ({capacity})")
+            }
+            Refusal::Heading => f.write_str("the heading is not a finite angle"),
+            Refusal::NoSuchZone(k) => write!(f, "there is no zone {k} (from 0)"),
+        }
     }
 }
 
@@ -319,6 +426,8 @@ pub enum Response {
         /// Why it started (as far as the board can tell).
         reason: BootReason,
     },
+    /// A request's value refused, named (the scenario is left as it was).
+    Refused(Refusal),
 }
 
 /// Why a board (re)started.
@@ -343,5 +452,51 @@ pub fn from_bytes<'de, B: Deserialize<'de>>(b: &'de [u8]) -> Option<Envelope<B>>
     match postcard::take_from_bytes::<Envelope<B>>(b) {
         Ok((e, [])) => Some(e),
         _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use std::string::ToString;
+
+    #[test]
+    fn a_refusal_names_the_field_and_crosses_the_wire_intact() {
+        let named = [
+            (
+                ScenarioError::OutOfRange {
+                    field: Field::ZMax,
+                    rule: "finite",
+                },
+                "limits.z_max",
+            ),
+            (
+                ScenarioError::BadThreat {
+                    index: 3,
+                    field: Field::ThreatRadius,
+                    rule: "in (0, 1e6] m",
+                },
+                "zone 3 (from 0): threat radius",
+            ),
+            (ScenarioError::StartOutsideBand, "height band"),
+            (ScenarioError::StartInThreat(2), "inside zone 2"),
+            (ScenarioError::GoalUnderground, "goal is below the ground"),
+        ];
+        let mut buf = [0u8; crate::frame::MAX_PAYLOAD];
+        for (e, words) in named {
+            let r = Refusal::from(e);
+            assert!(r.to_string().contains(words), "{r}");
+            let env = Envelope {
+                version: PROTOCOL_VERSION,
+                seq: 9,
+                body: Response::Refused(r),
+            };
+            let bytes = to_bytes(&env, &mut buf).unwrap().to_vec();
+            assert_eq!(from_bytes::<Response>(&bytes), Some(env));
+        }
+        // The terrain's own errors come out as one refusal.
+        let t = ScenarioError::Terrain(scarab_core::terrain::TerrainError::TooSmall);
+        assert_eq!(Refusal::from(t), Refusal::Terrain);
     }
 }

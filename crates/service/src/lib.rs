@@ -39,8 +39,8 @@ use scarab_core::threat::Threat;
 use scarab_proto::frame::{self, Deframer, FrameError, MAX_FRAME, MAX_PAYLOAD};
 use scarab_proto::message::{
     self, Algorithm, BootReason, Capacities, EVENT_SEQ, Ended, Envelope, ErrorCode, Fault,
-    PROTOCOL_VERSION, PlanReply, PlanRequest, ProgressReport, ReplanRequest, Request, Response,
-    State,
+    PROTOCOL_VERSION, PlanReply, PlanRequest, ProgressReport, Refusal, ReplanRequest, Request,
+    Response, State,
 };
 
 /// Logs through defmt when the `defmt` feature is on, else not at all.
@@ -484,7 +484,7 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
                     .map(|a| (k as usize) < a.header.threats.len());
                 match known {
                     None => Response::Error(ErrorCode::NoScenario),
-                    Some(false) => Response::Error(ErrorCode::OutOfRange),
+                    Some(false) => Response::Refused(Refusal::NoSuchZone(k)),
                     Some(true) => self.edit(|_, th| {
                         th.remove(k as usize);
                     }),
@@ -567,8 +567,8 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
         }
         header.spec = receive::packed_spec(header.spec, grid);
         let cand = Active { header };
-        if scenario(grid, &cand, cand.header.params, &cand.header.threats).is_err() {
-            return Response::Error(ErrorCode::OutOfRange);
+        if let Err(e) = scenario(grid, &cand, cand.header.params, &cand.header.threats) {
+            return Response::Refused(e.into());
         }
         log!(
             info,
@@ -597,8 +597,8 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
         };
         let (mut params, mut threats) = (a.header.params, a.header.threats.clone());
         f(&mut params, &mut threats);
-        if scenario(&self.storage.active, a, params, &threats).is_err() {
-            return Response::Error(ErrorCode::OutOfRange);
+        if let Err(e) = scenario(&self.storage.active, a, params, &threats) {
+            return Response::Refused(e.into());
         }
         if let Some(a) = &mut self.active {
             a.header.params = params;
@@ -673,11 +673,12 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
         if let Some(f) = &flight {
             params.start = f.position;
         }
-        let Ok(mut sc) = scenario(active, a, params, &a.header.threats) else {
-            return Some(Response::Error(ErrorCode::OutOfRange));
+        let mut sc = match scenario(active, a, params, &a.header.threats) {
+            Ok(sc) => sc,
+            Err(e) => return Some(Response::Refused(e.into())),
         };
         if sc.set_heading(flight.as_ref().map(|f| f.heading)).is_err() {
-            return Some(Response::Error(ErrorCode::OutOfRange));
+            return Some(Response::Refused(Refusal::Heading));
         }
         let pop = req.pop as usize;
         let params = match req.algorithm {

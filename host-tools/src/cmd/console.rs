@@ -95,7 +95,7 @@ const HELP: &str = "commands:
   replan X Y Z HEADING_DEG NEXT [cold] [ALGO] [SEED] [EVALS] [POP]
                                plan from the UAV's position and heading (degrees from east,
                                counterclockwise), warm from the last plan's waypoints NEXT..
-  remove-threat K              remove zone K (0 = the first added)
+  remove-threat K              remove zone K (from 0: the scenario's own zones, then those added)
   status | cancel | get        state, stop the running plan, the last plan
   save FILE                    write the last plan as plan.json (for scarab export)
   history | help | quit";
@@ -153,6 +153,7 @@ impl Console {
                 }
                 s.trim_end().to_string()
             }
+            Response::Refused(why) => format!("Refused: {why}"),
             other => format!("{other:?}"),
         }
     }
@@ -419,8 +420,10 @@ impl Console {
             self.last = Some(p.clone());
         }
         writeln!(out, "{}", Self::show(&reply))?;
-        if let Response::Error(e) = reply {
-            bail!("the board refused: {e}");
+        match reply {
+            Response::Error(e) => bail!("the board refused: {e}"),
+            Response::Refused(why) => bail!("the board refused: {why}"),
+            _ => {}
         }
         Ok(true)
     }
