@@ -22,9 +22,10 @@ const DETOUR_ROUNDS: usize = 16;
 
 /// Bends the route `start -> waypoints -> goal` around the zones it cuts.
 /// A leg cuts a zone when it enters the zone's solid (eq. 1, heights above
-/// `ground(x, y)`; a leg over a zone's rounded top or under a floating one
-/// does not), or, where `ground` knows nothing, when it passes inside the
-/// zone's radius. While a leg cuts one, the deepest such cut is
+/// `ground(x, y)`, each anywhere up to `slack` higher, as the cost model
+/// reads them; a leg over a zone's rounded top or under a floating one does
+/// not), or, where `ground` knows nothing, when it passes inside the zone's
+/// radius. While a leg cuts one, the deepest such cut is
 /// undone by a bend: the free waypoints within `margin` radii of the leg's
 /// closest point to the axis (along the route) move away from the axis until
 /// that point is `margin` radii from it, and those further along follow less
@@ -42,7 +43,7 @@ pub fn detour(
     (margin, turn_max): (f32, f32),
     extent: (f32, f32, f32, f32),
     far: bool,
-    ground: impl Fn(f32, f32) -> Option<f32>,
+    (ground, slack): (impl Fn(f32, f32) -> Option<f32>, f32),
 ) -> usize {
     let n = waypoints.len().min(MAX_FREE_WAYPOINTS);
     let waypoints = &mut waypoints[..n];
@@ -66,7 +67,7 @@ pub fn detour(
         (Some(a), Some(b)) => {
             let h = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
             // NaN is not < 1: a leg nobody can place is left alone.
-            z.min_shape_on_segment(a, h, 0.0).0 < 1.0
+            z.min_shape_on_segment(a, h, slack).0 < 1.0
         }
         _ => true,
     };
@@ -245,7 +246,15 @@ mod tests {
         ] {
             let z = Threat::column(500.0, zy, 40.0);
             let mut w = straight;
-            let bends = detour((s, g), &mut w[..10], &[z], (1.5, 0.785), BOX, far, none);
+            let bends = detour(
+                (s, g),
+                &mut w[..10],
+                &[z],
+                (1.5, 0.785),
+                BOX,
+                far,
+                (none, 0.0),
+            );
             assert_eq!(bends > 0, moves, "zone at y {zy}");
             if moves {
                 assert!(nearest(s, g, &w[..10], &z) >= 1.0, "zone at y {zy}");
@@ -288,7 +297,15 @@ mod tests {
                 rng.range(10.0, 60.0),
             );
             let clear_of_ends = nearest(s, s, &[], &z) > 2.5 && nearest(g, g, &[], &z) > 2.5;
-            detour((s, g), &mut w[..n], &[z], (1.5, 0.785), BOX, false, none);
+            detour(
+                (s, g),
+                &mut w[..n],
+                &[z],
+                (1.5, 0.785),
+                BOX,
+                false,
+                (none, 0.0),
+            );
             assert!(w.iter().take(n).all(|q| (0.0..=1000.0).contains(&q.0)
                 && (0.0..=1000.0).contains(&q.1)
                 && q.2.is_finite()));
@@ -322,7 +339,15 @@ mod tests {
         };
         for (zones, cut) in [(&[low, high][..], false), (&[tall, low, high][..], true)] {
             let mut w = rest_of_route(s, &[], 0, g, 9);
-            let bends = detour((s, g), &mut w[..9], zones, (1.5, 0.785), BOX, false, flat);
+            let bends = detour(
+                (s, g),
+                &mut w[..9],
+                zones,
+                (1.5, 0.785),
+                BOX,
+                false,
+                (flat, 0.0),
+            );
             assert_eq!(bends > 0, cut, "{bends}");
             let w = &w[..9];
             assert!(nearest(s, g, w, &tall) >= if cut { 1.0 } else { 0.0 });
@@ -331,6 +356,21 @@ mod tests {
                 assert!(nearest(s, g, w, &low) < 1.0 || nearest(s, g, w, &high) < 1.0);
             }
         }
+        // Read up to 125 m higher (the cost model's slack: the aircraft flies
+        // at or above the plan), the leg 120 m under the floating zone enters it.
+        let mut w = rest_of_route(s, &[], 0, g, 9);
+        let slack = (flat, 125.0);
+        assert!(
+            detour(
+                (s, g),
+                &mut w[..9],
+                &[high],
+                (1.5, 0.785),
+                BOX,
+                false,
+                slack
+            ) > 0
+        );
         // Not knowing the ground, every radius is cut.
         let mut w = rest_of_route(s, &[], 0, g, 9);
         assert!(
@@ -341,7 +381,7 @@ mod tests {
                 (1.5, 0.785),
                 BOX,
                 false,
-                none
+                (none, 0.0)
             ) >= 2
         );
     }
@@ -361,14 +401,14 @@ mod tests {
                 (1.5, 0.785),
                 BOX,
                 false,
-                none
+                (none, 0.0)
             ),
             0
         );
         // No free waypoint: nothing to bend, a bounded loop.
         let z = Threat::column(50.0, 0.0, 20.0);
         assert_eq!(
-            detour((s, g), &mut [], &[z], (1.5, 0.785), BOX, false, none),
+            detour((s, g), &mut [], &[z], (1.5, 0.785), BOX, false, (none, 0.0)),
             DETOUR_ROUNDS
         );
         // The start on the axis: bent as far as the rounds go, never NaN.
@@ -380,13 +420,21 @@ mod tests {
             (f32::NAN, f32::NAN),
             BOX,
             true,
-            |_, _| Some(f32::NAN),
+            (|_, _| Some(f32::NAN), 0.0),
         );
         assert!(w.iter().take(5).all(|p| p.0.is_finite() && p.1.is_finite()));
         // An inverted or NaN extent does not panic (no `clamp`).
         for bad in [(10.0, 0.0, 10.0, 0.0), (f32::NAN, f32::NAN, 0.0, 1.0)] {
             let mut w = rest_of_route(s, &[], 0, g, 5);
-            detour((s, g), &mut w[..5], &[z], (1.5, 0.785), bad, false, none);
+            detour(
+                (s, g),
+                &mut w[..5],
+                &[z],
+                (1.5, 0.785),
+                bad,
+                false,
+                (none, 0.0),
+            );
         }
     }
 

@@ -716,7 +716,10 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
                     (DETOUR_MARGIN, sc.params().limits.turn_max),
                     sc.extent(),
                     far,
-                    |x, y| sc.terrain().bilinear::<f32>(x, y),
+                    (
+                        |x, y| sc.terrain().bilinear::<f32>(x, y),
+                        sc.terrain().spec().excess,
+                    ),
                 );
                 // `sc` starts at the position: legs aimed from there.
                 a.header
