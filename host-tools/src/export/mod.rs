@@ -8,11 +8,12 @@
 //! altitude above sea level minus that ground, and the mission starts with a
 //! takeoff to the start's height above ground. A plan made in flight (a
 //! replan) starts where the UAV was: its home stays where the vehicle armed
-//! (the record's `home`), and its first item is a waypoint, not a takeoff. The home is given as the grid's
-//! ground less the terrain's excess (the most the grid may stand above the
-//! real ground): an aircraft armed anywhere in between flies at or above the
-//! plan, never below (the planner's ceiling allows for it). Plans that are not safe to fly
-//! (infeasible, non-finite or off the map) are refused unless forced.
+//! (the record's `home`), and its first item is a waypoint, not a takeoff.
+//! The home is given as the grid's ground less the terrain's excess (the most
+//! the grid may stand above the real ground): an aircraft armed anywhere in
+//! between flies at or above the plan, never below (the planner's ceiling
+//! allows for it). Plans that are not safe to fly (infeasible, non-finite or
+//! off the map) are refused unless forced.
 
 use anyhow::{Result, bail};
 use serde_json::json;
@@ -329,13 +330,8 @@ pub fn mission(r: &PlanRecord, o: MissionOptions) -> Result<Mission> {
         }
     }
     let start = points[0];
-    let home = MissionPoint {
-        amsl: home_ground,
-        agl: 0.0,
-        relative: 0.0,
-        spray: false,
-        ..point(home_xy.0, home_xy.1, home_ground, 0.0, false)?
-    };
+    // On the ground there: 0 m above it and above itself.
+    let home = point(home_xy.0, home_xy.1, home_ground, 0.0, false)?;
     let frame = o.alt_mode.frame();
     let at = |command, p: &MissionPoint| Item {
         command,
