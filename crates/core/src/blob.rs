@@ -328,7 +328,11 @@ pub(crate) fn fixed_lengths(bytes: &[u8]) -> Result<(u32, u32), BlobError> {
     let (nx, ny) = (u32_at(bytes, field::NX), u32_at(bytes, field::NY));
     let hlen = u32_at(bytes, field::HEADER_LEN);
     let plen = u32_at(bytes, field::POSTS_LEN);
-    if hlen as usize > MAX_HEADER_LEN || (nx as u64) * (ny as u64) * 2 != plen as u64 {
+    // `2 nx ny` reaches 2^65: a wrapped product could match a u32 length.
+    let posts_len = (nx as u64)
+        .checked_mul(ny as u64)
+        .and_then(|n| n.checked_mul(2));
+    if hlen as usize > MAX_HEADER_LEN || posts_len != Some(plen as u64) {
         return Err(BlobError::BadLength);
     }
     Ok((hlen, plen))

@@ -280,7 +280,7 @@ mod tests {
     fn packing_only_raises_and_by_less_than_a_step() {
         let (nx, ny) = (61u32, 45u32);
         let mut posts: std::vec::Vec<u16> = (0..nx * ny)
-            .map(|k| ((k * 2654435761u32) >> 17) as u16 % 60000 + (k % 7) as u16)
+            .map(|k| (k.wrapping_mul(2654435761u32) >> 17) as u16 % 60000 + (k % 7) as u16)
             .collect();
         posts[100] = NODATA;
         posts[2000] = 65534;

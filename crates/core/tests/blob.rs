@@ -273,6 +273,24 @@ fn declared_lengths_cannot_wrap() {
     );
 }
 
+/// A posts length that `2 nx ny` matches only modulo 2^64: (2^32 - 1) x
+/// (2^31 + 1) posts of two bytes wrap to 0xFFFF_FFFE. A wrapping product
+/// let it past the length check (and panicked with overflow checks on).
+#[test]
+fn a_posts_length_matched_only_by_a_wrapped_product_is_refused() {
+    let mut b = encoded(&header());
+    b[8..12].copy_from_slice(&0xFFFF_FFFFu32.to_le_bytes());
+    b[12..16].copy_from_slice(&0x8000_0001u32.to_le_bytes());
+    b[24..28].copy_from_slice(&0xFFFF_FFFEu32.to_le_bytes());
+    fix_crc(&mut b);
+    assert_eq!(blob::peek(&b).unwrap_err(), BlobError::BadLength);
+    let mut buf = b.clone();
+    assert_eq!(
+        blob::decode_in_place(&mut buf).unwrap_err(),
+        BlobError::BadLength
+    );
+}
+
 /// postcard accepts over-long varints; the blob refuses them, so a scenario
 /// has exactly one encoding.
 #[test]
