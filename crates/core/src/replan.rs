@@ -79,7 +79,7 @@ pub fn detour(
     let turn = if turn_max.is_finite() { turn_max } else { 0.0 };
     // A taper as long as the offset over tan(turn_max / 2): a cosine's
     // steepest slope is then about the limit's.
-    let slope = libm::tanf((turn * 0.5).clamp(0.05, 1.2));
+    let slope = crate::trig::tan((turn * 0.5).clamp(0.05, 1.2));
     for bend in 0..DETOUR_ROUNDS {
         // The deepest cut: (depth in radii, zone, leg, parameter, distance).
         let mut worst: Option<(f32, &Threat, usize, f32, f32)> = None;
@@ -131,7 +131,7 @@ pub fn detour(
             *f = if t <= want {
                 1.0
             } else if t < want + taper {
-                0.5 * (1.0 + libm::cosf(core::f32::consts::PI * (t - want) / taper))
+                0.5 * (1.0 + crate::trig::cos(core::f32::consts::PI * (t - want) / taper))
             } else {
                 0.0
             };

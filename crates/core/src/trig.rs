@@ -8,7 +8,11 @@
 //! rounding) and Cephes' single-precision minimax polynomials on [-π/4, π/4]:
 //! under 2 ulp from the true value, and the same bits on every IEEE-754 target
 //! because they are plain `f32` operations without fused multiply-adds.
-//! Larger arguments (none arise in planning) fall back to libm.
+//! Larger arguments (none arise in planning) are first reduced modulo the
+//! `f32` nearest 2π, exactly (`fmodf`), which is off the true period by
+//! 2.8e-8 of it: an error of at most |x| × 3e-8 rad, bounded and the same on
+//! every target. libm's exact reduction for them (`rem_pio2f`, `sinf`, `cosf`)
+//! would be 7 KB of the board's flash for arguments that never come.
 
 /// |x| below this reduces exactly.
 const REDUCE_MAX: f32 = 8192.0;
@@ -21,10 +25,15 @@ const DP3: f32 = 3.774_895e-8;
 /// `(sin x, cos x)`.
 #[inline]
 pub fn sin_cos(x: f32) -> (f32, f32) {
-    let a = libm::fabsf(x);
+    let mut x = x;
+    let mut a = libm::fabsf(x);
     if a.is_nan() || a >= REDUCE_MAX {
-        // Huge, infinite or NaN (libm gives NaN for the last two).
-        return (libm::sinf(x), libm::cosf(x));
+        // Huge, infinite or NaN: the last two give NaN here.
+        x = libm::fmodf(x, core::f32::consts::TAU);
+        if x.is_nan() {
+            return (f32::NAN, f32::NAN);
+        }
+        a = libm::fabsf(x);
     }
     // Octant, rounded up to even so the remainder lies in [-π/4, π/4].
     let mut j = (FOUR_OVER_PI * a) as u32;
@@ -72,8 +81,14 @@ pub fn tan(x: f32) -> f32 {
 /// branches mispredict half the time. Under 2 ulp (`tests`).
 #[inline]
 pub fn cos_turns(b: f32) -> f32 {
+    let mut b = b;
     if libm::fabsf(b) > 1_048_576.0 || b.is_nan() {
-        return libm::cosf(core::f32::consts::TAU * b); // huge or NaN
+        // Whole turns drop out exactly (`b - trunc b` is exact in `f32`);
+        // an infinite or NaN `b` gives NaN.
+        b -= libm::truncf(b);
+        if b.is_nan() {
+            return f32::NAN;
+        }
     }
     let q = (4.0 * b + 0.5f32.copysign(b)) as i32;
     let t = (b - q as f32 * 0.25) * core::f32::consts::TAU;
@@ -144,10 +159,12 @@ mod tests {
         assert!(exp(f32::NAN).is_nan() && cos_turns(f32::NAN).is_nan());
         assert_eq!(exp(100.0), f32::INFINITY);
         assert_eq!(exp(-200.0), 0.0);
-        assert_eq!(
-            cos_turns(3e6).to_bits(),
-            libm::cosf(core::f32::consts::TAU * 3e6).to_bits()
-        );
+        // Beyond 2^20 turns only the fraction of a turn counts, exactly.
+        for b in [3e6f32, -3e6, 1_048_577.5, -2_000_000.5, 1e30] {
+            let t = (core::f64::consts::TAU * (b as f64).fract()).cos();
+            assert!((cos_turns(b) as f64 - t).abs() < 2e-7, "cos_turns({b})");
+        }
+        assert!(cos_turns(f32::INFINITY).is_nan());
     }
 
     /// Units in the last place between `got` and the `f64` truth.
@@ -187,9 +204,21 @@ mod tests {
     }
 
     #[test]
-    fn out_of_range_falls_back_and_nan_stays_nan() {
+    fn out_of_range_reduces_by_the_f32_period_and_nan_stays_nan() {
         assert!(sin(f32::NAN).is_nan() && cos(f32::INFINITY).is_nan());
-        assert_eq!(sin(1e6).to_bits(), libm::sinf(1e6).to_bits());
+        assert!(sin(f32::NEG_INFINITY).is_nan() && cos(f32::NAN).is_nan());
+        for x in [8192.0f32, -8192.0, 1e6, -3.3e7, 1e38, f32::MAX] {
+            let r = libm::fmodf(x, core::f32::consts::TAU);
+            assert_eq!(sin_cos(x), sin_cos(r), "{x}");
+            let (s, c) = sin_cos(x);
+            assert!(s.abs() <= 1.0 && c.abs() <= 1.0, "{x}");
+            // Within the stated bound of the true value (where f64 is exact).
+            if x.abs() < 1e8 {
+                let bound = x.abs() as f64 * 3e-8 + 2e-6;
+                assert!((s as f64 - (x as f64).sin()).abs() < bound, "{x}");
+                assert!((c as f64 - (x as f64).cos()).abs() < bound, "{x}");
+            }
+        }
         assert!((tan(0.5) as f64 - 0.5f64.tan()).abs() < 1e-6);
     }
 }
