@@ -15,7 +15,6 @@ other, the scenarios where the rank-sum test (p < 0.05) finds it better
 import argparse
 import json
 import os
-import random
 import subprocess
 import sys
 
@@ -43,9 +42,7 @@ def main():
     k = 0
     made = 0
     while made < a.scenarios and k < 10 * a.scenarios:
-        rng = random.Random(a.seed * 1_000_003 + k)
-        src = gen.SOURCES[k % len(gen.SOURCES)]
-        sc = gen.draw(rng, k, dems[src[0]], src)
+        src, sc, _ = gen.scenario(a.seed, k, dems, tries=1)
         k += 1
         if not sc:
             continue

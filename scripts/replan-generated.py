@@ -15,7 +15,6 @@ population was already feasible: nothing to gain there.
 """
 import argparse
 import os
-import random
 import re
 import statistics
 import subprocess
@@ -38,7 +37,7 @@ def main():
     a = ap.parse_args()
     out = a.out or tempfile.mkdtemp(prefix="scarab-replan-generated-")
     os.makedirs(out, exist_ok=True)
-    dems = {}
+    dems = {s[0]: check.Dem(s[1], s[2]) for s in check.SOURCES}
     print(f"`scarab replan-bench --algo {a.algo} --evals {a.evals}` on scenarios {a.seed}/0.."
           f"{a.scenarios - 1} of tests/safety/check.py (files in {out})\n")
     print("| scenario | feasible warm / cold | first feasible, median warm / cold "
@@ -46,15 +45,7 @@ def main():
     print("|---|---|---|---|---|")
     ratios = []
     for k in range(a.scenarios):
-        rng = random.Random(a.seed * 1_000_003 + k)
-        src = check.SOURCES[k % len(check.SOURCES)]
-        if src[0] not in dems:
-            dems[src[0]] = check.Dem(src[1], src[2])
-        sc = None
-        for _ in range(20):
-            sc = check.draw(rng, k, dems[src[0]], src)
-            if sc:
-                break
+        src, sc, _ = check.scenario(a.seed, k, dems)
         if not sc:
             continue
         f = os.path.join(out, f"{src[0]}-{k}.toml")

@@ -534,15 +534,24 @@ def breached(m):
             or m["zone"] < -TOL or m["turn"] < -TURN_TOL)
 
 
-def one(k, seed, evals, work_root):
+def scenario(seed, k, dems, tries=20):
+    """Scenario `k` of `seed`, the draw every script shares (this check,
+    scripts/generated.py, scripts/replan-generated.py): `(source, scenario,
+    rng)`, the scenario None when `tries` draws found none, and the generator
+    left where the draws ended (the in-flight events draw on from there).
+    `dems` maps a source's name to its `Dem`."""
     rng = random.Random(seed * 1_000_003 + k)
     src = SOURCES[k % len(SOURCES)]
-    dem = DEM_CACHE[src[0]]
-    sc = None
-    for _ in range(20):
-        sc = draw(rng, k, dem, src)
+    for _ in range(tries):
+        sc = draw(rng, k, dems[src[0]], src)
         if sc:
-            break
+            return src, sc, rng
+    return src, None, rng
+
+
+def one(k, seed, evals, work_root):
+    src, sc, rng = scenario(seed, k, DEM_CACHE)
+    dem = DEM_CACHE[src[0]]
     if not sc:
         return {"k": k, "source": src[0], "status": "no-draw"}
     work = os.path.join(work_root, f"s{k:04}")
