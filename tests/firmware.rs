@@ -239,6 +239,17 @@ fn garbage_and_broken_frames_do_not_stop_good_requests() {
             .unwrap(),
         Response::Refused(Refusal::StartUnderground)
     );
+    // A search that cannot start says why: the board's DBO needs 4 beetles.
+    let mut small = plan_req(7, 600);
+    small.pop = 3;
+    assert_eq!(
+        b.client
+            .call(&Request::Plan(small), &mut |_, _| {})
+            .unwrap(),
+        Response::Refused(Refusal::Search(
+            scarab_core::optim::OptimError::PopulationTooSmall { minimum: 4 }
+        ))
+    );
     let (p, _) = plan(&mut b, plan_req(7, 600));
     assert_eq!(p.evaluations, 600);
 }

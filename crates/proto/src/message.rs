@@ -1,12 +1,13 @@
 //! Requests, responses and the envelope that carries them (postcard).
 
 use heapless::Vec;
+use scarab_core::optim::OptimError;
 use scarab_core::scenario::{Field, MAX_FREE_WAYPOINTS, Point, ScenarioError};
 use scarab_core::threat::Threat;
 use serde::{Deserialize, Serialize};
 
 /// The protocol version this code speaks.
-pub const PROTOCOL_VERSION: u8 = 3;
+pub const PROTOCOL_VERSION: u8 = 4;
 /// Bytes of blob an upload chunk carries at most.
 pub const CHUNK: usize = 256;
 /// Sequence number of unsolicited events (progress).
@@ -162,7 +163,8 @@ pub enum ErrorCode {
     NoScenario,
     /// A plan is running.
     Busy,
-    /// Larger than the board's storage (blob, threats, population, waypoints).
+    /// Larger than the board's storage (blob, posts, threats, waypoints; a
+    /// population too large is [`Refusal::Search`]).
     CapacityExceeded,
     /// A chunk outside the announced blob, or an upload not begun.
     BadUpload,
@@ -185,7 +187,7 @@ impl core::fmt::Display for ErrorCode {
             ErrorCode::NoScenario => "no active scenario: upload one first",
             ErrorCode::Busy => "a plan is running: cancel it or wait",
             ErrorCode::CapacityExceeded => {
-                "larger than the board's storage (blob, posts, threats, population or waypoints)"
+                "larger than the board's storage (blob, posts, threats or waypoints)"
             }
             ErrorCode::BadUpload => "a chunk outside the announced blob, or no upload begun",
             ErrorCode::UploadCrc => "the uploaded blob's CRC-32C differs from the announced one",
@@ -244,6 +246,10 @@ pub enum Refusal {
     Heading,
     /// No zone has this index (from 0).
     NoSuchZone(u8),
+    /// The search cannot start with these settings: a population too small
+    /// for the algorithm's groups or larger than the board holds, a budget of
+    /// zero or over the limit.
+    Search(OptimError),
 }
 
 impl From<ScenarioError> for Refusal {
@@ -305,6 +311,7 @@ impl core::fmt::Display for Refusal {
             }
             Refusal::Heading => f.write_str("the heading is not a finite angle"),
             Refusal::NoSuchZone(k) => write!(f, "there is no zone {k} (from 0)"),
+            Refusal::Search(e) => write!(f, "the search cannot start: {e}"),
         }
     }
 }
@@ -486,6 +493,25 @@ mod tests {
         let mut buf = [0u8; crate::frame::MAX_PAYLOAD];
         for (e, words) in named {
             let r = Refusal::from(e);
+            assert!(r.to_string().contains(words), "{r}");
+            let env = Envelope {
+                version: PROTOCOL_VERSION,
+                seq: 9,
+                body: Response::Refused(r),
+            };
+            let bytes = to_bytes(&env, &mut buf).unwrap().to_vec();
+            assert_eq!(from_bytes::<Response>(&bytes), Some(env));
+        }
+        // A search that cannot start names why, and the limit.
+        for (e, words) in [
+            (OptimError::PopulationTooSmall { minimum: 4 }, "at least 4"),
+            (
+                OptimError::PopulationTooLarge { capacity: 32 },
+                "capacity of 32",
+            ),
+            (OptimError::NoBudget, "budget is zero"),
+        ] {
+            let r = Refusal::Search(e);
             assert!(r.to_string().contains(words), "{r}");
             let env = Envelope {
                 version: PROTOCOL_VERSION,

@@ -28,7 +28,7 @@ use heapless::Vec;
 use scarab_core::blob::{self, BlobHeader};
 use scarab_core::cost::AnyCost;
 use scarab_core::optim::dbo::{Dbo, DboParams};
-use scarab_core::optim::{Budget, Run, StopReason};
+use scarab_core::optim::{Budget, OptimError, Run, StopReason};
 use scarab_core::packed::Packed;
 use scarab_core::problem::{PathProblem, Problem};
 use scarab_core::receive::{self, Receiver};
@@ -666,7 +666,9 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
         flight: Option<Flight>,
     ) -> Option<Response> {
         if req.pop as usize > POP {
-            return Some(Response::Error(ErrorCode::CapacityExceeded));
+            let capacity = POP as u16;
+            let e = OptimError::PopulationTooLarge { capacity };
+            return Some(Response::Refused(Refusal::Search(e)));
         }
         let Storage { active, shared, .. } = &mut *self.storage;
         let mut params = a.header.params;
@@ -744,7 +746,7 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
         };
         let mut run = match Run::new(swarm, &problem, budget, req.seed) {
             Ok(r) => r,
-            Err(_) => return Some(Response::Error(ErrorCode::CapacityExceeded)),
+            Err(e) => return Some(Response::Refused(Refusal::Search(e))),
         };
         self.link.send(id.seq, &Response::Ack);
         let t0 = self.link.board.now_ms();

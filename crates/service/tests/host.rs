@@ -314,3 +314,53 @@ fn uploads_are_taken_in_order_and_a_refused_one_keeps_the_active_scenario() {
     let after = plan_of(&mut app, seq, plan);
     assert_eq!(before, after);
 }
+
+/// A plan the search cannot start is refused with the reason and its limit
+/// (not as "larger than the board's storage"), a budget of zero included,
+/// and the scenario still plans exactly as before.
+#[test]
+fn a_search_that_cannot_start_is_refused_by_name() {
+    use scarab_core::optim::OptimError;
+    use scarab_proto::message::Refusal;
+    let mut storage = Box::new(Storage::new());
+    let mut app = App::new(MemLine::default(), HostBoard::stepping(), &mut storage);
+    let seq = &mut 0u16;
+    for r in &upload_requests() {
+        assert_eq!(call(&mut app, seq, r), Response::Ack, "{r:?}");
+    }
+    let plan = PlanRequest {
+        algorithm: Algorithm::Dbo,
+        seed: 8,
+        evaluations: 300,
+        pop: 30,
+        iterations: None,
+        deadline_ms: None,
+        progress_every: 0,
+        deadline_aware: false,
+    };
+    let before = plan_of(&mut app, seq, plan);
+    let cap = scarab_service::POP as u16;
+    for (pop, evaluations, why) in [
+        (3, 300, OptimError::PopulationTooSmall { minimum: 4 }),
+        (0, 300, OptimError::PopulationTooSmall { minimum: 4 }),
+        (
+            cap + 1,
+            300,
+            OptimError::PopulationTooLarge { capacity: cap },
+        ),
+        (30, 0, OptimError::NoBudget),
+        (30, 1_000_000_001, OptimError::BudgetTooLarge),
+    ] {
+        let r = Request::Plan(PlanRequest {
+            pop,
+            evaluations,
+            ..plan
+        });
+        assert_eq!(
+            call(&mut app, seq, &r),
+            Response::Refused(Refusal::Search(why)),
+            "pop {pop}, {evaluations} evaluations"
+        );
+    }
+    assert_eq!(before, plan_of(&mut app, seq, plan));
+}

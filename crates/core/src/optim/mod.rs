@@ -53,8 +53,9 @@ impl Budget {
 /// weeks on a board): beyond it a request is refused, not started.
 pub const MAX_EVALUATIONS: u64 = 1_000_000_000;
 
-/// Why an optimizer could not start.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Why an optimizer could not start. It crosses the serial line inside a
+/// board's refusal, so variants are only ever appended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 #[non_exhaustive]
 pub enum OptimError {
@@ -81,6 +82,9 @@ pub enum OptimError {
     BadParameter,
     /// The evaluation budget exceeds [`MAX_EVALUATIONS`].
     BudgetTooLarge,
+    /// The evaluation budget is zero: nothing would be searched, and the
+    /// answer would be a path nobody evaluated.
+    NoBudget,
 }
 
 impl core::error::Error for OptimError {}
@@ -103,6 +107,7 @@ impl core::fmt::Display for OptimError {
             OptimError::BudgetTooLarge => {
                 write!(f, "the evaluation budget exceeds {MAX_EVALUATIONS}")
             }
+            OptimError::NoBudget => f.write_str("the evaluation budget is zero (at least 1)"),
         }
     }
 }
@@ -310,6 +315,9 @@ impl<F: Real, O: Optimizer<F, D>, const D: usize> Run<F, O, D> {
         optimizer.check(p)?;
         if budget.evaluations > MAX_EVALUATIONS {
             return Err(OptimError::BudgetTooLarge);
+        }
+        if budget.evaluations == 0 {
+            return Err(OptimError::NoBudget);
         }
         let mut t_max = optimizer.iterations_for(budget.evaluations, dim);
         if let Some(cap) = budget.iterations {
