@@ -345,3 +345,48 @@ fn a_replan_saved_at_the_console_exports_a_mission_flown_from_where_it_armed() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// What the operator gets wrong at the console comes back named: a zone off
+/// the map, a population the search cannot start with, a budget of zero; the
+/// script stops at the line with a non-zero exit, and the board keeps its
+/// scenario (the last script still plans).
+#[test]
+fn the_console_names_what_it_refuses() {
+    let x86 = serve(env!("CARGO_BIN_EXE_scarab"), &[]);
+    drop(connect(&x86.1));
+    let dir = std::env::temp_dir().join(format!("scarab-console-refusals-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let script = dir.join("script.txt");
+    let run = |lines: &str| {
+        std::fs::write(&script, format!("upload field\n{lines}\n")).unwrap();
+        Command::new(env!("CARGO_BIN_EXE_scarab"))
+            .args(["console", "--tcp", &x86.1, "--script"])
+            .arg(&script)
+            .output()
+            .unwrap()
+    };
+    for (line, words) in [
+        (
+            "threat 1e9 1e9 20 30",
+            "no ground under (1000000000, 1000000000): off the terrain grid (x 0..635",
+        ),
+        (
+            "plan dbo 1 300 3",
+            "the search cannot start: population must be at least 4",
+        ),
+        (
+            "plan emsdbo 1 300 33",
+            "population exceeds the capacity of 32",
+        ),
+        ("plan dbo 1 0", "the evaluation budget is zero"),
+    ] {
+        let o = run(line);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{line}: {err}");
+        assert!(err.contains(words), "{line}: {err}");
+    }
+    let o = run("plan dbo 1 300 30");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("300 evaluations"));
+}

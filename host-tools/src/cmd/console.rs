@@ -252,11 +252,17 @@ impl Console {
                     num(3, "RADIUS")?,
                     num(4, "HEIGHT")?,
                 );
-                let ground = self
-                    .scenario
-                    .as_ref()
-                    .and_then(|o| o.scenario().ok().and_then(|s| s.terrain().bilinear::<f64>(x, y)))
-                    .context("threat: upload a scenario first (its terrain gives the ground under the zone)")?;
+                let o = self.scenario.as_ref().context(
+                    "threat: upload a scenario first (its terrain gives the ground under the zone)",
+                )?;
+                let sc = o.scenario().context("threat")?;
+                let ground = sc.terrain().bilinear::<f64>(x, y).with_context(|| {
+                    let (x0, x1, y0, y1) = sc.extent();
+                    format!(
+                        "threat: no ground under ({x}, {y}): off the terrain grid \
+                         (x {x0}..{x1}, y {y0}..{y1}) or over NODATA"
+                    )
+                })?;
                 let t = Threat::standing(x as f32, y as f32, ground as f32, r as f32, h as f32);
                 let rep = self.client.call(&Request::AddThreat(t), &mut printer)?;
                 if rep == Response::Ack
