@@ -109,13 +109,33 @@ pub fn grid_scale(g: &Georef, x: f64, y: f64) -> f64 {
 }
 
 /// `(lat, lon)` of world `(x, y)` under `g`.
+///
+/// Refuses a position no map holds (a plan's georef is read from a file): a
+/// UTM easting outside 0..1,000 km or northing outside 0..10,000 km, where
+/// the series is meaningless, or a latitude or longitude that is not finite
+/// or out of range. A mission must never carry a NaN waypoint.
 pub fn world_to_latlon(g: &Georef, x: f64, y: f64) -> Result<(f64, f64)> {
     let (e, n) = g.to_crs(x, y);
-    match g.crs {
-        Crs::Utm { zone, south } => Ok(from_utm(e, n, zone, south)),
-        Crs::Geographic => Ok((n, e)),
+    let (lat, lon) = match g.crs {
+        Crs::Utm { zone, south } => {
+            if !((0.0..=1e6).contains(&e) && (0.0..=1e7).contains(&n)) {
+                bail!(
+                    "world ({x:.1}, {y:.1}) is UTM ({e:.1}, {n:.1}) m, outside a zone's 0..1000 km \
+                     of easting and 0..10000 km of northing: the georef's e0, n0 or scales are wrong"
+                );
+            }
+            from_utm(e, n, zone, south)
+        }
+        Crs::Geographic => (n, e),
         Crs::Local => bail!("the scenario has a local frame with no geographic anchor"),
+    };
+    if !((-90.0..=90.0).contains(&lat) && (-180.0..=180.0).contains(&lon)) {
+        bail!(
+            "world ({x:.1}, {y:.1}) maps to latitude {lat}, longitude {lon}: not a place on \
+             Earth (the georef's e0, n0 or scales are wrong)"
+        );
     }
+    Ok((lat, lon))
 }
 
 /// World `(x, y)` of `(lat, lon)` under `g`.
@@ -178,5 +198,47 @@ mod tests {
             (e - 316_400.0).abs() < 1500.0 && (n - 4_904_600.0).abs() < 1500.0,
             "{e} {n}"
         );
+    }
+
+    /// A georef no map holds gives an error, never a NaN or off-Earth
+    /// waypoint (a mutated plan.json exported NaN latitudes before).
+    #[test]
+    fn a_position_no_map_holds_is_refused() {
+        let utm = |e0: f64, n0: f64| Georef {
+            crs: Crs::Utm {
+                zone: 48,
+                south: true,
+            },
+            e0,
+            ex: 1.0,
+            n0,
+            ny: 1.0,
+        };
+        assert!(world_to_latlon(&utm(566_710.0, 8_842_640.0), 10.0, 10.0).is_ok());
+        for (e0, n0) in [
+            (-1e30, 8_842_640.0),
+            (f64::NAN, 8_842_640.0),
+            (566_710.0, 1e12),
+            (2e6, 8_842_640.0),
+            (566_710.0, f64::INFINITY),
+        ] {
+            let e = world_to_latlon(&utm(e0, n0), 10.0, 10.0).unwrap_err();
+            assert!(e.to_string().contains("georef"), "{e0} {n0}: {e}");
+        }
+        let geo = |e0: f64, n0: f64| Georef {
+            crs: Crs::Geographic,
+            e0,
+            ex: 1e-4,
+            n0,
+            ny: 1e-4,
+        };
+        assert!(world_to_latlon(&geo(-71.6, 44.0), 10.0, 10.0).is_ok());
+        for (e0, n0) in [(1e30, 44.0), (-71.6, 95.0), (f64::NAN, 44.0), (200.0, 0.0)] {
+            let e = world_to_latlon(&geo(e0, n0), 10.0, 10.0).unwrap_err();
+            assert!(
+                e.to_string().contains("not a place on Earth"),
+                "{e0} {n0}: {e}"
+            );
+        }
     }
 }
