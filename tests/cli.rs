@@ -565,3 +565,50 @@ fn json_plans_skip_the_pictures_unless_asked() {
         assert!(out.join(pic).exists(), "{pic}");
     }
 }
+
+/// `scarab plan --heading`: a UAV already flying any of 12 directions gets a
+/// FEASIBLE plan to the ridge's goal, and its first leg leaves within the
+/// turn limit of the heading (measured here from the written path, not from
+/// the planner's verdict). Before the spherical chart's azimuth window took
+/// the heading in, the 5 headings more than 90 degrees off the goal's bearing
+/// (45 degrees) could not turn back and ended INFEASIBLE.
+#[test]
+fn a_plan_from_any_heading_leaves_within_the_turn_limit() {
+    let out = tmpdir("heading");
+    let ridge = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples/christmas-ridge.toml");
+    let turn_max = 45f64;
+    for deg in (0..360).step_by(30) {
+        let r = json_of(&scarab(
+            &[
+                "plan",
+                "--scenario",
+                ridge.to_str().unwrap(),
+                "--evals",
+                "9000",
+                "--heading",
+                &deg.to_string(),
+                "--json",
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            None,
+        ));
+        assert_eq!(r["feasible"].as_bool(), Some(true), "heading {deg}: {r}");
+        assert_eq!(r["heading_deg"].as_f64(), Some(deg as f64));
+        // The first leg that moves, against the heading.
+        let p = r["path"].as_array().unwrap();
+        let xy = |q: &Value| (q["x"].as_f64().unwrap(), q["y"].as_f64().unwrap());
+        let (x0, y0) = xy(&p[0]);
+        let (x1, y1) = p[1..]
+            .iter()
+            .map(xy)
+            .find(|&(x, y)| (x - x0).hypot(y - y0) > 1e-3)
+            .unwrap();
+        let leg = (y1 - y0).atan2(x1 - x0).to_degrees();
+        let turn = ((leg - deg as f64 + 540.0) % 360.0 - 180.0).abs();
+        assert!(
+            turn <= turn_max + 1e-3,
+            "heading {deg}: first leg turns {turn:.2} degrees"
+        );
+    }
+}

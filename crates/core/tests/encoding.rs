@@ -100,3 +100,47 @@ fn a_leg_the_spherical_chart_cannot_fly_moves_that_leg_alone() {
         "{e:?}"
     );
 }
+
+/// In flight, a heading outside the spherical chart's azimuth window widens
+/// the window to take the heading in (each leg's azimuth lies in it, and the
+/// first must leave within the turn limit of the heading); a heading inside
+/// the window leaves every bound as it was.
+#[test]
+fn a_heading_away_from_the_goal_widens_the_azimuth_window_to_take_it_in() {
+    let posts = flat();
+    let mut sc = scenario(&posts, params(4), &[]);
+    let (n, enc) = (4, Encoding::Spherical);
+    let bounds = |sc: &scarab_core::scenario::Scenario<'_>| -> Vec<(f32, f32)> {
+        (0..3 * n).map(|j| enc.bounds(sc, j)).collect()
+    };
+    let still = bounds(&sc);
+    let tau = core::f32::consts::TAU;
+    for deg in (0..360i32).step_by(15) {
+        let h = (deg as f32).to_radians();
+        sc.set_heading(Some(h)).unwrap();
+        let b = bounds(&sc);
+        // The heading, counterclockwise from east, as an azimuth from +y.
+        let az = core::f32::consts::FRAC_PI_2 - h;
+        for i in 0..n {
+            let (lo, hi) = b[2 * n + i];
+            let inside = [-tau, 0.0, tau]
+                .iter()
+                .any(|k| az + k >= lo - 1e-5 && az + k <= hi + 1e-5);
+            assert!(inside, "heading {deg}: window {lo}..{hi}");
+            assert!(hi - lo <= 0.75 * tau + 1e-5, "heading {deg}: {lo}..{hi}");
+            let (l0, h0) = still[2 * n + i];
+            assert!(
+                lo <= l0 && hi >= h0,
+                "heading {deg}: the goal's window is kept"
+            );
+        }
+        // The goal is due east (0 degrees): within 45 degrees of it, no change.
+        let off = (deg + 180) % 360 - 180;
+        if off.abs() < 45 {
+            assert_eq!(b, still, "heading {deg}");
+        } else if off.abs() > 45 {
+            assert_ne!(b, still, "heading {deg}");
+        }
+        assert_eq!(b[..2 * n], still[..2 * n], "r and psi never change");
+    }
+}

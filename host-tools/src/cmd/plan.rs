@@ -77,6 +77,11 @@ pub struct PlanArgs {
     /// serve`'s code), so the plan is the board's to the bit.
     #[arg(long)]
     pub packed: bool,
+    /// The direction the aircraft already flies at the start, degrees
+    /// counterclockwise from east (as `scarab console`'s `replan`): the first
+    /// leg's turn counts against the turn limit. Default: a start from rest.
+    #[arg(long, allow_hyphen_values = true)]
+    pub heading: Option<f64>,
 }
 
 /// The algorithm and population `scarab plan` uses on `scenario` when the
@@ -112,7 +117,9 @@ pub struct Planned {
 
 /// Plans on `owned` with `a`'s settings; `show_progress` draws a progress bar.
 pub fn plan(owned: &OwnedScenario, a: &PlanArgs, show_progress: bool) -> Result<Planned> {
-    let sc = owned.scenario()?;
+    let mut sc = owned.scenario()?;
+    sc.set_heading(a.heading.map(|h| h.to_radians() as f32))
+        .map_err(|h| anyhow::anyhow!("--heading: {h} is not a finite angle"))?;
     let encoding: Encoding = a.encoding.map(Into::into).unwrap_or(owned.encoding);
     let kind: CostKind = a.cost.map(Into::into).unwrap_or(owned.cost);
     super::check_cost(owned, kind)?;
@@ -165,6 +172,7 @@ pub fn plan(owned: &OwnedScenario, a: &PlanArgs, show_progress: bool) -> Result<
     r.pop = pop;
     r.evaluations = out.evaluations;
     r.iterations = out.iterations;
+    r.heading_deg = a.heading;
     // Trade-offs by f_oil, each with its decoded path.
     let mut trade: Vec<([f32; 2], Vec<f32>)> = problem
         .archive

@@ -622,6 +622,7 @@ fn transit(
         json: true,
         pictures: false,
         packed: false,
+        heading: None,
     };
     let r = plan(&o, &args, false)?.record;
     if !r.feasible

@@ -26,7 +26,11 @@ pub enum Convention {
 }
 
 /// Bounds of component `j`: `r` in `[0, 2 |goal - start| / n]`, psi in +-45
-/// degrees, phi within +-45 degrees of the window's centre.
+/// degrees, phi within +-45 degrees of the window's centre. In flight (the
+/// scenario has a heading) and heading outside that window, the window also
+/// takes in +-45 degrees around the heading: every leg's azimuth lies in the
+/// window, and the first must leave within the turn limit of the heading, so
+/// otherwise a UAV flying away from the goal could not turn back at all.
 pub fn bounds<F: Real, const T: usize>(
     sc: &Scenario<'_, T>,
     j: usize,
@@ -49,7 +53,24 @@ pub fn bounds<F: Real, const T: usize>(
                 Convention::Bearing => dx.atan2(dy),
                 Convention::Spso => dy.atan2(dx),
             };
-            (phi0 - range, phi0 + range)
+            let (mut lo, mut hi) = (phi0 - range, phi0 + range);
+            if let Some(h) = sc.heading() {
+                // The heading (counterclockwise from +x) as an azimuth from
+                // +y, on the branch nearest the window's centre.
+                let (s, c) = F::from_f32(h).sin_cos();
+                let pi = F::from_f64(core::f64::consts::PI);
+                let mut d = c.atan2(s) - phi0;
+                if d > pi {
+                    d -= pi + pi;
+                } else if d < -pi {
+                    d += pi + pi;
+                }
+                if d.abs() > range {
+                    lo = lo.min(phi0 + d - range);
+                    hi = hi.max(phi0 + d + range);
+                }
+            }
+            (lo, hi)
         }
     }
 }
