@@ -28,6 +28,11 @@ the vehicle armed (the source DEM's ground there is what relative altitudes
 are above), begin where the UAV was, and turn no more than `turn_max` from
 the heading it flew.
 
+One scenario in four is also planned from a random heading (`scarab plan
+--heading`, the UAV already flying at the start): its mission must begin
+with a waypoint, not a takeoff, and its first leg turn no more than
+`turn_max` from that heading.
+
 It also plans along free straight lines (zones off the line, the line in the
 band) and reports how much longer than the line the plans are.
 
@@ -523,8 +528,10 @@ def straight_free(dem, sc):
 
 
 # One scenario in REPLAN_EVERY is also planned by `scarab serve` (the board's
-# request handling, f32 on packed terrain) and replanned in flight.
+# request handling, f32 on packed terrain) and replanned in flight; those k
+# with k % 4 == HEADING_AT also from a random heading (`scarab plan --heading`).
 REPLAN_EVERY = 2
+HEADING_AT = 3
 BOARD_EVALS = 6000
 
 
@@ -573,7 +580,37 @@ def one(k, seed, evals, work_root):
         res["ratio"] = rec["length"] / straight
     if k % REPLAN_EVERY == 0:
         res["board"] = replan_event(k, rng, dem, sc, toml, work, BOARD_EVALS)
+    if k % 4 == HEADING_AT:
+        res["heading"] = heading_plan(k, seed, evals, dem, sc, toml, work)
     return res
+
+
+def heading_plan(k, seed, evals, dem, sc, toml, work):
+    """The scenario planned by `scarab plan --heading H`, already flying at
+    the start, H drawn over the whole circle (its own generator, so the other
+    draws stay as they were). When FEASIBLE its mission is checked as flown,
+    the first leg's turn measured from H's geodesic azimuth."""
+    h = random.Random(seed * 7919 + k).uniform(0.0, 360.0)
+    hw = os.path.join(work, "heading")
+    os.makedirs(hw, exist_ok=True)
+    p = run([SCARAB, "plan", "--scenario", toml, "--seed", str(k + 1), "--evals", str(evals),
+             "--heading", repr(h), "--json", "--out", hw])
+    if p.returncode not in (0, 3):
+        return {"status": "refused", "heading": h, "why": p.stderr.strip().splitlines()[-1:]}
+    rec = json.loads(p.stdout.strip().splitlines()[-1])
+    if not rec["feasible"]:
+        return {"status": "infeasible", "heading": h}
+    to_ll = world_to_lonlat(rec.get("georef"))
+    s = rec["path"][0]
+    slo, sla = dem.from_dem.transform(*sc["start"]) if not dem.geographic else sc["start"]
+    if to_ll is None or GEOD.inv(*to_ll(s["x"], s["y"]), slo, sla)[2] > TOL:
+        return {"status": "feasible", "heading": h,
+                "checked": {"error": "the record's georeferencing misplaces the start"}}
+    ahead = to_ll(s["x"] + 100.0 * math.cos(math.radians(h)), s["y"] + 100.0 * math.sin(math.radians(h)))
+    azimuth = GEOD.inv(slo, sla, *ahead)[0]
+    flight = {"home": (sla, slo), "at": (sla, slo), "azimuth": azimuth, "zones": []}
+    return {"status": "feasible", "heading": h,
+            "checked": check_plan(dem, sc, os.path.join(hw, "plan.json"), hw, flight)}
 
 
 def lift_report():
@@ -670,6 +707,20 @@ def main():
               f"{min(m['low'] for m in rfeas):.2f} m, below z_max {min(m['high'] for m in rfeas):.2f} m, "
               f"outside zones {min(m['zone'] for m in rfeas):.2f} m, under turn_max from the heading flown "
               f"{min(m['turn'] for m in rfeas):.2f} deg")
+    heads = [r["heading"] for r in results if "heading" in r]
+    hfeas = [h["checked"] for h in heads if h["status"] == "feasible"]
+    board_breaches += [(h, "plan from a heading") for h in heads
+                       if h["status"] == "feasible" and breached(h["checked"])]
+    print(f"plans from a random heading (scarab plan --heading, already flying at the start) on "
+          f"{len(heads)} scenarios: {len(hfeas)} FEASIBLE, "
+          f"{sum(1 for h in heads if h['status'] == 'infeasible')} infeasible, "
+          f"{sum(1 for h in heads if h['status'] == 'refused')} refused")
+    if hfeas:
+        print(f"  FEASIBLE ones checked {len(hfeas)}: worst margins above z_min "
+              f"{min(m.get('low', float('nan')) for m in hfeas):.2f} m, below z_max "
+              f"{min(m.get('high', float('nan')) for m in hfeas):.2f} m, outside zones "
+              f"{min(m.get('zone', float('inf')) for m in hfeas):.2f} m, under turn_max from the heading "
+              f"{min(m.get('turn', float('nan')) for m in hfeas):.2f} deg")
     for r in breaches[:20]:
         print("BREACH", r)
     for b, what in board_breaches[:20]:

@@ -363,9 +363,10 @@ pub fn mission(r: &PlanRecord, o: MissionOptions) -> Result<Mission> {
             },
         }
     };
-    // On the ground the mission climbs to the start; in flight it is
-    // already there, and the first item is where the UAV replanned.
-    let first = if r.home.is_some() {
+    // On the ground the mission climbs to the start; in flight (a replan,
+    // or a plan from a heading) it is already there, and the first item is
+    // where the UAV is.
+    let first = if r.home.is_some() || r.heading_deg.is_some() {
         cmd::WAYPOINT
     } else {
         cmd::TAKEOFF
@@ -778,6 +779,20 @@ mod tests {
         // A home that is not a place is refused.
         r.home.as_mut().unwrap().ground = f64::NAN;
         assert!(mission(&r, opts(AltMode::Relative)).is_err());
+    }
+
+    #[test]
+    fn a_plan_from_a_heading_begins_with_a_waypoint_not_a_takeoff() {
+        let mut r = plan();
+        let cmds = |r: &PlanRecord| -> Vec<u16> {
+            let m = mission(r, opts(AltMode::Relative)).unwrap();
+            m.items.iter().map(|i| i.command).collect()
+        };
+        assert_eq!(cmds(&r), [22, 16, 16, 21]);
+        // Already flying at the start (`scarab plan --heading`): home is the
+        // ground there, as on the ground, but nothing takes off.
+        r.heading_deg = Some(30.0);
+        assert_eq!(cmds(&r), [16, 16, 16, 21]);
     }
 
     #[test]
