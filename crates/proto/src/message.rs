@@ -490,28 +490,21 @@ mod tests {
             (ScenarioError::StartInThreat(2), "inside zone 2"),
             (ScenarioError::GoalUnderground, "goal is below the ground"),
         ];
-        let mut buf = [0u8; crate::frame::MAX_PAYLOAD];
-        for (e, words) in named {
-            let r = Refusal::from(e);
-            assert!(r.to_string().contains(words), "{r}");
-            let env = Envelope {
-                version: PROTOCOL_VERSION,
-                seq: 9,
-                body: Response::Refused(r),
-            };
-            let bytes = to_bytes(&env, &mut buf).unwrap().to_vec();
-            assert_eq!(from_bytes::<Response>(&bytes), Some(env));
-        }
-        // A search that cannot start names why, and the limit.
-        for (e, words) in [
+        let searches = [
             (OptimError::PopulationTooSmall { minimum: 4 }, "at least 4"),
             (
                 OptimError::PopulationTooLarge { capacity: 32 },
                 "capacity of 32",
             ),
             (OptimError::NoBudget, "budget is zero"),
-        ] {
-            let r = Refusal::Search(e);
+        ];
+        // A search that cannot start names why, and the limit.
+        let refusals = named
+            .into_iter()
+            .map(|(e, w)| (Refusal::from(e), w))
+            .chain(searches.into_iter().map(|(e, w)| (Refusal::Search(e), w)));
+        let mut buf = [0u8; crate::frame::MAX_PAYLOAD];
+        for (r, words) in refusals {
             assert!(r.to_string().contains(words), "{r}");
             let env = Envelope {
                 version: PROTOCOL_VERSION,

@@ -216,6 +216,24 @@ fn plan_of(
         .expect("a plan")
 }
 
+/// Uploads the seed scenario, each request acknowledged, and returns a
+/// short DBO plan request for it.
+fn uploaded(app: &mut App<'_, MemLine, HostBoard>, seq: &mut u16) -> PlanRequest {
+    for r in &upload_requests() {
+        assert_eq!(call(app, seq, r), Response::Ack, "{r:?}");
+    }
+    PlanRequest {
+        algorithm: Algorithm::Dbo,
+        seed: 8,
+        evaluations: 300,
+        pop: 30,
+        iterations: None,
+        deadline_ms: None,
+        progress_every: 0,
+        deadline_aware: false,
+    }
+}
+
 /// An upload is taken in order and packed as it comes: a repeated chunk is
 /// acknowledged and not taken twice, a gap or an overlap is refused, a blob
 /// whose fixed part disagrees with the announced length or whose rows are too
@@ -227,19 +245,7 @@ fn uploads_are_taken_in_order_and_a_refused_one_keeps_the_active_scenario() {
     let mut app = App::new(MemLine::default(), HostBoard::stepping(), &mut storage);
     let seq = &mut 0u16;
     let upload = upload_requests();
-    for r in &upload {
-        assert_eq!(call(&mut app, seq, r), Response::Ack, "{r:?}");
-    }
-    let plan = PlanRequest {
-        algorithm: Algorithm::Dbo,
-        seed: 8,
-        evaluations: 300,
-        pop: 30,
-        iterations: None,
-        deadline_ms: None,
-        progress_every: 0,
-        deadline_aware: false,
-    };
+    let plan = uploaded(&mut app, seq);
     let before = plan_of(&mut app, seq, plan);
     // The same upload again, with the first chunk repeated and then a gap.
     let [begin, first, rest @ ..] = &upload[..] else {
@@ -325,19 +331,7 @@ fn a_search_that_cannot_start_is_refused_by_name() {
     let mut storage = Box::new(Storage::new());
     let mut app = App::new(MemLine::default(), HostBoard::stepping(), &mut storage);
     let seq = &mut 0u16;
-    for r in &upload_requests() {
-        assert_eq!(call(&mut app, seq, r), Response::Ack, "{r:?}");
-    }
-    let plan = PlanRequest {
-        algorithm: Algorithm::Dbo,
-        seed: 8,
-        evaluations: 300,
-        pop: 30,
-        iterations: None,
-        deadline_ms: None,
-        progress_every: 0,
-        deadline_aware: false,
-    };
+    let plan = uploaded(&mut app, seq);
     let before = plan_of(&mut app, seq, plan);
     let cap = scarab_service::POP as u16;
     for (pop, evaluations, why) in [
