@@ -18,6 +18,22 @@ const PROJECTION: u16 = 3074;
 const RASTER_TYPE: u16 = 1025;
 /// GTRasterTypeGeoKey value: the tiepoint is a pixel's centre, not its corner.
 const PIXEL_IS_POINT: u16 = 2;
+const PROJ_LINEAR_UNITS: u16 = 3076;
+const VERTICAL_UNITS: u16 = 4099;
+/// EPSG's metre, and the user-defined (unstated) value.
+const METRE: u16 = 9001;
+const USER_DEFINED: u16 = 32767;
+
+/// Metres per EPSG linear unit, for the units a DEM's heights come in: a
+/// height in feet read as metres would put the ground a third as high.
+fn metres_per(unit: u16) -> Option<f64> {
+    match unit {
+        METRE => Some(1.0),
+        9002 => Some(0.3048),
+        9003 => Some(1200.0 / 3937.0),
+        _ => None,
+    }
+}
 
 /// Reads a single-band GeoTIFF from `r`; `name` labels errors.
 pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
@@ -85,6 +101,22 @@ pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
     };
     let (crs, epsg) =
         crs_from_keys(keys.as_deref()).with_context(|| format!("{name}: unknown CRS"))?;
+    if let Some(u) = key_value(keys.as_deref(), PROJ_LINEAR_UNITS)
+        && u != METRE
+        && u != USER_DEFINED
+        && crs != Crs::Geographic
+    {
+        bail!("{name}: projected coordinates in EPSG linear unit {u}, not metres (9001)");
+    }
+    let metres = match key_value(keys.as_deref(), VERTICAL_UNITS) {
+        None | Some(USER_DEFINED) => 1.0,
+        Some(u) => metres_per(u).with_context(|| {
+            format!(
+                "{name}: heights in EPSG unit {u}, which this reader does not know \
+                 (metres 9001, feet 9002, US survey feet 9003)"
+            )
+        })?,
+    };
     let img = dec
         .read_image()
         .with_context(|| format!("{name}: cannot decode the raster"))?;
@@ -109,6 +141,8 @@ pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
     for h in &mut data {
         if !h.is_finite() || nodata.is_some_and(|nd| (*h as f64 - nd).abs() <= nd.abs() * 1e-6) {
             *h = f32::NAN;
+        } else if metres != 1.0 {
+            *h = (*h as f64 * metres) as f32;
         }
     }
     Ok(Raster {
@@ -221,7 +255,16 @@ mod tests {
 
     /// A 3 x 2 float GeoTIFF, UTM 33 N (EPSG:32633), tiepoint (0, 0) at
     /// (500000, 5000000), 10 m pixels, with the given raster type.
-    fn write<K: TiffKind>(mut enc: TiffEncoder<&mut Cursor<Vec<u8>>, K>, raster_type: u16) {
+    fn write<K: TiffKind>(enc: TiffEncoder<&mut Cursor<Vec<u8>>, K>, raster_type: u16) {
+        write_keys(enc, raster_type, &[]);
+    }
+
+    /// [`write`] with more GeoKeys `(id, value)`, stored inline.
+    fn write_keys<K: TiffKind>(
+        mut enc: TiffEncoder<&mut Cursor<Vec<u8>>, K>,
+        raster_type: u16,
+        extra: &[(u16, u16)],
+    ) {
         let mut img = enc.new_image::<colortype::Gray32Float>(3, 2).unwrap();
         let e = img.encoder();
         e.write_tag(Tag::ModelPixelScaleTag, &[10.0f64, 10.0, 0.0][..])
@@ -231,11 +274,11 @@ mod tests {
             &[0.0f64, 0.0, 0.0, 500_000.0, 5_000_000.0, 0.0][..],
         )
         .unwrap();
-        let keys: [u16; 12] = [
+        let mut keys: Vec<u16> = vec![
             1,
             1,
             0,
-            2,
+            2 + extra.len() as u16,
             RASTER_TYPE,
             0,
             1,
@@ -245,6 +288,9 @@ mod tests {
             1,
             32633,
         ];
+        for &(id, v) in extra {
+            keys.extend([id, 0, 1, v]);
+        }
         e.write_tag(Tag::GeoKeyDirectoryTag, &keys[..]).unwrap();
         img.write_data(&[1.0f32, 2.0, 3.0, 4.0, 5.0, 6.0]).unwrap();
     }
@@ -273,5 +319,31 @@ mod tests {
                 south: false
             }
         );
+    }
+
+    #[test]
+    fn heights_in_feet_become_metres_and_unknown_units_are_refused() {
+        let tif = |extra: &[(u16, u16)]| {
+            let mut c = Cursor::new(Vec::new());
+            write_keys(TiffEncoder::new(&mut c).unwrap(), 1, extra);
+            read(Cursor::new(c.into_inner()), "units.tif")
+        };
+        assert_eq!(tif(&[]).unwrap().data, [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
+        assert_eq!(tif(&[(VERTICAL_UNITS, METRE)]).unwrap().data[5], 6.0);
+        let feet = tif(&[(VERTICAL_UNITS, 9002)]).unwrap();
+        assert_eq!(feet.data[5], (6.0 * 0.3048) as f32);
+        let survey = tif(&[(VERTICAL_UNITS, 9003)]).unwrap();
+        assert!((survey.data[0] as f64 - 1200.0 / 3937.0).abs() < 1e-7);
+        let e = tif(&[(VERTICAL_UNITS, 9030)]).unwrap_err();
+        assert!(
+            format!("{e:#}").contains("heights in EPSG unit 9030"),
+            "{e:#}"
+        );
+        let e = tif(&[(PROJ_LINEAR_UNITS, 9002)]).unwrap_err();
+        assert!(
+            format!("{e:#}").contains("linear unit 9002, not metres"),
+            "{e:#}"
+        );
+        assert!(tif(&[(PROJ_LINEAR_UNITS, METRE)]).is_ok());
     }
 }
