@@ -390,3 +390,70 @@ fn the_console_names_what_it_refuses() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stdout).contains("300 evaluations"));
 }
+
+/// A replan near the goal: 78 m from `field`'s goal, 11 legs of at least
+/// 30 m (its 10 waypoints) do not fit, and the board used to answer
+/// INFEASIBLE on leg length alone. It now plans the waypoints the distance
+/// affords (one here), FEASIBLE with every leg at least 30 m long, and the
+/// console's saved record costs what the board reported.
+#[test]
+fn a_replan_near_the_goal_uses_the_waypoints_its_legs_can_afford() {
+    let x86 = serve(env!("CARGO_BIN_EXE_scarab"), &[]);
+    drop(connect(&x86.1));
+    let dir = std::env::temp_dir().join(format!("scarab-near-goal-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let (script, rec) = (dir.join("script.txt"), dir.join("near.json"));
+    std::fs::write(
+        &script,
+        format!(
+            "upload field\nplan emsdbo 1 3000 30\nreplan 560 560 40 45 9 emsdbo 1 3000 30\nsave {}\n",
+            rec.display()
+        ),
+    )
+    .unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_scarab"))
+        .args(["console", "--tcp", &x86.1, "--script"])
+        .arg(&script)
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let last = out
+        .lines()
+        .filter(|l| l.starts_with("plan ("))
+        .last()
+        .unwrap();
+    assert!(
+        last.contains("FEASIBLE cost") && !last.contains("INFEASIBLE"),
+        "{last}"
+    );
+    let reported: f64 = last
+        .split("cost ")
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&rec).unwrap()).unwrap();
+    assert_eq!(r["feasible"].as_bool(), Some(true));
+    assert!(
+        (r["cost"].as_f64().unwrap() - reported).abs() < 1e-4,
+        "{} against {reported}",
+        r["cost"]
+    );
+    let p = r["path"].as_array().unwrap();
+    assert_eq!(
+        p.len(),
+        3,
+        "one free waypoint between the position and the goal"
+    );
+    for w in p.windows(2) {
+        let d = |k: &str| w[1][k].as_f64().unwrap() - w[0][k].as_f64().unwrap();
+        let len = (d("x").powi(2) + d("y").powi(2) + d("z_abs").powi(2)).sqrt();
+        assert!(len >= 30.0 - 1e-3, "a leg of {len:.2} m");
+    }
+}

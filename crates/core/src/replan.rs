@@ -150,6 +150,24 @@ pub fn detour(
     DETOUR_ROUNDS
 }
 
+/// How many of the scenario's `n` free waypoints a plan from `position` to
+/// `goal` can use when every leg must be at least `leg_min` long (`distance`
+/// the horizontal one between them): at most `floor(distance / leg_min) - 1`, so that the legs
+/// along the straight line average `leg_min` or more, and at least one. Near
+/// the goal all `n` cannot be placed: on `field` (10 waypoints, 30 m legs) a
+/// replan 78 m from the goal ended INFEASIBLE on leg length alone (11 legs of
+/// 30 m in 78 m need a zigzag the turn limit forbids). A `leg_min` of zero or
+/// an unknown distance keeps `n`.
+pub fn waypoints_within(position: Point, goal: Point, leg_min: f32, n: u8) -> u8 {
+    let distance = libm::hypotf(goal.x - position.x, goal.y - position.y);
+    if !(leg_min > 0.0 && distance.is_finite()) {
+        return n;
+    }
+    // `as` saturates: a huge distance keeps `n`.
+    let fit = ((distance / leg_min) as u32).saturating_sub(1);
+    (fit.min(n as u32) as u8).max(n.min(1))
+}
+
 /// The remaining route from `position` through `plan[next..]` (free
 /// waypoints `(x, y, z_agl)` of the current plan) to `goal`, resampled to `n`
 /// free waypoints (at most [`MAX_FREE_WAYPOINTS`]) at even horizontal
@@ -206,6 +224,39 @@ pub fn rest_of_route(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_replan_near_the_goal_uses_fewer_waypoints_each_leg_can_afford() {
+        let waypoints_within = |d: f32, leg_min: f32, n: u8| {
+            let at = |x: f32, y: f32| Point { x, y, z_agl: 50.0 };
+            // Along a diagonal, so both coordinates count.
+            let (ux, uy) = (0.6, 0.8);
+            super::waypoints_within(
+                at(100.0, 40.0),
+                at(100.0 + ux * d, 40.0 + uy * d),
+                leg_min,
+                n,
+            )
+        };
+        // field: 10 waypoints, legs of at least 30 m.
+        assert_eq!(waypoints_within(800.0, 30.0, 10), 10);
+        assert_eq!(waypoints_within(330.0, 30.0, 10), 10);
+        assert_eq!(waypoints_within(329.0, 30.0, 10), 9);
+        assert_eq!(waypoints_within(78.0, 30.0, 10), 1);
+        assert_eq!(waypoints_within(10.0, 30.0, 10), 1);
+        // The straight line's legs then average at least leg_min.
+        for d in [61.0f32, 95.0, 200.0, 299.0, 330.0] {
+            let n = waypoints_within(d, 30.0, 10) as f32;
+            assert!(d / (n + 1.0) >= 30.0, "{d}: {n}");
+        }
+        // No leg limit, an unknown distance, no waypoints: as they were.
+        assert_eq!(waypoints_within(5.0, 0.0, 10), 10);
+        assert_eq!(waypoints_within(f32::NAN, 30.0, 10), 10);
+        assert_eq!(waypoints_within(f32::INFINITY, 30.0, 7), 7);
+        assert_eq!(waypoints_within(78.0, f32::NAN, 10), 10);
+        assert_eq!(waypoints_within(78.0, 30.0, 0), 0);
+        assert_eq!(waypoints_within(-5.0, 30.0, 10), 1);
+    }
 
     /// Ground nobody knows: zones are cut by their radius alone.
     fn none(_: f32, _: f32) -> Option<f32> {

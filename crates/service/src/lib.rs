@@ -148,6 +148,9 @@ struct Active {
 struct Flight {
     position: Point,
     heading: f32,
+    /// Free waypoints of the replan: near the goal, fewer than the
+    /// scenario's ([`replan::waypoints_within`]).
+    waypoints: u8,
     warm: Option<[(f32, f32, f32); MAX_FREE_WAYPOINTS]>,
 }
 
@@ -634,17 +637,18 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
             return Some(Response::Error(ErrorCode::NoPlan));
         };
         let p = a.header.params;
-        let n = (p.waypoints as usize).min(DIM / 3);
+        let waypoints = replan::waypoints_within(r.position, p.goal, p.limits.leg_min, p.waypoints);
         let route = replan::rest_of_route(
             r.position,
             &last.waypoints,
             r.next_waypoint as usize,
             p.goal,
-            n,
+            (waypoints as usize).min(DIM / 3),
         );
         let flight = Flight {
             position: r.position,
             heading: r.heading,
+            waypoints,
             warm: r.warm.then_some(route),
         };
         let res = self.plan_on(id, &a, r.plan, Some(flight));
@@ -674,6 +678,7 @@ impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
         let mut params = a.header.params;
         if let Some(f) = &flight {
             params.start = f.position;
+            params.waypoints = f.waypoints;
         }
         let mut sc = match scenario(active, a, params, &a.header.threats) {
             Ok(sc) => sc,

@@ -384,7 +384,10 @@ impl Console {
                     .collect();
                 // Evaluated on the terrain as the board packed it, so the
                 // record says what the board computed.
-                let packed = o.packed()?;
+                let mut packed = o.packed()?;
+                // A replan near the goal plans fewer waypoints than the
+                // scenario has (`replan::waypoints_within`): the cost scales by them.
+                packed.params.waypoints = u8::try_from(wps.len()).context("save: waypoints")?;
                 let mut sc = packed.scenario()?;
                 // A replan's first turn counts from the heading it flew.
                 sc.set_heading(self.heading)
