@@ -419,11 +419,7 @@ fn a_replan_near_the_goal_uses_the_waypoints_its_legs_can_afford() {
         .unwrap();
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let last = out
-        .lines()
-        .filter(|l| l.starts_with("plan ("))
-        .last()
-        .unwrap();
+    let last = out.lines().rfind(|l| l.starts_with("plan (")).unwrap();
     assert!(
         last.contains("FEASIBLE cost") && !last.contains("INFEASIBLE"),
         "{last}"
