@@ -155,9 +155,8 @@ pub fn detour(
 /// the horizontal one between them): at most `floor(distance / leg_min) - 1`, so that the legs
 /// along the straight line average `leg_min` or more, and at least one. Near
 /// the goal all `n` cannot be placed: on `field` (10 waypoints, 30 m legs) a
-/// replan 78 m from the goal ended INFEASIBLE on leg length alone (11 legs of
-/// 30 m in 78 m need a zigzag the turn limit forbids). A `leg_min` of zero or
-/// an unknown distance keeps `n`.
+/// replan 78 m from the goal ended INFEASIBLE on leg length (11 legs of at
+/// least 30 m in 78 m). A `leg_min` of zero or an unknown distance keeps `n`.
 pub fn waypoints_within(position: Point, goal: Point, leg_min: f32, n: u8) -> u8 {
     let distance = libm::hypotf(goal.x - position.x, goal.y - position.y);
     if !(leg_min > 0.0 && distance.is_finite()) {
