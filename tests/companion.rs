@@ -93,6 +93,25 @@ fn connect(addr: &str) -> Client<TcpStream> {
     c
 }
 
+/// A fresh directory for one test's files.
+fn scratch(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("scarab-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// `scarab console --script` with `script` (written to `dir`) against `addr`.
+fn console(addr: &str, dir: &std::path::Path, script: &str) -> std::process::Output {
+    let f = dir.join("script.txt");
+    std::fs::write(&f, script).unwrap();
+    Command::new(env!("CARGO_BIN_EXE_scarab"))
+        .args(["console", "--tcp", addr, "--script"])
+        .arg(&f)
+        .output()
+        .unwrap()
+}
+
 fn field_blob() -> Vec<u8> {
     let f = std::env::temp_dir().join(format!("scarab-companion-{}.scarab", std::process::id()));
     let o = Command::new(env!("CARGO_BIN_EXE_scarab"))
@@ -253,23 +272,21 @@ fn a_warm_replan_starts_from_the_old_route_bent_round_a_new_zone() {
 fn a_replan_saved_at_the_console_exports_a_mission_flown_from_where_it_armed() {
     let x86 = serve(env!("CARGO_BIN_EXE_scarab"), &[]);
     drop(connect(&x86.1));
-    let dir = std::env::temp_dir().join(format!("scarab-console-replan-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("console-replan");
     let (a, b) = (dir.join("a.json"), dir.join("b.json"));
-    let script = dir.join("script.txt");
     let ridge = root().join("examples/christmas-ridge.toml");
-    std::fs::write(
-        &script,
-        format!(
+    let o = console(
+        &x86.1,
+        &dir,
+        &format!(
             "upload {}\nstart 60 60 30\nplan emsdbo 3 3030 30\nsave {}\n\
              threat 420 530 40 200\nreplan 330 430 50 49 4 emsdbo 3 3030 30\nsave {}\nquit\n",
             ridge.display(),
             a.display(),
             b.display()
         ),
-    )
-    .unwrap();
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let scarab = |args: &[&str]| {
         let o = Command::new(env!("CARGO_BIN_EXE_scarab"))
             .args(args)
@@ -281,13 +298,6 @@ fn a_replan_saved_at_the_console_exports_a_mission_flown_from_where_it_armed() {
             String::from_utf8_lossy(&o.stderr)
         );
     };
-    scarab(&[
-        "console",
-        "--tcp",
-        &x86.1,
-        "--script",
-        script.to_str().unwrap(),
-    ]);
     let read = |p: &PathBuf| -> serde_json::Value {
         serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
     };
@@ -354,18 +364,8 @@ fn a_replan_saved_at_the_console_exports_a_mission_flown_from_where_it_armed() {
 fn the_console_names_what_it_refuses() {
     let x86 = serve(env!("CARGO_BIN_EXE_scarab"), &[]);
     drop(connect(&x86.1));
-    let dir = std::env::temp_dir().join(format!("scarab-console-refusals-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let script = dir.join("script.txt");
-    let run = |lines: &str| {
-        std::fs::write(&script, format!("upload field\n{lines}\n")).unwrap();
-        Command::new(env!("CARGO_BIN_EXE_scarab"))
-            .args(["console", "--tcp", &x86.1, "--script"])
-            .arg(&script)
-            .output()
-            .unwrap()
-    };
+    let dir = scratch("console-refusals");
+    let run = |lines: &str| console(&x86.1, &dir, &format!("upload field\n{lines}\n"));
     for (line, words) in [
         (
             "threat 1e9 1e9 20 30",
@@ -400,23 +400,16 @@ fn the_console_names_what_it_refuses() {
 fn a_replan_near_the_goal_uses_the_waypoints_its_legs_can_afford() {
     let x86 = serve(env!("CARGO_BIN_EXE_scarab"), &[]);
     drop(connect(&x86.1));
-    let dir = std::env::temp_dir().join(format!("scarab-near-goal-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let (script, rec) = (dir.join("script.txt"), dir.join("near.json"));
-    std::fs::write(
-        &script,
-        format!(
+    let dir = scratch("near-goal");
+    let rec = dir.join("near.json");
+    let o = console(
+        &x86.1,
+        &dir,
+        &format!(
             "upload field\nplan emsdbo 1 3000 30\nreplan 560 560 40 45 9 emsdbo 1 3000 30\nsave {}\n",
             rec.display()
         ),
-    )
-    .unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_scarab"))
-        .args(["console", "--tcp", &x86.1, "--script"])
-        .arg(&script)
-        .output()
-        .unwrap();
+    );
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let last = out.lines().rfind(|l| l.starts_with("plan (")).unwrap();
