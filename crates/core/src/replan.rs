@@ -151,9 +151,10 @@ pub fn detour(
 }
 
 /// How many of the scenario's `n` free waypoints a plan from `position` to
-/// `goal` can use when every leg must be at least `leg_min` long (`distance`
-/// the horizontal one between them): at most `floor(distance / leg_min) - 1`, so that the legs
-/// along the straight line average `leg_min` or more, and at least one. Near
+/// `goal` can use when every leg must be at least `leg_min` long: at most
+/// `floor(d / leg_min) - 1` for their horizontal distance `d`, so that the
+/// legs along the straight line average `leg_min` or more, and at least one.
+/// (`scarab cover`'s transits choose half as many, for short plans.) Near
 /// the goal all `n` cannot be placed: on `field` (10 waypoints, 30 m legs) a
 /// replan 78 m from the goal ended INFEASIBLE on leg length (11 legs of at
 /// least 30 m in 78 m). A `leg_min` of zero or an unknown distance keeps `n`.
