@@ -69,8 +69,16 @@ impl OwnedScenario {
             None => Terrain::new(self.spec, &self.posts),
         }
         .with_context(|| format!("scenario {}: terrain", self.name))?;
-        Scenario::new(t, self.params, &self.threats)
-            .map_err(|e| anyhow::anyhow!("scenario {}: {e}", self.name))
+        let sc = Scenario::new(t, self.params, &self.threats)
+            .map_err(|e| anyhow::anyhow!("scenario {}: {e}", self.name))?;
+        // SPSO's benchmark cost measures no turn limit: its waypoints stay
+        // as SPSO's own code has them.
+        Ok(if self.cost == CostKind::Spso {
+            sc.with_merge_radius(0.0)
+                .map_err(|r| anyhow::anyhow!("merge radius {r}"))?
+        } else {
+            sc
+        })
     }
 
     /// The scenario as a board keeps it: its blob received and packed by the

@@ -28,6 +28,11 @@ the vehicle armed (the source DEM's ground there is what relative altitudes
 are above), begin where the UAV was, and turn no more than `turn_max` from
 the heading it flew.
 
+Every scenario is also planned with another algorithm, encoding, cost model
+and population (drawn), and exported as WPL or QGroundControl .plan (read
+with json), relative or AMSL, with longer or shorter exported legs: its
+FEASIBLE plan is checked the same way.
+
 One scenario in four is also planned from a random heading (`scarab plan
 --heading`, the UAV already flying at the start): its mission must begin
 with a waypoint, not a takeoff, and its first leg turn no more than
@@ -53,6 +58,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import types
 
 import numpy as np
 import pyproj
@@ -232,8 +238,10 @@ def run(cmd):
 
 def flown_samples(dem, items, home_amsl):
     """Samples (x, y in the DEM CRS, lat, lon, altitude AMSL) every <= 1 m along
-    the mission from the takeoff point to the last waypoint."""
-    pts = [(it.x, it.y, home_amsl + it.z) for it in items if it.command in (22, 16)]
+    the mission from the takeoff point to the last waypoint; an item's
+    altitude is above home (frame 3, home at `home_amsl`) or AMSL (frame 0)."""
+    pts = [(it.x, it.y, it.z if it.frame == 0 else home_amsl + it.z)
+           for it in items if it.command in (22, 16)]
     xs, ys, lats, lons, alts = [], [], [], [], []
     for (la0, lo0, a0), (la1, lo1, a1) in zip(pts, pts[1:]):
         _, _, dist = GEOD.inv(lo0, la0, lo1, la1)
@@ -295,25 +303,50 @@ def load_mission(path):
     return [loader.wp(i) for i in range(n)]
 
 
-def check_plan(dem, sc, plan_json, work, flight=None):
-    """Exports the plan to WPL and checks it; returns a dict of margins.
+def load_qgc_plan(path):
+    """A QGroundControl .plan read with Python's json as mission items (home
+    first, from `plannedHomePosition`, in frame 0 as a WPL's line 0)."""
+    doc = json.load(open(path))
+    m = doc["mission"]
+    if doc.get("fileType") != "Plan" or m.get("version") != 2:
+        raise ValueError("not a version 2 QGC plan")
+    hp = m["plannedHomePosition"]
+    items = [types.SimpleNamespace(command=16, frame=0, x=hp[0], y=hp[1], z=hp[2])]
+    for it in m["items"]:
+        if it.get("type") != "SimpleItem":
+            raise ValueError(f"unexpected item type {it.get('type')}")
+        p = it["params"]
+        items.append(types.SimpleNamespace(command=it["command"], frame=it["frame"], x=p[4], y=p[5], z=p[6]))
+    return items
+
+
+def check_plan(dem, sc, plan_json, work, flight=None, export=("wpl", "relative", None)):
+    """Exports the plan and checks it; returns a dict of margins.
 
     `flight` is None for a plan from the ground, or for a replan in flight a
     dict: `home` (lat, lon) where the vehicle armed, `at` (lat, lon) where it
     replanned, `azimuth` its heading there (degrees, geodesic) and `zones`
-    (the zones added since)."""
-    wpl = os.path.join(work, "mission.waypoints")
-    p = run([SCARAB, "export", plan_json, "--format", "wpl", "--out", wpl])
+    (the zones added since). `export` is the format (wpl, read by pymavlink;
+    qgc-plan, read by json), the altitude mode (relative: frame 3; amsl:
+    frame 0) and the longest exported leg (None: the exporter's default)."""
+    fmt, alt_mode, max_leg = export
+    path = os.path.join(work, "mission." + ("waypoints" if fmt == "wpl" else "plan"))
+    cmd = [SCARAB, "export", plan_json, "--format", fmt, "--alt-mode", alt_mode, "--out", path]
+    p = run(cmd + (["--max-leg", repr(max_leg)] if max_leg else []))
     if p.returncode != 0:
         return {"error": "export failed: " + p.stderr.strip()}
-    items = load_mission(wpl)
+    try:
+        items = load_mission(path) if fmt == "wpl" else load_qgc_plan(path)
+    except (ValueError, KeyError, IndexError) as e:
+        return {"error": f"the {fmt} mission does not read: {e}"}
     home = items[0]
     out = {}
     first = 22 if flight is None else 16
     if home.frame != 0 or items[1].command != first or items[-1].command != 21:
         out["error"] = f"mission layout: home frame {home.frame}, first {items[1].command}, last {items[-1].command}"
-    if any(it.frame != 3 for it in items[1:] if it.command in (16, 22)):
-        return {"error": "expected relative frames (3)"}
+    frame = 3 if alt_mode == "relative" else 0
+    if any(it.frame != frame for it in items[1:] if it.command in (16, 22)):
+        return {"error": f"expected {alt_mode} frames ({frame})"}
     t0 = next(it for it in items[1:] if it.command in (16, 22))
     zones = sc["zones"]
     turn_in = 0.0
@@ -582,7 +615,37 @@ def one(k, seed, evals, work_root):
         res["board"] = replan_event(k, rng, dem, sc, toml, work, BOARD_EVALS)
     if k % 4 == HEADING_AT:
         res["heading"] = heading_plan(k, seed, evals, dem, sc, toml, work)
+    res["variant"] = variant_plan(k, seed, dem, sc, toml, work)
     return res
+
+
+VARIANT_EVALS = 6000
+
+
+def variant_plan(k, seed, dem, sc, toml, work):
+    """The scenario planned again with another algorithm, encoding, cost
+    model and population than the defaults, and exported in another format,
+    altitude mode and leg split (its own generator, so the other draws stay
+    as they were): FEASIBLE must mean the same whatever found the plan and
+    however it is written. When FEASIBLE its mission is checked as flown."""
+    r = random.Random(seed * 104_729 + k)
+    v = {"algo": r.choice(["emsdbo", "dbo", "sdbo", "pso", "gwo", "woa", "de", "emsdbo-refined"]),
+         "encoding": r.choice(["spherical", "cartesian", "spherical-spso"]),
+         "cost": r.choice(["paper", "weighted", "paper-normalization"]),
+         "pop": r.choice([None, None, 4, 7, 13, 50]),
+         "export": (r.choice(["wpl", "qgc-plan"]), r.choice(["relative", "amsl"]), r.choice([None, 40.0, 1000.0]))}
+    vw = os.path.join(work, "variant")
+    os.makedirs(vw, exist_ok=True)
+    cmd = [SCARAB, "plan", "--scenario", toml, "--seed", str(k + 1), "--evals", str(VARIANT_EVALS),
+           "--algo", v["algo"], "--encoding", v["encoding"], "--cost", v["cost"], "--json", "--out", vw]
+    p = run(cmd + (["--pop", str(v["pop"])] if v["pop"] else []))
+    if p.returncode not in (0, 3):
+        return v | {"status": "refused", "why": p.stderr.strip().splitlines()[-1:]}
+    rec = json.loads(p.stdout.strip().splitlines()[-1])
+    if not rec["feasible"]:
+        return v | {"status": "infeasible"}
+    return v | {"status": "feasible",
+                "checked": check_plan(dem, sc, os.path.join(vw, "plan.json"), vw, export=v["export"])}
 
 
 def heading_plan(k, seed, evals, dem, sc, toml, work):
@@ -721,6 +784,21 @@ def main():
               f"{min(m.get('high', float('nan')) for m in hfeas):.2f} m, outside zones "
               f"{min(m.get('zone', float('inf')) for m in hfeas):.2f} m, under turn_max from the heading "
               f"{min(m.get('turn', float('nan')) for m in hfeas):.2f} deg")
+    vs = [r["variant"] for r in results if "variant" in r]
+    vfeas = [v["checked"] for v in vs if v["status"] == "feasible"]
+    board_breaches += [(v, "variant plan") for v in vs if v["status"] == "feasible" and breached(v["checked"])]
+    print(f"variant plans (another algorithm, encoding, cost model, population; exported as WPL or .plan, "
+          f"relative or AMSL, {VARIANT_EVALS} evaluations) on {len(vs)} scenarios: {len(vfeas)} FEASIBLE, "
+          f"{sum(1 for v in vs if v['status'] == 'infeasible')} infeasible, "
+          f"{sum(1 for v in vs if v['status'] == 'refused')} refused")
+    for v in [v for v in vs if v["status"] == "refused"][:5]:
+        print(f"  variant refused: {v}")
+    if vfeas:
+        print(f"  FEASIBLE ones checked {len(vfeas)}: worst margins above z_min "
+              f"{min(m.get('low', float('nan')) for m in vfeas):.2f} m, below z_max "
+              f"{min(m.get('high', float('nan')) for m in vfeas):.2f} m, outside zones "
+              f"{min(m.get('zone', float('inf')) for m in vfeas):.2f} m, under turn_max "
+              f"{min(m.get('turn', float('nan')) for m in vfeas):.2f} deg")
     for r in breaches[:20]:
         print("BREACH", r)
     for b, what in board_breaches[:20]:

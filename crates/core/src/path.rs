@@ -2,7 +2,9 @@
 //!
 //! Encodings turn a decision vector into a [`Path`] once per evaluation; every
 //! cost model then reads the same points, so the terrain is read once per
-//! waypoint however many terms use its height.
+//! waypoint however many terms use its height. Waypoints closer together
+//! than the scenario's merge radius are merged here, so every model, the
+//! plan's record and its export see the same stacks.
 
 use heapless::Vec;
 
@@ -62,7 +64,10 @@ impl<F: Real> Path<F> {
 
     /// Rebuilds the path from free waypoints given as `(x, y, z_agl)` by `at(i)`,
     /// reading the ground under each; start and goal come from the scenario.
-    /// Waypoints beyond the capacity are ignored (encodings never produce them).
+    /// A waypoint within [`Scenario::merge_radius`] of the goal, or else of
+    /// the point before it, is put on that point (stacked: the turn limit
+    /// then measures the corner across the stack). Waypoints beyond the
+    /// capacity are ignored (encodings never produce them).
     pub fn fill<const T: usize>(
         &mut self,
         sc: &Scenario<'_, T>,
@@ -82,15 +87,34 @@ impl<F: Real> Path<F> {
             z_agl: F::from_f32(p.start.z_agl),
             ground: F::from_f32(sc.start_ground()),
         });
+        let goal = PathPoint {
+            x: F::from_f32(p.goal.x),
+            y: F::from_f32(p.goal.y),
+            z_agl: F::from_f32(p.goal.z_agl),
+            ground: F::from_f32(sc.goal_ground()),
+        };
+        let r = F::from_f32(sc.merge_radius());
+        // Whether the last point pushed has no ground (a point merged onto
+        // it has none either).
+        let mut last_missing = false;
         for i in 0..n.min(MAX_FREE_WAYPOINTS) {
             let (x, y, z_agl) = at(i);
-            let ground = match sc.terrain().height(p.lookup, x, y) {
-                Some(g) => g,
-                None => {
-                    self.missing_ground += 1;
-                    F::ZERO
+            if r > F::ZERO {
+                let onto = [(goal, false)]
+                    .into_iter()
+                    .chain(self.points.last().map(|l| (*l, last_missing)))
+                    .find_map(|(o, m)| merged(&o, (x, y, z_agl), r).map(|p| (p, m)));
+                if let Some((p, missing)) = onto {
+                    self.missing_ground += missing as u8;
+                    last_missing = missing;
+                    let _ = self.points.push(p);
+                    continue;
                 }
-            };
+            }
+            let ground = sc.terrain().height(p.lookup, x, y);
+            last_missing = ground.is_none();
+            self.missing_ground += last_missing as u8;
+            let ground = ground.unwrap_or(F::ZERO);
             let _ = self.points.push(PathPoint {
                 x,
                 y,
@@ -98,12 +122,7 @@ impl<F: Real> Path<F> {
                 ground,
             });
         }
-        let _ = self.points.push(PathPoint {
-            x: F::from_f32(p.goal.x),
-            y: F::from_f32(p.goal.y),
-            z_agl: F::from_f32(p.goal.z_agl),
-            ground: F::from_f32(sc.goal_ground()),
-        });
+        let _ = self.points.push(goal);
     }
 
     /// Total 3D length, metres.
@@ -111,6 +130,30 @@ impl<F: Real> Path<F> {
         self.points
             .windows(2)
             .fold(F::ZERO, |acc, w| acc + leg_length(&w[0], &w[1]))
+    }
+}
+
+/// Waypoint `(x, y, z_agl)` merged with `onto` when it lies within `r` of it
+/// horizontally: on `onto`'s position and ground, and at its height too
+/// unless the two differ by `r` or more (then a vertical leg, which the climb
+/// limit judges). `None` (no merge) for points further off, or not finite.
+#[inline]
+fn merged<F: Real>(onto: &PathPoint<F>, (x, y, z_agl): (F, F, F), r: F) -> Option<PathPoint<F>> {
+    let (dx, dy) = (x - onto.x, y - onto.y);
+    if dx * dx + dy * dy < r * r {
+        let z_agl = if (z_agl - onto.z_agl).abs() < r {
+            onto.z_agl
+        } else {
+            z_agl
+        };
+        Some(PathPoint {
+            x: onto.x,
+            y: onto.y,
+            z_agl,
+            ground: onto.ground,
+        })
+    } else {
+        None
     }
 }
 

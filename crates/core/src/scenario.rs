@@ -438,7 +438,16 @@ pub struct Scenario<'a, const T: usize = MAX_THREATS> {
     /// Direction of flight at the start, radians counterclockwise from +x
     /// (east), when replanning in flight.
     heading: Option<f32>,
+    /// Waypoints closer than this (horizontally) to the point before them
+    /// merge with it ([`Scenario::merge_radius`]).
+    merge: f32,
 }
+
+/// The shortest horizontal leg that keeps a direction of its own when the
+/// limits allow shorter legs, metres: a mission's positions are rounded to
+/// 1e-7 degrees (about a centimetre) on the way to an autopilot, which then
+/// holds a metre's direction to 0.6 degrees, and a millimetre's not at all.
+pub const MERGE_RADIUS: f32 = 1.0;
 
 impl<'a, const T: usize> Scenario<'a, T> {
     /// Validates the parts and joins them into a scenario.
@@ -531,6 +540,11 @@ impl<'a, const T: usize> Scenario<'a, T> {
         Ok(Scenario {
             relief: Relief::of(&terrain),
             heading: None,
+            merge: if l.leg_min < MERGE_RADIUS {
+                MERGE_RADIUS
+            } else {
+                0.0
+            },
             terrain,
             params,
             threats: list,
@@ -560,6 +574,28 @@ impl<'a, const T: usize> Scenario<'a, T> {
     /// The direction of flight at the start, if already flying.
     pub fn heading(&self) -> Option<f32> {
         self.heading
+    }
+
+    /// How close (horizontally, metres) a free waypoint must come to the
+    /// point before it, or to the goal, to merge with it ([`crate::path`]):
+    /// [`MERGE_RADIUS`] when `leg_min` allows legs that short, else 0 (every
+    /// leg shorter than `leg_min` is a violation anyway). Legs that short
+    /// would otherwise carry directions that no export keeps, and a turn
+    /// split over them would pass the turn limit at every corner while the
+    /// aircraft turns the whole of it at one point.
+    pub fn merge_radius(&self) -> f32 {
+        self.merge
+    }
+
+    /// The same scenario merging waypoints within `r` metres (0: never), for
+    /// a cost model that measures no turn (SPSO's benchmark cost keeps its
+    /// own waypoints). A radius that is not finite or negative comes back.
+    pub fn with_merge_radius(mut self, r: f32) -> Result<Self, f32> {
+        if !(r.is_finite() && r >= 0.0) {
+            return Err(r);
+        }
+        self.merge = r;
+        Ok(self)
     }
 
     /// The terrain's block minima and maxima.

@@ -179,3 +179,63 @@ fn a_zero_response_time_still_makes_penetrations_violations() {
         assert!(!e.fitness.is_feasible());
     }
 }
+
+/// With legs of any length allowed, a turn split over a millimetre leg
+/// passed the turn limit at both of its corners while the aircraft turns
+/// the whole of it at one point (a mission's positions do not even keep the
+/// millimetre leg's direction). Waypoints within a metre merge, so the
+/// corner is one turn, measured whole.
+#[test]
+fn a_turn_split_over_a_millimetre_leg_is_one_turn() {
+    let posts = flat();
+    let mut p = params(2);
+    p.limits.leg_min = 0.0;
+    p.limits.turn_max = 25f32.to_radians();
+    let sc = scenario(&posts, p, &[]);
+    assert_eq!(sc.merge_radius(), scarab_core::scenario::MERGE_RADIUS);
+    // In at -15 degrees, a millimetre east (0 degrees), out at +15: a 30
+    // degree corner in two turns of 15.
+    let w1 = (450.0f32, -120.5771f32, 50.0f32);
+    let w2 = (w1.0 + 0.001, w1.1, 50.0);
+    let turns = |sc: &Scenario<'_>, mid: &[(f32, f32, f32)]| {
+        let mut path = Path::<f32>::new();
+        path.fill(sc, mid.len(), |i| mid[i]);
+        let legs = scarab_core::cost::geometry::Legs::of(&path);
+        legs.as_slice()
+            .iter()
+            .map(|l| l.turn.to_degrees())
+            .fold(0.0f32, f32::max)
+    };
+    let worst = turns(&sc, &[w1, w2]);
+    assert!(
+        (worst - 30.0).abs() < 0.01,
+        "the corner's whole turn: {worst}"
+    );
+    let e = eval(&sc, &[(0.0, 0.0, 50.0), w1, w2, (900.0, 0.0, 50.0)]);
+    assert!(e.violations.turn > 0.0, "{:?}", e.violations);
+    // Without the merge (as SPSO's benchmark cost keeps its points) the
+    // split turn hides: 15 degrees at each corner.
+    let raw = scenario(&posts, p, &[]).with_merge_radius(0.0).unwrap();
+    assert!((turns(&raw, &[w1, w2]) - 15.0).abs() < 0.01);
+    // A waypoint a metre and more away keeps its own leg and direction.
+    let w3 = (w1.0 + 1.5, w1.1, 50.0);
+    assert!((turns(&sc, &[w1, w3]) - 15.0).abs() < 0.1);
+    // Close to the goal merges with the goal; a different height close by
+    // stays a vertical leg, which the climb limit judges.
+    let mut path = Path::<f32>::new();
+    let near_goal = [(899.6f32, 0.3f32, 50.2f32)];
+    path.fill(&sc, 1, |i| near_goal[i]);
+    assert_eq!(path.points()[1], path.points()[2]);
+    let up = [w1, (w1.0 + 0.2, w1.1, 58.0)];
+    let e = eval(&sc, &[(0.0, 0.0, 50.0), up[0], up[1], (900.0, 0.0, 50.0)]);
+    assert!(e.violations.climb > 0.0, "{:?}", e.violations);
+    // A limit that refuses legs under a metre merges nothing.
+    let mut p1 = p;
+    p1.limits.leg_min = 1.0;
+    assert_eq!(scenario(&posts, p1, &[]).merge_radius(), 0.0);
+    assert!(
+        scenario(&posts, p, &[])
+            .with_merge_radius(f32::NAN)
+            .is_err()
+    );
+}
