@@ -87,34 +87,15 @@ impl<F: Real> Path<F> {
             z_agl: F::from_f32(p.start.z_agl),
             ground: F::from_f32(sc.start_ground()),
         });
-        let goal = PathPoint {
-            x: F::from_f32(p.goal.x),
-            y: F::from_f32(p.goal.y),
-            z_agl: F::from_f32(p.goal.z_agl),
-            ground: F::from_f32(sc.goal_ground()),
-        };
-        let r = F::from_f32(sc.merge_radius());
-        // Whether the last point pushed has no ground (a point merged onto
-        // it has none either).
-        let mut last_missing = false;
         for i in 0..n.min(MAX_FREE_WAYPOINTS) {
             let (x, y, z_agl) = at(i);
-            if r > F::ZERO {
-                let onto = [(goal, false)]
-                    .into_iter()
-                    .chain(self.points.last().map(|l| (*l, last_missing)))
-                    .find_map(|(o, m)| merged(&o, (x, y, z_agl), r).map(|p| (p, m)));
-                if let Some((p, missing)) = onto {
-                    self.missing_ground += missing as u8;
-                    last_missing = missing;
-                    let _ = self.points.push(p);
-                    continue;
+            let ground = match sc.terrain().height(p.lookup, x, y) {
+                Some(g) => g,
+                None => {
+                    self.missing_ground += 1;
+                    F::ZERO
                 }
-            }
-            let ground = sc.terrain().height(p.lookup, x, y);
-            last_missing = ground.is_none();
-            self.missing_ground += last_missing as u8;
-            let ground = ground.unwrap_or(F::ZERO);
+            };
             let _ = self.points.push(PathPoint {
                 x,
                 y,
@@ -122,7 +103,44 @@ impl<F: Real> Path<F> {
                 ground,
             });
         }
-        let _ = self.points.push(goal);
+        let _ = self.points.push(PathPoint {
+            x: F::from_f32(p.goal.x),
+            y: F::from_f32(p.goal.y),
+            z_agl: F::from_f32(p.goal.z_agl),
+            ground: F::from_f32(sc.goal_ground()),
+        });
+        let r = sc.merge_radius();
+        if r > 0.0 {
+            self.merge_close(sc, F::from_f32(r));
+        }
+    }
+
+    /// Puts each free waypoint within `r` of the goal, or else of the point
+    /// before it (as merged), on that point ([`merged`]). Rare, so the ground
+    /// is read again only where a point moved.
+    fn merge_close<const T: usize>(&mut self, sc: &Scenario<'_, T>, r: F) {
+        let lookup = sc.params().lookup;
+        let Some(&goal) = self.points.last() else {
+            return;
+        };
+        let free = self.points.len().saturating_sub(1);
+        for i in 1..free {
+            let w = self.points[i];
+            let raw = (w.x, w.y, w.z_agl);
+            let Some(m) = merged(&goal, raw, r).or_else(|| merged(&self.points[i - 1], raw, r))
+            else {
+                continue;
+            };
+            let missing = |q: &PathPoint<F>| sc.terrain().height::<F>(lookup, q.x, q.y).is_none();
+            // The count follows the point: it had no ground, or has none now.
+            if missing(&w) {
+                self.missing_ground -= 1;
+            }
+            if missing(&m) {
+                self.missing_ground += 1;
+            }
+            self.points[i] = m;
+        }
     }
 
     /// Total 3D length, metres.

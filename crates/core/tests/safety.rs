@@ -229,6 +229,20 @@ fn a_turn_split_over_a_millimetre_leg_is_one_turn() {
     let up = [w1, (w1.0 + 0.2, w1.1, 58.0)];
     let e = eval(&sc, &[(0.0, 0.0, 50.0), up[0], up[1], (900.0, 0.0, 50.0)]);
     assert!(e.violations.climb > 0.0, "{:?}", e.violations);
+    // The count of points without ground follows the merge: off the grid
+    // onto off the grid is two, off the grid onto the grid's edge none.
+    let off = [(950.0f32, 100.0f32, 50.0f32), (950.3, 100.0, 50.0)];
+    path.fill(&sc, 2, |i| off[i]);
+    assert_eq!(
+        (path.missing_ground, path.points()[1]),
+        (2, path.points()[2])
+    );
+    let edge = [(899.8f32, 100.0f32, 50.0f32), (900.3, 100.0, 50.0)];
+    path.fill(&sc, 2, |i| edge[i]);
+    assert_eq!(
+        (path.missing_ground, path.points()[1]),
+        (0, path.points()[2])
+    );
     // A limit that refuses legs under a metre merges nothing.
     let mut p1 = p;
     p1.limits.leg_min = 1.0;
