@@ -611,4 +611,28 @@ fn a_plan_from_any_heading_leaves_within_the_turn_limit() {
             "heading {deg}: first leg turns {turn:.2} degrees"
         );
     }
+    // A fixed-wing flies only what was planned from a heading without a
+    // LAND; with one (or a TAKEOFF) the export says what is not planned.
+    let plan = out.join("plan.json");
+    let note = |end: &str| {
+        let o = scarab(
+            &[
+                "export",
+                plan.to_str().unwrap(),
+                "--format",
+                "wpl",
+                "--vehicle",
+                "fixed-wing",
+                "--end",
+                end,
+                "--out",
+                out.join("fw.waypoints").to_str().unwrap(),
+            ],
+            None,
+        );
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stderr).contains("fixed-wing aircraft climbs out")
+    };
+    assert!(!note("none"));
+    assert!(note("land"));
 }

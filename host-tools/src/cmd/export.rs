@@ -136,6 +136,14 @@ pub fn run(a: ExportArgs) -> Result<()> {
             "note: RTL flies back in a straight line at the autopilot's RTL altitude; that leg is not planned or checked by Scarab"
         );
     }
+    if a.vehicle == Vehicle::FixedWing {
+        let flying = r.heading_deg.is_some() || r.home.is_some();
+        if !flying || a.end == End::Land {
+            eprintln!(
+                "note: a fixed-wing aircraft climbs out of its TAKEOFF along its launch heading and needs an approach for LAND; neither is the planned line, and Scarab checked neither (plan from a heading with `scarab plan --heading`, and end with `--end none` or `rtl`, to fly only what was planned)"
+            );
+        }
+    }
     let (body, ext) = match a.format {
         Format::QgcPlan => (export::qgc_plan(&r, o), "plan"),
         Format::Wpl => (export::wpl(&r, o), "waypoints"),

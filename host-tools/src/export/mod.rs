@@ -81,7 +81,10 @@ impl Autopilot {
 pub enum Vehicle {
     /// A multirotor (MAV_TYPE_QUADROTOR, 2): vertical takeoff and landing.
     Multirotor,
-    /// A fixed-wing aircraft (MAV_TYPE_FIXED_WING, 1).
+    /// A fixed-wing aircraft (MAV_TYPE_FIXED_WING, 1). Its climb-out after
+    /// TAKEOFF runs along the launch heading and its LAND needs an approach:
+    /// neither is the planned line, and neither is checked (a plan from a
+    /// heading with `--end none` or `rtl` flies only what was planned).
     FixedWing,
 }
 
