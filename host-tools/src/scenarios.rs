@@ -62,8 +62,14 @@ pub struct OwnedScenario {
 }
 
 impl OwnedScenario {
-    /// Validates and borrows it as a core scenario.
+    /// Validates and borrows it as a core scenario, for its own cost model.
     pub fn scenario(&self) -> Result<Scenario<'_>> {
+        self.scenario_for(self.cost)
+    }
+
+    /// [`OwnedScenario::scenario`] for the cost model `cost` (a `--cost`
+    /// over the scenario's own).
+    pub fn scenario_for(&self, cost: CostKind) -> Result<Scenario<'_>> {
         let t = match &self.packed {
             Some(g) => Terrain::packed(self.spec, g.view()),
             None => Terrain::new(self.spec, &self.posts),
@@ -73,7 +79,7 @@ impl OwnedScenario {
             .map_err(|e| anyhow::anyhow!("scenario {}: {e}", self.name))?;
         // SPSO's benchmark cost measures no turn limit: its waypoints stay
         // as SPSO's own code has them.
-        Ok(if self.cost == CostKind::Spso {
+        Ok(if cost == CostKind::Spso {
             sc.with_merge_radius(0.0)
                 .map_err(|r| anyhow::anyhow!("merge radius {r}"))?
         } else {

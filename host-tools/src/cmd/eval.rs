@@ -161,10 +161,10 @@ pub fn run(a: EvalArgs) -> Result<bool> {
             source.as_deref().unwrap_or("unknown")
         );
     }
-    let sc = owned.scenario()?;
-    let wps = read_waypoints(&a.path)?;
     let kind: CostKind = a.cost.map(Into::into).unwrap_or(owned.cost);
     super::check_cost(&owned, kind)?;
+    let sc = owned.scenario_for(kind)?;
+    let wps = read_waypoints(&a.path)?;
     let mut r = match a.precision {
         Precision::F32 => evaluate::<f32>(&sc, kind, &owned.weights, &wps),
         Precision::F64 => evaluate::<f64>(&sc, kind, &owned.weights, &wps),

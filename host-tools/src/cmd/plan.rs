@@ -117,12 +117,12 @@ pub struct Planned {
 
 /// Plans on `owned` with `a`'s settings; `show_progress` draws a progress bar.
 pub fn plan(owned: &OwnedScenario, a: &PlanArgs, show_progress: bool) -> Result<Planned> {
-    let mut sc = owned.scenario()?;
+    let kind: CostKind = a.cost.map(Into::into).unwrap_or(owned.cost);
+    super::check_cost(owned, kind)?;
+    let mut sc = owned.scenario_for(kind)?;
     sc.set_heading(a.heading.map(|h| h.to_radians() as f32))
         .map_err(|h| anyhow::anyhow!("--heading: {h} is not a finite angle"))?;
     let encoding: Encoding = a.encoding.map(Into::into).unwrap_or(owned.encoding);
-    let kind: CostKind = a.cost.map(Into::into).unwrap_or(owned.cost);
-    super::check_cost(owned, kind)?;
     let (algo_name, pop) = a.resolved();
     let algo =
         AlgoSpec::parse(&algo_name, &a.without)?.with_overrides(DboOverrides::parse(&a.params)?)?;
