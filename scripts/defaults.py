@@ -28,7 +28,7 @@ def main():
              f"{a.evals:,} evaluations (the plan's default budget), each built-in scenario with its own",
              "cost model. Best per scenario in bold: what `scarab plan` runs when `--algo` and `--pop`",
              "are not given. Scenario files and blobs get `emsdbo-refined` at 100: on 30 scenarios generated",
-             "over four real DEMs it won, tied and lost 11/19/0 by rank-sum against EMSDBO, 22/6/2 against",
+             "over four real DEMs it won, tied and lost 9/21/0 by rank-sum against EMSDBO, 19/9/2 against",
              "GWO, 13/17/0 against PSO and 22/6/2 against DE (RESULTS.md, `scripts/generated.py`).",
              "With `--algo` but no `--pop`, an algorithm other than the scenario's default runs at 100.", ""]
     for scen in ("spso", "paper", "field"):

@@ -444,10 +444,12 @@ pub struct Scenario<'a, const T: usize = MAX_THREATS> {
 }
 
 /// The shortest horizontal leg that keeps a direction of its own when the
-/// limits allow shorter legs, metres: a mission's positions are rounded to
-/// 1e-7 degrees (about a centimetre) on the way to an autopilot, which then
-/// holds a metre's direction to 0.6 degrees, and a millimetre's not at all.
-pub const MERGE_RADIUS: f32 = 1.0;
+/// limits allow shorter legs, metres. ArduCopter counts a waypoint reached
+/// within 2 m (`WPNAV_RADIUS`'s default), so it turns at waypoints closer
+/// than that as at one; and a mission's positions are rounded to 1e-7
+/// degrees (about a centimetre) on the way to an autopilot, which keeps a
+/// 2 m leg's direction to 0.45 degrees and a millimetre's not at all.
+pub const MERGE_RADIUS: f32 = 2.0;
 
 impl<'a, const T: usize> Scenario<'a, T> {
     /// Validates the parts and joins them into a scenario.

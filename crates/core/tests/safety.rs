@@ -183,8 +183,8 @@ fn a_zero_response_time_still_makes_penetrations_violations() {
 /// With legs of any length allowed, a turn split over a millimetre leg
 /// passed the turn limit at both of its corners while the aircraft turns
 /// the whole of it at one point (a mission's positions do not even keep the
-/// millimetre leg's direction). Waypoints within a metre merge, so the
-/// corner is one turn, measured whole.
+/// millimetre leg's direction). Waypoints within 2 m merge, so the corner
+/// is one turn, measured whole.
 #[test]
 fn a_turn_split_over_a_millimetre_leg_is_one_turn() {
     let posts = flat();
@@ -217,13 +217,13 @@ fn a_turn_split_over_a_millimetre_leg_is_one_turn() {
     // split turn hides: 15 degrees at each corner.
     let raw = scenario(&posts, p, &[]).with_merge_radius(0.0).unwrap();
     assert!((turns(&raw, &[w1, w2]) - 15.0).abs() < 0.01);
-    // A waypoint a metre and more away keeps its own leg and direction.
-    let w3 = (w1.0 + 1.5, w1.1, 50.0);
+    // A waypoint 2 m and more away keeps its own leg and direction.
+    let w3 = (w1.0 + 2.5, w1.1, 50.0);
     assert!((turns(&sc, &[w1, w3]) - 15.0).abs() < 0.1);
     // Close to the goal merges with the goal; a different height close by
     // stays a vertical leg, which the climb limit judges.
     let mut path = Path::<f32>::new();
-    let near_goal = [(899.6f32, 0.3f32, 50.2f32)];
+    let near_goal = [(899.0f32, 0.9f32, 50.2f32)];
     path.fill(&sc, 1, |i| near_goal[i]);
     assert_eq!(path.points()[1], path.points()[2]);
     let up = [w1, (w1.0 + 0.2, w1.1, 58.0)];
@@ -231,21 +231,21 @@ fn a_turn_split_over_a_millimetre_leg_is_one_turn() {
     assert!(e.violations.climb > 0.0, "{:?}", e.violations);
     // The count of points without ground follows the merge: off the grid
     // onto off the grid is two, off the grid onto the grid's edge none.
-    let off = [(950.0f32, 100.0f32, 50.0f32), (950.3, 100.0, 50.0)];
+    let off = [(950.0f32, 100.0f32, 50.0f32), (951.3, 100.0, 50.0)];
     path.fill(&sc, 2, |i| off[i]);
     assert_eq!(
         (path.missing_ground, path.points()[1]),
         (2, path.points()[2])
     );
-    let edge = [(899.8f32, 100.0f32, 50.0f32), (900.3, 100.0, 50.0)];
+    let edge = [(899.2f32, 100.0f32, 50.0f32), (900.9, 100.0, 50.0)];
     path.fill(&sc, 2, |i| edge[i]);
     assert_eq!(
         (path.missing_ground, path.points()[1]),
         (0, path.points()[2])
     );
-    // A limit that refuses legs under a metre merges nothing.
+    // A limit that refuses legs under 2 m merges nothing.
     let mut p1 = p;
-    p1.limits.leg_min = 1.0;
+    p1.limits.leg_min = 2.0;
     assert_eq!(scenario(&posts, p1, &[]).merge_radius(), 0.0);
     assert!(
         scenario(&posts, p, &[])

@@ -29,8 +29,8 @@ pub struct PlanArgs {
     /// Default: the best measured for the scenario (docs/DEFAULTS.md, seeds
     /// 501-530 at 30,000 evaluations): emsdbo-refined, at pop 60 on spso,
     /// 200 on paper and field; scenario files and blobs emsdbo-refined at
-    /// 100 (on 30 generated scenarios it won, tied and lost 11/19/0 by
-    /// rank-sum against EMSDBO, 22/6/2 against GWO, 13/17/0 against PSO,
+    /// 100 (on 30 generated scenarios it won, tied and lost 9/21/0 by
+    /// rank-sum against EMSDBO, 19/9/2 against GWO, 13/17/0 against PSO,
     /// 22/6/2 against DE, docs/RESULTS.md; on the bearing sweep of
     /// scripts/bearings.py it is feasible 48/48 within 1.014 of the
     /// straight line, where DBO at 30 strayed to 1.54).
