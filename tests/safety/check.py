@@ -17,7 +17,10 @@ it the way the aircraft will fly it:
   rasterio (GDAL), bilinear on the file's own posts: it must lie in
   [z_min - 0.5, z_max + 0.5] and never over unknown ground;
 - every sample must be outside every zone solid of eq. 1, with horizontal
-  distances measured on the ellipsoid (geodesic), 0.5 m of slack.
+  distances measured on the ellipsoid (geodesic), 0.5 m of slack;
+- the least response time, recomputed at every leg's start from the
+  scenario file's zones as docs/MODEL.md defines it (geodesic distances and
+  headings), must be at least t_min (0.05 s of slack).
 
 One scenario in two is also planned by `scarab serve` (the board's request
 handling: f32, packed terrain, at most 128 posts a row) through `scarab
@@ -387,6 +390,56 @@ def check_plan(dem, sc, plan_json, work, flight=None, export=("wpl", "relative",
     }
 
 
+# Table 1's dynamics, which the generated scenarios keep (no [dynamics]):
+# cruise, manoeuvre and hard speeds (m/s), the turn and climb thresholds, the
+# least response time and the influence range.
+SPEEDS = (15.0, 10.0, 5.0)
+THRESHOLD = math.radians(30.0)
+T_MIN = 2.0
+INFLUENCE = 1000.0
+# Seconds: geodesic distances differ from the grid's by its scale factor
+# (4e-4 here), a millisecond at t_min.
+RESPONSE_TOL = 0.05
+
+
+def least_response_time(dem, sc, rec):
+    """The least time to a zone's boundary at the start of any leg of the
+    record's path, recomputed from the scenario file's zones as MODEL.md
+    defines it: `(d - R) / (v cos beta)` for a zone within the influence range
+    that the leg closes on, `d` and the leg's heading geodesic (pyproj), `R`
+    the zone's widest radius between the planned altitude and the terrain's
+    excess above it, `v` by how many of the turn into the leg and its climb
+    exceed 30 degrees. Infinite when no leg closes on a zone."""
+    to_ll = world_to_lonlat(rec.get("georef"))
+    if to_ll is None:
+        return math.nan
+    pts = rec["path"]
+    ll = [to_ll(p["x"], p["y"]) for p in pts]
+    excess = rec.get("terrain_excess") or 0.0
+    zones = [((zx, zy) if dem.geographic else dem.from_dem.transform(zx, zy), z0, r, c, f)
+             for (zx, zy, z0, r, c, f) in sc["zones"]]
+    least, along = math.inf, None
+    for i, (a, b) in enumerate(zip(pts, pts[1:])):
+        hx, hy = b["x"] - a["x"], b["y"] - a["y"]
+        hlen = math.hypot(hx, hy)
+        if hlen <= 0.0:
+            continue
+        turn = 0.0 if along is None else abs(math.atan2(along[0] * hy - along[1] * hx,
+                                                         along[0] * hx + along[1] * hy))
+        along = (hx, hy)
+        climb = math.atan2(b["z_abs"] - a["z_abs"], hlen)
+        v = SPEEDS[(turn > THRESHOLD) + (abs(climb) > THRESHOLD)]
+        heading = GEOD.inv(*ll[i], *ll[i + 1])[0]
+        zs = np.linspace(a["z_abs"], a["z_abs"] + excess, 9)
+        for (zll, z0, r, c, f) in zones:
+            az, _, dist = GEOD.inv(*ll[i], *zll)
+            r0 = float(np.max(r * np.sqrt(np.clip(1.0 - np.abs((zs - z0) / c) ** (2 * f), 0.0, 1.0))))
+            closing = v * math.cos(math.radians(az - heading))
+            if r0 > 0.0 and dist - r0 < INFLUENCE and closing > 0.0:
+                least = min(least, (dist - r0) / closing)
+    return least
+
+
 def world_to_lonlat(georef):
     """World (x, y) to (lon, lat) from a record's georeferencing (an affine
     map to UTM or to longitude/latitude); None for a local frame."""
@@ -571,7 +624,8 @@ BOARD_EVALS = 6000
 def breached(m):
     """Whether a check_plan result breaks the promise FEASIBLE makes."""
     return ("error" in m or m["unknown"] > 0 or m["low"] < -TOL or m["high"] < -TOL
-            or m["zone"] < -TOL or m["turn"] < -TURN_TOL)
+            or m["zone"] < -TOL or m["turn"] < -TURN_TOL
+            or not m.get("response", 0.0) >= -RESPONSE_TOL)
 
 
 def scenario(seed, k, dems, tries=20):
@@ -608,6 +662,7 @@ def one(k, seed, evals, work_root):
            "free": straight_free(dem, sc)}
     if rec["feasible"]:
         res.update(check_plan(dem, sc, os.path.join(work, "plan.json"), work))
+        res["response"] = least_response_time(dem, sc, rec) - T_MIN
         s, g = rec["path"][0], rec["path"][-1]
         straight = math.dist((s["x"], s["y"], s["z_abs"]), (g["x"], g["y"], g["z_abs"]))
         res["ratio"] = rec["length"] / straight
@@ -644,8 +699,9 @@ def variant_plan(k, seed, dem, sc, toml, work):
     rec = json.loads(p.stdout.strip().splitlines()[-1])
     if not rec["feasible"]:
         return v | {"status": "infeasible"}
-    return v | {"status": "feasible",
-                "checked": check_plan(dem, sc, os.path.join(vw, "plan.json"), vw, export=v["export"])}
+    checked = check_plan(dem, sc, os.path.join(vw, "plan.json"), vw, export=v["export"])
+    checked["response"] = least_response_time(dem, sc, rec) - T_MIN
+    return v | {"status": "feasible", "checked": checked}
 
 
 def heading_plan(k, seed, evals, dem, sc, toml, work):
@@ -729,6 +785,9 @@ def main():
               f"outside zones {zone:.2f} m")
     samples = sum(r.get("samples", 0) for r in feas)
     turn = min((r["turn"] for r in feas if "turn" in r), default=float("nan"))
+    resp = min((r["response"] for r in feas if "response" in r), default=float("nan"))
+    print(f"response times, recomputed at every leg's start from the zones (geodesic): worst margin "
+          f"over t_min {resp:.3f} s over every FEASIBLE plan")
     print(f"turns: worst margin under turn_max {turn:.2f} deg over every FEASIBLE plan "
           f"({sum(1 for r in results if r['k'] % 4 == 1)} of the scenarios allow stacked waypoints)")
     print(f"FEASIBLE plans checked {len(feas)}, samples {samples}, breaches {len(breaches)}")
@@ -798,7 +857,8 @@ def main():
               f"{min(m.get('low', float('nan')) for m in vfeas):.2f} m, below z_max "
               f"{min(m.get('high', float('nan')) for m in vfeas):.2f} m, outside zones "
               f"{min(m.get('zone', float('inf')) for m in vfeas):.2f} m, under turn_max "
-              f"{min(m.get('turn', float('nan')) for m in vfeas):.2f} deg")
+              f"{min(m.get('turn', float('nan')) for m in vfeas):.2f} deg, over t_min "
+              f"{min(m.get('response', float('nan')) for m in vfeas):.3f} s")
     for r in breaches[:20]:
         print("BREACH", r)
     for b, what in board_breaches[:20]:
