@@ -45,6 +45,7 @@ It also plans along free straight lines (zones off the line, the line in the
 band) and reports how much longer than the line the plans are.
 
     tests/safety/check.py [--scenarios N] [--seed S] [--jobs J] [--scarab PATH] [--evals N]
+                          [--response-t-min SECONDS]
 
 Exits 1 on any breach; prints the counts, the worst margins and, per DEM, the
 lift that conservative resampling adds (from `scarab dem import`).
@@ -756,7 +757,7 @@ def lift_report():
 
 
 def main():
-    global SCARAB, DEM_CACHE
+    global SCARAB, DEM_CACHE, T_MIN
     ap = argparse.ArgumentParser()
     ap.add_argument("--scenarios", type=int, default=500)
     ap.add_argument("--seed", type=int, default=9)
@@ -764,8 +765,12 @@ def main():
     ap.add_argument("--evals", type=int, default=12000)
     ap.add_argument("--scarab", default=os.path.join(ROOT, "target", "release", "scarab"))
     ap.add_argument("--work", default=None)
+    ap.add_argument("--response-t-min", type=float, default=T_MIN,
+                    help="the least response time the recomputation asks for (the scenarios plan with 2 s; "
+                         "a larger one shows the check can fail)")
     a = ap.parse_args()
     SCARAB = a.scarab
+    T_MIN = a.response_t_min
     DEM_CACHE = {s[0]: Dem(s[1], s[2]) for s in SOURCES}
     work = a.work or tempfile.mkdtemp(prefix="scarab-safety-")
     with cf.ThreadPoolExecutor(a.jobs) as ex:

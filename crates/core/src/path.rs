@@ -123,6 +123,7 @@ impl<F: Real> Path<F> {
         let Some(&goal) = self.points.last() else {
             return;
         };
+        let missing = |q: &PathPoint<F>| sc.terrain().height::<F>(lookup, q.x, q.y).is_none();
         let free = self.points.len().saturating_sub(1);
         for i in 1..free {
             let w = self.points[i];
@@ -131,7 +132,6 @@ impl<F: Real> Path<F> {
             else {
                 continue;
             };
-            let missing = |q: &PathPoint<F>| sc.terrain().height::<F>(lookup, q.x, q.y).is_none();
             // The count follows the point: it had no ground, or has none now.
             if missing(&w) {
                 self.missing_ground -= 1;
