@@ -108,12 +108,26 @@ pub fn grid_scale(g: &Georef, x: f64, y: f64) -> f64 {
     if ground > 0.0 { grid / ground } else { 1.0 }
 }
 
-/// `(lat, lon)` of world `(x, y)` under `g`.
+/// Longitudes a map may carry past the antimeridian: a geographic DEM that
+/// crosses it runs on from 180 (179.9 to 180.1), a 0-360 one up to 360, and
+/// UTM zone 60 (or 1) extended beyond its edge does the same.
+const LON_UNWRAPPED: f64 = 540.0;
+
+/// `lon` in degrees brought into [-180, 180): what a mission file and an
+/// autopilot accept (a DEM crossing the antimeridian has 180.02 for -179.98).
+fn wrap_lon(lon: f64) -> f64 {
+    let w = (lon + 180.0).rem_euclid(360.0) - 180.0;
+    // rem_euclid can round up to 360 itself for a tiny negative input.
+    if w >= 180.0 { w - 360.0 } else { w }
+}
+
+/// `(lat, lon)` of world `(x, y)` under `g`, the longitude in [-180, 180).
 ///
 /// Refuses a position no map holds (a plan's georef is read from a file): a
 /// UTM easting outside 0..1,000 km or northing outside 0..10,000 km, where
 /// the series is meaningless, or a latitude or longitude that is not finite
-/// or out of range. A mission must never carry a NaN waypoint.
+/// or out of range (a longitude past the antimeridian by up to a turn and a
+/// half is wrapped, not refused). A mission must never carry a NaN waypoint.
 pub fn world_to_latlon(g: &Georef, x: f64, y: f64) -> Result<(f64, f64)> {
     let (e, n) = g.to_crs(x, y);
     let (lat, lon) = match g.crs {
@@ -129,23 +143,35 @@ pub fn world_to_latlon(g: &Georef, x: f64, y: f64) -> Result<(f64, f64)> {
         Crs::Geographic => (n, e),
         Crs::Local => bail!("the scenario has a local frame with no geographic anchor"),
     };
-    if !((-90.0..=90.0).contains(&lat) && (-180.0..=180.0).contains(&lon)) {
+    if !((-90.0..=90.0).contains(&lat) && (-LON_UNWRAPPED..=LON_UNWRAPPED).contains(&lon)) {
         bail!(
             "world ({x:.1}, {y:.1}) maps to latitude {lat}, longitude {lon}: not a place on \
              Earth (the georef's e0, n0 or scales are wrong)"
         );
     }
-    Ok((lat, lon))
+    Ok((lat, wrap_lon(lon)))
 }
 
 /// World `(x, y)` of `(lat, lon)` under `g`.
+///
+/// On a geographic map the longitude is first moved by whole turns to the
+/// one nearest the map's origin, so -179.98 lands on a DEM that runs from
+/// 179.9 to 180.1 (and 200 on one in [-180, 180)).
 pub fn latlon_to_world(g: &Georef, lat: f64, lon: f64) -> Result<(f64, f64)> {
     match g.crs {
         Crs::Utm { zone, south } => {
             let (e, n) = to_utm(lat, lon, zone, south);
             Ok(g.to_world(e, n))
         }
-        Crs::Geographic => Ok(g.to_world(lon, lat)),
+        Crs::Geographic => {
+            let turns = ((g.e0 - lon) / 360.0).round();
+            let lon = if turns.is_finite() {
+                lon + 360.0 * turns
+            } else {
+                lon
+            };
+            Ok(g.to_world(lon, lat))
+        }
         Crs::Local => bail!("the scenario has a local frame with no geographic anchor"),
     }
 }
@@ -233,12 +259,76 @@ mod tests {
             ny: 1e-4,
         };
         assert!(world_to_latlon(&geo(-71.6, 44.0), 10.0, 10.0).is_ok());
-        for (e0, n0) in [(1e30, 44.0), (-71.6, 95.0), (f64::NAN, 44.0), (200.0, 0.0)] {
+        for (e0, n0) in [(1e30, 44.0), (-71.6, 95.0), (f64::NAN, 44.0), (600.0, 0.0)] {
             let e = world_to_latlon(&geo(e0, n0), 10.0, 10.0).unwrap_err();
             assert!(
                 e.to_string().contains("not a place on Earth"),
                 "{e0} {n0}: {e}"
             );
+        }
+    }
+
+    /// A map across the antimeridian (a geographic DEM from 179.9 to 180.1,
+    /// Taveuni in Fiji) exports longitudes in [-180, 180), and a position
+    /// given on either side of 180 lands on its map; UTM zone 60 beyond its
+    /// eastern edge does the same. These were refused as "not a place on
+    /// Earth" before, after planning had succeeded.
+    #[test]
+    fn positions_across_the_antimeridian_wrap() {
+        let geo = Georef {
+            crs: Crs::Geographic,
+            e0: 179.9,
+            ex: 1e-4,
+            n0: -16.95,
+            ny: 1e-4,
+        };
+        let (lat, lon) = world_to_latlon(&geo, 1500.0, 500.0).unwrap();
+        assert!(
+            (lon - -179.95).abs() < 1e-9 && (lat - -16.9).abs() < 1e-9,
+            "{lat} {lon}"
+        );
+        for lon in [-179.95, 180.05, 540.05 - 360.0] {
+            let (x, y) = latlon_to_world(&geo, -16.9, lon).unwrap();
+            assert!(
+                (x - 1500.0).abs() < 1e-6 && (y - 500.0).abs() < 1e-6,
+                "{lon}: {x} {y}"
+            );
+        }
+        let (_, lon) = world_to_latlon(&geo, -1000.0, 0.0).unwrap();
+        assert!((lon - 179.8).abs() < 1e-9, "{lon}");
+        // A 0-360 map's 200 degrees is -160.
+        let wide = Georef { e0: 200.0, ..geo };
+        assert!((world_to_latlon(&wide, 0.0, 0.0).unwrap().1 - -160.0).abs() < 1e-9);
+        // UTM 60 S, 20 km east of 180 degrees at 17 S.
+        let (e, n) = to_utm(-16.9, -179.8, 60, true);
+        let utm = Georef {
+            crs: Crs::Utm {
+                zone: 60,
+                south: true,
+            },
+            e0: e,
+            ex: 1.0,
+            n0: n,
+            ny: 1.0,
+        };
+        let (lat, lon) = world_to_latlon(&utm, 0.0, 0.0).unwrap();
+        assert!(
+            (lat - -16.9).abs() < 1e-7 && (lon - -179.8).abs() < 1e-7,
+            "{lat} {lon}"
+        );
+        assert_eq!(wrap_lon(-180.0), -180.0);
+        assert_eq!(wrap_lon(180.0), -180.0);
+        for lon in [
+            -1e-300,
+            -540.0,
+            540.0,
+            179.999_999_999,
+            -180.000_000_001,
+            359.9,
+        ] {
+            let w = wrap_lon(lon);
+            assert!((-180.0..180.0).contains(&w), "{lon} -> {w}");
+            assert!(((w - lon) / 360.0 - ((w - lon) / 360.0).round()).abs() < 1e-12);
         }
     }
 }

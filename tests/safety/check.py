@@ -19,8 +19,10 @@ it the way the aircraft will fly it:
 - every sample must be outside every zone solid of eq. 1, with horizontal
   distances measured on the ellipsoid (geodesic), 0.5 m of slack;
 - the least response time, recomputed at every leg's start from the
-  scenario file's zones as docs/MODEL.md defines it (geodesic distances and
-  headings), must be at least t_min (0.05 s of slack).
+  scenario file's zones (and, for a replan, the zone added since) as
+  docs/MODEL.md defines it (geodesic distances and headings; for a plan in
+  flight the first leg's speed class from its turn off the heading flown),
+  must be at least t_min (0.05 s of slack).
 
 One scenario in two is also planned by `scarab serve` (the board's request
 handling: f32, packed terrain, at most 128 posts a row) through `scarab
@@ -97,6 +99,18 @@ class Dem:
         geo = self.crs.geodetic_crs
         self.to_dem = pyproj.Transformer.from_crs(geo, self.crs, always_xy=True)
         self.from_dem = pyproj.Transformer.from_crs(self.crs, geo, always_xy=True)
+
+    def from_lonlat(self, lon, lat):
+        """DEM-CRS coordinates of longitudes and latitudes on its datum; on
+        a geographic DEM the longitude is moved by whole turns to the DEM's
+        own range (a DEM across the antimeridian runs from 179.9 to 180.1,
+        a mission file's longitudes from -180 to 180)."""
+        if not self.geographic:
+            return self.to_dem.transform(lon, lat)
+        x0, x1, _, _ = self.valid_extent()
+        mid = (x0 + x1) / 2.0
+        lon = np.asarray(lon, dtype=np.float64)
+        return lon + 360.0 * np.round((mid - lon) / 360.0), lat
 
     def bilinear(self, x, y):
         """Heights at DEM-CRS points (arrays), NaN off the posts or next to NODATA."""
@@ -252,15 +266,13 @@ def flown_samples(dem, items, home_amsl):
         n = max(2, int(math.ceil(dist / 0.9)) + 1)
         t = np.linspace(0.0, 1.0, n)
         la = la0 + (la1 - la0) * t
-        lo = lo0 + (lo1 - lo0) * t
+        # Across the antimeridian (179.99 to -179.99) the leg is 0.02 degrees long.
+        lo = lo0 + ((lo1 - lo0 + 180.0) % 360.0 - 180.0) * t
         lats.append(la)
         lons.append(lo)
         alts.append(a0 + (a1 - a0) * t)
     lats, lons, alts = map(np.concatenate, (lats, lons, alts))
-    if dem.geographic:
-        xs, ys = lons, lats
-    else:
-        xs, ys = dem.to_dem.transform(lons, lats)
+    xs, ys = dem.from_lonlat(lons, lats)
     return np.asarray(xs), np.asarray(ys), lats, lons, alts
 
 
@@ -369,10 +381,7 @@ def check_plan(dem, sc, plan_json, work, flight=None, export=("wpl", "relative",
                 turn_in = abs((fwd - flight["azimuth"] + 180.0) % 360.0 - 180.0)
                 break
     # The ground where the vehicle armed (home's position), from the source DEM.
-    if dem.geographic:
-        hx, hy = home.y, home.x
-    else:
-        hx, hy = dem.to_dem.transform(home.y, home.x)
+    hx, hy = dem.from_lonlat(home.y, home.x)
     home_real = float(dem.bilinear(np.array([hx]), np.array([hy]))[0])
     if home.z > home_real + TOL:
         out["error"] = f"home {home.z:.2f} m is above the ground at the start ({home_real:.2f} m)"
@@ -403,14 +412,17 @@ INFLUENCE = 1000.0
 RESPONSE_TOL = 0.05
 
 
-def least_response_time(dem, sc, rec):
+def least_response_time(dem, sc, rec, heading=None, added=()):
     """The least time to a zone's boundary at the start of any leg of the
-    record's path, recomputed from the scenario file's zones as MODEL.md
-    defines it: `(d - R) / (v cos beta)` for a zone within the influence range
-    that the leg closes on, `d` and the leg's heading geodesic (pyproj), `R`
-    the zone's widest radius between the planned altitude and the terrain's
-    excess above it, `v` by how many of the turn into the leg and its climb
-    exceed 30 degrees. Infinite when no leg closes on a zone."""
+    record's path, recomputed from the scenario file's zones (and the zones
+    `added` since, for a replan) as MODEL.md defines it: `(d - R) / (v cos
+    beta)` for a zone within the influence range that the leg closes on, `d`
+    and the leg's heading geodesic (pyproj), `R` the zone's widest radius
+    between the planned altitude and the terrain's excess above it, `v` by how
+    many of the turn into the leg and its climb exceed 30 degrees. The first
+    leg turns from `heading` (degrees in the record's x-y frame) when the UAV
+    is already flying, and from nowhere otherwise. Infinite when no leg closes
+    on a zone."""
     to_ll = world_to_lonlat(rec.get("georef"))
     if to_ll is None:
         return math.nan
@@ -418,8 +430,9 @@ def least_response_time(dem, sc, rec):
     ll = [to_ll(p["x"], p["y"]) for p in pts]
     excess = rec.get("terrain_excess") or 0.0
     zones = [((zx, zy) if dem.geographic else dem.from_dem.transform(zx, zy), z0, r, c, f)
-             for (zx, zy, z0, r, c, f) in sc["zones"]]
-    least, along = math.inf, None
+             for (zx, zy, z0, r, c, f) in list(sc["zones"]) + list(added)]
+    least = math.inf
+    along = None if heading is None else (math.cos(math.radians(heading)), math.sin(math.radians(heading)))
     for i, (a, b) in enumerate(zip(pts, pts[1:])):
         hx, hy = b["x"] - a["x"], b["y"] - a["y"]
         hlen = math.hypot(hx, hy)
@@ -526,6 +539,7 @@ def replan_event(k, rng, dem, sc, toml, work, evals):
         bw = os.path.join(work, "board")
         os.makedirs(bw, exist_ok=True)
         res["plan"] = check_plan(dem, sc, a_json, bw)
+        res["plan"]["response"] = least_response_time(dem, sc, a) - T_MIN
         path = a["path"]
         # World to latitude/longitude from the record's georeferencing, once
         # it is seen to put the plan's start where this script put it.
@@ -582,7 +596,9 @@ def replan_event(k, rng, dem, sc, toml, work, evals):
         os.makedirs(rw, exist_ok=True)
         flight = {"home": (sla, slo), "at": (la, lo), "azimuth": azimuth,
                   "zones": [(zdx, zdy, z0, radius, height, 4.0)]}
-        return res | {"replan": "feasible", "checked": check_plan(dem, sc, b_json, rw, flight)}
+        checked = check_plan(dem, sc, b_json, rw, flight)
+        checked["response"] = least_response_time(dem, sc, b, heading, flight["zones"]) - T_MIN
+        return res | {"replan": "feasible", "checked": checked}
     finally:
         server.kill()
         server.wait()
@@ -729,8 +745,9 @@ def heading_plan(k, seed, evals, dem, sc, toml, work):
     ahead = to_ll(s["x"] + 100.0 * math.cos(math.radians(h)), s["y"] + 100.0 * math.sin(math.radians(h)))
     azimuth = GEOD.inv(slo, sla, *ahead)[0]
     flight = {"home": (sla, slo), "at": (sla, slo), "azimuth": azimuth, "zones": []}
-    return {"status": "feasible", "heading": h,
-            "checked": check_plan(dem, sc, os.path.join(hw, "plan.json"), hw, flight)}
+    checked = check_plan(dem, sc, os.path.join(hw, "plan.json"), hw, flight)
+    checked["response"] = least_response_time(dem, sc, rec, h) - T_MIN
+    return {"status": "feasible", "heading": h, "checked": checked}
 
 
 def lift_report():
@@ -792,7 +809,8 @@ def main():
     turn = min((r["turn"] for r in feas if "turn" in r), default=float("nan"))
     resp = min((r["response"] for r in feas if "response" in r), default=float("nan"))
     print(f"response times, recomputed at every leg's start from the zones (geodesic): worst margin "
-          f"over t_min {resp:.3f} s over every FEASIBLE plan")
+          f"over t_min {resp:.3f} s over every FEASIBLE host plan (board, replan, heading and variant "
+          f"plans below)")
     print(f"turns: worst margin under turn_max {turn:.2f} deg over every FEASIBLE plan "
           f"({sum(1 for r in results if r['k'] % 4 == 1)} of the scenarios allow stacked waypoints)")
     print(f"FEASIBLE plans checked {len(feas)}, samples {samples}, breaches {len(breaches)}")
@@ -824,7 +842,8 @@ def main():
     board_breaches += [(b, "replan") for b in bfeas if b.get("replan") == "error"]
     print(f"board plans (scarab serve, EMSDBO pop 30, {BOARD_EVALS} evaluations) on {len(boards)} scenarios: "
           f"{len(bfeas)} FEASIBLE, {sum(1 for b in boards if b['status'] == 'infeasible')} infeasible, "
-          f"{sum(1 for b in boards if b['status'] == 'refused')} refused")
+          f"{sum(1 for b in boards if b['status'] == 'refused')} refused; worst margin over t_min "
+          f"{min((b['plan'].get('response', math.nan) for b in bfeas), default=math.nan):.3f} s")
     print("  replans in flight (a zone across the rest of the plan, from a random point of it, warm): "
           + ", ".join(f"{n} {w}" for w, n in sorted(rp.items())))
     for b in [b for b in bfeas if b.get("replan") == "refused"][:5]:
@@ -833,7 +852,8 @@ def main():
         print(f"  FEASIBLE replans checked {len(rfeas)}: worst margins above z_min "
               f"{min(m['low'] for m in rfeas):.2f} m, below z_max {min(m['high'] for m in rfeas):.2f} m, "
               f"outside zones {min(m['zone'] for m in rfeas):.2f} m, under turn_max from the heading flown "
-              f"{min(m['turn'] for m in rfeas):.2f} deg")
+              f"{min(m['turn'] for m in rfeas):.2f} deg, over t_min (the added zone too) "
+              f"{min(m.get('response', math.nan) for m in rfeas):.3f} s")
     heads = [r["heading"] for r in results if "heading" in r]
     hfeas = [h["checked"] for h in heads if h["status"] == "feasible"]
     board_breaches += [(h, "plan from a heading") for h in heads
@@ -847,7 +867,8 @@ def main():
               f"{min(m.get('low', float('nan')) for m in hfeas):.2f} m, below z_max "
               f"{min(m.get('high', float('nan')) for m in hfeas):.2f} m, outside zones "
               f"{min(m.get('zone', float('inf')) for m in hfeas):.2f} m, under turn_max from the heading "
-              f"{min(m.get('turn', float('nan')) for m in hfeas):.2f} deg")
+              f"{min(m.get('turn', float('nan')) for m in hfeas):.2f} deg, over t_min (the first leg's "
+              f"speed from its turn off the heading) {min(m.get('response', math.nan) for m in hfeas):.3f} s")
     vs = [r["variant"] for r in results if "variant" in r]
     vfeas = [v["checked"] for v in vs if v["status"] == "feasible"]
     board_breaches += [(v, "variant plan") for v in vs if v["status"] == "feasible" and breached(v["checked"])]
