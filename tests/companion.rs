@@ -446,3 +446,48 @@ fn a_replan_near_the_goal_uses_the_waypoints_its_legs_can_afford() {
         assert!(len >= 30.0 - 1e-3, "a leg of {len:.2} m");
     }
 }
+
+/// The console's `threat` takes its radius in metres on the ground, as a
+/// scenario file does, and sends the board the map's grid metres: on
+/// `field` (UTM 48 S, 67 km east of the central meridian) a 100 m zone is
+/// 99.965 grid metres, UTM's point scale there (computed here from the
+/// easting alone). The check across the antimeridian (a zone 3 degrees off
+/// its meridian, scale 1.0009) found the console sending ground metres as
+/// grid ones.
+#[test]
+fn a_zone_added_at_the_console_has_its_radius_in_ground_metres() {
+    let x86 = serve(env!("CARGO_BIN_EXE_scarab"), &[]);
+    drop(connect(&x86.1));
+    let dir = scratch("console-threat-radius");
+    let f = dir.join("p.json");
+    let o = console(
+        &x86.1,
+        &dir,
+        &format!(
+            "upload field\nthreat 300 300 100 50\nplan dbo 1 300 30\nsave {}\nquit\n",
+            f.display()
+        ),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rec: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&f).unwrap()).unwrap();
+    let g = &rec["georef"];
+    assert_eq!(g["crs"]["Utm"]["zone"], 48, "{g}");
+    let threats = rec["threats"].as_array().unwrap();
+    let added = threats.last().unwrap();
+    assert_eq!(
+        (added[0].as_f64(), added[1].as_f64()),
+        (Some(300.0), Some(300.0))
+    );
+    // Point scale k0 (1 + x^2 / 2R^2 + x^4 / 24R^4), x off the meridian, R the
+    // mean radius of curvature at 10.5 S: within 1e-7 over 67 km.
+    let x = g["e0"].as_f64().unwrap() + g["ex"].as_f64().unwrap() * 300.0 - 500_000.0;
+    let (a, e2, phi) = (6_378_137.0_f64, 0.006_694_38_f64, (-10.5_f64).to_radians());
+    let w = 1.0 - e2 * phi.sin().powi(2);
+    let r2 = a * a * (1.0 - e2) / (w * w);
+    let k = 0.9996 * (1.0 + x * x / (2.0 * r2) + x.powi(4) / (24.0 * r2 * r2));
+    let r = added[2].as_f64().unwrap() * g["ex"].as_f64().unwrap().abs();
+    assert!((r / 100.0 - k).abs() < 2e-6, "radius {r} grid m, scale {k}");
+    assert!((r - 100.0).abs() > 0.02, "{r}: not scaled");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -404,3 +404,135 @@ fn prj_files_and_crs_overrides_are_honoured() {
     );
     fails_with(&scarab(&["dem", "import", &f]), "utm.prj", "not UTM");
 }
+
+/// A geographic DEM across the antimeridian (longitudes 179.98 to 180.02,
+/// as a mosaic of Taveuni writes them): a scenario may name its goal on
+/// either side of 180, and the exported mission's longitudes are all in
+/// [-180, 180), the legs short (none jumps across the globe). The export
+/// refused such a plan, after planning it, as "not a place on Earth".
+#[test]
+fn a_mission_across_the_antimeridian_exports_wrapped_longitudes() {
+    let d = tmpdir("antimeridian");
+    let (n, cell) = (80, 0.0005);
+    let mut asc = format!(
+        "ncols {n}\nnrows {n}\nxllcorner 179.98\nyllcorner -17.0\ncellsize {cell}\nNODATA_value -9999\n"
+    );
+    for r in 0..n {
+        let row: Vec<String> = (0..n)
+            .map(|c| {
+                let (u, v) = (c as f64 / n as f64 - 0.5, r as f64 / n as f64 - 0.5);
+                format!("{:.1}", 120.0 + 80.0 * (-(u * u + v * v) * 12.0).exp())
+            })
+            .collect();
+        asc.push_str(&row.join(" "));
+        asc.push('\n');
+    }
+    let dem = write(&d, "taveuni.asc", asc.as_bytes());
+    let toml = format!(
+        "name = \"taveuni\"\ndem = \"{dem}\"\ncrs = \"geographic\"\n\
+         crop = [179.98, -17.0, 180.02, -16.96]\ncell = 50\nwaypoints = 5\n\
+         [start]\nlat = -16.995\nlon = 179.985\nagl = 30\n\
+         [goal]\nlat = -16.965\nlon = -179.985\nagl = 30\n\
+         [[threats]]\nlat = -16.99\nlon = 180.0\nradius = 250\nheight = 500\n\
+         [limits]\nz_min = 20\nz_max = 200\n"
+    );
+    let sc = write(&d, "taveuni.toml", toml.as_bytes());
+    let out = d.join("plan");
+    let s = ok(&scarab(&[
+        "plan",
+        "--scenario",
+        &sc,
+        "--evals",
+        "3000",
+        "--out",
+        out.to_str().unwrap(),
+    ]));
+    assert!(s.contains("FEASIBLE") && !s.contains("INFEASIBLE"), "{s}");
+    let plan = out.join("plan.json");
+    let wpl = d.join("m.waypoints");
+    ok(&scarab(&[
+        "export",
+        plan.to_str().unwrap(),
+        "--format",
+        "wpl",
+        "--out",
+        wpl.to_str().unwrap(),
+    ]));
+    let text = std::fs::read_to_string(&wpl).unwrap();
+    let pts: Vec<(f64, f64)> = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split('\t').collect();
+            (f[8].parse().unwrap(), f[9].parse().unwrap())
+        })
+        .collect();
+    assert!(pts.len() >= 4, "{text}");
+    for &(lat, lon) in &pts {
+        assert!(
+            (-180.0..180.0).contains(&lon) && lon.abs() > 179.9,
+            "{lon}: {text}"
+        );
+        assert!((-17.0..-16.96).contains(&lat), "{lat}");
+    }
+    let (first, last) = (pts[1], pts[pts.len() - 1]);
+    assert!((first.1 - 179.985).abs() < 1e-6, "{first:?}");
+    assert!((last.1 - -179.985).abs() < 1e-6, "{last:?}");
+    // No leg longer than the crop's diagonal once the wrap is undone.
+    for w in pts.windows(2) {
+        let dlon = (w[1].1 - w[0].1 + 540.0) % 360.0 - 180.0;
+        assert!(dlon.abs() < 0.04 && (w[1].0 - w[0].0).abs() < 0.04, "{w:?}");
+    }
+    // GeoJSON cuts what crosses 180 in two (RFC 7946, 3.1.9): the path and
+    // the zone on it; no drawn segment goes the long way round.
+    let gj = d.join("m.geojson");
+    ok(&scarab(&[
+        "export",
+        plan.to_str().unwrap(),
+        "--format",
+        "geojson",
+        "--out",
+        gj.to_str().unwrap(),
+    ]));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&gj).unwrap()).unwrap();
+    let feature = |kind: &str| {
+        v["features"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|f| f["properties"]["kind"] == kind)
+            .unwrap()
+            .clone()
+    };
+    let (path, zone) = (feature("path"), feature("threat"));
+    assert_eq!(path["geometry"]["type"], "MultiLineString", "{path}");
+    assert_eq!(zone["geometry"]["type"], "MultiPolygon", "{zone}");
+    fn lines(v: &serde_json::Value, out: &mut Vec<Vec<[f64; 2]>>) {
+        let arr = v.as_array().unwrap();
+        if arr[0].is_number() {
+            return;
+        }
+        if arr[0][0].is_number() {
+            let l = arr
+                .iter()
+                .map(|p| [p[0].as_f64().unwrap(), p[1].as_f64().unwrap()]);
+            out.push(l.collect());
+        } else {
+            for a in arr {
+                lines(a, out);
+            }
+        }
+    }
+    for f in [&path, &zone] {
+        let mut ls = Vec::new();
+        lines(&f["geometry"]["coordinates"], &mut ls);
+        assert!(ls.len() >= 2, "{f}");
+        for l in &ls {
+            for w in l.windows(2) {
+                assert!((-180.0..=180.0).contains(&w[0][0]), "{w:?}");
+                assert!((w[1][0] - w[0][0]).abs() < 0.04, "{w:?}");
+            }
+        }
+    }
+}

@@ -103,7 +103,9 @@ pub fn grid_scale(g: &Georef, x: f64, y: f64) -> f64 {
     let phi = ((la0 + la1) / 2.0).to_radians();
     let w = (1.0 - e2 * phi.sin().powi(2)).sqrt();
     let (m, n) = (A * (1.0 - e2) / w.powi(3), A / w);
-    let ground = ((la1 - la0).to_radians() * m).hypot((lo1 - lo0).to_radians() * n * phi.cos());
+    // Across the antimeridian the two longitudes are a turn apart less a metre.
+    let dlon = wrap_lon(lo1 - lo0);
+    let ground = ((la1 - la0).to_radians() * m).hypot(dlon.to_radians() * n * phi.cos());
     let grid = g.ex.abs();
     if ground > 0.0 { grid / ground } else { 1.0 }
 }
@@ -311,6 +313,11 @@ mod tests {
             n0: n,
             ny: 1.0,
         };
+        // The point scale is the same on both sides of 180 (1.0009 there).
+        let (e180, _) = latlon_to_world(&utm, -16.9, 180.0).unwrap();
+        let k = grid_scale(&utm, e180 - 0.5, 0.0);
+        assert!((k - grid_scale(&utm, e180 - 5.0, 0.0)).abs() < 1e-6, "{k}");
+        assert!((1.0008..1.001).contains(&k), "{k}");
         let (lat, lon) = world_to_latlon(&utm, 0.0, 0.0).unwrap();
         assert!(
             (lat - -16.9).abs() < 1e-7 && (lon - -179.8).abs() < 1e-7,

@@ -43,11 +43,17 @@ One scenario in four is also planned from a random heading (`scarab plan
 with a waypoint, not a takeoff, and its first leg turn no more than
 `turn_max` from that heading.
 
+After those, `--places` scenarios (90 by default) are drawn the same way
+over three places none of the DEMs is in, made at run time from the White
+Mountains heights: across the antimeridian (Fiji; the DEM's longitudes run
+past 180, the scenario file's and the mission's are in [-180, 180)), at 70
+degrees north, and below sea level (the Dead Sea).
+
 It also plans along free straight lines (zones off the line, the line in the
 band) and reports how much longer than the line the plans are.
 
-    tests/safety/check.py [--scenarios N] [--seed S] [--jobs J] [--scarab PATH] [--evals N]
-                          [--response-t-min SECONDS]
+    tests/safety/check.py [--scenarios N] [--places N] [--seed S] [--jobs J] [--scarab PATH]
+                          [--evals N] [--response-t-min SECONDS]
 
 Exits 1 on any breach; prints the counts, the worst margins and, per DEM, the
 lift that conservative resampling adds (from `scarab dem import`).
@@ -109,8 +115,9 @@ class Dem:
             return self.to_dem.transform(lon, lat)
         x0, x1, _, _ = self.valid_extent()
         mid = (x0 + x1) / 2.0
-        lon = np.asarray(lon, dtype=np.float64)
-        return lon + 360.0 * np.round((mid - lon) / 360.0), lat
+        x = np.asarray(lon, dtype=np.float64)
+        x = x + 360.0 * np.round((mid - x) / 360.0)
+        return (float(x), float(lat)) if x.ndim == 0 else (x, lat)
 
     def bilinear(self, x, y):
         """Heights at DEM-CRS points (arrays), NaN off the posts or next to NODATA."""
@@ -149,6 +156,38 @@ SOURCES = [
     ("rhine", os.path.join(DEMS, "pyflwdir_rhine_elv0.tif"), None,
      (15000, 40000), [100, 150, 200], ((30, 100), (800, 2500))),
 ]
+
+# Places none of the DEMs above is in, made at run time from the White
+# Mountains tile's heights moved there (GeoTIFFs written with rasterio in the
+# work directory): name, west edge, north edge (degrees), the tile's columns
+# kept, a height offset (m). Across the antimeridian (Taveuni, Fiji; the
+# DEM's longitudes run from 179.95 to 180.05, the scenario file writes those
+# past 180 as negative ones), at 70 degrees north (a degree of longitude is
+# 38 km), and below sea level (the Dead Sea, heights from -1385 m).
+PLACES = [
+    ("fiji-antimeridian", 179.95, -16.5, (0, 121), 0.0),
+    ("lapland-70n", 22.0, 70.5, (0, 1201), 0.0),
+    ("dead-sea", 35.0, 32.0, (0, 1201), -1500.0),
+]
+
+
+def build_places(work):
+    """Writes PLACES' GeoTIFFs into `work`; returns their SOURCES rows."""
+    with rasterio.open(os.path.join(DEMS, "N44W072.hgt")) as d:
+        h = d.read(1).astype(np.float32)
+        res = d.transform.a
+    rows = []
+    os.makedirs(work, exist_ok=True)
+    for name, west, north, (c0, c1), offset in PLACES:
+        path = os.path.join(work, name + ".tif")
+        a = h[:, c0:c1] + np.float32(offset)
+        # Post centres from west + res/2: the tile's own half-post layout.
+        t = rasterio.transform.from_origin(west - res / 2, north + res / 2, res, res)
+        with rasterio.open(path, "w", driver="GTiff", height=a.shape[0], width=a.shape[1], count=1,
+                           dtype="float32", crs="EPSG:4326", transform=t, nodata=-32768.0) as out:
+            out.write(a, 1)
+        rows.append((name, path, None, (1500, 5000), [10, 15, 20], ((10, 40), (120, 400))))
+    return rows
 
 
 def metres_to_deg(lat, dx, dy):
@@ -213,15 +252,19 @@ def draw(rng, k, dem, src):
     lines += [f"crop = [{crop[0]!r}, {crop[1]!r}, {crop[2]!r}, {crop[3]!r}]", f"cell = {cell}",
               f"waypoints = {rng.randint(4, 12)}"]
 
+    def lon(x):
+        # A mission's and a user's longitudes are in [-180, 180).
+        return x - 360.0 if x >= 180.0 else x
+
     def place(section, p, z):
         if dem.geographic:
-            return [f"[{section}]", f"lat = {p[1]!r}", f"lon = {p[0]!r}", f"agl = {z!r}"]
+            return [f"[{section}]", f"lat = {p[1]!r}", f"lon = {lon(p[0])!r}", f"agl = {z!r}"]
         return [f"[{section}]", f"e = {p[0]!r}", f"n = {p[1]!r}", f"agl = {z!r}"]
 
     lines += place("start", start, agl[0]) + place("goal", goal, agl[1])
     for (zx, zy, z0, r, c, f) in zones:
         lines.append("[[threats]]")
-        lines += ([f"lat = {zy!r}", f"lon = {zx!r}"] if dem.geographic else [f"e = {zx!r}", f"n = {zy!r}"])
+        lines += ([f"lat = {zy!r}", f"lon = {lon(zx)!r}"] if dem.geographic else [f"e = {zx!r}", f"n = {zy!r}"])
         lines += [f"radius = {r!r}", f"z0 = {z0!r}", f"half_height = {c!r}", f"exponent = {f!r}"]
     turn_max = rng.uniform(35, 90)
     climb_max = rng.uniform(25, 60)
@@ -561,7 +604,7 @@ def replan_event(k, rng, dem, sc, toml, work, evals):
         p0, p1 = path[i], path[i + 1]
         x, y = lerp(p0["x"], p1["x"]), lerp(p0["y"], p1["y"])
         lo, la = to_ll(x, y)
-        gx, gy = (lo, la) if dem.geographic else dem.to_dem.transform(lo, la)
+        gx, gy = dem.from_lonlat(lo, la)
         g = float(dem.bilinear(np.array([gx]), np.array([gy]))[0])
         z_min, z_max = sc["band"]
         # Within the band the board allows a start: [z_min, z_max - 2 excess].
@@ -579,7 +622,7 @@ def replan_event(k, rng, dem, sc, toml, work, evals):
         if radius < 1.0:
             return res | {"replan": "skipped (no room for a zone)"}
         zlo, zla = to_ll(zx, zy)
-        zdx, zdy = (zlo, zla) if dem.geographic else dem.to_dem.transform(zlo, zla)
+        zdx, zdy = dem.from_lonlat(zlo, zla)
         z0 = float(dem.bilinear(np.array([zdx]), np.array([zdy]))[0])
         height = 50_000.0
         azimuth = GEOD.inv(lo, la, *to_ll(p1["x"], p1["y"]))[0]
@@ -635,6 +678,7 @@ def straight_free(dem, sc):
 # with k % 4 == HEADING_AT also from a random heading (`scarab plan --heading`).
 REPLAN_EVERY = 2
 HEADING_AT = 3
+PLACE_K0 = 100_000
 BOARD_EVALS = 6000
 
 
@@ -645,14 +689,16 @@ def breached(m):
             or not m.get("response", 0.0) >= -RESPONSE_TOL)
 
 
-def scenario(seed, k, dems, tries=20):
+def scenario(seed, k, dems, tries=20, sources=None):
     """Scenario `k` of `seed`, the draw every script shares (this check,
     scripts/generated.py, scripts/replan-generated.py): `(source, scenario,
     rng)`, the scenario None when `tries` draws found none, and the generator
     left where the draws ended (the in-flight events draw on from there).
-    `dems` maps a source's name to its `Dem`."""
+    `dems` maps a source's name to its `Dem`; `sources` are the rows drawn
+    from in turn (SOURCES by default)."""
+    sources = sources or SOURCES
     rng = random.Random(seed * 1_000_003 + k)
-    src = SOURCES[k % len(SOURCES)]
+    src = sources[k % len(sources)]
     for _ in range(tries):
         sc = draw(rng, k, dems[src[0]], src)
         if sc:
@@ -660,8 +706,8 @@ def scenario(seed, k, dems, tries=20):
     return src, None, rng
 
 
-def one(k, seed, evals, work_root):
-    src, sc, rng = scenario(seed, k, DEM_CACHE)
+def one(k, seed, evals, work_root, sources=None):
+    src, sc, rng = scenario(seed, k, DEM_CACHE, sources=sources)
     dem = DEM_CACHE[src[0]]
     if not sc:
         return {"k": k, "source": src[0], "status": "no-draw"}
@@ -785,17 +831,25 @@ def main():
     ap.add_argument("--response-t-min", type=float, default=T_MIN,
                     help="the least response time the recomputation asks for (the scenarios plan with 2 s; "
                          "a larger one shows the check can fail)")
+    ap.add_argument("--places", type=int, default=90,
+                    help="scenarios over PLACES (across the antimeridian, at 70 N, below sea level), "
+                         "drawn after the others")
     a = ap.parse_args()
     SCARAB = a.scarab
     T_MIN = a.response_t_min
     DEM_CACHE = {s[0]: Dem(s[1], s[2]) for s in SOURCES}
     work = a.work or tempfile.mkdtemp(prefix="scarab-safety-")
+    places = build_places(os.path.join(work, "places"))
+    DEM_CACHE |= {s[0]: Dem(s[1], s[2]) for s in places}
+    # Place scenarios are numbered on from PLACE_K0, so the others draw as before.
+    jobs = [(k, None) for k in range(a.scenarios)] + [(PLACE_K0 + j, places) for j in range(a.places)]
     with cf.ThreadPoolExecutor(a.jobs) as ex:
-        results = list(ex.map(lambda k: one(k, a.seed, a.evals, work), range(a.scenarios)))
+        results = list(ex.map(lambda kj: one(kj[0], a.seed, a.evals, work, kj[1]), jobs))
     feas = [r for r in results if r["status"] == "feasible"]
     breaches = [r for r in feas if breached(r)]
-    print(f"scenarios {len(results)} (seed {a.seed}, {a.evals} evaluations each, work dir {work})")
-    for name in [s[0] for s in SOURCES]:
+    print(f"scenarios {len(results)} ({a.scenarios} over the DEMs, {a.places} over places made from "
+          f"them; seed {a.seed}, {a.evals} evaluations each, work dir {work})")
+    for name in [s[0] for s in SOURCES + places]:
         rs = [r for r in results if r["source"] == name]
         f = [r for r in rs if r["status"] == "feasible"]
         st = {s: sum(1 for r in rs if r["status"] == s) for s in ("feasible", "infeasible", "refused", "no-draw")}

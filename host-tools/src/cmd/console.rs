@@ -87,7 +87,8 @@ const HELP: &str = "commands:
   ping                         board version and capacities
   upload SCENARIO              send a scenario (built-in name, .toml or .scarab)
   start X Y Z | goal X Y Z     move the start or goal (world metres, Z above ground)
-  threat X Y RADIUS HEIGHT     add a zone standing on the ground
+  threat X Y RADIUS HEIGHT     add a zone standing on the ground (RADIUS and HEIGHT in metres
+                               on the ground, scaled to the map's grid as a scenario file's)
   clear-threats                remove every zone
   plan [ALGO] [SEED] [EVALS] [POP] [DEADLINE_MS] [ITERATIONS] [fixed]
                                plan (dbo|sdbo|emsdbo), with progress; - skips an optional one;
@@ -263,6 +264,13 @@ impl Console {
                          (x {x0}..{x1}, y {y0}..{y1}) or over NODATA"
                     )
                 })?;
+                // RADIUS is metres on the ground, as in a scenario file; the
+                // grid's metres are the map's (UTM's scale reaches 1.0009 at
+                // the edge of a zone stretched across the antimeridian).
+                let r = r * o
+                    .georef
+                    .as_ref()
+                    .map_or(1.0, |g| crate::geo::grid_scale(g, x, y));
                 let t = Threat::standing(x as f32, y as f32, ground as f32, r as f32, h as f32);
                 let rep = self.client.call(&Request::AddThreat(t), &mut printer)?;
                 if rep == Response::Ack

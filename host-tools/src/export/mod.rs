@@ -15,6 +15,8 @@
 //! allows for it). Plans that are not safe to fly (infeasible, non-finite or
 //! off the map) are refused unless forced.
 
+mod antimeridian;
+
 use anyhow::{Result, bail};
 use serde_json::json;
 
@@ -520,11 +522,17 @@ pub fn geojson(r: &PlanRecord, o: MissionOptions) -> Result<String> {
     let Some(g) = r.georef.as_ref() else {
         bail!("the plan has no georeferencing");
     };
-    let line: Vec<_> = pts.iter().map(|p| json!([p.lon, p.lat, p.amsl])).collect();
+    let line: Vec<_> = pts.iter().map(|p| [p.lon, p.lat, p.amsl]).collect();
+    let parts = antimeridian::cut_line(&line);
+    let path = if parts.len() == 1 {
+        json!({"type": "LineString", "coordinates": parts[0]})
+    } else {
+        json!({"type": "MultiLineString", "coordinates": parts})
+    };
     let mut features = vec![json!({
         "type": "Feature",
         "properties": {"kind": "path", "algorithm": r.algorithm, "cost": r.cost, "feasible": r.feasible},
-        "geometry": {"type": "LineString", "coordinates": line},
+        "geometry": path,
     })];
     for (kind, p) in [("start", pts[0]), ("goal", pts[pts.len() - 1])] {
         features.push(json!({"type": "Feature", "properties": {"kind": kind}, "geometry": {"type": "Point", "coordinates": [p.lon, p.lat, p.amsl]}}));
@@ -534,13 +542,19 @@ pub fn geojson(r: &PlanRecord, o: MissionOptions) -> Result<String> {
             .map(|i| {
                 let a = i as f64 / 64.0 * std::f64::consts::TAU;
                 let (la, lo) = world_to_latlon(g, t[0] + t[2] * a.cos(), t[1] + t[2] * a.sin())?;
-                Ok(json!([lo, la]))
+                Ok([lo, la])
             })
             .collect::<Result<_>>()?;
+        let parts = antimeridian::cut_polygon(&[ring]);
+        let geometry = if parts.len() == 1 {
+            json!({"type": "Polygon", "coordinates": parts[0]})
+        } else {
+            json!({"type": "MultiPolygon", "coordinates": parts})
+        };
         features.push(json!({
             "type": "Feature",
             "properties": {"kind": "threat", "index": k + 1, "radius_m": t[2] * g.ex.abs()},
-            "geometry": {"type": "Polygon", "coordinates": [ring]},
+            "geometry": geometry,
         }));
     }
     if let Some(c) = &r.coverage {
@@ -557,33 +571,36 @@ fn coverage_features(
     c: &crate::cover::CoverageRecord,
     g: &scarab_core::geo::Georef,
 ) -> Result<Vec<serde_json::Value>> {
-    let ll = |x: f64, y: f64| -> Result<serde_json::Value> {
+    let ll = |x: f64, y: f64| -> Result<[f64; 2]> {
         let (la, lo) = world_to_latlon(g, x, y)?;
-        Ok(json!([lo, la]))
+        Ok([lo, la])
     };
-    let polys = |ps: &[Vec<Vec<[f64; 2]>>]| -> Result<Vec<serde_json::Value>> {
-        ps.iter()
-            .map(|p| {
-                p.iter()
-                    .map(|ring| {
-                        ring.iter()
-                            .map(|q| ll(q[0], q[1]))
-                            .collect::<Result<Vec<_>>>()
-                    })
-                    .collect::<Result<Vec<_>>>()
-                    .map(|v| json!(v))
-            })
-            .collect()
+    // Every polygon in longitude/latitude, cut at the antimeridian.
+    let polys = |ps: &[Vec<Vec<[f64; 2]>>]| -> Result<Vec<Vec<Vec<[f64; 2]>>>> {
+        let mut out = Vec::new();
+        for p in ps {
+            let rings = p
+                .iter()
+                .map(|ring| {
+                    ring.iter()
+                        .map(|q| ll(q[0], q[1]))
+                        .collect::<Result<Vec<_>>>()
+                })
+                .collect::<Result<Vec<_>>>()?;
+            out.extend(antimeridian::cut_polygon(&rings));
+        }
+        Ok(out)
     };
-    let legs: Vec<serde_json::Value> = crate::cover::figures::spray_legs(r)
-        .iter()
-        .map(|&(i, j)| {
-            let (a, b) = (&r.path[i], &r.path[j]);
-            let (la0, lo0) = world_to_latlon(g, a.x, a.y)?;
-            let (la1, lo1) = world_to_latlon(g, b.x, b.y)?;
-            Ok(json!([[lo0, la0, a.z_abs], [lo1, la1, b.z_abs]]))
-        })
-        .collect::<Result<_>>()?;
+    let mut legs = Vec::new();
+    for &(i, j) in crate::cover::figures::spray_legs(r).iter() {
+        let (a, b) = (&r.path[i], &r.path[j]);
+        let (la0, lo0) = world_to_latlon(g, a.x, a.y)?;
+        let (la1, lo1) = world_to_latlon(g, b.x, b.y)?;
+        legs.extend(antimeridian::cut_line(&[
+            [lo0, la0, a.z_abs],
+            [lo1, la1, b.z_abs],
+        ]));
+    }
     let (fp, _) = crate::cover::figures::footprint(r, c.spec.swath);
     let fp: Vec<Vec<Vec<[f64; 2]>>> = fp
         .iter()
