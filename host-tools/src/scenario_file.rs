@@ -230,6 +230,9 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
     } else {
         let crs = f.crs.as_deref().map(dem::parse_crs).transpose()?;
         let r = dem::read_as(&dem_path, crs).with_context(|| format!("{name}: the DEM"))?;
+        if let Some(n) = r.datum_note() {
+            eprintln!("note: {name}: {n}");
+        }
         let o = grid::GridOptions {
             crop: f.crop,
             resample: f.resample.map(|v| (v[0], v[1])),

@@ -40,7 +40,9 @@ pub struct ImportArgs {
     #[arg(long)]
     pub fill_holes: bool,
     /// The file's CRS, overriding what it says (or does not say): utm:ZONE[n|s],
-    /// epsg:CODE (WGS84 UTM 326xx/327xx, 4326), geographic, local.
+    /// epsg:CODE (UTM or longitude/latitude on WGS84, NAD83, ETRS89, GDA94,
+    /// GDA2020, SIRGAS 2000 or JGD2011: e.g. 32633, 26913, 25832, 7855, 4269),
+    /// geographic, local. A datum other than WGS84 is taken as WGS84, with a note.
     #[arg(long)]
     pub crs: Option<String>,
     /// Output file (a Scarab .dem).
@@ -143,6 +145,9 @@ pub fn run(c: DemCommand) -> Result<()> {
         crs_text(&r.crs),
         r.epsg.map(|e| format!(" (EPSG:{e})")).unwrap_or_default()
     );
+    if let Some(n) = r.datum_note() {
+        println!("note: {n}");
+    }
     let q = &g.quant;
     println!(
         "grid: {} x {} posts, {:.2} x {:.2} m cells, elevation {:.2}..{:.2} m, CRS {}",

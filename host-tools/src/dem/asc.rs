@@ -107,6 +107,7 @@ pub fn read(bytes: &[u8], name: &str) -> Result<Raster> {
         py: cs,
         crs,
         epsg: None,
+        datum: None,
     })
 }
 
@@ -115,6 +116,16 @@ pub fn read(bytes: &[u8], name: &str) -> Result<Raster> {
 /// CRS on WGS84.
 pub fn crs_from_prj(wkt: &str) -> Result<Crs> {
     let w = wkt.to_ascii_lowercase();
+    // A datum named but not known (ED50, NAD27, Pulkovo 1942: tens to
+    // hundreds of metres from WGS84) must not be read as WGS84.
+    if w.contains("datum[") && super::epsg::datum_in_wkt(wkt).is_none() {
+        let at = w.find("datum[").unwrap_or(0);
+        let named: String = wkt[at..].chars().take(60).collect();
+        bail!(
+            "the .prj's datum ({named}...) is not one this tool reads (WGS84, NAD83, ETRS89, \
+             GDA94, GDA2020, SIRGAS 2000, JGD2011)"
+        );
+    }
     if w.contains("projcs") || w.contains("projcrs") {
         let Some(at) = w.find("utm") else {
             bail!("the .prj names a projection that is not UTM");
@@ -136,10 +147,13 @@ pub fn crs_from_prj(wkt: &str) -> Result<Crs> {
         return Ok(Crs::Utm { zone, south });
     }
     if w.contains("geogcs") || w.contains("geogcrs") {
-        if w.contains("wgs") || w.contains("4326") {
+        if super::epsg::datum_in_wkt(wkt).is_some() || w.contains("4326") {
             return Ok(Crs::Geographic);
         }
-        bail!("the .prj names a geographic CRS that is not WGS84");
+        bail!(
+            "the .prj names a geographic CRS on none of the datums this tool reads (WGS84, \
+             NAD83, ETRS89, GDA94, GDA2020, SIRGAS 2000, JGD2011)"
+        );
     }
     bail!("the .prj is not a WKT CRS")
 }
@@ -169,6 +183,16 @@ mod tests {
         let g = r#"GEOGCS["GCS_WGS_1984",DATUM["D_WGS_1984",SPHEROID["WGS_1984",6378137,298.257223563]]]"#;
         assert_eq!(crs_from_prj(g).unwrap(), Crs::Geographic);
         assert!(crs_from_prj(r#"PROJCS["Lambert",GEOGCS["x"]]"#).is_err());
+        let nad83 = r#"GEOGCS["GCS_North_American_1983",DATUM["D_North_American_1983"]]"#;
+        assert_eq!(crs_from_prj(nad83).unwrap(), Crs::Geographic);
+        let ed50 = r#"PROJCS["ED_1950_UTM_Zone_30N",GEOGCS["GCS_European_1950",DATUM["D_European_1950"]]]"#;
+        let e = crs_from_prj(ed50).unwrap_err().to_string();
+        assert!(
+            e.contains("D_European_1950") && e.contains("not one this tool reads"),
+            "{e}"
+        );
+        let nad27 = r#"GEOGCS["GCS_North_American_1927",DATUM["D_North_American_1927"]]"#;
+        assert!(crs_from_prj(nad27).is_err());
         assert!(crs_from_prj("hello").is_err());
     }
 }

@@ -8,13 +8,15 @@ use anyhow::{Context, Result, bail};
 use tiff::decoder::{Decoder, DecodingResult, ifd::Value};
 use tiff::tags::Tag;
 
-use super::{Crs, Raster};
+use super::{Crs, Datum, Raster};
 
 /// GeoKey ids this reader understands.
 const GT_MODEL_TYPE: u16 = 1024;
 const GEOGRAPHIC_TYPE: u16 = 2048;
 const PROJECTED_CS_TYPE: u16 = 3072;
 const PROJECTION: u16 = 3074;
+/// GeogGeodeticDatumGeoKey: the datum of a user-defined geographic CRS.
+const GEODETIC_DATUM: u16 = 2050;
 const RASTER_TYPE: u16 = 1025;
 /// GTRasterTypeGeoKey value: the tiepoint is a pixel's centre, not its corner.
 const PIXEL_IS_POINT: u16 = 2;
@@ -99,7 +101,7 @@ pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
     } else {
         (x_ul, y_ul)
     };
-    let (crs, epsg) =
+    let (crs, epsg, datum) =
         crs_from_keys(keys.as_deref()).with_context(|| format!("{name}: unknown CRS"))?;
     if let Some(u) = key_value(keys.as_deref(), PROJ_LINEAR_UNITS)
         && u != METRE
@@ -155,6 +157,7 @@ pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
         py,
         crs,
         epsg,
+        datum,
     })
 }
 
@@ -177,15 +180,17 @@ fn limits() -> tiff::decoder::Limits {
     l
 }
 
-/// The CRS from a GeoKeyDirectory: UTM zones by EPSG code (WGS84 326xx/327xx,
-/// GDA94 MGA 283xx, NAD83 269xx north, or user-defined with a UTM projection
-/// key 160xx/161xx), WGS84 geographic (4326, or model type 2).
-fn crs_from_keys(keys: Option<&[u16]>) -> Result<(Crs, Option<u16>)> {
+/// The CRS from a GeoKeyDirectory, with its EPSG code and datum: the UTM
+/// and geographic codes of [`super::epsg`] (WGS84, NAD83, ETRS89, GDA94,
+/// GDA2020, SIRGAS 2000, JGD2011), a user-defined CRS with a UTM projection
+/// key 160xx/161xx (datum unstated), or geographic model type 2 alone
+/// (datum unstated).
+fn crs_from_keys(keys: Option<&[u16]>) -> Result<(Crs, Option<u16>, Option<Datum>)> {
     let Some(k) = keys else {
         bail!("no GeoKeyDirectory");
     };
     let mut model_type = None;
-    let (mut projected, mut geographic, mut projection) = (None, None, None);
+    let (mut projected, mut geographic, mut projection, mut datum_code) = (None, None, None, None);
     for e in k.get(4..).unwrap_or(&[]).chunks_exact(4) {
         let (id, loc, value) = (e[0], e[1], e[3]);
         if loc != 0 {
@@ -196,53 +201,51 @@ fn crs_from_keys(keys: Option<&[u16]>) -> Result<(Crs, Option<u16>)> {
             PROJECTED_CS_TYPE => projected = Some(value),
             GEOGRAPHIC_TYPE => geographic = Some(value),
             PROJECTION => projection = Some(value),
+            GEODETIC_DATUM => datum_code = Some(value),
             _ => {}
         }
     }
     // User-defined projected CRS (32767) with a UTM projection key, as GDAL
-    // writes for datums without an EPSG UTM code.
+    // writes for datums without an EPSG UTM code; the datum is the
+    // geographic key's when it names a known one.
     if projected == Some(32767) {
+        let datum = match (geographic, datum_code) {
+            (Some(g), _) if g != 32767 => super::epsg::crs_of(g.into()).map(|c| c.1),
+            (_, Some(d)) if d != 32767 => match super::epsg::datum_of(d) {
+                Some(d) => Some(d),
+                None => bail!("datum EPSG:{d} is not one this tool reads"),
+            },
+            _ => None,
+        };
+        let utm = |zone: u16, south| Crs::Utm {
+            zone: zone as u8,
+            south,
+        };
         return match projection {
-            Some(p @ 16001..=16060) => Ok((
-                Crs::Utm {
-                    zone: (p - 16000) as u8,
-                    south: false,
-                },
-                None,
-            )),
-            Some(p @ 16101..=16160) => Ok((
-                Crs::Utm {
-                    zone: (p - 16100) as u8,
-                    south: true,
-                },
-                None,
-            )),
+            Some(p @ 16001..=16060) => Ok((utm(p - 16000, false), None, datum)),
+            Some(p @ 16101..=16160) => Ok((utm(p - 16100, true), None, datum)),
             Some(p) => bail!("user-defined projection {p} is not UTM"),
             None => bail!("user-defined projected CRS without a projection key"),
         };
     }
     if let Some(code) = projected {
-        let utm = |zone: u16, south: bool| {
-            (
-                Crs::Utm {
-                    zone: zone as u8,
-                    south,
-                },
-                Some(code),
-            )
+        return match super::epsg::crs_of(code.into()) {
+            Some((crs @ Crs::Utm { .. }, d)) => Ok((crs, Some(code), Some(d))),
+            _ => bail!(
+                "projected CRS EPSG:{code} is not one this tool reads (UTM on WGS84, NAD83, \
+                 ETRS89, GDA94, GDA2020, SIRGAS 2000 or JGD2011)"
+            ),
         };
-        return Ok(match code {
-            32601..=32660 => utm(code - 32600, false),
-            32701..=32760 => utm(code - 32700, true),
-            28348..=28358 => utm(code - 28300, true),
-            26901..=26923 => utm(code - 26900, false),
-            _ => bail!("projected CRS EPSG:{code} is not a supported UTM zone"),
-        });
     }
     match (model_type, geographic) {
-        (_, Some(4326)) => Ok((Crs::Geographic, Some(4326))),
-        (Some(2), None) => Ok((Crs::Geographic, None)),
-        (_, Some(code)) => bail!("geographic CRS EPSG:{code} is not WGS84"),
+        (_, Some(code)) => match super::epsg::crs_of(code.into()) {
+            Some((Crs::Geographic, d)) => Ok((Crs::Geographic, Some(code), Some(d))),
+            _ => bail!(
+                "geographic CRS EPSG:{code} is not one this tool reads (WGS84, NAD83, ETRS89, \
+                 GDA94, GDA2020, SIRGAS 2000 or JGD2011)"
+            ),
+        },
+        (Some(2), None) => Ok((Crs::Geographic, None, None)),
         _ => bail!("no projected or geographic CRS key"),
     }
 }
@@ -345,5 +348,119 @@ mod tests {
             "{e:#}"
         );
         assert!(tif(&[(PROJ_LINEAR_UNITS, METRE)]).is_ok());
+    }
+
+    /// National datums' codes read with their datum (ETRS89 UTM for
+    /// Europe's DEMs, NAD83 longitude/latitude for USGS 3DEP's, GDA2020 MGA,
+    /// a user-defined UTM on NAD83), which is noted as taken for WGS84; a
+    /// CRS it cannot project (web Mercator, Lambert-93) is refused by code.
+    #[test]
+    fn national_datums_are_read_and_noted_and_other_projections_refused() {
+        let tif = |keys: &[(u16, u16)]| {
+            let mut c = Cursor::new(Vec::new());
+            let mut enc = TiffEncoder::new(&mut c).unwrap();
+            let mut img = enc.new_image::<colortype::Gray32Float>(3, 2).unwrap();
+            let e = img.encoder();
+            e.write_tag(Tag::ModelPixelScaleTag, &[10.0f64, 10.0, 0.0][..])
+                .unwrap();
+            e.write_tag(
+                Tag::ModelTiepointTag,
+                &[0.0f64, 0.0, 0.0, 500_000.0, 5_000_000.0, 0.0][..],
+            )
+            .unwrap();
+            let mut k: Vec<u16> = vec![1, 1, 0, keys.len() as u16];
+            for &(id, v) in keys {
+                k.extend([id, 0, 1, v]);
+            }
+            e.write_tag(Tag::GeoKeyDirectoryTag, &k[..]).unwrap();
+            img.write_data(&[1.0f32, 2.0, 3.0, 4.0, 5.0, 6.0]).unwrap();
+            read(Cursor::new(c.into_inner()), "datum.tif")
+        };
+        let utm = |zone, south| Crs::Utm { zone, south };
+        for (keys, crs, datum) in [
+            (
+                vec![(PROJECTED_CS_TYPE, 25832)],
+                utm(32, false),
+                Some("ETRS89"),
+            ),
+            (
+                vec![(PROJECTED_CS_TYPE, 7855)],
+                utm(55, true),
+                Some("GDA2020"),
+            ),
+            (
+                vec![(PROJECTED_CS_TYPE, 32633)],
+                utm(33, false),
+                Some("WGS84"),
+            ),
+            (
+                vec![(GT_MODEL_TYPE, 2), (GEOGRAPHIC_TYPE, 4269)],
+                Crs::Geographic,
+                Some("NAD83"),
+            ),
+            (
+                vec![
+                    (PROJECTED_CS_TYPE, 32767),
+                    (PROJECTION, 16013),
+                    (GEOGRAPHIC_TYPE, 4269),
+                ],
+                utm(13, false),
+                Some("NAD83"),
+            ),
+            (
+                vec![(PROJECTED_CS_TYPE, 32767), (PROJECTION, 16113)],
+                utm(13, true),
+                None,
+            ),
+            // As the bundled Christmas Island DEM has it: user-defined UTM 48 S on
+            // a user-defined geographic CRS whose datum key is GDA94's.
+            (
+                vec![
+                    (PROJECTED_CS_TYPE, 32767),
+                    (PROJECTION, 16148),
+                    (GEOGRAPHIC_TYPE, 32767),
+                    (GEODETIC_DATUM, 6283),
+                ],
+                utm(48, true),
+                Some("GDA94"),
+            ),
+        ] {
+            let r = tif(&keys).unwrap();
+            assert_eq!((r.crs, r.datum.map(|d| d.name)), (crs, datum), "{keys:?}");
+            let note = r.datum_note();
+            match datum {
+                Some("WGS84") => assert!(note.is_none(), "{note:?}"),
+                Some(name) => {
+                    let n = note.unwrap();
+                    assert!(n.contains(name) && n.contains("taken as WGS84"), "{n}");
+                }
+                _ => assert!(note.unwrap().contains("does not name its datum")),
+            }
+        }
+        for (keys, words) in [
+            (
+                vec![(PROJECTED_CS_TYPE, 3857)],
+                "EPSG:3857 is not one this tool reads",
+            ),
+            (
+                vec![(PROJECTED_CS_TYPE, 2154)],
+                "EPSG:2154 is not one this tool reads",
+            ),
+            (
+                vec![(GEOGRAPHIC_TYPE, 4490)],
+                "EPSG:4490 is not one this tool reads",
+            ),
+            (
+                vec![
+                    (PROJECTED_CS_TYPE, 32767),
+                    (PROJECTION, 16130),
+                    (GEODETIC_DATUM, 6230),
+                ],
+                "datum EPSG:6230 is not one this tool reads",
+            ),
+        ] {
+            let e = format!("{:#}", tif(&keys).unwrap_err());
+            assert!(e.contains(words), "{e}");
+        }
     }
 }

@@ -148,6 +148,7 @@ pub fn build(r: &Raster, o: &GridOptions, name: &str) -> Result<Grid> {
         py: 1.0,
         crs,
         epsg: None,
+        datum: r.datum,
     };
     if grid.holes() == grid.data.len() {
         bail!("{name}: every post in the window is NODATA");

@@ -39,6 +39,8 @@ pub fn read(bytes: &[u8], path: &Path, name: &str) -> Result<Raster> {
         py: step,
         crs: Crs::Geographic,
         epsg: Some(4326),
+        // SRTM's horizontal datum.
+        datum: Some(super::epsg::WGS84),
     })
 }
 

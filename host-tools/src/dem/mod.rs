@@ -7,6 +7,7 @@
 //! [`crate::scenarios`].
 
 pub mod asc;
+pub mod epsg;
 pub mod geotiff;
 pub mod grid;
 pub mod hgt;
@@ -15,6 +16,7 @@ pub mod resample;
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
+pub use epsg::Datum;
 pub use scarab_core::geo::Crs;
 
 /// The most posts a raster may have (400 MB of `f32`): sizes are checked
@@ -31,20 +33,23 @@ pub fn checked_posts(cols: u64, rows: u64, name: &str) -> Result<usize> {
     }
 }
 
-/// Reads a DEM file as [`read`] does, then sets its CRS to `crs` when given.
-pub fn read_as(path: &Path, crs: Option<Crs>) -> Result<Raster> {
+/// Reads a DEM file as [`read`] does, then sets its CRS (and datum) to
+/// `crs` when given.
+pub fn read_as(path: &Path, crs: Option<(Crs, Option<Datum>)>) -> Result<Raster> {
     let mut r = read(path)?;
-    if let Some(c) = crs {
+    if let Some((c, d)) = crs {
         r.crs = c;
+        r.datum = d;
         r.epsg = None;
     }
     Ok(r)
 }
 
-/// Parses a CRS as the command line and scenario files give it:
-/// `utm:33n`, `utm:33s`, `epsg:326ZZ` / `epsg:327ZZ` (WGS84 UTM),
-/// `epsg:283ZZ` (GDA94 MGA), `epsg:4326` or `geographic`, `local`.
-pub fn parse_crs(s: &str) -> Result<Crs> {
+/// Parses a CRS as the command line and scenario files give it, with its
+/// datum where it names one: `utm:33n`, `utm:33s` (WGS84), `epsg:CODE` (the
+/// UTM and geographic codes of [`epsg`]: WGS84, NAD83, ETRS89, GDA94,
+/// GDA2020, SIRGAS 2000, JGD2011), `geographic` (WGS84), `local`.
+pub fn parse_crs(s: &str) -> Result<(Crs, Option<Datum>)> {
     let t = s.trim().to_ascii_lowercase();
     let utm = |zone: u32, south: bool| -> Result<Crs> {
         if !(1..=60).contains(&zone) {
@@ -55,33 +60,35 @@ pub fn parse_crs(s: &str) -> Result<Crs> {
             south,
         })
     };
-    if t == "geographic" || t == "wgs84" || t == "epsg:4326" {
-        return Ok(Crs::Geographic);
+    if t == "geographic" || t == "wgs84" {
+        return Ok((Crs::Geographic, Some(epsg::WGS84)));
     }
     if t == "local" {
-        return Ok(Crs::Local);
+        return Ok((Crs::Local, None));
     }
     if let Some(z) = t.strip_prefix("utm:") {
         let (num, hemi) = z.split_at(z.len().saturating_sub(1));
         let zone: u32 = num
             .parse()
             .with_context(|| format!("CRS '{s}': expected utm:ZONE followed by n or s"))?;
-        return match hemi {
-            "n" => utm(zone, false),
-            "s" => utm(zone, true),
+        let crs = match hemi {
+            "n" => utm(zone, false)?,
+            "s" => utm(zone, true)?,
             _ => bail!("CRS '{s}': expected utm:ZONE followed by n or s"),
         };
+        return Ok((crs, Some(epsg::WGS84)));
     }
     if let Some(c) = t.strip_prefix("epsg:") {
         let code: u32 = c
             .parse()
             .with_context(|| format!("CRS '{s}': not an EPSG code"))?;
-        return match code {
-            32601..=32660 => utm(code - 32600, false),
-            32701..=32760 => utm(code - 32700, true),
-            28348..=28358 => utm(code - 28300, true),
-            _ => bail!("CRS '{s}': EPSG:{code} is not a supported UTM zone or WGS84"),
+        let Some((crs, d)) = epsg::crs_of(code) else {
+            bail!(
+                "CRS '{s}': EPSG:{code} is not one this tool reads (UTM or longitude/latitude on \
+                 WGS84, NAD83, ETRS89, GDA94, GDA2020, SIRGAS 2000 or JGD2011)"
+            );
         };
+        return Ok((crs, Some(d)));
     }
     bail!("unknown CRS '{s}' (utm:ZONE[n|s], epsg:CODE, geographic, local)")
 }
@@ -109,6 +116,7 @@ pub fn read(path: &Path) -> Result<Raster> {
             if let Ok(wkt) = std::fs::read_to_string(&prj) {
                 r.crs =
                     asc::crs_from_prj(&wkt).with_context(|| format!("{}: CRS", prj.display()))?;
+                r.datum = epsg::datum_in_wkt(&wkt);
             }
             Ok(r)
         }
@@ -141,6 +149,25 @@ pub struct Raster {
     pub crs: Crs,
     /// The EPSG code the file named, when it named one.
     pub epsg: Option<u16>,
+    /// The datum its CRS stands on, when the file (or an override) says.
+    pub datum: Option<Datum>,
+}
+
+impl Raster {
+    /// What the operator must be told about the datum: a non-WGS84 one is
+    /// taken as WGS84 ([`Datum::note`]), and a georeferenced raster that
+    /// does not say is assumed to be on WGS84. `None` for WGS84 and local frames.
+    pub fn datum_note(&self) -> Option<String> {
+        match (self.datum, self.crs) {
+            (_, Crs::Local) => None,
+            (Some(d), _) => d.note(),
+            (None, _) => Some(
+                "the DEM does not name its datum: taken as WGS84 (positions may be off by \
+                 metres if it is another)"
+                    .into(),
+            ),
+        }
+    }
 }
 
 impl Raster {

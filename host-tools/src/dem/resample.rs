@@ -226,6 +226,7 @@ mod tests {
             py: 1.0,
             crs: Crs::Local,
             epsg: None,
+            datum: None,
         }
     }
 
