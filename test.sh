@@ -50,8 +50,15 @@ if ! echo 'int main(void){return 0;}' | gcc -m32 -x c -o /dev/null - >/dev/null 
   echo "== installing lib32gcc-$GCCV-dev and libc6-dev-i386 (32-bit linking for the i686 tests)"
   SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
   $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "lib32gcc-$GCCV-dev" libc6-dev-i386
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "lib32gcc-$GCCV-dev" libc6-dev-i386
 fi
+# libc6-dev-i386 recommends gcc-multilib, which removes the cross gcc: both
+# must still be here (recommends are not installed, and this says so if not).
+for t in aarch64-linux-gnu-gcc qemu-aarch64 qemu-system-arm; do
+  command -v "$t" >/dev/null 2>&1 || { echo "test.sh: $t is missing after the installs" >&2; exit 1; }
+done
+echo 'int main(void){return 0;}' | gcc -m32 -x c -o /dev/null - \
+  || { echo "test.sh: gcc -m32 cannot link (lib32gcc-dev, libc6-dev-i386)" >&2; exit 1; }
 if ! python3 -c "import pymavlink, pyproj, rasterio, numpy, shapely" >/dev/null 2>&1; then
   echo "== installing the safety and coverage checks' Python packages"
   python3 -m pip install --quiet -r tests/safety/requirements.txt -r tests/coverage/requirements.txt
@@ -76,7 +83,7 @@ echo "== tests (host, end-to-end CLI, firmware under QEMU, the aarch64 server un
 cargo test --workspace --release
 echo "== the core's, the protocol's and the request handling's tests on a 32-bit target (i686), with overflow checks on (profile checked): sizes and offsets from outside in 32-bit arithmetic"
 cargo test -p scarab-core -p scarab-proto -p scarab-service --target i686-unknown-linux-gnu --profile checked
-echo "== independent safety check: 500 random scenarios over four real DEMs and 90 over three places made from them (across the antimeridian, 70 N, below sea level); about half also planned and replanned in flight by scarab serve; missions read by pymavlink"
+echo "== independent safety check: 500 random scenarios over four real DEMs and 100 over five places made from them (across the antimeridian, 70 N, below sea level, ETRS89 UTM, NAD83); about half also planned and replanned in flight by scarab serve; missions read by pymavlink"
 python3 tests/safety/check.py --scenarios 500
 echo "== independent coverage check: the three example fields and 40 random ones, missions read by pymavlink, areas by shapely"
 python3 tests/coverage/check.py --random 40
