@@ -4,6 +4,7 @@
 //! firmware under QEMU: one request handling (scarab-service), one core, the
 //! same f32 routines everywhere.
 
+use std::io::{BufRead, BufReader};
 use std::net::TcpStream;
 use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
@@ -53,23 +54,31 @@ impl Drop for Server {
     }
 }
 
-fn free_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port()
-}
-
+/// `scarab serve --tcp 127.0.0.1:0` (under `pre`, e.g. qemu-aarch64): the
+/// server binds a port the system chooses and prints it, so parallel tests
+/// never race for one (a port found free and then bound by the server could
+/// be taken in between, and a test then talked to another test's server).
 fn serve(program: &str, pre: &[&str]) -> Server {
-    let addr = format!("127.0.0.1:{}", free_port());
-    let child = Command::new(program)
+    let mut child = Command::new(program)
         .args(pre)
-        .args(["serve", "--tcp", &addr])
+        .args(["serve", "--tcp", "127.0.0.1:0"])
         .stdin(Stdio::null())
-        .stderr(Stdio::null())
+        .stderr(Stdio::piped())
         .spawn()
         .unwrap_or_else(|e| panic!("{program} does not start: {e}"));
+    let mut lines = BufReader::new(child.stderr.take().expect("piped")).lines();
+    let addr = loop {
+        match lines.next() {
+            Some(Ok(l)) => {
+                if let Some(a) = l.strip_prefix("scarab serve: listening on ") {
+                    break a.trim().to_string();
+                }
+            }
+            other => panic!("{program} serve did not say where it listens: {other:?}"),
+        }
+    };
+    // Keep reading what the server prints, so that it never blocks on a full pipe.
+    std::thread::spawn(move || lines.for_each(drop));
     Server(child, addr)
 }
 

@@ -66,11 +66,10 @@ import math
 import os
 import random
 import re
-import socket
 import subprocess
 import sys
 import tempfile
-import time
+import threading
 import types
 
 import numpy as np
@@ -522,12 +521,6 @@ def world_to_lonlat(georef):
     return None
 
 
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 class Console:
     """`scarab console --script -`, fed a command at a time (the next one may
     depend on what the last printed); `send` returns the output up to the
@@ -564,17 +557,19 @@ def replan_event(k, rng, dem, sc, toml, work, evals):
     firmware's request handling) at a random point of its flight; the UAV
     replans from there, heading the way it flies. Both plans, when FEASIBLE,
     are exported and checked as flown; returns a dict for the summary."""
-    port = free_port()
-    addr = f"127.0.0.1:{port}"
-    server = subprocess.Popen([SCARAB, "serve", "--tcp", addr],
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    # The server binds a port the system picks and says which (a port found
+    # free here could be taken by another job's server before this one binds).
+    server = subprocess.Popen([SCARAB, "serve", "--tcp", "127.0.0.1:0"],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     try:
-        for _ in range(200):
-            try:
-                socket.create_connection(("127.0.0.1", port), timeout=0.2).close()
+        addr = None
+        for line in server.stderr:
+            if line.startswith("scarab serve: listening on "):
+                addr = line.split("listening on ", 1)[1].strip()
                 break
-            except OSError:
-                time.sleep(0.05)
+        if addr is None:
+            return {"status": "refused", "why": ["scarab serve did not say where it listens"]}
+        threading.Thread(target=lambda: server.stderr.read(), daemon=True).start()
         toml = os.path.join(work, "board.toml")
         with open(toml, "w") as fh:
             fh.write(board_toml(sc))
