@@ -504,3 +504,52 @@ fn two_separate_fields_are_done_one_after_the_other() {
         + usize::from(kinds[0] == "transit");
     assert_eq!(runs, 3, "{kinds:?}");
 }
+
+/// A field whose sides carry collinear vertices (two parcels joined along a
+/// line, a boundary digitized point by point), a rectangle 0.86 degrees off
+/// the grid: the headland's offset next to a midpoint left a cell of a few
+/// micrometres, and `scarab cover` failed with "cell 5 at 2.0 degrees: the
+/// cell has no area". Found across the antimeridian, where UTM's grid turns
+/// 0.86 degrees from north and a field cut at 180 (RFC 7946) joins there.
+#[test]
+fn a_field_with_collinear_vertices_is_covered() {
+    let d = tmpdir("collinear");
+    // As the lon/lat corners convert to UTM 48 S (pyproj, full precision).
+    let ring = [
+        (567062.7818788621, 8840005.409554383),
+        (567212.7319372545, 8840007.369187854),
+        (567362.6820513944, 8840009.32816921),
+        (567359.3546189616, 8840264.382720765),
+        (567209.4033960247, 8840262.423661549),
+        (567059.4522288304, 8840260.463950353),
+    ];
+    let f = write(&d, "collinear.geojson", &poly(&[&ring]));
+    let r = cover(&[
+        "--scenario",
+        &example("slope"),
+        "--field",
+        &f,
+        "--field-crs",
+        "dem",
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert_eq!(r["feasible"], true);
+    assert!(
+        fig(&r, "covered_share") >= 0.995,
+        "{}",
+        fig(&r, "covered_share")
+    );
+    let n = ring.len();
+    let area = (0..n)
+        .map(|i| ring[i].0 * ring[(i + 1) % n].1 - ring[(i + 1) % n].0 * ring[i].1)
+        .sum::<f64>()
+        .abs()
+        / 2.0;
+    // Less the mast's zone, which reaches 15 m into the field's south side.
+    let sprayable = fig(&r, "sprayable_m2");
+    assert!(
+        sprayable < area && sprayable > 0.98 * area,
+        "{area} {sprayable}"
+    );
+}

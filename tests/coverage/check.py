@@ -2,7 +2,8 @@
 """Independent check of `scarab cover`, sharing no code with it.
 
 For the three example fields and for fields drawn at random (seeded) over the
-bundled DEM (convex quadrilaterals, L shapes, fields with a pond; random
+bundled DEM (convex quadrilaterals, L shapes, fields with a pond, half of them
+with collinear vertices on their sides; random
 orientation, size, swath width, spray height, launch point and zone), it runs
 `scarab cover`, exports the mission (QGC WPL 110 and QGC .plan, ArduPilot and
 PX4) and checks what the aircraft will fly:
@@ -275,8 +276,21 @@ def random_field(rng, k, tmp, dem):
         if Point(lx, ly).distance(Point(zx, zy)) < zr + 20 or not (566950 < zx < 567900 and 8839450 < zy < 8840400):
             continue
         ring = lambda pts: [list(TO_LL.transform(x, y)) for x, y in list(pts) + [pts[0]]]
+        ext = list(poly.exterior.coords)[:-1]
+        # Half the fields carry collinear vertices on their sides, as joined
+        # parcels and digitized boundaries do (their own generator: the other
+        # draws stay as they were). One such field made a micrometre cell.
+        r2 = random.Random(k * 7907 + 1)
+        if r2.random() < 0.5:
+            sub = []
+            for (x0, y0), (x1, y1) in zip(ext, ext[1:] + ext[:1]):
+                sub.append((x0, y0))
+                for t in sorted(r2.uniform(0.1, 0.9) for _ in range(r2.randint(1, 3))):
+                    sub.append((x0 + (x1 - x0) * t, y0 + (y1 - y0) * t))
+            ext = sub
+            kind += "+collinear"
         gj = {"type": "Feature", "properties": {"kind": "field"},
-              "geometry": {"type": "Polygon", "coordinates": [ring(list(poly.exterior.coords)[:-1])] + [ring(hh) for hh in holes]}}
+              "geometry": {"type": "Polygon", "coordinates": [ring(ext)] + [ring(hh) for hh in holes]}}
         fp = os.path.join(tmp, f"f{k}.geojson")
         json.dump(gj, open(fp, "w"))
         tp = os.path.join(tmp, f"f{k}.toml")

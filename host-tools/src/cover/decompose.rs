@@ -148,8 +148,23 @@ pub fn cells(region: &MultiPolygon<f64>, angle: f64) -> Vec<Vec<[f64; 2]>> {
                 .map(|&(x, y)| [x * cos - y * sin, x * sin + y * cos])
                 .collect()
         })
-        .filter(|c: &Vec<[f64; 2]>| c.len() >= 3)
+        // A cell of less than a square centimetre is a sliver of the
+        // arithmetic (a headland's offset next to a collinear vertex leaves
+        // micrometre triangles): nothing to spray, and no swath fits it.
+        .filter(|c: &Vec<[f64; 2]>| c.len() >= 3 && ring_area(c).abs() >= MIN_CELL_AREA)
         .collect()
+}
+
+/// The least area, m^2, of a cell worth sweeping.
+const MIN_CELL_AREA: f64 = 1e-4;
+
+/// Signed area of a closed ring given without its closing vertex.
+fn ring_area(c: &[[f64; 2]]) -> f64 {
+    let n = c.len();
+    (0..n)
+        .map(|i| c[i][0] * c[(i + 1) % n][1] - c[(i + 1) % n][0] * c[i][1])
+        .sum::<f64>()
+        / 2.0
 }
 
 /// Drops repeated and collinear points of a closed ring.
@@ -226,5 +241,35 @@ mod tests {
         // Swaths along x + y = c: those past the inner corner cross the
         // notch, so the decomposition splits there.
         assert!(cells(&mp, 3.0 * std::f64::consts::FRAC_PI_4).len() >= 2);
+    }
+
+    /// A field whose edges carry collinear vertices (two parcels joined, a
+    /// boundary digitized point by point), swept almost along an edge: every
+    /// cell has area and together they are the field. (The micrometre cell
+    /// that failed `scarab cover` came from the headland's offset of such a
+    /// field: `tests/coverage.rs::a_field_with_collinear_vertices_is_covered`.)
+    #[test]
+    fn collinear_vertices_make_no_empty_cells() {
+        let a = 0.86f64.to_radians();
+        let pt = |u: f64, v: f64| (u * a.cos() - v * a.sin(), u * a.sin() + v * a.cos());
+        let (w, h) = (150.0, 127.5);
+        let ring: Vec<(f64, f64)> = vec![
+            pt(-w, -h),
+            pt(0.0, -h),
+            pt(w, -h),
+            pt(w, h),
+            pt(0.0, h),
+            pt(-w, h),
+        ];
+        let p = Polygon::new(ring.into(), vec![]);
+        let mp = MultiPolygon::new(vec![p.clone()]);
+        for deg in [3.0f64, 0.86, 0.0, 90.86, 45.0, 179.0] {
+            let cs = cells(&mp, deg.to_radians());
+            for c in &cs {
+                assert!(area(c) > 1.0, "{deg}: a cell of area {}: {c:?}", area(c));
+            }
+            let total: f64 = cs.iter().map(|c| area(c)).sum();
+            assert!((total - p.unsigned_area()).abs() < 1e-3, "{deg}: {total}");
+        }
     }
 }
