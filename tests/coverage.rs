@@ -553,3 +553,44 @@ fn a_field_with_collinear_vertices_is_covered() {
         "{area} {sprayable}"
     );
 }
+
+/// A field given with thousands of vertices (a surveyed curve, 200 points
+/// on every side of a rectangle) is simplified to within 2 cm first: the
+/// headland flies every vertex with the sprayer on, so each was a mission
+/// item (911 for the rectangle, 2,122 for a 2,000-point ellipse). The
+/// rectangle's plan is now the plain rectangle's, point for point.
+#[test]
+fn a_densely_digitized_field_flies_the_plain_fields_route() {
+    let d = tmpdir("dense");
+    let (c, s) = (33f64.to_radians().cos(), 33f64.to_radians().sin());
+    let corners = [(-75.0, -50.0), (75.0, -50.0), (75.0, 50.0), (-75.0, 50.0)];
+    let at = |(u, v): (f64, f64)| (567300.0 + u * c - v * s, 8840150.0 + u * s + v * c);
+    let plain: Vec<(f64, f64)> = corners.iter().map(|&p| at(p)).collect();
+    let mut dense = Vec::new();
+    for k in 0..4 {
+        let (a, b) = (corners[k], corners[(k + 1) % 4]);
+        for i in 0..200 {
+            let t = i as f64 / 200.0;
+            dense.push(at((a.0 + (b.0 - a.0) * t, a.1 + (b.1 - a.1) * t)));
+        }
+    }
+    let run = |name: &str, ring: &[(f64, f64)]| {
+        let f = write(&d, name, &poly(&[ring]));
+        let out = d.join(name.replace(".geojson", ""));
+        cover(&[
+            "--scenario",
+            &example("slope"),
+            "--field",
+            &f,
+            "--field-crs",
+            "dem",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    let (a, b) = (run("plain.geojson", &plain), run("dense.geojson", &dense));
+    let n = |r: &Value| r["path"].as_array().unwrap().len();
+    assert_eq!(n(&a), n(&b), "mission points");
+    assert!(n(&b) < 200, "{}", n(&b));
+    assert!((fig(&a, "covered_share") - fig(&b, "covered_share")).abs() < 1e-9);
+}

@@ -118,6 +118,10 @@ const LON_UNWRAPPED: f64 = 540.0;
 /// `lon` in degrees brought into [-180, 180): what a mission file and an
 /// autopilot accept (a DEM crossing the antimeridian has 180.02 for -179.98).
 fn wrap_lon(lon: f64) -> f64 {
+    // In range already: as it is, to the bit (the arithmetic below rounds).
+    if (-180.0..180.0).contains(&lon) {
+        return lon;
+    }
     let w = (lon + 180.0).rem_euclid(360.0) - 180.0;
     // rem_euclid can round up to 360 itself for a tiny negative input.
     if w >= 180.0 { w - 360.0 } else { w }

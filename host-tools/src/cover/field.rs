@@ -9,7 +9,7 @@
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
-use geo::{Area, BooleanOps, Coord, LineString, MultiPolygon, Polygon, Validation};
+use geo::{Area, BooleanOps, Coord, LineString, MultiPolygon, Polygon, Simplify, Validation};
 use geojson::{GeoJson, GeometryValue as Value};
 use scarab_core::geo::Georef;
 use scarab_core::terrain::Terrain;
@@ -25,6 +25,25 @@ pub enum FieldCrs {
     Wgs84,
     /// The DEM's own CRS (e.g. UTM easting, northing).
     Dem,
+}
+
+/// How far a field's simplified boundary may stray from the given one, m.
+pub const SIMPLIFY_TOLERANCE: f64 = 0.02;
+
+/// The field with the vertices that change its boundary by less than
+/// [`SIMPLIFY_TOLERANCE`] dropped (Ramer-Douglas-Peucker, `geo`): the
+/// collinear points of joined parcels, the thousands of a digitized curve.
+/// The headland flies every vertex with the sprayer on, so each would be a
+/// mission item (2,000 for a surveyed ellipse). Kept as given when the
+/// simplified ring is not valid or loses 0.1 % of the area.
+fn simplified(poly: Polygon<f64>) -> Polygon<f64> {
+    let s = poly.simplify(SIMPLIFY_TOLERANCE);
+    let (a, b) = (poly.unsigned_area(), s.unsigned_area());
+    if s.validation_errors().is_empty() && (a - b).abs() <= 1e-3 * a {
+        s
+    } else {
+        poly
+    }
 }
 
 /// What a polygon is for.
@@ -186,6 +205,12 @@ pub fn parse(
         if poly.unsigned_area() <= 0.0 {
             bail!("{name}: feature {i}: the polygon has no area");
         }
+        let poly = if k == Kind::Field {
+            simplified(poly)
+        } else {
+            // A no-spray or no-fly area must not shrink by a millimetre.
+            poly
+        };
         let mp = MultiPolygon::new(vec![poly]);
         let slot = match k {
             Kind::Field => &mut areas.field,
