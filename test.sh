@@ -83,7 +83,7 @@ echo "== tests (host, end-to-end CLI, firmware under QEMU, the aarch64 server un
 cargo test --workspace --release
 echo "== the core's, the protocol's and the request handling's tests on a 32-bit target (i686), with overflow checks on (profile checked): sizes and offsets from outside in 32-bit arithmetic"
 cargo test -p scarab-core -p scarab-proto -p scarab-service --target i686-unknown-linux-gnu --profile checked
-echo "== independent safety check: 500 random scenarios over four real DEMs and 100 over five places made from them (across the antimeridian, 70 N, below sea level, ETRS89 UTM, NAD83); about half also planned and replanned in flight by scarab serve; missions read by pymavlink"
+echo "== independent safety check: 500 random scenarios over four real DEMs and 120 over six places made from them (across the antimeridian, 70 N, below sea level, ETRS89 UTM, NAD83, the equator); about half also planned and replanned in flight by scarab serve; missions read by pymavlink"
 python3 tests/safety/check.py --scenarios 500
 echo "== independent coverage check: the three example fields and 40 random ones, missions read by pymavlink, areas by shapely"
 python3 tests/coverage/check.py --random 40

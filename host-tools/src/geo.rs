@@ -110,6 +110,15 @@ pub fn grid_scale(g: &Georef, x: f64, y: f64) -> f64 {
     if ground > 0.0 { grid / ground } else { 1.0 }
 }
 
+/// Northings a map may carry past the equator, m: a crop across it stays in
+/// one hemisphere's zone, so a northern zone's northings go negative south
+/// of it and a southern zone's past 10,000 km north of it (a plan across the
+/// equator in Kenya could not be exported before). 2,000 km is 18 degrees of
+/// latitude, far beyond any crop.
+const NORTHING_MIN: f64 = -2e6;
+/// See [`NORTHING_MIN`].
+const NORTHING_MAX: f64 = 12e6;
+
 /// Longitudes a map may carry past the antimeridian: a geographic DEM that
 /// crosses it runs on from 180 (179.9 to 180.1), a 0-360 one up to 360, and
 /// UTM zone 60 (or 1) extended beyond its edge does the same.
@@ -138,10 +147,11 @@ pub fn world_to_latlon(g: &Georef, x: f64, y: f64) -> Result<(f64, f64)> {
     let (e, n) = g.to_crs(x, y);
     let (lat, lon) = match g.crs {
         Crs::Utm { zone, south } => {
-            if !((0.0..=1e6).contains(&e) && (0.0..=1e7).contains(&n)) {
+            if !((0.0..=1e6).contains(&e) && (NORTHING_MIN..=NORTHING_MAX).contains(&n)) {
                 bail!(
                     "world ({x:.1}, {y:.1}) is UTM ({e:.1}, {n:.1}) m, outside a zone's 0..1000 km \
-                     of easting and 0..10000 km of northing: the georef's e0, n0 or scales are wrong"
+                     of easting and -2000..12000 km of northing: the georef's e0, n0 or scales \
+                     are wrong"
                 );
             }
             from_utm(e, n, zone, south)
@@ -271,6 +281,33 @@ mod tests {
                 e.to_string().contains("not a place on Earth"),
                 "{e0} {n0}: {e}"
             );
+        }
+    }
+
+    /// A crop across the equator stays in one hemisphere's zone: its
+    /// northings run past 0 (or 10,000 km) and still map to places, on
+    /// either side, matching the other hemisphere's zone to a millimetre.
+    #[test]
+    fn positions_across_the_equator_map_from_either_hemisphere() {
+        for (lat, lon) in [(0.01, 37.0), (-0.01, 37.0), (0.3, 36.6), (-0.3, 37.4)] {
+            for south in [false, true] {
+                let (e, n) = to_utm(lat, lon, 37, south);
+                let g = Georef {
+                    crs: Crs::Utm { zone: 37, south },
+                    e0: e,
+                    ex: 1.0,
+                    n0: n,
+                    ny: 1.0,
+                };
+                let (la, lo) = world_to_latlon(&g, 0.0, 0.0).unwrap();
+                assert!(
+                    (la - lat).abs() < 1e-8 && (lo - lon).abs() < 1e-8,
+                    "{lat} {south}"
+                );
+                // The other hemisphere's northing differs by exactly the false northing.
+                let (e2, n2) = to_utm(lat, lon, 37, !south);
+                assert!((e2 - e).abs() < 1e-6 && ((n2 - n).abs() - 1e7).abs() < 1e-6);
+            }
         }
     }
 

@@ -43,12 +43,13 @@ One scenario in four is also planned from a random heading (`scarab plan
 with a waypoint, not a takeoff, and its first leg turn no more than
 `turn_max` from that heading.
 
-After those, `--places` scenarios (100 by default) are drawn the same way
-over five places none of the DEMs is in, made at run time from the White
+After those, `--places` scenarios (120 by default) are drawn the same way
+over six places none of the DEMs is in, made at run time from the White
 Mountains heights: across the antimeridian (Fiji; the DEM's longitudes run
 past 180, the scenario file's and the mission's are in [-180, 180)), at 70
-degrees north, below sea level (the Dead Sea), and on ETRS89 / UTM 32N and
-NAD83 longitude/latitude (national datums Scarab takes as WGS84).
+degrees north, below sea level (the Dead Sea), on ETRS89 / UTM 32N and
+NAD83 longitude/latitude (national datums Scarab takes as WGS84), and
+across the equator (Kenya).
 
 It also plans along free straight lines (zones off the line, the line in the
 band) and reports how much longer than the line the plans are.
@@ -161,19 +162,22 @@ SOURCES = [
 # Mountains tile's heights moved there (GeoTIFFs written with rasterio in the
 # work directory): name, CRS, west and north edges (degrees, or metres for a
 # projected CRS), post spacing (None: the tile's 3 arc-seconds), the tile's
-# columns kept, a height offset (m). Across the antimeridian (Taveuni, Fiji;
+# rows and columns kept, a height offset (m). Across the antimeridian (Taveuni, Fiji;
 # the DEM's longitudes run from 179.95 to 180.05, the scenario file writes
 # those past 180 as negative ones), at 70 degrees north (a degree of
 # longitude is 38 km), below sea level (the Dead Sea, heights from -1385 m),
-# and on two national datums Scarab takes as WGS84: ETRS89 / UTM 32N at
-# 30 m posts (Bavaria; Europe's national DEMs) and NAD83 longitude/latitude
-# (USGS 3DEP's), where the check reads positions on the DEM's own datum.
+# on two national datums Scarab takes as WGS84: ETRS89 / UTM 32N at 30 m
+# posts (Bavaria; Europe's national DEMs) and NAD83 longitude/latitude
+# (USGS 3DEP's), where the check reads positions on the DEM's own datum;
+# and across the equator (Kenya, 0.05 N to 0.05 S: a crop stays in one
+# hemisphere's UTM zone, its northings running past 0 or 10,000 km).
 PLACES = [
-    ("fiji-antimeridian", "EPSG:4326", 179.95, -16.5, None, (0, 121), 0.0),
-    ("lapland-70n", "EPSG:4326", 22.0, 70.5, None, (0, 1201), 0.0),
-    ("dead-sea", "EPSG:4326", 35.0, 32.0, None, (0, 1201), -1500.0),
-    ("bavaria-etrs89", "EPSG:25832", 640_000.0, 5_320_000.0, 30.0, (0, 1201), 0.0),
-    ("vermont-nad83", "EPSG:4269", -73.0, 45.0, None, (0, 1201), 0.0),
+    ("fiji-antimeridian", "EPSG:4326", 179.95, -16.5, None, (0, 1201), (0, 121), 0.0),
+    ("lapland-70n", "EPSG:4326", 22.0, 70.5, None, (0, 1201), (0, 1201), 0.0),
+    ("dead-sea", "EPSG:4326", 35.0, 32.0, None, (0, 1201), (0, 1201), -1500.0),
+    ("bavaria-etrs89", "EPSG:25832", 640_000.0, 5_320_000.0, 30.0, (0, 1201), (0, 1201), 0.0),
+    ("vermont-nad83", "EPSG:4269", -73.0, 45.0, None, (0, 1201), (0, 1201), 0.0),
+    ("kenya-equator", "EPSG:4326", 36.5, 0.05, None, (0, 121), (0, 1201), 0.0),
 ]
 
 
@@ -184,9 +188,9 @@ def build_places(work):
         tile_res = d.transform.a
     rows = []
     os.makedirs(work, exist_ok=True)
-    for name, crs, west, north, res, (c0, c1), offset in PLACES:
+    for name, crs, west, north, res, (r0, r1), (c0, c1), offset in PLACES:
         path = os.path.join(work, name + ".tif")
-        a = h[:, c0:c1] + np.float32(offset)
+        a = h[r0:r1, c0:c1] + np.float32(offset)
         res = res or tile_res
         # Post centres from west + res/2: the tile's own half-post layout.
         t = rasterio.transform.from_origin(west - res / 2, north + res / 2, res, res)
@@ -834,9 +838,9 @@ def main():
     ap.add_argument("--response-t-min", type=float, default=T_MIN,
                     help="the least response time the recomputation asks for (the scenarios plan with 2 s; "
                          "a larger one shows the check can fail)")
-    ap.add_argument("--places", type=int, default=100,
+    ap.add_argument("--places", type=int, default=120,
                     help="scenarios over PLACES (across the antimeridian, at 70 N, below sea level, "
-                         "ETRS89 UTM, NAD83), drawn after the others")
+                         "ETRS89 UTM, NAD83, across the equator), drawn after the others")
     a = ap.parse_args()
     SCARAB = a.scarab
     T_MIN = a.response_t_min
