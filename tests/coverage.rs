@@ -505,6 +505,20 @@ fn two_separate_fields_are_done_one_after_the_other() {
     assert_eq!(runs, 3, "{kinds:?}");
 }
 
+/// `scarab cover` of a field given in the DEM's CRS on the slope example's scenario.
+fn cover_on_slope(field: &str, out: &Path) -> Value {
+    cover(&[
+        "--scenario",
+        &example("slope"),
+        "--field",
+        field,
+        "--field-crs",
+        "dem",
+        "--out",
+        out.to_str().unwrap(),
+    ])
+}
+
 /// A field whose sides carry collinear vertices (two parcels joined along a
 /// line, a boundary digitized point by point), a rectangle 0.86 degrees off
 /// the grid: the headland's offset next to a midpoint left a cell of a few
@@ -524,16 +538,7 @@ fn a_field_with_collinear_vertices_is_covered() {
         (567059.4522288304, 8840260.463950353),
     ];
     let f = write(&d, "collinear.geojson", &poly(&[&ring]));
-    let r = cover(&[
-        "--scenario",
-        &example("slope"),
-        "--field",
-        &f,
-        "--field-crs",
-        "dem",
-        "--out",
-        d.to_str().unwrap(),
-    ]);
+    let r = cover_on_slope(&f, &d);
     assert_eq!(r["feasible"], true);
     assert!(
         fig(&r, "covered_share") >= 0.995,
@@ -576,17 +581,7 @@ fn a_densely_digitized_field_flies_the_plain_fields_route() {
     }
     let run = |name: &str, ring: &[(f64, f64)]| {
         let f = write(&d, name, &poly(&[ring]));
-        let out = d.join(name.replace(".geojson", ""));
-        cover(&[
-            "--scenario",
-            &example("slope"),
-            "--field",
-            &f,
-            "--field-crs",
-            "dem",
-            "--out",
-            out.to_str().unwrap(),
-        ])
+        cover_on_slope(&f, &d.join(name.replace(".geojson", "")))
     };
     let (a, b) = (run("plain.geojson", &plain), run("dense.geojson", &dense));
     let n = |r: &Value| r["path"].as_array().unwrap().len();

@@ -201,14 +201,6 @@ mod tests {
     use super::*;
     use geo::{Area, Polygon, polygon};
 
-    fn area(c: &[[f64; 2]]) -> f64 {
-        let n = c.len();
-        (0..n)
-            .map(|i| c[i][0] * c[(i + 1) % n][1] - c[(i + 1) % n][0] * c[i][1])
-            .sum::<f64>()
-            / 2.0
-    }
-
     #[test]
     fn a_square_with_a_hole_gives_four_cells_of_its_area() {
         let p: Polygon<f64> = polygon!(
@@ -218,12 +210,12 @@ mod tests {
         let mp = MultiPolygon::new(vec![p.clone()]);
         let cs = cells(&mp, 0.0);
         assert_eq!(cs.len(), 4, "{cs:?}");
-        let total: f64 = cs.iter().map(|c| area(c)).sum();
+        let total: f64 = cs.iter().map(|c| ring_area(c)).sum();
         assert!((total - p.unsigned_area()).abs() < 1e-6);
-        assert!(cs.iter().all(|c| area(c) > 0.0), "counter-clockwise");
+        assert!(cs.iter().all(|c| ring_area(c) > 0.0), "counter-clockwise");
         // Rotated 30 degrees: still the whole area.
         let cs = cells(&mp, 0.5);
-        let total: f64 = cs.iter().map(|c| area(c)).sum();
+        let total: f64 = cs.iter().map(|c| ring_area(c)).sum();
         assert!((total - p.unsigned_area()).abs() < 1e-6);
     }
 
@@ -266,9 +258,13 @@ mod tests {
         for deg in [3.0f64, 0.86, 0.0, 90.86, 45.0, 179.0] {
             let cs = cells(&mp, deg.to_radians());
             for c in &cs {
-                assert!(area(c) > 1.0, "{deg}: a cell of area {}: {c:?}", area(c));
+                assert!(
+                    ring_area(c) > 1.0,
+                    "{deg}: a cell of area {}: {c:?}",
+                    ring_area(c)
+                );
             }
-            let total: f64 = cs.iter().map(|c| area(c)).sum();
+            let total: f64 = cs.iter().map(|c| ring_area(c)).sum();
             assert!((total - p.unsigned_area()).abs() < 1e-3, "{deg}: {total}");
         }
     }

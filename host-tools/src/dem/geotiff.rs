@@ -264,10 +264,17 @@ mod tests {
 
     /// [`write`] with more GeoKeys `(id, value)`, stored inline.
     fn write_keys<K: TiffKind>(
-        mut enc: TiffEncoder<&mut Cursor<Vec<u8>>, K>,
+        enc: TiffEncoder<&mut Cursor<Vec<u8>>, K>,
         raster_type: u16,
         extra: &[(u16, u16)],
     ) {
+        let mut keys = vec![(RASTER_TYPE, raster_type), (PROJECTED_CS_TYPE, 32633)];
+        keys.extend_from_slice(extra);
+        write_only(enc, &keys);
+    }
+
+    /// The 3 x 2 GeoTIFF of [`write`] with exactly the GeoKeys `keys`.
+    fn write_only<K: TiffKind>(mut enc: TiffEncoder<&mut Cursor<Vec<u8>>, K>, keys: &[(u16, u16)]) {
         let mut img = enc.new_image::<colortype::Gray32Float>(3, 2).unwrap();
         let e = img.encoder();
         e.write_tag(Tag::ModelPixelScaleTag, &[10.0f64, 10.0, 0.0][..])
@@ -277,24 +284,11 @@ mod tests {
             &[0.0f64, 0.0, 0.0, 500_000.0, 5_000_000.0, 0.0][..],
         )
         .unwrap();
-        let mut keys: Vec<u16> = vec![
-            1,
-            1,
-            0,
-            2 + extra.len() as u16,
-            RASTER_TYPE,
-            0,
-            1,
-            raster_type,
-            PROJECTED_CS_TYPE,
-            0,
-            1,
-            32633,
-        ];
-        for &(id, v) in extra {
-            keys.extend([id, 0, 1, v]);
+        let mut k: Vec<u16> = vec![1, 1, 0, keys.len() as u16];
+        for &(id, v) in keys {
+            k.extend([id, 0, 1, v]);
         }
-        e.write_tag(Tag::GeoKeyDirectoryTag, &keys[..]).unwrap();
+        e.write_tag(Tag::GeoKeyDirectoryTag, &k[..]).unwrap();
         img.write_data(&[1.0f32, 2.0, 3.0, 4.0, 5.0, 6.0]).unwrap();
     }
 
@@ -358,22 +352,7 @@ mod tests {
     fn national_datums_are_read_and_noted_and_other_projections_refused() {
         let tif = |keys: &[(u16, u16)]| {
             let mut c = Cursor::new(Vec::new());
-            let mut enc = TiffEncoder::new(&mut c).unwrap();
-            let mut img = enc.new_image::<colortype::Gray32Float>(3, 2).unwrap();
-            let e = img.encoder();
-            e.write_tag(Tag::ModelPixelScaleTag, &[10.0f64, 10.0, 0.0][..])
-                .unwrap();
-            e.write_tag(
-                Tag::ModelTiepointTag,
-                &[0.0f64, 0.0, 0.0, 500_000.0, 5_000_000.0, 0.0][..],
-            )
-            .unwrap();
-            let mut k: Vec<u16> = vec![1, 1, 0, keys.len() as u16];
-            for &(id, v) in keys {
-                k.extend([id, 0, 1, v]);
-            }
-            e.write_tag(Tag::GeoKeyDirectoryTag, &k[..]).unwrap();
-            img.write_data(&[1.0f32, 2.0, 3.0, 4.0, 5.0, 6.0]).unwrap();
+            write_only(TiffEncoder::new(&mut c).unwrap(), keys);
             read(Cursor::new(c.into_inner()), "datum.tif")
         };
         let utm = |zone, south| Crs::Utm { zone, south };
