@@ -136,6 +136,17 @@ fn wrap_lon(lon: f64) -> f64 {
     if w >= 180.0 { w - 360.0 } else { w }
 }
 
+/// `lon` in degrees moved by whole turns to within 180 degrees of `near`
+/// (as it is when either is not finite, which the callers then refuse).
+pub fn lon_near(lon: f64, near: f64) -> f64 {
+    let turns = ((near - lon) / 360.0).round();
+    if turns.is_finite() {
+        lon + 360.0 * turns
+    } else {
+        lon
+    }
+}
+
 /// `(lat, lon)` of world `(x, y)` under `g`, the longitude in [-180, 180).
 ///
 /// Refuses a position no map holds (a plan's georef is read from a file): a
@@ -179,15 +190,7 @@ pub fn latlon_to_world(g: &Georef, lat: f64, lon: f64) -> Result<(f64, f64)> {
             let (e, n) = to_utm(lat, lon, zone, south);
             Ok(g.to_world(e, n))
         }
-        Crs::Geographic => {
-            let turns = ((g.e0 - lon) / 360.0).round();
-            let lon = if turns.is_finite() {
-                lon + 360.0 * turns
-            } else {
-                lon
-            };
-            Ok(g.to_world(lon, lat))
-        }
+        Crs::Geographic => Ok(g.to_world(lon_near(lon, g.e0), lat)),
         Crs::Local => bail!("the scenario has a local frame with no geographic anchor"),
     }
 }

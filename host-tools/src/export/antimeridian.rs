@@ -10,10 +10,7 @@
 
 use geo::{BooleanOps, BoundingRect, Coord, LineString, MultiPolygon, Polygon, Rect};
 
-/// `lon` moved by whole turns to within 180 degrees of `near`.
-fn beside(lon: f64, near: f64) -> f64 {
-    lon + 360.0 * ((near - lon) / 360.0).round()
-}
+use crate::geo::lon_near;
 
 /// The parts of a line of `[lon, lat, alt]` positions that do not cross the
 /// antimeridian, in order: one part (the line itself) when it does not
@@ -29,7 +26,7 @@ pub fn cut_line(line: &[[f64; 3]]) -> Vec<Vec<[f64; 3]>> {
     let (mut shift, mut prev) = (0.0, *first);
     parts[0].push(*first);
     for &p in &line[1..] {
-        let u = beside(p[0], prev[0]);
+        let u = lon_near(p[0], prev[0]);
         // A segment of under 180 degrees crosses at most one edge.
         let w = u - shift;
         if (-180.0..=180.0).contains(&w) {
@@ -64,7 +61,7 @@ pub fn cut_polygon(rings: &[Vec<[f64; 2]>]) -> Vec<Vec<Vec<[f64; 2]>>> {
     let ring = |r: &Vec<[f64; 2]>| -> LineString {
         r.iter()
             .map(|p| Coord {
-                x: beside(p[0], near),
+                x: lon_near(p[0], near),
                 y: p[1],
             })
             .collect()
