@@ -476,6 +476,56 @@ fn hostile_files_and_values_get_errors_not_aborts() {
 }
 
 #[test]
+fn a_refused_scenario_names_the_value_and_the_band() {
+    let d = tmpdir("refused-values");
+    let dem = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/ChrismasTerrain.tif");
+    let toml = |start_agl: f64, z_max: f64, turn: f64| {
+        format!(
+            "dem = \"{}\"\ncrop = [567000, 8839500, 568000, 8840500]\ncell = 10\n\
+             [start]\ne = 567050\nn = 8839550\nagl = {start_agl}\n\
+             [goal]\ne = 567950\nn = 8840450\nagl = 30\n\
+             [limits]\nz_min = 10\nz_max = {z_max}\nturn_max_deg = {turn}\n",
+            dem.display()
+        )
+    };
+    let refusal = |name: &str, text: String| {
+        let f = d.join(name);
+        std::fs::write(&f, text).unwrap();
+        let o = scarab(
+            &["plan", "--scenario", f.to_str().unwrap(), "--evals", "300"],
+            None,
+        );
+        assert_eq!(o.status.code(), Some(1), "{name}");
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    // 119 m is under z_max (120) but over the ceiling, which the grid's
+    // excess lowers: the message says by how much.
+    let e = refusal("high-start.toml", toml(119.0, 120.0, 45.0));
+    let band = band_of(&e);
+    assert!(e.contains("start height 119.00 m"), "{e}");
+    assert!(band.0 == 10.0 && band.1 < 119.0 && band.1 > 50.0, "{e}");
+    assert!(e.contains("terrain's excess"), "{e}");
+    let e = refusal("turn.toml", toml(30.0, 120.0, 190.0));
+    assert!(
+        e.contains("limits.turn_max_deg") && e.contains("(it is 190)"),
+        "{e}"
+    );
+    let e = refusal("zmax.toml", toml(11.0, 11.5, 45.0));
+    assert!(
+        e.contains("limits.z_max") && e.contains("it is 11.5 m"),
+        "{e}"
+    );
+}
+
+/// The `[lo, hi]` of a "... outside the band [lo, hi] m" message.
+fn band_of(e: &str) -> (f64, f64) {
+    let at = e.find("band [").expect(e) + "band [".len();
+    let end = at + e[at..].find(']').expect(e);
+    let mut it = e[at..end].split(", ").map(|v| v.parse::<f64>().expect(e));
+    (it.next().expect(e), it.next().expect(e))
+}
+
+#[test]
 fn every_archived_trade_off_can_be_exported() {
     let out = tmpdir("pareto");
     let o = out.to_str().unwrap();

@@ -9,7 +9,7 @@ use anyhow::{Context, Result, bail};
 use scarab_core::cost::CostKind;
 use scarab_core::encoding::Encoding;
 use scarab_core::presets::{self, Region};
-use scarab_core::scenario::{Params, Scenario};
+use scarab_core::scenario::{Field, Params, Scenario, ScenarioError};
 use scarab_core::terrain::{GridSpec, Quantization, Terrain, quantize};
 use scarab_core::threat::Threat;
 
@@ -75,8 +75,9 @@ impl OwnedScenario {
             None => Terrain::new(self.spec, &self.posts),
         }
         .with_context(|| format!("scenario {}: terrain", self.name))?;
+        let excess = t.spec().excess;
         let sc = Scenario::new(t, self.params, &self.threats)
-            .map_err(|e| anyhow::anyhow!("scenario {}: {e}", self.name))?;
+            .map_err(|e| anyhow::anyhow!("scenario {}: {}", self.name, self.explain(e, excess)))?;
         // SPSO's benchmark cost measures no turn limit: its waypoints stay
         // as SPSO's own code has them.
         Ok(if cost == CostKind::Spso {
@@ -84,6 +85,69 @@ impl OwnedScenario {
                 .map_err(|r| anyhow::anyhow!("merge radius {r}"))?
         } else {
             sc
+        })
+    }
+
+    /// `e` in words, with the numbers behind it where the core's error
+    /// (a small `Copy` enum, shared with the board) has none: a height
+    /// outside the band says which height and which band.
+    fn explain(&self, e: ScenarioError, excess: f32) -> String {
+        let l = self.params.limits;
+        let (what, p) = match e {
+            ScenarioError::StartOutsideBand => ("start", self.params.start),
+            ScenarioError::GoalOutsideBand => ("goal", self.params.goal),
+            ScenarioError::OutOfRange { field, .. } => {
+                return match self.value_of(field) {
+                    Some(v) if field == Field::ZMax => format!(
+                        "{e} (it is {v} m; z_min {} m + 2 x the terrain's excess {excess:.2} m = {:.2} m)",
+                        l.z_min,
+                        l.z_min + 2.0 * excess
+                    ),
+                    Some(v) => format!("{e} (it is {v})"),
+                    None => e.to_string(),
+                };
+            }
+            _ => return e.to_string(),
+        };
+        format!(
+            "{what} height {:.2} m above the grid's ground is outside the band [{:.2}, {:.2}] m \
+             (z_min {:.2} m up to the ceiling: z_max {:.2} m less 2 x the terrain's excess {:.2} m, \
+             the most the grid may stand above the real ground)",
+            p.z_agl,
+            l.z_min,
+            l.z_max - 2.0 * excess,
+            l.z_min,
+            l.z_max,
+            excess
+        )
+    }
+
+    /// The value of a scenario-wide `field` as the file gives it (degrees
+    /// for angles), or None for a field of a threat or the weights.
+    fn value_of(&self, field: Field) -> Option<f32> {
+        let (p, l, d) = (&self.params, &self.params.limits, &self.params.dynamics);
+        Some(match field {
+            Field::StartX => p.start.x,
+            Field::StartY => p.start.y,
+            Field::StartAgl => p.start.z_agl,
+            Field::GoalX => p.goal.x,
+            Field::GoalY => p.goal.y,
+            Field::GoalAgl => p.goal.z_agl,
+            Field::Waypoints => f32::from(p.waypoints),
+            Field::ZMin => l.z_min,
+            Field::ZMax => l.z_max,
+            Field::TurnMax => l.turn_max.to_degrees(),
+            Field::ClimbMax => l.climb_max.to_degrees(),
+            Field::LegMin => l.leg_min,
+            Field::LengthMax => l.length_max,
+            Field::VCruise => d.v_cruise,
+            Field::VManoeuvre => d.v_manoeuvre,
+            Field::VHard => d.v_hard,
+            Field::TurnThreshold => d.turn_threshold.to_degrees(),
+            Field::ClimbThreshold => d.climb_threshold.to_degrees(),
+            Field::TMin => d.t_min,
+            Field::Influence => d.influence,
+            _ => return None,
         })
     }
 

@@ -1,6 +1,10 @@
-//! GeoTIFF elevation files: float and integer samples, strips and tiles (the
-//! `tiff` crate decodes those), georeferenced by ModelPixelScale + ModelTiepoint
-//! or ModelTransformation, GDAL_NODATA for holes, the CRS from the GeoKeys.
+//! GeoTIFF elevation files: float and integer samples, strips and tiles,
+//! uncompressed, LZW, Deflate, PackBits or ZSTD (the `tiff` crate decodes
+//! those), georeferenced by ModelPixelScale + ModelTiepoint or
+//! ModelTransformation, GDAL_NODATA for holes, the CRS from the GeoKeys, and
+//! the band's scale, offset and unit from GDAL_METADATA (read with
+//! `roxmltree`): a DEM stored as scaled integers is read at its heights, not
+//! at its codes.
 
 use std::io::{Read, Seek};
 
@@ -25,6 +29,92 @@ const VERTICAL_UNITS: u16 = 4099;
 /// EPSG's metre, and the user-defined (unstated) value.
 const METRE: u16 = 9001;
 const USER_DEFINED: u16 = 32767;
+
+/// GDAL_METADATA: GDAL's metadata as XML, where a band stored as scaled
+/// integers keeps its scale and offset (height = raw x scale + offset) and
+/// its unit.
+const GDAL_METADATA: u16 = 42112;
+
+/// Band 1's scale, offset and unit as GDAL_METADATA gives them.
+#[derive(Debug, PartialEq)]
+struct BandMeta {
+    scale: f64,
+    offset: f64,
+    /// Metres per unit, when the band names its unit.
+    metres: Option<f64>,
+}
+
+/// Reads band 1's (sample 0's, or a dataset-wide item's) scale, offset and
+/// unit type from GDAL_METADATA's XML. A scale of 0, a value that is not a
+/// number or a unit this reader does not know is an error: heights read
+/// without them would be wrong by the scale, the offset or the unit.
+fn band_meta(xml: &str) -> Result<BandMeta> {
+    let doc = roxmltree::Document::parse(xml).context("GDAL_METADATA is not valid XML")?;
+    let mut m = BandMeta {
+        scale: 1.0,
+        offset: 0.0,
+        metres: None,
+    };
+    for item in doc.descendants().filter(|n| n.has_tag_name("Item")) {
+        if item.attribute("sample").is_some_and(|s| s.trim() != "0") {
+            continue;
+        }
+        let text = item.text().unwrap_or("").trim();
+        let number = || -> Result<f64> {
+            text.parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .with_context(|| {
+                    format!(
+                        "GDAL_METADATA's band {} '{text}' is not a number",
+                        item.attribute("role").unwrap_or("?")
+                    )
+                })
+        };
+        match item.attribute("role") {
+            Some("scale") => {
+                m.scale = number()?;
+                if m.scale == 0.0 {
+                    bail!("GDAL_METADATA's band scale is 0: every height would be the offset");
+                }
+            }
+            Some("offset") => m.offset = number()?,
+            Some("unittype") if !text.is_empty() => {
+                m.metres = Some(unit_metres(text).with_context(|| {
+                    format!(
+                        "heights in '{text}' (GDAL_METADATA's unit type), which this reader does \
+                         not know (m, metre, ft, foot, US survey foot)"
+                    )
+                })?)
+            }
+            _ => {}
+        }
+    }
+    Ok(m)
+}
+
+/// The name of a TIFF compression that GDAL writes and the `tiff` crate does
+/// not decode, for an error that says what to do.
+fn unsupported_compression(code: u16) -> Option<&'static str> {
+    Some(match code {
+        34887 => "LERC",
+        34925 => "LZMA",
+        50001 => "WebP",
+        34712 => "JPEG 2000",
+        50002 => "JPEG XL",
+        _ => return None,
+    })
+}
+
+/// Metres per unit for the unit names GDAL and its drivers write.
+fn unit_metres(unit: &str) -> Option<f64> {
+    match unit.to_ascii_lowercase().as_str() {
+        "m" | "metre" | "meter" | "metres" | "meters" => Some(1.0),
+        "ft" | "foot" | "feet" | "international foot" => Some(0.3048),
+        "us-ft" | "ftus" | "us survey foot" | "foot_us" | "us_survey_foot" => Some(1200.0 / 3937.0),
+        _ => None,
+    }
+}
 
 /// Metres per EPSG linear unit, for the units a DEM's heights come in: a
 /// height in feet read as metres would put the ground a third as high.
@@ -119,19 +209,67 @@ pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
             )
         })?,
     };
+    let meta = match dec.find_tag(Tag::Unknown(GDAL_METADATA)) {
+        Ok(Some(Value::Ascii(xml))) => {
+            band_meta(xml.trim_matches(char::from(0))).with_context(|| name.to_string())?
+        }
+        _ => BandMeta {
+            scale: 1.0,
+            offset: 0.0,
+            metres: None,
+        },
+    };
+    let metres = match meta.metres {
+        Some(m) if key_value(keys.as_deref(), VERTICAL_UNITS).is_some() && m != metres => bail!(
+            "{name}: the VerticalUnits GeoKey ({metres} m a unit) and GDAL_METADATA's unit type \
+             ({m} m a unit) disagree"
+        ),
+        Some(m) => m,
+        None => metres,
+    };
+    let bands = match dec.find_tag(Tag::SamplesPerPixel) {
+        Ok(Some(v)) => v.into_u16().unwrap_or(1),
+        _ => 1,
+    };
+    if bands != 1 {
+        bail!("{name}: {bands} bands (samples per pixel); a DEM has one band of heights");
+    }
+    if let Ok(Some(c)) = dec.find_tag(Tag::Compression)
+        && let Some(code) = c.into_u16().ok()
+        && let Some(what) = unsupported_compression(code)
+    {
+        bail!(
+            "{name}: {what} compression (TIFF code {code}) is not one this reader decodes \
+             (none, LZW, Deflate, PackBits, ZSTD); rewrite it, for example with \
+             gdal_translate -co COMPRESS=DEFLATE"
+        );
+    }
     let img = dec
         .read_image()
         .with_context(|| format!("{name}: cannot decode the raster"))?;
     let n = cols as usize * rows as usize;
-    let mut data: Vec<f32> = match img {
-        DecodingResult::F32(v) => v,
-        DecodingResult::F64(v) => v.into_iter().map(|x| x as f32).collect(),
-        DecodingResult::I16(v) => v.into_iter().map(f32::from).collect(),
-        DecodingResult::U16(v) => v.into_iter().map(f32::from).collect(),
-        DecodingResult::I32(v) => v.into_iter().map(|x| x as f32).collect(),
-        DecodingResult::U32(v) => v.into_iter().map(|x| x as f32).collect(),
-        DecodingResult::U8(v) => v.into_iter().map(f32::from).collect(),
-        DecodingResult::I8(v) => v.into_iter().map(f32::from).collect(),
+    // NODATA is a raw value, before the band's scale and offset (GDAL's
+    // rule), and the scale applies to the raw value in f64: a height in f64
+    // feet becomes the f32 nearest its metres.
+    let exact = meta.scale == 1.0 && meta.offset == 0.0 && metres == 1.0;
+    let height = |raw: f64| -> f32 {
+        if !raw.is_finite() || nodata.is_some_and(|nd| (raw - nd).abs() <= nd.abs() * 1e-6) {
+            f32::NAN
+        } else if exact {
+            raw as f32
+        } else {
+            ((raw * meta.scale + meta.offset) * metres) as f32
+        }
+    };
+    let data: Vec<f32> = match img {
+        DecodingResult::F32(v) => v.into_iter().map(|x| height(f64::from(x))).collect(),
+        DecodingResult::F64(v) => v.into_iter().map(height).collect(),
+        DecodingResult::I16(v) => v.into_iter().map(|x| height(f64::from(x))).collect(),
+        DecodingResult::U16(v) => v.into_iter().map(|x| height(f64::from(x))).collect(),
+        DecodingResult::I32(v) => v.into_iter().map(|x| height(f64::from(x))).collect(),
+        DecodingResult::U32(v) => v.into_iter().map(|x| height(f64::from(x))).collect(),
+        DecodingResult::U8(v) => v.into_iter().map(|x| height(f64::from(x))).collect(),
+        DecodingResult::I8(v) => v.into_iter().map(|x| height(f64::from(x))).collect(),
         _ => bail!("{name}: unsupported sample format"),
     };
     if data.len() != n {
@@ -139,13 +277,6 @@ pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
             "{name}: {} samples for {cols} x {rows} pixels (more than one band?)",
             data.len()
         );
-    }
-    for h in &mut data {
-        if !h.is_finite() || nodata.is_some_and(|nd| (*h as f64 - nd).abs() <= nd.abs() * 1e-6) {
-            *h = f32::NAN;
-        } else if metres != 1.0 {
-            *h = (*h as f64 * metres) as f32;
-        }
     }
     Ok(Raster {
         cols: cols as usize,
@@ -316,6 +447,106 @@ mod tests {
                 south: false
             }
         );
+    }
+
+    /// A 3 x 2 `i16` GeoTIFF (UTM 33 N) of `raw`, NODATA -32768, with
+    /// `xml` as its GDAL_METADATA when given.
+    fn write_i16(xml: Option<&str>, raw: &[i16; 6]) -> Vec<u8> {
+        let mut c = Cursor::new(Vec::new());
+        let mut enc = TiffEncoder::new(&mut c).unwrap();
+        let mut img = enc.new_image::<colortype::GrayI16>(3, 2).unwrap();
+        let e = img.encoder();
+        e.write_tag(Tag::ModelPixelScaleTag, &[10.0f64, 10.0, 0.0][..])
+            .unwrap();
+        e.write_tag(
+            Tag::ModelTiepointTag,
+            &[0.0f64, 0.0, 0.0, 500_000.0, 5_000_000.0, 0.0][..],
+        )
+        .unwrap();
+        e.write_tag(
+            Tag::GeoKeyDirectoryTag,
+            &[1u16, 1, 0, 1, PROJECTED_CS_TYPE, 0, 1, 32633][..],
+        )
+        .unwrap();
+        e.write_tag(Tag::GdalNodata, "-32768").unwrap();
+        if let Some(x) = xml {
+            e.write_tag(Tag::Unknown(GDAL_METADATA), x).unwrap();
+        }
+        img.write_data(&raw[..]).unwrap();
+        c.into_inner()
+    }
+
+    #[test]
+    fn gdal_scale_offset_and_unit_type_are_applied_and_nodata_is_raw() {
+        let raw = [2i16, 4, 6, 8, 10, -32768];
+        let read_with = |xml: Option<&str>| read(Cursor::new(write_i16(xml, &raw)), "scaled.tif");
+        let plain = read_with(None).unwrap();
+        assert_eq!(&plain.data[..5], &[2.0, 4.0, 6.0, 8.0, 10.0]);
+        assert!(plain.data[5].is_nan());
+        // As GDAL writes a band's scale and offset (rasterio `scales`,
+        // `offsets`); an item of another band is not band 1's.
+        let xml = r#"<GDALMetadata>
+  <Item name="OFFSET" sample="0" role="offset">100</Item>
+  <Item name="SCALE" sample="0" role="scale">0.5</Item>
+  <Item name="SCALE" sample="1" role="scale">7</Item>
+  <Item name="AREA_OR_POINT">Area</Item>
+</GDALMetadata>"#;
+        let scaled = read_with(Some(xml)).unwrap();
+        assert_eq!(&scaled.data[..5], &[101.0, 102.0, 103.0, 104.0, 105.0]);
+        // NODATA is the raw -32768, not -32768 after the scale.
+        assert!(scaled.data[5].is_nan());
+        let feet = read_with(Some(
+            r#"<GDALMetadata><Item name="UNITTYPE" sample="0" role="unittype">ft</Item></GDALMetadata>"#,
+        ))
+        .unwrap();
+        assert_eq!(feet.data[4], (10.0 * 0.3048) as f32);
+        for (xml, says) in [
+            (
+                r#"<GDALMetadata><Item sample="0" role="unittype">furlong</Item></GDALMetadata>"#,
+                "'furlong'",
+            ),
+            (
+                r#"<GDALMetadata><Item sample="0" role="scale">0</Item></GDALMetadata>"#,
+                "scale is 0",
+            ),
+            (
+                r#"<GDALMetadata><Item sample="0" role="offset">NaN</Item></GDALMetadata>"#,
+                "'NaN' is not a number",
+            ),
+            (
+                r#"<GDALMetadata><Item sample="0" role="scale">2"#,
+                "not valid XML",
+            ),
+        ] {
+            let e = format!("{:#}", read_with(Some(xml)).unwrap_err());
+            assert!(e.contains(says) && e.contains("scaled.tif"), "{e}");
+        }
+    }
+
+    #[test]
+    fn a_raster_of_several_bands_is_refused_with_its_count() {
+        let mut c = Cursor::new(Vec::new());
+        let mut enc = TiffEncoder::new(&mut c).unwrap();
+        let mut img = enc.new_image::<colortype::RGB8>(3, 2).unwrap();
+        let e = img.encoder();
+        e.write_tag(Tag::ModelPixelScaleTag, &[10.0f64, 10.0, 0.0][..])
+            .unwrap();
+        e.write_tag(
+            Tag::ModelTiepointTag,
+            &[0.0f64, 0.0, 0.0, 500_000.0, 5_000_000.0, 0.0][..],
+        )
+        .unwrap();
+        e.write_tag(
+            Tag::GeoKeyDirectoryTag,
+            &[1u16, 1, 0, 1, PROJECTED_CS_TYPE, 0, 1, 32633][..],
+        )
+        .unwrap();
+        img.write_data(&[0u8; 18][..]).unwrap();
+        let e = format!(
+            "{:#}",
+            read(Cursor::new(c.into_inner()), "rgb.tif").unwrap_err()
+        );
+        assert!(e.contains("rgb.tif: 3 bands"), "{e}");
     }
 
     #[test]

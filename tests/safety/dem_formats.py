@@ -1,0 +1,160 @@
+#!/usr/bin/env python3
+"""Independent check of Scarab's DEM readers against GDAL, sharing no code with them.
+
+GDAL (through rasterio) writes one crop of the White Mountains heights in
+every encoding a DEM arrives in: GeoTIFF uncompressed, LZW, Deflate, ZSTD and
+PackBits, with predictors, in strips of one row and in tiles, BigTIFF, big
+endian, as integers of 16 and 32 bits and floats of 32 and 64, with NODATA
+as a number or as NaN, with the pixel-is-point raster type, stored as scaled
+integers or with an offset (GDAL's band scale and offset), in feet (GDAL's
+band unit type), and as an ESRI ASCII grid. `scarab dem import` of each must
+give the same grid, byte for byte, as the plain float GeoTIFF (the heights
+are whole metres, so every encoding holds them exactly; the ASCII grid's
+cell size has 12 decimals, so there the grid as the import reports it); the
+encodings with holes must agree among themselves; encodings it does
+not read (LERC, several bands) must be refused with an error that names
+them, never read wrong.
+
+    tests/safety/dem_formats.py [--scarab PATH]
+
+Exits 1 on any mismatch.
+"""
+import argparse
+import hashlib
+import os
+import subprocess
+import sys
+import tempfile
+
+import numpy as np
+import rasterio
+from rasterio.transform import from_origin
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+TILE = os.path.join(ROOT, "tests", "data", "dems", "N44W072.hgt")
+
+# name: creation options, how the stored values relate to the heights
+# (scale, offset: stored = (height - offset) / scale), band unit type.
+SAME = {
+    "float32": (dict(dtype="float32"), None, None),
+    "lzw": (dict(dtype="float32", compress="lzw"), None, None),
+    "lzw-predictor3": (dict(dtype="float32", compress="lzw", predictor=3), None, None),
+    "deflate": (dict(dtype="float32", compress="deflate"), None, None),
+    "deflate-predictor2-int16": (dict(dtype="int16", compress="deflate", predictor=2), None, None),
+    "zstd": (dict(dtype="float32", compress="zstd"), None, None),
+    "packbits-int16": (dict(dtype="int16", compress="packbits"), None, None),
+    "strips-of-one-row": (dict(dtype="float32", blockysize=1), None, None),
+    "tiles-64": (dict(dtype="float32", tiled=True, blockxsize=64, blockysize=64), None, None),
+    "tiles-deflate": (dict(dtype="float32", tiled=True, blockxsize=128, blockysize=128,
+                           compress="deflate"), None, None),
+    "bigtiff": (dict(dtype="float32", BIGTIFF="YES"), None, None),
+    "big-endian": (dict(dtype="float32", ENDIANNESS="BIG"), None, None),
+    "int16": (dict(dtype="int16"), None, None),
+    "uint16": (dict(dtype="uint16"), None, None),
+    "int32": (dict(dtype="int32"), None, None),
+    "float64": (dict(dtype="float64"), None, None),
+    "int16-nodata": (dict(dtype="int16", nodata=-32768), None, None),
+    "float32-nan-nodata": (dict(dtype="float32", nodata=float("nan")), None, None),
+    "pixel-is-point": (dict(dtype="float32"), None, None),
+    "scaled-int16": (dict(dtype="int16"), (0.5, 0.0), None),
+    "offset-int16": (dict(dtype="int16", nodata=-32768), (1.0, 250.0), None),
+    "feet-float64": (dict(dtype="float64"), None, "ft"),
+}
+REFUSED = {
+    "lerc": (dict(dtype="float32", compress="lerc"), "LERC"),
+    "two-bands": (dict(dtype="float32", count=2), "2 bands"),
+}
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--scarab", default=os.path.join(ROOT, "target", "release", "scarab"))
+    a = ap.parse_args()
+    work = tempfile.mkdtemp(prefix="scarab-dem-formats-")
+    with rasterio.open(TILE) as d:
+        res = d.transform.a
+        r0, c0 = 300, 300
+        h = d.read(1)[r0:r0 + 160, c0:c0 + 200].astype(np.float64)
+        t = from_origin(d.transform.c + c0 * res, d.transform.f - r0 * res, res, res)
+    # Holes: NODATA must stay unknown in every encoding that can hold it.
+    holes = np.zeros(h.shape, bool)
+    holes[40:44, 50:57] = True
+    base = dict(driver="GTiff", height=h.shape[0], width=h.shape[1], count=1, crs="EPSG:4326", transform=t)
+
+    def imported(path):
+        out = path + ".dem"
+        p = subprocess.run([a.scarab, "dem", "import", path, "--out", out], capture_output=True, text=True)
+        if p.returncode != 0:
+            return None, (p.stderr.strip().splitlines() or ["?"])[-1]
+        with open(out, "rb") as f:
+            return hashlib.sha256(f.read()).hexdigest(), ""
+
+    bad = 0
+    want = None
+    for name, (opts, scale_offset, unit) in SAME.items():
+        kw = dict(base) | opts
+        stored = h.copy()
+        if scale_offset:
+            scale, offset = scale_offset
+            stored = (h - offset) / scale
+        if unit == "ft":
+            stored = h / 0.3048
+        nodata = kw.get("nodata")
+        if nodata is not None:
+            stored[holes] = nodata
+        path = os.path.join(work, name + ".tif")
+        with rasterio.open(path, "w", **kw) as out:
+            out.write(stored.astype(kw["dtype"]), 1)
+            if scale_offset:
+                out.scales, out.offsets = (scale_offset[0],), (scale_offset[1],)
+            if unit:
+                out.units = (unit,)
+            if name == "pixel-is-point":
+                out.update_tags(AREA_OR_POINT="Point")
+        digest, err = imported(path)
+        if name == "float32":
+            want = digest
+        ok = digest is not None and (nodata is not None or digest == want)
+        print(f"  {name:26} {'same grid' if digest == want else ('read' if digest else 'REFUSED: ' + err)}")
+        bad += not ok
+    # With holes, the grids must agree among themselves.
+    with_holes = {}
+    for name, (opts, _, _) in SAME.items():
+        if opts.get("nodata") is not None:
+            with_holes[name] = imported(os.path.join(work, name + ".tif"))[0]
+    if len(set(with_holes.values())) != 1:
+        print(f"  grids with holes differ: {with_holes}")
+        bad += 1
+    # ESRI ASCII grid, written by GDAL with its .prj.
+    asc = os.path.join(work, "grid.asc")
+    with rasterio.open(os.path.join(work, "float32.tif")) as src:
+        rasterio.shutil.copy(src, asc, driver="AAIGrid")
+    # GDAL writes the cell size with 12 decimals (1/1200 degree is not one),
+    # so the grid is compared by what the import reports of it, not by bytes.
+    def summary(path):
+        p = subprocess.run([a.scarab, "dem", "import", path, "--out", path + ".dem"],
+                           capture_output=True, text=True)
+        return [ln for ln in p.stdout.splitlines()
+                if ln.startswith(("grid:", "origin", "quantization", "conservative"))], p.stderr
+    got, err = summary(asc)
+    ref, _ = summary(os.path.join(work, "float32.tif"))
+    same = len(ref) == 4 and got == ref
+    print(f"  {'esri-ascii':26} {'same grid (as reported)' if same else 'DIFFERENT: ' + str(got) + err}")
+    bad += not same
+    for name, (opts, says) in REFUSED.items():
+        kw = dict(base) | opts
+        path = os.path.join(work, name + ".tif")
+        with rasterio.open(path, "w", **kw) as out:
+            for b in range(1, kw["count"] + 1):
+                out.write(h.astype(kw["dtype"]), b)
+        digest, err = imported(path)
+        ok = digest is None and says in err and "panicked" not in err
+        print(f"  {name:26} {'refused: ' + err if digest is None else 'READ (should be refused)'}")
+        bad += not ok
+    print(f"DEM encodings checked {len(SAME) + 1 + len(REFUSED)}, mismatches {bad} (work dir {work})")
+    sys.exit(1 if bad else 0)
+
+
+if __name__ == "__main__":
+    import rasterio.shutil  # noqa: F401  (AAIGrid copy)
+    main()
