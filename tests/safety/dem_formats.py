@@ -7,7 +7,8 @@ PackBits, with predictors, in strips of one row and in tiles, BigTIFF, big
 endian, as integers of 16 and 32 bits and floats of 32 and 64, with NODATA
 as a number or as NaN, with the pixel-is-point raster type, stored as scaled
 integers or with an offset (GDAL's band scale and offset), in feet (GDAL's
-band unit type), and as an ESRI ASCII grid. `scarab dem import` of each must
+band unit type), and as ESRI ASCII grids (square cells, and GDAL's dx and
+dy for cells that are not). `scarab dem import` of each must
 give the same grid, byte for byte, as the plain float GeoTIFF (the heights
 are whole metres, so every encoding holds them exactly; the ASCII grid's
 cell size has 12 decimals, so there the grid as the import reports it); the
@@ -141,6 +142,21 @@ def main():
     same = len(ref) == 4 and got == ref
     print(f"  {'esri-ascii':26} {'same grid (as reported)' if same else 'DIFFERENT: ' + str(got) + err}")
     bad += not same
+    # Cells that are not square: GDAL writes dx and dy instead of cellsize.
+    t2 = t * rasterio.Affine.scale(0.5, 1.0)
+    narrow = os.path.join(work, "narrow.tif")
+    with rasterio.open(narrow, "w", **(base | dict(dtype="float32", transform=t2))) as out:
+        out.write(h.astype("float32"), 1)
+    asc2 = os.path.join(work, "narrow.asc")
+    with rasterio.open(narrow) as src:
+        rasterio.shutil.copy(src, asc2, driver="AAIGrid")
+    with open(asc2) as f:
+        dxdy = "dx" in f.read(400)
+    got, err = summary(asc2)
+    ref, _ = summary(narrow)
+    same = dxdy and len(ref) == 4 and got == ref
+    print(f"  {'esri-ascii-dx-dy':26} {'same grid (as reported)' if same else 'DIFFERENT: ' + str(got) + err}")
+    bad += not same
     for name, (opts, says) in REFUSED.items():
         kw = dict(base) | opts
         path = os.path.join(work, name + ".tif")
@@ -151,7 +167,7 @@ def main():
         ok = digest is None and says in err and "panicked" not in err
         print(f"  {name:26} {'refused: ' + err if digest is None else 'READ (should be refused)'}")
         bad += not ok
-    print(f"DEM encodings checked {len(SAME) + 1 + len(REFUSED)}, mismatches {bad} (work dir {work})")
+    print(f"DEM encodings checked {len(SAME) + 2 + len(REFUSED)}, mismatches {bad} (work dir {work})")
     sys.exit(1 if bad else 0)
 
 

@@ -1,6 +1,7 @@
 //! ESRI ASCII grids (`.asc`): a header of `key value` lines (`ncols`, `nrows`,
-//! `xllcorner` or `xllcenter`, `yllcorner` or `yllcenter`, `cellsize`,
-//! optional `NODATA_value`, keys in any case), then `nrows` rows of `ncols`
+//! `xllcorner` or `xllcenter`, `yllcorner` or `yllcenter`, `cellsize` or
+//! GDAL's `dx` and `dy` for cells that are not square, optional
+//! `NODATA_value`, keys in any case), then `nrows` rows of `ncols`
 //! numbers, north first. The format names no CRS: a `.prj` beside the file
 //! (ESRI WKT) gives it; without one, cell sizes below one are taken as degrees
 //! (WGS84 geographic), larger ones as a local metric frame; `--crs` overrides.
@@ -14,6 +15,7 @@ pub fn read(bytes: &[u8], name: &str) -> Result<Raster> {
     let text = std::str::from_utf8(bytes).with_context(|| format!("{name}: not a text file"))?;
     let mut tokens = text.split_ascii_whitespace().peekable();
     let (mut ncols, mut nrows, mut cell) = (None, None, None);
+    let (mut dx, mut dy) = (None, None);
     let (mut xll, mut yll, mut centre) = (None, None, false);
     let mut nodata = None;
     while let Some(t) = tokens.peek() {
@@ -41,6 +43,8 @@ pub fn read(bytes: &[u8], name: &str) -> Result<Raster> {
                 }
             }
             "cellsize" => cell = Some(num()?),
+            "dx" => dx = Some(num()?),
+            "dy" => dy = Some(num()?),
             "xllcorner" => xll = Some(num()?),
             "yllcorner" => yll = Some(num()?),
             "xllcenter" => {
@@ -55,18 +59,26 @@ pub fn read(bytes: &[u8], name: &str) -> Result<Raster> {
             other => bail!("{name}: unknown header key '{other}'"),
         }
     }
-    let (Some(c), Some(r), Some(cs), Some(x), Some(y)) = (ncols, nrows, cell, xll, yll) else {
+    let (Some(c), Some(r), Some(px), Some(py), Some(x), Some(y)) =
+        (ncols, nrows, dx.or(cell), dy.or(cell), xll, yll)
+    else {
         bail!(
-            "{name}: header lacks one of ncols, nrows, cellsize, xllcorner/xllcenter, yllcorner/yllcenter"
+            "{name}: header lacks one of ncols, nrows, cellsize (or dx and dy), xllcorner/xllcenter, \
+             yllcorner/yllcenter"
         );
     };
+    if cell.is_some() && (dx.is_some() || dy.is_some()) {
+        bail!("{name}: header gives both cellsize and dx/dy");
+    }
     if c < 2 || r < 2 {
         bail!("{name}: {c} x {r} cells is too small for a terrain grid");
     }
     let n = super::checked_posts(c, r, name)?;
     let (c, r) = (c as usize, r as usize);
-    if !(cs.is_finite() && cs > 0.0) {
-        bail!("{name}: cellsize {cs} is not positive");
+    for (key, v) in [("cell size", px), ("cell height", py)] {
+        if !(v.is_finite() && v > 0.0) {
+            bail!("{name}: {key} {v} is not positive");
+        }
     }
     // Never more than the file can hold (a value and a separator each).
     let mut data = Vec::with_capacity(n.min(bytes.len() / 2));
@@ -88,11 +100,11 @@ pub fn read(bytes: &[u8], name: &str) -> Result<Raster> {
     }
     // Upper-left corner of the raster.
     let (x_ul, y_ul) = if centre {
-        (x - cs / 2.0, y + (r as f64 - 0.5) * cs)
+        (x - px / 2.0, y + (r as f64 - 0.5) * py)
     } else {
-        (x, y + r as f64 * cs)
+        (x, y + r as f64 * py)
     };
-    let crs = if cs < 1.0 {
+    let crs = if px.max(py) < 1.0 {
         Crs::Geographic
     } else {
         Crs::Local
@@ -103,8 +115,8 @@ pub fn read(bytes: &[u8], name: &str) -> Result<Raster> {
         data,
         x_ul,
         y_ul,
-        px: cs,
-        py: cs,
+        px,
+        py,
         crs,
         epsg: None,
         datum: None,
@@ -161,6 +173,38 @@ pub fn crs_from_prj(wkt: &str) -> Result<Crs> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn cells_that_are_not_square_read_from_gdal_dx_and_dy() {
+        // As GDAL's AAIGrid writer puts a raster of 1.5 x 3 arc-second cells.
+        let body = "1 2 3\n4 5 6\n";
+        let g = read(
+            format!(
+                "ncols 3\nnrows 2\nxllcorner -72\nyllcorner 44\ndx 0.0004166\ndy 0.0008333\n{body}"
+            )
+            .as_bytes(),
+            "dxdy.asc",
+        )
+        .unwrap();
+        assert_eq!((g.px, g.py), (0.0004166, 0.0008333));
+        assert_eq!((g.x_ul, g.y_ul), (-72.0, 44.0 + 2.0 * 0.0008333));
+        assert_eq!(g.crs, Crs::Geographic);
+        let centre = read(
+            format!("ncols 3\nnrows 2\nxllcenter 10\nyllcenter 20\ndx 2\ndy 4\n{body}").as_bytes(),
+            "c.asc",
+        )
+        .unwrap();
+        assert_eq!((centre.x_ul, centre.y_ul), (9.0, 20.0 + 1.5 * 4.0));
+        for (header, says) in [
+            ("dx 2\n", "lacks one of"),
+            ("dx 2\ndy 0\n", "cell height 0 is not positive"),
+            ("cellsize 2\ndx 2\ndy 2\n", "both cellsize and dx/dy"),
+        ] {
+            let text = format!("ncols 3\nnrows 2\nxllcorner 0\nyllcorner 0\n{header}{body}");
+            let e = read(text.as_bytes(), "bad.asc").unwrap_err().to_string();
+            assert!(e.contains(says), "{e}");
+        }
+    }
 
     #[test]
     fn prj_files_name_their_crs() {
