@@ -589,3 +589,122 @@ fn a_densely_digitized_field_flies_the_plain_fields_route() {
     assert!(n(&b) < 200, "{}", n(&b));
     assert!((fig(&a, "covered_share") - fig(&b, "covered_share")).abs() < 1e-9);
 }
+
+/// On a geographic DEM (SRTM, 3 arc-seconds) the grid is the DEM projected
+/// to UTM and resampled conservatively, so it stands up to its excess above
+/// the source, and the exported home that much low: the band over the grid
+/// was height +- tolerance, and the aircraft sprayed up to 0.97 m too high
+/// over the source DEM (`tests/coverage/check.py --geographic`). The band is
+/// now kept at [height - tolerance, height + tolerance - 2 excess] over the
+/// grid, and a grid whose excess leaves no band is refused by name.
+#[test]
+fn a_resampled_grid_keeps_the_spray_band_over_the_source_dem() {
+    let d = tmpdir("geographic");
+    let (lon0, lat0, w) = (-71.62, 44.62, 0.0015);
+    let ring = [
+        (lon0, lat0),
+        (lon0 + 2.0 * w, lat0),
+        (lon0 + 2.0 * w, lat0 + w),
+        (lon0, lat0 + w),
+    ];
+    let field = write(&d, "field.geojson", &poly(&[&ring]));
+    let dem = root().join("tests/data/dems/N44W072.hgt");
+    let scenario = |cell: f64| {
+        write(
+            &d,
+            &format!("s{cell}.toml"),
+            &format!(
+                "dem = \"{}\"\ncrop = [{}, {}, {}, {}]\ncell = {cell}\nwaypoints = 6\n\
+                 [start]\nlat = {}\nlon = {}\nagl = 30\n[goal]\nlat = {}\nlon = {}\nagl = 30\n\
+                 [limits]\nleg_min = 20\n[coverage]\nswath = 6\nheight = 3\ntolerance = 0.5\nevals = 3000\n",
+                dem.display(),
+                lon0 - 0.01,
+                lat0 - 0.01,
+                lon0 + 0.013,
+                lat0 + 0.011,
+                lat0 - 0.003,
+                lon0 - 0.002,
+                lat0 + 0.006,
+                lon0 + 0.006
+            ),
+        )
+    };
+    let coarse = scenario(10.0);
+    let e = error_of(&["--scenario", &coarse, "--field", &field]);
+    assert!(
+        e.contains("may stand up to")
+            && e.contains("tolerance is 0.5 m")
+            && e.contains("finer cells"),
+        "{e}"
+    );
+    let fine = scenario(2.0);
+    let out = d.join("fine");
+    let r = cover(&[
+        "--scenario",
+        &fine,
+        "--field",
+        &field,
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r["feasible"], true);
+    let excess = fig(&r, "excess_m");
+    assert!(excess > 0.05 && excess < 0.5, "excess {excess}");
+    assert!(fig(&r, "height_deviation_m") <= 0.5 + 1e-6);
+    // Every vertex of a spraying leg lies in the narrowed band over the grid.
+    let path = r["path"].as_array().unwrap();
+    let spray = r["spray"].as_array().unwrap();
+    let mut checked = 0;
+    for (i, p) in path.iter().enumerate() {
+        let on = |k: usize| spray.get(k).and_then(Value::as_bool).unwrap_or(false);
+        if on(i) || (i > 0 && on(i - 1)) {
+            let a = p["z_agl"].as_f64().unwrap();
+            assert!(
+                a >= 2.5 - 1e-6 && a <= 3.5 - 2.0 * excess + 1e-6,
+                "point {i}: {a} m over the grid, excess {excess}"
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked > 50, "{checked} spray vertices");
+}
+
+/// A pond 8 m from the field's edge, swath 10 m: the headland's offset
+/// pinches between them and its ring turns sharply there; the ring's sides
+/// were lengthened by up to two swaths at those turns, and sprayed past the
+/// field's edge (1.9 % of the sprayed area on a field the coverage check
+/// drew). The lengthening now stops where its footprint would leave the
+/// sprayable area.
+#[test]
+fn a_pond_near_the_edge_sprays_nothing_past_the_edge() {
+    let d = tmpdir("pinch");
+    let outer = sq(567200.0, 8840100.0, 567350.0, 8840200.0);
+    let (cx, cy, r) = (567200.0 + 8.0 + 12.0, 8840150.0, 12.0);
+    let pond: Vec<(f64, f64)> = (0..8)
+        .map(|k| {
+            let a = -(k as f64) * std::f64::consts::TAU / 8.0;
+            (cx + r * a.cos(), cy + r * a.sin())
+        })
+        .collect();
+    let f = write(&d, "pinch.geojson", &poly(&[&outer, &pond]));
+    let r = cover(&[
+        "--scenario",
+        &example("slope"),
+        "--field",
+        &f,
+        "--field-crs",
+        "dem",
+        "--swath",
+        "10",
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert_eq!(r["feasible"], true);
+    let outside = fig(&r, "outside_share");
+    assert!(outside < 1e-4, "outside the field {outside}");
+    assert!(
+        fig(&r, "covered_share") > 0.97,
+        "{}",
+        fig(&r, "covered_share")
+    );
+}

@@ -2,9 +2,12 @@
 """Independent check of `scarab cover`, sharing no code with it.
 
 For the three example fields and for fields drawn at random (seeded) over the
-bundled DEM (convex quadrilaterals, L shapes, fields with a pond, half of them
-with collinear vertices on their sides; random
-orientation, size, swath width, spray height, launch point and zone), it runs
+bundled DEM and, with `--geographic`, over the White Mountains SRTM tile
+(geographic WGS84, which Scarab projects to UTM and resamples onto 2 m
+cells, so its grid stands above the source; convex quadrilaterals, L
+shapes, fields with a pond, half of them with collinear vertices on their
+sides; random orientation, size, swath width, spray height, launch point
+and zone), it runs
 `scarab cover`, exports the mission (QGC WPL 110 and QGC .plan, ArduPilot and
 PX4) and checks what the aircraft will fly:
 
@@ -15,18 +18,26 @@ PX4) and checks what the aircraft will fly:
   with the sprayer on (ArduPilot DO_SPRAYER 216, PX4 DO_SET_ACTUATOR 187),
   built with shapely (GEOS);
 - covered share = footprint within the sprayable area (the field without its
-  holes, less the zones and their margin) / the sprayable area: at least
-  99.5 %; spray outside the field (or in a hole) at most 1 % of the sprayed
-  area;
-- the altitude flown (home AMSL + relative altitude, linear between items) is
+  holes, less the zones and their margin) / the sprayable area, and the same
+  within what a swath can reach without spraying past the sprayable area
+  (its opening by the swath width: a strip narrower than the swath, between
+  a hole and the boundary, is left dry, and within a swath of such a strip
+  the headland's pinched corners are not lengthened past the sprayable area,
+  so that is not demanded either): at least 99.5 % of the latter;
+  spray outside the field (or in a hole) at most 1 % of the sprayed area;
+- the altitude flown (the source DEM's ground under the home, where the
+  autopilot arms and zeroes its relative altitude, + the relative altitude,
+  linear between items; the file's home must not be above that ground) is
   compared every 0.5 m along the spraying legs with the source DEM read with
   rasterio, bilinear on its posts: within the spray height's tolerance
-  (+ 5 cm for the grid's quantization and the lat/lon round trip);
+  (+ 5 cm for the grid's quantization and the lat/lon round trip); every
+  other leg (transits, turns, links, climbs; not the landing) no lower than
+  the spray band's floor;
 - no leg of the mission comes within a zone's radius (2D; the zones stand far
   higher than the transit flies);
 - Scarab's own reported covered share agrees with this one within 0.2 %.
 
-    tests/coverage/check.py [--random N] [--seed S] [--scarab PATH] [--jobs J]
+    tests/coverage/check.py [--random N] [--geographic N] [--seed S] [--scarab PATH] [--jobs J]
 
 Exits 1 on any failure; prints a table.
 """
@@ -51,19 +62,41 @@ from shapely.ops import unary_union
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 DEM_PATH = os.path.join(ROOT, "assets", "ChrismasTerrain.tif")
-TO_DEM = pyproj.Transformer.from_crs("EPSG:4283", "EPSG:28348", always_xy=True)
-TO_LL = pyproj.Transformer.from_crs("EPSG:28348", "EPSG:4283", always_xy=True)
+WM_PATH = os.path.join(ROOT, "tests", "data", "dems", "N44W072.hgt")
+
+
+class Place:
+    """Where fields are drawn: the DEM, its CRS, its geographic CRS (the
+    GeoJSON's and the mission's longitudes and latitudes) and the metric
+    CRS the geometry is measured in (the DEM's own when it is projected,
+    else the UTM zone Scarab projects it to)."""
+
+    def __init__(self, name, path, dem_crs, geog, metric):
+        self.name, self.path = name, path
+        self.to_m = pyproj.Transformer.from_crs(geog, metric, always_xy=True)
+        self.to_ll = pyproj.Transformer.from_crs(metric, geog, always_xy=True)
+        self.m_to_dem = None if dem_crs == metric else pyproj.Transformer.from_crs(metric, dem_crs, always_xy=True)
+        self.proj = pyproj.Proj(metric)
+        self.dem = Dem(path, self.m_to_dem)
+
+
 DO_SPRAYER, DO_SET_ACTUATOR = 216, 187
 NAV = {16, 21, 22}
 
 
 class Dem:
-    def __init__(self, path):
+    """The source DEM as GDAL reads it; heights bilinear on its own posts at
+    metric points (moved to the DEM's CRS first when it is another)."""
+
+    def __init__(self, path, m_to_dem=None):
         with rasterio.open(path) as d:
             self.h = d.read(1).astype(np.float64)
             self.t = d.transform
+        self.m_to_dem = m_to_dem
 
     def bilinear(self, x, y):
+        if self.m_to_dem is not None:
+            x, y = self.m_to_dem.transform(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
         c = (x - self.t.c) / self.t.a - 0.5
         r = (y - self.t.f) / self.t.e - 0.5
         c0 = np.clip(np.floor(c).astype(int), 0, self.h.shape[1] - 2)
@@ -110,7 +143,7 @@ def mission_from_wpl(path):
     return home, out
 
 
-def flown(home, items):
+def flown(home, items, place):
     """Legs (x0, y0, z0, x1, y1, z1, spraying) in the DEM's CRS, AMSL."""
     legs, here, on = [], None, False
     for it in items:
@@ -119,7 +152,7 @@ def flown(home, items):
             continue
         _, lat, lon, alt, frame = it
         assert frame == 3, "relative altitudes expected"
-        x, y = TO_DEM.transform(lon, lat)
+        x, y = place.to_m.transform(lon, lat)
         z = home + alt
         if here is not None:
             legs.append((*here, x, y, z, on))
@@ -127,7 +160,7 @@ def flown(home, items):
     return legs
 
 
-def check_one(name, toml_path, field_path, scarab, out_dir):
+def check_one(name, toml_path, field_path, scarab, out_dir, place):
     """Runs cover + export and checks; returns a result dict."""
     cfg = tomllib.load(open(toml_path, "rb"))
     cov = cfg.get("coverage", {})
@@ -167,21 +200,33 @@ def check_one(name, toml_path, field_path, scarab, out_dir):
         if any(it[0] == "spray" and it[2] != (DO_SPRAYER if k[0] == "ardupilot" else DO_SET_ACTUATOR)
                for it in items):
             fails.append(f"{k}: wrong sprayer command")
-    legs = flown(*base)
+    # The autopilot's relative altitudes start at the real ground where it
+    # arms (the source DEM under the home), not at the file's home altitude.
+    _, items0 = base
+    hlon, hlat = None, None
+    w = mavwp.MAVWPLoader()
+    w.load(os.path.join(out_dir, "ardupilot.waypoints"))
+    hx, hy = place.to_m.transform(w.wp(0).y, w.wp(0).x)
+    home_real = float(place.dem.bilinear(np.array([hx]), np.array([hy]))[0])
+    if base[0] > home_real + 0.05:
+        fails.append(f"home {base[0]:.2f} m is above the ground at the launch point ({home_real:.2f} m)")
+    legs = flown(home_real, items0, place)
     # Areas.
     gj = json.load(open(field_path))
     feats = gj["features"] if gj.get("type") == "FeatureCollection" else [gj]
     def to_dem(geom):
-        return shapely.transform(shape(geom), lambda c: np.column_stack(TO_DEM.transform(c[:, 0], c[:, 1])))
+        return shapely.transform(shape(geom), lambda c: np.column_stack(place.to_m.transform(c[:, 0], c[:, 1])))
     field = unary_union([to_dem(f["geometry"]) for f in feats
                          if f.get("properties", {}).get("kind", "field") == "field"])
     # Zone radii are metres on the ground; in the map they are k times that
     # (UTM's point scale, from PROJ).
-    proj = pyproj.Proj("EPSG:28348")
     def k_at(e, n):
-        lon, lat = TO_LL.transform(e, n)
-        return proj.get_factors(lon, lat).meridional_scale
-    zones = [(t["e"], t["n"], t["radius"] * k_at(t["e"], t["n"])) for t in cfg.get("threats", [])]
+        lon, lat = place.to_ll.transform(e, n)
+        return place.proj.get_factors(lon, lat).meridional_scale
+
+    def axis(t):
+        return place.to_m.transform(t["lon"], t["lat"]) if "lat" in t else (t["e"], t["n"])
+    zones = [(*axis(t), t["radius"] * k_at(*axis(t))) for t in cfg.get("threats", [])]
     zone_area = unary_union([Point(e, n).buffer(rad + margin, 64) for e, n, rad in zones]) if zones else Polygon()
     sprayable = field.difference(zone_area)
     rects = [LineString([(l[0], l[1]), (l[3], l[4])]).buffer(swath / 2, cap_style="flat")
@@ -189,15 +234,28 @@ def check_one(name, toml_path, field_path, scarab, out_dir):
     fp = unary_union(rects)
     covered = fp.intersection(sprayable).area / sprayable.area
     outside = fp.difference(field).area / max(fp.area, 1e-9)
-    res.update(covered=covered, outside=outside, sprayable=sprayable.area)
-    if covered < 0.995:
-        fails.append(f"covered {covered:.4%} < 99.5 %")
+    # What a swath can reach without spraying past the sprayable area: a
+    # strip narrower than the swath (a hole close to the boundary) cannot
+    # be sprayed without spraying outside, and is left dry.
+    reach = sprayable.buffer(-swath / 2 + 1e-3).buffer(swath / 2 - 1e-3).intersection(sprayable)
+    # Next to such a strip (a swath on either side of it) the headland ring
+    # pinches and turns sharply; its corners are not lengthened past the
+    # sprayable area there, which leaves some of it dry: not demanded.
+    narrow = sprayable.difference(reach)
+    if narrow.area > 1e-3 * sprayable.area:
+        reach = reach.difference(narrow.buffer(swath))
+    reachable = fp.intersection(reach).area / max(reach.area, 1e-9)
+    res.update(covered=covered, outside=outside, sprayable=sprayable.area, reachable=reachable,
+               narrow=1.0 - reach.area / sprayable.area)
+    if reachable < 0.995:
+        fails.append(f"covered {reachable:.4%} of what a swath can reach < 99.5 % "
+                     f"({covered:.4%} of the sprayable area)")
     if outside > 0.01:
         fails.append(f"outside {outside:.4%} > 1 %")
     if abs(covered - res["scarab_covered"]) > 0.002:
         fails.append(f"Scarab says covered {res['scarab_covered']:.4%}, this check {covered:.4%}")
     # Heights along the spraying legs, against the source DEM.
-    dem = Dem(DEM_PATH)
+    dem = place.dem
     worst = 0.0
     for l in legs:
         if not l[6]:
@@ -209,6 +267,24 @@ def check_one(name, toml_path, field_path, scarab, out_dir):
     res["height_dev"] = worst
     if worst > tol + 0.05:
         fails.append(f"height deviation {worst:.3f} m > {tol} + 0.05 m")
+    # Every other leg (transits, climbs, turns, links): never lower above the
+    # ground than the spray band's floor; a vertical leg down to the ground
+    # at the end (LAND) is the landing.
+    lowest = math.inf
+    for i, l in enumerate(legs):
+        if l[6]:
+            continue
+        horiz = math.hypot(l[3] - l[0], l[4] - l[1])
+        if i == len(legs) - 1 and horiz < 0.5:
+            continue
+        n = max(2, int(math.ceil(horiz / 0.5)) + 1)
+        f = np.linspace(0.0, 1.0, n)
+        x, y, z = l[0] + (l[3] - l[0]) * f, l[1] + (l[4] - l[1]) * f, l[2] + (l[5] - l[2]) * f
+        lowest = min(lowest, float((z - dem.bilinear(x, y)).min()))
+    res["lowest_other"] = lowest
+    if lowest < height - tol - 0.05:
+        fails.append(f"a leg that does not spray flies {lowest:.2f} m above the ground, under the "
+                     f"spray band's {height - tol:.2f} m")
     # Zones: eq. 1's solid of a standing zone (centre on the ground at its
     # axis, half-height = its height, exponent 2f = 8), every 0.5 m of every leg.
     clear = math.inf
@@ -231,10 +307,18 @@ def check_one(name, toml_path, field_path, scarab, out_dir):
     return res
 
 
-def random_field(rng, k, tmp, dem):
-    """A random field, scenario and launch point over the bundled DEM."""
+# The bundled DEM's window where fields are drawn (MGA 48 metres): field
+# centres, and the bounds of the launch point and the zone.
+CHRISTMAS_BOX = ((567050, 567800), (8839550, 8840300), (566950, 567900, 8839450, 8840400))
+
+
+def random_field(rng, k, tmp, place, box=CHRISTMAS_BOX):
+    """A random field, scenario and launch point over `place` (the bundled
+    DEM, or a window `box` of another one: see `wm_field`)."""
+    dem = place.dem
+    (cx0, cx1), (cy0, cy1), (bx0, bx1, by0, by1) = box
     for _ in range(200):
-        cx, cy = rng.uniform(567050, 567800), rng.uniform(8839550, 8840300)
+        cx, cy = rng.uniform(cx0, cx1), rng.uniform(cy0, cy1)
         w, h = rng.uniform(60, 220), rng.uniform(50, 200)
         ang = rng.uniform(0, math.pi)
         kind = rng.choice(["quad", "ell", "hole"])
@@ -266,16 +350,16 @@ def random_field(rng, k, tmp, dem):
         for _ in range(50):
             d, b = rng.uniform(60, 150), rng.uniform(0, 2 * math.pi)
             lx, ly = cx + (max(w, h) / 2 + d) * math.cos(b), cy + (max(w, h) / 2 + d) * math.sin(b)
-            if 566950 < lx < 567900 and 8839450 < ly < 8840400:
+            if bx0 < lx < bx1 and by0 < ly < by1:
                 break
         else:
             continue
         zb = rng.uniform(0, 2 * math.pi)
         zr = rng.uniform(15, 40)
         zx, zy = cx + (max(w, h) / 2 + zr + rng.uniform(5, 40)) * math.cos(zb), cy + (max(w, h) / 2 + zr + rng.uniform(5, 40)) * math.sin(zb)
-        if Point(lx, ly).distance(Point(zx, zy)) < zr + 20 or not (566950 < zx < 567900 and 8839450 < zy < 8840400):
+        if Point(lx, ly).distance(Point(zx, zy)) < zr + 20 or not (bx0 < zx < bx1 and by0 < zy < by1):
             continue
-        ring = lambda pts: [list(TO_LL.transform(x, y)) for x, y in list(pts) + [pts[0]]]
+        ring = lambda pts: [list(place.to_ll.transform(x, y)) for x, y in list(pts) + [pts[0]]]
         ext = list(poly.exterior.coords)[:-1]
         # Half the fields carry collinear vertices on their sides, as joined
         # parcels and digitized boundaries do (their own generator: the other
@@ -294,6 +378,9 @@ def random_field(rng, k, tmp, dem):
         fp = os.path.join(tmp, f"f{k}.geojson")
         json.dump(gj, open(fp, "w"))
         tp = os.path.join(tmp, f"f{k}.toml")
+        if place.name != "christmas":
+            open(tp, "w").write(geographic_toml(place, k, box, (lx, ly), (zx, zy, zr), swath, height))
+            return f"{place.name}-{k} {kind} {w:.0f}x{h:.0f} swath {swath}", tp, fp
         open(tp, "w").write(f"""name = "random-{k}"
 dem = "{DEM_PATH}"
 crop = [566902.5, 8839402.5, 567952.5, 8840452.5]
@@ -323,38 +410,100 @@ evals = 10000
     return None
 
 
+# Cells of the grid Scarab makes of a geographic DEM for spraying: its
+# conservative resampling lifts the ground by about a tenth of the cell
+# here, and `scarab cover` keeps the band that much lower (twice: the
+# ground and the home) and refuses when it would not fit.
+GEOGRAPHIC_CELL = 2.0
+
+
+def geographic_toml(place, k, box, launch, zone, swath, height):
+    """The scenario of a field on a geographic DEM: the window `box`, the
+    launch point, the zone and the goal given in latitude/longitude."""
+    _, _, (bx0, bx1, by0, by1) = box
+    lon0, lat0 = place.to_ll.transform(bx0 - 50, by0 - 50)
+    lon1, lat1 = place.to_ll.transform(bx1 + 50, by1 + 50)
+    ll = lambda x, y: place.to_ll.transform(x, y)
+    (slo, sla), (glo, gla), (zlo, zla) = ll(*launch), ll(bx1 - 20, by1 - 20), ll(zone[0], zone[1])
+    return f"""name = "{place.name}-{k}"
+dem = "{place.path}"
+crop = [{min(lon0, lon1)!r}, {min(lat0, lat1)!r}, {max(lon0, lon1)!r}, {max(lat0, lat1)!r}]
+cell = {GEOGRAPHIC_CELL}
+waypoints = 6
+[start]
+lat = {sla!r}
+lon = {slo!r}
+agl = 30
+[goal]
+lat = {gla!r}
+lon = {glo!r}
+agl = 30
+[[threats]]
+lat = {zla!r}
+lon = {zlo!r}
+radius = {zone[2]:.1f}
+height = 150
+[limits]
+leg_min = 20
+[coverage]
+swath = {swath}
+height = {height}
+tolerance = 0.5
+evals = 10000
+"""
+
+
+def wm_field(rng, k, tmp, place):
+    """A random field over the White Mountains tile (geographic WGS84,
+    projected to UTM 19 N by Scarab) in a 1 km window placed at random."""
+    lon, lat = rng.uniform(-71.9, -71.1), rng.uniform(44.1, 44.9)
+    cx, cy = place.to_m.transform(lon, lat)
+    box = ((cx - 350, cx + 350), (cy - 350, cy + 350), (cx - 500, cx + 500, cy - 500, cy + 500))
+    return random_field(rng, k, tmp, place, box)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--random", type=int, default=30)
     ap.add_argument("--seed", type=int, default=12)
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 2)
     ap.add_argument("--scarab", default=os.path.join(ROOT, "target", "release", "scarab"))
+    ap.add_argument("--geographic", type=int, default=10,
+                    help="random fields over the White Mountains tile (geographic, resampled to UTM cells)")
     a = ap.parse_args()
     tmp = tempfile.mkdtemp(prefix="scarab-cover-")
+    christmas = Place("christmas", DEM_PATH, "EPSG:28348", "EPSG:4283", "EPSG:28348")
+    wm = Place("white-mountains", WM_PATH, "EPSG:4326", "EPSG:4326", "EPSG:32619")
     jobs = []
     for f in ("slope", "l-shape", "hole"):
         jobs.append((f, os.path.join(ROOT, "examples", "fields", f + ".toml"),
-                     os.path.join(ROOT, "examples", "fields", f + ".geojson")))
+                     os.path.join(ROOT, "examples", "fields", f + ".geojson"), christmas))
     rng = random.Random(a.seed)
-    dem = Dem(DEM_PATH)
     for k in range(a.random):
-        j = random_field(rng, k, tmp, dem)
+        j = random_field(rng, k, tmp, christmas)
         if j:
-            jobs.append(j)
+            jobs.append((*j, christmas))
+    # Their own generator, so the fields above stay as they were.
+    rng = random.Random(a.seed * 7919 + 1)
+    for k in range(a.geographic):
+        j = wm_field(rng, 1000 + k, tmp, wm)
+        if j:
+            jobs.append((*j, wm))
     with cf.ThreadPoolExecutor(a.jobs) as ex:
-        results = list(ex.map(lambda j: check_one(*j, a.scarab, os.path.join(tmp, j[0].split()[0])), jobs))
+        results = list(ex.map(lambda j: check_one(*j[:3], a.scarab, os.path.join(tmp, j[0].split()[0]), j[3]),
+                              jobs))
     bad = 0
     refused = 0
-    print(f"{'field':<34} {'covered':>8} {'outside':>8} {'h.dev':>6} {'zone':>6} {'turns':>5}  result")
+    print(f"{'field':<42} {'covered':>8} {'reach':>8} {'outside':>8} {'h.dev':>6} {'low':>6} {'zone':>6} {'turns':>5}  result")
     for r in results:
         if "refused" in r:
             refused += 1
-            print(f"{r['name']:<34} refused: {r['refused']}")
+            print(f"{r['name']:<42} refused: {r['refused']}")
             continue
         ok = not r.get("fails")
         bad += not ok
-        print(f"{r['name']:<34} {r.get('covered', 0):>8.4%} {r.get('outside', 0):>8.4%} "
-              f"{r.get('height_dev', 0):>6.3f} {r.get('zone_clearance', 0):>6.1f} {r.get('turns', 0):>5}  "
+        print(f"{r['name']:<42} {r.get('covered', 0):>8.4%} {r.get('reachable', 0):>8.4%} {r.get('outside', 0):>8.4%} "
+              f"{r.get('height_dev', 0):>6.3f} {r.get('lowest_other', 0):>6.2f} {r.get('zone_clearance', 0):>6.1f} {r.get('turns', 0):>5}  "
               + ("ok" if ok else "FAIL: " + "; ".join(r["fails"])))
     checked = len(results) - refused
     print(f"{checked} plans checked, {bad} failed, {refused} refused with an error")

@@ -187,8 +187,8 @@ pub fn print_figures(r: &PlanRecord) {
         f.time_s / 60.0
     );
     println!(
-        "  height deviation      {:>12.3} m (tolerance {} m)",
-        f.height_deviation_m, f.tolerance_m
+        "  height deviation      {:>12.3} m (tolerance {} m, over the source DEM: the grid's excess {:.3} m allowed for)",
+        f.height_deviation_m, f.tolerance_m, f.excess_m
     );
     println!(
         "  mission               {} ({} points, transit evaluations {})",

@@ -38,6 +38,10 @@ pub struct Figures {
     /// Largest |height above ground - spray height| along the spraying legs,
     /// sampled every 0.1 m over the (conservative) grid, m.
     pub height_deviation_m: f64,
+    /// The terrain grid's excess over the source DEM that the band allows
+    /// for (twice: the ground and the home), metres.
+    #[serde(default)]
+    pub excess_m: f64,
     /// The tolerance it is held to, m.
     pub tolerance_m: f64,
     /// The swath angle used, degrees from east.
@@ -49,7 +53,7 @@ pub struct Figures {
 }
 
 /// The rectangle a leg sprays (flat ends, width `w`).
-fn rect(a: [f64; 2], b: [f64; 2], w: f64) -> Option<Polygon<f64>> {
+pub(crate) fn rect(a: [f64; 2], b: [f64; 2], w: f64) -> Option<Polygon<f64>> {
     let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
     let len = dx.hypot(dy);
     if len < 1e-6 {
@@ -89,8 +93,11 @@ pub fn footprint(r: &PlanRecord, w: f64) -> (MultiPolygon<f64>, Vec<Polygon<f64>
     (geo::unary_union(&rects), rects)
 }
 
-/// Largest |height above ground - `height`| along the spraying legs.
-pub fn height_deviation(r: &PlanRecord, t: &Terrain<'_>, height: f64) -> f64 {
+/// Largest departure from `height` above the source DEM along the spraying
+/// legs: `|a - height|` where the grid's `excess` is 0, the worse of
+/// `height - a` and `a + 2 excess - height` otherwise (`a` the height above
+/// the grid).
+pub fn height_deviation(r: &PlanRecord, t: &Terrain<'_>, height: f64, excess: f64) -> f64 {
     let mut worst: f64 = 0.0;
     for (i, j) in spray_legs(r) {
         let (p, q) = (&r.path[i], &r.path[j]);
@@ -101,7 +108,13 @@ pub fn height_deviation(r: &PlanRecord, t: &Terrain<'_>, height: f64) -> f64 {
             let (x, y) = (p.x + (q.x - p.x) * f, p.y + (q.y - p.y) * f);
             let z = p.z_abs + (q.z_abs - p.z_abs) * f;
             match t.bilinear::<f64>(x, y) {
-                Some(g) => worst = worst.max((z - g - height).abs()),
+                // At `a` over the grid the aircraft is a..a + 2 excess over
+                // the source DEM (the ground and the home each up to one
+                // excess low).
+                Some(g) => {
+                    let a = z - g;
+                    worst = worst.max(height - a).max(a + 2.0 * excess - height)
+                }
                 None => return f64::INFINITY,
             }
         }

@@ -343,6 +343,8 @@ fn headland(
 /// One connected piece of the sprayable area: its headland rings and the
 /// inner region the swaths cover.
 struct Part {
+    /// The sprayable piece itself, which the rings' footprint keeps to.
+    region: MultiPolygon<f64>,
     rings: Vec<Vec<[f64; 2]>>,
     inner: MultiPolygon<f64>,
 }
@@ -403,7 +405,7 @@ fn layout(
             })?;
             cells.push(out.to_vec());
         }
-        let ps = route::route(&part.rings, &cells, &ctx, here);
+        let ps = route::route(&part.rings, &part.region, &cells, &ctx, here);
         if let (false, Some(first)) = (pieces.is_empty(), ps.first().and_then(|p| p.pts.first())) {
             match links.route(here, *first) {
                 Some(pts) => pieces.push(Piece {
@@ -444,9 +446,15 @@ fn follow_pieces(
     spec: &CoverSpec,
     climb_max: f64,
 ) -> Result<Vec<(Vertex<f64>, Kind)>> {
+    // The band is kept over the grid at [height - tolerance, height +
+    // tolerance - 2 excess]: the real ground may lie up to one excess under
+    // the grid, and the home as much (the export gives it that low), so the
+    // aircraft flies within height +- tolerance of the source DEM, as
+    // `cover` promises (it refuses an excess of the tolerance or more).
+    let e = f64::from(t.spec().excess).max(0.0);
     let fs = FollowSpec {
-        height: spec.height,
-        tolerance: spec.tolerance,
+        height: spec.height - e,
+        tolerance: spec.tolerance - e,
         climb_max,
         step: (spec.swath / 2.0).clamp(0.5, 5.0),
     };
@@ -544,8 +552,11 @@ fn direct(owned: &OwnedScenario, a: [f64; 2], b: [f64; 2], agl: f64) -> Option<P
     let sc = owned.scenario().ok()?;
     let l = &owned.params.limits;
     // Half the band's room on the nearer side, at most 5 m, at least 0.1 m,
-    // always under the height itself.
-    let room = (agl - l.z_min as f64).min(l.z_max as f64 - agl).min(5.0);
+    // always under the height itself. The top of the band is the ceiling
+    // (z_max less twice the excess), as for a planned transit.
+    let room = (agl - l.z_min as f64)
+        .min(sc.ceiling() as f64 - agl)
+        .min(5.0);
     let tol = if room > 0.1 { room } else { 0.1 }.min(agl * 0.9);
     let fs = FollowSpec {
         height: agl,
@@ -664,6 +675,18 @@ pub fn cover(
     spec.check()?;
     let sc = owned.scenario()?;
     let t = *sc.terrain();
+    let excess = f64::from(t.spec().excess);
+    if excess >= spec.tolerance {
+        bail!(
+            "the terrain grid may stand up to {excess:.3} m above the source DEM (its conservative \
+             resampling and quantization: the terrain's excess), and the spray height's tolerance is \
+             {} m: flying the band over the grid could spray up to {:.3} m too high over the real \
+             ground. Use finer cells (`cell`), a crop on the DEM's own posts (a projected DEM, \
+             cell = its spacing, the crop on its pixel centres) or a tolerance over {excess:.3} m",
+            spec.tolerance,
+            2.0 * excess
+        );
+    }
     let climb_max = (owned.params.limits.climb_max as f64).min(1.4);
     let reg = regions(owned, areas, spec.zone_margin);
     let area = reg.sprayable.unsigned_area();
@@ -674,8 +697,13 @@ pub fn cover(
         .sprayable
         .iter()
         .map(|p| {
-            let (rings, inner) = headland(&MultiPolygon::new(vec![p.clone()]), spec);
-            Part { rings, inner }
+            let region = MultiPolygon::new(vec![p.clone()]);
+            let (rings, inner) = headland(&region, spec);
+            Part {
+                region,
+                rings,
+                inner,
+            }
         })
         .collect();
     let rings: Vec<&Vec<[f64; 2]>> = parts.iter().flat_map(|p| &p.rings).collect();
@@ -794,6 +822,7 @@ fn finish(
         climb_max,
     } = *job;
     let launch = [owned.params.start.x as f64, owned.params.start.y as f64];
+    let excess = f64::from(t.spec().excess).max(0.0);
     // In-field pieces between in-field transits (when the free region does
     // not connect two cells).
     let transit_agl = owned.params.start.z_agl as f64;
@@ -968,7 +997,7 @@ fn finish(
         0.0
     };
     let time_s = time_of(&work, spec.speed, spec.climb_rate) + stops + tr;
-    let height_deviation_m = figures::height_deviation(&r, t, spec.height);
+    let height_deviation_m = figures::height_deviation(&r, t, spec.height, excess);
     if height_deviation_m > spec.tolerance + 1e-6 {
         r.feasible = false;
         r.violations
@@ -988,6 +1017,7 @@ fn finish(
         time_s,
         height_deviation_m,
         tolerance_m: spec.tolerance,
+        excess_m: excess,
         angle_deg: lay.angle,
         cells: lay.cells.iter().filter(|c| !c.is_empty()).count(),
         swaths: lay.cells.iter().map(|c| c.len()).sum(),

@@ -6,9 +6,11 @@
 //! dynamic programming over the link lengths. [`Order::Optimized`] also
 //! chooses the order of the cells: nearest neighbour, then 2-opt.
 
+use geo::{Buffer, Contains, MultiPolygon};
 use scarab_core::coverage::swath::Swath;
 
 use super::connect::Links;
+use super::figures::rect;
 
 /// How swaths and cells are ordered.
 #[derive(
@@ -208,7 +210,18 @@ fn cell_order(
 /// the corner; the vehicle crosses between the two ends with the sprayer
 /// off. Turns away from the region are the offset's round arcs, whose
 /// footprint has no gap.
-fn ring_pieces(ring: &[[f64; 2]], here: [f64; 2], w: f64) -> Vec<Piece> {
+///
+/// A lengthening is cut back until its footprint lies in `region` (the
+/// sprayable area, grown by 1 cm): at a field's corner it reaches the corner
+/// exactly, but where the ring turns sharply round a hole close to the
+/// boundary (the offset pinched between them) the full length sprayed up to
+/// 2 swaths past the field's edge.
+fn ring_pieces(
+    ring: &[[f64; 2]],
+    here: [f64; 2],
+    w: f64,
+    region: &MultiPolygon<f64>,
+) -> Vec<Piece> {
     let n = ring.len();
     let k0 = (0..n)
         .min_by(|&a, &b| dist(ring[a], here).total_cmp(&dist(ring[b], here)))
@@ -219,17 +232,39 @@ fn ring_pieces(ring: &[[f64; 2]], here: [f64; 2], w: f64) -> Vec<Piece> {
         [(b[0] - a[0]) / d, (b[1] - a[1]) / d]
     };
     let dirs: Vec<[f64; 2]> = (0..n).map(|i| unit(v[i], v[(i + 1) % n])).collect();
+    let room = region.buffer(0.01);
+    // Whether lengthening both sides at vertex `i` by `e` keeps the footprint
+    // in the region.
+    let fits = |i: usize, e: f64| {
+        let (u1, u2, p) = (dirs[(i + n - 1) % n], dirs[i], v[i]);
+        [
+            rect(p, [p[0] + u1[0] * e, p[1] + u1[1] * e], w),
+            rect([p[0] - u2[0] * e, p[1] - u2[1] * e], p, w),
+        ]
+        .iter()
+        .flatten()
+        .all(|r| room.contains(r))
+    };
     // Lengthening at each vertex (0 where the ring turns away or barely turns).
     let ext: Vec<f64> = (0..n)
         .map(|i| {
             let (u1, u2) = (dirs[(i + n - 1) % n], dirs[i]);
             let cross = u1[0] * u2[1] - u1[1] * u2[0];
             let phi = cross.atan2(u1[0] * u2[0] + u1[1] * u2[1]);
-            if phi > 10f64.to_radians() {
-                (w / 2.0 * (phi / 2.0).tan()).min(2.0 * w)
-            } else {
-                0.0
+            if phi <= 10f64.to_radians() {
+                return 0.0;
             }
+            let full = (w / 2.0 * (phi / 2.0).tan()).min(2.0 * w);
+            if fits(i, full) {
+                return full;
+            }
+            // The longest that fits, to 1/256 of it.
+            let (mut lo, mut hi) = (0.0, full);
+            for _ in 0..8 {
+                let mid = (lo + hi) / 2.0;
+                if fits(i, mid) { lo = mid } else { hi = mid }
+            }
+            lo
         })
         .collect();
     let mut out = Vec::new();
@@ -300,10 +335,11 @@ pub struct Context<'a> {
     pub width: f64,
 }
 
-/// The whole in-field route from `start`: rings, then cells, linked; it
-/// ends at the last swath's end.
+/// The whole in-field route from `start`: rings (whose footprint stays in
+/// `region`), then cells, linked; it ends at the last swath's end.
 pub fn route(
     rings: &[Vec<[f64; 2]>],
+    region: &MultiPolygon<f64>,
     cells: &[Vec<Swath<f64>>],
     ctx: &Context<'_>,
     start: [f64; 2],
@@ -349,7 +385,7 @@ pub fn route(
                 da.total_cmp(&db)
             })
             .unwrap_or(0);
-        let r = ring_pieces(left.remove(k), here, width);
+        let r = ring_pieces(left.remove(k), here, width, region);
         let (Some(a), Some(b)) = (r.first(), r.last()) else {
             continue;
         };
