@@ -378,35 +378,9 @@ def random_field(rng, k, tmp, place, box=CHRISTMAS_BOX):
         fp = os.path.join(tmp, f"f{k}.geojson")
         json.dump(gj, open(fp, "w"))
         tp = os.path.join(tmp, f"f{k}.toml")
-        if place.name != "christmas":
-            open(tp, "w").write(geographic_toml(place, k, box, (lx, ly), (zx, zy, zr), swath, height))
-            return f"{place.name}-{k} {kind} {w:.0f}x{h:.0f} swath {swath}", tp, fp
-        open(tp, "w").write(f"""name = "random-{k}"
-dem = "{DEM_PATH}"
-crop = [566902.5, 8839402.5, 567952.5, 8840452.5]
-waypoints = 6
-[start]
-e = {lx:.1f}
-n = {ly:.1f}
-agl = 30
-[goal]
-e = 567800
-n = 8840300
-agl = 30
-[[threats]]
-e = {zx:.1f}
-n = {zy:.1f}
-radius = {zr:.1f}
-height = 150
-[limits]
-leg_min = 20
-[coverage]
-swath = {swath}
-height = {height}
-tolerance = 0.5
-evals = 10000
-""")
-        return f"random-{k} {kind} {w:.0f}x{h:.0f} swath {swath}", tp, fp
+        open(tp, "w").write(scenario_toml(place, k, box, (lx, ly), (zx, zy, zr), swath, height))
+        label = "random" if place.name == "christmas" else place.name
+        return f"{label}-{k} {kind} {w:.0f}x{h:.0f} swath {swath}", tp, fp
     return None
 
 
@@ -417,40 +391,33 @@ evals = 10000
 GEOGRAPHIC_CELL = 2.0
 
 
-def geographic_toml(place, k, box, launch, zone, swath, height):
-    """The scenario of a field on a geographic DEM: the window `box`, the
-    launch point, the zone and the goal given in latitude/longitude."""
-    _, _, (bx0, bx1, by0, by1) = box
-    lon0, lat0 = place.to_ll.transform(bx0 - 50, by0 - 50)
-    lon1, lat1 = place.to_ll.transform(bx1 + 50, by1 + 50)
-    ll = lambda x, y: place.to_ll.transform(x, y)
-    (slo, sla), (glo, gla), (zlo, zla) = ll(*launch), ll(bx1 - 20, by1 - 20), ll(zone[0], zone[1])
-    return f"""name = "{place.name}-{k}"
-dem = "{place.path}"
-crop = [{min(lon0, lon1)!r}, {min(lat0, lat1)!r}, {max(lon0, lon1)!r}, {max(lat0, lat1)!r}]
-cell = {GEOGRAPHIC_CELL}
-waypoints = 6
-[start]
-lat = {sla!r}
-lon = {slo!r}
-agl = 30
-[goal]
-lat = {gla!r}
-lon = {glo!r}
-agl = 30
-[[threats]]
-lat = {zla!r}
-lon = {zlo!r}
-radius = {zone[2]:.1f}
-height = 150
-[limits]
-leg_min = 20
-[coverage]
-swath = {swath}
-height = {height}
-tolerance = 0.5
-evals = 10000
-"""
+def scenario_toml(place, k, box, launch, zone, swath, height):
+    """The scenario of a random field: on the bundled DEM its fixed window on
+    the DEM's pixel centres (no resampling) and positions in MGA 48; on a
+    geographic DEM the window `box` on GEOGRAPHIC_CELL cells and positions
+    in latitude/longitude."""
+    if place.name == "christmas":
+        head = [f'name = "random-{k}"', f'dem = "{DEM_PATH}"',
+                "crop = [566902.5, 8839402.5, 567952.5, 8840452.5]"]
+        pos = lambda x, y: [f"e = {x:.1f}", f"n = {y:.1f}"]
+        goal = (567800, 8840300)
+    else:
+        _, _, (bx0, bx1, by0, by1) = box
+        lon0, lat0 = place.to_ll.transform(bx0 - 50, by0 - 50)
+        lon1, lat1 = place.to_ll.transform(bx1 + 50, by1 + 50)
+        head = [f'name = "{place.name}-{k}"', f'dem = "{place.path}"',
+                f"crop = [{min(lon0, lon1)!r}, {min(lat0, lat1)!r}, {max(lon0, lon1)!r}, {max(lat0, lat1)!r}]",
+                f"cell = {GEOGRAPHIC_CELL}"]
+
+        def pos(x, y):
+            lo, la = place.to_ll.transform(x, y)
+            return [f"lat = {la!r}", f"lon = {lo!r}"]
+        goal = (bx1 - 20, by1 - 20)
+    lines = head + ["waypoints = 6", "[start]", *pos(*launch), "agl = 30", "[goal]", *pos(*goal), "agl = 30",
+                    "[[threats]]", *pos(zone[0], zone[1]), f"radius = {zone[2]:.1f}", "height = 150",
+                    "[limits]", "leg_min = 20", "[coverage]", f"swath = {swath}", f"height = {height}",
+                    "tolerance = 0.5", "evals = 10000"]
+    return "\n".join(lines) + "\n"
 
 
 def wm_field(rng, k, tmp, place):

@@ -385,7 +385,7 @@ fn crs_from_keys(keys: Option<&[u16]>) -> Result<(Crs, Option<u16>, Option<Datum
 mod tests {
     use super::*;
     use std::io::Cursor;
-    use tiff::encoder::{TiffEncoder, TiffKind, colortype};
+    use tiff::encoder::{DirectoryEncoder, TiffEncoder, TiffKind, colortype};
 
     /// A 3 x 2 float GeoTIFF, UTM 33 N (EPSG:32633), tiepoint (0, 0) at
     /// (500000, 5000000), 10 m pixels, with the given raster type.
@@ -404,10 +404,12 @@ mod tests {
         write_only(enc, &keys);
     }
 
-    /// The 3 x 2 GeoTIFF of [`write`] with exactly the GeoKeys `keys`.
-    fn write_only<K: TiffKind>(mut enc: TiffEncoder<&mut Cursor<Vec<u8>>, K>, keys: &[(u16, u16)]) {
-        let mut img = enc.new_image::<colortype::Gray32Float>(3, 2).unwrap();
-        let e = img.encoder();
+    /// The test rasters' georeferencing: 10 m pixels, pixel (0, 0) at
+    /// (500000, 5000000), the GeoKeys `keys` stored inline.
+    fn georef<W: std::io::Write + std::io::Seek, K: TiffKind>(
+        e: &mut DirectoryEncoder<'_, W, K>,
+        keys: &[(u16, u16)],
+    ) {
         e.write_tag(Tag::ModelPixelScaleTag, &[10.0f64, 10.0, 0.0][..])
             .unwrap();
         e.write_tag(
@@ -420,6 +422,12 @@ mod tests {
             k.extend([id, 0, 1, v]);
         }
         e.write_tag(Tag::GeoKeyDirectoryTag, &k[..]).unwrap();
+    }
+
+    /// The 3 x 2 GeoTIFF of [`write`] with exactly the GeoKeys `keys`.
+    fn write_only<K: TiffKind>(mut enc: TiffEncoder<&mut Cursor<Vec<u8>>, K>, keys: &[(u16, u16)]) {
+        let mut img = enc.new_image::<colortype::Gray32Float>(3, 2).unwrap();
+        georef(img.encoder(), keys);
         img.write_data(&[1.0f32, 2.0, 3.0, 4.0, 5.0, 6.0]).unwrap();
     }
 
@@ -456,18 +464,7 @@ mod tests {
         let mut enc = TiffEncoder::new(&mut c).unwrap();
         let mut img = enc.new_image::<colortype::GrayI16>(3, 2).unwrap();
         let e = img.encoder();
-        e.write_tag(Tag::ModelPixelScaleTag, &[10.0f64, 10.0, 0.0][..])
-            .unwrap();
-        e.write_tag(
-            Tag::ModelTiepointTag,
-            &[0.0f64, 0.0, 0.0, 500_000.0, 5_000_000.0, 0.0][..],
-        )
-        .unwrap();
-        e.write_tag(
-            Tag::GeoKeyDirectoryTag,
-            &[1u16, 1, 0, 1, PROJECTED_CS_TYPE, 0, 1, 32633][..],
-        )
-        .unwrap();
+        georef(e, &[(PROJECTED_CS_TYPE, 32633)]);
         e.write_tag(Tag::GdalNodata, "-32768").unwrap();
         if let Some(x) = xml {
             e.write_tag(Tag::Unknown(GDAL_METADATA), x).unwrap();
@@ -529,18 +526,7 @@ mod tests {
         let mut enc = TiffEncoder::new(&mut c).unwrap();
         let mut img = enc.new_image::<colortype::RGB8>(3, 2).unwrap();
         let e = img.encoder();
-        e.write_tag(Tag::ModelPixelScaleTag, &[10.0f64, 10.0, 0.0][..])
-            .unwrap();
-        e.write_tag(
-            Tag::ModelTiepointTag,
-            &[0.0f64, 0.0, 0.0, 500_000.0, 5_000_000.0, 0.0][..],
-        )
-        .unwrap();
-        e.write_tag(
-            Tag::GeoKeyDirectoryTag,
-            &[1u16, 1, 0, 1, PROJECTED_CS_TYPE, 0, 1, 32633][..],
-        )
-        .unwrap();
+        georef(e, &[(PROJECTED_CS_TYPE, 32633)]);
         img.write_data(&[0u8; 18][..]).unwrap();
         let e = format!(
             "{:#}",
