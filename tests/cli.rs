@@ -512,7 +512,7 @@ fn a_refused_scenario_names_the_value_and_the_band() {
     );
     let e = refusal("zmax.toml", toml(11.0, 11.5, 45.0));
     assert!(
-        e.contains("limits.z_max") && e.contains("it is 11.5 m"),
+        e.contains("limits.z_max") && e.contains("it is 11.50 m"),
         "{e}"
     );
 }

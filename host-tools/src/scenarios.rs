@@ -99,7 +99,7 @@ impl OwnedScenario {
             ScenarioError::OutOfRange { field, .. } => {
                 return match self.value_of(field) {
                     Some(v) if field == Field::ZMax => format!(
-                        "{e} (it is {v} m; z_min {} m + 2 x the terrain's excess {excess:.2} m = {:.2} m)",
+                        "{e} (it is {v:.2} m; z_min {:.2} m + 2 x the terrain's excess {excess:.2} m = {:.2} m)",
                         l.z_min,
                         l.z_min + 2.0 * excess
                     ),
