@@ -708,3 +708,40 @@ fn a_pond_near_the_edge_sprays_nothing_past_the_edge() {
         fig(&r, "covered_share")
     );
 }
+
+/// Headland rings sit from half a swath in from the boundary to half a
+/// swath short of the headland's inner edge. They sat at (k + 1/2) of an
+/// even split of the headland, so with an overlap (or a headland that is not
+/// a whole number of spacings) the outermost ring flew nearer the boundary
+/// than half a swath and sprayed past it: 3.2 % of the sprayed area with a
+/// 3 m swath, overlap 0.5 and a 7.5 m headland.
+#[test]
+fn headland_rings_spray_nothing_past_the_boundary_whatever_the_overlap() {
+    let d = tmpdir("rings");
+    for (overlap, headland) in [("0.5", "7.5"), ("0", "7.5"), ("0.5", "3")] {
+        let out = d.join(format!("o{overlap}-h{headland}"));
+        let r = cover(&[
+            "--scenario",
+            &example("slope"),
+            "--swath",
+            "3",
+            "--overlap",
+            overlap,
+            "--headland",
+            headland,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(r["feasible"], true);
+        let outside = fig(&r, "outside_share");
+        assert!(
+            outside < 1e-4,
+            "overlap {overlap}, headland {headland}: outside {outside}"
+        );
+        assert!(
+            fig(&r, "covered_share") > 0.999,
+            "{}",
+            fig(&r, "covered_share")
+        );
+    }
+}

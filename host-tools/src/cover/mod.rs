@@ -330,12 +330,19 @@ fn headland(
     if spec.headland <= 0.0 {
         return (Vec::new(), sprayable.clone());
     }
-    let n = (spec.headland / (spec.swath * (1.0 - spec.overlap)) - 1e-9)
-        .ceil()
-        .max(1.0) as usize;
-    let step = spec.headland / n as f64;
+    // The outermost ring sprays [0, w] in from the boundary and the
+    // innermost reaches the headland's inner edge: centres from w/2 to
+    // headland - w/2 (w/2 alone when the headland is one swath or less), at
+    // most w (1 - overlap) apart. Centres at (k + 1/2) of an even split of
+    // the headland put the first ring nearer the boundary than w/2 whenever
+    // the headland was not a whole number of swath spacings, and its
+    // footprint out of the field (by w/4 with an overlap of 0.5).
+    let w = spec.swath;
+    let span = (spec.headland - w).max(0.0);
+    let n = (span / (w * (1.0 - spec.overlap)) - 1e-9).ceil().max(0.0) as usize + 1;
+    let step = if n > 1 { span / (n - 1) as f64 } else { 0.0 };
     let rings = (0..n)
-        .flat_map(|k| rings_of(&offset(sprayable, (k as f64 + 0.5) * step)))
+        .flat_map(|k| rings_of(&offset(sprayable, w / 2.0 + k as f64 * step)))
         .collect();
     (rings, offset(sprayable, spec.headland))
 }

@@ -16,8 +16,10 @@ use crate::float::Real;
 
 /// Largest swath width, metres.
 pub const WIDTH_MAX: f32 = 1000.0;
-/// Largest overlap share of neighbouring swaths.
-pub const OVERLAP_MAX: f32 = 0.9;
+/// Largest overlap share of neighbouring swaths. An `f64`, converted to the
+/// precision checked: 0.9 as `f32` widened to `f64` is 0.89999998, under an
+/// `f64` 0.9, which was refused as outside "0 <= overlap <= 0.9".
+pub const OVERLAP_MAX: f64 = 0.9;
 /// Largest |coordinate| of a cell vertex, metres.
 pub const COORD_MAX: f32 = 1.0e7;
 
@@ -65,7 +67,7 @@ impl<F: Real> SwathSpec<F> {
                 rule: "0 < width <= 1000 m",
             });
         }
-        if !(self.overlap >= F::ZERO && self.overlap <= F::from_f32(OVERLAP_MAX)) {
+        if !(self.overlap >= F::ZERO && self.overlap <= F::from_f64(OVERLAP_MAX)) {
             return Err(CoverError::OutOfRange {
                 field: "overlap",
                 rule: "0 <= overlap <= 0.9",
@@ -206,6 +208,25 @@ mod tests {
             width,
             overlap: 0.0,
         }
+    }
+
+    #[test]
+    fn the_largest_overlap_is_accepted_in_either_precision() {
+        let f64_spec = |overlap: f64| SwathSpec {
+            angle: 0.0,
+            width: 6.0,
+            overlap,
+        };
+        assert!(f64_spec(0.9).check().is_ok());
+        assert!(f64_spec(0.9 + 1e-9).check().is_err());
+        let f32_spec = |overlap: f32| SwathSpec {
+            angle: 0.0f32,
+            width: 6.0,
+            overlap,
+        };
+        assert!(f32_spec(0.9).check().is_ok());
+        assert!(f32_spec(0.9f32.next_up()).check().is_err());
+        assert!(f32_spec(-0.0).check().is_ok() && f32_spec(f32::NAN).check().is_err());
     }
 
     #[test]
