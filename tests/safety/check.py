@@ -18,6 +18,8 @@ it the way the aircraft will fly it:
   [z_min - 0.5, z_max + 0.5] and never over unknown ground;
 - every sample must be outside every zone solid of eq. 1, with horizontal
   distances measured on the ellipsoid (geodesic), 0.5 m of slack;
+- every leg's climb or dive (exported altitudes over geodesic distances)
+  must be within climb_max (0.5 degrees of slack, as for turns);
 - the least response time, recomputed at every leg's start from the
   scenario file's zones (and, for a replan, the zone added since) as
   docs/MODEL.md defines it (geodesic distances and headings; for a plan in
@@ -51,10 +53,17 @@ degrees north, below sea level (the Dead Sea), on ETRS89 / UTM 32N and
 NAD83 longitude/latitude (national datums Scarab takes as WGS84), and
 across the equator (Kenya).
 
+Then `--odd` scenarios (100 by default) are drawn the same way with limits
+and dynamics far from the defaults but within their ranges (heights from 0
+to 400 m, bands 6 m to 3 km, turn limits to 180 degrees, climb limits 1-89,
+speeds 0.5-300 m/s, t_min to 60 s, influence to 20 km, 1-16 waypoints),
+planned by a drawn algorithm, and checked the same way, the response times
+with their own speeds and thresholds.
+
 It also plans along free straight lines (zones off the line, the line in the
 band) and reports how much longer than the line the plans are.
 
-    tests/safety/check.py [--scenarios N] [--places N] [--seed S] [--jobs J] [--scarab PATH]
+    tests/safety/check.py [--scenarios N] [--places N] [--odd N] [--seed S] [--jobs J] [--scarab PATH]
                           [--evals N] [--response-t-min SECONDS]
 
 Exits 1 on any breach; prints the counts, the worst margins and, per DEM, the
@@ -290,7 +299,8 @@ def draw(rng, k, dem, src):
               f"turn_max_deg = {turn_max!r}", f"climb_max_deg = {climb_max!r}",
               f"leg_min = {leg_min!r}"]
     return {"toml": "\n".join(lines) + "\n", "zones": zones, "band": (z_min, z_max),
-            "turn_max": turn_max, "start": start, "goal": goal, "source": name, "side": side}
+            "turn_max": turn_max, "climb_max": climb_max, "start": start, "goal": goal, "source": name,
+            "side": side}
 
 
 def board_toml(sc):
@@ -343,6 +353,19 @@ def worst_turn(items):
     worst = 0.0
     for a, b in zip(az, az[1:]):
         worst = max(worst, abs((b - a + 180.0) % 360.0 - 180.0))
+    return worst
+
+
+def worst_climb(items):
+    """The steepest climb or dive, in degrees, of the mission's legs from the
+    takeoff point to the last waypoint (not the vertical landing), from the
+    positions and altitudes pymavlink read; horizontal distances geodesic."""
+    pts = [(it.x, it.y, it.z) for it in items if it.command in (22, 16)]
+    worst = 0.0
+    for (la0, lo0, z0), (la1, lo1, z1) in zip(pts, pts[1:]):
+        dist = GEOD.inv(lo0, la0, lo1, la1)[2]
+        if dist > 1e-3 or abs(z1 - z0) > 1e-3:
+            worst = max(worst, math.degrees(math.atan2(abs(z1 - z0), dist)))
     return worst
 
 
@@ -446,6 +469,7 @@ def check_plan(dem, sc, plan_json, work, flight=None, export=("wpl", "relative",
     z_min, z_max = sc["band"]
     return out | {
         "turn": sc["turn_max"] - max(worst_turn(items[1:]), turn_in),
+        "climb": sc["climb_max"] - worst_climb(items[1:]),
         "unknown": unknown,
         "low": float(np.nanmin(agl) - z_min),
         "high": float(z_max - np.nanmax(agl)),
@@ -480,6 +504,12 @@ def least_response_time(dem, sc, rec, heading=None, added=()):
     to_ll = world_to_lonlat(rec.get("georef"))
     if to_ll is None:
         return math.nan
+    # A scenario drawn with its own dynamics (`odd_limits`) says them.
+    dyn = sc.get("dynamics")
+    speeds = (dyn["v_cruise"], dyn["v_manoeuvre"], dyn["v_hard"]) if dyn else SPEEDS
+    turn_th = math.radians(dyn["turn_threshold_deg"]) if dyn else THRESHOLD
+    climb_th = math.radians(dyn["climb_threshold_deg"]) if dyn else THRESHOLD
+    influence = dyn["influence"] if dyn else INFLUENCE
     pts = rec["path"]
     ll = [to_ll(p["x"], p["y"]) for p in pts]
     excess = rec.get("terrain_excess") or 0.0
@@ -496,14 +526,14 @@ def least_response_time(dem, sc, rec, heading=None, added=()):
                                                          along[0] * hx + along[1] * hy))
         along = (hx, hy)
         climb = math.atan2(b["z_abs"] - a["z_abs"], hlen)
-        v = SPEEDS[(turn > THRESHOLD) + (abs(climb) > THRESHOLD)]
+        v = speeds[(turn > turn_th) + (abs(climb) > climb_th)]
         heading = GEOD.inv(*ll[i], *ll[i + 1])[0]
         zs = np.linspace(a["z_abs"], a["z_abs"] + excess, 9)
         for (zll, z0, r, c, f) in zones:
             az, _, dist = GEOD.inv(*ll[i], *zll)
             r0 = float(np.max(r * np.sqrt(np.clip(1.0 - np.abs((zs - z0) / c) ** (2 * f), 0.0, 1.0))))
             closing = v * math.cos(math.radians(az - heading))
-            if r0 > 0.0 and dist - r0 < INFLUENCE and closing > 0.0:
+            if r0 > 0.0 and dist - r0 < influence and closing > 0.0:
                 least = min(least, (dist - r0) / closing)
     return least
 
@@ -692,7 +722,7 @@ BOARD_EVALS = 6000
 def breached(m):
     """Whether a check_plan result breaks the promise FEASIBLE makes."""
     return ("error" in m or m["unknown"] > 0 or m["low"] < -TOL or m["high"] < -TOL
-            or m["zone"] < -TOL or m["turn"] < -TURN_TOL
+            or m["zone"] < -TOL or m["turn"] < -TURN_TOL or m.get("climb", 0.0) < -TURN_TOL
             or not m.get("response", 0.0) >= -RESPONSE_TOL)
 
 
@@ -774,6 +804,70 @@ def variant_plan(k, seed, dem, sc, toml, work):
     return v | {"status": "feasible", "checked": checked}
 
 
+# Scenarios with odd but valid limits and dynamics are numbered from here.
+ODD_K0 = 200_000
+
+
+def odd_limits(rng, sc):
+    """`sc` with limits and dynamics far from the defaults, all within
+    docs/MODEL.md's ranges: heights from 0 to 400 m above ground, bands 6 m
+    to 3 km wide, turn limits 3-180 degrees, climb limits 1-89, legs of any
+    length or up to 5 % of the side, speeds 0.5-300 m/s, both thresholds,
+    t_min 0-60 s, influence 0-20 km, 1-16 waypoints, start and goal on z_min."""
+    side = sc["side"]
+    z_min = rng.choice([rng.uniform(0, 3), rng.uniform(3, 50), rng.uniform(100, 400)])
+    z_max = z_min + rng.choice([rng.uniform(6, 25), rng.uniform(25, 300), rng.uniform(500, 3000)])
+    turn = rng.choice([rng.uniform(3, 20), rng.uniform(20, 120), rng.uniform(120, 180), 180.0])
+    climb = rng.choice([rng.uniform(1, 8), rng.uniform(8, 60), rng.uniform(60, 89), 89.0])
+    leg_min = rng.choice([0.0, rng.uniform(0, 3), rng.uniform(0, 0.05 * side)])
+    d = {"v_cruise": rng.uniform(0.5, 300), "v_manoeuvre": rng.uniform(0.5, 300),
+         "v_hard": rng.uniform(0.5, 300), "turn_threshold_deg": rng.uniform(1, 180),
+         "climb_threshold_deg": rng.uniform(1, 89),
+         "t_min": rng.choice([0.0, rng.uniform(0, 5), rng.uniform(5, 60)]),
+         "influence": rng.choice([0.0, rng.uniform(0, 200), rng.uniform(200, 20000)])}
+    t = re.sub(r"\[limits\].*", "", sc["toml"], flags=re.S)
+    for _ in range(2):
+        a = rng.choice([z_min, z_min + 0.01, rng.uniform(z_min, min(z_max, z_min + 50))])
+        t = re.sub(r"^agl = .*$", f"agl_ = {a!r}", t, count=1, flags=re.M)
+    t = t.replace("agl_ = ", "agl = ")
+    t = re.sub(r"^waypoints = .*$", f"waypoints = {rng.choice([1, 2, 3, rng.randint(4, 16), 16])}", t,
+               flags=re.M)
+    t += (f"[limits]\nz_min = {z_min!r}\nz_max = {z_max!r}\nturn_max_deg = {turn!r}\n"
+          f"climb_max_deg = {climb!r}\nleg_min = {leg_min!r}\n[dynamics]\n"
+          + "".join(f"{k} = {v!r}\n" for k, v in d.items()))
+    return dict(sc, toml=t, band=(z_min, z_max), turn_max=turn, climb_max=climb, dynamics=d)
+
+
+def odd_one(k, seed, evals, work_root):
+    """Scenario `k` of the draw with `odd_limits` (its own generator), planned
+    by a drawn algorithm and exported in a drawn format; when FEASIBLE it is
+    checked as flown, the response times with the scenario's own dynamics."""
+    src, sc, _ = scenario(seed, k, DEM_CACHE)
+    if not sc:
+        return {"k": k, "source": src[0], "status": "no-draw"}
+    dem = DEM_CACHE[src[0]]
+    r = random.Random(seed * 31_337 + k)
+    sc = odd_limits(r, sc)
+    algo = r.choice([None, None, "dbo", "emsdbo", "pso", "de"])
+    export = (r.choice(["wpl", "qgc-plan"]), r.choice(["relative", "amsl"]), r.choice([None, 5.0, 40.0]))
+    work = os.path.join(work_root, f"odd{k}")
+    os.makedirs(work, exist_ok=True)
+    toml = os.path.join(work, "scenario.toml")
+    with open(toml, "w") as fh:
+        fh.write(sc["toml"])
+    cmd = [SCARAB, "plan", "--scenario", toml, "--seed", str(k + 1), "--evals", str(evals), "--json",
+           "--out", work]
+    p = run(cmd + (["--algo", algo] if algo else []))
+    if p.returncode not in (0, 3):
+        return {"k": k, "source": src[0], "status": "refused", "why": p.stderr.strip().splitlines()[-1:]}
+    rec = json.loads(p.stdout.strip().splitlines()[-1])
+    if not rec["feasible"]:
+        return {"k": k, "source": src[0], "status": "infeasible"}
+    m = check_plan(dem, sc, os.path.join(work, "plan.json"), work, export=export)
+    m["response"] = least_response_time(dem, sc, rec) - sc["dynamics"]["t_min"]
+    return {"k": k, "source": src[0], "status": "feasible", "algo": algo, "checked": m}
+
+
 def heading_plan(k, seed, evals, dem, sc, toml, work):
     """The scenario planned by `scarab plan --heading H`, already flying at
     the start, H drawn over the whole circle (its own generator, so the other
@@ -838,6 +932,8 @@ def main():
     ap.add_argument("--response-t-min", type=float, default=T_MIN,
                     help="the least response time the recomputation asks for (the scenarios plan with 2 s; "
                          "a larger one shows the check can fail)")
+    ap.add_argument("--odd", type=int, default=100,
+                    help="scenarios with odd but valid limits and dynamics (odd_limits), drawn after the places")
     ap.add_argument("--places", type=int, default=120,
                     help="scenarios over PLACES (across the antimeridian, at 70 N, below sea level, "
                          "ETRS89 UTM, NAD83, across the equator), drawn after the others")
@@ -852,6 +948,8 @@ def main():
     jobs = [(k, None) for k in range(a.scenarios)] + [(PLACE_K0 + j, places) for j in range(a.places)]
     with cf.ThreadPoolExecutor(a.jobs) as ex:
         results = list(ex.map(lambda kj: one(kj[0], a.seed, a.evals, work, kj[1]), jobs))
+    with cf.ThreadPoolExecutor(a.jobs) as ex:
+        odd = list(ex.map(lambda k: odd_one(k, a.seed, VARIANT_EVALS, work), range(ODD_K0, ODD_K0 + a.odd)))
     feas = [r for r in results if r["status"] == "feasible"]
     breaches = [r for r in feas if breached(r)]
     print(f"scenarios {len(results)} ({a.scenarios} over the DEMs, {a.places} over places made from "
@@ -872,6 +970,9 @@ def main():
     print(f"response times, recomputed at every leg's start from the zones (geodesic): worst margin "
           f"over t_min {resp:.3f} s over every FEASIBLE host plan (board, replan, heading and variant "
           f"plans below)")
+    climb = min((r["climb"] for r in feas if "climb" in r), default=float("nan"))
+    print(f"climbs: worst margin under climb_max {climb:.2f} deg over every FEASIBLE host plan "
+          f"(geodesic horizontal distances, the exported altitudes)")
     print(f"turns: worst margin under turn_max {turn:.2f} deg over every FEASIBLE plan "
           f"({sum(1 for r in results if r['k'] % 4 == 1)} of the scenarios allow stacked waypoints)")
     print(f"FEASIBLE plans checked {len(feas)}, samples {samples}, breaches {len(breaches)}")
@@ -950,6 +1051,20 @@ def main():
         print("BREACH", r)
     for b, what in board_breaches[:20]:
         print("BREACH", what, b)
+    ofeas = [o["checked"] for o in odd if o["status"] == "feasible"]
+    board_breaches += [(o, "odd-values plan") for o in odd if o["status"] == "feasible" and breached(o["checked"])]
+    st = {w: sum(1 for o in odd if o["status"] == w) for w in ("feasible", "infeasible", "refused", "no-draw")}
+    print(f"odd but valid limits and dynamics (odd_limits, {VARIANT_EVALS} evaluations, drawn algorithm and "
+          f"export) on {len(odd)} scenarios: {st['feasible']} FEASIBLE, {st['infeasible']} infeasible, "
+          f"{st['refused']} refused by name")
+    if ofeas:
+        print(f"  FEASIBLE ones checked {len(ofeas)}: worst margins above z_min "
+              f"{min(m.get('low', math.nan) for m in ofeas):.2f} m, below z_max "
+              f"{min(m.get('high', math.nan) for m in ofeas):.2f} m, outside zones "
+              f"{min(m.get('zone', math.inf) for m in ofeas):.2f} m, under turn_max "
+              f"{min(m.get('turn', math.nan) for m in ofeas):.2f} deg, under climb_max "
+              f"{min(m.get('climb', math.nan) for m in ofeas):.2f} deg, over t_min (their own dynamics) "
+              f"{min(m.get('response', math.nan) for m in ofeas):.3f} s")
     bad = len(breaches) > 0 or len(board_breaches) > 0
     if free and sorted(r["ratio"] for r in free)[len(free) // 2] > 1.1:
         print("plans on free straight lines are not short (median > 1.1)")
