@@ -35,8 +35,9 @@ pub struct Figures {
     pub stops: usize,
     /// Estimated flight time, s.
     pub time_s: f64,
-    /// Largest |height above ground - spray height| along the spraying legs,
-    /// sampled every 0.1 m over the (conservative) grid, m.
+    /// Largest departure from the spray height over the source DEM along the
+    /// spraying legs, sampled every 0.1 m over the (conservative) grid with
+    /// its excess allowed for (`height_deviation`), m.
     pub height_deviation_m: f64,
     /// The terrain grid's excess over the source DEM that the band allows
     /// for (twice: the ground and the home), metres.

@@ -446,6 +446,12 @@ fn length(pieces: &[Piece]) -> f64 {
         .sum()
 }
 
+/// How far the terrain grid may stand above the source DEM (its excess),
+/// which the spray band and its figures allow for.
+fn grid_excess(t: &Terrain<'_>) -> f64 {
+    f64::from(t.spec().excess).max(0.0)
+}
+
 /// The 3D points of the in-field pieces: `(vertex, kind of the leg from it)`.
 fn follow_pieces(
     t: &Terrain<'_>,
@@ -458,7 +464,7 @@ fn follow_pieces(
     // the grid, and the home as much (the export gives it that low), so the
     // aircraft flies within height +- tolerance of the source DEM, as
     // `cover` promises (it refuses an excess of the tolerance or more).
-    let e = f64::from(t.spec().excess).max(0.0);
+    let e = grid_excess(t);
     let fs = FollowSpec {
         height: spec.height - e,
         tolerance: spec.tolerance - e,
@@ -682,7 +688,7 @@ pub fn cover(
     spec.check()?;
     let sc = owned.scenario()?;
     let t = *sc.terrain();
-    let excess = f64::from(t.spec().excess);
+    let excess = grid_excess(&t);
     if excess >= spec.tolerance {
         bail!(
             "the terrain grid may stand up to {excess:.3} m above the source DEM (its conservative \
@@ -829,7 +835,7 @@ fn finish(
         climb_max,
     } = *job;
     let launch = [owned.params.start.x as f64, owned.params.start.y as f64];
-    let excess = f64::from(t.spec().excess).max(0.0);
+    let excess = grid_excess(t);
     // In-field pieces between in-field transits (when the free region does
     // not connect two cells).
     let transit_agl = owned.params.start.z_agl as f64;
