@@ -263,6 +263,106 @@ fn eval_uses_the_plan_s_own_scenario() {
     );
 }
 
+/// In the terrain frame the autopilot adds its terrain to heights above
+/// terrain it interpolates between waypoints: every exported point must sit
+/// on the planned line with the plan's height above the ground under it
+/// (plus the grid's excess), and points must be added where the ground
+/// bends. Heights interpolated between waypoints (the build before) fly the
+/// ground's shape instead; this fails on them.
+#[test]
+fn terrain_frame_missions_fly_the_plan_not_the_ground() {
+    let d = tmpdir("terrain-frame");
+    let f = crop_scenario(&d, "tf", 30.0, "");
+    let r = plan(&f, &d, &["--evals", "6000"]);
+    assert_eq!(r["feasible"], Value::Bool(true));
+    let pj = d.join("plan.json");
+    let export = |fmt: &str, out: &Path| {
+        let o = scarab(&[
+            "export",
+            pj.to_str().unwrap(),
+            "--format",
+            fmt,
+            "--alt-mode",
+            "terrain",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read_to_string(out).unwrap()
+    };
+    let csv: Vec<Vec<f64>> = export("csv", &d.join("m.csv"))
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    let wpl: Vec<Vec<f64>> = export("wpl", &d.join("m.waypoints"))
+        .lines()
+        .skip(1)
+        .map(|l| l.split('\t').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    let path = r["path"].as_array().unwrap();
+    let g = |i: usize, k: &str| path[i][k].as_f64().unwrap();
+    let excess = r["terrain_excess"].as_f64().unwrap();
+    assert!(
+        csv.len() > path.len() + 5,
+        "{} points for {}",
+        csv.len(),
+        path.len()
+    );
+    // WPL rows: home, takeoff, the points after the start, land.
+    assert_eq!(wpl.len(), csv.len() + 2);
+    let mut bends = 0.0f64;
+    for (k, row) in csv.iter().enumerate() {
+        let (amsl, agl, x, y) = (row[3], row[4], row[6], row[7]);
+        // The planned leg it lies on, and the plan's altitude there.
+        let on = (0..path.len() - 1).find_map(|i| {
+            let (ax, ay, bx, by) = (g(i, "x"), g(i, "y"), g(i + 1, "x"), g(i + 1, "y"));
+            let len2 = (bx - ax).powi(2) + (by - ay).powi(2);
+            let t = if len2 > 0.0 {
+                ((x - ax) * (bx - ax) + (y - ay) * (by - ay)) / len2
+            } else {
+                0.0
+            };
+            let off = (ax + (bx - ax) * t - x).hypot(ay + (by - ay) * t - y);
+            ((-1e-9..=1.0 + 1e-9).contains(&t) && off < 0.01).then_some((i, t))
+        });
+        let Some((i, t)) = on else {
+            panic!("point {k} ({x}, {y}) is on no planned leg")
+        };
+        let z = g(i, "z_abs") + (g(i + 1, "z_abs") - g(i, "z_abs")) * t;
+        assert!(
+            (amsl - z).abs() < 2e-3,
+            "point {k}: {amsl} against the plan's {z}"
+        );
+        // What the autopilot is told: the height above the ground there.
+        let frame_alt = wpl[k + 1][10];
+        assert_eq!(wpl[k + 1][2], 10.0);
+        assert!((frame_alt - (agl + excess)).abs() < 2e-3, "point {k}");
+        let lerp_ground = g(i, "ground") + (g(i + 1, "ground") - g(i, "ground")) * t;
+        bends = bends.max((amsl - agl - lerp_ground).abs());
+    }
+    assert!(
+        bends > 1.0,
+        "the ground under added points is the waypoints' chord ({bends} m)"
+    );
+    // A terrain frame needs the plan's scenario: refused, by name, without it.
+    let mut rec: Value = serde_json::from_str(&std::fs::read_to_string(&pj).unwrap()).unwrap();
+    rec["scenario_source"] = Value::Null;
+    let lost = d.join("lost.json");
+    std::fs::write(&lost, rec.to_string()).unwrap();
+    fails(
+        &scarab(&[
+            "export",
+            lost.to_str().unwrap(),
+            "--format",
+            "wpl",
+            "--alt-mode",
+            "terrain",
+        ]),
+        &["terrain frame needs the plan's scenario"],
+    );
+}
+
 /// The exported mission: home at the ground of the start, a takeoff to the
 /// start's height above ground, every waypoint flown at its planned height
 /// above ground; an infeasible or empty plan is refused.

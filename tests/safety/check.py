@@ -319,12 +319,18 @@ def run(cmd):
 
 
 def flown_samples(dem, items, home_amsl):
-    """Samples (x, y in the DEM CRS, lat, lon, altitude AMSL) every <= 1 m along
-    the mission from the takeoff point to the last waypoint; an item's
-    altitude is above home (frame 3, home at `home_amsl`) or AMSL (frame 0)."""
-    pts = [(it.x, it.y, it.z if it.frame == 0 else home_amsl + it.z)
-           for it in items if it.command in (22, 16)]
-    xs, ys, lats, lons, alts = [], [], [], [], []
+    """Samples (x, y in the DEM CRS, lat, lon, altitude AMSL, distance along)
+    every <= 1 m along the mission from the takeoff point to the last
+    waypoint; an item's altitude is above home (frame 3, home at
+    `home_amsl`), AMSL (frame 0) or above the terrain (frame 10), which the
+    autopilot interpolates between waypoints and adds to its terrain under
+    the vehicle (ArduPilot's AC_WPNav): here an autopilot with the source
+    DEM's heights."""
+    nav = [it for it in items if it.command in (22, 16)]
+    terrain = bool(nav) and nav[0].frame == 10
+    pts = [(it.x, it.y, it.z if it.frame in (0, 10) else home_amsl + it.z) for it in nav]
+    lats, lons, alts, along = [], [], [], []
+    acc = 0.0
     for (la0, lo0, a0), (la1, lo1, a1) in zip(pts, pts[1:]):
         _, _, dist = GEOD.inv(lo0, la0, lo1, la1)
         n = max(2, int(math.ceil(dist / 0.9)) + 1)
@@ -335,9 +341,32 @@ def flown_samples(dem, items, home_amsl):
         lats.append(la)
         lons.append(lo)
         alts.append(a0 + (a1 - a0) * t)
-    lats, lons, alts = map(np.concatenate, (lats, lons, alts))
+        along.append(acc + dist * t)
+        acc += dist
+    lats, lons, alts, along = map(np.concatenate, (lats, lons, alts, along))
     xs, ys = dem.from_lonlat(lons, lats)
-    return np.asarray(xs), np.asarray(ys), lats, lons, alts
+    xs, ys = np.asarray(xs), np.asarray(ys)
+    if terrain:
+        alts = alts + dem.bilinear(xs, ys)
+    return xs, ys, lats, lons, alts, along
+
+
+# In the terrain frame the climb is measured over this distance (m): the
+# aircraft follows the ground's small relief, within the exporter's 0.25 m
+# of the plan plus the grid's excess over the source DEM, which it cannot know.
+CLIMB_WINDOW = 30.0
+TERRAIN_TOL = 0.25
+
+
+def windowed_climb(alts, along, window=CLIMB_WINDOW):
+    """The steepest climb or dive, degrees, between flown samples `window`
+    metres apart (or the whole flight when shorter)."""
+    j = np.searchsorted(along, along + window)
+    ok = j < len(along)
+    if not ok.any():
+        return math.degrees(math.atan2(abs(alts[-1] - alts[0]), max(along[-1] - along[0], 1e-9)))
+    i = np.nonzero(ok)[0]
+    return float(np.max(np.degrees(np.arctan2(np.abs(alts[j[i]] - alts[i]), along[j[i]] - along[i]))))
 
 
 def worst_turn(items):
@@ -421,8 +450,10 @@ def check_plan(dem, sc, plan_json, work, flight=None, export=("wpl", "relative",
     replanned, `azimuth` its heading there (degrees, geodesic) and `zones`
     (the zones added since). `export` is the format (wpl, read by pymavlink;
     qgc-plan, read by json), the altitude mode (relative: frame 3; amsl:
-    frame 0) and the longest exported leg (None: the exporter's default)."""
+    frame 0; terrain: frame 10, flown above the source DEM) and the longest
+    exported leg (None: the exporter's default)."""
     fmt, alt_mode, max_leg = export
+    excess = json.load(open(plan_json)).get("terrain_excess") or 0.0
     path = os.path.join(work, "mission." + ("waypoints" if fmt == "wpl" else "plan"))
     cmd = [SCARAB, "export", plan_json, "--format", fmt, "--alt-mode", alt_mode, "--out", path]
     p = run(cmd + (["--max-leg", repr(max_leg)] if max_leg else []))
@@ -437,7 +468,7 @@ def check_plan(dem, sc, plan_json, work, flight=None, export=("wpl", "relative",
     first = 22 if flight is None else 16
     if home.frame != 0 or items[1].command != first or items[-1].command != 21:
         out["error"] = f"mission layout: home frame {home.frame}, first {items[1].command}, last {items[-1].command}"
-    frame = 3 if alt_mode == "relative" else 0
+    frame = {"relative": 3, "amsl": 0, "terrain": 10}[alt_mode]
     if any(it.frame != frame for it in items[1:] if it.command in (16, 22)):
         return {"error": f"expected {alt_mode} frames ({frame})"}
     t0 = next(it for it in items[1:] if it.command in (16, 22))
@@ -462,14 +493,22 @@ def check_plan(dem, sc, plan_json, work, flight=None, export=("wpl", "relative",
     home_real = float(dem.bilinear(np.array([hx]), np.array([hy]))[0])
     if home.z > home_real + TOL:
         out["error"] = f"home {home.z:.2f} m is above the ground at the start ({home_real:.2f} m)"
-    xs, ys, lats, lons, alts = flown_samples(dem, items[1:], home_real)
+    xs, ys, lats, lons, alts, along = flown_samples(dem, items[1:], home_real)
     ground = dem.bilinear(xs, ys)
+    if frame == 10:
+        # Between two waypoints the aircraft follows the ground: its climb
+        # over CLIMB_WINDOW, less what the grid's excess over the source and
+        # the exporter's tolerance can tilt it there.
+        slack = math.degrees(math.atan2(excess + 2.0 * TERRAIN_TOL, CLIMB_WINDOW))
+        climb = windowed_climb(alts, along) - slack
+    else:
+        climb = worst_climb(items[1:])
     unknown = int(np.count_nonzero(~np.isfinite(ground)))
     agl = alts - ground
     z_min, z_max = sc["band"]
     return out | {
         "turn": sc["turn_max"] - max(worst_turn(items[1:]), turn_in),
-        "climb": sc["climb_max"] - worst_climb(items[1:]),
+        "climb": sc["climb_max"] - climb,
         "unknown": unknown,
         "low": float(np.nanmin(agl) - z_min),
         "high": float(z_max - np.nanmax(agl)),
@@ -788,7 +827,8 @@ def variant_plan(k, seed, dem, sc, toml, work):
          "encoding": r.choice(["spherical", "cartesian", "spherical-spso"]),
          "cost": r.choice(["paper", "weighted", "paper-normalization"]),
          "pop": r.choice([None, None, 4, 7, 13, 50]),
-         "export": (r.choice(["wpl", "qgc-plan"]), r.choice(["relative", "amsl"]), r.choice([None, 40.0, 1000.0]))}
+         "export": (r.choice(["wpl", "qgc-plan"]), r.choice(["relative", "amsl", "terrain"]),
+                    r.choice([None, 40.0, 1000.0]))}
     vw = os.path.join(work, "variant")
     os.makedirs(vw, exist_ok=True)
     cmd = [SCARAB, "plan", "--scenario", toml, "--seed", str(k + 1), "--evals", str(VARIANT_EVALS),
@@ -849,7 +889,7 @@ def odd_one(k, seed, evals, work_root):
     r = random.Random(seed * 31_337 + k)
     sc = odd_limits(r, sc)
     algo = r.choice([None, None, "dbo", "emsdbo", "pso", "de"])
-    export = (r.choice(["wpl", "qgc-plan"]), r.choice(["relative", "amsl"]), r.choice([None, 5.0, 40.0]))
+    export = (r.choice(["wpl", "qgc-plan"]), r.choice(["relative", "amsl", "terrain"]), r.choice([None, 5.0, 40.0]))
     work = os.path.join(work_root, f"odd{k}")
     os.makedirs(work, exist_ok=True)
     toml = os.path.join(work, "scenario.toml")
@@ -865,7 +905,7 @@ def odd_one(k, seed, evals, work_root):
         return {"k": k, "source": src[0], "status": "infeasible"}
     m = check_plan(dem, sc, os.path.join(work, "plan.json"), work, export=export)
     m["response"] = least_response_time(dem, sc, rec) - sc["dynamics"]["t_min"]
-    return {"k": k, "source": src[0], "status": "feasible", "algo": algo, "checked": m}
+    return {"k": k, "source": src[0], "status": "feasible", "algo": algo, "export": export, "checked": m}
 
 
 def heading_plan(k, seed, evals, dem, sc, toml, work):
@@ -1034,8 +1074,10 @@ def main():
     vs = [r["variant"] for r in results if "variant" in r]
     vfeas = [v["checked"] for v in vs if v["status"] == "feasible"]
     board_breaches += [(v, "variant plan") for v in vs if v["status"] == "feasible" and breached(v["checked"])]
+    vterrain = sum(1 for v in vs if v["status"] == "feasible" and v["export"][1] == "terrain")
     print(f"variant plans (another algorithm, encoding, cost model, population; exported as WPL or .plan, "
-          f"relative or AMSL, {VARIANT_EVALS} evaluations) on {len(vs)} scenarios: {len(vfeas)} FEASIBLE, "
+          f"relative, AMSL or terrain frame, {VARIANT_EVALS} evaluations) on {len(vs)} scenarios: "
+          f"{len(vfeas)} FEASIBLE ({vterrain} flown in the terrain frame), "
           f"{sum(1 for v in vs if v['status'] == 'infeasible')} infeasible, "
           f"{sum(1 for v in vs if v['status'] == 'refused')} refused")
     for v in [v for v in vs if v["status"] == "refused"][:5]:
@@ -1052,11 +1094,16 @@ def main():
     for b, what in board_breaches[:20]:
         print("BREACH", what, b)
     ofeas = [o["checked"] for o in odd if o["status"] == "feasible"]
-    board_breaches += [(o, "odd-values plan") for o in odd if o["status"] == "feasible" and breached(o["checked"])]
+    odd_breaches = [o for o in odd if o["status"] == "feasible" and breached(o["checked"])]
+    for o in odd_breaches[:20]:
+        print("BREACH odd-values plan", o)
+    board_breaches += [(o, "odd-values plan") for o in odd_breaches]
     st = {w: sum(1 for o in odd if o["status"] == w) for w in ("feasible", "infeasible", "refused", "no-draw")}
     print(f"odd but valid limits and dynamics (odd_limits, {VARIANT_EVALS} evaluations, drawn algorithm and "
           f"export) on {len(odd)} scenarios: {st['feasible']} FEASIBLE, {st['infeasible']} infeasible, "
-          f"{st['refused']} refused by name")
+          f"{st['refused']} refused by name; "
+          f"{sum(1 for o in odd if o['status'] == 'feasible' and o['export'][1] == 'terrain')} FEASIBLE ones "
+          f"flown in the terrain frame")
     if ofeas:
         print(f"  FEASIBLE ones checked {len(ofeas)}: worst margins above z_min "
               f"{min(m.get('low', math.nan) for m in ofeas):.2f} m, below z_max "

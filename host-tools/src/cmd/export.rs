@@ -53,6 +53,12 @@ pub struct ExportArgs {
     /// waypoints departs from the map's by metres over 10 km).
     #[arg(long, default_value_t = 250.0)]
     pub max_leg: f64,
+    /// In the terrain frame: most the ground under the planned line may
+    /// depart from the chord between two exported waypoints, metres (points
+    /// are added on the line until it does not; the autopilot follows its
+    /// terrain between waypoints).
+    #[arg(long, default_value_t = 0.25, value_name = "M")]
+    pub terrain_tolerance: f64,
     /// Export the K-th archived trade-off (1 = least f_oil) instead of the
     /// plan's best; `--pareto 0` lists them.
     #[arg(long, value_name = "K")]
@@ -113,7 +119,7 @@ pub fn run(a: ExportArgs) -> Result<()> {
             p.objectives[0], p.objectives[1]
         );
     }
-    let o = MissionOptions {
+    let mut o = MissionOptions {
         alt_mode: a.alt_mode,
         autopilot: a.autopilot,
         vehicle: a.vehicle,
@@ -121,15 +127,20 @@ pub fn run(a: ExportArgs) -> Result<()> {
         force: a.force,
         max_leg: a.max_leg,
     };
+    if a.alt_mode == AltMode::Terrain {
+        let n = r.path.len();
+        r = follow_terrain(&r, &name, a.terrain_tolerance, a.max_leg)?;
+        o.max_leg = f64::INFINITY;
+        eprintln!(
+            "terrain frame: {} points on the planned line ({n} planned) keep the ground between two exported waypoints within {} m of their chord, so above terrain with this DEM's heights the aircraft flies within that of the plan; an autopilot flies above its own terrain data (ArduPilot: the ground station's SRTM at TERRAIN_SPACING, 100 m by default), which may differ from this DEM by metres",
+            r.path.len(),
+            a.terrain_tolerance
+        );
+    }
     if let Some(why) = export::unsafe_reason(&r)
         && a.force
     {
         eprintln!("warning: exporting a plan that is not safe to fly: {why}");
-    }
-    if a.alt_mode == AltMode::Terrain {
-        eprintln!(
-            "note: in the terrain frame the autopilot follows its own terrain data between waypoints; Scarab checked the straight lines between them"
-        );
     }
     if a.end == End::Rtl {
         eprintln!(
@@ -155,4 +166,37 @@ pub fn run(a: ExportArgs) -> Result<()> {
     fs::write(&out, body).with_context(|| format!("cannot write {}", out.display()))?;
     println!("wrote {}", out.display());
     Ok(())
+}
+
+/// `r` cut for the terrain frame ([`export::terrain_frame::densify`]) over
+/// its scenario's grid, which the record names; refused when the scenario
+/// cannot be loaded or is not the one the plan was made on.
+fn follow_terrain(r: &PlanRecord, name: &str, tolerance: f64, max_leg: f64) -> Result<PlanRecord> {
+    let Some(source) = r.scenario_source.as_deref() else {
+        bail!(
+            "{name}: the terrain frame needs the plan's scenario (to give each waypoint its height above the ground under it), and the plan does not name it"
+        );
+    };
+    let owned = super::load_scenario(source).with_context(|| {
+        format!("{name}: the terrain frame needs the plan's scenario '{source}'")
+    })?;
+    if let Some(want) = r.scenario_crc
+        && owned.crc()? != want
+    {
+        bail!(
+            "{name}: the scenario '{source}' is no longer the one the plan was made on; the terrain frame would place heights above another ground"
+        );
+    }
+    let sc = owned.scenario()?;
+    let t = sc.terrain();
+    let lookup = sc.params().lookup;
+    let spec = *t.spec();
+    let d = export::terrain_frame::Densify {
+        tolerance,
+        step: f64::from(spec.dx.min(spec.dy)) / 4.0,
+        max_leg,
+        max_points: 10_000,
+    };
+    export::terrain_frame::densify(r, |x, y| t.height::<f64>(lookup, x, y), d)
+        .with_context(|| format!("{name}: cannot follow the terrain"))
 }

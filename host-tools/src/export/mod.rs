@@ -16,6 +16,7 @@
 //! off the map) are refused unless forced.
 
 mod antimeridian;
+pub mod terrain_frame;
 
 use anyhow::{Result, bail};
 use serde_json::json;
@@ -32,7 +33,8 @@ pub enum AltMode {
     Amsl,
     /// Above the terrain under each waypoint: MAV_FRAME_GLOBAL_TERRAIN_ALT (10).
     /// The autopilot then follows its own terrain data between waypoints, so
-    /// the altitude between them is not the planned straight line.
+    /// a terrain-frame mission needs points wherever the ground bends
+    /// ([`terrain_frame::densify`]).
     Terrain,
 }
 
@@ -154,6 +156,11 @@ pub struct MissionPoint {
     pub amsl: f64,
     /// Height above ground, metres.
     pub agl: f64,
+    /// The height above terrain the terrain frame gives: `agl` plus the
+    /// grid's excess, so that over the real ground (at most the excess below
+    /// the grid) the aircraft flies at or above the plan, as in the relative
+    /// frame.
+    pub above_terrain: f64,
     /// Altitude above the home position (the ground at the start), metres.
     pub relative: f64,
     /// The leg that starts here sprays (coverage plans).
@@ -168,7 +175,7 @@ impl MissionPoint {
         match mode {
             AltMode::Relative => self.relative,
             AltMode::Amsl => self.amsl,
-            AltMode::Terrain => self.agl,
+            AltMode::Terrain => self.above_terrain,
         }
     }
 }
@@ -251,7 +258,10 @@ pub fn unsafe_reason(r: &PlanRecord) -> Option<String> {
     None
 }
 
-/// The mission of `r` under `o`.
+/// The mission of `r` under `o`. Legs longer than `o.max_leg` are cut on
+/// the planned line with heights above ground interpolated from their ends,
+/// which the terrain frame would fly as the ground's shape: a terrain-frame
+/// mission is made of a record that [`terrain_frame::densify`] cut first.
 pub fn mission(r: &PlanRecord, o: MissionOptions) -> Result<Mission> {
     if let Some(why) = unsafe_reason(r) {
         if !o.force {
@@ -284,6 +294,7 @@ pub fn mission(r: &PlanRecord, o: MissionOptions) -> Result<Mission> {
             lon,
             amsl,
             agl,
+            above_terrain: agl + r.terrain_excess.max(0.0),
             relative: amsl - home_ground,
             spray,
             xy: [x, y],
