@@ -142,14 +142,16 @@ fn example_scenario_builds_plans_and_exports_to_every_format() {
     assert_eq!(v["fileType"], "Plan");
     assert_eq!(v["mission"]["version"], 2);
     let items = v["mission"]["items"].as_array().unwrap();
-    // Takeoff to the start's height, the 10 free waypoints and the goal, land.
-    assert_eq!(items.len(), 13);
+    // Takeoff to the start's height, the 10 free waypoints and the goal with
+    // the points the terrain frame adds where the ground bends, land.
+    let n = items.len();
+    assert!(n >= 13, "{n} items");
     assert_eq!(items[0]["command"], 22);
-    assert_eq!(items[12]["command"], 21);
+    assert_eq!(items[n - 1]["command"], 21);
     assert!(items.iter().all(|i| i["frame"] == 10
         && i["AltitudeMode"] == 4
         && i["params"].as_array().unwrap().len() == 7));
-    assert!(items[1..12].iter().all(|i| i["command"] == 16));
+    assert!(items[1..n - 1].iter().all(|i| i["command"] == 16));
     assert_eq!(
         v["mission"]["plannedHomePosition"]
             .as_array()
