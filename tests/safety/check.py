@@ -351,6 +351,56 @@ def flown_samples(dem, items, home_amsl):
     return xs, ys, lats, lons, alts, along
 
 
+# ArduCopter's AUTO mode (S-curves, 4.x) starts turning before a waypoint and
+# passes within WPNAV_RADIUS of it (2 m by default): each corner is also flown
+# as the circular arc tangent to both legs that passes that far from it.
+WP_RADIUS = 2.0
+
+
+def corner_arcs(items, home_amsl, r=None):
+    """(lat, lon, altitude AMSL) samples of the arcs round the mission's
+    corners (frames 0 and 3): in each corner's local plane (metres east,
+    north, up) the arc of radius R tangent to both legs at D from the corner,
+    R from the turn angle so that its middle is `r` from the corner, D at most
+    half of either leg (an autopilot slows down rather than cut more)."""
+    r = WP_RADIUS if r is None else r
+    nav = [it for it in items if it.command in (22, 16)]
+    pts = [(it.x, it.y, it.z if it.frame == 0 else home_amsl + it.z) for it in nav]
+    pts = [p for i, p in enumerate(pts) if i == 0 or p != pts[i - 1]]
+    out = []
+    for (a, b, c) in zip(pts, pts[1:], pts[2:]):
+        la0, lo0 = b[0], b[1]
+        kx, ky = 111320.0 * math.cos(math.radians(la0)), 110574.0
+
+        def local(p):
+            dlo = (p[1] - lo0 + 180.0) % 360.0 - 180.0
+            return np.array([dlo * kx, (p[0] - la0) * ky, p[2] - b[2]])
+        pa, pc = local(a), local(c)
+        la_, lc_ = np.linalg.norm(pa), np.linalg.norm(pc)
+        if la_ < 1e-6 or lc_ < 1e-6:
+            continue
+        u, v = -pa / la_, pc / lc_
+        th = math.acos(max(-1.0, min(1.0, float(u @ v))))
+        if th < 1e-4 or th > math.pi - 1e-4:
+            continue
+        rad = r * math.cos(th / 2.0) / (1.0 - math.cos(th / 2.0))
+        d = min(rad * math.tan(th / 2.0), 0.5 * la_, 0.5 * lc_)
+        rad = d / math.tan(th / 2.0)
+        # Centre on the bisector, R / cos(th / 2) from the corner.
+        bis = (v - u) / np.linalg.norm(v - u)
+        centre = bis * rad / math.cos(th / 2.0)
+        p0, p1 = -u * d, v * d
+        e0, e1 = p0 - centre, p1 - centre
+        ang = math.acos(max(-1.0, min(1.0, float(e0 @ e1) / (rad * rad))))
+        n = max(3, int(math.ceil(rad * ang / 0.5)) + 1)
+        w = np.linspace(0.0, 1.0, n)[:, None]
+        # Slerp between the two radii of the arc.
+        sa = math.sin(ang)
+        arc = centre + (np.sin((1.0 - w) * ang) * e0 + np.sin(w * ang) * e1) / sa
+        out.append(np.stack([la0 + arc[:, 1] / ky, lo0 + arc[:, 0] / kx, b[2] + arc[:, 2]], 1))
+    return np.concatenate(out) if out else np.zeros((0, 3))
+
+
 # In the terrain frame the climb is measured over this distance (m): the
 # aircraft follows the ground's small relief, within the exporter's 0.25 m
 # of the plan plus the grid's excess over the source DEM, which it cannot know.
@@ -495,6 +545,15 @@ def check_plan(dem, sc, plan_json, work, flight=None, export=("wpl", "relative",
         out["error"] = f"home {home.z:.2f} m is above the ground at the start ({home_real:.2f} m)"
     xs, ys, lats, lons, alts, along = flown_samples(dem, items[1:], home_real)
     ground = dem.bilinear(xs, ys)
+    if frame != 10:
+        arcs = corner_arcs(items[1:], home_real)
+        if len(arcs):
+            cx, cy = dem.from_lonlat(arcs[:, 1], arcs[:, 0])
+            cx, cy = np.asarray(cx), np.asarray(cy)
+            corner_agl = arcs[:, 2] - dem.bilinear(cx, cy)
+            out["corner_low"] = float(np.nanmin(corner_agl) - sc["band"][0])
+            out["corner_high"] = float(sc["band"][1] - np.nanmax(corner_agl))
+            out["corner_zone"] = zone_margin(dem, zones, cx, cy, arcs[:, 0], arcs[:, 1], arcs[:, 2])
     if frame == 10:
         # Between two waypoints the aircraft follows the ground: its climb
         # over CLIMB_WINDOW, less what the grid's excess over the source and
@@ -762,7 +821,8 @@ def breached(m):
     """Whether a check_plan result breaks the promise FEASIBLE makes."""
     return ("error" in m or m["unknown"] > 0 or m["low"] < -TOL or m["high"] < -TOL
             or m["zone"] < -TOL or m["turn"] < -TURN_TOL or m.get("climb", 0.0) < -TURN_TOL
-            or not m.get("response", 0.0) >= -RESPONSE_TOL)
+            or not m.get("response", 0.0) >= -RESPONSE_TOL
+            or min(m.get("corner_low", 0.0), m.get("corner_high", 0.0), m.get("corner_zone", 0.0)) < -TOL)
 
 
 def scenario(seed, k, dems, tries=20, sources=None):
@@ -1015,6 +1075,12 @@ def main():
           f"(geodesic horizontal distances, the exported altitudes)")
     print(f"turns: worst margin under turn_max {turn:.2f} deg over every FEASIBLE plan "
           f"({sum(1 for r in results if r['k'] % 4 == 1)} of the scenarios allow stacked waypoints)")
+    cz = min((r["corner_zone"] for r in feas if "corner_zone" in r), default=float("inf"))
+    cl = min((r["corner_low"] for r in feas if "corner_low" in r), default=float("nan"))
+    ch = min((r["corner_high"] for r in feas if "corner_high" in r), default=float("nan"))
+    print(f"corners flown as ArduCopter's S-curves do, within WPNAV_RADIUS {WP_RADIUS} m of each "
+          f"waypoint (arcs tangent to both legs): worst margins above z_min {cl:.2f} m, below z_max "
+          f"{ch:.2f} m, outside zones {cz:.2f} m over every FEASIBLE host plan")
     print(f"FEASIBLE plans checked {len(feas)}, samples {samples}, breaches {len(breaches)}")
     free = [r for r in feas if r.get("free")]
     if free:
