@@ -20,6 +20,9 @@ use anyhow::{Result, bail};
 
 use crate::record::{PlanRecord, PointRecord};
 
+/// Most ground samples along one leg (a 250 km leg at 1 m cells).
+pub const MAX_SAMPLES: usize = 1_000_000;
+
 /// Settings of [`densify`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Densify {
@@ -73,9 +76,9 @@ pub fn densify(
         let len = (b.x - a.x).hypot(b.y - a.y);
         // Samples along the leg: its ends, every `step` and where max_leg cuts.
         let n = (len / d.step).ceil();
-        if !(n.is_finite() && n <= 1e7) {
+        if !(n.is_finite() && n <= MAX_SAMPLES as f64) {
             bail!(
-                "leg {i} is {len:.0} m long: too long to follow the terrain at {:.2} m samples",
+                "leg {i} is {len:.0} m long: more than {MAX_SAMPLES} samples of the terrain at {:.2} m",
                 d.step
             );
         }
@@ -148,9 +151,10 @@ pub fn densify(
     Ok(out)
 }
 
-/// Marks in `keep` the samples (Douglas-Peucker on the ground profile) that
-/// keep every sample's ground within `tol` of the chord between the kept
-/// samples either side; `keep` arrives with the fixed ones.
+/// Marks in `keep` the samples (Douglas-Peucker on the ground profile, the
+/// split kept off the ends of a range) that keep every sample's ground within
+/// `tol` of the chord between the kept samples either side; `keep` arrives
+/// with the fixed ones.
 fn split(pts: &[PointRecord], s: &[f64], tol: f64, keep: &mut [bool]) {
     let fixed: Vec<usize> = (0..pts.len()).filter(|&k| keep[k]).collect();
     let mut stack: Vec<(usize, usize)> = fixed.windows(2).map(|w| (w[0], w[1])).collect();
@@ -168,9 +172,15 @@ fn split(pts: &[PointRecord], s: &[f64], tol: f64, keep: &mut [bool]) {
             }
         }
         if worst.0 > tol {
-            keep[worst.1] = true;
-            stack.push((i, worst.1));
-            stack.push((worst.1, j));
+            // Split at the worst sample, but not in the outer quarters: each
+            // split then leaves at most three quarters of the range, so the
+            // scans cost O(n log n) whatever the ground (Douglas-Peucker's
+            // worst case is O(n^2)).
+            let q = (j - i) / 4;
+            let k = worst.1.clamp(i + q.max(1), j - q.max(1));
+            keep[k] = true;
+            stack.push((i, k));
+            stack.push((k, j));
         }
     }
 }
@@ -234,6 +244,41 @@ mod tests {
         // Flat ground needs only the max_leg cuts.
         let flat = densify(&r, |_, _| Some(100.0), d).unwrap();
         assert_eq!(flat.path.len(), 4);
+    }
+
+    /// Rough ground under a long leg: every sample is within the tolerance
+    /// of its chord, and the splits stay few enough to be a mission.
+    #[test]
+    fn rough_ground_under_a_long_leg_is_followed_within_the_tolerance() {
+        let rough = |x: f64, _: f64| Some(100.0 + 3.0 * (x / 7.0).sin() + 20.0 * (x / 900.0).sin());
+        // The record's ends have the ground the lookup gives there.
+        let end = |x: f64| point(x, 0.0, 500.0, rough(x, 0.0).unwrap());
+        let r = PlanRecord {
+            path: vec![end(0.0), end(20_000.0)],
+            ..PlanRecord::default()
+        };
+        let d = Densify {
+            tolerance: 0.25,
+            step: 0.5,
+            max_leg: f64::INFINITY,
+            max_points: 100_000,
+        };
+        let out = densify(&r, rough, d).unwrap();
+        let p = &out.path;
+        for w in p.windows(2) {
+            let n = ((w[1].x - w[0].x) / 0.5).round() as usize;
+            for k in 0..=n {
+                let x = w[0].x + 0.5 * k as f64;
+                let t = (x - w[0].x) / (w[1].x - w[0].x);
+                let chord = w[0].ground + (w[1].ground - w[0].ground) * t;
+                assert!(
+                    (rough(x, 0.0).unwrap() - chord).abs() <= 0.25 + 1e-9,
+                    "at {x}"
+                );
+            }
+        }
+        // About one point per 1.5 m of a 3 m ripple of 44 m period.
+        assert!(p.len() < 20_000, "{} points", p.len());
     }
 
     #[test]
