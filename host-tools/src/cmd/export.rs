@@ -174,7 +174,7 @@ pub fn run(a: ExportArgs) -> Result<()> {
 fn follow_terrain(r: &PlanRecord, name: &str, tolerance: f64, max_leg: f64) -> Result<PlanRecord> {
     let Some(source) = r.scenario_source.as_deref() else {
         bail!(
-            "{name}: the terrain frame needs the plan's scenario (to give each waypoint its height above the ground under it), and the plan does not name it"
+            "{name}: the terrain frame needs the plan's scenario (to give each waypoint its height above the ground under it), and the plan does not name it (a plan saved at the console, whose zones may have changed since the upload, names none); export it with --alt-mode relative or amsl"
         );
     };
     let owned = super::load_scenario(source).with_context(|| {
