@@ -84,8 +84,9 @@ pub fn densify(
         }
         let n = (n as usize).max(1);
         let mut s: Vec<f64> = (0..=n).map(|k| k as f64 / n as f64).collect();
+        // As many cuts as `mission` would make, at most one a sample.
         let cuts = if max_leg.is_finite() {
-            ((len / max_leg).ceil() as usize).max(1)
+            ((len / max_leg).ceil() as usize).clamp(1, n.min(10_000))
         } else {
             1
         };
