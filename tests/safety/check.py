@@ -355,20 +355,28 @@ def flown_samples(dem, items, home_amsl):
 # passes within WPNAV_RADIUS of it (2 m by default): each corner is also flown
 # as the circular arc tangent to both legs that passes that far from it.
 WP_RADIUS = 2.0
+# The radius the export is told (`--wp-radius`); None: WP_RADIUS. Set apart
+# from it, it shows the check failing on corners the export did not hold.
+EXPORT_WP_RADIUS = None
 
 
 def corner_arcs(items, home_amsl, r=None):
     """(lat, lon, altitude AMSL) samples of the arcs round the mission's
-    corners (frames 0 and 3): in each corner's local plane (metres east,
+    corners (frames 0 and 3) but those it holds at: in each corner's local plane (metres east,
     north, up) the arc of radius R tangent to both legs at D from the corner,
     R from the turn angle so that its middle is `r` from the corner, D at most
     half of either leg (an autopilot slows down rather than cut more)."""
     r = WP_RADIUS if r is None else r
     nav = [it for it in items if it.command in (22, 16)]
     pts = [(it.x, it.y, it.z if it.frame == 0 else home_amsl + it.z) for it in nav]
-    pts = [p for i, p in enumerate(pts) if i == 0 or p != pts[i - 1]]
+    # A waypoint with a hold time (param 1) is stopped at: no cut there.
+    held = [getattr(it, "param1", 0.0) > 0.0 for it in nav]
+    keep = [i for i in range(len(pts)) if i == 0 or pts[i] != pts[i - 1]]
+    pts, held = [pts[i] for i in keep], [held[i] for i in keep]
     out = []
-    for (a, b, c) in zip(pts, pts[1:], pts[2:]):
+    for (a, b, c, h) in zip(pts, pts[1:], pts[2:], held[1:]):
+        if h:
+            continue
         la0, lo0 = b[0], b[1]
         kx, ky = 111320.0 * math.cos(math.radians(la0)), 110574.0
 
@@ -488,7 +496,8 @@ def load_qgc_plan(path):
         if it.get("type") != "SimpleItem":
             raise ValueError(f"unexpected item type {it.get('type')}")
         p = it["params"]
-        items.append(types.SimpleNamespace(command=it["command"], frame=it["frame"], x=p[4], y=p[5], z=p[6]))
+        items.append(types.SimpleNamespace(command=it["command"], frame=it["frame"], x=p[4], y=p[5], z=p[6],
+                                           param1=p[0] or 0.0))
     return items
 
 
@@ -505,7 +514,8 @@ def check_plan(dem, sc, plan_json, work, flight=None, export=("wpl", "relative",
     fmt, alt_mode, max_leg = export
     excess = json.load(open(plan_json)).get("terrain_excess") or 0.0
     path = os.path.join(work, "mission." + ("waypoints" if fmt == "wpl" else "plan"))
-    cmd = [SCARAB, "export", plan_json, "--format", fmt, "--alt-mode", alt_mode, "--out", path]
+    cmd = [SCARAB, "export", plan_json, "--format", fmt, "--alt-mode", alt_mode, "--out", path,
+           "--wp-radius", repr(WP_RADIUS if EXPORT_WP_RADIUS is None else EXPORT_WP_RADIUS)]
     p = run(cmd + (["--max-leg", repr(max_leg)] if max_leg else []))
     if p.returncode != 0:
         return {"error": "export failed: " + p.stderr.strip()}

@@ -53,6 +53,11 @@ pub struct ExportArgs {
     /// waypoints departs from the map's by metres over 10 km).
     #[arg(long, default_value_t = 250.0)]
     pub max_leg: f64,
+    /// How far from a waypoint a multirotor passes when it does not stop
+    /// (ArduCopter's WPNAV_RADIUS, 2 m by default), metres: a corner whose
+    /// cut would come within a zone gets a hold of a second; 0 for none.
+    #[arg(long, default_value_t = 2.0, value_name = "M")]
+    pub wp_radius: f64,
     /// In the terrain frame: most the ground under the planned line may
     /// depart from the chord between two exported waypoints, metres (points
     /// are added on the line until it does not; the autopilot follows its
@@ -126,7 +131,14 @@ pub fn run(a: ExportArgs) -> Result<()> {
         end: a.end,
         force: a.force,
         max_leg: a.max_leg,
+        wp_radius: a.wp_radius,
     };
+    if !(a.wp_radius.is_finite() && a.wp_radius >= 0.0) {
+        bail!(
+            "--wp-radius must be 0 or more metres (it is {})",
+            a.wp_radius
+        );
+    }
     if a.alt_mode == AltMode::Terrain {
         let n = r.path.len();
         r = follow_terrain(&r, &name, a.terrain_tolerance, a.max_leg)?;
@@ -141,6 +153,16 @@ pub fn run(a: ExportArgs) -> Result<()> {
         && a.force
     {
         eprintln!("warning: exporting a plan that is not safe to fly: {why}");
+    }
+    if let Ok(m) = export::mission(&r, o) {
+        let held = m.items.iter().filter(|i| i.params[0] > 0.0).count();
+        if held > 0 {
+            eprintln!(
+                "note: {held} corner(s) hold {} s: cut within {} m of the waypoint, as a multirotor that does not stop there flies it (ArduCopter's WPNAV_RADIUS), they would come within a zone",
+                export::HOLD_S,
+                a.wp_radius
+            );
+        }
     }
     if a.end == End::Rtl {
         eprintln!(

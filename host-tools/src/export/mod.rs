@@ -16,6 +16,7 @@
 //! off the map) are refused unless forced.
 
 mod antimeridian;
+pub mod corners;
 pub mod terrain_frame;
 
 use anyhow::{Result, bail};
@@ -130,7 +131,16 @@ pub struct MissionOptions {
     /// Longest exported leg, metres (world units): longer planned legs get
     /// intermediate waypoints on the planned line.
     pub max_leg: f64,
+    /// How far from a waypoint a multirotor may pass when it does not stop
+    /// there (ArduCopter's `WPNAV_RADIUS`, 2 m by default), metres; corners
+    /// whose cut would come within a zone get a hold ([`corners::holds`]).
+    /// 0: no holds.
+    pub wp_radius: f64,
 }
+
+/// Seconds a multirotor holds at a corner it must not cut (ArduPilot keeps
+/// whole seconds of param 1).
+pub const HOLD_S: f64 = 1.0;
 
 impl Default for MissionOptions {
     fn default() -> Self {
@@ -141,6 +151,7 @@ impl Default for MissionOptions {
             end: End::Land,
             force: false,
             max_leg: 250.0,
+            wp_radius: 2.0,
         }
     }
 }
@@ -387,11 +398,23 @@ pub fn mission(r: &PlanRecord, o: MissionOptions) -> Result<Mission> {
     } else {
         cmd::TAKEOFF
     };
+    // A multirotor cuts corners it does not stop at; fixed-wing turns are
+    // its own (not modelled).
+    let hold = if o.vehicle == Vehicle::Multirotor {
+        let xyz: Vec<[f64; 3]> = points.iter().map(|p| [p.xy[0], p.xy[1], p.amsl]).collect();
+        corners::holds(&xyz, &r.threats, o.wp_radius)
+    } else {
+        vec![false; points.len()]
+    };
     let mut items = vec![at(first, &start)];
     let mut on = false;
     for (k, p) in points.iter().enumerate() {
         if k > 0 {
-            items.push(at(cmd::WAYPOINT, p));
+            let mut it = at(cmd::WAYPOINT, p);
+            if hold[k] {
+                it.params[0] = HOLD_S;
+            }
+            items.push(it);
         }
         if p.spray != on && k + 1 < points.len() {
             on = p.spray;
@@ -439,7 +462,8 @@ pub fn qgc_plan(r: &PlanRecord, o: MissionOptions) -> Result<String> {
                 "command": it.command,
                 "frame": it.frame,
                 "params": if positioned {
-                    json!([0, 0, 0, null, it.lat, it.lon, it.alt])
+                    // Param 1 is a waypoint's hold time.
+                    json!([it.params[0], 0, 0, null, it.lat, it.lon, it.alt])
                 } else {
                     json!(it.params)
                 },
@@ -499,10 +523,11 @@ pub fn wpl(r: &PlanRecord, o: MissionOptions) -> Result<String> {
             continue;
         }
         s.push_str(&format!(
-            "{}\t0\t{}\t{}\t0\t0\t0\t0\t{:.9}\t{:.9}\t{:.3}\t1\n",
+            "{}\t0\t{}\t{}\t{}\t0\t0\t0\t{:.9}\t{:.9}\t{:.3}\t1\n",
             i + 1,
             it.frame,
             it.command,
+            it.params[0],
             it.lat,
             it.lon,
             it.alt
