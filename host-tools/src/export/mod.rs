@@ -462,8 +462,13 @@ pub fn qgc_plan(r: &PlanRecord, o: MissionOptions) -> Result<String> {
                 "command": it.command,
                 "frame": it.frame,
                 "params": if positioned {
-                    // Param 1 is a waypoint's hold time.
-                    json!([it.params[0], 0, 0, null, it.lat, it.lon, it.alt])
+                    // Param 1 is a waypoint's hold time (0 written as QGC does).
+                    let hold = if it.params[0] == 0.0 {
+                        json!(0)
+                    } else {
+                        json!(it.params[0])
+                    };
+                    json!([hold, 0, 0, null, it.lat, it.lon, it.alt])
                 } else {
                     json!(it.params)
                 },
@@ -1099,6 +1104,63 @@ mod tests {
                 .unwrap_err()
                 .to_string()
                 .contains("no georeferencing")
+        );
+    }
+
+    /// A zone just inside the corner at the first waypoint: its cut would
+    /// enter it, so the WPL and the .plan give that waypoint a hold (param
+    /// 1) and no other; with `wp_radius` 0, or for a fixed-wing, none.
+    #[test]
+    fn a_corner_that_would_be_cut_into_a_zone_holds_in_both_formats() {
+        let mut r = plan();
+        let (a, b, c) = (r.path[0], r.path[1], r.path[2]);
+        let unit = |x: f64, y: f64| {
+            let n = x.hypot(y);
+            (x / n, y / n)
+        };
+        let (u, v) = (unit(b.x - a.x, b.y - a.y), unit(c.x - b.x, c.y - b.y));
+        // Inside the turn, the zone's edge 0.5 m from the corner.
+        let (bx, by) = unit(v.0 - u.0, v.1 - u.1);
+        r.threats = vec![[b.x + bx * 10.5, b.y + by * 10.5, 10.0]];
+        let o = opts(AltMode::Relative);
+        let rows: Vec<Vec<String>> = wpl(&r, o)
+            .unwrap()
+            .lines()
+            .skip(2)
+            .map(|l| l.split('\t').map(String::from).collect())
+            .collect();
+        // Takeoff, the waypoint at the corner, the goal, land.
+        let p1: Vec<&str> = rows.iter().map(|c| c[4].as_str()).collect();
+        assert_eq!(p1, ["0", "1", "0", "0"]);
+        let doc: serde_json::Value = serde_json::from_str(&qgc_plan(&r, o).unwrap()).unwrap();
+        let holds: Vec<f64> = doc["mission"]["items"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|i| i["params"][0].as_f64().unwrap())
+            .collect();
+        assert_eq!(holds, [0.0, HOLD_S, 0.0, 0.0]);
+        for o in [
+            MissionOptions {
+                wp_radius: 0.0,
+                ..o
+            },
+            MissionOptions {
+                vehicle: Vehicle::FixedWing,
+                ..o
+            },
+        ] {
+            let m = mission(&r, o).unwrap();
+            assert!(m.items.iter().all(|i| i.params[0] == 0.0));
+        }
+        // The zone on the outside of the turn: no hold.
+        r.threats = vec![[b.x - bx * 10.5, b.y - by * 10.5, 10.0]];
+        assert!(
+            mission(&r, o)
+                .unwrap()
+                .items
+                .iter()
+                .all(|i| i.params[0] == 0.0)
         );
     }
 }
