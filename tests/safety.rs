@@ -72,6 +72,14 @@ fn crop_scenario(dir: &Path, name: &str, bearing: f64, extra: &str) -> PathBuf {
     p
 }
 
+/// The numbers of a WPL or CSV text after its header line, row by row.
+fn table(text: &str, sep: char) -> Vec<Vec<f64>> {
+    text.lines()
+        .skip(1)
+        .map(|l| l.split(sep).map(|x| x.parse().unwrap()).collect())
+        .collect()
+}
+
 fn plan(scenario: &Path, out: &Path, extra: &[&str]) -> Value {
     let mut args = vec![
         "plan",
@@ -290,16 +298,8 @@ fn terrain_frame_missions_fly_the_plan_not_the_ground() {
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         std::fs::read_to_string(out).unwrap()
     };
-    let csv: Vec<Vec<f64>> = export("csv", &d.join("m.csv"))
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
-        .collect();
-    let wpl: Vec<Vec<f64>> = export("wpl", &d.join("m.waypoints"))
-        .lines()
-        .skip(1)
-        .map(|l| l.split('\t').map(|x| x.parse().unwrap()).collect())
-        .collect();
+    let csv = table(&export("csv", &d.join("m.csv")), ',');
+    let wpl = table(&export("wpl", &d.join("m.waypoints")), '\t');
     let path = r["path"].as_array().unwrap();
     let g = |i: usize, k: &str| path[i][k].as_f64().unwrap();
     let excess = r["terrain_excess"].as_f64().unwrap();
@@ -385,12 +385,7 @@ fn exported_missions_fly_the_planned_heights() {
         "1e9",
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let rows: Vec<Vec<f64>> = std::fs::read_to_string(&wpl)
-        .unwrap()
-        .lines()
-        .skip(1)
-        .map(|l| l.split('\t').map(|x| x.parse().unwrap()).collect())
-        .collect();
+    let rows = table(&std::fs::read_to_string(&wpl).unwrap(), '\t');
     let path = r["path"].as_array().unwrap();
     let g = |i: usize, k: &str| path[i][k].as_f64().unwrap();
     let excess = r["terrain_excess"].as_f64().unwrap();
