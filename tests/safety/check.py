@@ -827,6 +827,11 @@ PLACE_K0 = 100_000
 BOARD_EVALS = 6000
 
 
+def worst(rows, key, empty=math.nan):
+    """The least `key` over the result dicts that have it (`empty` if none)."""
+    return min((r[key] for r in rows if key in r), default=empty)
+
+
 def breached(m):
     """Whether a check_plan result breaks the promise FEASIBLE makes."""
     return ("error" in m or m["unknown"] > 0 or m["low"] < -TOL or m["high"] < -TOL
@@ -1068,26 +1073,26 @@ def main():
         rs = [r for r in results if r["source"] == name]
         f = [r for r in rs if r["status"] == "feasible"]
         st = {s: sum(1 for r in rs if r["status"] == s) for s in ("feasible", "infeasible", "refused", "no-draw")}
-        low = min((r["low"] for r in f if "low" in r), default=float("nan"))
-        high = min((r["high"] for r in f if "high" in r), default=float("nan"))
-        zone = min((r["zone"] for r in f if "zone" in r), default=float("inf"))
+        low = worst(f, "low")
+        high = worst(f, "high")
+        zone = worst(f, "zone", math.inf)
         print(f"  {name:16} {len(rs):4} drawn: {st['feasible']} FEASIBLE, {st['infeasible']} infeasible, "
               f"{st['refused']} refused; worst margins: above z_min {low:.2f} m, below z_max {high:.2f} m, "
               f"outside zones {zone:.2f} m")
     samples = sum(r.get("samples", 0) for r in feas)
-    turn = min((r["turn"] for r in feas if "turn" in r), default=float("nan"))
-    resp = min((r["response"] for r in feas if "response" in r), default=float("nan"))
+    turn = worst(feas, "turn")
+    resp = worst(feas, "response")
     print(f"response times, recomputed at every leg's start from the zones (geodesic): worst margin "
           f"over t_min {resp:.3f} s over every FEASIBLE host plan (board, replan, heading and variant "
           f"plans below)")
-    climb = min((r["climb"] for r in feas if "climb" in r), default=float("nan"))
+    climb = worst(feas, "climb")
     print(f"climbs: worst margin under climb_max {climb:.2f} deg over every FEASIBLE host plan "
           f"(geodesic horizontal distances, the exported altitudes)")
     print(f"turns: worst margin under turn_max {turn:.2f} deg over every FEASIBLE plan "
           f"({sum(1 for r in results if r['k'] % 4 == 1)} of the scenarios allow stacked waypoints)")
-    cz = min((r["corner_zone"] for r in feas if "corner_zone" in r), default=float("inf"))
-    cl = min((r["corner_low"] for r in feas if "corner_low" in r), default=float("nan"))
-    ch = min((r["corner_high"] for r in feas if "corner_high" in r), default=float("nan"))
+    cz = worst(feas, "corner_zone", math.inf)
+    cl = worst(feas, "corner_low")
+    ch = worst(feas, "corner_high")
     print(f"corners flown as ArduCopter's S-curves do, within WPNAV_RADIUS {WP_RADIUS} m of each "
           f"waypoint (arcs tangent to both legs): worst margins above z_min {cl:.2f} m, below z_max "
           f"{ch:.2f} m, outside zones {cz:.2f} m over every FEASIBLE host plan")
