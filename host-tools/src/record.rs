@@ -23,6 +23,41 @@ pub struct PointRecord {
     pub z_abs: f64,
 }
 
+/// A zone of eq. 1 in full (the scenario's [`scarab_core::threat::Threat`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ZoneRecord {
+    /// Axis x, world metres.
+    pub x: f64,
+    /// Axis y, world metres.
+    pub y: f64,
+    /// Altitude of the shape's centre, AMSL, metres.
+    pub z: f64,
+    /// Horizontal radius, metres.
+    pub radius: f64,
+    /// Vertical half-extent, metres; none for a column of unbounded height
+    /// (JSON has no infinity).
+    pub half_height: Option<f64>,
+    /// Cap exponent.
+    pub exponent: f64,
+}
+
+impl ZoneRecord {
+    /// The record of `t`.
+    pub fn of(t: &scarab_core::threat::Threat) -> Self {
+        ZoneRecord {
+            x: f64::from(t.x),
+            y: f64::from(t.y),
+            z: f64::from(t.z),
+            radius: f64::from(t.radius),
+            half_height: t
+                .half_height
+                .is_finite()
+                .then_some(f64::from(t.half_height)),
+            exponent: f64::from(t.exponent),
+        }
+    }
+}
+
 /// A plan or an evaluated path, as JSON.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct PlanRecord {
@@ -68,6 +103,11 @@ pub struct PlanRecord {
     /// Threat zones `(x, y, radius)`, for exports and pictures.
     #[serde(default)]
     pub threats: Vec<[f64; 3]>,
+    /// The same zones with their heights, so that an export can tell a
+    /// corner above a zone from one beside it ([`PlanRecord::zone_reach`]);
+    /// records made before it have none, and their zones count at any height.
+    #[serde(default)]
+    pub zones: Vec<ZoneRecord>,
     /// World to CRS, so the plan can be given in latitude/longitude.
     #[serde(default)]
     pub georef: Option<scarab_core::geo::Georef>,
@@ -147,6 +187,37 @@ impl ParetoPath {
 }
 
 impl PlanRecord {
+    /// The widest horizontal radius of zone `k` (of `threats`) at altitudes
+    /// AMSL from `lo` to `hi` plus the grid's excess (over the real ground
+    /// the aircraft flies up to that much above the plan): 0 where it flies
+    /// over or under the zone. Without the zones' heights (an older record)
+    /// its widest radius at any height.
+    pub fn zone_reach(&self, k: usize, lo: f64, hi: f64) -> f64 {
+        let widest = self.threats.get(k).map_or(0.0, |t| t[2]);
+        let span = (hi - lo).max(0.0) + self.terrain_excess.max(0.0);
+        let z = match self.zones.get(k) {
+            Some(z)
+                if self.zones.len() == self.threats.len() && lo.is_finite() && span.is_finite() =>
+            {
+                z
+            }
+            _ => return widest,
+        };
+        let t = scarab_core::threat::Threat {
+            x: z.x as f32,
+            y: z.y as f32,
+            z: z.z as f32,
+            radius: z.radius as f32,
+            half_height: z.half_height.map_or(f32::INFINITY, |h| h as f32),
+            exponent: z.exponent as f32,
+        };
+        // A millimetre a kilometre for f32's rounding, on the side of a
+        // taller zone.
+        let pad = 1e-6 * (1000.0 + lo.abs() + hi.abs());
+        let r = f64::from(t.radius_at::<f32>((lo - pad) as f32, (span + 2.0 * pad) as f32));
+        if r > 0.0 { widest.max(r) } else { 0.0 }
+    }
+
     /// Fills the path and evaluation fields; the caller sets the run fields.
     pub fn from_evaluation<F: Real>(path: &Path<F>, e: &Evaluation<F>, names: &[&str]) -> Self {
         let terms = names
@@ -195,6 +266,7 @@ impl PlanRecord {
             pareto: Vec::new(),
             pareto_paths: Vec::new(),
             threats: Vec::new(),
+            zones: Vec::new(),
             georef: None,
             scenario_source: None,
             scenario_crc: None,

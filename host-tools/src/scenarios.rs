@@ -193,6 +193,11 @@ impl OwnedScenario {
             .iter()
             .map(|t| [t.x as f64, t.y as f64, t.radius as f64])
             .collect();
+        r.zones = self
+            .threats
+            .iter()
+            .map(crate::record::ZoneRecord::of)
+            .collect();
         r.georef = self.georef;
         Ok(())
     }

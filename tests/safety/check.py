@@ -60,6 +60,15 @@ speeds 0.5-300 m/s, t_min to 60 s, influence to 20 km, 1-16 waypoints),
 planned by a drawn algorithm, and checked the same way, the response times
 with their own speeds and thresholds.
 
+Every FEASIBLE host and odd-values plan is also exported for a fixed-wing
+(WPL, `--end none`): ArduPlane turns onto the next leg up to 90 m (the
+export's default turn distance) x min(turn, 90 deg) / 90 deg before a corner,
+so each corner is flown on eight arcs tangent to both legs, from an eighth
+of that distance to all of it (`fixed_wing_arcs`), against the ground, the
+ceiling and the zones; no turn may start before a leg's middle. A refused
+export must say why, and is flown anyway (`--force`) to count how many of
+the refusals this check would have breached.
+
 It also plans along free straight lines (zones off the line, the line in the
 band) and reports how much longer than the line the plans are.
 
@@ -71,6 +80,7 @@ lift that conservative resampling adds (from `scarab dem import`).
 """
 import argparse
 import concurrent.futures as cf
+from collections import Counter
 import json
 import math
 import os
@@ -407,6 +417,112 @@ def corner_arcs(items, home_amsl, r=None):
         arc = centre + (np.sin((1.0 - w) * ang) * e0 + np.sin(w * ang) * e1) / sa
         out.append(np.stack([la0 + arc[:, 1] / ky, lo0 + arc[:, 0] / kx, b[2] + arc[:, 2]], 1))
     return np.concatenate(out) if out else np.zeros((0, 3))
+
+
+# ArduPlane's L1 navigation turns onto the next leg min(WP_RADIUS, L1
+# distance) x min(turn, 90 deg) / 90 deg before a corner; this is the export's
+# default for that first factor (WP_RADIUS's default, the most it can be).
+FW_TURN = 90.0
+# Turns flown at each corner: starting 1/8, 2/8 ... 8/8 of that distance before
+# it (a real one starts somewhere up to it).
+FW_STEPS = 8
+
+
+def fixed_wing_arcs(items, home_amsl, d90=FW_TURN):
+    """(lat, lon, altitude AMSL) samples of the turns a fixed-wing flies at the
+    mission's corners (frames 0 and 3), and the corners whose turn starts
+    before the middle of a leg (where this model of it does not hold). Each
+    corner is turned horizontally in its local east-north plane on arcs
+    tangent to both legs at d before it, for FW_STEPS values of d up to
+    d90 x min(turn, 90) / 90, climbing linearly along the arc between the
+    legs' altitudes at its two ends."""
+    nav = [it for it in items if it.command in (22, 16)]
+    pts = [(it.x, it.y, it.z if it.frame == 0 else home_amsl + it.z) for it in nav]
+    keep = [i for i in range(len(pts)) if i == 0 or (pts[i][0], pts[i][1]) != (pts[i - 1][0], pts[i - 1][1])]
+    pts = [pts[i] for i in keep]
+    out, early = [], 0
+    for (a, b, c) in zip(pts, pts[1:], pts[2:]):
+        la0, lo0 = b[0], b[1]
+        kx, ky = 111320.0 * math.cos(math.radians(la0)), 110574.0
+
+        def local(p):
+            dlo = (p[1] - lo0 + 180.0) % 360.0 - 180.0
+            return np.array([dlo * kx, (p[0] - la0) * ky])
+        pa, pc = local(a), local(c)
+        la_, lc_ = np.linalg.norm(pa), np.linalg.norm(pc)
+        if la_ < 1e-6 or lc_ < 1e-6:
+            continue
+        u, v = -pa / la_, pc / lc_
+        th = math.acos(max(-1.0, min(1.0, float(u @ v))))
+        start = d90 * min(math.degrees(th), 90.0) / 90.0
+        if start > 0.5 * min(la_, lc_) + 1e-3:
+            early += 1
+            continue
+        if th < 1e-4 or start <= 0.0:
+            continue
+        half = th / 2.0
+        bis = (v - u) / np.linalg.norm(v - u)
+        for j in range(1, FW_STEPS + 1):
+            d = start * j / FW_STEPS
+            rad = d / math.tan(half)
+            centre = bis * rad / math.cos(half)
+            e0, e1 = -u * d - centre, v * d - centre
+            ang = math.acos(max(-1.0, min(1.0, float(e0 @ e1) / (rad * rad))))
+            n = max(3, int(math.ceil(rad * ang / 0.5)) + 1)
+            w = np.linspace(0.0, 1.0, n)[:, None]
+            arc = centre + (np.sin((1.0 - w) * ang) * e0 + np.sin(w * ang) * e1) / math.sin(ang)
+            z0 = b[2] + (a[2] - b[2]) * d / la_
+            z1 = b[2] + (c[2] - b[2]) * d / lc_
+            alt = z0 + (z1 - z0) * w[:, 0]
+            out.append(np.stack([la0 + arc[:, 1] / ky, lo0 + arc[:, 0] / kx, alt], 1))
+    return (np.concatenate(out) if out else np.zeros((0, 3))), early
+
+
+def fixed_wing_check(dem, sc, plan_json, work, zones=None):
+    """The plan exported for a fixed-wing (WPL, relative, `--end none`, the
+    export's default turn distance) and its turns flown as `fixed_wing_arcs`
+    does: `{"refused": why}` when the export refuses it (it must say why),
+    else the turns' margins to the band and the zones, and how many corners
+    turn before the middle of a leg (which the export must have refused)."""
+    path = os.path.join(work, "fixed-wing.waypoints")
+    p = run([SCARAB, "export", plan_json, "--format", "wpl", "--vehicle", "fixed-wing", "--end", "none",
+             "--out", path])
+    if p.returncode != 0:
+        why = p.stderr.strip().splitlines()[-1:] or [""]
+        if "refusing to export for a fixed-wing" in why[0]:
+            # Flown anyway, the turns this check draws show whether the
+            # refusal was needed.
+            p = run([SCARAB, "export", plan_json, "--format", "wpl", "--vehicle", "fixed-wing", "--end",
+                     "none", "--force", "--out", path])
+            forced = fixed_wing_flown(dem, sc, path, zones) if p.returncode == 0 else {}
+            return {"refused": why[0], "forced": forced}
+        return {"error": "fixed-wing export failed: " + p.stderr.strip()}
+    return fixed_wing_flown(dem, sc, path, zones)
+
+
+def fixed_wing_flown(dem, sc, path, zones=None):
+    """The margins of a fixed-wing WPL mission's turns (`fixed_wing_arcs`)."""
+    items = load_mission(path)
+    home = items[0]
+    hx, hy = dem.from_lonlat(home.y, home.x)
+    home_real = float(dem.bilinear(np.array([hx]), np.array([hy]))[0])
+    arcs, early = fixed_wing_arcs(items[1:], home_real)
+    out = {"early": early, "turns": int(len(arcs))}
+    if len(arcs):
+        cx, cy = dem.from_lonlat(arcs[:, 1], arcs[:, 0])
+        cx, cy = np.asarray(cx), np.asarray(cy)
+        agl = arcs[:, 2] - dem.bilinear(cx, cy)
+        out["fw_low"] = float(np.nanmin(agl) - sc["band"][0])
+        out["fw_high"] = float(sc["band"][1] - np.nanmax(agl))
+        out["fw_zone"] = zone_margin(dem, sc["zones"] if zones is None else zones, cx, cy,
+                                     arcs[:, 0], arcs[:, 1], arcs[:, 2])
+    return out
+
+
+def fw_breached(m):
+    """Whether a fixed_wing_check result that was exported breaks its promise."""
+    return ("error" in m or m.get("early", 0) > 0
+            or min(m.get("fw_low", 0.0), m.get("fw_high", 0.0), m.get("fw_zone", 0.0)) < -TOL)
 
 
 # In the terrain frame the climb is measured over this distance (m): the
@@ -832,6 +948,28 @@ def worst(rows, key, empty=math.nan):
     return min((r[key] for r in rows if key in r), default=empty)
 
 
+def fixed_wing_summary(what, rows):
+    """Prints what `fixed_wing_check` found over `rows` (results that have a
+    "fixed_wing" entry) and returns the breaches, as (row, label) pairs."""
+    fws = [r["fixed_wing"] for r in rows if "fixed_wing" in r]
+    fw_out = [m for m in fws if "refused" not in m]
+    bad = [(r, "fixed-wing turns") for r in rows if "fixed_wing" in r and "refused" not in r["fixed_wing"]
+           and fw_breached(r["fixed_wing"])]
+    print(f"fixed-wing exports of the {what} (WPL, turns flown as ArduPlane's L1 starts them, up to {FW_TURN:.0f} m "
+          f"before a square corner, {FW_STEPS} turns a corner): {len(fw_out)} exported, {len(fws) - len(fw_out)} "
+          f"refused by name; turns' worst margins above z_min {worst(fw_out, 'fw_low'):.2f} m, below z_max "
+          f"{worst(fw_out, 'fw_high'):.2f} m, outside zones {worst(fw_out, 'fw_zone', math.inf):.2f} m; "
+          f"{sum(m.get('early', 0) for m in fw_out)} turns start before a leg's middle")
+    refused = [m for m in fws if "refused" in m]
+    needed = sum(1 for m in refused if fw_breached(m["forced"]))
+    zone = sum(1 for m in refused if "into zone" in m["refused"])
+    leg = sum(1 for m in refused if "half of its" in m["refused"])
+    print(f"  refused: {zone} for a turn that may cut into a zone, {leg} for one starting before a leg's "
+          f"middle; flown anyway (--force), {needed} of the {len(refused)} break the band, a zone or the model "
+          f"here (the export tests the whole region a turn may sweep, this check {FW_STEPS} arcs)")
+    return bad
+
+
 def breached(m):
     """Whether a check_plan result breaks the promise FEASIBLE makes."""
     return ("error" in m or m["unknown"] > 0 or m["low"] < -TOL or m["high"] < -TOL
@@ -880,6 +1018,7 @@ def one(k, seed, evals, work_root, sources=None):
         s, g = rec["path"][0], rec["path"][-1]
         straight = math.dist((s["x"], s["y"], s["z_abs"]), (g["x"], g["y"], g["z_abs"]))
         res["ratio"] = rec["length"] / straight
+        res["fixed_wing"] = fixed_wing_check(dem, sc, os.path.join(work, "plan.json"), work)
     if k % REPLAN_EVERY == 0:
         res["board"] = replan_event(k, rng, dem, sc, toml, work, BOARD_EVALS)
     if k % 4 == HEADING_AT:
@@ -980,7 +1119,9 @@ def odd_one(k, seed, evals, work_root):
         return {"k": k, "source": src[0], "status": "infeasible"}
     m = check_plan(dem, sc, os.path.join(work, "plan.json"), work, export=export)
     m["response"] = least_response_time(dem, sc, rec) - sc["dynamics"]["t_min"]
-    return {"k": k, "source": src[0], "status": "feasible", "algo": algo, "export": export, "checked": m}
+    fw = fixed_wing_check(dem, sc, os.path.join(work, "plan.json"), work)
+    return {"k": k, "source": src[0], "status": "feasible", "algo": algo, "export": export, "checked": m,
+            "fixed_wing": fw}
 
 
 def heading_plan(k, seed, evals, dem, sc, toml, work):
@@ -1096,6 +1237,7 @@ def main():
     print(f"corners flown as ArduCopter's S-curves do, within WPNAV_RADIUS {WP_RADIUS} m of each "
           f"waypoint (arcs tangent to both legs): worst margins above z_min {cl:.2f} m, below z_max "
           f"{ch:.2f} m, outside zones {cz:.2f} m over every FEASIBLE host plan")
+    fw_bad = fixed_wing_summary("FEASIBLE host plans", feas)
     print(f"FEASIBLE plans checked {len(feas)}, samples {samples}, breaches {len(breaches)}")
     free = [r for r in feas if r.get("free")]
     if free:
@@ -1120,7 +1262,7 @@ def main():
     for b in bfeas:
         rp[b.get("replan", "?")] = rp.get(b.get("replan", "?"), 0) + 1
     rfeas = [b["checked"] for b in bfeas if b.get("replan") == "feasible"]
-    board_breaches = [(b, "board plan") for b in bfeas if breached(b["plan"])]
+    board_breaches = [(b, "board plan") for b in bfeas if breached(b["plan"])] + fw_bad
     board_breaches += [(b, "replan") for b in bfeas if b.get("replan") == "feasible" and breached(b["checked"])]
     board_breaches += [(b, "replan") for b in bfeas if b.get("replan") == "error"]
     print(f"board plans (scarab serve, EMSDBO pop 30, {BOARD_EVALS} evaluations) on {len(boards)} scenarios: "
@@ -1176,6 +1318,8 @@ def main():
         print("BREACH", what, b)
     ofeas = [o["checked"] for o in odd if o["status"] == "feasible"]
     odd_breaches = [o for o in odd if o["status"] == "feasible" and breached(o["checked"])]
+    odd_breaches += [o for o, _ in fixed_wing_summary("odd-values plans",
+                                                      [o for o in odd if o["status"] == "feasible"])]
     for o in odd_breaches[:20]:
         print("BREACH odd-values plan", o)
     board_breaches += [(o, "odd-values plan") for o in odd_breaches]

@@ -53,11 +53,15 @@ pub struct ExportArgs {
     /// waypoints departs from the map's by metres over 10 km).
     #[arg(long, default_value_t = 250.0)]
     pub max_leg: f64,
-    /// How far from a waypoint a multirotor passes when it does not stop
-    /// (ArduCopter's WPNAV_RADIUS, 2 m by default), metres: a corner whose
-    /// cut would come within a zone gets a hold of a second; 0 for none.
-    #[arg(long, default_value_t = 2.0, value_name = "M")]
-    pub wp_radius: f64,
+    /// How the vehicle turns at a waypoint it does not stop at, metres. A
+    /// multirotor passes this far from it (ArduCopter's WPNAV_RADIUS; default
+    /// 2): a corner whose cut would come within a zone gets a hold of a
+    /// second; 0 for none. A fixed-wing starts a square turn this far before
+    /// it (ArduPlane's min(WP_RADIUS, L1 distance); default 90, WP_RADIUS's
+    /// default and so the most it can be): a corner whose turn could enter a
+    /// zone, or would start before the middle of a leg, refuses the export.
+    #[arg(long, value_name = "M")]
+    pub wp_radius: Option<f64>,
     /// In the terrain frame: most the ground under the planned line may
     /// depart from the chord between two exported waypoints, metres (points
     /// are added on the line until it does not; the autopilot follows its
@@ -124,6 +128,10 @@ pub fn run(a: ExportArgs) -> Result<()> {
             p.objectives[0], p.objectives[1]
         );
     }
+    let wp_radius = a.wp_radius.unwrap_or(match a.vehicle {
+        Vehicle::Multirotor => 2.0,
+        Vehicle::FixedWing => 90.0,
+    });
     let mut o = MissionOptions {
         alt_mode: a.alt_mode,
         autopilot: a.autopilot,
@@ -131,13 +139,10 @@ pub fn run(a: ExportArgs) -> Result<()> {
         end: a.end,
         force: a.force,
         max_leg: a.max_leg,
-        wp_radius: a.wp_radius,
+        wp_radius,
     };
-    if !(a.wp_radius.is_finite() && a.wp_radius >= 0.0) {
-        bail!(
-            "--wp-radius must be 0 or more metres (it is {})",
-            a.wp_radius
-        );
+    if !(wp_radius.is_finite() && wp_radius >= 0.0) {
+        bail!("--wp-radius must be 0 or more metres (it is {wp_radius})");
     }
     if a.alt_mode == AltMode::Terrain {
         let n = r.path.len();
@@ -154,13 +159,35 @@ pub fn run(a: ExportArgs) -> Result<()> {
     {
         eprintln!("warning: exporting a plan that is not safe to fly: {why}");
     }
+    if a.vehicle == Vehicle::FixedWing && (a.force || export::unsafe_reason(&r).is_none()) {
+        match fixed_wing_ground(&r, &name, o) {
+            Ok(faults) if !faults.is_empty() && !a.force => bail!(
+                "{name}: refusing to export for a fixed-wing: {} (it starts a square turn {wp_radius} m before the corner, --wp-radius: ArduPlane's min(WP_RADIUS, L1 distance); --force exports it anyway)",
+                faults.join("; ")
+            ),
+            Ok(faults) => {
+                for f in faults {
+                    eprintln!("warning: fixed-wing turn over the ground: {f}");
+                }
+            }
+            Err(e) if a.force => {
+                eprintln!("warning: the ground under the fixed-wing turns is not checked: {e:#}")
+            }
+            Err(e) => return Err(e),
+        }
+    }
     if let Ok(m) = export::mission(&r, o) {
+        if a.vehicle == Vehicle::FixedWing && a.force {
+            for f in m.turn_faults(&r) {
+                eprintln!("warning: fixed-wing turn not as planned: {f}");
+            }
+        }
         let held = m.items.iter().filter(|i| i.params[0] > 0.0).count();
         if held > 0 {
             eprintln!(
                 "note: {held} corner(s) hold {} s: cut within {} m of the waypoint, as a multirotor that does not stop there flies it (ArduCopter's WPNAV_RADIUS), they would come within a zone",
                 export::HOLD_S,
-                a.wp_radius
+                wp_radius
             );
         }
     }
@@ -194,21 +221,13 @@ pub fn run(a: ExportArgs) -> Result<()> {
 /// its scenario's grid, which the record names; refused when the scenario
 /// cannot be loaded or is not the one the plan was made on.
 fn follow_terrain(r: &PlanRecord, name: &str, tolerance: f64, max_leg: f64) -> Result<PlanRecord> {
-    let Some(source) = r.scenario_source.as_deref() else {
-        bail!(
-            "{name}: the terrain frame needs the plan's scenario (to give each waypoint its height above the ground under it), and the plan does not name it (a plan saved at the console, whose zones may have changed since the upload, names none); export it with --alt-mode relative or amsl"
-        );
-    };
-    let owned = super::load_scenario(source).with_context(|| {
-        format!("{name}: the terrain frame needs the plan's scenario '{source}'")
-    })?;
-    if let Some(want) = r.scenario_crc
-        && owned.crc()? != want
-    {
-        bail!(
-            "{name}: the scenario '{source}' is no longer the one the plan was made on; the terrain frame would place heights above another ground"
-        );
-    }
+    let owned = plan_scenario(
+        r,
+        name,
+        "the terrain frame",
+        "to give each waypoint its height above the ground under it",
+        "export it with --alt-mode relative or amsl",
+    )?;
     let sc = owned.scenario()?;
     let t = sc.terrain();
     let lookup = sc.params().lookup;
@@ -221,4 +240,79 @@ fn follow_terrain(r: &PlanRecord, name: &str, tolerance: f64, max_leg: f64) -> R
     };
     export::terrain_frame::densify(r, |x, y| t.height::<f64>(lookup, x, y), d)
         .with_context(|| format!("{name}: cannot follow the terrain"))
+}
+
+/// The scenario `r` was planned on, loaded again for `what` (`why` it is
+/// needed); refused, with `instead` (what to do), when the record names none
+/// or the scenario has changed since.
+fn plan_scenario(
+    r: &PlanRecord,
+    name: &str,
+    what: &str,
+    why: &str,
+    instead: &str,
+) -> Result<crate::scenarios::OwnedScenario> {
+    let Some(source) = r.scenario_source.as_deref() else {
+        bail!(
+            "{name}: {what} needs the plan's scenario ({why}), and the plan does not name it (a plan saved at the console, whose zones may have changed since the upload, names none); {instead}"
+        );
+    };
+    let owned = super::load_scenario(source)
+        .with_context(|| format!("{name}: {what} needs the plan's scenario '{source}'"))?;
+    if let Some(want) = r.scenario_crc
+        && owned.crc()? != want
+    {
+        bail!(
+            "{name}: the scenario '{source}' is no longer the one the plan was made on; {what} would be checked over another ground"
+        );
+    }
+    Ok(owned)
+}
+
+/// The corners of `r`'s fixed-wing mission whose turns (see
+/// [`export::corners::fixed_wing_ground`]) leave the band over the plan's
+/// scenario's grid, said with their positions.
+fn fixed_wing_ground(r: &PlanRecord, name: &str, o: MissionOptions) -> Result<Vec<String>> {
+    let owned = plan_scenario(
+        r,
+        name,
+        "a fixed-wing export",
+        "its turns leave the planned line, and the ground under them is checked",
+        "export it for --vehicle multirotor, or --force exports it unchecked",
+    )?;
+    let sc = owned.scenario()?;
+    let (t, lookup) = (sc.terrain(), sc.params().lookup);
+    let spec = *t.spec();
+    let lim = &sc.params().limits;
+    let band = (f64::from(lim.z_min), f64::from(sc.ceiling()));
+    let m = export::mission(r, MissionOptions { force: true, ..o })?;
+    let xyz: Vec<[f64; 3]> = m
+        .points
+        .iter()
+        .map(|p| [p.xy[0], p.xy[1], p.amsl])
+        .collect();
+    let step = f64::from(spec.dx.min(spec.dy)) / 4.0;
+    Ok(export::corners::fixed_wing_ground(
+        &xyz,
+        o.wp_radius,
+        |x, y| t.height::<f64>(lookup, x, y),
+        band,
+        step,
+    )
+    .into_iter()
+    .map(|(k, margin)| {
+        let (p, seq) = (&m.points[k], m.seq_of_point(k));
+        if margin.is_nan() {
+            format!(
+                "the turn at item {seq} ({:.7}, {:.7}) may fly over unknown ground",
+                p.lat, p.lon
+            )
+        } else {
+            format!(
+                "the turn at item {seq} ({:.7}, {:.7}) may leave the band by {:.2} m over the ground",
+                p.lat, p.lon, -margin
+            )
+        }
+    })
+    .collect())
 }

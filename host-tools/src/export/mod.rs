@@ -131,10 +131,13 @@ pub struct MissionOptions {
     /// Longest exported leg, metres (world units): longer planned legs get
     /// intermediate waypoints on the planned line.
     pub max_leg: f64,
-    /// How far from a waypoint a multirotor may pass when it does not stop
-    /// there (ArduCopter's `WPNAV_RADIUS`, 2 m by default), metres; corners
-    /// whose cut would come within a zone get a hold ([`corners::holds`]).
-    /// 0: no holds.
+    /// How a vehicle turns at a waypoint it does not stop at, metres. A
+    /// multirotor passes this far from it (ArduCopter's `WPNAV_RADIUS`, 2 m
+    /// by default), and a corner whose cut would come within a zone gets a
+    /// hold ([`corners::holds`]; 0: no holds). A fixed-wing starts a square
+    /// turn this far before it (ArduPlane's `min(WP_RADIUS, L1 distance)`),
+    /// and a corner it cannot fly as planned refuses the export
+    /// ([`corners::fixed_wing_faults`]).
     pub wp_radius: f64,
 }
 
@@ -402,7 +405,12 @@ pub fn mission(r: &PlanRecord, o: MissionOptions) -> Result<Mission> {
     // its own (not modelled).
     let hold = if o.vehicle == Vehicle::Multirotor {
         let xyz: Vec<[f64; 3]> = points.iter().map(|p| [p.xy[0], p.xy[1], p.amsl]).collect();
-        corners::holds(&xyz, &r.threats, o.wp_radius)
+        corners::holds(
+            &xyz,
+            &r.threats,
+            &|k, lo, hi| r.zone_reach(k, lo, hi),
+            o.wp_radius,
+        )
     } else {
         vec![false; points.len()]
     };
@@ -440,12 +448,71 @@ pub fn mission(r: &PlanRecord, o: MissionOptions) -> Result<Mission> {
         }),
         End::None => {}
     }
-    Ok(Mission {
+    let m = Mission {
         home,
         points,
         items,
         options: o,
-    })
+    };
+    if o.vehicle == Vehicle::FixedWing && !o.force {
+        let faults = m.turn_faults(r);
+        if !faults.is_empty() {
+            bail!(
+                "refusing to export for a fixed-wing: {} (it starts a square turn {} m before the corner, --wp-radius: ArduPlane's min(WP_RADIUS, L1 distance); replan with wider zone margins or longer legs, or --force exports it anyway)",
+                faults.join("; "),
+                o.wp_radius
+            );
+        }
+    }
+    Ok(m)
+}
+
+impl Mission {
+    /// The item number (`seq`, as Mission Planner and QGC number them, home
+    /// 0) of the waypoint at `points[k]`.
+    pub fn seq_of_point(&self, k: usize) -> usize {
+        self.items
+            .iter()
+            .enumerate()
+            .filter(|(_, it)| matches!(it.command, cmd::WAYPOINT | cmd::TAKEOFF))
+            .nth(k)
+            .map_or(0, |(i, _)| i + 1)
+    }
+
+    /// The corners a fixed-wing turning as ArduPlane does would fly off the
+    /// plan at ([`corners::fixed_wing_faults`] with `options.wp_radius`), each
+    /// said with its position; the zones are `r`'s, at their heights.
+    pub fn turn_faults(&self, r: &PlanRecord) -> Vec<String> {
+        let xyz: Vec<[f64; 3]> = self
+            .points
+            .iter()
+            .map(|p| [p.xy[0], p.xy[1], p.amsl])
+            .collect();
+        let reach = |k, lo, hi| r.zone_reach(k, lo, hi);
+        corners::fixed_wing_faults(&xyz, &r.threats, &reach, self.options.wp_radius)
+            .iter()
+            .map(|f| match *f {
+                corners::TurnFault::Zone { point, zone, depth } => {
+                    let p = &self.points[point];
+                    format!(
+                        "the turn at item {} ({:.7}, {:.7}) may cut {depth:.2} m into zone {zone}",
+                        self.seq_of_point(point),
+                        p.lat,
+                        p.lon
+                    )
+                }
+                corners::TurnFault::Early { point, start, leg } => {
+                    let p = &self.points[point];
+                    format!(
+                        "the turn at item {} ({:.7}, {:.7}) starts {start:.1} m before it, more than half of its {leg:.1} m leg",
+                        self.seq_of_point(point),
+                        p.lat,
+                        p.lon
+                    )
+                }
+            })
+            .collect()
+    }
 }
 
 /// QGroundControl `.plan` (JSON, mission version 2).
@@ -731,6 +798,7 @@ mod tests {
             pareto: vec![],
             pareto_paths: vec![],
             threats: vec![[400.0, 400.0, 70.0]],
+            zones: vec![],
             georef: Some(Georef {
                 crs: Crs::Utm {
                     zone: 48,
@@ -1162,5 +1230,66 @@ mod tests {
                 .iter()
                 .all(|i| i.params[0] == 0.0)
         );
+    }
+
+    /// A fixed-wing starting its turn 90 m before a square corner would cut
+    /// this corner 0.7 m into a zone whose edge is 0.5 m inside it: refused,
+    /// naming the waypoint and the zone, unless forced. Turning later, or
+    /// with the zone below the flight (its heights in the record), or on the
+    /// outside of the turn, it exports.
+    #[test]
+    fn a_fixed_wing_turn_that_may_cut_into_a_zone_refuses_the_export() {
+        let mut r = plan();
+        let (a, b, c) = (r.path[0], r.path[1], r.path[2]);
+        let unit = |x: f64, y: f64| {
+            let n = x.hypot(y);
+            (x / n, y / n)
+        };
+        let (u, v) = (unit(b.x - a.x, b.y - a.y), unit(c.x - b.x, c.y - b.y));
+        let (bx, by) = unit(v.0 - u.0, v.1 - u.1);
+        r.threats = vec![[b.x + bx * 10.5, b.y + by * 10.5, 10.0]];
+        let o = MissionOptions {
+            vehicle: Vehicle::FixedWing,
+            wp_radius: 90.0,
+            ..opts(AltMode::Relative)
+        };
+        let e = format!("{:#}", mission(&r, o).unwrap_err());
+        assert!(
+            e.contains("fixed-wing") && e.contains("item 2 ") && e.contains("into zone 0"),
+            "{e}"
+        );
+        assert!(mission(&r, MissionOptions { force: true, ..o }).is_ok());
+        assert!(
+            mission(
+                &r,
+                MissionOptions {
+                    wp_radius: 10.0,
+                    ..o
+                }
+            )
+            .is_ok()
+        );
+        // The same zone, 100 m tall on ground far below the flight (the
+        // corner is 220 m AMSL, its legs' ends 200 and 180 m).
+        let [x, y, rad] = r.threats[0];
+        let low = crate::record::ZoneRecord {
+            x,
+            y,
+            z: 0.0,
+            radius: rad,
+            half_height: Some(100.0),
+            exponent: 4.0,
+        };
+        r.zones = vec![low];
+        assert!(mission(&r, o).is_ok());
+        // Reaching the flight's altitudes, it refuses again.
+        r.zones = vec![crate::record::ZoneRecord {
+            half_height: Some(190.0),
+            ..low
+        }];
+        assert!(mission(&r, o).is_err());
+        r.zones.clear();
+        r.threats = vec![[b.x - bx * 10.5, b.y - by * 10.5, 10.0]];
+        assert!(mission(&r, o).is_ok());
     }
 }
