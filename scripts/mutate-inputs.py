@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Hostile values in every file `scarab` reads, through the CLI as a user
 runs it: each value of a scenario TOML (`scarab plan`), of a plan record
-(`scarab export`, WPL and QGC, relative and terrain frame), of a field's GeoJSON (`scarab cover`) and of
+(`scarab export`, WPL and QGC, relative and terrain frame, multirotor and fixed-wing), of a field's GeoJSON (`scarab cover`) and of
 a path (`scarab eval`) set in turn to NaN, infinities, huge, negative, zero,
 a string or a list; DEM files (GeoTIFF, ESRI ASCII, SRTM) truncated and
 with bytes overwritten (`scarab dem import`).
@@ -89,13 +89,15 @@ def record_values(r, rng, record):
     for path in json_paths(base):
         for v in rng.sample(JSON_VALUES, 5):
             open(f, "w").write(dumps(set_at(base, path, v)))
-            # The terrain frame also reloads the scenario the record names.
-            for fmt, mode in (("wpl", "relative"), ("qgc-plan", "relative"), ("wpl", "terrain")):
+            # The terrain frame and a fixed-wing (the ground under its turns)
+            # also reload the scenario the record names.
+            for fmt, mode, vehicle in (("wpl", "relative", "multirotor"), ("qgc-plan", "relative", "multirotor"),
+                                       ("wpl", "terrain", "multirotor"), ("wpl", "relative", "fixed-wing")):
                 out = os.path.join(r.work, "o." + fmt)
                 if os.path.exists(out):
                     os.remove(out)
-                r.run(["export", f, "--format", fmt, "--alt-mode", mode, "--out", out],
-                      f"{path} = {v!r} ({fmt}, {mode})", ok=(0, 1), check_out=out)
+                r.run(["export", f, "--format", fmt, "--alt-mode", mode, "--vehicle", vehicle, "--out", out],
+                      f"{path} = {v!r} ({fmt}, {mode}, {vehicle})", ok=(0, 1), check_out=out)
 
 
 def geojson_values(r, scenario, field):

@@ -215,7 +215,14 @@ impl PlanRecord {
         // taller zone.
         let pad = 1e-6 * (1000.0 + lo.abs() + hi.abs());
         let r = f64::from(t.radius_at::<f32>((lo - pad) as f32, (span + 2.0 * pad) as f32));
-        if r > 0.0 { widest.max(r) } else { 0.0 }
+        // A NaN (a record edited by hand) keeps the widest radius.
+        if r.is_nan() {
+            widest
+        } else if r > 0.0 {
+            widest.max(r)
+        } else {
+            0.0
+        }
     }
 
     /// Fills the path and evaluation fields; the caller sets the run fields.
