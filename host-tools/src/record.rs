@@ -219,7 +219,7 @@ impl PlanRecord {
         if r.is_nan() {
             widest
         } else if r > 0.0 {
-            widest.max(r)
+            r
         } else {
             0.0
         }
@@ -285,5 +285,52 @@ impl PlanRecord {
             heading_deg: None,
             elapsed_ms: 0.0,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A zone's reach is its radius at the altitudes given (the largest over
+    /// them and the grid's excess above), 0 over or under it, and its widest
+    /// without its heights or with a NaN in them.
+    #[test]
+    fn a_zone_reaches_as_far_as_its_radius_at_the_altitudes() {
+        let z = ZoneRecord {
+            x: 0.0,
+            y: 0.0,
+            z: 0.0,
+            radius: 100.0,
+            half_height: Some(100.0),
+            exponent: 2.0,
+        };
+        let mut r = PlanRecord {
+            threats: vec![[0.0, 0.0, 100.0]],
+            zones: vec![z],
+            ..Default::default()
+        };
+        // At 50 m: 100 sqrt(1 - 0.5^4).
+        let at50 = 100.0 * (1.0f64 - 0.0625).sqrt();
+        assert!((r.zone_reach(0, 50.0, 50.0) - at50).abs() < 1e-3);
+        // From 50 m up to 80 m its widest there is at 50 m; from -20 m, at 0.
+        assert!((r.zone_reach(0, 50.0, 80.0) - at50).abs() < 1e-3);
+        assert!((r.zone_reach(0, -20.0, 80.0) - 100.0).abs() < 1e-3);
+        assert_eq!(r.zone_reach(0, 101.0, 300.0), 0.0);
+        // Under the zone's bottom, 150 m below its centre: clear, unless the
+        // aircraft may fly 60 m above the plan (the grid's excess), up to
+        // 90 m below the centre.
+        assert_eq!(r.zone_reach(0, -150.0, -150.0), 0.0);
+        r.terrain_excess = 60.0;
+        let at90 = 100.0 * (1.0f64 - 0.9f64.powi(4)).sqrt();
+        let reach = r.zone_reach(0, -150.0, -150.0);
+        assert!((reach - at90).abs() < 1e-2, "{reach} against {at90}");
+        r.terrain_excess = 0.0;
+        r.zones[0].half_height = None;
+        assert!((r.zone_reach(0, 500.0, 500.0) - 100.0).abs() < 1e-3);
+        r.zones[0].radius = f64::NAN;
+        assert_eq!(r.zone_reach(0, 50.0, 50.0), 100.0);
+        r.zones.clear();
+        assert_eq!(r.zone_reach(0, 500.0, 500.0), 100.0);
     }
 }

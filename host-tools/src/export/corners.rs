@@ -38,8 +38,8 @@ fn widest(zones: &[[f64; 3]]) -> impl Fn(usize, f64, f64) -> f64 + '_ {
 
 /// For each of `points` (world x, y, altitude; metres), whether the mission
 /// must stop there: an interior corner whose cut (see the module docs) comes
-/// within one of `zones` (x, y; `reach` their radii between the corner's
-/// lowest and highest altitudes). Points on one another count as one;
+/// within one of `zones` (x, y; `reach` their radii between the arc's
+/// lowest and highest altitudes: its ends' and the corner's). Points on one another count as one;
 /// straight runs cut nothing.
 pub fn holds(points: &[[f64; 3]], zones: &[[f64; 3]], reach: Reach<'_>, r: f64) -> Vec<bool> {
     let mut out = vec![false; points.len()];
@@ -89,7 +89,9 @@ pub fn holds(points: &[[f64; 3]], zones: &[[f64; 3]], reach: Reach<'_>, r: f64) 
         if s.is_nan() || s <= 0.0 {
             continue;
         }
-        let (lo, hi) = (a[2].min(b[2]).min(c[2]), a[2].max(b[2]).max(c[2]));
+        // The arc flies between the altitudes of its ends and the corner's.
+        let (za, zc) = (b[2] + (a[2] - b[2]) * d / la, b[2] + (c[2] - b[2]) * d / lc);
+        let (lo, hi) = (za.min(b[2]).min(zc), za.max(b[2]).max(zc));
         let radii: Vec<f64> = (0..zones.len()).map(|k| reach(k, lo, hi)).collect();
         let cut = (0..=SAMPLES).any(|n| {
             let t = n as f64 / SAMPLES as f64;
@@ -189,7 +191,8 @@ fn cut_region_distance(c: [f64; 2], u: [f64; 2], v: [f64; 2], d: f64) -> f64 {
 /// aircraft turning as ArduPlane does cannot fly as planned (see the module
 /// docs): `d90` metres is where it starts a square turn (ArduPlane's
 /// `min(WP_RADIUS, L1 distance)`), `zones` are (x, y) and `reach` their radii
-/// between the corner's lowest and highest altitudes, as for [`holds`].
+/// between the turn's lowest and highest altitudes (on the legs where it may
+/// start and end, and at the corner), as for [`holds`].
 /// Points on one another horizontally count as one; straight runs turn
 /// nowhere.
 pub fn fixed_wing_faults(
@@ -222,13 +225,13 @@ pub fn fixed_wing_faults(
         }
         let u = [(b[0] - a[0]) / la, (b[1] - a[1]) / la];
         let v = [(c[0] - b[0]) / lc, (c[1] - b[1]) / lc];
-        let turn = (u[0] * v[0] + u[1] * v[1])
-            .clamp(-1.0, 1.0)
-            .acos()
-            .to_degrees();
-        if turn.is_nan() {
+        let th = (u[0] * v[0] + u[1] * v[1]).clamp(-1.0, 1.0).acos();
+        // Straight on (the cut points of a long leg): no turn to fly, and a
+        // cut region too thin to test.
+        if th.is_nan() || th < 1e-4 {
             continue;
         }
+        let turn = th.to_degrees();
         let start = d90 * turn.min(90.0) / 90.0;
         if start > 0.5 * la.min(lc) {
             out.push(TurnFault::Early {
@@ -239,7 +242,13 @@ pub fn fixed_wing_faults(
             continue;
         }
         // The deepest zone the cut region enters, if any.
-        let (lo, hi) = (a[2].min(b[2]).min(c[2]), a[2].max(b[2]).max(c[2]));
+        // The turn flies between the altitudes where it may start and end
+        // and the corner's.
+        let (za, zc) = (
+            b[2] + (a[2] - b[2]) * start / la,
+            b[2] + (c[2] - b[2]) * start / lc,
+        );
+        let (lo, hi) = (za.min(b[2]).min(zc), za.max(b[2]).max(zc));
         let mut deepest: Option<(usize, f64)> = None;
         for (k, z) in zones.iter().enumerate() {
             let dist = cut_region_distance([z[0] - b[0], z[1] - b[1]], u, v, start);

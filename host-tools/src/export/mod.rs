@@ -1282,9 +1282,9 @@ mod tests {
         };
         r.zones = vec![low];
         assert!(mission(&r, o).is_ok());
-        // Reaching the flight's altitudes, it refuses again.
+        // Reaching the turn's altitudes (about 220 m), it refuses again.
         r.zones = vec![crate::record::ZoneRecord {
-            half_height: Some(190.0),
+            half_height: Some(400.0),
             ..low
         }];
         assert!(mission(&r, o).is_err());
