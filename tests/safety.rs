@@ -433,3 +433,102 @@ fn exported_missions_fly_the_planned_heights() {
         );
     }
 }
+
+/// A fixed-wing starts turning before a corner and flies inside it: a 25 m
+/// post 21 m from both legs of a square corner, under no leg (the path is
+/// FEASIBLE), lies under the turns ArduPlane may fly when it starts them up
+/// to 90 m before the corner. That export is refused by item, naming the
+/// ground; turning within 10 m of the corner, for a multirotor, or forced
+/// (with the warning), it exports.
+#[test]
+fn a_fixed_wing_turn_over_a_hill_inside_the_corner_is_refused() {
+    let d = tmpdir("fixed-wing-hill");
+    // 1 km of flat ground at 100 m, 10 m posts, one post at 125 m.
+    let mut asc = String::from(
+        "ncols 101\nnrows 101\nxllcenter 567000\nyllcenter 8839000\ncellsize 10\nNODATA_value -9999\n",
+    );
+    for j in 0..=100 {
+        let row: Vec<&str> = (0..=100)
+            .map(|i| {
+                if (i, 100 - j) == (78, 12) {
+                    "125"
+                } else {
+                    "100"
+                }
+            })
+            .collect();
+        asc.push_str(&row.join(" "));
+        asc.push('\n');
+    }
+    std::fs::write(d.join("hill.asc"), asc).unwrap();
+    let f = d.join("hill.toml");
+    std::fs::write(
+        &f,
+        "name = \"hill\"\ndem = \"hill.asc\"\ncrs = \"utm:48s\"\nwaypoints = 1\n\
+         [start]\ne = 567100\nn = 8839100\nagl = 30\n[goal]\ne = 567800\nn = 8839900\nagl = 30\n\
+         [limits]\nz_min = 10\nz_max = 60\nturn_max_deg = 120\n",
+    )
+    .unwrap();
+    // East along y = 100 to the corner at (800, 100), then north.
+    let wp = d.join("wp.json");
+    std::fs::write(&wp, r#"{"waypoints": [[800, 100, 30]]}"#).unwrap();
+    let o = scarab(&[
+        "eval",
+        "--scenario",
+        f.to_str().unwrap(),
+        "--path",
+        wp.to_str().unwrap(),
+        "--json",
+    ]);
+    let r = json_of(&o);
+    assert_eq!(r["feasible"], Value::Bool(true), "{r}");
+    let pj = d.join("plan.json");
+    std::fs::write(
+        &pj,
+        String::from_utf8_lossy(&o.stdout).lines().last().unwrap(),
+    )
+    .unwrap();
+    let export = |extra: &[&str]| {
+        let out = d.join("m.waypoints");
+        let mut args = vec![
+            "export",
+            pj.to_str().unwrap(),
+            "--format",
+            "wpl",
+            "--end",
+            "none",
+            "--out",
+        ];
+        args.push(out.to_str().unwrap());
+        args.extend_from_slice(extra);
+        scarab(&args)
+    };
+    // Items: home 0, takeoff 1, two cut points of the 700 m leg, the corner.
+    fails(
+        &export(&["--vehicle", "fixed-wing"]),
+        &[
+            "refusing to export for a fixed-wing",
+            "the turn at item 4",
+            "leave the band",
+            "over the ground",
+        ],
+    );
+    for ok in [
+        &["--vehicle", "fixed-wing", "--wp-radius", "10"][..],
+        &["--vehicle", "multirotor"][..],
+    ] {
+        let o = export(ok);
+        assert!(
+            o.status.success(),
+            "{ok:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    let o = export(&["--vehicle", "fixed-wing", "--force"]);
+    assert!(o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("warning: fixed-wing turn over the ground"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}

@@ -8,9 +8,10 @@
 //! (the safety check found one 0.49 m inside). [`holds`] flies each corner as
 //! the circular arc tangent to both legs whose middle passes `r` from the
 //! waypoint (its tangent points at most half of either leg away) and marks the
-//! corners where that arc comes within a zone's widest radius, at any height:
-//! the record keeps the zones' circles, not their heights, so this errs
-//! towards stopping.
+//! corners where that arc comes within a zone's radius at the arc's
+//! altitudes (the caller's `reach`: from the zones' heights where the record
+//! keeps them, else their widest radius at any height, which errs towards
+//! stopping).
 //!
 //! A fixed-wing aircraft cannot stop. ArduPlane's L1 navigation switches to
 //! the next leg `min(WP_RADIUS, L1 distance) x min(turn, 90 deg) / 90 deg`
@@ -20,8 +21,11 @@
 //! turn stays in the corner's *cut region*: between the two legs and the arc
 //! tangent to both at that distance (every smaller turn is that arc scaled
 //! towards the corner). A corner is a fault when that region comes within a
-//! zone's widest radius, or when its turn would start before the middle of
-//! either leg, where the model no longer holds.
+//! zone's radius at the turn's altitudes, or when its turn would start
+//! before the middle of either leg or double back, where the model no longer
+//! holds; [`fixed_wing_ground`] samples the ground under its turns. A turn
+//! sharper than the aircraft can fly at that radius swings outside the
+//! corner, which the model does not follow.
 
 /// Arc samples per corner.
 const SAMPLES: usize = 32;
@@ -48,13 +52,7 @@ pub fn holds(points: &[[f64; 3]], zones: &[[f64; 3]], reach: Reach<'_>, r: f64) 
     }
     let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
     let norm = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-    // The distinct points, with their index.
-    let mut idx: Vec<usize> = Vec::with_capacity(points.len());
-    for (i, p) in points.iter().enumerate() {
-        if idx.last().is_none_or(|&j| norm(sub(*p, points[j])) > 1e-6) {
-            idx.push(i);
-        }
-    }
+    let idx = distinct(points, false);
     for w in idx.windows(3) {
         let (a, b, c) = (points[w[0]], points[w[1]], points[w[2]]);
         let (ba, bc) = (sub(a, b), sub(c, b));
@@ -113,13 +111,13 @@ pub fn holds(points: &[[f64; 3]], zones: &[[f64; 3]], reach: Reach<'_>, r: f64) 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum TurnFault {
     /// The turn's cut region comes `depth` metres inside zone `zone`'s
-    /// widest circle.
+    /// radius at the turn's altitudes.
     Zone {
         /// The corner.
         point: usize,
         /// The zone, an index into the zones given.
         zone: usize,
-        /// Metres inside the zone's widest radius.
+        /// Metres inside the zone's radius.
         depth: f64,
     },
     /// The turn starts `start` metres before the corner, more than half of
@@ -132,58 +130,179 @@ pub enum TurnFault {
         /// The shorter of the two legs, metres.
         leg: f64,
     },
+    /// The path doubles back on itself at the corner, which no turn of the
+    /// model's flies.
+    Reversal {
+        /// The corner.
+        point: usize,
+    },
 }
 
-/// The horizontal distance from `c` to the cut region of a corner at the
-/// origin (`u`: unit direction in along the incoming leg, `v`: out along the
-/// next, `d`: where the turn starts; see the module docs), 0 inside it.
-fn cut_region_distance(c: [f64; 2], u: [f64; 2], v: [f64; 2], d: f64) -> f64 {
-    let dot = |a: [f64; 2], b: [f64; 2]| a[0] * b[0] + a[1] * b[1];
-    let len = |a: [f64; 2]| a[0].hypot(a[1]);
-    let sub = |a: [f64; 2], b: [f64; 2]| [a[0] - b[0], a[1] - b[1]];
-    // Distance from c to the leg piece from the corner to k d along w.
-    let seg = |w: [f64; 2]| {
-        len(sub(
-            c,
-            [
-                w[0] * d.min(dot(c, w).max(0.0)),
-                w[1] * d.min(dot(c, w).max(0.0)),
-            ],
-        ))
+/// The indices of `points` without those on the point before (within a
+/// micrometre), in all three coordinates or (`horizontal`) in x and y only.
+fn distinct(points: &[[f64; 3]], horizontal: bool) -> Vec<usize> {
+    let dims = if horizontal { 2 } else { 3 };
+    let apart = |p: &[f64; 3], q: &[f64; 3]| {
+        (0..dims).map(|i| (p[i] - q[i]).powi(2)).sum::<f64>().sqrt() > 1e-6
     };
-    let (t1, t2) = ([-u[0] * d, -u[1] * d], [v[0] * d, v[1] * d]);
-    let legs = seg([-u[0], -u[1]]).min(seg(v));
-    let half = 0.5 * dot(u, v).clamp(-1.0, 1.0).acos();
-    let (bis, lb) = (sub(v, u), len(sub(v, u)));
-    if !(half > 1e-9 && lb > 1e-12) || d <= 0.0 {
-        return legs;
+    let mut idx: Vec<usize> = Vec::with_capacity(points.len());
+    for (i, p) in points.iter().enumerate() {
+        if idx.last().is_none_or(|&j| apart(p, &points[j])) {
+            idx.push(i);
+        }
     }
-    let rad = d / half.tan();
-    let k = rad / half.cos() / lb;
-    let centre = [bis[0] * k, bis[1] * k];
-    let cc = sub(c, centre);
-    let (lcc, lcen) = (len(cc), len(centre));
-    // The arc faces the corner: it spans `half` either side of the
-    // direction from the centre to the corner.
-    let facing = -dot(cc, centre) / (lcc * lcen).max(1e-300);
-    let arc = if facing >= half.cos() {
-        (lcc - rad).abs()
-    } else {
-        len(sub(c, t1)).min(len(sub(c, t2)))
-    };
-    // Inside: in the triangle (corner, t1, t2) and outside the circle.
-    let cross = |a: [f64; 2], b: [f64; 2]| a[0] * b[1] - a[1] * b[0];
-    let (s1, s2, s3) = (
-        cross(t1, c),
-        cross(sub(t2, t1), sub(c, t1)),
-        cross(sub([0.0, 0.0], t2), sub(c, t2)),
-    );
-    let in_triangle =
-        (s1 >= 0.0 && s2 >= 0.0 && s3 >= 0.0) || (s1 <= 0.0 && s2 <= 0.0 && s3 <= 0.0);
-    if in_triangle && lcc >= rad {
-        0.0
-    } else {
-        legs.min(arc)
+    idx
+}
+
+/// A horizontal corner of a fixed-wing mission and where its turn starts.
+struct Corner {
+    /// Its index in the points.
+    point: usize,
+    /// The points before, at and after it (x, y, altitude).
+    abc: [[f64; 3]; 3],
+    /// Unit directions in along the incoming leg and out along the next.
+    u: [f64; 2],
+    v: [f64; 2],
+    /// The two legs' horizontal lengths.
+    la: f64,
+    lc: f64,
+    /// The turn, radians (in `[1e-4, pi]`).
+    th: f64,
+    /// Metres before the corner where ArduPlane starts turning.
+    start: f64,
+}
+
+/// One arc of a corner's turn (module docs): its centre, radius and the
+/// vectors from the centre to its two tangent points, relative to the corner.
+struct Arc {
+    centre: [f64; 2],
+    rad: f64,
+    e0: [f64; 2],
+    e1: [f64; 2],
+}
+
+impl Corner {
+    /// The turning corners of `points` (straight runs and repeated points
+    /// skipped), each turn starting `d90 x min(turn, 90 deg) / 90 deg` before it.
+    fn all(points: &[[f64; 3]], d90: f64) -> Vec<Corner> {
+        let mut out = Vec::new();
+        for w in distinct(points, true).windows(3) {
+            let [a, b, c] = [points[w[0]], points[w[1]], points[w[2]]];
+            let (la, lc) = (
+                (b[0] - a[0]).hypot(b[1] - a[1]),
+                (c[0] - b[0]).hypot(c[1] - b[1]),
+            );
+            if !(la.is_finite() && lc.is_finite()) {
+                continue;
+            }
+            let u = [(b[0] - a[0]) / la, (b[1] - a[1]) / la];
+            let v = [(c[0] - b[0]) / lc, (c[1] - b[1]) / lc];
+            let th = (u[0] * v[0] + u[1] * v[1]).clamp(-1.0, 1.0).acos();
+            // Straight on (the cut points of a long leg): no turn to fly,
+            // and a cut region too thin to test (NaN fails this too).
+            if th.is_nan() || th < 1e-4 {
+                continue;
+            }
+            let start = d90 * th.to_degrees().min(90.0) / 90.0;
+            out.push(Corner {
+                point: w[1],
+                abc: [a, b, c],
+                u,
+                v,
+                la,
+                lc,
+                th,
+                start,
+            });
+        }
+        out
+    }
+
+    /// Why the model cannot fly this turn, if it cannot.
+    fn fault(&self) -> Option<TurnFault> {
+        let point = self.point;
+        if self.th > std::f64::consts::PI - 1e-4 {
+            Some(TurnFault::Reversal { point })
+        } else if self.start > 0.5 * self.la.min(self.lc) {
+            Some(TurnFault::Early {
+                point,
+                start: self.start,
+                leg: self.la.min(self.lc),
+            })
+        } else {
+            None
+        }
+    }
+
+    /// The arc tangent to both legs `d` before and after the corner.
+    fn arc(&self, d: f64) -> Arc {
+        let half = self.th / 2.0;
+        let (u, v) = (self.u, self.v);
+        let (bx, by) = (v[0] - u[0], v[1] - u[1]);
+        let rad = d / half.tan();
+        // The centre is on the bisector, rad / cos(half) from the corner.
+        let k = rad / half.cos() / bx.hypot(by);
+        let centre = [bx * k, by * k];
+        Arc {
+            centre,
+            rad,
+            e0: [-u[0] * d - centre[0], -u[1] * d - centre[1]],
+            e1: [v[0] * d - centre[0], v[1] * d - centre[1]],
+        }
+    }
+
+    /// The altitudes on the two legs `d` before and after the corner.
+    fn altitudes(&self, d: f64) -> (f64, f64) {
+        let [a, b, c] = self.abc;
+        (
+            b[2] + (a[2] - b[2]) * d / self.la,
+            b[2] + (c[2] - b[2]) * d / self.lc,
+        )
+    }
+
+    /// The horizontal distance from `p` (relative to the corner) to the cut
+    /// region of a turn that starts `self.start` before it (module docs), 0
+    /// inside it.
+    fn cut_region_distance(&self, p: [f64; 2]) -> f64 {
+        let dot = |a: [f64; 2], b: [f64; 2]| a[0] * b[0] + a[1] * b[1];
+        let len = |a: [f64; 2]| a[0].hypot(a[1]);
+        let sub = |a: [f64; 2], b: [f64; 2]| [a[0] - b[0], a[1] - b[1]];
+        let d = self.start;
+        // From p to the leg piece from the corner to d along w.
+        let seg = |w: [f64; 2]| {
+            let t = d.min(dot(p, w).max(0.0));
+            len(sub(p, [w[0] * t, w[1] * t]))
+        };
+        let (u, v) = (self.u, self.v);
+        let legs = seg([-u[0], -u[1]]).min(seg(v));
+        if d <= 0.0 {
+            return legs;
+        }
+        let Arc { centre, rad, .. } = self.arc(d);
+        let (t1, t2) = ([-u[0] * d, -u[1] * d], [v[0] * d, v[1] * d]);
+        let cc = sub(p, centre);
+        let (lcc, lcen) = (len(cc), len(centre));
+        // The arc faces the corner: it spans half the turn either side of
+        // the direction from the centre to the corner.
+        let facing = -dot(cc, centre) / (lcc * lcen).max(1e-300);
+        let arc = if facing >= (self.th / 2.0).cos() {
+            (lcc - rad).abs()
+        } else {
+            len(sub(p, t1)).min(len(sub(p, t2)))
+        };
+        // Inside: in the triangle (corner, t1, t2) and outside the circle.
+        let cross = |a: [f64; 2], b: [f64; 2]| a[0] * b[1] - a[1] * b[0];
+        let s = [
+            cross(t1, p),
+            cross(sub(t2, t1), sub(p, t1)),
+            cross(sub([0.0, 0.0], t2), sub(p, t2)),
+        ];
+        let in_triangle = s.iter().all(|&x| x >= 0.0) || s.iter().all(|&x| x <= 0.0);
+        if in_triangle && lcc >= rad {
+            0.0
+        } else {
+            legs.min(arc)
+        }
     }
 }
 
@@ -201,65 +320,33 @@ pub fn fixed_wing_faults(
     reach: Reach<'_>,
     d90: f64,
 ) -> Vec<TurnFault> {
-    let mut out = Vec::new();
     if !(d90.is_finite() && d90 > 0.0) {
-        return out;
+        return Vec::new();
     }
-    let mut idx: Vec<usize> = Vec::with_capacity(points.len());
-    for (i, p) in points.iter().enumerate() {
-        if idx
-            .last()
-            .is_none_or(|&j| (p[0] - points[j][0]).hypot(p[1] - points[j][1]) > 1e-6)
-        {
-            idx.push(i);
-        }
-    }
-    for w in idx.windows(3) {
-        let (a, b, c) = (points[w[0]], points[w[1]], points[w[2]]);
-        let (la, lc) = (
-            (b[0] - a[0]).hypot(b[1] - a[1]),
-            (c[0] - b[0]).hypot(c[1] - b[1]),
-        );
-        if !(la.is_finite() && lc.is_finite()) {
+    let mut out = Vec::new();
+    for k in Corner::all(points, d90) {
+        if let Some(f) = k.fault() {
+            out.push(f);
             continue;
         }
-        let u = [(b[0] - a[0]) / la, (b[1] - a[1]) / la];
-        let v = [(c[0] - b[0]) / lc, (c[1] - b[1]) / lc];
-        let th = (u[0] * v[0] + u[1] * v[1]).clamp(-1.0, 1.0).acos();
-        // Straight on (the cut points of a long leg): no turn to fly, and a
-        // cut region too thin to test.
-        if th.is_nan() || th < 1e-4 {
-            continue;
-        }
-        let turn = th.to_degrees();
-        let start = d90 * turn.min(90.0) / 90.0;
-        if start > 0.5 * la.min(lc) {
-            out.push(TurnFault::Early {
-                point: w[1],
-                start,
-                leg: la.min(lc),
-            });
-            continue;
-        }
-        // The deepest zone the cut region enters, if any.
-        // The turn flies between the altitudes where it may start and end
-        // and the corner's.
-        let (za, zc) = (
-            b[2] + (a[2] - b[2]) * start / la,
-            b[2] + (c[2] - b[2]) * start / lc,
-        );
+        let b = k.abc[1];
+        let (za, zc) = k.altitudes(k.start);
         let (lo, hi) = (za.min(b[2]).min(zc), za.max(b[2]).max(zc));
-        let mut deepest: Option<(usize, f64)> = None;
-        for (k, z) in zones.iter().enumerate() {
-            let dist = cut_region_distance([z[0] - b[0], z[1] - b[1]], u, v, start);
-            let depth = reach(k, lo, hi) - dist;
-            if depth > 0.0 && deepest.is_none_or(|(_, d)| depth > d) {
-                deepest = Some((k, depth));
-            }
-        }
+        // The deepest zone the cut region enters, if any.
+        let deepest = zones
+            .iter()
+            .enumerate()
+            .map(|(z, c)| {
+                (
+                    z,
+                    reach(z, lo, hi) - k.cut_region_distance([c[0] - b[0], c[1] - b[1]]),
+                )
+            })
+            .filter(|&(_, depth)| depth > 0.0)
+            .max_by(|x, y| x.1.total_cmp(&y.1));
         if let Some((zone, depth)) = deepest {
             out.push(TurnFault::Zone {
-                point: w[1],
+                point: k.point,
                 zone,
                 depth,
             });
@@ -269,14 +356,15 @@ pub fn fixed_wing_faults(
 }
 
 /// The ground the turns of a fixed-wing corner may fly over, sampled: for
-/// each corner of `points` (world x, y, altitude AMSL) whose turn
-/// [`fixed_wing_faults`] accepts, arcs starting `1/16, 2/16 ... 1` of the
-/// turn distance before it (see the module docs), at most `step` metres
-/// between samples, each at the altitude the aircraft climbs to linearly
-/// along the arc between the legs'. `ground(x, y)` is the grid's height
-/// there (None: unknown). Returns, for each corner that leaves `band` (least
-/// and most height above ground), the corner and its worst margin (negative:
-/// metres outside the band; NaN for unknown ground).
+/// each corner of `points` (world x, y, altitude AMSL) whose turn the model
+/// flies ([`fixed_wing_faults`] finds no `Early` or `Reversal` there), arcs
+/// starting `1/16, 2/16 ... 1` of the turn distance before it (see the
+/// module docs), at most `step` metres between samples, each at the altitude
+/// the aircraft climbs to linearly along the arc between the legs'.
+/// `ground(x, y)` is the grid's height there (None: unknown). Returns, for
+/// each corner that leaves `band` (least and most height above ground), the
+/// corner and its worst margin (negative: metres outside the band; NaN for
+/// unknown ground).
 pub fn fixed_wing_ground(
     points: &[[f64; 3]],
     d90: f64,
@@ -288,64 +376,39 @@ pub fn fixed_wing_ground(
     if !(d90.is_finite() && d90 > 0.0 && step.is_finite() && step > 0.0) {
         return out;
     }
-    let mut idx: Vec<usize> = Vec::with_capacity(points.len());
-    for (i, p) in points.iter().enumerate() {
-        if idx
-            .last()
-            .is_none_or(|&j| (p[0] - points[j][0]).hypot(p[1] - points[j][1]) > 1e-6)
-        {
-            idx.push(i);
-        }
-    }
-    for w in idx.windows(3) {
-        let (a, b, c) = (points[w[0]], points[w[1]], points[w[2]]);
-        let (la, lc) = (
-            (b[0] - a[0]).hypot(b[1] - a[1]),
-            (c[0] - b[0]).hypot(c[1] - b[1]),
-        );
-        let u = [(b[0] - a[0]) / la, (b[1] - a[1]) / la];
-        let v = [(c[0] - b[0]) / lc, (c[1] - b[1]) / lc];
-        let th = (u[0] * v[0] + u[1] * v[1]).clamp(-1.0, 1.0).acos();
-        let start = d90 * th.to_degrees().min(90.0) / 90.0;
-        // Straight on, degenerate, or a fault of its own (turning early).
-        if !(th > 1e-4 && start > 0.0 && start <= 0.5 * la.min(lc)) {
+    for k in Corner::all(points, d90) {
+        if k.fault().is_some() || k.start <= 0.0 {
             continue;
         }
-        let half = th / 2.0;
-        let (bx, by) = (v[0] - u[0], v[1] - u[1]);
-        let lb = bx.hypot(by);
+        let b = k.abc[1];
+        let sin = k.th.sin();
         let mut worst = f64::INFINITY;
-        for j in 1..=16 {
-            let d = start * f64::from(j) / 16.0;
-            let rad = d / half.tan();
-            let k = rad / half.cos() / lb;
-            let centre = [bx * k, by * k];
-            let e0 = [-u[0] * d - centre[0], -u[1] * d - centre[1]];
-            let e1 = [v[0] * d - centre[0], v[1] * d - centre[1]];
-            // The arc turns through th; its length is rad th.
-            let n = ((rad * th / step).ceil() as usize).clamp(2, 100_000);
-            let (z0, z1) = (b[2] + (a[2] - b[2]) * d / la, b[2] + (c[2] - b[2]) * d / lc);
-            let sin = th.sin();
+        'arcs: for j in 1..=16 {
+            let d = k.start * f64::from(j) / 16.0;
+            let Arc {
+                centre,
+                rad,
+                e0,
+                e1,
+            } = k.arc(d);
+            // The arc turns through th: it is rad th long.
+            let n = ((rad * k.th / step).ceil() as usize).clamp(2, 100_000);
+            let (z0, z1) = k.altitudes(d);
             for m in 0..=n {
                 let t = m as f64 / n as f64;
-                let (f0, f1) = (((1.0 - t) * th).sin() / sin, (t * th).sin() / sin);
+                let (f0, f1) = (((1.0 - t) * k.th).sin() / sin, (t * k.th).sin() / sin);
                 let x = b[0] + centre[0] + f0 * e0[0] + f1 * e1[0];
                 let y = b[1] + centre[1] + f0 * e0[1] + f1 * e1[1];
                 let z = z0 + (z1 - z0) * t;
-                let margin = match ground(x, y) {
-                    Some(g) => (z - g - z_min).min(z_max - (z - g)),
-                    None => f64::NAN,
+                let Some(g) = ground(x, y) else {
+                    worst = f64::NAN;
+                    break 'arcs;
                 };
-                if margin.is_nan() || margin < worst {
-                    worst = margin;
-                }
-                if worst.is_nan() {
-                    break;
-                }
+                worst = worst.min(z - g - z_min).min(z_max - (z - g));
             }
         }
         if worst.is_nan() || worst < 0.0 {
-            out.push((w[1], worst));
+            out.push((k.point, worst));
         }
     }
     out
@@ -416,21 +479,25 @@ mod tests {
     fn the_cut_region_of_a_square_corner() {
         // In along +x to the origin, out along +y; the turn starts 10 m
         // before: the arc's centre is (-10, 10), its radius 10.
-        let (u, v, d) = ([1.0, 0.0], [0.0, 1.0], 10.0);
+        let pts = [[-100.0, 0.0, 50.0], [0.0, 0.0, 50.0], [0.0, 100.0, 50.0]];
+        let ks = Corner::all(&pts, 10.0);
+        let k = &ks[0];
+        assert!(ks.len() == 1 && (k.start - 10.0).abs() < 1e-9 && k.fault().is_none());
+        let cut_region_distance = |p: [f64; 2]| k.cut_region_distance(p);
         let near = |a: f64, b: f64| (a - b).abs() < 1e-9;
         // Near the corner, inside the turn: in the region.
-        assert_eq!(cut_region_distance([-1.0, 1.0], u, v, d), 0.0);
+        assert_eq!(cut_region_distance([-1.0, 1.0]), 0.0);
         // On the far side of the arc, inside the turn: out by the arc.
         // 5 m from the arc's centre towards the corner: 5 m from the arc.
         let p = [-10.0 + 5.0 / 2f64.sqrt(), 10.0 - 5.0 / 2f64.sqrt()];
-        assert!(near(cut_region_distance(p, u, v, d), 5.0));
+        assert!(near(cut_region_distance(p), 5.0));
         // Outside the turn, 3 m beyond the corner along the bisector.
         let q = [3.0 / 2f64.sqrt(), -3.0 / 2f64.sqrt()];
-        assert!(near(cut_region_distance(q, u, v, d), 3.0));
+        assert!(near(cut_region_distance(q), 3.0));
         // Beside the incoming leg, 4 m out: 4 m from its piece.
-        assert!(near(cut_region_distance([-5.0, -4.0], u, v, d), 4.0));
+        assert!(near(cut_region_distance([-5.0, -4.0]), 4.0));
         // Past the tangent point on the incoming leg.
-        assert!(near(cut_region_distance([-13.0, 4.0], u, v, d), 5.0));
+        assert!(near(cut_region_distance([-13.0, 4.0]), 5.0));
     }
 
     /// A corner whose cut region reaches a zone is a fault with its depth;
@@ -488,6 +555,13 @@ mod tests {
             panic!("{f:?}");
         };
         assert!((start - 45.0).abs() < 1e-9 && leg == 80.0, "{f:?}");
+        // Back along the leg it came on.
+        let back = [[-200.0, 0.0, 50.0], [0.0, 0.0, 50.0], [-150.0, 0.0, 50.0]];
+        assert_eq!(
+            fixed_wing_faults(&back, &[], &widest(&[]), 10.0),
+            vec![TurnFault::Reversal { point: 1 }]
+        );
+        assert!(fixed_wing_ground(&back, 10.0, |_, _| Some(0.0), (20.0, 80.0), 1.0).is_empty());
     }
 
     /// A ridge inside a corner, under its turn but away from both legs,

@@ -491,24 +491,29 @@ impl Mission {
         let reach = |k, lo, hi| r.zone_reach(k, lo, hi);
         corners::fixed_wing_faults(&xyz, &r.threats, &reach, self.options.wp_radius)
             .iter()
-            .map(|f| match *f {
-                corners::TurnFault::Zone { point, zone, depth } => {
-                    let p = &self.points[point];
-                    format!(
-                        "the turn at item {} ({:.7}, {:.7}) may cut {depth:.2} m into zone {zone}",
-                        self.seq_of_point(point),
-                        p.lat,
-                        p.lon
-                    )
-                }
-                corners::TurnFault::Early { point, start, leg } => {
-                    let p = &self.points[point];
-                    format!(
-                        "the turn at item {} ({:.7}, {:.7}) starts {start:.1} m before it, more than half of its {leg:.1} m leg",
-                        self.seq_of_point(point),
-                        p.lat,
-                        p.lon
-                    )
+            .map(|f| {
+                let point = match *f {
+                    corners::TurnFault::Zone { point, .. }
+                    | corners::TurnFault::Early { point, .. }
+                    | corners::TurnFault::Reversal { point } => point,
+                };
+                let p = &self.points[point];
+                let at = format!(
+                    "the turn at item {} ({:.7}, {:.7})",
+                    self.seq_of_point(point),
+                    p.lat,
+                    p.lon
+                );
+                match *f {
+                    corners::TurnFault::Zone { zone, depth, .. } => {
+                        format!("{at} may cut {depth:.2} m into zone {zone}")
+                    }
+                    corners::TurnFault::Early { start, leg, .. } => format!(
+                        "{at} starts {start:.1} m before it, more than half of its {leg:.1} m leg"
+                    ),
+                    corners::TurnFault::Reversal { .. } => {
+                        format!("{at} doubles back, which a fixed-wing cannot fly on the line")
+                    }
                 }
             })
             .collect()
