@@ -1226,6 +1226,25 @@ mod tests {
             let m = mission(&r, o).unwrap();
             assert!(m.items.iter().all(|i| i.params[0] == 0.0));
         }
+        // The same zone 100 m tall on ground far below the corner (220 m
+        // AMSL), its heights in the record: flown over, no hold.
+        let [x, y, rad] = r.threats[0];
+        r.zones = vec![crate::record::ZoneRecord {
+            x,
+            y,
+            z: 0.0,
+            radius: rad,
+            half_height: Some(100.0),
+            exponent: 4.0,
+        }];
+        assert!(
+            mission(&r, o)
+                .unwrap()
+                .items
+                .iter()
+                .all(|i| i.params[0] == 0.0)
+        );
+        r.zones.clear();
         // The zone on the outside of the turn: no hold.
         r.threats = vec![[b.x - bx * 10.5, b.y - by * 10.5, 10.0]];
         assert!(
