@@ -59,7 +59,9 @@ pub struct ExportArgs {
     /// second; 0 for none. A fixed-wing starts a square turn this far before
     /// it (ArduPlane's min(WP_RADIUS, L1 distance); default 90, WP_RADIUS's
     /// default and so the most it can be): a corner whose turn could enter a
-    /// zone, or would start before the middle of a leg, refuses the export.
+    /// zone or leave the band over the ground, would start before the middle
+    /// of a leg, or doubles back refuses the export (the ground check reloads
+    /// the plan's scenario).
     #[arg(long, value_name = "M")]
     pub wp_radius: Option<f64>,
     /// In the terrain frame: most the ground under the planned line may
