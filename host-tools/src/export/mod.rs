@@ -414,6 +414,15 @@ pub fn mission(r: &PlanRecord, o: MissionOptions) -> Result<Mission> {
     } else {
         vec![false; points.len()]
     };
+    // PX4 accepts a waypoint within NAV_ACC_RAD (10 m by default) unless
+    // the item gives its own acceptance radius (param 2), and a multirotor
+    // turns from there: give it the radius the corners were checked with.
+    // (ArduCopter ignores param 2; ArduPlane would take it as its turn
+    // distance, so a fixed-wing keeps 0 and its own rule.)
+    let accept = match (o.autopilot, o.vehicle) {
+        (Autopilot::Px4, Vehicle::Multirotor) if o.wp_radius > 0.0 => o.wp_radius,
+        _ => 0.0,
+    };
     let mut items = vec![at(first, &start)];
     let mut on = false;
     for (k, p) in points.iter().enumerate() {
@@ -422,6 +431,7 @@ pub fn mission(r: &PlanRecord, o: MissionOptions) -> Result<Mission> {
             if hold[k] {
                 it.params[0] = HOLD_S;
             }
+            it.params[1] = accept;
             items.push(it);
         }
         if p.spray != on && k + 1 < points.len() {
@@ -534,13 +544,10 @@ pub fn qgc_plan(r: &PlanRecord, o: MissionOptions) -> Result<String> {
                 "command": it.command,
                 "frame": it.frame,
                 "params": if positioned {
-                    // Param 1 is a waypoint's hold time (0 written as QGC does).
-                    let hold = if it.params[0] == 0.0 {
-                        json!(0)
-                    } else {
-                        json!(it.params[0])
-                    };
-                    json!([hold, 0, 0, null, it.lat, it.lon, it.alt])
+                    // Params 1 and 2 are a waypoint's hold time and
+                    // acceptance radius (0 written as QGC does).
+                    let num = |v: f64| if v == 0.0 { json!(0) } else { json!(v) };
+                    json!([num(it.params[0]), num(it.params[1]), 0, null, it.lat, it.lon, it.alt])
                 } else {
                     json!(it.params)
                 },
@@ -600,11 +607,12 @@ pub fn wpl(r: &PlanRecord, o: MissionOptions) -> Result<String> {
             continue;
         }
         s.push_str(&format!(
-            "{}\t0\t{}\t{}\t{}\t0\t0\t0\t{:.9}\t{:.9}\t{:.3}\t1\n",
+            "{}\t0\t{}\t{}\t{}\t{}\t0\t0\t{:.9}\t{:.9}\t{:.3}\t1\n",
             i + 1,
             it.frame,
             it.command,
             it.params[0],
+            it.params[1],
             it.lat,
             it.lon,
             it.alt
@@ -974,6 +982,57 @@ mod tests {
         assert_eq!(v["mission"]["globalPlanAltitudeMode"], 4);
         assert_eq!(v["mission"]["items"][1]["frame"], 10);
         assert_eq!(v["mission"]["items"][1]["AltitudeMode"], 4);
+    }
+
+    /// PX4 takes a waypoint's own acceptance radius (param 2) over its
+    /// NAV_ACC_RAD, 10 m: a PX4 multirotor's waypoints carry the radius its
+    /// corners were checked with, in the WPL and the `.plan`; takeoff and
+    /// land do not, nor ArduPilot's, a fixed-wing's or a radius of 0.
+    #[test]
+    fn px4_waypoints_carry_the_checked_acceptance_radius() {
+        let r = plan();
+        let param2 = |o: MissionOptions| -> (Vec<f64>, Vec<f64>) {
+            let w: Vec<f64> = wpl(&r, o)
+                .unwrap()
+                .lines()
+                .skip(2)
+                .map(|l| l.split('\t').nth(5).unwrap().parse().unwrap())
+                .collect();
+            let doc: serde_json::Value = serde_json::from_str(&qgc_plan(&r, o).unwrap()).unwrap();
+            let q: Vec<f64> = doc["mission"]["items"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|i| i["params"][1].as_f64().unwrap())
+                .collect();
+            (w, q)
+        };
+        let px4 = MissionOptions {
+            autopilot: Autopilot::Px4,
+            wp_radius: 2.5,
+            ..opts(AltMode::Relative)
+        };
+        // Takeoff, the corner, the goal, land.
+        let (w, q) = param2(px4);
+        assert_eq!(w, [0.0, 2.5, 2.5, 0.0]);
+        assert_eq!(q, w);
+        for o in [
+            MissionOptions {
+                autopilot: Autopilot::Ardupilot,
+                ..px4
+            },
+            MissionOptions {
+                vehicle: Vehicle::FixedWing,
+                ..px4
+            },
+            MissionOptions {
+                wp_radius: 0.0,
+                ..px4
+            },
+        ] {
+            let (w, q) = param2(o);
+            assert!(w.iter().chain(&q).all(|&v| v == 0.0), "{o:?}: {w:?} {q:?}");
+        }
     }
 
     #[test]
