@@ -438,7 +438,8 @@ fn exported_missions_fly_the_planned_heights() {
 /// post 21 m from both legs of a square corner, under no leg (the path is
 /// FEASIBLE), lies under the turns ArduPlane may fly when it starts them up
 /// to 90 m before the corner. That export is refused by item, naming the
-/// ground; turning within 10 m of the corner, for a multirotor, or forced
+/// ground; turning within 10 m of the corner it is refused for a turn too
+/// tight at 45 degrees of bank; at 80 degrees, for a multirotor, or forced
 /// (with the warning), it exports.
 #[test]
 fn a_fixed_wing_turn_over_a_hill_inside_the_corner_is_refused() {
@@ -513,8 +514,24 @@ fn a_fixed_wing_turn_over_a_hill_inside_the_corner_is_refused() {
             "over the ground",
         ],
     );
+    // Turning within 10 m of the corner misses the hill, but is an arc of
+    // 10 m, tighter than 15 m/s allows at 45 degrees of bank (22.9 m).
+    fails(
+        &export(&["--vehicle", "fixed-wing", "--wp-radius", "10"]),
+        &[
+            "the turn at item 4",
+            "an arc of 10.0 m, tighter than the 22.9 m",
+        ],
+    );
     for ok in [
-        &["--vehicle", "fixed-wing", "--wp-radius", "10"][..],
+        &[
+            "--vehicle",
+            "fixed-wing",
+            "--wp-radius",
+            "10",
+            "--bank-max",
+            "80",
+        ][..],
         &["--vehicle", "multirotor"][..],
     ] {
         let o = export(ok);
@@ -524,10 +541,17 @@ fn a_fixed_wing_turn_over_a_hill_inside_the_corner_is_refused() {
             String::from_utf8_lossy(&o.stderr)
         );
     }
+    for bad in ["0", "90", "NaN"] {
+        fails(
+            &export(&["--vehicle", "fixed-wing", "--bank-max", bad]),
+            &["--bank-max must be above 0 and under 90 degrees"],
+        );
+    }
     let o = export(&["--vehicle", "fixed-wing", "--force"]);
     assert!(o.status.success());
     assert!(
-        String::from_utf8_lossy(&o.stderr).contains("warning: fixed-wing turn over the ground"),
+        String::from_utf8_lossy(&o.stderr)
+            .contains("warning: fixed-wing turn not as planned: the turn at item 4"),
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );

@@ -966,8 +966,10 @@ def fixed_wing_summary(what, rows):
     leg = sum(1 for m in refused if "half of its" in m["refused"])
     back = sum(1 for m in refused if "doubles back" in m["refused"])
     ground = sum(1 for m in refused if "over the ground" in m["refused"] or "unknown ground" in m["refused"])
+    tight = sum(1 for m in refused if "tighter than" in m["refused"])
     print(f"  refused: {zone} for a turn that may cut into a zone, {leg} for one starting before a leg's "
-          f"middle, {back} for one doubling back, {ground} for one leaving the band over the grid; flown anyway (--force), {needed} of the {len(refused)} break the band, a zone or the model "
+          f"middle, {back} for one doubling back, {ground} for one leaving the band over the grid, {tight} for "
+          f"one tighter than the cruise speed allows at 45 degrees of bank; flown anyway (--force), {needed} of the {len(refused)} break the band, a zone or the model "
           f"here (the export tests the whole region a turn may sweep, this check {FW_STEPS} arcs)")
     return bad
 

@@ -70,6 +70,12 @@ pub struct ExportArgs {
     /// terrain between waypoints).
     #[arg(long, default_value_t = 0.25, value_name = "M")]
     pub terrain_tolerance: f64,
+    /// A fixed-wing's steepest bank in turns, degrees (ArduPlane's
+    /// ROLL_LIMIT_DEG, 45 by default): with the scenario's cruise speed v it
+    /// turns no tighter than v^2 / (g tan(bank)), and a corner whose turn
+    /// needs a tighter arc refuses the export.
+    #[arg(long, default_value_t = 45.0, value_name = "DEG")]
+    pub bank_max: f64,
     /// Export the K-th archived trade-off (1 = least f_oil) instead of the
     /// plan's best; `--pareto 0` lists them.
     #[arg(long, value_name = "K")]
@@ -161,29 +167,34 @@ pub fn run(a: ExportArgs) -> Result<()> {
     {
         eprintln!("warning: exporting a plan that is not safe to fly: {why}");
     }
+    if !(a.bank_max > 0.0 && a.bank_max < 90.0) {
+        bail!(
+            "--bank-max must be above 0 and under 90 degrees (it is {})",
+            a.bank_max
+        );
+    }
     if a.vehicle == Vehicle::FixedWing && (a.force || export::unsafe_reason(&r).is_none()) {
-        match fixed_wing_ground(&r, &name, o) {
-            Ok(faults) if !faults.is_empty() && !a.force => bail!(
+        // Every fault at once: the turns' own, then the ground's and the radii.
+        let m = export::mission(&r, MissionOptions { force: true, ..o })?;
+        let mut faults = m.turn_faults(&r);
+        match fixed_wing_scenario_faults(&r, &name, &m, a.bank_max) {
+            Ok(f) => faults.extend(f),
+            Err(e) if a.force => eprintln!(
+                "warning: the ground under the fixed-wing turns and their radii are not checked: {e:#}"
+            ),
+            Err(e) => return Err(e),
+        }
+        if !faults.is_empty() && !a.force {
+            bail!(
                 "{name}: refusing to export for a fixed-wing: {} (it starts a square turn {wp_radius} m before the corner, --wp-radius: ArduPlane's min(WP_RADIUS, L1 distance); --force exports it anyway)",
                 faults.join("; ")
-            ),
-            Ok(faults) => {
-                for f in faults {
-                    eprintln!("warning: fixed-wing turn over the ground: {f}");
-                }
-            }
-            Err(e) if a.force => {
-                eprintln!("warning: the ground under the fixed-wing turns is not checked: {e:#}")
-            }
-            Err(e) => return Err(e),
+            );
+        }
+        for f in faults {
+            eprintln!("warning: fixed-wing turn not as planned: {f}");
         }
     }
     if let Ok(m) = export::mission(&r, o) {
-        if a.vehicle == Vehicle::FixedWing && a.force {
-            for f in m.turn_faults(&r) {
-                eprintln!("warning: fixed-wing turn not as planned: {f}");
-            }
-        }
         let held = m.items.iter().filter(|i| i.params[0] > 0.0).count();
         if held > 0 {
             eprintln!(
@@ -271,10 +282,17 @@ fn plan_scenario(
     Ok(owned)
 }
 
-/// The corners of `r`'s fixed-wing mission whose turns (see
+/// The corners of `r`'s fixed-wing mission `m` whose turns (see
 /// [`export::corners::fixed_wing_ground`]) leave the band over the plan's
-/// scenario's grid, said with their positions.
-fn fixed_wing_ground(r: &PlanRecord, name: &str, o: MissionOptions) -> Result<Vec<String>> {
+/// scenario's grid, or are tighter than the scenario's cruise speed allows
+/// at `bank_max` degrees ([`export::corners::fixed_wing_tight`]), said with
+/// their positions.
+fn fixed_wing_scenario_faults(
+    r: &PlanRecord,
+    name: &str,
+    m: &export::Mission,
+    bank_max: f64,
+) -> Result<Vec<String>> {
     let owned = plan_scenario(
         r,
         name,
@@ -287,14 +305,27 @@ fn fixed_wing_ground(r: &PlanRecord, name: &str, o: MissionOptions) -> Result<Ve
     let spec = *t.spec();
     let lim = &sc.params().limits;
     let band = (f64::from(lim.z_min), f64::from(sc.ceiling()));
-    let m = export::mission(r, MissionOptions { force: true, ..o })?;
+    let o = m.options;
     let xyz: Vec<[f64; 3]> = m
         .points
         .iter()
         .map(|p| [p.xy[0], p.xy[1], p.amsl])
         .collect();
     let step = f64::from(spec.dx.min(spec.dy)) / 4.0;
-    Ok(export::corners::fixed_wing_ground(
+    let v = f64::from(sc.params().dynamics.v_cruise);
+    let r_min = v * v / (9.80665 * bank_max.to_radians().tan());
+    let tight = export::corners::fixed_wing_tight(&xyz, o.wp_radius, r_min)
+        .into_iter()
+        .map(|(k, rad)| {
+            let p = &m.points[k];
+            format!(
+                "the turn at item {} ({:.7}, {:.7}) is an arc of {rad:.1} m, tighter than the {r_min:.1} m a fixed-wing at the scenario's cruise speed {v} m/s turns at {bank_max} degrees of bank (--bank-max)",
+                m.seq_of_point(k),
+                p.lat,
+                p.lon
+            )
+        });
+    let ground = export::corners::fixed_wing_ground(
         &xyz,
         o.wp_radius,
         |x, y| t.height::<f64>(lookup, x, y),
@@ -315,6 +346,6 @@ fn fixed_wing_ground(r: &PlanRecord, name: &str, o: MissionOptions) -> Result<Ve
                 p.lat, p.lon, -margin
             )
         }
-    })
-    .collect())
+    });
+    Ok(ground.chain(tight).collect())
 }

@@ -414,6 +414,23 @@ pub fn fixed_wing_ground(
     out
 }
 
+/// The corners of `points` whose turn, started where [`fixed_wing_faults`]
+/// says and flown on the arc tangent to both legs there, is tighter than
+/// `r_min` metres (the aircraft's least turn radius): each corner and its
+/// arc's radius. The aircraft flies such a turn wider, outside the arc,
+/// where nothing was checked.
+pub fn fixed_wing_tight(points: &[[f64; 3]], d90: f64, r_min: f64) -> Vec<(usize, f64)> {
+    if !(d90.is_finite() && d90 > 0.0 && r_min > 0.0) {
+        return Vec::new();
+    }
+    Corner::all(points, d90)
+        .into_iter()
+        .filter(|k| k.fault().is_none())
+        .map(|k| (k.point, k.arc(k.start).rad))
+        .filter(|&(_, rad)| rad < r_min)
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -562,6 +579,14 @@ mod tests {
             vec![TurnFault::Reversal { point: 1 }]
         );
         assert!(fixed_wing_ground(&back, 10.0, |_, _| Some(0.0), (20.0, 80.0), 1.0).is_empty());
+        // The square corner turned from 40 m before it is an arc of 40 m:
+        // too tight for an aircraft that needs 50 m, not for one that needs
+        // 30 m; the early turn and the reversal are faults of their own.
+        let tight = fixed_wing_tight(&pts, 40.0, 50.0);
+        assert!(tight.len() == 1 && tight[0].0 == 1 && (tight[0].1 - 40.0).abs() < 1e-9);
+        assert!(fixed_wing_tight(&pts, 40.0, 30.0).is_empty());
+        assert!(fixed_wing_tight(&short, 90.0, 1e6).is_empty());
+        assert!(fixed_wing_tight(&back, 10.0, 1e6).is_empty());
     }
 
     /// A ridge inside a corner, under its turn but away from both legs,
