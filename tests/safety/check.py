@@ -370,6 +370,28 @@ WP_RADIUS = 2.0
 EXPORT_WP_RADIUS = None
 
 
+def corner_frame(a, b, c, up=True):
+    """The corner at `b` (lat, lon, altitude) between `a` and `c` in its local
+    plane (metres east, north and, with `up`, up from `b`): `(to_latlon, pa, pc,
+    la, lc, u, v, th)`, `pa` and `pc` the neighbours, `la` and `lc` their
+    distances, `u` and `v` the unit directions in and out, `th` the turn; None
+    when a neighbour is on the corner."""
+    la0, lo0 = b[0], b[1]
+    kx, ky = 111320.0 * math.cos(math.radians(la0)), 110574.0
+
+    def local(p):
+        dlo = (p[1] - lo0 + 180.0) % 360.0 - 180.0
+        xy = [dlo * kx, (p[0] - la0) * ky]
+        return np.array(xy + [p[2] - b[2]] if up else xy)
+    pa, pc = local(a), local(c)
+    la_, lc_ = np.linalg.norm(pa), np.linalg.norm(pc)
+    if la_ < 1e-6 or lc_ < 1e-6:
+        return None
+    u, v = -pa / la_, pc / lc_
+    th = math.acos(max(-1.0, min(1.0, float(u @ v))))
+    return (lambda e, n: (la0 + n / ky, lo0 + e / kx)), pa, pc, la_, lc_, u, v, th
+
+
 def corner_arcs(items, home_amsl, r=None):
     """(lat, lon, altitude AMSL) samples of the arcs round the mission's
     corners (frames 0 and 3) but those it holds at: in each corner's local plane (metres east,
@@ -387,18 +409,10 @@ def corner_arcs(items, home_amsl, r=None):
     for (a, b, c, h) in zip(pts, pts[1:], pts[2:], held[1:]):
         if h:
             continue
-        la0, lo0 = b[0], b[1]
-        kx, ky = 111320.0 * math.cos(math.radians(la0)), 110574.0
-
-        def local(p):
-            dlo = (p[1] - lo0 + 180.0) % 360.0 - 180.0
-            return np.array([dlo * kx, (p[0] - la0) * ky, p[2] - b[2]])
-        pa, pc = local(a), local(c)
-        la_, lc_ = np.linalg.norm(pa), np.linalg.norm(pc)
-        if la_ < 1e-6 or lc_ < 1e-6:
+        f = corner_frame(a, b, c)
+        if f is None:
             continue
-        u, v = -pa / la_, pc / lc_
-        th = math.acos(max(-1.0, min(1.0, float(u @ v))))
+        to_ll, pa, pc, la_, lc_, u, v, th = f
         if th < 1e-4 or th > math.pi - 1e-4:
             continue
         rad = r * math.cos(th / 2.0) / (1.0 - math.cos(th / 2.0))
@@ -415,7 +429,8 @@ def corner_arcs(items, home_amsl, r=None):
         # Slerp between the two radii of the arc.
         sa = math.sin(ang)
         arc = centre + (np.sin((1.0 - w) * ang) * e0 + np.sin(w * ang) * e1) / sa
-        out.append(np.stack([la0 + arc[:, 1] / ky, lo0 + arc[:, 0] / kx, b[2] + arc[:, 2]], 1))
+        lat, lon = to_ll(arc[:, 0], arc[:, 1])
+        out.append(np.stack([lat, lon, b[2] + arc[:, 2]], 1))
     return np.concatenate(out) if out else np.zeros((0, 3))
 
 
@@ -442,18 +457,10 @@ def fixed_wing_arcs(items, home_amsl, d90=FW_TURN):
     pts = [pts[i] for i in keep]
     out, early = [], 0
     for (a, b, c) in zip(pts, pts[1:], pts[2:]):
-        la0, lo0 = b[0], b[1]
-        kx, ky = 111320.0 * math.cos(math.radians(la0)), 110574.0
-
-        def local(p):
-            dlo = (p[1] - lo0 + 180.0) % 360.0 - 180.0
-            return np.array([dlo * kx, (p[0] - la0) * ky])
-        pa, pc = local(a), local(c)
-        la_, lc_ = np.linalg.norm(pa), np.linalg.norm(pc)
-        if la_ < 1e-6 or lc_ < 1e-6:
+        f = corner_frame(a, b, c, up=False)
+        if f is None:
             continue
-        u, v = -pa / la_, pc / lc_
-        th = math.acos(max(-1.0, min(1.0, float(u @ v))))
+        to_ll, pa, pc, la_, lc_, u, v, th = f
         start = d90 * min(math.degrees(th), 90.0) / 90.0
         if start > 0.5 * min(la_, lc_) + 1e-3:
             early += 1
@@ -474,7 +481,8 @@ def fixed_wing_arcs(items, home_amsl, d90=FW_TURN):
             z0 = b[2] + (a[2] - b[2]) * d / la_
             z1 = b[2] + (c[2] - b[2]) * d / lc_
             alt = z0 + (z1 - z0) * w[:, 0]
-            out.append(np.stack([la0 + arc[:, 1] / ky, lo0 + arc[:, 0] / kx, alt], 1))
+            lat, lon = to_ll(arc[:, 0], arc[:, 1])
+            out.append(np.stack([lat, lon, alt], 1))
     return (np.concatenate(out) if out else np.zeros((0, 3))), early
 
 

@@ -1239,11 +1239,10 @@ mod tests {
         );
     }
 
-    /// A zone just inside the corner at the first waypoint: its cut would
-    /// enter it, so the WPL and the .plan give that waypoint a hold (param
-    /// 1) and no other; with `wp_radius` 0, or for a fixed-wing, none.
-    #[test]
-    fn a_corner_that_would_be_cut_into_a_zone_holds_in_both_formats() {
+    /// `plan()` with a 10 m zone inside its corner (the first waypoint), its
+    /// edge 0.5 m from it on the bisector; the corner and the bisector's unit
+    /// vector (into the turn).
+    fn zone_inside_the_corner() -> (PlanRecord, PointRecord, (f64, f64)) {
         let mut r = plan();
         let (a, b, c) = (r.path[0], r.path[1], r.path[2]);
         let unit = |x: f64, y: f64| {
@@ -1251,9 +1250,17 @@ mod tests {
             (x / n, y / n)
         };
         let (u, v) = (unit(b.x - a.x, b.y - a.y), unit(c.x - b.x, c.y - b.y));
-        // Inside the turn, the zone's edge 0.5 m from the corner.
         let (bx, by) = unit(v.0 - u.0, v.1 - u.1);
         r.threats = vec![[b.x + bx * 10.5, b.y + by * 10.5, 10.0]];
+        (r, b, (bx, by))
+    }
+
+    /// A zone just inside the corner at the first waypoint: its cut would
+    /// enter it, so the WPL and the .plan give that waypoint a hold (param
+    /// 1) and no other; with `wp_radius` 0, or for a fixed-wing, none.
+    #[test]
+    fn a_corner_that_would_be_cut_into_a_zone_holds_in_both_formats() {
+        let (mut r, b, (bx, by)) = zone_inside_the_corner();
         let o = opts(AltMode::Relative);
         let rows: Vec<Vec<String>> = wpl(&r, o)
             .unwrap()
@@ -1322,15 +1329,7 @@ mod tests {
     /// outside of the turn, it exports.
     #[test]
     fn a_fixed_wing_turn_that_may_cut_into_a_zone_refuses_the_export() {
-        let mut r = plan();
-        let (a, b, c) = (r.path[0], r.path[1], r.path[2]);
-        let unit = |x: f64, y: f64| {
-            let n = x.hypot(y);
-            (x / n, y / n)
-        };
-        let (u, v) = (unit(b.x - a.x, b.y - a.y), unit(c.x - b.x, c.y - b.y));
-        let (bx, by) = unit(v.0 - u.0, v.1 - u.1);
-        r.threats = vec![[b.x + bx * 10.5, b.y + by * 10.5, 10.0]];
+        let (mut r, b, (bx, by)) = zone_inside_the_corner();
         let o = MissionOptions {
             vehicle: Vehicle::FixedWing,
             wp_radius: 90.0,
