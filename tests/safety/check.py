@@ -517,14 +517,19 @@ def fixed_wing_flown(dem, sc, path, zones=None):
     arcs, early = fixed_wing_arcs(items[1:], home_real)
     out = {"early": early, "turns": int(len(arcs))}
     if len(arcs):
-        cx, cy = dem.from_lonlat(arcs[:, 1], arcs[:, 0])
-        cx, cy = np.asarray(cx), np.asarray(cy)
-        agl = arcs[:, 2] - dem.bilinear(cx, cy)
-        out["fw_low"] = float(np.nanmin(agl) - sc["band"][0])
-        out["fw_high"] = float(sc["band"][1] - np.nanmax(agl))
-        out["fw_zone"] = zone_margin(dem, sc["zones"] if zones is None else zones, cx, cy,
-                                     arcs[:, 0], arcs[:, 1], arcs[:, 2])
+        m = arc_margins(dem, sc, sc["zones"] if zones is None else zones, arcs)
+        out["fw_low"], out["fw_high"], out["fw_zone"] = m
     return out
+
+
+def arc_margins(dem, sc, zones, arcs):
+    """The least margins of (lat, lon, altitude AMSL) samples `arcs` above
+    z_min and below z_max over the source DEM, and outside `zones`."""
+    cx, cy = dem.from_lonlat(arcs[:, 1], arcs[:, 0])
+    cx, cy = np.asarray(cx), np.asarray(cy)
+    agl = arcs[:, 2] - dem.bilinear(cx, cy)
+    return (float(np.nanmin(agl) - sc["band"][0]), float(sc["band"][1] - np.nanmax(agl)),
+            zone_margin(dem, zones, cx, cy, arcs[:, 0], arcs[:, 1], arcs[:, 2]))
 
 
 def fw_breached(m):
@@ -682,12 +687,7 @@ def check_plan(dem, sc, plan_json, work, flight=None, export=("wpl", "relative",
     if frame != 10:
         arcs = corner_arcs(items[1:], home_real)
         if len(arcs):
-            cx, cy = dem.from_lonlat(arcs[:, 1], arcs[:, 0])
-            cx, cy = np.asarray(cx), np.asarray(cy)
-            corner_agl = arcs[:, 2] - dem.bilinear(cx, cy)
-            out["corner_low"] = float(np.nanmin(corner_agl) - sc["band"][0])
-            out["corner_high"] = float(sc["band"][1] - np.nanmax(corner_agl))
-            out["corner_zone"] = zone_margin(dem, zones, cx, cy, arcs[:, 0], arcs[:, 1], arcs[:, 2])
+            out["corner_low"], out["corner_high"], out["corner_zone"] = arc_margins(dem, sc, zones, arcs)
     if frame == 10:
         # Between two waypoints the aircraft follows the ground: its climb
         # over CLIMB_WINDOW, less what the grid's excess over the source and

@@ -998,14 +998,7 @@ mod tests {
                 .skip(2)
                 .map(|l| l.split('\t').nth(5).unwrap().parse().unwrap())
                 .collect();
-            let doc: serde_json::Value = serde_json::from_str(&qgc_plan(&r, o).unwrap()).unwrap();
-            let q: Vec<f64> = doc["mission"]["items"]
-                .as_array()
-                .unwrap()
-                .iter()
-                .map(|i| i["params"][1].as_f64().unwrap())
-                .collect();
-            (w, q)
+            (w, plan_params(&r, o, 1))
         };
         let px4 = MissionOptions {
             autopilot: Autopilot::Px4,
@@ -1239,6 +1232,17 @@ mod tests {
         );
     }
 
+    /// Param `k` (0-based) of every item of the `.plan` of `r` under `o`.
+    fn plan_params(r: &PlanRecord, o: MissionOptions, k: usize) -> Vec<f64> {
+        let doc: serde_json::Value = serde_json::from_str(&qgc_plan(r, o).unwrap()).unwrap();
+        doc["mission"]["items"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|i| i["params"][k].as_f64().unwrap())
+            .collect()
+    }
+
     /// `plan()` with a 10 m zone inside its corner (the first waypoint), its
     /// edge 0.5 m from it on the bisector; the corner and the bisector's unit
     /// vector (into the turn).
@@ -1271,14 +1275,7 @@ mod tests {
         // Takeoff, the waypoint at the corner, the goal, land.
         let p1: Vec<&str> = rows.iter().map(|c| c[4].as_str()).collect();
         assert_eq!(p1, ["0", "1", "0", "0"]);
-        let doc: serde_json::Value = serde_json::from_str(&qgc_plan(&r, o).unwrap()).unwrap();
-        let holds: Vec<f64> = doc["mission"]["items"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|i| i["params"][0].as_f64().unwrap())
-            .collect();
-        assert_eq!(holds, [0.0, HOLD_S, 0.0, 0.0]);
+        assert_eq!(plan_params(&r, o, 0), [0.0, HOLD_S, 0.0, 0.0]);
         for o in [
             MissionOptions {
                 wp_radius: 0.0,
