@@ -686,3 +686,78 @@ fn a_plan_from_any_heading_leaves_within_the_turn_limit() {
     assert!(!note("none"));
     assert!(note("land"));
 }
+
+/// `scarab eval` on a plan's own record scores the problem the plan was made
+/// on: a plan on the packed terrain (`--packed`, what a board plans on) is
+/// scored on it again, and exported for a fixed-wing and in the terrain
+/// frame, which reload its ground (all three refused it before: the
+/// unpacked scenario's CRC is not the plan's); a plan from a heading has its
+/// first turn counted from that heading again (before, eval counted it from
+/// rest and found a smaller turn violation than the plan's).
+#[test]
+fn eval_and_export_reload_the_problem_a_plan_was_made_on() {
+    let out = tmpdir("recorded");
+    let dir = out.to_str().unwrap();
+    let plan = out.join("plan.json");
+    let plan_s = plan.to_str().unwrap();
+    let same = |args: &[&str]| {
+        let o = scarab(args, None);
+        assert!(
+            matches!(o.status.code(), Some(0 | 3)),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let r: Value = serde_json::from_str(&std::fs::read_to_string(&plan).unwrap()).unwrap();
+        let e = scarab(&["eval", "--path", plan_s, "--json"], None);
+        let e: Value = serde_json::from_slice(&e.stdout)
+            .unwrap_or_else(|_| panic!("{args:?}: eval: {}", String::from_utf8_lossy(&e.stderr)));
+        for k in ["cost", "violation", "violations", "feasible", "terms"] {
+            assert_eq!(e[k], r[k], "{args:?}: {k}");
+        }
+        r
+    };
+    let r = same(&[
+        "plan",
+        "--scenario",
+        "field",
+        "--packed",
+        "--evals",
+        "300",
+        "--json",
+        "--out",
+        dir,
+    ]);
+    assert_eq!(r["terrain_packed"].as_bool(), Some(true));
+    for extra in [
+        &["--alt-mode", "terrain"][..],
+        &["--vehicle", "fixed-wing", "--end", "none"][..],
+    ] {
+        let mut args = vec!["export", plan_s, "--format", "wpl", "--force", "--out"];
+        let f = out.join("m.waypoints");
+        args.push(f.to_str().unwrap());
+        args.extend_from_slice(extra);
+        let o = scarab(&args, None);
+        assert!(
+            o.status.success(),
+            "{extra:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    // Heading west, away from the goal to the north-east: the first turn
+    // breaks the limit, and only counted from the heading does it break it
+    // as much as the plan says.
+    let r = same(&[
+        "plan",
+        "--scenario",
+        "field",
+        "--heading",
+        "200",
+        "--evals",
+        "300",
+        "--json",
+        "--out",
+        dir,
+    ]);
+    assert!(r["violations"]["turn"].as_f64().unwrap() > 0.0, "{r}");
+    assert_eq!(r["terrain_packed"].as_bool(), Some(false));
+}

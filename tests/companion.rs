@@ -500,3 +500,99 @@ fn a_zone_added_at_the_console_has_its_radius_in_ground_metres() {
     assert!((r - 100.0).abs() > 0.02, "{r}: not scaled");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A plan saved at the console keeps the scenario the board planned on (its
+/// zones as edited at the console) beside the record, which names it: the
+/// terrain-frame and fixed-wing exports reload its ground from there (both
+/// refused such a plan before, for want of a scenario), `scarab eval`
+/// scores it as the board did, and a blob swapped for another is refused by
+/// name, as a plan's file clobbered by its scenario would be.
+#[test]
+fn a_plan_saved_at_the_console_keeps_its_scenario_beside_it() {
+    let x86 = serve(env!("CARGO_BIN_EXE_scarab"), &[]);
+    drop(connect(&x86.1));
+    let dir = scratch("console-saved-scenario");
+    let rec = dir.join("p.json");
+    let o = console(
+        &x86.1,
+        &dir,
+        &format!(
+            "upload field\nthreat 300 300 40 50\nplan emsdbo 1 3000 30\nsave {}\nquit\n",
+            rec.display()
+        ),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let blob = std::fs::canonicalize(dir.join("p.scarab")).expect("the scenario is saved");
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&rec).unwrap()).unwrap();
+    assert_eq!(r["scenario_source"].as_str(), blob.to_str());
+    assert_eq!(r["terrain_packed"].as_bool(), Some(true));
+    assert_eq!(r["zones"].as_array().unwrap().len(), 6, "the added zone");
+    let scarab = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_scarab"))
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let rec_s = rec.to_str().unwrap();
+    let export = |extra: &[&str]| {
+        let f = dir.join("m.waypoints");
+        let mut args = vec!["export", rec_s, "--format", "wpl", "--force", "--out"];
+        args.push(f.to_str().unwrap());
+        args.extend_from_slice(extra);
+        scarab(&args)
+    };
+    let (terrain, fixed_wing) = (
+        &["--alt-mode", "terrain"][..],
+        &["--vehicle", "fixed-wing", "--end", "none"][..],
+    );
+    for extra in [terrain, fixed_wing] {
+        let o = export(extra);
+        assert!(
+            o.status.success(),
+            "{extra:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    let e = scarab(&["eval", "--path", rec_s, "--json"]);
+    let e: serde_json::Value = serde_json::from_slice(&e.stdout)
+        .unwrap_or_else(|_| panic!("eval: {}", String::from_utf8_lossy(&e.stderr)));
+    for k in ["cost", "violation", "violations", "feasible"] {
+        assert_eq!(e[k], r[k], "{k}");
+    }
+    // The board's scenario, not the preset: without the added zone, the
+    // preset's blob in its place is another scenario.
+    let preset = dir.join("preset.scarab");
+    let o = scarab(&[
+        "scenario",
+        "build",
+        "field",
+        "--out",
+        preset.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    std::fs::copy(&preset, &blob).unwrap();
+    let err = String::from_utf8_lossy(&export(terrain).stderr).into_owned();
+    assert!(
+        err.contains("is no longer the one the plan was made on"),
+        "{err}"
+    );
+    let err = String::from_utf8_lossy(&scarab(&["eval", "--path", rec_s]).stderr).into_owned();
+    assert!(err.contains("made on another scenario"), "{err}");
+    // A plan's file named as a scenario would be overwritten by it.
+    let o = console(
+        &x86.1,
+        &dir,
+        &format!(
+            "upload field\nplan dbo 1 300 30\nsave {}\nquit\n",
+            dir.join("q.scarab").display()
+        ),
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("would be overwritten"),
+        "{err}"
+    );
+    assert!(!dir.join("q.scarab").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}

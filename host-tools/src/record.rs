@@ -119,6 +119,12 @@ pub struct PlanRecord {
     /// `--scenario` is not the one the plan was made on.
     #[serde(default)]
     pub scenario_crc: Option<u32>,
+    /// The plan was made on the terrain as a board packs it (`scarab plan
+    /// --packed`, a plan saved at the console): whoever reloads its scenario
+    /// packs it again, so that the CRC and the ground are the ones it was
+    /// made on.
+    #[serde(default)]
+    pub terrain_packed: bool,
     /// The terrain's excess (metres the grid may stand above the source DEM):
     /// the exported home is given that much below the grid's ground at the
     /// start, so the aircraft flies at or above the plan.
@@ -277,6 +283,7 @@ impl PlanRecord {
             georef: None,
             scenario_source: None,
             scenario_crc: None,
+            terrain_packed: false,
             terrain_excess: 0.0,
             extent: None,
             spray: Vec::new(),

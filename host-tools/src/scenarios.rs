@@ -174,12 +174,14 @@ impl OwnedScenario {
     }
 
     /// Writes what a plan record must say of its scenario: the name, where it
-    /// came from (`source`, when it can be loaded again), its blob's CRC, the
-    /// grid's extent, the zones and the georeferencing.
+    /// came from (`source`, when it can be loaded again), its blob's CRC,
+    /// whether its terrain is the packed one, the grid's extent, the zones
+    /// and the georeferencing.
     pub fn stamp(&self, r: &mut crate::record::PlanRecord, source: Option<&str>) -> Result<()> {
         r.scenario = self.name.clone();
         r.scenario_source = source.map(source_of);
         r.scenario_crc = Some(self.crc()?);
+        r.terrain_packed = self.packed.is_some();
         r.terrain_excess = self.spec.excess as f64;
         let t = Terrain::new(self.spec, &self.posts)?;
         r.extent = Some([

@@ -60,6 +60,20 @@ pub fn tcp(addr: &str) -> Result<Box<dyn Link>> {
 }
 
 /// An optional positional argument: absent or `-` is none.
+/// Where `save FILE` puts the scenario the plan was made on: `FILE` with the
+/// extension `.scarab`, refused when that is `FILE` itself.
+fn scenario_beside(file: &str) -> Result<PathBuf> {
+    let blob = Path::new(file).with_extension("scarab");
+    if blob == Path::new(file) {
+        bail!("save: {file} would be overwritten by its scenario; save the plan as a .json");
+    }
+    // Absolute, so the record finds it from anywhere.
+    let dir = blob.parent().filter(|d| !d.as_os_str().is_empty());
+    let dir = std::fs::canonicalize(dir.unwrap_or(Path::new(".")))
+        .with_context(|| format!("save: no directory for {file}"))?;
+    Ok(dir.join(blob.file_name().context("save: FILE has no name")?))
+}
+
 fn optional<T: std::str::FromStr>(w: Option<&&str>) -> Result<Option<T>>
 where
     T::Err: std::error::Error + Send + Sync + 'static,
@@ -98,7 +112,8 @@ const HELP: &str = "commands:
                                counterclockwise), warm from the last plan's waypoints NEXT..
   remove-threat K              remove zone K (from 0: the scenario's own zones, then those added)
   status | cancel | get        state, stop the running plan, the last plan
-  save FILE                    write the last plan as plan.json (for scarab export)
+  save FILE                    write the last plan as plan.json (for scarab export), and the
+                               scenario the board planned on beside it (FILE as .scarab)
   history | help | quit";
 
 impl Console {
@@ -390,22 +405,27 @@ impl Console {
                     .iter()
                     .map(|v| [v[0] as f64, v[1] as f64, v[2] as f64])
                     .collect();
+                // The scenario the board planned on: as uploaded, with the
+                // zones, start and goal edited since, and the waypoints a
+                // replan near the goal plans (`replan::waypoints_within`),
+                // by which the cost scales.
+                let mut flown = o.clone();
+                flown.params.waypoints = u8::try_from(wps.len()).context("save: waypoints")?;
                 // Evaluated on the terrain as the board packed it, so the
                 // record says what the board computed.
-                let mut packed = o.packed()?;
-                // A replan near the goal plans fewer waypoints than the
-                // scenario has (`replan::waypoints_within`): the cost scales by them.
-                packed.params.waypoints = u8::try_from(wps.len()).context("save: waypoints")?;
+                let packed = flown.packed()?;
                 let mut sc = packed.scenario()?;
                 // A replan's first turn counts from the heading it flew.
                 sc.set_heading(self.heading)
                     .map_err(|h| anyhow::anyhow!("save: the heading {h} is not finite"))?;
                 let mut r = crate::cmd::eval::evaluate::<f32>(&sc, o.cost, &o.weights, &wps);
-                // The board's scenario was edited (zones, start, goal) after
-                // upload: no source to reload, but its CRC and zones are kept.
-                o.stamp(&mut r, None)?;
-                // The board's terrain is the packed one, a little higher.
-                r.terrain_excess = packed.spec.excess as f64;
+                // That scenario goes next to the record, which names it, so
+                // that what needs the ground again (a fixed-wing export, the
+                // terrain frame, `scarab eval`) reloads and packs it.
+                let blob = scenario_beside(file)?;
+                std::fs::write(&blob, flown.to_blob()?)
+                    .with_context(|| format!("cannot write {}", blob.display()))?;
+                packed.stamp(&mut r, Some(&blob.display().to_string()))?;
                 r.heading_deg = self.heading.map(|h| f64::from(h).to_degrees());
                 // Started away from home (in flight): keep where it armed.
                 if let Some(h) = self.home
@@ -428,7 +448,7 @@ impl Console {
                 r.iterations = p.iterations;
                 std::fs::write(file, serde_json::to_string_pretty(&r)?)
                     .with_context(|| format!("cannot write {file}"))?;
-                writeln!(out, "wrote {file}")?;
+                writeln!(out, "wrote {file} and its scenario {}", blob.display())?;
                 return Ok(true);
             }
             other => bail!("unknown command '{other}' (try help)"),

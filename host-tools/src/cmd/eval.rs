@@ -11,7 +11,7 @@ use scarab_core::problem::PathProblem;
 use scarab_core::scenario::MAX_FREE_WAYPOINTS;
 use serde_json::Value;
 
-use super::{CostArg, cost_name, load_scenario};
+use super::{CostArg, cost_name};
 use crate::record::PlanRecord;
 use crate::report::print_summary;
 
@@ -125,24 +125,52 @@ fn sc_encoding() -> scarab_core::encoding::Encoding {
     scarab_core::encoding::Encoding::Cartesian
 }
 
-/// What a plan record says of its scenario: `(source, crc)`, when it says it.
-fn recorded_scenario(file: &std::path::Path) -> (Option<String>, Option<u32>) {
-    let v: Option<Value> = fs::read_to_string(file)
+/// What a plan record says of the problem it was made on, as far as it says
+/// it (a bare list of waypoints says nothing).
+#[derive(Default)]
+struct Recorded {
+    /// The scenario's source.
+    source: Option<String>,
+    /// Its blob's CRC-32C.
+    crc: Option<u32>,
+    /// Made on the packed terrain.
+    packed: bool,
+    /// The heading flown at the start (degrees), which the first turn counts from.
+    heading_deg: Option<f64>,
+}
+
+fn recorded(file: &std::path::Path) -> Recorded {
+    let Some(v) = fs::read_to_string(file)
         .ok()
-        .and_then(|t| serde_json::from_str(&t).ok());
-    let source = v
-        .as_ref()
-        .and_then(|v| v.get("scenario_source")?.as_str().map(String::from));
-    let crc = v
-        .as_ref()
-        .and_then(|v| v.get("scenario_crc")?.as_u64())
-        .and_then(|c| u32::try_from(c).ok());
-    (source, crc)
+        .and_then(|t| serde_json::from_str::<Value>(&t).ok())
+    else {
+        return Recorded::default();
+    };
+    Recorded {
+        source: v
+            .get("scenario_source")
+            .and_then(|s| s.as_str())
+            .map(String::from),
+        crc: v
+            .get("scenario_crc")
+            .and_then(|c| c.as_u64())
+            .and_then(|c| u32::try_from(c).ok()),
+        packed: v
+            .get("terrain_packed")
+            .and_then(|p| p.as_bool())
+            .unwrap_or(false),
+        heading_deg: v.get("heading_deg").and_then(|h| h.as_f64()),
+    }
 }
 
 /// Runs `scarab eval`; `Ok(false)` when the path is INFEASIBLE.
 pub fn run(a: EvalArgs) -> Result<bool> {
-    let (source, crc) = recorded_scenario(&a.path);
+    let Recorded {
+        source,
+        crc,
+        packed,
+        heading_deg,
+    } = recorded(&a.path);
     let name = match (&a.scenario, &source) {
         (Some(s), _) => s.clone(),
         (None, Some(s)) => s.clone(),
@@ -151,7 +179,8 @@ pub fn run(a: EvalArgs) -> Result<bool> {
             a.path.display()
         ),
     };
-    let owned = load_scenario(&name)?;
+    // A plan made on the packed terrain is scored on it again.
+    let owned = super::load_recorded(&name, packed)?;
     if let Some(want) = crc
         && owned.crc()? != want
     {
@@ -163,13 +192,17 @@ pub fn run(a: EvalArgs) -> Result<bool> {
     }
     let kind: CostKind = a.cost.map(Into::into).unwrap_or(owned.cost);
     super::check_cost(&owned, kind)?;
-    let sc = owned.scenario_for(kind)?;
+    let mut sc = owned.scenario_for(kind)?;
+    // A plan made in flight counts its first turn from the heading it flew.
+    sc.set_heading(heading_deg.map(|h| h.to_radians() as f32))
+        .map_err(|h| anyhow::anyhow!("{}: heading_deg {h} is not finite", a.path.display()))?;
     let wps = read_waypoints(&a.path)?;
     let mut r = match a.precision {
         Precision::F32 => evaluate::<f32>(&sc, kind, &owned.weights, &wps),
         Precision::F64 => evaluate::<f64>(&sc, kind, &owned.weights, &wps),
     };
     owned.stamp(&mut r, Some(&name))?;
+    r.heading_deg = heading_deg;
     r.cost_model = cost_name(kind).into();
     r.encoding = "waypoints".into();
     if a.json {

@@ -267,10 +267,10 @@ fn plan_scenario(
 ) -> Result<crate::scenarios::OwnedScenario> {
     let Some(source) = r.scenario_source.as_deref() else {
         bail!(
-            "{name}: {what} needs the plan's scenario ({why}), and the plan does not name it (a plan saved at the console, whose zones may have changed since the upload, names none); {instead}"
+            "{name}: {what} needs the plan's scenario ({why}), and the plan does not name it (an older console saved plans without their scenario); {instead}"
         );
     };
-    let owned = super::load_scenario(source)
+    let owned = super::load_recorded(source, r.terrain_packed)
         .with_context(|| format!("{name}: {what} needs the plan's scenario '{source}'"))?;
     if let Some(want) = r.scenario_crc
         && owned.crc()? != want

@@ -96,6 +96,15 @@ pub fn check_cost(owned: &OwnedScenario, kind: CostKind) -> Result<()> {
     Ok(())
 }
 
+/// The scenario a plan record names (`source`), as the plan was made on
+/// it: packed as a board packs it when the record says so
+/// ([`crate::record::PlanRecord::terrain_packed`]), so that its CRC and its
+/// ground are the plan's.
+pub fn load_recorded(source: &str, packed: bool) -> Result<OwnedScenario> {
+    let owned = load_scenario(source)?;
+    if packed { owned.packed() } else { Ok(owned) }
+}
+
 /// A built-in scenario by name, a scenario file (`.toml`) or a blob.
 pub fn load_scenario(name: &str) -> Result<OwnedScenario> {
     if scarab_core::presets::NAMES.contains(&name) {

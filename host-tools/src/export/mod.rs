@@ -824,6 +824,7 @@ mod tests {
             }),
             scenario_source: None,
             scenario_crc: None,
+            terrain_packed: false,
             terrain_excess: 0.0,
             extent: Some([0.0, 1000.0, 0.0, 1000.0]),
             spray: vec![],
