@@ -693,7 +693,8 @@ fn a_plan_from_any_heading_leaves_within_the_turn_limit() {
 /// frame, which reload its ground (all three refused it before: the
 /// unpacked scenario's CRC is not the plan's); a plan from a heading has its
 /// first turn counted from that heading again (before, eval counted it from
-/// rest and found a smaller turn violation than the plan's).
+/// rest and found a smaller turn violation than the plan's). A longest leg
+/// that is not a positive length is refused by name.
 #[test]
 fn eval_and_export_reload_the_problem_a_plan_was_made_on() {
     let out = tmpdir("recorded");
@@ -760,4 +761,32 @@ fn eval_and_export_reload_the_problem_a_plan_was_made_on() {
     ]);
     assert!(r["violations"]["turn"].as_f64().unwrap() > 0.0, "{r}");
     assert_eq!(r["terrain_packed"].as_bool(), Some(false));
+    // A longest leg of 0 or NaN meant no cuts, silently; inf says so.
+    let f = out.join("m.waypoints");
+    for (max_leg, ok) in [
+        ("0", false),
+        ("NaN", false),
+        ("-1e-3", false),
+        ("inf", true),
+    ] {
+        let o = scarab(
+            &[
+                "export",
+                plan_s,
+                "--format",
+                "wpl",
+                "--force",
+                &format!("--max-leg={max_leg}"),
+                "--out",
+                f.to_str().unwrap(),
+            ],
+            None,
+        );
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.success(), ok, "{max_leg}: {err}");
+        assert!(
+            ok || err.contains("--max-leg must be a positive number of metres"),
+            "{max_leg}: {err}"
+        );
+    }
 }

@@ -152,6 +152,13 @@ pub fn run(a: ExportArgs) -> Result<()> {
     if !(wp_radius.is_finite() && wp_radius >= 0.0) {
         bail!("--wp-radius must be 0 or more metres (it is {wp_radius})");
     }
+    // NaN, 0 and negative lengths meant no cuts, silently.
+    if a.max_leg.is_nan() || a.max_leg <= 0.0 {
+        bail!(
+            "--max-leg must be a positive number of metres (it is {}; inf for no cuts)",
+            a.max_leg
+        );
+    }
     if a.alt_mode == AltMode::Terrain {
         let n = r.path.len();
         r = follow_terrain(&r, &name, a.terrain_tolerance, a.max_leg)?;

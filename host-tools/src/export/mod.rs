@@ -235,6 +235,22 @@ pub struct Mission {
     pub options: MissionOptions,
 }
 
+/// Most items a mission can hold, home (item 0) included: MAVLink's mission
+/// protocol counts them in a `uint16` (`MISSION_COUNT.count`, `seq`).
+pub const MAX_ITEMS: usize = u16::MAX as usize;
+
+/// `m`, refused when no autopilot could take it: more items than the mission
+/// protocol counts (an autopilot's own storage may hold far fewer).
+fn uploadable(m: Mission) -> Result<Mission> {
+    let n = m.items.len() + 1;
+    if n > MAX_ITEMS {
+        bail!(
+            "the mission has {n} items (home included), more than the {MAX_ITEMS} MAVLink's mission protocol can count; raise --max-leg or --terrain-tolerance"
+        );
+    }
+    Ok(m)
+}
+
 /// Why `r` is not safe to fly as exported, if it is not.
 pub fn unsafe_reason(r: &PlanRecord) -> Option<String> {
     if r.path.len() < 2 {
@@ -532,7 +548,7 @@ impl Mission {
 
 /// QGroundControl `.plan` (JSON, mission version 2).
 pub fn qgc_plan(r: &PlanRecord, o: MissionOptions) -> Result<String> {
-    let m = mission(r, o)?;
+    let m = uploadable(mission(r, o)?)?;
     let items: Vec<_> = m
         .items
         .iter()
@@ -589,7 +605,7 @@ pub fn qgc_plan(r: &PlanRecord, o: MissionOptions) -> Result<String> {
 /// QGC WPL 110 text (Mission Planner): line 0 is home (AMSL, the ground at
 /// the start), then one item a line.
 pub fn wpl(r: &PlanRecord, o: MissionOptions) -> Result<String> {
-    let m = mission(r, o)?;
+    let m = uploadable(mission(r, o)?)?;
     let mut s = String::from("QGC WPL 110\n");
     s.push_str(&format!(
         "0\t1\t0\t16\t0\t0\t0\t0\t{:.9}\t{:.9}\t{:.3}\t1\n",
@@ -1027,6 +1043,27 @@ mod tests {
             let (w, q) = param2(o);
             assert!(w.iter().chain(&q).all(|&v| v == 0.0), "{o:?}: {w:?} {q:?}");
         }
+    }
+
+    /// MAVLink counts a mission's items in 16 bits: one with more is
+    /// refused by name in both mission formats, not written with its
+    /// numbers wrapped; the CSV, which no autopilot loads, is not.
+    #[test]
+    fn a_mission_too_long_to_upload_is_refused() {
+        let mut r = plan();
+        // Seven legs there and back, each cut in at most 10,000.
+        r.path = (0..8).map(|i| r.path[i % 2]).collect();
+        let o = MissionOptions {
+            max_leg: 0.02,
+            ..opts(AltMode::Relative)
+        };
+        assert!(mission(&r, o).unwrap().items.len() + 1 > MAX_ITEMS);
+        for e in [wpl(&r, o).unwrap_err(), qgc_plan(&r, o).unwrap_err()] {
+            assert!(e.to_string().contains("more than the 65535"), "{e}");
+        }
+        assert!(csv(&r, o).is_ok());
+        let o = MissionOptions { max_leg: 1.0, ..o };
+        assert!(wpl(&r, o).is_ok() && qgc_plan(&r, o).is_ok());
     }
 
     #[test]
