@@ -1314,6 +1314,13 @@ mod tests {
         let p1: Vec<&str> = rows.iter().map(|c| c[4].as_str()).collect();
         assert_eq!(p1, ["0", "1", "0", "0"]);
         assert_eq!(plan_params(&r, o, 0), [0.0, HOLD_S, 0.0, 0.0]);
+        let no_hold = |r: &PlanRecord, o| {
+            mission(r, o)
+                .unwrap()
+                .items
+                .iter()
+                .all(|i| i.params[0] == 0.0)
+        };
         for o in [
             MissionOptions {
                 wp_radius: 0.0,
@@ -1324,8 +1331,7 @@ mod tests {
                 ..o
             },
         ] {
-            let m = mission(&r, o).unwrap();
-            assert!(m.items.iter().all(|i| i.params[0] == 0.0));
+            assert!(no_hold(&r, o), "{o:?}");
         }
         // The same zone 100 m tall on ground far below the corner (220 m
         // AMSL), its heights in the record: flown over, no hold.
@@ -1338,23 +1344,11 @@ mod tests {
             half_height: Some(100.0),
             exponent: 4.0,
         }];
-        assert!(
-            mission(&r, o)
-                .unwrap()
-                .items
-                .iter()
-                .all(|i| i.params[0] == 0.0)
-        );
+        assert!(no_hold(&r, o));
         r.zones.clear();
         // The zone on the outside of the turn: no hold.
         r.threats = vec![[b.x - bx * 10.5, b.y - by * 10.5, 10.0]];
-        assert!(
-            mission(&r, o)
-                .unwrap()
-                .items
-                .iter()
-                .all(|i| i.params[0] == 0.0)
-        );
+        assert!(no_hold(&r, o));
     }
 
     /// A fixed-wing starting its turn 90 m before a square corner would cut
