@@ -5,7 +5,8 @@ GDAL (through rasterio) writes one crop of the White Mountains heights in
 every encoding a DEM arrives in: GeoTIFF uncompressed, LZW, Deflate, ZSTD and
 PackBits, with predictors, in strips of one row and in tiles, BigTIFF, big
 endian, as integers of 16 and 32 bits and floats of 32 and 64, with NODATA
-as a number or as NaN, with the pixel-is-point raster type, stored as scaled
+as a number or as NaN, with the pixel-is-point raster type, south-up (row 0
+south), stored as scaled
 integers or with an offset (GDAL's band scale and offset), in feet (GDAL's
 band unit type), and as ESRI ASCII grids (square cells, and GDAL's dx and
 dy for cells that are not). `scarab dem import` of each must
@@ -13,7 +14,7 @@ give the same grid, byte for byte, as the plain float GeoTIFF (the heights
 are whole metres, so every encoding holds them exactly; the ASCII grid's
 cell size has 12 decimals, so there the grid as the import reports it); the
 encodings with holes must agree among themselves; encodings it does
-not read (LERC, several bands) must be refused with an error that names
+not read (LERC, several bands, rotated) must be refused with an error that names
 them, never read wrong.
 
     tests/safety/dem_formats.py [--scarab PATH]
@@ -81,6 +82,10 @@ def main():
     holes = np.zeros(h.shape, bool)
     holes[40:44, 50:57] = True
     base = dict(driver="GTiff", height=h.shape[0], width=h.shape[1], count=1, crs="EPSG:4326", transform=t)
+    # South-up (row 0 south, a positive y scale), the same ground; rotated is refused.
+    SAME["south-up"] = (dict(dtype="float32", transform=rasterio.Affine(t.a, 0, t.c, 0, -t.e, t.f + t.e * h.shape[0])),
+                        None, None)
+    REFUSED["rotated"] = (dict(dtype="float32", transform=t * rasterio.Affine.rotation(10)), "rotated")
 
     def imported(path):
         out = path + ".dem"
@@ -103,6 +108,8 @@ def main():
         nodata = kw.get("nodata")
         if nodata is not None:
             stored[holes] = nodata
+        if name == "south-up":
+            stored = stored[::-1]
         path = os.path.join(work, name + ".tif")
         with rasterio.open(path, "w", **kw) as out:
             out.write(stored.astype(kw["dtype"]), 1)

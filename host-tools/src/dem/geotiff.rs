@@ -181,7 +181,9 @@ pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
             "{name}: no georeferencing (ModelPixelScale + ModelTiepoint or ModelTransformation)"
         ),
     };
-    if !(px.is_finite() && py.is_finite() && px > 0.0 && py > 0.0) {
+    // A negative pixel height is a south-up raster (row 0 south): read as
+    // it is, then turned north-up below.
+    if !(px.is_finite() && py.is_finite() && px > 0.0 && py != 0.0) {
         bail!("{name}: pixel size {px} x {py} is not positive");
     }
     // PixelIsPoint: the georeferencing names pixel centres; the raster model
@@ -278,6 +280,11 @@ pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
             data.len()
         );
     }
+    let (data, y_ul, py) = if py < 0.0 {
+        north_up(data, cols as usize, y_ul, py)
+    } else {
+        (data, y_ul, py)
+    };
     Ok(Raster {
         cols: cols as usize,
         rows: rows as usize,
@@ -290,6 +297,18 @@ pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
         epsg,
         datum,
     })
+}
+
+/// A south-up raster (`py < 0`: pixel (0, 0)'s outer corner `y_ul` is its
+/// south-west one, rows go north) turned north-up: its rows reversed, the
+/// corner moved to the northern edge, the pixel height made positive.
+fn north_up(mut data: Vec<f32>, cols: usize, y_ul: f64, py: f64) -> (Vec<f32>, f64, f64) {
+    let rows = data.len().checked_div(cols).unwrap_or(0);
+    for j in 0..rows / 2 {
+        let (top, bottom) = data.split_at_mut((rows - 1 - j) * cols);
+        top[j * cols..(j + 1) * cols].swap_with_slice(&mut bottom[..cols]);
+    }
+    (data, y_ul - py * rows as f64, -py)
 }
 
 /// The value of GeoKey `id` when it is stored inline in the directory.
@@ -455,6 +474,91 @@ mod tests {
                 south: false
             }
         );
+    }
+
+    /// A 3 x 3 float GeoTIFF (UTM 33 N) of `data`, georeferenced by `scale`
+    /// and tiepoint `tie` (pixel (0, 0)'s corner) or by `transform`.
+    fn write_3x3(
+        data: &[f32],
+        scale: [f64; 3],
+        tie: [f64; 2],
+        transform: Option<[f64; 16]>,
+    ) -> Vec<u8> {
+        let mut c = Cursor::new(Vec::new());
+        let mut enc = TiffEncoder::new(&mut c).unwrap();
+        let mut img = enc.new_image::<colortype::Gray32Float>(3, 3).unwrap();
+        let e = img.encoder();
+        match transform {
+            Some(m) => e.write_tag(Tag::ModelTransformationTag, &m[..]).unwrap(),
+            None => {
+                e.write_tag(Tag::ModelPixelScaleTag, &scale[..]).unwrap();
+                e.write_tag(
+                    Tag::ModelTiepointTag,
+                    &[0.0, 0.0, 0.0, tie[0], tie[1], 0.0][..],
+                )
+                .unwrap();
+            }
+        }
+        e.write_tag(
+            Tag::GeoKeyDirectoryTag,
+            &[1u16, 1, 0, 1, PROJECTED_CS_TYPE, 0, 1, 32633][..],
+        )
+        .unwrap();
+        img.write_data(data).unwrap();
+        c.into_inner()
+    }
+
+    /// A south-up raster (row 0 south: a ModelTransformation whose y scale is
+    /// positive, or a negative ModelPixelScale y, as GDAL may write) reads as
+    /// the north-up raster of the same ground: rows reversed, pixel (0, 0)'s
+    /// corner on the northern edge. A rotated one is still refused.
+    #[test]
+    fn a_south_up_raster_reads_as_the_north_up_one() {
+        let north_first = [1.0f32, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0];
+        let south_first: Vec<f32> = north_first.chunks(3).rev().flatten().copied().collect();
+        let want = read(
+            Cursor::new(write_3x3(
+                &north_first,
+                [10.0, 10.0, 0.0],
+                [500_000.0, 5_000_030.0],
+                None,
+            )),
+            "north.tif",
+        )
+        .unwrap();
+        let sw_corner = |m5: f64, m1: f64| {
+            let mut m = [0.0; 16];
+            (m[0], m[1], m[3], m[5], m[7], m[15]) = (10.0, m1, 500_000.0, m5, 5_000_000.0, 1.0);
+            m
+        };
+        for (what, bytes) in [
+            (
+                "transform",
+                write_3x3(&south_first, [0.0; 3], [0.0; 2], Some(sw_corner(10.0, 0.0))),
+            ),
+            (
+                "negative scale",
+                write_3x3(
+                    &south_first,
+                    [10.0, -10.0, 0.0],
+                    [500_000.0, 5_000_000.0],
+                    None,
+                ),
+            ),
+        ] {
+            let got = read(Cursor::new(bytes), "south.tif").unwrap();
+            assert_eq!(got.data, want.data, "{what}");
+            assert_eq!(
+                (got.x_ul, got.y_ul, got.px, got.py),
+                (500_000.0, 5_000_030.0, 10.0, 10.0),
+                "{what}"
+            );
+        }
+        let rotated = write_3x3(&south_first, [0.0; 3], [0.0; 2], Some(sw_corner(10.0, 0.5)));
+        let e = read(Cursor::new(rotated), "rotated.tif")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("rotated"), "{e}");
     }
 
     /// A 3 x 2 `i16` GeoTIFF (UTM 33 N) of `raw`, NODATA -32768, with
