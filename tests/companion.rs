@@ -560,6 +560,21 @@ fn a_plan_saved_at_the_console_keeps_its_scenario_beside_it() {
     for k in ["cost", "violation", "violations", "feasible"] {
         assert_eq!(e[k], r[k], "{k}");
     }
+    // Moved together (to another machine, say), the record finds its
+    // scenario beside it.
+    let moved = dir.join("moved");
+    std::fs::create_dir(&moved).unwrap();
+    for f in ["p.json", "p.scarab"] {
+        std::fs::copy(dir.join(f), moved.join(f)).unwrap();
+    }
+    std::fs::remove_file(&blob).unwrap();
+    let o = scarab(&["eval", "--path", moved.join("p.json").to_str().unwrap()]);
+    assert!(
+        matches!(o.status.code(), Some(0 | 3)),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    std::fs::copy(moved.join("p.scarab"), &blob).unwrap();
     // The board's scenario, not the preset: without the added zone, the
     // preset's blob in its place is another scenario.
     let preset = dir.join("preset.scarab");

@@ -150,7 +150,7 @@ fn recorded(file: &std::path::Path) -> Recorded {
         source: v
             .get("scenario_source")
             .and_then(|s| s.as_str())
-            .map(String::from),
+            .map(|s| super::beside(file, s)),
         crc: v
             .get("scenario_crc")
             .and_then(|c| c.as_u64())

@@ -91,6 +91,7 @@ pub fn run(a: ExportArgs) -> Result<()> {
     let text = fs::read_to_string(&a.plan).with_context(|| format!("cannot read {name}"))?;
     let mut r: PlanRecord =
         serde_json::from_str(&text).with_context(|| format!("{name}: not a Scarab plan record"))?;
+    r.scenario_source = r.scenario_source.map(|s| super::beside(&a.plan, &s));
     if let Some(k) = a.pareto {
         let n = r.pareto_paths.len();
         if k == 0 || k > n {

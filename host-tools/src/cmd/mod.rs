@@ -96,6 +96,21 @@ pub fn check_cost(owned: &OwnedScenario, kind: CostKind) -> Result<()> {
     Ok(())
 }
 
+/// Where a record's scenario `source` is now: as recorded, or, when that
+/// file is gone, the file of the same name beside the record at `record`
+/// (a plan and its scenario moved together, as the console saves them). The
+/// CRC check that follows any reload tells a wrong one.
+pub fn beside(record: &std::path::Path, source: &str) -> String {
+    let p = std::path::Path::new(source);
+    if scarab_core::presets::NAMES.contains(&source) || p.exists() {
+        return source.to_string();
+    }
+    match (record.parent(), p.file_name()) {
+        (Some(dir), Some(f)) if dir.join(f).exists() => dir.join(f).display().to_string(),
+        _ => source.to_string(),
+    }
+}
+
 /// The scenario a plan record names (`source`), as the plan was made on
 /// it: packed as a board packs it when the record says so
 /// ([`crate::record::PlanRecord::terrain_packed`]), so that its CRC and its
