@@ -195,7 +195,7 @@ pub fn run(a: ExportArgs) -> Result<()> {
         if !faults.is_empty() && !a.force {
             bail!(
                 "{name}: refusing to export for a fixed-wing: {} (it starts a square turn {wp_radius} m before the corner, --wp-radius: ArduPlane's min(WP_RADIUS, L1 distance); --force exports it anyway)",
-                faults.join("; ")
+                export::listed(&faults)
             );
         }
         for f in faults {

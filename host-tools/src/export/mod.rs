@@ -485,12 +485,25 @@ pub fn mission(r: &PlanRecord, o: MissionOptions) -> Result<Mission> {
         if !faults.is_empty() {
             bail!(
                 "refusing to export for a fixed-wing: {} (it starts a square turn {} m before the corner, --wp-radius: ArduPlane's min(WP_RADIUS, L1 distance); replan with wider zone margins or longer legs, or --force exports it anyway)",
-                faults.join("; "),
+                listed(&faults),
                 o.wp_radius
             );
         }
     }
     Ok(m)
+}
+
+/// Faults an export refusal names before it counts the rest.
+const LISTED: usize = 8;
+
+/// `faults` for a refusal: the first [`LISTED`], then how many more (a
+/// coverage plan's turns can number hundreds; `--force` warns of each).
+pub fn listed(faults: &[String]) -> String {
+    let mut s = faults[..faults.len().min(LISTED)].join("; ");
+    if faults.len() > LISTED {
+        s.push_str(&format!("; and {} more", faults.len() - LISTED));
+    }
+    s
 }
 
 impl Mission {
@@ -1043,6 +1056,16 @@ mod tests {
             let (w, q) = param2(o);
             assert!(w.iter().chain(&q).all(|&v| v == 0.0), "{o:?}: {w:?} {q:?}");
         }
+    }
+
+    /// A refusal names its first eight faults and counts the rest.
+    #[test]
+    fn a_refusal_names_eight_faults_and_counts_the_rest() {
+        let f: Vec<String> = (0..11).map(|k| format!("f{k}")).collect();
+        assert_eq!(listed(&f[..2]), "f0; f1");
+        assert_eq!(listed(&f[..8]), f[..8].join("; "));
+        assert_eq!(listed(&f), format!("{}; and 3 more", f[..8].join("; ")));
+        assert_eq!(listed(&[]), "");
     }
 
     /// MAVLink counts a mission's items in 16 bits: one with more is
