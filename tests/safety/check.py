@@ -33,7 +33,9 @@ the way it flies, after a zone appeared on a later waypoint. Both plans are
 checked as above when FEASIBLE; the replan's mission must keep its home where
 the vehicle armed (the source DEM's ground there is what relative altitudes
 are above), begin where the UAV was, and turn no more than `turn_max` from
-the heading it flew.
+the heading it flew. The board plan is also exported in the terrain frame,
+which reloads the grid from the scenario the console saved beside the record,
+and flown above the source DEM.
 
 Every scenario is also planned with another algorithm, encoding, cost model
 and population (drawn), and exported as WPL or QGroundControl .plan (read
@@ -852,6 +854,11 @@ def replan_event(k, rng, dem, sc, toml, work, evals):
         os.makedirs(bw, exist_ok=True)
         res["plan"] = check_plan(dem, sc, a_json, bw)
         res["plan"]["response"] = least_response_time(dem, sc, a) - T_MIN
+        # The console saves the board's scenario beside the record, so its
+        # plan exports in the terrain frame too (the export reloads the grid).
+        tw = os.path.join(work, "board-terrain")
+        os.makedirs(tw, exist_ok=True)
+        res["terrain"] = check_plan(dem, sc, a_json, tw, export=("wpl", "terrain", None))
         path = a["path"]
         # World to latitude/longitude from the record's georeferencing, once
         # it is seen to put the plan's start where this script put it.
@@ -1275,12 +1282,21 @@ def main():
         rp[b.get("replan", "?")] = rp.get(b.get("replan", "?"), 0) + 1
     rfeas = [b["checked"] for b in bfeas if b.get("replan") == "feasible"]
     board_breaches = [(b, "board plan") for b in bfeas if breached(b["plan"])] + fw_bad
+    board_breaches += [(b, "board plan, terrain frame") for b in bfeas if breached(b["terrain"])]
     board_breaches += [(b, "replan") for b in bfeas if b.get("replan") == "feasible" and breached(b["checked"])]
     board_breaches += [(b, "replan") for b in bfeas if b.get("replan") == "error"]
     print(f"board plans (scarab serve, EMSDBO pop 30, {BOARD_EVALS} evaluations) on {len(boards)} scenarios: "
           f"{len(bfeas)} FEASIBLE, {sum(1 for b in boards if b['status'] == 'infeasible')} infeasible, "
           f"{sum(1 for b in boards if b['status'] == 'refused')} refused; worst margin over t_min "
           f"{min((b['plan'].get('response', math.nan) for b in bfeas), default=math.nan):.3f} s")
+    tfeas = [b["terrain"] for b in bfeas if "error" not in b["terrain"]]
+    print(f"  the same plans saved at the console and exported in the terrain frame (the export reloads the "
+          f"scenario saved beside the record): {len(tfeas)} of {len(bfeas)} flown above the source DEM; worst "
+          f"margins above z_min {min((m['low'] for m in tfeas), default=math.nan):.2f} m, below z_max "
+          f"{min((m['high'] for m in tfeas), default=math.nan):.2f} m, outside zones "
+          f"{min((m['zone'] for m in tfeas), default=math.nan):.2f} m")
+    for b in [b for b in bfeas if "error" in b["terrain"]][:3]:
+        print(f"  terrain frame: {b['terrain']['error'][:200]}")
     print("  replans in flight (a zone across the rest of the plan, from a random point of it, warm): "
           + ", ".join(f"{n} {w}" for w, n in sorted(rp.items())))
     for b in [b for b in bfeas if b.get("replan") == "refused"][:5]:
