@@ -85,7 +85,7 @@ echo "== the core's, the protocol's and the request handling's tests on a 32-bit
 cargo test -p scarab-core -p scarab-proto -p scarab-service --target i686-unknown-linux-gnu --profile checked
 echo "== independent safety check: 500 random scenarios over four real DEMs, 120 over six places made from them (across the antimeridian, 70 N, below sea level, ETRS89 UTM, NAD83, the equator) and 100 with odd but valid limits and dynamics; about half also planned and replanned in flight by scarab serve; missions read by pymavlink"
 python3 tests/safety/check.py --scenarios 500
-echo "== independent DEM reader check: GDAL writes the same heights in 26 encodings (compressions, tiles, integer and float samples, NODATA, pixel-is-point, scale and offset, feet, ESRI ASCII with square and GDAL dx/dy cells); each must import to the same grid or be refused by name"
+echo "== independent DEM reader check: GDAL writes the same heights in 28 encodings (compressions, tiles, integer and float samples, NODATA, pixel-is-point, scale and offset, feet, south-up, rotated, ESRI ASCII with square and GDAL dx/dy cells); each must import to the same grid or be refused by name"
 python3 tests/safety/dem_formats.py
 echo "== independent coverage check: the three example fields, 40 random ones over the bundled DEM and 20 over a geographic SRTM tile (resampled to UTM), missions read by pymavlink, areas by shapely"
 python3 tests/coverage/check.py --random 40 --geographic 20

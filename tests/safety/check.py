@@ -505,7 +505,8 @@ def fixed_wing_check(dem, sc, plan_json, work, zones=None):
             p = run([SCARAB, "export", plan_json, "--format", "wpl", "--vehicle", "fixed-wing", "--end",
                      "none", "--force", "--out", path])
             forced = fixed_wing_flown(dem, sc, path, zones) if p.returncode == 0 else {}
-            return {"refused": why[0], "forced": forced}
+            # The refusal names its first faults; forced, the export warns of each.
+            return {"refused": why[0] + "\n" + p.stderr, "forced": forced}
         return {"error": "fixed-wing export failed: " + p.stderr.strip()}
     return fixed_wing_flown(dem, sc, path, zones)
 
