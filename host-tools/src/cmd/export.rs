@@ -56,7 +56,9 @@ pub struct ExportArgs {
     /// How the vehicle turns at a waypoint it does not stop at, metres. A
     /// multirotor passes this far from it (ArduCopter's WPNAV_RADIUS; default
     /// 2): a corner whose cut would come within a zone gets a hold of a
-    /// second; 0 for none. A fixed-wing starts a square turn this far before
+    /// second; 0 for none. A PX4 multirotor's waypoints carry it as their
+    /// acceptance radius (param 2), 0.05 to 200 m (NAV_ACC_RAD's range; PX4
+    /// reads 0 as NAV_ACC_RAD, 10 m by default). A fixed-wing starts a square turn this far before
     /// it (ArduPlane's min(WP_RADIUS, L1 distance); default 90, WP_RADIUS's
     /// default and so the most it can be): a corner whose turn could enter a
     /// zone or leave the band over the ground, would start before the middle

@@ -235,6 +235,10 @@ pub struct Mission {
     pub options: MissionOptions,
 }
 
+/// The acceptance radii a PX4 multirotor's waypoints may carry (param 2),
+/// metres: NAV_ACC_RAD's range (`navigator_params.c`).
+pub const PX4_ACCEPTANCE: std::ops::RangeInclusive<f64> = 0.05..=200.0;
+
 /// Most items a mission can hold, home (item 0) included: MAVLink's mission
 /// protocol counts them in a `uint16` (`MISSION_COUNT.count`, `seq`).
 pub const MAX_ITEMS: usize = u16::MAX as usize;
@@ -300,6 +304,19 @@ pub fn mission(r: &PlanRecord, o: MissionOptions) -> Result<Mission> {
         if r.path.len() < 2 {
             bail!("cannot export: {why}");
         }
+    }
+    // A radius of 0 in param 2 is PX4's NAV_ACC_RAD, 10 m by default: not
+    // the corners checked.
+    if o.autopilot == Autopilot::Px4
+        && o.vehicle == Vehicle::Multirotor
+        && !PX4_ACCEPTANCE.contains(&o.wp_radius)
+    {
+        bail!(
+            "a PX4 multirotor accepts each waypoint within the radius its item gives (param 2, --wp-radius), or within NAV_ACC_RAD (10 m by default) when that is 0: --wp-radius must be {}..={} m, NAV_ACC_RAD's range (it is {})",
+            PX4_ACCEPTANCE.start(),
+            PX4_ACCEPTANCE.end(),
+            o.wp_radius
+        );
     }
     let Some(g) = &r.georef else {
         bail!(
@@ -1017,7 +1034,9 @@ mod tests {
     /// PX4 takes a waypoint's own acceptance radius (param 2) over its
     /// NAV_ACC_RAD, 10 m: a PX4 multirotor's waypoints carry the radius its
     /// corners were checked with, in the WPL and the `.plan`; takeoff and
-    /// land do not, nor ArduPilot's, a fixed-wing's or a radius of 0.
+    /// land do not, nor ArduPilot's or a fixed-wing's. A PX4 multirotor's
+    /// radius of 0 (which PX4 reads as NAV_ACC_RAD) or outside NAV_ACC_RAD's
+    /// range is refused; ArduPilot's 0 (no holds) is not.
     #[test]
     fn px4_waypoints_carry_the_checked_acceptance_radius() {
         let r = plan();
@@ -1049,6 +1068,7 @@ mod tests {
                 ..px4
             },
             MissionOptions {
+                autopilot: Autopilot::Ardupilot,
                 wp_radius: 0.0,
                 ..px4
             },
@@ -1056,6 +1076,27 @@ mod tests {
             let (w, q) = param2(o);
             assert!(w.iter().chain(&q).all(|&v| v == 0.0), "{o:?}: {w:?} {q:?}");
         }
+        for bad in [0.0, 0.04, 200.5, f64::NAN] {
+            let o = MissionOptions {
+                wp_radius: bad,
+                ..px4
+            };
+            let e = wpl(&r, o).unwrap_err().to_string();
+            assert!(
+                e.contains("NAV_ACC_RAD's range") && e.contains("0.05..=200 m"),
+                "{e}"
+            );
+        }
+        assert!(
+            wpl(
+                &r,
+                MissionOptions {
+                    wp_radius: 200.0,
+                    ..px4
+                }
+            )
+            .is_ok()
+        );
     }
 
     /// A refusal names its first eight faults and counts the rest.
