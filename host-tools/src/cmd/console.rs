@@ -59,7 +59,6 @@ pub fn tcp(addr: &str) -> Result<Box<dyn Link>> {
     Ok(Box::new(s))
 }
 
-/// An optional positional argument: absent or `-` is none.
 /// Where `save FILE` puts the scenario the plan was made on: `FILE` with the
 /// extension `.scarab`, refused when that is `FILE` itself.
 fn scenario_beside(file: &str) -> Result<PathBuf> {
@@ -74,6 +73,7 @@ fn scenario_beside(file: &str) -> Result<PathBuf> {
     Ok(dir.join(blob.file_name().context("save: FILE has no name")?))
 }
 
+/// An optional positional argument: absent or `-` is none.
 fn optional<T: std::str::FromStr>(w: Option<&&str>) -> Result<Option<T>>
 where
     T::Err: std::error::Error + Send + Sync + 'static,

@@ -526,15 +526,16 @@ mod tests {
             "north.tif",
         )
         .unwrap();
-        let sw_corner = |m5: f64, m1: f64| {
+        // Pixel (0, 0)'s corner south-west, rows going north; `m1` rotates.
+        let sw_corner = |m1: f64| {
             let mut m = [0.0; 16];
-            (m[0], m[1], m[3], m[5], m[7], m[15]) = (10.0, m1, 500_000.0, m5, 5_000_000.0, 1.0);
+            (m[0], m[1], m[3], m[5], m[7], m[15]) = (10.0, m1, 500_000.0, 10.0, 5_000_000.0, 1.0);
             m
         };
         for (what, bytes) in [
             (
                 "transform",
-                write_3x3(&south_first, [0.0; 3], [0.0; 2], Some(sw_corner(10.0, 0.0))),
+                write_3x3(&south_first, [0.0; 3], [0.0; 2], Some(sw_corner(0.0))),
             ),
             (
                 "negative scale",
@@ -554,7 +555,7 @@ mod tests {
                 "{what}"
             );
         }
-        let rotated = write_3x3(&south_first, [0.0; 3], [0.0; 2], Some(sw_corner(10.0, 0.5)));
+        let rotated = write_3x3(&south_first, [0.0; 3], [0.0; 2], Some(sw_corner(0.5)));
         let e = read(Cursor::new(rotated), "rotated.tif")
             .unwrap_err()
             .to_string();
