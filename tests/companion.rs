@@ -506,7 +506,7 @@ fn a_zone_added_at_the_console_has_its_radius_in_ground_metres() {
 /// terrain-frame and fixed-wing exports reload its ground from there (both
 /// refused such a plan before, for want of a scenario), `scarab eval`
 /// scores it as the board did, and a blob swapped for another is refused by
-/// name, as a plan's file clobbered by its scenario would be.
+/// name; so is a save whose scenario would overwrite the plan's own file.
 #[test]
 fn a_plan_saved_at_the_console_keeps_its_scenario_beside_it() {
     let x86 = serve(env!("CARGO_BIN_EXE_scarab"), &[]);
