@@ -395,28 +395,133 @@ fn no_spray_areas_stay_dry_and_no_fly_areas_are_not_flown_over() {
         d.to_str().unwrap(),
     ]);
     assert_eq!(r["feasible"], true);
-    // Sprayable = field - no-spray - no-fly (and no zone reaches it).
-    let want = 180.0 * 180.0 - 40.0 * 40.0 - 30.0 * 30.0;
+    // Sprayable = field - no-spray - no-fly grown by the 5 m margin (round
+    // corners; no zone reaches it).
+    let grown = 40.0 * 40.0 - (4.0 - std::f64::consts::PI) * 25.0;
+    let want = 180.0 * 180.0 - 40.0 * 40.0 - grown;
     assert!(
-        (fig(&r, "sprayable_m2") - want).abs() < 1.0,
-        "{}",
+        (fig(&r, "sprayable_m2") - want).abs() < 2.0,
+        "{} against {want}",
         fig(&r, "sprayable_m2")
     );
     assert!(fig(&r, "covered_share") >= 0.995);
     // The headland ring round the dry square keeps its footprint outside.
     assert!(fig(&r, "no_spray_m2") < 1.0, "{}", fig(&r, "no_spray_m2"));
-    // No in-field point inside the no-fly square (transits fly high over it).
-    let path = r["path"].as_array().unwrap();
-    let kinds = r["coverage"]["kinds"].as_array().unwrap();
-    let inside = |x: f64, y: f64, s: &[(f64, f64); 4]| {
-        x > s[0].0 - e0 && x < s[1].0 - e0 && y > s[0].1 - n0 && y < s[2].1 - n0
-    };
-    for (p, k) in path.iter().zip(kinds) {
-        let (x, y) = (p["x"].as_f64().unwrap(), p["y"].as_f64().unwrap());
-        if k != "transit" {
-            assert!(!inside(x, y, &nofly), "({x}, {y}) in the no-fly area");
+    // No leg of any kind over the no-fly square.
+    assert_eq!(legs_over(&r, &nofly, (e0, n0)), 0.0);
+}
+
+/// How far the plan's legs run over the rectangle `s` (DEM CRS; `origin`
+/// is the world frame's), by Liang-Barsky clipping of each leg.
+fn legs_over(r: &Value, s: &[(f64, f64); 4], origin: (f64, f64)) -> f64 {
+    let (x0, y0, x1, y1) = (
+        s[0].0 - origin.0,
+        s[0].1 - origin.1,
+        s[2].0 - origin.0,
+        s[2].1 - origin.1,
+    );
+    let pts: Vec<(f64, f64)> = r["path"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| (p["x"].as_f64().unwrap(), p["y"].as_f64().unwrap()))
+        .collect();
+    let mut over = 0.0;
+    for w in pts.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+        let (mut lo, mut hi) = (0.0f64, 1.0f64);
+        for (p, q) in [
+            (-dx, a.0 - x0),
+            (dx, x1 - a.0),
+            (-dy, a.1 - y0),
+            (dy, y1 - a.1),
+        ] {
+            if p == 0.0 {
+                if q <= 0.0 {
+                    hi = lo; // parallel to a side, on it or outside
+                }
+            } else if p < 0.0 {
+                lo = lo.max(q / p);
+            } else {
+                hi = hi.min(q / p);
+            }
+        }
+        if hi > lo {
+            over += (hi - lo) * dx.hypot(dy);
         }
     }
+    over
+}
+
+/// A no-fly strip across the field cuts it in two, and a no-fly block lies
+/// on the way from the launch point. Every leg keeps off both (the
+/// transits included: EMSDBO plans round the zones only, so the way
+/// between the two halves and the way out went straight over them), the
+/// field is covered and the mission is FEASIBLE. With the launch point
+/// in a no-fly area, the mission is INFEASIBLE and says which area.
+#[test]
+fn transits_go_round_no_fly_areas_that_split_the_field_or_bar_the_way() {
+    let d = tmpdir("round");
+    let (e0, n0) = (566902.5, 8839402.5);
+    // The "hole" example's launch point is (567200, 8839450).
+    let field = sq(567300.0, 8839700.0, 567550.0, 8839900.0);
+    let strip = sq(567410.0, 8839690.0, 567440.0, 8839910.0);
+    let block = sq(567220.0, 8839560.0, 567320.0, 8839640.0);
+    let f = write(
+        &d,
+        "round.geojson",
+        &collection(&[("field", &field), ("no-fly", &strip), ("no-fly", &block)]),
+    );
+    let r = cover(&[
+        "--scenario",
+        &example("hole"),
+        "--field",
+        &f,
+        "--field-crs",
+        "dem",
+        "--out",
+        d.join("a").to_str().unwrap(),
+    ]);
+    assert_eq!(r["feasible"], true, "{}", r["violations"]);
+    assert!(fig(&r, "covered_share") >= 0.995);
+    assert_eq!(legs_over(&r, &strip, (e0, n0)), 0.0);
+    assert_eq!(legs_over(&r, &block, (e0, n0)), 0.0);
+    // The straight way out crosses the block: the plan goes round it.
+    let home = sq(567180.0, 8839430.0, 567220.0, 8839470.0);
+    let g = write(
+        &d,
+        "home.geojson",
+        &collection(&[("field", &field), ("no-fly", &strip), ("no-fly", &home)]),
+    );
+    let out = d.join("b");
+    let o = scarab(&[
+        "cover",
+        "--json",
+        "--scenario",
+        &example("hole"),
+        "--field",
+        &g,
+        "--field-crs",
+        "dem",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(3),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let r: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(r["feasible"], false);
+    // Named by its feature, the third.
+    let over = r["violations"]["no-fly feature 2"].as_f64().unwrap();
+    let mine = legs_over(&r, &home, (e0, n0));
+    assert!(
+        over > 0.0 && (over - mine).abs() < 1e-6,
+        "{over} against {mine}"
+    );
 }
 
 #[test]

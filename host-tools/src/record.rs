@@ -299,6 +299,57 @@ impl PlanRecord {
 mod tests {
     use super::*;
 
+    /// A record reads back to the bit: a waypoint the optimizer put on the
+    /// grid's edge must not move an ulp off it when eval or an export reads
+    /// the plan (serde_json's default parser is off by one ulp on some
+    /// numbers, `float_roundtrip` is not; this value is one of them).
+    #[test]
+    fn a_record_reads_back_to_the_bit() {
+        let mut r = PlanRecord::default();
+        let mut s = 0x9e37_79b9_7f4a_7c15u64;
+        let mut draw = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            // Grid coordinates and heights: f32 values and any f64.
+            let f = (s >> 11) as f64 / (1u64 << 53) as f64 * 2000.0 - 500.0;
+            if s & 1 == 0 { f as f32 as f64 } else { f }
+        };
+        r.path.push(PointRecord {
+            x: 926.9281005859375,
+            y: 364.76226806640625,
+            z_agl: 100.16580963134766,
+            ground: 202.54501342773438,
+            z_abs: 302.7108154296875,
+        });
+        for _ in 0..5000 {
+            r.path.push(PointRecord {
+                x: draw(),
+                y: draw(),
+                z_agl: draw(),
+                ground: draw(),
+                z_abs: draw(),
+            });
+        }
+        let back: PlanRecord = serde_json::from_str(&serde_json::to_string(&r).unwrap()).unwrap();
+        let bits = |r: &PlanRecord| -> Vec<u64> {
+            r.path
+                .iter()
+                .flat_map(|p| [p.x, p.y, p.z_agl, p.ground, p.z_abs])
+                .map(f64::to_bits)
+                .collect()
+        };
+        let (a, b) = (bits(&r), bits(&back));
+        let moved = a.iter().zip(&b).filter(|(x, y)| x != y).count();
+        assert_eq!(
+            moved,
+            0,
+            "{moved} of {} numbers moved (the first: {})",
+            a.len(),
+            a[0] != b[0]
+        );
+    }
+
     /// A zone's reach is its radius at the altitudes given (the largest over
     /// them and the grid's excess above), 0 over or under it, and its widest
     /// without its heights or with a NaN in them.

@@ -174,7 +174,7 @@ pub struct CoverageFile {
     pub order: Option<String>,
     /// Fixed swath angle, degrees from east.
     pub angle: Option<f64>,
-    /// Margin kept from zones, m.
+    /// Margin kept from zones and no-fly areas, m.
     pub zone_margin: Option<f64>,
     /// Evaluations per transit plan.
     pub evals: Option<u64>,

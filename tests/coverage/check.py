@@ -35,9 +35,15 @@ PX4) and checks what the aircraft will fly:
   the spray band's floor;
 - no leg of the mission comes within a zone's radius (2D; the zones stand far
   higher than the transit flies);
+- with `--keep-off N`, fields with a no-fly area across them (cutting them in
+  two), on the way from the launch point or over a side, and half of them a
+  no-spray patch: no leg of any kind, transits included, enters a no-fly
+  area; the sprayable area is then also less the no-fly areas grown by the
+  zones' margin and less the no-spray ones, and at most 1 % of the sprayed
+  area falls on no-spray areas;
 - Scarab's own reported covered share agrees with this one within 0.2 %.
 
-    tests/coverage/check.py [--random N] [--geographic N] [--seed S] [--scarab PATH] [--jobs J]
+    tests/coverage/check.py [--random N] [--geographic N] [--keep-off N] [--seed S] [--scarab PATH] [--jobs J]
 
 Exits 1 on any failure; prints a table.
 """
@@ -216,8 +222,10 @@ def check_one(name, toml_path, field_path, scarab, out_dir, place):
     feats = gj["features"] if gj.get("type") == "FeatureCollection" else [gj]
     def to_dem(geom):
         return shapely.transform(shape(geom), lambda c: np.column_stack(place.to_m.transform(c[:, 0], c[:, 1])))
-    field = unary_union([to_dem(f["geometry"]) for f in feats
-                         if f.get("properties", {}).get("kind", "field") == "field"])
+    kind = lambda f: (f.get("properties") or {}).get("kind", "field").replace("_", "-")
+    field = unary_union([to_dem(f["geometry"]) for f in feats if kind(f) == "field"])
+    no_fly = [to_dem(f["geometry"]) for f in feats if kind(f) == "no-fly"]
+    no_spray = unary_union([to_dem(f["geometry"]) for f in feats if kind(f) == "no-spray"])
     # Zone radii are metres on the ground; in the map they are k times that
     # (UTM's point scale, from PROJ).
     def k_at(e, n):
@@ -228,12 +236,16 @@ def check_one(name, toml_path, field_path, scarab, out_dir, place):
         return place.to_m.transform(t["lon"], t["lat"]) if "lat" in t else (t["e"], t["n"])
     zones = [(*axis(t), t["radius"] * k_at(*axis(t))) for t in cfg.get("threats", [])]
     zone_area = unary_union([Point(e, n).buffer(rad + margin, 64) for e, n, rad in zones]) if zones else Polygon()
-    sprayable = field.difference(zone_area)
+    # A no-fly area keeps the zones' margin too; a no-spray one is only
+    # not sprayed.
+    sprayable = field.difference(zone_area).difference(unary_union([a.buffer(margin, 64) for a in no_fly])) \
+        .difference(no_spray)
     rects = [LineString([(l[0], l[1]), (l[3], l[4])]).buffer(swath / 2, cap_style="flat")
              for l in legs if l[6] and math.hypot(l[3] - l[0], l[4] - l[1]) > 1e-6]
     fp = unary_union(rects)
     covered = fp.intersection(sprayable).area / sprayable.area
     outside = fp.difference(field).area / max(fp.area, 1e-9)
+    on_no_spray = fp.intersection(no_spray).area / max(fp.area, 1e-9)
     # What a swath can reach without spraying past the sprayable area: a
     # strip narrower than the swath (a hole close to the boundary) cannot
     # be sprayed without spraying outside, and is left dry.
@@ -252,6 +264,22 @@ def check_one(name, toml_path, field_path, scarab, out_dir, place):
                      f"({covered:.4%} of the sprayable area)")
     if outside > 0.01:
         fails.append(f"outside {outside:.4%} > 1 %")
+    res["on_no_spray"] = on_no_spray
+    if on_no_spray > 0.01:
+        fails.append(f"on no-spray areas {on_no_spray:.4%} of the sprayed area > 1 %")
+    # No leg of any kind enters a no-fly area (touching its edge is not
+    # entering; the plan keeps the margin, this asks for none).
+    nf_clear = math.inf
+    for l in legs:
+        seg = LineString([(l[0], l[1]), (l[3], l[4])]) if math.hypot(l[3] - l[0], l[4] - l[1]) > 1e-9 \
+            else Point(l[0], l[1])
+        for k, a in enumerate(no_fly):
+            nf_clear = min(nf_clear, seg.distance(a))
+            inside = seg.intersection(a.buffer(-1e-6)).length if seg.geom_type == "LineString" \
+                else float(a.buffer(-1e-6).contains(seg))
+            if inside > 1e-6:
+                fails.append(f"a leg enters no-fly area {k + 1} for {inside:.2f} m")
+    res["no_fly_clearance"] = nf_clear
     if abs(covered - res["scarab_covered"]) > 0.002:
         fails.append(f"Scarab says covered {res['scarab_covered']:.4%}, this check {covered:.4%}")
     # Heights along the spraying legs, against the source DEM.
@@ -429,6 +457,65 @@ def wm_field(rng, k, tmp, place):
     return random_field(rng, k, tmp, place, box)
 
 
+def keep_off_field(rng, k, tmp, place):
+    """A random field (`random_field`) with areas to keep off added: a no-fly
+    strip across it that cuts it in two ("split", so the route must leave
+    the field and go round the strip), a no-fly block on the way from the
+    launch point ("between") or over a side of the field ("notch"); and half
+    of the time a no-spray patch inside it."""
+    j = random_field(rng, k, tmp, place)
+    if j is None:
+        return None
+    name, tp, fp = j
+    gj = json.load(open(fp))
+    ring = [place.to_m.transform(lo, la) for lo, la in gj["geometry"]["coordinates"][0]]
+    field = Polygon(ring)
+    cfg = tomllib.load(open(tp, "rb"))
+    launch = Point(cfg["start"]["e"], cfg["start"]["n"])
+    zone = Point(cfg["threats"][0]["e"], cfg["threats"][0]["n"]).buffer(cfg["threats"][0]["radius"] + 5.0)
+    c = field.centroid
+    extra = []
+    for _ in range(100):
+        what = rng.choice(["split", "between", "notch"])
+        if what == "split":
+            ang = rng.uniform(0, math.pi)
+            width = rng.uniform(8, 30)
+            reach = math.sqrt(field.area) * 3
+            d = (math.cos(ang) * reach, math.sin(ang) * reach)
+            off = rng.uniform(-0.2, 0.2) * math.sqrt(field.area)
+            ctr = (c.x - math.sin(ang) * off, c.y + math.cos(ang) * off)
+            line = LineString([(ctr[0] - d[0], ctr[1] - d[1]), (ctr[0] + d[0], ctr[1] + d[1])])
+            # Cut to the field and 15 m past it, so the strip splits it.
+            area = line.buffer(width / 2, cap_style="flat").intersection(field.buffer(15, join_style="mitre"))
+        elif what == "between":
+            t = rng.uniform(0.35, 0.65)
+            m = (launch.x + (c.x - launch.x) * t, launch.y + (c.y - launch.y) * t)
+            area = Point(m).buffer(rng.uniform(12, 35), 3)
+        else:
+            b = field.exterior.interpolate(rng.uniform(0, field.exterior.length))
+            area = Point(b.x, b.y).buffer(rng.uniform(10, 30), 2)
+        if area.geom_type != "Polygon" or area.is_empty or area.distance(launch) < 12 or area.intersects(zone):
+            continue
+        rest = field.difference(area.buffer(5))
+        if rest.area < 0.4 * field.area:
+            continue
+        extra.append(("no-fly", area))
+        break
+    else:
+        return None
+    if rng.random() < 0.5:
+        p = field.representative_point()
+        patch = Point(p.x, p.y).buffer(rng.uniform(8, 20), 2).intersection(field)
+        if patch.geom_type == "Polygon" and not patch.intersects(extra[0][1].buffer(5)):
+            extra.append(("no-spray", patch))
+    feats = [gj] + [{"type": "Feature", "properties": {"kind": kd},
+                     "geometry": {"type": "Polygon", "coordinates": [
+                         [list(place.to_ll.transform(x, y)) for x, y in a.exterior.coords]]}}
+                    for kd, a in extra]
+    json.dump({"type": "FeatureCollection", "features": feats}, open(fp, "w"))
+    return f"{name.replace('random', 'keep-off', 1)} {'+'.join(kd + ':' + what if kd == 'no-fly' else kd for kd, _ in extra)}", tp, fp
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--random", type=int, default=30)
@@ -437,6 +524,9 @@ def main():
     ap.add_argument("--scarab", default=os.path.join(ROOT, "target", "release", "scarab"))
     ap.add_argument("--geographic", type=int, default=10,
                     help="random fields over the White Mountains tile (geographic, resampled to UTM cells)")
+    ap.add_argument("--keep-off", type=int, default=0,
+                    help="random fields with no-fly areas across them, on the way to them or over "
+                         "their sides, and no-spray patches (keep_off_field)")
     a = ap.parse_args()
     tmp = tempfile.mkdtemp(prefix="scarab-cover-")
     christmas = Place("christmas", DEM_PATH, "EPSG:28348", "EPSG:4283", "EPSG:28348")
@@ -456,12 +546,17 @@ def main():
         j = wm_field(rng, 1000 + k, tmp, wm)
         if j:
             jobs.append((*j, wm))
+    rng = random.Random(a.seed * 104729 + 3)
+    for k in range(a.keep_off):
+        j = keep_off_field(rng, 2000 + k, tmp, christmas)
+        if j:
+            jobs.append((*j, christmas))
     with cf.ThreadPoolExecutor(a.jobs) as ex:
         results = list(ex.map(lambda j: check_one(*j[:3], a.scarab, os.path.join(tmp, j[0].split()[0]), j[3]),
                               jobs))
     bad = 0
     refused = 0
-    print(f"{'field':<42} {'covered':>8} {'reach':>8} {'outside':>8} {'h.dev':>6} {'low':>6} {'zone':>6} {'turns':>5}  result")
+    print(f"{'field':<42} {'covered':>8} {'reach':>8} {'outside':>8} {'h.dev':>6} {'low':>6} {'zone':>6} {'nofly':>6} {'turns':>5}  result")
     for r in results:
         if "refused" in r:
             refused += 1
@@ -470,7 +565,7 @@ def main():
         ok = not r.get("fails")
         bad += not ok
         print(f"{r['name']:<42} {r.get('covered', 0):>8.4%} {r.get('reachable', 0):>8.4%} {r.get('outside', 0):>8.4%} "
-              f"{r.get('height_dev', 0):>6.3f} {r.get('lowest_other', 0):>6.2f} {r.get('zone_clearance', 0):>6.1f} {r.get('turns', 0):>5}  "
+              f"{r.get('height_dev', 0):>6.3f} {r.get('lowest_other', 0):>6.2f} {r.get('zone_clearance', 0):>6.1f} {r.get('no_fly_clearance', math.inf):>6.1f} {r.get('turns', 0):>5}  "
               + ("ok" if ok else "FAIL: " + "; ".join(r["fails"])))
     checked = len(results) - refused
     print(f"{checked} plans checked, {bad} failed, {refused} refused with an error")

@@ -65,17 +65,53 @@ impl Links {
     }
 
     /// `true` when the segment `ab` stays in the region (its ends may lie
-    /// on the boundary).
+    /// on the boundary, and it may run along it).
     pub fn sees(&self, a: [f64; 2], b: [f64; 2]) -> bool {
         if self.edges.iter().any(|&(c, d)| proper_cross(a, b, c, d)) {
             return false;
         }
-        // No crossing: the segment is on one side of every edge; samples
-        // tell which (a segment along a boundary edge counts as inside).
-        [0.25, 0.5, 0.75].iter().all(|&t| {
-            let m = Point::new(a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t);
-            self.region.contains(&m) || self.on_boundary(m)
-        })
+        // No crossing: between two points where it meets the boundary, the
+        // segment lies wholly inside, outside or along an edge, so one
+        // sample in each piece tells. (A few fixed samples miss a gap
+        // between two parts that the segment bridges along their edges.)
+        let mut ts = vec![0.0, 1.0];
+        let ab = [b[0] - a[0], b[1] - a[1]];
+        let l2 = ab[0] * ab[0] + ab[1] * ab[1];
+        if l2 <= 0.0 {
+            return true;
+        }
+        let len = l2.sqrt();
+        for &(c, d) in &self.edges {
+            for p in [c, d] {
+                // An edge's end on the segment.
+                if (cross(a, b, p) / len).abs() < 1e-6 {
+                    let t = ((p[0] - a[0]) * ab[0] + (p[1] - a[1]) * ab[1]) / l2;
+                    if t > 0.0 && t < 1.0 {
+                        ts.push(t);
+                    }
+                }
+            }
+            // The segment meeting an edge inside it (a touch at a vertex of
+            // the segment's line is covered above).
+            let sd = [d[0] - c[0], d[1] - c[1]];
+            let ca = [c[0] - a[0], c[1] - a[1]];
+            let den = ab[0] * sd[1] - ab[1] * sd[0];
+            if den.abs() > 1e-12 {
+                let t = (ca[0] * sd[1] - ca[1] * sd[0]) / den;
+                let u = (ca[0] * ab[1] - ca[1] * ab[0]) / den;
+                if t > 0.0 && t < 1.0 && (-1e-9..=1.0 + 1e-9).contains(&u) {
+                    ts.push(t);
+                }
+            }
+        }
+        ts.sort_by(f64::total_cmp);
+        ts.windows(2)
+            .filter(|w| (w[1] - w[0]) * len > 1e-9)
+            .all(|w| {
+                let t = 0.5 * (w[0] + w[1]);
+                let m = Point::new(a[0] + ab[0] * t, a[1] + ab[1] * t);
+                self.region.contains(&m) || self.on_boundary(m)
+            })
     }
 
     fn on_boundary(&self, m: Point<f64>) -> bool {
@@ -164,5 +200,23 @@ mod tests {
         let want = 2.0 * (30.0f64.hypot(30.0) + 10.0);
         assert!((len - want).abs() < 1e-6, "{len} vs {want}");
         assert_eq!(l.route([10.0, 5.0], [90.0, 5.0]).unwrap().len(), 2);
+    }
+
+    #[test]
+    fn a_segment_along_two_parts_does_not_bridge_the_gap_between_them() {
+        // Two squares side by side, 30 m apart: a segment along their top
+        // edges crosses no edge, and three samples of it (at a quarter, a
+        // half, three quarters) all land on an edge, yet its piece over
+        // the gap is outside.
+        let left = polygon![(x: 0.0, y: 0.0), (x: 110.0, y: 0.0), (x: 110.0, y: 100.0), (x: 0.0, y: 100.0)];
+        let right = polygon![(x: 140.0, y: 0.0), (x: 250.0, y: 0.0), (x: 250.0, y: 100.0), (x: 140.0, y: 100.0)];
+        let l = Links::new(MultiPolygon::new(vec![left, right]));
+        assert!(!l.sees([0.0, 100.0], [143.0, 100.0]));
+        assert!(!l.sees([10.0, 50.0], [200.0, 50.0]));
+        assert!(l.route([10.0, 50.0], [200.0, 50.0]).is_none());
+        // Along one part's edge, and across it, it sees.
+        assert!(l.sees([0.0, 100.0], [110.0, 100.0]));
+        assert!(l.sees([0.0, 100.0], [110.0, 0.0]));
+        assert!(l.sees([150.0, 100.0], [250.0, 100.0]));
     }
 }

@@ -66,6 +66,9 @@ pub struct Areas {
     pub no_spray: MultiPolygon<f64>,
     /// Areas not to fly over.
     pub no_fly: MultiPolygon<f64>,
+    /// The same one by one, each with the index of its feature (to name
+    /// the one a mission would enter).
+    pub no_fly_features: Vec<(usize, Polygon<f64>)>,
 }
 
 fn kind_of(f: &geojson::Feature, index: usize) -> Result<Kind> {
@@ -166,6 +169,7 @@ pub fn parse(
         field: none(),
         no_spray: none(),
         no_fly: none(),
+        no_fly_features: Vec::new(),
     };
     for (i, k, p) in raw {
         let mut rings = Vec::new();
@@ -211,6 +215,9 @@ pub fn parse(
             // A no-spray or no-fly area must not shrink by a millimetre.
             poly
         };
+        if k == Kind::NoFly {
+            areas.no_fly_features.push((i, poly.clone()));
+        }
         let mp = MultiPolygon::new(vec![poly]);
         let slot = match k {
             Kind::Field => &mut areas.field,

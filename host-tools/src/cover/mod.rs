@@ -22,6 +22,7 @@ pub mod connect;
 pub mod decompose;
 pub mod field;
 pub mod figures;
+pub mod keep_off;
 pub mod route;
 
 use anyhow::{Context, Result, bail};
@@ -39,6 +40,7 @@ use crate::record::{PlanRecord, PointRecord};
 use crate::scenarios::OwnedScenario;
 use connect::Links;
 pub use figures::Figures;
+use keep_off::KeepOff;
 use route::{Kind, Order, Piece, Turn};
 
 /// What the swath angle is chosen for.
@@ -84,7 +86,8 @@ pub struct CoverSpec {
     pub angle: Option<f64>,
     /// Step of the angle search, degrees.
     pub angle_step: f64,
-    /// Margin kept from zones in the field, m.
+    /// Margin kept from zones and no-fly areas in the field (and on the
+    /// transits round no-fly areas where their ends allow), m.
     pub zone_margin: f64,
     /// Evaluations per transit plan.
     pub evals: u64,
@@ -238,8 +241,10 @@ pub struct Regions {
     pub sprayable: MultiPolygon<f64>,
     /// No-spray areas.
     pub no_spray: MultiPolygon<f64>,
-    /// Where turns may not go: holes, no-fly areas, zones with their margin.
+    /// Where turns may not go: holes, no-fly areas and zones with their margin.
     pub forbidden: MultiPolygon<f64>,
+    /// No-fly areas, as given, each with its feature's index.
+    pub no_fly: Vec<(usize, Polygon<f64>)>,
 }
 
 /// A circle as a polygon that contains it.
@@ -270,7 +275,17 @@ pub fn regions(owned: &OwnedScenario, areas: &field::Areas, margin: f64) -> Regi
         .map(|t| circle(t.x as f64, t.y as f64, t.radius as f64 + margin))
         .collect();
     let zones = geo::unary_union(&zones);
-    let free = areas.field.difference(&areas.no_fly).difference(&zones);
+    // The margin from a no-fly area as from a zone: a ring or turn along
+    // its edge would otherwise fly on it, and into it by the autopilot's
+    // tracking error.
+    let no_fly = if margin > 0.0 && !areas.no_fly.0.is_empty() {
+        areas
+            .no_fly
+            .buffer_with_style(BufferStyle::new(margin).line_join(LineJoin::Round(0.25)))
+    } else {
+        areas.no_fly.clone()
+    };
+    let free = areas.field.difference(&no_fly).difference(&zones);
     let sprayable = free.difference(&areas.no_spray);
     let holes: Vec<Polygon<f64>> = areas
         .field
@@ -281,13 +296,14 @@ pub fn regions(owned: &OwnedScenario, areas: &field::Areas, margin: f64) -> Regi
                 .map(|r| Polygon::new(r.clone(), vec![]))
         })
         .collect();
-    let forbidden = zones.union(&areas.no_fly).union(&MultiPolygon::new(holes));
+    let forbidden = zones.union(&no_fly).union(&MultiPolygon::new(holes));
     Regions {
         field: areas.field.clone(),
         free,
         sprayable,
         no_spray: areas.no_spray.clone(),
         forbidden,
+        no_fly: areas.no_fly_features.clone(),
     }
 }
 
@@ -597,10 +613,53 @@ fn direct(owned: &OwnedScenario, a: [f64; 2], b: [f64; 2], agl: f64) -> Option<P
     Some(r)
 }
 
+/// A transit from `a` to `b` at `agl` above ground that keeps off the
+/// no-fly areas: [`transit_line`], or when that enters one, the way round
+/// them ([`KeepOff::route`]) flown piece by piece, each the straight line
+/// or, where that is not clear, its own plan. A transit that still enters
+/// an area is left to the mission's check, which makes it INFEASIBLE.
+fn transit(
+    owned: &OwnedScenario,
+    (a, b): ([f64; 2], [f64; 2]),
+    agl: f64,
+    spec: &CoverSpec,
+    (keep, what): (&KeepOff, &str),
+) -> Result<PlanRecord> {
+    let r = transit_line(owned, a, b, agl, spec, what)?;
+    let xy = |r: &PlanRecord| -> Vec<[f64; 2]> { r.path.iter().map(|p| [p.x, p.y]).collect() };
+    if keep.entered(&xy(&r)).is_empty() {
+        return Ok(r);
+    }
+    let Some(route) = keep.route(a, b) else {
+        return Ok(r);
+    };
+    let mut out = PlanRecord {
+        feasible: true,
+        algorithm: "route round the no-fly areas".into(),
+        evaluations: r.evaluations,
+        ..Default::default()
+    };
+    for w in route.windows(2) {
+        let piece = match direct(owned, w[0], w[1], agl) {
+            Some(p) => p,
+            None => transit_line(owned, w[0], w[1], agl, spec, what)?,
+        };
+        out.evaluations += piece.evaluations;
+        if !piece.feasible {
+            out.feasible = false;
+            for (k, v) in &piece.violations {
+                *out.violations.entry(k.clone()).or_insert(0.0) += v;
+            }
+        }
+        out.path.extend(piece.path);
+    }
+    Ok(out)
+}
+
 /// A transit from `a` to `b` at `agl` above ground, planned with EMSDBO
 /// (the straight line when it is short or the plan fails and the line is
 /// clear).
-fn transit(
+fn transit_line(
     owned: &OwnedScenario,
     a: [f64; 2],
     b: [f64; 2],
@@ -781,6 +840,17 @@ pub fn cover(
     } else {
         1
     };
+    let zones: Vec<(f64, f64, f64)> = owned
+        .threats
+        .iter()
+        .map(|z| (z.x as f64, z.y as f64, z.radius as f64))
+        .collect();
+    let keep = KeepOff::new(
+        &reg.no_fly,
+        &zones,
+        [t.x_max() as f64, t.y_max() as f64],
+        spec.zone_margin,
+    );
     let mut best: Option<Covered> = None;
     for (i, (lay, _)) in cands.into_iter().take(finalists).enumerate() {
         progress(&format!(
@@ -793,6 +863,7 @@ pub fn cover(
             owned,
             spec,
             reg: &reg,
+            keep: &keep,
             t: &t,
             climb_max,
         };
@@ -803,7 +874,9 @@ pub fn cover(
                 .as_ref()
                 .map_or(f64::INFINITY, |v| v.figures.time_s)
         };
-        if best.as_ref().is_none_or(|b| time(&c) < time(b)) {
+        // A FEASIBLE mission before any faster one that is not.
+        let rank = |c: &Covered| (!c.record.feasible, time(c));
+        if best.as_ref().is_none_or(|b| rank(&c) < rank(b)) {
             best = Some(c);
         }
     }
@@ -815,6 +888,7 @@ struct Job<'a> {
     owned: &'a OwnedScenario,
     spec: &'a CoverSpec,
     reg: &'a Regions,
+    keep: &'a KeepOff,
     t: &'a Terrain<'a>,
     climb_max: f64,
 }
@@ -831,6 +905,7 @@ fn finish(
         owned,
         spec,
         reg,
+        keep,
         t,
         climb_max,
     } = *job;
@@ -893,7 +968,7 @@ fn finish(
                     "transit to the field ({:.0}, {:.0}): EMSDBO, {} evaluations",
                     to[0], to[1], spec.evals
                 ));
-                let r = transit(owned, from, to, transit_agl, spec, "outbound")?;
+                let r = transit(owned, (from, to), transit_agl, spec, (keep, "outbound"))?;
                 push_transit(&mut path, &r);
                 outbound = false;
             }
@@ -908,13 +983,19 @@ fn finish(
         match p.pts.last() {
             None => {
                 progress("transit home: EMSDBO");
-                let r = transit(owned, from, launch, transit_agl, spec, "return")?;
+                let r = transit(owned, (from, launch), transit_agl, spec, (keep, "return"))?;
                 push_transit(&mut path, &r);
             }
             Some(&next) => {
                 // Two cells the free region does not connect: out and back in.
                 progress("transit between cells: EMSDBO");
-                let r = transit(owned, from, next, transit_agl, spec, "between cells")?;
+                let r = transit(
+                    owned,
+                    (from, next),
+                    transit_agl,
+                    spec,
+                    (keep, "between cells"),
+                )?;
                 push_transit(&mut path, &r);
                 from = next;
             }
@@ -949,6 +1030,14 @@ fn finish(
                     .or_insert(0.0) += th.radius as f64 - d;
             }
         }
+    }
+    // Nothing at all may enter a no-fly area, however it was planned.
+    let xy: Vec<[f64; 2]> = pts.iter().map(|p| [p.0.x, p.0.y]).collect();
+    for (k, inside) in keep.entered(&xy) {
+        feasible = false;
+        *violations
+            .entry(format!("no-fly feature {k}"))
+            .or_insert(0.0) += inside;
     }
     let mut r = PlanRecord::default();
     owned.stamp(&mut r, None)?;

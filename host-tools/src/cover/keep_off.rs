@@ -1,0 +1,235 @@
+//! No-fly areas on the way to, from and between the field's parts.
+//!
+//! The transits are planned by EMSDBO, which knows the scenario's zones
+//! (cylinders) but not the GeoJSON's no-fly polygons. A transit that enters
+//! one is replaced by the shortest way round them in the plane (a
+//! visibility graph, [`Links`], over the terrain's extent less the areas
+//! grown by a margin and the zones grown by theirs), flown piece by piece;
+//! and the finished mission is checked against the areas as given, leg by
+//! leg, whatever planned it.
+
+use std::cell::OnceCell;
+
+use geo::algorithm::buffer::{BufferStyle, LineJoin};
+use geo::{BooleanOps, Buffer, Contains, Coord, LineString, MultiPolygon, Point, Polygon, Rect};
+
+use super::connect::Links;
+
+/// The no-fly areas of a job and, built when first needed, the graphs that
+/// route round them.
+pub struct KeepOff {
+    /// The areas, each with the index that names it.
+    areas: Vec<(usize, Polygon<f64>)>,
+    extent: Polygon<f64>,
+    zones: MultiPolygon<f64>,
+    /// The widths the areas are grown by for routing, widest first; the
+    /// next is tried when an end of the transit lies within the last.
+    grow: [f64; 3],
+    graphs: [OnceCell<Links>; 6],
+}
+
+/// A polygon of `n` sides that contains the circle.
+fn polygon_round(x: f64, y: f64, r: f64, n: usize) -> Polygon<f64> {
+    let rr = r / (std::f64::consts::PI / n as f64).cos();
+    Polygon::new(
+        LineString::new(
+            (0..n)
+                .map(|k| {
+                    let a = k as f64 / n as f64 * std::f64::consts::TAU;
+                    Coord {
+                        x: x + rr * a.cos(),
+                        y: y + rr * a.sin(),
+                    }
+                })
+                .collect(),
+        ),
+        vec![],
+    )
+}
+
+/// How far the segment `ab` runs in the interior of `area` (whose edges
+/// are `edges`): it is cut where it meets an edge, and a piece counts when
+/// its middle is inside (a piece along an edge is not).
+fn inside_length(
+    area: &Polygon<f64>,
+    edges: &[([f64; 2], [f64; 2])],
+    a: [f64; 2],
+    b: [f64; 2],
+) -> f64 {
+    let ab = [b[0] - a[0], b[1] - a[1]];
+    let l2 = ab[0] * ab[0] + ab[1] * ab[1];
+    if l2 <= 0.0 {
+        return 0.0;
+    }
+    let len = l2.sqrt();
+    let mut ts = vec![0.0, 1.0];
+    for &(c, d) in edges {
+        let sd = [d[0] - c[0], d[1] - c[1]];
+        let ca = [c[0] - a[0], c[1] - a[1]];
+        let den = ab[0] * sd[1] - ab[1] * sd[0];
+        if den.abs() > 1e-12 {
+            let t = (ca[0] * sd[1] - ca[1] * sd[0]) / den;
+            let u = (ca[0] * ab[1] - ca[1] * ab[0]) / den;
+            if t > 0.0 && t < 1.0 && (-1e-9..=1.0 + 1e-9).contains(&u) {
+                ts.push(t);
+            }
+        } else {
+            // Parallel: where a collinear edge starts and ends.
+            for p in [c, d] {
+                let off = (ab[0] * (p[1] - a[1]) - ab[1] * (p[0] - a[0])) / len;
+                let t = ((p[0] - a[0]) * ab[0] + (p[1] - a[1]) * ab[1]) / l2;
+                if off.abs() < 1e-9 && t > 0.0 && t < 1.0 {
+                    ts.push(t);
+                }
+            }
+        }
+    }
+    ts.sort_by(f64::total_cmp);
+    ts.windows(2)
+        .filter(|w| {
+            let t = 0.5 * (w[0] + w[1]);
+            area.contains(&Point::new(a[0] + ab[0] * t, a[1] + ab[1] * t))
+        })
+        .map(|w| (w[1] - w[0]) * len)
+        .sum()
+}
+
+impl KeepOff {
+    /// The areas `no_fly` (each with the index that names it) over a
+    /// terrain of `extent` (`[x_max, y_max]`, from the origin), with the
+    /// zones `(x, y, radius)`, both kept `margin` clear where the ends of a
+    /// transit allow it.
+    pub fn new(
+        no_fly: &[(usize, Polygon<f64>)],
+        zones: &[(f64, f64, f64)],
+        extent: [f64; 2],
+        margin: f64,
+    ) -> Self {
+        let zones: Vec<Polygon<f64>> = zones
+            .iter()
+            .map(|&(x, y, r)| polygon_round(x, y, r + margin, 16))
+            .collect();
+        KeepOff {
+            areas: no_fly.to_vec(),
+            extent: Rect::new(
+                Coord { x: 0.0, y: 0.0 },
+                Coord {
+                    x: extent[0],
+                    y: extent[1],
+                },
+            )
+            .to_polygon(),
+            zones: geo::unary_union(&zones),
+            grow: [margin.max(0.0), margin.clamp(0.0, 1.0), 0.0],
+            graphs: Default::default(),
+        }
+    }
+
+    /// How far the polyline `path` runs inside each area it enters:
+    /// `(the area's index, metres)`, empty when it keeps off them all.
+    /// Touching a boundary is not entering.
+    pub fn entered(&self, path: &[[f64; 2]]) -> Vec<(usize, f64)> {
+        let mut out = Vec::new();
+        for (k, area) in &self.areas {
+            let edges: Vec<([f64; 2], [f64; 2])> = std::iter::once(area.exterior())
+                .chain(area.interiors())
+                .flat_map(|r| {
+                    r.lines()
+                        .map(|l| ([l.start.x, l.start.y], [l.end.x, l.end.y]))
+                })
+                .collect();
+            let inside: f64 = path
+                .windows(2)
+                .map(|w| inside_length(area, &edges, w[0], w[1]))
+                .sum();
+            if inside > 1e-6 {
+                out.push((*k, inside));
+            }
+        }
+        out
+    }
+
+    /// The graph of the level `i` (areas grown by `grow[i % 3]`, zones
+    /// kept when `i < 3`).
+    fn graph(&self, i: usize) -> &Links {
+        self.graphs[i].get_or_init(|| {
+            let d = self.grow[i % 3];
+            let style = BufferStyle::new(d).line_join(LineJoin::Round(0.25));
+            let mut grown = MultiPolygon::new(Vec::new());
+            for (_, a) in &self.areas {
+                let g = if d > 0.0 {
+                    a.buffer_with_style(style.clone())
+                } else {
+                    MultiPolygon::new(vec![a.clone()])
+                };
+                grown = grown.union(&g);
+            }
+            if i < 3 {
+                grown = grown.union(&self.zones);
+            }
+            let mut region = MultiPolygon::new(vec![self.extent.clone()]).difference(&grown);
+            // A polygon the boolean operations leave degenerate adds nothing
+            // but nodes.
+            region.0.retain(|p| p.exterior().0.len() >= 4);
+            Links::new(region)
+        })
+    }
+
+    /// The shortest way from `a` to `b` in the plane that keeps off the
+    /// areas (grown by the margin, else by less: an end may lie close to
+    /// one) and the zones (else past them: their planner keeps off them),
+    /// ends included; `None` when none exists.
+    pub fn route(&self, a: [f64; 2], b: [f64; 2]) -> Option<Vec<[f64; 2]>> {
+        (0..6).find_map(|i| self.graph(i).route(a, b))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use geo::polygon;
+
+    fn strip() -> Vec<(usize, Polygon<f64>)> {
+        vec![(
+            3,
+            polygon![(x: 40.0, y: 10.0), (x: 60.0, y: 10.0), (x: 60.0, y: 90.0), (x: 40.0, y: 90.0)],
+        )]
+    }
+
+    #[test]
+    fn a_line_across_an_area_enters_it_by_its_width_and_one_beside_it_does_not() {
+        let k = KeepOff::new(&strip(), &[], [100.0, 100.0], 5.0);
+        let e = k.entered(&[[10.0, 50.0], [90.0, 50.0]]);
+        assert_eq!(e.len(), 1);
+        assert_eq!(e[0].0, 3, "named by its index");
+        assert!((e[0].1 - 20.0).abs() < 1e-9, "{e:?}");
+        // Along its edge and past its end: not entered.
+        assert!(k.entered(&[[40.0, 0.0], [40.0, 100.0]]).is_empty());
+        assert!(k.entered(&[[10.0, 95.0], [90.0, 95.0]]).is_empty());
+        // A polyline whose second leg dips in.
+        let e = k.entered(&[[10.0, 95.0], [50.0, 95.0], [50.0, 85.0]]);
+        assert!((e[0].1 - 5.0).abs() < 1e-9, "{e:?}");
+    }
+
+    #[test]
+    fn the_route_keeps_the_margin_round_the_area_and_the_zones() {
+        // Without the zone the way north of the strip is the shorter.
+        let k = KeepOff::new(&strip(), &[], [100.0, 100.0], 5.0);
+        let r = k.route([10.0, 60.0], [90.0, 60.0]).unwrap();
+        assert!(r.iter().all(|p| p[1] >= 60.0), "{r:?}");
+        let k = KeepOff::new(&strip(), &[(50.0, 97.0, 2.0)], [100.0, 100.0], 5.0);
+        let r = k.route([10.0, 60.0], [90.0, 60.0]).unwrap();
+        assert!(r.len() > 2, "{r:?}");
+        assert!(k.entered(&r).is_empty(), "{r:?}");
+        // The zone north of the strip closes that way: south, 5 m clear.
+        assert!(r.iter().all(|p| p[1] <= 60.0), "{r:?}");
+        let lowest = r.iter().map(|p| p[1]).fold(f64::INFINITY, f64::min);
+        assert!((4.0..=5.0 + 1e-9).contains(&lowest), "{r:?}");
+        // An end 2 m from the strip: routed with a narrower margin, still
+        // clear of the area.
+        let r = k.route([38.0, 60.0], [90.0, 60.0]).unwrap();
+        assert!(k.entered(&r).is_empty(), "{r:?}");
+        // An end inside the area has no route.
+        assert!(k.route([50.0, 50.0], [90.0, 50.0]).is_none());
+    }
+}
