@@ -224,6 +224,10 @@ pub struct CoverageRecord {
     pub field: Vec<Vec<Vec<[f64; 2]>>>,
     /// The same for the sprayable area.
     pub sprayable: Vec<Vec<Vec<[f64; 2]>>>,
+    /// The no-fly areas as given (the same rings), which an export keeps
+    /// the corners it lets the autopilot cut off.
+    #[serde(default)]
+    pub no_fly: Vec<Vec<Vec<[f64; 2]>>>,
     /// Per path point, what the leg from it is (`swath`, `headland`, ...).
     pub kinds: Vec<Kind>,
     /// The swath angle search: `(angle_deg, turns, length_m, time_s)` per angle tried.
@@ -1135,6 +1139,9 @@ fn finish(
         figures: figs,
         field: rings_out(&reg.field),
         sprayable: rings_out(&reg.sprayable),
+        no_fly: rings_out(&MultiPolygon::new(
+            reg.no_fly.iter().map(|(_, p)| p.clone()).collect(),
+        )),
         kinds,
         search: search.to_vec(),
     });

@@ -47,7 +47,48 @@ fn widest(zones: &[[f64; 3]]) -> impl Fn(usize, f64, f64) -> f64 + '_ {
 /// straight runs cut nothing.
 pub fn holds(points: &[[f64; 3]], zones: &[[f64; 3]], reach: Reach<'_>, r: f64) -> Vec<bool> {
     let mut out = vec![false; points.len()];
-    if !(r.is_finite() && r > 0.0) || zones.is_empty() {
+    if zones.is_empty() {
+        return out;
+    }
+    for (k, (lo, hi), arc) in cut_arcs(points, r) {
+        let radii: Vec<f64> = (0..zones.len()).map(|z| reach(z, lo, hi)).collect();
+        out[k] = arc.iter().any(|&[x, y]| {
+            zones
+                .iter()
+                .zip(&radii)
+                .any(|(z, &rz)| (x - z[0]).hypot(y - z[1]) < rz)
+        });
+    }
+    out
+}
+
+/// For each of `points` (as in [`holds`]), whether the mission must stop
+/// there because the arc a multirotor cuts the corner on, past `r` from it,
+/// touches one of `areas` (polygons it must never fly over, at any height:
+/// a coverage job's no-fly areas).
+pub fn holds_off(points: &[[f64; 3]], areas: &[geo::Polygon<f64>], r: f64) -> Vec<bool> {
+    use geo::Intersects;
+    let mut out = vec![false; points.len()];
+    if areas.is_empty() {
+        return out;
+    }
+    for (k, _, arc) in cut_arcs(points, r) {
+        let line = geo::LineString::from(arc.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>());
+        out[k] = areas.iter().any(|a| a.intersects(&line));
+    }
+    out
+}
+
+/// A multirotor's cut of a corner: the corner's index, the arc's lowest and
+/// highest altitudes (its ends' and the corner's) and `SAMPLES + 1` points
+/// along it.
+type CutArc = (usize, (f64, f64), Vec<[f64; 2]>);
+
+/// The arcs a multirotor cuts the interior corners of `points` on, passing
+/// `r` from each corner (nothing for `r` not positive).
+fn cut_arcs(points: &[[f64; 3]], r: f64) -> Vec<CutArc> {
+    let mut out = Vec::new();
+    if !(r.is_finite() && r > 0.0) {
         return out;
     }
     let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
@@ -90,18 +131,17 @@ pub fn holds(points: &[[f64; 3]], zones: &[[f64; 3]], reach: Reach<'_>, r: f64) 
         // The arc flies between the altitudes of its ends and the corner's.
         let (za, zc) = (b[2] + (a[2] - b[2]) * d / la, b[2] + (c[2] - b[2]) * d / lc);
         let (lo, hi) = (za.min(b[2]).min(zc), za.max(b[2]).max(zc));
-        let radii: Vec<f64> = (0..zones.len()).map(|k| reach(k, lo, hi)).collect();
-        let cut = (0..=SAMPLES).any(|n| {
-            let t = n as f64 / SAMPLES as f64;
-            let (f0, f1) = (((1.0 - t) * ang).sin() / s, (t * ang).sin() / s);
-            let x = b[0] + centre[0] + f0 * e0[0] + f1 * e1[0];
-            let y = b[1] + centre[1] + f0 * e0[1] + f1 * e1[1];
-            zones
-                .iter()
-                .zip(&radii)
-                .any(|(z, &rz)| (x - z[0]).hypot(y - z[1]) < rz)
-        });
-        out[w[1]] = cut;
+        let arc = (0..=SAMPLES)
+            .map(|n| {
+                let t = n as f64 / SAMPLES as f64;
+                let (f0, f1) = (((1.0 - t) * ang).sin() / s, (t * ang).sin() / s);
+                [
+                    b[0] + centre[0] + f0 * e0[0] + f1 * e1[0],
+                    b[1] + centre[1] + f0 * e0[1] + f1 * e1[1],
+                ]
+            })
+            .collect();
+        out.push((w[1], (lo, hi), arc));
     }
     out
 }

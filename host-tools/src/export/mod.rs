@@ -438,12 +438,25 @@ pub fn mission(r: &PlanRecord, o: MissionOptions) -> Result<Mission> {
     // its own (not modelled).
     let hold = if o.vehicle == Vehicle::Multirotor {
         let xyz: Vec<[f64; 3]> = points.iter().map(|p| [p.xy[0], p.xy[1], p.amsl]).collect();
-        corners::holds(
+        let zones = corners::holds(
             &xyz,
             &r.threats,
             &|k, lo, hi| r.zone_reach(k, lo, hi),
             o.wp_radius,
-        )
+        );
+        let areas: Vec<geo::Polygon<f64>> = r
+            .coverage
+            .iter()
+            .flat_map(|c| &c.no_fly)
+            .filter_map(|rings| {
+                let mut it = rings.iter().map(|ring| {
+                    geo::LineString::from(ring.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>())
+                });
+                Some(geo::Polygon::new(it.next()?, it.collect()))
+            })
+            .collect();
+        let off = corners::holds_off(&xyz, &areas, o.wp_radius);
+        zones.iter().zip(&off).map(|(a, b)| *a || *b).collect()
     } else {
         vec![false; points.len()]
     };
@@ -1413,6 +1426,54 @@ mod tests {
         // The zone on the outside of the turn: no hold.
         r.threats = vec![[b.x - bx * 10.5, b.y - by * 10.5, 10.0]];
         assert!(no_hold(&r, o));
+    }
+
+    /// A coverage job's no-fly area just inside the corner holds the
+    /// waypoint as a zone there does (a multirotor must not cut into it);
+    /// the same area outside the turn, or a fixed-wing, does not.
+    #[test]
+    fn a_corner_that_would_be_cut_into_a_no_fly_area_holds() {
+        let (mut r, b, (bx, by)) = zone_inside_the_corner();
+        let [x, y, rad] = r.threats[0];
+        r.threats.clear();
+        let area = |x: f64, y: f64| -> Vec<Vec<[f64; 2]>> {
+            let ring = (0..=32)
+                .map(|k| {
+                    let a = k as f64 / 32.0 * std::f64::consts::TAU;
+                    [x + rad * a.cos(), y + rad * a.sin()]
+                })
+                .collect();
+            vec![ring]
+        };
+        let job = |no_fly| crate::cover::CoverageRecord {
+            spec: Default::default(),
+            figures: Default::default(),
+            field: vec![],
+            sprayable: vec![],
+            no_fly,
+            kinds: vec![],
+            search: vec![],
+        };
+        let o = opts(AltMode::Relative);
+        let held = |r: &PlanRecord, o| {
+            mission(r, o)
+                .unwrap()
+                .items
+                .iter()
+                .filter(|i| i.params[0] == HOLD_S)
+                .count()
+        };
+        assert_eq!(held(&r, o), 0, "no area, no hold");
+        r.coverage = Some(job(vec![area(x, y)]));
+        assert_eq!(held(&r, o), 1);
+        assert_eq!(plan_params(&r, o, 0), [0.0, HOLD_S, 0.0, 0.0]);
+        let fw = MissionOptions {
+            vehicle: Vehicle::FixedWing,
+            ..o
+        };
+        assert_eq!(held(&r, fw), 0);
+        r.coverage = Some(job(vec![area(b.x - bx * 10.5, b.y - by * 10.5)]));
+        assert_eq!(held(&r, o), 0, "outside the turn");
     }
 
     /// A fixed-wing starting its turn 90 m before a square corner would cut
