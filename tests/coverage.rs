@@ -850,3 +850,44 @@ fn headland_rings_spray_nothing_past_the_boundary_whatever_the_overlap() {
         );
     }
 }
+
+/// Without a headland the swaths' ends cover the field's slanted edges and
+/// spray past them (a headland ring takes those corners): the plan says so
+/// on stderr with the share its figures give, and with the default
+/// headland it sprays nothing outside and says nothing.
+#[test]
+fn a_plan_without_a_headland_warns_of_its_overspray() {
+    let d = tmpdir("h0");
+    let run = |extra: &[&str], out: &str| {
+        let o = scarab(
+            &[
+                &[
+                    "cover",
+                    "--json",
+                    "--scenario",
+                    &example("slope"),
+                    "--out",
+                    d.join(out).to_str().unwrap(),
+                ],
+                extra,
+            ]
+            .concat(),
+        );
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let r: Value = serde_json::from_slice(&o.stdout).unwrap();
+        (r, String::from_utf8_lossy(&o.stderr).into_owned())
+    };
+    let (r, err) = run(&["--headland", "0"], "none");
+    let share = fig(&r, "outside_share");
+    assert!(share > 0.01, "{share}");
+    assert!(
+        err.contains(&format!(
+            "warning: with no headland the swaths' ends spray past the field's slanted edges: {:.1} %",
+            share * 100.0
+        )),
+        "{err}"
+    );
+    let (r, err) = run(&[], "default");
+    assert!(fig(&r, "outside_share") < 1e-4);
+    assert!(!err.contains("warning"), "{err}");
+}

@@ -41,9 +41,14 @@ PX4) and checks what the aircraft will fly:
   area; the sprayable area is then also less the no-fly areas grown by the
   zones' margin and less the no-spray ones, and at most 1 % of the sprayed
   area falls on no-spray areas;
+- with `--variants N`, fields planned with drawn settings (overlap, headland
+  width, Dubins turn radius, order, objective, a fixed angle, speed); with no
+  headland the swaths' ends spray past slanted edges by design, and there
+  the spray outside the field and on no-spray areas must instead agree with
+  Scarab's own figures and its warning;
 - Scarab's own reported covered share agrees with this one within 0.2 %.
 
-    tests/coverage/check.py [--random N] [--geographic N] [--keep-off N] [--seed S] [--scarab PATH] [--jobs J]
+    tests/coverage/check.py [--random N] [--geographic N] [--keep-off N] [--variants N] [--seed S] [--scarab PATH] [--jobs J]
 
 Exits 1 on any failure; prints a table.
 """
@@ -166,14 +171,15 @@ def flown(home, items, place):
     return legs
 
 
-def check_one(name, toml_path, field_path, scarab, out_dir, place):
-    """Runs cover + export and checks; returns a result dict."""
+def check_one(name, toml_path, field_path, scarab, out_dir, place, extra=()):
+    """Runs cover (with the options `extra`) + export and checks; returns a
+    result dict."""
     cfg = tomllib.load(open(toml_path, "rb"))
     cov = cfg.get("coverage", {})
     swath, height, tol = cov.get("swath", 6.0), cov.get("height", 3.0), cov.get("tolerance", 0.5)
     margin = cov.get("zone_margin", 5.0)
     r = subprocess.run([scarab, "cover", "--scenario", toml_path, "--field", field_path,
-                        "--out", out_dir, "--json"], capture_output=True, text=True)
+                        "--out", out_dir, "--json", *extra], capture_output=True, text=True)
     if r.returncode not in (0, 3):
         return {"name": name, "refused": r.stderr.strip().splitlines()[-1][:160]}
     rec = json.loads(r.stdout)
@@ -262,11 +268,23 @@ def check_one(name, toml_path, field_path, scarab, out_dir, place):
     if reachable < 0.995:
         fails.append(f"covered {reachable:.4%} of what a swath can reach < 99.5 % "
                      f"({covered:.4%} of the sprayable area)")
-    if outside > 0.01:
-        fails.append(f"outside {outside:.4%} > 1 %")
     res["on_no_spray"] = on_no_spray
-    if on_no_spray > 0.01:
-        fails.append(f"on no-spray areas {on_no_spray:.4%} of the sprayed area > 1 %")
+    figs = rec["coverage"]["figures"]
+    if rec["coverage"]["spec"]["headland"] > 0:
+        if outside > 0.01:
+            fails.append(f"outside {outside:.4%} > 1 %")
+        if on_no_spray > 0.01:
+            fails.append(f"on no-spray areas {on_no_spray:.4%} of the sprayed area > 1 %")
+    else:
+        # Without a headland the swaths' ends spray past slanted edges by
+        # design (Scarab warns): what it says must be what it flies.
+        dry_m2 = fp.intersection(no_spray).area
+        if abs(outside - figs["outside_share"]) > 0.002:
+            fails.append(f"Scarab says {figs['outside_share']:.4%} outside, this check {outside:.4%}")
+        if abs(dry_m2 - figs["no_spray_m2"]) > max(1.0, 0.01 * dry_m2):
+            fails.append(f"Scarab says {figs['no_spray_m2']:.1f} m^2 on no-spray areas, this check {dry_m2:.1f}")
+        if (outside > 0.01 or dry_m2 > 0.1) and "warning: with no headland" not in r.stderr:
+            fails.append("no overspray warning")
     # No leg of any kind enters a no-fly area (touching its edge is not
     # entering; the plan keeps the margin, this asks for none).
     nf_clear = math.inf
@@ -516,6 +534,35 @@ def keep_off_field(rng, k, tmp, place):
     return f"{name.replace('random', 'keep-off', 1)} {'+'.join(kd + ':' + what if kd == 'no-fly' else kd for kd, _ in extra)}", tp, fp
 
 
+def variant_field(rng, k, tmp, place):
+    """A random field (`random_field`, or `keep_off_field` every other one)
+    planned with other settings than the defaults, drawn: overlap, headland
+    width (none included), Dubins turns of a radius, swath order, objective,
+    a fixed angle, spraying speed."""
+    j = (keep_off_field if k % 2 else random_field)(rng, k, tmp, place)
+    if j is None:
+        return None
+    name, tp, fp = j
+    swath = tomllib.load(open(tp, "rb"))["coverage"]["swath"]
+    extra = []
+    if rng.random() < 0.5:
+        extra += ["--overlap", f"{rng.choice([0.1, 0.2, 0.35]):g}"]
+    if rng.random() < 0.4:
+        extra += ["--headland", f"{rng.choice([0.0, swath, 2 * swath]):g}"]
+    if rng.random() < 0.5:
+        extra += ["--turn-radius", f"{rng.choice([1.5, 3.0, 5.0, 8.0]):g}"]
+    if rng.random() < 0.5:
+        extra += ["--order", rng.choice(["boustrophedon", "snake", "optimized"])]
+    if rng.random() < 0.4:
+        extra += ["--objective", rng.choice(["turns", "length"])]
+    if rng.random() < 0.3:
+        extra += ["--angle", f"{rng.uniform(0, 180):.1f}"]
+    if rng.random() < 0.3:
+        extra += ["--speed", f"{rng.choice([2.0, 8.0]):g}"]
+    label = name.replace("random", "variant", 1).replace("keep-off", "variant", 1)
+    return f"{label} {' '.join(extra)}", tp, fp, extra
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--random", type=int, default=30)
@@ -527,6 +574,9 @@ def main():
     ap.add_argument("--keep-off", type=int, default=0,
                     help="random fields with no-fly areas across them, on the way to them or over "
                          "their sides, and no-spray patches (keep_off_field)")
+    ap.add_argument("--variants", type=int, default=0,
+                    help="random fields planned with drawn settings: overlap, headland, turn radius, "
+                         "order, objective, angle, speed (variant_field)")
     a = ap.parse_args()
     tmp = tempfile.mkdtemp(prefix="scarab-cover-")
     christmas = Place("christmas", DEM_PATH, "EPSG:28348", "EPSG:4283", "EPSG:28348")
@@ -551,9 +601,14 @@ def main():
         j = keep_off_field(rng, 2000 + k, tmp, christmas)
         if j:
             jobs.append((*j, christmas))
+    rng = random.Random(a.seed * 15485863 + 5)
+    for k in range(a.variants):
+        j = variant_field(rng, 3000 + k, tmp, christmas)
+        if j:
+            jobs.append((*j[:3], christmas, j[3]))
     with cf.ThreadPoolExecutor(a.jobs) as ex:
-        results = list(ex.map(lambda j: check_one(*j[:3], a.scarab, os.path.join(tmp, j[0].split()[0]), j[3]),
-                              jobs))
+        results = list(ex.map(lambda j: check_one(*j[:3], a.scarab, os.path.join(tmp, j[0].split()[0]), j[3],
+                                                  *j[4:]), jobs))
     bad = 0
     refused = 0
     print(f"{'field':<42} {'covered':>8} {'reach':>8} {'outside':>8} {'h.dev':>6} {'low':>6} {'zone':>6} {'nofly':>6} {'turns':>5}  result")

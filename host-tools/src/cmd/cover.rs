@@ -21,7 +21,8 @@ pub struct CoverArgs {
     #[arg(long)]
     pub scenario: PathBuf,
     /// Field boundary as GeoJSON (Polygon or MultiPolygon; holes are obstacles;
-    /// features with `"kind": "no-spray"` or `"no-fly"` are areas to keep off).
+    /// features with `"kind": "no-spray"` are not sprayed, those with
+    /// `"kind": "no-fly"` never flown over, transits included).
     #[arg(long)]
     pub field: Option<PathBuf>,
     /// The field's coordinates: longitude/latitude, the DEM's CRS, or auto.
@@ -148,6 +149,25 @@ fn settings(a: &CoverArgs) -> Result<(CoverSpec, Option<PathBuf>, FieldCrs)> {
     Ok((s, field, crs))
 }
 
+/// What a plan without a headland sprays where it should not, when that is
+/// more than 1 % of its spray or any no-spray area: the swaths' ends cover
+/// the field's slanted edges and spray past them, which a headland ring
+/// would have taken (docs/MODEL.md).
+pub fn overspray_warning(r: &PlanRecord) -> Option<String> {
+    let c = r.coverage.as_ref()?;
+    let f = &c.figures;
+    if c.spec.headland > 0.0 || (f.outside_share <= 0.01 && f.no_spray_m2 <= 0.1) {
+        return None;
+    }
+    Some(format!(
+        "with no headland the swaths' ends spray past the field's slanted edges: {:.1} % of the \
+         spray falls outside the field (or in its holes) and {:.1} m^2 on no-spray areas; a \
+         headland (--headland, one swath by default) keeps it inside",
+        f.outside_share * 100.0,
+        f.no_spray_m2
+    ))
+}
+
 /// Prints the figures of a coverage plan.
 pub fn print_figures(r: &PlanRecord) {
     let Some(c) = &r.coverage else { return };
@@ -245,6 +265,9 @@ pub fn run(a: CoverArgs) -> Result<bool> {
         "cover-profile.svg",
         &crate::plot::coverage::profile(&owned, r)?,
     )?;
+    if let Some(w) = overspray_warning(r) {
+        eprintln!("warning: {w}");
+    }
     if a.json {
         println!("{}", serde_json::to_string(r)?);
     } else {
