@@ -396,13 +396,18 @@ fn no_spray_areas_stay_dry_and_no_fly_areas_are_not_flown_over() {
     ]);
     assert_eq!(r["feasible"], true);
     // Sprayable = field - no-spray - no-fly grown by the 5 m margin (round
-    // corners; no zone reaches it).
-    let grown = 40.0 * 40.0 - (4.0 - std::f64::consts::PI) * 25.0;
-    let want = 180.0 * 180.0 - 40.0 * 40.0 - grown;
+    // corners, and up to 4 % more where its outline is simplified; no zone
+    // reaches it).
+    let want = |m: f64| {
+        let grown = (30.0 + 2.0 * m).powi(2) - (4.0 - std::f64::consts::PI) * m * m;
+        180.0 * 180.0 - 40.0 * 40.0 - grown
+    };
+    let got = fig(&r, "sprayable_m2");
     assert!(
-        (fig(&r, "sprayable_m2") - want).abs() < 2.0,
-        "{} against {want}",
-        fig(&r, "sprayable_m2")
+        (want(5.2) - 2.0..=want(5.0) + 2.0).contains(&got),
+        "{got} against {}..{}",
+        want(5.2),
+        want(5.0)
     );
     assert!(fig(&r, "covered_share") >= 0.995);
     // The headland ring round the dry square keeps its footprint outside.

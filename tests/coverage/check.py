@@ -39,8 +39,8 @@ PX4) and checks what the aircraft will fly:
   two), on the way from the launch point or over a side, and half of them a
   no-spray patch: no leg of any kind, transits included, enters a no-fly
   area; the sprayable area is then also less the no-fly areas grown by the
-  zones' margin and less the no-spray ones, and at most 1 % of the sprayed
-  area falls on no-spray areas;
+  zones' margin (4 % more, as Scarab's simplified outline may) and less the
+  no-spray ones, and at most 1 % of the sprayed area falls on no-spray areas;
 - with `--variants N`, fields planned with drawn settings (overlap, headland
   width, Dubins turn radius, order, objective, a fixed angle, speed); with no
   headland the swaths' ends spray past slanted edges by design, and there
@@ -242,9 +242,10 @@ def check_one(name, toml_path, field_path, scarab, out_dir, place, extra=()):
         return place.to_m.transform(t["lon"], t["lat"]) if "lat" in t else (t["e"], t["n"])
     zones = [(*axis(t), t["radius"] * k_at(*axis(t))) for t in cfg.get("threats", [])]
     zone_area = unary_union([Point(e, n).buffer(rad + margin, 64) for e, n, rad in zones]) if zones else Polygon()
-    # A no-fly area keeps the zones' margin too; a no-spray one is only
-    # not sprayed.
-    sprayable = field.difference(zone_area).difference(unary_union([a.buffer(margin, 64) for a in no_fly])) \
+    # A no-fly area keeps the zones' margin too (Scarab simplifies its
+    # outline outwards, which may grow it by up to 4 % more); a no-spray one
+    # is only not sprayed.
+    sprayable = field.difference(zone_area).difference(unary_union([a.buffer(1.04 * margin, 64) for a in no_fly])) \
         .difference(no_spray)
     rects = [LineString([(l[0], l[1]), (l[3], l[4])]).buffer(swath / 2, cap_style="flat")
              for l in legs if l[6] and math.hypot(l[3] - l[0], l[4] - l[1]) > 1e-6]

@@ -2,7 +2,8 @@
 //! in the free region (the field without its holes, no-fly areas and zones),
 //! by a visibility graph over the region's vertices.
 
-use geo::{Contains, Coord, MultiPolygon, Point};
+use geo::orient::{Direction, Orient};
+use geo::{Contains, MultiPolygon, Point};
 
 /// The free region and its visibility graph.
 pub struct Links {
@@ -30,17 +31,30 @@ fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
 }
 
 impl Links {
-    /// The graph of `region`.
+    /// The graph of `region`. Its nodes are the region's reflex vertices
+    /// only: a shortest path bends nowhere else (round the corners of what
+    /// it avoids), and the graph costs the cube of its nodes to build.
     pub fn new(region: MultiPolygon<f64>) -> Self {
+        let region = region.orient(Direction::Default);
         let mut nodes = Vec::new();
         let mut edges = Vec::new();
         for p in &region {
             for ring in std::iter::once(p.exterior()).chain(p.interiors()) {
-                let cs: Vec<Coord<f64>> = ring.coords().copied().collect();
+                let mut cs: Vec<[f64; 2]> = ring.coords().map(|c| [c.x, c.y]).collect();
                 for w in cs.windows(2) {
-                    edges.push(([w[0].x, w[0].y], [w[1].x, w[1].y]));
+                    edges.push((w[0], w[1]));
                 }
-                nodes.extend(cs.iter().skip(1).map(|c| [c.x, c.y]));
+                cs.pop(); // the closing point
+                let n = cs.len();
+                // The region on the left: a right turn is a reflex vertex.
+                nodes.extend(
+                    (0..n)
+                        .map(|k| (cs[(k + n - 1) % n], cs[k], cs[(k + 1) % n]))
+                        .filter_map(|(a, v, b)| {
+                            (cross(a, v, b) < -1e-12 * dist(a, v).max(1.0) * dist(v, b).max(1.0))
+                                .then_some(v)
+                        }),
+                );
             }
         }
         let mut l = Links {

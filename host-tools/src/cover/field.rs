@@ -46,6 +46,32 @@ fn simplified(poly: Polygon<f64>) -> Polygon<f64> {
     }
 }
 
+/// A no-spray or no-fly area with fewer vertices that still contains it:
+/// grown by twice [`SIMPLIFY_TOLERANCE`] and simplified within it, so the
+/// simplified boundary stays outside the given one (a digitized 1,600-point
+/// circle as a no-fly area took `scarab cover` over 5 minutes: the links'
+/// visibility graph costs the cube of its vertices). Kept as given when the
+/// result is not valid, does not contain it or is no smaller.
+fn simplified_outward(poly: Polygon<f64>) -> Polygon<f64> {
+    use geo::algorithm::buffer::{BufferStyle, LineJoin};
+    use geo::{Buffer, Contains, CoordsIter};
+    let grown = poly.buffer_with_style(
+        BufferStyle::new(2.0 * SIMPLIFY_TOLERANCE).line_join(LineJoin::Round(0.25)),
+    );
+    let [g] = grown.0.as_slice() else {
+        return poly;
+    };
+    let s = g.simplify(SIMPLIFY_TOLERANCE);
+    if s.validation_errors().is_empty()
+        && s.coords_count() < poly.coords_count()
+        && s.contains(&poly)
+    {
+        s
+    } else {
+        poly
+    }
+}
+
 /// What a polygon is for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Kind {
@@ -213,7 +239,7 @@ pub fn parse(
             simplified(poly)
         } else {
             // A no-spray or no-fly area must not shrink by a millimetre.
-            poly
+            simplified_outward(poly)
         };
         if k == Kind::NoFly {
             areas.no_fly_features.push((i, poly.clone()));
@@ -227,4 +253,41 @@ pub fn parse(
         *slot = slot.union(&mp);
     }
     Ok(areas)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use geo::{Contains, CoordsIter, polygon};
+
+    /// A digitized circle (1,600 points) as a no-spray or no-fly area: far
+    /// fewer vertices, and still all of it inside; a square is kept as given.
+    #[test]
+    fn an_area_is_simplified_only_outwards() {
+        let ring = |n: usize, r: f64| {
+            LineString::new(
+                (0..=n)
+                    .map(|k| {
+                        let a = k as f64 / n as f64 * std::f64::consts::TAU;
+                        Coord {
+                            x: 100.0 + r * a.cos(),
+                            y: 50.0 + r * a.sin(),
+                        }
+                    })
+                    .collect(),
+            )
+        };
+        let circle = Polygon::new(ring(1600, 20.0), vec![]);
+        let s = simplified_outward(circle.clone());
+        assert!(s.coords_count() < 200, "{}", s.coords_count());
+        assert!(s.contains(&circle));
+        // No more than the growth and the tolerance beyond it.
+        assert!(
+            s.unsigned_area()
+                < Polygon::new(ring(1600, 20.0 + 3.0 * SIMPLIFY_TOLERANCE), vec![]).unsigned_area()
+        );
+        let square =
+            polygon![(x: 0.0, y: 0.0), (x: 10.0, y: 0.0), (x: 10.0, y: 10.0), (x: 0.0, y: 10.0)];
+        assert_eq!(simplified_outward(square.clone()), square);
+    }
 }

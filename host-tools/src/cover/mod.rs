@@ -282,13 +282,7 @@ pub fn regions(owned: &OwnedScenario, areas: &field::Areas, margin: f64) -> Regi
     // The margin from a no-fly area as from a zone: a ring or turn along
     // its edge would otherwise fly on it, and into it by the autopilot's
     // tracking error.
-    let no_fly = if margin > 0.0 && !areas.no_fly.0.is_empty() {
-        areas
-            .no_fly
-            .buffer_with_style(BufferStyle::new(margin).line_join(LineJoin::Round(0.25)))
-    } else {
-        areas.no_fly.clone()
-    };
+    let no_fly = keep_off::grown(&areas.no_fly, margin);
     let free = areas.field.difference(&no_fly).difference(&zones);
     let sprayable = free.difference(&areas.no_spray);
     let holes: Vec<Polygon<f64>> = areas
