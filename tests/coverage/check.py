@@ -35,7 +35,8 @@ PX4) and checks what the aircraft will fly:
   the spray band's floor;
 - no leg of the mission comes within a zone's radius (2D; the zones stand far
   higher than the transit flies);
-- with `--keep-off N`, fields with a no-fly area across them (cutting them in
+- with `--keep-off N` (and `--keep-off-geographic N` over the SRTM tile),
+  fields with a no-fly area across them (cutting them in
   two), on the way from the launch point or over a side, and half of them a
   no-spray patch: no leg of any kind, transits included, enters a no-fly
   area; the sprayable area is then also less the no-fly areas grown by the
@@ -48,7 +49,8 @@ PX4) and checks what the aircraft will fly:
   Scarab's own figures and its warning;
 - Scarab's own reported covered share agrees with this one within 0.2 %.
 
-    tests/coverage/check.py [--random N] [--geographic N] [--keep-off N] [--variants N] [--seed S] [--scarab PATH] [--jobs J]
+    tests/coverage/check.py [--random N] [--geographic N] [--keep-off N] [--keep-off-geographic N]
+                            [--variants N] [--seed S] [--scarab PATH] [--jobs J]
 
 Exits 1 on any failure; prints a table.
 """
@@ -476,13 +478,13 @@ def wm_field(rng, k, tmp, place):
     return random_field(rng, k, tmp, place, box)
 
 
-def keep_off_field(rng, k, tmp, place):
+def keep_off_field(rng, k, tmp, place, base=None):
     """A random field (`random_field`) with areas to keep off added: a no-fly
     strip across it that cuts it in two ("split", so the route must leave
     the field and go round the strip), a no-fly block on the way from the
     launch point ("between") or over a side of the field ("notch"); and half
     of the time a no-spray patch inside it."""
-    j = random_field(rng, k, tmp, place)
+    j = (base or random_field)(rng, k, tmp, place)
     if j is None:
         return None
     name, tp, fp = j
@@ -490,8 +492,9 @@ def keep_off_field(rng, k, tmp, place):
     ring = [place.to_m.transform(lo, la) for lo, la in gj["geometry"]["coordinates"][0]]
     field = Polygon(ring)
     cfg = tomllib.load(open(tp, "rb"))
-    launch = Point(cfg["start"]["e"], cfg["start"]["n"])
-    zone = Point(cfg["threats"][0]["e"], cfg["threats"][0]["n"]).buffer(cfg["threats"][0]["radius"] + 5.0)
+    at = lambda t: place.to_m.transform(t["lon"], t["lat"]) if "lat" in t else (t["e"], t["n"])
+    launch = Point(*at(cfg["start"]))
+    zone = Point(*at(cfg["threats"][0])).buffer(cfg["threats"][0]["radius"] + 5.0)
     c = field.centroid
     extra = []
     for _ in range(100):
@@ -532,7 +535,7 @@ def keep_off_field(rng, k, tmp, place):
                          [list(place.to_ll.transform(x, y)) for x, y in a.exterior.coords]]}}
                     for kd, a in extra]
     json.dump({"type": "FeatureCollection", "features": feats}, open(fp, "w"))
-    return f"{name.replace('random', 'keep-off', 1)} {'+'.join(kd + ':' + what if kd == 'no-fly' else kd for kd, _ in extra)}", tp, fp
+    return f"{name.replace('random', 'keep-off', 1).replace(place.name, place.name + '-keep-off', 1)} {'+'.join(kd + ':' + what if kd == 'no-fly' else kd for kd, _ in extra)}", tp, fp
 
 
 def variant_field(rng, k, tmp, place):
@@ -575,6 +578,8 @@ def main():
     ap.add_argument("--keep-off", type=int, default=0,
                     help="random fields with no-fly areas across them, on the way to them or over "
                          "their sides, and no-spray patches (keep_off_field)")
+    ap.add_argument("--keep-off-geographic", type=int, default=0,
+                    help="the same over the White Mountains tile (wm_field)")
     ap.add_argument("--variants", type=int, default=0,
                     help="random fields planned with drawn settings: overlap, headland, turn radius, "
                          "order, objective, angle, speed (variant_field)")
@@ -602,6 +607,11 @@ def main():
         j = keep_off_field(rng, 2000 + k, tmp, christmas)
         if j:
             jobs.append((*j, christmas))
+    rng = random.Random(a.seed * 32452843 + 7)
+    for k in range(a.keep_off_geographic):
+        j = keep_off_field(rng, 4000 + k, tmp, wm, wm_field)
+        if j:
+            jobs.append((*j, wm))
     rng = random.Random(a.seed * 15485863 + 5)
     for k in range(a.variants):
         j = variant_field(rng, 3000 + k, tmp, christmas)
