@@ -591,32 +591,24 @@ def main():
     for f in ("slope", "l-shape", "hole"):
         jobs.append((f, os.path.join(ROOT, "examples", "fields", f + ".toml"),
                      os.path.join(ROOT, "examples", "fields", f + ".geojson"), christmas))
-    rng = random.Random(a.seed)
-    for k in range(a.random):
-        j = random_field(rng, k, tmp, christmas)
-        if j:
-            jobs.append((*j, christmas))
-    # Their own generator, so the fields above stay as they were.
-    rng = random.Random(a.seed * 7919 + 1)
-    for k in range(a.geographic):
-        j = wm_field(rng, 1000 + k, tmp, wm)
-        if j:
-            jobs.append((*j, wm))
-    rng = random.Random(a.seed * 104729 + 3)
-    for k in range(a.keep_off):
-        j = keep_off_field(rng, 2000 + k, tmp, christmas)
-        if j:
-            jobs.append((*j, christmas))
-    rng = random.Random(a.seed * 32452843 + 7)
-    for k in range(a.keep_off_geographic):
-        j = keep_off_field(rng, 4000 + k, tmp, wm, wm_field)
-        if j:
-            jobs.append((*j, wm))
-    rng = random.Random(a.seed * 15485863 + 5)
-    for k in range(a.variants):
-        j = variant_field(rng, 3000 + k, tmp, christmas)
-        if j:
-            jobs.append((*j[:3], christmas, j[3]))
+    # Each kind of field has its own generator, so adding one leaves the
+    # others' fields as they were: (count, seed, first index, generator,
+    # place).
+    kinds = [
+        (a.random, a.seed, 0, random_field, christmas),
+        (a.geographic, a.seed * 7919 + 1, 1000, wm_field, wm),
+        (a.keep_off, a.seed * 104729 + 3, 2000, keep_off_field, christmas),
+        (a.keep_off_geographic, a.seed * 32452843 + 7, 4000,
+         lambda r, k, t, p: keep_off_field(r, k, t, p, wm_field), wm),
+        (a.variants, a.seed * 15485863 + 5, 3000, variant_field, christmas),
+    ]
+    for count, seed, first, gen, place in kinds:
+        rng = random.Random(seed)
+        for k in range(count):
+            j = gen(rng, first + k, tmp, place)
+            if j:
+                # (name, scenario, field, place[, cover's options])
+                jobs.append((*j[:3], place, *j[3:]))
     with cf.ThreadPoolExecutor(a.jobs) as ex:
         results = list(ex.map(lambda j: check_one(*j[:3], a.scarab, os.path.join(tmp, j[0].split()[0]), j[3],
                                                   *j[4:]), jobs))

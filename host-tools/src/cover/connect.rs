@@ -26,6 +26,44 @@ fn proper_cross(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> bool {
     ((d1 > e && d2 < -e) || (d1 < -e && d2 > e)) && ((d3 > e && d4 < -e) || (d3 < -e && d4 > e))
 }
 
+/// Where the segment `ab` meets `edges`: the parameters in (0, 1) of its
+/// crossings with them and of their ends on it, with 0 and 1, sorted.
+/// Between two of them the segment lies wholly inside, outside or along an
+/// edge of what the edges bound, so one sample of each piece tells which.
+pub fn cuts(a: [f64; 2], b: [f64; 2], edges: &[([f64; 2], [f64; 2])]) -> Vec<f64> {
+    let mut ts = vec![0.0, 1.0];
+    let ab = [b[0] - a[0], b[1] - a[1]];
+    let l2 = ab[0] * ab[0] + ab[1] * ab[1];
+    if l2 <= 0.0 {
+        return ts;
+    }
+    let len = l2.sqrt();
+    for &(c, d) in edges {
+        for p in [c, d] {
+            // An edge's end on the segment.
+            if (cross(a, b, p) / len).abs() < 1e-6 {
+                let t = ((p[0] - a[0]) * ab[0] + (p[1] - a[1]) * ab[1]) / l2;
+                if t > 0.0 && t < 1.0 {
+                    ts.push(t);
+                }
+            }
+        }
+        // The segment meeting an edge inside it.
+        let sd = [d[0] - c[0], d[1] - c[1]];
+        let ca = [c[0] - a[0], c[1] - a[1]];
+        let den = ab[0] * sd[1] - ab[1] * sd[0];
+        if den.abs() > 1e-12 {
+            let t = (ca[0] * sd[1] - ca[1] * sd[0]) / den;
+            let u = (ca[0] * ab[1] - ca[1] * ab[0]) / den;
+            if t > 0.0 && t < 1.0 && (-1e-9..=1.0 + 1e-9).contains(&u) {
+                ts.push(t);
+            }
+        }
+    }
+    ts.sort_by(f64::total_cmp);
+    ts
+}
+
 fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     (b[0] - a[0]).hypot(b[1] - a[1])
 }
@@ -88,37 +126,12 @@ impl Links {
         // segment lies wholly inside, outside or along an edge, so one
         // sample in each piece tells. (A few fixed samples miss a gap
         // between two parts that the segment bridges along their edges.)
-        let mut ts = vec![0.0, 1.0];
         let ab = [b[0] - a[0], b[1] - a[1]];
-        let l2 = ab[0] * ab[0] + ab[1] * ab[1];
-        if l2 <= 0.0 {
+        let len = ab[0].hypot(ab[1]);
+        if len <= 0.0 {
             return true;
         }
-        let len = l2.sqrt();
-        for &(c, d) in &self.edges {
-            for p in [c, d] {
-                // An edge's end on the segment.
-                if (cross(a, b, p) / len).abs() < 1e-6 {
-                    let t = ((p[0] - a[0]) * ab[0] + (p[1] - a[1]) * ab[1]) / l2;
-                    if t > 0.0 && t < 1.0 {
-                        ts.push(t);
-                    }
-                }
-            }
-            // The segment meeting an edge inside it (a touch at a vertex of
-            // the segment's line is covered above).
-            let sd = [d[0] - c[0], d[1] - c[1]];
-            let ca = [c[0] - a[0], c[1] - a[1]];
-            let den = ab[0] * sd[1] - ab[1] * sd[0];
-            if den.abs() > 1e-12 {
-                let t = (ca[0] * sd[1] - ca[1] * sd[0]) / den;
-                let u = (ca[0] * ab[1] - ca[1] * ab[0]) / den;
-                if t > 0.0 && t < 1.0 && (-1e-9..=1.0 + 1e-9).contains(&u) {
-                    ts.push(t);
-                }
-            }
-        }
-        ts.sort_by(f64::total_cmp);
+        let ts = cuts(a, b, &self.edges);
         ts.windows(2)
             .filter(|w| (w[1] - w[0]) * len > 1e-9)
             .all(|w| {

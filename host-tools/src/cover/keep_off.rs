@@ -16,7 +16,7 @@ use geo::{
     Validation,
 };
 
-use super::connect::Links;
+use super::connect::{Links, cuts};
 
 /// The no-fly areas of a job and, built when first needed, the graphs that
 /// route round them.
@@ -32,7 +32,7 @@ pub struct KeepOff {
 }
 
 /// A polygon of `n` sides that contains the circle.
-fn polygon_round(x: f64, y: f64, r: f64, n: usize) -> Polygon<f64> {
+pub fn polygon_round(x: f64, y: f64, r: f64, n: usize) -> Polygon<f64> {
     let rr = r / (std::f64::consts::PI / n as f64).cos();
     Polygon::new(
         LineString::new(
@@ -60,34 +60,11 @@ fn inside_length(
     b: [f64; 2],
 ) -> f64 {
     let ab = [b[0] - a[0], b[1] - a[1]];
-    let l2 = ab[0] * ab[0] + ab[1] * ab[1];
-    if l2 <= 0.0 {
+    let len = ab[0].hypot(ab[1]);
+    if len <= 0.0 {
         return 0.0;
     }
-    let len = l2.sqrt();
-    let mut ts = vec![0.0, 1.0];
-    for &(c, d) in edges {
-        let sd = [d[0] - c[0], d[1] - c[1]];
-        let ca = [c[0] - a[0], c[1] - a[1]];
-        let den = ab[0] * sd[1] - ab[1] * sd[0];
-        if den.abs() > 1e-12 {
-            let t = (ca[0] * sd[1] - ca[1] * sd[0]) / den;
-            let u = (ca[0] * ab[1] - ca[1] * ab[0]) / den;
-            if t > 0.0 && t < 1.0 && (-1e-9..=1.0 + 1e-9).contains(&u) {
-                ts.push(t);
-            }
-        } else {
-            // Parallel: where a collinear edge starts and ends.
-            for p in [c, d] {
-                let off = (ab[0] * (p[1] - a[1]) - ab[1] * (p[0] - a[0])) / len;
-                let t = ((p[0] - a[0]) * ab[0] + (p[1] - a[1]) * ab[1]) / l2;
-                if off.abs() < 1e-9 && t > 0.0 && t < 1.0 {
-                    ts.push(t);
-                }
-            }
-        }
-    }
-    ts.sort_by(f64::total_cmp);
+    let ts = cuts(a, b, edges);
     ts.windows(2)
         .filter(|w| {
             let t = 0.5 * (w[0] + w[1]);

@@ -28,7 +28,7 @@ pub mod route;
 use anyhow::{Context, Result, bail};
 use geo::algorithm::buffer::{BufferStyle, LineJoin};
 use geo::orient::{Direction, Orient};
-use geo::{Area, BooleanOps, Buffer, Coord, LineString, MultiPolygon, Polygon};
+use geo::{Area, BooleanOps, Buffer, MultiPolygon, Polygon};
 use scarab_core::coverage::follow::{FollowSpec, Vertex, follow};
 use scarab_core::coverage::swath::{Swath, SwathSpec, swaths};
 use scarab_core::scenario::Point;
@@ -253,22 +253,7 @@ pub struct Regions {
 
 /// A circle as a polygon that contains it.
 fn circle(x: f64, y: f64, r: f64) -> Polygon<f64> {
-    let n = 48;
-    let rr = r / (std::f64::consts::PI / n as f64).cos();
-    Polygon::new(
-        LineString::new(
-            (0..n)
-                .map(|k| {
-                    let a = k as f64 / n as f64 * std::f64::consts::TAU;
-                    Coord {
-                        x: x + rr * a.cos(),
-                        y: y + rr * a.sin(),
-                    }
-                })
-                .collect(),
-        ),
-        vec![],
-    )
+    keep_off::polygon_round(x, y, r, 48)
 }
 
 /// The regions of `areas` with the scenario's zones taken out.
