@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Hostile values in every file `scarab` reads, through the CLI as a user
 runs it: each value of a scenario TOML (`scarab plan`), of a plan record
-(`scarab export`, WPL and QGC, relative and terrain frame, multirotor and fixed-wing), of a field's GeoJSON (`scarab cover`) and of
+(`scarab export`, WPL and QGC, relative and terrain frame, multirotor and fixed-wing), of a field's GeoJSON and
+of a no-fly area in it (`scarab cover`; also shapes: a bowtie, one off or over all of the DEM, a
+digitized 5,000-point circle) and of
 a path (`scarab eval`) set in turn to NaN, infinities, huge, negative, zero,
 a string or a list; DEM files (GeoTIFF, ESRI ASCII, SRTM) truncated and
 with bytes overwritten (`scarab dem import`).
@@ -15,6 +17,7 @@ Prints the runs and the bad ones per input; exits 1 if any is bad.
 import argparse
 import copy
 import json
+import math
 import os
 import random
 import re
@@ -117,6 +120,32 @@ def geojson_values(r, scenario, field):
         cases.append((what, set_at(base, geometry, rings)))
     cases.append(("no features", set_at(base, ("features",), [])))
     cases.append(("a Point", set_at(base, ("features", 0, "geometry"), {"type": "Point", "coordinates": ring[0]})))
+    # A no-fly area in the field (a square on the ring's first corner), its
+    # values and its shape mutated: NaN and huge vertices, a bowtie, one far
+    # off the DEM, one covering all of it, a digitized 5,000-point circle.
+    (x0, y0), (x1, y1) = ring[0], ring[2]
+    sq = lambda cx, cy, h: [[cx - h, cy - h], [cx + h, cy - h], [cx + h, cy + h], [cx - h, cy + h], [cx - h, cy - h]]
+    h = abs(x1 - x0) / 8
+    nofly = {"type": "Feature", "properties": {"kind": "no-fly"},
+             "geometry": {"type": "Polygon", "coordinates": [sq((x0 + x1) / 2, (y0 + y1) / 2, h)]}}
+    with_nf = copy.deepcopy(base)
+    with_nf["features"].append(nofly)
+    k = len(with_nf["features"]) - 1
+    nf_ring = ("features", k, "geometry", "coordinates")
+    for i in range(5):
+        for j in range(2):
+            for v in [float("nan"), float("inf"), 1e30, -1e30, None, "x"]:
+                cases.append((f"no-fly ring[{i}][{j}] = {v!r}", set_at(with_nf, nf_ring + (0, i, j), v)))
+    n = 5000
+    circle = [[(x0 + x1) / 2 + h * math.cos(2 * math.pi * t / n), (y0 + y1) / 2 + h * math.sin(2 * math.pi * t / n)]
+              for t in range(n)]
+    c = nofly["geometry"]["coordinates"][0]
+    for what, rings in [("a bowtie", [[c[0], c[2], c[1], c[3], c[0]]]),
+                        ("far off the DEM", [sq(x0 + 50, y0 - 30, h)]),
+                        ("over all of the DEM", [sq((x0 + x1) / 2, (y0 + y1) / 2, 5.0)]),
+                        ("no area", [[c[0], c[1], c[0], c[1]]]),
+                        ("a digitized 5,000-point circle", [circle + [circle[0]]])]:
+        cases.append((f"no-fly {what}", set_at(with_nf, nf_ring, rings)))
     for what, d in cases:
         open(f, "w").write(dumps(d))
         r.run(["cover", "--scenario", scenario, "--field", f, "--evals", "2000", "--json",
