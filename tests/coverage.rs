@@ -896,3 +896,46 @@ fn a_plan_without_a_headland_warns_of_its_overspray() {
     assert!(fig(&r, "outside_share") < 1e-4);
     assert!(!err.contains("warning"), "{err}");
 }
+
+/// A spraying mission exported in the terrain frame flies a few metres over
+/// the autopilot's own terrain data, which may be metres off this DEM: the
+/// export warns with the lowest height; in the relative frame it does not.
+#[test]
+fn a_low_mission_in_the_terrain_frame_is_warned_of() {
+    let d = tmpdir("tf");
+    let r = cover(&[
+        "--scenario",
+        &example("slope"),
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    let lowest = r["path"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["z_agl"].as_f64().unwrap())
+        .fold(f64::INFINITY, f64::min);
+    assert!(lowest < 10.0, "{lowest}");
+    let plan = d.join("plan.json");
+    let export = |mode: &str| {
+        let o = scarab(&[
+            "export",
+            plan.to_str().unwrap(),
+            "--format",
+            "wpl",
+            "--alt-mode",
+            mode,
+            "--out",
+            d.join(format!("{mode}.waypoints")).to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    let err = export("terrain");
+    assert!(
+        err.contains("warning: the mission flies as low as")
+            && err.contains("--alt-mode relative or amsl"),
+        "{err}"
+    );
+    assert!(!export("relative").contains("flies as low as"));
+}

@@ -10,6 +10,10 @@ use clap::{Args, ValueEnum};
 use crate::export::{self, AltMode, Autopilot, End, MissionOptions, Vehicle};
 use crate::record::PlanRecord;
 
+/// Height above the ground under which the terrain frame's reliance on the
+/// autopilot's own terrain data (metres off this DEM) is warned of, m.
+const TERRAIN_FRAME_ROOM: f64 = 10.0;
+
 /// `--format` values.
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum Format {
@@ -171,6 +175,13 @@ pub fn run(a: ExportArgs) -> Result<()> {
             r.path.len(),
             a.terrain_tolerance
         );
+        // A spraying mission a few metres up has no room for that.
+        let lowest = r.path.iter().map(|p| p.z_agl).fold(f64::INFINITY, f64::min);
+        if lowest < TERRAIN_FRAME_ROOM {
+            eprintln!(
+                "warning: the mission flies as low as {lowest:.1} m above this DEM's ground; in the terrain frame the autopilot keeps that height over its own terrain data, which may differ from this DEM by metres, into the ground or the crop: export it with --alt-mode relative or amsl to fly this DEM's heights"
+            );
+        }
     }
     if let Some(why) = export::unsafe_reason(&r)
         && a.force
