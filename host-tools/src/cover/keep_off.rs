@@ -12,8 +12,8 @@ use std::cell::OnceCell;
 
 use geo::algorithm::buffer::{BufferStyle, LineJoin};
 use geo::{
-    BooleanOps, Buffer, Contains, Coord, LineString, MultiPolygon, Point, Polygon, Rect, Simplify,
-    Validation,
+    BooleanOps, Buffer, Contains, Coord, Distance, Euclidean, LineString, MultiPolygon, Point,
+    Polygon, Rect, Simplify, Validation,
 };
 
 use super::connect::{Links, cuts};
@@ -149,6 +149,23 @@ impl KeepOff {
         out
     }
 
+    /// `true` when the polyline `path` comes closer than `d` to an area
+    /// (or into one).
+    pub fn closer_than(&self, path: &[[f64; 2]], d: f64) -> bool {
+        if self.areas.is_empty() || path.is_empty() {
+            return false;
+        }
+        let line = LineString::from(path.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>());
+        self.areas
+            .iter()
+            .any(|(_, a)| Euclidean.distance(&line, a) < d)
+    }
+
+    /// The margin kept off the areas where the ends allow, m.
+    pub fn margin(&self) -> f64 {
+        self.grow[0]
+    }
+
     /// The graph of the level `i` (areas grown by `grow[i % 3]`, zones
     /// kept when `i < 3`).
     fn graph(&self, i: usize) -> &Links {
@@ -240,8 +257,12 @@ mod tests {
 
     #[test]
     fn the_route_keeps_the_margin_round_the_area_and_the_zones() {
-        // Without the zone the way north of the strip is the shorter.
         let k = KeepOff::new(&strip(), &[], [100.0, 100.0], 5.0);
+        // Closer than the margin, or in, or clear of it.
+        assert!(k.closer_than(&[[10.0, 50.0], [36.0, 50.0]], 5.0));
+        assert!(k.closer_than(&[[10.0, 50.0], [90.0, 50.0]], 5.0));
+        assert!(!k.closer_than(&[[10.0, 50.0], [34.0, 50.0]], 5.0));
+        // Without the zone the way north of the strip is the shorter.
         let r = k.route([10.0, 60.0], [90.0, 60.0]).unwrap();
         assert!(r.iter().all(|p| p[1] >= 60.0), "{r:?}");
         let k = KeepOff::new(&strip(), &[(50.0, 97.0, 2.0)], [100.0, 100.0], 5.0);

@@ -597,8 +597,9 @@ fn direct(owned: &OwnedScenario, a: [f64; 2], b: [f64; 2], agl: f64) -> Option<P
 }
 
 /// A transit from `a` to `b` at `agl` above ground that keeps off the
-/// no-fly areas: [`transit_line`], or when that enters one, the way round
-/// them ([`KeepOff::route`]) flown piece by piece, each the straight line
+/// no-fly areas: [`transit_line`], or when that enters one or comes within
+/// the margin of one, the way round them ([`KeepOff::route`]) flown piece
+/// by piece, each the straight line
 /// or, where that is not clear, its own plan. A transit that still enters
 /// an area is left to the mission's check, which makes it INFEASIBLE.
 fn transit(
@@ -609,8 +610,10 @@ fn transit(
     (keep, what): (&KeepOff, &str),
 ) -> Result<PlanRecord> {
     let r = transit_line(owned, a, b, agl, spec, what)?;
-    let xy = |r: &PlanRecord| -> Vec<[f64; 2]> { r.path.iter().map(|p| [p.x, p.y]).collect() };
-    if keep.entered(&xy(&r)).is_empty() {
+    let xy: Vec<[f64; 2]> = r.path.iter().map(|p| [p.x, p.y]).collect();
+    // Kept when it keeps the margin (a transit 1.1 m off an area was kept
+    // before: the autopilot's tracking and the datum's metres are more).
+    if !keep.closer_than(&xy, keep.margin()) && keep.entered(&xy).is_empty() {
         return Ok(r);
     }
     let Some(route) = keep.route(a, b) else {
