@@ -492,6 +492,21 @@ fn transits_go_round_no_fly_areas_that_split_the_field_or_bar_the_way() {
     assert!(fig(&r, "covered_share") >= 0.995);
     assert_eq!(legs_over(&r, &strip, (e0, n0)), 0.0);
     assert_eq!(legs_over(&r, &block, (e0, n0)), 0.0);
+    // The GeoJSON export shows both areas.
+    let gj: Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("a/coverage.geojson")).unwrap())
+            .unwrap();
+    let nf: Vec<&Value> = gj["features"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|f| f["properties"]["kind"] == "no-fly")
+        .collect();
+    assert_eq!(nf.len(), 1);
+    assert_eq!(
+        nf[0]["geometry"]["coordinates"].as_array().unwrap().len(),
+        2
+    );
     // The straight way out crosses the block: the plan goes round it.
     let home = sq(567180.0, 8839430.0, 567220.0, 8839470.0);
     let g = write(

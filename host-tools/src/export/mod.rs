@@ -792,7 +792,14 @@ fn coverage_features(
         })
         .collect();
     let f = &c.figures;
-    Ok(vec![
+    // The no-fly areas, as given, when there are any.
+    let no_fly = if c.no_fly.is_empty() {
+        None
+    } else {
+        Some(json!({"type": "Feature", "properties": {"kind": "no-fly"},
+                    "geometry": {"type": "MultiPolygon", "coordinates": polys(&c.no_fly)?}}))
+    };
+    Ok([
         json!({"type": "Feature", "properties": {"kind": "field"},
                "geometry": {"type": "MultiPolygon", "coordinates": polys(&c.field)?}}),
         json!({"type": "Feature", "properties": {"kind": "sprayable"},
@@ -804,7 +811,10 @@ fn coverage_features(
                "properties": {"kind": "footprint", "covered_share": f.covered_share,
                               "overlap_share": f.overlap_share, "outside_share": f.outside_share},
                "geometry": {"type": "MultiPolygon", "coordinates": polys(&fp)?}}),
-    ])
+    ]
+    .into_iter()
+    .chain(no_fly)
+    .collect())
 }
 
 /// CSV: one row per point.
