@@ -2,7 +2,8 @@
 //!
 //! The transits are planned by EMSDBO, which knows the scenario's zones
 //! (cylinders) but not the GeoJSON's no-fly polygons. A transit that enters
-//! one is replaced by the shortest way round them in the plane (a
+//! one, or comes within the margin of one, is replaced by the shortest way
+//! round them in the plane (a
 //! visibility graph, [`Links`], over the terrain's extent less the areas
 //! grown by a margin and the zones grown by theirs), flown piece by piece;
 //! and the finished mission is checked against the areas as given, leg by
@@ -23,7 +24,9 @@ use super::connect::{Links, cuts};
 pub struct KeepOff {
     /// The areas, each with the index that names it.
     areas: Vec<(usize, Polygon<f64>)>,
+    /// The terrain's extent, where routes may go.
     extent: Polygon<f64>,
+    /// The zones grown by the margin, as polygons that contain them.
     zones: MultiPolygon<f64>,
     /// The widths the areas are grown by for routing, widest first; the
     /// next is tried when an end of the transit lies within the last.

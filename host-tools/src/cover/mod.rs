@@ -224,8 +224,8 @@ pub struct CoverageRecord {
     pub field: Vec<Vec<Vec<[f64; 2]>>>,
     /// The same for the sprayable area.
     pub sprayable: Vec<Vec<Vec<[f64; 2]>>>,
-    /// The no-fly areas as given (the same rings), which an export keeps
-    /// the corners it lets the autopilot cut off.
+    /// The no-fly areas as given (the same rings): an export holds at a
+    /// corner whose cut would touch one.
     #[serde(default)]
     pub no_fly: Vec<Vec<Vec<[f64; 2]>>>,
     /// Per path point, what the leg from it is (`swath`, `headland`, ...).
@@ -599,9 +599,9 @@ fn direct(owned: &OwnedScenario, a: [f64; 2], b: [f64; 2], agl: f64) -> Option<P
 /// A transit from `a` to `b` at `agl` above ground that keeps off the
 /// no-fly areas: [`transit_line`], or when that enters one or comes within
 /// the margin of one, the way round them ([`KeepOff::route`]) flown piece
-/// by piece, each the straight line
-/// or, where that is not clear, its own plan. A transit that still enters
-/// an area is left to the mission's check, which makes it INFEASIBLE.
+/// by piece, each the straight line or, where that is not clear, its own
+/// plan. A transit that still enters an area is left to the mission's
+/// check, which makes it INFEASIBLE.
 fn transit(
     owned: &OwnedScenario,
     (a, b): ([f64; 2], [f64; 2]),
