@@ -1,6 +1,9 @@
 //! End-to-end tests: run the `scarab` binary as a user would and check what it
 //! prints and writes.
 
+#[path = "common/scratch.rs"]
+mod scratch;
+use scratch::Scratch;
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
@@ -30,13 +33,6 @@ fn data(name: &str) -> PathBuf {
         .join(name)
 }
 
-fn tmpdir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("scarab-e2e-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
 /// The SPSO reference path, rewritten in the `"waypoints": [[x, y, z]]` form.
 fn spso_reference_path(dir: &std::path::Path) -> (PathBuf, Value) {
     let r: Value =
@@ -53,7 +49,7 @@ fn spso_reference_path(dir: &std::path::Path) -> (PathBuf, Value) {
 
 #[test]
 fn spso_reference_vector_costs_4702_19_in_f32_and_f64() {
-    let dir = tmpdir("spso-ref");
+    let dir = Scratch::new("e2e-spso-ref");
     let (p, want) = spso_reference_path(&dir);
     for precision in ["f32", "f64"] {
         let o = scarab(
@@ -96,7 +92,7 @@ fn spso_reference_vector_costs_4702_19_in_f32_and_f64() {
 
 #[test]
 fn spso_dbo_plan_is_feasible_and_deterministic() {
-    let dir = tmpdir("spso-plan");
+    let dir = Scratch::new("e2e-spso-plan");
     let args = [
         "plan",
         "--scenario",
@@ -142,7 +138,7 @@ fn spso_dbo_plan_is_feasible_and_deterministic() {
 
 #[test]
 fn plan_with_no_arguments_writes_a_feasible_plan_and_pictures() {
-    let dir = tmpdir("default");
+    let dir = Scratch::new("e2e-default");
     let o = scarab(&["plan"], Some(&dir));
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let out = String::from_utf8_lossy(&o.stdout);
@@ -173,7 +169,7 @@ fn plan_with_no_arguments_writes_a_feasible_plan_and_pictures() {
 
 #[test]
 fn bad_inputs_get_clear_errors_not_panics() {
-    let dir = tmpdir("bad");
+    let dir = Scratch::new("e2e-bad");
     let write = |name: &str, text: &str| {
         let p = dir.join(name);
         std::fs::write(&p, text).unwrap();
@@ -252,7 +248,7 @@ fn experiment_results_do_not_depend_on_the_thread_count() {
     };
     let mut got = Vec::new();
     for threads in ["1", "2"] {
-        let dir = tmpdir(&format!("exp-{threads}"));
+        let dir = Scratch::new(&format!("e2e-exp-{threads}"));
         let o = scarab(
             &[
                 "experiment",
@@ -290,7 +286,7 @@ fn experiment_results_do_not_depend_on_the_thread_count() {
     assert_eq!(got[0]["cells"].as_array().unwrap().len(), 2);
     // `--first-seed 3 --runs 2` repeats runs 3 and 4 exactly; `--no-pictures`
     // writes the statistics alone.
-    let dir = tmpdir("exp-seeds");
+    let dir = Scratch::new("e2e-exp-seeds");
     let o = scarab(
         &[
             "experiment",
@@ -329,7 +325,7 @@ fn experiment_results_do_not_depend_on_the_thread_count() {
     assert!(!dir.join("convergence-field.svg").exists());
     assert!(!dir.join("paths-field.svg").exists());
     // The suite runs too, and the rank test compares against the baseline.
-    let dir = tmpdir("suite");
+    let dir = Scratch::new("e2e-suite");
     let o = scarab(
         &[
             "experiment",
@@ -361,7 +357,7 @@ fn experiment_results_do_not_depend_on_the_thread_count() {
 
 #[test]
 fn emsdbo_spso_plan_is_feasible_and_param_sets_a_setting_back() {
-    let dir = tmpdir("emsdbo-plan");
+    let dir = Scratch::new("e2e-emsdbo-plan");
     let plan = |extra: &[&str]| {
         let mut args = vec![
             "plan",
@@ -416,7 +412,7 @@ fn emsdbo_spso_plan_is_feasible_and_param_sets_a_setting_back() {
 /// clear error now. Exit codes: 1 error, 2 usage.
 #[test]
 fn hostile_files_and_values_get_errors_not_aborts() {
-    let d = tmpdir("hostile");
+    let d = Scratch::new("e2e-hostile");
     let huge = "ncols 100000000\nnrows 100000000\nxllcorner 0\nyllcorner 0\ncellsize 10\n1 2 3 4\n";
     let f = d.join("huge.asc");
     std::fs::write(&f, huge).unwrap();
@@ -477,7 +473,7 @@ fn hostile_files_and_values_get_errors_not_aborts() {
 
 #[test]
 fn a_refused_scenario_names_the_value_and_the_band() {
-    let d = tmpdir("refused-values");
+    let d = Scratch::new("e2e-refused-values");
     let dem = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/ChrismasTerrain.tif");
     let toml = |start_agl: f64, z_max: f64, turn: f64| {
         format!(
@@ -527,7 +523,7 @@ fn band_of(e: &str) -> (f64, f64) {
 
 #[test]
 fn every_archived_trade_off_can_be_exported() {
-    let out = tmpdir("pareto");
+    let out = Scratch::new("e2e-pareto");
     let o = out.to_str().unwrap();
     let r = json_of(&scarab(
         &[
@@ -597,7 +593,7 @@ fn every_archived_trade_off_can_be_exported() {
 
 #[test]
 fn json_plans_skip_the_pictures_unless_asked() {
-    let out = tmpdir("nopics");
+    let out = Scratch::new("e2e-nopics");
     let o = out.to_str().unwrap();
     // A short plan may end INFEASIBLE (exit 3); it is written either way.
     let ran = |o: Output| assert!(matches!(o.status.code(), Some(0 | 3)), "{o:?}");
@@ -624,7 +620,7 @@ fn json_plans_skip_the_pictures_unless_asked() {
 /// (45 degrees) could not turn back and ended INFEASIBLE.
 #[test]
 fn a_plan_from_any_heading_leaves_within_the_turn_limit() {
-    let out = tmpdir("heading");
+    let out = Scratch::new("e2e-heading");
     let ridge = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples/christmas-ridge.toml");
     let turn_max = 45f64;
     for deg in (0..360).step_by(30) {
@@ -697,7 +693,7 @@ fn a_plan_from_any_heading_leaves_within_the_turn_limit() {
 /// that is not a positive length is refused by name.
 #[test]
 fn eval_and_export_reload_the_problem_a_plan_was_made_on() {
-    let out = tmpdir("recorded");
+    let out = Scratch::new("e2e-recorded");
     let dir = out.to_str().unwrap();
     let plan = out.join("plan.json");
     let plan_s = plan.to_str().unwrap();

@@ -4,6 +4,9 @@
 //! firmware under QEMU: one request handling (scarab-service), one core, the
 //! same f32 routines everywhere.
 
+#[path = "common/scratch.rs"]
+mod scratch;
+use scratch::Scratch;
 use std::io::{BufRead, BufReader};
 use std::net::TcpStream;
 use std::path::PathBuf;
@@ -102,14 +105,6 @@ fn connect(addr: &str) -> Client<TcpStream> {
     c
 }
 
-/// A fresh directory for one test's files.
-fn scratch(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("scarab-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
 /// `scarab console --script` with `script` (written to `dir`) against `addr`.
 fn console(addr: &str, dir: &std::path::Path, script: &str) -> std::process::Output {
     let f = dir.join("script.txt");
@@ -122,7 +117,10 @@ fn console(addr: &str, dir: &std::path::Path, script: &str) -> std::process::Out
 }
 
 fn field_blob() -> Vec<u8> {
-    let f = std::env::temp_dir().join(format!("scarab-companion-{}.scarab", std::process::id()));
+    let f = common::fixtures().join(format!(
+        "companion-field-{:?}.scarab",
+        std::thread::current().id()
+    ));
     let o = Command::new(env!("CARGO_BIN_EXE_scarab"))
         .args(["scenario", "build", "field", "--out", f.to_str().unwrap()])
         .output()
@@ -281,7 +279,7 @@ fn a_warm_replan_starts_from_the_old_route_bent_round_a_new_zone() {
 fn a_replan_saved_at_the_console_exports_a_mission_flown_from_where_it_armed() {
     let x86 = serve(env!("CARGO_BIN_EXE_scarab"), &[]);
     drop(connect(&x86.1));
-    let dir = scratch("console-replan");
+    let dir = Scratch::new("console-replan");
     let (a, b) = (dir.join("a.json"), dir.join("b.json"));
     let ridge = root().join("examples/christmas-ridge.toml");
     let o = console(
@@ -373,7 +371,7 @@ fn a_replan_saved_at_the_console_exports_a_mission_flown_from_where_it_armed() {
 fn the_console_names_what_it_refuses() {
     let x86 = serve(env!("CARGO_BIN_EXE_scarab"), &[]);
     drop(connect(&x86.1));
-    let dir = scratch("console-refusals");
+    let dir = Scratch::new("console-refusals");
     let run = |lines: &str| console(&x86.1, &dir, &format!("upload field\n{lines}\n"));
     for (line, words) in [
         (
@@ -409,7 +407,7 @@ fn the_console_names_what_it_refuses() {
 fn a_replan_near_the_goal_uses_the_waypoints_its_legs_can_afford() {
     let x86 = serve(env!("CARGO_BIN_EXE_scarab"), &[]);
     drop(connect(&x86.1));
-    let dir = scratch("near-goal");
+    let dir = Scratch::new("near-goal");
     let rec = dir.join("near.json");
     let o = console(
         &x86.1,
@@ -467,7 +465,7 @@ fn a_replan_near_the_goal_uses_the_waypoints_its_legs_can_afford() {
 fn a_zone_added_at_the_console_has_its_radius_in_ground_metres() {
     let x86 = serve(env!("CARGO_BIN_EXE_scarab"), &[]);
     drop(connect(&x86.1));
-    let dir = scratch("console-threat-radius");
+    let dir = Scratch::new("console-threat-radius");
     let f = dir.join("p.json");
     let o = console(
         &x86.1,
@@ -511,7 +509,7 @@ fn a_zone_added_at_the_console_has_its_radius_in_ground_metres() {
 fn a_plan_saved_at_the_console_keeps_its_scenario_beside_it() {
     let x86 = serve(env!("CARGO_BIN_EXE_scarab"), &[]);
     drop(connect(&x86.1));
-    let dir = scratch("console-saved-scenario");
+    let dir = Scratch::new("console-saved-scenario");
     let rec = dir.join("p.json");
     let o = console(
         &x86.1,

@@ -3,6 +3,9 @@
 //! search is no worse than a fixed angle at its own objective, and bad
 //! polygons and settings get clear errors.
 
+#[path = "common/scratch.rs"]
+mod scratch;
+use scratch::Scratch;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -25,13 +28,6 @@ fn example(name: &str) -> String {
         .join(format!("{name}.toml"))
         .display()
         .to_string()
-}
-
-fn tmpdir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("scarab-cover-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 fn cover(args: &[&str]) -> Value {
@@ -59,7 +55,7 @@ fn fig(r: &Value, k: &str) -> f64 {
 #[test]
 fn the_example_fields_are_covered_within_the_figures() {
     for name in ["slope", "l-shape", "hole"] {
-        let out = tmpdir(name);
+        let out = Scratch::new(&format!("cover-{name}"));
         let r = cover(&["--scenario", &example(name), "--out", out.to_str().unwrap()]);
         assert_eq!(r["feasible"], true, "{name}");
         let covered = fig(&r, "covered_share");
@@ -135,7 +131,7 @@ fn commands(plan_json: &Path, autopilot: &str, fmt: &str) -> Vec<(u64, f64)> {
 
 #[test]
 fn missions_switch_the_sprayer_on_and_off_in_pairs() {
-    let out = tmpdir("export");
+    let out = Scratch::new("cover-export");
     let r = cover(&[
         "--scenario",
         &example("l-shape"),
@@ -185,7 +181,7 @@ fn missions_switch_the_sprayer_on_and_off_in_pairs() {
 fn the_angle_search_is_no_worse_than_a_fixed_angle() {
     for name in ["slope", "l-shape", "hole"] {
         for (objective, key) in [("length", "field_length_m"), ("turns", "turns")] {
-            let out = tmpdir(&format!("angle-{name}-{objective}"));
+            let out = Scratch::new(&format!("cover-angle-{name}-{objective}"));
             let o = out.to_str().unwrap();
             let best = cover(&[
                 "--scenario",
@@ -262,7 +258,7 @@ fn poly(rings: &[&[(f64, f64)]]) -> String {
 
 #[test]
 fn bad_polygons_and_settings_get_clear_errors() {
-    let d = tmpdir("bad");
+    let d = Scratch::new("cover-bad");
     let sc = example("slope");
     let run = |field: &str, extra: &[&str]| {
         error_of(&[&["--scenario", &sc, "--field", field], extra].concat())
@@ -375,7 +371,7 @@ fn sq(e0: f64, n0: f64, e1: f64, n1: f64) -> [(f64, f64); 4] {
 
 #[test]
 fn no_spray_areas_stay_dry_and_no_fly_areas_are_not_flown_over() {
-    let d = tmpdir("areas");
+    let d = Scratch::new("cover-areas");
     // The slope field's frame: world = DEM CRS - the crop's origin.
     let (e0, n0) = (566902.5, 8839402.5);
     let field = sq(567060.0, 8840010.0, 567240.0, 8840190.0);
@@ -467,7 +463,7 @@ fn legs_over(r: &Value, s: &[(f64, f64); 4], origin: (f64, f64)) -> f64 {
 /// in a no-fly area, the mission is INFEASIBLE and says which area.
 #[test]
 fn transits_go_round_no_fly_areas_that_split_the_field_or_bar_the_way() {
-    let d = tmpdir("round");
+    let d = Scratch::new("cover-round");
     let (e0, n0) = (566902.5, 8839402.5);
     // The "hole" example's launch point is (567200, 8839450).
     let field = sq(567300.0, 8839700.0, 567550.0, 8839900.0);
@@ -546,7 +542,7 @@ fn transits_go_round_no_fly_areas_that_split_the_field_or_bar_the_way() {
 
 #[test]
 fn a_turn_radius_gives_dubins_turns_that_cover_the_field() {
-    let d = tmpdir("radius");
+    let d = Scratch::new("cover-radius");
     let r = cover(&[
         "--scenario",
         &example("slope"),
@@ -591,7 +587,7 @@ fn a_turn_radius_gives_dubins_turns_that_cover_the_field() {
 
 #[test]
 fn two_separate_fields_are_done_one_after_the_other() {
-    let d = tmpdir("two");
+    let d = Scratch::new("cover-two");
     let a = sq(567060.0, 8840010.0, 567160.0, 8840090.0);
     let b = sq(567200.0, 8840120.0, 567280.0, 8840200.0);
     let ring = |s: &[(f64, f64); 4]| format!("[{}]", ring_json(s));
@@ -652,7 +648,7 @@ fn cover_on_slope(field: &str, out: &Path) -> Value {
 /// 0.86 degrees from north and a field cut at 180 (RFC 7946) joins there.
 #[test]
 fn a_field_with_collinear_vertices_is_covered() {
-    let d = tmpdir("collinear");
+    let d = Scratch::new("cover-collinear");
     // As the lon/lat corners convert to UTM 48 S (pyproj, full precision).
     let ring = [
         (567062.7818788621, 8840005.409554383),
@@ -691,7 +687,7 @@ fn a_field_with_collinear_vertices_is_covered() {
 /// rectangle's plan is now the plain rectangle's, point for point.
 #[test]
 fn a_densely_digitized_field_flies_the_plain_fields_route() {
-    let d = tmpdir("dense");
+    let d = Scratch::new("cover-dense");
     let (c, s) = (33f64.to_radians().cos(), 33f64.to_radians().sin());
     let corners = [(-75.0, -50.0), (75.0, -50.0), (75.0, 50.0), (-75.0, 50.0)];
     let at = |(u, v): (f64, f64)| (567300.0 + u * c - v * s, 8840150.0 + u * s + v * c);
@@ -724,7 +720,7 @@ fn a_densely_digitized_field_flies_the_plain_fields_route() {
 /// grid, and a grid whose excess leaves no band is refused by name.
 #[test]
 fn a_resampled_grid_keeps_the_spray_band_over_the_source_dem() {
-    let d = tmpdir("geographic");
+    let d = Scratch::new("cover-geographic");
     let (lon0, lat0, w) = (-71.62, 44.62, 0.0015);
     let ring = [
         (lon0, lat0),
@@ -802,7 +798,7 @@ fn a_resampled_grid_keeps_the_spray_band_over_the_source_dem() {
 /// sprayable area.
 #[test]
 fn a_pond_near_the_edge_sprays_nothing_past_the_edge() {
-    let d = tmpdir("pinch");
+    let d = Scratch::new("cover-pinch");
     let outer = sq(567200.0, 8840100.0, 567350.0, 8840200.0);
     let (cx, cy, r) = (567200.0 + 8.0 + 12.0, 8840150.0, 12.0);
     let pond: Vec<(f64, f64)> = (0..8)
@@ -842,7 +838,7 @@ fn a_pond_near_the_edge_sprays_nothing_past_the_edge() {
 /// 3 m swath, overlap 0.5 and a 7.5 m headland.
 #[test]
 fn headland_rings_spray_nothing_past_the_boundary_whatever_the_overlap() {
-    let d = tmpdir("rings");
+    let d = Scratch::new("cover-rings");
     for (overlap, headland) in [("0.5", "7.5"), ("0", "7.5"), ("0.5", "3")] {
         let out = d.join(format!("o{overlap}-h{headland}"));
         let r = cover(&[
@@ -877,7 +873,7 @@ fn headland_rings_spray_nothing_past_the_boundary_whatever_the_overlap() {
 /// headland it sprays nothing outside and says nothing.
 #[test]
 fn a_plan_without_a_headland_warns_of_its_overspray() {
-    let d = tmpdir("h0");
+    let d = Scratch::new("cover-h0");
     let run = |extra: &[&str], out: &str| {
         let o = scarab(
             &[
@@ -917,7 +913,7 @@ fn a_plan_without_a_headland_warns_of_its_overspray() {
 /// export warns with the lowest height; in the relative frame it does not.
 #[test]
 fn a_low_mission_in_the_terrain_frame_is_warned_of() {
-    let d = tmpdir("tf");
+    let d = Scratch::new("cover-tf");
     let r = cover(&[
         "--scenario",
         &example("slope"),

@@ -20,7 +20,7 @@ use scarab_proto::message::{
 use scarab_proto::qemu::Qemu;
 
 mod common;
-use common::{closest_leg, elf, root};
+use common::{closest_leg, elf, fixtures, root};
 
 fn scarab(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_scarab"))
@@ -51,7 +51,7 @@ fn boot() -> Board {
 fn field_blob() -> Vec<u8> {
     static BLOB: OnceLock<Vec<u8>> = OnceLock::new();
     BLOB.get_or_init(|| {
-        let f = std::env::temp_dir().join(format!("scarab-fw-field-{}.scarab", std::process::id()));
+        let f = fixtures().join("fw-field.scarab");
         let o = scarab(&["scenario", "build", "field", "--out", f.to_str().unwrap()]);
         assert!(o.status.success());
         std::fs::read(f).unwrap()
@@ -118,7 +118,7 @@ fn plan_on_the_board_is_bit_identical_to_the_host() {
             "30",
             "--json",
             "--out",
-            std::env::temp_dir().to_str().unwrap(),
+            fixtures().to_str().unwrap(),
         ])
         .stdout,
     )
@@ -547,7 +547,7 @@ fn pump(
 fn small_blob() -> (PathBuf, Vec<u8>) {
     static BLOB: OnceLock<(PathBuf, Vec<u8>)> = OnceLock::new();
     BLOB.get_or_init(|| {
-        let f = std::env::temp_dir().join(format!("scarab-fw-small-{}.scarab", std::process::id()));
+        let f = fixtures().join("fw-small.scarab");
         let o = scarab(&[
             "scenario",
             "build",
@@ -584,7 +584,7 @@ fn host_plan(scenario: &std::path::Path, seed: u64) -> (f32, Vec<[f32; 3]>) {
             "300",
             "--json",
             "--out",
-            std::env::temp_dir().to_str().unwrap(),
+            fixtures().to_str().unwrap(),
         ])
         .stdout,
     )

@@ -1,6 +1,9 @@
 //! End-to-end: DEM import, scenario files and blobs, mission export, and the
 //! bad files each reader must refuse with a clear message naming the file.
 
+#[path = "common/scratch.rs"]
+mod scratch;
+use scratch::Scratch;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -13,13 +16,6 @@ fn scarab(args: &[&str]) -> Output {
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
-fn tmpdir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("scarab-fmt-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 fn ok(o: &Output) -> String {
@@ -47,7 +43,7 @@ fn fails_with(o: &Output, file: &str, msg: &str) {
 
 #[test]
 fn dem_import_reports_the_christmas_terrain() {
-    let d = tmpdir("dem");
+    let d = Scratch::new("fmt-dem");
     let out = d.join("c.dem");
     let tif = root().join("assets/ChrismasTerrain.tif");
     let s = ok(&scarab(&[
@@ -86,7 +82,7 @@ fn dem_import_reports_the_christmas_terrain() {
 
 #[test]
 fn example_scenario_builds_plans_and_exports_to_every_format() {
-    let d = tmpdir("mission");
+    let d = Scratch::new("fmt-mission");
     let blob = d.join("ridge.scarab");
     let toml = root().join("examples/christmas-ridge.toml");
     ok(&scarab(&[
@@ -190,7 +186,7 @@ fn write(d: &Path, name: &str, bytes: &[u8]) -> String {
 
 #[test]
 fn bad_dem_files_get_clear_errors() {
-    let d = tmpdir("bad-dem");
+    let d = Scratch::new("fmt-bad-dem");
     let asc_ok = "ncols 3\nNROWS 3\nxllcorner 0\nyllcorner 0\ncellsize 10\nNODATA_value -9999\n1 2 3\n4 5 6\n7 8 9\n";
     let f = write(&d, "good.asc", asc_ok.as_bytes());
     let s = ok(&scarab(&["dem", "import", &f]));
@@ -265,7 +261,7 @@ fn bad_dem_files_get_clear_errors() {
 
 #[test]
 fn bad_scenarios_and_blobs_get_clear_errors() {
-    let d = tmpdir("bad-scn");
+    let d = Scratch::new("fmt-bad-scn");
     let base = std::fs::read_to_string(root().join("examples/christmas-ridge.toml")).unwrap();
     let dem = root().join("assets/ChrismasTerrain.tif");
     let base = base.replace("../assets/ChrismasTerrain.tif", dem.to_str().unwrap());
@@ -381,7 +377,7 @@ fn imported_terrain_is_never_below_the_source() {
 /// A `.prj` beside an `.asc` names its CRS; `--crs` overrides what a file says.
 #[test]
 fn prj_files_and_crs_overrides_are_honoured() {
-    let d = tmpdir("prj");
+    let d = Scratch::new("fmt-prj");
     let asc =
         "ncols 3\nnrows 3\nxllcorner 500000\nyllcorner 5000000\ncellsize 10\n1 2 3\n4 5 6\n7 8 9\n";
     let f = write(&d, "utm.asc", asc.as_bytes());
@@ -414,7 +410,7 @@ fn prj_files_and_crs_overrides_are_honoured() {
 /// refused such a plan, after planning it, as "not a place on Earth".
 #[test]
 fn a_mission_across_the_antimeridian_exports_wrapped_longitudes() {
-    let d = tmpdir("antimeridian");
+    let d = Scratch::new("fmt-antimeridian");
     let (n, cell) = (80, 0.0005);
     let mut asc = format!(
         "ncols {n}\nnrows {n}\nxllcorner 179.98\nyllcorner -17.0\ncellsize {cell}\nNODATA_value -9999\n"

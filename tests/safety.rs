@@ -4,6 +4,9 @@
 //! that flew lower than planned. (The independent check over 500 random
 //! scenarios is `tests/safety/check.py`, run by `./test.sh`.)
 
+#[path = "common/scratch.rs"]
+mod scratch;
+use scratch::Scratch;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -18,13 +21,6 @@ fn scarab(args: &[&str]) -> Output {
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
-fn tmpdir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("scarab-safety-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 /// The record a plan or eval printed: exit 0 (FEASIBLE) or 3 (INFEASIBLE).
@@ -97,7 +93,7 @@ fn plan(scenario: &Path, out: &Path, extra: &[&str]) -> Value {
 /// spherical decoder (due east ran north to the grid edge, 1,542 m for 900 m).
 #[test]
 fn goals_in_every_direction_get_short_feasible_plans() {
-    let d = tmpdir("bearings");
+    let d = Scratch::new("safety-bearings");
     for bearing in [0.0, 90.0, 180.0, 270.0, 112.5] {
         let f = crop_scenario(&d, &format!("b{bearing}"), bearing, "");
         let r = plan(&f, &d.join(format!("o{bearing}")), &["--evals", "15000"]);
@@ -120,7 +116,7 @@ fn goals_in_every_direction_get_short_feasible_plans() {
 /// top and down into its side is INFEASIBLE (response time: a penetration).
 #[test]
 fn a_path_through_a_zone_cap_is_infeasible() {
-    let d = tmpdir("cap");
+    let d = Scratch::new("safety-cap");
     let zone = "[[threats]]\ne = 567500\nn = 8840000\nradius = 70\nheight = 60\n";
     let f = crop_scenario(&d, "cap", 45.0, zone);
     // World frame: the crop's south-west post. The zone axis is at the centre.
@@ -180,7 +176,7 @@ fn o3(f: &Path, probe: &Path) -> Option<i32> {
 /// the field and its range; zero weights, start = goal, SPSO's cost too.
 #[test]
 fn meaningless_values_are_refused_with_the_field() {
-    let d = tmpdir("ranges");
+    let d = Scratch::new("safety-ranges");
     let cases = [
         (
             "[dynamics]\nt_min = -1\n",
@@ -252,7 +248,7 @@ fn meaningless_values_are_refused_with_the_field() {
 /// refuses another scenario instead of silently scoring a different problem.
 #[test]
 fn eval_uses_the_plan_s_own_scenario() {
-    let d = tmpdir("eval");
+    let d = Scratch::new("safety-eval");
     let f = crop_scenario(&d, "ev", 135.0, "");
     let r = plan(&f, &d, &["--evals", "3000"]);
     let pj = d.join("plan.json");
@@ -279,7 +275,7 @@ fn eval_uses_the_plan_s_own_scenario() {
 /// ground's shape instead; this fails on them.
 #[test]
 fn terrain_frame_missions_fly_the_plan_not_the_ground() {
-    let d = tmpdir("terrain-frame");
+    let d = Scratch::new("safety-terrain-frame");
     let f = crop_scenario(&d, "tf", 30.0, "");
     let r = plan(&f, &d, &["--evals", "6000"]);
     assert_eq!(r["feasible"], Value::Bool(true));
@@ -368,7 +364,7 @@ fn terrain_frame_missions_fly_the_plan_not_the_ground() {
 /// above ground; an infeasible or empty plan is refused.
 #[test]
 fn exported_missions_fly_the_planned_heights() {
-    let d = tmpdir("export");
+    let d = Scratch::new("safety-export");
     let f = crop_scenario(&d, "ex", 200.0, "");
     let r = plan(&f, &d, &["--evals", "6000"]);
     assert_eq!(r["feasible"], Value::Bool(true));
@@ -443,7 +439,7 @@ fn exported_missions_fly_the_planned_heights() {
 /// (with the warning), it exports.
 #[test]
 fn a_fixed_wing_turn_over_a_hill_inside_the_corner_is_refused() {
-    let d = tmpdir("fixed-wing-hill");
+    let d = Scratch::new("safety-fixed-wing-hill");
     // 1 km of flat ground at 100 m, 10 m posts, one post at 125 m.
     let mut asc = String::from(
         "ncols 101\nnrows 101\nxllcenter 567000\nyllcenter 8839000\ncellsize 10\nNODATA_value -9999\n",

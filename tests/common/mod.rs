@@ -11,6 +11,13 @@ pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
+/// Cargo's directory for this test binary's files (under `target/`): the
+/// blobs and plans every test of a run reads, written anew by each run
+/// rather than left in the system's temporary directory.
+pub fn fixtures() -> PathBuf {
+    PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+}
+
 /// The firmware ELF for QEMU, built in release mode on first use.
 pub fn elf() -> PathBuf {
     static ELF: OnceLock<PathBuf> = OnceLock::new();

@@ -60,6 +60,7 @@ import json
 import math
 import os
 import random
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -630,6 +631,11 @@ def main():
     # The examples must never be refused.
     if any("refused" in r for r in results[:3]):
         bad += 1
+    # Tens of megabytes a field: kept only when something failed, to be read.
+    if bad:
+        print(f"kept the work dir {tmp}")
+    else:
+        shutil.rmtree(tmp, ignore_errors=True)
     sys.exit(1 if bad else 0)
 
 

@@ -88,6 +88,7 @@ import math
 import os
 import random
 import re
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -1229,7 +1230,7 @@ def main():
     feas = [r for r in results if r["status"] == "feasible"]
     breaches = [r for r in feas if breached(r)]
     print(f"scenarios {len(results)} ({a.scenarios} over the DEMs, {a.places} over places made from "
-          f"them; seed {a.seed}, {a.evals} evaluations each, work dir {work})")
+          f"them; seed {a.seed}, {a.evals} evaluations each, work dir {work}, removed at the end unless something failed)")
     for name in [s[0] for s in SOURCES + places]:
         rs = [r for r in results if r["source"] == name]
         f = [r for r in rs if r["status"] == "feasible"]
@@ -1370,7 +1371,17 @@ def main():
     if free and sorted(r["ratio"] for r in free)[len(free) // 2] > 1.1:
         print("plans on free straight lines are not short (median > 1.1)")
         bad = True
+    finish(work, keep=bad or bool(a.work))
     sys.exit(1 if bad else 0)
+
+
+def finish(work, keep):
+    """Removes the work dir (hundreds of megabytes) unless asked to keep it
+    or something failed, so that what failed can be read."""
+    if keep:
+        print(f"kept the work dir {work}")
+    else:
+        shutil.rmtree(work, ignore_errors=True)
 
 
 SCARAB = None

@@ -24,6 +24,7 @@ Exits 1 on any mismatch.
 import argparse
 import hashlib
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -174,7 +175,10 @@ def main():
         ok = digest is None and says in err and "panicked" not in err
         print(f"  {name:26} {'refused: ' + err if digest is None else 'READ (should be refused)'}")
         bad += not ok
-    print(f"DEM encodings checked {len(SAME) + 2 + len(REFUSED)}, mismatches {bad} (work dir {work})")
+    print(f"DEM encodings checked {len(SAME) + 2 + len(REFUSED)}, mismatches {bad}"
+          + (f" (work dir kept: {work})" if bad else ""))
+    if not bad:
+        shutil.rmtree(work, ignore_errors=True)
     sys.exit(1 if bad else 0)
 
 
