@@ -226,6 +226,7 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
             filled: 0,
             nodata: 0,
             lift: (0.0, 0.0),
+            clipped: None,
         }
     } else {
         let crs = f.crs.as_deref().map(dem::parse_crs).transpose()?;
@@ -239,8 +240,12 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
             cell: f.cell,
             fill_holes: f.fill_holes.unwrap_or(false),
         };
-        grid::build(&r, &o, &dem_path.display().to_string())
-            .with_context(|| format!("{name}: the DEM"))?
+        let g = grid::build(&r, &o, &dem_path.display().to_string())
+            .with_context(|| format!("{name}: the DEM"))?;
+        if let Some(n) = &g.clipped {
+            eprintln!("note: {name}: {n}");
+        }
+        g
     };
     let terrain = Terrain::new(g.spec, &g.posts).with_context(|| format!("{name}: terrain"))?;
     let ground = |x: f64, y: f64, what: &str| -> Result<f64> {

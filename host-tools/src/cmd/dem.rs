@@ -117,6 +117,9 @@ pub fn import(
 ) -> Result<(dem::Raster, grid::Grid)> {
     let r = dem::read_as(file, crs.map(dem::parse_crs).transpose()?)?;
     let g = grid::build(&r, o, &file.display().to_string())?;
+    if let Some(n) = &g.clipped {
+        eprintln!("note: {}: {n}", file.display());
+    }
     Ok((r, g))
 }
 

@@ -45,6 +45,35 @@ pub struct Grid {
     pub nodata: usize,
     /// Largest and mean lift of a post over the plain bilinear sample, metres.
     pub lift: (f64, f64),
+    /// Set when the crop window ran past the raster's outermost posts and
+    /// was cut to them: which sides, by how much, and the window kept.
+    pub clipped: Option<String>,
+}
+
+/// What cutting the crop window `asked` to `kept` (both `[x0, y0, x1, y1]`
+/// in the raster's units) took off, said side by side; `None` when nothing.
+fn clipped_sides(asked: [f64; 4], kept: [f64; 4]) -> Option<String> {
+    let sides = [
+        ("west", kept[0] - asked[0]),
+        ("south", kept[1] - asked[1]),
+        ("east", asked[2] - kept[2]),
+        ("north", asked[3] - kept[3]),
+    ];
+    let cut: Vec<String> = sides
+        .iter()
+        .filter(|(_, by)| *by > 0.0)
+        .map(|(side, by)| format!("{side} by {by:.6}"))
+        .collect();
+    (!cut.is_empty()).then(|| {
+        format!(
+            "the crop window runs past the raster's outermost posts ({}, in the raster's units); the grid covers {:.6}..{:.6}, {:.6}..{:.6} only",
+            cut.join(", "),
+            kept[0],
+            kept[2],
+            kept[1],
+            kept[3]
+        )
+    })
 }
 
 /// Builds the planning grid of `r` under `o`; `name` labels errors.
@@ -67,14 +96,21 @@ pub fn build(r: &Raster, o: &GridOptions, name: &str) -> Result<Grid> {
     // Extent of pixel centres in the raster's CRS.
     let (cx0, cx1) = (r.x_ul + r.px / 2.0, r.x_ul + (r.cols as f64 - 0.5) * r.px);
     let (cy0, cy1) = (r.y_ul - (r.rows as f64 - 0.5) * r.py, r.y_ul - r.py / 2.0);
+    let mut clipped = None;
     let [x0, y0, x1, y1] = match o.crop {
-        Some(c) => {
-            let c = [c[0].max(cx0), c[1].max(cy0), c[2].min(cx1), c[3].min(cy1)];
+        Some(asked) => {
+            let c = [
+                asked[0].max(cx0),
+                asked[1].max(cy0),
+                asked[2].min(cx1),
+                asked[3].min(cy1),
+            ];
             if !(c[2] > c[0] && c[3] > c[1]) {
                 bail!(
                     "{name}: the crop window does not overlap the raster ({cx0:.6}..{cx1:.6}, {cy0:.6}..{cy1:.6})"
                 );
             }
+            clipped = clipped_sides(asked, c);
             c
         }
         None => [cx0, cy0, cx1, cy1],
@@ -184,6 +220,7 @@ pub fn build(r: &Raster, o: &GridOptions, name: &str) -> Result<Grid> {
         filled,
         nodata,
         lift: (res.lift_max, res.lift_mean),
+        clipped,
     })
 }
 
@@ -193,4 +230,56 @@ pub fn excess_of(resampled: f64, q: &Quantization) -> f32 {
     let e = resampled.max(0.0) + q.max_error as f64;
     let f = e as f32;
     if (f as f64) < e { f.next_up() } else { f }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// 11 x 11 pixels of 10 m, upper-left corner at (1000, 2000).
+    fn raster() -> Raster {
+        Raster {
+            cols: 11,
+            rows: 11,
+            data: (0..121).map(|i| 100.0 + i as f32).collect(),
+            x_ul: 1000.0,
+            y_ul: 2000.0,
+            px: 10.0,
+            py: 10.0,
+            crs: Crs::Utm {
+                zone: 33,
+                south: false,
+            },
+            epsg: None,
+            datum: None,
+        }
+    }
+
+    #[test]
+    fn a_crop_past_the_raster_is_cut_to_its_posts_and_said_so() {
+        let r = raster();
+        // Posts (pixel centres) span 1005..1105 east and 1895..1995 north.
+        let o = |crop| GridOptions {
+            crop: Some(crop),
+            cell: Some(10.0),
+            ..GridOptions::default()
+        };
+        let g = build(&r, &o([950.0, 1900.0, 1050.0, 2100.0]), "t").unwrap();
+        let note = g.clipped.expect("a note");
+        assert!(note.contains("west by 55.000000"), "{note}");
+        assert!(note.contains("north by 105.000000"), "{note}");
+        assert!(!note.contains("south") && !note.contains("east"), "{note}");
+        assert!(note.contains("1005.000000..1050.000000"), "{note}");
+        // The grid is the window kept: 45 m by 95 m.
+        assert_eq!(g.georef.e0, 1005.0);
+        assert!((g.spec.dx * (g.spec.nx - 1) as f32 - 45.0).abs() < 1e-3);
+        assert!((g.spec.dy * (g.spec.ny - 1) as f32 - 95.0).abs() < 1e-3);
+        // Inside: nothing to say.
+        let g = build(&r, &o([1010.0, 1900.0, 1050.0, 1990.0]), "t").unwrap();
+        assert_eq!(g.clipped, None);
+        assert_eq!(
+            build(&r, &GridOptions::default(), "t").unwrap().clipped,
+            None
+        );
+    }
 }
