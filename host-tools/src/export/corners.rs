@@ -395,6 +395,50 @@ pub fn fixed_wing_faults(
     out
 }
 
+/// The corners of `points` (as for [`fixed_wing_faults`]) whose turn, started
+/// `d90 x min(turn, 90 deg) / 90 deg` before the corner as ArduPlane starts
+/// it, may sweep into one of `areas` (polygons never to be flown over at any
+/// height: a coverage job's no-fly areas): each corner and the first such
+/// area's index. A turn sweeps the region between its legs and the arc
+/// tangent to both where it starts (module docs); that region is tested as
+/// the polygon of the corner, the arc's ends and `SAMPLES` chords of it,
+/// which holds it all (a chord lies inside the arc's circle, the region
+/// outside). Corners [`fixed_wing_faults`] refuses for their own turn are
+/// left to it.
+pub fn fixed_wing_off(
+    points: &[[f64; 3]],
+    areas: &[geo::Polygon<f64>],
+    d90: f64,
+) -> Vec<(usize, usize)> {
+    use geo::Intersects;
+    if areas.is_empty() || !(d90.is_finite() && d90 > 0.0) {
+        return Vec::new();
+    }
+    let mut out = Vec::new();
+    for k in Corner::all(points, d90) {
+        if k.fault().is_some() || k.start <= 0.0 {
+            continue;
+        }
+        let b = k.abc[1];
+        let Arc { centre, e0, e1, .. } = k.arc(k.start);
+        let sin = k.th.sin();
+        let mut ring = vec![(b[0], b[1])];
+        ring.extend((0..=SAMPLES).map(|m| {
+            let t = m as f64 / SAMPLES as f64;
+            let (f0, f1) = (((1.0 - t) * k.th).sin() / sin, (t * k.th).sin() / sin);
+            (
+                b[0] + centre[0] + f0 * e0[0] + f1 * e1[0],
+                b[1] + centre[1] + f0 * e0[1] + f1 * e1[1],
+            )
+        }));
+        let region = geo::Polygon::new(geo::LineString::from(ring), vec![]);
+        if let Some(a) = areas.iter().position(|a| a.intersects(&region)) {
+            out.push((k.point, a));
+        }
+    }
+    out
+}
+
 /// The ground the turns of a fixed-wing corner may fly over, sampled: for
 /// each corner of `points` (world x, y, altitude AMSL) whose turn the model
 /// flies ([`fixed_wing_faults`] finds no `Early` or `Reversal` there), arcs

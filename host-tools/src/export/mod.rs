@@ -444,18 +444,7 @@ pub fn mission(r: &PlanRecord, o: MissionOptions) -> Result<Mission> {
             &|k, lo, hi| r.zone_reach(k, lo, hi),
             o.wp_radius,
         );
-        let areas: Vec<geo::Polygon<f64>> = r
-            .coverage
-            .iter()
-            .flat_map(|c| &c.no_fly)
-            .filter_map(|rings| {
-                let mut it = rings.iter().map(|ring| {
-                    geo::LineString::from(ring.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>())
-                });
-                Some(geo::Polygon::new(it.next()?, it.collect()))
-            })
-            .collect();
-        let off = corners::holds_off(&xyz, &areas, o.wp_radius);
+        let off = corners::holds_off(&xyz, &no_fly_areas(r), o.wp_radius);
         zones.iter().zip(&off).map(|(a, b)| *a || *b).collect()
     } else {
         vec![false; points.len()]
@@ -523,6 +512,21 @@ pub fn mission(r: &PlanRecord, o: MissionOptions) -> Result<Mission> {
     Ok(m)
 }
 
+/// The no-fly areas of `r`'s coverage job (none for a plain plan), in world
+/// metres: never to be flown over, at any height, by a leg or a turn.
+fn no_fly_areas(r: &PlanRecord) -> Vec<geo::Polygon<f64>> {
+    r.coverage
+        .iter()
+        .flat_map(|c| &c.no_fly)
+        .filter_map(|rings| {
+            let mut it = rings.iter().map(|ring| {
+                geo::LineString::from(ring.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>())
+            });
+            Some(geo::Polygon::new(it.next()?, it.collect()))
+        })
+        .collect()
+}
+
 /// Faults an export refusal names before it counts the rest.
 const LISTED: usize = 8;
 
@@ -550,7 +554,8 @@ impl Mission {
 
     /// The corners a fixed-wing turning as ArduPlane does would fly off the
     /// plan at ([`corners::fixed_wing_faults`] with `options.wp_radius`), each
-    /// said with its position; the zones are `r`'s, at their heights.
+    /// said with its position; the zones are `r`'s, at their heights, and
+    /// the no-fly areas its coverage job's ([`corners::fixed_wing_off`]).
     pub fn turn_faults(&self, r: &PlanRecord) -> Vec<String> {
         let xyz: Vec<[f64; 3]> = self
             .points
@@ -558,6 +563,18 @@ impl Mission {
             .map(|p| [p.xy[0], p.xy[1], p.amsl])
             .collect();
         let reach = |k, lo, hi| r.zone_reach(k, lo, hi);
+        let at = |point: usize| {
+            let p = &self.points[point];
+            format!(
+                "the turn at item {} ({:.7}, {:.7})",
+                self.seq_of_point(point),
+                p.lat,
+                p.lon
+            )
+        };
+        let off = corners::fixed_wing_off(&xyz, &no_fly_areas(r), self.options.wp_radius)
+            .into_iter()
+            .map(|(point, area)| format!("{} may sweep into no-fly area {area}", at(point)));
         corners::fixed_wing_faults(&xyz, &r.threats, &reach, self.options.wp_radius)
             .iter()
             .map(|f| {
@@ -566,13 +583,7 @@ impl Mission {
                     | corners::TurnFault::Early { point, .. }
                     | corners::TurnFault::Reversal { point } => point,
                 };
-                let p = &self.points[point];
-                let at = format!(
-                    "the turn at item {} ({:.7}, {:.7})",
-                    self.seq_of_point(point),
-                    p.lat,
-                    p.lon
-                );
+                let at = at(point);
                 match *f {
                     corners::TurnFault::Zone { zone, depth, .. } => {
                         format!("{at} may cut {depth:.2} m into zone {zone}")
@@ -585,6 +596,7 @@ impl Mission {
                     }
                 }
             })
+            .chain(off)
             .collect()
     }
 }
@@ -1481,9 +1493,67 @@ mod tests {
             vehicle: Vehicle::FixedWing,
             ..o
         };
-        assert_eq!(held(&r, fw), 0);
+        assert_eq!(held(&r, fw), 0, "a fixed-wing does not hold");
         r.coverage = Some(job(vec![area(b.x - bx * 10.5, b.y - by * 10.5)]));
         assert_eq!(held(&r, o), 0, "outside the turn");
+    }
+
+    /// A fixed-wing turning as ArduPlane does (90 m before a square corner)
+    /// would sweep into a coverage job's no-fly area just inside it: refused, naming the
+    /// waypoint and the area, unless forced; turning within 10 m of the
+    /// corner, or with the area outside the turn, it exports.
+    #[test]
+    fn a_fixed_wing_turn_that_may_sweep_into_a_no_fly_area_refuses_the_export() {
+        let (mut r, b, (bx, by)) = zone_inside_the_corner();
+        r.threats.clear();
+        r.zones.clear();
+        // The corner turns 16.7 degrees: a turn started 16.7 m before it
+        // (90 m for a square one) sweeps 1.2 m into it along the bisector,
+        // one started 1.9 m before it (10 m) 0.14 m. A square 0.5 m across,
+        // 0.75 m in: 0.4-1.1 m from the corner.
+        let (x, y) = (b.x + bx * 0.75, b.y + by * 0.75);
+        let square = |x: f64, y: f64| {
+            let h = 0.25;
+            vec![vec![
+                [x - h, y - h],
+                [x + h, y - h],
+                [x + h, y + h],
+                [x - h, y + h],
+                [x - h, y - h],
+            ]]
+        };
+        let job = |no_fly| crate::cover::CoverageRecord {
+            spec: Default::default(),
+            figures: Default::default(),
+            field: vec![],
+            sprayable: vec![],
+            no_fly,
+            kinds: vec![],
+            search: vec![],
+        };
+        let o = MissionOptions {
+            vehicle: Vehicle::FixedWing,
+            wp_radius: 90.0,
+            ..opts(AltMode::Relative)
+        };
+        assert!(mission(&r, o).is_ok(), "no area");
+        r.coverage = Some(job(vec![
+            square(b.x - bx * 10.5, b.y - by * 10.5),
+            square(x, y),
+        ]));
+        let e = format!("{:#}", mission(&r, o).unwrap_err());
+        assert!(
+            e.contains("fixed-wing") && e.contains("item 2 ") && e.contains("no-fly area 1"),
+            "{e}"
+        );
+        assert!(mission(&r, MissionOptions { force: true, ..o }).is_ok());
+        let near = MissionOptions {
+            wp_radius: 10.0,
+            ..o
+        };
+        assert!(mission(&r, near).is_ok(), "a turn too late to reach it");
+        r.coverage = Some(job(vec![square(b.x - bx * 10.5, b.y - by * 10.5)]));
+        assert!(mission(&r, o).is_ok(), "outside the turn");
     }
 
     /// A fixed-wing starting its turn 90 m before a square corner would cut
