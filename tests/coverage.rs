@@ -867,6 +867,42 @@ fn headland_rings_spray_nothing_past_the_boundary_whatever_the_overlap() {
     }
 }
 
+/// A field narrower than twice its headland (28 m across, two 10 m rings
+/// a side): the inner ring does not fit, and the strip between the outer
+/// ring's two sides was left dry, 8 m of the 28 (found on a generated field
+/// cut in two by a no-fly strip, 89.5 % covered). It is swept now, and
+/// nothing is sprayed outside.
+#[test]
+fn a_field_narrower_than_twice_its_headland_is_covered_between_the_rings() {
+    let d = Scratch::new("cover-narrow");
+    let ring = [
+        (567060.0, 8840230.0),
+        (567210.0, 8840232.0),
+        (567209.6, 8840260.0),
+        (567059.6, 8840258.0),
+    ];
+    let f = write(&d, "narrow.geojson", &poly(&[&ring]));
+    let r = cover(&[
+        "--scenario",
+        &example("slope"),
+        "--field",
+        &f,
+        "--field-crs",
+        "dem",
+        "--swath",
+        "10",
+        "--headland",
+        "20",
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert_eq!(r["feasible"], true);
+    let covered = fig(&r, "covered_share");
+    assert!(covered > 0.995, "covered {covered}");
+    let outside = fig(&r, "outside_share");
+    assert!(outside < 1e-4, "outside {outside}");
+}
+
 /// Without a headland the swaths' ends cover the field's slanted edges and
 /// spray past them (a headland ring takes those corners): the plan says so
 /// on stderr with the share its figures give, and with the default

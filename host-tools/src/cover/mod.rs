@@ -28,7 +28,7 @@ pub mod route;
 use anyhow::{Context, Result, bail};
 use geo::algorithm::buffer::{BufferStyle, LineJoin};
 use geo::orient::{Direction, Orient};
-use geo::{Area, BooleanOps, Buffer, MultiPolygon, Polygon};
+use geo::{Area, BooleanOps, Buffer, Contains, MultiPolygon, Polygon};
 use scarab_core::coverage::follow::{FollowSpec, Vertex, follow};
 use scarab_core::coverage::swath::{Swath, SwathSpec, swaths};
 use scarab_core::scenario::Point;
@@ -340,10 +340,61 @@ fn headland(
     let span = (spec.headland - w).max(0.0);
     let n = (span / (w * (1.0 - spec.overlap)) - 1e-9).ceil().max(0.0) as usize + 1;
     let step = if n > 1 { span / (n - 1) as f64 } else { 0.0 };
-    let rings = (0..n)
+    let rings: Vec<Vec<[f64; 2]>> = (0..n)
         .flat_map(|k| rings_of(&offset(sprayable, w / 2.0 + k as f64 * step)))
         .collect();
-    (rings, offset(sprayable, spec.headland))
+    let inner = offset(sprayable, spec.headland);
+    let gaps = between_rings(sprayable, &rings, &inner, w);
+    let inner = if gaps.0.is_empty() {
+        inner
+    } else {
+        inner.union(&gaps)
+    };
+    (rings, inner)
+}
+
+/// The pieces of what neither the rings of `sprayable` (their footprints `w`
+/// wide) nor its `inner` region cover that are wide enough for a swath to be
+/// worth flying: over `w / 2` across on `w^2 / 2` of their area. Where a part is
+/// narrower than twice the headland, its inner rings vanish, and the strip
+/// between the outer rings' footprints would be left dry (a 7.8 m strip on a
+/// generated field, 8 % of it); such strips join the inner region, for
+/// swaths. The wedges at a ring's vertices and the slivers of overlap are
+/// narrower and stay out.
+fn between_rings(
+    sprayable: &MultiPolygon<f64>,
+    rings: &[Vec<[f64; 2]>],
+    inner: &MultiPolygon<f64>,
+    w: f64,
+) -> MultiPolygon<f64> {
+    let style = BufferStyle::new(w / 2.0).line_join(LineJoin::Round(0.25));
+    let flown = rings
+        .iter()
+        .map(|r| {
+            let mut line: Vec<(f64, f64)> = r.iter().map(|p| (p[0], p[1])).collect();
+            line.push(line[0]);
+            geo::LineString::from(line).buffer_with_style(style.clone())
+        })
+        .fold(MultiPolygon::new(vec![]), |a, b| a.union(&b));
+    let rest = sprayable.difference(&flown).difference(inner);
+    if rest.unsigned_area() < w * w / 2.0 {
+        return MultiPolygon::new(vec![]);
+    }
+    // A piece of the rest is kept whole, tapering ends and all (a swath
+    // runs to the end of its cell), when its opening by w / 4 (what is over
+    // w / 2 across) holds w^2 / 2 or more, and when everything within w / 2
+    // of it is sprayable: a swath's ends may spray past its cell by up to
+    // that (the swaths' module docs), here onto the rings' footprint, never
+    // out of the field (a piece in a corner the rings cannot reach).
+    let room = sprayable.buffer(0.01);
+    let round = |d: f64| BufferStyle::new(d).line_join(LineJoin::Round(0.25));
+    let wide = |p: &Polygon<f64>| {
+        let core = offset(&MultiPolygon::new(vec![p.clone()]), w / 4.0);
+        core.unsigned_area() > 0.0
+            && core.buffer_with_style(round(w / 4.0)).unsigned_area() >= w * w / 2.0
+            && room.contains(&p.buffer_with_style(round(w / 2.0)))
+    };
+    MultiPolygon::new(rest.into_iter().filter(wide).collect())
 }
 
 /// One connected piece of the sprayable area: its headland rings and the
