@@ -903,6 +903,73 @@ fn a_field_narrower_than_twice_its_headland_is_covered_between_the_rings() {
     assert!(outside < 1e-4, "outside {outside}");
 }
 
+/// On the slope example with a climb limit of 16 degrees, most swath
+/// angles run up ground steeper than that: each is skipped (and said so),
+/// and the field is planned along one that can be flown. The search used to
+/// stop at the first such angle with an error, though others were fine
+/// (3 of 220 generated fields refused); a fixed angle that cannot be flown
+/// is still refused by name.
+#[test]
+fn swath_angles_too_steep_to_follow_are_skipped() {
+    let d = Scratch::new("cover-steep");
+    let text = std::fs::read_to_string(example("slope"))
+        .unwrap()
+        .replace("leg_min = 20", "leg_min = 20\nclimb_max_deg = 16");
+    assert!(text.contains("climb_max_deg = 16"));
+    // Paths in the example are relative to it.
+    let scenario = d.join("steep.toml");
+    let text = text
+        .replace("../../assets", &root().join("assets").display().to_string())
+        .replace(
+            "field = \"slope.geojson\"",
+            &format!(
+                "field = \"{}\"",
+                root().join("examples/fields/slope.geojson").display()
+            ),
+        );
+    std::fs::write(&scenario, text).unwrap();
+    let scenario = scenario.to_str().unwrap();
+    let out = d.join("searched");
+    // Progress (and so the skipped angles) goes to stderr without --json.
+    let o = scarab(&[
+        "cover",
+        "--scenario",
+        scenario,
+        "--headland",
+        "0",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("swath angles skipped, the ground too steep to follow along them"),
+        "{err}"
+    );
+    let r: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("plan.json")).unwrap()).unwrap();
+    assert_eq!(r["feasible"], true);
+    let angle = fig(&r, "angle_deg");
+    assert!(
+        !err.contains(&format!(" {angle:.1},")),
+        "the angle flown, {angle}, was one skipped: {err}"
+    );
+    let e = error_of(&[
+        "--scenario",
+        scenario,
+        "--headland",
+        "0",
+        "--angle",
+        "2",
+        "--out",
+        d.join("fixed").to_str().unwrap(),
+    ]);
+    assert!(
+        e.contains("swath angle 2.0 degrees") && e.contains("steeper than the climb limit"),
+        "{e}"
+    );
+}
+
 /// Without a headland the swaths' ends cover the field's slanted edges and
 /// spray past them (a headland ring takes those corners): the plan says so
 /// on stderr with the share its figures give, and with the default

@@ -591,8 +591,10 @@ fn score(
         }
         _ => 0.0,
     };
+    // Followed whatever the objective: an angle whose swaths or turns the
+    // ground is too steep to follow is no candidate.
+    let v = follow_pieces(t, &l.pieces, spec, climb_max)?;
     let time = if with_time {
-        let v = follow_pieces(t, &l.pieces, spec, climb_max)?;
         let pts: Vec<(f64, f64, f64)> = v.iter().map(|(p, _)| (p.x, p.y, p.z)).collect();
         time_of(&pts, spec.speed, spec.climb_rate) + stops + ends
     } else {
@@ -847,18 +849,49 @@ pub fn cover(
     let with_time = spec.objective == Objective::Time;
     let mut search = Vec::new();
     let mut cands: Vec<(Layout, (usize, f64, f64))> = Vec::new();
+    // An angle the ground is too steep for (a swath or turn up a bank
+    // steeper than the climb limit) is skipped: another may run along it.
+    // Refused only when no angle can be flown, with the first angle's error.
+    let (mut first_error, mut skipped) = (None, Vec::new());
     for &a in &angles {
         let l = layout(&parts, spec, a, (&links, &reg.forbidden), launch)?;
-        let s = score(
+        match score(
             &l,
             &t,
             spec,
             climb_max,
             with_time,
             (launch, owned.params.start.z_agl as f64),
-        )?;
-        search.push((a, s.0, s.1, s.2));
-        cands.push((l, s));
+        ) {
+            Ok(s) => {
+                search.push((a, s.0, s.1, s.2));
+                cands.push((l, s));
+            }
+            Err(e) => {
+                skipped.push(format!("{a:.1}"));
+                first_error.get_or_insert(e.context(format!("swath angle {a:.1} degrees")));
+            }
+        }
+    }
+    if cands.is_empty() {
+        return Err(first_error.map_or_else(
+            || anyhow::anyhow!("no swath angle to try"),
+            |e| e.context("no swath angle can be flown"),
+        ));
+    }
+    if !skipped.is_empty() {
+        let more = skipped.len().saturating_sub(8);
+        progress(&format!(
+            "{} of {} swath angles skipped, the ground too steep to follow along them: {} degrees{}",
+            skipped.len(),
+            angles.len(),
+            skipped[..skipped.len().min(8)].join(", "),
+            if more > 0 {
+                format!(" and {more} more")
+            } else {
+                String::new()
+            }
+        ));
     }
     let key = |s: &(usize, f64, f64)| match spec.objective {
         Objective::Turns => (s.0 as f64, s.1),
@@ -889,12 +922,13 @@ pub fn cover(
         spec.zone_margin,
     );
     let mut best: Option<Covered> = None;
+    let finalists = finalists.min(cands.len());
     for (i, (lay, _)) in cands.into_iter().take(finalists).enumerate() {
         progress(&format!(
             "candidate {}/{finalists}: swath angle {:.1} degrees (best of {} tried by the estimate)",
             i + 1,
             lay.angle,
-            angles.len()
+            search.len()
         ));
         let job = Job {
             owned,
