@@ -626,9 +626,10 @@ fn two_separate_fields_are_done_one_after_the_other() {
     assert_eq!(runs, 3, "{kinds:?}");
 }
 
-/// `scarab cover` of a field given in the DEM's CRS on the slope example's scenario.
-fn cover_on_slope(field: &str, out: &Path) -> Value {
-    cover(&[
+/// `scarab cover` of a field given in the DEM's CRS on the slope example's
+/// scenario, with the options `extra`.
+fn cover_on_slope(field: &str, out: &Path, extra: &[&str]) -> Value {
+    let base = [
         "--scenario",
         &example("slope"),
         "--field",
@@ -637,7 +638,8 @@ fn cover_on_slope(field: &str, out: &Path) -> Value {
         "dem",
         "--out",
         out.to_str().unwrap(),
-    ])
+    ];
+    cover(&[&base[..], extra].concat())
 }
 
 /// A field whose sides carry collinear vertices (two parcels joined along a
@@ -659,7 +661,7 @@ fn a_field_with_collinear_vertices_is_covered() {
         (567059.4522288304, 8840260.463950353),
     ];
     let f = write(&d, "collinear.geojson", &poly(&[&ring]));
-    let r = cover_on_slope(&f, &d);
+    let r = cover_on_slope(&f, &d, &[]);
     assert_eq!(r["feasible"], true);
     assert!(
         fig(&r, "covered_share") >= 0.995,
@@ -702,7 +704,7 @@ fn a_densely_digitized_field_flies_the_plain_fields_route() {
     }
     let run = |name: &str, ring: &[(f64, f64)]| {
         let f = write(&d, name, &poly(&[ring]));
-        cover_on_slope(&f, &d.join(name.replace(".geojson", "")))
+        cover_on_slope(&f, &d.join(name.replace(".geojson", "")), &[])
     };
     let (a, b) = (run("plain.geojson", &plain), run("dense.geojson", &dense));
     let n = |r: &Value| r["path"].as_array().unwrap().len();
@@ -808,18 +810,7 @@ fn a_pond_near_the_edge_sprays_nothing_past_the_edge() {
         })
         .collect();
     let f = write(&d, "pinch.geojson", &poly(&[&outer, &pond]));
-    let r = cover(&[
-        "--scenario",
-        &example("slope"),
-        "--field",
-        &f,
-        "--field-crs",
-        "dem",
-        "--swath",
-        "10",
-        "--out",
-        d.to_str().unwrap(),
-    ]);
+    let r = cover_on_slope(&f, &d, &["--swath", "10"]);
     assert_eq!(r["feasible"], true);
     let outside = fig(&r, "outside_share");
     assert!(outside < 1e-4, "outside the field {outside}");
@@ -882,20 +873,7 @@ fn a_field_narrower_than_twice_its_headland_is_covered_between_the_rings() {
         (567059.6, 8840258.0),
     ];
     let f = write(&d, "narrow.geojson", &poly(&[&ring]));
-    let r = cover(&[
-        "--scenario",
-        &example("slope"),
-        "--field",
-        &f,
-        "--field-crs",
-        "dem",
-        "--swath",
-        "10",
-        "--headland",
-        "20",
-        "--out",
-        d.to_str().unwrap(),
-    ]);
+    let r = cover_on_slope(&f, &d, &["--swath", "10", "--headland", "20"]);
     assert_eq!(r["feasible"], true);
     let covered = fig(&r, "covered_share");
     assert!(covered > 0.995, "covered {covered}");

@@ -1450,6 +1450,20 @@ mod tests {
         assert!(no_hold(&r, o));
     }
 
+    /// A coverage record with only the no-fly areas `no_fly` (rings of
+    /// world points), what the exports read of a job.
+    fn no_fly_job(no_fly: Vec<Vec<Vec<[f64; 2]>>>) -> crate::cover::CoverageRecord {
+        crate::cover::CoverageRecord {
+            spec: Default::default(),
+            figures: Default::default(),
+            field: vec![],
+            sprayable: vec![],
+            no_fly,
+            kinds: vec![],
+            search: vec![],
+        }
+    }
+
     /// A coverage job's no-fly area just inside the corner holds the
     /// waypoint as a zone there does (a multirotor must not cut into it);
     /// the same area outside the turn, or a fixed-wing, does not.
@@ -1467,15 +1481,6 @@ mod tests {
                 .collect();
             vec![ring]
         };
-        let job = |no_fly| crate::cover::CoverageRecord {
-            spec: Default::default(),
-            figures: Default::default(),
-            field: vec![],
-            sprayable: vec![],
-            no_fly,
-            kinds: vec![],
-            search: vec![],
-        };
         let o = opts(AltMode::Relative);
         let held = |r: &PlanRecord, o| {
             mission(r, o)
@@ -1486,7 +1491,7 @@ mod tests {
                 .count()
         };
         assert_eq!(held(&r, o), 0, "no area, no hold");
-        r.coverage = Some(job(vec![area(x, y)]));
+        r.coverage = Some(no_fly_job(vec![area(x, y)]));
         assert_eq!(held(&r, o), 1);
         assert_eq!(plan_params(&r, o, 0), [0.0, HOLD_S, 0.0, 0.0]);
         let fw = MissionOptions {
@@ -1494,7 +1499,7 @@ mod tests {
             ..o
         };
         assert_eq!(held(&r, fw), 0, "a fixed-wing does not hold");
-        r.coverage = Some(job(vec![area(b.x - bx * 10.5, b.y - by * 10.5)]));
+        r.coverage = Some(no_fly_job(vec![area(b.x - bx * 10.5, b.y - by * 10.5)]));
         assert_eq!(held(&r, o), 0, "outside the turn");
     }
 
@@ -1522,22 +1527,13 @@ mod tests {
                 [x - h, y - h],
             ]]
         };
-        let job = |no_fly| crate::cover::CoverageRecord {
-            spec: Default::default(),
-            figures: Default::default(),
-            field: vec![],
-            sprayable: vec![],
-            no_fly,
-            kinds: vec![],
-            search: vec![],
-        };
         let o = MissionOptions {
             vehicle: Vehicle::FixedWing,
             wp_radius: 90.0,
             ..opts(AltMode::Relative)
         };
         assert!(mission(&r, o).is_ok(), "no area");
-        r.coverage = Some(job(vec![
+        r.coverage = Some(no_fly_job(vec![
             square(b.x - bx * 10.5, b.y - by * 10.5),
             square(x, y),
         ]));
@@ -1552,7 +1548,7 @@ mod tests {
             ..o
         };
         assert!(mission(&r, near).is_ok(), "a turn too late to reach it");
-        r.coverage = Some(job(vec![square(b.x - bx * 10.5, b.y - by * 10.5)]));
+        r.coverage = Some(no_fly_job(vec![square(b.x - bx * 10.5, b.y - by * 10.5)]));
         assert!(mission(&r, o).is_ok(), "outside the turn");
     }
 
