@@ -858,27 +858,31 @@ fn headland_rings_spray_nothing_past_the_boundary_whatever_the_overlap() {
     }
 }
 
-/// A field narrower than twice its headland (28 m across, two 10 m rings
-/// a side): the inner ring does not fit, and the strip between the outer
-/// ring's two sides was left dry, 8 m of the 28 (found on a generated field
-/// cut in two by a no-fly strip, 89.5 % covered). It is swept now, and
-/// nothing is sprayed outside.
+/// A field narrower than twice its headland (28 m and 23 m across, two
+/// 10 m rings a side): the inner ring does not fit, and the strip between the
+/// outer ring's two sides was left dry, 8 m or 3 m of it (found on a
+/// generated field cut in two by a no-fly strip, 89.5 % covered, and on
+/// generated strips). It is swept now, the narrower one by a swath that
+/// spills onto the rings, and nothing is sprayed outside.
 #[test]
 fn a_field_narrower_than_twice_its_headland_is_covered_between_the_rings() {
     let d = Scratch::new("cover-narrow");
-    let ring = [
-        (567060.0, 8840230.0),
-        (567210.0, 8840232.0),
-        (567209.6, 8840260.0),
-        (567059.6, 8840258.0),
-    ];
-    let f = write(&d, "narrow.geojson", &poly(&[&ring]));
-    let r = cover_on_slope(&f, &d, &["--swath", "10", "--headland", "20"]);
-    assert_eq!(r["feasible"], true);
-    let covered = fig(&r, "covered_share");
-    assert!(covered > 0.995, "covered {covered}");
-    let outside = fig(&r, "outside_share");
-    assert!(outside < 1e-4, "outside {outside}");
+    for width in [28.0, 23.0] {
+        let ring = [
+            (567060.0, 8840230.0),
+            (567210.0, 8840232.0),
+            (567209.6, 8840232.0 + width),
+            (567059.6, 8840230.0 + width),
+        ];
+        let f = write(&d, &format!("narrow-{width}.geojson"), &poly(&[&ring]));
+        let out = d.join(format!("w{width}"));
+        let r = cover_on_slope(&f, &out, &["--swath", "10", "--headland", "20"]);
+        assert_eq!(r["feasible"], true);
+        let covered = fig(&r, "covered_share");
+        assert!(covered > 0.995, "{width} m: covered {covered}");
+        let outside = fig(&r, "outside_share");
+        assert!(outside < 1e-4, "{width} m: outside {outside}");
+    }
 }
 
 /// On the slope example with a climb limit of 16 degrees, most swath

@@ -47,10 +47,15 @@ PX4) and checks what the aircraft will fly:
   headland the swaths' ends spray past slanted edges by design, and there
   the spray outside the field and on no-spray areas must instead agree with
   Scarab's own figures and its warning;
-- Scarab's own reported covered share agrees with this one within 0.2 %.
+- with `--hard N`, strips narrower than two headlands (the inner rings do
+  not fit) and fields under a low climb limit (swath angles the ground is
+  too steep for are skipped; refused only by name);
+- Scarab's own reported covered share agrees with this one within 0.2 %;
+- a field Scarab refuses must be refused with a typed error (exit 1,
+  `error: ...`): a crash fails the check.
 
     tests/coverage/check.py [--random N] [--geographic N] [--keep-off N] [--keep-off-geographic N]
-                            [--variants N] [--seed S] [--scarab PATH] [--jobs J]
+                            [--variants N] [--hard N] [--seed S] [--scarab PATH] [--jobs J]
 
 Exits 1 on any failure; prints a table.
 """
@@ -184,7 +189,12 @@ def check_one(name, toml_path, field_path, scarab, out_dir, place, extra=()):
     r = subprocess.run([scarab, "cover", "--scenario", toml_path, "--field", field_path,
                         "--out", out_dir, "--json", *extra], capture_output=True, text=True)
     if r.returncode not in (0, 3):
-        return {"name": name, "refused": r.stderr.strip().splitlines()[-1][:160]}
+        last = (r.stderr.strip().splitlines() or ["(nothing on stderr)"])[-1]
+        # A refusal is a typed error (exit 1, "error: ..."); anything else
+        # (a panic's 101, a signal) is a failure.
+        if r.returncode != 1 or not last.startswith("error: ") or "panicked" in r.stderr:
+            return {"name": name, "fails": [f"scarab cover crashed (exit {r.returncode}): {last[:160]}"]}
+        return {"name": name, "refused": last[:160]}
     rec = json.loads(r.stdout)
     res = {"name": name, "feasible": rec["feasible"], "scarab_covered": rec["coverage"]["figures"]["covered_share"],
            "turns": rec["coverage"]["figures"]["turns"], "angle": rec["coverage"]["figures"]["angle_deg"]}
@@ -263,7 +273,13 @@ def check_one(name, toml_path, field_path, scarab, out_dir, place, extra=()):
     # Next to such a strip (a swath on either side of it) the headland ring
     # pinches and turns sharply; its corners are not lengthened past the
     # sprayable area there, which leaves some of it dry: not demanded.
-    narrow = sprayable.difference(reach)
+    # Only real pieces count: the 1 mm the opening is shrunk by leaves a
+    # sliver along the whole boundary, whose buffer took every field's
+    # boundary band out of what was demanded; and a corner of 75 degrees or
+    # more, which the opening rounds off (under 0.1 swath^2), is not narrow.
+    narrow = sprayable.difference(reach).buffer(-0.01).buffer(0.01)
+    narrow = unary_union([p for p in getattr(narrow, "geoms", [narrow])
+                          if p.area >= 0.1 * swath * swath])
     if narrow.area > 1e-3 * sprayable.area:
         reach = reach.difference(narrow.buffer(swath))
     reachable = fp.intersection(reach).area / max(reach.area, 1e-9)
@@ -568,6 +584,51 @@ def variant_field(rng, k, tmp, place):
     return f"{label} {' '.join(extra)}", tp, fp, extra
 
 
+def hard_field(rng, k, tmp, place):
+    """Fields at the edges of what `scarab cover` must handle, in turn:
+    a strip 1.3-3.8 swaths wide with a headland of one to two swaths (the
+    inner rings do not fit, and the strip between the outer ring's sides
+    must still be swept: one such part was left 10 % dry), and a random
+    field under a climb limit of 14-30 degrees instead of 45 (swath angles
+    whose swaths or turns run up steeper ground must be skipped; the field
+    may be refused only by name, when no angle can be flown)."""
+    j = random_field(rng, k, tmp, place)
+    if j is None:
+        return None
+    name, tp, fp = j
+    text = open(tp).read()
+    swath = tomllib.load(open(tp, "rb"))["coverage"]["swath"]
+    if k % 2 == 0:
+        field = shape(json.load(open(fp))["geometry"])
+        ring = [place.to_m.transform(x, y) for x, y in field.exterior.coords]
+        c = Polygon(ring).centroid
+        # Two thirds with a headland of two swaths and 2.2-3.4 swaths wide:
+        # from 2.5 swaths on, the outer rings leave a strip between them,
+        # and under 3 the second ring does not fit.
+        two = rng.random() < 2 / 3
+        length = rng.uniform(80, 200)
+        width = swath * (rng.uniform(2.2, 3.4) if two else rng.uniform(1.3, 3.8))
+        ang = rng.uniform(0, math.pi)
+        co, si = math.cos(ang), math.sin(ang)
+        pts = [(c.x + x * co - y * si, c.y + x * si + y * co)
+               for x, y in [(-length / 2, -width / 2), (length / 2, -width / 2),
+                            (length / 2, width / 2), (-length / 2, width / 2)]]
+        if place.dem.max_slope(Polygon(pts)) > 40:
+            return None
+        ll = [list(place.to_ll.transform(x, y)) for x, y in pts + pts[:1]]
+        json.dump({"type": "Feature", "properties": {"kind": "field"},
+                   "geometry": {"type": "Polygon", "coordinates": [ll]}}, open(fp, "w"))
+        headland = swath * (2.0 if two else rng.choice([1.0, 1.5]))
+        extra = ["--headland", f"{headland:g}"]
+        label = f"{name.split()[0].replace('random', 'hard', 1)} strip {length:.0f}x{width:.1f} swath {swath}"
+    else:
+        climb = rng.uniform(14, 30)
+        open(tp, "w").write(text.replace("leg_min = 20", f"leg_min = 20\nclimb_max_deg = {climb:.1f}"))
+        extra = []
+        label = f"{name.replace('random', 'hard', 1)} climb {climb:.1f}"
+    return f"{label} {' '.join(extra)}".strip(), tp, fp, extra
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--random", type=int, default=30)
@@ -584,6 +645,9 @@ def main():
     ap.add_argument("--variants", type=int, default=0,
                     help="random fields planned with drawn settings: overlap, headland, turn radius, "
                          "order, objective, angle, speed (variant_field)")
+    ap.add_argument("--hard", type=int, default=0,
+                    help="strips narrower than two headlands, and fields under a low climb limit "
+                         "(hard_field)")
     a = ap.parse_args()
     tmp = tempfile.mkdtemp(prefix="scarab-cover-")
     christmas = Place("christmas", DEM_PATH, "EPSG:28348", "EPSG:4283", "EPSG:28348")
@@ -602,6 +666,7 @@ def main():
         (a.keep_off_geographic, a.seed * 32452843 + 7, 4000,
          lambda r, k, t, p: keep_off_field(r, k, t, p, wm_field), wm),
         (a.variants, a.seed * 15485863 + 5, 3000, variant_field, christmas),
+        (a.hard, a.seed * 49979687 + 11, 5000, hard_field, christmas),
     ]
     for count, seed, first, gen, place in kinds:
         rng = random.Random(seed)

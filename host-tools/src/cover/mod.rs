@@ -354,47 +354,40 @@ fn headland(
 }
 
 /// The pieces of what neither the rings of `sprayable` (their footprints `w`
-/// wide) nor its `inner` region cover that are wide enough for a swath to be
-/// worth flying: over `w / 2` across on `w^2 / 2` of their area. Where a part is
-/// narrower than twice the headland, its inner rings vanish, and the strip
-/// between the outer rings' footprints would be left dry (a 7.8 m strip on a
-/// generated field, 8 % of it); such strips join the inner region, for
-/// swaths. The wedges at a ring's vertices and the slivers of overlap are
-/// narrower and stay out.
+/// wide) nor its `inner` region cover that a swath can take: `w^2 / 2` or
+/// more in area, with everything within `w / 2` of them sprayable. Where a
+/// part is narrower than twice the headland its inner rings vanish, and the
+/// strip between the outer rings' footprints was left dry (10-17 % of
+/// generated strips, 8 % of a generated field); such strips join the inner
+/// region, for swaths. A strip narrower than a swath gets one swath down its
+/// middle, whose footprint spills onto the rings' (the swaths' module docs:
+/// it spans the cell's band), never out of the field: a piece in a corner
+/// the rings cannot reach at the boundary stays out, and so do the small
+/// wedges at the rings' vertices.
 fn between_rings(
     sprayable: &MultiPolygon<f64>,
     rings: &[Vec<[f64; 2]>],
     inner: &MultiPolygon<f64>,
     w: f64,
 ) -> MultiPolygon<f64> {
-    let style = BufferStyle::new(w / 2.0).line_join(LineJoin::Round(0.25));
+    let round = |d: f64| BufferStyle::new(d).line_join(LineJoin::Round(0.25));
     let flown = rings
         .iter()
         .map(|r| {
             let mut line: Vec<(f64, f64)> = r.iter().map(|p| (p[0], p[1])).collect();
             line.push(line[0]);
-            geo::LineString::from(line).buffer_with_style(style.clone())
+            geo::LineString::from(line).buffer_with_style(round(w / 2.0))
         })
         .fold(MultiPolygon::new(vec![]), |a, b| a.union(&b));
     let rest = sprayable.difference(&flown).difference(inner);
     if rest.unsigned_area() < w * w / 2.0 {
         return MultiPolygon::new(vec![]);
     }
-    // A piece of the rest is kept whole, tapering ends and all (a swath
-    // runs to the end of its cell), when its opening by w / 4 (what is over
-    // w / 2 across) holds w^2 / 2 or more, and when everything within w / 2
-    // of it is sprayable: a swath's ends may spray past its cell by up to
-    // that (the swaths' module docs), here onto the rings' footprint, never
-    // out of the field (a piece in a corner the rings cannot reach).
     let room = sprayable.buffer(0.01);
-    let round = |d: f64| BufferStyle::new(d).line_join(LineJoin::Round(0.25));
-    let wide = |p: &Polygon<f64>| {
-        let core = offset(&MultiPolygon::new(vec![p.clone()]), w / 4.0);
-        core.unsigned_area() > 0.0
-            && core.buffer_with_style(round(w / 4.0)).unsigned_area() >= w * w / 2.0
-            && room.contains(&p.buffer_with_style(round(w / 2.0)))
+    let takes = |p: &Polygon<f64>| {
+        p.unsigned_area() >= w * w / 2.0 && room.contains(&p.buffer_with_style(round(w / 2.0)))
     };
-    MultiPolygon::new(rest.into_iter().filter(wide).collect())
+    MultiPolygon::new(rest.into_iter().filter(takes).collect())
 }
 
 /// One connected piece of the sprayable area: its headland rings and the
