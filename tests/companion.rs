@@ -215,6 +215,36 @@ fn aarch64_server_plans_bit_identically_to_x86_64_and_the_board() {
     }
 }
 
+/// One client at a time, as on a serial line: a second client that connects
+/// while the first holds the line is closed at once, instead of waiting
+/// unanswered in the listen queue for as long as the first stays; once the
+/// first has left, the next one is served.
+#[test]
+fn a_second_tcp_client_is_closed_while_the_first_holds_the_line() {
+    use std::io::Read;
+    let x86 = serve(env!("CARGO_BIN_EXE_scarab"), &[]);
+    let mut first = connect(&x86.1);
+    let mut second = TcpStream::connect(&x86.1).unwrap();
+    second
+        .set_read_timeout(Some(Duration::from_secs(20)))
+        .unwrap();
+    let t0 = Instant::now();
+    let r = second.read(&mut [0u8; 16]);
+    assert!(
+        matches!(&r, Ok(0))
+            || r.as_ref()
+                .is_err_and(|e| e.kind() == std::io::ErrorKind::ConnectionReset),
+        "the second client was not closed: {r:?} after {:?}",
+        t0.elapsed()
+    );
+    assert!(t0.elapsed() < Duration::from_secs(10), "{:?}", t0.elapsed());
+    // The first is still served.
+    first.sync(Duration::from_secs(10)).unwrap();
+    drop(first);
+    let mut next = connect(&x86.1);
+    next.sync(Duration::from_secs(10)).unwrap();
+}
+
 /// A warm replan starts from the old route bent round the zone that cut it
 /// (`scarab_core::replan::detour`): with a budget of the initial population
 /// alone (30 evaluations, no iteration), its best plan already keeps clear of

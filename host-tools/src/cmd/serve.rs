@@ -40,16 +40,69 @@ enum Line {
     Serial(Box<dyn serialport::SerialPort>),
 }
 
+/// How soon a TCP client that vanished without closing (a radio link lost,
+/// a board powered off) is let go, so that the next one can connect: idle
+/// for `KEEPALIVE_IDLE`, then `KEEPALIVE_PROBES` unanswered probes
+/// `KEEPALIVE_INTERVAL` apart (about 16 s); and unacknowledged answers for
+/// `UNACKED` (the kernel's own default is two hours, then about 15
+/// minutes).
+const KEEPALIVE_IDLE: Duration = Duration::from_secs(10);
+/// See [`KEEPALIVE_IDLE`].
+const KEEPALIVE_INTERVAL: Duration = Duration::from_secs(2);
+/// See [`KEEPALIVE_IDLE`].
+const KEEPALIVE_PROBES: u32 = 3;
+/// See [`KEEPALIVE_IDLE`].
+const UNACKED: Duration = Duration::from_secs(20);
+
+/// Whether the connected client has left: it closed (a read of 0 bytes) or
+/// its connection failed (keepalive or unacknowledged data). Does not block.
+fn gone(s: &TcpStream) -> bool {
+    let _ = s.set_nonblocking(true);
+    let r = s.peek(&mut [0u8; 1]);
+    let _ = s.set_nonblocking(false);
+    match r {
+        Ok(0) => true,
+        Ok(_) => false,
+        Err(e) => e.kind() != ErrorKind::WouldBlock,
+    }
+}
+
 impl Line {
     /// The TCP client, accepting one if none is connected (non-blocking).
+    /// One client at a time, as on a serial line: another that connects
+    /// while one holds the line is closed at once (said on stderr), so that
+    /// it fails fast instead of waiting unanswered; a client that left is
+    /// noticed first, so the next one is taken.
     fn client(listener: &TcpListener, client: &mut Option<TcpStream>) -> Option<TcpStream> {
-        if client.is_none()
-            && let Ok((s, peer)) = listener.accept()
-        {
-            let _ = s.set_nodelay(true);
-            let _ = s.set_nonblocking(false);
-            eprintln!("scarab serve: client {peer} connected");
-            *client = Some(s);
+        if client.as_ref().is_some_and(gone) {
+            eprintln!("scarab serve: client left");
+            *client = None;
+        }
+        if let Ok((s, peer)) = listener.accept() {
+            if client.is_some() {
+                eprintln!(
+                    "scarab serve: refused client {peer}: another client holds the line (one at a time)"
+                );
+                let _ = s.shutdown(std::net::Shutdown::Both);
+            } else {
+                let _ = s.set_nodelay(true);
+                let _ = s.set_nonblocking(false);
+                let sock = socket2::SockRef::from(&s);
+                let ka = socket2::TcpKeepalive::new()
+                    .with_time(KEEPALIVE_IDLE)
+                    .with_interval(KEEPALIVE_INTERVAL)
+                    .with_retries(KEEPALIVE_PROBES);
+                if let Err(e) = sock
+                    .set_tcp_keepalive(&ka)
+                    .and_then(|()| sock.set_tcp_user_timeout(Some(UNACKED)))
+                {
+                    eprintln!(
+                        "scarab serve: warning: no keepalive on {peer} ({e}): if it vanishes, the next client waits until the system drops it"
+                    );
+                }
+                eprintln!("scarab serve: client {peer} connected");
+                *client = Some(s);
+            }
         }
         client.as_ref().and_then(|s| s.try_clone().ok())
     }
@@ -78,7 +131,8 @@ impl embedded_io::ReadReady for Line {
                     }
                     Ok(_) => Ok(true),
                     Err(e) if e.kind() == ErrorKind::WouldBlock => Ok(false),
-                    Err(_) => {
+                    Err(e) => {
+                        eprintln!("scarab serve: client lost ({e})");
                         *client = None;
                         Ok(false)
                     }
