@@ -149,7 +149,7 @@ fn plan(c: &mut Client<TcpStream>, blob: &[u8], algorithm: Algorithm) -> PlanRep
 }
 
 /// Sends a plan or replan request and waits for its plan.
-fn run(c: &mut Client<TcpStream>, r: &Request) -> PlanReply {
+fn run<S: std::io::Read + std::io::Write>(c: &mut Client<S>, r: &Request) -> PlanReply {
     assert_eq!(c.call(r, &mut |_, _| {}).unwrap(), Response::Ack);
     match c
         .wait_event(
@@ -243,6 +243,87 @@ fn a_second_tcp_client_is_closed_while_the_first_holds_the_line() {
     drop(first);
     let mut next = connect(&x86.1);
     next.sync(Duration::from_secs(10)).unwrap();
+}
+
+/// A serial device that goes away and comes back under the same path (a USB
+/// adapter pulled and plugged in again; here a pseudo-terminal pair behind a
+/// link): the server says it lost it, keeps the active scenario, opens it
+/// again within a few seconds, and plans on the scenario uploaded before.
+/// It used to fail every read in silence for ever.
+#[test]
+fn a_serial_device_that_comes_back_is_answered_again_with_the_scenario_kept() {
+    use serialport::{SerialPort, TTYPort};
+    let dir = Scratch::new("serial-back");
+    let link = dir.join("tty");
+    let pair = |link: &std::path::Path| {
+        let (master, slave) = TTYPort::pair().expect("a pseudo-terminal pair");
+        let _ = std::fs::remove_file(link);
+        std::os::unix::fs::symlink(slave.name().expect("the slave's path"), link).unwrap();
+        master
+    };
+    let mut master = pair(&link);
+    // The pair's master is opened without close-on-exec, and a server that
+    // inherited it would keep the line open: the shell closes it first.
+    let fd = std::os::fd::AsRawFd::as_raw_fd(&master);
+    let mut child = Command::new("sh")
+        .args([
+            "-c",
+            &format!("exec \"$0\" serve --serial \"$1\" {fd}>&-"),
+            env!("CARGO_BIN_EXE_scarab"),
+            link.to_str().unwrap(),
+        ])
+        .stdin(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let (tx, rx) = std::sync::mpsc::channel();
+    let err = BufReader::new(child.stderr.take().unwrap());
+    std::thread::spawn(move || {
+        for l in err.lines().map_while(Result::ok) {
+            let _ = tx.send(l);
+        }
+    });
+    let said = |what: &str| {
+        let t0 = Instant::now();
+        while t0.elapsed() < Duration::from_secs(20) {
+            if let Ok(l) = rx.recv_timeout(Duration::from_millis(100))
+                && l.contains(what)
+            {
+                return l;
+            }
+        }
+        panic!("the server did not say {what:?}");
+    };
+    said("answering on");
+    master.set_timeout(Duration::from_millis(20)).unwrap();
+    let mut c = Client::new(master);
+    c.sync(Duration::from_secs(20)).unwrap();
+    c.timeout = Duration::from_secs(60);
+    assert_eq!(c.upload(&field_blob()).unwrap(), Response::Ack);
+    drop(c);
+    let lost = said("lost");
+    assert!(lost.contains("the active scenario kept"), "{lost}");
+    let mut master = pair(&link);
+    said("is back");
+    master.set_timeout(Duration::from_millis(20)).unwrap();
+    let mut c = Client::new(master);
+    c.sync(Duration::from_secs(20)).unwrap();
+    c.timeout = Duration::from_secs(60);
+    let st = c.call(&Request::GetStatus, &mut |_, _| {}).unwrap();
+    assert!(
+        matches!(
+            st,
+            Response::Status {
+                state: scarab_proto::message::State::Idle,
+                ..
+            }
+        ),
+        "the scenario was not kept: {st:?}"
+    );
+    let p = run(&mut c, &Request::Plan(plan_req(Algorithm::Dbo, 3, 300)));
+    assert_eq!(p.evaluations, 300);
+    let _ = child.kill();
+    let _ = child.wait();
 }
 
 /// A warm replan starts from the old route bent round the zone that cut it

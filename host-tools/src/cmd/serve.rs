@@ -37,7 +37,54 @@ enum Line {
         listener: TcpListener,
         client: Option<TcpStream>,
     },
-    Serial(Box<dyn serialport::SerialPort>),
+    Serial(Serial),
+}
+
+/// A serial device that may go away (a USB adapter pulled, its hub reset)
+/// and come back under the same path: while it is away, the server keeps
+/// its state (the active scenario) and tries to open it again every
+/// [`REOPEN`], instead of failing every read for ever in silence.
+struct Serial {
+    path: String,
+    baud: u32,
+    port: Option<Box<dyn serialport::SerialPort>>,
+    /// When the device was last tried while away.
+    tried: std::time::Instant,
+}
+
+/// How often a lost serial device is opened again.
+const REOPEN: Duration = Duration::from_secs(1);
+
+impl Serial {
+    fn open(path: &str, baud: u32) -> serialport::Result<Box<dyn serialport::SerialPort>> {
+        serialport::new(path, baud)
+            .timeout(Duration::from_millis(5))
+            .open()
+    }
+
+    /// The port, opened again if it was lost and [`REOPEN`] has passed.
+    fn port(&mut self) -> Option<&mut Box<dyn serialport::SerialPort>> {
+        if self.port.is_none() && self.tried.elapsed() >= REOPEN {
+            self.tried = std::time::Instant::now();
+            if let Ok(p) = Serial::open(&self.path, self.baud) {
+                eprintln!("scarab serve: {} is back; answering again", self.path);
+                self.port = Some(p);
+            }
+        }
+        self.port.as_mut()
+    }
+
+    /// Lets the port go after `e`, said once.
+    fn lost(&mut self, e: &dyn std::fmt::Display) {
+        if self.port.take().is_some() {
+            eprintln!(
+                "scarab serve: lost {} ({e}); opening it again every {} s, the active scenario kept",
+                self.path,
+                REOPEN.as_secs()
+            );
+            self.tried = std::time::Instant::now();
+        }
+    }
 }
 
 /// How soon a TCP client that vanished without closing (a radio link lost,
@@ -115,7 +162,35 @@ impl embedded_io::ErrorType for Line {
 impl embedded_io::ReadReady for Line {
     fn read_ready(&mut self) -> Result<bool, Self::Error> {
         match self {
-            Line::Serial(p) => Ok(p.bytes_to_read().unwrap_or(0) > 0),
+            Line::Serial(sp) => {
+                let Some(p) = sp.port() else {
+                    return Ok(false);
+                };
+                // A device that went away, or a pseudo-terminal whose
+                // other end closed, is hung up (POLLHUP): `bytes_to_read`
+                // may still say 0, but a read fails. The probe polls without
+                // waiting, since this runs between a plan's iterations too.
+                match p.bytes_to_read() {
+                    Ok(n) if n > 0 => Ok(true),
+                    Ok(_) => {
+                        let wait = p.timeout();
+                        let _ = p.set_timeout(Duration::ZERO);
+                        let r = p.read(&mut []);
+                        let _ = p.set_timeout(wait);
+                        match r {
+                            Err(e) if e.kind() != ErrorKind::TimedOut => {
+                                sp.lost(&e);
+                                Ok(false)
+                            }
+                            _ => Ok(false),
+                        }
+                    }
+                    Err(e) => {
+                        sp.lost(&e);
+                        Ok(false)
+                    }
+                }
+            }
             Line::Tcp { listener, client } => {
                 let Some(s) = Line::client(listener, client) else {
                     return Ok(false);
@@ -145,7 +220,14 @@ impl embedded_io::ReadReady for Line {
 impl embedded_io::Read for Line {
     fn read(&mut self, buf: &mut [u8]) -> Result<usize, Self::Error> {
         let r = match self {
-            Line::Serial(p) => p.read(buf),
+            Line::Serial(sp) => match sp.port().map(|p| p.read(buf)) {
+                Some(Err(e)) if e.kind() != ErrorKind::TimedOut => {
+                    sp.lost(&e);
+                    Ok(0)
+                }
+                Some(r) => r,
+                None => Ok(0),
+            },
             Line::Tcp { client, .. } => match client {
                 Some(s) => s.read(buf),
                 None => Ok(0),
@@ -158,7 +240,14 @@ impl embedded_io::Read for Line {
 impl embedded_io::Write for Line {
     fn write(&mut self, buf: &[u8]) -> Result<usize, Self::Error> {
         let r = match self {
-            Line::Serial(p) => p.write_all(buf),
+            Line::Serial(sp) => match sp.port().map(|p| p.write_all(buf)) {
+                Some(Err(e)) => {
+                    sp.lost(&e);
+                    Ok(())
+                }
+                // Nothing attached: dropped, as on a line with nobody on it.
+                _ => Ok(()),
+            },
             Line::Tcp { client, .. } => match client {
                 Some(s) => s.write_all(buf),
                 // Nobody listening: the answer is dropped, as on a serial
@@ -193,12 +282,14 @@ pub fn run(a: &ServeArgs) -> Result<()> {
             }
         }
         (None, Some(dev)) => {
-            let p = serialport::new(dev, a.baud)
-                .timeout(Duration::from_millis(5))
-                .open()
-                .with_context(|| format!("cannot open {dev}"))?;
+            let p = Serial::open(dev, a.baud).with_context(|| format!("cannot open {dev}"))?;
             eprintln!("scarab serve: answering on {dev} at {} baud", a.baud);
-            Line::Serial(p)
+            Line::Serial(Serial {
+                path: dev.clone(),
+                baud: a.baud,
+                port: Some(p),
+                tried: std::time::Instant::now(),
+            })
         }
         _ => bail!("give --tcp HOST:PORT or --serial DEVICE"),
     };
