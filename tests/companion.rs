@@ -217,8 +217,8 @@ fn aarch64_server_plans_bit_identically_to_x86_64_and_the_board() {
 
 /// One client at a time, as on a serial line: a second client that connects
 /// while the first holds the line is closed at once, instead of waiting
-/// unanswered in the listen queue for as long as the first stays; once the
-/// first has left, the next one is served.
+/// unanswered in the listen queue for as long as the first stays (the
+/// console says why); once the first has left, the next one is served.
 #[test]
 fn a_second_tcp_client_is_closed_while_the_first_holds_the_line() {
     use std::io::Read;
@@ -238,6 +238,12 @@ fn a_second_tcp_client_is_closed_while_the_first_holds_the_line() {
         t0.elapsed()
     );
     assert!(t0.elapsed() < Duration::from_secs(10), "{:?}", t0.elapsed());
+    // The console says why.
+    let dir = Scratch::new("second-client");
+    let o = console(&x86.1, &dir, "status\n");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("closes the next one"), "{err}");
     // The first is still served.
     first.sync(Duration::from_secs(10)).unwrap();
     drop(first);

@@ -120,9 +120,20 @@ impl Console {
     /// A console over `link`; waits for the board to answer a ping.
     pub fn connect(link: Box<dyn Link>) -> Result<Self> {
         let mut client = Client::new(link);
-        client
-            .sync(Duration::from_secs(20))
-            .map_err(|e| anyhow::anyhow!("the board does not answer: {e}"))?;
+        client.sync(Duration::from_secs(20)).map_err(|e| match e {
+            // `scarab serve` takes one client at a time and closes the next.
+            scarab_proto::client::ClientError::Io(io)
+                if matches!(
+                    io.kind(),
+                    std::io::ErrorKind::UnexpectedEof | std::io::ErrorKind::ConnectionReset
+                ) =>
+            {
+                anyhow::anyhow!(
+                    "the other end closed the link before answering ({io}): a `scarab serve` that is serving another client closes the next one; try again when that one has left"
+                )
+            }
+            e => anyhow::anyhow!("the board does not answer: {e}"),
+        })?;
         client.timeout = Duration::from_secs(30);
         Ok(Console {
             client,
