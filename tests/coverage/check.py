@@ -588,7 +588,7 @@ def hard_field(rng, k, tmp, place):
     """Fields at the edges of what `scarab cover` must handle, in turn:
     a strip 1.3-3.8 swaths wide with a headland of one to two swaths (the
     inner rings do not fit, and the strip between the outer ring's sides
-    must still be swept: one such part was left 10 % dry), and a random
+    must still be swept: generated strips were left up to 24 % dry), and a random
     field under a climb limit of 14-30 degrees instead of 45 (swath angles
     whose swaths or turns run up steeper ground must be skipped; the field
     may be refused only by name, when no angle can be flown)."""

@@ -357,7 +357,7 @@ fn headland(
 /// wide) nor its `inner` region cover that a swath can take: `w^2 / 2` or
 /// more in area, with everything within `w / 2` of them sprayable. Where a
 /// part is narrower than twice the headland its inner rings vanish, and the
-/// strip between the outer rings' footprints was left dry (10-17 % of
+/// strip between the outer rings' footprints was left dry (9-24 % of
 /// generated strips, 8 % of a generated field); such strips join the inner
 /// region, for swaths. A strip narrower than a swath gets one swath down its
 /// middle, whose footprint spills onto the rings' (the swaths' module docs:
