@@ -925,7 +925,8 @@ fn swath_angles_too_steep_to_follow_are_skipped() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
     assert!(
-        err.contains("swath angles skipped, the ground too steep to follow along them"),
+        err.contains("swath angles skipped, their route not flyable over this ground")
+            && err.contains("steeper than the climb limit"),
         "{err}"
     );
     let r: Value =

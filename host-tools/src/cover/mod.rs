@@ -842,9 +842,10 @@ pub fn cover(
     let with_time = spec.objective == Objective::Time;
     let mut search = Vec::new();
     let mut cands: Vec<(Layout, (usize, f64, f64))> = Vec::new();
-    // An angle the ground is too steep for (a swath or turn up a bank
-    // steeper than the climb limit) is skipped: another may run along it.
-    // Refused only when no angle can be flown, with the first angle's error.
+    // An angle whose route cannot be followed over the ground (a swath or
+    // turn up a bank steeper than the climb limit) is skipped: another may
+    // run along it. Refused only when no angle can be flown, with the first
+    // angle's error.
     let (mut first_error, mut skipped) = (None, Vec::new());
     for &a in &angles {
         let l = layout(&parts, spec, a, (&links, &reg.forbidden), launch)?;
@@ -872,10 +873,10 @@ pub fn cover(
             |e| e.context("no swath angle can be flown"),
         ));
     }
-    if !skipped.is_empty() {
+    if let (false, Some(e)) = (skipped.is_empty(), &first_error) {
         let more = skipped.len().saturating_sub(8);
         progress(&format!(
-            "{} of {} swath angles skipped, the ground too steep to follow along them: {} degrees{}",
+            "{} of {} swath angles skipped, their route not flyable over this ground: {} degrees{} (the first: {e:#})",
             skipped.len(),
             angles.len(),
             skipped[..skipped.len().min(8)].join(", "),
