@@ -471,6 +471,123 @@ fn hostile_files_and_values_get_errors_not_aborts() {
     }
 }
 
+/// Paths that never end, heights no terrain has, an undeclared NODATA, a
+/// reader that stops early: errors that name the file, the post or the
+/// bound, or a quiet end, never a kill by the kernel or a panic.
+#[test]
+fn endless_files_impossible_heights_and_closed_pipes_end_cleanly() {
+    let d = Scratch::new("e2e-endless");
+    let grid = |spike: &str| {
+        let mut rows: Vec<Vec<String>> = (0..20)
+            .map(|j| {
+                (0..20)
+                    .map(|i| (100 + (i * 7 + j * 3) % 50).to_string())
+                    .collect()
+            })
+            .collect();
+        rows[10][12] = spike.into();
+        format!(
+            "ncols 20\nnrows 20\nxllcorner 500000\nyllcorner 4000000\ncellsize 30\n{}\n",
+            rows.iter()
+                .map(|r| r.join(" "))
+                .collect::<Vec<_>>()
+                .join("\n")
+        )
+    };
+    let err = |o: &Output| String::from_utf8_lossy(&o.stderr).into_owned();
+    // A spike made the quantization step 15 m over the whole grid; 1e40 was
+    // read as a hole and -9999 as a pit.
+    for spike in ["1000000", "1e40", "-9999"] {
+        let f = d.join("spike.asc");
+        std::fs::write(&f, grid(spike)).unwrap();
+        let o = scarab(&["dem", "import", f.to_str().unwrap()], None);
+        assert_eq!(o.status.code(), Some(1), "{spike}: {}", err(&o));
+        assert!(err(&o).contains("row 10, column 12"), "{}", err(&o));
+        assert!(err(&o).contains("--nodata"), "{}", err(&o));
+    }
+    // Declared, it is one unknown post: the build before made one missing
+    // pixel 16 unknown posts on the source's own posts.
+    let out = d.join("ok.dem");
+    let f = d.join("spike.asc");
+    let o = scarab(
+        &[
+            "dem",
+            "import",
+            f.to_str().unwrap(),
+            "--nodata",
+            "-9999",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        None,
+    );
+    assert!(o.status.success(), "{}", err(&o));
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(said.contains("1 posts unknown"), "{said}");
+    std::fs::write(&f, grid("100").replace("xllcorner 500000", "xllcorner nan")).unwrap();
+    let o = scarab(&["dem", "import", f.to_str().unwrap()], None);
+    assert!(
+        err(&o).contains("'xllcorner' value 'nan' is not a finite number"),
+        "{}",
+        err(&o)
+    );
+    // A DEM, field or scenario that never ends, or is a directory.
+    let ridge = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples/fields/hole.toml");
+    let text = std::fs::read_to_string(&ridge).unwrap();
+    let dem = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/ChrismasTerrain.tif");
+    let field = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples/fields/hole.geojson");
+    let with = |dem_at: &str, field_at: &str| {
+        text.replace("../../assets/ChrismasTerrain.tif", dem_at)
+            .replace("\"hole.geojson\"", &format!("\"{field_at}\""))
+    };
+    let (dem, field) = (dem.to_str().unwrap(), field.to_str().unwrap());
+    for (toml, says) in [
+        (
+            with("/dev/zero", field),
+            "the DEM /dev/zero goes on past the 1 GiB",
+        ),
+        (with(d.to_str().unwrap(), field), "is a directory"),
+        (
+            with(dem, "/dev/zero"),
+            "the field /dev/zero goes on past the 256 MiB",
+        ),
+    ] {
+        let f = d.join("endless.toml");
+        std::fs::write(&f, toml).unwrap();
+        let o = scarab(
+            &[
+                "cover",
+                "--scenario",
+                f.to_str().unwrap(),
+                "--out",
+                d.join("o").to_str().unwrap(),
+            ],
+            None,
+        );
+        assert_eq!(o.status.code(), Some(1), "{says}: {}", err(&o));
+        assert!(err(&o).contains(says), "{says}: {}", err(&o));
+    }
+    let o = scarab(&["plan", "--scenario", "/dev/zero"], None);
+    assert!(err(&o).contains("goes on past"), "{}", err(&o));
+    // `| head -1`: the reader goes away after one line.
+    let mut c = Command::new(env!("CARGO_BIN_EXE_scarab"))
+        .args([
+            "dem",
+            "import",
+            f.to_str()
+                .unwrap()
+                .replace("endless.toml", "spike.asc")
+                .as_str(),
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(c.stdout.take());
+    let o = c.wait_with_output().unwrap();
+    assert!(!err(&o).contains("panicked"), "{}", err(&o));
+}
+
 #[test]
 fn a_refused_scenario_names_the_value_and_the_band() {
     let d = Scratch::new("e2e-refused-values");

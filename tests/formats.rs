@@ -195,18 +195,19 @@ fn bad_dem_files_get_clear_errors() {
         "{s}"
     );
     // Holes stay unknown unless filling is asked for, and either way it is said:
-    // a corner hole makes its cell's four posts unknown.
+    // a corner hole on the source's own posts is that one post (the cell
+    // around it is unknown ground; the build before made its four posts so).
     let asc4 = "ncols 4\nnrows 4\nxllcorner 0\nyllcorner 0\ncellsize 10\nNODATA_value -9999\n-9999 2 3 4\n5 6 7 8\n9 10 11 12\n13 14 15 16\n";
     let f = write(&d, "hole.asc", asc4.as_bytes());
     let s = ok(&scarab(&["dem", "import", &f]));
-    assert!(s.contains("4 posts unknown (NODATA, 25.0 %"), "{s}");
+    assert!(s.contains("1 posts unknown (NODATA, 6.2 %"), "{s}");
     assert!(ok(&scarab(&["dem", "import", &f, "--fill-holes"])).contains("filled 1 holes"));
     // A hole in the middle of a 3 x 3 grid leaves no known cell at all.
     let f = write(&d, "hole3.asc", asc_ok.replace("5 6", "-9999 6").as_bytes());
     fails_with(
         &scarab(&["dem", "import", &f]),
         "hole3.asc",
-        "every post in the window is NODATA",
+        "no cell of the 3 x 3 grid has four known posts",
     );
     let cases: Vec<(String, &str)> = vec![
         (

@@ -10,6 +10,7 @@ mod cmd;
 mod cover;
 mod dem;
 mod export;
+mod files;
 mod geo;
 mod plot;
 mod record;
@@ -76,8 +77,37 @@ enum FirmwareCommand {
 /// Exit code of a plan or evaluation that ended INFEASIBLE, so scripts notice.
 const EXIT_INFEASIBLE: u8 = 3;
 
+/// Lets a command whose output goes to a reader that stops early (`scarab
+/// plan ... | head`) end as other Unix tools do, quietly with the status of
+/// SIGPIPE (141), instead of panicking in `println!`: Rust ignores SIGPIPE,
+/// so the write fails and `println!` panics with std's "failed printing to
+/// stdout". Not for the commands that talk to a board, a client or QEMU,
+/// which report a link that goes away themselves.
+fn end_quietly_on_a_closed_pipe(c: &Command) {
+    if matches!(
+        c,
+        Command::Console(_) | Command::Serve(_) | Command::ReplanBench(_) | Command::Firmware(_)
+    ) {
+        return;
+    }
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let msg = info
+            .payload()
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| info.payload().downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if msg.starts_with("failed printing to stdout") && msg.contains("Broken pipe") {
+            std::process::exit(141);
+        }
+        default(info)
+    }));
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    end_quietly_on_a_closed_pipe(&cli.command);
     let feasible = |r: anyhow::Result<bool>| r.map(|ok| (!ok).then_some(EXIT_INFEASIBLE));
     let none = |r: anyhow::Result<()>| r.map(|()| None);
     let r = match cli.command {

@@ -9,6 +9,7 @@
 //! cell = 5.0                                # optional resampling, metres
 //! crs = "utm:48s"                           # optional: the DEM's CRS (overrides)
 //! fill_holes = false                        # NODATA stays unknown (not flown over)
+//! nodata = -9999                            # optional: a NODATA height the DEM does not declare
 //! waypoints = 10
 //! cost = "paper"                            # paper | paper-normalization | weighted | spso
 //! encoding = "spherical"                    # spherical | cartesian
@@ -120,6 +121,8 @@ struct FileSpec {
     crs: Option<String>,
     /// Fill NODATA from the neighbours instead of keeping it unknown.
     fill_holes: Option<bool>,
+    /// A height that marks missing data where the DEM does not declare one.
+    nodata: Option<f64>,
     waypoints: Option<u8>,
     cost: Option<String>,
     encoding: Option<String>,
@@ -187,7 +190,7 @@ pub fn coverage(file: &Path) -> Result<Option<CoverageFile>> {
         coverage: Option<CoverageFile>,
     }
     let name = file.display().to_string();
-    let text = std::fs::read_to_string(file).with_context(|| format!("cannot read {name}"))?;
+    let text = crate::files::read_text(file, "the scenario file", crate::files::TEXT_MAX)?;
     let o: Only = toml::from_str(&text).with_context(|| format!("{name}: [coverage]"))?;
     Ok(o.coverage)
 }
@@ -210,13 +213,13 @@ fn world_of(
 /// Builds the scenario `file` describes.
 pub fn load(file: &Path) -> Result<OwnedScenario> {
     let name = file.display().to_string();
-    let text = std::fs::read_to_string(file).with_context(|| format!("cannot read {name}"))?;
+    let text = crate::files::read_text(file, "the scenario file", crate::files::TEXT_MAX)?;
     let f: FileSpec =
         toml::from_str(&text).with_context(|| format!("{name}: not a valid scenario file"))?;
     let dem_path = file.parent().unwrap_or(Path::new(".")).join(&f.dem);
     let g = if dem_path.extension().is_some_and(|e| e == "dem") {
-        let b = std::fs::read(&dem_path)
-            .with_context(|| format!("{name}: cannot read the DEM {}", dem_path.display()))?;
+        let b = crate::files::read_bounded(&dem_path, "the DEM", crate::files::BLOB_MAX)
+            .with_context(|| format!("{name}: dem"))?;
         let d = DemFile::from_bytes(&b, &dem_path.display().to_string())?;
         grid::Grid {
             spec: d.spec,
@@ -230,7 +233,7 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
         }
     } else {
         let crs = f.crs.as_deref().map(dem::parse_crs).transpose()?;
-        let r = dem::read_as(&dem_path, crs).with_context(|| format!("{name}: the DEM"))?;
+        let r = dem::read_as(&dem_path, crs, f.nodata).with_context(|| format!("{name}: dem"))?;
         if let Some(n) = r.datum_note() {
             eprintln!("note: {name}: {n}");
         }

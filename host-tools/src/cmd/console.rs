@@ -2,7 +2,7 @@
 //! prompt or from a script; and `scarab firmware run`, which starts QEMU with
 //! the firmware and opens the console on it.
 
-use std::io::{BufRead, Read, Write};
+use std::io::{Read, Write};
 use std::net::TcpStream;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -480,14 +480,16 @@ impl Console {
     pub fn session(&mut self, script: Option<&str>) -> Result<()> {
         let stdin = std::io::stdin();
         let interactive = script.is_none();
-        let lines: Box<dyn Iterator<Item = std::io::Result<String>>> = match script {
-            None | Some("-") => Box::new(stdin.lock().lines()),
-            Some(f) => Box::new(
+        // Lines are bounded: a script of `/dev/zero` is one line that never ends.
+        let max = crate::files::LINE_MAX;
+        let lines: Box<dyn Iterator<Item = Result<String>>> = match script {
+            None | Some("-") => Box::new(crate::files::bounded_lines(stdin.lock(), max)),
+            Some(f) => Box::new(crate::files::bounded_lines(
                 std::io::BufReader::new(
                     std::fs::File::open(f).with_context(|| format!("cannot read {f}"))?,
-                )
-                .lines(),
-            ),
+                ),
+                max,
+            )),
         };
         if interactive {
             println!("connected; type help");

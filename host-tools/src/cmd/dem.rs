@@ -45,6 +45,10 @@ pub struct ImportArgs {
     /// geographic, local. A datum other than WGS84 is taken as WGS84, with a note.
     #[arg(long)]
     pub crs: Option<String>,
+    /// A height that marks missing data (NODATA) where the file does not
+    /// declare one, e.g. -9999 or -32767; such posts become unknown ground.
+    #[arg(long, allow_hyphen_values = true)]
+    pub nodata: Option<f64>,
     /// Output file (a Scarab .dem).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -109,13 +113,15 @@ pub fn crs_text(c: &Crs) -> String {
     }
 }
 
-/// Imports `file` as `o` says, its CRS overridden by `crs` when given.
+/// Imports `file` as `o` says, its CRS overridden by `crs` and its NODATA
+/// height by `nodata` when given.
 pub fn import(
     file: &Path,
     o: &grid::GridOptions,
     crs: Option<&str>,
+    nodata: Option<f64>,
 ) -> Result<(dem::Raster, grid::Grid)> {
-    let r = dem::read_as(file, crs.map(dem::parse_crs).transpose()?)?;
+    let r = dem::read_as(file, crs.map(dem::parse_crs).transpose()?, nodata)?;
     let g = grid::build(&r, o, &file.display().to_string())?;
     if let Some(n) = &g.clipped {
         eprintln!("note: {}: {n}", file.display());
@@ -138,7 +144,7 @@ pub fn run(c: DemCommand) -> Result<()> {
         cell: a.cell,
         fill_holes: a.fill_holes,
     };
-    let (r, g) = import(&a.file, &o, a.crs.as_deref())?;
+    let (r, g) = import(&a.file, &o, a.crs.as_deref(), a.nodata)?;
     let name = a.file.display();
     println!(
         "{name}: {} x {} pixels, {} holes, CRS {}{}",

@@ -1,6 +1,5 @@
 //! `scarab eval`: score a given path on a scenario.
 
-use std::fs;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
@@ -49,7 +48,7 @@ pub struct EvalArgs {
 /// Reads free waypoints `(x, y, z_agl)` from the JSON at `file`.
 pub fn read_waypoints(file: &std::path::Path) -> Result<Vec<[f64; 3]>> {
     let name = file.display();
-    let text = fs::read_to_string(file).with_context(|| format!("cannot read {name}"))?;
+    let text = crate::files::read_text(file, "the waypoints", crate::files::TEXT_MAX)?;
     let v: Value =
         serde_json::from_str(&text).with_context(|| format!("{name}: not valid JSON"))?;
     let w = v
@@ -140,7 +139,7 @@ struct Recorded {
 }
 
 fn recorded(file: &std::path::Path) -> Recorded {
-    let Some(v) = fs::read_to_string(file)
+    let Some(v) = crate::files::read_text(file, "the plan record", crate::files::TEXT_MAX)
         .ok()
         .and_then(|t| serde_json::from_str::<Value>(&t).ok())
     else {

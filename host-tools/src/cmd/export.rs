@@ -94,7 +94,7 @@ pub struct ExportArgs {
 /// Runs `scarab export`.
 pub fn run(a: ExportArgs) -> Result<()> {
     let name = a.plan.display().to_string();
-    let text = fs::read_to_string(&a.plan).with_context(|| format!("cannot read {name}"))?;
+    let text = crate::files::read_text(&a.plan, "the plan record", crate::files::TEXT_MAX)?;
     let mut r: PlanRecord =
         serde_json::from_str(&text).with_context(|| format!("{name}: not a Scarab plan record"))?;
     r.scenario_source = r.scenario_source.map(|s| super::beside(&a.plan, &s));

@@ -130,7 +130,7 @@ pub fn load_scenario(name: &str) -> Result<OwnedScenario> {
         if path.extension().is_some_and(|e| e == "toml") {
             return crate::scenario_file::load(path);
         }
-        let bytes = std::fs::read(path).map_err(|e| anyhow::anyhow!("cannot read {name}: {e}"))?;
+        let bytes = crate::files::read_bounded(path, "the scenario blob", crate::files::BLOB_MAX)?;
         return OwnedScenario::from_blob(&bytes, name);
     }
     bail!(

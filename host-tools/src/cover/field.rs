@@ -135,7 +135,7 @@ fn rings_of(v: &Value, index: usize) -> Result<Vec<Vec<Vec<Vec<f64>>>>> {
 /// Reads `file` into world coordinates under `g`, checking every polygon.
 pub fn read(file: &Path, g: &Georef, terrain: &Terrain<'_>, crs: FieldCrs) -> Result<Areas> {
     let name = file.display().to_string();
-    let text = std::fs::read_to_string(file).with_context(|| format!("cannot read {name}"))?;
+    let text = crate::files::read_text(file, "the field", crate::files::TEXT_MAX)?;
     parse(&text, &name, g, terrain, crs)
 }
 

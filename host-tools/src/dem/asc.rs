@@ -26,9 +26,9 @@ pub fn read(bytes: &[u8], name: &str) -> Result<Raster> {
         let val = tokens
             .next()
             .with_context(|| format!("{name}: header key '{key}' has no value"))?;
-        let num = || {
-            val.parse::<f64>()
-                .with_context(|| format!("{name}: header '{key}' value '{val}' is not a number"))
+        let num = || match val.parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            _ => bail!("{name}: header '{key}' value '{val}' is not a finite number"),
         };
         match key.as_str() {
             "ncols" | "nrows" => {
@@ -86,7 +86,8 @@ pub fn read(bytes: &[u8], name: &str) -> Result<Raster> {
         let v: f64 = t
             .parse()
             .with_context(|| format!("{name}: value {} ('{t}') is not a number", i + 1))?;
-        data.push(if !v.is_finite() || nodata == Some(v) {
+        // A value beyond f32 stays infinite for the height check to name.
+        data.push(if v.is_nan() || nodata == Some(v) {
             f32::NAN
         } else {
             v as f32

@@ -189,6 +189,16 @@ pub fn build(r: &Raster, o: &GridOptions, name: &str) -> Result<Grid> {
     if grid.holes() == grid.data.len() {
         bail!("{name}: every post in the window is NODATA");
     }
+    let known = |i: usize, j: usize| {
+        [(0, 0), (1, 0), (0, 1), (1, 1)]
+            .iter()
+            .all(|(a, b)| grid.data[(j + b) * nx + i + a].is_finite())
+    };
+    if !o.fill_holes && !(0..ny - 1).any(|j| (0..nx - 1).any(|i| known(i, j))) {
+        bail!(
+            "{name}: no cell of the {nx} x {ny} grid has four known posts (NODATA touches every one): there is no ground to fly over (--fill-holes fills the holes)"
+        );
+    }
     if o.fill_holes {
         filled += grid.fill_holes();
     }
@@ -281,5 +291,64 @@ mod tests {
             build(&r, &GridOptions::default(), "t").unwrap().clipped,
             None
         );
+    }
+}
+
+#[cfg(test)]
+mod reprojected {
+    use super::*;
+
+    #[test]
+    fn a_reprojected_grid_never_dips_below_the_source_surface() {
+        // Mount Washington in the White Mountains SRTM tile, 3 arc-seconds
+        // reprojected to UTM 19N at the native cell (about 66 m) and at 30 m:
+        // the source's lines cross the grid's at 1.7 degrees. The build before
+        // only tested the corners of the pieces and dipped 0.10 m below the
+        // source at the native cell (0.016 m at 30 m).
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data/dems/N44W072.hgt");
+        let r = crate::dem::read(&path).unwrap();
+        for cell in [None, Some(30.0)] {
+            let o = GridOptions {
+                crop: Some([-71.4, 44.2, -71.2, 44.35]),
+                resample: None,
+                cell,
+                fill_holes: false,
+            };
+            let g = build(&r, &o, "N44W072").unwrap();
+            let Crs::Utm { zone, south } = g.georef.crs else {
+                panic!("{:?}", g.georef.crs)
+            };
+            let (nx, ny) = (g.spec.nx as usize, g.spec.ny as usize);
+            let h = |i: usize, j: usize| {
+                g.posts[j * nx + i] as f64 * g.spec.scale as f64 + g.spec.offset as f64
+            };
+            let mut st = 7u64;
+            let mut rnd = || {
+                st = st
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                (st >> 11) as f64 / (1u64 << 53) as f64
+            };
+            let mut worst = f64::NEG_INFINITY;
+            for _ in 0..400_000 {
+                let (gx, gy) = (rnd() * (nx - 1) as f64, rnd() * (ny - 1) as f64);
+                let (i, j) = ((gx as usize).min(nx - 2), (gy as usize).min(ny - 2));
+                let (u, v) = (gx - i as f64, gy - j as f64);
+                let s0 = h(i, j) + (h(i + 1, j) - h(i, j)) * u;
+                let s1 = h(i, j + 1) + (h(i + 1, j + 1) - h(i, j + 1)) * u;
+                let grid = s0 + (s1 - s0) * v;
+                let (e, n) = (
+                    g.georef.e0 + gx * g.spec.dx as f64,
+                    g.georef.n0 + gy * g.spec.dy as f64,
+                );
+                let (la, lo) = crate::geo::from_utm(e, n, zone, south);
+                let (c, rr) = ((lo - r.x_ul) / r.px - 0.5, (r.y_ul - la) / r.py - 0.5);
+                let s = r.sample(c, rr) as f64;
+                assert!(s.is_finite());
+                worst = worst.max(s - grid);
+            }
+            assert!(worst <= 1e-3, "cell {cell:?}: {worst} m below the source");
+        }
     }
 }

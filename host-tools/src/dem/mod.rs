@@ -33,17 +33,33 @@ pub fn checked_posts(cols: u64, rows: u64, name: &str) -> Result<usize> {
     }
 }
 
-/// Reads a DEM file as [`read`] does, then sets its CRS (and datum) to
-/// `crs` when given.
-pub fn read_as(path: &Path, crs: Option<(Crs, Option<Datum>)>) -> Result<Raster> {
+/// Reads a DEM file as [`read`] does, sets its CRS (and datum) to `crs`
+/// when given, takes the height `nodata` as missing when given, and checks
+/// that every height left is one the Earth has ([`Raster::check_heights`]).
+pub fn read_as(
+    path: &Path,
+    crs: Option<(Crs, Option<Datum>)>,
+    nodata: Option<f64>,
+) -> Result<Raster> {
     let mut r = read(path)?;
     if let Some((c, d)) = crs {
         r.crs = c;
         r.datum = d;
         r.epsg = None;
     }
+    if let Some(v) = nodata {
+        if !v.is_finite() {
+            bail!("nodata {v} is not a number a file can hold");
+        }
+        r.mark_nodata(v);
+    }
+    r.check_heights(&path.display().to_string())?;
     Ok(r)
 }
+
+/// The lowest and highest heights a DEM may hold, metres: the Challenger Deep
+/// (-10,935 m) and Everest (8,849 m), with room for datums and bathymetry.
+pub const HEIGHTS: (f32, f32) = (-11_500.0, 9_000.0);
 
 /// Parses a CRS as the command line and scenario files give it, with its
 /// datum where it names one: `utm:33n`, `utm:33s` (WGS84), `epsg:CODE` (the
@@ -98,7 +114,7 @@ pub fn parse_crs(s: &str) -> Result<(Crs, Option<Datum>)> {
 /// `.prj` beside it), `.hgt`.
 pub fn read(path: &Path) -> Result<Raster> {
     let name = path.display().to_string();
-    let bytes = std::fs::read(path).with_context(|| format!("cannot read {name}"))?;
+    let bytes = crate::files::read_bounded(path, "the DEM", crate::files::DEM_MAX)?;
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
@@ -113,7 +129,8 @@ pub fn read(path: &Path) -> Result<Raster> {
         "asc" => {
             let mut r = asc::read(&bytes, &name)?;
             let prj = path.with_extension("prj");
-            if let Ok(wkt) = std::fs::read_to_string(&prj) {
+            if prj.is_file() {
+                let wkt = crate::files::read_text(&prj, "the .prj", crate::files::TEXT_MAX)?;
                 r.crs =
                     asc::crs_from_prj(&wkt).with_context(|| format!("{}: CRS", prj.display()))?;
                 r.datum = epsg::datum_in_wkt(&wkt);
@@ -183,13 +200,116 @@ impl Raster {
         );
         let (fc, fr) = ((c - c0 as f64) as f32, (r - r0 as f64) as f32);
         let at = |cc: usize, rr: usize| self.data[rr * self.cols + cc];
-        let top = at(c0, r0) + (at(c0 + 1, r0) - at(c0, r0)) * fc;
-        let bottom = at(c0, r0 + 1) + (at(c0 + 1, r0 + 1) - at(c0, r0 + 1)) * fc;
-        top + (bottom - top) * fr
+        let mut p = [
+            at(c0, r0),
+            at(c0 + 1, r0),
+            at(c0, r0 + 1),
+            at(c0 + 1, r0 + 1),
+        ];
+        let mix = |p: [f32; 4]| {
+            let top = p[0] + (p[1] - p[0]) * fc;
+            let bottom = p[2] + (p[3] - p[2]) * fc;
+            top + (bottom - top) * fr
+        };
+        let h = mix(p);
+        if h.is_finite() {
+            return h;
+        }
+        // A neighbour of weight zero (the point is on its grid line) does not
+        // make the point unknown: 0 x NaN is NaN, so it takes the value it is
+        // weighed against, and a post beside a hole keeps its height. Finite
+        // heights are the formula's above, to the bit.
+        if fc == 0.0 {
+            (p[1], p[3]) = (p[0], p[2]);
+        } else if fc == 1.0 {
+            (p[0], p[2]) = (p[1], p[3]);
+        }
+        if fr == 0.0 {
+            (p[2], p[3]) = (p[0], p[1]);
+        } else if fr == 1.0 {
+            (p[0], p[1]) = (p[2], p[3]);
+        }
+        mix(p)
+    }
+
+    /// Whether a pixel whose value is unknown (NaN, infinite) weighs on the
+    /// bilinear surface anywhere in the box `c0..=c1, r0..=r1` (fractional
+    /// pixels): the pixels from `floor(c0)` to `ceil(c1)` and likewise for
+    /// rows, a millionth of a pixel of slack at the box's edges (so that a box
+    /// on the grid lines reads only the posts of the cells it covers). A box
+    /// reaching off the raster is unknown.
+    pub fn unknown_in(&self, (c0, c1): (f64, f64), (r0, r1): (f64, f64)) -> bool {
+        let slack = 1e-6;
+        let (lo_c, hi_c) = ((c0 + slack).floor(), (c1 - slack).ceil());
+        let (lo_r, hi_r) = ((r0 + slack).floor(), (r1 - slack).ceil());
+        if !(lo_c >= 0.0 && lo_r >= 0.0) {
+            return true;
+        }
+        if !(hi_c <= (self.cols - 1) as f64 && hi_r <= (self.rows - 1) as f64) {
+            return true;
+        }
+        let (lo_c, hi_c, lo_r, hi_r) = (lo_c as usize, hi_c as usize, lo_r as usize, hi_r as usize);
+        (lo_r..=hi_r.max(lo_r)).any(|r| {
+            self.data[r * self.cols + lo_c..=r * self.cols + hi_c.max(lo_c)]
+                .iter()
+                .any(|h| !h.is_finite())
+        })
     }
 }
 
 impl Raster {
+    /// Takes every post of height `v` as missing (a NODATA value the file
+    /// does not declare), as the readers do for the one it declares.
+    pub fn mark_nodata(&mut self, v: f64) {
+        let v = v as f32;
+        for h in &mut self.data {
+            if *h == v {
+                *h = f32::NAN;
+            }
+        }
+    }
+
+    /// Refuses heights no terrain has (outside [`HEIGHTS`], or infinite): a
+    /// spike of 1e6 m made the whole grid's quantization step 15 m, and an
+    /// undeclared NODATA of -32767 a pit. The error names the first such
+    /// post, counts the others, and says how to declare a NODATA value.
+    ///
+    /// -9999 and -99999, common NODATA values within that range, are refused
+    /// too when every other height is above -1,000 m (no sea floor is in the
+    /// raster): a pit of 10 km under one post is a hole nobody declared.
+    pub fn check_heights(&self, name: &str) -> Result<()> {
+        let sentinel = |h: &f32| *h == -9999.0 || *h == -99999.0;
+        let lowest_other = self
+            .data
+            .iter()
+            .filter(|h| !h.is_nan() && !sentinel(h))
+            .fold(f32::INFINITY, |a, &b| a.min(b));
+        let bad = |h: &f32| {
+            !h.is_nan()
+                && (!(HEIGHTS.0..=HEIGHTS.1).contains(h) || (sentinel(h) && lowest_other > -1000.0))
+        };
+        let Some(k) = self.data.iter().position(bad) else {
+            return Ok(());
+        };
+        let n = self.data.iter().filter(|h| bad(h)).count();
+        let others = match n - 1 {
+            0 => String::new(),
+            1 => " (and 1 other post)".into(),
+            m => format!(" (and {m} other posts)"),
+        };
+        bail!(
+            "{name}: the post at row {}, column {} (from the north-west, counting from 0) is {} m high{others}, {}; if the file marks missing data with it, give it as --nodata VALUE (nodata = VALUE in a scenario file); if its heights are not metres, convert them",
+            k / self.cols,
+            k % self.cols,
+            self.data[k],
+            if sentinel(&self.data[k]) && (HEIGHTS.0..=HEIGHTS.1).contains(&self.data[k]) {
+                format!("a common NODATA value, while no other post is below {lowest_other} m")
+            } else {
+                format!("outside the {}..{} m any terrain has", HEIGHTS.0, HEIGHTS.1)
+            }
+        )
+    }
+
     /// Missing posts.
     pub fn holes(&self) -> usize {
         self.data.iter().filter(|h| !h.is_finite()).count()
