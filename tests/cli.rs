@@ -588,6 +588,91 @@ fn endless_files_impossible_heights_and_closed_pipes_end_cleanly() {
     assert!(!err(&o).contains("panicked"), "{}", err(&o));
 }
 
+/// The export is the last step before a flight: a record edited by hand or
+/// damaged so that it still parses was written out as a mission that flew
+/// into the ground. Its waypoints are evaluated again on its scenario now.
+#[test]
+fn an_edited_plan_record_is_refused_at_export() {
+    let d = Scratch::new("e2e-edited");
+    let out = d.join("p");
+    let o = scarab(
+        &[
+            "plan",
+            "--scenario",
+            "field",
+            "--evals",
+            "3000",
+            "--json",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        None,
+    );
+    let r = json_of(&o);
+    assert_eq!(r["feasible"], true, "the test needs a FEASIBLE plan");
+    let plan = out.join("plan.json");
+    let export = |f: &std::path::Path, force: bool| {
+        let mut a = vec!["export", f.to_str().unwrap(), "--format", "wpl"];
+        let to = d.join("m.wpl");
+        a.extend(["--out", to.to_str().unwrap()]);
+        if force {
+            a.push("--force");
+        }
+        scarab(&a, None)
+    };
+    assert!(export(&plan, false).status.success());
+    let edit = |name: &str, f: &dyn Fn(&mut Value)| {
+        let mut v: Value = serde_json::from_str(&std::fs::read_to_string(&plan).unwrap()).unwrap();
+        f(&mut v);
+        let p = d.join(name);
+        std::fs::write(&p, serde_json::to_string(&v).unwrap()).unwrap();
+        p
+    };
+    let n = r["path"].as_array().unwrap().len();
+    assert!(n >= 4);
+    // The path flown lowered into the ground, the waypoints left alone.
+    let low = edit("low.json", &|v| {
+        let p = &mut v["path"][2];
+        p["z_agl"] = (-5.0).into();
+        p["z_abs"] = (p["ground"].as_f64().unwrap() - 5.0).into();
+    });
+    // Both lowered together: the path is what the waypoints give, but it
+    // breaks the band, and the record still says FEASIBLE.
+    let both = edit("both.json", &|v| {
+        v["waypoints"][1][2] = 0.5.into();
+        let p = &mut v["path"][2];
+        let g = p["ground"].as_f64().unwrap();
+        p["z_agl"] = 0.5.into();
+        p["z_abs"] = (g + 0.5).into();
+    });
+    let dropped = edit("dropped.json", &|v| {
+        v["path"].as_array_mut().unwrap().remove(2);
+    });
+    for (f, says) in [
+        (&low, "path point 2 has z_agl -5"),
+        (
+            &both,
+            "the record says FEASIBLE, but its waypoints on field are INFEASIBLE (clearance",
+        ),
+        (
+            &dropped,
+            format!("the record's path has {} points", n - 1).leak() as &str,
+        ),
+    ] {
+        let o = export(f, false);
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{says}: {e}");
+        assert!(e.contains(says), "{says}: {e}");
+        let o = export(f, true);
+        assert!(
+            o.status.success(),
+            "--force: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(String::from_utf8_lossy(&o.stderr).contains("exporting it anyway (--force)"));
+    }
+}
+
 #[test]
 fn a_refused_scenario_names_the_value_and_the_band() {
     let d = Scratch::new("e2e-refused-values");

@@ -119,6 +119,46 @@ pub fn evaluate<F: Real>(
     PlanRecord::from_evaluation(&path, &e, names)
 }
 
+/// The waypoints of record `r` evaluated again, in `f32` as they were
+/// planned, on the scenario the record names (packed again and turned to the
+/// heading flown when it was): what `scarab export` compares the record with
+/// before it writes a mission. `Ok(None)` when the record names no scenario.
+pub fn reevaluate(r: &PlanRecord) -> Result<Option<PlanRecord>> {
+    let Some(source) = &r.scenario_source else {
+        return Ok(None);
+    };
+    let owned = super::load_recorded(source, r.terrain_packed)?;
+    if let Some(want) = r.scenario_crc
+        && owned.crc()? != want
+    {
+        bail!("its scenario {source} is not the one the plan was made on (its CRC differs)");
+    }
+    let kind: CostKind = <CostArg as ValueEnum>::from_str(&r.cost_model, true)
+        .map(Into::into)
+        .unwrap_or(owned.cost);
+    super::check_cost(&owned, kind)?;
+    let mut sc = owned.scenario_for(kind)?;
+    sc.set_heading(r.heading_deg.map(|h| h.to_radians() as f32))
+        .map_err(|h| anyhow::anyhow!("heading_deg {h} is not finite"))?;
+    let n = r.waypoints.len();
+    if n == 0 || n > MAX_FREE_WAYPOINTS {
+        bail!("{n} waypoints (1..={MAX_FREE_WAYPOINTS} allowed)");
+    }
+    if let Some(i) = r
+        .waypoints
+        .iter()
+        .position(|w| !w.iter().all(|v| v.is_finite()))
+    {
+        bail!("waypoint {i} is not finite");
+    }
+    Ok(Some(evaluate::<f32>(
+        &sc,
+        kind,
+        &owned.weights,
+        &r.waypoints,
+    )))
+}
+
 fn sc_encoding() -> scarab_core::encoding::Encoding {
     // The encoding is bypassed by `evaluate_waypoints`; any will do.
     scarab_core::encoding::Encoding::Cartesian

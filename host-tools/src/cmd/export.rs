@@ -91,6 +91,63 @@ pub struct ExportArgs {
     pub out: Option<PathBuf>,
 }
 
+/// Checks a transit plan's record against its scenario before its mission is
+/// written: its waypoints are evaluated again, and the path they give must be
+/// the record's (to a millimetre) and feasible when the record says so. A
+/// record edited by hand, damaged, or made by a build that judged otherwise
+/// is refused here rather than flown. A record that names no scenario, or
+/// whose scenario cannot be loaded any more, is exported as it says, with a
+/// warning for the second.
+fn recheck(r: &PlanRecord) -> Result<()> {
+    let again = match super::eval::reevaluate(r) {
+        Ok(Some(e)) => e,
+        Ok(None) => return Ok(()),
+        Err(e) => {
+            eprintln!(
+                "warning: the plan could not be checked against its scenario again ({e:#}): exported as the record gives it"
+            );
+            return Ok(());
+        }
+    };
+    let source = r.scenario_source.as_deref().unwrap_or("its scenario");
+    if again.path.len() != r.path.len() {
+        bail!(
+            "the record's path has {} points, but its waypoints on {source} give {}: the record is not what was planned",
+            r.path.len(),
+            again.path.len()
+        );
+    }
+    for (i, (p, q)) in r.path.iter().zip(&again.path).enumerate() {
+        let pairs = [
+            ("x", p.x, q.x),
+            ("y", p.y, q.y),
+            ("z_agl", p.z_agl, q.z_agl),
+            ("ground", p.ground, q.ground),
+            ("z_abs", p.z_abs, q.z_abs),
+        ];
+        if let Some((k, a, b)) = pairs
+            .iter()
+            .find(|(_, a, b)| (a - b).abs() > 1e-3 || (a - b).is_nan())
+        {
+            bail!(
+                "the record's path point {i} has {k} {a}, but its waypoints on {source} give {b}: the record is not what was planned"
+            );
+        }
+    }
+    if r.feasible && !again.feasible {
+        let kinds: Vec<String> = again
+            .violations
+            .iter()
+            .map(|(k, v)| format!("{k} {v:.4}"))
+            .collect();
+        bail!(
+            "the record says FEASIBLE, but its waypoints on {source} are INFEASIBLE ({})",
+            kinds.join(", ")
+        );
+    }
+    Ok(())
+}
+
 /// Runs `scarab export`.
 pub fn run(a: ExportArgs) -> Result<()> {
     let name = a.plan.display().to_string();
@@ -142,6 +199,17 @@ pub fn run(a: ExportArgs) -> Result<()> {
             "exporting trade-off {k} of {n}: f_oil {:.4}, f_threat {:.4}",
             p.objectives[0], p.objectives[1]
         );
+    }
+    if r.coverage.is_none() {
+        match recheck(&r) {
+            Ok(()) => {}
+            Err(why) if a.force => {
+                eprintln!("warning: {name}: {why:#}; exporting it anyway (--force)")
+            }
+            Err(why) => {
+                bail!("{name}: {why:#}; plan it again (or export it as it is with --force)")
+            }
+        }
     }
     let wp_radius = a.wp_radius.unwrap_or(match a.vehicle {
         Vehicle::Multirotor => 2.0,
