@@ -535,3 +535,98 @@ fn a_mission_across_the_antimeridian_exports_wrapped_longitudes() {
         }
     }
 }
+
+/// A DEM on the British National Grid (an ESRI grid with `crs =
+/// "epsg:27700"`): resampled onto UTM 30N with proj4rs, a scenario and a
+/// field given in the grid's eastings and northings, a plan exported: the
+/// start's latitude and longitude are pyproj's (PROJ 9, Helmert shift from
+/// OSGB 1936: `Transformer.from_crs("EPSG:27700", "EPSG:4326")` gives
+/// -3.9155661, 52.5795975 for (270300, 299700)). The build before refused
+/// every projected CRS but UTM.
+#[test]
+fn a_dem_on_a_national_grid_is_resampled_onto_utm_and_placed_by_its_grid() {
+    let d = Scratch::new("fmt-bng");
+    let n = 60;
+    let mut asc =
+        format!("ncols {n}\nnrows {n}\nxllcorner 270000\nyllcorner 299000\ncellsize 20\n");
+    for r in 0..n {
+        let row: Vec<String> = (0..n)
+            .map(|c| {
+                format!(
+                    "{:.1}",
+                    200.0 + 2.0 * c as f64 + (r as f64 * 0.3).sin() * 10.0
+                )
+            })
+            .collect();
+        asc.push_str(&row.join(" "));
+        asc.push('\n');
+    }
+    let dem = write(&d, "wales.asc", asc.as_bytes());
+    let s = ok(&scarab(&["dem", "import", &dem, "--crs", "epsg:27700"]));
+    assert!(
+        s.contains("CRS EPSG:27700 (OSGB 1936 / British National Grid)"),
+        "{s}"
+    );
+    assert!(
+        s.contains("CRS UTM zone 30 north") && s.contains("Helmert"),
+        "{s}"
+    );
+    let toml = format!(
+        "name = \"wales\"\ndem = \"{dem}\"\ncrs = \"epsg:27700\"\ncell = 10\nwaypoints = 4\n\
+         [start]\ne = 270300\nn = 299700\nagl = 30\n\
+         [goal]\ne = 271000\nn = 300000\nagl = 30\n\
+         [limits]\nz_min = 10\nz_max = 120\n\
+         [coverage]\nfield = \"field.geojson\"\nswath = 10\n"
+    );
+    let sc = write(&d, "wales.toml", toml.as_bytes());
+    let out = d.join("plan");
+    let s = ok(&scarab(&[
+        "plan",
+        "--scenario",
+        &sc,
+        "--evals",
+        "3000",
+        "--out",
+        out.to_str().unwrap(),
+    ]));
+    assert!(s.contains("FEASIBLE") && !s.contains("INFEASIBLE"), "{s}");
+    let wpl = d.join("m.waypoints");
+    ok(&scarab(&[
+        "export",
+        out.join("plan.json").to_str().unwrap(),
+        "--format",
+        "wpl",
+        "--out",
+        wpl.to_str().unwrap(),
+    ]));
+    let text = std::fs::read_to_string(&wpl).unwrap();
+    let first: Vec<&str> = text.lines().nth(1).unwrap().split('\t').collect();
+    let (lat, lon): (f64, f64) = (first[8].parse().unwrap(), first[9].parse().unwrap());
+    // 1e-6 degrees is 0.1 m.
+    assert!(
+        (lat - 52.5795975).abs() < 1e-6 && (lon + 3.9155661).abs() < 1e-6,
+        "{lat}, {lon}"
+    );
+    // A field in the DEM's eastings and northings.
+    let field = r#"{"type":"FeatureCollection","features":[{"type":"Feature","properties":{},
+        "geometry":{"type":"Polygon","coordinates":[[[270400,299400],[270700,299400],[270700,299650],[270400,299650],[270400,299400]]]}}]}"#;
+    write(&d, "field.geojson", field.as_bytes());
+    let out = d.join("cover");
+    let o = scarab(&[
+        "cover",
+        "--scenario",
+        &sc,
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let s = ok(&o);
+    let v: serde_json::Value = serde_json::from_str(&s).unwrap();
+    let area = v["coverage"]["figures"]["sprayable_m2"]
+        .as_f64()
+        .expect("coverage.figures.sprayable_m2");
+    // 300 x 250 m on the grid, whose scale is 0.9998 here; the field turned
+    // by the grid's convergence (0.8 degrees) against UTM's.
+    assert!((area - 75_000.0).abs() < 150.0, "{area}");
+    assert_eq!(v["feasible"], true);
+}

@@ -195,8 +195,12 @@ pub fn coverage(file: &Path) -> Result<Option<CoverageFile>> {
     Ok(o.coverage)
 }
 
+/// A place's world position: from `lat`/`lon`, or from `e`/`n` in the
+/// DEM's CRS (through `proj` when the DEM is on a projection the grid was
+/// resampled from, else the grid's own CRS).
 fn world_of(
     g: &Georef,
+    proj: Option<&dem::projection::Transformer>,
     lat: Option<f64>,
     lon: Option<f64>,
     e: Option<f64>,
@@ -205,7 +209,13 @@ fn world_of(
 ) -> Result<(f64, f64)> {
     match (lat, lon, e, n) {
         (Some(la), Some(lo), None, None) => geo::latlon_to_world(g, la, lo),
-        (None, None, Some(e), Some(n)) => Ok(g.to_world(e, n)),
+        (None, None, Some(e), Some(n)) => match proj {
+            Some(t) => {
+                let (lo, la) = t.to_lonlat(e, n).with_context(|| what.to_string())?;
+                geo::latlon_to_world(g, la, lo)
+            }
+            None => Ok(g.to_world(e, n)),
+        },
         _ => bail!("{what}: give either lat and lon, or e and n"),
     }
 }
@@ -217,6 +227,7 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
     let f: FileSpec =
         toml::from_str(&text).with_context(|| format!("{name}: not a valid scenario file"))?;
     let dem_path = file.parent().unwrap_or(Path::new(".")).join(&f.dem);
+    let mut source_projection = None;
     let g = if dem_path.extension().is_some_and(|e| e == "dem") {
         let b = crate::files::read_bounded(&dem_path, "the DEM", crate::files::BLOB_MAX)
             .with_context(|| format!("{name}: dem"))?;
@@ -237,6 +248,7 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
         if let Some(n) = r.datum_note() {
             eprintln!("note: {name}: {n}");
         }
+        source_projection = r.projection;
         let o = grid::GridOptions {
             crop: f.crop,
             resample: f.resample.map(|v| (v[0], v[1])),
@@ -251,6 +263,7 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
         g
     };
     let terrain = Terrain::new(g.spec, &g.posts).with_context(|| format!("{name}: terrain"))?;
+    let to_source = source_projection.map(|p| p.transformer()).transpose()?;
     let ground = |x: f64, y: f64, what: &str| -> Result<f64> {
         terrain.bilinear::<f64>(x, y).with_context(|| {
             format!(
@@ -261,6 +274,7 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
     let place = |p: &Place, what: &str| -> Result<Point> {
         let (x, y) = world_of(
             &g.georef,
+            to_source.as_ref(),
             p.lat,
             p.lon,
             p.e,
@@ -286,6 +300,7 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
         let what = format!("threat {}", k + 1);
         let (x, y) = world_of(
             &g.georef,
+            to_source.as_ref(),
             t.lat,
             t.lon,
             t.e,
@@ -398,6 +413,7 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
         unit: "m",
         weights,
         packed: None,
+        source_projection,
     };
     o.scenario().map_err(|e| anyhow::anyhow!("{name}: {e:#}"))?;
     Ok(o)

@@ -59,6 +59,9 @@ pub struct OwnedScenario {
     /// The terrain as a board packs it, when planning as the board does
     /// ([`OwnedScenario::packed`]); `posts` then stay the source's.
     pub packed: Option<std::sync::Arc<scarab_service::Grid>>,
+    /// The projection the grid was resampled from (a DEM on a national grid
+    /// or Web Mercator), whose coordinates a field in "the DEM's CRS" is in.
+    pub source_projection: Option<crate::dem::Projection>,
 }
 
 impl OwnedScenario {
@@ -278,6 +281,7 @@ impl OwnedScenario {
             cost: h.cost,
             weights: h.weights,
             packed: None,
+            source_projection: None,
             unit: if h.georef.is_some_and(|g| g.ex.abs() != 1.0) {
                 "px"
             } else {
@@ -325,6 +329,7 @@ impl OwnedScenario {
                     unit: "px",
                     weights: Default::default(),
                     packed: None,
+                    source_projection: None,
                 })
             }
             "paper" | "field" => {
@@ -355,6 +360,7 @@ impl OwnedScenario {
                     unit: "m",
                     weights: Default::default(),
                     packed: None,
+                    source_projection: None,
                 })
             }
             other => bail!(

@@ -48,12 +48,14 @@ with a waypoint, not a takeoff, and its first leg turn no more than
 `turn_max` from that heading.
 
 After those, `--places` scenarios (120 by default) are drawn the same way
-over six places none of the DEMs is in, made at run time from the White
+over nine places none of the DEMs is in, made at run time from the White
 Mountains heights: across the antimeridian (Fiji; the DEM's longitudes run
 past 180, the scenario file's and the mission's are in [-180, 180)), at 70
 degrees north, below sea level (the Dead Sea), on ETRS89 / UTM 32N and
-NAD83 longitude/latitude (national datums Scarab takes as WGS84), and
-across the equator (Kenya).
+NAD83 longitude/latitude (national datums Scarab takes as WGS84), across
+the equator (Kenya), and on three projections that are not UTM (the
+British National Grid, Swiss LV95, Web Mercator), which Scarab resamples
+onto UTM; their positions are converted here by pyproj.
 
 Then `--odd` scenarios (100 by default) are drawn the same way with limits
 and dynamics far from the defaults but within their ranges (heights from 0
@@ -124,8 +126,13 @@ class Dem:
             crs = crs_override or (d.crs.to_string() if d.crs else "EPSG:4326")
         self.crs = pyproj.CRS(crs)
         self.geographic = self.crs.is_geographic
-        # Exported lat/lon are on the DEM's own datum.
+        # Exported lat/lon are on the DEM's own datum when Scarab takes it as
+        # WGS84 (WGS84 itself, and the GRS 1980 datums: ETRS89, NAD83, GDA94);
+        # from a national grid on another ellipsoid (British National Grid on
+        # Airy, LV95 on Bessel) Scarab shifts to WGS84, so they are WGS84's.
         geo = self.crs.geodetic_crs
+        if not any(e in geo.ellipsoid.name for e in ("WGS 84", "GRS 1980")):
+            geo = pyproj.CRS("EPSG:4326")
         self.to_dem = pyproj.Transformer.from_crs(geo, self.crs, always_xy=True)
         self.from_dem = pyproj.Transformer.from_crs(self.crs, geo, always_xy=True)
 
@@ -191,8 +198,12 @@ SOURCES = [
 # on two national datums Scarab takes as WGS84: ETRS89 / UTM 32N at 30 m
 # posts (Bavaria; Europe's national DEMs) and NAD83 longitude/latitude
 # (USGS 3DEP's), where the check reads positions on the DEM's own datum;
-# and across the equator (Kenya, 0.05 N to 0.05 S: a crop stays in one
-# hemisphere's UTM zone, its northings running past 0 or 10,000 km).
+# across the equator (Kenya, 0.05 N to 0.05 S: a crop stays in one
+# hemisphere's UTM zone, its northings running past 0 or 10,000 km); and on
+# three projections that are not UTM, which Scarab resamples onto UTM with
+# proj4rs: the British National Grid (Wales; OSGB 1936 on Airy, shifted to
+# WGS84 by Helmert parameters), the Swiss LV95 (Bessel, likewise) and Web
+# Mercator (the Alps, where its metres are 0.68 of the ground's).
 PLACES = [
     ("fiji-antimeridian", "EPSG:4326", 179.95, -16.5, None, (0, 1201), (0, 121), 0.0),
     ("lapland-70n", "EPSG:4326", 22.0, 70.5, None, (0, 1201), (0, 1201), 0.0),
@@ -200,6 +211,9 @@ PLACES = [
     ("bavaria-etrs89", "EPSG:25832", 640_000.0, 5_320_000.0, 30.0, (0, 1201), (0, 1201), 0.0),
     ("vermont-nad83", "EPSG:4269", -73.0, 45.0, None, (0, 1201), (0, 1201), 0.0),
     ("kenya-equator", "EPSG:4326", 36.5, 0.05, None, (0, 121), (0, 1201), 0.0),
+    ("wales-bng", "EPSG:27700", 270_000.0, 300_000.0, 30.0, (0, 1201), (0, 1201), 0.0),
+    ("bern-lv95", "EPSG:2056", 2_590_000.0, 1_210_000.0, 25.0, (0, 1201), (0, 1201), 0.0),
+    ("alps-web-mercator", "EPSG:3857", 1_000_000.0, 5_750_000.0, 40.0, (0, 1201), (0, 1201), 0.0),
 ]
 
 

@@ -234,7 +234,7 @@ pub fn run(a: CoverArgs) -> Result<bool> {
         bail!("the scenario has no georeferencing; a field cannot be placed on it");
     };
     let sc = owned.scenario()?;
-    let areas = field::read(&field_file, &g, sc.terrain(), crs)?;
+    let areas = field::read(&field_file, &g, owned.source_projection, sc.terrain(), crs)?;
     let quiet = a.json;
     let t0 = std::time::Instant::now();
     let mut progress = |s: &str| {

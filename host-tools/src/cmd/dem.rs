@@ -151,8 +151,14 @@ pub fn run(c: DemCommand) -> Result<()> {
         r.cols,
         r.rows,
         r.holes(),
-        crs_text(&r.crs),
-        r.epsg.map(|e| format!(" (EPSG:{e})")).unwrap_or_default()
+        match r.projection {
+            Some(p) => p.text(),
+            None => crs_text(&r.crs),
+        },
+        match r.projection {
+            Some(_) => String::new(),
+            None => r.epsg.map(|e| format!(" (EPSG:{e})")).unwrap_or_default(),
+        }
     );
     if let Some(n) = r.datum_note() {
         println!("note: {n}");

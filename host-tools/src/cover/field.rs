@@ -132,11 +132,19 @@ fn rings_of(v: &Value, index: usize) -> Result<Vec<Vec<Vec<Vec<f64>>>>> {
     }
 }
 
-/// Reads `file` into world coordinates under `g`, checking every polygon.
-pub fn read(file: &Path, g: &Georef, terrain: &Terrain<'_>, crs: FieldCrs) -> Result<Areas> {
+/// Reads `file` into world coordinates under `g`, checking every polygon;
+/// coordinates in the DEM's CRS go through `projection` when the grid was
+/// resampled from one.
+pub fn read(
+    file: &Path,
+    g: &Georef,
+    projection: Option<crate::dem::Projection>,
+    terrain: &Terrain<'_>,
+    crs: FieldCrs,
+) -> Result<Areas> {
     let name = file.display().to_string();
     let text = crate::files::read_text(file, "the field", crate::files::TEXT_MAX)?;
-    parse(&text, &name, g, terrain, crs)
+    parse(&text, &name, g, projection, terrain, crs)
 }
 
 /// Parses GeoJSON `text` (named `name` in errors).
@@ -144,9 +152,11 @@ pub fn parse(
     text: &str,
     name: &str,
     g: &Georef,
+    projection: Option<crate::dem::Projection>,
     terrain: &Terrain<'_>,
     crs: FieldCrs,
 ) -> Result<Areas> {
+    let to_source = projection.map(|p| p.transformer()).transpose()?;
     let gj: GeoJson = text
         .parse()
         .with_context(|| format!("{name}: not valid GeoJSON"))?;
@@ -213,7 +223,16 @@ pub fn parse(
                 let (x, y) = if lonlat {
                     latlon_to_world(g, c[1], c[0]).with_context(|| format!("{what}: vertex {v}"))?
                 } else {
-                    g.to_world(c[0], c[1])
+                    match &to_source {
+                        Some(t) => {
+                            let (lo, la) = t
+                                .to_lonlat(c[0], c[1])
+                                .with_context(|| format!("{what}: vertex {v}"))?;
+                            latlon_to_world(g, la, lo)
+                                .with_context(|| format!("{what}: vertex {v}"))?
+                        }
+                        None => g.to_world(c[0], c[1]),
+                    }
                 };
                 if k != Kind::NoFly && terrain.bilinear::<f64>(x, y).is_none() {
                     bail!(

@@ -121,6 +121,7 @@ pub fn read(bytes: &[u8], name: &str) -> Result<Raster> {
         crs,
         epsg: None,
         datum: None,
+        projection: None,
     })
 }
 

@@ -193,8 +193,17 @@ pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
     } else {
         (x_ul, y_ul)
     };
-    let (crs, epsg, datum) =
-        crs_from_keys(keys.as_deref()).with_context(|| format!("{name}: unknown CRS"))?;
+    let ((crs, epsg, datum), projection) = match crs_from_keys(keys.as_deref()) {
+        Ok(c) => (c, None),
+        // A projected CRS the UTM table does not have, which the registry
+        // and proj4rs do: the grid is resampled from it onto UTM.
+        Err(e) => match key_value(keys.as_deref(), PROJECTED_CS_TYPE)
+            .and_then(|c| super::Projection::of(c.into()))
+        {
+            Some(p) => ((Crs::Local, Some(p.epsg), None), Some(p)),
+            None => return Err(e.context(format!("{name}: unknown CRS"))),
+        },
+    };
     if let Some(u) = key_value(keys.as_deref(), PROJ_LINEAR_UNITS)
         && u != METRE
         && u != USER_DEFINED
@@ -296,6 +305,7 @@ pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
         crs,
         epsg,
         datum,
+        projection,
     })
 }
 
@@ -383,7 +393,8 @@ fn crs_from_keys(keys: Option<&[u16]>) -> Result<(Crs, Option<u16>, Option<Datum
             Some((crs @ Crs::Utm { .. }, d)) => Ok((crs, Some(code), Some(d))),
             _ => bail!(
                 "projected CRS EPSG:{code} is not one this tool reads (UTM on WGS84, NAD83, \
-                 ETRS89, GDA94, GDA2020, SIRGAS 2000 or JGD2011)"
+                 ETRS89, GDA94, GDA2020, SIRGAS 2000 or JGD2011, or a projection of the EPSG \
+                 registry without grid shifts)"
             ),
         };
     }
@@ -738,14 +749,16 @@ mod tests {
                 _ => assert!(note.unwrap().contains("does not name its datum")),
             }
         }
+        // Projections of the EPSG registry other than UTM are read as such.
+        for code in [3857u16, 2154, 27700] {
+            let r = tif(&[(PROJECTED_CS_TYPE, code)]).unwrap();
+            assert_eq!(r.projection.map(|p| p.epsg), Some(code));
+            assert_eq!(r.epsg, Some(code));
+        }
         for (keys, words) in [
             (
-                vec![(PROJECTED_CS_TYPE, 3857)],
-                "EPSG:3857 is not one this tool reads",
-            ),
-            (
-                vec![(PROJECTED_CS_TYPE, 2154)],
-                "EPSG:2154 is not one this tool reads",
+                vec![(PROJECTED_CS_TYPE, 65000)],
+                "EPSG:65000 is not one this tool reads",
             ),
             (
                 vec![(GEOGRAPHIC_TYPE, 4490)],

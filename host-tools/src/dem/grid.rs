@@ -2,7 +2,7 @@
 //! geographic rasters to UTM, resample conservatively ([`super::resample`]),
 //! keep holes as NODATA (or fill them when asked), quantize rounding up.
 
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 use scarab_core::geo::{Crs, Georef};
 use scarab_core::terrain::{GridSpec, Quantization, quantize};
 
@@ -118,6 +118,7 @@ pub fn build(r: &Raster, o: &GridOptions, name: &str) -> Result<Grid> {
     // Sampling: world metres -> raster CRS -> fractional pixel.
     let pixel = |e: f64, n: f64| ((e - r.x_ul) / r.px - 0.5, (r.y_ul - n) / r.py - 0.5);
     let (crs, e_origin, n_origin, width, height, native_cell, to_src): Target = match r.crs {
+        _ if r.projection.is_some() => projected(r, [x0, y0, x1, y1], name)?,
         Crs::Geographic => {
             let (lat_c, lon_c) = ((y0 + y1) / 2.0, (x0 + x1) / 2.0);
             let zone = (((lon_c + 180.0) / 6.0).floor() as i64).clamp(0, 59) as u8 + 1;
@@ -185,6 +186,7 @@ pub fn build(r: &Raster, o: &GridOptions, name: &str) -> Result<Grid> {
         crs,
         epsg: None,
         datum: r.datum,
+        projection: None,
     };
     if grid.holes() == grid.data.len() {
         bail!("{name}: every post in the window is NODATA");
@@ -234,6 +236,54 @@ pub fn build(r: &Raster, o: &GridOptions, name: &str) -> Result<Grid> {
     })
 }
 
+/// The UTM target of a raster on a projected CRS other than UTM, for the
+/// window `[x0, y0, x1, y1]` in its units: the zone of the window's centre,
+/// the UTM box inside the window's four corners, the native cell (the
+/// shorter of a pixel's two sides on the ground at the centre), and the map
+/// from UTM back to the raster's coordinates (NaN where it does not map, so
+/// that such posts are unknown ground).
+fn projected(r: &Raster, [x0, y0, x1, y1]: [f64; 4], name: &str) -> Result<Target> {
+    let Some(p) = r.projection else {
+        bail!("{name}: no projection");
+    };
+    let t = p.transformer()?;
+    let ll = |x: f64, y: f64| {
+        t.to_lonlat(x, y)
+            .with_context(|| format!("{name}: EPSG:{} ({})", p.epsg, p.name))
+    };
+    let (lon_c, lat_c) = ll((x0 + x1) / 2.0, (y0 + y1) / 2.0)?;
+    let zone = (((lon_c + 180.0) / 6.0).floor() as i64).clamp(0, 59) as u8 + 1;
+    let south = lat_c < 0.0;
+    let utm = |x: f64, y: f64| -> Result<(f64, f64)> {
+        let (lo, la) = ll(x, y)?;
+        Ok(geo::to_utm(la, lo, zone, south))
+    };
+    let c = [utm(x0, y0)?, utm(x1, y0)?, utm(x0, y1)?, utm(x1, y1)?];
+    let (e0, e1) = (c[0].0.max(c[2].0), c[1].0.min(c[3].0));
+    let (n0, n1) = (c[0].1.max(c[1].1), c[2].1.min(c[3].1));
+    if !(e1 > e0 && n1 > n0) {
+        bail!("{name}: the window has no UTM box inside it");
+    }
+    let (xc, yc) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+    let o = utm(xc, yc)?;
+    let (east, north) = (utm(xc + r.px, yc)?, utm(xc, yc + r.py)?);
+    let side = |a: (f64, f64)| ((a.0 - o.0).powi(2) + (a.1 - o.1).powi(2)).sqrt();
+    let cell = side(east).min(side(north));
+    let f = move |e: f64, n: f64| {
+        let (la, lo) = geo::from_utm(e, n, zone, south);
+        t.project(lo, la).unwrap_or((f64::NAN, f64::NAN))
+    };
+    Ok((
+        Crs::Utm { zone, south },
+        e0,
+        n0,
+        e1 - e0,
+        n1 - n0,
+        cell,
+        Box::new(f),
+    ))
+}
+
 /// The grid's excess (see `GridSpec::excess`): the resampling's plus the
 /// upward rounding of quantization, as an `f32` no smaller than their sum.
 pub fn excess_of(resampled: f64, q: &Quantization) -> f32 {
@@ -262,6 +312,7 @@ mod tests {
             },
             epsg: None,
             datum: None,
+            projection: None,
         }
     }
 

@@ -41,6 +41,7 @@ pub fn read(bytes: &[u8], path: &Path, name: &str) -> Result<Raster> {
         epsg: Some(4326),
         // SRTM's horizontal datum.
         datum: Some(super::epsg::WGS84),
+        projection: None,
     })
 }
 

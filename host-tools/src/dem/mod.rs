@@ -11,12 +11,14 @@ pub mod epsg;
 pub mod geotiff;
 pub mod grid;
 pub mod hgt;
+pub mod projection;
 pub mod resample;
 
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 pub use epsg::Datum;
+pub use projection::Projection;
 pub use scarab_core::geo::Crs;
 
 /// The most posts a raster may have (400 MB of `f32`): sizes are checked
@@ -36,16 +38,13 @@ pub fn checked_posts(cols: u64, rows: u64, name: &str) -> Result<usize> {
 /// Reads a DEM file as [`read`] does, sets its CRS (and datum) to `crs`
 /// when given, takes the height `nodata` as missing when given, and checks
 /// that every height left is one the Earth has ([`Raster::check_heights`]).
-pub fn read_as(
-    path: &Path,
-    crs: Option<(Crs, Option<Datum>)>,
-    nodata: Option<f64>,
-) -> Result<Raster> {
+pub fn read_as(path: &Path, crs: Option<CrsOverride>, nodata: Option<f64>) -> Result<Raster> {
     let mut r = read(path)?;
-    if let Some((c, d)) = crs {
+    if let Some((c, d, p)) = crs {
         r.crs = c;
         r.datum = d;
-        r.epsg = None;
+        r.epsg = p.map(|p| p.epsg);
+        r.projection = p;
     }
     if let Some(v) = nodata {
         if !v.is_finite() {
@@ -61,11 +60,15 @@ pub fn read_as(
 /// (-10,935 m) and Everest (8,849 m), with room for datums and bathymetry.
 pub const HEIGHTS: (f32, f32) = (-11_500.0, 9_000.0);
 
+/// A CRS given over the file's: the CRS, its datum, and the projection when
+/// it is one of [`Projection`]'s.
+pub type CrsOverride = (Crs, Option<Datum>, Option<Projection>);
+
 /// Parses a CRS as the command line and scenario files give it, with its
 /// datum where it names one: `utm:33n`, `utm:33s` (WGS84), `epsg:CODE` (the
 /// UTM and geographic codes of [`epsg`]: WGS84, NAD83, ETRS89, GDA94,
 /// GDA2020, SIRGAS 2000, JGD2011), `geographic` (WGS84), `local`.
-pub fn parse_crs(s: &str) -> Result<(Crs, Option<Datum>)> {
+pub fn parse_crs(s: &str) -> Result<CrsOverride> {
     let t = s.trim().to_ascii_lowercase();
     let utm = |zone: u32, south: bool| -> Result<Crs> {
         if !(1..=60).contains(&zone) {
@@ -77,10 +80,10 @@ pub fn parse_crs(s: &str) -> Result<(Crs, Option<Datum>)> {
         })
     };
     if t == "geographic" || t == "wgs84" {
-        return Ok((Crs::Geographic, Some(epsg::WGS84)));
+        return Ok((Crs::Geographic, Some(epsg::WGS84), None));
     }
     if t == "local" {
-        return Ok((Crs::Local, None));
+        return Ok((Crs::Local, None, None));
     }
     if let Some(z) = t.strip_prefix("utm:") {
         let (num, hemi) = z.split_at(z.len().saturating_sub(1));
@@ -92,19 +95,23 @@ pub fn parse_crs(s: &str) -> Result<(Crs, Option<Datum>)> {
             "s" => utm(zone, true)?,
             _ => bail!("CRS '{s}': expected utm:ZONE followed by n or s"),
         };
-        return Ok((crs, Some(epsg::WGS84)));
+        return Ok((crs, Some(epsg::WGS84), None));
     }
     if let Some(c) = t.strip_prefix("epsg:") {
         let code: u32 = c
             .parse()
             .with_context(|| format!("CRS '{s}': not an EPSG code"))?;
         let Some((crs, d)) = epsg::crs_of(code) else {
+            if let Some(p) = Projection::of(code) {
+                return Ok((Crs::Local, None, Some(p)));
+            }
             bail!(
                 "CRS '{s}': EPSG:{code} is not one this tool reads (UTM or longitude/latitude on \
-                 WGS84, NAD83, ETRS89, GDA94, GDA2020, SIRGAS 2000 or JGD2011)"
+                 WGS84, NAD83, ETRS89, GDA94, GDA2020, SIRGAS 2000 or JGD2011, or a \
+                 projection of the EPSG registry without grid shifts)"
             );
         };
-        return Ok((crs, Some(d)));
+        return Ok((crs, Some(d), None));
     }
     bail!("unknown CRS '{s}' (utm:ZONE[n|s], epsg:CODE, geographic, local)")
 }
@@ -168,6 +175,9 @@ pub struct Raster {
     pub epsg: Option<u16>,
     /// The datum its CRS stands on, when the file (or an override) says.
     pub datum: Option<Datum>,
+    /// A projected CRS other than UTM that the coordinates are in; `crs` is
+    /// then `Local` and unused (the grid is built in UTM from this).
+    pub projection: Option<Projection>,
 }
 
 impl Raster {
@@ -175,6 +185,9 @@ impl Raster {
     /// taken as WGS84 ([`Datum::note`]), and a georeferenced raster that
     /// does not say is assumed to be on WGS84. `None` for WGS84 and local frames.
     pub fn datum_note(&self) -> Option<String> {
+        if let Some(p) = self.projection {
+            return p.note();
+        }
         match (self.datum, self.crs) {
             (_, Crs::Local) => None,
             (Some(d), _) => d.note(),

@@ -386,6 +386,7 @@ mod tests {
             crs: Crs::Local,
             epsg: None,
             datum: None,
+            projection: None,
         }
     }
 
