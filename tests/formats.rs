@@ -402,6 +402,14 @@ fn prj_files_and_crs_overrides_are_honoured() {
         br#"PROJCS["Lambert_Conformal_Conic",GEOGCS["x"]]"#,
     );
     fails_with(&scarab(&["dem", "import", &f]), "utm.prj", "not UTM");
+    fails_with(
+        &scarab(&["dem", "import", &f]),
+        "utm.prj",
+        "give its EPSG code with --crs epsg:CODE",
+    );
+    // A CRS given over the .prj: the .prj is not read (it refused the file).
+    let s = ok(&scarab(&["dem", "import", &f, "--crs", "epsg:2154"]));
+    assert!(s.contains("CRS EPSG:2154 (RGF93 / Lambert-93)"), "{s}");
 }
 
 /// A geographic DEM across the antimeridian (longitudes 179.98 to 180.02,

@@ -137,12 +137,15 @@ pub fn crs_from_prj(wkt: &str) -> Result<Crs> {
         let named: String = wkt[at..].chars().take(60).collect();
         bail!(
             "the .prj's datum ({named}...) is not one this tool reads (WGS84, NAD83, ETRS89, \
-             GDA94, GDA2020, SIRGAS 2000, JGD2011)"
+             GDA94, GDA2020, SIRGAS 2000, JGD2011); a CRS of the EPSG registry can be given \
+             over it with --crs epsg:CODE (crs = \"epsg:CODE\" in a scenario file)"
         );
     }
     if w.contains("projcs") || w.contains("projcrs") {
         let Some(at) = w.find("utm") else {
-            bail!("the .prj names a projection that is not UTM");
+            bail!(
+                "the .prj names a projection that is not UTM: give its EPSG code with --crs epsg:CODE (crs = \"epsg:CODE\" in a scenario file)"
+            );
         };
         let tail: String = w[at + 3..]
             .chars()

@@ -358,7 +358,7 @@ mod reprojected {
         // source at the native cell (0.016 m at 30 m).
         let path =
             std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data/dems/N44W072.hgt");
-        let r = crate::dem::read(&path).unwrap();
+        let r = crate::dem::read_as(&path, None, None).unwrap();
         for cell in [None, Some(30.0)] {
             let o = GridOptions {
                 crop: Some([-71.4, 44.2, -71.2, 44.35]),

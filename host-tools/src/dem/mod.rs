@@ -35,11 +35,13 @@ pub fn checked_posts(cols: u64, rows: u64, name: &str) -> Result<usize> {
     }
 }
 
-/// Reads a DEM file as [`read`] does, sets its CRS (and datum) to `crs`
+/// Reads a DEM file as [`read_prj`] does, sets its CRS (and datum) to `crs`
 /// when given, takes the height `nodata` as missing when given, and checks
 /// that every height left is one the Earth has ([`Raster::check_heights`]).
 pub fn read_as(path: &Path, crs: Option<CrsOverride>, nodata: Option<f64>) -> Result<Raster> {
-    let mut r = read(path)?;
+    // A CRS given overrides the .prj, which is then not read: one this tool
+    // cannot read would refuse the file.
+    let mut r = read_prj(path, crs.is_none())?;
     if let Some((c, d, p)) = crs {
         r.crs = c;
         r.datum = d;
@@ -119,7 +121,9 @@ pub fn parse_crs(s: &str) -> Result<CrsOverride> {
 /// Reads a DEM file, choosing the reader by extension (and, for GeoTIFF, the
 /// magic bytes, classic or BigTIFF): `.tif`/`.tiff`, `.asc` (with the CRS of a
 /// `.prj` beside it), `.hgt`.
-pub fn read(path: &Path) -> Result<Raster> {
+///
+/// An ESRI grid's `.prj` is read only when `read_prj` (no CRS given over it).
+fn read_prj(path: &Path, read_prj: bool) -> Result<Raster> {
     let name = path.display().to_string();
     let bytes = crate::files::read_bounded(path, "the DEM", crate::files::DEM_MAX)?;
     let ext = path
@@ -136,7 +140,7 @@ pub fn read(path: &Path) -> Result<Raster> {
         "asc" => {
             let mut r = asc::read(&bytes, &name)?;
             let prj = path.with_extension("prj");
-            if prj.is_file() {
+            if read_prj && prj.is_file() {
                 let wkt = crate::files::read_text(&prj, "the .prj", crate::files::TEXT_MAX)?;
                 r.crs =
                     asc::crs_from_prj(&wkt).with_context(|| format!("{}: CRS", prj.display()))?;
