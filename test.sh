@@ -87,8 +87,8 @@ echo "== independent safety check: 500 random scenarios over four real DEMs, 120
 python3 tests/safety/check.py --scenarios 500
 echo "== independent DEM reader check: GDAL writes the same heights in 28 encodings (compressions, tiles, integer and float samples, NODATA, pixel-is-point, scale and offset, feet, south-up, rotated, ESRI ASCII with square and GDAL dx/dy cells); each must import to the same grid or be refused by name"
 python3 tests/safety/dem_formats.py
-echo "== independent coverage check: the three example fields, 40 random ones over the bundled DEM, 20 over a geographic SRTM tile (resampled to UTM), 24 (and 12 over the SRTM tile) with no-fly areas across them, on the way or over a side (and no-spray patches), 30 planned with drawn settings (overlap, headland, turn radius, order, objective, angle, speed) and 24 hard ones (strips narrower than two headlands, low climb limits), missions read by pymavlink, areas by shapely"
-python3 tests/coverage/check.py --random 40 --geographic 20 --keep-off 24 --keep-off-geographic 12 --variants 30 --hard 24
+echo "== independent coverage check: the three example fields, 40 random ones over the bundled DEM, 20 over a geographic SRTM tile (resampled to UTM), 24 (and 12 over the SRTM tile) with no-fly areas across them, on the way or over a side (and no-spray patches), 30 planned with drawn settings (overlap, headland, turn radius, order, objective, angle, speed) 24 hard ones (strips narrower than two headlands, low climb limits) and 12 over heights on the British National Grid (a projection other than UTM, resampled to UTM), missions read by pymavlink, areas by shapely"
+python3 tests/coverage/check.py --random 40 --geographic 20 --keep-off 24 --keep-off-geographic 12 --variants 30 --hard 24 --projected 12
 echo "== instruction counts of one field plan on the firmware (figures, not a timed test)"
 ./scripts/count-instructions.sh
 echo "== all checks passed"

@@ -92,6 +92,7 @@ class Place:
 
     def __init__(self, name, path, dem_crs, geog, metric):
         self.name, self.path = name, path
+        self.projected = pyproj.CRS(dem_crs).is_projected and dem_crs != metric
         self.to_m = pyproj.Transformer.from_crs(geog, metric, always_xy=True)
         self.to_ll = pyproj.Transformer.from_crs(metric, geog, always_xy=True)
         self.m_to_dem = None if dem_crs == metric else pyproj.Transformer.from_crs(metric, dem_crs, always_xy=True)
@@ -469,10 +470,13 @@ def scenario_toml(place, k, box, launch, zone, swath, height):
         goal = (567800, 8840300)
     else:
         _, _, (bx0, bx1, by0, by1) = box
-        lon0, lat0 = place.to_ll.transform(bx0 - 50, by0 - 50)
-        lon1, lat1 = place.to_ll.transform(bx1 + 50, by1 + 50)
+        # The crop is in the DEM's own units: degrees, or a national grid's
+        # metres (the four corners' bounds, which hold the window).
+        to_crop = place.m_to_dem if place.projected else place.to_ll
+        corners = [to_crop.transform(x, y) for x in (bx0 - 50, bx1 + 50) for y in (by0 - 50, by1 + 50)]
+        xs, ys = [c[0] for c in corners], [c[1] for c in corners]
         head = [f'name = "{place.name}-{k}"', f'dem = "{place.path}"',
-                f"crop = [{min(lon0, lon1)!r}, {min(lat0, lat1)!r}, {max(lon0, lon1)!r}, {max(lat0, lat1)!r}]",
+                f"crop = [{min(xs)!r}, {min(ys)!r}, {max(xs)!r}, {max(ys)!r}]",
                 f"cell = {GEOGRAPHIC_CELL}"]
 
         def pos(x, y):
@@ -490,6 +494,42 @@ def wm_field(rng, k, tmp, place):
     """A random field over the White Mountains tile (geographic WGS84,
     projected to UTM 19 N by Scarab) in a 1 km window placed at random."""
     lon, lat = rng.uniform(-71.9, -71.1), rng.uniform(44.1, 44.9)
+    cx, cy = place.to_m.transform(lon, lat)
+    box = ((cx - 350, cx + 350), (cy - 350, cy + 350), (cx - 500, cx + 500, cy - 500, cy + 500))
+    return random_field(rng, k, tmp, place, box)
+
+
+# The White Mountains heights moved onto the British National Grid (OSGB
+# 1936 on Airy; 90 m posts, about the tile's own, from BNG 270000, 336000 in
+# mid-Wales), written at run time: a projection that is not UTM, which Scarab
+# resamples onto UTM 30 N with proj4rs and a Helmert shift to WGS84. The
+# fields are drawn in UTM 30 N and given in WGS84 longitude/latitude; the
+# source heights are read at UTM points moved to the grid by pyproj. (At 30 m
+# posts the tile's slopes triple, and the creases between source cells, which
+# cross the 2 m cells at the grid's convergence, lift the grid 0.5-4 m: more
+# than a spray tolerance of 0.5 m, and every field was refused for it.)
+BNG_WEST, BNG_NORTH, BNG_POST = 270_000.0, 336_000.0, 90.0
+
+
+def bng_dem(tmp):
+    """Writes the British National Grid DEM into `tmp`; returns its path."""
+    path = os.path.join(tmp, "wales-bng.tif")
+    with rasterio.open(WM_PATH) as d:
+        h = d.read(1).astype(np.float32)
+    t = rasterio.transform.from_origin(BNG_WEST - BNG_POST / 2, BNG_NORTH + BNG_POST / 2, BNG_POST, BNG_POST)
+    with rasterio.open(path, "w", driver="GTiff", height=h.shape[0], width=h.shape[1], count=1,
+                       dtype="float32", crs="EPSG:27700", transform=t, nodata=-32768.0) as out:
+        out.write(h, 1)
+    return path
+
+
+def bng_field(rng, k, tmp, place):
+    """A random field over the British National Grid DEM in a 1 km window
+    placed at random inside it."""
+    side = BNG_POST * 1200
+    x = rng.uniform(BNG_WEST + 2000, BNG_WEST + side - 2000)
+    y = rng.uniform(BNG_NORTH - side + 2000, BNG_NORTH - 2000)
+    lon, lat = pyproj.Transformer.from_crs("EPSG:27700", "EPSG:4326", always_xy=True).transform(x, y)
     cx, cy = place.to_m.transform(lon, lat)
     box = ((cx - 350, cx + 350), (cy - 350, cy + 350), (cx - 500, cx + 500, cy - 500, cy + 500))
     return random_field(rng, k, tmp, place, box)
@@ -645,6 +685,9 @@ def main():
     ap.add_argument("--variants", type=int, default=0,
                     help="random fields planned with drawn settings: overlap, headland, turn radius, "
                          "order, objective, angle, speed (variant_field)")
+    ap.add_argument("--projected", type=int, default=0,
+                    help="random fields over the White Mountains heights on the British National "
+                         "Grid (a projection other than UTM, resampled to UTM cells; bng_field)")
     ap.add_argument("--hard", type=int, default=0,
                     help="strips narrower than two headlands, and fields under a low climb limit "
                          "(hard_field)")
@@ -652,6 +695,7 @@ def main():
     tmp = tempfile.mkdtemp(prefix="scarab-cover-")
     christmas = Place("christmas", DEM_PATH, "EPSG:28348", "EPSG:4283", "EPSG:28348")
     wm = Place("white-mountains", WM_PATH, "EPSG:4326", "EPSG:4326", "EPSG:32619")
+    bng = Place("wales-bng", bng_dem(tmp), "EPSG:27700", "EPSG:4326", "EPSG:32630") if a.projected else None
     jobs = []
     for f in ("slope", "l-shape", "hole"):
         jobs.append((f, os.path.join(ROOT, "examples", "fields", f + ".toml"),
@@ -667,6 +711,7 @@ def main():
          lambda r, k, t, p: keep_off_field(r, k, t, p, wm_field), wm),
         (a.variants, a.seed * 15485863 + 5, 3000, variant_field, christmas),
         (a.hard, a.seed * 49979687 + 11, 5000, hard_field, christmas),
+        (a.projected, a.seed * 86028121 + 13, 6000, bng_field, bng),
     ]
     for count, seed, first, gen, place in kinds:
         rng = random.Random(seed)
