@@ -412,6 +412,43 @@ fn prj_files_and_crs_overrides_are_honoured() {
     assert!(s.contains("CRS EPSG:2154 (RGF93 / Lambert-93)"), "{s}");
 }
 
+/// Plans scenario file `sc` (3,000 evaluations, FEASIBLE asserted) into
+/// `d/plan`, exports it as WPL, and returns the items' latitudes and
+/// longitudes (the file's home line left out) with the file's text.
+fn planned_wpl(d: &Path, sc: &str) -> (Vec<(f64, f64)>, String) {
+    let out = d.join("plan");
+    let s = ok(&scarab(&[
+        "plan",
+        "--scenario",
+        sc,
+        "--evals",
+        "3000",
+        "--out",
+        out.to_str().unwrap(),
+    ]));
+    assert!(s.contains("FEASIBLE") && !s.contains("INFEASIBLE"), "{s}");
+    let wpl = d.join("m.waypoints");
+    let plan = out.join("plan.json");
+    ok(&scarab(&[
+        "export",
+        plan.to_str().unwrap(),
+        "--format",
+        "wpl",
+        "--out",
+        wpl.to_str().unwrap(),
+    ]));
+    let text = std::fs::read_to_string(&wpl).unwrap();
+    let pts = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split('\t').collect();
+            (f[8].parse().unwrap(), f[9].parse().unwrap())
+        })
+        .collect();
+    (pts, text)
+}
+
 /// A geographic DEM across the antimeridian (longitudes 179.98 to 180.02,
 /// as a mosaic of Taveuni writes them): a scenario may name its goal on
 /// either side of 180, and the exported mission's longitudes are all in
@@ -444,36 +481,7 @@ fn a_mission_across_the_antimeridian_exports_wrapped_longitudes() {
          [limits]\nz_min = 20\nz_max = 200\n"
     );
     let sc = write(&d, "taveuni.toml", toml.as_bytes());
-    let out = d.join("plan");
-    let s = ok(&scarab(&[
-        "plan",
-        "--scenario",
-        &sc,
-        "--evals",
-        "3000",
-        "--out",
-        out.to_str().unwrap(),
-    ]));
-    assert!(s.contains("FEASIBLE") && !s.contains("INFEASIBLE"), "{s}");
-    let plan = out.join("plan.json");
-    let wpl = d.join("m.waypoints");
-    ok(&scarab(&[
-        "export",
-        plan.to_str().unwrap(),
-        "--format",
-        "wpl",
-        "--out",
-        wpl.to_str().unwrap(),
-    ]));
-    let text = std::fs::read_to_string(&wpl).unwrap();
-    let pts: Vec<(f64, f64)> = text
-        .lines()
-        .skip(1)
-        .map(|l| {
-            let f: Vec<&str> = l.split('\t').collect();
-            (f[8].parse().unwrap(), f[9].parse().unwrap())
-        })
-        .collect();
+    let (pts, text) = planned_wpl(&d, &sc);
     assert!(pts.len() >= 4, "{text}");
     for &(lat, lon) in &pts {
         assert!(
@@ -493,6 +501,7 @@ fn a_mission_across_the_antimeridian_exports_wrapped_longitudes() {
     // GeoJSON cuts what crosses 180 in two (RFC 7946, 3.1.9): the path and
     // the zone on it; no drawn segment goes the long way round.
     let gj = d.join("m.geojson");
+    let plan = d.join("plan").join("plan.json");
     ok(&scarab(&[
         "export",
         plan.to_str().unwrap(),
@@ -587,29 +596,8 @@ fn a_dem_on_a_national_grid_is_resampled_onto_utm_and_placed_by_its_grid() {
          [coverage]\nfield = \"field.geojson\"\nswath = 10\n"
     );
     let sc = write(&d, "wales.toml", toml.as_bytes());
-    let out = d.join("plan");
-    let s = ok(&scarab(&[
-        "plan",
-        "--scenario",
-        &sc,
-        "--evals",
-        "3000",
-        "--out",
-        out.to_str().unwrap(),
-    ]));
-    assert!(s.contains("FEASIBLE") && !s.contains("INFEASIBLE"), "{s}");
-    let wpl = d.join("m.waypoints");
-    ok(&scarab(&[
-        "export",
-        out.join("plan.json").to_str().unwrap(),
-        "--format",
-        "wpl",
-        "--out",
-        wpl.to_str().unwrap(),
-    ]));
-    let text = std::fs::read_to_string(&wpl).unwrap();
-    let first: Vec<&str> = text.lines().nth(1).unwrap().split('\t').collect();
-    let (lat, lon): (f64, f64) = (first[8].parse().unwrap(), first[9].parse().unwrap());
+    let (pts, _) = planned_wpl(&d, &sc);
+    let (lat, lon) = pts[0];
     // 1e-6 degrees is 0.1 m.
     assert!(
         (lat - 52.5795975).abs() < 1e-6 && (lon + 3.9155661).abs() < 1e-6,
