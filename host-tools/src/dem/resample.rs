@@ -167,21 +167,33 @@ fn for_candidates(src: &Raster, q: [(f64, f64); 4], c: [f64; 4], mut f: impl FnM
     let diff = |u: f64, v: f64, s: f64| s - bilinear(c, u, v);
     // Along a stretch of a piece's edge, from (u, v) at t = 0 to t = 1 with
     // source point `at(t)`, the difference is a quadratic in t: its vertex.
-    let vertex = |f: &mut dyn FnMut(f64, f64, f64),
-                  uv: &dyn Fn(f64) -> (f64, f64),
-                  at: &dyn Fn(f64) -> (f64, f64)| {
+    // A line cut at `cuts` (sorted, both ends in) has one quadratic a stretch;
+    // each end's difference is sampled once, for the stretches on both sides.
+    let vertices = |f: &mut dyn FnMut(f64, f64, f64),
+                    cuts: &[f64],
+                    uv: &dyn Fn(f64) -> (f64, f64),
+                    at: &dyn Fn(f64) -> (f64, f64)| {
         let d = |t: f64| {
             let ((u, v), (x, y)) = (uv(t), at(t));
             diff(u, v, src.sample(x, y) as f64)
         };
-        let (d0, dm, d1) = (d(0.0), d(0.5), d(1.0));
-        let a = 2.0 * d0 - 4.0 * dm + 2.0 * d1;
-        let b = -3.0 * d0 + 4.0 * dm - d1;
-        if a != 0.0 && a.is_finite() && b.is_finite() {
-            let t = -b / (2.0 * a);
-            if t > 0.0 && t < 1.0 {
-                let ((u, v), (x, y)) = (uv(t), at(t));
-                f(u, v, src.sample(x, y) as f64);
+        let Some(&first) = cuts.first() else {
+            return;
+        };
+        let mut prev = (first, d(first));
+        for &t1 in &cuts[1..] {
+            let (t0, d0) = prev;
+            let (dm, d1) = (d((t0 + t1) * 0.5), d(t1));
+            prev = (t1, d1);
+            let a = 2.0 * d0 - 4.0 * dm + 2.0 * d1;
+            let b = -3.0 * d0 + 4.0 * dm - d1;
+            if a != 0.0 && a.is_finite() && b.is_finite() {
+                let s = -b / (2.0 * a);
+                if s > 0.0 && s < 1.0 {
+                    let t = t0 + (t1 - t0) * s;
+                    let ((u, v), (x, y)) = (uv(t), at(t));
+                    f(u, v, src.sample(x, y) as f64);
+                }
             }
         }
     };
@@ -219,11 +231,7 @@ fn for_candidates(src: &Raster, q: [(f64, f64); 4], c: [f64; 4], mut f: impl FnM
         if skew {
             cuts.push(1.0);
             cuts.sort_by(f64::total_cmp);
-            for w in cuts.windows(2) {
-                let (t0, t1) = (w[0], w[1]);
-                let s = |t: f64| t0 + (t1 - t0) * t;
-                vertex(&mut f, &|t| uv(s(t)), &|t| at(s(t)));
-            }
+            vertices(&mut f, &cuts, &uv, &at);
         }
     }
     // Source posts inside the cell, placed by the affine map of its corners.
@@ -310,17 +318,13 @@ fn for_candidates(src: &Raster, q: [(f64, f64); 4], c: [f64; 4], mut f: impl FnM
                     }
                 }
                 cuts.sort_by(f64::total_cmp);
-                for w in cuts.windows(2) {
-                    let (t0, t1) = (w[0], w[1]);
-                    let s = |t: f64| t0 + (t1 - t0) * t;
-                    let on = |t: f64| {
-                        let (u, v) = line(s(t));
-                        let (x, y) = to_px(u, v);
-                        // Exactly on the line, whatever the rounding of the map.
-                        if axis == 0 { (k, y) } else { (x, k) }
-                    };
-                    vertex(&mut f, &|t| line(s(t)), &on);
-                }
+                let on = |t: f64| {
+                    let (u, v) = line(t);
+                    let (x, y) = to_px(u, v);
+                    // Exactly on the line, whatever the rounding of the map.
+                    if axis == 0 { (k, y) } else { (x, k) }
+                };
+                vertices(&mut f, &cuts, &line, &on);
             }
             k += 1.0;
         }
