@@ -49,7 +49,8 @@ pub struct ExportArgs {
     /// line at the autopilot's RTL altitude), or hold.
     #[arg(long, value_enum, default_value = "land")]
     pub end: End,
-    /// Export even a plan that is infeasible or has non-finite or off-map points.
+    /// Export even a plan that is infeasible, has non-finite or off-map points,
+    /// or whose record its scenario does not give again (edited or damaged).
     #[arg(long)]
     pub force: bool,
     /// Longest exported leg in metres: longer planned legs get waypoints on
