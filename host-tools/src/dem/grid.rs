@@ -6,7 +6,7 @@ use anyhow::{Context, Result, bail};
 use scarab_core::geo::{Crs, Georef};
 use scarab_core::terrain::{GridSpec, Quantization, quantize};
 
-use super::Raster;
+use super::{Projection, Raster};
 use crate::geo;
 
 /// World-metres-to-source mapping.
@@ -117,36 +117,37 @@ pub fn build(r: &Raster, o: &GridOptions, name: &str) -> Result<Grid> {
     };
     // Sampling: world metres -> raster CRS -> fractional pixel.
     let pixel = |e: f64, n: f64| ((e - r.x_ul) / r.px - 0.5, (r.y_ul - n) / r.py - 0.5);
-    let (crs, e_origin, n_origin, width, height, native_cell, to_src): Target = match r.crs {
-        _ if r.projection.is_some() => projected(r, [x0, y0, x1, y1], name)?,
-        Crs::Geographic => {
-            let (lat_c, lon_c) = ((y0 + y1) / 2.0, (x0 + x1) / 2.0);
-            let zone = (((lon_c + 180.0) / 6.0).floor() as i64).clamp(0, 59) as u8 + 1;
-            let south = lat_c < 0.0;
-            // The UTM box inside the four projected corners.
-            let c: Vec<(f64, f64)> = [(y0, x0), (y0, x1), (y1, x0), (y1, x1)]
-                .iter()
-                .map(|&(la, lo)| geo::to_utm(la, lo, zone, south))
-                .collect();
-            let (e0, e1) = (c[0].0.max(c[2].0), c[1].0.min(c[3].0));
-            let (n0, n1) = (c[0].1.max(c[1].1), c[2].1.min(c[3].1));
-            let cell = r.px * 111_320.0 * lat_c.to_radians().cos();
-            let f = move |e: f64, n: f64| {
-                let (la, lo) = geo::from_utm(e, n, zone, south);
-                (lo, la)
-            };
-            (
-                Crs::Utm { zone, south },
-                e0,
-                n0,
-                e1 - e0,
-                n1 - n0,
-                cell.min(r.py * 111_320.0),
-                Box::new(f),
-            )
-        }
-        crs => (crs, x0, y0, x1 - x0, y1 - y0, r.px, Box::new(|e, n| (e, n))),
-    };
+    let (crs, e_origin, n_origin, width, height, native_cell, to_src): Target =
+        match (r.projection, r.crs) {
+            (Some(p), _) => projected(r, p, [x0, y0, x1, y1], name)?,
+            (None, Crs::Geographic) => {
+                let (lat_c, lon_c) = ((y0 + y1) / 2.0, (x0 + x1) / 2.0);
+                let zone = (((lon_c + 180.0) / 6.0).floor() as i64).clamp(0, 59) as u8 + 1;
+                let south = lat_c < 0.0;
+                // The UTM box inside the four projected corners.
+                let c: Vec<(f64, f64)> = [(y0, x0), (y0, x1), (y1, x0), (y1, x1)]
+                    .iter()
+                    .map(|&(la, lo)| geo::to_utm(la, lo, zone, south))
+                    .collect();
+                let (e0, e1) = (c[0].0.max(c[2].0), c[1].0.min(c[3].0));
+                let (n0, n1) = (c[0].1.max(c[1].1), c[2].1.min(c[3].1));
+                let cell = r.px * 111_320.0 * lat_c.to_radians().cos();
+                let f = move |e: f64, n: f64| {
+                    let (la, lo) = geo::from_utm(e, n, zone, south);
+                    (lo, la)
+                };
+                (
+                    Crs::Utm { zone, south },
+                    e0,
+                    n0,
+                    e1 - e0,
+                    n1 - n0,
+                    cell.min(r.py * 111_320.0),
+                    Box::new(f),
+                )
+            }
+            (None, crs) => (crs, x0, y0, x1 - x0, y1 - y0, r.px, Box::new(|e, n| (e, n))),
+        };
     let (nx, ny) = match (o.resample, o.cell) {
         (Some((nx, ny)), _) => (nx, ny),
         (None, cell) => {
@@ -242,10 +243,7 @@ pub fn build(r: &Raster, o: &GridOptions, name: &str) -> Result<Grid> {
 /// shorter of a pixel's two sides on the ground at the centre), and the map
 /// from UTM back to the raster's coordinates (NaN where it does not map, so
 /// that such posts are unknown ground).
-fn projected(r: &Raster, [x0, y0, x1, y1]: [f64; 4], name: &str) -> Result<Target> {
-    let Some(p) = r.projection else {
-        bail!("{name}: no projection");
-    };
+fn projected(r: &Raster, p: Projection, [x0, y0, x1, y1]: [f64; 4], name: &str) -> Result<Target> {
     let t = p.transformer()?;
     let ll = |x: f64, y: f64| {
         t.to_lonlat(x, y)

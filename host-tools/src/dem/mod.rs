@@ -207,7 +207,6 @@ impl Raster {
 impl Raster {
     /// Height at fractional pixel `(c, r)` (pixel centres at integers), bilinear;
     /// NaN when a neighbour is missing or the point is off the raster.
-    #[inline]
     pub fn sample(&self, c: f64, r: f64) -> f32 {
         if !(c >= 0.0 && r >= 0.0 && c <= (self.cols - 1) as f64 && r <= (self.rows - 1) as f64) {
             return f32::NAN;
