@@ -412,6 +412,104 @@ fn prj_files_and_crs_overrides_are_honoured() {
     assert!(s.contains("CRS EPSG:2154 (RGF93 / Lambert-93)"), "{s}");
 }
 
+/// An ESRI `.prj` of a national grid names no EPSG code; its projection,
+/// ellipsoid and datum find it in the registry, and the import is the one
+/// `--crs epsg:CODE` gives, to the byte. The build before refused all three
+/// (a projection not UTM; ED50 a datum it does not read).
+#[test]
+fn esri_prj_files_of_national_grids_import_as_their_epsg_codes() {
+    let d = Scratch::new("fmt-prj-registry");
+    let grid = |x0: f64, y0: f64| {
+        let mut t = format!("ncols 40\nnrows 30\nxllcorner {x0}\nyllcorner {y0}\ncellsize 50\n");
+        for j in 0..30 {
+            let row: Vec<String> = (0..40)
+                .map(|i| format!("{:.1}", 200.0 + 3.0 * i as f64 + ((i * j) % 7) as f64))
+                .collect();
+            t += &(row.join(" ") + "\n");
+        }
+        t
+    };
+    for (name, wkt, x0, y0, code, says) in [
+        (
+            "bng",
+            r#"PROJCS["British_National_Grid",GEOGCS["GCS_OSGB_1936",DATUM["D_OSGB_1936",SPHEROID["Airy_1830",6377563.396,299.3249646]],PRIMEM["Greenwich",0.0],UNIT["Degree",0.0174532925199433]],PROJECTION["Transverse_Mercator"],PARAMETER["False_Easting",400000.0],PARAMETER["False_Northing",-100000.0],PARAMETER["Central_Meridian",-2.0],PARAMETER["Scale_Factor",0.9996012717],PARAMETER["Latitude_Of_Origin",49.0],UNIT["Meter",1.0]]"#,
+            290_000.0,
+            280_000.0,
+            "27700",
+            "British National Grid",
+        ),
+        (
+            "lv95",
+            r#"PROJCS["CH1903+_LV95",GEOGCS["GCS_CH1903+",DATUM["D_CH1903+",SPHEROID["Bessel_1841",6377397.155,299.1528128]],PRIMEM["Greenwich",0.0],UNIT["Degree",0.0174532925199433]],PROJECTION["Hotine_Oblique_Mercator_Azimuth_Center"],PARAMETER["False_Easting",2600000.0],PARAMETER["False_Northing",1200000.0],PARAMETER["Scale_Factor",1.0],PARAMETER["Azimuth",90.0],PARAMETER["Longitude_Of_Center",7.439583333333333],PARAMETER["Latitude_Of_Center",46.95240555555556],UNIT["Meter",1.0]]"#,
+            2_600_000.0,
+            1_200_000.0,
+            "2056",
+            "LV95",
+        ),
+        (
+            "ed50",
+            r#"PROJCS["ED_1950_UTM_Zone_32N",GEOGCS["GCS_European_1950",DATUM["D_European_1950",SPHEROID["International_1924",6378388.0,297.0]],PRIMEM["Greenwich",0.0],UNIT["Degree",0.0174532925199433]],PROJECTION["Transverse_Mercator"],PARAMETER["False_Easting",500000.0],PARAMETER["False_Northing",0.0],PARAMETER["Central_Meridian",9.0],PARAMETER["Scale_Factor",0.9996],PARAMETER["Latitude_Of_Origin",0.0],UNIT["Meter",1.0]]"#,
+            500_000.0,
+            5_000_000.0,
+            "23032",
+            "ED50 / UTM zone 32N",
+        ),
+    ] {
+        let text = grid(x0, y0);
+        let with = write(&d, &format!("{name}.asc"), text.as_bytes());
+        write(&d, &format!("{name}.prj"), wkt.as_bytes());
+        let bare = write(&d, &format!("{name}-bare.asc"), text.as_bytes());
+        let (a, b) = (
+            d.join(format!("{name}-prj.dem")),
+            d.join(format!("{name}-crs.dem")),
+        );
+        let s = ok(&scarab(&[
+            "dem",
+            "import",
+            &with,
+            "--out",
+            a.to_str().unwrap(),
+        ]));
+        assert!(
+            s.contains(&format!("EPSG:{code}")) && s.contains(says),
+            "{s}"
+        );
+        let crs = format!("epsg:{code}");
+        ok(&scarab(&[
+            "dem",
+            "import",
+            &bare,
+            "--crs",
+            &crs,
+            "--out",
+            b.to_str().unwrap(),
+        ]));
+        assert_eq!(
+            std::fs::read(&a).unwrap(),
+            std::fs::read(&b).unwrap(),
+            "{name}"
+        );
+    }
+    // Moved by 100 m, the grid is no CRS of the registry: refused, naming why.
+    let text = grid(290_000.0, 280_000.0);
+    let f = write(&d, "moved.asc", text.as_bytes());
+    write(
+        &d,
+        "moved.prj",
+        br#"PROJCS["x",GEOGCS["GCS_OSGB_1936",DATUM["D_OSGB_1936",SPHEROID["Airy_1830",6377563.396,299.3249646]],PRIMEM["Greenwich",0.0],UNIT["Degree",0.0174532925199433]],PROJECTION["Transverse_Mercator"],PARAMETER["False_Easting",400100.0],PARAMETER["False_Northing",-100000.0],PARAMETER["Central_Meridian",-2.0],PARAMETER["Scale_Factor",0.9996012717],PARAMETER["Latitude_Of_Origin",49.0],UNIT["Meter",1.0]]"#,
+    );
+    fails_with(
+        &scarab(&["dem", "import", &f]),
+        "moved.prj",
+        "no projected CRS of the EPSG registry has its projection",
+    );
+    fails_with(
+        &scarab(&["dem", "import", &f]),
+        "moved.prj",
+        "--crs epsg:CODE",
+    );
+}
+
 /// Plans scenario file `sc` (3,000 evaluations, FEASIBLE asserted) into
 /// `d/plan`, exports it as WPL, and returns the items' latitudes and
 /// longitudes (the file's home line left out) with the file's text.

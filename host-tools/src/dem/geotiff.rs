@@ -167,6 +167,13 @@ pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
         .flatten()
         .map(|v| v.into_u16_vec())
         .transpose()?;
+    let doubles = dec
+        .find_tag(Tag::Unknown(super::user_crs::DOUBLE_PARAMS))
+        .ok()
+        .flatten()
+        .map(|v| v.into_f64_vec())
+        .transpose()?
+        .unwrap_or_default();
     let (x_ul, y_ul, px, py) = match (scale, tie, trans) {
         (Some(s), Some(t), _) if s.len() >= 2 && t.len() >= 6 => {
             (t[3] - t[0] * s[0], t[4] + t[1] * s[1], s[0], s[1])
@@ -197,11 +204,30 @@ pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
         Ok(c) => (c, None),
         // A projected CRS the UTM table does not have, which the registry
         // and proj4rs do: the grid is resampled from it onto UTM.
-        Err(e) => match key_value(keys.as_deref(), PROJECTED_CS_TYPE)
-            .and_then(|c| super::Projection::of(c.into()))
-        {
-            Some(p) => ((Crs::Local, Some(p.epsg), None), Some(p)),
-            None => return Err(e.context(format!("{name}: unknown CRS"))),
+        Err(e) => match key_value(keys.as_deref(), PROJECTED_CS_TYPE) {
+            Some(USER_DEFINED) => {
+                // A projection given by its parameters: the registry's CRS
+                // that has them, as `--crs epsg:CODE` would give it.
+                let k = super::user_crs::Keys {
+                    dir: keys.as_deref().unwrap_or(&[]),
+                    doubles: &doubles,
+                };
+                let matched = super::user_crs::registry_code(&k).and_then(|code| {
+                    super::parse_crs(&format!("epsg:{code}"))
+                        .with_context(|| format!("its parameters are EPSG:{code}'s"))
+                });
+                match matched {
+                    Ok((crs, datum, p)) => ((crs, p.map(|p| p.epsg), datum), p),
+                    Err(m) => bail!(
+                        "{name}: unknown CRS: {e:#}, and it is not matched to the EPSG registry: \
+                         {m:#}; give its EPSG code with --crs epsg:CODE"
+                    ),
+                }
+            }
+            c => match c.and_then(|c| super::Projection::of(c.into())) {
+                Some(p) => ((Crs::Local, Some(p.epsg), None), Some(p)),
+                None => return Err(e.context(format!("{name}: unknown CRS"))),
+            },
         },
     };
     if let Some(u) = key_value(keys.as_deref(), PROJ_LINEAR_UNITS)
@@ -776,5 +802,64 @@ mod tests {
             let e = format!("{:#}", tif(&keys).unwrap_err());
             assert!(e.contains(words), "{e}");
         }
+    }
+
+    /// As GDAL writes a CRS it has no code for: ProjectedCSTypeGeoKey 32767,
+    /// the method and its parameters in GeoDoubleParams. The British
+    /// National Grid's (on Airy, datum unnamed) reads as EPSG:27700; the
+    /// build before refused it ("user-defined projection 32767 is not UTM").
+    #[test]
+    fn a_user_defined_projection_reads_as_the_registrys_crs_it_is() {
+        let tif = |doubles: &[f64]| {
+            let mut c = Cursor::new(Vec::new());
+            let mut enc = TiffEncoder::new(&mut c).unwrap();
+            let mut img = enc.new_image::<colortype::Gray32Float>(3, 2).unwrap();
+            let e = img.encoder();
+            e.write_tag(Tag::ModelPixelScaleTag, &[10.0f64, 10.0, 0.0][..])
+                .unwrap();
+            e.write_tag(
+                Tag::ModelTiepointTag,
+                &[0.0f64, 0.0, 0.0, 300_000.0, 300_000.0, 0.0][..],
+            )
+            .unwrap();
+            let d = super::super::user_crs::DOUBLE_PARAMS;
+            let keys: [(u16, u16, u16); 12] = [
+                (GT_MODEL_TYPE, 0, 1),
+                (GEOGRAPHIC_TYPE, 0, USER_DEFINED),
+                (2056, 0, 7001),
+                (PROJECTED_CS_TYPE, 0, USER_DEFINED),
+                (PROJECTION, 0, USER_DEFINED),
+                (3075, 0, 1),
+                (PROJ_LINEAR_UNITS, 0, METRE),
+                (3080, d, 0),
+                (3081, d, 1),
+                (3082, d, 2),
+                (3083, d, 3),
+                (3092, d, 4),
+            ];
+            let mut k: Vec<u16> = vec![1, 1, 0, keys.len() as u16];
+            for (id, loc, v) in keys {
+                k.extend([id, loc, u16::from(loc != 0), v]);
+            }
+            e.write_tag(Tag::GeoKeyDirectoryTag, &k[..]).unwrap();
+            e.write_tag(Tag::Unknown(d), doubles).unwrap();
+            img.write_data(&[1.0f32, 2.0, 3.0, 4.0, 5.0, 6.0]).unwrap();
+            read(Cursor::new(c.into_inner()), "user.tif")
+        };
+        let r = tif(&[-2.0, 49.0, 400_000.0, -100_000.0, 0.9996012717]).unwrap();
+        assert_eq!(r.projection.map(|p| p.epsg), Some(27700));
+        assert_eq!(r.epsg, Some(27700));
+        // A kilometre off the registry's false easting: no CRS it knows.
+        let e = format!(
+            "{:#}",
+            tif(&[-2.0, 49.0, 401_000.0, -100_000.0, 0.9996012717]).unwrap_err()
+        );
+        assert!(
+            e.contains("not matched to the EPSG registry") && e.contains("x_0=401000"),
+            "{e}"
+        );
+        assert!(e.contains("--crs epsg:CODE"), "{e}");
+        // Doubles missing: the parameters are absent, not read out of bounds.
+        assert!(tif(&[-2.0]).is_err());
     }
 }

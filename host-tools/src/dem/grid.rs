@@ -239,7 +239,7 @@ pub fn build(r: &Raster, o: &GridOptions, name: &str) -> Result<Grid> {
 
 /// The UTM target of a raster on a projected CRS other than UTM, for the
 /// window `[x0, y0, x1, y1]` in its units: the zone of the window's centre,
-/// the UTM box inside the window's four corners, the native cell (the
+/// the UTM box inside the window's four corners (a centimetre in), the native cell (the
 /// shorter of a pixel's two sides on the ground at the centre), and the map
 /// from UTM back to the raster's coordinates (NaN where it does not map, so
 /// that such posts are unknown ground).
@@ -257,8 +257,12 @@ fn projected(r: &Raster, p: Projection, [x0, y0, x1, y1]: [f64; 4], name: &str) 
         Ok(geo::to_utm(la, lo, zone, south))
     };
     let c = [utm(x0, y0)?, utm(x1, y0)?, utm(x0, y1)?, utm(x1, y1)?];
-    let (e0, e1) = (c[0].0.max(c[2].0), c[1].0.min(c[3].0));
-    let (n0, n1) = (c[0].1.max(c[1].1), c[2].1.min(c[3].1));
+    // A centimetre in from each side: proj4rs's way back (datum shifts,
+    // iterated inverses) misses its way out by up to a millimetre, and a box
+    // edge on the raster's own (a shared meridian) would fall off it.
+    let m = 0.01;
+    let (e0, e1) = (c[0].0.max(c[2].0) + m, c[1].0.min(c[3].0) - m);
+    let (n0, n1) = (c[0].1.max(c[1].1) + m, c[2].1.min(c[3].1) - m);
     if !(e1 > e0 && n1 > n0) {
         bail!("{name}: the window has no UTM box inside it");
     }
@@ -399,5 +403,40 @@ mod reprojected {
             }
             assert!(worst <= 1e-3, "cell {cell:?}: {worst} m below the source");
         }
+    }
+
+    #[test]
+    fn a_grid_on_the_rasters_own_meridian_keeps_its_edge_posts() {
+        // Gauss-Krueger zone 3 (EPSG:31467) is a transverse Mercator on 9 E,
+        // UTM 32N's meridian: the UTM box's edges lie on the raster's outer
+        // posts, which rounding put a hair outside, and the build before
+        // made 3 of them unknown ground.
+        let r = Raster {
+            cols: 60,
+            rows: 50,
+            data: (0..3000)
+                .map(|i| 300.0 + (i % 60) as f32 + (i / 60) as f32 * 0.5)
+                .collect(),
+            x_ul: 3_500_000.0,
+            y_ul: 5_500_000.0,
+            px: 50.0,
+            py: 50.0,
+            crs: Crs::Local,
+            epsg: Some(31467),
+            datum: None,
+            projection: Some(crate::dem::projection::Projection::of(31467).unwrap()),
+        };
+        for cell in [None, Some(20.0), Some(47.0)] {
+            let o = GridOptions {
+                cell,
+                ..GridOptions::default()
+            };
+            let g = build(&r, &o, "gk3").unwrap();
+            assert_eq!(g.nodata, 0, "cell {cell:?}");
+        }
+        // Half a pixel past the edge is still off the raster.
+        assert!(r.sample(-0.5, 3.0).is_nan() && r.sample(59.5, 3.0).is_nan());
+        assert_eq!(r.sample(-1e-9, 3.0), r.sample(0.0, 3.0));
+        assert_eq!(r.sample(59.0 + 1e-9, 49.0 + 1e-9), r.sample(59.0, 49.0));
     }
 }

@@ -13,6 +13,8 @@ pub mod grid;
 pub mod hgt;
 pub mod projection;
 pub mod resample;
+pub mod user_crs;
+pub mod wkt;
 
 use std::path::Path;
 
@@ -142,9 +144,9 @@ fn read_prj(path: &Path, read_prj: bool) -> Result<Raster> {
             let prj = path.with_extension("prj");
             if read_prj && prj.is_file() {
                 let wkt = crate::files::read_text(&prj, "the .prj", crate::files::TEXT_MAX)?;
-                r.crs =
-                    asc::crs_from_prj(&wkt).with_context(|| format!("{}: CRS", prj.display()))?;
-                r.datum = epsg::datum_in_wkt(&wkt);
+                let (crs, datum, p) =
+                    prj_crs(&wkt).with_context(|| format!("{}: CRS", prj.display()))?;
+                (r.crs, r.datum, r.epsg, r.projection) = (crs, datum, p.map(|p| p.epsg), p);
             }
             Ok(r)
         }
@@ -154,6 +156,28 @@ fn read_prj(path: &Path, read_prj: bool) -> Result<Raster> {
             "{name}: unknown DEM format (known: GeoTIFF .tif, ESRI ASCII grid .asc, SRTM .hgt)"
         ),
     }
+}
+
+/// The CRS of an ESRI grid's `.prj`: UTM or longitude/latitude on a datum
+/// [`epsg`] knows, as the WKT names them; any other projected CRS by the
+/// EPSG code its projection and datum match ([`wkt::registry_code`]).
+fn prj_crs(text: &str) -> Result<CrsOverride> {
+    let named = match asc::crs_from_prj(text) {
+        Ok(crs) => return Ok((crs, epsg::datum_in_wkt(text), None)),
+        Err(e) => e,
+    };
+    let Ok(root) = wkt::parse(text) else {
+        return Err(named);
+    };
+    if !root.key.eq_ignore_ascii_case("PROJCS") {
+        return Err(named);
+    }
+    let code = match wkt::Definition::of_wkt(&root).and_then(|d| wkt::registry_code(&d)) {
+        Ok(c) => c,
+        Err(e) => bail!("{named:#}; nor is it matched to the EPSG registry: {e:#}"),
+    };
+    parse_crs(&format!("epsg:{code}"))
+        .with_context(|| format!("its projection and datum are EPSG:{code}'s"))
 }
 
 /// A grid of heights as read from a file.
@@ -204,13 +228,25 @@ impl Raster {
     }
 }
 
+/// How far outside a raster's outer posts, in pixels, a point still reads
+/// the edge (rounding in a reprojection, far below any ground it could hide).
+pub const EDGE_SLACK: f64 = 1e-6;
+
 impl Raster {
     /// Height at fractional pixel `(c, r)` (pixel centres at integers), bilinear;
     /// NaN when a neighbour is missing or the point is off the raster.
+    ///
+    /// A point within [`EDGE_SLACK`] pixels outside the outer posts is taken
+    /// on them: a grid whose edge lies on the raster's (a projection that
+    /// shares the raster's meridian) meets it there only up to rounding, and
+    /// would otherwise lose its edge posts to unknown ground.
     pub fn sample(&self, c: f64, r: f64) -> f32 {
-        if !(c >= 0.0 && r >= 0.0 && c <= (self.cols - 1) as f64 && r <= (self.rows - 1) as f64) {
+        let (last_c, last_r) = ((self.cols - 1) as f64, (self.rows - 1) as f64);
+        let s = EDGE_SLACK;
+        if !(c >= -s && r >= -s && c <= last_c + s && r <= last_r + s) {
             return f32::NAN;
         }
+        let (c, r) = (c.clamp(0.0, last_c), r.clamp(0.0, last_r));
         let (c0, r0) = (
             (c.floor() as usize).min(self.cols - 2),
             (r.floor() as usize).min(self.rows - 2),
@@ -256,7 +292,7 @@ impl Raster {
     /// on the grid lines reads only the posts of the cells it covers). A box
     /// reaching off the raster is unknown.
     pub fn unknown_in(&self, (c0, c1): (f64, f64), (r0, r1): (f64, f64)) -> bool {
-        let slack = 1e-6;
+        let slack = EDGE_SLACK;
         let (lo_c, hi_c) = ((c0 + slack).floor(), (c1 - slack).ceil());
         let (lo_r, hi_r) = ((r0 + slack).floor(), (r1 - slack).ceil());
         if !(lo_c >= 0.0 && lo_r >= 0.0) {
