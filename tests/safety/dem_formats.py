@@ -9,7 +9,11 @@ as a number or as NaN, with the pixel-is-point raster type, south-up (row 0
 south), stored as scaled
 integers or with an offset (GDAL's band scale and offset), in feet (GDAL's
 band unit type), and as ESRI ASCII grids (square cells, and GDAL's dx and
-dy for cells that are not). `scarab dem import` of each must
+dy for cells that are not); then on seven national grids, each by its EPSG
+code, as a PROJ string with no code (a user-defined projection) and as an
+ESRI ASCII grid with GDAL's `.prj`, where the last two must give the coded
+file's grid byte for byte (or, for a PROJ string whose projection the
+registry has on several datums, be refused naming the code). `scarab dem import` of each must
 give the same grid, byte for byte, as the plain float GeoTIFF (the heights
 are whole metres, so every encoding holds them exactly; the ASCII grid's
 cell size has 12 decimals, so there the grid as the import reports it); the
@@ -28,8 +32,10 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import warnings
 
 import numpy as np
+import pyproj
 import rasterio
 from rasterio.transform import from_origin
 
@@ -62,6 +68,20 @@ SAME = {
     "scaled-int16": (dict(dtype="int16"), (0.5, 0.0), None),
     "offset-int16": (dict(dtype="int16", nodata=-32768), (1.0, 250.0), None),
     "feet-float64": (dict(dtype="float64"), None, "ft"),
+}
+# EPSG code: the north-west corner of the crop in that CRS (inside its area).
+# Whether the PROJ string alone (no datum) is ambiguous: the registry has the
+# projection on datums that shift to WGS84 differently (Gauss-Krueger zone 3
+# on DHDN, PD/83 and DB_REF; UTM 32N on International 1924 for ED50, ELD79
+# and LGD2006), so the import must refuse it and name the code among them.
+PROJECTED = {
+    27700: (300000.0, 300000.0, False),    # OSGB 1936 / British National Grid
+    2154: (700000.0, 6600000.0, False),    # RGF93 / Lambert-93
+    28992: (150000.0, 450000.0, False),    # Amersfoort / RD New
+    3035: (4321000.0, 3210000.0, False),   # ETRS89 / LAEA Europe
+    2056: (2600000.0, 1200000.0, False),   # CH1903+ / LV95
+    31467: (3500000.0, 5500000.0, True),   # DHDN / 3-degree Gauss-Kruger zone 3
+    23032: (500000.0, 5000000.0, True),    # ED50 / UTM zone 32N
 }
 REFUSED = {
     "lerc": (dict(dtype="float32", compress="lerc"), "LERC"),
@@ -165,6 +185,43 @@ def main():
     same = dxdy and len(ref) == 4 and got == ref
     print(f"  {'esri-ascii-dx-dy':26} {'same grid (as reported)' if same else 'DIFFERENT: ' + str(got) + err}")
     bad += not same
+    # National grids given three ways: by EPSG code, as a PROJ string with
+    # no code (GDAL writes a user-defined projection, its parameters in
+    # GeoDoubleParams), and as an ESRI ASCII grid with the .prj GDAL writes
+    # (ESRI's names, no code). Scarab must find the code from the parameters
+    # and give the coded file's grid, byte for byte.
+    for code, (x0, y0, ambiguous) in PROJECTED.items():
+        crs = pyproj.CRS.from_epsg(code)
+        tp = from_origin(x0, y0, 30.0, 30.0)
+        coded = os.path.join(work, f"epsg{code}.tif")
+        with rasterio.open(coded, "w", **(base | dict(dtype="float32", crs=f"EPSG:{code}", transform=tp))) as out:
+            out.write(h.astype("float32"), 1)
+        want_p, err = imported(coded)
+        if want_p is None:
+            print(f"  {'epsg:%d' % code:26} REFUSED: {err}")
+            bad += 1
+            continue
+        # The PROJ string without the code (and without the shift, which a
+        # GeoTIFF cannot hold): only the parameters say which CRS it is.
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # "you will lose information": that is the point
+            proj4 = " ".join(w for w in crs.to_proj4().split() if not w.startswith(("+towgs84", "+type")))
+        plain = os.path.join(work, f"proj4-{code}.tif")
+        with rasterio.open(plain, "w", **(base | dict(dtype="float32", crs=proj4, transform=tp))) as out:
+            out.write(h.astype("float32"), 1)
+        asc_p = os.path.join(work, f"esri-{code}.asc")
+        with rasterio.open(coded) as src:
+            rasterio.shutil.copy(src, asc_p, driver="AAIGrid")
+        for label, path in ((f"proj4-{code}", plain), (f"esri-ascii-{code}", asc_p)):
+            digest, err = imported(path)
+            if ambiguous and label.startswith("proj4"):
+                ok = digest is None and "different datums" in err and f"EPSG:{code} " in err
+                print(f"  {label:26} {'refused, naming EPSG:%d among its datums' % code if ok else 'READ or refused otherwise: ' + err}")
+                bad += not ok
+                continue
+            same = digest == want_p
+            print(f"  {label:26} {'same grid as EPSG:%d' % code if same else ('DIFFERENT' if digest else 'REFUSED: ' + err)}")
+            bad += not same
     for name, (opts, says) in REFUSED.items():
         kw = dict(base) | opts
         path = os.path.join(work, name + ".tif")
@@ -175,7 +232,7 @@ def main():
         ok = digest is None and says in err and "panicked" not in err
         print(f"  {name:26} {'refused: ' + err if digest is None else 'READ (should be refused)'}")
         bad += not ok
-    print(f"DEM encodings checked {len(SAME) + 2 + len(REFUSED)}, mismatches {bad}"
+    print(f"DEM encodings checked {len(SAME) + 2 + 3 * len(PROJECTED) + len(REFUSED)}, mismatches {bad}"
           + (f" (work dir kept: {work})" if bad else ""))
     if not bad:
         shutil.rmtree(work, ignore_errors=True)

@@ -200,7 +200,13 @@ pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
     } else {
         (x_ul, y_ul)
     };
-    let ((crs, epsg, datum), projection) = match crs_from_keys(keys.as_deref()) {
+    let user_keys = super::user_crs::Keys {
+        dir: keys.as_deref().unwrap_or(&[]),
+        doubles: &doubles,
+    };
+    let ((crs, epsg, datum), projection) = match crs_from_keys(keys.as_deref())
+        .and_then(|c| super::user_crs::wgs84_ellipsoid(&user_keys).map(|()| c))
+    {
         Ok(c) => (c, None),
         // A projected CRS the UTM table does not have, which the registry
         // and proj4rs do: the grid is resampled from it onto UTM.
@@ -208,11 +214,7 @@ pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
             Some(USER_DEFINED) => {
                 // A projection given by its parameters: the registry's CRS
                 // that has them, as `--crs epsg:CODE` would give it.
-                let k = super::user_crs::Keys {
-                    dir: keys.as_deref().unwrap_or(&[]),
-                    doubles: &doubles,
-                };
-                let matched = super::user_crs::registry_code(&k).and_then(|code| {
+                let matched = super::user_crs::registry_code(&user_keys).and_then(|code| {
                     super::parse_crs(&format!("epsg:{code}"))
                         .with_context(|| format!("its parameters are EPSG:{code}'s"))
                 });
@@ -774,6 +776,27 @@ mod tests {
                 }
                 _ => assert!(note.unwrap().contains("does not name its datum")),
             }
+        }
+        // A user-defined UTM zone on International 1924 and no datum (what
+        // GDAL writes for `+proj=utm +zone=32 +ellps=intl`): read as WGS84's
+        // zone 32 it lay 93 m off, 214 m from where ED50 puts it. Its datum
+        // cannot be told (ED50, ELD79, LGD2006): refused, naming them.
+        let ud_utm = |ellipsoid: u16| {
+            tif(&[
+                (PROJECTED_CS_TYPE, USER_DEFINED),
+                (PROJECTION, 16032),
+                (GEOGRAPHIC_TYPE, USER_DEFINED),
+                (GEODETIC_DATUM, USER_DEFINED),
+                (2056, ellipsoid),
+            ])
+        };
+        let e = format!("{:#}", ud_utm(7022).unwrap_err());
+        assert!(
+            e.contains("is not WGS84's or GRS 1980's") && e.contains("EPSG:23032 (ED50"),
+            "{e}"
+        );
+        for wgs84_like in [7030, 7019] {
+            assert_eq!(ud_utm(wgs84_like).unwrap().crs, utm(32, false));
         }
         // Projections of the EPSG registry other than UTM are read as such.
         for code in [3857u16, 2154, 27700] {

@@ -48,7 +48,9 @@ const COORD_TRANS: u16 = 3075;
 fn method(ct: u16) -> Option<&'static str> {
     Some(match ct {
         1 => "Transverse_Mercator",
-        3 => "Hotine_Oblique_Mercator",
+        3 | 9812 => "Hotine_Oblique_Mercator",
+        // EPSG method codes, which GDAL writes where GeoTIFF has none.
+        9815 => "Hotine_Oblique_Mercator_Azimuth_Center",
         7 => "Mercator_1SP",
         8 => "Lambert_Conformal_Conic_2SP",
         9 => "Lambert_Conformal_Conic_1SP",
@@ -98,21 +100,64 @@ fn ellipsoid(code: u16) -> Option<(f64, f64)> {
     })
 }
 
+/// The ellipsoid the keys give, as (a, 1/f), when they give one.
+fn given_ellipsoid(k: &Keys<'_>) -> Option<(f64, f64)> {
+    match (k.double(2057), k.double(2059), k.double(2058)) {
+        (Some(a), Some(rf), _) => Some((a, rf)),
+        (Some(a), None, Some(b)) if a > b => Some((a, a / (a - b))),
+        (Some(a), None, Some(b)) if a == b => Some((a, 0.0)),
+        _ => k.short(2056).and_then(ellipsoid),
+    }
+}
+
+/// Fails when the keys put the CRS on an ellipsoid other than WGS84's or
+/// GRS 1980's (0.1 mm apart): a user-defined UTM zone on International
+/// 1924 read as WGS84's lands about 200 m off, before any datum shift.
+pub fn wgs84_ellipsoid(k: &Keys<'_>) -> Result<()> {
+    let code = k.short(2056).filter(|&c| c != 32767);
+    let off = match (code, given_ellipsoid(k)) {
+        (Some(c), _) if c != 7030 && c != 7019 => Some(format!("EPSG:{c}")),
+        (_, Some((a, rf))) if (a - 6_378_137.0).abs() > 0.01 || (rf - 298.257_223).abs() > 0.01 => {
+            Some(format!("{a} m, 1/f {rf}"))
+        }
+        _ => None,
+    };
+    match off {
+        Some(e) => bail!("its ellipsoid ({e}) is not WGS84's or GRS 1980's"),
+        None => Ok(()),
+    }
+}
+
 /// The EPSG code of the registry's CRS that a user-defined projected CRS
-/// is, or why none is.
+/// is, or why none is: its method and parameters, or a UTM zone
+/// (ProjectionGeoKey 160zz / 161zz) on an ellipsoid other than WGS84's.
 pub fn registry_code(k: &Keys<'_>) -> Result<u16> {
-    let ct = k
-        .short(COORD_TRANS)
-        .context("a user-defined projection without ProjCoordTransGeoKey")?;
-    let m = method(ct).with_context(|| {
-        format!("user-defined projection method {ct} (ProjCoordTransGeoKey) is not one this reader matches")
-    })?;
+    let utm = match k.short(3074) {
+        Some(p @ 16001..=16060) => Some((p - 16000, false)),
+        Some(p @ 16101..=16160) => Some((p - 16100, true)),
+        _ => None,
+    };
+    let m = match (k.short(COORD_TRANS), utm) {
+        (_, Some(_)) => "Transverse_Mercator",
+        (Some(ct), None) => method(ct).with_context(|| {
+            format!("user-defined projection method {ct} (ProjCoordTransGeoKey) is not one this reader matches")
+        })?,
+        (None, None) => bail!("a user-defined projection without ProjCoordTransGeoKey"),
+    };
     if let Some(u) = k.short(2054)
         && u != 9102
     {
         bail!("user-defined projection with angles in EPSG unit {u}, not degrees (9102)");
     }
     let mut raw = Vec::new();
+    if let Some((zone, south)) = utm {
+        raw.extend([
+            ("lon_0", -183.0 + 6.0 * f64::from(zone)),
+            ("k", 0.9996),
+            ("x_0", 500_000.0),
+            ("y_0", if south { 10_000_000.0 } else { 0.0 }),
+        ]);
+    }
     for (id, name) in PARAMS {
         if let Some(v) = k.double(id)
             && !raw.iter().any(|(n, _)| *n == name)
@@ -134,21 +179,12 @@ pub fn registry_code(k: &Keys<'_>) -> Result<u16> {
                 datum.name().unwrap_or("").to_string(),
             ))
         });
-    let axes = match (k.double(2057), k.double(2059), k.double(2058)) {
-        (Some(a), Some(rf), _) => Some((a, rf)),
-        (Some(a), None, Some(b)) if a > b => Some((a, a / (a - b))),
-        (Some(a), None, Some(b)) if a == b => Some((a, 0.0)),
-        _ => None,
-    };
-    let (a_rf, datum) = match (axes, geog) {
+    let (a_rf, datum) = match (given_ellipsoid(k), geog) {
         (Some(e), g) => (e, g.map(|g| g.1).unwrap_or_default()),
         (None, Some(g)) => g,
-        (None, None) => (
-            k.short(2056).and_then(ellipsoid).context(
-                "a user-defined projection whose ellipsoid is not given (GeogEllipsoidGeoKey, \
-                 GeogSemiMajorAxisGeoKey)",
-            )?,
-            String::new(),
+        (None, None) => bail!(
+            "a user-defined projection whose ellipsoid is not given (GeogEllipsoidGeoKey, \
+             GeogSemiMajorAxisGeoKey)"
         ),
     };
     let def = Definition::new(m, raw, a_rf, &datum, "user-defined")?;

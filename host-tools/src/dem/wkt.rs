@@ -451,8 +451,7 @@ fn registry() -> &'static [Entry] {
 
 /// The EPSG code of the registry's projected CRS that `def` is. Among
 /// entries with the same projection, those whose datum shifts to WGS84 the
-/// same way are one answer (a UTM zone of the table if one is, else the
-/// lowest code);
+/// same way are one answer (see `rank`);
 /// when their shifts differ, the datum's name must pick one.
 pub fn registry_code(def: &Definition) -> Result<u16> {
     // The registry writes Web Mercator as Mercator on the WGS84 ellipsoid,
@@ -478,11 +477,18 @@ pub fn registry_code(def: &Definition) -> Result<u16> {
             def.rf
         );
     }
+    // A UTM zone of the table first, then not an axis-order twin such as
+    // "DHDN / 3-degree Gauss-Kruger zone 3 (E-N)" (a raster's axes are
+    // always east, north), then the lowest code.
+    let rank = |e: &&&Entry| {
+        let twin = e.def.name.ends_with("(E-N)") || e.def.name.ends_with("(N-E)");
+        (!e.utm, twin, e.code)
+    };
     let pick = |c: &[&Entry]| {
         let first = c.first()?;
         c.iter()
             .all(|e| e.shift == first.shift)
-            .then(|| c.iter().find(|e| e.utm).unwrap_or(first).code)
+            .then(|| c.iter().min_by_key(rank).unwrap_or(first).code)
     };
     if let Some(code) = pick(&same) {
         return Ok(code);
@@ -534,6 +540,14 @@ mod tests {
         assert_eq!(code(RD).unwrap(), 28992);
         assert_eq!(code(LAEA).unwrap(), 3035);
         assert_eq!(code(WEB).unwrap(), 3857);
+        // As GDAL writes them: an unnamed datum on Airy; Gauss_Kruger.
+        let gdal = BNG
+            .replace("D_OSGB_1936", "D_Unknown_based_on_Airy_1830_ellipsoid")
+            .replace("British_National_Grid", "unknown");
+        assert_eq!(code(&gdal).unwrap(), 27700);
+        let gk = r#"PROJCS["DHDN_3_Degree_Gauss_Zone_3",GEOGCS["GCS_Deutsches_Hauptdreiecksnetz",DATUM["D_Deutsches_Hauptdreiecksnetz",SPHEROID["Bessel_1841",6377397.155,299.1528128]],PRIMEM["Greenwich",0.0],UNIT["Degree",0.0174532925199433]],PROJECTION["Gauss_Kruger"],PARAMETER["False_Easting",3500000.0],PARAMETER["False_Northing",0.0],PARAMETER["Central_Meridian",9.0],PARAMETER["Scale_Factor",1.0],PARAMETER["Latitude_Of_Origin",0.0],UNIT["Meter",1.0]]"#;
+        // Not its axis-order twin EPSG:5677 "(E-N)", the same projection.
+        assert_eq!(code(gk).unwrap(), 31467);
         // ED50's own shift, not ED87's or ED79's on the same projection.
         assert_eq!(code(ED50_UTM32).unwrap(), 23032);
     }
