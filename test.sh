@@ -73,7 +73,11 @@ cargo clippy --workspace --all-targets -- -D warnings
 echo "== scarab-core, scarab-proto and scarab-service build no_std for thumbv7em-none-eabihf"
 cargo build -p scarab-core -p scarab-proto -p scarab-service --target thumbv7em-none-eabihf --release
 echo "== the firmware links for QEMU mps2-an386 and fits an STM32F405 (1 MB flash, 128 KB RAM)"
-(cd firmware && cargo build --release --target-dir target --features stm32f405 && cargo build --release --target-dir target)
+# `scarab firmware build` remaps the checkout's path out of the image (its flash
+# size does not grow with the path), as the scripts and tests build it.
+cargo build --release -q -p scarab-host
+target/release/scarab firmware build --features stm32f405 >/dev/null
+target/release/scarab firmware build >/dev/null
 echo "== the QEMU firmware's flash (.vector_table + .text + .rodata + .data) is at most 128 KB (issue 11's budget)"
 LLVM_BIN=$(rustc --print sysroot)/lib/rustlib/x86_64-unknown-linux-gnu/bin
 "$LLVM_BIN/llvm-size" -A firmware/target/thumbv7em-none-eabihf/release/scarab-firmware | awk '

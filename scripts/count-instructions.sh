@@ -17,8 +17,7 @@ EVALS=${EVALS:-1000000}
 ITERS=${ITERS:-100}
 cd "$(dirname "$0")/.."
 cargo build --release -q -p scarab-host
-(cd firmware && cargo build --release -q --target-dir target)
-ELF=firmware/target/thumbv7em-none-eabihf/release/scarab-firmware
+ELF=$(target/release/scarab firmware build)
 BIN=$(rustc --print sysroot)/lib/rustlib/x86_64-unknown-linux-gnu/bin
 [ -x "$BIN/llvm-nm" ] || { echo "llvm-nm missing: rustup component add llvm-tools" >&2; exit 1; }
 mkdir -p target

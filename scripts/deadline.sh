@@ -11,8 +11,7 @@ SEEDS=${SEEDS:-"1 2 3 4 5"}
 DEADLINE=${DEADLINE:-1000}
 cd "$(dirname "$0")/.."
 cargo build --release -q -p scarab-host
-(cd firmware && cargo build --release -q --target-dir target)
-ELF=firmware/target/thumbv7em-none-eabihf/release/scarab-firmware
+ELF=$(target/release/scarab firmware build)
 echo "| algorithm | seed | deadline-aware: cost (iterations, evaluations) | fixed schedule: cost (iterations of planned) |"
 echo "|---|---|---|---|"
 for ALGO in dbo emsdbo; do

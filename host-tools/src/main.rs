@@ -72,6 +72,8 @@ enum Command {
 enum FirmwareCommand {
     /// Start QEMU (mps2-an386) with the firmware and open the console.
     Run(cmd::console::FirmwareRunArgs),
+    /// Build the firmware in release mode (no checkout or cargo home path in the image) and print the ELF's path.
+    Build(cmd::console::FirmwareBuildArgs),
 }
 
 /// Exit code of a plan or evaluation that ended INFEASIBLE, so scripts notice.
@@ -121,6 +123,7 @@ fn main() -> ExitCode {
         Command::Serve(a) => none(cmd::serve::run(&a)),
         Command::ReplanBench(a) => none(cmd::replan_bench::run_bench(&a)),
         Command::Firmware(FirmwareCommand::Run(a)) => none(cmd::console::firmware_run(a)),
+        Command::Firmware(FirmwareCommand::Build(a)) => none(cmd::console::firmware_build(a)),
         Command::Export(a) => none(cmd::export::run(a)),
         Command::Scenario(c) => none(cmd::scenario::run(c)),
     };

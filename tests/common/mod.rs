@@ -22,17 +22,18 @@ pub fn fixtures() -> PathBuf {
 pub fn elf() -> PathBuf {
     static ELF: OnceLock<PathBuf> = OnceLock::new();
     ELF.get_or_init(|| {
-        // The firmware is its own workspace with its own target directory,
-        // whatever CARGO_TARGET_DIR says for the host.
-        let st = Command::new(env!("CARGO"))
-            .args(["build", "--release", "--quiet", "--target-dir"])
-            .arg(root().join("firmware/target"))
-            .env_remove("CARGO_TARGET_DIR")
-            .current_dir(root().join("firmware"))
-            .status()
-            .expect("cargo runs");
-        assert!(st.success(), "the firmware does not build");
-        root().join("firmware/target/thumbv7em-none-eabihf/release/scarab-firmware")
+        // As every script builds it: `scarab firmware build` (its paths
+        // remapped, so that each build of these sources is the same ELF).
+        let o = Command::new(env!("CARGO_BIN_EXE_scarab"))
+            .args(["firmware", "build"])
+            .output()
+            .expect("scarab runs");
+        assert!(
+            o.status.success(),
+            "the firmware does not build: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        PathBuf::from(String::from_utf8(o.stdout).unwrap().trim())
     })
     .clone()
 }

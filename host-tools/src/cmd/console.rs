@@ -528,14 +528,50 @@ pub fn run(a: ConsoleArgs) -> Result<()> {
     Console::connect(link)?.session(a.script.as_deref())
 }
 
-/// The firmware ELF, built when missing.
-pub fn firmware_elf(root: &Path) -> Result<PathBuf> {
+/// Options of `scarab firmware build`.
+#[derive(Args, Debug)]
+pub struct FirmwareBuildArgs {
+    /// Cargo features of the firmware (`stm32f405`: the STM32F405 memory map).
+    #[arg(long)]
+    pub features: Option<String>,
+}
+
+/// Builds the firmware in release mode (cargo does nothing when it is up
+/// to date) and returns its ELF. The firmware is its own workspace with its
+/// own target directory, whatever CARGO_TARGET_DIR says for the host.
+///
+/// The checkout's and cargo's home paths are remapped (`scarab/...`,
+/// `cargo/...`): the panic locations of the crates outside the firmware's
+/// workspace carried their absolute paths into `.rodata`, so the flash size
+/// grew with the checkout's path (80 B from `/tmp/fa` to `/work/main`).
+/// What is left to vary is the link order: Cargo hashes those crates'
+/// absolute paths into their symbol names.
+pub fn firmware_elf(root: &Path, features: Option<&str>) -> Result<PathBuf> {
+    let root = root.canonicalize().context("the checkout's path")?;
+    let cargo_home = std::env::var_os("CARGO_HOME")
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cargo")));
+    let mut remap = vec![format!("'--remap-path-prefix={}=scarab'", root.display())];
+    if let Some(h) = cargo_home.and_then(|h| h.canonicalize().ok()) {
+        remap.push(format!("'--remap-path-prefix={}=cargo'", h.display()));
+    }
     let elf = root.join("firmware/target/thumbv7em-none-eabihf/release/scarab-firmware");
-    let status = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
+    let mut cargo = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
+    cargo
         .args(["build", "--release", "--quiet", "--target-dir"])
         .arg(root.join("firmware/target"))
+        // Joined to the linker script flag of firmware/.cargo/config.toml.
+        .arg("--config")
+        .arg(format!(
+            "target.thumbv7em-none-eabihf.rustflags=[{}]",
+            remap.join(",")
+        ))
         .env_remove("CARGO_TARGET_DIR")
-        .current_dir(root.join("firmware"))
+        .current_dir(root.join("firmware"));
+    if let Some(f) = features {
+        cargo.args(["--features", f]);
+    }
+    let status = cargo
         .status()
         .context("cannot run cargo to build the firmware")?;
     if !status.success() || !elf.exists() {
@@ -544,12 +580,19 @@ pub fn firmware_elf(root: &Path) -> Result<PathBuf> {
     Ok(elf)
 }
 
+/// Runs `scarab firmware build`: prints the ELF's path.
+pub fn firmware_build(a: FirmwareBuildArgs) -> Result<()> {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    println!("{}", firmware_elf(&root, a.features.as_deref())?.display());
+    Ok(())
+}
+
 /// Runs `scarab firmware run`.
 pub fn firmware_run(a: FirmwareRunArgs) -> Result<()> {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
     let elf = match a.elf {
         Some(e) => e,
-        None => firmware_elf(&root)?,
+        None => firmware_elf(&root, None)?,
     };
     let mut q = Qemu::start(&elf)
         .context("cannot start qemu-system-arm (apt-get install qemu-system-arm)")?;
