@@ -5,7 +5,8 @@ GDAL (through rasterio) writes one crop of the White Mountains heights in
 every encoding a DEM arrives in: GeoTIFF uncompressed, LZW, Deflate, ZSTD and
 PackBits, with predictors, in strips of one row and in tiles, BigTIFF, big
 endian, as integers of 16 and 32 bits and floats of 32 and 64, with NODATA
-as a number or as NaN, with the pixel-is-point raster type, south-up (row 0
+as a number or as NaN or as GDAL's internal mask (in five layouts and
+compressions: the same unknown ground), with the pixel-is-point raster type, south-up (row 0
 south), stored as scaled
 integers or with an offset (GDAL's band scale and offset), in feet (GDAL's
 band unit type), and as ESRI ASCII grids (square cells, and GDAL's dx and
@@ -68,6 +69,14 @@ SAME = {
     "scaled-int16": (dict(dtype="int16"), (0.5, 0.0), None),
     "offset-int16": (dict(dtype="int16", nodata=-32768), (1.0, 250.0), None),
     "feet-float64": (dict(dtype="float64"), None, "ft"),
+}
+# GDAL's internal mask, in each layout and compression GDAL writes it in.
+MASKED = {
+    "mask-strips": dict(),
+    "mask-tiles-deflate": dict(tiled=True, blockxsize=64, blockysize=64, compress="deflate"),
+    "mask-strips-lzw": dict(compress="lzw"),
+    "mask-tiles-zstd": dict(tiled=True, blockxsize=128, blockysize=128, compress="zstd"),
+    "mask-strips-packbits": dict(compress="packbits", blockysize=7),
 }
 # EPSG code: the north-west corner of the crop in that CRS (inside its area).
 # Whether the PROJ string alone (no datum) is ambiguous: the registry has the
@@ -154,6 +163,22 @@ def main():
     if len(set(with_holes.values())) != 1:
         print(f"  grids with holes differ: {with_holes}")
         bad += 1
+    # GDAL's internal mask (a 1-bit directory after the image) over the same
+    # holes, the pixels under it holding 0: they must be the same unknown
+    # ground as NODATA, never a pit at 0 m.
+    for name, opts in MASKED.items():
+        kw = dict(base) | dict(dtype="float32") | opts
+        path = os.path.join(work, name + ".tif")
+        stored = h.copy()
+        stored[holes] = 0.0
+        with rasterio.Env(GDAL_TIFF_INTERNAL_MASK=True):
+            with rasterio.open(path, "w", **kw) as out:
+                out.write(stored.astype("float32"), 1)
+                out.write_mask(np.where(holes, 0, 255).astype("uint8"))
+        digest, err = imported(path)
+        same = digest is not None and digest == with_holes.get("float32-nan-nodata")
+        print(f"  {name:26} {'same grid as NODATA' if same else ('DIFFERENT' if digest else 'REFUSED: ' + err)}")
+        bad += not same
     # ESRI ASCII grid, written by GDAL with its .prj.
     asc = os.path.join(work, "grid.asc")
     with rasterio.open(os.path.join(work, "float32.tif")) as src:
@@ -232,7 +257,7 @@ def main():
         ok = digest is None and says in err and "panicked" not in err
         print(f"  {name:26} {'refused: ' + err if digest is None else 'READ (should be refused)'}")
         bad += not ok
-    print(f"DEM encodings checked {len(SAME) + 2 + 3 * len(PROJECTED) + len(REFUSED)}, mismatches {bad}"
+    print(f"DEM encodings checked {len(SAME) + len(MASKED) + 2 + 3 * len(PROJECTED) + len(REFUSED)}, mismatches {bad}"
           + (f" (work dir kept: {work})" if bad else ""))
     if not bad:
         shutil.rmtree(work, ignore_errors=True)

@@ -1,7 +1,8 @@
 //! GeoTIFF elevation files: float and integer samples, strips and tiles,
 //! uncompressed, LZW, Deflate, PackBits or ZSTD (the `tiff` crate decodes
 //! those), georeferenced by ModelPixelScale + ModelTiepoint or
-//! ModelTransformation, GDAL_NODATA for holes, the CRS from the GeoKeys, and
+//! ModelTransformation, GDAL_NODATA and GDAL's internal mask ([`super::mask`])
+//! for holes, the CRS from the GeoKeys, and
 //! the band's scale, offset and unit from GDAL_METADATA (read with
 //! `roxmltree`): a DEM stored as scaled integers is read at its heights, not
 //! at its codes.
@@ -316,6 +317,17 @@ pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
             "{name}: {} samples for {cols} x {rows} pixels (more than one band?)",
             data.len()
         );
+    }
+    // GDAL's internal mask: what it masks is missing, whatever it holds.
+    let mut data = data;
+    if let Some(valid) = super::mask::read(&mut dec, cols, rows)
+        .with_context(|| format!("{name}: the internal mask"))?
+    {
+        for (h, ok) in data.iter_mut().zip(valid) {
+            if !ok {
+                *h = f32::NAN;
+            }
+        }
     }
     let (data, y_ul, py) = if py < 0.0 {
         north_up(data, cols as usize, y_ul, py)
@@ -884,5 +896,46 @@ mod tests {
         assert!(e.contains("--crs epsg:CODE"), "{e}");
         // Doubles missing: the parameters are absent, not read out of bounds.
         assert!(tif(&[-2.0]).is_err());
+    }
+
+    /// GDAL's internal mask (a 1-bit directory after the image): its 0 bits
+    /// are holes, whatever the pixels hold. The build before read them as
+    /// ground (0 m here: a pit under a masked pixel).
+    #[test]
+    fn an_internal_mask_makes_its_pixels_unknown() {
+        let tif = |mask_kind: u32, rows_bits: [u8; 2]| {
+            let mut c = Cursor::new(Vec::new());
+            let mut enc = TiffEncoder::new(&mut c).unwrap();
+            let mut img = enc.new_image::<colortype::Gray32Float>(8, 2).unwrap();
+            georef(
+                img.encoder(),
+                &[(RASTER_TYPE, 1), (PROJECTED_CS_TYPE, 32633)],
+            );
+            let mut h = [0.0f32; 16];
+            h[0] = 100.0;
+            img.write_data(&h).unwrap();
+            // The mask as an 8-bit image whose tags then say 1 bit: its rows
+            // are the strip's first bytes, one a row.
+            let mut m = enc.new_image::<colortype::Gray8>(8, 2).unwrap();
+            m.encoder()
+                .write_tag(Tag::NewSubfileType, mask_kind)
+                .unwrap();
+            m.encoder()
+                .write_tag(Tag::PhotometricInterpretation, 4u16)
+                .unwrap();
+            m.encoder().write_tag(Tag::BitsPerSample, 1u16).unwrap();
+            let mut bits = [0u8; 16];
+            bits[..2].copy_from_slice(&rows_bits);
+            m.write_data(&bits).unwrap();
+            read(Cursor::new(c.into_inner()), "masked.tif")
+        };
+        let r = tif(4, [0b1111_0000, 0b0000_1111]).unwrap();
+        let known: Vec<bool> = r.data.iter().map(|h| h.is_finite()).collect();
+        // Row 0 of the file is the northern row, as the raster keeps it.
+        let want: Vec<bool> = (0..16).map(|i| (i < 8) == (i % 8 < 4)).collect();
+        assert_eq!(known, want);
+        assert_eq!(r.data[0], 100.0);
+        // An overview's mask (kind 5) is not the image's: nothing masked.
+        assert_eq!(tif(5, [0, 0]).unwrap().holes(), 0);
     }
 }

@@ -11,6 +11,7 @@ pub mod epsg;
 pub mod geotiff;
 pub mod grid;
 pub mod hgt;
+pub mod mask;
 pub mod projection;
 pub mod resample;
 pub mod user_crs;

@@ -1,0 +1,186 @@
+//! GDAL's internal mask of a GeoTIFF: a 1-bit image in its own directory
+//! (NewSubfileType 4, PhotometricInterpretation 4, the raster's size) whose
+//! 0 bits mark pixels without data, whatever value they hold (often 0: read
+//! as ground, a masked pixel is a pit the planner would fly down into).
+//!
+//! The `tiff` crate does not decode transparency masks, so its chunks are
+//! read and inflated here, with the decompressors the crate itself uses
+//! (`flate2`, `weezl`, `zstd`) and PackBits, each chunk bounded by the size
+//! its rows need.
+
+use std::io::{Read, Seek, SeekFrom};
+
+use anyhow::{Context, Result, bail};
+use tiff::decoder::Decoder;
+use tiff::tags::Tag;
+
+/// How many directories are looked through for the mask (GDAL puts it after
+/// the image, or after the overviews in a cloud-optimized file).
+const MAX_DIRECTORIES: usize = 64;
+
+/// The most bytes one decompressed chunk of a mask may take (128 million
+/// pixels: past any tile or strip GDAL writes), so that a file's sizes are
+/// not trusted with memory.
+const MAX_CHUNK: usize = 16 << 20;
+
+/// The mask of the `cols x rows` image the decoder has read, `true` where a
+/// pixel has data, or `None` when the file has no mask of that size. The
+/// decoder is left on another directory.
+pub fn read<R: Read + Seek>(
+    dec: &mut Decoder<R>,
+    cols: u32,
+    rows: u32,
+) -> Result<Option<Vec<bool>>> {
+    for _ in 0..MAX_DIRECTORIES {
+        if !dec.more_images() {
+            return Ok(None);
+        }
+        dec.next_image().context("the directory after the image")?;
+        let kind = dec
+            .find_tag_unsigned::<u32>(Tag::NewSubfileType)
+            .ok()
+            .flatten();
+        let photometric = dec
+            .find_tag_unsigned::<u16>(Tag::PhotometricInterpretation)
+            .ok()
+            .flatten();
+        if kind != Some(4) || photometric != Some(4) {
+            continue;
+        }
+        let (w, h) = (
+            dec.find_tag_unsigned::<u32>(Tag::ImageWidth).ok().flatten(),
+            dec.find_tag_unsigned::<u32>(Tag::ImageLength)
+                .ok()
+                .flatten(),
+        );
+        if (w, h) != (Some(cols), Some(rows)) {
+            continue;
+        }
+        return decode(dec, cols as usize, rows as usize).map(Some);
+    }
+    Ok(None)
+}
+
+/// Decodes the 1-bit mask in the decoder's current directory.
+fn decode<R: Read + Seek>(dec: &mut Decoder<R>, cols: usize, rows: usize) -> Result<Vec<bool>> {
+    let tag = |dec: &mut Decoder<R>, t: Tag| dec.find_tag_unsigned::<u64>(t).ok().flatten();
+    if tag(dec, Tag::BitsPerSample).unwrap_or(1) != 1
+        || tag(dec, Tag::SamplesPerPixel).unwrap_or(1) != 1
+    {
+        bail!("the internal mask is not one bit a pixel");
+    }
+    if tag(dec, Tag::FillOrder).unwrap_or(1) != 1 {
+        bail!("the internal mask's bits are in reverse order (FillOrder 2)");
+    }
+    let compression = tag(dec, Tag::Compression).unwrap_or(1);
+    // A chunk's width and height: tiles, or strips of RowsPerStrip rows.
+    let tiled = dec.find_tag(Tag::TileOffsets).ok().flatten().is_some();
+    let (cw, ch) = if tiled {
+        (
+            tag(dec, Tag::TileWidth).context("a tiled mask without TileWidth")? as usize,
+            tag(dec, Tag::TileLength).context("a tiled mask without TileLength")? as usize,
+        )
+    } else {
+        (
+            cols,
+            tag(dec, Tag::RowsPerStrip).map_or(rows, |r| (r as usize).min(rows)),
+        )
+    };
+    if cw == 0 || ch == 0 || cw > 1 << 16 || ch > rows.max(1 << 16) {
+        bail!("the internal mask's chunks are {cw} x {ch} pixels");
+    }
+    let (offsets, counts) = if tiled {
+        (Tag::TileOffsets, Tag::TileByteCounts)
+    } else {
+        (Tag::StripOffsets, Tag::StripByteCounts)
+    };
+    let offsets = dec
+        .get_tag_u64_vec(offsets)
+        .context("the mask's chunk offsets")?;
+    let counts = dec
+        .get_tag_u64_vec(counts)
+        .context("the mask's chunk sizes")?;
+    let across = cols.div_ceil(cw);
+    let chunks = across * rows.div_ceil(ch);
+    if offsets.len() < chunks || counts.len() < chunks {
+        bail!(
+            "the internal mask has {} chunks, not {chunks}",
+            offsets.len().min(counts.len())
+        );
+    }
+    let row_bytes = cw.div_ceil(8);
+    let want = row_bytes * ch.min(rows);
+    if want > MAX_CHUNK {
+        bail!("the internal mask's chunks of {cw} x {ch} pixels are over {MAX_CHUNK} bytes");
+    }
+    let mut valid = vec![false; cols * rows];
+    for k in 0..chunks {
+        let len = usize::try_from(counts[k])
+            .ok()
+            .filter(|&l| l <= want.saturating_mul(4) + 1024)
+            .with_context(|| format!("the mask's chunk {k} claims {} bytes", counts[k]))?;
+        let mut raw = vec![0u8; len];
+        let r = dec.inner();
+        r.seek(SeekFrom::Start(offsets[k]))?;
+        r.read_exact(&mut raw)
+            .with_context(|| format!("the mask's chunk {k} is cut short"))?;
+        let bits =
+            inflate(compression, &raw, want).with_context(|| format!("the mask's chunk {k}"))?;
+        let (x0, y0) = ((k % across) * cw, (k / across) * ch);
+        for y in 0..ch.min(rows - y0) {
+            for x in 0..cw.min(cols - x0) {
+                let byte = bits.get(y * row_bytes + x / 8).copied().unwrap_or(0);
+                valid[(y0 + y) * cols + x0 + x] = byte & (0x80 >> (x % 8)) != 0;
+            }
+        }
+    }
+    Ok(valid)
+}
+
+/// Decompresses one chunk into at most `want` bytes (a short chunk reads
+/// as masked pixels: no data where the bits are missing).
+fn inflate(compression: u64, raw: &[u8], want: usize) -> Result<Vec<u8>> {
+    let mut out = Vec::with_capacity(want);
+    match compression {
+        1 => out.extend_from_slice(&raw[..raw.len().min(want)]),
+        5 => {
+            let mut d = weezl::decode::Decoder::with_tiff_size_switch(weezl::BitOrder::Msb, 8);
+            let mut buf = vec![0u8; want];
+            let r = d.decode_bytes(raw, &mut buf);
+            buf.truncate(r.consumed_out);
+            out = buf;
+        }
+        8 | 32946 => {
+            flate2::read::ZlibDecoder::new(raw)
+                .take(want as u64)
+                .read_to_end(&mut out)
+                .context("Deflate")?;
+        }
+        50000 => {
+            zstd::stream::read::Decoder::new(raw)
+                .context("ZSTD")?
+                .take(want as u64)
+                .read_to_end(&mut out)
+                .context("ZSTD")?;
+        }
+        32773 => {
+            let mut i = 0;
+            while i < raw.len() && out.len() < want {
+                let n = raw[i] as i8;
+                i += 1;
+                if n >= 0 {
+                    let end = (i + n as usize + 1).min(raw.len());
+                    out.extend_from_slice(&raw[i..end]);
+                    i = end;
+                } else if n != -128 {
+                    let b = raw.get(i).copied().unwrap_or(0);
+                    out.extend(std::iter::repeat_n(b, (1 - n as isize) as usize));
+                    i += 1;
+                }
+            }
+            out.truncate(want);
+        }
+        c => bail!("its compression {c} is not one this reader decodes for a mask"),
+    }
+    Ok(out)
+}
