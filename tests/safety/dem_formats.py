@@ -6,7 +6,8 @@ every encoding a DEM arrives in: GeoTIFF uncompressed, LZW, Deflate, ZSTD and
 PackBits, with predictors, in strips of one row and in tiles, BigTIFF, big
 endian, as integers of 16 and 32 bits and floats of 32 and 64, with NODATA
 as a number or as NaN or as GDAL's internal mask (in five layouts and
-compressions: the same unknown ground), with the pixel-is-point raster type, south-up (row 0
+compressions: the same unknown ground), sparse (a tile left out, with and
+without NODATA: unknown ground too), with the pixel-is-point raster type, south-up (row 0
 south), stored as scaled
 integers or with an offset (GDAL's band scale and offset), in feet (GDAL's
 band unit type), and as ESRI ASCII grids (square cells, and GDAL's dx and
@@ -39,6 +40,7 @@ import numpy as np
 import pyproj
 import rasterio
 from rasterio.transform import from_origin
+from rasterio.windows import Window
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 TILE = os.path.join(ROOT, "tests", "data", "dems", "N44W072.hgt")
@@ -179,6 +181,31 @@ def main():
         same = digest is not None and digest == with_holes.get("float32-nan-nodata")
         print(f"  {name:26} {'same grid as NODATA' if same else ('DIFFERENT' if digest else 'REFUSED: ' + err)}")
         bad += not same
+    # A sparse file (SPARSE_OK): a tile left out, with NODATA declared and
+    # without. GDAL reads it as NODATA or 0; Scarab as unknown ground in both
+    # (a 0 would be a pit), so both must give the grid of a file that holds
+    # that tile as NaN NODATA.
+    tile = np.zeros(h.shape, bool)
+    tile[64:128, 64:128] = True
+    ref = os.path.join(work, "tile-as-nodata.tif")
+    tiles = dict(dtype="float32", tiled=True, blockxsize=64, blockysize=64)
+    with rasterio.open(ref, "w", **(base | tiles | dict(nodata=float("nan")))) as out:
+        out.write(np.where(tile, np.nan, h).astype("float32"), 1)
+    want_t, _ = imported(ref)
+    for name, nd in (("sparse-nodata", -9999.0), ("sparse-no-nodata", None)):
+        path = os.path.join(work, name + ".tif")
+        kw = base | tiles | dict(SPARSE_OK=True) | ({} if nd is None else dict(nodata=nd))
+        with rasterio.open(path, "w", **kw) as out:
+            for ty in range(0, h.shape[0], 64):
+                for tx in range(0, h.shape[1], 64):
+                    if (tx, ty) == (64, 64):
+                        continue
+                    w = Window(tx, ty, min(64, h.shape[1] - tx), min(64, h.shape[0] - ty))
+                    out.write(h[ty:ty + w.height, tx:tx + w.width].astype("float32"), 1, window=w)
+        digest, err = imported(path)
+        same = want_t is not None and digest == want_t
+        print(f"  {name:26} {'same grid as the tile as NODATA' if same else ('DIFFERENT' if digest else 'REFUSED: ' + err)}")
+        bad += not same
     # ESRI ASCII grid, written by GDAL with its .prj.
     asc = os.path.join(work, "grid.asc")
     with rasterio.open(os.path.join(work, "float32.tif")) as src:
@@ -257,7 +284,7 @@ def main():
         ok = digest is None and says in err and "panicked" not in err
         print(f"  {name:26} {'refused: ' + err if digest is None else 'READ (should be refused)'}")
         bad += not ok
-    print(f"DEM encodings checked {len(SAME) + len(MASKED) + 2 + 3 * len(PROJECTED) + len(REFUSED)}, mismatches {bad}"
+    print(f"DEM encodings checked {len(SAME) + len(MASKED) + 4 + 3 * len(PROJECTED) + len(REFUSED)}, mismatches {bad}"
           + (f" (work dir kept: {work})" if bad else ""))
     if not bad:
         shutil.rmtree(work, ignore_errors=True)

@@ -284,6 +284,8 @@ pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
              gdal_translate -co COMPRESS=DEFLATE"
         );
     }
+    let missing = super::mask::sparse(&mut dec, cols as usize, rows as usize)
+        .with_context(|| format!("{name}: the raster's chunks"))?;
     let img = dec
         .read_image()
         .with_context(|| format!("{name}: cannot decode the raster"))?;
@@ -318,8 +320,14 @@ pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
             data.len()
         );
     }
-    // GDAL's internal mask: what it masks is missing, whatever it holds.
+    // Chunks a sparse file leaves out, and GDAL's internal mask: missing,
+    // whatever the decoder made of them.
     let mut data = data;
+    for [x0, y0, w, h] in missing {
+        for row in data.chunks_exact_mut(cols as usize).skip(y0).take(h) {
+            row[x0..x0 + w].fill(f32::NAN);
+        }
+    }
     if let Some(valid) = super::mask::read(&mut dec, cols, rows)
         .with_context(|| format!("{name}: the internal mask"))?
     {

@@ -1,4 +1,12 @@
-//! GDAL's internal mask of a GeoTIFF: a 1-bit image in its own directory
+//! The pixels a GeoTIFF says have no data other than by a NODATA value.
+//!
+//! A sparse file (GDAL's `SPARSE_OK`) leaves out chunks that hold nothing:
+//! offset and byte count 0. GDAL reads them as NODATA, or 0 without one; the
+//! `tiff` crate read the file's first bytes as their pixels (heights of
+//! 1e17 m, or plausible ones). [`sparse`] finds them, and they are unknown
+//! ground either way, since a 0 there would be a pit.
+//!
+//! GDAL's internal mask: a 1-bit image in its own directory
 //! (NewSubfileType 4, PhotometricInterpretation 4, the raster's size) whose
 //! 0 bits mark pixels without data, whatever value they hold (often 0: read
 //! as ground, a masked pixel is a pit the planner would fly down into).
@@ -61,6 +69,71 @@ pub fn read<R: Read + Seek>(
     Ok(None)
 }
 
+/// The pixel rectangles `(x0, y0, width, height)` of the chunks the image in
+/// the decoder's current directory leaves out (byte count 0).
+pub fn sparse<R: Read + Seek>(
+    dec: &mut Decoder<R>,
+    cols: usize,
+    rows: usize,
+) -> Result<Vec<[usize; 4]>> {
+    let Some((cw, ch, _, counts)) = layout(dec, cols, rows)? else {
+        return Ok(Vec::new());
+    };
+    let across = cols.div_ceil(cw);
+    Ok(counts
+        .iter()
+        .enumerate()
+        .take(across * rows.div_ceil(ch))
+        .filter(|(_, n)| **n == 0)
+        .map(|(k, _)| {
+            let (x0, y0) = ((k % across) * cw, (k / across) * ch);
+            [x0, y0, cw.min(cols - x0), ch.min(rows - y0)]
+        })
+        .collect())
+}
+
+/// A directory's chunks: their width and height, offsets and byte counts.
+type Layout = (usize, usize, Vec<u64>, Vec<u64>);
+
+/// The chunk layout of the decoder's current directory (`None` when it has
+/// no chunk offsets, which the image decoder then refuses itself).
+fn layout<R: Read + Seek>(
+    dec: &mut Decoder<R>,
+    cols: usize,
+    rows: usize,
+) -> Result<Option<Layout>> {
+    let tag = |dec: &mut Decoder<R>, t: Tag| dec.find_tag_unsigned::<u64>(t).ok().flatten();
+    let tiled = dec.find_tag(Tag::TileOffsets).ok().flatten().is_some();
+    let (cw, ch) = if tiled {
+        (
+            tag(dec, Tag::TileWidth).context("tiles without TileWidth")? as usize,
+            tag(dec, Tag::TileLength).context("tiles without TileLength")? as usize,
+        )
+    } else {
+        (
+            cols,
+            tag(dec, Tag::RowsPerStrip).map_or(rows, |r| (r as usize).min(rows)),
+        )
+    };
+    if cw == 0 || ch == 0 || cw > 1 << 16 || ch > rows.max(1 << 16) {
+        bail!("chunks of {cw} x {ch} pixels");
+    }
+    let (offsets, counts) = if tiled {
+        (Tag::TileOffsets, Tag::TileByteCounts)
+    } else {
+        (Tag::StripOffsets, Tag::StripByteCounts)
+    };
+    let (Ok(offsets), Ok(counts)) = (dec.get_tag_u64_vec(offsets), dec.get_tag_u64_vec(counts))
+    else {
+        return Ok(None);
+    };
+    let chunks = cols.div_ceil(cw) * rows.div_ceil(ch);
+    if offsets.len() < chunks || counts.len() < chunks {
+        bail!("{} chunks, not {chunks}", offsets.len().min(counts.len()));
+    }
+    Ok(Some((cw, ch, offsets, counts)))
+}
+
 /// Decodes the 1-bit mask in the decoder's current directory.
 fn decode<R: Read + Seek>(dec: &mut Decoder<R>, cols: usize, rows: usize) -> Result<Vec<bool>> {
     let tag = |dec: &mut Decoder<R>, t: Tag| dec.find_tag_unsigned::<u64>(t).ok().flatten();
@@ -73,41 +146,11 @@ fn decode<R: Read + Seek>(dec: &mut Decoder<R>, cols: usize, rows: usize) -> Res
         bail!("the internal mask's bits are in reverse order (FillOrder 2)");
     }
     let compression = tag(dec, Tag::Compression).unwrap_or(1);
-    // A chunk's width and height: tiles, or strips of RowsPerStrip rows.
-    let tiled = dec.find_tag(Tag::TileOffsets).ok().flatten().is_some();
-    let (cw, ch) = if tiled {
-        (
-            tag(dec, Tag::TileWidth).context("a tiled mask without TileWidth")? as usize,
-            tag(dec, Tag::TileLength).context("a tiled mask without TileLength")? as usize,
-        )
-    } else {
-        (
-            cols,
-            tag(dec, Tag::RowsPerStrip).map_or(rows, |r| (r as usize).min(rows)),
-        )
-    };
-    if cw == 0 || ch == 0 || cw > 1 << 16 || ch > rows.max(1 << 16) {
-        bail!("the internal mask's chunks are {cw} x {ch} pixels");
-    }
-    let (offsets, counts) = if tiled {
-        (Tag::TileOffsets, Tag::TileByteCounts)
-    } else {
-        (Tag::StripOffsets, Tag::StripByteCounts)
-    };
-    let offsets = dec
-        .get_tag_u64_vec(offsets)
-        .context("the mask's chunk offsets")?;
-    let counts = dec
-        .get_tag_u64_vec(counts)
-        .context("the mask's chunk sizes")?;
+    let (cw, ch, offsets, counts) = layout(dec, cols, rows)
+        .context("the internal mask's chunks")?
+        .context("the internal mask has no chunk offsets")?;
     let across = cols.div_ceil(cw);
     let chunks = across * rows.div_ceil(ch);
-    if offsets.len() < chunks || counts.len() < chunks {
-        bail!(
-            "the internal mask has {} chunks, not {chunks}",
-            offsets.len().min(counts.len())
-        );
-    }
     let row_bytes = cw.div_ceil(8);
     let want = row_bytes * ch.min(rows);
     if want > MAX_CHUNK {
