@@ -216,6 +216,14 @@ fn bad_dem_files_get_clear_errors() {
         ),
         (write(&d, "nohead.asc", b"ncols 3\n1 2 3\n"), "header lacks"),
         (
+            write(
+                &d,
+                "wide.asc",
+                asc_ok.replace("ncols 3", "ncols 4294967297").as_bytes(),
+            ),
+            "is more cells than a side may have",
+        ),
+        (
             write(&d, "word.asc", asc_ok.replace("8 9", "8 x").as_bytes()),
             "is not a number",
         ),

@@ -33,7 +33,13 @@ pub fn read(bytes: &[u8], name: &str) -> Result<Raster> {
         match key.as_str() {
             "ncols" | "nrows" => {
                 let v = num()?;
-                if !(v >= 0.0 && v == v.floor() && v <= u32::MAX as f64) {
+                if v > u32::MAX as f64 {
+                    bail!(
+                        "{name}: header '{key}' {v} is more cells than a side may have ({})",
+                        u32::MAX
+                    );
+                }
+                if !(v >= 0.0 && v == v.floor()) {
                     bail!("{name}: header '{key}' {v} is not a whole number of cells");
                 }
                 if key == "ncols" {
