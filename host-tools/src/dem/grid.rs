@@ -121,6 +121,7 @@ pub fn build(r: &Raster, o: &GridOptions, name: &str) -> Result<Grid> {
         match (r.projection, r.crs) {
             (Some(p), _) => projected(r, p, [x0, y0, x1, y1], name)?,
             (None, Crs::Geographic) => {
+                utm_latitudes(y0, y1, name)?;
                 let (lat_c, lon_c) = ((y0 + y1) / 2.0, (x0 + x1) / 2.0);
                 let zone = (((lon_c + 180.0) / 6.0).floor() as i64).clamp(0, 59) as u8 + 1;
                 let south = lat_c < 0.0;
@@ -256,6 +257,12 @@ fn projected(r: &Raster, p: Projection, [x0, y0, x1, y1]: [f64; 4], name: &str) 
         let (lo, la) = ll(x, y)?;
         Ok(geo::to_utm(la, lo, zone, south))
     };
+    let lats = [ll(x0, y0)?.1, ll(x1, y0)?.1, ll(x0, y1)?.1, ll(x1, y1)?.1];
+    utm_latitudes(
+        lats.iter().copied().fold(f64::INFINITY, f64::min),
+        lats.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        name,
+    )?;
     let c = [utm(x0, y0)?, utm(x1, y0)?, utm(x0, y1)?, utm(x1, y1)?];
     // A centimetre in from each side: proj4rs's way back (datum shifts,
     // iterated inverses) misses its way out by up to a millimetre, and a box
@@ -284,6 +291,19 @@ fn projected(r: &Raster, p: Projection, [x0, y0, x1, y1]: [f64; 4], name: &str) 
         cell,
         Box::new(f),
     ))
+}
+
+/// Refuses a window that reaches past UTM's latitudes (80 S to 84 N), where
+/// the polar stereographic grids take over: a tile at the pole came out as
+/// a grid of 1 x 137,730 posts.
+fn utm_latitudes(lo: f64, hi: f64, name: &str) -> Result<()> {
+    if lo < -80.0 || hi > 84.0 {
+        bail!(
+            "{name}: the window spans latitudes {lo:.4}..{hi:.4}, past UTM's 80 S..84 N (the \
+             polar regions are not gridded here); crop it inside them (--crop)"
+        );
+    }
+    Ok(())
 }
 
 /// The grid's excess (see `GridSpec::excess`): the resampling's plus the
@@ -344,6 +364,40 @@ mod tests {
             build(&r, &GridOptions::default(), "t").unwrap().clipped,
             None
         );
+    }
+}
+
+#[cfg(test)]
+mod polar {
+    use super::*;
+
+    #[test]
+    fn a_window_past_utms_latitudes_is_refused_by_name() {
+        let tile = |lat: f64| Raster {
+            cols: 11,
+            rows: 11,
+            data: vec![100.0; 121],
+            x_ul: 10.0,
+            y_ul: lat,
+            px: 0.1,
+            py: 0.1,
+            crs: Crs::Geographic,
+            epsg: None,
+            datum: None,
+            projection: None,
+        };
+        // A tile at the South Pole came out as a grid of 1 x 137,730 posts.
+        let e = format!(
+            "{:#}",
+            build(&tile(-89.0), &GridOptions::default(), "pole").unwrap_err()
+        );
+        assert!(
+            e.contains("past UTM's 80 S..84 N") && e.contains("--crop"),
+            "{e}"
+        );
+        assert!(build(&tile(85.0), &GridOptions::default(), "north").is_err());
+        // 83 to 84 N is still UTM's.
+        assert!(build(&tile(84.0), &GridOptions::default(), "svalbard").is_ok());
     }
 }
 

@@ -45,11 +45,17 @@ pub fn read(bytes: &[u8], path: &Path, name: &str) -> Result<Raster> {
     })
 }
 
-/// `(lat, lon)` of the south-west corner from a name like `N44W072`.
+/// `(lat, lon)` of the south-west corner from a name that starts like
+/// `N44W072`: the tile's own name, NASA's `N44W072.SRTMGL1` or USGS's
+/// `n44_w072_1arc_v3` (an underscore between the two).
 fn corner(stem: &str) -> Option<(i32, i32)> {
     let s = stem.to_ascii_uppercase();
+    let s = match s.as_bytes().get(3) {
+        Some(b'_') => format!("{}{}", &s[..3], &s[4..]),
+        _ => s,
+    };
     let b = s.as_bytes();
-    if b.len() != 7 {
+    if b.len() < 7 || b.get(7).is_some_and(u8::is_ascii_alphanumeric) {
         return None;
     }
     let lat: i32 = s.get(1..3)?.parse().ok()?;
@@ -65,4 +71,22 @@ fn corner(stem: &str) -> Option<(i32, i32)> {
         _ => return None,
     };
     ((-90..90).contains(&lat) && (-180..180).contains(&lon)).then_some((lat, lon))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::corner;
+
+    #[test]
+    fn tile_names_give_their_corners() {
+        assert_eq!(corner("N44W072"), Some((44, -72)));
+        assert_eq!(corner("s09e105"), Some((-9, 105)));
+        assert_eq!(corner("N44W072.SRTMGL1"), Some((44, -72)));
+        assert_eq!(corner("n44_w072_1arc_v3"), Some((44, -72)));
+        for bad in [
+            "tile", "N44W07", "N44W0721", "X44W072", "N90E000", "N44E180", "N4_W072", "",
+        ] {
+            assert_eq!(corner(bad), None, "{bad}");
+        }
+    }
 }
