@@ -518,6 +518,79 @@ fn esri_prj_files_of_national_grids_import_as_their_epsg_codes() {
     );
 }
 
+/// A DEM on a CRS in feet (a State Plane zone, as ArcGIS writes its `.prj`):
+/// its coordinates are read in feet, and its heights, which an ESRI grid
+/// gives in no stated unit, must be named (`--heights-in`, `heights_in =`).
+/// The build before refused every CRS in feet.
+#[test]
+fn a_state_plane_dem_in_feet_needs_its_heights_unit_named() {
+    let d = Scratch::new("fmt-feet");
+    let mut t =
+        "ncols 30\nnrows 30\nxllcorner 6561000\nyllcorner 1837000\ncellsize 100\n".to_string();
+    for j in 0..30 {
+        let row: Vec<String> = (0..30).map(|i| format!("{}", 1000 + 10 * i + j)).collect();
+        t += &(row.join(" ") + "\n");
+    }
+    let f = write(&d, "ca5.asc", t.as_bytes());
+    write(
+        &d,
+        "ca5.prj",
+        br#"PROJCS["NAD_1983_StatePlane_California_V_FIPS_0405_Feet",GEOGCS["GCS_North_American_1983",DATUM["D_North_American_1983",SPHEROID["GRS_1980",6378137.0,298.257222101]],PRIMEM["Greenwich",0.0],UNIT["Degree",0.0174532925199433]],PROJECTION["Lambert_Conformal_Conic"],PARAMETER["False_Easting",6561666.666666666],PARAMETER["False_Northing",1640416.666666667],PARAMETER["Central_Meridian",-118.0],PARAMETER["Standard_Parallel_1",34.03333333333333],PARAMETER["Standard_Parallel_2",35.46666666666667],PARAMETER["Latitude_Of_Origin",33.5],UNIT["Foot_US",0.3048006096012192]]"#,
+    );
+    fails_with(
+        &scarab(&["dem", "import", &f]),
+        "ca5.asc",
+        "--heights-in m|ft|us-ft",
+    );
+    let s = ok(&scarab(&["dem", "import", &f, "--heights-in", "us-ft"]));
+    assert!(s.contains("EPSG:2229"), "{s}");
+    // 1000..1319 US survey feet are 304.80..402.03 m (the UTM box inside the
+    // turned source leaves its corners out); the 100 ft cells are 30.48 m.
+    // Read as metres they would be 1000..1319 m and 100 m.
+    let range = s
+        .split("elevation ")
+        .nth(1)
+        .and_then(|t| t.split(" m").next())
+        .unwrap();
+    let (lo, hi) = range.split_once("..").unwrap();
+    let (lo, hi): (f64, f64) = (lo.parse().unwrap(), hi.parse().unwrap());
+    assert!(
+        lo >= 304.79 && lo < 306.0 && hi > 400.0 && hi <= 402.1,
+        "{s}"
+    );
+    let cell: f64 = s
+        .split("posts, ")
+        .nth(1)
+        .unwrap()
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!((30.4..32.0).contains(&cell), "{s}");
+    fails_with(
+        &scarab(&["dem", "import", &f, "--heights-in", "furlong"]),
+        "furlong",
+        "not m, ft or us-ft",
+    );
+    // A scenario file names it the same way; its start and goal are in feet.
+    let sc = |extra: &str| {
+        format!(
+            "name = \"ca5\"\ndem = \"ca5.asc\"\n{extra}waypoints = 4\n[start]\ne = 6562000\nn = 1838000\nagl = 30\n\
+             [goal]\ne = 6563500\nn = 1839500\nagl = 30\n"
+        )
+    };
+    let without = write(&d, "without.toml", sc("").as_bytes());
+    fails_with(
+        &scarab(&["scenario", "inspect", &without]),
+        "ca5.asc",
+        "--heights-in",
+    );
+    let with = write(&d, "with.toml", sc("heights_in = \"us-ft\"\n").as_bytes());
+    let s = ok(&scarab(&["scenario", "inspect", &with]));
+    assert!(s.contains("ca5"), "{s}");
+}
+
 /// Plans scenario file `sc` (3,000 evaluations, FEASIBLE asserted) into
 /// `d/plan`, exports it as WPL, and returns the items' latitudes and
 /// longitudes (the file's home line left out) with the file's text.

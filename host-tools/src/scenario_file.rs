@@ -10,6 +10,7 @@
 //! crs = "utm:48s"                           # optional: the DEM's CRS (overrides)
 //! fill_holes = false                        # NODATA stays unknown (not flown over)
 //! nodata = -9999                            # optional: a NODATA height the DEM does not declare
+//! heights_in = "us-ft"                      # optional: the heights' unit the DEM does not say (m, ft, us-ft)
 //! waypoints = 10
 //! cost = "paper"                            # paper | paper-normalization | weighted | spso
 //! encoding = "spherical"                    # spherical | cartesian
@@ -123,6 +124,8 @@ struct FileSpec {
     fill_holes: Option<bool>,
     /// A height that marks missing data where the DEM does not declare one.
     nodata: Option<f64>,
+    /// The heights' unit where the DEM does not say it (m, ft, us-ft).
+    heights_in: Option<String>,
     waypoints: Option<u8>,
     cost: Option<String>,
     encoding: Option<String>,
@@ -244,7 +247,13 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
         }
     } else {
         let crs = f.crs.as_deref().map(dem::parse_crs).transpose()?;
-        let r = dem::read_as(&dem_path, crs, f.nodata).with_context(|| format!("{name}: dem"))?;
+        let heights_in = f
+            .heights_in
+            .as_deref()
+            .map(dem::parse_heights_unit)
+            .transpose()?;
+        let r = dem::read_as(&dem_path, crs, f.nodata, heights_in)
+            .with_context(|| format!("{name}: dem"))?;
         if let Some(n) = r.datum_note() {
             eprintln!("note: {name}: {n}");
         }

@@ -15,7 +15,8 @@ dy for cells that are not); then on seven national grids, each by its EPSG
 code, as a PROJ string with no code (a user-defined projection) and as an
 ESRI ASCII grid with GDAL's `.prj`, where the last two must give the coded
 file's grid byte for byte (or, for a PROJ string whose projection the
-registry has on several datums, be refused naming the code). `scarab dem import` of each must
+registry has on several datums, be refused naming the code); a State Plane
+zone in US survey feet against its metric twin. `scarab dem import` of each must
 give the same grid, byte for byte, as the plain float GeoTIFF (the heights
 are whole metres, so every encoding holds them exactly; the ASCII grid's
 cell size has 12 decimals, so there the grid as the import reports it); the
@@ -274,6 +275,59 @@ def main():
             same = digest == want_p
             print(f"  {label:26} {'same grid as EPSG:%d' % code if same else ('DIFFERENT' if digest else 'REFUSED: ' + err)}")
             bad += not same
+    # A State Plane zone in US survey feet (EPSG:2229, heights in feet by
+    # GDAL's band unit type) against its metric twin (EPSG:26945, the same
+    # projection): the same ground, so the same grid up to the rounding of
+    # the conversions (the feet zone's false easting is 0.1 mm off the
+    # metric one's). As an ESRI grid (GDAL's .prj in feet, heights of no
+    # stated unit) it must be refused without --heights-in and match with it.
+    us_ft = 1200.0 / 3937.0
+    x0, y0 = 2_000_000.0, 560_000.0
+    metric = os.path.join(work, "ca5-metres.tif")
+    with rasterio.open(metric, "w", **(base | dict(dtype="float64", crs="EPSG:26945",
+                                                   transform=from_origin(x0, y0, 30.0, 30.0)))) as out:
+        out.write(h, 1)
+    feet = os.path.join(work, "ca5-us-feet.tif")
+    with rasterio.open(feet, "w", **(base | dict(dtype="float64", crs="EPSG:2229", transform=from_origin(
+            x0 / us_ft, y0 / us_ft, 30.0 / us_ft, 30.0 / us_ft)))) as out:
+        out.write(h / us_ft, 1)
+        out.units = ("US survey foot",)
+    asc_ft = os.path.join(work, "ca5-us-feet.asc")
+    with rasterio.open(feet) as src:
+        rasterio.shutil.copy(src, asc_ft, driver="AAIGrid")
+
+    def figures(path, *extra):
+        p = subprocess.run([a.scarab, "dem", "import", path, *extra], capture_output=True, text=True)
+        if p.returncode != 0:
+            return None, p.stderr.strip()
+        nums = {}
+        for ln in p.stdout.splitlines():
+            if ln.startswith("grid:"):
+                w = ln.split()
+                nums["posts"] = (w[1], w[3])
+                nums["cells"] = (float(w[5]), float(w[7]))
+                lo, hi = ln.split("elevation ")[1].split(" m")[0].split("..")
+                nums["heights"] = (float(lo), float(hi))
+            if ln.startswith("origin"):
+                e, n = ln.split(":")[1].split(",")
+                nums["origin"] = (float(e), float(n))
+        return nums, ""
+
+    def close(x, y):
+        return x is not None and y is not None and x["posts"] == y["posts"] and all(
+            abs(u - v) <= 0.01 for k in ("cells", "heights", "origin") for u, v in zip(x[k], y[k]))
+
+    ref, err = figures(metric)
+    for label, path, extra in (("state-plane-us-feet", feet, ()),
+                               ("esri-ascii-us-feet", asc_ft, ("--heights-in", "us-ft"))):
+        got, err2 = figures(path, *extra)
+        same = close(got, ref)
+        print(f"  {label:26} {'same grid as EPSG:26945' if same else 'DIFFERENT: ' + str(got) + ' ' + str(ref) + err + err2}")
+        bad += not same
+    got, err2 = figures(asc_ft)
+    ok = got is None and "--heights-in" in err2
+    print(f"  {'esri-ascii-us-feet-bare':26} {'refused: heights unit not given' if ok else 'READ (should be refused)'}")
+    bad += not ok
     for name, (opts, says) in REFUSED.items():
         kw = dict(base) | opts
         path = os.path.join(work, name + ".tif")
@@ -284,7 +338,7 @@ def main():
         ok = digest is None and says in err and "panicked" not in err
         print(f"  {name:26} {'refused: ' + err if digest is None else 'READ (should be refused)'}")
         bad += not ok
-    print(f"DEM encodings checked {len(SAME) + len(MASKED) + 4 + 3 * len(PROJECTED) + len(REFUSED)}, mismatches {bad}"
+    print(f"DEM encodings checked {len(SAME) + len(MASKED) + 7 + 3 * len(PROJECTED) + len(REFUSED)}, mismatches {bad}"
           + (f" (work dir kept: {work})" if bad else ""))
     if not bad:
         shutil.rmtree(work, ignore_errors=True)

@@ -49,6 +49,10 @@ pub struct ImportArgs {
     /// declare one, e.g. -9999 or -32767; such posts become unknown ground.
     #[arg(long, allow_hyphen_values = true)]
     pub nodata: Option<f64>,
+    /// The heights' unit where the file does not say it: m, ft or us-ft
+    /// (needed on a CRS in feet, where metres would be a guess).
+    #[arg(long)]
+    pub heights_in: Option<String>,
     /// Output file (a Scarab .dem).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -113,15 +117,22 @@ pub fn crs_text(c: &Crs) -> String {
     }
 }
 
-/// Imports `file` as `o` says, its CRS overridden by `crs` and its NODATA
-/// height by `nodata` when given.
+/// Imports `file` as `o` says, its CRS overridden by `crs`, its NODATA
+/// height by `nodata` and its heights' unit by `heights_in` when given.
 pub fn import(
     file: &Path,
     o: &grid::GridOptions,
     crs: Option<&str>,
     nodata: Option<f64>,
+    heights_in: Option<&str>,
 ) -> Result<(dem::Raster, grid::Grid)> {
-    let r = dem::read_as(file, crs.map(dem::parse_crs).transpose()?, nodata)?;
+    let heights_in = heights_in.map(dem::parse_heights_unit).transpose()?;
+    let r = dem::read_as(
+        file,
+        crs.map(dem::parse_crs).transpose()?,
+        nodata,
+        heights_in,
+    )?;
     let g = grid::build(&r, o, &file.display().to_string())?;
     if let Some(n) = &g.clipped {
         eprintln!("note: {}: {n}", file.display());
@@ -144,7 +155,13 @@ pub fn run(c: DemCommand) -> Result<()> {
         cell: a.cell,
         fill_holes: a.fill_holes,
     };
-    let (r, g) = import(&a.file, &o, a.crs.as_deref(), a.nodata)?;
+    let (r, g) = import(
+        &a.file,
+        &o,
+        a.crs.as_deref(),
+        a.nodata,
+        a.heights_in.as_deref(),
+    )?;
     let name = a.file.display();
     println!(
         "{name}: {} x {} pixels, {} holes, CRS {}{}",

@@ -128,6 +128,7 @@ pub fn read(bytes: &[u8], name: &str) -> Result<Raster> {
         epsg: None,
         datum: None,
         projection: None,
+        heights_unit: None,
     })
 }
 

@@ -233,12 +233,24 @@ pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
             },
         },
     };
+    // Coordinates in feet are read on a projection whose definition is in
+    // feet (proj4rs converts them); UTM and the rest must be in metres.
+    let unit_of_crs = projection.map_or(1.0, |p| p.metres_per_unit());
     if let Some(u) = key_value(keys.as_deref(), PROJ_LINEAR_UNITS)
-        && u != METRE
         && u != USER_DEFINED
         && crs != Crs::Geographic
+        && metres_per(u).is_none_or(|m| (m - unit_of_crs).abs() > 1e-9)
     {
-        bail!("{name}: projected coordinates in EPSG linear unit {u}, not metres (9001)");
+        match projection {
+            Some(p) => bail!(
+                "{name}: projected coordinates in EPSG linear unit {u}, but {} is in units of \
+                 {unit_of_crs} m",
+                p.text()
+            ),
+            None => {
+                bail!("{name}: projected coordinates in EPSG linear unit {u}, not metres (9001)")
+            }
+        }
     }
     let metres = match key_value(keys.as_deref(), VERTICAL_UNITS) {
         None | Some(USER_DEFINED) => 1.0,
@@ -258,6 +270,11 @@ pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
             offset: 0.0,
             metres: None,
         },
+    };
+    let declared_unit = match (key_value(keys.as_deref(), VERTICAL_UNITS), meta.metres) {
+        (_, Some(m)) => Some(m),
+        (None | Some(USER_DEFINED), None) => None,
+        (Some(_), None) => Some(metres),
     };
     let metres = match meta.metres {
         Some(m) if key_value(keys.as_deref(), VERTICAL_UNITS).is_some() && m != metres => bail!(
@@ -354,6 +371,7 @@ pub fn read<R: Read + Seek>(r: R, name: &str) -> Result<Raster> {
         epsg,
         datum,
         projection,
+        heights_unit: declared_unit,
     })
 }
 

@@ -189,6 +189,7 @@ pub fn build(r: &Raster, o: &GridOptions, name: &str) -> Result<Grid> {
         epsg: None,
         datum: r.datum,
         projection: None,
+        heights_unit: Some(1.0),
     };
     if grid.holes() == grid.data.len() {
         bail!("{name}: every post in the window is NODATA");
@@ -335,6 +336,7 @@ mod tests {
             epsg: None,
             datum: None,
             projection: None,
+            heights_unit: None,
         }
     }
 
@@ -385,6 +387,7 @@ mod polar {
             epsg: None,
             datum: None,
             projection: None,
+            heights_unit: None,
         };
         // A tile at the South Pole came out as a grid of 1 x 137,730 posts.
         let e = format!(
@@ -414,7 +417,7 @@ mod reprojected {
         // source at the native cell (0.016 m at 30 m).
         let path =
             std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data/dems/N44W072.hgt");
-        let r = crate::dem::read_as(&path, None, None).unwrap();
+        let r = crate::dem::read_as(&path, None, None, None).unwrap();
         for cell in [None, Some(30.0)] {
             let o = GridOptions {
                 crop: Some([-71.4, 44.2, -71.2, 44.35]),
@@ -479,6 +482,7 @@ mod reprojected {
             epsg: Some(31467),
             datum: None,
             projection: Some(crate::dem::projection::Projection::of(31467).unwrap()),
+            heights_unit: None,
         };
         for cell in [None, Some(20.0), Some(47.0)] {
             let o = GridOptions {

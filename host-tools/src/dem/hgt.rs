@@ -42,6 +42,8 @@ pub fn read(bytes: &[u8], path: &Path, name: &str) -> Result<Raster> {
         // SRTM's horizontal datum.
         datum: Some(super::epsg::WGS84),
         projection: None,
+        // SRTM heights are metres by its specification.
+        heights_unit: Some(1.0),
     })
 }
 

@@ -39,9 +39,17 @@ pub fn checked_posts(cols: u64, rows: u64, name: &str) -> Result<usize> {
 }
 
 /// Reads a DEM file as [`read_prj`] does, sets its CRS (and datum) to `crs`
-/// when given, takes the height `nodata` as missing when given, and checks
-/// that every height left is one the Earth has ([`Raster::check_heights`]).
-pub fn read_as(path: &Path, crs: Option<CrsOverride>, nodata: Option<f64>) -> Result<Raster> {
+/// when given, takes the height `nodata` as missing when given, reads its
+/// heights in `heights_in` (metres per unit) when the file does not say
+/// (and refuses to guess them on a CRS in feet), and checks that every
+/// height left is one the Earth has ([`Raster::check_heights`]).
+pub fn read_as(
+    path: &Path,
+    crs: Option<CrsOverride>,
+    nodata: Option<f64>,
+    heights_in: Option<f64>,
+) -> Result<Raster> {
+    let name = path.display().to_string();
     // A CRS given overrides the .prj, which is then not read: one this tool
     // cannot read would refuse the file.
     let mut r = read_prj(path, crs.is_none())?;
@@ -57,8 +65,38 @@ pub fn read_as(path: &Path, crs: Option<CrsOverride>, nodata: Option<f64>) -> Re
         }
         r.mark_nodata(v);
     }
-    r.check_heights(&path.display().to_string())?;
+    let across = r.projection.map_or(1.0, |p| p.metres_per_unit());
+    match (r.heights_unit, heights_in) {
+        (Some(d), Some(h)) if (d - h).abs() > 1e-12 => bail!(
+            "{name}: the file gives its heights in units of {d} m, the heights unit asked is {h} m"
+        ),
+        (Some(_), _) => {}
+        (None, Some(h)) => {
+            for v in &mut r.data {
+                *v = (f64::from(*v) * h) as f32;
+            }
+            r.heights_unit = Some(h);
+        }
+        (None, None) if across != 1.0 => bail!(
+            "{name}: its CRS is in units of {across} m (feet), and the file does not say what \
+             its heights are in: give --heights-in m|ft|us-ft (heights_in = \"...\" in a \
+             scenario file); feet read as metres would put the ground 3.3 times as high"
+        ),
+        (None, None) => {}
+    }
+    r.check_heights(&name)?;
     Ok(r)
+}
+
+/// Metres per unit of a heights unit as the command line and scenario files
+/// name it: `m`, `ft` (international foot), `us-ft` (US survey foot).
+pub fn parse_heights_unit(s: &str) -> Result<f64> {
+    match s.trim().to_ascii_lowercase().as_str() {
+        "m" | "metre" | "meter" | "metres" | "meters" => Ok(1.0),
+        "ft" | "foot" | "feet" => Ok(0.3048),
+        "us-ft" | "ftus" | "us survey foot" | "us-survey-foot" => Ok(1200.0 / 3937.0),
+        _ => bail!("heights unit '{s}' is not m, ft or us-ft"),
+    }
 }
 
 /// The lowest and highest heights a DEM may hold, metres: the Challenger Deep
@@ -207,6 +245,9 @@ pub struct Raster {
     /// A projected CRS other than UTM that the coordinates are in; `crs` is
     /// then `Local` and unused (the grid is built in UTM from this).
     pub projection: Option<Projection>,
+    /// Metres per unit of the heights as the file declared them (already
+    /// applied to `data`), `None` when it does not say.
+    pub heights_unit: Option<f64>,
 }
 
 impl Raster {

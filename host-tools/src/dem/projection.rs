@@ -61,6 +61,27 @@ impl Projection {
         })
     }
 
+    /// Metres per unit of its coordinates (`+units=` or `+to_meter=`; 1
+    /// when the definition gives neither): proj4rs takes them in these units.
+    pub fn metres_per_unit(&self) -> f64 {
+        let arg = |k: &str| {
+            self.proj4
+                .split_whitespace()
+                .find_map(|w| w.strip_prefix(k))
+        };
+        if let Some(m) = arg("+to_meter=").and_then(|v| v.parse::<f64>().ok()) {
+            return m;
+        }
+        match arg("+units=") {
+            Some("ft") => 0.3048,
+            Some("us-ft") => 1200.0 / 3937.0,
+            Some("km") => 1000.0,
+            Some("yd") => 0.9144,
+            Some("us-yd") => 3600.0 / 3937.0,
+            _ => 1.0,
+        }
+    }
+
     /// A one-line description: `EPSG:27700 (OSGB 1936 / British National Grid)`.
     pub fn text(&self) -> String {
         format!("EPSG:{} ({})", self.epsg, self.name)

@@ -391,6 +391,7 @@ mod tests {
             epsg: None,
             datum: None,
             projection: None,
+            heights_unit: None,
         }
     }
 

@@ -197,6 +197,8 @@ pub struct Definition {
     pub datum: String,
     /// The CRS's own name.
     pub name: String,
+    /// Metres per unit of its coordinates (and of its false origin).
+    pub unit: f64,
 }
 
 /// A parameter's canonical name, from the OGC's and ESRI's spellings.
@@ -249,8 +251,7 @@ pub fn fold(name: &str) -> String {
 
 impl Definition {
     /// Reads a `PROJCS` node. Fails, naming what, when it is not one, when
-    /// its prime meridian is not Greenwich, its angles not degrees or its
-    /// coordinates not metres.
+    /// its prime meridian is not Greenwich or its angles not degrees.
     pub fn of_wkt(root: &Node<'_>) -> Result<Definition> {
         if !root.key.eq_ignore_ascii_case("PROJCS") {
             bail!("not a projected CRS ({}[...])", root.key);
@@ -275,11 +276,11 @@ impl Definition {
         let unit = root
             .children()
             .filter(|n| n.key.eq_ignore_ascii_case("UNIT"))
-            .last();
-        if let Some(u) = unit.and_then(|u| u.number(0))
-            && (u - 1.0).abs() > 1e-12
-        {
-            bail!("its coordinates are in units of {u} m, not metres");
+            .last()
+            .and_then(|u| u.number(0))
+            .unwrap_or(1.0);
+        if !(unit.is_finite() && unit > 0.0) {
+            bail!("its coordinates' unit is {unit} m");
         }
         let method = root
             .child("PROJECTION")
@@ -300,13 +301,15 @@ impl Definition {
                 None => bail!("parameter {name} is not one this reader knows"),
             }
         }
-        Definition::new(
+        let mut d = Definition::new(
             method,
             raw,
             (a, rf),
             datum.name().unwrap_or(""),
             root.name().unwrap_or(""),
-        )
+        )?;
+        d.unit = unit;
+        Ok(d)
     }
 
     /// Puts a method and its parameters in the canonical form: one name a
@@ -376,6 +379,17 @@ impl Definition {
         if !(a.is_finite() && a > 6e6 && a < 7e6 && rf.is_finite() && rf >= 0.0) {
             bail!("the ellipsoid ({a} m, 1/f {rf}) is not the Earth's");
         }
+        // A secant conic's two parallels are one cone in either order (the
+        // registry and ESRI write California's the other way round).
+        if method == "lcc" || method == "aea" {
+            let at = |k| out.iter().position(|p| p.0 == k);
+            if let (Some(i), Some(j)) = (at("lat_1"), at("lat_2"))
+                && out[i].1 > out[j].1
+            {
+                let (a, b) = (out[i].1, out[j].1);
+                (out[i].1, out[j].1) = (b, a);
+            }
+        }
         out.sort_by(|x, y| x.0.cmp(y.0));
         Ok(Definition {
             method: method.to_string(),
@@ -384,6 +398,7 @@ impl Definition {
             rf,
             datum: fold(datum),
             name: name.to_string(),
+            unit: 1.0,
         })
     }
 
@@ -394,6 +409,7 @@ impl Definition {
             || (self.a - other.a).abs() > 1e-3
             // WGS84's and GRS 1980's differ by 1.5e-6; spellings of one by 1e-8.
             || (self.rf - other.rf).abs() > 1e-7
+            || (self.unit - other.unit).abs() > 1e-9 * self.unit
             || self.params.len() != other.params.len()
         {
             return false;
@@ -548,6 +564,9 @@ mod tests {
         let gk = r#"PROJCS["DHDN_3_Degree_Gauss_Zone_3",GEOGCS["GCS_Deutsches_Hauptdreiecksnetz",DATUM["D_Deutsches_Hauptdreiecksnetz",SPHEROID["Bessel_1841",6377397.155,299.1528128]],PRIMEM["Greenwich",0.0],UNIT["Degree",0.0174532925199433]],PROJECTION["Gauss_Kruger"],PARAMETER["False_Easting",3500000.0],PARAMETER["False_Northing",0.0],PARAMETER["Central_Meridian",9.0],PARAMETER["Scale_Factor",1.0],PARAMETER["Latitude_Of_Origin",0.0],UNIT["Meter",1.0]]"#;
         // Not its axis-order twin EPSG:5677 "(E-N)", the same projection.
         assert_eq!(code(gk).unwrap(), 31467);
+        // A State Plane zone in US survey feet, as ArcGIS writes it.
+        let ca5 = r#"PROJCS["NAD_1983_StatePlane_California_V_FIPS_0405_Feet",GEOGCS["GCS_North_American_1983",DATUM["D_North_American_1983",SPHEROID["GRS_1980",6378137.0,298.257222101]],PRIMEM["Greenwich",0.0],UNIT["Degree",0.0174532925199433]],PROJECTION["Lambert_Conformal_Conic"],PARAMETER["False_Easting",6561666.666666666],PARAMETER["False_Northing",1640416.666666667],PARAMETER["Central_Meridian",-118.0],PARAMETER["Standard_Parallel_1",34.03333333333333],PARAMETER["Standard_Parallel_2",35.46666666666667],PARAMETER["Latitude_Of_Origin",33.5],UNIT["Foot_US",0.3048006096012192]]"#;
+        assert_eq!(code(ca5).unwrap(), 2229);
         // ED50's own shift, not ED87's or ED79's on the same projection.
         assert_eq!(code(ED50_UTM32).unwrap(), 23032);
     }
@@ -583,7 +602,8 @@ mod tests {
             r#"UNIT["Meter",1.0]"#,
             r#"UNIT["Foot_US",0.3048006096012192]"#,
         );
-        assert!(format!("{:#}", code(&feet).unwrap_err()).contains("not metres"));
+        // Lambert-93 in feet is no CRS of the registry.
+        assert!(format!("{:#}", code(&feet).unwrap_err()).contains("no projected CRS"));
         let paris = LAMBERT93.replace(
             r#"PRIMEM["Greenwich",0.0]"#,
             r#"PRIMEM["Paris",2.33722917]"#,
