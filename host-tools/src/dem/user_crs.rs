@@ -187,7 +187,14 @@ pub fn registry_code(k: &Keys<'_>) -> Result<u16> {
              GeogSemiMajorAxisGeoKey)"
         ),
     };
-    let def = Definition::new(m, raw, a_rf, &datum, "user-defined")?;
+    let mut def = Definition::new(m, raw, a_rf, &datum, "user-defined")?;
+    // ProjLinearUnitsGeoKey: the unit of the coordinates and false origin.
+    def.unit = match k.short(3076) {
+        Some(9002) => 0.3048,
+        Some(9003) => 1200.0 / 3937.0,
+        Some(32767) => k.double(3077).unwrap_or(1.0),
+        _ => 1.0,
+    };
     wkt::registry_code(&def)
 }
 
@@ -246,6 +253,34 @@ mod tests {
             doubles: &v,
         };
         assert_eq!(registry_code(&k).unwrap(), 27700);
+        // California zone 5 in US survey feet (ProjLinearUnits 9003), its
+        // false origin in feet, as GDAL writes it: EPSG:2229, not its metric
+        // twin EPSG:26945.
+        let d = dir(&[
+            (3072, 0, 32767),
+            (COORD_TRANS, 0, 8),
+            (2048, 0, 4269),
+            (3076, 0, 9003),
+            (3078, D, 0),
+            (3079, D, 1),
+            (3084, D, 2),
+            (3085, D, 3),
+            (3086, D, 4),
+            (3087, D, 5),
+        ]);
+        let v = [
+            35.4666666666667,
+            34.0333333333333,
+            -118.0,
+            33.5,
+            6_561_666.667,
+            1_640_416.667,
+        ];
+        let k = Keys {
+            dir: &d,
+            doubles: &v,
+        };
+        assert_eq!(registry_code(&k).unwrap(), 2229);
         // Off by a metre, or with no ellipsoid: refused by name.
         let v = [-2.0, 49.0, 400_001.0, -100_000.0, 0.9996012717];
         let e = registry_code(&Keys {
