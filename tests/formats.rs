@@ -555,7 +555,7 @@ fn a_state_plane_dem_in_feet_needs_its_heights_unit_named() {
     let (lo, hi) = range.split_once("..").unwrap();
     let (lo, hi): (f64, f64) = (lo.parse().unwrap(), hi.parse().unwrap());
     assert!(
-        lo >= 304.79 && lo < 306.0 && hi > 400.0 && hi <= 402.1,
+        (304.79..306.0).contains(&lo) && hi > 400.0 && hi <= 402.1,
         "{s}"
     );
     let cell: f64 = s
