@@ -201,11 +201,21 @@ fn read_prj(path: &Path, read_prj: bool) -> Result<Raster> {
 /// [`epsg`] knows, as the WKT names them; any other projected CRS by the
 /// EPSG code its projection and datum match ([`wkt::registry_code`]).
 fn prj_crs(text: &str) -> Result<CrsOverride> {
+    let parsed = wkt::parse(text);
     let named = match asc::crs_from_prj(text) {
+        // A UTM name is taken at its word only when the parameters, if the
+        // WKT gives them, are the zone's: "ETRS89 / UTM zone 32N (zE-N)"
+        // puts the zone before its false easting (32,500,000 m).
+        Ok(Crs::Utm { zone, south }) => match parsed.as_ref().ok().map(wkt::Definition::of_wkt) {
+            Some(Ok(d)) if !d.is_utm(zone, south) => anyhow::anyhow!(
+                "the .prj names UTM zone {zone} but its projection is not that zone's"
+            ),
+            _ => return Ok((Crs::Utm { zone, south }, epsg::datum_in_wkt(text), None)),
+        },
         Ok(crs) => return Ok((crs, epsg::datum_in_wkt(text), None)),
         Err(e) => e,
     };
-    let Ok(root) = wkt::parse(text) else {
+    let Ok(root) = parsed else {
         return Err(named);
     };
     if !root.key.eq_ignore_ascii_case("PROJCS") {

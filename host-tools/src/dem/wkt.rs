@@ -402,6 +402,26 @@ impl Definition {
         })
     }
 
+    /// Whether this is UTM zone `zone` (north or south) on WGS84's or GRS
+    /// 1980's ellipsoid, in metres.
+    pub fn is_utm(&self, zone: u8, south: bool) -> bool {
+        let utm = Definition::new(
+            "Transverse_Mercator",
+            vec![
+                ("lon_0", -183.0 + 6.0 * f64::from(zone)),
+                ("k", 0.9996),
+                ("x_0", 500_000.0),
+                ("y_0", if south { 10_000_000.0 } else { 0.0 }),
+            ],
+            (self.a, self.rf),
+            "",
+            "",
+        );
+        (self.a - 6_378_137.0).abs() < 0.01
+            && (self.rf - 298.257_223).abs() < 0.01
+            && utm.is_ok_and(|u| u.same_projection(self))
+    }
+
     /// Whether `other` projects the same way on the same ellipsoid (angles
     /// within 1e-7 degrees, lengths within a millimetre, scales within 1e-9).
     pub fn same_projection(&self, other: &Definition) -> bool {
@@ -588,6 +608,18 @@ mod tests {
             }
         }
         assert!(n > 3000, "{n} matched");
+    }
+
+    #[test]
+    fn utm_is_told_by_its_parameters() {
+        let wgs84_32n = r#"PROJCS["WGS_1984_UTM_Zone_32N",GEOGCS["GCS_WGS_1984",DATUM["D_WGS_1984",SPHEROID["WGS_1984",6378137.0,298.257223563]],PRIMEM["Greenwich",0.0],UNIT["Degree",0.0174532925199433]],PROJECTION["Transverse_Mercator"],PARAMETER["False_Easting",500000.0],PARAMETER["False_Northing",0.0],PARAMETER["Central_Meridian",9.0],PARAMETER["Scale_Factor",0.9996],PARAMETER["Latitude_Of_Origin",0.0],UNIT["Meter",1.0]]"#;
+        let d = |w: &str| Definition::of_wkt(&parse(w).unwrap()).unwrap();
+        assert!(d(wgs84_32n).is_utm(32, false));
+        assert!(!d(wgs84_32n).is_utm(33, false) && !d(wgs84_32n).is_utm(32, true));
+        // The zone before the false easting, as some German grids write it.
+        assert!(!d(&wgs84_32n.replace("500000.0", "32500000.0")).is_utm(32, false));
+        // ED50's zone 32 is on another ellipsoid.
+        assert!(!d(ED50_UTM32).is_utm(32, false));
     }
 
     #[test]
