@@ -963,5 +963,17 @@ mod tests {
         assert_eq!(r.data[0], 100.0);
         // An overview's mask (kind 5) is not the image's: nothing masked.
         assert_eq!(tif(5, [0, 0]).unwrap().holes(), 0);
+        // Strips as wide as a continent's mosaic (70,000 pixels) are no
+        // reason to refuse the file: only a tile's sides are bounded.
+        let mut c = Cursor::new(Vec::new());
+        let mut enc = TiffEncoder::new(&mut c).unwrap();
+        let mut img = enc.new_image::<colortype::Gray32Float>(70_000, 2).unwrap();
+        georef(
+            img.encoder(),
+            &[(RASTER_TYPE, 1), (PROJECTED_CS_TYPE, 32633)],
+        );
+        img.write_data(&vec![5.0f32; 140_000]).unwrap();
+        let r = read(Cursor::new(c.into_inner()), "wide.tif").unwrap();
+        assert_eq!((r.cols, r.holes()), (70_000, 0));
     }
 }

@@ -115,7 +115,9 @@ fn layout<R: Read + Seek>(
             tag(dec, Tag::RowsPerStrip).map_or(rows, |r| (r as usize).min(rows)),
         )
     };
-    if cw == 0 || ch == 0 || cw > 1 << 16 || ch > rows.max(1 << 16) {
+    // Strips are as wide as the image, which its reader has bounded; a
+    // tile's sides are the file's word, bounded here.
+    if cw == 0 || ch == 0 || (tiled && (cw > 1 << 16 || ch > 1 << 16)) {
         bail!("chunks of {cw} x {ch} pixels");
     }
     let (offsets, counts) = if tiled {
