@@ -223,6 +223,18 @@ def main():
     same = len(ref) == 4 and got == ref
     print(f"  {'esri-ascii':26} {'same grid (as reported)' if same else 'DIFFERENT: ' + str(got) + err}")
     bad += not same
+    # With NaN holes GDAL writes `NODATA_value nan`: the same grid as the
+    # GeoTIFF it came from (the build before refused the header).
+    asc_nan = os.path.join(work, "nan-holes.asc")
+    with rasterio.open(os.path.join(work, "float32-nan-nodata.tif")) as src:
+        rasterio.shutil.copy(src, asc_nan, driver="AAIGrid")
+    with open(asc_nan) as f:
+        says_nan = "NODATA_value nan" in f.read(400)
+    got, err = summary(asc_nan)
+    ref, _ = summary(os.path.join(work, "float32-nan-nodata.tif"))
+    same = says_nan and len(ref) == 4 and got == ref
+    print(f"  {'esri-ascii-nan-nodata':26} {'same grid (as reported)' if same else 'DIFFERENT: ' + str(got) + err}")
+    bad += not same
     # Cells that are not square: GDAL writes dx and dy instead of cellsize.
     t2 = t * rasterio.Affine.scale(0.5, 1.0)
     narrow = os.path.join(work, "narrow.tif")
@@ -338,7 +350,7 @@ def main():
         ok = digest is None and says in err and "panicked" not in err
         print(f"  {name:26} {'refused: ' + err if digest is None else 'READ (should be refused)'}")
         bad += not ok
-    print(f"DEM encodings checked {len(SAME) + len(MASKED) + 7 + 3 * len(PROJECTED) + len(REFUSED)}, mismatches {bad}"
+    print(f"DEM encodings checked {len(SAME) + len(MASKED) + 8 + 3 * len(PROJECTED) + len(REFUSED)}, mismatches {bad}"
           + (f" (work dir kept: {work})" if bad else ""))
     if not bad:
         shutil.rmtree(work, ignore_errors=True)

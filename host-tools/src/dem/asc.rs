@@ -61,6 +61,9 @@ pub fn read(bytes: &[u8], name: &str) -> Result<Raster> {
                 yll = Some(num()?);
                 centre = true;
             }
+            // GDAL writes `nan` for a grid whose holes are NaN, which the
+            // values below read as holes anyway.
+            "nodata_value" if val.parse::<f64>().is_ok_and(f64::is_nan) => nodata = None,
             "nodata_value" => nodata = Some(num()?),
             other => bail!("{name}: unknown header key '{other}'"),
         }
@@ -216,6 +219,16 @@ mod tests {
             let e = read(text.as_bytes(), "bad.asc").unwrap_err().to_string();
             assert!(e.contains(says), "{e}");
         }
+    }
+
+    #[test]
+    fn a_nan_nodata_value_is_what_gdal_writes_for_nan_holes() {
+        let t = "ncols 3\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 10\nNODATA_value nan\n1 nan 3\n4 5 6\n";
+        let r = read(t.as_bytes(), "nan.asc").unwrap();
+        assert_eq!(r.holes(), 1);
+        assert!(r.data[1].is_nan() && r.data[0] == 1.0);
+        // Other header values must still be numbers.
+        assert!(read(t.replace("cellsize 10", "cellsize nan").as_bytes(), "x").is_err());
     }
 
     #[test]
