@@ -202,6 +202,13 @@ fn read_prj(path: &Path, read_prj: bool) -> Result<Raster> {
 /// EPSG code its projection and datum match ([`wkt::registry_code`]).
 fn prj_crs(text: &str) -> Result<CrsOverride> {
     let parsed = wkt::parse(text);
+    // A WKT that names its own EPSG code (OGC WKT 1's AUTHORITY, WKT 2's ID)
+    // is that code, when this tool reads it.
+    if let Some(code) = parsed.as_ref().ok().and_then(wkt::Node::epsg_code)
+        && let Ok(c) = parse_crs(&format!("epsg:{code}"))
+    {
+        return Ok(c);
+    }
     let named = match asc::crs_from_prj(text) {
         // A UTM name is taken at its word only when the parameters, if the
         // WKT gives them, are the zone's: "ETRS89 / UTM zone 32N (zE-N)"
