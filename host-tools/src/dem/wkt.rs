@@ -169,12 +169,11 @@ impl<'a> Node<'a> {
             if !c.name()?.eq_ignore_ascii_case("EPSG") {
                 return None;
             }
-            let code = c.items.iter().find_map(|i| match i {
+            c.items.iter().find_map(|i| match i {
                 Item::Number(v) if *v >= 1.0 && *v <= 1e6 && v.fract() == 0.0 => Some(*v as u32),
                 Item::Text(t) if !t.eq_ignore_ascii_case("EPSG") => t.parse().ok(),
                 _ => None,
-            });
-            code
+            })
         })
     }
 
