@@ -87,7 +87,7 @@ echo "== tests (host, end-to-end CLI, firmware under QEMU, the aarch64 server un
 cargo test --workspace --release
 echo "== the core's, the protocol's and the request handling's tests on a 32-bit target (i686), with overflow checks on (profile checked): sizes and offsets from outside in 32-bit arithmetic"
 cargo test -p scarab-core -p scarab-proto -p scarab-service --target i686-unknown-linux-gnu --profile checked
-echo "== independent safety check: 500 random scenarios over four real DEMs, 120 over nine places made from them (across the antimeridian, 70 N, below sea level, ETRS89 UTM, NAD83, the equator, British National Grid, Swiss LV95, Web Mercator) and 100 with odd but valid limits and dynamics; about half also planned and replanned in flight by scarab serve; missions read by pymavlink"
+echo "== independent safety check: 500 random scenarios over four real DEMs, 120 over ten places made from them (across the antimeridian, 70 N, below sea level, ETRS89 UTM, NAD83, the equator, British National Grid, Swiss LV95, Web Mercator, the Dutch RD by an ESRI .prj) and 100 with odd but valid limits and dynamics; about half also planned and replanned in flight by scarab serve; missions read by pymavlink"
 python3 tests/safety/check.py --scenarios 500
 echo "== independent DEM reader check: GDAL writes the same heights in 28 encodings (compressions, tiles, integer and float samples, NODATA, pixel-is-point, scale and offset, feet, south-up, rotated, ESRI ASCII with square and GDAL dx/dy cells); each must import to the same grid or be refused by name"
 python3 tests/safety/dem_formats.py

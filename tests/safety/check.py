@@ -48,14 +48,15 @@ with a waypoint, not a takeoff, and its first leg turn no more than
 `turn_max` from that heading.
 
 After those, `--places` scenarios (120 by default) are drawn the same way
-over nine places none of the DEMs is in, made at run time from the White
+over ten places none of the DEMs is in, made at run time from the White
 Mountains heights: across the antimeridian (Fiji; the DEM's longitudes run
 past 180, the scenario file's and the mission's are in [-180, 180)), at 70
 degrees north, below sea level (the Dead Sea), on ETRS89 / UTM 32N and
 NAD83 longitude/latitude (national datums Scarab takes as WGS84), across
 the equator (Kenya), and on three projections that are not UTM (the
 British National Grid, Swiss LV95, Web Mercator), which Scarab resamples
-onto UTM; their positions are converted here by pyproj.
+onto UTM, and an ESRI ASCII grid on the Dutch RD whose only CRS is the
+`.prj` GDAL writes; their positions are converted here by pyproj.
 
 Then `--odd` scenarios (100 by default) are drawn the same way with limits
 and dynamics far from the defaults but within their ranges (heights from 0
@@ -100,6 +101,7 @@ import types
 import numpy as np
 import pyproj
 import rasterio
+import rasterio.shutil
 from pymavlink import mavwp
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -203,7 +205,8 @@ SOURCES = [
 # three projections that are not UTM, which Scarab resamples onto UTM with
 # proj4rs: the British National Grid (Wales; OSGB 1936 on Airy, shifted to
 # WGS84 by Helmert parameters), the Swiss LV95 (Bessel, likewise) and Web
-# Mercator (the Alps, where its metres are 0.68 of the ground's).
+# Mercator (the Alps, where its metres are 0.68 of the ground's); and an
+# ESRI ASCII grid on the Dutch RD whose only CRS is GDAL's `.prj`.
 PLACES = [
     ("fiji-antimeridian", "EPSG:4326", 179.95, -16.5, None, (0, 1201), (0, 121), 0.0),
     ("lapland-70n", "EPSG:4326", 22.0, 70.5, None, (0, 1201), (0, 1201), 0.0),
@@ -214,6 +217,10 @@ PLACES = [
     ("wales-bng", "EPSG:27700", 270_000.0, 300_000.0, 30.0, (0, 1201), (0, 1201), 0.0),
     ("bern-lv95", "EPSG:2056", 2_590_000.0, 1_210_000.0, 25.0, (0, 1201), (0, 1201), 0.0),
     ("alps-web-mercator", "EPSG:3857", 1_000_000.0, 5_750_000.0, 40.0, (0, 1201), (0, 1201), 0.0),
+    # An ESRI ASCII grid on the Dutch RD whose CRS only GDAL's `.prj` gives
+    # (ESRI's names, no EPSG code): Scarab finds EPSG:28992 by its
+    # parameters.
+    ("holland-rd-esri", "EPSG:28992", 150_000.0, 480_000.0, 25.0, (0, 1201), (0, 1201), 0.0),
 ]
 
 
@@ -233,6 +240,13 @@ def build_places(work):
         with rasterio.open(path, "w", driver="GTiff", height=a.shape[0], width=a.shape[1], count=1,
                            dtype="float32", crs=crs, transform=t, nodata=-32768.0) as out:
             out.write(a, 1)
+        if name.endswith("-esri"):
+            asc = os.path.join(work, name + ".asc")
+            with rasterio.open(path) as src:
+                rasterio.shutil.copy(src, asc, driver="AAIGrid")
+            with open(os.path.join(work, name + ".prj")) as f:
+                assert "AUTHORITY" not in f.read(), "the .prj must name no code"
+            path = asc
         rows.append((name, path, None, (1500, 5000), [10, 15, 20], ((10, 40), (120, 400))))
     return rows
 
