@@ -193,16 +193,20 @@ def main():
     with rasterio.open(ref, "w", **(base | tiles | dict(nodata=float("nan")))) as out:
         out.write(np.where(tile, np.nan, h).astype("float32"), 1)
     want_t, _ = imported(ref)
-    for name, nd in (("sparse-nodata", -9999.0), ("sparse-no-nodata", None)):
+    # With an internal mask too, GDAL leaves out that tile's mask chunk as
+    # well (the build before refused the file: "incomplete deflate stream").
+    for name, nd in (("sparse-nodata", -9999.0), ("sparse-no-nodata", None), ("sparse-masked", None)):
         path = os.path.join(work, name + ".tif")
         kw = base | tiles | dict(SPARSE_OK=True) | ({} if nd is None else dict(nodata=nd))
-        with rasterio.open(path, "w", **kw) as out:
+        with rasterio.Env(GDAL_TIFF_INTERNAL_MASK=True), rasterio.open(path, "w", **kw) as out:
             for ty in range(0, h.shape[0], 64):
                 for tx in range(0, h.shape[1], 64):
                     if (tx, ty) == (64, 64):
                         continue
                     w = Window(tx, ty, min(64, h.shape[1] - tx), min(64, h.shape[0] - ty))
                     out.write(h[ty:ty + w.height, tx:tx + w.width].astype("float32"), 1, window=w)
+                    if name == "sparse-masked":
+                        out.write_mask(np.full((w.height, w.width), 255, np.uint8), window=w)
         digest, err = imported(path)
         same = want_t is not None and digest == want_t
         print(f"  {name:26} {'same grid as the tile as NODATA' if same else ('DIFFERENT' if digest else 'REFUSED: ' + err)}")
@@ -350,7 +354,7 @@ def main():
         ok = digest is None and says in err and "panicked" not in err
         print(f"  {name:26} {'refused: ' + err if digest is None else 'READ (should be refused)'}")
         bad += not ok
-    print(f"DEM encodings checked {len(SAME) + len(MASKED) + 8 + 3 * len(PROJECTED) + len(REFUSED)}, mismatches {bad}"
+    print(f"DEM encodings checked {len(SAME) + len(MASKED) + 9 + 3 * len(PROJECTED) + len(REFUSED)}, mismatches {bad}"
           + (f" (work dir kept: {work})" if bad else ""))
     if not bad:
         shutil.rmtree(work, ignore_errors=True)

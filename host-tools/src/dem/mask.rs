@@ -92,6 +92,11 @@ pub fn sparse<R: Read + Seek>(
         .collect())
 }
 
+/// A tag of the decoder's current directory as a number, when it has one.
+fn tag<R: Read + Seek>(dec: &mut Decoder<R>, t: Tag) -> Option<u64> {
+    dec.find_tag_unsigned::<u64>(t).ok().flatten()
+}
+
 /// A directory's chunks: their width and height, offsets and byte counts.
 type Layout = (usize, usize, Vec<u64>, Vec<u64>);
 
@@ -102,7 +107,6 @@ fn layout<R: Read + Seek>(
     cols: usize,
     rows: usize,
 ) -> Result<Option<Layout>> {
-    let tag = |dec: &mut Decoder<R>, t: Tag| dec.find_tag_unsigned::<u64>(t).ok().flatten();
     let tiled = dec.find_tag(Tag::TileOffsets).ok().flatten().is_some();
     let (cw, ch) = if tiled {
         (
@@ -138,7 +142,6 @@ fn layout<R: Read + Seek>(
 
 /// Decodes the 1-bit mask in the decoder's current directory.
 fn decode<R: Read + Seek>(dec: &mut Decoder<R>, cols: usize, rows: usize) -> Result<Vec<bool>> {
-    let tag = |dec: &mut Decoder<R>, t: Tag| dec.find_tag_unsigned::<u64>(t).ok().flatten();
     if tag(dec, Tag::BitsPerSample).unwrap_or(1) != 1
         || tag(dec, Tag::SamplesPerPixel).unwrap_or(1) != 1
     {
@@ -160,6 +163,11 @@ fn decode<R: Read + Seek>(dec: &mut Decoder<R>, cols: usize, rows: usize) -> Res
     }
     let mut valid = vec![false; cols * rows];
     for k in 0..chunks {
+        // A sparse mask leaves out a chunk (byte count 0): it stays masked,
+        // as inflating nothing would refuse the whole file.
+        if counts[k] == 0 {
+            continue;
+        }
         let len = usize::try_from(counts[k])
             .ok()
             .filter(|&l| l <= want.saturating_mul(4) + 1024)
