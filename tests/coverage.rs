@@ -1036,3 +1036,81 @@ fn a_low_mission_in_the_terrain_frame_is_warned_of() {
     );
     assert!(!export("relative").contains("flies as low as"));
 }
+
+/// A coverage record edited after `cover` (a swath point lowered, a
+/// transit point moved) is refused by the export, by point and leg, and
+/// exported with `--force` only with the faults as a warning.
+#[test]
+fn an_edited_coverage_record_is_refused_by_the_export() {
+    let d = Scratch::new("cover-edited");
+    let r = cover(&["--scenario", &example("hole"), "--out", d.to_str().unwrap()]);
+    assert_eq!(r["feasible"], true);
+    let kinds = r["coverage"]["kinds"].as_array().unwrap();
+    let swath = kinds.iter().position(|k| k == "swath").unwrap() + 1;
+    let transit = 1;
+    assert_eq!(kinds[transit - 1], "transit");
+    let export = |name: &str, edit: &dyn Fn(&mut Value), force: bool| {
+        let mut q = r.clone();
+        edit(&mut q);
+        let file = d.join(format!("{name}.json"));
+        std::fs::write(&file, serde_json::to_string(&q).unwrap()).unwrap();
+        let out = d.join(format!("{name}.waypoints"));
+        let mut args = vec![
+            "export",
+            file.to_str().unwrap(),
+            "--format",
+            "wpl",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        if force {
+            args.push("--force");
+        }
+        let o = scarab(&args);
+        (
+            o.status.code(),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+            out.exists(),
+        )
+    };
+    let (code, err, written) = export("as-planned", &|_| {}, false);
+    assert_eq!((code, written), (Some(0), true), "{err}");
+    let lower = |i: usize, by: f64| {
+        move |q: &mut Value| {
+            let p = &mut q["path"][i];
+            for k in ["z_agl", "z_abs"] {
+                p[k] = (p[k].as_f64().unwrap() - by).into();
+            }
+        }
+    };
+    let (code, err, written) = export("swath-low", &lower(swath, 1.0), false);
+    assert_eq!((code, written), (Some(1), false), "{err}");
+    assert!(
+        err.contains(&format!("leg {swath} (swath) comes down to"))
+            && err.contains("under the spray band's 2.500 m")
+            && err.contains("plan it again"),
+        "{err}"
+    );
+    let (code, err, written) = export("transit-low", &lower(transit, 60.0), false);
+    assert_eq!((code, written), (Some(1), false), "{err}");
+    assert!(err.contains("(transit) comes down to"), "{err}");
+    let (code, err, written) = export(
+        "moved",
+        &|q| {
+            let x = q["path"][swath]["x"].as_f64().unwrap();
+            q["path"][swath]["x"] = (x + 5.0).into();
+        },
+        false,
+    );
+    assert_eq!((code, written), (Some(1), false), "{err}");
+    assert!(
+        err.contains(&format!("point {swath} (")) && err.contains("gives its ground"),
+        "{err}"
+    );
+    let (code, err, written) = export("forced", &lower(swath, 1.0), true);
+    assert_eq!((code, written), (Some(0), true), "{err}");
+    assert!(
+        err.contains("warning:") && err.contains("comes down to"),
+        "{err}"
+    );
+}

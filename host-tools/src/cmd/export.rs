@@ -149,6 +149,43 @@ fn recheck(r: &PlanRecord) -> Result<()> {
     Ok(())
 }
 
+/// Checks a coverage plan's record that says FEASIBLE against its scenario
+/// before its mission is written ([`crate::cover::recheck`]): each point
+/// on the grid's ground, each leg in its band and out of the zones and the
+/// job's no-fly areas. A record that names no scenario, or whose scenario
+/// cannot be loaded any more, is exported as it says, with a warning for
+/// the second, as a transit plan's is.
+fn recheck_coverage(r: &PlanRecord) -> Result<()> {
+    let Some(source) = r.scenario_source.as_deref() else {
+        return Ok(());
+    };
+    if !r.feasible {
+        return Ok(());
+    }
+    let owned = match super::load_recorded(source, r.terrain_packed) {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!(
+                "warning: the coverage plan could not be checked against its scenario again ({e:#}): exported as the record gives it"
+            );
+            return Ok(());
+        }
+    };
+    if let Some(want) = r.scenario_crc
+        && owned.crc()? != want
+    {
+        bail!("its scenario {source} is not the one the plan was made on (its CRC differs)");
+    }
+    let faults = crate::cover::recheck::faults(r, &owned.scenario()?);
+    if !faults.is_empty() {
+        bail!(
+            "the record says FEASIBLE, but on {source}: {}",
+            export::listed(&faults)
+        );
+    }
+    Ok(())
+}
+
 /// Runs `scarab export`.
 pub fn run(a: ExportArgs) -> Result<()> {
     let name = a.plan.display().to_string();
@@ -201,8 +238,13 @@ pub fn run(a: ExportArgs) -> Result<()> {
             p.objectives[0], p.objectives[1]
         );
     }
-    if r.coverage.is_none() {
-        match recheck(&r) {
+    {
+        let again = if r.coverage.is_none() {
+            recheck(&r)
+        } else {
+            recheck_coverage(&r)
+        };
+        match again {
             Ok(()) => {}
             Err(why) if a.force => {
                 eprintln!("warning: {name}: {why:#}; exporting it anyway (--force)")

@@ -23,6 +23,7 @@ pub mod decompose;
 pub mod field;
 pub mod figures;
 pub mod keep_off;
+pub mod recheck;
 pub mod route;
 
 use anyhow::{Context, Result, bail};
@@ -757,6 +758,20 @@ pub struct Covered {
     pub regions: Regions,
 }
 
+/// Polygons given as rings of world `(x, y)`, exterior first (the record's
+/// form, [`rings_out`]'s inverse); a polygon of no rings is left out.
+pub fn polygons(rings: &[Vec<Vec<[f64; 2]>>]) -> Vec<Polygon<f64>> {
+    rings
+        .iter()
+        .filter_map(|rings| {
+            let mut it = rings.iter().map(|ring| {
+                geo::LineString::from(ring.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>())
+            });
+            Some(Polygon::new(it.next()?, it.collect()))
+        })
+        .collect()
+}
+
 fn rings_out(mp: &MultiPolygon<f64>) -> Vec<Vec<Vec<[f64; 2]>>> {
     mp.iter()
         .map(|p| {
@@ -1213,7 +1228,7 @@ fn finish(
 }
 
 /// Distance from `p` to the segment `ab`.
-fn seg_dist(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> f64 {
+pub(crate) fn seg_dist(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> f64 {
     let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
     let l2 = dx * dx + dy * dy;
     let f = if l2 > 0.0 {

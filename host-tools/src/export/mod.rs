@@ -517,13 +517,7 @@ pub fn mission(r: &PlanRecord, o: MissionOptions) -> Result<Mission> {
 fn no_fly_areas(r: &PlanRecord) -> Vec<geo::Polygon<f64>> {
     r.coverage
         .iter()
-        .flat_map(|c| &c.no_fly)
-        .filter_map(|rings| {
-            let mut it = rings.iter().map(|ring| {
-                geo::LineString::from(ring.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>())
-            });
-            Some(geo::Polygon::new(it.next()?, it.collect()))
-        })
+        .flat_map(|c| crate::cover::polygons(&c.no_fly))
         .collect()
 }
 

@@ -104,7 +104,8 @@ fn next_grid_line<F: Real>(p: F, u: F, o: F, d: F) -> F {
 
 /// Writes the vertices of the line from `a` to `b` into `out` (start and end
 /// included). `z_start` continues a previous line at that altitude when it
-/// lies in the band at `a`. Returns the largest sample gap used.
+/// lies in the band at `a` (narrowed by the chord margin, as the samples'
+/// bands are).
 pub fn follow<F: Real, const V: usize>(
     terrain: &Terrain<'_>,
     a: [F; 2],
@@ -170,21 +171,6 @@ pub fn follow<F: Real, const V: usize>(
     };
 
     let g0 = ground(F::ZERO)?;
-    let z0 = match z_start {
-        Some(z) if z.is_finite() && z >= g0 + h - tol && z <= g0 + h + tol => z,
-        _ => g0 + h,
-    };
-    push(out, F::ZERO, z0, g0)?;
-    if len <= F::ZERO {
-        return Ok(());
-    }
-    let mut f = Funnel {
-        s_v: F::ZERO,
-        z_v: z0,
-        slope_lo: -tan,
-        slope_hi: tan,
-        last: None,
-    };
     // A bound on the number of samples, so no input can loop for ever.
     let max_samples = (len / spec.step)
         .to_usize()
@@ -217,6 +203,25 @@ pub fn follow<F: Real, const V: usize>(
         m = m.max(margin(s_prev, next));
         s_prev = next;
     }
+    // A previous line's altitude is kept where it is in the band narrowed by
+    // the margin, as every sample is: at the band's unnarrowed edge the first
+    // gap could dip out of it by the margin (found by `scarab export`'s
+    // recheck: a link 9 mm under its band after a swath ending 8 mm inside).
+    let z0 = match z_start {
+        Some(z) if z.is_finite() && z >= g0 + h - tol + m && z <= g0 + h + tol - m => z,
+        _ => g0 + h,
+    };
+    push(out, F::ZERO, z0, g0)?;
+    if len <= F::ZERO {
+        return Ok(());
+    }
+    let mut f = Funnel {
+        s_v: F::ZERO,
+        z_v: z0,
+        slope_lo: -tan,
+        slope_hi: tan,
+        last: None,
+    };
     // Pass 2: the funnel.
     let (mut s_prev, mut count) = (F::ZERO, 0usize);
     let mut last = (F::ZERO, g0);
@@ -378,6 +383,37 @@ mod tests {
                 assert!(((w[1].z - w[0].z) / run).abs() <= 0.6f64.tan() + 1e-9);
             }
         }
+    }
+
+    #[test]
+    fn a_line_continued_from_the_edge_of_the_band_stays_in_it() {
+        // The rolling ground above, lines from 200 starts in all directions,
+        // each continuing a previous line at the band's lowest and highest
+        // altitude over its start.
+        let mut posts = [0u16; 1600];
+        for j in 0..40 {
+            for i in 0..40 {
+                let (x, y) = (i as f64 * 0.4, j as f64 * 0.3);
+                posts[j * 40 + i] =
+                    (200.0 + 40.0 * x.sin() * y.cos() + 10.0 * (x * y * 0.2).sin()) as u16;
+            }
+        }
+        let t = grid(&posts, 40, 40, 5.0);
+        let mut out: Vec<Vertex<f64>, 256> = Vec::new();
+        let mut rng = crate::rng::Rng::new(3);
+        let mut worst_seen: f64 = 0.0;
+        for _ in 0..200 {
+            let a = [rng.range(20.0, 175.0), rng.range(20.0, 175.0)];
+            let th: f64 = rng.range(0.0, core::f64::consts::TAU);
+            let b = [a[0] + 15.0 * th.cos(), a[1] + 15.0 * th.sin()];
+            let g0: f64 = t.bilinear(a[0], a[1]).unwrap();
+            for z in [g0 + 2.5, g0 + 3.5] {
+                if follow(&t, a, b, Some(z), &spec(), &mut out).is_ok() {
+                    worst_seen = worst_seen.max(worst(&t, &out, 3.0));
+                }
+            }
+        }
+        assert!(worst_seen <= 0.5 + 1e-9, "deviation {worst_seen}");
     }
 
     #[test]
