@@ -805,3 +805,113 @@ fn a_dem_on_a_national_grid_is_resampled_onto_utm_and_placed_by_its_grid() {
     assert!((area - 75_000.0).abs() < 150.0, "{area}");
     assert_eq!(v["feasible"], true);
 }
+
+/// `zones = "..."` in a scenario file: GeoJSON points with a radius give
+/// the same blob as the same `[[threats]]`, a polygon becomes the smallest
+/// circle that holds it (said in a note), both add to the file's threats,
+/// and bad zone files are refused by name.
+#[test]
+fn zones_come_from_a_geojson_file_too() {
+    let d = Scratch::new("fmt-zones");
+    let toml = std::fs::read_to_string(root().join("examples/christmas-ridge.toml")).unwrap();
+    let dem = root().join("assets/ChrismasTerrain.tif");
+    let toml = toml.replace("../assets/ChrismasTerrain.tif", dem.to_str().unwrap());
+    let (head, rest) = toml.split_once("[[threats]]").unwrap();
+    let (_, tail) = rest.split_once("[limits]").unwrap();
+    let bare = format!("{head}[limits]{tail}");
+    let build = |name: &str, body: &str| {
+        let sc = d.join(format!("{name}.toml"));
+        std::fs::write(&sc, body).unwrap();
+        let blob = d.join(format!("{name}.scarab"));
+        let o = scarab(&[
+            "scenario",
+            "build",
+            sc.to_str().unwrap(),
+            "--out",
+            blob.to_str().unwrap(),
+        ]);
+        (o, blob)
+    };
+    let (o, with_threats) = build("threats", &toml);
+    ok(&o);
+    let point = |e: f64, n: f64, r: f64, h: f64| {
+        format!(
+            r#"{{"type": "Feature", "properties": {{"radius": {r}, "height": {h}, "source": "survey"}},
+              "geometry": {{"type": "Point", "coordinates": [{e}, {n}]}}}}"#
+        )
+    };
+    let points = [
+        point(567400.0, 8839900.0, 70.0, 200.0),
+        point(567650.0, 8840150.0, 60.0, 200.0),
+        point(567300.0, 8840250.0, 50.0, 150.0),
+    ];
+    let collection = |fs: &[String]| {
+        format!(
+            r#"{{"type": "FeatureCollection", "features": [{}]}}"#,
+            fs.join(",")
+        )
+    };
+    std::fs::write(d.join("points.geojson"), collection(&points)).unwrap();
+    let (o, from_file) = build("points", &format!("zones = \"points.geojson\"\n{bare}"));
+    ok(&o);
+    assert_eq!(
+        std::fs::read(&with_threats).unwrap(),
+        std::fs::read(&from_file).unwrap(),
+        "the same zones from the file and from [[threats]]"
+    );
+    // A 100 m square on (567500, 8840000), beside the file's three threats.
+    let square = r#"{"type": "Feature", "properties": {"name": "pylons", "height": 100},
+        "geometry": {"type": "Polygon", "coordinates": [[[567450, 8839950], [567550, 8839950],
+        [567550, 8840050], [567450, 8840050], [567450, 8839950]]]}}"#;
+    std::fs::write(d.join("square.geojson"), collection(&[square.to_string()])).unwrap();
+    let (o, blob) = build("square", &format!("zones = \"square.geojson\"\n{toml}"));
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    ok(&o);
+    assert!(
+        err.contains("zone 'pylons' (feature 0): the area is taken as the smallest circle that holds it, radius 70.7 m"),
+        "{err}"
+    );
+    let s = ok(&scarab(&["scenario", "inspect", blob.to_str().unwrap()]));
+    let line = s
+        .lines()
+        .find(|l| l.starts_with("threat 4:"))
+        .unwrap_or_else(|| panic!("{s}"));
+    // On the square's centre, half its diagonal and a centimetre, widened
+    // (and its cap raised and flattened) to hold the square's prism to 100 m.
+    assert!(
+        line.starts_with("threat 4: (500.0, 500.0) radius 71.73")
+            && line.ends_with("half-height 125 m, f 8"),
+        "{line}"
+    );
+    assert!(s.contains("threat 3:") && !s.contains("threat 5:"), "{s}");
+    // Bad zone files.
+    for (name, file, want) in [
+        ("missing", None, "the zones file"),
+        ("badjson", Some("{"), "not valid GeoJSON"),
+        (
+            "noradius",
+            Some(
+                r#"{"type": "Feature", "properties": {"height": 10}, "geometry": {"type": "Point", "coordinates": [567400, 8839900]}}"#,
+            ),
+            "a point needs the property radius",
+        ),
+        (
+            "offgrid",
+            Some(
+                r#"{"type": "Feature", "properties": {"radius": 10, "height": 10}, "geometry": {"type": "Point", "coordinates": [560000, 8839900]}}"#,
+            ),
+            "has no ground height",
+        ),
+    ] {
+        if let Some(f) = file {
+            std::fs::write(d.join(format!("{name}.geojson")), f).unwrap();
+        }
+        let (o, _) = build(name, &format!("zones = \"{name}.geojson\"\n{bare}"));
+        fails_with(&o, &format!("{name}.geojson"), want);
+    }
+    let (o, _) = build(
+        "badcrs",
+        &format!("zones = \"points.geojson\"\nzones_crs = \"mercator\"\n{bare}"),
+    );
+    fails_with(&o, "badcrs.toml", "zones_crs: unknown value 'mercator'");
+}

@@ -18,6 +18,7 @@ mod report;
 mod scenario_file;
 mod scenarios;
 mod stats;
+mod zones;
 
 use std::process::ExitCode;
 

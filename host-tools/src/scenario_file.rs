@@ -11,6 +11,8 @@
 //! fill_holes = false                        # NODATA stays unknown (not flown over)
 //! nodata = -9999                            # optional: a NODATA height the DEM does not declare
 //! heights_in = "us-ft"                      # optional: the heights' unit the DEM does not say (m, ft, us-ft)
+//! zones = "zones.geojson"                   # optional: more zones, GeoJSON points with a
+//! zones_crs = "auto"                        # radius, areas as the circle that holds them
 //! waypoints = 10
 //! cost = "paper"                            # paper | paper-normalization | weighted | spso
 //! encoding = "spherical"                    # spherical | cartesian
@@ -46,6 +48,7 @@ use crate::cmd::dem::DemFile;
 use crate::dem::{self, grid};
 use crate::geo;
 use crate::scenarios::OwnedScenario;
+use crate::zones::{Shape, Solid};
 
 /// A position as the file gives it.
 #[derive(Debug, Deserialize)]
@@ -133,6 +136,10 @@ struct FileSpec {
     goal: Place,
     #[serde(default)]
     threats: Vec<ThreatSpec>,
+    /// A GeoJSON file of more zones, relative to this file ([`crate::zones`]).
+    zones: Option<String>,
+    /// Its coordinates' frame: auto, wgs84 or dem (as a field's).
+    zones_crs: Option<String>,
     #[serde(default)]
     limits: LimitsSpec,
     #[serde(default)]
@@ -304,6 +311,30 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
     };
     let start = place(&f.start, "start")?;
     let goal = place(&f.goal, "goal")?;
+    // A zone's solid over the world position `(x, y)`, `radius` world metres.
+    let zone = |x: f64, y: f64, radius: f64, solid: Solid, what: &str| -> Result<Threat> {
+        Ok(match solid {
+            Solid::Standing { height } => Threat::standing(
+                x as f32,
+                y as f32,
+                ground(x, y, what)? as f32,
+                radius as f32,
+                height as f32,
+            ),
+            Solid::Shaped {
+                z0,
+                half_height,
+                exponent,
+            } => Threat {
+                x: x as f32,
+                y: y as f32,
+                z: z0 as f32,
+                radius: radius as f32,
+                half_height: half_height as f32,
+                exponent: exponent as f32,
+            },
+        })
+    };
     let mut threats = Vec::new();
     for (k, t) in f.threats.iter().enumerate() {
         let what = format!("threat {}", k + 1);
@@ -318,25 +349,93 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
         )?;
         // The radius is metres on the ground; the grid's metres are the map's.
         let radius = t.radius * geo::grid_scale(&g.georef, x, y);
-        let th = match (t.height, t.z0, t.half_height) {
-            (Some(h), None, None) => Threat::standing(
-                x as f32,
-                y as f32,
-                ground(x, y, &what)? as f32,
-                radius as f32,
-                h as f32,
-            ),
-            (None, Some(z0), Some(c)) => Threat {
-                x: x as f32,
-                y: y as f32,
-                z: z0 as f32,
-                radius: radius as f32,
-                half_height: c as f32,
-                exponent: t.exponent.unwrap_or(4.0) as f32,
+        let solid = match (t.height, t.z0, t.half_height) {
+            (Some(height), None, None) => Solid::Standing { height },
+            (None, Some(z0), Some(half_height)) => Solid::Shaped {
+                z0,
+                half_height,
+                exponent: t.exponent.unwrap_or(4.0),
             },
             _ => bail!("{name}: {what}: give either height, or z0 and half_height"),
         };
-        threats.push(th);
+        threats.push(zone(x, y, radius, solid, &what)?);
+    }
+    if let Some(z) = &f.zones {
+        let path = file.parent().unwrap_or(Path::new(".")).join(z);
+        let zname = path.display().to_string();
+        let text = crate::files::read_text(&path, "the zones file", crate::files::TEXT_MAX)
+            .with_context(|| format!("{name}: zones"))?;
+        let zones = crate::zones::parse(&text, &zname)?;
+        let crs = match f.zones_crs.as_deref() {
+            None | Some("auto") => crate::zones::fits_lonlat(&zones),
+            Some("wgs84") => true,
+            Some("dem") => false,
+            Some(v) => bail!("{name}: zones_crs: unknown value '{v}' (auto, wgs84 or dem)"),
+        };
+        let to_world = |c: [f64; 2], what: &str| {
+            let (lat, lon, e, n) = if crs {
+                (Some(c[1]), Some(c[0]), None, None)
+            } else {
+                (None, None, Some(c[0]), Some(c[1]))
+            };
+            world_of(&g.georef, to_source.as_ref(), lat, lon, e, n, what)
+        };
+        for zn in &zones {
+            let what = zn.label.clone();
+            let (x, y, radius) = match &zn.shape {
+                Shape::Circle { at, radius } => {
+                    let (x, y) = to_world(*at, &what)?;
+                    (x, y, radius * geo::grid_scale(&g.georef, x, y))
+                }
+                Shape::Area(rings) => {
+                    let mut pts = Vec::new();
+                    for ring in rings {
+                        // Edges cut to at most 20 m on the grid, where they
+                        // bend off the file's straight lines by far under
+                        // the centimetre added below.
+                        let mut err = None;
+                        let d = crate::zones::densified(ring, |a, b| {
+                            match (to_world(a, &what), to_world(b, &what)) {
+                                (Ok(p), Ok(q)) => {
+                                    let l = (q.0 - p.0).hypot(q.1 - p.1);
+                                    (l / 20.0).ceil().min(10_000.0) as usize
+                                }
+                                (Err(e), _) | (_, Err(e)) => {
+                                    err.get_or_insert(e);
+                                    1
+                                }
+                            }
+                        });
+                        if let Some(e) = err {
+                            return Err(e);
+                        }
+                        for c in d {
+                            let (x, y) = to_world(c, &what)?;
+                            pts.push([x, y]);
+                        }
+                    }
+                    let Some((c, r)) = crate::zones::enclosing_circle(&pts) else {
+                        bail!("{what}: no position");
+                    };
+                    let r = r + 0.01;
+                    eprintln!(
+                        "note: {what}: the area is taken as the smallest circle that holds it, radius {r:.1} m round ({:.1}, {:.1} m in the grid)",
+                        c[0], c[1]
+                    );
+                    if let Solid::Standing { height } = zn.solid {
+                        threats.push(crate::zones::prism(
+                            c,
+                            r,
+                            ground(c[0], c[1], &what)?,
+                            height,
+                        ));
+                        continue;
+                    }
+                    (c[0], c[1], r)
+                }
+            };
+            threats.push(zone(x, y, radius, zn.solid, &what)?);
+        }
     }
     let l = &f.limits;
     let deg = |v: Option<f32>, d: f32| v.unwrap_or(d).to_radians();
