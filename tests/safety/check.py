@@ -26,6 +26,14 @@ it the way the aircraft will fly it:
   flight the first leg's speed class from its turn off the heading flown),
   must be at least t_min (0.05 s of slack).
 
+One scenario in three also has one or two zones given as areas: random
+polygons in a GeoJSON file (`zones = "..."`, in the DEM's CRS or in
+longitude/latitude), standing to a drawn height above the ground at the
+centre of the circle that holds them (shapely's minimum bounding circle).
+Scarab takes each as a circle; this check flies the plans against the
+polygon itself, a wall up to that height (distances in a local azimuthal
+equidistant frame), with the same 0.5 m of slack as for zones.
+
 One scenario in two is also planned by `scarab serve` (the board's request
 handling: f32, packed terrain, at most 128 posts a row) through `scarab
 console`, and replanned in flight: from a random point of that plan, heading
@@ -100,6 +108,8 @@ import types
 
 import numpy as np
 import pyproj
+import shapely
+from shapely.geometry import Polygon, mapping
 import rasterio
 import rasterio.shutil
 from pymavlink import mavwp
@@ -731,13 +741,15 @@ def check_plan(dem, sc, plan_json, work, flight=None, export=("wpl", "relative",
     unknown = int(np.count_nonzero(~np.isfinite(ground)))
     agl = alts - ground
     z_min, z_max = sc["band"]
+    area = area_margin(dem, sc.get("areas", []), xs, ys, lats, lons, alts)
     return out | {
         "turn": sc["turn_max"] - max(worst_turn(items[1:]), turn_in),
         "climb": sc["climb_max"] - climb,
         "unknown": unknown,
         "low": float(np.nanmin(agl) - z_min),
         "high": float(z_max - np.nanmax(agl)),
-        "zone": zone_margin(dem, zones, xs, ys, lats, lons, alts),
+        "zone": min(zone_margin(dem, zones, xs, ys, lats, lons, alts), area),
+        "area": area,
         "samples": int(len(agl)),
     }
 
@@ -1044,11 +1056,105 @@ def scenario(seed, k, dems, tries=20, sources=None):
     return src, None, rng
 
 
+# Zones drawn as areas (GeoJSON polygons, `zones = "..."`), one scenario in
+# three: Scarab takes each as the circle that holds it, and this check flies
+# the plan against the polygon itself, a wall from below the ground to its
+# height above the ground at the centre of the circle that holds it
+# (shapely's, GEOS's minimum bounding circle, not Scarab's).
+AREAS_EVERY = 3
+AREAS_DIR = tempfile.mkdtemp(prefix="scarab-areas-")
+
+
+def add_areas(sc, k, seed, dem):
+    """Adds one or two polygon zones to `sc` (its TOML gets a `zones` line,
+    `sc["areas"]` the polygons in the DEM's CRS with their tops AMSL) from
+    a generator of their own, so the other draws stay as they were."""
+    sc["areas"] = []
+    if k % AREAS_EVERY != 2:
+        return sc
+    rng = random.Random(f"areas-{seed}-{k}")
+    x0, x1, y0, y1 = dem.valid_extent()
+    side = sc["side"]
+    z_min, z_max = sc["band"]
+    feats = []
+    for _ in range(rng.randint(1, 2)):
+        for _ in range(20):
+            cx = rng.uniform(*sorted((sc["start"][0], sc["goal"][0])))
+            cy = rng.uniform(*sorted((sc["start"][1], sc["goal"][1])))
+            n = rng.randint(5, 10)
+            rmax = rng.uniform(0.03, 0.1) * side
+            angles = sorted(rng.uniform(0, 2 * math.pi) for _ in range(n))
+            ring = []
+            for a in angles:
+                r = rng.uniform(0.4, 1.0) * rmax
+                dx, dy = r * math.cos(a), r * math.sin(a)
+                if dem.geographic:
+                    dx, dy = metres_to_deg(cy, dx, dy)
+                ring.append((cx + dx, cy + dy))
+            poly = Polygon(ring)
+            if not poly.is_valid or poly.area <= 0:
+                continue
+            circle = shapely.minimum_bounding_circle(poly)
+            c = circle.centroid
+            g = dem.bilinear(np.array([c.x]), np.array([c.y]))[0]
+            # Off the ends: the start and goal must stay well clear of it.
+            reach = circle.exterior.distance(c) * 1.5
+            if not np.isfinite(g) or any(
+                    math.hypot(p[0] - c.x, p[1] - c.y) < reach for p in (sc["start"], sc["goal"])):
+                continue
+            height = rng.uniform(0.5, 2.0) * z_max
+            sc["areas"].append((poly, float(g) + height))
+            coords = [[(x - 360.0 if x >= 180.0 else x), y] for x, y in ring] if dem.geographic \
+                else [[x, y] for x, y in ring]
+            coords.append(coords[0])
+            feats.append({"type": "Feature", "properties": {"name": f"area {len(feats) + 1}", "height": height},
+                          "geometry": {"type": "Polygon", "coordinates": [coords]}})
+            break
+    if not feats:
+        return sc
+    path = os.path.join(AREAS_DIR, f"areas-{seed}-{k}.geojson")
+    with open(path, "w") as fh:
+        json.dump({"type": "FeatureCollection", "features": feats}, fh)
+    sc["toml"] = re.sub(r"^(waypoints = .*)$", lambda m: f'{m.group(1)}\nzones = "{path}"',
+                        sc["toml"], count=1, flags=re.M)
+    return sc
+
+
+def area_margin(dem, areas, xs, ys, lats, lons, alts):
+    """Smallest horizontal distance outside any area at the samples under
+    its top (negative inside), metres, in a local azimuthal equidistant
+    frame round each area; +inf without areas."""
+    worst = math.inf
+    for poly, top in areas:
+        low = alts <= top
+        if not low.any():
+            continue
+        c = poly.centroid
+        clon, clat = (c.x, c.y) if dem.geographic else dem.from_dem.transform(c.x, c.y)
+        local = pyproj.Transformer.from_crs(
+            "EPSG:4326", f"+proj=aeqd +lat_0={clat} +lon_0={clon} +datum=WGS84", always_xy=True)
+        if dem.geographic:
+            ring = list(poly.exterior.coords)
+            vlon = [x - 360.0 * round((x - clon) / 360.0) for x, _ in ring]
+            vx, vy = local.transform(vlon, [y for _, y in ring])
+        else:
+            vlon, vlat = dem.from_dem.transform(*zip(*poly.exterior.coords))
+            vx, vy = local.transform(vlon, vlat)
+        p = Polygon(zip(vx, vy))
+        sx, sy = local.transform(lons[low], lats[low])
+        pts = shapely.points(np.asarray(sx), np.asarray(sy))
+        d = shapely.distance(p.exterior, pts)
+        d = np.where(shapely.contains(p, pts), -d, d)
+        worst = min(worst, float(d.min()))
+    return worst
+
+
 def one(k, seed, evals, work_root, sources=None):
     src, sc, rng = scenario(seed, k, DEM_CACHE, sources=sources)
     dem = DEM_CACHE[src[0]]
     if not sc:
         return {"k": k, "source": src[0], "status": "no-draw"}
+    sc = add_areas(sc, k, seed, dem)
     work = os.path.join(work_root, f"s{k:04}")
     os.makedirs(work, exist_ok=True)
     toml = os.path.join(work, "scenario.toml")
@@ -1060,7 +1166,7 @@ def one(k, seed, evals, work_root, sources=None):
         return {"k": k, "source": src[0], "status": "refused", "why": p.stderr.strip().splitlines()[-1:]}
     rec = json.loads(p.stdout.strip().splitlines()[-1])
     res = {"k": k, "source": src[0], "status": "feasible" if rec["feasible"] else "infeasible",
-           "free": straight_free(dem, sc)}
+           "free": straight_free(dem, sc), "areas": len(sc["areas"])}
     if rec["feasible"]:
         res.update(check_plan(dem, sc, os.path.join(work, "plan.json"), work))
         res["response"] = least_response_time(dem, sc, rec) - T_MIN
@@ -1287,6 +1393,11 @@ def main():
           f"waypoint (arcs tangent to both legs): worst margins above z_min {cl:.2f} m, below z_max "
           f"{ch:.2f} m, outside zones {cz:.2f} m over every FEASIBLE host plan")
     fw_bad = fixed_wing_summary("FEASIBLE host plans", feas)
+    afeas = [r for r in feas if math.isfinite(r.get("area", math.inf))]
+    print(f"zones given as areas (GeoJSON polygons, one scenario in {AREAS_EVERY}; flown against the polygon "
+          f"up to its height, not Scarab's circle): {sum(1 for r in results if r.get('areas'))} scenarios, "
+          f"{len(afeas)} FEASIBLE host plans under an area's top; worst margin outside the polygons "
+          f"{worst(afeas, 'area', math.inf):.2f} m")
     print(f"FEASIBLE plans checked {len(feas)}, samples {samples}, breaches {len(breaches)}")
     free = [r for r in feas if r.get("free")]
     if free:
