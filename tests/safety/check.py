@@ -566,12 +566,14 @@ def fixed_wing_flown(dem, sc, path, zones=None):
 
 def arc_margins(dem, sc, zones, arcs):
     """The least margins of (lat, lon, altitude AMSL) samples `arcs` above
-    z_min and below z_max over the source DEM, and outside `zones`."""
+    z_min and below z_max over the source DEM, and outside `zones` and the
+    scenario's areas."""
     cx, cy = dem.from_lonlat(arcs[:, 1], arcs[:, 0])
     cx, cy = np.asarray(cx), np.asarray(cy)
     agl = arcs[:, 2] - dem.bilinear(cx, cy)
-    return (float(np.nanmin(agl) - sc["band"][0]), float(sc["band"][1] - np.nanmax(agl)),
-            zone_margin(dem, zones, cx, cy, arcs[:, 0], arcs[:, 1], arcs[:, 2]))
+    outside = min(zone_margin(dem, zones, cx, cy, arcs[:, 0], arcs[:, 1], arcs[:, 2]),
+                  area_margin(dem, sc.get("areas", []), cx, cy, arcs[:, 0], arcs[:, 1], arcs[:, 2]))
+    return float(np.nanmin(agl) - sc["band"][0]), float(sc["band"][1] - np.nanmax(agl)), outside
 
 
 def fw_breached(m):
