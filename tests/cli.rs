@@ -988,3 +988,48 @@ fn eval_and_export_reload_the_problem_a_plan_was_made_on() {
         );
     }
 }
+
+/// A goal closer than the scenario's waypoints can reach with legs of at
+/// least `leg_min` ends INFEASIBLE on leg length with a note that says how
+/// many fit; planned with that many, it is FEASIBLE.
+#[test]
+fn a_plan_with_more_waypoints_than_the_distance_affords_says_how_many_fit() {
+    let d = Scratch::new("cli-leg-hint");
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let toml = std::fs::read_to_string(root.join("examples/christmas-ridge.toml"))
+        .unwrap()
+        .replace(
+            "../assets/ChrismasTerrain.tif",
+            root.join("assets/ChrismasTerrain.tif").to_str().unwrap(),
+        )
+        // The goal 141 m from the start: 11 legs of 30 m do not fit.
+        .replace("e = 567950\nn = 8840450", "e = 567150\nn = 8839650");
+    let plan = |name: &str, body: &str| {
+        let f = d.join(format!("{name}.toml"));
+        std::fs::write(&f, body).unwrap();
+        let out = d.join(name);
+        scarab(
+            &[
+                "plan",
+                "--scenario",
+                f.to_str().unwrap(),
+                "--evals",
+                "3000",
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            None,
+        )
+    };
+    let o = plan("ten", &toml);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(
+        err.contains("141.4 m apart: 10 waypoints make 11 legs of at least leg_min 30 m, 330 m in all; 3 fit (waypoints = 3)"),
+        "{err}"
+    );
+    let o = plan("three", &toml.replace("waypoints = 10", "waypoints = 3"));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(!err.contains("fit (waypoints"), "{err}");
+}

@@ -197,6 +197,35 @@ pub fn plan(owned: &OwnedScenario, a: &PlanArgs, show_progress: bool) -> Result<
     Ok(Planned { record: r, curve })
 }
 
+/// What to change when a plan is INFEASIBLE on leg length because its
+/// waypoints cannot all fit between the start and the goal: `n` free
+/// waypoints make `n + 1` legs of at least `leg_min`, which the spherical
+/// encoding aims within 45 degrees of the goal. `None` otherwise.
+fn leg_hint(owned: &OwnedScenario, r: &PlanRecord) -> Option<String> {
+    let p = &owned.params;
+    let leg_min = p.limits.leg_min;
+    if r.feasible || !r.violations.contains_key("leg_min") || !(leg_min > 0.0) {
+        return None;
+    }
+    let d = (p.goal.x - p.start.x).hypot(p.goal.y - p.start.y);
+    let n = p.waypoints;
+    if d >= (f32::from(n) + 1.0) * leg_min {
+        return None;
+    }
+    let fit = scarab_core::replan::waypoints_within(p.start, p.goal, leg_min, n);
+    Some(if d < 2.0 * leg_min {
+        format!(
+            "the start and goal are {d:.1} m apart, less than two legs of leg_min {leg_min} m: no waypoint fits between them; lower leg_min"
+        )
+    } else {
+        format!(
+            "the start and goal are {d:.1} m apart: {n} waypoints make {} legs of at least leg_min {leg_min} m, {:.0} m in all; {fit} fit (waypoints = {fit}), or lower leg_min",
+            n + 1,
+            (f32::from(n) + 1.0) * leg_min
+        )
+    })
+}
+
 /// Runs `scarab plan`; `Ok(false)` when the plan ends INFEASIBLE.
 pub fn run(a: PlanArgs) -> Result<bool> {
     let mut owned = load_scenario(&a.scenario)?;
@@ -250,6 +279,9 @@ pub fn run(a: PlanArgs) -> Result<bool> {
             owned.scenario()?.ceiling()
         );
         print_summary(r, owned.unit);
+        if let Some(h) = leg_hint(&owned, r) {
+            eprintln!("note: {h}");
+        }
         println!(
             "wrote {}, {}, {}, {}, {}",
             pj.display(),
