@@ -204,7 +204,7 @@ pub fn plan(owned: &OwnedScenario, a: &PlanArgs, show_progress: bool) -> Result<
 fn leg_hint(owned: &OwnedScenario, r: &PlanRecord) -> Option<String> {
     let p = &owned.params;
     let leg_min = p.limits.leg_min;
-    if r.feasible || !r.violations.contains_key("leg_min") || !(leg_min > 0.0) {
+    if r.feasible || !r.violations.contains_key("leg_min") || leg_min.is_nan() || leg_min <= 0.0 {
         return None;
     }
     let d = (p.goal.x - p.start.x).hypot(p.goal.y - p.start.y);
