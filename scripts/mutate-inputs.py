@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Hostile values in every file `scarab` reads, through the CLI as a user
-runs it: each value of a scenario TOML (`scarab plan`), of a plan record
+runs it: each value of a scenario TOML (`scarab plan`), of a plan record and of a
+coverage plan's record
 (`scarab export`, WPL and QGC, relative and terrain frame, multirotor and fixed-wing), of a field's GeoJSON and
 of a no-fly area in it (`scarab cover`; also shapes: a bowtie, one off or over all of the DEM, a
 digitized 5,000-point circle) and of
@@ -12,7 +13,7 @@ A run is bad when `scarab` panics or is killed (any exit code but 0, 1 and
 3), runs past the timeout, or exports a mission with a non-finite number.
 Prints the runs and the bad ones per input; exits 1 if any is bad.
 
-    scripts/mutate-inputs.py [--only toml,record,geojson,eval,dem] [--seed S] [--scarab PATH]
+    scripts/mutate-inputs.py [--only toml,record,coverage-record,geojson,eval,dem] [--seed S] [--scarab PATH]
 """
 import argparse
 import copy
@@ -189,7 +190,7 @@ def dem_bytes(r, rng):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--only", default="toml,record,geojson,eval,dem")
+    ap.add_argument("--only", default="toml,record,coverage-record,geojson,eval,dem")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--scarab", default=os.path.join(ROOT, "target", "release", "scarab"))
     a = ap.parse_args()
@@ -204,6 +205,10 @@ def main():
         "record": lambda r: (
             r.run(["plan", "--scenario", ridge, "--evals", "3000", "--json", "--out", os.path.join(work, "pl")], "plan"),
             record_values(r, rng, os.path.join(work, "pl", "plan.json"))),
+        # A coverage plan's record: the export rechecks it against its scenario.
+        "coverage-record": lambda r: (
+            r.run(["cover", "--scenario", hole + ".toml", "--out", os.path.join(work, "cv")], "cover"),
+            record_values(r, rng, os.path.join(work, "cv", "plan.json"))),
         "geojson": lambda r: geojson_values(r, hole + ".toml", hole + ".geojson"),
         "eval": eval_values,
         "dem": lambda r: dem_bytes(r, rng),
