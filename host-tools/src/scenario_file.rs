@@ -388,36 +388,7 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
                     (x, y, radius * geo::grid_scale(&g.georef, x, y))
                 }
                 Shape::Area(rings) => {
-                    let mut pts = Vec::new();
-                    for ring in rings {
-                        // Edges cut to at most 20 m on the grid, where they
-                        // bend off the file's straight lines by far under
-                        // the centimetre added below.
-                        let mut err = None;
-                        let d = crate::zones::densified(ring, |a, b| {
-                            match (to_world(a, &what), to_world(b, &what)) {
-                                (Ok(p), Ok(q)) => {
-                                    let l = (q.0 - p.0).hypot(q.1 - p.1);
-                                    (l / 20.0).ceil().min(10_000.0) as usize
-                                }
-                                (Err(e), _) | (_, Err(e)) => {
-                                    err.get_or_insert(e);
-                                    1
-                                }
-                            }
-                        });
-                        if let Some(e) = err {
-                            return Err(e);
-                        }
-                        for c in d {
-                            let (x, y) = to_world(c, &what)?;
-                            pts.push([x, y]);
-                        }
-                    }
-                    let Some((c, r)) = crate::zones::enclosing_circle(&pts) else {
-                        bail!("{what}: no position");
-                    };
-                    let r = r + 0.01;
+                    let (c, r) = crate::zones::area_circle(rings, |p| to_world(p, &what))?;
                     eprintln!(
                         "note: {what}: the area is taken as the smallest circle that holds it, radius {r:.1} m round ({:.1}, {:.1} m in the grid)",
                         c[0], c[1]

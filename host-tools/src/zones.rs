@@ -232,6 +232,33 @@ pub fn densified(
     out
 }
 
+/// The circle on the grid that holds the areas `rings` (each ring's
+/// positions in the file's coordinates, `to_world` taking them to the
+/// grid's): the smallest that holds their vertices and points every 20 m of
+/// their edges on the grid, where the file's straight edges bend off the
+/// grid's by far under the centimetre added.
+pub fn area_circle(
+    rings: &[Vec<[f64; 2]>],
+    to_world: impl Fn([f64; 2]) -> Result<(f64, f64)>,
+) -> Result<([f64; 2], f64)> {
+    let mut pts = Vec::new();
+    for ring in rings {
+        let world: Vec<(f64, f64)> = ring.iter().map(|&p| to_world(p)).collect::<Result<_>>()?;
+        let mut k = 0;
+        let d = densified(ring, |_, _| {
+            let (p, q) = (world[k], world[k + 1]);
+            k += 1;
+            ((q.0 - p.0).hypot(q.1 - p.1) / 20.0).ceil().min(10_000.0) as usize
+        });
+        for c in d {
+            let (x, y) = to_world(c)?;
+            pts.push([x, y]);
+        }
+    }
+    let (c, r) = enclosing_circle(&pts).context("an area with no position")?;
+    Ok((c, r + 0.01))
+}
+
 /// The zone that holds the whole prism over the circle `(c, r)` from the
 /// ground `ground` (AMSL) to `height` above it: an area's `height` is a
 /// wall, where a standing zone's rounded cap (eq. 1) would let a leg cut

@@ -482,6 +482,8 @@ FW_TURN = 90.0
 # Turns flown at each corner: starting 1/8, 2/8 ... 8/8 of that distance before
 # it (a real one starts somewhere up to it).
 FW_STEPS = 8
+# Metres a WPL's 9 decimals of a degree can move a point (both axes).
+WPL_ROUND = 1.6e-4
 
 
 def fixed_wing_arcs(items, home_amsl, d90=FW_TURN):
@@ -503,7 +505,11 @@ def fixed_wing_arcs(items, home_amsl, d90=FW_TURN):
             continue
         to_ll, pa, pc, la_, lc_, u, v, th = f
         start = d90 * min(math.degrees(th), 90.0) / 90.0
-        if start > 0.5 * min(la_, lc_) + 1e-3:
+        # The file's 9 decimals of a degree move each point by up to
+        # WPL_ROUND, which turns a leg of a few metres by thousandths of a
+        # degree: the start moves with the turn (a 3 m leg: 4 mm).
+        slack = 1e-3 + d90 / 90.0 * math.degrees(4.0 * WPL_ROUND / min(la_, lc_))
+        if start > 0.5 * min(la_, lc_) + slack:
             early += 1
             continue
         if th < 1e-4 or start <= 0.0:
@@ -1069,7 +1075,7 @@ AREAS_DIR = tempfile.mkdtemp(prefix="scarab-areas-")
 
 def add_areas(sc, k, seed, dem):
     """Adds one or two polygon zones to `sc` (its TOML gets a `zones` line,
-    `sc["areas"]` the polygons in the DEM's CRS with their tops AMSL) from
+    `sc["areas"]` the polygons with their tops AMSL, `local_area`) from
     a generator of their own, so the other draws stay as they were."""
     sc["areas"] = []
     if k % AREAS_EVERY != 2:
@@ -1105,7 +1111,7 @@ def add_areas(sc, k, seed, dem):
                     math.hypot(p[0] - c.x, p[1] - c.y) < reach for p in (sc["start"], sc["goal"])):
                 continue
             height = rng.uniform(0.5, 2.0) * z_max
-            sc["areas"].append((poly, float(g) + height))
+            sc["areas"].append(local_area(dem, poly, float(g) + height))
             coords = [[(x - 360.0 if x >= 180.0 else x), y] for x, y in ring] if dem.geographic \
                 else [[x, y] for x, y in ring]
             coords.append(coords[0])
@@ -1122,31 +1128,36 @@ def add_areas(sc, k, seed, dem):
     return sc
 
 
+def local_area(dem, poly, top):
+    """An area zone as the checks use it: its polygon in a local azimuthal
+    equidistant frame round it (pyproj), that frame, and its top AMSL;
+    made once per area, since a transformer costs a PROJ set-up."""
+    c = poly.centroid
+    clon, clat = (c.x, c.y) if dem.geographic else dem.from_dem.transform(c.x, c.y)
+    local = pyproj.Transformer.from_crs(
+        "EPSG:4326", f"+proj=aeqd +lat_0={clat} +lon_0={clon} +datum=WGS84", always_xy=True)
+    ring = list(poly.exterior.coords)
+    if dem.geographic:
+        vlon = [x - 360.0 * round((x - clon) / 360.0) for x, _ in ring]
+        vx, vy = local.transform(vlon, [y for _, y in ring])
+    else:
+        vlon, vlat = dem.from_dem.transform(*zip(*ring))
+        vx, vy = local.transform(vlon, vlat)
+    return {"polygon": Polygon(zip(vx, vy)), "local": local, "top": top}
+
+
 def area_margin(dem, areas, xs, ys, lats, lons, alts):
-    """Smallest horizontal distance outside any area at the samples under
-    its top (negative inside), metres, in a local azimuthal equidistant
-    frame round each area; +inf without areas."""
+    """Smallest horizontal distance outside any area (`local_area`) at the
+    samples under its top (negative inside), metres; +inf without areas."""
     worst = math.inf
-    for poly, top in areas:
-        low = alts <= top
+    for a in areas:
+        low = alts <= a["top"]
         if not low.any():
             continue
-        c = poly.centroid
-        clon, clat = (c.x, c.y) if dem.geographic else dem.from_dem.transform(c.x, c.y)
-        local = pyproj.Transformer.from_crs(
-            "EPSG:4326", f"+proj=aeqd +lat_0={clat} +lon_0={clon} +datum=WGS84", always_xy=True)
-        if dem.geographic:
-            ring = list(poly.exterior.coords)
-            vlon = [x - 360.0 * round((x - clon) / 360.0) for x, _ in ring]
-            vx, vy = local.transform(vlon, [y for _, y in ring])
-        else:
-            vlon, vlat = dem.from_dem.transform(*zip(*poly.exterior.coords))
-            vx, vy = local.transform(vlon, vlat)
-        p = Polygon(zip(vx, vy))
-        sx, sy = local.transform(lons[low], lats[low])
+        sx, sy = a["local"].transform(lons[low], lats[low])
         pts = shapely.points(np.asarray(sx), np.asarray(sy))
-        d = shapely.distance(p.exterior, pts)
-        d = np.where(shapely.contains(p, pts), -d, d)
+        d = shapely.distance(a["polygon"].exterior, pts)
+        d = np.where(shapely.contains(a["polygon"], pts), -d, d)
         worst = min(worst, float(d.min()))
     return worst
 
