@@ -355,9 +355,8 @@ mod tests {
         assert!((out[1].z - 13.0).abs() < 1e-6, "{out:?}");
     }
 
-    #[test]
-    fn rolling_ground_stays_in_the_band() {
-        // Hills with twisted cells: 40 x 40 posts, 5 m apart.
+    /// Hills with twisted cells: 40 x 40 posts (5 m apart in the tests).
+    fn rolling() -> [u16; 1600] {
         let mut posts = [0u16; 1600];
         for j in 0..40 {
             for i in 0..40 {
@@ -366,6 +365,12 @@ mod tests {
                     (200.0 + 40.0 * x.sin() * y.cos() + 10.0 * (x * y * 0.2).sin()) as u16;
             }
         }
+        posts
+    }
+
+    #[test]
+    fn rolling_ground_stays_in_the_band() {
+        let posts = rolling();
         let t = grid(&posts, 40, 40, 5.0);
         let mut out: Vec<Vertex<f64>, 256> = Vec::new();
         for (a, b) in [
@@ -387,17 +392,10 @@ mod tests {
 
     #[test]
     fn a_line_continued_from_the_edge_of_the_band_stays_in_it() {
-        // The rolling ground above, lines from 200 starts in all directions,
-        // each continuing a previous line at the band's lowest and highest
+        // The rolling ground, lines from 200 starts in all directions, each
+        // continuing a previous line at the band's lowest and highest
         // altitude over its start.
-        let mut posts = [0u16; 1600];
-        for j in 0..40 {
-            for i in 0..40 {
-                let (x, y) = (i as f64 * 0.4, j as f64 * 0.3);
-                posts[j * 40 + i] =
-                    (200.0 + 40.0 * x.sin() * y.cos() + 10.0 * (x * y * 0.2).sin()) as u16;
-            }
-        }
+        let posts = rolling();
         let t = grid(&posts, 40, 40, 5.0);
         let mut out: Vec<Vertex<f64>, 256> = Vec::new();
         let mut rng = crate::rng::Rng::new(3);
