@@ -863,7 +863,14 @@ fn zones_come_from_a_geojson_file_too() {
     let square = r#"{"type": "Feature", "properties": {"name": "pylons", "height": 100},
         "geometry": {"type": "Polygon", "coordinates": [[[567450, 8839950], [567550, 8839950],
         [567550, 8840050], [567450, 8840050], [567450, 8839950]]]}}"#;
-    std::fs::write(d.join("square.geojson"), collection(&[square.to_string()])).unwrap();
+    // A point at its centre tells the ground there (a standing zone's
+    // centre is its ground).
+    let marker = point(567500.0, 8840000.0, 1.0, 100.0);
+    std::fs::write(
+        d.join("square.geojson"),
+        collection(&[square.to_string(), marker]),
+    )
+    .unwrap();
     let (o, blob) = build("square", &format!("zones = \"square.geojson\"\n{toml}"));
     let err = String::from_utf8_lossy(&o.stderr).into_owned();
     ok(&o);
@@ -877,13 +884,48 @@ fn zones_come_from_a_geojson_file_too() {
         .find(|l| l.starts_with("threat 4:"))
         .unwrap_or_else(|| panic!("{s}"));
     // On the square's centre, half its diagonal and a centimetre, widened
-    // (and its cap raised and flattened) to hold the square's prism to 100 m.
+    // (and its cap flattened) to hold the square's prism from the lowest
+    // ground under it to 100 m above the ground at its centre.
     assert!(
-        line.starts_with("threat 4: (500.0, 500.0) radius 71.73")
-            && line.ends_with("half-height 125 m, f 8"),
+        line.starts_with("threat 4: (500.0, 500.0) radius 71.73") && line.ends_with("f 8"),
         "{line}"
     );
-    assert!(s.contains("threat 3:") && !s.contains("threat 5:"), "{s}");
+    let number = |l: &str, key: &str| -> f64 {
+        let (_, v) = l.split_once(key).unwrap_or_else(|| panic!("{l}"));
+        v.split_whitespace().next().unwrap().parse().unwrap()
+    };
+    let (z0, c) = (number(line, "centre "), number(line, "half-height "));
+    let at = s.lines().find(|l| l.starts_with("threat 5:")).unwrap();
+    let ground = number(at, "centre ");
+    assert!(
+        (z0 + 0.8 * c - (ground + 100.0)).abs() < 0.11,
+        "{line} / {at}"
+    );
+    assert!(z0 - 0.8 * c <= ground, "{line} / {at}");
+    assert!(s.contains("threat 3:") && !s.contains("threat 6:"), "{s}");
+    // A 600 m x 8 m strip (a power line's corridor) is held by eight
+    // circles of under 40 m, not one of 300 m.
+    let strip = r#"{"type": "Feature", "properties": {"name": "line", "height": 60},
+        "geometry": {"type": "Polygon", "coordinates": [[[567200, 8839996], [567800, 8839996],
+        [567800, 8840004], [567200, 8840004], [567200, 8839996]]]}}"#;
+    std::fs::write(d.join("strip.geojson"), collection(&[strip.to_string()])).unwrap();
+    let (o, blob) = build("strip", &format!("zones = \"strip.geojson\"\n{toml}"));
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    ok(&o);
+    assert!(
+        err.contains(
+            "zone 'line' (feature 0): the area is taken as 8 circles that hold it, radii up to 37."
+        ) && err.contains("one circle would be 300.0 m"),
+        "{err}"
+    );
+    let s = ok(&scarab(&["scenario", "inspect", blob.to_str().unwrap()]));
+    let radii: Vec<f64> = s
+        .lines()
+        .filter(|l| l.starts_with("threat "))
+        .skip(3)
+        .map(|l| number(l, "radius "))
+        .collect();
+    assert!(radii.len() == 8 && radii.iter().all(|r| *r < 40.0), "{s}");
     // Bad zone files.
     for (name, file, want) in [
         ("missing", None, "the zones file"),
@@ -914,4 +956,15 @@ fn zones_come_from_a_geojson_file_too() {
         &format!("zones = \"points.geojson\"\nzones_crs = \"mercator\"\n{bare}"),
     );
     fails_with(&o, "badcrs.toml", "zones_crs: unknown value 'mercator'");
+    // More zones than a scenario holds, with the file's three threats.
+    let many: Vec<String> = (0..30)
+        .map(|k| point(567300.0 + 10.0 * k as f64, 8840400.0, 2.0, 50.0))
+        .collect();
+    std::fs::write(d.join("many.geojson"), collection(&many)).unwrap();
+    let (o, _) = build("many", &format!("zones = \"many.geojson\"\n{toml}"));
+    fails_with(
+        &o,
+        "many.toml",
+        "zones: 30 zones in the file and 3 [[threats]], more than a scenario's 32",
+    );
 }

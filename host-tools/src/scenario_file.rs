@@ -12,7 +12,7 @@
 //! nodata = -9999                            # optional: a NODATA height the DEM does not declare
 //! heights_in = "us-ft"                      # optional: the heights' unit the DEM does not say (m, ft, us-ft)
 //! zones = "zones.geojson"                   # optional: more zones, GeoJSON points with a
-//! zones_crs = "auto"                        # radius, areas as the circle that holds them
+//! zones_crs = "auto"                        # radius, areas as circles that hold them
 //! waypoints = 10
 //! cost = "paper"                            # paper | paper-normalization | weighted | spso
 //! encoding = "spherical"                    # spherical | cartesian
@@ -380,32 +380,64 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
             };
             world_of(&g.georef, to_source.as_ref(), lat, lon, e, n, what)
         };
+        let most = scarab_core::scenario::MAX_THREATS;
+        if threats.len() + zones.len() > most {
+            bail!(
+                "{name}: zones: {} zones in the file and {} [[threats]], more than a scenario's {most}",
+                zones.len(),
+                threats.len()
+            );
+        }
+        // The areas share what capacity the other zones leave.
+        let areas = zones
+            .iter()
+            .filter(|z| matches!(z.shape, Shape::Area(_)))
+            .count();
+        let circles = (most.saturating_sub(threats.len() + zones.len() - areas) / areas.max(1))
+            .clamp(1, crate::zones::AREA_CIRCLES_MAX);
         for zn in &zones {
             let what = zn.label.clone();
-            let (x, y, radius) = match &zn.shape {
+            let rings = match &zn.shape {
                 Shape::Circle { at, radius } => {
                     let (x, y) = to_world(*at, &what)?;
-                    (x, y, radius * geo::grid_scale(&g.georef, x, y))
+                    let radius = radius * geo::grid_scale(&g.georef, x, y);
+                    threats.push(zone(x, y, radius, zn.solid, &what)?);
+                    continue;
                 }
-                Shape::Area(rings) => {
-                    let (c, r) = crate::zones::area_circle(rings, |p| to_world(p, &what))?;
-                    eprintln!(
-                        "note: {what}: the area is taken as the smallest circle that holds it, radius {r:.1} m round ({:.1}, {:.1} m in the grid)",
-                        c[0], c[1]
-                    );
-                    if let Solid::Standing { height } = zn.solid {
-                        threats.push(crate::zones::prism(
-                            c,
-                            r,
-                            ground(c[0], c[1], &what)?,
-                            height,
-                        ));
-                        continue;
-                    }
-                    (c[0], c[1], r)
-                }
+                Shape::Area(rings) => rings,
             };
-            threats.push(zone(x, y, radius, zn.solid, &what)?);
+            let a = crate::zones::area_circles(rings, |p| to_world(p, &what), circles)?;
+            let (c, r) = a.whole;
+            if let [(pc, pr)] = a.pieces[..] {
+                eprintln!(
+                    "note: {what}: the area is taken as the smallest circle that holds it, radius {pr:.1} m round ({:.1}, {:.1} m in the grid)",
+                    pc[0], pc[1]
+                );
+            } else {
+                let widest = a.pieces.iter().map(|p| p.1).fold(0.0, f64::max);
+                eprintln!(
+                    "note: {what}: the area is taken as {} circles that hold it, radii up to {widest:.1} m (one circle would be {r:.1} m round ({:.1}, {:.1} m in the grid))",
+                    a.pieces.len(),
+                    c[0],
+                    c[1]
+                );
+            }
+            let Solid::Standing { height } = zn.solid else {
+                for (pc, pr) in a.pieces {
+                    threats.push(zone(pc[0], pc[1], pr, zn.solid, &what)?);
+                }
+                continue;
+            };
+            // A wall from the ground to `height` above the ground at the
+            // whole area's centre: each circle's solid reaches from the
+            // lowest ground under it to that top.
+            let top = ground(c[0], c[1], &what)? + height;
+            for (pc, pr) in a.pieces {
+                let lowest = lowest_post(&terrain, pc, pr).unwrap_or(top);
+                if lowest < top {
+                    threats.push(crate::zones::prism(pc, pr, lowest, top));
+                }
+            }
         }
     }
     let l = &f.limits;
@@ -496,4 +528,30 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
     };
     o.scenario().map_err(|e| anyhow::anyhow!("{name}: {e:#}"))?;
     Ok(o)
+}
+
+/// The lowest known post of `terrain` in the square round the circle `(c,
+/// r)` (a cell wider each way), which no ground under the circle is below;
+/// `None` when none is known there.
+fn lowest_post(terrain: &Terrain<'_>, c: [f64; 2], r: f64) -> Option<f64> {
+    let s = terrain.spec();
+    let index = |v: f64, v0: f32, d: f32, n: u32| {
+        let k = ((v - f64::from(v0)) / f64::from(d)).floor();
+        k.clamp(0.0, f64::from(n.saturating_sub(1))) as usize
+    };
+    let span = |v: f64, v0: f32, d: f32, n: u32| {
+        let (a, b) = (index(v - r, v0, d, n), index(v + r, v0, d, n));
+        (
+            a.min(b).saturating_sub(1),
+            (a.max(b) + 1).min(n as usize - 1),
+        )
+    };
+    if s.nx == 0 || s.ny == 0 || !(c[0].is_finite() && c[1].is_finite() && r.is_finite()) {
+        return None;
+    }
+    let (i0, i1) = span(c[0], s.x0, s.dx, s.nx);
+    let (j0, j1) = span(c[1], s.y0, s.dy, s.ny);
+    (j0..=j1)
+        .flat_map(|j| (i0..=i1).filter_map(move |i| terrain.post::<f64>(i, j)))
+        .reduce(f64::min)
 }

@@ -3,18 +3,21 @@
 //!
 //! The model's zones are circular solids (eq. 1), so a file's features become
 //! circles: a `Point` with a `radius` property (metres on the ground) is one,
-//! and a `Polygon` or `MultiPolygon` (a no-go area as a GIS draws it) is the
-//! smallest circle that holds all of it, which only ever adds airspace. The
-//! other properties are those of a `[[threats]]` entry: `height` (above the
-//! ground at the axis), or `z0`, `half_height` and `exponent`; `name` is
-//! used in messages, and properties Scarab does not know are left alone.
-//! An area's `height` is a wall: its zone holds the whole prism over the
-//! circle up to that height ([`prism`]), where a point's is eq. 1's solid
-//! with its rounded cap, as in `[[threats]]`.
+//! and a `Polygon` or `MultiPolygon` (a no-go area as a GIS draws it) is held
+//! by a few circles ([`area_circles`]: a long strip is cut across its
+//! length), which only ever adds airspace. The other properties are those of
+//! a `[[threats]]` entry: `height` (above the ground at the axis; an area's
+//! axis is the centre of the smallest circle that holds it all), or `z0`,
+//! `half_height` and `exponent`; `name` is used in messages, and properties
+//! Scarab does not know are left alone. An area's `height` is a wall: each
+//! of its zones holds the whole prism over its circle from the ground up to
+//! that height ([`prism`]), where a point's is eq. 1's solid with its
+//! rounded cap, as in `[[threats]]`.
 //!
 //! This file reads and checks the features in the file's own coordinates
-//! ([`parse`]) and holds the circle geometry ([`enclosing_circle`],
-//! [`densified`]); `scenario_file` puts them on the grid.
+//! ([`parse`]) and holds the circle geometry ([`area_circles`],
+//! [`enclosing_circle`], [`densified`]); `scenario_file` puts them on the
+//! grid.
 
 use anyhow::{Context, Result, bail};
 use geojson::{GeoJson, GeometryValue as Value, JsonObject};
@@ -232,48 +235,223 @@ pub fn densified(
     out
 }
 
-/// The circle on the grid that holds the areas `rings` (each ring's
-/// positions in the file's coordinates, `to_world` taking them to the
-/// grid's): the smallest that holds their vertices and points every 20 m of
-/// their edges on the grid, where the file's straight edges bend off the
-/// grid's by far under the centimetre added.
-pub fn area_circle(
-    rings: &[Vec<[f64; 2]>],
-    to_world: impl Fn([f64; 2]) -> Result<(f64, f64)>,
-) -> Result<([f64; 2], f64)> {
-    let mut pts = Vec::new();
-    for ring in rings {
-        let world: Vec<(f64, f64)> = ring.iter().map(|&p| to_world(p)).collect::<Result<_>>()?;
-        let mut k = 0;
-        let d = densified(ring, |_, _| {
-            let (p, q) = (world[k], world[k + 1]);
-            k += 1;
-            ((q.0 - p.0).hypot(q.1 - p.1) / 20.0).ceil().min(10_000.0) as usize
-        });
-        for c in d {
-            let (x, y) = to_world(c)?;
-            pts.push([x, y]);
-        }
-    }
-    let (c, r) = enclosing_circle(&pts).context("an area with no position")?;
-    Ok((c, r + 0.01))
+/// Most circles one area is cut into (fewer when the scenario's zone
+/// capacity is short): a 1 km x 10 m strip held by one circle closes a
+/// 1 km disc, by eight a twentieth of it.
+pub const AREA_CIRCLES_MAX: usize = 8;
+
+/// Most points an area's edges are cut into (at one every 20 m on the
+/// grid): 20,000 km of edges, which bounds the memory and time a hostile
+/// file can take.
+pub const AREA_POINTS_MAX: usize = 1_000_000;
+
+/// The circles on the grid of one area.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AreaCircles {
+    /// The smallest circle that holds the whole area: the area's `height` is
+    /// measured from the ground at its centre.
+    pub whole: ([f64; 2], f64),
+    /// Circles that together hold the area, at most the number asked for.
+    pub pieces: Vec<([f64; 2], f64)>,
 }
 
-/// The zone that holds the whole prism over the circle `(c, r)` from the
-/// ground `ground` (AMSL) to `height` above it: an area's `height` is a
-/// wall, where a standing zone's rounded cap (eq. 1) would let a leg cut
-/// the area's edge below that height. The cap is flattened (`f = 8`) and
-/// raised (`c = 1.25 height`), and the radius widened by `1 / sqrt(1 -
-/// 0.8^16)`, 1.4 %, so that at every altitude up to `height` the solid's
-/// radius is at least `r`.
-pub fn prism(c: [f64; 2], r: f64, ground: f64, height: f64) -> scarab_core::threat::Threat {
+/// The circles on the grid that hold the areas `rings` (each ring's
+/// positions in the file's coordinates, `to_world` taking them to the
+/// grid's), in at most `most` pieces.
+///
+/// The rings are taken to the grid with points every 20 m of their edges
+/// (the file's straight edges in longitude/latitude are curves on the
+/// grid, which bend off the 20 m chords by far under the centimetre added
+/// to every radius). Then the piece whose circle wastes the most area is
+/// cut in two across its longest axis (a half-plane clip each side, exact
+/// for any polygon: the clipped ring's region is the piece's part on that
+/// side), while pieces remain whose circle is over twice their area (a
+/// 2:1 rectangle's is 1.96 times). A circle holding a piece's vertices
+/// holds their convex hull, so it holds the piece: together the circles
+/// hold every point of the area.
+pub fn area_circles(
+    rings: &[Vec<[f64; 2]>],
+    to_world: impl Fn([f64; 2]) -> Result<(f64, f64)>,
+    most: usize,
+) -> Result<AreaCircles> {
+    let mut pieces: Vec<Vec<[f64; 2]>> = Vec::new();
+    let mut points = 0usize;
+    for ring in rings {
+        let world: Vec<(f64, f64)> = ring.iter().map(|&p| to_world(p)).collect::<Result<_>>()?;
+        let cuts = |w: &[(f64, f64)]| {
+            ((w[1].0 - w[0].0).hypot(w[1].1 - w[0].1) / 20.0)
+                .ceil()
+                .clamp(1.0, 10_000.0) as usize
+        };
+        points = points.saturating_add(world.windows(2).map(cuts).sum::<usize>());
+        if points > AREA_POINTS_MAX {
+            bail!(
+                "the area's edges need more than {AREA_POINTS_MAX} points at one every 20 m on the grid: split or simplify it"
+            );
+        }
+        let mut k = 0;
+        let d = densified(ring, |_, _| {
+            k += 1;
+            cuts(&world[k - 1..=k])
+        });
+        let mut piece = Vec::with_capacity(d.len());
+        for c in d {
+            let (x, y) = to_world(c)?;
+            piece.push([x, y]);
+        }
+        pieces.push(piece);
+    }
+    let all: Vec<[f64; 2]> = pieces.iter().flatten().copied().collect();
+    let (c, r) = enclosing_circle(&all).context("an area with no position")?;
+    let whole = (c, r + 0.01);
+    let mut held: Vec<Piece> = pieces
+        .into_iter()
+        .filter_map(|ring| {
+            enclosing_circle(&ring).map(|circle| Piece {
+                ring,
+                circle,
+                open: true,
+            })
+        })
+        .collect();
+    while held.len() < most.max(1) {
+        let Some((i, w)) = held
+            .iter()
+            .map(Piece::waste)
+            .enumerate()
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+        else {
+            break;
+        };
+        if w <= 0.0 {
+            break;
+        }
+        let ring = &held[i].ring;
+        let (o, u, mid) = long_axis(ring);
+        let side = |s: f64| {
+            clip(ring, |p| {
+                s * ((p[0] - o[0]) * u[0] + (p[1] - o[1]) * u[1] - mid)
+            })
+        };
+        let [h0, h1] = [side(1.0), side(-1.0)];
+        match (enclosing_circle(&h0), enclosing_circle(&h1)) {
+            (Some(a), Some(b)) if h0.len() >= 3 && h1.len() >= 3 => {
+                held[i] = Piece {
+                    ring: h0,
+                    circle: a,
+                    open: true,
+                };
+                held.push(Piece {
+                    ring: h1,
+                    circle: b,
+                    open: true,
+                });
+            }
+            _ => held[i].open = false,
+        }
+    }
+    let pieces = held
+        .into_iter()
+        .map(|p| (p.circle.0, p.circle.1 + 0.01))
+        .collect();
+    Ok(AreaCircles { whole, pieces })
+}
+
+/// A part of an area while it is cut: its ring, the smallest circle that
+/// holds it, and whether cutting it may still pay.
+struct Piece {
+    ring: Vec<[f64; 2]>,
+    circle: ([f64; 2], f64),
+    open: bool,
+}
+
+impl Piece {
+    /// The room its circle takes beyond it, when that is worth a cut (the
+    /// circle over twice its area), else 0.
+    fn waste(&self) -> f64 {
+        let circle = std::f64::consts::PI * self.circle.1 * self.circle.1;
+        let area = ring_area(&self.ring);
+        if self.open && circle > 2.0 * area {
+            circle - area
+        } else {
+            0.0
+        }
+    }
+}
+
+/// The area a ring encloses (shoelace, closed or not).
+fn ring_area(ring: &[[f64; 2]]) -> f64 {
+    let n = ring.len();
+    let twice: f64 = (0..n)
+        .map(|i| {
+            let (a, b) = (ring[i], ring[(i + 1) % n]);
+            a[0] * b[1] - a[1] * b[0]
+        })
+        .sum();
+    twice.abs() / 2.0
+}
+
+/// A point `o`, a unit direction `u` along which `ring` spreads the most
+/// (its vertices' principal axis) and the middle of its extent along it,
+/// measured from `o`: the line where a cut halves the ring's length.
+fn long_axis(ring: &[[f64; 2]]) -> ([f64; 2], [f64; 2], f64) {
+    let n = ring.len().max(1) as f64;
+    let o = [
+        ring.iter().map(|p| p[0]).sum::<f64>() / n,
+        ring.iter().map(|p| p[1]).sum::<f64>() / n,
+    ];
+    let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
+    for p in ring {
+        let (x, y) = (p[0] - o[0], p[1] - o[1]);
+        sxx += x * x;
+        sxy += x * y;
+        syy += y * y;
+    }
+    let t = 0.5 * (2.0 * sxy).atan2(sxx - syy);
+    let u = [t.cos(), t.sin()];
+    let along = |p: &[f64; 2]| (p[0] - o[0]) * u[0] + (p[1] - o[1]) * u[1];
+    let lo = ring.iter().map(along).fold(f64::INFINITY, f64::min);
+    let hi = ring.iter().map(along).fold(f64::NEG_INFINITY, f64::max);
+    (o, u, 0.5 * (lo + hi))
+}
+
+/// The part of the ring `ring` where `f(p) <= 0` (`f` affine): the
+/// Sutherland-Hodgman clip by one half-plane, whose output ring encloses
+/// exactly that part of the ring's region (pieces on the far side of a
+/// concavity are joined along the line, which only adds vertices on it).
+fn clip(ring: &[[f64; 2]], f: impl Fn([f64; 2]) -> f64) -> Vec<[f64; 2]> {
+    let n = ring.len();
+    let mut out = Vec::with_capacity(n + 2);
+    for i in 0..n {
+        let (a, b) = (ring[i], ring[(i + 1) % n]);
+        let (fa, fb) = (f(a), f(b));
+        if fa <= 0.0 {
+            out.push(a);
+        }
+        if (fa < 0.0 && fb > 0.0) || (fa > 0.0 && fb < 0.0) {
+            let t = fa / (fa - fb);
+            out.push([a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t]);
+        }
+    }
+    out
+}
+
+/// The zone that holds the whole prism over the circle `(c, r)` from
+/// `lowest` (AMSL, the lowest ground under the circle) to `top` (AMSL): an
+/// area's `height` is a wall, where a standing zone's rounded cap (eq. 1)
+/// would let a leg cut the area's edge below that height. The cap is
+/// flattened (`f = 8`), the solid's centre put halfway and its half-height
+/// made 1.25 times half the wall's, and the radius widened by `1 / sqrt(1 -
+/// 0.8^16)`, 1.4 %, so that at every altitude from `lowest` to `top` the
+/// solid's radius is at least `r`.
+pub fn prism(c: [f64; 2], r: f64, lowest: f64, top: f64) -> scarab_core::threat::Threat {
     let wide = 1.0 / (1.0 - 0.8f64.powi(16)).sqrt();
     scarab_core::threat::Threat {
         x: c[0] as f32,
         y: c[1] as f32,
-        z: ground as f32,
+        z: (0.5 * (lowest + top)) as f32,
         radius: (r * wide) as f32,
-        half_height: (1.25 * height) as f32,
+        half_height: (1.25 * 0.5 * (top - lowest)) as f32,
         exponent: 8.0,
     }
 }
@@ -393,8 +571,8 @@ mod tests {
 
     #[test]
     fn an_areas_zone_holds_its_prism_to_the_top() {
-        let t = prism([10.0, 20.0], 50.0, 100.0, 80.0);
-        // Just inside the circle, from the ground to the height: inside.
+        let t = prism([10.0, 20.0], 50.0, 100.0, 180.0);
+        // Just inside the circle, from the lowest ground to the top: inside.
         for k in 0..=100 {
             let z = 100.0 + 80.0 * k as f64 / 100.0;
             for a in 0..36 {
@@ -403,9 +581,137 @@ mod tests {
                 assert!(t.shape::<f64>(x, y, z) < 1.0, "{z} {th}");
             }
         }
-        // It adds little: 1.4 % of radius, a quarter of the height.
-        assert!(t.shape::<f64>(10.0 + 51.0, 20.0, 100.0) >= 1.0);
-        assert!(t.shape::<f64>(10.0, 20.0, 100.0 + 1.26 * 80.0) >= 1.0);
+        // It adds little: 1.4 % of radius, an eighth of the wall above its
+        // top and below its foot.
+        assert!(t.shape::<f64>(10.0 + 51.0, 20.0, 140.0) >= 1.0);
+        assert!(t.shape::<f64>(10.0, 20.0, 180.0 + 0.126 * 80.0) >= 1.0);
+        assert!(t.shape::<f64>(10.0, 20.0, 100.0 - 0.126 * 80.0) >= 1.0);
+    }
+
+    /// Whether `p` is inside the ring `ring` (even-odd).
+    fn inside(ring: &[[f64; 2]], p: [f64; 2]) -> bool {
+        let n = ring.len();
+        let mut c = false;
+        for i in 0..n {
+            let (a, b) = (ring[i], ring[(i + 1) % n]);
+            if (a[1] > p[1]) != (b[1] > p[1])
+                && p[0] < a[0] + (b[0] - a[0]) * (p[1] - a[1]) / (b[1] - a[1])
+            {
+                c = !c;
+            }
+        }
+        c
+    }
+
+    #[test]
+    fn an_areas_circles_hold_all_of_it_and_a_strip_takes_far_less_room() {
+        let mut rng = scarab_core::rng::Rng::new(5);
+        let ident = |p: [f64; 2]| Ok((p[0], p[1]));
+        for case in 0..300 {
+            // Strips (straight or bent), stars and L shapes, at any angle.
+            let n = 3 + case % 9;
+            let ring: Vec<[f64; 2]> = match case % 3 {
+                0 => {
+                    let (len, wid): (f64, f64) = (rng.range(50.0, 2000.0), rng.range(2.0, 40.0));
+                    let bend: f64 = rng.range(-0.6, 0.6);
+                    let mid = [len / 2.0, 0.0];
+                    let far = [mid[0] + len / 2.0 * bend.cos(), len / 2.0 * bend.sin()];
+                    vec![
+                        [0.0, -wid],
+                        mid,
+                        far,
+                        [far[0], far[1] + wid],
+                        [mid[0], wid],
+                        [0.0, wid],
+                    ]
+                }
+                1 => (0..n)
+                    .map(|k| {
+                        let a = k as f64 / n as f64 * std::f64::consts::TAU;
+                        let r = rng.range(20.0, 300.0);
+                        [r * a.cos(), r * a.sin()]
+                    })
+                    .collect(),
+                _ => {
+                    let (a, b) = (rng.range(20.0, 500.0), rng.range(5.0, 60.0));
+                    vec![[0.0, 0.0], [a, 0.0], [a, b], [b, b], [b, a], [0.0, a]]
+                }
+            };
+            let th: f64 = rng.range(0.0, 6.3);
+            let (c, s) = (th.cos(), th.sin());
+            let mut ring: Vec<[f64; 2]> = ring
+                .iter()
+                .map(|p| [p[0] * c - p[1] * s + 500.0, p[0] * s + p[1] * c - 300.0])
+                .collect();
+            ring.push(ring[0]);
+            let most = 1 + case % AREA_CIRCLES_MAX;
+            let a = area_circles(std::slice::from_ref(&ring), ident, most).unwrap();
+            assert!(!a.pieces.is_empty() && a.pieces.len() <= most, "{case}");
+            let held = |p: [f64; 2]| {
+                a.pieces
+                    .iter()
+                    .any(|(c, r)| (p[0] - c[0]).hypot(p[1] - c[1]) <= *r)
+            };
+            let (lo, hi) = ring.iter().fold(
+                ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
+                |(lo, hi), p| {
+                    (
+                        [lo[0].min(p[0]), lo[1].min(p[1])],
+                        [hi[0].max(p[0]), hi[1].max(p[1])],
+                    )
+                },
+            );
+            let mut tried = 0;
+            while tried < 400 {
+                let p = [rng.range(lo[0], hi[0]), rng.range(lo[1], hi[1])];
+                if inside(&ring, p) {
+                    tried += 1;
+                    assert!(held(p), "case {case}: {p:?} in none of {:?}", a.pieces);
+                }
+            }
+            for w in ring.windows(2) {
+                for k in 0..=20 {
+                    let f = k as f64 / 20.0;
+                    let p = [
+                        w[0][0] + (w[1][0] - w[0][0]) * f,
+                        w[0][1] + (w[1][1] - w[0][1]) * f,
+                    ];
+                    assert!(held(p), "case {case}: edge point {p:?}");
+                }
+            }
+            // One piece is the smallest circle of all.
+            if most == 1 {
+                assert_eq!(a.pieces, vec![a.whole]);
+            }
+        }
+        // A 1 km x 10 m strip: one circle of 500 m, or eight that close
+        // under a tenth of its disc.
+        let strip = vec![
+            [0.0, 0.0],
+            [1000.0, 0.0],
+            [1000.0, 10.0],
+            [0.0, 10.0],
+            [0.0, 0.0],
+        ];
+        let area = |a: &AreaCircles| a.pieces.iter().map(|p| p.1 * p.1).sum::<f64>();
+        let one = area_circles(std::slice::from_ref(&strip), ident, 1).unwrap();
+        let eight = area_circles(std::slice::from_ref(&strip), ident, 8).unwrap();
+        assert!(
+            (one.pieces[0].1 - (500.0f64.hypot(5.0) + 0.01)).abs() < 1e-9,
+            "{:?}",
+            one.pieces
+        );
+        assert_eq!(eight.pieces.len(), 8);
+        assert!(area(&eight) < area(&one) / 7.0, "{:?}", eight.pieces);
+        // A square is not cut: its circle is 1.57 times its area.
+        let square = vec![
+            [0.0, 0.0],
+            [100.0, 0.0],
+            [100.0, 100.0],
+            [0.0, 100.0],
+            [0.0, 0.0],
+        ];
+        assert_eq!(area_circles(&[square], ident, 8).unwrap().pieces.len(), 1);
     }
 
     #[test]

@@ -109,7 +109,7 @@ import types
 import numpy as np
 import pyproj
 import shapely
-from shapely.geometry import Polygon, mapping
+from shapely.geometry import LineString, Point, Polygon, mapping
 import rasterio
 import rasterio.shutil
 from pymavlink import mavwp
@@ -1118,6 +1118,10 @@ def add_areas(sc, k, seed, dem):
             feats.append({"type": "Feature", "properties": {"name": f"area {len(feats) + 1}", "height": height},
                           "geometry": {"type": "Polygon", "coordinates": [coords]}})
             break
+    corridor = add_corridor(sc, seed, k, dem)
+    if corridor:
+        feats.append(corridor)
+        sc["corridor"] = True
     if not feats:
         return sc
     path = os.path.join(AREAS_DIR, f"areas-{seed}-{k}.geojson")
@@ -1126,6 +1130,59 @@ def add_areas(sc, k, seed, dem):
     sc["toml"] = re.sub(r"^(waypoints = .*)$", lambda m: f'{m.group(1)}\nzones = "{path}"',
                         sc["toml"], count=1, flags=re.M)
     return sc
+
+
+def add_corridor(sc, seed, k, dem):
+    """For half the scenarios with areas, a corridor (a power line's: a bent
+    strip 0.3-0.7 of the side long and 0.5-2 % of it wide) across the
+    straight line from start to goal, from a generator of its own: the
+    feature for the file, its polygon added to `sc["areas"]`; None when
+    not drawn. Its top is its height above the ground at the centre of
+    the circle that holds it, found in a local metric frame (a geographic
+    DEM's degrees are not square)."""
+    rng = random.Random(f"corridor-{seed}-{k}")
+    if rng.random() >= 0.5:
+        return None
+    side = sc["side"]
+    (sx, sy), (gx, gy) = sc["start"], sc["goal"]
+    for _ in range(20):
+        f = rng.uniform(0.35, 0.65)
+        cx, cy = sx + (gx - sx) * f, sy + (gy - sy) * f
+        lat = cy if dem.geographic else 0.0
+        # Metres east and north per DEM unit round the centre.
+        if dem.geographic:
+            ex, ny = metres_to_deg(lat, 1.0, 1.0)
+            ex, ny = 1.0 / ex, 1.0 / ny
+        else:
+            ex = ny = 1.0
+        ux, uy = (gx - sx) * ex, (gy - sy) * ny
+        across = math.atan2(uy, ux) + math.pi / 2 + rng.uniform(-0.5, 0.5)
+        length, width = rng.uniform(0.3, 0.7) * side, max(3.0, rng.uniform(0.005, 0.02) * side)
+        bend = rng.uniform(-0.5, 0.5)
+        a0 = -length / 2
+        line = [(a0 * math.cos(across), a0 * math.sin(across)), (0.0, 0.0),
+                (length / 2 * math.cos(across + bend), length / 2 * math.sin(across + bend))]
+        strip = LineString(line).buffer(width / 2, cap_style="flat", join_style="mitre")
+        if strip.geom_type != "Polygon":
+            continue
+        ring = [(cx + x / ex, cy + y / ny) for x, y in strip.exterior.coords[:-1]]
+        poly = Polygon(ring)
+        ends_m = [Point((px - cx) * ex, (py - cy) * ny) for px, py in (sc["start"], sc["goal"])]
+        if not poly.is_valid or min(strip.distance(e) for e in ends_m) < 0.15 * side:
+            continue
+        mbc = shapely.minimum_bounding_circle(strip).centroid
+        mx, my = cx + mbc.x / ex, cy + mbc.y / ny
+        g = dem.bilinear(np.array([mx]), np.array([my]))[0]
+        if not np.isfinite(g):
+            continue
+        height = rng.uniform(0.5, 2.0) * sc["band"][1]
+        sc["areas"].append(local_area(dem, poly, float(g) + height))
+        coords = [[(x - 360.0 if x >= 180.0 else x), y] for x, y in ring] if dem.geographic \
+            else [[x, y] for x, y in ring]
+        coords.append(coords[0])
+        return {"type": "Feature", "properties": {"name": "corridor", "height": height},
+                "geometry": {"type": "Polygon", "coordinates": [coords]}}
+    return None
 
 
 def local_area(dem, poly, top):
@@ -1179,7 +1236,7 @@ def one(k, seed, evals, work_root, sources=None):
         return {"k": k, "source": src[0], "status": "refused", "why": p.stderr.strip().splitlines()[-1:]}
     rec = json.loads(p.stdout.strip().splitlines()[-1])
     res = {"k": k, "source": src[0], "status": "feasible" if rec["feasible"] else "infeasible",
-           "free": straight_free(dem, sc), "areas": len(sc["areas"])}
+           "free": straight_free(dem, sc), "areas": len(sc["areas"]), "corridor": sc.get("corridor", False)}
     if rec["feasible"]:
         res.update(check_plan(dem, sc, os.path.join(work, "plan.json"), work))
         res["response"] = least_response_time(dem, sc, rec) - T_MIN
@@ -1411,6 +1468,10 @@ def main():
           f"up to its height, not Scarab's circle): {sum(1 for r in results if r.get('areas'))} scenarios, "
           f"{len(afeas)} FEASIBLE host plans under an area's top; worst margin outside the polygons "
           f"{worst(afeas, 'area', math.inf):.2f} m")
+    cfeas = [r for r in afeas if r.get("corridor")]
+    print(f"  of which with a corridor across the way (a bent strip 0.3-0.7 of the side long, 0.5-2 % wide): "
+          f"{sum(1 for r in results if r.get('corridor'))} scenarios, {len(cfeas)} FEASIBLE host plans, "
+          f"worst margin outside the polygons {worst(cfeas, 'area', math.inf):.2f} m")
     print(f"FEASIBLE plans checked {len(feas)}, samples {samples}, breaches {len(breaches)}")
     free = [r for r in feas if r.get("free")]
     if free:
