@@ -52,7 +52,10 @@ PX4) and checks what the aircraft will fly:
   too steep for are skipped; refused only by name);
 - Scarab's own reported covered share agrees with this one within 0.2 %;
 - a field Scarab refuses must be refused with a typed error (exit 1,
-  `error: ...`): a crash fails the check.
+  `error: ...`): a crash fails the check;
+- a plan Scarab calls INFEASIBLE (exit 3: a transit found no feasible way,
+  e.g. from a launch point a few metres outside a zone) promises nothing: it
+  is counted, and the export must refuse it by name.
 
     tests/coverage/check.py [--random N] [--geographic N] [--keep-off N] [--keep-off-geographic N]
                             [--variants N] [--hard N] [--seed S] [--scarab PATH] [--jobs J]
@@ -197,6 +200,17 @@ def check_one(name, toml_path, field_path, scarab, out_dir, place, extra=()):
             return {"name": name, "fails": [f"scarab cover crashed (exit {r.returncode}): {last[:160]}"]}
         return {"name": name, "refused": last[:160]}
     rec = json.loads(r.stdout)
+    if (r.returncode == 3) != (not rec["feasible"]):
+        return {"name": name, "fails": [f"exit {r.returncode} for a record that says feasible={rec['feasible']}"]}
+    if not rec["feasible"]:
+        # No promise is made (a transit found no feasible way, named by its
+        # violations): the export must refuse it by name.
+        e = subprocess.run([scarab, "export", os.path.join(out_dir, "plan.json"), "--format", "wpl",
+                            "--out", os.path.join(out_dir, "refused.waypoints")], capture_output=True, text=True)
+        last = (e.stderr.strip().splitlines() or [""])[-1]
+        if e.returncode != 1 or "INFEASIBLE" not in e.stderr or "panicked" in e.stderr:
+            return {"name": name, "fails": [f"an INFEASIBLE record was not refused by the export: {last[:160]}"]}
+        return {"name": name, "infeasible": ", ".join(f"{k} {v:.4f}" for k, v in rec["violations"].items())}
     res = {"name": name, "feasible": rec["feasible"], "scarab_covered": rec["coverage"]["figures"]["covered_share"],
            "turns": rec["coverage"]["figures"]["turns"], "angle": rec["coverage"]["figures"]["angle_deg"]}
     fails = []
@@ -726,20 +740,26 @@ def main():
     bad = 0
     refused = 0
     print(f"{'field':<42} {'covered':>8} {'reach':>8} {'outside':>8} {'h.dev':>6} {'low':>6} {'zone':>6} {'nofly':>6} {'turns':>5}  result")
+    infeasible = 0
     for r in results:
         if "refused" in r:
             refused += 1
             print(f"{r['name']:<42} refused: {r['refused']}")
+            continue
+        if "infeasible" in r:
+            infeasible += 1
+            print(f"{r['name']:<42} INFEASIBLE ({r['infeasible']}), refused by the export")
             continue
         ok = not r.get("fails")
         bad += not ok
         print(f"{r['name']:<42} {r.get('covered', 0):>8.4%} {r.get('reachable', 0):>8.4%} {r.get('outside', 0):>8.4%} "
               f"{r.get('height_dev', 0):>6.3f} {r.get('lowest_other', 0):>6.2f} {r.get('zone_clearance', 0):>6.1f} {r.get('no_fly_clearance', math.inf):>6.1f} {r.get('turns', 0):>5}  "
               + ("ok" if ok else "FAIL: " + "; ".join(r["fails"])))
-    checked = len(results) - refused
-    print(f"{checked} plans checked, {bad} failed, {refused} refused with an error")
+    checked = len(results) - refused - infeasible
+    print(f"{checked} plans checked, {bad} failed, {refused} refused with an error, "
+          f"{infeasible} INFEASIBLE (refused by the export)")
     # The examples must never be refused.
-    if any("refused" in r for r in results[:3]):
+    if any("refused" in r or "infeasible" in r for r in results[:3]):
         bad += 1
     # Tens of megabytes a field: kept only when something failed, to be read.
     if bad:
