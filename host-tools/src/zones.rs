@@ -268,7 +268,8 @@ pub struct AreaCircles {
 /// side), while pieces remain whose circle is over twice their area (a
 /// 2:1 rectangle's is 1.96 times). A circle holding a piece's vertices
 /// holds their convex hull, so it holds the piece: together the circles
-/// hold every point of the area.
+/// hold every point of the area. A `MultiPolygon` starts with a piece a
+/// part; with more parts than `most`, it is the one circle of them all.
 pub fn area_circles(
     rings: &[Vec<[f64; 2]>],
     to_world: impl Fn([f64; 2]) -> Result<(f64, f64)>,
@@ -304,6 +305,13 @@ pub fn area_circles(
     let all: Vec<[f64; 2]> = pieces.iter().flatten().copied().collect();
     let (c, r) = enclosing_circle(&all).context("an area with no position")?;
     let whole = (c, r + 0.01);
+    // More parts than circles: the one circle that holds them all.
+    if pieces.len() > most.max(1) {
+        return Ok(AreaCircles {
+            whole,
+            pieces: vec![whole],
+        });
+    }
     let mut held: Vec<Piece> = pieces
         .into_iter()
         .filter_map(|ring| {
@@ -603,6 +611,17 @@ mod tests {
         c
     }
 
+    /// A closed 100 m square ring with its south-west corner at `(x, 0)`.
+    fn square_at(x: f64) -> Vec<[f64; 2]> {
+        vec![
+            [x, 0.0],
+            [x + 100.0, 0.0],
+            [x + 100.0, 100.0],
+            [x, 100.0],
+            [x, 0.0],
+        ]
+    }
+
     #[test]
     fn an_areas_circles_hold_all_of_it_and_a_strip_takes_far_less_room() {
         let mut rng = scarab_core::rng::Rng::new(5);
@@ -703,6 +722,16 @@ mod tests {
         );
         assert_eq!(eight.pieces.len(), 8);
         assert!(area(&eight) < area(&one) / 7.0, "{:?}", eight.pieces);
+        // Parts far apart are held each by its own circle, unless there
+        // are more parts than circles.
+        let apart = [square_at(0.0), square_at(5000.0)];
+        let two = area_circles(&apart, ident, 8).unwrap();
+        assert_eq!(two.pieces.len(), 2);
+        assert!(two.pieces.iter().all(|p| p.1 < 71.0), "{:?}", two.pieces);
+        assert_eq!(
+            area_circles(&apart, ident, 1).unwrap().pieces,
+            vec![two.whole]
+        );
         // A square is not cut: its circle is 1.57 times its area.
         let square = vec![
             [0.0, 0.0],
