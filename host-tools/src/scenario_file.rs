@@ -433,7 +433,9 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
             // lowest ground under it to that top.
             let top = ground(c[0], c[1], &what)? + height;
             for (pc, pr) in a.pieces {
-                let lowest = lowest_post(&terrain, pc, pr).unwrap_or(top);
+                // No known post under it (NODATA, which no plan may fly
+                // over): from the ground at the centre.
+                let lowest = lowest_post(&terrain, pc, pr).unwrap_or(top - height);
                 if lowest < top {
                     threats.push(crate::zones::prism(pc, pr, lowest, top));
                 }
