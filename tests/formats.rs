@@ -956,6 +956,17 @@ fn zones_come_from_a_geojson_file_too() {
         &format!("zones = \"points.geojson\"\nzones_crs = \"mercator\"\n{bare}"),
     );
     fails_with(&o, "badcrs.toml", "zones_crs: unknown value 'mercator'");
+    // With 18 points beside the strip and the three threats, the strip
+    // gets what 8 zones kept for replans leave: 3 circles.
+    let mut crowded: Vec<String> = (0..18)
+        .map(|k| point(567300.0 + 10.0 * k as f64, 8840400.0, 2.0, 50.0))
+        .collect();
+    crowded.push(strip.to_string());
+    std::fs::write(d.join("crowded.geojson"), collection(&crowded)).unwrap();
+    let (o, _) = build("crowded", &format!("zones = \"crowded.geojson\"\n{toml}"));
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    ok(&o);
+    assert!(err.contains("the area is taken as 3 circles"), "{err}");
     // More zones than a scenario holds, with the file's three threats.
     let many: Vec<String> = (0..30)
         .map(|k| point(567300.0 + 10.0 * k as f64, 8840400.0, 2.0, 50.0))

@@ -388,13 +388,16 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
                 threats.len()
             );
         }
-        // The areas share what capacity the other zones leave.
+        // The areas share what capacity the other zones leave, less the
+        // room kept for zones added in flight.
         let areas = zones
             .iter()
             .filter(|z| matches!(z.shape, Shape::Area(_)))
             .count();
-        let circles = (most.saturating_sub(threats.len() + zones.len() - areas) / areas.max(1))
-            .clamp(1, crate::zones::AREA_CIRCLES_MAX);
+        let circles = (most
+            .saturating_sub(threats.len() + zones.len() - areas + crate::zones::KEPT_FOR_REPLANS)
+            / areas.max(1))
+        .clamp(1, crate::zones::AREA_CIRCLES_MAX);
         for zn in &zones {
             let what = zn.label.clone();
             let rings = match &zn.shape {

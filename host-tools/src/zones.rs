@@ -236,9 +236,14 @@ pub fn densified(
 }
 
 /// Most circles one area is cut into (fewer when the scenario's zone
-/// capacity is short): a 1 km x 10 m strip held by one circle closes a
-/// 1 km disc, by eight a twentieth of it.
+/// capacity, less [`KEPT_FOR_REPLANS`], is short): a 1 km x 10 m strip
+/// held by one circle closes a 1 km disc, by eight under a seventh of it.
 pub const AREA_CIRCLES_MAX: usize = 8;
+
+/// Zones an area's circles leave free for the zones a replan adds in
+/// flight (`threat` at the console, `AddThreat` on the board): the safety
+/// check's replans met a scenario whose areas had taken all 32.
+pub const KEPT_FOR_REPLANS: usize = 8;
 
 /// Most points an area's edges are cut into (at one every 20 m on the
 /// grid): 20,000 km of edges, which bounds the memory and time a hostile
