@@ -29,9 +29,10 @@ it the way the aircraft will fly it:
 One scenario in three also has one or two zones given as areas: random
 polygons in a GeoJSON file (`zones = "..."`, in the DEM's CRS or in
 longitude/latitude), standing to a drawn height above the ground at the
-centre of the circle that holds them (shapely's minimum bounding circle).
-Scarab takes each as a circle; this check flies the plans against the
-polygon itself, a wall up to that height (distances in a local azimuthal
+centre of the circle that holds them (shapely's minimum bounding circle),
+and half of those a bent corridor (a power line's) across the way. Scarab
+holds each by circles; this check flies the plans against the polygon
+itself, a wall up to that height (distances in a local azimuthal
 equidistant frame), with the same 0.5 m of slack as for zones.
 
 One scenario in two is also planned by `scarab serve` (the board's request
