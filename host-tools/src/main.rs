@@ -7,6 +7,7 @@
 
 mod algos;
 mod cmd;
+mod companion;
 mod cover;
 mod dem;
 mod export;
@@ -55,6 +56,8 @@ enum Command {
     Scenario(cmd::scenario::ScenarioCommand),
     /// Export a plan as a mission (QGroundControl, Mission Planner, GeoJSON, CSV).
     Export(cmd::export::ExportArgs),
+    /// Fly with an autopilot over MAVLink: follow its geofence, replan in flight, upload and verify the mission.
+    Companion(cmd::companion::CompanionArgs),
     /// Talk to a board (or QEMU) over the serial protocol.
     Console(cmd::console::ConsoleArgs),
     /// Replanning events on `field`: warm against cold at equal evaluations, through the board's request handling.
@@ -89,7 +92,11 @@ const EXIT_INFEASIBLE: u8 = 3;
 fn end_quietly_on_a_closed_pipe(c: &Command) {
     if matches!(
         c,
-        Command::Console(_) | Command::Serve(_) | Command::ReplanBench(_) | Command::Firmware(_)
+        Command::Console(_)
+            | Command::Companion(_)
+            | Command::Serve(_)
+            | Command::ReplanBench(_)
+            | Command::Firmware(_)
     ) {
         return;
     }
@@ -121,6 +128,7 @@ fn main() -> ExitCode {
         Command::Experiment(a) => none(cmd::experiment::run(a)),
         Command::Dem(c) => none(cmd::dem::run(c)),
         Command::Console(a) => none(cmd::console::run(a)),
+        Command::Companion(a) => none(cmd::companion::run(a)),
         Command::Serve(a) => none(cmd::serve::run(&a)),
         Command::ReplanBench(a) => none(cmd::replan_bench::run_bench(&a)),
         Command::Firmware(FirmwareCommand::Run(a)) => none(cmd::console::firmware_run(a)),

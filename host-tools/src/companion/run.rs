@@ -1,0 +1,825 @@
+//! The companion's behaviour: hear the autopilot, keep its state, put the
+//! plan into it, follow the operator's fence and replan in flight.
+//!
+//! One loop owns everything: messages from the link's reader come in, the
+//! vehicle's state ([`super::vehicle::Vehicle`]) follows them, and at the
+//! points where the companion acts (a fence changed, a replan is due, the
+//! vehicle waits paused) it runs a mission transfer
+//! ([`super::transfer::Transfer`]) or a command to its end, taking the
+//! other messages as they come. The safety rules:
+//! - only a plan that the host's own evaluation calls FEASIBLE becomes a
+//!   mission ([`crate::export::mission`] refuses any other), and a mission
+//!   is used only after it was read back and agreed item by item;
+//! - a replan that is not FEASIBLE is never uploaded: the vehicle is paused
+//!   (or put in a hold mode) and the companion keeps trying;
+//! - an upload that fails (link lost, refused) pauses the vehicle, since
+//!   the autopilot may hold part of the new mission, until one is verified.
+
+use std::time::{Duration, Instant};
+
+use anyhow::{Result, bail};
+use mavlink::MavConnection;
+#[allow(deprecated)]
+use mavlink::dialects::ardupilotmega::{
+    COMMAND_LONG_DATA, HEARTBEAT_DATA, MISSION_ITEM_INT_DATA, MISSION_SET_CURRENT_DATA,
+    MavAutopilot, MavCmd, MavMessage, MavMissionType, MavModeFlag, MavResult, MavSeverity,
+    MavState, MavType, STATUSTEXT_DATA,
+};
+use scarab_core::scenario::Point;
+use scarab_proto::message::{Algorithm, PlanRequest, ReplanRequest};
+use serde_json::json;
+
+use super::fence::{self, WorldZone};
+use super::link::{Incoming, Link};
+use super::log::{Log, event};
+use super::planner::Planner;
+use super::transfer::{Transfer, TransferError};
+use super::vehicle::Vehicle;
+use super::wire;
+use crate::export::{self, Autopilot, MissionOptions};
+use crate::record::{HomeRecord, PlanRecord};
+use crate::scenarios::OwnedScenario;
+
+/// Which autopilot the companion talks to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AutopilotChoice {
+    /// As its heartbeat says (ArduPilot's numbering for anything not PX4).
+    Auto,
+    /// ArduPilot: home is mission item 0.
+    Ardupilot,
+    /// PX4: the mission starts at item 0.
+    Px4,
+}
+
+/// How the companion runs.
+pub struct Options {
+    /// The MAVLink URL.
+    pub url: String,
+    /// The scenario (it must fit the board's capacities).
+    pub scenario: OwnedScenario,
+    /// The plan to fly first: `None` plans one from the scenario's start.
+    pub plan: Option<PlanRecord>,
+    /// The autopilot's kind.
+    pub autopilot: AutopilotChoice,
+    /// Each replan's deadline, milliseconds.
+    pub deadline_ms: u32,
+    /// Stop after this long (`None`: run until the link is gone for good).
+    pub duration: Option<Duration>,
+    /// The optimizer of plans and replans.
+    pub algorithm: Algorithm,
+    /// Evaluations of the first plan (replans stop at their deadline).
+    pub evaluations: u32,
+    /// Population.
+    pub pop: u16,
+    /// Seed of the first plan; each replan takes the next.
+    pub seed: u64,
+    /// How missions are written (autopilot set from the heartbeat).
+    pub mission: MissionOptions,
+    /// How long to wait for the autopilot's first heartbeat.
+    pub wait_heartbeat: Duration,
+}
+
+/// The route the vehicle holds.
+struct Route {
+    record: PlanRecord,
+    mission: export::Mission,
+    /// For each vehicle item number, the path point the vehicle flies to
+    /// while that item is current.
+    target: Vec<usize>,
+    /// The vehicle item number of the route's first new waypoint.
+    first: u16,
+}
+
+/// The companion: call [`Companion::run`].
+pub struct Companion {
+    o: Options,
+    link: Link,
+    log: Log,
+    planner: Planner,
+    vehicle: Vehicle,
+    target: (u8, u8),
+    autopilot: Autopilot,
+    route: Option<Route>,
+    home: Option<HomeRecord>,
+    fence: Vec<WorldZone>,
+    fence_seen: Option<u32>,
+    fence_polled: Instant,
+    paused: bool,
+    replan_due: bool,
+    seed: u64,
+    /// When the zones last changed (for the time to a verified upload).
+    changed_at: Option<Instant>,
+    lost: bool,
+}
+
+impl Companion {
+    /// Opens the link and starts the planner.
+    pub fn new(o: Options, log: Log) -> Result<Self> {
+        let planner = Planner::start(o.scenario.clone())?;
+        let link = Link::open(&o.url)?;
+        let seed = o.seed;
+        Ok(Companion {
+            link,
+            log,
+            planner,
+            vehicle: Vehicle::default(),
+            target: (1, 1),
+            autopilot: Autopilot::Ardupilot,
+            route: None,
+            home: None,
+            fence: Vec::new(),
+            fence_seen: None,
+            fence_polled: Instant::now(),
+            paused: false,
+            replan_due: false,
+            seed,
+            changed_at: None,
+            lost: false,
+            o,
+        })
+    }
+
+    /// Runs until `--duration` ends.
+    pub fn run(&mut self) -> Result<()> {
+        let t0 = Instant::now();
+        self.wait_autopilot()?;
+        self.start_heartbeat();
+        self.request_streams();
+        let first = self.first_plan()?;
+        // The fence first: a first plan through a fence drawn before start
+        // is replanned before it is flown.
+        self.sync_fence();
+        if self.route.is_none() {
+            self.fly(first, true);
+        }
+        loop {
+            if self.o.duration.is_some_and(|d| t0.elapsed() >= d) {
+                self.log.event(event::STOPPED, json!({"why": "duration"}));
+                return Ok(());
+            }
+            self.pump(Duration::from_millis(50));
+            if self.lost {
+                self.reconnect();
+                continue;
+            }
+            let fence_due = match (self.vehicle.fence_id, self.fence_seen) {
+                (Some(id), Some(seen)) => id != seen,
+                (Some(_), None) => true,
+                // Not reported: poll.
+                (None, _) => self.fence_polled.elapsed() >= Duration::from_secs(2),
+            };
+            if fence_due {
+                self.sync_fence();
+            }
+            if self.replan_due && self.vehicle.position.is_some() {
+                self.replan();
+            }
+        }
+    }
+
+    fn reconnect(&mut self) {
+        std::thread::sleep(Duration::from_millis(500));
+        match self.link.reopen() {
+            Ok(()) => {
+                self.lost = false;
+                self.log.event("reconnected", json!({}));
+                self.start_heartbeat();
+                self.request_streams();
+            }
+            Err(e) => self.log.error(format!("the link is lost: {e}")),
+        }
+    }
+
+    /// Waits for an autopilot's heartbeat; takes its ids and kind.
+    fn wait_autopilot(&mut self) -> Result<()> {
+        let t = Instant::now();
+        while t.elapsed() < self.o.wait_heartbeat {
+            match self.link.recv(Duration::from_millis(100)) {
+                Some(Incoming::Message(h, MavMessage::HEARTBEAT(hb)))
+                    if hb.autopilot != MavAutopilot::MAV_AUTOPILOT_INVALID
+                        && hb.mavtype != MavType::MAV_TYPE_GCS
+                        && hb.mavtype != MavType::MAV_TYPE_ONBOARD_CONTROLLER =>
+                {
+                    self.target = (h.system_id as u8, h.component_id);
+                    self.link.header.system_id = h.system_id;
+                    self.autopilot = match self.o.autopilot {
+                        AutopilotChoice::Ardupilot => Autopilot::Ardupilot,
+                        AutopilotChoice::Px4 => Autopilot::Px4,
+                        AutopilotChoice::Auto
+                            if hb.autopilot == MavAutopilot::MAV_AUTOPILOT_PX4 =>
+                        {
+                            Autopilot::Px4
+                        }
+                        // ArduPilot, and MAVSDK's generic vehicle: ArduPilot's
+                        // numbering is the protocol's own (home at 0).
+                        AutopilotChoice::Auto => Autopilot::Ardupilot,
+                    };
+                    self.vehicle.heartbeat(&hb);
+                    self.log.event(
+                        event::CONNECTED,
+                        json!({
+                            "system": h.system_id, "component": h.component_id,
+                            "autopilot": format!("{:?}", hb.autopilot),
+                            "numbering": format!("{:?}", self.autopilot),
+                        }),
+                    );
+                    return Ok(());
+                }
+                Some(Incoming::Lost(e)) => {
+                    self.log.error(format!("the link is lost: {e}"));
+                    std::thread::sleep(Duration::from_millis(500));
+                    let _ = self.link.reopen();
+                }
+                _ => {}
+            }
+        }
+        bail!(
+            "no autopilot heartbeat on {} within {} s",
+            self.o.url,
+            self.o.wait_heartbeat.as_secs()
+        )
+    }
+
+    fn start_heartbeat(&mut self) {
+        let (conn, mut header) = self.link.sender();
+        std::thread::spawn(move || {
+            let hb = MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+                custom_mode: 0,
+                mavtype: MavType::MAV_TYPE_ONBOARD_CONTROLLER,
+                autopilot: MavAutopilot::MAV_AUTOPILOT_INVALID,
+                base_mode: MavModeFlag::empty(),
+                system_status: MavState::MAV_STATE_ACTIVE,
+                mavlink_version: 3,
+            });
+            loop {
+                header.sequence = header.sequence.wrapping_add(1);
+                if conn.send(&header, &hb).is_err() {
+                    return;
+                }
+                std::thread::sleep(Duration::from_secs(1));
+            }
+        });
+    }
+
+    /// Asks for the position at 5 Hz, home and the mission's progress at 1 Hz.
+    fn request_streams(&mut self) {
+        for (id, hz) in [(33.0, 5.0), (242.0, 1.0), (42.0, 1.0)] {
+            let m = self.command_msg(
+                MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL,
+                [id, 1e6 / hz, 0.0, 0.0, 0.0, 0.0, 0.0],
+                0,
+            );
+            if let Err(e) = self.link.send(&m) {
+                self.log.error(e);
+            }
+        }
+    }
+
+    fn command_msg(&self, command: MavCmd, p: [f32; 7], confirmation: u8) -> MavMessage {
+        MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
+            param1: p[0],
+            param2: p[1],
+            param3: p[2],
+            param4: p[3],
+            param5: p[4],
+            param6: p[5],
+            param7: p[6],
+            command,
+            target_system: self.target.0,
+            target_component: self.target.1,
+            confirmation,
+        })
+    }
+
+    /// Takes what the reader has for `wait` at most.
+    fn pump(&mut self, wait: Duration) {
+        let end = Instant::now() + wait;
+        loop {
+            let left = end.saturating_duration_since(Instant::now());
+            match self.link.recv(left) {
+                Some(i) => {
+                    self.take(i);
+                }
+                None => return,
+            }
+            if Instant::now() >= end {
+                return;
+            }
+        }
+    }
+
+    /// One thing from the reader, outside a transfer.
+    fn take(&mut self, i: Incoming) -> Option<(mavlink::MavHeader, MavMessage)> {
+        match i {
+            Incoming::Message(h, m) => {
+                if h.system_id as u8 == self.target.0 && h.component_id == self.target.1 {
+                    self.vehicle.update(&m);
+                }
+                Some((h, m))
+            }
+            Incoming::Bad(e) => {
+                self.log.error(format!("a frame could not be read: {e}"));
+                None
+            }
+            Incoming::Lost(e) => {
+                if !self.lost {
+                    self.log.error(format!("the link is lost: {e}"));
+                }
+                self.lost = true;
+                None
+            }
+        }
+    }
+
+    /// Runs `t` to its end over the link.
+    fn transfer(
+        &mut self,
+        (mut t, first): (Transfer, MavMessage),
+    ) -> Result<Transfer, TransferError> {
+        let t0 = Instant::now();
+        let now = |t0: Instant| t0.elapsed().as_millis() as u64;
+        let _ = self.link.send(&first);
+        while t.result().is_none() {
+            if let Some(i) = self.link.recv(Duration::from_millis(20))
+                && let Some((h, m)) = self.take(i)
+                && let Some(answer) = t.on_message((h.system_id as u8, h.component_id), &m, now(t0))
+            {
+                let _ = self.link.send(&answer);
+            }
+            if let Some(again) = t.on_tick(now(t0)) {
+                let _ = self.link.send(&again);
+            }
+        }
+        match t.result() {
+            Some(Ok(())) => Ok(t),
+            Some(Err(e)) => Err(e.clone()),
+            None => unreachable!("the loop ends with a result"),
+        }
+    }
+
+    /// Sends a command and waits for its ack (3 tries of 1 s): the result,
+    /// or `None` for no answer.
+    fn command(&mut self, command: MavCmd, p: [f32; 7]) -> Option<MavResult> {
+        for confirmation in 0..3u8 {
+            let m = self.command_msg(command, p, confirmation);
+            let _ = self.link.send(&m);
+            let t = Instant::now();
+            while t.elapsed() < Duration::from_secs(1) {
+                if let Some(i) = self.link.recv(Duration::from_millis(20))
+                    && let Some((_, MavMessage::COMMAND_ACK(a))) = self.take(i)
+                    && a.command == command
+                    && a.result != MavResult::MAV_RESULT_IN_PROGRESS
+                {
+                    return Some(a.result);
+                }
+            }
+        }
+        None
+    }
+
+    fn statustext(&mut self, severity: MavSeverity, text: &str) {
+        let mut t = text.to_string();
+        t.truncate(50);
+        let m = MavMessage::STATUSTEXT(STATUSTEXT_DATA {
+            severity,
+            text: t.as_str().into(),
+            id: 0,
+            chunk_seq: 0,
+        });
+        let _ = self.link.send(&m);
+    }
+
+    fn plan_request(&self, evaluations: u32, deadline_ms: Option<u32>) -> PlanRequest {
+        PlanRequest {
+            algorithm: self.o.algorithm,
+            seed: self.seed,
+            evaluations,
+            pop: self.o.pop,
+            iterations: None,
+            deadline_ms,
+            progress_every: 0,
+            deadline_aware: deadline_ms.is_some(),
+        }
+    }
+
+    /// The first route: the given plan (replayed on the planner so that a
+    /// replan's warm start is the route flown), or one planned now.
+    fn first_plan(&mut self) -> Result<PlanRecord> {
+        let req = match &self.o.plan {
+            Some(r) => PlanRequest {
+                seed: r.seed,
+                evaluations: r.evaluations.min(u64::from(u32::MAX)) as u32,
+                pop: r.pop.min(usize::from(u16::MAX)) as u16,
+                ..self.plan_request(self.o.evaluations, None)
+            },
+            None => self.plan_request(self.o.evaluations, None),
+        };
+        let t = Instant::now();
+        let p = self.planner.plan(req)?;
+        self.log.event(
+            event::REPLAN,
+            json!({
+                "first": true, "feasible": p.record.feasible, "cost": p.record.cost,
+                "evaluations": p.reply.evaluations, "ms": t.elapsed().as_secs_f64() * 1e3,
+            }),
+        );
+        let record = match &self.o.plan {
+            Some(given) => {
+                if given.waypoints != p.record.waypoints {
+                    self.log.error(
+                        "the given plan is not the planner's replay of its seed and budget: replans warm-start from the planner's",
+                    );
+                }
+                given.clone()
+            }
+            None => p.record,
+        };
+        if !record.feasible {
+            bail!(
+                "the first plan is INFEASIBLE ({:?}): nothing to fly",
+                record.violations
+            );
+        }
+        self.home = Some(HomeRecord {
+            x: record.path[0].x,
+            y: record.path[0].y,
+            ground: record.path[0].ground,
+        });
+        Ok(record)
+    }
+
+    /// Builds the mission of `record`, puts it into the autopilot, reads it
+    /// back, and sets the current item; pauses the vehicle when that fails.
+    /// Returns whether the vehicle now holds it.
+    fn fly(&mut self, record: PlanRecord, first: bool) -> bool {
+        let o = MissionOptions {
+            autopilot: self.autopilot,
+            ..self.o.mission
+        };
+        let m = match export::mission(&record, o) {
+            Ok(m) => m,
+            Err(e) => {
+                self.log.error(format!("no mission from the plan: {e:#}"));
+                return false;
+            }
+        };
+        let sent = match wire::items(&m, self.autopilot) {
+            Ok(s) => s,
+            Err(e) => {
+                self.log.error(format!("no mission items: {e:#}"));
+                return false;
+            }
+        };
+        let offset = usize::from(self.autopilot == Autopilot::Ardupilot);
+        let target = targets(&m, &record, offset);
+        let first_item = (offset + usize::from(!first)).min(sent.len().saturating_sub(1)) as u16;
+        let kind = MavMissionType::MAV_MISSION_TYPE_MISSION;
+        let t = Instant::now();
+        let up = self.transfer(Transfer::upload(sent.clone(), kind, self.target, 0));
+        if let Err(e) = up {
+            self.log.error(format!("the mission upload failed: {e}"));
+            self.hold("the mission upload failed");
+            return false;
+        }
+        self.log.event(
+            event::UPLOADED,
+            json!({"items": sent.len(), "ms": t.elapsed().as_secs_f64() * 1e3}),
+        );
+        let down = self.transfer(Transfer::download(kind, self.target, 0));
+        let back = match down {
+            Ok(d) => d.items().to_vec(),
+            Err(e) => {
+                self.log.error(format!("the mission read-back failed: {e}"));
+                self.hold("the mission could not be verified");
+                return false;
+            }
+        };
+        if let Some(why) = wire::differs(&sent, &back, self.autopilot) {
+            self.log
+                .error(format!("the mission read back differs: {why}"));
+            self.hold("the mission read back differs");
+            return false;
+        }
+        let since = self
+            .changed_at
+            .take()
+            .map(|c| c.elapsed().as_secs_f64() * 1e3);
+        self.log.event(
+            event::VERIFIED,
+            json!({"items": back.len(), "ms": t.elapsed().as_secs_f64() * 1e3, "since_change_ms": since}),
+        );
+        self.set_current(first_item);
+        self.route = Some(Route {
+            record,
+            mission: m,
+            target,
+            first: first_item,
+        });
+        if self.paused {
+            match self.command(MavCmd::MAV_CMD_DO_PAUSE_CONTINUE, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]) {
+                Some(MavResult::MAV_RESULT_ACCEPTED) => {}
+                r => self.log.error(format!(
+                    "the vehicle did not confirm the continue ({r:?}): the new mission is its current one"
+                )),
+            }
+            self.paused = false;
+            self.log
+                .event(event::RESUMED, json!({"first_item": first_item}));
+        }
+        true
+    }
+
+    /// Sets the vehicle's current item: the command, or the old message
+    /// when the command is not supported or not answered.
+    // MISSION_SET_CURRENT is superseded, and what older autopilots and
+    // MAVSDK's vehicle side take.
+    #[allow(deprecated)]
+    fn set_current(&mut self, seq: u16) {
+        let r = self.command(
+            MavCmd::MAV_CMD_DO_SET_MISSION_CURRENT,
+            [f32::from(seq), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        );
+        if r == Some(MavResult::MAV_RESULT_ACCEPTED) {
+            self.log.event(
+                event::CURRENT,
+                json!({"seq": seq, "by": "MAV_CMD_DO_SET_MISSION_CURRENT"}),
+            );
+            return;
+        }
+        let m = MavMessage::MISSION_SET_CURRENT(MISSION_SET_CURRENT_DATA {
+            seq,
+            target_system: self.target.0,
+            target_component: self.target.1,
+        });
+        for _ in 0..3 {
+            let _ = self.link.send(&m);
+            let t = Instant::now();
+            while t.elapsed() < Duration::from_millis(1500) {
+                if let Some(i) = self.link.recv(Duration::from_millis(20))
+                    && let Some((_, MavMessage::MISSION_CURRENT(c))) = self.take(i)
+                    && c.seq == seq
+                {
+                    self.log.event(
+                        event::CURRENT,
+                        json!({"seq": seq, "by": "MISSION_SET_CURRENT", "command": format!("{r:?}")}),
+                    );
+                    return;
+                }
+            }
+        }
+        self.log
+            .error(format!("the vehicle did not take item {seq} as current"));
+    }
+
+    /// Pauses the vehicle in its mission, or puts it in a hold mode where
+    /// it refuses; says so at CRITICAL.
+    fn hold(&mut self, why: &str) {
+        self.statustext(
+            MavSeverity::MAV_SEVERITY_CRITICAL,
+            &format!("Scarab: HOLD, {why}"),
+        );
+        if self.paused {
+            return;
+        }
+        let by = match self.command(MavCmd::MAV_CMD_DO_PAUSE_CONTINUE, [0.0; 7]) {
+            Some(MavResult::MAV_RESULT_ACCEPTED) => Some("MAV_CMD_DO_PAUSE_CONTINUE"),
+            _ => {
+                // ArduCopter BRAKE (17); PX4 AUTO (4) LOITER (3).
+                let p = match self.autopilot {
+                    Autopilot::Ardupilot => [1.0, 17.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                    Autopilot::Px4 => [1.0, 4.0, 3.0, 0.0, 0.0, 0.0, 0.0],
+                };
+                match self.command(MavCmd::MAV_CMD_DO_SET_MODE, p) {
+                    Some(MavResult::MAV_RESULT_ACCEPTED) => Some("MAV_CMD_DO_SET_MODE"),
+                    _ => None,
+                }
+            }
+        };
+        match by {
+            Some(by) => {
+                self.paused = true;
+                self.log.event(event::PAUSED, json!({"why": why, "by": by}));
+            }
+            None => {
+                // Counted as paused all the same: nothing is uploaded until
+                // a plan is FEASIBLE, and the continue is sent then.
+                self.paused = true;
+                self.log.event(
+                    event::PAUSED,
+                    json!({"why": why, "by": null, "confirmed": false}),
+                );
+                self.log
+                    .error("the vehicle confirmed neither the pause nor a hold mode");
+            }
+        }
+    }
+
+    /// Downloads the fence and takes what changed.
+    fn sync_fence(&mut self) {
+        self.fence_polled = Instant::now();
+        let id = self.vehicle.fence_id;
+        let d = self.transfer(Transfer::download(
+            MavMissionType::MAV_MISSION_TYPE_FENCE,
+            self.target,
+            0,
+        ));
+        let items = match d {
+            Ok(d) => d.items().to_vec(),
+            Err(e) => {
+                self.log.error(format!("the fence download failed: {e}"));
+                return;
+            }
+        };
+        self.fence_seen = id;
+        let (zones, errors) = fence::read(&items);
+        for e in errors {
+            self.log.error(e);
+        }
+        let old: Vec<String> = self.fence.iter().map(|z| z.zone.key()).collect();
+        let new: Vec<String> = zones.iter().map(|z| z.key()).collect();
+        if old == new {
+            return;
+        }
+        let Some(g) = self.planner.scenario.georef else {
+            self.log
+                .error("the scenario has no georeference: the fence cannot be placed");
+            return;
+        };
+        let polygons = zones
+            .iter()
+            .filter(|z| matches!(z, fence::FenceZone::Polygon(_)))
+            .count();
+        let circles = zones.len() - polygons;
+        let free = self.planner.free_zones();
+        let per_polygon = if polygons > 0 {
+            (free.saturating_sub(circles) / polygons).clamp(1, crate::zones::AREA_CIRCLES_MAX)
+        } else {
+            1
+        };
+        let mut world = Vec::new();
+        for z in &zones {
+            match fence::to_world(z, &g, per_polygon) {
+                Ok(w) => world.push(w),
+                Err(e) => self
+                    .log
+                    .error(format!("fence zone {} left out: {e:#}", z.key())),
+            }
+        }
+        let walls: Vec<_> = world
+            .iter()
+            .flat_map(|w| w.threats.iter().copied())
+            .collect();
+        if let Err(e) = self.planner.set_fence(&walls) {
+            self.log.error(format!("{e:#}"));
+            self.hold("the fence does not fit the planner");
+            return;
+        }
+        for k in old.iter().filter(|k| !new.contains(k)) {
+            self.log.event(event::ZONE_REMOVED, json!({"zone": k}));
+        }
+        for w in world.iter().filter(|w| !old.contains(&w.zone.key())) {
+            self.log.event(
+                event::ZONE_ADDED,
+                json!({"zone": w.zone.key(), "walls": w.threats.len()}),
+            );
+        }
+        self.fence = world;
+        self.changed_at = Some(Instant::now());
+        let crossed = self
+            .remaining_route()
+            .is_none_or(|r| self.fence.iter().any(|z| z.crossed_by(&r)));
+        if crossed {
+            self.replan_due = true;
+        } else {
+            self.changed_at = None;
+        }
+    }
+
+    /// The rest of the route from where the vehicle is (world x, y).
+    fn remaining_route(&self) -> Option<Vec<[f64; 2]>> {
+        let r = self.route.as_ref()?;
+        let (x, y) = self.vehicle.world(&self.planner.scenario)?;
+        let next = self.next_point(r);
+        let mut out = vec![[x, y]];
+        out.extend(r.record.path[next..].iter().map(|p| [p.x, p.y]));
+        Some(out)
+    }
+
+    /// The path point the vehicle flies to now.
+    fn next_point(&self, r: &Route) -> usize {
+        let seq = self.vehicle.current.unwrap_or(r.first) as usize;
+        r.target
+            .get(seq)
+            .copied()
+            .unwrap_or(r.record.path.len() - 1)
+            .max(1)
+    }
+
+    fn replan(&mut self) {
+        let Some(((x, y), z_agl)) = self
+            .vehicle
+            .world(&self.planner.scenario)
+            .zip(self.vehicle_agl())
+        else {
+            return;
+        };
+        let heading = self
+            .vehicle
+            .heading(&self.planner.scenario)
+            .or_else(|| self.route_heading(x, y))
+            .unwrap_or(0.0);
+        let next = self.route.as_ref().map_or(0, |r| self.next_point(r) - 1);
+        let deadline = self.o.deadline_ms;
+        let req = ReplanRequest {
+            position: Point {
+                x: x as f32,
+                y: y as f32,
+                z_agl: z_agl as f32,
+            },
+            heading: heading as f32,
+            next_waypoint: next.min(255) as u8,
+            warm: true,
+            plan: self.plan_request(u32::MAX, Some(deadline)),
+        };
+        self.seed = self.seed.wrapping_add(1);
+        let t = Instant::now();
+        let planned = self.planner.replan(req, self.home);
+        let ms = t.elapsed().as_secs_f64() * 1e3;
+        let p = match planned {
+            Ok(p) => p,
+            Err(e) => {
+                self.log.error(format!("the replan failed: {e:#}"));
+                self.hold("the replan failed");
+                return;
+            }
+        };
+        let feasible = p.record.feasible && p.reply.feasible;
+        self.log.event(
+            event::REPLAN,
+            json!({
+                "feasible": feasible, "board_feasible": p.reply.feasible, "cost": p.record.cost,
+                "violations": p.record.violations, "evaluations": p.reply.evaluations, "ms": ms,
+                "position": [x, y, z_agl], "heading_deg": heading.to_degrees(), "next_waypoint": next,
+            }),
+        );
+        if !feasible {
+            self.hold("no FEASIBLE route");
+            return;
+        }
+        let zones = self.fence.len();
+        if self.fly(p.record, false) {
+            self.replan_due = false;
+            self.statustext(
+                MavSeverity::MAV_SEVERITY_NOTICE,
+                &format!("Scarab: new route round {zones} fence zones"),
+            );
+        }
+    }
+
+    /// The vehicle's height above the grid's ground, from its altitude
+    /// above home and the home's ground as the missions give it.
+    fn vehicle_agl(&self) -> Option<f64> {
+        let home = self.route.as_ref().map(|r| r.mission.home.amsl)?;
+        let (x, y) = self.vehicle.world(&self.planner.scenario)?;
+        let ground = self.planner.ground(x, y)?;
+        Some(home + self.vehicle.relative_alt? - ground)
+    }
+
+    /// The heading of the leg the vehicle flies, radians from +x.
+    fn route_heading(&self, x: f64, y: f64) -> Option<f64> {
+        let r = self.route.as_ref()?;
+        let p = &r.record.path[self.next_point(r)];
+        Some((p.y - y).atan2(p.x - x))
+    }
+}
+
+/// For each vehicle item number of `m` (items after `offset` home items),
+/// the point of `r.path` the vehicle flies to while it is current.
+fn targets(m: &export::Mission, r: &PlanRecord, offset: usize) -> Vec<usize> {
+    // Mission points to path points: each path vertex is a mission point;
+    // the points cut into long legs fly to the next vertex.
+    let mut point_target = Vec::with_capacity(m.points.len());
+    let mut j = 0;
+    for p in &m.points {
+        while j + 1 < r.path.len() && !(r.path[j].x == p.xy[0] && r.path[j].y == p.xy[1]) {
+            j += 1;
+        }
+        point_target.push(j);
+    }
+    let last = r.path.len() - 1;
+    let mut out = vec![0; offset];
+    let mut k = 0;
+    for it in &m.items {
+        let t = match it.command {
+            16 | 22 => {
+                let t = point_target.get(k).copied().unwrap_or(last);
+                k += 1;
+                t
+            }
+            // A DO item runs on the way to the next NAV item.
+            _ => point_target.get(k).copied().unwrap_or(last),
+        };
+        out.push(t);
+    }
+    out
+}
