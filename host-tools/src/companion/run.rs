@@ -21,9 +21,8 @@ use anyhow::{Result, bail};
 use mavlink::MavConnection;
 #[allow(deprecated)]
 use mavlink::dialects::ardupilotmega::{
-    COMMAND_LONG_DATA, HEARTBEAT_DATA, MISSION_ITEM_INT_DATA, MISSION_SET_CURRENT_DATA,
-    MavAutopilot, MavCmd, MavMessage, MavMissionType, MavModeFlag, MavResult, MavSeverity,
-    MavState, MavType, STATUSTEXT_DATA,
+    COMMAND_LONG_DATA, HEARTBEAT_DATA, MISSION_SET_CURRENT_DATA, MavAutopilot, MavCmd, MavMessage,
+    MavMissionType, MavModeFlag, MavResult, MavSeverity, MavState, MavType, STATUSTEXT_DATA,
 };
 use scarab_core::scenario::Point;
 use scarab_proto::message::{Algorithm, PlanRequest, ReplanRequest};
@@ -110,6 +109,8 @@ pub struct Companion {
     /// When the zones last changed (for the time to a verified upload).
     changed_at: Option<Instant>,
     lost: bool,
+    /// When a lost link was last said (once every 10 s while it lasts).
+    lost_said: Instant,
 }
 
 impl Companion {
@@ -135,6 +136,7 @@ impl Companion {
             seed,
             changed_at: None,
             lost: false,
+            lost_said: Instant::now(),
             o,
         })
     }
@@ -162,11 +164,15 @@ impl Companion {
                 self.reconnect();
                 continue;
             }
+            // A new fence id is the cue; and every 2 s all the same, since
+            // an autopilot may not report the id or keep it (MAVSDK's
+            // vehicle side does neither), and a few fence items every 2 s
+            // cost the link little.
+            let polled = self.fence_polled.elapsed() >= Duration::from_secs(2);
             let fence_due = match (self.vehicle.fence_id, self.fence_seen) {
-                (Some(id), Some(seen)) => id != seen,
+                (Some(id), Some(seen)) if id != seen => true,
                 (Some(_), None) => true,
-                // Not reported: poll.
-                (None, _) => self.fence_polled.elapsed() >= Duration::from_secs(2),
+                _ => polled,
             };
             if fence_due {
                 self.sync_fence();
@@ -186,7 +192,12 @@ impl Companion {
                 self.start_heartbeat();
                 self.request_streams();
             }
-            Err(e) => self.log.error(format!("the link is lost: {e}")),
+            Err(e) => {
+                if self.lost_said.elapsed() >= Duration::from_secs(10) {
+                    self.lost_said = Instant::now();
+                    self.log.error(format!("the link is still lost: {e}"));
+                }
+            }
         }
     }
 
@@ -206,13 +217,13 @@ impl Companion {
                         AutopilotChoice::Ardupilot => Autopilot::Ardupilot,
                         AutopilotChoice::Px4 => Autopilot::Px4,
                         AutopilotChoice::Auto
-                            if hb.autopilot == MavAutopilot::MAV_AUTOPILOT_PX4 =>
+                            if hb.autopilot == MavAutopilot::MAV_AUTOPILOT_ARDUPILOTMEGA =>
                         {
-                            Autopilot::Px4
+                            Autopilot::Ardupilot
                         }
-                        // ArduPilot, and MAVSDK's generic vehicle: ArduPilot's
-                        // numbering is the protocol's own (home at 0).
-                        AutopilotChoice::Auto => Autopilot::Ardupilot,
+                        // PX4 and any other: the protocol's own numbering,
+                        // item 0 the first command (home at 0 is ArduPilot's).
+                        AutopilotChoice::Auto => Autopilot::Px4,
                     };
                     self.vehicle.heartbeat(&hb);
                     self.log.event(
@@ -357,10 +368,10 @@ impl Companion {
         }
     }
 
-    /// Sends a command and waits for its ack (3 tries of 1 s): the result,
-    /// or `None` for no answer.
-    fn command(&mut self, command: MavCmd, p: [f32; 7]) -> Option<MavResult> {
-        for confirmation in 0..3u8 {
+    /// Sends a command and waits for its ack (`tries` of 1 s): the
+    /// result, or `None` for no answer.
+    fn command(&mut self, command: MavCmd, p: [f32; 7], tries: u8) -> Option<MavResult> {
+        for confirmation in 0..tries {
             let m = self.command_msg(command, p, confirmation);
             let _ = self.link.send(&m);
             let t = Instant::now();
@@ -516,7 +527,7 @@ impl Companion {
             first: first_item,
         });
         if self.paused {
-            match self.command(MavCmd::MAV_CMD_DO_PAUSE_CONTINUE, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]) {
+            match self.command(MavCmd::MAV_CMD_DO_PAUSE_CONTINUE, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], 3) {
                 Some(MavResult::MAV_RESULT_ACCEPTED) => {}
                 r => self.log.error(format!(
                     "the vehicle did not confirm the continue ({r:?}): the new mission is its current one"
@@ -538,6 +549,7 @@ impl Companion {
         let r = self.command(
             MavCmd::MAV_CMD_DO_SET_MISSION_CURRENT,
             [f32::from(seq), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            1,
         );
         if r == Some(MavResult::MAV_RESULT_ACCEPTED) {
             self.log.event(
@@ -581,7 +593,7 @@ impl Companion {
         if self.paused {
             return;
         }
-        let by = match self.command(MavCmd::MAV_CMD_DO_PAUSE_CONTINUE, [0.0; 7]) {
+        let by = match self.command(MavCmd::MAV_CMD_DO_PAUSE_CONTINUE, [0.0; 7], 2) {
             Some(MavResult::MAV_RESULT_ACCEPTED) => Some("MAV_CMD_DO_PAUSE_CONTINUE"),
             _ => {
                 // ArduCopter BRAKE (17); PX4 AUTO (4) LOITER (3).
@@ -589,7 +601,7 @@ impl Companion {
                     Autopilot::Ardupilot => [1.0, 17.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                     Autopilot::Px4 => [1.0, 4.0, 3.0, 0.0, 0.0, 0.0, 0.0],
                 };
-                match self.command(MavCmd::MAV_CMD_DO_SET_MODE, p) {
+                match self.command(MavCmd::MAV_CMD_DO_SET_MODE, p, 2) {
                     Some(MavResult::MAV_RESULT_ACCEPTED) => Some("MAV_CMD_DO_SET_MODE"),
                     _ => None,
                 }
@@ -739,7 +751,11 @@ impl Companion {
             heading: heading as f32,
             next_waypoint: next.min(255) as u8,
             warm: true,
-            plan: self.plan_request(u32::MAX, Some(deadline)),
+            // The deadline ends it; the budget only bounds it.
+            plan: self.plan_request(
+                scarab_core::optim::MAX_EVALUATIONS.min(u64::from(u32::MAX)) as u32,
+                Some(deadline),
+            ),
         };
         self.seed = self.seed.wrapping_add(1);
         let t = Instant::now();

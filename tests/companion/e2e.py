@@ -1,0 +1,369 @@
+#!/usr/bin/env python3
+"""End-to-end test of `scarab companion` against a vehicle made of MAVSDK's
+vehicle-side plugins (tests/companion/vehicle.py) and a ground station made
+of pymavlink, over seeded random scenarios on real DEMs (the safety check's
+draw, within the board's capacities).
+
+Each scenario runs one companion and one vehicle through these events:
+1. the ground station draws an exclusion circle across the remaining route,
+   mid-flight: the companion must replan, upload, verify and set the current
+   item, and the mission the vehicle then holds, flown from where it was, is
+   checked with the independent safety check's code (tests/safety/check.py:
+   the source DEM through GDAL, geodesics through PROJ): above the ground by
+   the band, under the ceiling, outside the scenario's zones and the circle
+   (a wall from the ground up), within the turn and climb limits;
+2. (odd seeds) a polygon drawn across the route instead: the same checks
+   against the polygon itself (shapely);
+3. the fence cleared: the companion logs the zone removed, and uploads
+   nothing for it;
+4. a circle drawn over the vehicle itself: no FEASIBLE route exists (it is
+   inside a wall), the companion must pause and upload nothing.
+
+Prints a line per event and the figures (time from the fence upload to the
+verified mission, share FEASIBLE, items per upload); exits 1 on a failure.
+"""
+
+import argparse
+import json
+import math
+import os
+import socket
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import types
+
+import numpy as np
+from pymavlink import mavutil
+from shapely.geometry import LineString, Polygon
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.join(ROOT, "tests", "safety"))
+import check  # noqa: E402  (the independent safety check's code)
+
+SCARAB = os.path.join(ROOT, "target", "release", "scarab")
+VEHICLE = os.path.join(ROOT, "tests", "companion", "vehicle.py")
+SPEED = 10.0
+
+
+def free_port():
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    p = s.getsockname()[1]
+    s.close()
+    return p
+
+
+class Run:
+    """One companion, one vehicle, one ground station."""
+
+    def __init__(self, toml, work, seed):
+        self.work = work
+        self.tcp, self.udp = free_port(), free_port()
+        self.state = os.path.join(work, "vehicle.jsonl")
+        self.logf = os.path.join(work, "companion.jsonl")
+        self.veh = subprocess.Popen(
+            [sys.executable, VEHICLE, "--companion", f"tcpin://127.0.0.1:{self.tcp}",
+             "--gcs", f"udpin://127.0.0.1:{self.udp}", "--speed", str(SPEED),
+             "--state", self.state, "--duration", "240"],
+            stdout=subprocess.DEVNULL, stderr=open(os.path.join(work, "vehicle.err"), "w"))
+        time.sleep(0.8)
+        self.comp = subprocess.Popen(
+            [SCARAB, "companion", "--mavlink", f"tcpout:127.0.0.1:{self.tcp}", "--scenario", toml,
+             "--log", self.logf, "--duration", "200", "--seed", str(seed)],
+            stdout=subprocess.DEVNULL, stderr=open(os.path.join(work, "companion.err"), "w"))
+        self.gcs = mavutil.mavlink_connection(f"udpout:127.0.0.1:{self.udp}", source_system=255,
+                                              source_component=190)
+        # A ground station's heartbeat at 1 Hz, as QGC sends it (MAVSDK's
+        # vehicle side drops and finds again a silent one, and has been
+        # seen to abort doing so).
+        self.alive = True
+        self.lock = threading.Lock()
+
+        def beat():
+            while self.alive:
+                with self.lock:
+                    self.gcs.mav.heartbeat_send(6, 8, 0, 0, 0)
+                time.sleep(1.0)
+        threading.Thread(target=beat, daemon=True).start()
+
+    def close(self):
+        self.alive = False
+        for p in (self.comp, self.veh):
+            p.kill()
+            p.wait()
+
+    def events(self):
+        try:
+            return [json.loads(l) for l in open(self.logf) if l.strip()]
+        except FileNotFoundError:
+            return []
+
+    def vehicle(self):
+        last, items = None, None
+        try:
+            for l in open(self.state):
+                s = json.loads(l)
+                last = s
+                if s.get("items") is not None:
+                    items = s["items"]
+        except FileNotFoundError:
+            pass
+        return last, items
+
+    def wait_event(self, name, after, timeout=30.0, pred=lambda e: True):
+        t = time.time()
+        while time.time() - t < timeout:
+            ev = self.events()
+            for e in ev[after:]:
+                if e["event"] == name and pred(e):
+                    return e, ev
+            time.sleep(0.1)
+        return None, self.events()
+
+    def upload_fence(self, items):
+        """The fence `items` through the mission protocol (pymavlink), read
+        back and sent again (3 times at most) when the vehicle does not hold
+        it: MAVSDK's vehicle side has been seen to acknowledge a fence upload
+        that crossed the companion's download, and keep nothing."""
+        for _ in range(3):
+            if self._upload_fence(items) and self.fence_count() == len(items):
+                return True
+            time.sleep(0.5)
+        return False
+
+    def fence_count(self):
+        with self.lock:
+            self.gcs.mav.mission_request_list_send(1, 1, mavutil.mavlink.MAV_MISSION_TYPE_FENCE)
+        r = self.gcs.recv_match(type="MISSION_COUNT", blocking=True, timeout=2)
+        if r is not None:
+            with self.lock:
+                self.gcs.mav.mission_ack_send(1, 1, 0, mavutil.mavlink.MAV_MISSION_TYPE_FENCE)
+        return None if r is None else r.count
+
+    def _upload_fence(self, items):
+        m = self.gcs.mav
+        FENCE = mavutil.mavlink.MAV_MISSION_TYPE_FENCE
+        for _ in range(20):
+            self.gcs.mav.heartbeat_send(6, 8, 0, 0, 0)
+            if self.gcs.recv_match(type="HEARTBEAT", blocking=True, timeout=0.3):
+                break
+        with self.lock:
+            m.mission_count_send(1, 1, len(items), FENCE)
+        t = time.time()
+        while time.time() - t < 10:
+            r = self.gcs.recv_match(type=["MISSION_REQUEST_INT", "MISSION_REQUEST", "MISSION_ACK"],
+                                    blocking=True, timeout=1)
+            if r is None:
+                if not items:
+                    m.mission_count_send(1, 1, 0, FENCE)
+                continue
+            if r.get_type() == "MISSION_ACK":
+                return r.type == 0
+            it = items[r.seq]
+            with self.lock:
+                    m.mission_item_int_send(1, 1, r.seq, 5, it["command"], 0, 1, it["param1"], 0, 0, 0,
+                                        int(round(it["lat"] * 1e7)), int(round(it["lon"] * 1e7)), 0.0,
+                                        FENCE)
+        return False
+
+
+def route_ahead(items, pos, frac):
+    """A point `frac` of the way along the rest of the mission from `pos`
+    (lat, lon), and the rest as (lat, lon) points."""
+    nav = [(it["x"] * 1e-7, it["y"] * 1e-7) for it in items if it["command"] in (16, 21, 22)]
+    return nav
+
+
+def independent(dem, sc, items, home_lat_lon, fence):
+    """The safety check's margins of the mission `items` flown from its first item."""
+    home_x, home_y = dem.from_lonlat(home_lat_lon[1], home_lat_lon[0])
+    home_real = float(dem.bilinear(np.array([home_x]), np.array([home_y]))[0])
+    ns = [types.SimpleNamespace(command=it["command"], frame=it["frame"], x=it["x"] * 1e-7,
+                                y=it["y"] * 1e-7, z=it["z"], param1=it.get("param1", 0.0))
+          for it in items if it["frame"] != 2]
+    # The LAND item descends at the goal: the check ends at the last waypoint.
+    ns = [n for n in ns if n.command in (16, 22)]
+    xs, ys, lats, lons, alts, along = check.flown_samples(dem, ns, home_real)
+    agl = alts - dem.bilinear(xs, ys)
+    z_min, z_max = sc["band"]
+    zones = list(sc["zones"])
+    out = {"low": float(np.nanmin(agl) - z_min), "high": float(z_max - np.nanmax(agl)),
+           "zone": check.zone_margin(dem, zones, xs, ys, lats, lons, alts) if zones else math.inf,
+           "turn": sc["turn_max"] - check.worst_turn(ns), "climb": sc["climb_max"] - check.worst_climb(ns),
+           "samples": int(len(agl))}
+    if fence[0] == "circle":
+        (_, lat, lon, r) = fence
+        _, _, d = check.GEOD.inv(np.full_like(lons, lon), np.full_like(lats, lat), lons, lats)
+        out["fence"] = float(np.min(d) - r)
+    elif fence[0] == "polygon":
+        # Distances on a local plane (metres east, north of the first vertex).
+        lat0, lon0 = fence[1][0]
+        k = math.cos(math.radians(lat0)) * 111_320.0
+        poly = Polygon([((lo - lon0) * k, (la - lat0) * 110_574.0) for la, lo in fence[1]])
+        line = LineString([((lo - lon0) * k, (la - lat0) * 110_574.0) for la, lo in zip(lats, lons)])
+        out["fence"] = -poly.intersection(line).length if line.intersects(poly) else float(poly.distance(line))
+    return out
+
+
+def ok_margins(m):
+    tol = check.TOL
+    return (m["low"] >= -tol and m["high"] >= -tol and m["zone"] >= -tol and m["fence"] >= -tol
+            and m["turn"] >= -check.TURN_TOL and m["climb"] >= -check.TURN_TOL)
+
+
+def one(seed, k, dems, work, sources, figures):
+    src, sc, rng = check.scenario(seed, k, dems, sources=sources)
+    if sc is None:
+        print(f"scenario {k}: no draw")
+        return []
+    dem = dems[src[0]]
+    toml = os.path.join(work, f"s{k}.toml")
+    open(toml, "w").write(check.board_toml(sc))
+    run = Run(toml, work, seed * 100 + k)
+    fails = []
+    try:
+        e, ev = run.wait_event("verified", 0, timeout=40)
+        if e is None:
+            err = open(os.path.join(work, "companion.err")).read()[-600:]
+            return [f"scenario {k} ({src[0]}): no first mission verified: {err}"]
+        home = None
+        # Fly a while: to the second waypoint.
+        t = time.time()
+        while time.time() - t < 40:
+            st, items = run.vehicle()
+            if st and st["cur"] >= 2 and items:
+                break
+            time.sleep(0.2)
+        st, items = run.vehicle()
+        home = st and run.vehicle()[0]["pos"] and None
+        nav = [(it["x"] * 1e-7, it["y"] * 1e-7) for it in items if it["command"] in (16, 22)]
+        home = nav[0]
+        # Event 1 (or 2): a zone across the rest of the route.
+        pos = st["pos"]
+        rest = [(pos[0], pos[1])] + nav[st["cur"]:]
+        lens = [check.GEOD.inv(a[1], a[0], b[1], b[0])[2] for a, b in zip(rest, rest[1:])]
+        total = sum(lens)
+        want, acc = 0.5 * total, 0.0
+        centre = rest[-1]
+        for (a, b), l in zip(zip(rest, rest[1:]), lens):
+            if acc + l >= want:
+                f = (want - acc) / l
+                centre = (a[0] + (b[0] - a[0]) * f, a[1] + (b[1] - a[1]) * f)
+                break
+            acc += l
+        r = min(60.0, max(15.0, 0.12 * total))
+        n0 = len(run.events())
+        t_fence = time.time()
+        if k % 2 == 0:
+            fence = ("circle", centre[0], centre[1], r)
+            ok = run.upload_fence([{"command": 5004, "lat": centre[0], "lon": centre[1], "param1": r}])
+        else:
+            dlat, dlon = r / 110_574.0, r / (111_320.0 * math.cos(math.radians(centre[0])))
+            verts = [(centre[0] - dlat, centre[1] - dlon), (centre[0] - dlat, centre[1] + dlon),
+                     (centre[0] + dlat, centre[1] + 0.3 * dlon), (centre[0] + dlat, centre[1] - dlon)]
+            fence = ("polygon", verts)
+            ok = run.upload_fence([{"command": 5002, "lat": la, "lon": lo, "param1": 4} for la, lo in verts])
+        if not ok:
+            fails.append(f"scenario {k}: the ground station's fence upload was not accepted")
+            return fails
+        e, ev = run.wait_event("verified", n0, timeout=30)
+        if e is not None:
+            run.wait_event("current", n0, timeout=8)
+            ev = run.events()
+        replans = [x for x in ev[n0:] if x["event"] == "replan"]
+        feasible = bool(replans) and replans[-1]["feasible"]
+        if e is None:
+            figures.append({"k": k, "dem": src[0], "feasible": False, "ms": None, "items": None})
+            paused = any(x["event"] == "paused" for x in ev[n0:])
+            fails.append(f"scenario {k} ({src[0]}, {fence[0]}): no verified mission after the fence "
+                         f"(replans {[x.get('feasible') for x in replans]}, paused {paused})")
+        else:
+            ms = (time.time() - t_fence) * 1000.0 if e.get("since_change_ms") is None else None
+            cur = [x for x in ev[n0:] if x["event"] == "current"]
+            time.sleep(1.5)
+            st2, items2 = run.vehicle()
+            m = independent(dem, sc, items2, home, fence)
+            figures.append({"k": k, "dem": src[0], "feasible": True, "items": e["items"],
+                            "ms_change_to_verified": (e["t"] - replans[0]["t"]) * 1000.0 + replans[0]["ms"]
+                            if replans else ms, "kind": fence[0]})
+            line = (f"scenario {k} ({src[0]}, {fence[0]} r {r:.0f} m): replanned, {e['items']} items verified, "
+                    f"current {cur[-1]['seq'] if cur else None}; margins low {m['low']:.2f} high {m['high']:.2f} "
+                    f"zone {m['zone']:.2f} fence {m['fence']:.2f} turn {m['turn']:.2f} climb {m['climb']:.2f}")
+            print(line)
+            if st2["uploads"] < 2:
+                fails.append(f"scenario {k}: the vehicle holds no new mission")
+            if not cur or cur[-1]["seq"] != 1:
+                fails.append(f"scenario {k}: the current item was not set to the new route's first (item 1): {cur}")
+            if not ok_margins(m):
+                fails.append(f"scenario {k}: the uploaded mission breaches: {line}")
+        # Event 3: the fence item removed (replaced by a circle 20 km away:
+        # MAVSDK's vehicle side aborts on an upload of 0 items).
+        n1 = len(run.events())
+        up1 = run.vehicle()[0]["uploads"]
+        run.upload_fence([{"command": 5004, "lat": home[0] + 0.2, "lon": home[1], "param1": 10.0}])
+        e, ev = run.wait_event("zone_removed", n1, timeout=10)
+        if e is None:
+            fails.append(f"scenario {k}: clearing the fence logged no zone_removed")
+        time.sleep(0.5)
+        if run.vehicle()[0]["uploads"] != up1:
+            fails.append(f"scenario {k}: a removed zone caused an upload")
+        else:
+            print(f"scenario {k}: fence item removed, zone removed, nothing uploaded")
+        # Event 4: a circle over the vehicle: nothing can be FEASIBLE.
+        n2 = len(run.events())
+        st, _ = run.vehicle()
+        up2 = st["uploads"]
+        # 300 m: MAVSDK's vehicle does not pause, and at 10 m/s it stays
+        # inside for the 10 s judged here.
+        t_in = time.time()
+        run.upload_fence([{"command": 5004, "lat": st["pos"][0], "lon": st["pos"][1], "param1": 300.0}])
+        e, ev = run.wait_event("paused", n2, timeout=20)
+        time.sleep(max(0.0, 10.0 - (time.time() - t_in)))
+        t_base = e["t"] - (time.time() - t_in) if e else 0.0
+        inside = [x for x in run.events()[n2:] if x["event"] in ("replan", "uploaded")]
+        replans = [x for x in inside if x["event"] == "replan"]
+        if e is None:
+            fails.append(f"scenario {k}: a zone over the vehicle did not pause it (replans {replans})")
+        elif any(x.get("feasible") for x in replans):
+            fails.append(f"scenario {k}: a replan inside a wall was called FEASIBLE")
+        elif run.vehicle()[0]["uploads"] != up2:
+            fails.append(f"scenario {k}: a mission was uploaded while no route was FEASIBLE")
+        else:
+            print(f"scenario {k}: a zone over the vehicle: {len(replans)} replans INFEASIBLE, paused "
+                  f"(by {e.get('by')}), nothing uploaded")
+    finally:
+        run.close()
+    return fails
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--seed", type=int, default=36)
+    ap.add_argument("--scenarios", type=int, default=4)
+    ap.add_argument("--keep", help="work in this folder and keep it (logs of each run)")
+    a = ap.parse_args()
+    sources = [s for s in check.SOURCES if s[0] in ("christmas", "white-mountains")]
+    dems = {s[0]: check.Dem(s[1], s[2]) for s in sources}
+    fails, figures = [], []
+    with tempfile.TemporaryDirectory(prefix="scarab-companion-") as tmp:
+        root = a.keep or tmp
+        for k in range(a.scenarios):
+            work = os.path.join(root, str(k))
+            os.makedirs(work)
+            fails += one(a.seed, k, dems, work, sources, figures)
+    done = [f for f in figures if f["feasible"]]
+    ms = sorted(f["ms_change_to_verified"] for f in done if f.get("ms_change_to_verified") is not None)
+    print(f"fence events: {len(figures)}, replanned and verified {len(done)}; "
+          f"replan start to verified: median {np.median(ms) if ms else float('nan'):.0f} ms, "
+          f"max {max(ms) if ms else float('nan'):.0f} ms; items per upload "
+          f"{[f['items'] for f in done]}")
+    for f in fails:
+        print("FAIL:", f)
+    sys.exit(1 if fails else 0)
+
+
+if __name__ == "__main__":
+    main()
