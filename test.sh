@@ -59,9 +59,10 @@ for t in aarch64-linux-gnu-gcc qemu-aarch64 qemu-system-arm; do
 done
 echo 'int main(void){return 0;}' | gcc -m32 -x c -o /dev/null - \
   || { echo "test.sh: gcc -m32 cannot link (lib32gcc-dev, libc6-dev-i386)" >&2; exit 1; }
-if ! python3 -c "import pymavlink, pyproj, rasterio, numpy, shapely" >/dev/null 2>&1; then
-  echo "== installing the safety and coverage checks' Python packages"
-  python3 -m pip install --quiet -r tests/safety/requirements.txt -r tests/coverage/requirements.txt
+if ! python3 -c "import pymavlink, pyproj, rasterio, numpy, shapely, mavsdk" >/dev/null 2>&1; then
+  echo "== installing the safety, coverage and companion checks' Python packages"
+  python3 -m pip install --quiet -r tests/safety/requirements.txt -r tests/coverage/requirements.txt \
+    -r tests/companion/requirements.txt
 fi
 
 echo "== cargo fmt --check"
@@ -89,6 +90,8 @@ echo "== the core's, the protocol's and the request handling's tests on a 32-bit
 cargo test -p scarab-core -p scarab-proto -p scarab-service --target i686-unknown-linux-gnu --profile checked
 echo "== independent safety check: 500 random scenarios over four real DEMs, 120 over ten places made from them (across the antimeridian, 70 N, below sea level, ETRS89 UTM, NAD83, the equator, British National Grid, Swiss LV95, Web Mercator, the Dutch RD by an ESRI .prj) and 100 with odd but valid limits and dynamics; about half also planned and replanned in flight by scarab serve; missions read by pymavlink"
 python3 tests/safety/check.py --scenarios 500
+echo "== scarab companion end to end: a vehicle of MAVSDK's vehicle-side plugins, a pymavlink ground station drawing fences (a circle or a polygon across the route mid-flight, an item removed, a zone over the vehicle) on 4 seeded scenarios over two real DEMs; the missions the vehicle then holds checked with the safety check's code"
+python3 tests/companion/e2e.py --seed 36 --scenarios 4
 echo "== independent DEM reader check: GDAL writes the same heights in 28 encodings (compressions, tiles, integer and float samples, NODATA, pixel-is-point, scale and offset, feet, south-up, rotated, ESRI ASCII with square and GDAL dx/dy cells); each must import to the same grid or be refused by name"
 python3 tests/safety/dem_formats.py
 echo "== independent coverage check: the three example fields, 40 random ones over the bundled DEM, 20 over a geographic SRTM tile (resampled to UTM), 24 (and 12 over the SRTM tile) with no-fly areas across them, on the way or over a side (and no-spray patches), 30 planned with drawn settings (overlap, headland, turn radius, order, objective, angle, speed) 24 hard ones (strips narrower than two headlands, low climb limits) and 12 over heights on the British National Grid (a projection other than UTM, resampled to UTM), missions read by pymavlink, areas by shapely"

@@ -50,7 +50,7 @@ pub fn check_url(url: &str) -> Result<()> {
 #[derive(Debug)]
 pub enum Incoming {
     /// A message, with its sender.
-    Message(MavHeader, MavMessage),
+    Message(MavHeader, Box<MavMessage>),
     /// A frame that could not be read (bad CRC, unknown message, a field
     /// out of its range): said, and the link goes on.
     Bad(String),
@@ -73,7 +73,7 @@ pub struct Link {
 fn reader(conn: Conn, tx: Sender<Incoming>, stop: Arc<AtomicBool>) {
     while !stop.load(Ordering::Relaxed) {
         let m = match conn.recv() {
-            Ok((h, m)) => Incoming::Message(h, m),
+            Ok((h, m)) => Incoming::Message(h, Box::new(m)),
             Err(MessageReadError::Io(e))
                 if matches!(
                     e.kind(),

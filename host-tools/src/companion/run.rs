@@ -205,8 +205,17 @@ impl Companion {
     fn wait_autopilot(&mut self) -> Result<()> {
         let t = Instant::now();
         while t.elapsed() < self.o.wait_heartbeat {
-            match self.link.recv(Duration::from_millis(100)) {
-                Some(Incoming::Message(h, MavMessage::HEARTBEAT(hb)))
+            let got = self.link.recv(Duration::from_millis(100));
+            let got = match got {
+                Some(Incoming::Message(h, m)) => match *m {
+                    MavMessage::HEARTBEAT(hb) => Some(Ok((h, hb))),
+                    _ => None,
+                },
+                Some(Incoming::Lost(e)) => Some(Err(e)),
+                _ => None,
+            };
+            match got {
+                Some(Ok((h, hb)))
                     if hb.autopilot != MavAutopilot::MAV_AUTOPILOT_INVALID
                         && hb.mavtype != MavType::MAV_TYPE_GCS
                         && hb.mavtype != MavType::MAV_TYPE_ONBOARD_CONTROLLER =>
@@ -236,7 +245,7 @@ impl Companion {
                     );
                     return Ok(());
                 }
-                Some(Incoming::Lost(e)) => {
+                Some(Err(e)) => {
                     self.log.error(format!("the link is lost: {e}"));
                     std::thread::sleep(Duration::from_millis(500));
                     let _ = self.link.reopen();
@@ -326,7 +335,7 @@ impl Companion {
                 if h.system_id as u8 == self.target.0 && h.component_id == self.target.1 {
                     self.vehicle.update(&m);
                 }
-                Some((h, m))
+                Some((h, *m))
             }
             Incoming::Bad(e) => {
                 self.log.error(format!("a frame could not be read: {e}"));
@@ -663,11 +672,10 @@ impl Companion {
             .count();
         let circles = zones.len() - polygons;
         let free = self.planner.free_zones();
-        let per_polygon = if polygons > 0 {
-            (free.saturating_sub(circles) / polygons).clamp(1, crate::zones::AREA_CIRCLES_MAX)
-        } else {
-            1
-        };
+        let per_polygon = free
+            .saturating_sub(circles)
+            .checked_div(polygons)
+            .map_or(1, |n| n.clamp(1, crate::zones::AREA_CIRCLES_MAX));
         let mut world = Vec::new();
         for z in &zones {
             match fence::to_world(z, &g, per_polygon) {

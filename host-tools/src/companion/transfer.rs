@@ -421,7 +421,7 @@ mod tests {
     impl Peer for Autopilot {
         fn answer(&mut self, m: &MavMessage) -> Vec<MavMessage> {
             self.seen += 1;
-            if self.drop_every > 0 && self.seen % self.drop_every == 0 {
+            if self.drop_every > 0 && self.seen.is_multiple_of(self.drop_every) {
                 return vec![];
             }
             let out = match m {
@@ -470,7 +470,7 @@ mod tests {
             };
             if self.drop_every > 0 {
                 self.seen += 1;
-                if self.seen % self.drop_every == 0 {
+                if self.seen.is_multiple_of(self.drop_every) {
                     return vec![];
                 }
             }
