@@ -170,13 +170,6 @@ class Run:
         return False
 
 
-def route_ahead(items, pos, frac):
-    """A point `frac` of the way along the rest of the mission from `pos`
-    (lat, lon), and the rest as (lat, lon) points."""
-    nav = [(it["x"] * 1e-7, it["y"] * 1e-7) for it in items if it["command"] in (16, 21, 22)]
-    return nav
-
-
 def independent(dem, sc, items, home_lat_lon, fence):
     """The safety check's margins of the mission `items` flown from its first item."""
     home_x, home_y = dem.from_lonlat(home_lat_lon[1], home_lat_lon[0])
@@ -229,7 +222,6 @@ def one(seed, k, dems, work, sources, figures):
         if e is None:
             err = open(os.path.join(work, "companion.err")).read()[-600:]
             return [f"scenario {k} ({src[0]}): no first mission verified: {err}"]
-        home = None
         # Fly a while: to the second waypoint.
         t = time.time()
         while time.time() - t < 40:
@@ -238,7 +230,6 @@ def one(seed, k, dems, work, sources, figures):
                 break
             time.sleep(0.2)
         st, items = run.vehicle()
-        home = st and run.vehicle()[0]["pos"] and None
         nav = [(it["x"] * 1e-7, it["y"] * 1e-7) for it in items if it["command"] in (16, 22)]
         home = nav[0]
         # Event 1 (or 2): a zone across the rest of the route.
@@ -281,7 +272,7 @@ def one(seed, k, dems, work, sources, figures):
             fails.append(f"scenario {k} ({src[0]}, {fence[0]}): no verified mission after the fence "
                          f"(replans {[x.get('feasible') for x in replans]}, paused {paused})")
         else:
-            ms = (time.time() - t_fence) * 1000.0 if e.get("since_change_ms") is None else None
+            ms = (time.time() - t_fence) * 1000.0
             cur = [x for x in ev[n0:] if x["event"] == "current"]
             time.sleep(1.5)
             st2, items2 = run.vehicle()

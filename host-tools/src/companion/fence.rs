@@ -80,7 +80,7 @@ impl WorldZone {
                 let c = self.outline[0];
                 route
                     .windows(2)
-                    .any(|w| segment_distance(c, w[0], w[1]) < self.radius)
+                    .any(|w| crate::cover::seg_dist(w[0], w[1], c) < self.radius)
                     || route
                         .iter()
                         .any(|p| (p[0] - c[0]).hypot(p[1] - c[1]) < self.radius)
@@ -92,18 +92,6 @@ impl WorldZone {
             }
         }
     }
-}
-
-/// Distance from `c` to the segment `a`-`b`.
-pub fn segment_distance(c: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let l2 = dx * dx + dy * dy;
-    let t = if l2 > 0.0 {
-        (((c[0] - a[0]) * dx + (c[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (a[0] + t * dx - c[0]).hypot(a[1] + t * dy - c[1])
 }
 
 /// A position of a fence item, when it is one.
@@ -282,15 +270,5 @@ mod tests {
         let (zones, errors) = read(&items);
         assert!(zones.is_empty());
         assert_eq!(errors.len(), 1);
-    }
-
-    #[test]
-    fn a_segment_passes_a_circle_by_its_nearest_point() {
-        assert_eq!(segment_distance([0.0, 5.0], [-10.0, 0.0], [10.0, 0.0]), 5.0);
-        assert_eq!(
-            segment_distance([20.0, 0.0], [-10.0, 0.0], [10.0, 0.0]),
-            10.0
-        );
-        assert_eq!(segment_distance([3.0, 4.0], [0.0, 0.0], [0.0, 0.0]), 5.0);
     }
 }
