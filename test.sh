@@ -4,9 +4,21 @@
 # aarch64-unknown-linux-gnu targets, rustfmt, clippy, llvm-tools,
 # qemu-system-arm, qemu-user, 32-bit libgcc and libc, gcc-aarch64-linux-gnu, the Python
 # packages of the independent safety and coverage checks).
-# This is the README's test command and what CI (.ci/run) runs.
+#
+#   ./test.sh          the quick tier (about 12 minutes on 2 cores): every
+#                      check and test, the independent checks at reduced scale
+#   ./test.sh --full   the independent checks at full scale and the firmware's
+#                      instruction counts as well: what CI (.ci/run) runs
 set -euo pipefail
 cd "$(dirname "$0")"
+FULL=0
+case "${1:-}" in
+  "") ;;
+  --full) FULL=1 ;;
+  *) echo "usage: ./test.sh [--full]" >&2; exit 2 ;;
+esac
+# tier QUICK FULL: the first in the quick tier, the second with --full.
+tier() { if [ "$FULL" = 1 ]; then echo "$2"; else echo "$1"; fi; }
 
 need_target() {
   if ! rustup target list --installed | grep -qx "$1"; then
@@ -71,6 +83,8 @@ cargo fmt --all -- --check
 echo "== cargo clippy --all-targets -- -D warnings"
 cargo clippy --workspace --all-targets -- -D warnings
 (cd firmware && cargo clippy --release -- -D warnings)
+echo "== the library builds without the command line's crates (clap, indicatif, serial, sockets, MAVLink)"
+cargo build -p scarab-host --lib --no-default-features --release
 echo "== scarab-core, scarab-proto and scarab-service build no_std for thumbv7em-none-eabihf"
 cargo build -p scarab-core -p scarab-proto -p scarab-service --target thumbv7em-none-eabihf --release
 echo "== the firmware links for QEMU mps2-an386 and fits an STM32F405 (1 MB flash, 128 KB RAM)"
@@ -88,14 +102,20 @@ echo "== tests (host, end-to-end CLI, firmware under QEMU, the aarch64 server un
 cargo test --workspace --release
 echo "== the core's, the protocol's and the request handling's tests on a 32-bit target (i686), with overflow checks on (profile checked): sizes and offsets from outside in 32-bit arithmetic"
 cargo test -p scarab-core -p scarab-proto -p scarab-service --target i686-unknown-linux-gnu --profile checked
-echo "== independent safety check: 500 random scenarios over four real DEMs, 120 over ten places made from them (across the antimeridian, 70 N, below sea level, ETRS89 UTM, NAD83, the equator, British National Grid, Swiss LV95, Web Mercator, the Dutch RD by an ESRI .prj) and 100 with odd but valid limits and dynamics; about half also planned and replanned in flight by scarab serve; missions read by pymavlink"
-python3 tests/safety/check.py --scenarios 500
-echo "== scarab companion end to end: a vehicle of MAVSDK's vehicle-side plugins, a pymavlink ground station drawing fences (a circle or a polygon across the route mid-flight, an item removed, a zone over the vehicle) on 4 seeded scenarios over two real DEMs; the missions the vehicle then holds checked with the safety check's code"
-python3 tests/companion/e2e.py --seed 36 --scenarios 4
+SAFETY=$(tier "--scenarios 100 --places 20 --odd 20" "--scenarios 500")
+echo "== independent safety check ($SAFETY; full: 500 random scenarios over four real DEMs, 120 over ten places made from them (across the antimeridian, 70 N, below sea level, ETRS89 UTM, NAD83, the equator, British National Grid, Swiss LV95, Web Mercator, the Dutch RD by an ESRI .prj) and 100 with odd but valid limits and dynamics); about half also planned and replanned in flight by scarab serve; missions read by pymavlink"
+python3 tests/safety/check.py $SAFETY
+COMPANION=$(tier 2 4)
+echo "== scarab companion end to end: a vehicle of MAVSDK's vehicle-side plugins, a pymavlink ground station drawing fences (a circle or a polygon across the route mid-flight, an item removed, a zone over the vehicle) on $COMPANION seeded scenarios over real DEMs; the missions the vehicle then holds checked with the safety check's code"
+python3 tests/companion/e2e.py --seed 36 --scenarios "$COMPANION"
 echo "== independent DEM reader check: GDAL writes the same heights in 28 encodings (compressions, tiles, integer and float samples, NODATA, pixel-is-point, scale and offset, feet, south-up, rotated, ESRI ASCII with square and GDAL dx/dy cells); each must import to the same grid or be refused by name"
 python3 tests/safety/dem_formats.py
-echo "== independent coverage check: the three example fields, 40 random ones over the bundled DEM, 20 over a geographic SRTM tile (resampled to UTM), 24 (and 12 over the SRTM tile) with no-fly areas across them, on the way or over a side (and no-spray patches), 30 planned with drawn settings (overlap, headland, turn radius, order, objective, angle, speed) 24 hard ones (strips narrower than two headlands, low climb limits) and 12 over heights on the British National Grid (a projection other than UTM, resampled to UTM), missions read by pymavlink, areas by shapely"
-python3 tests/coverage/check.py --random 40 --geographic 20 --keep-off 24 --keep-off-geographic 12 --variants 30 --hard 24 --projected 12
-echo "== instruction counts of one field plan on the firmware (figures, not a timed test)"
-./scripts/count-instructions.sh
+COVERAGE=$(tier "--random 6 --geographic 3 --keep-off 4 --keep-off-geographic 2 --variants 3 --hard 3 --projected 2" \
+  "--random 40 --geographic 20 --keep-off 24 --keep-off-geographic 12 --variants 30 --hard 24 --projected 12")
+echo "== independent coverage check ($COVERAGE, and the three example fields): random fields over the bundled DEM, over a geographic SRTM tile (resampled to UTM), with no-fly areas across them, on the way or over a side (and no-spray patches), planned with drawn settings (overlap, headland, turn radius, order, objective, angle, speed), hard ones (strips narrower than two headlands, low climb limits) and over heights on the British National Grid (a projection other than UTM, resampled to UTM), missions read by pymavlink, areas by shapely"
+python3 tests/coverage/check.py $COVERAGE
+if [ "$FULL" = 1 ]; then
+  echo "== instruction counts of one field plan on the firmware (figures, not a timed test)"
+  ./scripts/count-instructions.sh
+fi
 echo "== all checks passed"

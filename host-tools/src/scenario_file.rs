@@ -44,7 +44,7 @@ use scarab_core::terrain::{Lookup, Terrain};
 use scarab_core::threat::Threat;
 use serde::Deserialize;
 
-use crate::cmd::dem::DemFile;
+use crate::dem::file::DemFile;
 use crate::dem::{self, grid};
 use crate::geo;
 use crate::scenarios::OwnedScenario;
@@ -233,6 +233,7 @@ fn world_of(
 /// Builds the scenario `file` describes.
 pub fn load(file: &Path) -> Result<OwnedScenario> {
     let name = file.display().to_string();
+    let mut notes = Vec::new();
     let text = crate::files::read_text(file, "the scenario file", crate::files::TEXT_MAX)?;
     let f: FileSpec =
         toml::from_str(&text).with_context(|| format!("{name}: not a valid scenario file"))?;
@@ -262,7 +263,7 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
         let r = dem::read_as(&dem_path, crs, f.nodata, heights_in)
             .with_context(|| format!("{name}: dem"))?;
         if let Some(n) = r.datum_note() {
-            eprintln!("note: {name}: {n}");
+            notes.push(format!("{name}: {n}"));
         }
         source_projection = r.projection;
         let o = grid::GridOptions {
@@ -274,7 +275,7 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
         let g = grid::build(&r, &o, &dem_path.display().to_string())
             .with_context(|| format!("{name}: the DEM"))?;
         if let Some(n) = &g.clipped {
-            eprintln!("note: {name}: {n}");
+            notes.push(format!("{name}: {n}"));
         }
         g
     };
@@ -412,18 +413,18 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
             let a = crate::zones::area_circles(rings, |p| to_world(p, &what), circles)?;
             let (c, r) = a.whole;
             if let [(pc, pr)] = a.pieces[..] {
-                eprintln!(
-                    "note: {what}: the area is taken as the smallest circle that holds it, radius {pr:.1} m round ({:.1}, {:.1} m in the grid)",
+                notes.push(format!(
+                    "{what}: the area is taken as the smallest circle that holds it, radius {pr:.1} m round ({:.1}, {:.1} m in the grid)",
                     pc[0], pc[1]
-                );
+                ));
             } else {
                 let widest = a.pieces.iter().map(|p| p.1).fold(0.0, f64::max);
-                eprintln!(
-                    "note: {what}: the area is taken as {} circles that hold it, radii up to {widest:.1} m (one circle would be {r:.1} m round ({:.1}, {:.1} m in the grid))",
+                notes.push(format!(
+                    "{what}: the area is taken as {} circles that hold it, radii up to {widest:.1} m (one circle would be {r:.1} m round ({:.1}, {:.1} m in the grid))",
                     a.pieces.len(),
                     c[0],
                     c[1]
-                );
+                ));
             }
             let Solid::Standing { height } = zn.solid else {
                 for (pc, pr) in a.pieces {
@@ -530,6 +531,7 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
         weights,
         packed: None,
         source_projection,
+        notes,
     };
     o.scenario().map_err(|e| anyhow::anyhow!("{name}: {e:#}"))?;
     Ok(o)

@@ -62,6 +62,10 @@ pub struct OwnedScenario {
     /// The projection the grid was resampled from (a DEM on a national grid
     /// or Web Mercator), whose coordinates a field in "the DEM's CRS" is in.
     pub source_projection: Option<crate::dem::Projection>,
+    /// What loading it noted for the user (a datum taken as WGS84, a grid
+    /// clipped to its size limit, an area held as circles), each naming its
+    /// source; the caller decides whether and where to show them.
+    pub notes: Vec<String>,
 }
 
 impl OwnedScenario {
@@ -282,6 +286,7 @@ impl OwnedScenario {
             weights: h.weights,
             packed: None,
             source_projection: None,
+            notes: Vec::new(),
             unit: if h.georef.is_some_and(|g| g.ex.abs() != 1.0) {
                 "px"
             } else {
@@ -330,6 +335,7 @@ impl OwnedScenario {
                     weights: Default::default(),
                     packed: None,
                     source_projection: None,
+                    notes: Vec::new(),
                 })
             }
             "paper" | "field" => {
@@ -361,6 +367,7 @@ impl OwnedScenario {
                     weights: Default::default(),
                     packed: None,
                     source_projection: None,
+                    notes: Vec::new(),
                 })
             }
             other => bail!(

@@ -17,7 +17,7 @@ pub struct Score {
 
 impl Score {
     /// Deb's order.
-    pub fn cmp(&self, o: &Score) -> Ordering {
+    pub fn deb_cmp(&self, o: &Score) -> Ordering {
         let (a, b) = (self.violation.max(0.0), o.violation.max(0.0));
         if a == 0.0 && b == 0.0 {
             self.cost.total_cmp(&o.cost)
@@ -96,14 +96,14 @@ pub fn ranksum(a: &[Score], b: &[Score]) -> f64 {
         .map(|s| (*s, true))
         .chain(b.iter().map(|s| (*s, false)))
         .collect();
-    all.sort_by(|x, y| x.0.cmp(&y.0));
+    all.sort_by(|x, y| x.0.deb_cmp(&y.0));
     let n = all.len();
     let mut ranks = vec![0.0; n];
     let mut tie_term = 0.0;
     let mut i = 0;
     while i < n {
         let mut j = i + 1;
-        while j < n && all[j].0.cmp(&all[i].0) == Ordering::Equal {
+        while j < n && all[j].0.deb_cmp(&all[i].0) == Ordering::Equal {
             j += 1;
         }
         let r = (i + j + 1) as f64 / 2.0; // average of ranks i+1..=j

@@ -239,7 +239,7 @@ impl Planner {
         let mut sc = packed.scenario()?;
         sc.set_heading(heading)
             .map_err(|h| anyhow::anyhow!("the heading {h} is not finite"))?;
-        let mut r = crate::cmd::eval::evaluate::<f32>(&sc, o.cost, &o.weights, &wps);
+        let mut r = crate::eval::evaluate::<f32>(&sc, o.cost, &o.weights, &wps);
         packed.stamp(&mut r, None)?;
         r.heading_deg = heading.map(|h| f64::from(h).to_degrees());
         r.home = home;

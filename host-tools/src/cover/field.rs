@@ -17,7 +17,8 @@ use scarab_core::terrain::Terrain;
 use crate::geo::latlon_to_world;
 
 /// The frame a GeoJSON file's coordinates are in.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum FieldCrs {
     /// Longitude/latitude when every coordinate fits, else the DEM's CRS.
     Auto,

@@ -36,7 +36,7 @@ use scarab_core::scenario::Point;
 use scarab_core::terrain::Terrain;
 use serde::{Deserialize, Serialize};
 
-use crate::cmd::plan::{PlanArgs, plan};
+use crate::plan::{PlanOptions, plan};
 use crate::record::{PlanRecord, PointRecord};
 use crate::scenarios::OwnedScenario;
 use connect::Links;
@@ -45,7 +45,8 @@ use keep_off::KeepOff;
 use route::{Kind, Order, Piece, Turn};
 
 /// What the swath angle is chosen for.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
 pub enum Objective {
     /// Fewest turns (ties: shortest).
@@ -723,24 +724,15 @@ fn transit_line(
     o.params.waypoints = wps;
     o.scenario()
         .with_context(|| format!("the {what} transit"))?;
-    let args = PlanArgs {
+    let args = PlanOptions {
         scenario: o.name.clone(),
         algo: Some("emsdbo".into()),
-        without: vec![],
-        params: vec![],
         seed: spec.seed,
         evals: spec.evals,
-        iters: None,
         pop: Some(100),
-        encoding: None,
-        cost: None,
-        out: std::path::PathBuf::new(),
-        json: true,
-        pictures: false,
-        packed: false,
-        heading: None,
+        ..PlanOptions::default()
     };
-    let r = plan(&o, &args, false)?.record;
+    let r = plan(&o, &args, |_| scarab_core::optim::Control::Continue)?.record;
     if !r.feasible
         && let Some(mut s) = direct(owned, a, b, agl)
     {

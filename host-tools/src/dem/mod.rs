@@ -8,6 +8,7 @@
 
 pub mod asc;
 pub mod epsg;
+pub mod file;
 pub mod geotiff;
 pub mod grid;
 pub mod hgt;

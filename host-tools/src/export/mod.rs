@@ -26,7 +26,8 @@ use crate::geo::world_to_latlon;
 use crate::record::PlanRecord;
 
 /// How altitudes are given to the flight controller.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum AltMode {
     /// Above the home position (the ground at the start): MAV_FRAME_GLOBAL_RELATIVE_ALT (3).
     Relative,
@@ -63,7 +64,8 @@ impl AltMode {
 }
 
 /// The flight stack the mission is for.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum Autopilot {
     /// ArduPilot (MAV_AUTOPILOT_ARDUPILOTMEGA, 3).
     Ardupilot,
@@ -82,7 +84,8 @@ impl Autopilot {
 }
 
 /// The airframe.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum Vehicle {
     /// A multirotor (MAV_TYPE_QUADROTOR, 2): vertical takeoff and landing.
     Multirotor,
@@ -104,7 +107,8 @@ impl Vehicle {
 }
 
 /// What the mission does after the goal.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum End {
     /// Land at the goal (MAV_CMD_NAV_LAND, 21).
     Land,

@@ -22,11 +22,11 @@ use scarab_core::testfns::{Benchmark, SUITE};
 use serde::Serialize;
 
 use super::{cost_name, encoding_name, load_scenario};
-use crate::algos::{AlgoSpec, DboOverrides};
-use crate::plot::{curves, paths};
-use crate::record::PlanRecord;
-use crate::scenarios::OwnedScenario;
-use crate::stats::{Score, Summary, ranksum, summarize};
+use scarab_host::algos::{AlgoSpec, DboOverrides};
+use scarab_host::plot::{curves, paths};
+use scarab_host::record::PlanRecord;
+use scarab_host::scenarios::OwnedScenario;
+use scarab_host::stats::{Score, Summary, ranksum, summarize};
 
 /// Options of `scarab experiment`.
 #[derive(Args, Debug)]
@@ -416,7 +416,7 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
                             cost: x.cost,
                             violation: x.violation,
                         }
-                        .cmp(&Score {
+                        .deb_cmp(&Score {
                             cost: y.cost,
                             violation: y.violation,
                         })
@@ -549,7 +549,7 @@ fn markdown(
                             cost: b.summary.median,
                             violation: 1.0 - b.summary.feasible_rate,
                         }
-                        .cmp(&Score {
+                        .deb_cmp(&Score {
                             cost: o.summary.median,
                             violation: 1.0 - o.summary.feasible_rate,
                         })

@@ -1,5 +1,5 @@
 //! `scarab companion`: the options of the command, turned into
-//! [`crate::companion::run::Options`], and a line printed for each event.
+//! [`scarab_host::companion::run::Options`], and a line printed for each event.
 
 use std::path::PathBuf;
 use std::time::Duration;
@@ -9,9 +9,9 @@ use clap::{Args, ValueEnum};
 use scarab_proto::message::Algorithm;
 
 use super::load_scenario;
-use crate::companion::log::Log;
-use crate::companion::run::{AutopilotChoice, Companion, Options};
-use crate::export::MissionOptions;
+use scarab_host::companion::log::Log;
+use scarab_host::companion::run::{AutopilotChoice, Companion, Options};
+use scarab_host::export::MissionOptions;
 
 /// The autopilot's kind on the command line.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -77,7 +77,7 @@ fn seconds(s: f64, name: &str) -> Result<Duration> {
 
 /// Runs the companion.
 pub fn run(a: CompanionArgs) -> Result<()> {
-    crate::companion::link::check_url(&a.mavlink)?;
+    scarab_host::companion::link::check_url(&a.mavlink)?;
     let algorithm = match a.algo.as_str() {
         "dbo" => Algorithm::Dbo,
         "sdbo" => Algorithm::Sdbo,
@@ -96,8 +96,9 @@ pub fn run(a: CompanionArgs) -> Result<()> {
     }
     let plan = match &a.plan {
         Some(p) => {
-            let text = crate::files::read_bounded(p, "the plan", crate::files::TEXT_MAX)?;
-            let r: crate::record::PlanRecord = serde_json::from_slice(&text)
+            let text =
+                scarab_host::files::read_bounded(p, "the plan", scarab_host::files::TEXT_MAX)?;
+            let r: scarab_host::record::PlanRecord = serde_json::from_slice(&text)
                 .with_context(|| format!("{} is not a plan record", p.display()))?;
             if r.scenario_crc.is_some() && r.scenario_crc != Some(scenario.packed()?.crc()?) {
                 bail!(

@@ -17,7 +17,7 @@ use scarab_proto::message::{Algorithm, PlanReply, PlanRequest, ReplanRequest, Re
 use scarab_proto::qemu::Qemu;
 
 use super::load_scenario;
-use crate::scenarios::OwnedScenario;
+use scarab_host::scenarios::OwnedScenario;
 
 /// A byte stream to the board.
 pub trait Link: Read + Write + Send {}
@@ -296,7 +296,7 @@ impl Console {
                 let r = r * o
                     .georef
                     .as_ref()
-                    .map_or(1.0, |g| crate::geo::grid_scale(g, x, y));
+                    .map_or(1.0, |g| scarab_host::geo::grid_scale(g, x, y));
                 let t = Threat::standing(x as f32, y as f32, ground as f32, r as f32, h as f32);
                 let rep = self.client.call(&Request::AddThreat(t), &mut printer)?;
                 if rep == Response::Ack
@@ -429,7 +429,7 @@ impl Console {
                 // A replan's first turn counts from the heading it flew.
                 sc.set_heading(self.heading)
                     .map_err(|h| anyhow::anyhow!("save: the heading {h} is not finite"))?;
-                let mut r = crate::cmd::eval::evaluate::<f32>(&sc, o.cost, &o.weights, &wps);
+                let mut r = scarab_host::eval::evaluate::<f32>(&sc, o.cost, &o.weights, &wps);
                 // That scenario goes next to the record, which names it, so
                 // that what needs the ground again (a fixed-wing export, the
                 // terrain frame, `scarab eval`) reloads and packs it.
@@ -448,7 +448,7 @@ impl Console {
                         .bilinear::<f32>(h.x, h.y)
                         .map(f64::from)
                         .context("save: the home is off the terrain")?;
-                    r.home = Some(crate::record::HomeRecord {
+                    r.home = Some(scarab_host::record::HomeRecord {
                         x: f64::from(h.x),
                         y: f64::from(h.y),
                         ground,
@@ -481,10 +481,10 @@ impl Console {
         let stdin = std::io::stdin();
         let interactive = script.is_none();
         // Lines are bounded: a script of `/dev/zero` is one line that never ends.
-        let max = crate::files::LINE_MAX;
+        let max = scarab_host::files::LINE_MAX;
         let lines: Box<dyn Iterator<Item = Result<String>>> = match script {
-            None | Some("-") => Box::new(crate::files::bounded_lines(stdin.lock(), max)),
-            Some(f) => Box::new(crate::files::bounded_lines(
+            None | Some("-") => Box::new(scarab_host::files::bounded_lines(stdin.lock(), max)),
+            Some(f) => Box::new(scarab_host::files::bounded_lines(
                 std::io::BufReader::new(
                     std::fs::File::open(f).with_context(|| format!("cannot read {f}"))?,
                 ),

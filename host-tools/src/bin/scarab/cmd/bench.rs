@@ -13,8 +13,8 @@ use scarab_core::rng::Rng;
 use scarab_core::testfns::Benchmark;
 
 use super::{cost_name, encoding_name};
-use crate::algos::AlgoSpec;
-use crate::scenarios::OwnedScenario;
+use scarab_host::algos::AlgoSpec;
+use scarab_host::scenarios::OwnedScenario;
 
 /// Options of `scarab bench`.
 #[derive(Args, Debug)]

@@ -7,8 +7,8 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 
-use crate::export::{self, AltMode, Autopilot, End, MissionOptions, Vehicle};
-use crate::record::PlanRecord;
+use scarab_host::export::{self, AltMode, Autopilot, End, MissionOptions, Vehicle};
+use scarab_host::record::PlanRecord;
 
 /// Height above the ground under which the terrain frame's reliance on the
 /// autopilot's own terrain data (metres off this DEM) is warned of, m.
@@ -100,8 +100,13 @@ pub struct ExportArgs {
 /// whose scenario cannot be loaded any more, is exported as it says, with a
 /// warning for the second.
 fn recheck(r: &PlanRecord) -> Result<()> {
-    let again = match super::eval::reevaluate(r) {
-        Ok(Some(e)) => e,
+    let again = match scarab_host::eval::reevaluate(r) {
+        Ok(Some((e, notes))) => {
+            for n in notes {
+                eprintln!("note: {n}");
+            }
+            e
+        }
         Ok(None) => return Ok(()),
         Err(e) => {
             eprintln!(
@@ -150,7 +155,7 @@ fn recheck(r: &PlanRecord) -> Result<()> {
 }
 
 /// Checks a coverage plan's record that says FEASIBLE against its scenario
-/// before its mission is written ([`crate::cover::recheck`]): each point
+/// before its mission is written ([`scarab_host::cover::recheck`]): each point
 /// on the grid's ground, each leg in its band and out of the zones and the
 /// job's no-fly areas. A record that names no scenario, or whose scenario
 /// cannot be loaded any more, is exported as it says, with a warning for
@@ -176,7 +181,7 @@ fn recheck_coverage(r: &PlanRecord) -> Result<()> {
     {
         bail!("its scenario {source} is not the one the plan was made on (its CRC differs)");
     }
-    let faults = crate::cover::recheck::faults(r, &owned.scenario()?);
+    let faults = scarab_host::cover::recheck::faults(r, &owned.scenario()?);
     if !faults.is_empty() {
         bail!(
             "the record says FEASIBLE, but on {source}: {}",
@@ -189,7 +194,8 @@ fn recheck_coverage(r: &PlanRecord) -> Result<()> {
 /// Runs `scarab export`.
 pub fn run(a: ExportArgs) -> Result<()> {
     let name = a.plan.display().to_string();
-    let text = crate::files::read_text(&a.plan, "the plan record", crate::files::TEXT_MAX)?;
+    let text =
+        scarab_host::files::read_text(&a.plan, "the plan record", scarab_host::files::TEXT_MAX)?;
     let mut r: PlanRecord =
         serde_json::from_str(&text).with_context(|| format!("{name}: not a Scarab plan record"))?;
     r.scenario_source = r.scenario_source.map(|s| super::beside(&a.plan, &s));
@@ -396,7 +402,7 @@ fn plan_scenario(
     what: &str,
     why: &str,
     instead: &str,
-) -> Result<crate::scenarios::OwnedScenario> {
+) -> Result<scarab_host::scenarios::OwnedScenario> {
     let Some(source) = r.scenario_source.as_deref() else {
         bail!(
             "{name}: {what} needs the plan's scenario ({why}), and the plan does not name it (an older console saved plans without their scenario); {instead}"

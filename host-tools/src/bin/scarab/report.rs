@@ -1,6 +1,6 @@
 //! The human-readable summary of a plan or an evaluated path.
 
-use crate::record::PlanRecord;
+use scarab_host::record::PlanRecord;
 
 /// Prints `r` for a person at a terminal.
 pub fn print_summary(r: &PlanRecord, unit: &str) {

@@ -1,71 +1,16 @@
-//! One module per subcommand, plus the options they share.
-
-pub mod bench;
-pub mod companion;
-pub mod console;
-pub mod cover;
-pub mod dem;
-pub mod eval;
-pub mod experiment;
-pub mod export;
-pub mod plan;
-pub mod replan_bench;
-pub mod scenario;
-pub mod serve;
+//! Scenarios by name: a built-in preset, a scenario file (`.toml`) or a blob,
+//! and the CLI spellings of cost models and encodings that records carry.
+//!
+//! Everything that reads a scenario a user names goes through
+//! [`load_scenario`]; a plan record's scenario through [`load_recorded`].
 
 use anyhow::{Result, bail};
-use clap::ValueEnum;
 use scarab_core::cost::CostKind;
 use scarab_core::encoding::Encoding;
 
 use crate::scenarios::OwnedScenario;
 
-/// `--encoding` values.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum EncodingArg {
-    /// Eq. 2: (x, y, z above ground) per waypoint.
-    Cartesian,
-    /// SPSO's spherical vectors (r, psi, phi) per leg, around the goal's bearing.
-    Spherical,
-    /// Spherical with SPSO's own azimuth centre (right only on the diagonal).
-    SphericalSpso,
-}
-
-impl From<EncodingArg> for Encoding {
-    fn from(e: EncodingArg) -> Self {
-        match e {
-            EncodingArg::Cartesian => Encoding::Cartesian,
-            EncodingArg::Spherical => Encoding::Spherical,
-            EncodingArg::SphericalSpso => Encoding::SphericalSpso,
-        }
-    }
-}
-
-/// `--cost` values.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum CostArg {
-    /// The paper's bi-objective model, fixed reference scaling.
-    Paper,
-    /// The paper's model with per-generation min-max scaling (eq. 15-16).
-    PaperNormalization,
-    /// Table 1's four-term weighted cost.
-    Weighted,
-    /// SPSO's benchmark cost.
-    Spso,
-}
-
-impl From<CostArg> for CostKind {
-    fn from(c: CostArg) -> Self {
-        match c {
-            CostArg::Paper => CostKind::Paper,
-            CostArg::PaperNormalization => CostKind::PaperNormalization,
-            CostArg::Weighted => CostKind::Weighted,
-            CostArg::Spso => CostKind::Spso,
-        }
-    }
-}
-
-/// The CLI spelling of a cost model.
+/// The spelling of a cost model in plan records and on the command line.
 pub fn cost_name(c: CostKind) -> &'static str {
     match c {
         CostKind::Paper => "paper",
@@ -75,7 +20,20 @@ pub fn cost_name(c: CostKind) -> &'static str {
     }
 }
 
-/// The CLI spelling of an encoding.
+/// The cost model a record's `cost_model` names ([`cost_name`]'s inverse,
+/// case-insensitive); `None` for anything else.
+pub fn cost_from_name(s: &str) -> Option<CostKind> {
+    [
+        CostKind::Paper,
+        CostKind::PaperNormalization,
+        CostKind::Weighted,
+        CostKind::Spso,
+    ]
+    .into_iter()
+    .find(|k| cost_name(*k).eq_ignore_ascii_case(s))
+}
+
+/// The spelling of an encoding in plan records and on the command line.
 pub fn encoding_name(e: Encoding) -> &'static str {
     match e {
         Encoding::Cartesian => "cartesian",
@@ -137,4 +95,23 @@ pub fn load_scenario(name: &str) -> Result<OwnedScenario> {
     bail!(
         "unknown scenario '{name}' (built-in: spso, paper, field; or a .toml file or .scarab blob)"
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cost_names_round_trip_and_unknown_is_none() {
+        for k in [
+            CostKind::Paper,
+            CostKind::PaperNormalization,
+            CostKind::Weighted,
+            CostKind::Spso,
+        ] {
+            assert_eq!(cost_from_name(cost_name(k)), Some(k));
+            assert_eq!(cost_from_name(&cost_name(k).to_uppercase()), Some(k));
+        }
+        assert_eq!(cost_from_name("fuel"), None);
+    }
 }

@@ -1,25 +1,12 @@
 //! `scarab`: plan, evaluate, benchmark and draw 3D flight paths on the desktop
 //! with the same core that runs onboard.
 //!
-//! Each subcommand lives in [`cmd`]; scenarios come from [`scenarios`] (built-in
-//! presets cut from the bundled DEM), DEM readers from [`dem`], pictures from
-//! [`plot`], the JSON plan record from [`record`].
+//! A thin binary over the `scarab_host` library: each subcommand in [`cmd`]
+//! turns its command line into the library's options, calls it, prints what
+//! comes back and picks the exit code. Nothing below this crate prints.
 
-mod algos;
 mod cmd;
-mod companion;
-mod cover;
-mod dem;
-mod export;
-mod files;
-mod geo;
-mod plot;
-mod record;
 mod report;
-mod scenario_file;
-mod scenarios;
-mod stats;
-mod zones;
 
 use std::process::ExitCode;
 

@@ -8,11 +8,11 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 
-use crate::cover::field::{self, FieldCrs};
-use crate::cover::route::Order;
-use crate::cover::{CoverSpec, Objective, cover};
-use crate::record::PlanRecord;
-use crate::scenario_file;
+use scarab_host::cover::field::{self, FieldCrs};
+use scarab_host::cover::route::Order;
+use scarab_host::cover::{CoverSpec, Objective, cover};
+use scarab_host::record::PlanRecord;
+use scarab_host::scenario_file;
 
 /// Options of `scarab cover` (each overrides the scenario file's `[coverage]`).
 #[derive(Args, Debug, Clone)]
@@ -243,7 +243,7 @@ pub fn run(a: CoverArgs) -> Result<bool> {
         }
     };
     let mut done = cover(&owned, &areas, &spec, &mut progress)?;
-    done.record.scenario_source = Some(crate::scenarios::source_of(
+    done.record.scenario_source = Some(scarab_host::scenarios::source_of(
         &a.scenario.display().to_string(),
     ));
     done.record.elapsed_ms = t0.elapsed().as_secs_f64() * 1e3;
@@ -255,15 +255,18 @@ pub fn run(a: CoverArgs) -> Result<bool> {
         Ok(p)
     };
     let pj = write("plan.json", &serde_json::to_string_pretty(r)?)?;
-    let opts = crate::export::MissionOptions {
+    let opts = scarab_host::export::MissionOptions {
         force: true,
         ..Default::default()
     };
-    let gj = write("coverage.geojson", &crate::export::geojson(r, opts)?)?;
-    let sv = write("cover.svg", &crate::plot::coverage::top(&owned, &done)?)?;
+    let gj = write("coverage.geojson", &scarab_host::export::geojson(r, opts)?)?;
+    let sv = write(
+        "cover.svg",
+        &scarab_host::plot::coverage::top(&owned, &done)?,
+    )?;
     let pr = write(
         "cover-profile.svg",
-        &crate::plot::coverage::profile(&owned, r)?,
+        &scarab_host::plot::coverage::profile(&owned, r)?,
     )?;
     if let Some(w) = overspray_warning(r) {
         eprintln!("warning: {w}");

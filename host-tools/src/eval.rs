@@ -1,0 +1,129 @@
+//! Scoring given waypoints on a scenario: the check every plan record can be
+//! put to again, by `scarab eval`, by the export's safety gate and by the
+//! companion after each answer from the board's code.
+
+use anyhow::{Context, Result, bail};
+use scarab_core::cost::{AnyCost, CostKind, CostModel};
+use scarab_core::float::Real;
+use scarab_core::problem::PathProblem;
+use scarab_core::scenario::MAX_FREE_WAYPOINTS;
+use serde_json::Value;
+
+use crate::record::PlanRecord;
+
+/// Reads free waypoints `(x, y, z_agl)` from the JSON at `file`.
+pub fn read_waypoints(file: &std::path::Path) -> Result<Vec<[f64; 3]>> {
+    let name = file.display();
+    let text = crate::files::read_text(file, "the waypoints", crate::files::TEXT_MAX)?;
+    let v: Value =
+        serde_json::from_str(&text).with_context(|| format!("{name}: not valid JSON"))?;
+    let w = v
+        .get("waypoints")
+        .with_context(|| format!("{name}: no \"waypoints\" key"))?;
+    let num = |x: &Value, what: &str| -> Result<f64> {
+        let f = x
+            .as_f64()
+            .with_context(|| format!("{name}: {what} is not a number"))?;
+        if !f.is_finite() {
+            bail!("{name}: {what} is not finite");
+        }
+        Ok(f)
+    };
+    let out: Vec<[f64; 3]> = match w {
+        Value::Array(rows) => rows
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                let a = r
+                    .as_array()
+                    .filter(|a| a.len() == 3)
+                    .with_context(|| format!("{name}: waypoint {i} is not [x, y, z]"))?;
+                Ok([num(&a[0], "x")?, num(&a[1], "y")?, num(&a[2], "z")?])
+            })
+            .collect::<Result<_>>()?,
+        Value::Object(m) => {
+            let col = |k: &[&str]| -> Result<Vec<f64>> {
+                let a = k
+                    .iter()
+                    .find_map(|k| m.get(*k))
+                    .and_then(|v| v.as_array())
+                    .with_context(|| format!("{name}: waypoints lack \"{}\"", k[0]))?;
+                a.iter().map(|x| num(x, k[0])).collect()
+            };
+            let (x, y, z) = (col(&["x"])?, col(&["y"])?, col(&["z_agl", "z_rel", "z"])?);
+            if x.len() != y.len() || x.len() != z.len() {
+                bail!("{name}: x, y and z have different lengths");
+            }
+            (0..x.len()).map(|i| [x[i], y[i], z[i]]).collect()
+        }
+        _ => bail!("{name}: \"waypoints\" is neither an array nor an object"),
+    };
+    if out.is_empty() || out.len() > MAX_FREE_WAYPOINTS {
+        bail!(
+            "{name}: {} waypoints (1..={MAX_FREE_WAYPOINTS} allowed)",
+            out.len()
+        );
+    }
+    Ok(out)
+}
+
+/// Evaluates `wps` on the scenario in scalar `F`.
+pub fn evaluate<F: Real>(
+    sc: &scarab_core::scenario::Scenario<'_>,
+    kind: CostKind,
+    weights: &scarab_core::cost::Weights,
+    wps: &[[f64; 3]],
+) -> PlanRecord {
+    let cost = AnyCost::<F>::with_weights(kind, sc, 1, weights);
+    let names = cost.term_names();
+    let mut problem = PathProblem::new(sc, sc_encoding(), cost);
+    let w: Vec<(F, F, F)> = wps
+        .iter()
+        .map(|p| (F::from_f64(p[0]), F::from_f64(p[1]), F::from_f64(p[2])))
+        .collect();
+    let (path, e) = problem.evaluate_waypoints(&w);
+    PlanRecord::from_evaluation(&path, &e, names)
+}
+
+/// The waypoints of record `r` evaluated again, in `f32` as they were
+/// planned, on the scenario the record names (packed again and turned to the
+/// heading flown when it was): what `scarab export` compares the record with
+/// before it writes a mission, with the notes of loading the scenario.
+/// `Ok(None)` when the record names no scenario.
+pub fn reevaluate(r: &PlanRecord) -> Result<Option<(PlanRecord, Vec<String>)>> {
+    let Some(source) = &r.scenario_source else {
+        return Ok(None);
+    };
+    let mut owned = crate::load::load_recorded(source, r.terrain_packed)?;
+    let notes = std::mem::take(&mut owned.notes);
+    if let Some(want) = r.scenario_crc
+        && owned.crc()? != want
+    {
+        bail!("its scenario {source} is not the one the plan was made on (its CRC differs)");
+    }
+    let kind: CostKind = crate::load::cost_from_name(&r.cost_model).unwrap_or(owned.cost);
+    crate::load::check_cost(&owned, kind)?;
+    let mut sc = owned.scenario_for(kind)?;
+    sc.set_heading(r.heading_deg.map(|h| h.to_radians() as f32))
+        .map_err(|h| anyhow::anyhow!("heading_deg {h} is not finite"))?;
+    let n = r.waypoints.len();
+    if n == 0 || n > MAX_FREE_WAYPOINTS {
+        bail!("{n} waypoints (1..={MAX_FREE_WAYPOINTS} allowed)");
+    }
+    if let Some(i) = r
+        .waypoints
+        .iter()
+        .position(|w| !w.iter().all(|v| v.is_finite()))
+    {
+        bail!("waypoint {i} is not finite");
+    }
+    Ok(Some((
+        evaluate::<f32>(&sc, kind, &owned.weights, &r.waypoints),
+        notes,
+    )))
+}
+
+fn sc_encoding() -> scarab_core::encoding::Encoding {
+    // The encoding is bypassed by `evaluate_waypoints`; any will do.
+    scarab_core::encoding::Encoding::Cartesian
+}
