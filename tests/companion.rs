@@ -62,9 +62,15 @@ impl Drop for Server {
 /// never race for one (a port found free and then bound by the server could
 /// be taken in between, and a test then talked to another test's server).
 fn serve(program: &str, pre: &[&str]) -> Server {
+    serve_with(program, pre, &[])
+}
+
+/// [`serve`] with `extra` options after `serve --tcp 127.0.0.1:0`.
+fn serve_with(program: &str, pre: &[&str], extra: &[&str]) -> Server {
     let mut child = Command::new(program)
         .args(pre)
         .args(["serve", "--tcp", "127.0.0.1:0"])
+        .args(extra)
         .stdin(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
@@ -249,6 +255,98 @@ fn a_second_tcp_client_is_closed_while_the_first_holds_the_line() {
     drop(first);
     let mut next = connect(&x86.1);
     next.sync(Duration::from_secs(10)).unwrap();
+}
+
+/// Whether the server has closed `s`: a read gives end-of-file or a reset
+/// within `within` (bytes it may still send are read past).
+fn closed_within(s: &mut TcpStream, within: Duration) -> bool {
+    use std::io::Read;
+    s.set_read_timeout(Some(Duration::from_millis(200)))
+        .unwrap();
+    let t0 = Instant::now();
+    let mut buf = [0u8; 256];
+    while t0.elapsed() < within {
+        match s.read(&mut buf) {
+            Ok(0) => return true,
+            Ok(_) => {}
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+                ) => {}
+            Err(_) => return true,
+        }
+    }
+    false
+}
+
+#[test]
+fn an_idle_tcp_client_is_let_go_and_the_next_is_answered() {
+    let x86 = serve_with(env!("CARGO_BIN_EXE_scarab"), &[], &["--idle-timeout", "2"]);
+    // Connected, and never a frame.
+    let mut idle = TcpStream::connect(&x86.1).unwrap();
+    assert!(
+        closed_within(&mut idle, Duration::from_secs(30)),
+        "an idle client was never let go"
+    );
+    let mut next = connect(&x86.1);
+    next.sync(Duration::from_secs(10)).unwrap();
+}
+
+#[test]
+fn a_new_tcp_client_takes_the_line_from_one_that_trickles_bytes() {
+    use std::io::Write;
+    // The idle timeout far off: only the takeover can free the line.
+    let x86 = serve_with(
+        env!("CARGO_BIN_EXE_scarab"),
+        &[],
+        &["--idle-timeout", "600", "--takeover-after", "1"],
+    );
+    let mut trickler = TcpStream::connect(&x86.1).unwrap();
+    let mut w = trickler.try_clone().unwrap();
+    // A byte every 200 ms, never a frame's end (0).
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let flag = stop.clone();
+    let t = std::thread::spawn(move || {
+        while !flag.load(std::sync::atomic::Ordering::Relaxed) && w.write_all(&[0x55]).is_ok() {
+            std::thread::sleep(Duration::from_millis(200));
+        }
+    });
+    std::thread::sleep(Duration::from_millis(1500));
+    // The newcomer is answered (`connect` syncs with a ping) ...
+    let mut next = connect(&x86.1);
+    next.sync(Duration::from_secs(10)).unwrap();
+    // ... and the trickler was closed.
+    assert!(closed_within(&mut trickler, Duration::from_secs(10)));
+    stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    t.join().unwrap();
+    // A client that talks keeps the line: the next one is refused.
+    let mut third = TcpStream::connect(&x86.1).unwrap();
+    assert!(closed_within(&mut third, Duration::from_secs(10)));
+    next.sync(Duration::from_secs(10)).unwrap();
+}
+
+#[test]
+fn a_megabyte_without_a_frame_end_is_read_through_and_the_client_answered_after() {
+    use std::io::Write;
+    let x86 = serve(env!("CARGO_BIN_EXE_scarab"), &[]);
+    let mut c = connect(&x86.1);
+    // 1 MB of non-zero bytes, no delimiter, then the frame's end: the
+    // server reads it through (in chunks, not a byte a time) and drops it
+    // as one overlong frame.
+    let junk = vec![0x42u8; 1 << 20];
+    {
+        let s = c.stream();
+        s.set_write_timeout(Some(Duration::from_secs(60))).unwrap();
+        s.write_all(&junk).unwrap();
+        s.write_all(&[0]).unwrap();
+    }
+    // It answers a ping after it.
+    c.sync(Duration::from_secs(60))
+        .expect("the server answers after the flood");
+    let blob = field_blob();
+    let p = plan(&mut c, &blob, Algorithm::Dbo);
+    assert!(p.evaluations > 0);
 }
 
 /// A serial device that goes away and comes back under the same path (a USB
@@ -702,9 +800,10 @@ fn a_plan_saved_at_the_console_keeps_its_scenario_beside_it() {
     ]);
     assert!(o.status.success());
     std::fs::copy(&preset, &blob).unwrap();
-    let err = String::from_utf8_lossy(&export(terrain).stderr).into_owned();
+    let o = export(terrain);
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
     assert!(
-        err.contains("is no longer the one the plan was made on"),
+        !o.status.success() && err.contains("is not the one the plan was made on"),
         "{err}"
     );
     let err = String::from_utf8_lossy(&scarab(&["eval", "--path", rec_s]).stderr).into_owned();

@@ -10,6 +10,7 @@ use scarab_core::scenario::MAX_FREE_WAYPOINTS;
 use serde_json::Value;
 
 use crate::record::PlanRecord;
+use crate::scenarios::OwnedScenario;
 
 /// Reads free waypoints `(x, y, z_agl)` from the JSON at `file`.
 pub fn read_waypoints(file: &std::path::Path) -> Result<Vec<[f64; 3]>> {
@@ -85,24 +86,12 @@ pub fn evaluate<F: Real>(
     PlanRecord::from_evaluation(&path, &e, names)
 }
 
-/// The waypoints of record `r` evaluated again, in `f32` as they were
-/// planned, on the scenario the record names (packed again and turned to the
-/// heading flown when it was): what `scarab export` compares the record with
-/// before it writes a mission, with the notes of loading the scenario.
-/// `Ok(None)` when the record names no scenario.
-pub fn reevaluate(r: &PlanRecord) -> Result<Option<(PlanRecord, Vec<String>)>> {
-    let Some(source) = &r.scenario_source else {
-        return Ok(None);
-    };
-    let mut owned = crate::load::load_recorded(source, r.terrain_packed)?;
-    let notes = std::mem::take(&mut owned.notes);
-    if let Some(want) = r.scenario_crc
-        && owned.crc()? != want
-    {
-        bail!("its scenario {source} is not the one the plan was made on (its CRC differs)");
-    }
-    let kind: CostKind = crate::load::cost_from_name(&r.cost_model).unwrap_or(owned.cost);
-    crate::load::check_cost(&owned, kind)?;
+/// The waypoints of record `r` evaluated again on `owned` under cost model
+/// `kind`, in `f32` as they were planned, turned to the heading flown when it
+/// was: what the export's safety gate ([`crate::export::gate`]) compares the
+/// record with before it writes a mission.
+pub fn reevaluate_on(r: &PlanRecord, owned: &OwnedScenario, kind: CostKind) -> Result<PlanRecord> {
+    crate::load::check_cost(owned, kind)?;
     let mut sc = owned.scenario_for(kind)?;
     sc.set_heading(r.heading_deg.map(|h| h.to_radians() as f32))
         .map_err(|h| anyhow::anyhow!("heading_deg {h} is not finite"))?;
@@ -117,10 +106,7 @@ pub fn reevaluate(r: &PlanRecord) -> Result<Option<(PlanRecord, Vec<String>)>> {
     {
         bail!("waypoint {i} is not finite");
     }
-    Ok(Some((
-        evaluate::<f32>(&sc, kind, &owned.weights, &r.waypoints),
-        notes,
-    )))
+    Ok(evaluate::<f32>(&sc, kind, &owned.weights, &r.waypoints))
 }
 
 fn sc_encoding() -> scarab_core::encoding::Encoding {

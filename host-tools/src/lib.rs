@@ -17,6 +17,49 @@
 //! - [`algos`], [`stats`]: the optimizers by name, and rank statistics.
 //!
 //! The planning itself is `scarab-core`'s, the same `no_std` code the board runs.
+//!
+//! # Example
+//!
+//! Load a scenario file, plan a transit, spray a field, and write both as
+//! QGroundControl missions; each record passes the export's safety gate
+//! ([`export::gate`]) against the scenario, loaded again, on the way out.
+//!
+//! ```
+//! use scarab_core::optim::Control;
+//! use scarab_host::cover::{CoverSpec, cover, field};
+//! use scarab_host::export::{self, MissionOptions, gate};
+//! use scarab_host::load::load_scenario;
+//! use scarab_host::plan::{PlanOptions, plan};
+//!
+//! # fn main() -> anyhow::Result<()> {
+//! let file = "../examples/fields/hole.toml";
+//! let owned = load_scenario(file)?;
+//!
+//! // A transit from the scenario's start to its goal.
+//! let o = PlanOptions { scenario: file.into(), evals: 6_000, ..PlanOptions::default() };
+//! let transit = plan(&owned, &o, |_| Control::Continue)?.record;
+//! let checked = gate::check(transit, false)?;
+//! let mission = export::qgc_plan(&checked, MissionOptions::default())?;
+//! assert!(mission.contains("\"items\""));
+//!
+//! // The field beside it, sprayed in swaths, transits planned round the zones.
+//! let sc = owned.scenario()?;
+//! let g = owned.georef.expect("the scenario is georeferenced");
+//! let areas = field::read(
+//!     "../examples/fields/hole.geojson".as_ref(),
+//!     &g,
+//!     owned.source_projection,
+//!     sc.terrain(),
+//!     field::FieldCrs::Auto,
+//! )?;
+//! let mut job = cover(&owned, &areas, &CoverSpec::default(), &mut |_| {})?.record;
+//! job.scenario_source = Some(file.into());
+//! let checked = gate::check(job, false)?;
+//! let mission = export::qgc_plan(&checked, MissionOptions::default())?;
+//! assert!(mission.contains("\"items\""));
+//! # Ok(())
+//! # }
+//! ```
 
 pub mod algos;
 #[cfg(feature = "companion")]

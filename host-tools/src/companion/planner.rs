@@ -17,6 +17,7 @@ use scarab_proto::message::{BootReason, PlanReply, PlanRequest, ReplanRequest, R
 use scarab_service::mem::HostBoard;
 use scarab_service::{App, Storage};
 
+use crate::export::gate::{self, Checked, GateError};
 use crate::record::{HomeRecord, PlanRecord};
 use crate::scenarios::OwnedScenario;
 
@@ -91,6 +92,9 @@ pub struct Planned {
     /// The record: the host's evaluation of the same waypoints on the same
     /// packed terrain, zones and heading.
     pub record: PlanRecord,
+    /// The record through the export's safety gate, against that scenario:
+    /// what a mission can be made of.
+    pub checked: Result<Checked, GateError>,
 }
 
 impl Planner {
@@ -204,8 +208,12 @@ impl Planner {
     /// Plans from the scenario's start.
     pub fn plan(&mut self, req: PlanRequest) -> Result<Planned> {
         let reply = self.run(&Request::Plan(req))?;
-        let record = self.record(&reply, self.scenario.params.start, None, None)?;
-        Ok(Planned { reply, record })
+        let (record, checked) = self.record(&reply, self.scenario.params.start, None, None)?;
+        Ok(Planned {
+            reply,
+            record,
+            checked,
+        })
     }
 
     /// Plans again from `position` heading `heading` (radians from +x), the
@@ -213,19 +221,24 @@ impl Planner {
     /// vehicle armed.
     pub fn replan(&mut self, r: ReplanRequest, home: Option<HomeRecord>) -> Result<Planned> {
         let reply = self.run(&Request::Replan(r))?;
-        let record = self.record(&reply, r.position, Some(r.heading), home)?;
-        Ok(Planned { reply, record })
+        let (record, checked) = self.record(&reply, r.position, Some(r.heading), home)?;
+        Ok(Planned {
+            reply,
+            record,
+            checked,
+        })
     }
 
     /// The record of `reply`: its waypoints evaluated on the host, on the
-    /// terrain as the board packed it, from `start` and `heading`.
+    /// terrain as the board packed it, from `start` and `heading`; and the
+    /// record through the safety gate on that scenario.
     fn record(
         &self,
         reply: &PlanReply,
         start: Point,
         heading: Option<f32>,
         home: Option<HomeRecord>,
-    ) -> Result<PlanRecord> {
+    ) -> Result<(PlanRecord, Result<Checked, GateError>)> {
         let o = &self.scenario;
         let wps: Vec<[f64; 3]> = reply
             .waypoints
@@ -246,7 +259,8 @@ impl Planner {
         r.algorithm = "companion".into();
         r.evaluations = u64::from(reply.evaluations);
         r.iterations = reply.iterations;
-        Ok(r)
+        let checked = gate::check_on(r.clone(), &packed);
+        Ok((r, checked))
     }
 }
 

@@ -35,6 +35,7 @@ use super::planner::Planner;
 use super::transfer::{Transfer, TransferError};
 use super::vehicle::Vehicle;
 use super::wire;
+use crate::export::gate::{self, Checked};
 use crate::export::{self, Autopilot, MissionOptions};
 use crate::record::{HomeRecord, PlanRecord};
 use crate::scenarios::OwnedScenario;
@@ -424,7 +425,7 @@ impl Companion {
 
     /// The first route: the given plan (replayed on the planner so that a
     /// replan's warm start is the route flown), or one planned now.
-    fn first_plan(&mut self) -> Result<PlanRecord> {
+    fn first_plan(&mut self) -> Result<Checked> {
         let req = match &self.o.plan {
             Some(r) => PlanRequest {
                 seed: r.seed,
@@ -443,17 +444,20 @@ impl Companion {
                 "evaluations": p.reply.evaluations, "ms": t.elapsed().as_secs_f64() * 1e3,
             }),
         );
-        let record = match &self.o.plan {
+        let checked = match &self.o.plan {
             Some(given) => {
                 if given.waypoints != p.record.waypoints {
                     self.log.error(
                         "the given plan is not the planner's replay of its seed and budget: replans warm-start from the planner's",
                     );
                 }
-                given.clone()
+                // The given plan through the gate against the scenario it names.
+                gate::check(given.clone(), false)
             }
-            None => p.record,
+            None => p.checked,
         };
+        let checked = checked.map_err(|e| anyhow::anyhow!("the first plan: {e}"))?;
+        let record = checked.record();
         if !record.feasible {
             bail!(
                 "the first plan is INFEASIBLE ({:?}): nothing to fly",
@@ -465,18 +469,19 @@ impl Companion {
             y: record.path[0].y,
             ground: record.path[0].ground,
         });
-        Ok(record)
+        Ok(checked)
     }
 
     /// Builds the mission of `record`, puts it into the autopilot, reads it
     /// back, and sets the current item; pauses the vehicle when that fails.
     /// Returns whether the vehicle now holds it.
-    fn fly(&mut self, record: PlanRecord, first: bool) -> bool {
+    fn fly(&mut self, checked: Checked, first: bool) -> bool {
         let o = MissionOptions {
             autopilot: self.autopilot,
             ..self.o.mission
         };
-        let m = match export::mission(&record, o) {
+        let record = checked.record().clone();
+        let m = match export::mission(&checked, o) {
             Ok(m) => m,
             Err(e) => {
                 self.log.error(format!("no mission from the plan: {e:#}"));
@@ -790,8 +795,17 @@ impl Companion {
             self.hold("no FEASIBLE route");
             return;
         }
+        let checked = match p.checked {
+            Ok(c) => c,
+            Err(e) => {
+                self.log
+                    .error(format!("the replan did not pass the safety gate: {e}"));
+                self.hold("the replan did not pass the safety gate");
+                return;
+            }
+        };
         let zones = self.fence.len();
-        if self.fly(p.record, false) {
+        if self.fly(checked, false) {
             self.replan_due = false;
             self.statustext(
                 MavSeverity::MAV_SEVERITY_NOTICE,

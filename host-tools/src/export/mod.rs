@@ -17,6 +17,7 @@
 
 mod antimeridian;
 pub mod corners;
+pub mod gate;
 pub mod terrain_frame;
 
 use anyhow::{Result, bail};
@@ -300,7 +301,7 @@ pub fn unsafe_reason(r: &PlanRecord) -> Option<String> {
 /// the planned line with heights above ground interpolated from their ends,
 /// which the terrain frame would fly as the ground's shape: a terrain-frame
 /// mission is made of a record that [`terrain_frame::densify`] cut first.
-pub fn mission(r: &PlanRecord, o: MissionOptions) -> Result<Mission> {
+pub(crate) fn mission_of(r: &PlanRecord, o: MissionOptions) -> Result<Mission> {
     if let Some(why) = unsafe_reason(r) {
         if !o.force {
             bail!("refusing to export: {why} (--force exports it anyway)");
@@ -600,8 +601,8 @@ impl Mission {
 }
 
 /// QGroundControl `.plan` (JSON, mission version 2).
-pub fn qgc_plan(r: &PlanRecord, o: MissionOptions) -> Result<String> {
-    let m = uploadable(mission(r, o)?)?;
+pub(crate) fn qgc_plan_of(r: &PlanRecord, o: MissionOptions) -> Result<String> {
+    let m = uploadable(mission_of(r, o)?)?;
     let items: Vec<_> = m
         .items
         .iter()
@@ -657,8 +658,8 @@ pub fn qgc_plan(r: &PlanRecord, o: MissionOptions) -> Result<String> {
 
 /// QGC WPL 110 text (Mission Planner): line 0 is home (AMSL, the ground at
 /// the start), then one item a line.
-pub fn wpl(r: &PlanRecord, o: MissionOptions) -> Result<String> {
-    let m = uploadable(mission(r, o)?)?;
+pub(crate) fn wpl_of(r: &PlanRecord, o: MissionOptions) -> Result<String> {
+    let m = uploadable(mission_of(r, o)?)?;
     let mut s = String::from("QGC WPL 110\n");
     s.push_str(&format!(
         "0\t1\t0\t16\t0\t0\t0\t0\t{:.9}\t{:.9}\t{:.3}\t1\n",
@@ -707,8 +708,8 @@ pub fn circles(r: &PlanRecord) -> Result<Vec<(f64, f64, f64)>> {
 
 /// GeoJSON: the path as a LineString `[lon, lat, amsl]`, start and goal as
 /// points, threats as 64-gon polygons.
-pub fn geojson(r: &PlanRecord, o: MissionOptions) -> Result<String> {
-    let pts = mission(r, o)?.points;
+pub(crate) fn geojson_of(r: &PlanRecord, o: MissionOptions) -> Result<String> {
+    let pts = mission_of(r, o)?.points;
     let Some(g) = r.georef.as_ref() else {
         bail!("the plan has no georeferencing");
     };
@@ -828,8 +829,8 @@ fn coverage_features(
 }
 
 /// CSV: one row per point.
-pub fn csv(r: &PlanRecord, o: MissionOptions) -> Result<String> {
-    let pts = mission(r, o)?.points;
+pub(crate) fn csv_of(r: &PlanRecord, o: MissionOptions) -> Result<String> {
+    let pts = mission_of(r, o)?.points;
     let mut s = String::from("index,lat,lon,alt_amsl_m,alt_agl_m,alt_relative_m,x,y,spray\n");
     for (i, p) in pts.iter().enumerate() {
         s.push_str(&format!(
@@ -845,6 +846,31 @@ pub fn csv(r: &PlanRecord, o: MissionOptions) -> Result<String> {
         ));
     }
     Ok(s)
+}
+
+/// The mission of a checked record ([`gate::check`]) under `o`.
+pub fn mission(c: &gate::Checked, o: MissionOptions) -> Result<Mission> {
+    mission_of(c.record(), o)
+}
+
+/// A checked record as a QGroundControl `.plan` (JSON).
+pub fn qgc_plan(c: &gate::Checked, o: MissionOptions) -> Result<String> {
+    qgc_plan_of(c.record(), o)
+}
+
+/// A checked record as QGC WPL 110 waypoints (Mission Planner).
+pub fn wpl(c: &gate::Checked, o: MissionOptions) -> Result<String> {
+    wpl_of(c.record(), o)
+}
+
+/// A checked record as a GeoJSON FeatureCollection.
+pub fn geojson(c: &gate::Checked, o: MissionOptions) -> Result<String> {
+    geojson_of(c.record(), o)
+}
+
+/// A checked record as comma-separated values.
+pub fn csv(c: &gate::Checked, o: MissionOptions) -> Result<String> {
+    csv_of(c.record(), o)
 }
 
 #[cfg(test)]
@@ -937,7 +963,7 @@ mod tests {
     fn relative_altitudes_are_above_the_ground_at_home() {
         let r = plan();
         for mode in [AltMode::Relative, AltMode::Amsl, AltMode::Terrain] {
-            let m = mission(&r, opts(mode)).unwrap();
+            let m = mission_of(&r, opts(mode)).unwrap();
             assert_eq!(m.home.amsl, 170.0, "home is the ground at the start");
             // takeoff, two waypoints, land
             let cmds: Vec<u16> = m.items.iter().map(|i| i.command).collect();
@@ -953,7 +979,7 @@ mod tests {
         }
         // The wave-1 bug: relative to the start's flying altitude flew every
         // waypoint 30 m low. Relative to the ground at home it is exact.
-        let m = mission(&r, opts(AltMode::Relative)).unwrap();
+        let m = mission_of(&r, opts(AltMode::Relative)).unwrap();
         assert!((m.items[1].alt - (220.0 - 170.0)).abs() < 1e-9);
     }
 
@@ -961,7 +987,7 @@ mod tests {
     fn the_home_is_the_lowest_the_real_ground_can_be() {
         let mut r = plan();
         r.terrain_excess = 2.5;
-        let m = mission(&r, opts(AltMode::Relative)).unwrap();
+        let m = mission_of(&r, opts(AltMode::Relative)).unwrap();
         assert_eq!(m.home.amsl, 167.5);
         // Home + relative is still the planned altitude.
         assert!((m.home.amsl + m.items[1].alt - r.path[1].z_abs).abs() < 1e-9);
@@ -979,7 +1005,7 @@ mod tests {
             ground: 170.0,
         });
         r.terrain_excess = 1.5;
-        let m = mission(&r, opts(AltMode::Relative)).unwrap();
+        let m = mission_of(&r, opts(AltMode::Relative)).unwrap();
         let g = r.georef.unwrap();
         let (hx, hy) = latlon_to_world(&g, m.home.lat, m.home.lon).unwrap();
         assert!(
@@ -995,19 +1021,19 @@ mod tests {
             // the ground under the replan it would fly 10 m low.
             assert!((it.alt - (p.z_abs - 168.5)).abs() < 1e-9, "{}", it.alt);
         }
-        let wpl = wpl(&r, opts(AltMode::Relative)).unwrap();
+        let wpl = wpl_of(&r, opts(AltMode::Relative)).unwrap();
         let line0: Vec<&str> = wpl.lines().nth(1).unwrap().split('\t').collect();
         assert_eq!(line0[10], "168.500");
         // A home that is not a place is refused.
         r.home.as_mut().unwrap().ground = f64::NAN;
-        assert!(mission(&r, opts(AltMode::Relative)).is_err());
+        assert!(mission_of(&r, opts(AltMode::Relative)).is_err());
     }
 
     #[test]
     fn a_plan_from_a_heading_begins_with_a_waypoint_not_a_takeoff() {
         let mut r = plan();
         let cmds = |r: &PlanRecord| -> Vec<u16> {
-            let m = mission(r, opts(AltMode::Relative)).unwrap();
+            let m = mission_of(r, opts(AltMode::Relative)).unwrap();
             m.items.iter().map(|i| i.command).collect()
         };
         assert_eq!(cmds(&r), [22, 16, 16, 21]);
@@ -1024,7 +1050,7 @@ mod tests {
             max_leg: 100.0,
             ..Default::default()
         };
-        let m = mission(&r, o).unwrap();
+        let m = mission_of(&r, o).unwrap();
         // Legs of 445 m and 840 m: 5 + 9 pieces.
         assert_eq!(m.points.len(), 1 + 5 + 9);
         let last = m.points.last().unwrap();
@@ -1044,19 +1070,19 @@ mod tests {
             end: End::Rtl,
             ..opts(AltMode::Relative)
         };
-        let m = mission(&r, rtl).unwrap();
+        let m = mission_of(&r, rtl).unwrap();
         assert_eq!(m.items.last().map(|i| (i.command, i.frame)), Some((20, 2)));
         let none = MissionOptions {
             end: End::None,
             ..opts(AltMode::Relative)
         };
-        assert_eq!(mission(&r, none).unwrap().items.len(), 3);
+        assert_eq!(mission_of(&r, none).unwrap().items.len(), 3);
         let px4 = MissionOptions {
             autopilot: Autopilot::Px4,
             alt_mode: AltMode::Terrain,
             ..opts(AltMode::Relative)
         };
-        let v: serde_json::Value = serde_json::from_str(&qgc_plan(&r, px4).unwrap()).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&qgc_plan_of(&r, px4).unwrap()).unwrap();
         assert_eq!(v["mission"]["firmwareType"], 12);
         assert_eq!(v["mission"]["vehicleType"], 2);
         assert_eq!(v["mission"]["globalPlanAltitudeMode"], 4);
@@ -1074,7 +1100,7 @@ mod tests {
     fn px4_waypoints_carry_the_checked_acceptance_radius() {
         let r = plan();
         let param2 = |o: MissionOptions| -> (Vec<f64>, Vec<f64>) {
-            let w: Vec<f64> = wpl(&r, o)
+            let w: Vec<f64> = wpl_of(&r, o)
                 .unwrap()
                 .lines()
                 .skip(2)
@@ -1114,14 +1140,14 @@ mod tests {
                 wp_radius: bad,
                 ..px4
             };
-            let e = wpl(&r, o).unwrap_err().to_string();
+            let e = wpl_of(&r, o).unwrap_err().to_string();
             assert!(
                 e.contains("NAV_ACC_RAD's range") && e.contains("0.05..=200 m"),
                 "{e}"
             );
         }
         assert!(
-            wpl(
+            wpl_of(
                 &r,
                 MissionOptions {
                     wp_radius: 200.0,
@@ -1154,13 +1180,13 @@ mod tests {
             max_leg: 0.02,
             ..opts(AltMode::Relative)
         };
-        assert!(mission(&r, o).unwrap().items.len() + 1 > MAX_ITEMS);
-        for e in [wpl(&r, o).unwrap_err(), qgc_plan(&r, o).unwrap_err()] {
+        assert!(mission_of(&r, o).unwrap().items.len() + 1 > MAX_ITEMS);
+        for e in [wpl_of(&r, o).unwrap_err(), qgc_plan_of(&r, o).unwrap_err()] {
             assert!(e.to_string().contains("more than the 65535"), "{e}");
         }
-        assert!(csv(&r, o).is_ok());
+        assert!(csv_of(&r, o).is_ok());
         let o = MissionOptions { max_leg: 1.0, ..o };
-        assert!(wpl(&r, o).is_ok() && qgc_plan(&r, o).is_ok());
+        assert!(wpl_of(&r, o).is_ok() && qgc_plan_of(&r, o).is_ok());
     }
 
     #[test]
@@ -1168,23 +1194,23 @@ mod tests {
         let mut r = plan();
         r.feasible = false;
         r.violations.insert("clearance".into(), 0.3);
-        let e = wpl(&r, opts(AltMode::Relative)).unwrap_err().to_string();
+        let e = wpl_of(&r, opts(AltMode::Relative)).unwrap_err().to_string();
         assert!(e.contains("INFEASIBLE") && e.contains("clearance"), "{e}");
         let forced = MissionOptions {
             force: true,
             ..opts(AltMode::Relative)
         };
-        assert!(wpl(&r, forced).is_ok());
+        assert!(wpl_of(&r, forced).is_ok());
         let mut r = plan();
         r.path[1].x = f64::NAN;
-        let e = qgc_plan(&r, opts(AltMode::Relative))
+        let e = qgc_plan_of(&r, opts(AltMode::Relative))
             .unwrap_err()
             .to_string();
         assert!(e.contains("non-finite"), "{e}");
         let mut r = plan();
         r.path[1].y = 5000.0;
         assert!(
-            csv(&r, opts(AltMode::Relative))
+            csv_of(&r, opts(AltMode::Relative))
                 .unwrap_err()
                 .to_string()
                 .contains("off the map")
@@ -1192,11 +1218,11 @@ mod tests {
         // An empty path is refused, even forced (it used to panic).
         let mut r = plan();
         r.path.clear();
-        for f in [qgc_plan, wpl] {
+        for f in [qgc_plan_of, wpl_of] {
             assert!(f(&r, forced).is_err());
         }
-        assert!(geojson(&r, forced).is_err());
-        assert!(csv(&r, forced).is_err());
+        assert!(geojson_of(&r, forced).is_err());
+        assert!(csv_of(&r, forced).is_err());
     }
 
     /// Checks read-back `(lat, lon)` against the plan's points: 1e-7 degrees,
@@ -1217,7 +1243,7 @@ mod tests {
     fn qgc_plan_and_wpl_round_trip() {
         let r = plan();
         let v: serde_json::Value =
-            serde_json::from_str(&qgc_plan(&r, opts(AltMode::Relative)).unwrap()).unwrap();
+            serde_json::from_str(&qgc_plan_of(&r, opts(AltMode::Relative)).unwrap()).unwrap();
         assert_eq!(v["fileType"], "Plan");
         assert_eq!(v["mission"]["version"], 2);
         let home = &v["mission"]["plannedHomePosition"];
@@ -1236,7 +1262,7 @@ mod tests {
                 .abs()
                 < 1e-9
         );
-        let text = wpl(&r, opts(AltMode::Terrain)).unwrap();
+        let text = wpl_of(&r, opts(AltMode::Terrain)).unwrap();
         let mut lines = text.lines();
         assert_eq!(lines.next(), Some("QGC WPL 110"));
         let rows: Vec<Vec<f64>> = lines
@@ -1255,7 +1281,7 @@ mod tests {
     fn geojson_and_csv_carry_the_points() {
         let r = plan();
         let v: serde_json::Value =
-            serde_json::from_str(&geojson(&r, opts(AltMode::Relative)).unwrap()).unwrap();
+            serde_json::from_str(&geojson_of(&r, opts(AltMode::Relative)).unwrap()).unwrap();
         let line = v["features"][0]["geometry"]["coordinates"]
             .as_array()
             .unwrap();
@@ -1264,7 +1290,7 @@ mod tests {
             assert_eq!(c[2].as_f64(), Some(r.path[i].z_abs));
         }
         assert_eq!(v["features"][3]["geometry"]["type"], "Polygon");
-        for (i, l) in csv(&r, opts(AltMode::Relative))
+        for (i, l) in csv_of(&r, opts(AltMode::Relative))
             .unwrap()
             .lines()
             .skip(1)
@@ -1282,7 +1308,7 @@ mod tests {
         // Spray the second leg only.
         r.spray = vec![false, true, false];
         let o = opts(AltMode::Relative);
-        let m = mission(&r, o).unwrap();
+        let m = mission_of(&r, o).unwrap();
         let cmds: Vec<(u16, f64)> = m.items.iter().map(|i| (i.command, i.params[0])).collect();
         assert_eq!(
             cmds,
@@ -1300,7 +1326,7 @@ mod tests {
             max_leg: 100.0,
             ..o
         };
-        let m = mission(&r, cut).unwrap();
+        let m = mission_of(&r, cut).unwrap();
         let on: Vec<bool> = m.points.iter().map(|p| p.spray).collect();
         assert_eq!(on.iter().filter(|s| **s).count(), 9, "{on:?}");
         // PX4: actuator set 1 to +1 / -1, the other five unchanged (null).
@@ -1308,13 +1334,13 @@ mod tests {
             autopilot: Autopilot::Px4,
             ..o
         };
-        let v: serde_json::Value = serde_json::from_str(&qgc_plan(&r, px4).unwrap()).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&qgc_plan_of(&r, px4).unwrap()).unwrap();
         let items = v["mission"]["items"].as_array().unwrap();
         assert_eq!(items[2]["command"], 187);
         assert_eq!(items[2]["params"][0], 1.0);
         assert!(items[2]["params"][1].is_null());
         assert_eq!(items[4]["params"][0], -1.0);
-        let w = wpl(&r, px4).unwrap();
+        let w = wpl_of(&r, px4).unwrap();
         let row: Vec<&str> = w.lines().nth(4).unwrap().split('\t').collect();
         assert_eq!((row[3], row[4], row[5]), ("187", "1", "NaN"));
     }
@@ -1327,9 +1353,9 @@ mod tests {
         r.path.insert(1, stacked);
         // Legs: start -> 1 (sprayed), 1 -> 1, 1 -> 1 (zero), 1 -> goal (not sprayed).
         r.spray = vec![true, true, true, false, false];
-        let m = mission(&r, opts(AltMode::Relative)).unwrap();
+        let m = mission_of(&r, opts(AltMode::Relative)).unwrap();
         let plain = plan();
-        let once = mission(&plain, opts(AltMode::Relative)).unwrap();
+        let once = mission_of(&plain, opts(AltMode::Relative)).unwrap();
         assert_eq!(
             m.points.len(),
             once.points.len(),
@@ -1350,7 +1376,10 @@ mod tests {
         above.z_agl += 5.0;
         r2.path.insert(2, above);
         assert_eq!(
-            mission(&r2, opts(AltMode::Relative)).unwrap().points.len(),
+            mission_of(&r2, opts(AltMode::Relative))
+                .unwrap()
+                .points
+                .len(),
             4
         );
     }
@@ -1360,7 +1389,7 @@ mod tests {
         let mut r = plan();
         r.georef = None;
         assert!(
-            qgc_plan(&r, opts(AltMode::Relative))
+            qgc_plan_of(&r, opts(AltMode::Relative))
                 .unwrap_err()
                 .to_string()
                 .contains("no georeferencing")
@@ -1369,7 +1398,7 @@ mod tests {
 
     /// Param `k` (0-based) of every item of the `.plan` of `r` under `o`.
     fn plan_params(r: &PlanRecord, o: MissionOptions, k: usize) -> Vec<f64> {
-        let doc: serde_json::Value = serde_json::from_str(&qgc_plan(r, o).unwrap()).unwrap();
+        let doc: serde_json::Value = serde_json::from_str(&qgc_plan_of(r, o).unwrap()).unwrap();
         doc["mission"]["items"]
             .as_array()
             .unwrap()
@@ -1401,7 +1430,7 @@ mod tests {
     fn a_corner_that_would_be_cut_into_a_zone_holds_in_both_formats() {
         let (mut r, b, (bx, by)) = zone_inside_the_corner();
         let o = opts(AltMode::Relative);
-        let rows: Vec<Vec<String>> = wpl(&r, o)
+        let rows: Vec<Vec<String>> = wpl_of(&r, o)
             .unwrap()
             .lines()
             .skip(2)
@@ -1412,7 +1441,7 @@ mod tests {
         assert_eq!(p1, ["0", "1", "0", "0"]);
         assert_eq!(plan_params(&r, o, 0), [0.0, HOLD_S, 0.0, 0.0]);
         let no_hold = |r: &PlanRecord, o| {
-            mission(r, o)
+            mission_of(r, o)
                 .unwrap()
                 .items
                 .iter()
@@ -1481,7 +1510,7 @@ mod tests {
         };
         let o = opts(AltMode::Relative);
         let held = |r: &PlanRecord, o| {
-            mission(r, o)
+            mission_of(r, o)
                 .unwrap()
                 .items
                 .iter()
@@ -1530,24 +1559,24 @@ mod tests {
             wp_radius: 90.0,
             ..opts(AltMode::Relative)
         };
-        assert!(mission(&r, o).is_ok(), "no area");
+        assert!(mission_of(&r, o).is_ok(), "no area");
         r.coverage = Some(no_fly_job(vec![
             square(b.x - bx * 10.5, b.y - by * 10.5),
             square(x, y),
         ]));
-        let e = format!("{:#}", mission(&r, o).unwrap_err());
+        let e = format!("{:#}", mission_of(&r, o).unwrap_err());
         assert!(
             e.contains("fixed-wing") && e.contains("item 2 ") && e.contains("no-fly area 1"),
             "{e}"
         );
-        assert!(mission(&r, MissionOptions { force: true, ..o }).is_ok());
+        assert!(mission_of(&r, MissionOptions { force: true, ..o }).is_ok());
         let near = MissionOptions {
             wp_radius: 10.0,
             ..o
         };
-        assert!(mission(&r, near).is_ok(), "a turn too late to reach it");
+        assert!(mission_of(&r, near).is_ok(), "a turn too late to reach it");
         r.coverage = Some(no_fly_job(vec![square(b.x - bx * 10.5, b.y - by * 10.5)]));
-        assert!(mission(&r, o).is_ok(), "outside the turn");
+        assert!(mission_of(&r, o).is_ok(), "outside the turn");
     }
 
     /// A fixed-wing starting its turn 90 m before a square corner would cut
@@ -1563,14 +1592,14 @@ mod tests {
             wp_radius: 90.0,
             ..opts(AltMode::Relative)
         };
-        let e = format!("{:#}", mission(&r, o).unwrap_err());
+        let e = format!("{:#}", mission_of(&r, o).unwrap_err());
         assert!(
             e.contains("fixed-wing") && e.contains("item 2 ") && e.contains("into zone 0"),
             "{e}"
         );
-        assert!(mission(&r, MissionOptions { force: true, ..o }).is_ok());
+        assert!(mission_of(&r, MissionOptions { force: true, ..o }).is_ok());
         assert!(
-            mission(
+            mission_of(
                 &r,
                 MissionOptions {
                     wp_radius: 10.0,
@@ -1591,15 +1620,15 @@ mod tests {
             exponent: 4.0,
         };
         r.zones = vec![low];
-        assert!(mission(&r, o).is_ok());
+        assert!(mission_of(&r, o).is_ok());
         // Reaching the turn's altitudes (about 220 m), it refuses again.
         r.zones = vec![crate::record::ZoneRecord {
             half_height: Some(400.0),
             ..low
         }];
-        assert!(mission(&r, o).is_err());
+        assert!(mission_of(&r, o).is_err());
         r.zones.clear();
         r.threats = vec![[b.x - bx * 10.5, b.y - by * 10.5, 10.0]];
-        assert!(mission(&r, o).is_ok());
+        assert!(mission_of(&r, o).is_ok());
     }
 }

@@ -259,7 +259,13 @@ pub fn run(a: CoverArgs) -> Result<bool> {
         force: true,
         ..Default::default()
     };
-    let gj = write("coverage.geojson", &scarab_host::export::geojson(r, opts)?)?;
+    // The picture of the job goes through the gate as any mission does.
+    let checked = scarab_host::export::gate::check_on(r.clone(), &owned)
+        .map_err(|e| anyhow::anyhow!("the coverage plan: {e}"))?;
+    let gj = write(
+        "coverage.geojson",
+        &scarab_host::export::geojson(&checked, opts)?,
+    )?;
     let sv = write(
         "cover.svg",
         &scarab_host::plot::coverage::top(&owned, &done)?,

@@ -92,105 +92,6 @@ pub struct ExportArgs {
     pub out: Option<PathBuf>,
 }
 
-/// Checks a transit plan's record against its scenario before its mission is
-/// written: its waypoints are evaluated again, and the path they give must be
-/// the record's (to a millimetre) and feasible when the record says so. A
-/// record edited by hand, damaged, or made by a build that judged otherwise
-/// is refused here rather than flown. A record that names no scenario, or
-/// whose scenario cannot be loaded any more, is exported as it says, with a
-/// warning for the second.
-fn recheck(r: &PlanRecord) -> Result<()> {
-    let again = match scarab_host::eval::reevaluate(r) {
-        Ok(Some((e, notes))) => {
-            for n in notes {
-                eprintln!("note: {n}");
-            }
-            e
-        }
-        Ok(None) => return Ok(()),
-        Err(e) => {
-            eprintln!(
-                "warning: the plan could not be checked against its scenario again ({e:#}): exported as the record gives it"
-            );
-            return Ok(());
-        }
-    };
-    let source = r.scenario_source.as_deref().unwrap_or("its scenario");
-    if again.path.len() != r.path.len() {
-        bail!(
-            "the record's path has {} points, but its waypoints on {source} give {}: the record is not what was planned",
-            r.path.len(),
-            again.path.len()
-        );
-    }
-    for (i, (p, q)) in r.path.iter().zip(&again.path).enumerate() {
-        let pairs = [
-            ("x", p.x, q.x),
-            ("y", p.y, q.y),
-            ("z_agl", p.z_agl, q.z_agl),
-            ("ground", p.ground, q.ground),
-            ("z_abs", p.z_abs, q.z_abs),
-        ];
-        if let Some((k, a, b)) = pairs
-            .iter()
-            .find(|(_, a, b)| (a - b).abs() > 1e-3 || (a - b).is_nan())
-        {
-            bail!(
-                "the record's path point {i} has {k} {a}, but its waypoints on {source} give {b}: the record is not what was planned"
-            );
-        }
-    }
-    if r.feasible && !again.feasible {
-        let kinds: Vec<String> = again
-            .violations
-            .iter()
-            .map(|(k, v)| format!("{k} {v:.4}"))
-            .collect();
-        bail!(
-            "the record says FEASIBLE, but its waypoints on {source} are INFEASIBLE ({})",
-            kinds.join(", ")
-        );
-    }
-    Ok(())
-}
-
-/// Checks a coverage plan's record that says FEASIBLE against its scenario
-/// before its mission is written ([`scarab_host::cover::recheck`]): each point
-/// on the grid's ground, each leg in its band and out of the zones and the
-/// job's no-fly areas. A record that names no scenario, or whose scenario
-/// cannot be loaded any more, is exported as it says, with a warning for
-/// the second, as a transit plan's is.
-fn recheck_coverage(r: &PlanRecord) -> Result<()> {
-    let Some(source) = r.scenario_source.as_deref() else {
-        return Ok(());
-    };
-    if !r.feasible {
-        return Ok(());
-    }
-    let owned = match super::load_recorded(source, r.terrain_packed) {
-        Ok(o) => o,
-        Err(e) => {
-            eprintln!(
-                "warning: the coverage plan could not be checked against its scenario again ({e:#}): exported as the record gives it"
-            );
-            return Ok(());
-        }
-    };
-    if let Some(want) = r.scenario_crc
-        && owned.crc()? != want
-    {
-        bail!("its scenario {source} is not the one the plan was made on (its CRC differs)");
-    }
-    let faults = scarab_host::cover::recheck::faults(r, &owned.scenario()?);
-    if !faults.is_empty() {
-        bail!(
-            "the record says FEASIBLE, but on {source}: {}",
-            export::listed(&faults)
-        );
-    }
-    Ok(())
-}
-
 /// Runs `scarab export`.
 pub fn run(a: ExportArgs) -> Result<()> {
     let name = a.plan.display().to_string();
@@ -244,21 +145,15 @@ pub fn run(a: ExportArgs) -> Result<()> {
             p.objectives[0], p.objectives[1]
         );
     }
-    {
-        let again = if r.coverage.is_none() {
-            recheck(&r)
-        } else {
-            recheck_coverage(&r)
-        };
-        match again {
-            Ok(()) => {}
-            Err(why) if a.force => {
-                eprintln!("warning: {name}: {why:#}; exporting it anyway (--force)")
-            }
-            Err(why) => {
-                bail!("{name}: {why:#}; plan it again (or export it as it is with --force)")
-            }
-        }
+    // The safety gate: the record against its scenario, loaded again.
+    let mut checked = export::gate::check(r, a.force).map_err(|why| {
+        anyhow::anyhow!("{name}: {why}; plan it again (or export it as it is with --force)")
+    })?;
+    for n in checked.notes() {
+        eprintln!("note: {n}");
+    }
+    for w in checked.warnings() {
+        eprintln!("warning: {name}: {w}; exporting it anyway (--force)");
     }
     let wp_radius = a.wp_radius.unwrap_or(match a.vehicle {
         Vehicle::Multirotor => 2.0,
@@ -284,9 +179,12 @@ pub fn run(a: ExportArgs) -> Result<()> {
         );
     }
     if a.alt_mode == AltMode::Terrain {
-        let n = r.path.len();
-        r = follow_terrain(&r, &name, a.terrain_tolerance, a.max_leg)?;
+        let n = checked.record().path.len();
+        checked = checked
+            .for_terrain_frame(a.terrain_tolerance, a.max_leg)
+            .with_context(|| format!("{name}: cannot follow the terrain"))?;
         o.max_leg = f64::INFINITY;
+        let r = checked.record();
         eprintln!(
             "terrain frame: {} points on the planned line ({n} planned) keep the ground between two exported waypoints within {} m of their chord, so above terrain with this DEM's heights the aircraft flies within that of the plan; an autopilot flies above its own terrain data (ArduPilot: the ground station's SRTM at TERRAIN_SPACING, 100 m by default), which may differ from this DEM by metres",
             r.path.len(),
@@ -300,7 +198,8 @@ pub fn run(a: ExportArgs) -> Result<()> {
             );
         }
     }
-    if let Some(why) = export::unsafe_reason(&r)
+    let r = checked.record();
+    if let Some(why) = export::unsafe_reason(r)
         && a.force
     {
         eprintln!("warning: exporting a plan that is not safe to fly: {why}");
@@ -311,11 +210,11 @@ pub fn run(a: ExportArgs) -> Result<()> {
             a.bank_max
         );
     }
-    if a.vehicle == Vehicle::FixedWing && (a.force || export::unsafe_reason(&r).is_none()) {
+    if a.vehicle == Vehicle::FixedWing && (a.force || export::unsafe_reason(r).is_none()) {
         // Every fault at once: the turns' own, then the ground's and the radii.
-        let m = export::mission(&r, MissionOptions { force: true, ..o })?;
-        let mut faults = m.turn_faults(&r);
-        match fixed_wing_scenario_faults(&r, &name, &m, a.bank_max) {
+        let m = export::mission(&checked, MissionOptions { force: true, ..o })?;
+        let mut faults = m.turn_faults(r);
+        match fixed_wing_scenario_faults(&checked, &name, &m, a.bank_max) {
             Ok(f) => faults.extend(f),
             Err(e) if a.force => eprintln!(
                 "warning: the ground under the fixed-wing turns and their radii are not checked: {e:#}"
@@ -332,7 +231,7 @@ pub fn run(a: ExportArgs) -> Result<()> {
             eprintln!("warning: fixed-wing turn not as planned: {f}");
         }
     }
-    if let Ok(m) = export::mission(&r, o) {
+    if let Ok(m) = export::mission(&checked, o) {
         let held = m.items.iter().filter(|i| i.params[0] > 0.0).count();
         if held > 0 {
             eprintln!(
@@ -356,10 +255,10 @@ pub fn run(a: ExportArgs) -> Result<()> {
         }
     }
     let (body, ext) = match a.format {
-        Format::QgcPlan => (export::qgc_plan(&r, o), "plan"),
-        Format::Wpl => (export::wpl(&r, o), "waypoints"),
-        Format::Geojson => (export::geojson(&r, o), "geojson"),
-        Format::Csv => (export::csv(&r, o), "csv"),
+        Format::QgcPlan => (export::qgc_plan(&checked, o), "plan"),
+        Format::Wpl => (export::wpl(&checked, o), "waypoints"),
+        Format::Geojson => (export::geojson(&checked, o), "geojson"),
+        Format::Csv => (export::csv(&checked, o), "csv"),
     };
     let body = body.with_context(|| format!("{name}: cannot export"))?;
     let out = a.out.unwrap_or_else(|| a.plan.with_extension(ext));
@@ -368,76 +267,23 @@ pub fn run(a: ExportArgs) -> Result<()> {
     Ok(())
 }
 
-/// `r` cut for the terrain frame ([`export::terrain_frame::densify`]) over
-/// its scenario's grid, which the record names; refused when the scenario
-/// cannot be loaded or is not the one the plan was made on.
-fn follow_terrain(r: &PlanRecord, name: &str, tolerance: f64, max_leg: f64) -> Result<PlanRecord> {
-    let owned = plan_scenario(
-        r,
-        name,
-        "the terrain frame",
-        "to give each waypoint its height above the ground under it",
-        "export it with --alt-mode relative or amsl",
-    )?;
-    let sc = owned.scenario()?;
-    let t = sc.terrain();
-    let lookup = sc.params().lookup;
-    let spec = *t.spec();
-    let d = export::terrain_frame::Densify {
-        tolerance,
-        step: f64::from(spec.dx.min(spec.dy)) / 4.0,
-        max_leg,
-        max_points: 10_000,
-    };
-    export::terrain_frame::densify(r, |x, y| t.height::<f64>(lookup, x, y), d)
-        .with_context(|| format!("{name}: cannot follow the terrain"))
-}
-
-/// The scenario `r` was planned on, loaded again for `what` (`why` it is
-/// needed); refused, with `instead` (what to do), when the record names none
-/// or the scenario has changed since.
-fn plan_scenario(
-    r: &PlanRecord,
-    name: &str,
-    what: &str,
-    why: &str,
-    instead: &str,
-) -> Result<scarab_host::scenarios::OwnedScenario> {
-    let Some(source) = r.scenario_source.as_deref() else {
-        bail!(
-            "{name}: {what} needs the plan's scenario ({why}), and the plan does not name it (an older console saved plans without their scenario); {instead}"
-        );
-    };
-    let owned = super::load_recorded(source, r.terrain_packed)
-        .with_context(|| format!("{name}: {what} needs the plan's scenario '{source}'"))?;
-    if let Some(want) = r.scenario_crc
-        && owned.crc()? != want
-    {
-        bail!(
-            "{name}: the scenario '{source}' is no longer the one the plan was made on; {what} would be checked over another ground"
-        );
-    }
-    Ok(owned)
-}
-
 /// The corners of `r`'s fixed-wing mission `m` whose turns (see
 /// [`export::corners::fixed_wing_ground`]) leave the band over the plan's
 /// scenario's grid, or are tighter than the scenario's cruise speed allows
 /// at `bank_max` degrees ([`export::corners::fixed_wing_tight`]), said with
 /// their positions.
 fn fixed_wing_scenario_faults(
-    r: &PlanRecord,
+    c: &export::gate::Checked,
     name: &str,
     m: &export::Mission,
     bank_max: f64,
 ) -> Result<Vec<String>> {
-    let owned = plan_scenario(
-        r,
-        name,
-        "a fixed-wing export",
-        "its turns leave the planned line, and the ground under them is checked",
-        "export it for --vehicle multirotor, or --force exports it unchecked",
-    )?;
+    let Some(owned) = c.scenario() else {
+        bail!(
+            "{name}: a fixed-wing export needs the plan's scenario (its turns leave the planned line, and the ground under them is checked), and {}; export it for --vehicle multirotor, or --force exports it unchecked",
+            c.warnings().join("; ")
+        );
+    };
     let sc = owned.scenario()?;
     let (t, lookup) = (sc.terrain(), sc.params().lookup);
     let spec = *t.spec();

@@ -8,7 +8,7 @@
 
 use std::io::{ErrorKind, Read, Write};
 use std::net::{TcpListener, TcpStream};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
@@ -28,6 +28,78 @@ pub struct ServeArgs {
     /// Baud rate of the serial device.
     #[arg(long, default_value_t = 115_200)]
     pub baud: u32,
+    /// TCP: a client that has sent no complete frame for this many seconds
+    /// is let go (a trickle of bytes that never ends a frame counts as idle).
+    #[arg(long, default_value_t = 120.0, value_name = "S")]
+    pub idle_timeout: f64,
+    /// TCP: a new client takes the line from one that has sent no complete
+    /// frame and been sent no answer for this many seconds, as the next
+    /// talker on a serial line would; sooner, the new one is closed.
+    #[arg(long, default_value_t = 3.0, value_name = "S")]
+    pub takeover_after: f64,
+}
+
+/// Bytes read from a TCP client at once: the request handling then takes
+/// them from memory, not a system call (and three for the readiness probe)
+/// per byte.
+const RX_CHUNK: usize = 4096;
+
+/// The connected TCP client and what the line knows of it.
+struct TcpClient {
+    stream: TcpStream,
+    peer: std::net::SocketAddr,
+    /// Bytes read and not yet taken, `rx[at..len]`.
+    rx: Box<[u8; RX_CHUNK]>,
+    at: usize,
+    len: usize,
+    /// When it last ended a frame (a COBS delimiter, 0), or connected.
+    last_frame: Instant,
+    /// When it was last sent an answer.
+    last_answer: Instant,
+}
+
+/// When TCP clients are let go or replaced ([`ServeArgs::idle_timeout`],
+/// [`ServeArgs::takeover_after`]).
+#[derive(Clone, Copy)]
+struct Fairness {
+    idle: Duration,
+    takeover: Duration,
+}
+
+impl TcpClient {
+    /// Time since it last ended a frame.
+    fn silent_for(&self) -> Duration {
+        self.last_frame.elapsed()
+    }
+
+    /// Whether it has neither talked nor been answered for `d`.
+    fn quiet_for(&self, d: Duration) -> bool {
+        self.last_frame.elapsed() >= d && self.last_answer.elapsed() >= d
+    }
+
+    /// Reads what the socket holds into the buffer without blocking when the
+    /// buffer is empty: `Ok(true)` when bytes are buffered, `Err` when the
+    /// client left or its connection failed.
+    fn fill(&mut self) -> std::io::Result<bool> {
+        if self.at < self.len {
+            return Ok(true);
+        }
+        self.stream.set_nonblocking(true)?;
+        let r = self.stream.read(&mut self.rx[..]);
+        let _ = self.stream.set_nonblocking(false);
+        match r {
+            Ok(0) => Err(std::io::Error::new(ErrorKind::UnexpectedEof, "closed")),
+            Ok(n) => {
+                if self.rx[..n].contains(&0) {
+                    self.last_frame = Instant::now();
+                }
+                (self.at, self.len) = (0, n);
+                Ok(true)
+            }
+            Err(e) if e.kind() == ErrorKind::WouldBlock => Ok(false),
+            Err(e) => Err(e),
+        }
+    }
 }
 
 /// The line `App` reads and writes: a serial port, or the current TCP client
@@ -35,7 +107,8 @@ pub struct ServeArgs {
 enum Line {
     Tcp {
         listener: TcpListener,
-        client: Option<TcpStream>,
+        client: Option<TcpClient>,
+        fair: Fairness,
     },
     Serial(Serial),
 }
@@ -101,57 +174,81 @@ const KEEPALIVE_PROBES: u32 = 3;
 /// See [`KEEPALIVE_IDLE`].
 const UNACKED: Duration = Duration::from_secs(20);
 
-/// Whether the connected client has left: it closed (a read of 0 bytes) or
-/// its connection failed (keepalive or unacknowledged data). Does not block.
-fn gone(s: &TcpStream) -> bool {
-    let _ = s.set_nonblocking(true);
-    let r = s.peek(&mut [0u8; 1]);
-    let _ = s.set_nonblocking(false);
-    match r {
-        Ok(0) => true,
-        Ok(_) => false,
-        Err(e) => e.kind() != ErrorKind::WouldBlock,
-    }
-}
-
 impl Line {
-    /// The TCP client, accepting one if none is connected (non-blocking).
-    /// One client at a time, as on a serial line: another that connects
-    /// while one holds the line is closed at once (said on stderr), so that
-    /// it fails fast instead of waiting unanswered; a client that left is
-    /// noticed first, so the next one is taken.
-    fn client(listener: &TcpListener, client: &mut Option<TcpStream>) -> Option<TcpStream> {
-        if client.as_ref().is_some_and(gone) {
-            eprintln!("scarab serve: client left");
+    /// Looks after the TCP line between requests (non-blocking): lets go of
+    /// a client that left or idled past `fair.idle`, and accepts one that
+    /// connects. One client at a time, as on a serial line: a newcomer takes
+    /// the line from a client quiet for `fair.takeover` (the old one is
+    /// closed, said on stderr); sooner, the newcomer is closed at once, so
+    /// that it fails fast instead of waiting unanswered.
+    fn tend(listener: &TcpListener, client: &mut Option<TcpClient>, fair: Fairness) {
+        // A client that left is noticed first, so that the next one is
+        // taken; what it sent stays buffered.
+        if let Some(c) = client.as_mut()
+            && let Err(e) = c.fill()
+        {
+            if e.kind() == ErrorKind::UnexpectedEof {
+                eprintln!("scarab serve: client left");
+            } else {
+                eprintln!("scarab serve: client lost ({e})");
+            }
             *client = None;
         }
-        if let Ok((s, peer)) = listener.accept() {
-            if client.is_some() {
+        if let Some(c) = client.as_ref()
+            && c.silent_for() >= fair.idle
+        {
+            eprintln!(
+                "scarab serve: client {} idle for {:.0} s without a complete frame: let go",
+                c.peer,
+                c.silent_for().as_secs_f64()
+            );
+            let _ = c.stream.shutdown(std::net::Shutdown::Both);
+            *client = None;
+        }
+        let Ok((s, peer)) = listener.accept() else {
+            return;
+        };
+        if let Some(c) = client.as_ref() {
+            if !c.quiet_for(fair.takeover) {
                 eprintln!(
                     "scarab serve: refused client {peer}: another client holds the line (one at a time)"
                 );
                 let _ = s.shutdown(std::net::Shutdown::Both);
-            } else {
-                let _ = s.set_nodelay(true);
-                let _ = s.set_nonblocking(false);
-                let sock = socket2::SockRef::from(&s);
-                let ka = socket2::TcpKeepalive::new()
-                    .with_time(KEEPALIVE_IDLE)
-                    .with_interval(KEEPALIVE_INTERVAL)
-                    .with_retries(KEEPALIVE_PROBES);
-                if let Err(e) = sock
-                    .set_tcp_keepalive(&ka)
-                    .and_then(|()| sock.set_tcp_user_timeout(Some(UNACKED)))
-                {
-                    eprintln!(
-                        "scarab serve: warning: no keepalive on {peer} ({e}): if it vanishes, the next client waits until the system drops it"
-                    );
-                }
-                eprintln!("scarab serve: client {peer} connected");
-                *client = Some(s);
+                return;
             }
+            eprintln!(
+                "scarab serve: client {peer} takes the line from {}, quiet for {:.1} s",
+                c.peer,
+                c.silent_for().as_secs_f64()
+            );
+            let _ = c.stream.shutdown(std::net::Shutdown::Both);
         }
-        client.as_ref().and_then(|s| s.try_clone().ok())
+        let _ = s.set_nodelay(true);
+        let _ = s.set_nonblocking(false);
+        let sock = socket2::SockRef::from(&s);
+        let ka = socket2::TcpKeepalive::new()
+            .with_time(KEEPALIVE_IDLE)
+            .with_interval(KEEPALIVE_INTERVAL)
+            .with_retries(KEEPALIVE_PROBES);
+        if let Err(e) = sock
+            .set_tcp_keepalive(&ka)
+            .and_then(|()| sock.set_tcp_user_timeout(Some(UNACKED)))
+        {
+            eprintln!(
+                "scarab serve: warning: no keepalive on {peer} ({e}): if it vanishes, the next client waits until the system drops it"
+            );
+        }
+        eprintln!("scarab serve: client {peer} connected");
+        let now = Instant::now();
+        *client = Some(TcpClient {
+            stream: s,
+            peer,
+            rx: Box::new([0; RX_CHUNK]),
+            at: 0,
+            len: 0,
+            last_frame: now,
+            last_answer: now,
+        });
     }
 }
 
@@ -191,27 +288,13 @@ impl embedded_io::ReadReady for Line {
                     }
                 }
             }
-            Line::Tcp { listener, client } => {
-                let Some(s) = Line::client(listener, client) else {
-                    return Ok(false);
-                };
-                let _ = s.set_nonblocking(true);
-                let r = s.peek(&mut [0u8; 1]);
-                let _ = s.set_nonblocking(false);
-                match r {
-                    Ok(0) => {
-                        eprintln!("scarab serve: client left");
-                        *client = None;
-                        Ok(false)
-                    }
-                    Ok(_) => Ok(true),
-                    Err(e) if e.kind() == ErrorKind::WouldBlock => Ok(false),
-                    Err(e) => {
-                        eprintln!("scarab serve: client lost ({e})");
-                        *client = None;
-                        Ok(false)
-                    }
-                }
+            Line::Tcp {
+                listener,
+                client,
+                fair,
+            } => {
+                Line::tend(listener, client, *fair);
+                Ok(client.as_ref().is_some_and(|c| c.at < c.len))
             }
         }
     }
@@ -229,8 +312,13 @@ impl embedded_io::Read for Line {
                 None => Ok(0),
             },
             Line::Tcp { client, .. } => match client {
-                Some(s) => s.read(buf),
-                None => Ok(0),
+                Some(c) if c.at < c.len => {
+                    let n = buf.len().min(c.len - c.at);
+                    buf[..n].copy_from_slice(&c.rx[c.at..c.at + n]);
+                    c.at += n;
+                    Ok(n)
+                }
+                _ => Ok(0),
             },
         };
         Ok(r.unwrap_or(0))
@@ -249,7 +337,10 @@ impl embedded_io::Write for Line {
                 _ => Ok(()),
             },
             Line::Tcp { client, .. } => match client {
-                Some(s) => s.write_all(buf),
+                Some(c) => {
+                    c.last_answer = Instant::now();
+                    c.stream.write_all(buf)
+                }
                 // Nobody listening: the answer is dropped, as on a serial
                 // line with nothing attached (clients sync with a ping).
                 None => Ok(()),
@@ -276,9 +367,25 @@ pub fn run(a: &ServeArgs) -> Result<()> {
                 TcpListener::bind(addr).with_context(|| format!("cannot listen on {addr}"))?;
             listener.set_nonblocking(true)?;
             eprintln!("scarab serve: listening on {}", listener.local_addr()?);
+            if !(a.idle_timeout > 0.0 && a.idle_timeout.is_finite()) {
+                bail!(
+                    "--idle-timeout must be a positive number of seconds (it is {})",
+                    a.idle_timeout
+                );
+            }
+            if !(a.takeover_after >= 0.0 && a.takeover_after.is_finite()) {
+                bail!(
+                    "--takeover-after must be 0 or more seconds (it is {})",
+                    a.takeover_after
+                );
+            }
             Line::Tcp {
                 listener,
                 client: None,
+                fair: Fairness {
+                    idle: Duration::from_secs_f64(a.idle_timeout),
+                    takeover: Duration::from_secs_f64(a.takeover_after),
+                },
             }
         }
         (None, Some(dev)) => {
@@ -288,7 +395,7 @@ pub fn run(a: &ServeArgs) -> Result<()> {
                 path: dev.clone(),
                 baud: a.baud,
                 port: Some(p),
-                tried: std::time::Instant::now(),
+                tried: Instant::now(),
             })
         }
         _ => bail!("give --tcp HOST:PORT or --serial DEVICE"),
