@@ -105,8 +105,8 @@ cargo test -p scarab-core -p scarab-proto -p scarab-service --target i686-unknow
 SAFETY=$(tier "--scenarios 100 --places 20 --odd 20" "--scenarios 500")
 echo "== independent safety check ($SAFETY; full: 500 random scenarios over four real DEMs, 120 over ten places made from them (across the antimeridian, 70 N, below sea level, ETRS89 UTM, NAD83, the equator, British National Grid, Swiss LV95, Web Mercator, the Dutch RD by an ESRI .prj) and 100 with odd but valid limits and dynamics); about half also planned and replanned in flight by scarab serve; missions read by pymavlink"
 python3 tests/safety/check.py $SAFETY
-COMPANION=$(tier 2 4)
-echo "== scarab companion end to end: a vehicle of MAVSDK's vehicle-side plugins, a pymavlink ground station drawing fences (a circle or a polygon across the route mid-flight, an item removed, a zone over the vehicle) on $COMPANION seeded scenarios over real DEMs; the missions the vehicle then holds checked with the safety check's code"
+COMPANION=$(tier 3 6)
+echo "== scarab companion end to end: a vehicle of MAVSDK's vehicle-side plugins, a pymavlink ground station drawing fences (a circle or a polygon across the route mid-flight, an item removed, a zone over the vehicle; a link cut mid-upload and a busy autopilot) on $COMPANION seeded scenarios over real DEMs; the missions the vehicle then holds checked with the safety check's code"
 python3 tests/companion/e2e.py --seed 36 --scenarios "$COMPANION"
 echo "== independent DEM reader check: GDAL writes the same heights in 28 encodings (compressions, tiles, integer and float samples, NODATA, pixel-is-point, scale and offset, feet, south-up, rotated, ESRI ASCII with square and GDAL dx/dy cells); each must import to the same grid or be refused by name"
 python3 tests/safety/dem_formats.py

@@ -5,7 +5,7 @@
 #
 #   scripts/fuzz.sh [--runs N] [--target NAME]
 #
-# Without --runs each target gets its default share of 10.8 million
+# Without --runs each target gets its default share of 11.8 million
 # executions; --runs N gives every target N. A crash stops the run and
 # leaves its input in fuzz/artifacts/TARGET/ (exit 1).
 set -euo pipefail
@@ -18,8 +18,9 @@ declare -A RUNS=(
   [scenario_plan]=1250000
   [blob_roundtrip]=1250000
   [service_requests]=300000
+  [companion_mavlink]=1000000
 )
-ORDER=(blob_decode deframer request_decode scenario_plan blob_roundtrip service_requests)
+ORDER=(blob_decode deframer request_decode scenario_plan blob_roundtrip service_requests companion_mavlink)
 only=""
 while [ $# -gt 0 ]; do
   case "$1" in

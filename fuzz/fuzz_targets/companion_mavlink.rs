@@ -38,7 +38,7 @@ fuzz_target!(|data: &[u8]| {
     for _ in 0..=rest.len() {
         match reader.read_any_message::<MavMessage>() {
             Ok((h, m)) => {
-                let _ = t.on_message((h.system_id, h.component_id), &m, now);
+                let _ = t.on_message((h.system_id as u8, h.component_id), &m, now);
             }
             Err(mavlink::error::MessageReadError::Io(_)) => break,
             Err(_) => {}

@@ -18,6 +18,10 @@ Each scenario runs one companion and one vehicle through these events:
    nothing for it;
 4. a circle drawn over the vehicle itself: no FEASIBLE route exists (it is
    inside a wall), the companion must pause and upload nothing.
+In every third scenario from 1 the replan's upload meets a link cut after
+two items, from 2 a busy autopilot (MISSION_ACK DENIED), injected by a proxy
+on the link: the companion must log the failed upload and pause, the vehicle
+keep its verified mission, and the next upload be verified.
 
 Prints a line per event and the figures (time from the fence upload to the
 verified mission, share FEASIBLE, items per upload); exits 1 on a failure.
@@ -56,8 +60,94 @@ def free_port():
     return p
 
 
+class Proxy:
+    """The link between the companion and the vehicle, with faults on call:
+    `arm("deny")` answers the companion's next mission upload (MISSION_COUNT)
+    with MISSION_ACK MAV_MISSION_DENIED in the vehicle's name, as a busy
+    autopilot does, and forwards nothing of it; `arm("cut")` lets the upload
+    start, then closes both sides after two items have passed (the link lost
+    mid-upload), and takes the companion's next connection. What the
+    companion sends is parsed by pymavlink."""
+
+    def __init__(self, vehicle_port):
+        self.vehicle_port = vehicle_port
+        self.port = free_port()
+        self.fault, self.done = None, []
+        self.lock = threading.Lock()
+        self.srv = socket.socket()
+        self.srv.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        self.srv.bind(("127.0.0.1", self.port))
+        self.srv.listen(4)
+        threading.Thread(target=self.serve, daemon=True).start()
+
+    def arm(self, fault):
+        with self.lock:
+            self.fault = fault
+
+    def serve(self):
+        while True:
+            try:
+                comp, _ = self.srv.accept()
+            except OSError:
+                return
+            try:
+                veh = socket.create_connection(("127.0.0.1", self.vehicle_port), timeout=5)
+            except OSError:
+                comp.close()
+                continue
+            veh.settimeout(None)
+            threading.Thread(target=self.pipe, args=(veh, comp, None), daemon=True).start()
+            self.pipe(comp, veh, comp)
+
+    def pipe(self, src, dst, comp):
+        """Bytes from `src` to `dst`; from the companion (`comp` set), with
+        the faults."""
+        mav = mavutil.mavlink.MAVLink(None)
+        mav.robust_parsing = True
+        reply = mavutil.mavlink.MAVLink(None, srcSystem=1, srcComponent=1)
+        items = 0
+        try:
+            while True:
+                b = src.recv(4096)
+                if not b:
+                    break
+                if comp is None:
+                    dst.sendall(b)
+                    continue
+                msgs = mav.parse_buffer(b) or []
+                counts = [m for m in msgs if m.get_type() == "MISSION_COUNT"
+                          and getattr(m, "mission_type", 0) == 0]
+                with self.lock:
+                    fault = self.fault
+                    if counts and fault == "deny":
+                        self.fault = None
+                        self.done.append(("deny", time.time()))
+                        ack = mavutil.mavlink.MAVLink_mission_ack_message(
+                            1, 191, mavutil.mavlink.MAV_MISSION_DENIED, 0)
+                        comp.sendall(ack.pack(reply))
+                        continue
+                    if counts and fault == "cut":
+                        self.fault = "cutting"
+                    if self.fault == "cutting":
+                        items += sum(1 for m in msgs if m.get_type() == "MISSION_ITEM_INT")
+                        if items >= 2:
+                            self.fault = None
+                            self.done.append(("cut", time.time()))
+                            dst.sendall(b)
+                            break
+                dst.sendall(b)
+        except OSError:
+            pass
+        for s in (src, dst):
+            try:
+                s.shutdown(socket.SHUT_RDWR)
+            except OSError:
+                pass
+            s.close()
+
+
 class Run:
-    """One companion, one vehicle, one ground station."""
+    """One companion, one vehicle (behind a [`Proxy`]), one ground station."""
 
     def __init__(self, toml, work, seed):
         self.work = work
@@ -70,8 +160,9 @@ class Run:
              "--state", self.state, "--duration", "240"],
             stdout=subprocess.DEVNULL, stderr=open(os.path.join(work, "vehicle.err"), "w"))
         time.sleep(0.8)
+        self.proxy = Proxy(self.tcp)
         self.comp = subprocess.Popen(
-            [SCARAB, "companion", "--mavlink", f"tcpout:127.0.0.1:{self.tcp}", "--scenario", toml,
+            [SCARAB, "companion", "--mavlink", f"tcpout:127.0.0.1:{self.proxy.port}", "--scenario", toml,
              "--log", self.logf, "--duration", "200", "--seed", str(seed)],
             stdout=subprocess.DEVNULL, stderr=open(os.path.join(work, "companion.err"), "w"))
         self.gcs = mavutil.mavlink_connection(f"udpout:127.0.0.1:{self.udp}", source_system=255,
@@ -247,6 +338,12 @@ def one(seed, k, dems, work, sources, figures):
             acc += l
         r = min(60.0, max(15.0, 0.12 * total))
         n0 = len(run.events())
+        up0 = run.vehicle()[0]["uploads"]
+        # The replan's upload meets a fault on the link: every third
+        # scenario from 1 a link cut mid-upload, from 2 a busy autopilot.
+        fault = {1: "cut", 2: "deny"}.get(k % 3)
+        if fault:
+            run.proxy.arm(fault)
         t_fence = time.time()
         if k % 2 == 0:
             fence = ("circle", centre[0], centre[1], r)
@@ -260,10 +357,30 @@ def one(seed, k, dems, work, sources, figures):
         if not ok:
             fails.append(f"scenario {k}: the ground station's fence upload was not accepted")
             return fails
-        e, ev = run.wait_event("verified", n0, timeout=30)
+        e, ev = run.wait_event("verified", n0, timeout=45 if fault else 30)
         if e is not None:
             run.wait_event("current", n0, timeout=8)
             ev = run.events()
+        if fault:
+            hit = [d for d in run.proxy.done if d[0] == fault]
+            after = ev[n0:]
+            first_verified = next((i for i, x in enumerate(after) if x["event"] == "verified"), len(after))
+            before = after[:first_verified]
+            paused = any(x["event"] == "paused" for x in before)
+            failed = any(x["event"] == "error" and "upload" in x.get("what", "") for x in before)
+            uploaded = sum(1 for x in after if x["event"] == "uploaded")
+            ups = run.vehicle()[0]["uploads"] - up0
+            if not hit:
+                fails.append(f"scenario {k}: the {fault} fault was never met")
+            elif not (paused and failed):
+                fails.append(f"scenario {k}: after the {fault} the companion did not log the failed "
+                             f"upload and pause before its next mission: {[x['event'] for x in before]}")
+            elif ups != uploaded:
+                fails.append(f"scenario {k}: the vehicle took {ups} missions, the companion completed "
+                             f"{uploaded} uploads: an unverified one was kept")
+            else:
+                print(f"scenario {k}: a {fault} during the upload: failed upload logged, paused, "
+                      f"the vehicle kept its verified mission; next upload verified")
         replans = [x for x in ev[n0:] if x["event"] == "replan"]
         feasible = bool(replans) and replans[-1]["feasible"]
         if e is None:
@@ -279,7 +396,7 @@ def one(seed, k, dems, work, sources, figures):
             m = independent(dem, sc, items2, home, fence)
             figures.append({"k": k, "dem": src[0], "feasible": True, "items": e["items"],
                             "ms_change_to_verified": (e["t"] - replans[0]["t"]) * 1000.0 + replans[0]["ms"]
-                            if replans else ms, "kind": fence[0]})
+                            if replans else ms, "kind": fence[0], "fault": fault})
             line = (f"scenario {k} ({src[0]}, {fence[0]} r {r:.0f} m): replanned, {e['items']} items verified, "
                     f"current {cur[-1]['seq'] if cur else None}; margins low {m['low']:.2f} high {m['high']:.2f} "
                     f"zone {m['zone']:.2f} fence {m['fence']:.2f} turn {m['turn']:.2f} climb {m['climb']:.2f}")
@@ -346,10 +463,13 @@ def main():
             os.makedirs(work)
             fails += one(a.seed, k, dems, work, sources, figures)
     done = [f for f in figures if f["feasible"]]
-    ms = sorted(f["ms_change_to_verified"] for f in done if f.get("ms_change_to_verified") is not None)
-    print(f"fence events: {len(figures)}, replanned and verified {len(done)}; "
-          f"replan start to verified: median {np.median(ms) if ms else float('nan'):.0f} ms, "
-          f"max {max(ms) if ms else float('nan'):.0f} ms; items per upload "
+    for label, sel in (("clean link", lambda f: not f.get("fault")), ("a fault on the link", lambda f: f.get("fault"))):
+        ms = sorted(f["ms_change_to_verified"] for f in done
+                    if sel(f) and f.get("ms_change_to_verified") is not None)
+        if ms:
+            print(f"{label}: {len(ms)} events, replan start to verified: median {np.median(ms):.0f} ms, "
+                  f"max {max(ms):.0f} ms")
+    print(f"fence events: {len(figures)}, replanned and verified {len(done)}; items per upload "
           f"{[f['items'] for f in done]}")
     for f in fails:
         print("FAIL:", f)

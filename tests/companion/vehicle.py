@@ -70,8 +70,16 @@ def main():
     st = {"items": [], "cur": 0, "pos": None, "home": None, "uploads": 0, "flying": False}
 
     def incoming(result, plan, _ud):
-        # MissionRawServer hands a fence (or rally) upload to this callback
-        # too: it is not the mission to fly.
+        # MissionRawServer hands a failed upload to this callback too, with
+        # what it got before the link went (result TIMEOUT, 5): an autopilot
+        # keeps the mission it had (ArduPilot and PX4 replace it only once
+        # the last item is acknowledged).
+        if int(result) != 1:
+            print(f"vehicle: an upload that did not complete ({result}, {len(plan.mission_items)} items)"
+                  " is dropped; the mission held stays", file=sys.stderr, flush=True)
+            return
+        # It hands a fence (or rally) upload to this callback too: it is not
+        # the mission to fly.
         if not plan.mission_items or any(i.mission_type != 0 or 5000 <= i.command <= 5004
                                          for i in plan.mission_items):
             print(f"vehicle: a plan of {len(plan.mission_items)} items that is not a mission",

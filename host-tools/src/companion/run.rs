@@ -361,6 +361,11 @@ impl Companion {
         let now = |t0: Instant| t0.elapsed().as_millis() as u64;
         let _ = self.link.send(&first);
         while t.result().is_none() {
+            // Nothing more can pass: given up at once rather than after
+            // the retries, so the vehicle is held and the link reopened.
+            if self.lost {
+                return Err(TransferError::LinkLost);
+            }
             if let Some(i) = self.link.recv(Duration::from_millis(20))
                 && let Some((h, m)) = self.take(i)
                 && let Some(answer) = t.on_message((h.system_id as u8, h.component_id), &m, now(t0))
@@ -372,9 +377,8 @@ impl Companion {
             }
         }
         match t.result() {
-            Some(Ok(())) => Ok(t),
             Some(Err(e)) => Err(e.clone()),
-            None => unreachable!("the loop ends with a result"),
+            _ => Ok(t),
         }
     }
 
@@ -382,6 +386,9 @@ impl Companion {
     /// result, or `None` for no answer.
     fn command(&mut self, command: MavCmd, p: [f32; 7], tries: u8) -> Option<MavResult> {
         for confirmation in 0..tries {
+            if self.lost {
+                return None;
+            }
             let m = self.command_msg(command, p, confirmation);
             let _ = self.link.send(&m);
             let t = Instant::now();

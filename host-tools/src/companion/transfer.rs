@@ -57,6 +57,9 @@ pub enum TransferError {
         /// The count it gave.
         count: u16,
     },
+    /// The link went down during the transfer: an upload cut there is not
+    /// the autopilot's mission (it keeps the one it had).
+    LinkLost,
 }
 
 impl std::fmt::Display for TransferError {
@@ -75,6 +78,7 @@ impl std::fmt::Display for TransferError {
                 f,
                 "the autopilot holds {count} items, more than the {MAX_DOWNLOAD} a download takes"
             ),
+            TransferError::LinkLost => write!(f, "the link was lost during the transfer"),
         }
     }
 }
