@@ -83,6 +83,8 @@ cargo fmt --all -- --check
 echo "== cargo clippy --all-targets -- -D warnings"
 cargo clippy --workspace --all-targets -- -D warnings
 (cd firmware && cargo clippy --release -- -D warnings)
+echo "== no import circles between source files, nothing in a library importing the binary (scripts/imports.py)"
+python3 scripts/imports.py
 echo "== the library builds without the command line's crates (clap, indicatif, serial, sockets, MAVLink)"
 cargo build -p scarab-host --lib --no-default-features --release
 echo "== scarab-core, scarab-proto and scarab-service build no_std for thumbv7em-none-eabihf"

@@ -544,12 +544,12 @@ fn endless_files_impossible_heights_and_closed_pipes_end_cleanly() {
     for (toml, says) in [
         (
             with("/dev/zero", field),
-            "the DEM /dev/zero goes on past the 1 GiB",
+            "the DEM /dev/zero: it is not a regular file but a device",
         ),
         (with(d.to_str().unwrap(), field), "is a directory"),
         (
             with(dem, "/dev/zero"),
-            "the field /dev/zero goes on past the 256 MiB",
+            "the field /dev/zero: it is not a regular file but a device",
         ),
     ] {
         let f = d.join("endless.toml");
@@ -568,7 +568,7 @@ fn endless_files_impossible_heights_and_closed_pipes_end_cleanly() {
         assert!(err(&o).contains(says), "{says}: {}", err(&o));
     }
     let o = scarab(&["plan", "--scenario", "/dev/zero"], None);
-    assert!(err(&o).contains("goes on past"), "{}", err(&o));
+    assert!(err(&o).contains("not a regular file"), "{}", err(&o));
     // `| head -1`: the reader goes away after one line.
     let mut c = Command::new(env!("CARGO_BIN_EXE_scarab"))
         .args([

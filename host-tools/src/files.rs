@@ -3,10 +3,11 @@
 //! `std::fs::read` reads until end of file, and some paths never end
 //! (`/dev/zero`, a pipe that keeps writing) or end far too late: `dem =
 //! "/dev/zero"` in a scenario file took all the memory until the kernel killed
-//! the process. Every input file goes through here: a directory is refused by
-//! name, a regular file larger than its kind allows is refused before it is
-//! read, and anything else (a device, a pipe) is read up to the bound and
-//! refused past it. The console's script and typed lines are read with a
+//! the process, and a FIFO with no writer blocked the open for ever. Every
+//! input file goes through here: a directory, a device, a FIFO or a socket is
+//! refused by name before it is opened, a regular file larger than its kind
+//! allows before it is read, and one that grows while it is read at the
+//! bound. The console's script and typed lines are read with a
 //! bound on each line for the same reason.
 
 use std::io::{BufRead, Read};
@@ -33,7 +34,13 @@ pub fn read_bounded(path: &Path, what: &str, max: u64) -> Result<Vec<u8>> {
     if meta.is_dir() {
         bail!("cannot read {what} {name}: it is a directory");
     }
-    if meta.is_file() && meta.len() > max {
+    if !meta.is_file() {
+        bail!(
+            "cannot read {what} {name}: it is not a regular file but {} (give a file)",
+            kind(&meta)
+        );
+    }
+    if meta.len() > max {
         bail!(
             "{what} {name} is {} bytes, more than the {} this tool reads",
             meta.len(),
@@ -47,11 +54,31 @@ pub fn read_bounded(path: &Path, what: &str, max: u64) -> Result<Vec<u8>> {
         .with_context(|| format!("cannot read {what} {name}"))?;
     if bytes.len() as u64 > max {
         bail!(
-            "{what} {name} goes on past the {} this tool reads (a device or a pipe that does not end?)",
+            "{what} {name} goes on past the {} this tool reads (it grew while it was read)",
             size(max)
         );
     }
     Ok(bytes)
+}
+
+/// What kind of file that is not a regular one or a directory `meta` says it is.
+fn kind(meta: &std::fs::Metadata) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        let t = meta.file_type();
+        if t.is_fifo() {
+            return "a FIFO (named pipe)";
+        }
+        if t.is_char_device() || t.is_block_device() {
+            return "a device";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+    }
+    let _ = meta;
+    "neither a file nor a directory"
 }
 
 /// [`read_bounded`] for a UTF-8 text file.
@@ -144,12 +171,24 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_device_that_never_ends_is_refused_at_the_bound() {
+    fn a_device_a_fifo_or_a_directory_is_refused_before_it_is_opened() {
         let e = read_bounded(Path::new("/dev/zero"), "the DEM", 1 << 16).unwrap_err();
         assert!(
-            format!("{e:#}").contains("goes on past the 64 KiB"),
+            format!("{e:#}").contains("is not a regular file but a device"),
             "{e:#}"
         );
+        // A FIFO nobody writes: opening it would block for ever.
+        let dir = std::env::temp_dir().join(format!("scarab-fifo-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let fifo = dir.join("dem.tif");
+        let made = std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap();
+        assert!(made.success());
+        let e = read_bounded(&fifo, "the DEM", 1 << 16).unwrap_err();
+        assert!(format!("{e:#}").contains("a FIFO"), "{e:#}");
+        let _ = std::fs::remove_dir_all(&dir);
         let e = read_bounded(Path::new("/tmp"), "the DEM", 1 << 16).unwrap_err();
         assert!(format!("{e:#}").contains("is a directory"), "{e:#}");
         let e = read_bounded(Path::new("/nonexistent/x.tif"), "the DEM", 1 << 16).unwrap_err();

@@ -65,6 +65,7 @@ pub mod optim;
 pub mod packed;
 pub mod pareto;
 pub mod path;
+pub mod post;
 pub mod presets;
 pub mod problem;
 pub mod receive;

@@ -15,7 +15,7 @@
 //! its `u16` posts (the board's upload path, `scarab-service`).
 //! [`crate::terrain::Terrain::packed`] reads it like `u16` posts.
 
-use crate::terrain::NODATA;
+use crate::post::NODATA;
 
 /// Posts per block side.
 pub const BLOCK: usize = 8;

@@ -11,8 +11,7 @@ use serde::{Deserialize, Serialize};
 use crate::float::Real;
 use crate::packed::PackedView;
 
-/// The post code that marks a missing elevation.
-pub const NODATA: u16 = u16::MAX;
+pub use crate::post::NODATA;
 
 /// Most posts along one side of a grid.
 pub const MAX_SIDE: u32 = 65_536;

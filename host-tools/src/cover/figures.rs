@@ -5,53 +5,9 @@
 
 use geo::{Area, BooleanOps, Coord, LineString, MultiPolygon, Polygon};
 use scarab_core::terrain::Terrain;
-use serde::{Deserialize, Serialize};
 
 use crate::record::PlanRecord;
-
-/// The figures of one coverage plan.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct Figures {
-    /// Area to spray: the field less holes, no-spray, no-fly and zones, m^2.
-    pub sprayable_m2: f64,
-    /// Share of the sprayable area under the footprint.
-    pub covered_share: f64,
-    /// Area sprayed more than once, as a share of the sprayable area.
-    pub overlap_share: f64,
-    /// Sprayed area outside the field (or in its holes), as a share of the
-    /// sprayed area.
-    pub outside_share: f64,
-    /// Sprayed area inside no-spray areas, m^2.
-    pub no_spray_m2: f64,
-    /// Horizontal length flown with the sprayer on, m.
-    pub sprayed_length_m: f64,
-    /// Horizontal length of the whole mission, m.
-    pub total_length_m: f64,
-    /// Horizontal length inside the field (work, turns and links), m.
-    pub field_length_m: f64,
-    /// Turns between work segments (swath to swath, side to side, links).
-    pub turns: usize,
-    /// Heading changes of more than 30 degrees in the field (a multirotor's stops).
-    pub stops: usize,
-    /// Estimated flight time, s.
-    pub time_s: f64,
-    /// Largest departure from the spray height over the source DEM along the
-    /// spraying legs, sampled every 0.1 m over the (conservative) grid with
-    /// its excess allowed for (`height_deviation`), m.
-    pub height_deviation_m: f64,
-    /// The terrain grid's excess over the source DEM that the band allows
-    /// for (twice: the ground and the home), metres.
-    #[serde(default)]
-    pub excess_m: f64,
-    /// The tolerance it is held to, m.
-    pub tolerance_m: f64,
-    /// The swath angle used, degrees from east.
-    pub angle_deg: f64,
-    /// Number of cells of the decomposition.
-    pub cells: usize,
-    /// Number of swaths (headland rings not counted).
-    pub swaths: usize,
-}
+pub use crate::record::coverage::Figures;
 
 /// The rectangle a leg sprays (flat ends, width `w`).
 pub(crate) fn rect(a: [f64; 2], b: [f64; 2], w: f64) -> Option<Polygon<f64>> {

@@ -34,206 +34,23 @@ use scarab_core::coverage::follow::{FollowSpec, Vertex, follow};
 use scarab_core::coverage::swath::{Swath, SwathSpec, swaths};
 use scarab_core::scenario::Point;
 use scarab_core::terrain::Terrain;
-use serde::{Deserialize, Serialize};
 
 use crate::plan::{PlanOptions, plan};
+pub use crate::record::coverage::{CoverSpec, CoverageRecord, Figures, Objective};
 use crate::record::{PlanRecord, PointRecord};
 use crate::scenarios::OwnedScenario;
 use connect::Links;
-pub use figures::Figures;
 use keep_off::KeepOff;
-use route::{Kind, Order, Piece, Turn};
+use route::{Kind, Piece, Turn};
 
-/// What the swath angle is chosen for.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
-#[serde(rename_all = "kebab-case")]
-pub enum Objective {
-    /// Fewest turns (ties: shortest).
-    Turns,
-    /// Shortest route in the field.
-    Length,
-    /// Least time, climbs over the terrain and stops included.
-    Time,
-}
-
-/// The settings of a coverage plan.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct CoverSpec {
-    /// Spray width of one pass, m.
-    pub swath: f64,
-    /// Share of a swath its neighbour sprays again.
-    pub overlap: f64,
-    /// Headland width, m (sprayed by rings along the boundary).
-    pub headland: f64,
-    /// Spray height above ground, m.
-    pub height: f64,
-    /// Largest departure from the spray height, m.
-    pub tolerance: f64,
-    /// Speed while spraying, m/s.
-    pub speed: f64,
-    /// Speed in transit, m/s.
-    pub transit_speed: f64,
-    /// Climb and descent rate, m/s.
-    pub climb_rate: f64,
-    /// Smallest turn radius, m (`None`: stop and turn).
-    pub turn_radius: Option<f64>,
-    /// Time a stop-and-turn costs, s.
-    pub turn_time: f64,
-    /// Swath angle objective.
-    pub objective: Objective,
-    /// Order of swaths and cells.
-    pub order: Order,
-    /// A fixed swath angle, degrees from east (`None`: searched).
-    pub angle: Option<f64>,
-    /// Step of the angle search, degrees.
-    pub angle_step: f64,
-    /// Margin kept from zones and no-fly areas in the field (and on the
-    /// transits round no-fly areas where their ends allow), m.
-    pub zone_margin: f64,
-    /// Evaluations per transit plan.
-    pub evals: u64,
-    /// Seed of the transit plans.
-    pub seed: u64,
-}
-
-impl Default for CoverSpec {
-    fn default() -> Self {
-        CoverSpec {
-            swath: 6.0,
-            overlap: 0.0,
-            headland: 6.0,
-            height: 3.0,
-            tolerance: 0.5,
-            speed: 5.0,
-            transit_speed: 10.0,
-            climb_rate: 2.0,
-            turn_radius: None,
-            turn_time: 4.0,
-            objective: Objective::Time,
-            order: Order::Optimized,
-            angle: None,
-            angle_step: 1.0,
-            zone_margin: 5.0,
-            evals: 20_000,
-            seed: 1,
-        }
+/// How the vehicle turns between swaths under `spec`.
+fn turn_of(spec: &CoverSpec) -> Turn {
+    match spec.turn_radius {
+        Some(r) => Turn::Radius(r),
+        None => Turn::Stop {
+            seconds: spec.turn_time,
+        },
     }
-}
-
-impl CoverSpec {
-    /// Checks the ranges, naming the setting.
-    pub fn check(&self) -> Result<()> {
-        let rule = |ok: bool, what: &str, r: &str| -> Result<()> {
-            if ok {
-                Ok(())
-            } else {
-                bail!("coverage {what} is out of range: must be {r}")
-            }
-        };
-        rule(
-            self.swath > 0.0 && self.swath <= 1000.0,
-            "swath",
-            "0 < swath <= 1000 m",
-        )?;
-        rule(
-            (0.0..=0.9).contains(&self.overlap),
-            "overlap",
-            "0 <= overlap <= 0.9",
-        )?;
-        rule(
-            (0.0..=1000.0).contains(&self.headland),
-            "headland",
-            "0 <= headland <= 1000 m",
-        )?;
-        rule(
-            self.height > 0.0 && self.height <= 1000.0,
-            "height",
-            "0 < height <= 1000 m",
-        )?;
-        rule(
-            self.tolerance > 0.0 && self.tolerance < self.height,
-            "tolerance",
-            "0 < tolerance < height",
-        )?;
-        rule(
-            self.speed > 0.0 && self.speed <= 100.0,
-            "speed",
-            "0 < speed <= 100 m/s",
-        )?;
-        rule(
-            self.transit_speed > 0.0 && self.transit_speed <= 100.0,
-            "transit_speed",
-            "0 < transit_speed <= 100 m/s",
-        )?;
-        rule(
-            self.climb_rate > 0.0 && self.climb_rate <= 50.0,
-            "climb_rate",
-            "0 < climb_rate <= 50 m/s",
-        )?;
-        rule(
-            self.turn_radius.is_none_or(|r| r > 0.0 && r <= 1000.0),
-            "turn_radius",
-            "0 < turn_radius <= 1000 m",
-        )?;
-        rule(
-            (0.0..=600.0).contains(&self.turn_time),
-            "turn_time",
-            "0 <= turn_time <= 600 s",
-        )?;
-        rule(
-            self.angle
-                .is_none_or(|a| a.is_finite() && a.abs() <= 3600.0),
-            "angle",
-            "finite degrees",
-        )?;
-        rule(
-            self.angle_step >= 0.1 && self.angle_step <= 90.0,
-            "angle_step",
-            "0.1 <= angle_step <= 90 degrees",
-        )?;
-        rule(
-            (0.0..=1000.0).contains(&self.zone_margin),
-            "zone_margin",
-            "0 <= zone_margin <= 1000 m",
-        )?;
-        rule(
-            (100..=10_000_000).contains(&self.evals),
-            "evals",
-            "100..=10,000,000",
-        )?;
-        Ok(())
-    }
-
-    fn turn(&self) -> Turn {
-        match self.turn_radius {
-            Some(r) => Turn::Radius(r),
-            None => Turn::Stop {
-                seconds: self.turn_time,
-            },
-        }
-    }
-}
-
-/// What a coverage plan's record carries besides the path.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct CoverageRecord {
-    /// The settings.
-    pub spec: CoverSpec,
-    /// The figures.
-    pub figures: Figures,
-    /// The field polygons (rings of world `(x, y)`, exterior first).
-    pub field: Vec<Vec<Vec<[f64; 2]>>>,
-    /// The same for the sprayable area.
-    pub sprayable: Vec<Vec<Vec<[f64; 2]>>>,
-    /// The no-fly areas as given (the same rings): an export holds at a
-    /// corner whose cut would touch one.
-    #[serde(default)]
-    pub no_fly: Vec<Vec<Vec<[f64; 2]>>>,
-    /// Per path point, what the leg from it is (`swath`, `headland`, ...).
-    pub kinds: Vec<Kind>,
-    /// The swath angle search: `(angle_deg, turns, length_m, time_s)` per angle tried.
-    pub search: Vec<(f64, usize, f64, f64)>,
 }
 
 /// The regions of a job.
@@ -416,7 +233,7 @@ fn layout(
     };
     let ctx = route::Context {
         order: spec.order,
-        turns: spec.turn(),
+        turns: turn_of(spec),
         links,
         forbidden,
         width: spec.swath,

@@ -11,20 +11,7 @@ use scarab_core::coverage::swath::Swath;
 
 use super::connect::Links;
 use super::figures::rect;
-
-/// How swaths and cells are ordered.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
-#[serde(rename_all = "kebab-case")]
-pub enum Order {
-    /// Swaths one after the other, cells in the decomposition's order.
-    Boustrophedon,
-    /// Every other swath out and the ones between on the way back (wider
-    /// turns for a vehicle with a turn radius), cells in the decomposition's order.
-    Snake,
-    /// Swaths one after the other, cells by nearest neighbour and 2-opt.
-    Optimized,
-}
+pub use crate::record::coverage::{Kind, Order};
 
 /// How the vehicle turns between swaths.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -36,29 +23,6 @@ pub enum Turn {
     },
     /// A smallest turn radius, metres: turns are Dubins paths.
     Radius(f64),
-}
-
-/// What a piece of the route is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Kind {
-    /// A swath inside a cell (spray on).
-    Swath,
-    /// A headland ring (spray on).
-    Headland,
-    /// A turn from one swath to the next in a cell (spray off).
-    Turn,
-    /// A link between rings and cells inside the field (spray off).
-    Link,
-    /// A transit outside the field, planned by the optimizer.
-    Transit,
-}
-
-impl Kind {
-    /// `true` for the pieces that spray.
-    pub fn sprays(self) -> bool {
-        matches!(self, Kind::Swath | Kind::Headland)
-    }
 }
 
 /// One piece of the route, as a horizontal polyline.

@@ -107,9 +107,10 @@ const HELP: &str = "commands:
   plan [ALGO] [SEED] [EVALS] [POP] [DEADLINE_MS] [ITERATIONS] [fixed]
                                plan (dbo|sdbo|emsdbo), with progress; - skips an optional one;
                                with a deadline the schedules fit it unless `fixed`
-  replan X Y Z HEADING_DEG NEXT [cold] [ALGO] [SEED] [EVALS] [POP]
+  replan X Y Z HEADING_DEG NEXT [cold] [ALGO] [SEED] [EVALS] [POP] [DEADLINE_MS]
                                plan from the UAV's position and heading (degrees from east,
-                               counterclockwise), warm from the last plan's waypoints NEXT..
+                               counterclockwise), warm from the last plan's waypoints NEXT..;
+                               with a deadline the schedule fits it (as `scarab companion`)
   remove-threat K              remove zone K (from 0: the scenario's own zones, then those added)
   status | cancel | get        state, stop the running plan, the last plan
   save FILE                    write the last plan as plan.json (for scarab export), and the
@@ -370,9 +371,9 @@ impl Console {
                             .unwrap_or(3_030),
                         pop: w.get(o + 3).map(|s| s.parse()).transpose()?.unwrap_or(30),
                         iterations: None,
-                        deadline_ms: None,
+                        deadline_ms: optional(w.get(o + 4))?,
                         progress_every: 50,
-                        deadline_aware: false,
+                        deadline_aware: optional::<u32>(w.get(o + 4))?.is_some(),
                     },
                 };
                 let r = self.planning(&Request::Replan(req), &mut printer)?;

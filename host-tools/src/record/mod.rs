@@ -1,5 +1,8 @@
 //! The plan record: what `scarab plan` prints with `--json` and writes to
-//! `plan.json`, and what `scarab eval` and the exporters read back.
+//! `plan.json`, and what `scarab eval` and the exporters read back; a
+//! spraying job's part of it in [`coverage`].
+
+pub mod coverage;
 
 use std::collections::BTreeMap;
 
@@ -140,7 +143,7 @@ pub struct PlanRecord {
     pub spray: Vec<bool>,
     /// What a coverage plan adds: its field, settings and figures.
     #[serde(default)]
-    pub coverage: Option<crate::cover::CoverageRecord>,
+    pub coverage: Option<coverage::CoverageRecord>,
     /// A plan made in flight (a replan) starts where the UAV was, not where
     /// it armed: this is where it armed, whose ground its relative altitudes
     /// are measured from. `None`: the plan starts at home, on the ground.
