@@ -11,9 +11,11 @@ companion's replan follows: warm from the rest of the route, DBO, pop 30,
 the deadline-aware schedule within `--deadline-ms` (1000), through the same
 console request a companion makes. A FEASIBLE replan is exported and flown
 by the safety check's own code (GDAL, PROJ, shapely), which must find no
-breach. Where the replan is not FEASIBLE, long cold runs (EMSDBO, pop 100,
-`--cold-evals` each, `--cold-seeds` seeds) tell whether any FEASIBLE route
-exists from there, and the violations say why not.
+breach. Where the replan is not FEASIBLE, long cold runs on the host
+(`scarab plan --packed` on the board's scenario from the UAV's position and
+heading, EMSDBO-refined, pop 100, `--cold-evals` each, `--cold-seeds`
+seeds) tell whether any FEASIBLE route exists from there, and the best
+one's violations say why not.
 
     scripts/companion-events.py [--events N] [--seed S] [--deadline-ms MS]
                                 [--cold-evals N] [--cold-seeds K] [--out DIR]
@@ -116,20 +118,29 @@ def event(k, seed, dems, work, a):
             m = check.check_plan(dem, sc, b_json, rw, flight)
             row["breach"] = check.breached(m)
             return row | {"status": "FEASIBLE", "exists": True}
-        # Does any FEASIBLE route exist from there? Long cold runs.
+        # Does any FEASIBLE route exist from there? Long cold runs on the
+        # host (no board capacity on the population), on the scenario the
+        # board replanned on (saved beside the record: its start where the
+        # UAV was, the zone added, the terrain packed as the board packs it),
+        # from the UAV's heading.
+        blob = os.path.splitext(b_json)[0] + ".scarab"
         best = None
         for s in range(1, a.cold_seeds + 1):
-            c_json = os.path.join(work, f"cold{s}.json")
-            if con.send([f"replan {x!r} {y!r} {z!r} {heading!r} {i} cold emsdbo {s} {a.cold_evals} 100",
-                         f"save {c_json}"]) is None:
-                break
-            c = json.load(open(c_json))
+            p = subprocess.run([check.SCARAB, "plan", "--scenario", blob, "--packed", "--heading",
+                                repr(heading), "--algo", "emsdbo-refined", "--pop", "100", "--evals",
+                                str(a.cold_evals), "--seed", str(s), "--json",
+                                "--out", os.path.join(work, f"cold{s}")],
+                               capture_output=True, text=True)
+            if p.returncode not in (0, 3):
+                return row | {"status": "INFEASIBLE", "exists": None,
+                              "why": "cold run refused: " + p.stderr.strip()[-200:]}
+            c = json.loads(p.stdout)
             if best is None or (c["feasible"], -c["violation"]) > (best["feasible"], -best["violation"]):
                 best = c
             if c["feasible"]:
                 break
-        exists = bool(best and best["feasible"])
-        why = "" if exists else ", ".join(f"{n} {v:.3g}" for n, v in sorted((best or {}).get("violations", {}).items()))
+        exists = bool(best["feasible"])
+        why = "" if exists else ", ".join(f"{n} {v:.3g}" for n, v in sorted(best.get("violations", {}).items()))
         return row | {"status": "INFEASIBLE", "exists": exists, "why": why,
                       "violations": b.get("violations", {})}
     finally:
@@ -171,10 +182,11 @@ def main():
         rows.append(r)
         breach = " (BREACH)" if r.get("breach") else ""
         print(f"| {k} | {r['dem']} | {r['radius']:.0f}, {r['to_zone']:.0f} | {r['status']}{breach} | "
-              f"{r['evals']} | {r['ms']:.0f} | {'yes' if r['exists'] else 'no'} | {r.get('why', '')} |",
+              f"{r['evals']} | {r['ms']:.0f} | { {True: 'yes', False: 'no', None: '?'}[r['exists']] } | {r.get('why', '')} |",
               flush=True)
     feas = [r for r in rows if r["feasible"]]
     exist = [r for r in rows if r["exists"]]
+    unknown = [r for r in rows if r["exists"] is None]
     ms = sorted(r["ms"] for r in rows if r.get("ms") is not None)
     breaches = [r for r in feas if r.get("breach")]
     print(f"\nevents {len(rows)} on {len({r['dem'] for r in rows})} DEMs: FEASIBLE {len(feas)} "
@@ -182,7 +194,8 @@ def main():
           f"found by the companion's replan in {len(feas)} of them "
           f"({100.0 * len(feas) / max(1, len(exist)):.1f} %); replan time median "
           f"{np.median(ms) if ms else float('nan'):.0f} ms, max {max(ms) if ms else float('nan'):.0f} ms; "
-          f"breaches found by the independent check {len(breaches)}")
+          f"breaches found by the independent check {len(breaches)}"
+          + (f"; existence unknown in {len(unknown)}" if unknown else ""))
     sys.exit(1 if breaches else 0)
 
 

@@ -102,8 +102,8 @@ def main():
         "",
     ]
     open(os.path.join(ROOT, "docs", "COVERAGE.md"), "w").write("\n".join(lines))
-    # The README's copy of the figures table, between its markers.
-    readme = os.path.join(ROOT, "README.md")
+    # The spraying guide's copy of the figures table, between its markers.
+    readme = os.path.join(ROOT, "docs", "SPRAYING.md")
     text = open(readme).read()
     start = "<!-- coverage-table: written by scripts/coverage-docs.py -->"
     end = "<!-- /coverage-table -->"
