@@ -293,6 +293,11 @@ impl embedded_io::ReadReady for Line {
                 client,
                 fair,
             } => {
+                // Bytes in hand are taken first: the line is looked after
+                // (a system call or two) once a buffer, not once a byte.
+                if client.as_ref().is_some_and(|c| c.at < c.len) {
+                    return Ok(true);
+                }
                 Line::tend(listener, client, *fair);
                 Ok(client.as_ref().is_some_and(|c| c.at < c.len))
             }
