@@ -15,33 +15,14 @@
 //! ([`scarab_core::receive`]) and copied over the active terrain only when the
 //! whole blob checks out, so a bad upload never costs the active scenario; a
 //! plan cannot run during an upload, so the swarm takes the same memory.
+//!
+//! The pieces: [`Board`] (`board.rs`), the capacities and [`Storage`]
+//! (`storage.rs`), the serial line (`line.rs`), the line served while a plan
+//! runs (`serving.rs`), and here the requests themselves ([`App`]).
 
 #![cfg_attr(not(feature = "std"), no_std)]
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
-
-#[cfg(feature = "std")]
-pub mod mem;
-
-use embedded_io::{Read, ReadReady, Write};
-use heapless::Vec;
-use scarab_core::blob::{self, BlobHeader};
-use scarab_core::cost::AnyCost;
-use scarab_core::optim::dbo::{Dbo, DboParams};
-use scarab_core::optim::{Budget, OptimError, Run, StopReason};
-use scarab_core::packed::Packed;
-use scarab_core::problem::{PathProblem, Problem};
-use scarab_core::receive::{self, Receiver};
-use scarab_core::replan;
-use scarab_core::scenario::{MAX_FREE_WAYPOINTS, Params, Point, Scenario, ScenarioError};
-use scarab_core::terrain::Terrain;
-use scarab_core::threat::Threat;
-use scarab_proto::frame::{self, Deframer, FrameError, MAX_FRAME, MAX_PAYLOAD};
-use scarab_proto::message::{
-    self, Algorithm, BootReason, Capacities, EVENT_SEQ, Ended, Envelope, ErrorCode, Fault,
-    PROTOCOL_VERSION, PlanReply, PlanRequest, ProgressReport, Refusal, ReplanRequest, Request,
-    Response, State,
-};
 
 /// Logs through defmt when the `defmt` feature is on, else not at all.
 macro_rules! log {
@@ -51,91 +32,39 @@ macro_rules! log {
     };
 }
 
-/// What the request handling needs of the board it runs on.
-pub trait Board {
-    /// Milliseconds since start, never wrapping within a flight.
-    fn now_ms(&mut self) -> u64;
-    /// Called at every poll of the line (the main loop and between plan
-    /// iterations): proves the loop alive, so a board feeds its watchdog here.
-    fn alive(&mut self);
-    /// Deepest stack use so far, bytes (0 when unknown).
-    fn stack_high_water(&self) -> u32 {
-        0
-    }
-    /// Provokes `f` for a reset test, or refuses (the default).
-    fn fault(&mut self, f: Fault) -> Option<Response> {
-        let _ = f;
-        Some(Response::Error(ErrorCode::UnknownRequest))
-    }
-    /// Marks the start of a plan's iterations (for instruction counting).
-    fn plan_started(&mut self) {}
-    /// Marks their end.
-    fn plan_finished(&mut self) {}
-}
+mod board;
+mod line;
+#[cfg(feature = "std")]
+pub mod mem;
+mod serving;
+mod storage;
 
-/// Most DEM posts a scenario may carry (128 x 128).
-pub const MAX_POSTS: usize = 16_384;
-/// Most blocks of 8 x 8 posts (a 128 x 128 grid has 256).
-pub const MAX_BLOCKS: usize = 256;
-/// Longest blob header (postcard) an upload may carry.
-pub const MAX_HEADER: usize = 1024;
-/// Most posts along a row: an upload is packed in bands of 8 rows.
-pub const MAX_ROW: usize = 128;
-/// Largest blob an upload may carry, bytes.
-pub const MAX_BLOB: usize = blob::FIXED_LEN + MAX_HEADER + 2 * MAX_POSTS + blob::CRC_LEN;
-/// Largest population.
-pub const POP: usize = 32;
-/// Largest dimension: 10 free waypoints x 3.
-pub const DIM: usize = 30;
+use embedded_io::{Read, ReadReady, Write};
+use heapless::Vec;
+use scarab_core::blob::BlobHeader;
+use scarab_core::cost::AnyCost;
+use scarab_core::optim::dbo::DboParams;
+use scarab_core::optim::{Budget, OptimError, Run, StopReason};
+use scarab_core::packed::Packed;
+use scarab_core::problem::{PathProblem, Problem};
+use scarab_core::receive;
+use scarab_core::replan;
+use scarab_core::scenario::{MAX_FREE_WAYPOINTS, Params, Point, Scenario, ScenarioError};
+use scarab_core::terrain::Terrain;
+use scarab_core::threat::Threat;
+use scarab_proto::frame::Deframer;
+use scarab_proto::message::{
+    Algorithm, BootReason, EVENT_SEQ, Ended, ErrorCode, PROTOCOL_VERSION, PlanReply, PlanRequest,
+    ProgressReport, Refusal, ReplanRequest, Request, Response, State,
+};
 
-/// The swarm the board plans with.
-pub type Swarm = Dbo<f32, POP, DIM>;
-
-/// A terrain as the board keeps it: a byte a post ([`scarab_core::packed`]).
-pub type Grid = Packed<MAX_POSTS, MAX_BLOCKS>;
-
-/// The memory that holds either the upload being received or the swarm: an
-/// upload cannot arrive while a plan runs (it is `Busy`), and a plan needs no
-/// staging, so the two share it and a board needs one 17 KB area less.
-#[allow(clippy::large_enum_variant)]
-pub enum Shared {
-    /// Neither (at start).
-    Free,
-    /// The grid an upload is packed into, copied to the active one when the
-    /// whole blob checks out.
-    Staging(Grid),
-    /// The optimizer's state while (and after) a plan runs.
-    Swarm(Swarm),
-}
-
-/// Everything the request handling stores, owned by the caller (a static on
-/// the board, a box on a host): about 37 KB at the capacities above. All zero
-/// bytes when new, so a static one costs no flash.
-pub struct Storage {
-    /// The active scenario's terrain.
-    active: Grid,
-    /// The upload in progress, or the swarm.
-    shared: Shared,
-    /// The upload's decoder (its header bytes and a band of 8 rows).
-    receiver: Receiver<MAX_HEADER, { 8 * MAX_ROW }>,
-}
-
-impl Default for Storage {
-    fn default() -> Self {
-        Self::new()
-    }
-}
-
-impl Storage {
-    /// Empty storage.
-    pub const fn new() -> Self {
-        Storage {
-            active: Packed::new(),
-            shared: Shared::Free,
-            receiver: Receiver::new(),
-        }
-    }
-}
+pub use board::Board;
+use line::{Id, Link};
+use serving::{Served, Serving};
+pub use storage::{
+    DIM, Grid, MAX_BLOB, MAX_BLOCKS, MAX_HEADER, MAX_POSTS, MAX_ROW, POP, Shared, Storage, Swarm,
+};
+use storage::{blob_error, capacities};
 
 /// A scenario as the board keeps it: the header with any start, goal and
 /// threat changes applied, and its grid spec (excess raised by the packing).
@@ -162,127 +91,6 @@ const DETOUR_MARGIN: f32 = 1.5;
 /// iteration's spread and the answer.
 const DEADLINE_SHARE: f32 = 0.9;
 
-/// The line while a plan runs: pings, status, cancel and the last plan are
-/// answered, anything else is `Busy`, and repeats of the plan request itself
-/// are ignored (its answer comes when it ends).
-struct Serving<'l, S, B> {
-    link: &'l mut Link<S, B>,
-    plan: Id,
-    report: Option<ProgressReport>,
-    last_plan: Option<PlanReply>,
-    cancel: bool,
-}
-
-impl<S: Read + ReadReady + Write, B: Board> Serving<'_, S, B> {
-    fn serve(&mut self) {
-        while let Some((id, r)) = self.link.poll() {
-            if id == self.plan {
-                continue;
-            }
-            let reply = match r {
-                Request::Ping => Response::Pong {
-                    version: PROTOCOL_VERSION,
-                    capacities: capacities(),
-                },
-                Request::GetStatus => Response::Status {
-                    state: State::Planning,
-                    progress: self.report,
-                    stack_high_water: self.link.board.stack_high_water(),
-                },
-                Request::Cancel => {
-                    self.cancel = true;
-                    Response::Ack
-                }
-                Request::GetPlan => match &self.last_plan {
-                    Some(p) => Response::Plan(p.clone()),
-                    None => Response::Error(ErrorCode::NoPlan),
-                },
-                _ => Response::Error(ErrorCode::Busy),
-            };
-            self.link.send(id.seq, &reply);
-        }
-    }
-}
-
-/// How many evaluations pass between two services of the line inside an
-/// iteration (an initialization is a whole population's worth: 100
-/// evaluations, tens of milliseconds on the board).
-const SERVE_EVERY: u32 = 8;
-
-/// The plan's problem, serving the line every [`SERVE_EVERY`] evaluations, so
-/// that status and cancel are answered in every phase of a plan.
-struct Served<'l, P, S, B> {
-    inner: P,
-    line: Serving<'l, S, B>,
-    count: u32,
-}
-
-impl<P: Problem<f32>, S: Read + ReadReady + Write, B: Board> Problem<f32> for Served<'_, P, S, B> {
-    fn dim(&self) -> usize {
-        self.inner.dim()
-    }
-
-    fn lower(&self, j: usize) -> f32 {
-        self.inner.lower(j)
-    }
-
-    fn upper(&self, j: usize) -> f32 {
-        self.inner.upper(j)
-    }
-
-    fn evaluate(&mut self, x: &[f32]) -> scarab_core::Fitness<f32> {
-        self.count = self.count.wrapping_add(1);
-        if self.count.is_multiple_of(SERVE_EVERY) {
-            self.line.serve();
-        }
-        self.inner.evaluate(x)
-    }
-
-    fn evaluate_against(
-        &mut self,
-        x: &[f32],
-        reference: &scarab_core::Fitness<f32>,
-    ) -> scarab_core::problem::Judged<f32> {
-        self.count = self.count.wrapping_add(1);
-        if self.count.is_multiple_of(SERVE_EVERY) {
-            self.line.serve();
-        }
-        self.inner.evaluate_against(x, reference)
-    }
-}
-
-/// What the board holds at most, for the `Pong`.
-fn capacities() -> Capacities {
-    Capacities {
-        blob_bytes: MAX_BLOB as u32,
-        posts: MAX_POSTS as u32,
-        threats: scarab_core::scenario::MAX_THREATS as u16,
-        waypoints: (DIM / 3) as u8,
-        pop: POP as u16,
-    }
-}
-
-/// The protocol's code for a refused blob.
-fn blob_error(e: blob::BlobError) -> ErrorCode {
-    match e {
-        blob::BlobError::CapacityExceeded { .. } => ErrorCode::CapacityExceeded,
-        _ => ErrorCode::BadBlob,
-    }
-}
-
-/// Who asked: a request's sequence number and its payload's CRC.
-#[derive(Clone, Copy, PartialEq, Eq)]
-struct Id {
-    seq: u16,
-    crc: u32,
-}
-
-struct Link<S, B> {
-    serial: S,
-    board: B,
-    deframer: Deframer,
-}
-
 /// The board's state between requests.
 pub struct App<'s, S, B> {
     link: Link<S, B>,
@@ -305,68 +113,6 @@ fn scenario<'b>(
 ) -> Result<Scenario<'b>, ScenarioError> {
     let t = Terrain::packed(a.header.spec, grid.view()).map_err(ScenarioError::Terrain)?;
     Scenario::new(t, params, threats)
-}
-
-impl<S: Read + ReadReady + Write, B: Board> Link<S, B> {
-    fn send(&mut self, seq: u16, r: &Response) {
-        let mut payload = [0u8; MAX_PAYLOAD];
-        let env = Envelope {
-            version: PROTOCOL_VERSION,
-            seq,
-            body: r.clone(),
-        };
-        let Some(p) = message::to_bytes(&env, &mut payload) else {
-            return;
-        };
-        let mut out = [0u8; MAX_FRAME];
-        if let Some(n) = frame::encode(p, &mut out) {
-            let _ = self.serial.write_all(&out[..n]);
-        }
-    }
-
-    /// The next complete request, if bytes for one are waiting, with its
-    /// identity (sequence number and the payload's CRC-32C, which tells a
-    /// retried request from a new one that reuses the number); frame errors
-    /// are answered on the spot (sequence number 0: the frame's is unknown).
-    fn poll(&mut self) -> Option<(Id, Request)> {
-        // Every poll proves the loop is alive: the main loop and the plan's
-        // iterations both come through here.
-        self.board.alive();
-        while self.serial.read_ready().unwrap_or(false) {
-            let mut b = [0u8; 1];
-            if self.serial.read(&mut b).unwrap_or(0) == 0 {
-                return None;
-            }
-            let got = match self.deframer.push(b[0]) {
-                None => continue,
-                Some(Ok(p)) => match message::from_bytes::<Request>(p) {
-                    Some(env) if env.version == PROTOCOL_VERSION => Ok((
-                        Id {
-                            seq: env.seq,
-                            crc: blob::crc32c(p),
-                        },
-                        env.body,
-                    )),
-                    Some(env) => Err((env.seq, ErrorCode::BadVersion)),
-                    None => Err((EVENT_SEQ, ErrorCode::UnknownRequest)),
-                },
-                Some(Err(e)) => Err((
-                    EVENT_SEQ,
-                    match e {
-                        FrameError::BadCrc => ErrorCode::BadCrc,
-                        FrameError::BadFrame => ErrorCode::BadFrame,
-                        FrameError::Oversize => ErrorCode::Oversize,
-                        _ => ErrorCode::BadFrame,
-                    },
-                )),
-            };
-            match got {
-                Ok(r) => return Some(r),
-                Err((seq, code)) => self.send(seq, &Response::Error(code)),
-            }
-        }
-        None
-    }
 }
 
 impl<'s, S: Read + ReadReady + Write, B: Board> App<'s, S, B> {
