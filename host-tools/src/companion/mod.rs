@@ -19,6 +19,7 @@ pub mod link;
 pub mod log;
 pub mod planner;
 pub mod run;
+mod talk;
 pub mod transfer;
 pub mod vehicle;
 pub mod wire;
