@@ -85,6 +85,8 @@ cargo clippy --workspace --all-targets -- -D warnings
 (cd firmware && cargo clippy --release -- -D warnings)
 echo "== no import circles between source files, nothing in a library importing the binary (scripts/imports.py)"
 python3 scripts/imports.py
+echo "== cargo doc --no-deps without warnings"
+RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --workspace --quiet
 echo "== the library builds without the command line's crates (clap, indicatif, serial, sockets, MAVLink)"
 cargo build -p scarab-host --lib --no-default-features --release
 echo "== scarab-core, scarab-proto and scarab-service build no_std for thumbv7em-none-eabihf"

@@ -341,7 +341,7 @@ fn terrain_frame_missions_fly_the_plan_not_the_ground() {
         bends > 1.0,
         "the ground under added points is the waypoints' chord ({bends} m)"
     );
-    // A terrain frame needs the plan's scenario: refused, by name, without it.
+    // A record without its scenario: refused by the export's gate, by name.
     let mut rec: Value = serde_json::from_str(&std::fs::read_to_string(&pj).unwrap()).unwrap();
     rec["scenario_source"] = Value::Null;
     let lost = d.join("lost.json");
@@ -355,7 +355,7 @@ fn terrain_frame_missions_fly_the_plan_not_the_ground() {
             "--alt-mode",
             "terrain",
         ]),
-        &["terrain frame needs the plan's scenario"],
+        &["names no scenario (scenario_source)"],
     );
 }
 

@@ -30,7 +30,7 @@ const DETOUR_ROUNDS: usize = 16;
 /// closest point to the axis (along the route) move away from the axis until
 /// that point is `margin` radii from it, and those further along follow less
 /// and less over a taper long enough that the bend's heading change stays
-/// near `turn_max` (radians). At most [`DETOUR_ROUNDS`] bends; the waypoints
+/// near `turn_max` (radians). At most `DETOUR_ROUNDS` bends; the waypoints
 /// stay in `extent` (`x_lo, x_hi, y_lo, y_hi`) and keep their heights above
 /// ground. With `far`, the first bend goes round the zone's other side
 /// (across the axis), so a caller can offer the search both ways round.

@@ -161,7 +161,7 @@ pub struct Covered {
 }
 
 /// Polygons given as rings of world `(x, y)`, exterior first (the record's
-/// form, [`rings_out`]'s inverse); a polygon of no rings is left out.
+/// form, `rings_out`'s inverse); a polygon of no rings is left out.
 pub fn polygons(rings: &[Vec<Vec<[f64; 2]>>]) -> Vec<Polygon<f64>> {
     rings
         .iter()

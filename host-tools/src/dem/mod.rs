@@ -39,7 +39,7 @@ pub fn checked_posts(cols: u64, rows: u64, name: &str) -> Result<usize> {
     }
 }
 
-/// Reads a DEM file as [`read_prj`] does, sets its CRS (and datum) to `crs`
+/// Reads a DEM file as `read_prj` does, sets its CRS (and datum) to `crs`
 /// when given, takes the height `nodata` as missing when given, reads its
 /// heights in `heights_in` (metres per unit) when the file does not say
 /// (and refuses to guess them on a CRS in feet), and checks that every

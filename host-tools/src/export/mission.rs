@@ -373,7 +373,7 @@ fn no_fly_areas(r: &PlanRecord) -> Vec<geo::Polygon<f64>> {
 /// Faults an export refusal names before it counts the rest.
 const LISTED: usize = 8;
 
-/// `faults` for a refusal: the first [`LISTED`], then how many more (a
+/// `faults` for a refusal: the first `LISTED` (8), then how many more (a
 /// coverage plan's turns can number hundreds; `--force` warns of each).
 pub fn listed(faults: &[String]) -> String {
     let mut s = faults[..faults.len().min(LISTED)].join("; ");

@@ -1,7 +1,7 @@
 //! Decision vectors and the paths they stand for.
 //!
 //! An optimizer sees a box-bounded vector of `3 n` reals; an [`Encoding`] says
-//! what the vector means and turns it into a [`Path`](crate::path::Path).
+//! what the vector means and turns it into a [`Path`].
 //! [`cartesian`] is eq. 2 with heights above ground (so the terrain constraint at
 //! the nodes is a box bound); [`spherical`] is SPSO's (r, psi, phi) per leg, which
 //! bounds the turn and climb of each leg by construction.
