@@ -103,7 +103,9 @@ LLVM_BIN=$(rustc --print sysroot)/lib/rustlib/x86_64-unknown-linux-gnu/bin
   $1 ~ /^\.(vector_table|text|rodata|data)$/ {flash += $2}
   END {printf "   flash %d of 131072 bytes\n", flash; exit (flash > 131072)}'
 echo "== tests (host, end-to-end CLI, firmware under QEMU, the aarch64 server under qemu-aarch64)"
-cargo test --workspace --release
+# The quick tier leaves out the tests marked #[ignore] for their time (the
+# lossy-link test of the firmware under QEMU); the full tier runs them.
+cargo test --workspace --release $(tier "" "-- --include-ignored")
 echo "== the core's, the protocol's and the request handling's tests on a 32-bit target (i686), with overflow checks on (profile checked): sizes and offsets from outside in 32-bit arithmetic"
 cargo test -p scarab-core -p scarab-proto -p scarab-service --target i686-unknown-linux-gnu --profile checked
 SAFETY=$(tier "--scenarios 100 --places 20 --odd 20" "--scenarios 500")

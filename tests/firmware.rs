@@ -606,7 +606,9 @@ fn host_plan(scenario: &std::path::Path, seed: u64) -> (f32, Vec<[f32; 3]>) {
 /// 10,000 requests all get answered thanks to the client's retries (same
 /// sequence number, the board answering a repeat with its first answer), the
 /// board never stops, and every plan is bit-identical to the host's.
+/// About 4.5 minutes under QEMU: run by `./test.sh --full` (CI).
 #[test]
+#[ignore = "full tier: ./test.sh --full runs it (4.5 minutes under QEMU)"]
 fn a_faulty_link_loses_no_request_and_changes_no_plan() {
     use scarab_proto::client::{ClientError, Retry};
     use std::sync::Arc;

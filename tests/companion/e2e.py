@@ -50,6 +50,7 @@ import check  # noqa: E402  (the independent safety check's code)
 SCARAB = os.path.join(ROOT, "target", "release", "scarab")
 VEHICLE = os.path.join(ROOT, "tests", "companion", "vehicle.py")
 SPEED = 10.0
+FAULTS = True
 
 
 def free_port():
@@ -152,6 +153,7 @@ class Run:
     def __init__(self, toml, work, seed):
         self.work = work
         self.tcp, self.udp = free_port(), free_port()
+        self.status = free_port()
         self.state = os.path.join(work, "vehicle.jsonl")
         self.logf = os.path.join(work, "companion.jsonl")
         self.veh = subprocess.Popen(
@@ -163,7 +165,8 @@ class Run:
         self.proxy = Proxy(self.tcp)
         self.comp = subprocess.Popen(
             [SCARAB, "companion", "--mavlink", f"tcpout:127.0.0.1:{self.proxy.port}", "--scenario", toml,
-             "--log", self.logf, "--duration", "200", "--seed", str(seed)],
+             "--log", self.logf, "--duration", "200", "--seed", str(seed),
+             "--status", f"127.0.0.1:{self.status}"],
             stdout=subprocess.DEVNULL, stderr=open(os.path.join(work, "companion.err"), "w"))
         self.gcs = mavutil.mavlink_connection(f"udpout:127.0.0.1:{self.udp}", source_system=255,
                                               source_component=190)
@@ -341,7 +344,7 @@ def one(seed, k, dems, work, sources, figures):
         up0 = run.vehicle()[0]["uploads"]
         # The replan's upload meets a fault on the link: every third
         # scenario from 1 a link cut mid-upload, from 2 a busy autopilot.
-        fault = {1: "cut", 2: "deny"}.get(k % 3)
+        fault = {1: "cut", 2: "deny"}.get(k % 3) if FAULTS else None
         if fault:
             run.proxy.arm(fault)
         t_fence = time.time()
@@ -407,6 +410,15 @@ def one(seed, k, dems, work, sources, figures):
                 fails.append(f"scenario {k}: the current item was not set to the new route's first (item 1): {cur}")
             if not ok_margins(m):
                 fails.append(f"scenario {k}: the uploaded mission breaches: {line}")
+            # The operator's console on the companion's status line sees the
+            # route flown and cannot change it.
+            con = subprocess.run([SCARAB, "console", "--tcp", f"127.0.0.1:{run.status}", "--script", "-"],
+                                 input="status\nget\nclear-threats\n", capture_output=True, text=True,
+                                 timeout=60)
+            shown = con.stdout + con.stderr
+            if "FEASIBLE" not in shown or "only shows the companion's state" not in shown:
+                fails.append(f"scenario {k}: the console on --status did not show the route "
+                             f"or took a change: {shown[-400:]}")
         # Event 3: the fence item removed (replaced by a circle 20 km away:
         # MAVSDK's vehicle side aborts on an upload of 0 items).
         n1 = len(run.events())
@@ -452,7 +464,11 @@ def main():
     ap.add_argument("--seed", type=int, default=36)
     ap.add_argument("--scenarios", type=int, default=4)
     ap.add_argument("--keep", help="work in this folder and keep it (logs of each run)")
+    ap.add_argument("--no-faults", action="store_true",
+                    help="no faults on the link (for the figures of clean fence events)")
     a = ap.parse_args()
+    global FAULTS
+    FAULTS = not a.no_faults
     sources = [s for s in check.SOURCES if s[0] in ("christmas", "white-mountains")]
     dems = {s[0]: check.Dem(s[1], s[2]) for s in sources}
     fails, figures = [], []

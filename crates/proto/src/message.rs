@@ -174,6 +174,9 @@ pub enum ErrorCode {
     BadBlob,
     /// No plan yet.
     NoPlan,
+    /// The line only shows state (`scarab companion --status`): its planner
+    /// is driven by the autopilot link, not by this line.
+    ReadOnly,
 }
 
 impl core::fmt::Display for ErrorCode {
@@ -195,6 +198,9 @@ impl core::fmt::Display for ErrorCode {
                 "the blob was refused (magic, version, lengths, CRC or a non-canonical header)"
             }
             ErrorCode::NoPlan => "no plan yet",
+            ErrorCode::ReadOnly => {
+                "this line only shows the companion's state: its planner follows the autopilot's fence"
+            }
         })
     }
 }

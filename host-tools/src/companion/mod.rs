@@ -19,6 +19,7 @@ pub mod link;
 pub mod log;
 pub mod planner;
 pub mod run;
+pub mod status;
 mod talk;
 pub mod transfer;
 pub mod vehicle;

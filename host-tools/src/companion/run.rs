@@ -15,6 +15,7 @@
 //! - an upload that fails (link lost, refused) pauses the vehicle, since
 //!   the autopilot may hold part of the new mission, until one is verified.
 
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use anyhow::{Result, bail};
@@ -22,13 +23,14 @@ use mavlink::dialects::ardupilotmega::{
     MavAutopilot, MavCmd, MavMessage, MavMissionType, MavResult, MavSeverity, MavType,
 };
 use scarab_core::scenario::Point;
-use scarab_proto::message::{Algorithm, PlanRequest, ReplanRequest};
+use scarab_proto::message::{Algorithm, PlanReply, PlanRequest, ReplanRequest, State};
 use serde_json::json;
 
 use super::fence::{self, WorldZone};
 use super::link::{Incoming, Link};
 use super::log::{Log, event};
 use super::planner::Planner;
+use super::status::{self, Shown};
 use super::transfer::Transfer;
 use super::vehicle::Vehicle;
 use super::wire;
@@ -74,6 +76,9 @@ pub struct Options {
     pub mission: MissionOptions,
     /// How long to wait for the autopilot's first heartbeat.
     pub wait_heartbeat: Duration,
+    /// Where the state is shown on the board's protocol, for `scarab
+    /// console` ([`super::status`]); `None`: nowhere.
+    pub status: Option<String>,
 }
 
 /// The route the vehicle holds.
@@ -109,12 +114,21 @@ pub struct Companion {
     pub(super) lost: bool,
     /// When a lost link was last said (once every 10 s while it lasts).
     pub(super) lost_said: Instant,
+    /// What the status line shows ([`super::status`]).
+    pub(super) shown: Arc<Mutex<Shown>>,
+    /// The planner's answer for the route the vehicle holds.
+    pub(super) flown: Option<PlanReply>,
 }
 
 impl Companion {
     /// Opens the link and starts the planner.
-    pub fn new(o: Options, log: Log) -> Result<Self> {
+    pub fn new(o: Options, mut log: Log) -> Result<Self> {
         let planner = Planner::start(o.scenario.clone())?;
+        let shown = Arc::new(Mutex::new(Shown::default()));
+        if let Some(addr) = &o.status {
+            let at = status::serve(addr, shown.clone())?;
+            log.event("status", json!({"listening": at.to_string()}));
+        }
         let link = Link::open(&o.url)?;
         let seed = o.seed;
         Ok(Companion {
@@ -135,8 +149,21 @@ impl Companion {
             changed_at: None,
             lost: false,
             lost_said: Instant::now(),
+            shown,
+            flown: None,
             o,
         })
+    }
+
+    /// Puts `state`, and the figures of `last` when given, on the status line.
+    fn show(&self, state: State, last: Option<&PlanReply>) {
+        if let Ok(mut g) = self.shown.lock() {
+            g.state = state;
+            if let Some(r) = last {
+                g.progress = Some(status::progress_of(r));
+            }
+            g.route = self.flown.clone();
+        }
     }
 
     /// Runs until `--duration` ends.
@@ -149,8 +176,9 @@ impl Companion {
         // The fence first: a first plan through a fence drawn before start
         // is replanned before it is flown.
         self.sync_fence();
-        if self.route.is_none() {
-            self.fly(first, true);
+        if self.route.is_none() && self.fly(first.0, true) {
+            self.flown = Some(first.1);
+            self.show(State::Idle, None);
         }
         loop {
             if self.o.duration.is_some_and(|d| t0.elapsed() >= d) {
@@ -273,7 +301,7 @@ impl Companion {
 
     /// The first route: the given plan (replayed on the planner so that a
     /// replan's warm start is the route flown), or one planned now.
-    fn first_plan(&mut self) -> Result<Checked> {
+    fn first_plan(&mut self) -> Result<(Checked, PlanReply)> {
         let req = match &self.o.plan {
             Some(r) => PlanRequest {
                 seed: r.seed,
@@ -284,7 +312,10 @@ impl Companion {
             None => self.plan_request(self.o.evaluations, None),
         };
         let t = Instant::now();
+        self.show(State::Planning, None);
         let p = self.planner.plan(req)?;
+        self.show(State::Idle, Some(&p.reply));
+        let reply = p.reply.clone();
         self.log.event(
             event::REPLAN,
             json!({
@@ -317,7 +348,7 @@ impl Companion {
             y: record.path[0].y,
             ground: record.path[0].ground,
         });
-        Ok(checked)
+        Ok((checked, reply))
     }
 
     /// Builds the mission of `record`, puts it into the autopilot, reads it
@@ -534,8 +565,10 @@ impl Companion {
         };
         self.seed = self.seed.wrapping_add(1);
         let t = Instant::now();
+        self.show(State::Planning, None);
         let planned = self.planner.replan(req, self.home);
         let ms = t.elapsed().as_secs_f64() * 1e3;
+        self.show(State::Idle, planned.as_ref().ok().map(|p| &p.reply));
         let p = match planned {
             Ok(p) => p,
             Err(e) => {
@@ -568,6 +601,8 @@ impl Companion {
         };
         let zones = self.fence.len();
         if self.fly(checked, false) {
+            self.flown = Some(p.reply.clone());
+            self.show(State::Idle, None);
             self.replan_due = false;
             self.statustext(
                 MavSeverity::MAV_SEVERITY_NOTICE,

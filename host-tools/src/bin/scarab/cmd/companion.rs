@@ -66,6 +66,11 @@ pub struct CompanionArgs {
     /// Seconds to wait for the autopilot's first heartbeat.
     #[arg(long, default_value_t = 30.0)]
     pub wait: f64,
+    /// Show the companion's state on the board's protocol at HOST:PORT,
+    /// read-only: `scarab console --tcp HOST:PORT`, then `status` (planning
+    /// or idle, the last replan's figures) and `get` (the route flown).
+    #[arg(long, value_name = "HOST:PORT")]
+    pub status: Option<String>,
 }
 
 fn seconds(s: f64, name: &str) -> Result<Duration> {
@@ -135,6 +140,7 @@ pub fn run(a: CompanionArgs) -> Result<()> {
         seed: a.seed,
         mission: MissionOptions::default(),
         wait_heartbeat: seconds(a.wait, "wait")?,
+        status: a.status.clone(),
     };
     Companion::new(o, log)?.run()
 }
