@@ -5,7 +5,7 @@
 #
 #   scripts/fuzz.sh [--runs N] [--target NAME]
 #
-# Without --runs each target gets its default share of 11.8 million
+# Without --runs each target gets its default share of 12.1 million
 # executions; --runs N gives every target N. A crash stops the run and
 # leaves its input in fuzz/artifacts/TARGET/ (exit 1).
 set -euo pipefail
@@ -19,8 +19,9 @@ declare -A RUNS=(
   [blob_roundtrip]=1250000
   [service_requests]=300000
   [companion_mavlink]=1000000
+  [host_readers]=300000
 )
-ORDER=(blob_decode deframer request_decode scenario_plan blob_roundtrip service_requests companion_mavlink)
+ORDER=(blob_decode deframer request_decode scenario_plan blob_roundtrip service_requests companion_mavlink host_readers)
 only=""
 while [ $# -gt 0 ]; do
   case "$1" in

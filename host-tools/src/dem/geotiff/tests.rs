@@ -4,6 +4,22 @@ use super::*;
 use std::io::Cursor;
 use tiff::encoder::{DirectoryEncoder, TiffEncoder, TiffKind, colortype};
 
+/// A one-bit transparency mask, as GDAL writes its internal masks (the
+/// encoder writes BitsPerSample from the colour type when it finishes).
+struct Mask1;
+
+impl colortype::ColorType for Mask1 {
+    type Inner = u8;
+    const TIFF_VALUE: tiff::tags::PhotometricInterpretation =
+        tiff::tags::PhotometricInterpretation::TransparencyMask;
+    const BITS_PER_SAMPLE: &'static [u16] = &[1];
+    const SAMPLE_FORMAT: &'static [tiff::tags::SampleFormat] = &[tiff::tags::SampleFormat::Uint];
+
+    fn horizontal_predict(row: &[u8], result: &mut Vec<u8>) {
+        result.extend_from_slice(row);
+    }
+}
+
 /// A 3 x 2 float GeoTIFF, UTM 33 N (EPSG:32633), tiepoint (0, 0) at
 /// (500000, 5000000), 10 m pixels, with the given raster type.
 fn write<K: TiffKind>(enc: TiffEncoder<&mut Cursor<Vec<u8>>, K>, raster_type: u16) {
@@ -463,7 +479,7 @@ fn an_internal_mask_makes_its_pixels_unknown() {
         img.write_data(&h).unwrap();
         // The mask as an 8-bit image whose tags then say 1 bit: its rows
         // are the strip's first bytes, one a row.
-        let mut m = enc.new_image::<colortype::Gray8>(8, 2).unwrap();
+        let mut m = enc.new_image::<Mask1>(8, 2).unwrap();
         m.encoder()
             .write_tag(Tag::NewSubfileType, mask_kind)
             .unwrap();
@@ -496,4 +512,12 @@ fn an_internal_mask_makes_its_pixels_unknown() {
     img.write_data(&vec![5.0f32; 140_000]).unwrap();
     let r = read(Cursor::new(c.into_inner()), "wide.tif").unwrap();
     assert_eq!((r.cols, r.holes()), (70_000, 0));
+}
+
+#[test]
+fn an_empty_sample_format_tag_is_refused_not_a_panic() {
+    // Found by the host_readers fuzz target: tiff 0.10 indexed the tag's
+    // first value without looking (image-rs/image-tiff#305, fixed in 0.11).
+    let b = include_bytes!("empty-sample-format.tif");
+    assert!(read(Cursor::new(&b[..]), "fuzzed.tif").is_err());
 }
