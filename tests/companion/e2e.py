@@ -326,9 +326,12 @@ def one(seed, k, dems, work, sources, figures):
         st, items = run.vehicle()
         nav = [(it["x"] * 1e-7, it["y"] * 1e-7) for it in items if it["command"] in (16, 22)]
         home = nav[0]
-        # Event 1 (or 2): a zone across the rest of the route.
+        # Event 1 (or 2): a zone across the rest of the route: from where the
+        # vehicle is through the navigation items from the current one on
+        # (by item number: DO items between them are not points).
         pos = st["pos"]
-        rest = [(pos[0], pos[1])] + nav[st["cur"]:]
+        rest = [(pos[0], pos[1])] + [(it["x"] * 1e-7, it["y"] * 1e-7) for it in items
+                                     if it["command"] in (16, 22) and it["seq"] >= st["cur"]]
         lens = [check.GEOD.inv(a[1], a[0], b[1], b[0])[2] for a, b in zip(rest, rest[1:])]
         total = sum(lens)
         want, acc = 0.5 * total, 0.0
@@ -464,6 +467,7 @@ def main():
     ap.add_argument("--seed", type=int, default=36)
     ap.add_argument("--scenarios", type=int, default=4)
     ap.add_argument("--keep", help="work in this folder and keep it (logs of each run)")
+    ap.add_argument("--only", type=int, help="run scenario K alone")
     ap.add_argument("--no-faults", action="store_true",
                     help="no faults on the link (for the figures of clean fence events)")
     a = ap.parse_args()
@@ -474,7 +478,7 @@ def main():
     fails, figures = [], []
     with tempfile.TemporaryDirectory(prefix="scarab-companion-") as tmp:
         root = a.keep or tmp
-        for k in range(a.scenarios):
+        for k in ([a.only] if a.only is not None else range(a.scenarios)):
             work = os.path.join(root, str(k))
             os.makedirs(work)
             fails += one(a.seed, k, dems, work, sources, figures)

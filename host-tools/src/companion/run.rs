@@ -118,7 +118,12 @@ pub struct Companion {
     pub(super) shown: Arc<Mutex<Shown>>,
     /// The planner's answer for the route the vehicle holds.
     pub(super) flown: Option<PlanReply>,
+    /// No replan before this (after one failed).
+    pub(super) retry_at: Instant,
 }
+
+/// How long after a failed replan the next is tried.
+const RETRY: Duration = Duration::from_secs(1);
 
 impl Companion {
     /// Opens the link and starts the planner.
@@ -151,6 +156,7 @@ impl Companion {
             lost_said: Instant::now(),
             shown,
             flown: None,
+            retry_at: Instant::now(),
             o,
         })
     }
@@ -203,8 +209,14 @@ impl Companion {
             if fence_due {
                 self.sync_fence();
             }
-            if self.replan_due && self.vehicle.position.is_some() {
+            if self.replan_due && self.vehicle.position.is_some() && Instant::now() >= self.retry_at
+            {
                 self.replan();
+                if self.replan_due {
+                    // Failed (refused, INFEASIBLE, not uploaded): tried
+                    // again a second on, not as fast as the loop turns.
+                    self.retry_at = Instant::now() + RETRY;
+                }
             }
         }
     }
@@ -503,12 +515,22 @@ impl Companion {
         }
         self.fence = world;
         self.changed_at = Some(Instant::now());
-        let crossed = self
-            .remaining_route()
-            .is_none_or(|r| self.fence.iter().any(|z| z.crossed_by(&r)));
+        let rest = self.remaining_route();
+        let crossed = rest
+            .as_ref()
+            .is_none_or(|r| self.fence.iter().any(|z| z.crossed_by(r)));
         if crossed {
             self.replan_due = true;
+            self.retry_at = Instant::now();
         } else {
+            // Said, so an operator (and a test) can tell a zone that misses
+            // the route from one that was not seen.
+            let next = self.route.as_ref().map(|r| self.next_point(r));
+            self.log.event(
+                "route_clear",
+                json!({"zones": self.fence.len(), "next_point": next,
+                       "rest": rest.map(|r| r.len())}),
+            );
             self.changed_at = None;
         }
     }
