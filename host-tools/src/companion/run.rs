@@ -653,17 +653,25 @@ impl Companion {
 /// For each vehicle item number of `m` (items after `offset` home items),
 /// the point of `r.path` the vehicle flies to while it is current.
 fn targets(m: &export::Mission, r: &PlanRecord, offset: usize) -> Vec<usize> {
-    // Mission points to path points: each path vertex is a mission point;
-    // the points cut into long legs fly to the next vertex.
+    // Mission points to path points: each path vertex is a mission point,
+    // in order; a point cut into a long leg flies to the vertex that ends
+    // the leg. (Searching ahead for a vertex equal to each point ran past a
+    // cut point to the goal, so after the first long leg the rest of the
+    // route was taken as a straight line to the goal, and a zone across
+    // the route itself could go unseen.)
+    let last = r.path.len().saturating_sub(1);
     let mut point_target = Vec::with_capacity(m.points.len());
-    let mut j = 0;
+    let mut next = 0;
     for p in &m.points {
-        while j + 1 < r.path.len() && !(r.path[j].x == p.xy[0] && r.path[j].y == p.xy[1]) {
-            j += 1;
+        let at_vertex = r
+            .path
+            .get(next)
+            .is_some_and(|v| v.x == p.xy[0] && v.y == p.xy[1]);
+        point_target.push(next.min(last));
+        if at_vertex {
+            next += 1;
         }
-        point_target.push(j);
     }
-    let last = r.path.len() - 1;
     let mut out = vec![0; offset];
     let mut k = 0;
     for it in &m.items {
@@ -679,4 +687,62 @@ fn targets(m: &export::Mission, r: &PlanRecord, offset: usize) -> Vec<usize> {
         out.push(t);
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::export::MissionOptions;
+    use crate::record::PointRecord;
+
+    fn point(x: f64, y: f64) -> PointRecord {
+        PointRecord {
+            x,
+            y,
+            z_agl: 30.0,
+            ground: 100.0,
+            z_abs: 130.0,
+        }
+    }
+
+    #[test]
+    fn items_on_a_cut_leg_fly_to_the_vertex_that_ends_it() {
+        // Vertices 0 (start), 1, 2, 3 (goal); the first leg is 1 km, cut
+        // into four by a 250 m max leg.
+        let mut r = PlanRecord::default();
+        r.path = vec![
+            point(0.0, 0.0),
+            point(1000.0, 0.0),
+            point(1000.0, 100.0),
+            point(1100.0, 100.0),
+        ];
+        r.waypoints = vec![[1000.0, 0.0, 30.0], [1000.0, 100.0, 30.0]];
+        r.feasible = true;
+        r.georef = Some(scarab_core::geo::Georef {
+            crs: scarab_core::geo::Crs::Utm {
+                zone: 48,
+                south: true,
+            },
+            e0: 566_900.0,
+            ex: 1.0,
+            n0: 8_839_400.0,
+            ny: 1.0,
+        });
+        let m = export::mission_of(&r, MissionOptions::default()).unwrap();
+        let t = targets(&m, &r, 0);
+        let navs: Vec<usize> = m
+            .items
+            .iter()
+            .zip(&t)
+            .filter(|(it, _)| matches!(it.command, 16 | 22))
+            .map(|(_, &t)| t)
+            .collect();
+        // Takeoff at vertex 0; the cut points and vertex 1's waypoint fly to
+        // vertex 1; then vertex 2, then the goal.
+        assert!(navs.len() >= 7, "the first leg was cut: {navs:?}");
+        assert_eq!(navs[0], 0, "{navs:?}");
+        let n = navs.len();
+        assert!(navs[1..n - 2].iter().all(|&v| v == 1), "{navs:?}");
+        assert_eq!(&navs[n - 2..], &[2, 3], "{navs:?}");
+    }
 }
