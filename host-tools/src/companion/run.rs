@@ -709,25 +709,27 @@ mod tests {
     fn items_on_a_cut_leg_fly_to_the_vertex_that_ends_it() {
         // Vertices 0 (start), 1, 2, 3 (goal); the first leg is 1 km, cut
         // into four by a 250 m max leg.
-        let mut r = PlanRecord::default();
-        r.path = vec![
-            point(0.0, 0.0),
-            point(1000.0, 0.0),
-            point(1000.0, 100.0),
-            point(1100.0, 100.0),
-        ];
-        r.waypoints = vec![[1000.0, 0.0, 30.0], [1000.0, 100.0, 30.0]];
-        r.feasible = true;
-        r.georef = Some(scarab_core::geo::Georef {
-            crs: scarab_core::geo::Crs::Utm {
-                zone: 48,
-                south: true,
-            },
-            e0: 566_900.0,
-            ex: 1.0,
-            n0: 8_839_400.0,
-            ny: 1.0,
-        });
+        let r = PlanRecord {
+            path: vec![
+                point(0.0, 0.0),
+                point(1000.0, 0.0),
+                point(1000.0, 100.0),
+                point(1100.0, 100.0),
+            ],
+            waypoints: vec![[1000.0, 0.0, 30.0], [1000.0, 100.0, 30.0]],
+            feasible: true,
+            georef: Some(scarab_core::geo::Georef {
+                crs: scarab_core::geo::Crs::Utm {
+                    zone: 48,
+                    south: true,
+                },
+                e0: 566_900.0,
+                ex: 1.0,
+                n0: 8_839_400.0,
+                ny: 1.0,
+            }),
+            ..PlanRecord::default()
+        };
         let m = export::mission_of(&r, MissionOptions::default()).unwrap();
         let t = targets(&m, &r, 0);
         let navs: Vec<usize> = m
