@@ -14,8 +14,9 @@ station uploads is answered by MissionRawServer and can be downloaded.
 Its differences from a real autopilot, which the scripted peers of the Rust
 tests cover: it ignores MAV_CMD_DO_SET_MISSION_CURRENT and DO_PAUSE_CONTINUE
 (the companion falls back to MISSION_SET_CURRENT, and logs a pause it could
-not confirm), sends MISSION_CURRENT only on change, and reports a generic
-autopilot. Its state goes to --state as JSON lines (position, current item,
+not confirm), sends MISSION_CURRENT only on change, reports a generic
+autopilot, hands a failed upload and a fence to the mission callback, and
+resets its current item to 0 on a fence upload (this script flies on). Its state goes to --state as JSON lines (position, current item,
 mission) for the test to read.
 """
 
@@ -84,6 +85,8 @@ def main():
                                          for i in plan.mission_items):
             print(f"vehicle: a plan of {len(plan.mission_items)} items that is not a mission",
                   file=sys.stderr, flush=True)
+            with lock:
+                st["fence_at"] = time.time()
             return
         with lock:
             items = [dict(seq=i.seq, command=i.command, frame=i.frame, x=i.x, y=i.y, z=i.z,
@@ -101,6 +104,16 @@ def main():
 
     def current_changed(item, _ud):
         with lock:
+            # MissionRawServer sets its current item to 0 when a fence is
+            # uploaded, as if a new mission had come: an autopilot keeps
+            # flying its mission (the vehicle flew back to its takeoff).
+            if st.get("resync", 0) > 0:
+                return  # MissionRawServer's own index, being stepped back up
+            if item.seq == 0 and st["cur"] > 0 and time.time() - st.get("fence_at", 0.0) < 3.0:
+                print(f"vehicle: current item reset to 0 by a fence upload: flying on to "
+                      f"{st['cur']}", file=sys.stderr, flush=True)
+                st["resync"] = st["cur"]
+                return
             st["cur"] = item.seq
         print(f"vehicle: current item set to {item.seq}", file=sys.stderr, flush=True)
 
@@ -116,6 +129,11 @@ def main():
         now = time.time()
         dt, last = now - last, now
         with lock:
+            # Step MissionRawServer's index back to the item flown (it
+            # reports MISSION_CURRENT from it), one a tick.
+            if st.get("resync", 0) > 0:
+                st["resync"] -= 1
+                mission.set_current_item_complete()
             pos, items = st["pos"], st["items"]
             if pos is not None and st["flying"] and st["cur"] < len(items):
                 it = items[st["cur"]]
