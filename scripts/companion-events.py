@@ -72,28 +72,14 @@ def event(k, seed, dems, work, a):
             return row | {"status": "first plan INFEASIBLE"}
         path = first["path"]
         to_ll = check.world_to_lonlat(first.get("georef"))
-        legs = [i for i in range(len(path) - 2)
-                if math.hypot(path[i + 1]["x"] - path[i]["x"], path[i + 1]["y"] - path[i]["y"]) >= 1.0]
-        if not legs or to_ll is None:
-            return row | {"status": "no leg to fly"}
-        i = rng.choice(legs)
-        t = rng.uniform(0.25, 0.75)
-        p0, p1 = path[i], path[i + 1]
-        x, y = p0["x"] + (p1["x"] - p0["x"]) * t, p0["y"] + (p1["y"] - p0["y"]) * t
-        lo, la = to_ll(x, y)
-        gx, gy = dem.from_lonlat(lo, la)
-        g = float(dem.bilinear(np.array([gx]), np.array([gy]))[0])
-        z_min, z_max = sc["band"]
-        ceiling = z_max - 2.0 * first.get("terrain_excess", 0.0)
-        z = min(max(p0["z_abs"] + (p1["z_abs"] - p0["z_abs"]) * t - g, z_min + 1.0), ceiling - 1.0)
-        heading = math.degrees(math.atan2(p1["y"] - p0["y"], p1["x"] - p0["x"]))
-        j = rng.randrange(i + 1, len(path) - 1)
-        zx, zy = path[j]["x"], path[j]["y"]
-        room = min(math.hypot(zx - x, zy - y), math.hypot(zx - path[-1]["x"], zy - path[-1]["y"]))
-        side = math.hypot(path[-1]["x"] - path[0]["x"], path[-1]["y"] - path[0]["y"])
-        radius = min(0.7 * room, rng.uniform(0.04, 0.1) * side)
-        if radius < 1.0:
-            return row | {"status": "no room for a zone"}
+        if to_ll is None:
+            return row | {"status": "no georeferencing"}
+        e = check.inflight(rng, dem, sc, first, to_ll)
+        if "skipped" in e:
+            return row | {"status": e["skipped"]}
+        i, x, y, z, heading, zx, zy, radius = (e[k] for k in ("leg", "x", "y", "z", "heading", "zx",
+                                                               "zy", "radius"))
+        lo, la, p1 = e["lon"], e["lat"], path[i + 1]
         row.update(radius=radius, to_zone=math.hypot(zx - x, zy - y) - radius)
         b_json = os.path.join(work, "replan.json")
         t0 = time.time()

@@ -871,6 +871,47 @@ class Console:
         return err
 
 
+def inflight(rng, dem, sc, plan, to_ll):
+    """An in-flight replanning event on `plan` (a record's dict), drawn from
+    `rng`: the UAV a random way along a random leg (not a stacked one), at
+    its height above the ground there kept within the board's band, heading
+    the way the leg goes; a new zone standing on a later waypoint, clear of
+    the UAV and of the goal. A dict: `leg`, `x`, `y`, `z` (above ground),
+    `heading` (degrees from east), `lon`, `lat`, `zx`, `zy`, `radius`; or
+    `skipped` and why. Shared by this check's replans and
+    scripts/companion-events.py."""
+    path = plan["path"]
+    legs = [i for i in range(len(path) - 2)
+            if math.hypot(path[i + 1]["x"] - path[i]["x"], path[i + 1]["y"] - path[i]["y"]) >= 1.0]
+    if not legs:
+        return {"skipped": "skipped (no leg before the last)"}
+    i = rng.choice(legs)
+    t = rng.uniform(0.25, 0.75)
+    lerp = lambda u, v: u + (v - u) * t
+    p0, p1 = path[i], path[i + 1]
+    x, y = lerp(p0["x"], p1["x"]), lerp(p0["y"], p1["y"])
+    lo, la = to_ll(x, y)
+    gx, gy = dem.from_lonlat(lo, la)
+    g = float(dem.bilinear(np.array([gx]), np.array([gy]))[0])
+    z_min, z_max = sc["band"]
+    # Within the band the board allows a start: [z_min, z_max - 2 excess].
+    ceiling = z_max - 2.0 * plan.get("terrain_excess", 0.0)
+    z = min(max(lerp(p0["z_abs"], p1["z_abs"]) - g, z_min + 1.0), ceiling - 1.0)
+    heading = math.degrees(math.atan2(p1["y"] - p0["y"], p1["x"] - p0["x"]))
+    # The new zone stands on a later waypoint of the plan, a near-perfect
+    # cylinder at flying heights (its ground then hardly matters), clear
+    # of where the UAV is and of the goal.
+    j = rng.randrange(i + 1, len(path) - 1)
+    zx, zy = path[j]["x"], path[j]["y"]
+    room = min(math.hypot(zx - x, zy - y), math.hypot(zx - path[-1]["x"], zy - path[-1]["y"]))
+    side = math.hypot(path[-1]["x"] - path[0]["x"], path[-1]["y"] - path[0]["y"])
+    radius = min(0.7 * room, rng.uniform(0.04, 0.1) * side)
+    if radius < 1.0:
+        return {"skipped": "skipped (no room for a zone)"}
+    return {"leg": i, "x": x, "y": y, "z": z, "heading": heading, "lon": lo, "lat": la,
+            "zx": zx, "zy": zy, "radius": radius}
+
+
 def replan_event(k, rng, dem, sc, toml, work, evals):
     """A zone appears across the rest of a board plan (`scarab serve`, the
     firmware's request handling) at a random point of its flight; the UAV
@@ -920,34 +961,12 @@ def replan_event(k, rng, dem, sc, toml, work, evals):
         slo, sla = dem.from_dem.transform(*sc["start"]) if not dem.geographic else sc["start"]
         if GEOD.inv(lo0, la0, slo, sla)[2] > TOL:
             return res | {"replan": "error", "error": "the record's georeferencing misplaces the start"}
-        # Where the UAV is: on leg i (not a stacked one), a fraction t along it.
-        legs = [i for i in range(len(path) - 2)
-                if math.hypot(path[i + 1]["x"] - path[i]["x"], path[i + 1]["y"] - path[i]["y"]) >= 1.0]
-        if not legs:
-            return res | {"replan": "skipped (no leg before the last)"}
-        i = rng.choice(legs)
-        t = rng.uniform(0.25, 0.75)
-        lerp = lambda u, v: u + (v - u) * t
-        p0, p1 = path[i], path[i + 1]
-        x, y = lerp(p0["x"], p1["x"]), lerp(p0["y"], p1["y"])
-        lo, la = to_ll(x, y)
-        gx, gy = dem.from_lonlat(lo, la)
-        g = float(dem.bilinear(np.array([gx]), np.array([gy]))[0])
-        z_min, z_max = sc["band"]
-        # Within the band the board allows a start: [z_min, z_max - 2 excess].
-        ceiling = z_max - 2.0 * a.get("terrain_excess", 0.0)
-        z = min(max(lerp(p0["z_abs"], p1["z_abs"]) - g, z_min + 1.0), ceiling - 1.0)
-        heading = math.degrees(math.atan2(p1["y"] - p0["y"], p1["x"] - p0["x"]))
-        # The new zone stands on a later waypoint of the plan, a near-perfect
-        # cylinder at flying heights (its ground then hardly matters), clear
-        # of where the UAV is and of the goal.
-        j = rng.randrange(i + 1, len(path) - 1)
-        zx, zy = path[j]["x"], path[j]["y"]
-        room = min(math.hypot(zx - x, zy - y), math.hypot(zx - path[-1]["x"], zy - path[-1]["y"]))
-        side = math.hypot(path[-1]["x"] - path[0]["x"], path[-1]["y"] - path[0]["y"])
-        radius = min(0.7 * room, rng.uniform(0.04, 0.1) * side)
-        if radius < 1.0:
-            return res | {"replan": "skipped (no room for a zone)"}
+        e = inflight(rng, dem, sc, a, to_ll)
+        if "skipped" in e:
+            return res | {"replan": e["skipped"]}
+        i, x, y, z, heading, zx, zy, radius = (e[k] for k in ("leg", "x", "y", "z", "heading", "zx",
+                                                               "zy", "radius"))
+        lo, la, p1 = e["lon"], e["lat"], path[i + 1]
         zlo, zla = to_ll(zx, zy)
         zdx, zdy = dem.from_lonlat(zlo, zla)
         z0 = float(dem.bilinear(np.array([zdx]), np.array([zdy]))[0])
