@@ -17,18 +17,21 @@ case "${1:-}" in
   --full) FULL=1 ;;
   *) echo "usage: ./test.sh [--full]" >&2; exit 2 ;;
 esac
+# step TEXT: names the step that begins, with the seconds since the start (so a
+# slow step shows in the log).
+step() { printf '== [%4ds] %s\n' "$SECONDS" "$1"; }
 # tier QUICK FULL: the first in the quick tier, the second with --full.
 tier() { if [ "$FULL" = 1 ]; then echo "$2"; else echo "$1"; fi; }
 
 need_target() {
   if ! rustup target list --installed | grep -qx "$1"; then
-    echo "== installing rust target $1"
+    step "installing rust target $1"
     rustup target add "$1"
   fi
 }
 need_component() {
   if ! rustup component list --installed | grep -q "^$1"; then
-    echo "== installing rustup component $1"
+    step "installing rustup component $1"
     rustup component add "$1"
   fi
 }
@@ -41,7 +44,7 @@ need_component clippy
 need_component llvm-tools
 need_deb() {
   if ! command -v "$1" >/dev/null 2>&1; then
-    echo "== installing $2"
+    step "installing $2"
     SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
     $SUDO apt-get update -qq
     DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq $2
@@ -50,7 +53,7 @@ need_deb() {
 need_deb qemu-aarch64 qemu-user
 need_deb aarch64-linux-gnu-gcc "gcc-aarch64-linux-gnu libc6-dev-arm64-cross"
 if ! command -v qemu-system-arm >/dev/null 2>&1; then
-  echo "== installing qemu-system-arm"
+  step "installing qemu-system-arm"
   SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq qemu-system-arm
@@ -59,7 +62,7 @@ fi
 if ! echo 'int main(void){return 0;}' | gcc -m32 -x c -o /dev/null - >/dev/null 2>&1; then
   # Not gcc-multilib: Debian does not let it live with the aarch64 cross gcc.
   GCCV=$(gcc -dumpversion 2>/dev/null | cut -d. -f1); GCCV=${GCCV:-12}
-  echo "== installing lib32gcc-$GCCV-dev and libc6-dev-i386 (32-bit linking for the i686 tests)"
+  step "installing lib32gcc-$GCCV-dev and libc6-dev-i386 (32-bit linking for the i686 tests)"
   SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "lib32gcc-$GCCV-dev" libc6-dev-i386
@@ -72,56 +75,56 @@ done
 echo 'int main(void){return 0;}' | gcc -m32 -x c -o /dev/null - \
   || { echo "test.sh: gcc -m32 cannot link (lib32gcc-dev, libc6-dev-i386)" >&2; exit 1; }
 if ! python3 -c "import pymavlink, pyproj, rasterio, numpy, shapely, mavsdk" >/dev/null 2>&1; then
-  echo "== installing the safety, coverage and companion checks' Python packages"
+  step "installing the safety, coverage and companion checks' Python packages"
   python3 -m pip install --quiet -r tests/safety/requirements.txt -r tests/coverage/requirements.txt \
     -r tests/companion/requirements.txt
 fi
 
-echo "== cargo fmt --check"
+step "cargo fmt --check"
 cargo fmt --all -- --check
 (cd firmware && cargo fmt -- --check)
-echo "== cargo clippy --all-targets -- -D warnings"
+step "cargo clippy --all-targets -- -D warnings"
 cargo clippy --workspace --all-targets -- -D warnings
 (cd firmware && cargo clippy --release -- -D warnings)
-echo "== no import circles between source files, nothing in a library importing the binary (scripts/imports.py)"
+step "no import circles between source files, nothing in a library importing the binary (scripts/imports.py)"
 python3 scripts/imports.py
-echo "== cargo doc --no-deps without warnings"
+step "cargo doc --no-deps without warnings"
 RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --workspace --quiet
-echo "== the library builds without the command line's crates (clap, indicatif, serial, sockets, MAVLink)"
+step "the library builds without the command line's crates (clap, indicatif, serial, sockets, MAVLink)"
 cargo build -p scarab-host --lib --no-default-features --release
-echo "== scarab-core, scarab-proto and scarab-service build no_std for thumbv7em-none-eabihf"
+step "scarab-core, scarab-proto and scarab-service build no_std for thumbv7em-none-eabihf"
 cargo build -p scarab-core -p scarab-proto -p scarab-service --target thumbv7em-none-eabihf --release
-echo "== the firmware links for QEMU mps2-an386 and fits an STM32F405 (1 MB flash, 128 KB RAM)"
+step "the firmware links for QEMU mps2-an386 and fits an STM32F405 (1 MB flash, 128 KB RAM)"
 # `scarab firmware build` remaps the checkout's path out of the image (its flash
 # size does not grow with the path), as the scripts and tests build it.
 cargo build --release -q -p scarab-host
 target/release/scarab firmware build --features stm32f405 >/dev/null
 target/release/scarab firmware build >/dev/null
-echo "== the QEMU firmware's flash (.vector_table + .text + .rodata + .data) is at most 128 KB (issue 11's budget)"
+step "the QEMU firmware's flash (.vector_table + .text + .rodata + .data) is at most 128 KB (issue 11's budget)"
 LLVM_BIN=$(rustc --print sysroot)/lib/rustlib/x86_64-unknown-linux-gnu/bin
 "$LLVM_BIN/llvm-size" -A firmware/target/thumbv7em-none-eabihf/release/scarab-firmware | awk '
   $1 ~ /^\.(vector_table|text|rodata|data)$/ {flash += $2}
   END {printf "   flash %d of 131072 bytes\n", flash; exit (flash > 131072)}'
-echo "== tests (host, end-to-end CLI, firmware under QEMU, the aarch64 server under qemu-aarch64)"
+step "tests (host, end-to-end CLI, firmware under QEMU, the aarch64 server under qemu-aarch64)"
 # The quick tier leaves out the tests marked #[ignore] for their time (the
 # lossy-link test of the firmware under QEMU); the full tier runs them.
 cargo test --workspace --release $(tier "" "-- --include-ignored")
-echo "== the core's, the protocol's and the request handling's tests on a 32-bit target (i686), with overflow checks on (profile checked): sizes and offsets from outside in 32-bit arithmetic"
+step "the core's, the protocol's and the request handling's tests on a 32-bit target (i686), with overflow checks on (profile checked): sizes and offsets from outside in 32-bit arithmetic"
 cargo test -p scarab-core -p scarab-proto -p scarab-service --target i686-unknown-linux-gnu --profile checked
 SAFETY=$(tier "--scenarios 100 --places 20 --odd 20" "--scenarios 500")
-echo "== independent safety check ($SAFETY; full: 500 random scenarios over four real DEMs, 120 over ten places made from them (across the antimeridian, 70 N, below sea level, ETRS89 UTM, NAD83, the equator, British National Grid, Swiss LV95, Web Mercator, the Dutch RD by an ESRI .prj) and 100 with odd but valid limits and dynamics); about half also planned and replanned in flight by scarab serve; missions read by pymavlink"
+step "independent safety check ($SAFETY; full: 500 random scenarios over four real DEMs, 120 over ten places made from them (across the antimeridian, 70 N, below sea level, ETRS89 UTM, NAD83, the equator, British National Grid, Swiss LV95, Web Mercator, the Dutch RD by an ESRI .prj) and 100 with odd but valid limits and dynamics); about half also planned and replanned in flight by scarab serve; missions read by pymavlink"
 python3 tests/safety/check.py $SAFETY
 COMPANION=$(tier 3 6)
-echo "== scarab companion end to end: a vehicle of MAVSDK's vehicle-side plugins, a pymavlink ground station drawing fences (a circle or a polygon across the route mid-flight, an item removed, a zone over the vehicle; a link cut mid-upload and a busy autopilot) on $COMPANION seeded scenarios over real DEMs; the missions the vehicle then holds checked with the safety check's code"
+step "scarab companion end to end: a vehicle of MAVSDK's vehicle-side plugins, a pymavlink ground station drawing fences (a circle or a polygon across the route mid-flight, an item removed, a zone over the vehicle; a link cut mid-upload and a busy autopilot) on $COMPANION seeded scenarios over real DEMs; the missions the vehicle then holds checked with the safety check's code"
 python3 tests/companion/e2e.py --seed 36 --scenarios "$COMPANION"
-echo "== independent DEM reader check: GDAL writes the same heights in 28 encodings (compressions, tiles, integer and float samples, NODATA, pixel-is-point, scale and offset, feet, south-up, rotated, ESRI ASCII with square and GDAL dx/dy cells); each must import to the same grid or be refused by name"
+step "independent DEM reader check: GDAL writes the same heights in 28 encodings (compressions, tiles, integer and float samples, NODATA, pixel-is-point, scale and offset, feet, south-up, rotated, ESRI ASCII with square and GDAL dx/dy cells); each must import to the same grid or be refused by name"
 python3 tests/safety/dem_formats.py
 COVERAGE=$(tier "--random 6 --geographic 3 --keep-off 4 --keep-off-geographic 2 --variants 3 --hard 3 --projected 2" \
   "--random 40 --geographic 20 --keep-off 24 --keep-off-geographic 12 --variants 30 --hard 24 --projected 12")
-echo "== independent coverage check ($COVERAGE, and the three example fields): random fields over the bundled DEM, over a geographic SRTM tile (resampled to UTM), with no-fly areas across them, on the way or over a side (and no-spray patches), planned with drawn settings (overlap, headland, turn radius, order, objective, angle, speed), hard ones (strips narrower than two headlands, low climb limits) and over heights on the British National Grid (a projection other than UTM, resampled to UTM), missions read by pymavlink, areas by shapely"
+step "independent coverage check ($COVERAGE, and the three example fields): random fields over the bundled DEM, over a geographic SRTM tile (resampled to UTM), with no-fly areas across them, on the way or over a side (and no-spray patches), planned with drawn settings (overlap, headland, turn radius, order, objective, angle, speed), hard ones (strips narrower than two headlands, low climb limits) and over heights on the British National Grid (a projection other than UTM, resampled to UTM), missions read by pymavlink, areas by shapely"
 python3 tests/coverage/check.py $COVERAGE
 if [ "$FULL" = 1 ]; then
-  echo "== instruction counts of one field plan on the firmware (figures, not a timed test)"
+  step "instruction counts of one field plan on the firmware (figures, not a timed test)"
   ./scripts/count-instructions.sh
 fi
-echo "== all checks passed"
+step "all checks passed"
