@@ -365,14 +365,20 @@ pub fn cover(
     best.context("no swath angle to try")
 }
 
-/// What every layout of one job shares.
-struct Job<'a> {
-    owned: &'a OwnedScenario,
-    spec: &'a CoverSpec,
-    reg: &'a Regions,
-    keep: &'a KeepOff,
-    t: &'a Terrain<'a>,
-    climb_max: f64,
+/// What every layout of one job shares (and every sortie cut from it).
+pub(crate) struct Job<'a> {
+    /// The scenario.
+    pub owned: &'a OwnedScenario,
+    /// The settings.
+    pub spec: &'a CoverSpec,
+    /// The regions of the field.
+    pub reg: &'a Regions,
+    /// The no-fly areas and zones the transits keep off.
+    pub keep: &'a KeepOff,
+    /// The scenario's terrain.
+    pub t: &'a Terrain<'a>,
+    /// The climb limit the field legs keep (a slope).
+    pub climb_max: f64,
 }
 
 /// The mission of one layout: transits, terrain following, the record and
@@ -392,7 +398,6 @@ fn finish(
         climb_max,
     } = *job;
     let launch = [owned.params.start.x as f64, owned.params.start.y as f64];
-    let excess = grid_excess(t);
     // In-field pieces between in-field transits (when the free region does
     // not connect two cells).
     let transit_agl = owned.params.start.z_agl as f64;
@@ -483,6 +488,76 @@ fn finish(
             }
         }
     }
+    let shape = Shape {
+        angle: lay.angle,
+        cells: lay.cells.iter().filter(|c| !c.is_empty()).count(),
+        swaths: lay.cells.iter().map(|c| c.len()).sum(),
+        turns: route::count_turns(&lay.pieces),
+        stops: route::count_stops(&lay.pieces),
+    };
+    let acc = Acc {
+        feasible,
+        evaluations,
+        violations,
+    };
+    let r = assemble(job, path, acc, shape, search)?;
+    Ok(Covered {
+        record: r,
+        regions: reg.clone(),
+    })
+}
+
+/// The shape of the layout a coverage record's figures name.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Shape {
+    /// Swath angle, degrees from east.
+    pub angle: f64,
+    /// Cells of the decomposition.
+    pub cells: usize,
+    /// Swaths.
+    pub swaths: usize,
+    /// Turns between work segments.
+    pub turns: usize,
+    /// Stops (heading changes of more than 30 degrees in the field).
+    pub stops: usize,
+}
+
+/// What the transits of a mission found: FEASIBLE or not, their evaluations
+/// and violations.
+pub(crate) struct Acc {
+    /// All transits FEASIBLE.
+    pub feasible: bool,
+    /// Evaluations spent.
+    pub evaluations: u64,
+    /// Their violations, by name.
+    pub violations: std::collections::BTreeMap<String, f64>,
+}
+
+/// The plan record of a coverage mission from its points and what each leg
+/// is: repeated points dropped, the field legs checked against the zones and
+/// the whole path against the no-fly areas, and the figures computed from
+/// the points.
+pub(crate) fn assemble(
+    job: &Job<'_>,
+    path: Vec<(PointRecord, Kind)>,
+    acc: Acc,
+    shape: Shape,
+    search: &[(f64, usize, f64, f64)],
+) -> Result<PlanRecord> {
+    let Job {
+        owned,
+        spec,
+        reg,
+        keep,
+        t,
+        ..
+    } = *job;
+    let excess = grid_excess(t);
+    let Acc {
+        mut feasible,
+        evaluations,
+        mut violations,
+    } = acc;
     // Drop repeated points (transit ends on the first swath's point, above it).
     let mut pts: Vec<(PointRecord, Kind)> = Vec::new();
     for (p, k) in path {
@@ -558,8 +633,7 @@ fn finish(
     let sprayed_length_m = hl(&|i| r.spray[i]);
     let field_length_m = hl(&|i| kinds[i] != Kind::Transit);
     let total_length_m = hl(&|_| true);
-    let turns = route::count_turns(&lay.pieces);
-    let n_stops = route::count_stops(&lay.pieces);
+    let (turns, n_stops) = (shape.turns, shape.stops);
     let work: Vec<(f64, f64, f64)> = (0..r.path.len())
         .filter(|&i| kinds[i] != Kind::Transit)
         .map(|i| (r.path[i].x, r.path[i].y, r.path[i].z_abs))
@@ -602,9 +676,9 @@ fn finish(
         height_deviation_m,
         tolerance_m: spec.tolerance,
         excess_m: excess,
-        angle_deg: lay.angle,
-        cells: lay.cells.iter().filter(|c| !c.is_empty()).count(),
-        swaths: lay.cells.iter().map(|c| c.len()).sum(),
+        angle_deg: shape.angle,
+        cells: shape.cells,
+        swaths: shape.swaths,
     };
     r.terms = [
         ("covered_share".to_string(), covered_share),
@@ -623,8 +697,5 @@ fn finish(
         kinds,
         search: search.to_vec(),
     });
-    Ok(Covered {
-        record: r,
-        regions: reg.clone(),
-    })
+    Ok(r)
 }
