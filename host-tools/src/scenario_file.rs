@@ -150,6 +150,79 @@ struct FileSpec {
     #[serde(default)]
     #[allow(dead_code)]
     coverage: Option<toml::Value>,
+    /// The spraying aircraft (read by [`aircraft`]).
+    #[serde(default)]
+    #[allow(dead_code)]
+    aircraft: Option<toml::Value>,
+    /// Refill points (read by [`refills`]).
+    #[serde(default)]
+    #[allow(dead_code)]
+    refill: Option<toml::Value>,
+}
+
+/// The `[aircraft]` section of the scenario file `file` (or an aircraft
+/// file of the same keys at its top level, `top`), checked.
+pub fn aircraft(file: &Path, top: bool) -> Result<Option<crate::record::job::Aircraft>> {
+    #[derive(Deserialize)]
+    struct Only {
+        aircraft: Option<toml::Value>,
+    }
+    let name = file.display().to_string();
+    let text = crate::files::read_text(file, "the aircraft file", crate::files::TEXT_MAX)?;
+    let v: Option<toml::Value> = if top {
+        Some(toml::from_str(&text).with_context(|| format!("{name}: not a TOML file"))?)
+    } else {
+        toml::from_str::<Only>(&text)
+            .with_context(|| format!("{name}: [aircraft]"))?
+            .aircraft
+    };
+    let Some(v) = v else { return Ok(None) };
+    let a: crate::record::job::Aircraft = v
+        .try_into()
+        .with_context(|| format!("{name}: aircraft: a key is unknown or not a number"))?;
+    a.check().with_context(|| name.clone())?;
+    Ok(Some(a))
+}
+
+/// A refill point as a scenario file gives it.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RefillSpec {
+    lat: Option<f64>,
+    lon: Option<f64>,
+    e: Option<f64>,
+    n: Option<f64>,
+}
+
+/// The `[[refill]]` points of the scenario file `file`, in the world frame
+/// of `owned` (the scenario it describes).
+pub fn refills(file: &Path, owned: &crate::scenarios::OwnedScenario) -> Result<Vec<[f64; 2]>> {
+    #[derive(Deserialize)]
+    struct Only {
+        #[serde(default)]
+        refill: Vec<RefillSpec>,
+    }
+    let name = file.display().to_string();
+    let text = crate::files::read_text(file, "the scenario file", crate::files::TEXT_MAX)?;
+    let o: Only = toml::from_str(&text).with_context(|| format!("{name}: [[refill]]"))?;
+    if o.refill.is_empty() {
+        return Ok(Vec::new());
+    }
+    let Some(g) = owned.georef else {
+        bail!("{name}: [[refill]]: the scenario has no georeferencing");
+    };
+    let to_source = owned
+        .source_projection
+        .map(|p| p.transformer())
+        .transpose()?;
+    o.refill
+        .iter()
+        .enumerate()
+        .map(|(k, r)| {
+            let what = format!("{name}: refill {}", k + 1);
+            world_of(&g, to_source.as_ref(), r.lat, r.lon, r.e, r.n, &what).map(|(x, y)| [x, y])
+        })
+        .collect()
 }
 
 /// The `[coverage]` section of a scenario file: what `scarab cover` takes

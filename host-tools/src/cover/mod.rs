@@ -43,7 +43,7 @@ use layout::{Layout, Part, headland, layout, length};
 pub use regions::{Regions, regions};
 use route::{Kind, Piece};
 pub(crate) use transit::seg_dist;
-use transit::transit;
+pub(crate) use transit::{direct, transit};
 
 /// How far the terrain grid may stand above the source DEM (its excess),
 /// which the spray band and its figures allow for.
@@ -321,17 +321,7 @@ pub fn cover(
     } else {
         1
     };
-    let zones: Vec<(f64, f64, f64)> = owned
-        .threats
-        .iter()
-        .map(|z| (z.x as f64, z.y as f64, z.radius as f64))
-        .collect();
-    let keep = KeepOff::new(
-        &reg.no_fly,
-        &zones,
-        [t.x_max() as f64, t.y_max() as f64],
-        spec.zone_margin,
-    );
+    let keep = keep_off(owned, &reg, &t, spec.zone_margin);
     let mut best: Option<Covered> = None;
     let finalists = finalists.min(cands.len());
     for (i, (lay, _)) in cands.into_iter().take(finalists).enumerate() {
@@ -363,6 +353,27 @@ pub fn cover(
         }
     }
     best.context("no swath angle to try")
+}
+
+/// The no-fly areas and zones of `reg` on `owned` that transits keep
+/// `margin` off.
+pub(crate) fn keep_off(
+    owned: &OwnedScenario,
+    reg: &Regions,
+    t: &Terrain<'_>,
+    margin: f64,
+) -> KeepOff {
+    let zones: Vec<(f64, f64, f64)> = owned
+        .threats
+        .iter()
+        .map(|z| (z.x as f64, z.y as f64, z.radius as f64))
+        .collect();
+    KeepOff::new(
+        &reg.no_fly,
+        &zones,
+        [t.x_max() as f64, t.y_max() as f64],
+        margin,
+    )
 }
 
 /// What every layout of one job shares (and every sortie cut from it).

@@ -15,7 +15,7 @@ use crate::scenarios::OwnedScenario;
 /// The straight line from `a` to `b` at `agl` above ground (terrain
 /// followed within the scenario's band), or `None` when it passes through a
 /// zone or the terrain is too steep for it.
-pub(super) fn direct(
+pub(crate) fn direct(
     owned: &OwnedScenario,
     a: [f64; 2],
     b: [f64; 2],
@@ -69,7 +69,7 @@ pub(super) fn direct(
 /// by piece, each the straight line or, where that is not clear, its own
 /// plan. A transit that still enters an area is left to the mission's
 /// check, which makes it INFEASIBLE.
-pub(super) fn transit(
+pub(crate) fn transit(
     owned: &OwnedScenario,
     (a, b): ([f64; 2], [f64; 2]),
     agl: f64,

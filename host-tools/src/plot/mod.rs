@@ -9,6 +9,7 @@ pub mod curves;
 pub mod paths;
 pub mod profile;
 pub mod raster;
+pub mod sorties;
 pub mod svg;
 pub mod topview;
 

@@ -3,6 +3,7 @@
 //! spraying job's part of it in [`coverage`].
 
 pub mod coverage;
+pub mod job;
 
 use std::collections::BTreeMap;
 

@@ -12,7 +12,10 @@ use scarab_host::cover::field::{self, FieldCrs};
 use scarab_host::cover::route::Order;
 use scarab_host::cover::{CoverSpec, Objective, cover};
 use scarab_host::record::PlanRecord;
+use scarab_host::record::job::{Aircraft, FleetSpec, JobRecord};
 use scarab_host::scenario_file;
+use scarab_host::scenarios::OwnedScenario;
+use scarab_host::sortie::JobOptions;
 
 /// Options of `scarab cover` (each overrides the scenario file's `[coverage]`).
 #[derive(Args, Debug, Clone)]
@@ -64,7 +67,32 @@ pub struct CoverArgs {
     /// Seed of the transit plans.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Directory for plan.json, coverage.geojson, cover.svg and cover-profile.svg.
+    /// The spraying aircraft: a TOML file of its keys (tank_l, rate_l_ha,
+    /// flow_max_l_min, mass_empty_kg, battery_wh, reserve, ...;
+    /// docs/SPRAYING.md). With it (or an `[aircraft]` section in the
+    /// scenario) the job is cut into sorties and written to job.json.
+    #[arg(long)]
+    pub aircraft: Option<PathBuf>,
+    /// Aircraft in the fleet (default 1): the sorties are shared among them
+    /// and scheduled apart.
+    #[arg(long)]
+    pub aircraft_count: Option<usize>,
+    /// Refill and landing points as GeoJSON points (default: the scenario's
+    /// `[[refill]]` points, else its start).
+    #[arg(long)]
+    pub refill: Option<PathBuf>,
+    /// Least horizontal distance between two aircraft, m (default 15) ...
+    #[arg(long)]
+    pub separation: Option<f64>,
+    /// ... unless this far apart vertically, m (default 10).
+    #[arg(long)]
+    pub vertical_separation: Option<f64>,
+    /// How far ahead of or behind its schedule an aircraft may run, s
+    /// (default 5): the separation is held over that window.
+    #[arg(long)]
+    pub timing_tolerance: Option<f64>,
+    /// Directory for plan.json, coverage.geojson, cover.svg and cover-profile.svg
+    /// (and job.json and sorties.svg for a job of sorties).
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
     /// Print the plan record as one JSON object instead of the figures.
@@ -221,15 +249,142 @@ pub fn print_figures(r: &PlanRecord) {
     }
 }
 
+/// The job's options from the command line and the scenario file, or
+/// `None` when no aircraft is given (one continuous flight, as before).
+fn job_options(a: &CoverArgs, owned: &OwnedScenario) -> Result<Option<JobOptions>> {
+    let toml = a.scenario.extension().is_some_and(|e| e == "toml");
+    let aircraft = match &a.aircraft {
+        Some(f) => {
+            // An aircraft file: its keys at the top, or in an [aircraft] table.
+            match scenario_file::aircraft(f, false)? {
+                Some(x) => Some(x),
+                None => scenario_file::aircraft(f, true)?,
+            }
+        }
+        None if toml => scenario_file::aircraft(&a.scenario, false)?,
+        None => None,
+    };
+    let fleet_given = a.aircraft_count.is_some();
+    let Some(aircraft) = aircraft.or_else(|| fleet_given.then(Aircraft::default)) else {
+        return Ok(None);
+    };
+    let refills = match &a.refill {
+        Some(f) => scarab_host::refills::read(f, owned)?,
+        None if toml => scenario_file::refills(&a.scenario, owned)?,
+        None => Vec::new(),
+    };
+    let mut fleet = FleetSpec::default();
+    if let Some(n) = a.aircraft_count {
+        fleet.count = n;
+    }
+    if let Some(v) = a.separation {
+        fleet.separation_m = v;
+    }
+    if let Some(v) = a.vertical_separation {
+        fleet.vertical_separation_m = v;
+    }
+    if let Some(v) = a.timing_tolerance {
+        fleet.timing_tolerance_s = v;
+    }
+    fleet.check()?;
+    Ok(Some(JobOptions {
+        aircraft,
+        refills,
+        fleet,
+    }))
+}
+
+/// Prints a job's table: per sortie, per aircraft, the totals and bounds.
+pub fn print_job(j: &JobRecord) {
+    let f = &j.figures;
+    println!(
+        "sorties: {} ({}, tank {} L at {} L/ha, battery {} Wh less {:.0} %, spraying at {:.2} m/s)",
+        f.sorties,
+        j.aircraft.name,
+        j.aircraft.tank_l,
+        j.aircraft.rate_l_ha,
+        j.aircraft.battery_wh,
+        j.aircraft.reserve * 100.0,
+        j.spray_speed
+    );
+    println!(
+        "  {:>8} {:>6} {:>8} {:>9} {:>9} {:>9} {:>9}  from -> to (e, n)",
+        "aircraft", "sortie", "litres", "energy Wh", "time s", "start s", "end s"
+    );
+    for s in &j.sorties {
+        println!(
+            "  {:>8} {:>6} {:>8.2} {:>9.1} {:>9.1} {:>9.1} {:>9.1}  ({:.1}, {:.1}) -> ({:.1}, {:.1}){}",
+            s.aircraft,
+            s.index,
+            s.litres,
+            s.energy_wh,
+            s.end_s - s.start_s,
+            s.start_s,
+            s.end_s,
+            s.work_from[0],
+            s.work_from[1],
+            s.work_to[0],
+            s.work_to[1],
+            if s.resumes { " resumes mid-swath" } else { "" }
+        );
+    }
+    for (k, (n, l, e, busy)) in j.per_aircraft.iter().enumerate() {
+        println!(
+            "  aircraft {}: {n} sorties, {l:.2} L, {e:.1} Wh, {busy:.1} s from first take-off to last landing",
+            k + 1
+        );
+    }
+    println!("  litres                {:>12.2} L", f.litres);
+    println!("  energy                {:>12.1} Wh", f.energy_wh);
+    println!(
+        "  job time (1 aircraft) {:>12.1} s (flights and refills; lower bound {:.1} s)",
+        f.job_time_s, f.job_time_bound_s
+    );
+    println!(
+        "  makespan              {:>12.1} s ({:.1} min)",
+        f.makespan_s,
+        f.makespan_s / 60.0
+    );
+    println!(
+        "  sorties' lower bound  {:>12} (tank {}, battery {})",
+        f.sorties_bound_tank.max(f.sorties_bound_energy),
+        f.sorties_bound_tank,
+        f.sorties_bound_energy
+    );
+    println!(
+        "  naive split           {:>12} sorties, {:.1} s by the estimate (this split: {:.1} s by the same estimate)",
+        f.naive_sorties, f.naive_job_time_s, f.job_time_estimate_s
+    );
+    if let Some(d) = f.least_separation_m {
+        println!(
+            "  least separation      {:>12.1} m between aircraft closer than {} m vertically (at least {} m held over +-{} s)",
+            d, j.fleet.vertical_separation_m, j.fleet.separation_m, j.fleet.timing_tolerance_s
+        );
+    }
+}
+
 /// Runs `scarab cover`; `Ok(false)` when the mission is not safe to fly.
 pub fn run(a: CoverArgs) -> Result<bool> {
-    let (spec, field_file, crs) = settings(&a)?;
+    let (mut spec, field_file, crs) = settings(&a)?;
     let Some(field_file) = field_file else {
         bail!(
             "no field: give --field F.geojson or field = \"F.geojson\" in the scenario's [coverage]"
         );
     };
     let owned = super::load_scenario(&a.scenario.display().to_string())?;
+    let job = job_options(&a, &owned)?;
+    if let Some(j) = &job {
+        let v = scarab_host::sortie::pump_speed(&j.aircraft, &spec);
+        if v < spec.speed {
+            if !a.json {
+                eprintln!(
+                    "note: the pump's {} L/min sprays {} L/ha over a {} m swath at up to {v:.2} m/s: spraying at {v:.2} m/s, not {} m/s",
+                    j.aircraft.flow_max_l_min, j.aircraft.rate_l_ha, spec.swath, spec.speed
+                );
+            }
+            spec.speed = v;
+        }
+    }
     let Some(g) = owned.georef else {
         bail!("the scenario has no georeferencing; a field cannot be placed on it");
     };
@@ -276,6 +431,32 @@ pub fn run(a: CoverArgs) -> Result<bool> {
     )?;
     if let Some(w) = overspray_warning(r) {
         eprintln!("warning: {w}");
+    }
+    if let Some(o) = &job {
+        let mut j = scarab_host::sortie::job(&owned, &done, &spec, o, &mut progress)?;
+        let source = scarab_host::scenarios::source_of(&a.scenario.display().to_string());
+        for s in &mut j.sorties {
+            s.record.scenario_source = Some(source.clone());
+        }
+        let jp = write("job.json", &serde_json::to_string_pretty(&j)?)?;
+        let ss = write("sorties.svg", &scarab_host::plot::sorties::top(&owned, &j)?)?;
+        let ok = j.sorties.iter().all(|s| s.record.feasible);
+        if a.json {
+            println!("{}", serde_json::to_string(&j)?);
+        } else {
+            print_figures(r);
+            print_job(&j);
+            println!(
+                "wrote {}, {}, {}, {}, {}, {}",
+                pj.display(),
+                jp.display(),
+                gj.display(),
+                sv.display(),
+                ss.display(),
+                pr.display()
+            );
+        }
+        return Ok(ok && r.feasible);
     }
     if a.json {
         println!("{}", serde_json::to_string(r)?);

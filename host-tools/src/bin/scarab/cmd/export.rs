@@ -9,6 +9,7 @@ use clap::{Args, ValueEnum};
 
 use scarab_host::export::{self, AltMode, Autopilot, End, MissionOptions, Vehicle};
 use scarab_host::record::PlanRecord;
+use scarab_host::record::job::{JOB_KIND, JobRecord};
 
 /// Height above the ground under which the terrain frame's reliance on the
 /// autopilot's own terrain data (metres off this DEM) is warned of, m.
@@ -30,7 +31,9 @@ pub enum Format {
 /// Options of `scarab export`.
 #[derive(Args, Debug)]
 pub struct ExportArgs {
-    /// A plan.json written by `scarab plan`.
+    /// A plan.json written by `scarab plan` or `scarab cover`, or a job.json
+    /// of sorties written by `scarab cover --aircraft` (then `--out` is a
+    /// directory for one file per aircraft and sortie).
     pub plan: PathBuf,
     /// Output format.
     #[arg(long, value_enum)]
@@ -92,13 +95,29 @@ pub struct ExportArgs {
     pub out: Option<PathBuf>,
 }
 
-/// Runs `scarab export`.
+/// The file extension of `f`.
+fn extension(f: Format) -> &'static str {
+    match f {
+        Format::QgcPlan => "plan",
+        Format::Wpl => "waypoints",
+        Format::Geojson => "geojson",
+        Format::Csv => "csv",
+    }
+}
+
+/// Runs `scarab export`: a plan record to one mission file, or a job of
+/// sorties (job.json) to one file per aircraft and sortie.
 pub fn run(a: ExportArgs) -> Result<()> {
     let name = a.plan.display().to_string();
     let text =
         scarab_host::files::read_text(&a.plan, "the plan record", scarab_host::files::TEXT_MAX)?;
+    let v: serde_json::Value =
+        serde_json::from_str(&text).with_context(|| format!("{name}: not JSON"))?;
+    if v.get("kind").and_then(|k| k.as_str()) == Some(JOB_KIND) {
+        return run_job(&a, v, &name);
+    }
     let mut r: PlanRecord =
-        serde_json::from_str(&text).with_context(|| format!("{name}: not a Scarab plan record"))?;
+        serde_json::from_value(v).with_context(|| format!("{name}: not a Scarab plan record"))?;
     r.scenario_source = r.scenario_source.map(|s| super::beside(&a.plan, &s));
     if let Some(k) = a.pareto {
         let n = r.pareto_paths.len();
@@ -145,6 +164,56 @@ pub fn run(a: ExportArgs) -> Result<()> {
             p.objectives[0], p.objectives[1]
         );
     }
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| a.plan.with_extension(extension(a.format)));
+    one(r, &name, &a, &out)
+}
+
+/// Exports every sortie of the job `v` (read from `name`) through the
+/// gate, each to `a{aircraft}-s{sortie}.{ext}` in `--out` (a directory;
+/// default: beside the job), and a summary of the sorties' take-off times.
+fn run_job(a: &ExportArgs, v: serde_json::Value, name: &str) -> Result<()> {
+    let job: JobRecord =
+        serde_json::from_value(v).with_context(|| format!("{name}: not a Scarab job record"))?;
+    if a.pareto.is_some() {
+        bail!("{name}: --pareto is for a plan record, not a job of sorties");
+    }
+    if job.sorties.is_empty() {
+        bail!("{name}: the job has no sorties");
+    }
+    let dir = a.out.clone().unwrap_or_else(|| {
+        a.plan
+            .parent()
+            .map_or_else(|| PathBuf::from("."), PathBuf::from)
+    });
+    fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let mut schedule = String::from("aircraft,sortie,file,take_off_s,landing_s,litres,energy_wh\n");
+    for s in &job.sorties {
+        let file = format!("a{}-s{}.{}", s.aircraft, s.index, extension(a.format));
+        let mut r = s.record.clone();
+        r.scenario_source = r.scenario_source.map(|x| super::beside(&a.plan, &x));
+        let what = format!("{name}: aircraft {} sortie {}", s.aircraft, s.index);
+        one(r, &what, a, &dir.join(&file))?;
+        schedule.push_str(&format!(
+            "{},{},{file},{:.1},{:.1},{:.3},{:.1}\n",
+            s.aircraft, s.index, s.start_s, s.end_s, s.litres, s.energy_wh
+        ));
+    }
+    let sp = dir.join("schedule.csv");
+    fs::write(&sp, schedule).with_context(|| format!("cannot write {}", sp.display()))?;
+    println!(
+        "wrote {} (take-off times of the {} sorties)",
+        sp.display(),
+        job.sorties.len()
+    );
+    Ok(())
+}
+
+/// Exports the record `r` (named `name` in messages) to `out`, through the
+/// safety gate.
+fn one(r: PlanRecord, name: &str, a: &ExportArgs, out: &std::path::Path) -> Result<()> {
     // The safety gate: the record against its scenario, loaded again.
     let mut checked = export::gate::check(r, a.force).map_err(|why| {
         anyhow::anyhow!("{name}: {why}; plan it again (or export it as it is with --force)")
@@ -214,7 +283,7 @@ pub fn run(a: ExportArgs) -> Result<()> {
         // Every fault at once: the turns' own, then the ground's and the radii.
         let m = export::mission(&checked, MissionOptions { force: true, ..o })?;
         let mut faults = m.turn_faults(r);
-        match fixed_wing_scenario_faults(&checked, &name, &m, a.bank_max) {
+        match fixed_wing_scenario_faults(&checked, name, &m, a.bank_max) {
             Ok(f) => faults.extend(f),
             Err(e) if a.force => eprintln!(
                 "warning: the ground under the fixed-wing turns and their radii are not checked: {e:#}"
@@ -254,15 +323,14 @@ pub fn run(a: ExportArgs) -> Result<()> {
             );
         }
     }
-    let (body, ext) = match a.format {
-        Format::QgcPlan => (export::qgc_plan(&checked, o), "plan"),
-        Format::Wpl => (export::wpl(&checked, o), "waypoints"),
-        Format::Geojson => (export::geojson(&checked, o), "geojson"),
-        Format::Csv => (export::csv(&checked, o), "csv"),
+    let body = match a.format {
+        Format::QgcPlan => export::qgc_plan(&checked, o),
+        Format::Wpl => export::wpl(&checked, o),
+        Format::Geojson => export::geojson(&checked, o),
+        Format::Csv => export::csv(&checked, o),
     };
     let body = body.with_context(|| format!("{name}: cannot export"))?;
-    let out = a.out.unwrap_or_else(|| a.plan.with_extension(ext));
-    fs::write(&out, body).with_context(|| format!("cannot write {}", out.display()))?;
+    fs::write(out, body).with_context(|| format!("cannot write {}", out.display()))?;
     println!("wrote {}", out.display());
     Ok(())
 }

@@ -1,0 +1,190 @@
+//! The picture of a job's sorties: the field, the zones and every sortie's
+//! path over the hillshade, a colour per sortie (each aircraft its own run
+//! of hues, its transits dashed), the pads and the resume points.
+
+use anyhow::Result;
+
+use super::svg::Svg;
+use super::{Frame, hex, raster};
+use crate::record::job::JobRecord;
+use crate::scenarios::OwnedScenario;
+
+const PLOT: f64 = 760.0;
+const LEFT: f64 = 70.0;
+const TOP: f64 = 50.0;
+
+/// Hue of sortie `s` (from 0) of `n` of aircraft `a` (from 0).
+fn colour(a: usize, s: usize, n: usize) -> String {
+    let bases: [[u8; 3]; 4] = [[8, 48, 107], [165, 15, 21], [0, 109, 44], [84, 39, 143]];
+    let b = bases[a % bases.len()];
+    // Light to dark through the aircraft's runs.
+    let t = if n > 1 {
+        s as f64 / (n - 1) as f64
+    } else {
+        0.0
+    };
+    let mix = |c: u8| (f64::from(c) + (1.0 - t) * 0.55 * (255.0 - f64::from(c))) as u8;
+    hex([mix(b[0]), mix(b[1]), mix(b[2])])
+}
+
+/// The top view of `job` on `sc`'s terrain.
+pub fn top(sc: &OwnedScenario, job: &JobRecord) -> Result<String> {
+    let core = sc.scenario()?;
+    let t = core.terrain();
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for s in &job.sorties {
+        for p in &s.record.path {
+            x0 = x0.min(p.x);
+            x1 = x1.max(p.x);
+            y0 = y0.min(p.y);
+            y1 = y1.max(p.y);
+        }
+    }
+    if !x0.is_finite() {
+        (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
+    }
+    let margin = 0.06 * (x1 - x0).max(y1 - y0).max(10.0);
+    let (x0, x1, y0, y1) = (x0 - margin, x1 + margin, y0 - margin, y1 + margin);
+    let (ew, eh) = (x1 - x0, y1 - y0);
+    let (w, h) = if ew >= eh {
+        (PLOT, PLOT * eh / ew)
+    } else {
+        (PLOT * ew / eh, PLOT)
+    };
+    let frame = Frame {
+        extent: (x0, x1, y0, y1),
+        rect: (LEFT, TOP, w, h),
+        y_north: sc.y_north(),
+    };
+    let mut svg = Svg::new(LEFT + w + 260.0, TOP + h + 70.0);
+    let f = &job.figures;
+    svg.text(
+        (LEFT, 28.0),
+        16.0,
+        "start",
+        &format!(
+            "Scarab job: {} / {} sorties, {} aircraft / {:.1} L / makespan {:.1} min",
+            sc.name,
+            f.sorties,
+            job.fleet.count,
+            f.litres,
+            f.makespan_s / 60.0
+        ),
+    );
+    let png = raster::hillshade_png_in(
+        t,
+        frame.extent,
+        (w as usize).max(2),
+        (h as usize).max(2),
+        frame.y_north,
+    )?;
+    svg.png(frame.rect, &png);
+    svg.raw(&format!(
+        r#"<clipPath id="plot"><rect x="{LEFT}" y="{TOP}" width="{w:.1}" height="{h:.1}"/></clipPath><g clip-path="url(#plot)">"#
+    ));
+    for (k, th) in sc.threats.iter().enumerate() {
+        let ctr = frame.map(th.x as f64, th.y as f64);
+        svg.circle(
+            ctr,
+            th.radius as f64 * frame.scale(),
+            "rgba(220,30,30,0.25)",
+            "#b00000",
+            r#"stroke-width="1.5""#,
+        );
+        svg.text((ctr.0, ctr.1 + 4.0), 11.0, "middle", &format!("T{}", k + 1));
+    }
+    if let Some(cv) = job.sorties.first().and_then(|s| s.record.coverage.as_ref()) {
+        for poly in &cv.field {
+            for (i, ring) in poly.iter().enumerate() {
+                let pts: Vec<(f64, f64)> = ring.iter().map(|p| frame.map(p[0], p[1])).collect();
+                let fill = if i == 0 {
+                    "rgba(255,255,255,0.25)"
+                } else {
+                    "rgba(90,90,90,0.6)"
+                };
+                svg.polygon(&pts, fill, "#1a5e1a", 2.0);
+            }
+        }
+    }
+    for s in &job.sorties {
+        let n = job.per_aircraft.get(s.aircraft - 1).map_or(1, |p| p.0);
+        let col = colour(s.aircraft - 1, s.index - 1, n);
+        let r = &s.record;
+        for i in 0..r.path.len().saturating_sub(1) {
+            let (a, b) = (&r.path[i], &r.path[i + 1]);
+            let spray = r.spray.get(i).copied().unwrap_or(false);
+            let extra = if spray {
+                ""
+            } else {
+                r#"stroke-dasharray="5,4""#
+            };
+            svg.polyline(
+                &[frame.map(a.x, a.y), frame.map(b.x, b.y)],
+                &col,
+                if spray { 1.8 } else { 1.0 },
+                extra,
+            );
+        }
+        if s.resumes {
+            svg.circle(
+                frame.map(s.work_from[0], s.work_from[1]),
+                3.5,
+                "#ffffff",
+                &col,
+                r#"stroke-width="2""#,
+            );
+        }
+        let pad = frame.map(s.pad[0], s.pad[1]);
+        svg.circle(pad, 5.0, "#ffd700", "#000000", r#"stroke-width="1""#);
+    }
+    svg.raw("</g>");
+    // Legend: per aircraft, its sorties' litres and times.
+    let lx = LEFT + w + 16.0;
+    let mut ly = TOP + 10.0;
+    for (a, (n, l, e, busy)) in job.per_aircraft.iter().enumerate() {
+        svg.text(
+            (lx, ly),
+            13.0,
+            "start",
+            &format!("aircraft {}: {n} sorties", a + 1),
+        );
+        ly += 16.0;
+        svg.text(
+            (lx, ly),
+            11.0,
+            "start",
+            &format!("{l:.1} L, {e:.0} Wh, {:.1} min", busy / 60.0),
+        );
+        ly += 18.0;
+        for s in job.sorties.iter().filter(|s| s.aircraft == a + 1).take(12) {
+            let col = colour(a, s.index - 1, *n);
+            svg.line((lx, ly - 4.0), (lx + 22.0, ly - 4.0), &col, 3.0);
+            svg.text(
+                (lx + 28.0, ly),
+                11.0,
+                "start",
+                &format!(
+                    "s{} {:.1} L {:.0} Wh +{:.1} min",
+                    s.index,
+                    s.litres,
+                    s.energy_wh,
+                    s.start_s / 60.0
+                ),
+            );
+            ly += 15.0;
+        }
+        ly += 10.0;
+    }
+    svg.text(
+        (lx, ly),
+        11.0,
+        "start",
+        "dashed: spray off; white ring: resumes mid-swath",
+    );
+    Ok(svg.finish())
+}
