@@ -90,8 +90,13 @@ step "no import circles between source files, nothing in a library importing the
 python3 scripts/imports.py
 step "cargo doc --no-deps without warnings"
 RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --workspace --quiet
-step "the library builds without the command line's crates (clap, indicatif, serial, sockets, MAVLink)"
-cargo build -p scarab-host --lib --no-default-features --release
+step "the library builds without the command line's crates (clap, indicatif, serial, sockets, MAVLink)$(tier ' (type-checked)' ' (built)')"
+if [ "$FULL" = 1 ]; then
+  cargo build -p scarab-host --lib --no-default-features --release
+else
+  # After clippy the dependencies are checked already: seconds, not minutes.
+  cargo check -p scarab-host --lib --no-default-features --quiet
+fi
 step "scarab-core, scarab-proto and scarab-service build no_std for thumbv7em-none-eabihf"
 cargo build -p scarab-core -p scarab-proto -p scarab-service --target thumbv7em-none-eabihf --release
 step "the firmware links for QEMU mps2-an386 and fits an STM32F405 (1 MB flash, 128 KB RAM)"

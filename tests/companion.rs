@@ -32,7 +32,21 @@ fn aarch64_scarab() -> PathBuf {
     BIN.get_or_init(|| {
         let target = root().join("target");
         let st = Command::new(env!("CARGO"))
-            .args(["build", "--release", "--quiet", "-p", "scarab-host", "--target", AARCH64])
+            // The command line without the MAVLink companion (the test
+            // serves the board's protocol; mavlink's dialect is the
+            // longest crate to build).
+            .args([
+                "build",
+                "--release",
+                "--quiet",
+                "-p",
+                "scarab-host",
+                "--no-default-features",
+                "--features",
+                "cli",
+                "--target",
+                AARCH64,
+            ])
             .arg("--target-dir")
             .arg(&target)
             .current_dir(root())

@@ -48,6 +48,9 @@ pub struct Aircraft {
     pub reserve: f64,
     /// Two hover times at two masses (the specification sheet's).
     pub hover: [HoverPoint; 2],
+    /// The battery energy the hover times were measured with, Wh (the
+    /// sheet's battery; `battery_wh` may be another).
+    pub hover_battery_wh: f64,
     /// Number of rotors.
     pub rotors: u32,
     /// Rotor diameter, m.
@@ -83,6 +86,7 @@ impl Default for Aircraft {
                     minutes: 8.7,
                 },
             ],
+            hover_battery_wh: 492.1,
             rotors: 4,
             rotor_diameter_m: 0.838,
             drag_area_m2: 0.5,
@@ -149,6 +153,11 @@ impl Aircraft {
             self.reserve.is_finite() && (0.0..1.0).contains(&self.reserve),
             "reserve",
             "0 <= reserve < 1",
+        )?;
+        rule(
+            within(self.hover_battery_wh, 0.0, 100_000.0),
+            "hover_battery_wh",
+            "0 < hover_battery_wh <= 100000 Wh",
         )?;
         for (k, h) in self.hover.iter().enumerate() {
             rule(

@@ -4,7 +4,7 @@
 //! energy model", gives the equations and the fit).
 //!
 //! - Hover: the electrical power `P_h(m) = c m^k`, with `c` and `k` fitted so
-//!   that a full battery lasts the sheet's two hover times. Momentum theory
+//!   that the sheet's battery (`hover_battery_wh`) lasts its two hover times. Momentum theory
 //!   gives `k = 1.5` for ideal rotors; a fitted `k` above it carries the
 //!   efficiency lost at high thrust.
 //! - The hover efficiency `eta(m) = P_ideal(m) / P_h(m)`, where
@@ -45,7 +45,8 @@ pub struct Power {
 impl Power {
     /// The model of `a` (its values checked by [`Aircraft::check`]).
     pub fn of(a: &Aircraft) -> Power {
-        let p = |h: &crate::record::job::HoverPoint| a.battery_wh * 3600.0 / (h.minutes * 60.0);
+        let p =
+            |h: &crate::record::job::HoverPoint| a.hover_battery_wh * 3600.0 / (h.minutes * 60.0);
         let [h0, h1] = &a.hover;
         let k = (p(h1) / p(h0)).ln() / (h1.mass_kg / h0.mass_kg).ln();
         let c = p(h0) / h0.mass_kg.powf(k);
@@ -102,7 +103,7 @@ mod tests {
         let a = Aircraft::default();
         let p = Power::of(&a);
         for h in &a.hover {
-            let minutes = a.battery_wh * 3600.0 / p.hover_fit(h.mass_kg) / 60.0;
+            let minutes = a.hover_battery_wh * 3600.0 / p.hover_fit(h.mass_kg) / 60.0;
             assert!((minutes - h.minutes).abs() < 1e-9, "{minutes} for {h:?}");
         }
         // Heavier rotors lose efficiency: the fitted exponent is above

@@ -442,3 +442,139 @@ impl Model<'_> {
         Ok((legs, total))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A straight field of `n` swaths of `len` metres, `w` apart, flown
+    /// back and forth from (0, 0): its points, kinds and spray flags.
+    fn field(n: usize, len: f64, w: f64) -> (Vec<PointRecord>, Vec<Kind>, Vec<bool>) {
+        let p = |x: f64, y: f64| PointRecord {
+            x,
+            y,
+            z_agl: 3.0,
+            ground: 100.0,
+            z_abs: 103.0,
+        };
+        let (mut pts, mut kinds) = (Vec::new(), Vec::new());
+        for k in 0..n {
+            let y = k as f64 * w;
+            let (a, b) = if k % 2 == 0 { (0.0, len) } else { (len, 0.0) };
+            pts.push(p(a, y));
+            kinds.push(Kind::Swath);
+            pts.push(p(b, y));
+            kinds.push(if k + 1 < n { Kind::Turn } else { Kind::Transit });
+        }
+        let spray = kinds.iter().map(|k| k.sprays()).collect();
+        (pts, kinds, spray)
+    }
+
+    fn model<'a>(a: &'a Aircraft, spec: &'a CoverSpec, refills: &'a [[f64; 2]]) -> Model<'a> {
+        Model {
+            a,
+            p: Power::of(a),
+            spec,
+            transit_agl: 30.0,
+            refills,
+            factor: 1.2,
+            cap_j: a.battery_wh * (1.0 - a.reserve) * 3600.0,
+        }
+    }
+
+    #[test]
+    fn every_sortie_keeps_the_tank_and_the_work_is_cut_mid_swath() {
+        let (pts, kinds, spray) = field(10, 300.0, 6.0);
+        let spec = CoverSpec::default();
+        let a = Aircraft::default();
+        let t = Track::new(&pts, &kinds, &spray, work_span(&kinds).unwrap(), &spec, &a);
+        let refills = [[-20.0, 0.0]];
+        let m = model(&a, &spec, &refills);
+        let (legs, total) = m.best(&t).unwrap();
+        // 3000 m of swath 6 m wide at 15 L/ha is 9 L a km, 27 L: four tanks.
+        assert_eq!(legs.len(), 4, "{legs:?}");
+        assert_eq!(legs[0].from, 0);
+        assert_eq!(legs.last().unwrap().to, t.cuts.len() - 1);
+        for w in legs.windows(2) {
+            assert_eq!(
+                w[0].to, w[1].from,
+                "the next sortie starts where the last stopped"
+            );
+        }
+        for l in &legs {
+            let litres: f64 = t.pieces[l.from..l.to].iter().map(|p| p.litres).sum();
+            assert!(litres <= a.tank_l + 1e-9, "{litres} L");
+        }
+        assert!(total > 0.0);
+        // A tank of 4 L: seven sorties at least, and some cut falls inside a swath.
+        let small = Aircraft {
+            tank_l: 4.0,
+            ..Aircraft::default()
+        };
+        let m = model(&small, &spec, &refills);
+        let (legs, _) = m.best(&t).unwrap();
+        assert!(legs.len() >= 7);
+        assert!(
+            legs.iter().any(|l| t.cuts[l.from].f > 0.0),
+            "a resume mid-swath"
+        );
+        // The naive split needs no fewer sorties and no less time.
+        let (naive, naive_s) = m.naive(&t).unwrap();
+        let (_, best_s) = m.best(&t).unwrap();
+        assert!(naive.len() >= legs.len());
+        assert!(
+            best_s <= naive_s + 1e-6,
+            "{best_s} s against the naive {naive_s} s"
+        );
+    }
+
+    #[test]
+    fn the_refill_point_each_sortie_uses_is_chosen() {
+        let (pts, kinds, spray) = field(10, 300.0, 6.0);
+        let spec = CoverSpec::default();
+        let a = Aircraft {
+            tank_l: 2.0,
+            ..Aircraft::default()
+        };
+        let t = Track::new(&pts, &kinds, &spray, work_span(&kinds).unwrap(), &spec, &a);
+        // One refill point at each end of the swaths.
+        let two = [[-20.0, 27.0], [320.0, 27.0]];
+        let m = model(&a, &spec, &two);
+        let (legs, with_two) = m.best(&t).unwrap();
+        let used: std::collections::BTreeSet<usize> =
+            legs.iter().flat_map(|l| [l.r_from, l.r_to]).collect();
+        assert_eq!(used.len(), 2, "both refill points used: {legs:?}");
+        let one = [two[0]];
+        let (_, with_one) = model(&a, &spec, &one).best(&t).unwrap();
+        assert!(
+            with_two < with_one,
+            "{with_two} s with two points, {with_one} s with one"
+        );
+    }
+
+    #[test]
+    fn a_job_no_sortie_can_fly_is_refused_with_the_reason() {
+        let (pts, kinds, spray) = field(4, 300.0, 6.0);
+        let spec = CoverSpec::default();
+        let far = [[50_000.0, 0.0]];
+        let a = Aircraft::default();
+        let t = Track::new(&pts, &kinds, &spray, work_span(&kinds).unwrap(), &spec, &a);
+        let e = format!("{:#}", model(&a, &spec, &far).best(&t).unwrap_err());
+        assert!(e.contains("transits") && e.contains("battery_wh"), "{e}");
+        let tiny = Aircraft {
+            tank_l: 0.01,
+            ..Aircraft::default()
+        };
+        let near = [[-20.0, 0.0]];
+        let t = Track::new(
+            &pts,
+            &kinds,
+            &spray,
+            work_span(&kinds).unwrap(),
+            &spec,
+            &tiny,
+        );
+        let e = format!("{:#}", model(&tiny, &spec, &near).best(&t).unwrap_err());
+        assert!(e.contains("tank_l"), "{e}");
+    }
+}

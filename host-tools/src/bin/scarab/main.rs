@@ -44,6 +44,7 @@ enum Command {
     /// Export a plan as a mission (QGroundControl, Mission Planner, GeoJSON, CSV).
     Export(cmd::export::ExportArgs),
     /// Fly with an autopilot over MAVLink: follow its geofence, replan in flight, upload and verify the mission.
+    #[cfg(feature = "companion")]
     Companion(cmd::companion::CompanionArgs),
     /// Talk to a board (or QEMU) over the serial protocol.
     Console(cmd::console::ConsoleArgs),
@@ -77,13 +78,13 @@ const EXIT_INFEASIBLE: u8 = 3;
 /// stdout". Not for the commands that talk to a board, a client or QEMU,
 /// which report a link that goes away themselves.
 fn end_quietly_on_a_closed_pipe(c: &Command) {
+    #[cfg(feature = "companion")]
+    if matches!(c, Command::Companion(_)) {
+        return;
+    }
     if matches!(
         c,
-        Command::Console(_)
-            | Command::Companion(_)
-            | Command::Serve(_)
-            | Command::ReplanBench(_)
-            | Command::Firmware(_)
+        Command::Console(_) | Command::Serve(_) | Command::ReplanBench(_) | Command::Firmware(_)
     ) {
         return;
     }
@@ -115,6 +116,7 @@ fn main() -> ExitCode {
         Command::Experiment(a) => none(cmd::experiment::run(a)),
         Command::Dem(c) => none(cmd::dem::run(c)),
         Command::Console(a) => none(cmd::console::run(a)),
+        #[cfg(feature = "companion")]
         Command::Companion(a) => none(cmd::companion::run(a)),
         Command::Serve(a) => none(cmd::serve::run(&a)),
         Command::ReplanBench(a) => none(cmd::replan_bench::run_bench(&a)),

@@ -1,6 +1,7 @@
 //! One module per subcommand, plus the options they share.
 
 pub mod bench;
+#[cfg(feature = "companion")]
 pub mod companion;
 pub mod console;
 pub mod cover;
