@@ -384,6 +384,18 @@ pub fn listed(faults: &[String]) -> String {
 }
 
 impl Mission {
+    /// The waypoint items that hold at their corner (param 1, seconds),
+    /// by their index in `points`.
+    pub fn held(&self) -> Vec<usize> {
+        self.items
+            .iter()
+            .filter(|it| matches!(it.command, cmd::WAYPOINT | cmd::TAKEOFF))
+            .enumerate()
+            .filter(|(_, it)| it.command == cmd::WAYPOINT && it.params[0] > 0.0)
+            .map(|(k, _)| k)
+            .collect()
+    }
+
     /// The item number (`seq`, as Mission Planner and QGC number them, home
     /// 0) of the waypoint at `points[k]`.
     pub fn seq_of_point(&self, k: usize) -> usize {

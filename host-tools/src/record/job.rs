@@ -248,6 +248,9 @@ pub struct Sortie {
     pub work_to: [f64; 2],
     /// Whether the work begins in the middle of a spraying leg (a resume).
     pub resumes: bool,
+    /// The path points where the mission, exported by default, holds a
+    /// second at a corner (counted in the energy and the times).
+    pub holds: Vec<usize>,
     /// The mission: a coverage plan record of its own, from the pad to the
     /// pad (what the export writes, through its gate).
     pub record: PlanRecord,

@@ -11,6 +11,7 @@ use scarab_core::terrain::Lookup;
 use super::energy::Power;
 use super::split::{Cut, turns_at};
 use crate::cover::{Acc, Job, Shape, assemble, direct, transit};
+use crate::export::{HOLD_S, MissionOptions, mission_of};
 use crate::record::coverage::Kind;
 use crate::record::job::Aircraft;
 use crate::record::{PlanRecord, PointRecord};
@@ -26,11 +27,32 @@ pub struct Flown {
     pub seconds: f64,
 }
 
+/// The path points of `r` where its mission, exported as `scarab export`
+/// does by default (a multirotor passing 2 m from the corners it does not
+/// stop at), holds [`HOLD_S`] seconds: corners whose cut would come within
+/// a zone or a no-fly area.
+pub fn holds(r: &PlanRecord) -> Result<Vec<usize>> {
+    let m = mission_of(r, MissionOptions::default())?;
+    let mut out = Vec::new();
+    for k in m.held() {
+        if let Some(p) = m.points.get(k)
+            && let Some(i) = r
+                .path
+                .iter()
+                .position(|q| (q.x - p.xy[0]).abs() < 1e-6 && (q.y - p.xy[1]).abs() < 1e-6)
+        {
+            out.push(i);
+        }
+    }
+    Ok(out)
+}
+
 /// Litres, energy and time of flying `r` (a sortie's record): take-off from
 /// the ground under its first point, its legs (field legs at the spraying
 /// speed, transits at the transit speed, each at the mass at its start,
-/// stops where a field leg turns by more than 30 degrees), the landing.
-pub fn fly(r: &PlanRecord, a: &Aircraft, p: &Power) -> Flown {
+/// stops where a field leg turns by more than 30 degrees, the export's
+/// holds at the points `hold_at`), the landing.
+pub fn fly(r: &PlanRecord, hold_at: &[usize], a: &Aircraft, p: &Power) -> Flown {
     let Some(c) = &r.coverage else {
         return Flown::default();
     };
@@ -64,6 +86,9 @@ pub fn fly(r: &PlanRecord, a: &Aircraft, p: &Power) -> Flown {
             && turns_at(xy(k - 1), xy(k), xy(k + 1))
         {
             add((p.level(m, 0.0) * spec.turn_time, spec.turn_time));
+        }
+        if hold_at.contains(&k) {
+            add((p.level(m, 0.0) * HOLD_S, HOLD_S));
         }
         let v = if field(k) {
             spec.speed

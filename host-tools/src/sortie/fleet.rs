@@ -120,8 +120,8 @@ pub fn pads(
 
 /// Where a mission's aircraft is over time: `(t, [x, y, z])` points from the
 /// take-off (on the ground under its first point) to the landing, `t` from
-/// the take-off.
-pub fn timeline(r: &PlanRecord) -> Vec<(f64, [f64; 3])> {
+/// the take-off; it holds [`crate::export::HOLD_S`] at the points `hold_at`.
+pub fn timeline(r: &PlanRecord, hold_at: &[usize]) -> Vec<(f64, [f64; 3])> {
     let Some(c) = &r.coverage else {
         return Vec::new();
     };
@@ -145,6 +145,10 @@ pub fn timeline(r: &PlanRecord) -> Vec<(f64, [f64; 3])> {
             && turns_at([r.path[k - 1].x, r.path[k - 1].y], [p.x, p.y], [q.x, q.y])
         {
             t += s.turn_time;
+            out.push((t, [p.x, p.y, p.z_abs]));
+        }
+        if hold_at.contains(&k) {
+            t += crate::export::HOLD_S;
             out.push((t, [p.x, p.y, p.z_abs]));
         }
         let v = if field(k) { s.speed } else { s.transit_speed };
@@ -262,7 +266,7 @@ pub fn closest(a: &Flight, b: &Flight, vsep: f64, tol: f64, reach: f64) -> Optio
 /// the take-off times per aircraft and sortie, and the least separation
 /// between aircraft at the exact schedule.
 pub fn schedule(
-    runs: &[Vec<&PlanRecord>],
+    runs: &[Vec<(&PlanRecord, &[usize])>],
     refill: f64,
     f: &FleetSpec,
 ) -> Result<(Vec<Vec<f64>>, Option<f64>)> {
@@ -273,8 +277,8 @@ pub fn schedule(
     for (a, run) in runs.iter().enumerate() {
         let mut mine = Vec::new();
         let mut ready = 0.0;
-        for (s, r) in run.iter().enumerate() {
-            let at = samples(&timeline(r), 0.0);
+        for (s, (r, hold_at)) in run.iter().enumerate() {
+            let at = samples(&timeline(r, hold_at), 0.0);
             let mut t = snap(ready);
             loop {
                 let fl = Flight::new(t, at.clone());

@@ -213,11 +213,12 @@ pub fn job(
                 shape,
                 &format!("sortie {}", s + 1),
             )?;
-            let flown = build::fly(&rec, a, &power);
+            let hold_at = build::holds(&rec)?;
+            let flown = build::fly(&rec, &hold_at, a, &power);
             if flown.joules > usable_j && over.is_none() {
                 over = Some((s, flown.joules / 3600.0));
             }
-            records.push((ac, *l, pad, rec, flown));
+            records.push((ac, *l, pad, rec, flown, hold_at));
         }
         if let Some((s, wh)) = over {
             if round == ROUNDS {
@@ -236,14 +237,14 @@ pub fn job(
             continue;
         }
         progress("scheduling the fleet");
-        let mut runs: Vec<Vec<&crate::record::PlanRecord>> = vec![Vec::new(); n];
-        for (ac, _, _, rec, _) in &records {
-            runs[*ac].push(rec);
+        let mut runs: Vec<Vec<(&crate::record::PlanRecord, &[usize])>> = vec![Vec::new(); n];
+        for (ac, _, _, rec, _, hold_at) in &records {
+            runs[*ac].push((rec, hold_at));
         }
         let (times, least) = fleet::schedule(&runs, a.refill_s, &o.fleet)?;
         let mut next = vec![0usize; n];
         let mut sorties = Vec::new();
-        for (ac, l, pad, rec, flown) in records {
+        for (ac, l, pad, rec, flown, hold_at) in records {
             let k = next[ac];
             next[ac] += 1;
             let start = times[ac][k];
@@ -261,6 +262,7 @@ pub fn job(
                 work_from: [from.xyz[0], from.xyz[1]],
                 work_to: [to.xyz[0], to.xyz[1]],
                 resumes: from.f > 0.0,
+                holds: hold_at,
                 record: rec,
             });
         }

@@ -301,7 +301,7 @@ fn one(r: PlanRecord, name: &str, a: &ExportArgs, out: &std::path::Path) -> Resu
         }
     }
     if let Ok(m) = export::mission(&checked, o) {
-        let held = m.items.iter().filter(|i| i.params[0] > 0.0).count();
+        let held = m.held().len();
         if held > 0 {
             eprintln!(
                 "note: {held} corner(s) hold {} s: cut within {} m of the waypoint, as a multirotor that does not stop there flies it (ArduCopter's WPNAV_RADIUS), they would come within a zone",
