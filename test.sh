@@ -128,6 +128,9 @@ COVERAGE=$(tier "--random 6 --geographic 3 --keep-off 4 --keep-off-geographic 2 
   "--random 40 --geographic 20 --keep-off 24 --keep-off-geographic 12 --variants 30 --hard 24 --projected 12")
 step "independent coverage check ($COVERAGE, and the three example fields): random fields over the bundled DEM, over a geographic SRTM tile (resampled to UTM), with no-fly areas across them, on the way or over a side (and no-spray patches), planned with drawn settings (overlap, headland, turn radius, order, objective, angle, speed), hard ones (strips narrower than two headlands, low climb limits) and over heights on the British National Grid (a projection other than UTM, resampled to UTM), missions read by pymavlink, areas by shapely"
 python3 tests/coverage/check.py $COVERAGE
+SORTIES=$(tier "--random 30" "--random 60")
+step "independent sortie check ($SORTIES, and the three example fields): drawn aircraft (tank, rate, pump, masses, battery, hover times), 1-3 refill points and fleets of 1-3; from the exported missions alone: litres within the tank, energy by the documented model within the battery less the reserve, take-off and landing at a refill point, the union of the sorties covering the field, resumes without gap or double spray, the fleet's separation in space and time"
+python3 tests/sorties/check.py $SORTIES
 if [ "$FULL" = 1 ]; then
   step "instruction counts of one field plan on the firmware (figures, not a timed test)"
   ./scripts/count-instructions.sh

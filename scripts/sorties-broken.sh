@@ -7,8 +7,8 @@
 #   scripts/sorties-broken.sh [RANDOM_FIELDS]     (default 12)
 #
 # Mutations: the tank let 50 % over (split.rs), the battery's reserve
-# ignored in what a sortie may use (mod.rs), the resume point dropped so a
-# sortie starts at the next vertex (build.rs), the fleet's schedule not
+# ignored in what a sortie may use (mod.rs), every sortie starting one cut
+# point (up to 5 m) past where the last stopped (mod.rs), the fleet's schedule not
 # held apart (fleet.rs).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -39,8 +39,8 @@ run "tank 50 % over" host-tools/src/sortie/split.rs \
   "if l > self.a.tank_l || e > self.cap_j" "if l > 1.5 * self.a.tank_l || e > self.cap_j"
 run "reserve ignored" host-tools/src/sortie/mod.rs \
   "let usable_j = a.battery_wh * (1.0 - a.reserve) * 3600.0;" "let usable_j = a.battery_wh * 3600.0;"
-run "resume point dropped" host-tools/src/sortie/build.rs \
-  "    pts.push(first);" "    let _ = first;"
+run "each sortie resumes one cut (up to 5 m) late" host-tools/src/sortie/mod.rs \
+  "(&track.cuts[l.from], &track.cuts[l.to])," "(&track.cuts[(l.from + 1).min(l.to - 1)], &track.cuts[l.to]),"
 run "fleet not held apart" host-tools/src/sortie/fleet.rs \
   ".is_some_and(|d| d < f.separation_m)" ".is_some_and(|d| d < 0.0)"
 echo "== $caught of 4 mutations caught"

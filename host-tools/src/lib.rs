@@ -7,13 +7,16 @@
 //! - [`companion`] (feature `companion`): MAVLink to an autopilot, replans in flight.
 //! - [`plot`]: pictures (SVG, PNG) of plans, profiles and coverage.
 //! - [`export`]: a plan record as a mission (QGroundControl, Mission Planner, GeoJSON, CSV).
+//! - [`sortie`]: a spraying job cut into sorties by the tank and the battery,
+//!   with refills, shared among a fleet kept apart in space and time.
 //! - [`cover`]: the spraying of a field: regions, swaths, terrain following, transits.
 //! - [`plan`]: one optimizer run on a scenario, as a [`record::PlanRecord`].
 //! - [`eval`]: scoring given waypoints again (every record can be rechecked).
 //! - [`load`], [`scenario_file`], [`scenarios`]: scenarios by name, file or blob.
-//! - [`record`]: the plan.json types.
-//! - [`dem`], [`zones`], [`geo`], [`files`]: DEM readers and the `.dem` file,
-//!   no-go zones and fields, projections, bounded file reads.
+//! - [`record`]: the plan.json and job.json types (the aircraft profile among them).
+//! - [`dem`], [`zones`], [`refills`], [`geo`], [`files`]: DEM readers and the
+//!   `.dem` file, no-go zones and fields, refill points, projections, bounded
+//!   file reads.
 //! - [`algos`], [`stats`]: the optimizers by name, and rank statistics.
 //!
 //! The planning itself is `scarab-core`'s, the same `no_std` code the board runs.
@@ -30,6 +33,7 @@
 //! use scarab_host::export::{self, MissionOptions, gate};
 //! use scarab_host::load::load_scenario;
 //! use scarab_host::plan::{PlanOptions, plan};
+//! use scarab_host::sortie;
 //!
 //! # fn main() -> anyhow::Result<()> {
 //! let file = "../examples/fields/hole.toml";
@@ -52,11 +56,24 @@
 //!     sc.terrain(),
 //!     field::FieldCrs::Auto,
 //! )?;
-//! let mut job = cover(&owned, &areas, &CoverSpec::default(), &mut |_| {})?.record;
+//! let covered = cover(&owned, &areas, &CoverSpec::default(), &mut |_| {})?;
+//! let mut job = covered.record.clone();
 //! job.scenario_source = Some(file.into());
 //! let checked = gate::check(job, false)?;
 //! let mission = export::qgc_plan(&checked, MissionOptions::default())?;
 //! assert!(mission.contains("\"items\""));
+//!
+//! // The same route cut into sorties for the default aircraft (an 8 L tank):
+//! // each fits the tank and passes the gate as a mission of its own.
+//! let o = sortie::JobOptions::default();
+//! let sorties = sortie::job(&owned, &covered, &CoverSpec::default(), &o, &mut |_| {})?;
+//! assert!(sorties.sorties.len() > 1);
+//! for s in sorties.sorties {
+//!     assert!(s.litres <= o.aircraft.tank_l);
+//!     let mut r = s.record;
+//!     r.scenario_source = Some(file.into());
+//!     export::wpl(&gate::check(r, false)?, MissionOptions::default())?;
+//! }
 //! # Ok(())
 //! # }
 //! ```
