@@ -344,3 +344,53 @@ fn a_second_refill_point_at_the_far_end_is_used_and_the_job_is_no_slower() {
         "the far refill point is used: {refills:?}"
     );
 }
+
+#[test]
+fn a_scenario_names_its_aircraft_and_refill_points_itself() {
+    let d = Scratch::new("sorties-scenario");
+    let fields = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples/fields");
+    let base = std::fs::read_to_string(fields.join("hole.toml")).unwrap();
+    // The same scenario with an [aircraft] of 12 L and a refill point by
+    // latitude/longitude (the launch point's, from the DEM's CRS by pyproj:
+    // MGA 48 567200 E, 8839450 N).
+    let text = base
+        .replace(
+            "dem = \"../../assets/",
+            &format!("dem = \"{}/../../assets/", fields.display()),
+        )
+        .replace(
+            "field = \"hole.geojson\"",
+            &format!("field = \"{}/hole.geojson\"", fields.display()),
+        )
+        + "\n[aircraft]\ntank_l = 12.0\nmass_max_kg = 30.0\n\n[[refill]]\nlat = -10.498094\nlon = 105.614111\n";
+    let scen = d.join("hole-job.toml");
+    std::fs::write(&scen, text).unwrap();
+    let j = job(&[
+        "--scenario",
+        scen.to_str().unwrap(),
+        "--out",
+        d.join("o").to_str().unwrap(),
+    ]);
+    assert_eq!(f(&j["aircraft"]["tank_l"]), 12.0);
+    let r = &j["refills"][0];
+    // The launch point in the grid: 0.000001 degrees is about 0.1 m.
+    assert!(
+        (f(&r["e"]) - 297.5).abs() < 1.0 && (f(&r["n"]) - 47.5).abs() < 1.0,
+        "{r}"
+    );
+    for s in j["sorties"].as_array().unwrap() {
+        assert!(f(&s["litres"]) <= 12.0 + 1e-9);
+    }
+    // A bad key in the scenario's [aircraft] is refused by name.
+    let bad = std::fs::read_to_string(&scen)
+        .unwrap()
+        .replace("tank_l = 12.0", "tank_l = 12.0\npump = 3");
+    std::fs::write(&scen, bad).unwrap();
+    let e = refused(&[
+        "--scenario",
+        scen.to_str().unwrap(),
+        "--out",
+        d.join("p").to_str().unwrap(),
+    ]);
+    assert!(e.contains("aircraft"), "{e}");
+}

@@ -337,7 +337,7 @@ pub fn print_job(j: &JobRecord) {
     println!("  litres                {:>12.2} L", f.litres);
     println!("  energy                {:>12.1} Wh", f.energy_wh);
     println!(
-        "  job time (1 aircraft) {:>12.1} s (flights and refills; lower bound {:.1} s)",
+        "  flights + refills     {:>12.1} s (all sorties and the refills between them; one aircraft's lower bound {:.1} s)",
         f.job_time_s, f.job_time_bound_s
     );
     println!(
