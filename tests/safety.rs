@@ -552,3 +552,125 @@ fn a_fixed_wing_turn_over_a_hill_inside_the_corner_is_refused() {
         String::from_utf8_lossy(&o.stderr)
     );
 }
+
+/// A cone of 2.4 km (10 m cells, summit 500 m, flanks of 26.6 degrees down
+/// to a 100 m plain) as an ESRI ASCII grid on UTM 33 N, and a scenario with
+/// a zone of `radius` 300 m and `height` 100 m on its summit, start and goal
+/// on either side at 30 m above the plain, a ceiling 80 m over the ground.
+fn cone_scenario(dir: &Path) -> PathBuf {
+    let n = 240;
+    let mut asc = format!(
+        "ncols {n}\nnrows {n}\nxllcorner 500000\nyllcorner 5000000\ncellsize 10\nNODATA_value -9999\n"
+    );
+    for r in 0..n {
+        let row: Vec<String> = (0..n)
+            .map(|c| {
+                let (x, y) = (
+                    c as f64 * 10.0 + 5.0 - 1200.0,
+                    (n - 1 - r) as f64 * 10.0 + 5.0 - 1200.0,
+                );
+                format!("{:.2}", (500.0 - 0.5 * x.hypot(y)).max(100.0))
+            })
+            .collect();
+        asc.push_str(&row.join(" "));
+        asc.push('\n');
+    }
+    std::fs::write(dir.join("cone.asc"), asc).unwrap();
+    let f = dir.join("cone.toml");
+    std::fs::write(
+        &f,
+        "name = \"cone\"\ndem = \"cone.asc\"\ncrs = \"EPSG:32633\"\nwaypoints = 6\n\
+         [start]\ne = 500300\nn = 5001200\nagl = 30\n[goal]\ne = 502100\nn = 5001200\nagl = 30\n\
+         [[threats]]\ne = 501200\nn = 5001200\nradius = 300\nheight = 100\n\
+         [limits]\nz_min = 10\nz_max = 80\nleg_min = 20\n",
+    )
+    .unwrap();
+    f
+}
+
+#[test]
+fn a_zone_with_a_height_is_a_wall_from_the_lowest_ground_under_it() {
+    let d = Scratch::new("safety-cone");
+    let f = cone_scenario(&d);
+    let eval = |wps: &str| {
+        let probe = d.join("probe.json");
+        std::fs::write(&probe, wps).unwrap();
+        json_of(&scarab(&[
+            "eval",
+            "--scenario",
+            f.to_str().unwrap(),
+            "--path",
+            probe.to_str().unwrap(),
+            "--json",
+        ]))
+    };
+    // World frame: the grid's south-west post is (5, 5) m from the corner,
+    // so the axis is at (1195, 1195). Round the cone's flank 260 m from the
+    // axis, 40 m over the ground (some 370 m up): outside eq. 1's solid
+    // standing on the summit (500 m, 100 m half-height: its radius there is
+    // under 260 m), and FEASIBLE so before, but inside the disc and far below
+    // the zone's top (600 m).
+    let r = eval(
+        r#"{"waypoints": [[969.8, 1325.0, 40], [1049.6, 1410.5, 40], [1158.8, 1452.5, 40], [1275.3, 1442.3, 40], [1375.6, 1382.0, 40]]}"#,
+    );
+    assert_eq!(r["feasible"], Value::Bool(false), "{r}");
+    let v = &r["violations"];
+    assert!(
+        v["response_time"].as_f64().unwrap_or(0.0) > 0.0,
+        "in the zone: {r}"
+    );
+    assert!(v.get("clearance").is_none(), "clear of the ground: {r}");
+    // The planner goes round the whole disc: no point of the plan within 300
+    // m of the axis below 600 m.
+    let out = d.join("plan");
+    let p = plan(&f, &out, &["--evals", "20000"]);
+    if p["feasible"] == Value::Bool(true) {
+        let path = p["path"].as_array().unwrap();
+        let at = |q: &Value| {
+            (
+                q["x"].as_f64().unwrap(),
+                q["y"].as_f64().unwrap(),
+                q["z_abs"].as_f64().unwrap(),
+            )
+        };
+        for w in path.windows(2) {
+            let (a, b) = (at(&w[0]), at(&w[1]));
+            for k in 0..=200 {
+                let t = k as f64 / 200.0;
+                let (x, y, z) = (
+                    a.0 + t * (b.0 - a.0),
+                    a.1 + t * (b.1 - a.1),
+                    a.2 + t * (b.2 - a.2),
+                );
+                let dist = (x - 1195.0).hypot(y - 1195.0);
+                assert!(
+                    dist >= 300.0 || z >= 600.0,
+                    "({x:.1}, {y:.1}, {z:.1}) is {dist:.1} m from the axis, under the top"
+                );
+            }
+        }
+    }
+    // A zone file's point with a height of 0 or -1 is refused by name, as a
+    // [[threats]] height is.
+    for h in ["0", "-1"] {
+        let g = format!(
+            r#"{{"type":"Feature","properties":{{"radius":50,"height":{h}}},"geometry":{{"type":"Point","coordinates":[501200,5001600]}}}}"#
+        );
+        std::fs::write(d.join("z.geojson"), g).unwrap();
+        let text = std::fs::read_to_string(&f)
+            .unwrap()
+            .replace("waypoints = 6", "waypoints = 6\nzones = \"z.geojson\"");
+        let g2 = d.join("cone-z.toml");
+        std::fs::write(&g2, text).unwrap();
+        let o = scarab(&[
+            "plan",
+            "--scenario",
+            g2.to_str().unwrap(),
+            "--evals",
+            "200",
+            "--out",
+            d.join("q").to_str().unwrap(),
+        ]);
+        fails(&o, &["height"]);
+    }
+}

@@ -388,13 +388,11 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
     // A zone's solid over the world position `(x, y)`, `radius` world metres.
     let zone = |x: f64, y: f64, radius: f64, solid: Solid, what: &str| -> Result<Threat> {
         Ok(match solid {
-            Solid::Standing { height } => Threat::standing(
-                x as f32,
-                y as f32,
-                ground(x, y, what)? as f32,
-                radius as f32,
-                height as f32,
-            ),
+            // A wall from the lowest ground under its disc to `height`
+            // above the ground at its axis: no way under it on a slope.
+            Solid::Standing { height } => {
+                crate::zones::wall(&terrain, [x, y], radius, ground(x, y, what)?, height)
+            }
             Solid::Shaped {
                 z0,
                 half_height,
@@ -424,7 +422,13 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
         // The radius is metres on the ground; the grid's metres are the map's.
         let radius = t.radius * geo::grid_scale(&g.georef, x, y);
         let solid = match (t.height, t.z0, t.half_height) {
-            (Some(height), None, None) => Solid::Standing { height },
+            (Some(height), None, None) if height > 0.0 && height <= crate::zones::MAX_HEIGHT => {
+                Solid::Standing { height }
+            }
+            (Some(height), None, None) => bail!(
+                "{name}: {what}: height must be above 0 and at most {} m (it is {height})",
+                crate::zones::MAX_HEIGHT
+            ),
             (None, Some(z0), Some(half_height)) => Solid::Shaped {
                 z0,
                 half_height,
@@ -512,7 +516,7 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
             for (pc, pr) in a.pieces {
                 // No known post under it (NODATA, which no plan may fly
                 // over): from the ground at the centre.
-                let lowest = lowest_post(&terrain, pc, pr).unwrap_or(top - height);
+                let lowest = crate::zones::lowest_post(&terrain, pc, pr).unwrap_or(top - height);
                 if lowest < top {
                     threats.push(crate::zones::prism(pc, pr, lowest, top));
                 }
@@ -608,30 +612,4 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
     };
     o.scenario().map_err(|e| anyhow::anyhow!("{name}: {e:#}"))?;
     Ok(o)
-}
-
-/// The lowest known post of `terrain` in the square round the circle `(c,
-/// r)` (a cell wider each way), which no ground under the circle is below;
-/// `None` when none is known there.
-fn lowest_post(terrain: &Terrain<'_>, c: [f64; 2], r: f64) -> Option<f64> {
-    let s = terrain.spec();
-    let index = |v: f64, v0: f32, d: f32, n: u32| {
-        let k = ((v - f64::from(v0)) / f64::from(d)).floor();
-        k.clamp(0.0, f64::from(n.saturating_sub(1))) as usize
-    };
-    let span = |v: f64, v0: f32, d: f32, n: u32| {
-        let (a, b) = (index(v - r, v0, d, n), index(v + r, v0, d, n));
-        (
-            a.min(b).saturating_sub(1),
-            (a.max(b) + 1).min(n as usize - 1),
-        )
-    };
-    if s.nx == 0 || s.ny == 0 || !(c[0].is_finite() && c[1].is_finite() && r.is_finite()) {
-        return None;
-    }
-    let (i0, i1) = span(c[0], s.x0, s.dx, s.nx);
-    let (j0, j1) = span(c[1], s.y0, s.dy, s.ny);
-    (j0..=j1)
-        .flat_map(|j| (i0..=i1).filter_map(move |i| terrain.post::<f64>(i, j)))
-        .reduce(f64::min)
 }

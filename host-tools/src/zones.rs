@@ -89,10 +89,18 @@ fn number(p: &JsonObject, key: &str, label: &str) -> Result<Option<f64>> {
     }
 }
 
+/// The tallest zone a `height` may give, metres.
+pub const MAX_HEIGHT: f64 = 100_000.0;
+
 fn solid_of(p: &JsonObject, label: &str) -> Result<Solid> {
     let get = |k| number(p, k, label);
     match (get("height")?, get("z0")?, get("half_height")?) {
-        (Some(height), None, None) => Ok(Solid::Standing { height }),
+        (Some(height), None, None) if height > 0.0 && height <= MAX_HEIGHT => {
+            Ok(Solid::Standing { height })
+        }
+        (Some(height), None, None) => bail!(
+            "{label}: property height must be above 0 and at most {MAX_HEIGHT} m (it is {height})"
+        ),
         (None, Some(z0), Some(half_height)) => Ok(Solid::Shaped {
             z0,
             half_height,
@@ -447,6 +455,55 @@ fn clip(ring: &[[f64; 2]], f: impl Fn([f64; 2]) -> f64) -> Vec<[f64; 2]> {
         }
     }
     out
+}
+
+/// The lowest known post of `terrain` in the square round the circle `(c,
+/// r)` (a cell wider each way), which no ground under the circle is below;
+/// `None` when none is known there.
+pub fn lowest_post(
+    terrain: &scarab_core::terrain::Terrain<'_>,
+    c: [f64; 2],
+    r: f64,
+) -> Option<f64> {
+    let s = terrain.spec();
+    let index = |v: f64, v0: f32, d: f32, n: u32| {
+        let k = ((v - f64::from(v0)) / f64::from(d)).floor();
+        k.clamp(0.0, f64::from(n.saturating_sub(1))) as usize
+    };
+    let span = |v: f64, v0: f32, d: f32, n: u32| {
+        let (a, b) = (index(v - r, v0, d, n), index(v + r, v0, d, n));
+        (
+            a.min(b).saturating_sub(1),
+            (a.max(b) + 1).min(n as usize - 1),
+        )
+    };
+    if s.nx == 0 || s.ny == 0 || !(c[0].is_finite() && c[1].is_finite() && r.is_finite()) {
+        return None;
+    }
+    let (i0, i1) = span(c[0], s.x0, s.dx, s.nx);
+    let (j0, j1) = span(c[1], s.y0, s.dy, s.ny);
+    (j0..=j1)
+        .flat_map(|j| (i0..=i1).filter_map(move |i| terrain.post::<f64>(i, j)))
+        .reduce(f64::min)
+}
+
+/// The zone a user means by a circle of `radius` and `height` (a scenario's
+/// `[[threats]]` or a zone file's point with `height`, a console's
+/// `threat`): a wall from the lowest ground under the disc ([`lowest_post`];
+/// the ground at the axis where none is known) to `height` above `ground`,
+/// the ground at the axis ([`prism`]).
+pub fn wall(
+    terrain: &scarab_core::terrain::Terrain<'_>,
+    c: [f64; 2],
+    radius: f64,
+    ground: f64,
+    height: f64,
+) -> scarab_core::threat::Threat {
+    let top = ground + height;
+    let lowest = lowest_post(terrain, c, radius)
+        .unwrap_or(ground)
+        .min(ground);
+    prism(c, radius, lowest, top)
 }
 
 /// The zone that holds the whole prism over the circle `(c, r)` from

@@ -11,7 +11,6 @@ use std::time::Duration;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use scarab_core::scenario::Point;
-use scarab_core::threat::Threat;
 use scarab_proto::client::Client;
 use scarab_proto::message::{Algorithm, PlanReply, PlanRequest, ReplanRequest, Request, Response};
 use scarab_proto::qemu::Qemu;
@@ -280,6 +279,12 @@ impl Console {
                     num(3, "RADIUS")?,
                     num(4, "HEIGHT")?,
                 );
+                if !(h > 0.0 && h <= scarab_host::zones::MAX_HEIGHT) {
+                    anyhow::bail!(
+                        "threat: HEIGHT must be above 0 and at most {} m (it is {h})",
+                        scarab_host::zones::MAX_HEIGHT
+                    );
+                }
                 let o = self.scenario.as_ref().context(
                     "threat: upload a scenario first (its terrain gives the ground under the zone)",
                 )?;
@@ -298,7 +303,9 @@ impl Console {
                     .georef
                     .as_ref()
                     .map_or(1.0, |g| scarab_host::geo::grid_scale(g, x, y));
-                let t = Threat::standing(x as f32, y as f32, ground as f32, r as f32, h as f32);
+                // A wall from the lowest ground under the disc up to HEIGHT
+                // above the ground at its axis (docs/MODEL.md, zones).
+                let t = scarab_host::zones::wall(sc.terrain(), [x, y], r, ground, h);
                 let rep = self.client.call(&Request::AddThreat(t), &mut printer)?;
                 if rep == Response::Ack
                     && let Some(o) = &mut self.scenario
