@@ -116,8 +116,8 @@ step "tests (host, end-to-end CLI, firmware under QEMU, the aarch64 server under
 cargo test --workspace --release $(tier "" "-- --include-ignored")
 step "the core's, the protocol's and the request handling's tests on a 32-bit target (i686), with overflow checks on (profile checked): sizes and offsets from outside in 32-bit arithmetic"
 cargo test -p scarab-core -p scarab-proto -p scarab-service --target i686-unknown-linux-gnu --profile checked
-SAFETY=$(tier "--scenarios 100 --places 20 --odd 20" "--scenarios 500")
-step "independent safety check ($SAFETY; full: 500 random scenarios over four real DEMs, 120 over ten places made from them (across the antimeridian, 70 N, below sea level, ETRS89 UTM, NAD83, the equator, British National Grid, Swiss LV95, Web Mercator, the Dutch RD by an ESRI .prj) and 100 with odd but valid limits and dynamics); about half also planned and replanned in flight by scarab serve; missions read by pymavlink"
+SAFETY=$(tier "--scenarios 100 --places 20 --odd 20 --walls 20" "--scenarios 500 --walls 60")
+step "independent safety check ($SAFETY; full: 500 random scenarios over four real DEMs, 120 over ten places made from them (across the antimeridian, 70 N, below sea level, ETRS89 UTM, NAD83, the equator, British National Grid, Swiss LV95, Web Mercator, the Dutch RD by an ESRI .prj) , 100 with odd but valid limits and dynamics, and 60 with a zone given a height on a slope (a cone's summit, a real hilltop: a wall from the ground up)); about half also planned and replanned in flight by scarab serve; missions read by pymavlink"
 python3 tests/safety/check.py $SAFETY
 COMPANION=$(tier 3 6)
 step "scarab companion end to end: a vehicle of MAVSDK's vehicle-side plugins, a pymavlink ground station drawing fences (a circle or a polygon across the route mid-flight, an item removed, a zone over the vehicle; a link cut mid-upload and a busy autopilot) on $COMPANION seeded scenarios over real DEMs; the missions the vehicle then holds checked with the safety check's code"

@@ -1239,6 +1239,113 @@ def area_margin(dem, areas, xs, ys, lats, lons, alts):
     return worst
 
 
+# Zones given with a `height` are walls: from the ground up to that height
+# above the ground at the axis, however the ground falls away under the
+# disc (docs/MODEL.md). Drawn on cones (a summit with a zone on it, start
+# and goal on the flanks either side: the way round the flank inside the disc
+# was open under eq. 1's solid standing on the summit) and on the real DEMs'
+# hilltops near the way; flown against the disc up to its top.
+WALLS_K0 = 40000
+
+
+def cone_dem(path, rng):
+    """A cone on UTM 33 N (10 m cells, 2.4 km): summit and slope drawn."""
+    summit, slope = rng.uniform(300, 800), rng.uniform(0.25, 0.7)
+    n = 240
+    x = (np.arange(n) * 10.0 + 5.0) - 1200.0
+    xx, yy = np.meshgrid(x, x[::-1])
+    h = np.maximum(100.0, summit - slope * np.hypot(xx, yy)).astype(np.float32)
+    prof = {"driver": "GTiff", "height": n, "width": n, "count": 1, "dtype": "float32", "crs": "EPSG:32633",
+            "transform": rasterio.transform.from_origin(500000.0, 5002400.0, 10.0, 10.0)}
+    with rasterio.open(path, "w", **prof) as d:
+        d.write(h, 1)
+    return summit
+
+
+def wall_area(dem, zx, zy, radius, top):
+    """The disc of a wall zone as `area_margin` flies it: a circle of
+    `radius` ground metres in a local azimuthal equidistant frame."""
+    lon, lat = (zx, zy) if dem.geographic else dem.from_dem.transform(zx, zy)
+    local = pyproj.Transformer.from_crs(
+        "EPSG:4326", f"+proj=aeqd +lat_0={lat} +lon_0={lon} +datum=WGS84", always_xy=True)
+    return {"polygon": Point(0.0, 0.0).buffer(radius, 256), "local": local, "top": top}
+
+
+def walls_one(k, seed, evals, work_root):
+    rng = random.Random(f"walls-{seed}-{k}")
+    work = os.path.join(work_root, f"w{k:05}")
+    os.makedirs(work, exist_ok=True)
+    if k % 2 == 0:
+        path = os.path.join(work, "cone.tif")
+        cone_dem(path, rng)
+        dem = Dem(path)
+        radius, height = rng.uniform(150, 400), rng.uniform(40, 150)
+        b = rng.uniform(0, 2 * math.pi)
+        d = rng.uniform(800, 1100)
+        cx, cy = 501200.0, 5001200.0
+        z_min, z_max = 10.0, rng.uniform(50, 120)
+        ends = [(cx - d * math.cos(b), cy - d * math.sin(b)), (cx + d * math.cos(b), cy + d * math.sin(b))]
+        lines = [f'name = "cone-{k}"', f'dem = "{path}"', "waypoints = 8"]
+        pos = lambda p: [f"e = {p[0]!r}", f"n = {p[1]!r}"]
+        zx, zy = cx, cy
+        sc = {"zones": [], "band": (z_min, z_max), "turn_max": 60.0, "climb_max": 45.0, "start": ends[0],
+              "goal": ends[1], "source": "cone"}
+        src = "cone"
+    else:
+        src, sc, _ = scenario(seed, k, DEM_CACHE, sources=SOURCES[:3])
+        if not sc:
+            return {"k": k, "source": "walls", "status": "no-draw"}
+        dem = DEM_CACHE[src[0]]
+        src = src[0]
+        # The highest ground on the straight line's middle third: a zone on it.
+        (sx, sy), (gx, gy) = sc["start"], sc["goal"]
+        t = np.linspace(0.33, 0.67, 40)
+        xs, ys = sx + (gx - sx) * t, sy + (gy - sy) * t
+        g = dem.bilinear(xs, ys)
+        if not np.isfinite(g).all():
+            return {"k": k, "source": src, "status": "no-draw"}
+        i = int(np.argmax(g))
+        zx, zy = float(xs[i]), float(ys[i])
+        side = sc["side"]
+        radius = rng.uniform(0.05, 0.15) * side
+        z_min, z_max = sc["band"]
+        height = rng.uniform(0.3, 1.0) * z_max
+        lines = sc["toml"].split("\n")
+        pos = (lambda p: [f"lat = {p[1]!r}", f"lon = {(p[0] - 360.0 if p[0] >= 180.0 else p[0])!r}"]) \
+            if dem.geographic else (lambda p: [f"e = {p[0]!r}", f"n = {p[1]!r}"])
+    ground = float(dem.bilinear(np.array([zx]), np.array([zy]))[0])
+    top = ground + height
+    zlon, zlat = (zx, zy) if dem.geographic else dem.from_dem.transform(zx, zy)
+    for p in (sc["start"], sc["goal"]):
+        plon, plat = (p[0], p[1]) if dem.geographic else dem.from_dem.transform(*p)
+        if GEOD.inv(zlon, zlat, plon, plat)[2] < radius * 1.3 + 50:
+            return {"k": k, "source": src, "status": "no-draw"}
+    if src == "cone":
+        lines += ["[start]", *pos(sc["start"]), "agl = 30", "[goal]", *pos(sc["goal"]), "agl = 30"]
+        tail = ["[limits]", f"z_min = {z_min}", f"z_max = {z_max!r}", "leg_min = 20", "turn_max_deg = 60"]
+    else:
+        # The draw's own [limits] stay last; the wall goes before them.
+        cut = next(i for i, ln in enumerate(lines) if ln.strip() == "[limits]")
+        lines, tail = lines[:cut], lines[cut:]
+    lines += ["[[threats]]", *pos((zx, zy)), f"radius = {radius!r}", f"height = {height!r}"] + tail
+    sc = dict(sc, toml="\n".join(lines) + "\n", areas=[wall_area(dem, zx, zy, radius, top)])
+    toml = os.path.join(work, "scenario.toml")
+    open(toml, "w").write(sc["toml"])
+    p = run([SCARAB, "plan", "--scenario", toml, "--seed", str(k + 1), "--evals", str(evals),
+             "--json", "--out", work])
+    if p.returncode not in (0, 3):
+        return {"k": k, "source": src, "status": "refused", "why": p.stderr.strip().splitlines()[-1:]}
+    rec = json.loads(p.stdout.strip().splitlines()[-1])
+    res = {"k": k, "source": src, "status": "feasible" if rec["feasible"] else "infeasible",
+           "drop": ground - float(np.nanmin(dem.bilinear(
+               zx + radius * np.cos(np.linspace(0, 2 * math.pi, 64)) / (1.0 if not dem.geographic else 111320.0 * math.cos(math.radians(zy))),
+               zy + radius * np.sin(np.linspace(0, 2 * math.pi, 64)) / (1.0 if not dem.geographic else 110540.0))))}
+    if rec["feasible"]:
+        res.update(check_plan(dem, sc, os.path.join(work, "plan.json"), work))
+        res["response"] = 0.0
+    return res
+
+
 def one(k, seed, evals, work_root, sources=None):
     src, sc, rng = scenario(seed, k, DEM_CACHE, sources=sources)
     dem = DEM_CACHE[src[0]]
@@ -1435,6 +1542,9 @@ def main():
                          "a larger one shows the check can fail)")
     ap.add_argument("--odd", type=int, default=100,
                     help="scenarios with odd but valid limits and dynamics (odd_limits), drawn after the places")
+    ap.add_argument("--walls", type=int, default=40,
+                    help="scenarios with a zone given a height on a slope (a cone's summit, a real hilltop): "
+                         "flown against the disc from the ground up to its top (walls_one)")
     ap.add_argument("--places", type=int, default=120,
                     help="scenarios over PLACES (across the antimeridian, at 70 N, below sea level, "
                          "ETRS89 UTM, NAD83, across the equator), drawn after the others")
@@ -1451,6 +1561,8 @@ def main():
         results = list(ex.map(lambda kj: one(kj[0], a.seed, a.evals, work, kj[1]), jobs))
     with cf.ThreadPoolExecutor(a.jobs) as ex:
         odd = list(ex.map(lambda k: odd_one(k, a.seed, VARIANT_EVALS, work), range(ODD_K0, ODD_K0 + a.odd)))
+    with cf.ThreadPoolExecutor(a.jobs) as ex:
+        walls = list(ex.map(lambda k: walls_one(k, a.seed, a.evals, work), range(WALLS_K0, WALLS_K0 + a.walls)))
     feas = [r for r in results if r["status"] == "feasible"]
     breaches = [r for r in feas if breached(r)]
     print(f"scenarios {len(results)} ({a.scenarios} over the DEMs, {a.places} over places made from "
@@ -1600,6 +1712,18 @@ def main():
               f"{min(m.get('turn', math.nan) for m in ofeas):.2f} deg, under climb_max "
               f"{min(m.get('climb', math.nan) for m in ofeas):.2f} deg, over t_min (their own dynamics) "
               f"{min(m.get('response', math.nan) for m in ofeas):.3f} s")
+    wfeas = [w for w in walls if w["status"] == "feasible"]
+    wall_breaches = [w for w in wfeas if breached(w)]
+    st = {x: sum(1 for w in walls if w["status"] == x) for x in ("feasible", "infeasible", "refused", "no-draw")}
+    drops = [w["drop"] for w in walls if "drop" in w]
+    print(f"zones with a height on a slope, walls from the ground up (walls_one: cones and real hilltops on "
+          f"the way; the ground falls up to {max(drops, default=0):.0f} m under a disc): {len(walls)} drawn, "
+          f"{st['feasible']} FEASIBLE, {st['infeasible']} infeasible, {st['refused']} refused, "
+          f"{st['no-draw']} not drawn; worst margin outside the discs under their tops "
+          f"{worst(wfeas, 'area', math.inf):.2f} m, breaches {len(wall_breaches)}")
+    for w in wall_breaches[:20]:
+        print("BREACH wall zone", w)
+    board_breaches += [(w, "wall zone") for w in wall_breaches]
     bad = len(breaches) > 0 or len(board_breaches) > 0
     if free and sorted(r["ratio"] for r in free)[len(free) // 2] > 1.1:
         print("plans on free straight lines are not short (median > 1.1)")
