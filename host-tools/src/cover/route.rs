@@ -68,49 +68,106 @@ fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     (b[0] - a[0]).hypot(b[1] - a[1])
 }
 
-/// The cheapest ways through `cells` in the order `seq` from `start`:
-/// `(length of the links, the way of each cell)`.
-fn ways(
-    cells: &[Vec<Swath<f64>>],
-    seq: &[usize],
-    order: Order,
-    start: [f64; 2],
-) -> (f64, Vec<usize>) {
-    if seq.is_empty() {
-        return (0.0, Vec::new());
-    }
-    let ee: Vec<[([f64; 2], [f64; 2]); 4]> = seq
-        .iter()
-        .map(|&c| [0, 1, 2, 3].map(|w| entry_exit(&cells[c], order, w)))
-        .collect();
-    let mut cost = [0.0f64; 4];
-    let mut back: Vec<[usize; 4]> = vec![[0; 4]; seq.len()];
-    for w in 0..4 {
-        cost[w] = dist(start, ee[0][w].0);
-    }
-    for k in 1..seq.len() {
-        let mut next = [f64::INFINITY; 4];
-        for w in 0..4 {
-            for p in 0..4 {
-                let c = cost[p] + dist(ee[k - 1][p].1, ee[k][w].0);
-                if c < next[w] {
-                    next[w] = c;
-                    back[k][w] = p;
+/// Every cell's entry and exit for each of its four ways, and the link from
+/// each way's exit of one cell to each way's entry of another, computed once
+/// for the order's search (which evaluates thousands of orders).
+struct Links4 {
+    /// Per cell, per way: (entry, exit).
+    ee: Vec<[([f64; 2], [f64; 2]); 4]>,
+    /// `link[a * n + b][p][w]`: from cell `a`'s exit in way `p` to cell
+    /// `b`'s entry in way `w`.
+    link: Vec<[[f64; 4]; 4]>,
+    n: usize,
+}
+
+impl Links4 {
+    fn new(cells: &[Vec<Swath<f64>>], order: Order) -> Links4 {
+        let n = cells.len();
+        let ee: Vec<[([f64; 2], [f64; 2]); 4]> = cells
+            .iter()
+            .map(|c| {
+                if c.is_empty() {
+                    [([0.0; 2], [0.0; 2]); 4]
+                } else {
+                    [0, 1, 2, 3].map(|w| entry_exit(c, order, w))
+                }
+            })
+            .collect();
+        let mut link = vec![[[0.0; 4]; 4]; n * n];
+        for a in 0..n {
+            for b in 0..n {
+                for p in 0..4 {
+                    for w in 0..4 {
+                        link[a * n + b][p][w] = dist(ee[a][p].1, ee[b][w].0);
+                    }
                 }
             }
         }
-        cost = next;
+        Links4 { ee, link, n }
     }
-    let mut w = (0..4)
-        .min_by(|&a, &b| cost[a].total_cmp(&cost[b]))
-        .unwrap_or(0);
-    let total = cost[w];
-    let mut out = vec![0; seq.len()];
-    for k in (0..seq.len()).rev() {
-        out[k] = w;
-        w = back[k][w];
+
+    /// The cheapest ways through the cells in the order `seq` from `start`:
+    /// `(length of the links, the way of each cell)`.
+    fn ways(&self, seq: &[usize], start: [f64; 2]) -> (f64, Vec<usize>) {
+        if seq.is_empty() {
+            return (0.0, Vec::new());
+        }
+        let mut cost = [0.0f64; 4];
+        let mut back: Vec<[usize; 4]> = vec![[0; 4]; seq.len()];
+        for w in 0..4 {
+            cost[w] = dist(start, self.ee[seq[0]][w].0);
+        }
+        for k in 1..seq.len() {
+            let l = &self.link[seq[k - 1] * self.n + seq[k]];
+            let mut next = [f64::INFINITY; 4];
+            for w in 0..4 {
+                for p in 0..4 {
+                    let c = cost[p] + l[p][w];
+                    if c < next[w] {
+                        next[w] = c;
+                        back[k][w] = p;
+                    }
+                }
+            }
+            cost = next;
+        }
+        let mut w = (0..4)
+            .min_by(|&a, &b| cost[a].total_cmp(&cost[b]))
+            .unwrap_or(0);
+        let total = cost[w];
+        let mut out = vec![0; seq.len()];
+        for k in (0..seq.len()).rev() {
+            out[k] = w;
+            w = back[k][w];
+        }
+        (total, out)
     }
-    (total, out)
+
+    /// Only the length of [`Links4::ways`], without the ways: what the
+    /// order's search compares.
+    fn length(&self, seq: &[usize], start: [f64; 2]) -> f64 {
+        if seq.is_empty() {
+            return 0.0;
+        }
+        let mut cost = [0.0f64; 4];
+        for w in 0..4 {
+            cost[w] = dist(start, self.ee[seq[0]][w].0);
+        }
+        for k in 1..seq.len() {
+            let l = &self.link[seq[k - 1] * self.n + seq[k]];
+            let mut next = [f64::INFINITY; 4];
+            for w in 0..4 {
+                for p in 0..4 {
+                    let c = cost[p] + l[p][w];
+                    if c < next[w] {
+                        next[w] = c;
+                    }
+                }
+            }
+            cost = next;
+        }
+        cost.iter().copied().fold(f64::INFINITY, |a, b| if b < a { b } else { a })
+    }
 }
 
 /// The order of the cells.
@@ -121,6 +178,7 @@ fn cell_order(
 ) -> (Vec<usize>, Vec<usize>) {
     let live: Vec<usize> = (0..cells.len()).filter(|&c| !cells[c].is_empty()).collect();
     let mut seq = live.clone();
+    let l4 = Links4::new(cells, order);
     if order == Order::Optimized && seq.len() > 1 {
         // Nearest neighbour from the start.
         let mut left = live.clone();
@@ -130,16 +188,16 @@ fn cell_order(
             let (k, w) = (0..left.len())
                 .flat_map(|k| (0..4).map(move |w| (k, w)))
                 .min_by(|&(k1, w1), &(k2, w2)| {
-                    let d1 = dist(here, entry_exit(&cells[left[k1]], order, w1).0);
-                    let d2 = dist(here, entry_exit(&cells[left[k2]], order, w2).0);
+                    let d1 = dist(here, l4.ee[left[k1]][w1].0);
+                    let d2 = dist(here, l4.ee[left[k2]][w2].0);
                     d1.total_cmp(&d2)
                 })
                 .unwrap_or((0, 0));
-            here = entry_exit(&cells[left[k]], order, w).1;
+            here = l4.ee[left[k]][w].1;
             seq.push(left.remove(k));
         }
         // 2-opt on the order, the ways re-chosen each time.
-        let mut best = ways(cells, &seq, order, start).0;
+        let mut best = l4.length(&seq, start);
         let mut improved = true;
         let mut rounds = 0;
         while improved && rounds < 50 {
@@ -148,7 +206,7 @@ fn cell_order(
             for i in 0..seq.len() {
                 for j in i + 1..seq.len() {
                     seq[i..=j].reverse();
-                    let c = ways(cells, &seq, order, start).0;
+                    let c = l4.length(&seq, start);
                     if c + 1e-9 < best {
                         best = c;
                         improved = true;
@@ -159,7 +217,7 @@ fn cell_order(
             }
         }
     }
-    let w = ways(cells, &seq, order, start).1;
+    let w = l4.ways(&seq, start).1;
     (seq, w)
 }
 
