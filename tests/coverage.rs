@@ -1114,3 +1114,103 @@ fn an_edited_coverage_record_is_refused_by_the_export() {
         "{err}"
     );
 }
+
+/// The work is bounded: a headland the ground is too steep for fails at
+/// once (it is the same at every swath angle), a layout of many cells is
+/// searched coarse to fine, and a field of more separate parts than a job may
+/// have is refused by its limit.
+#[test]
+fn the_swath_angle_search_is_bounded_and_fails_fast() {
+    let d = Scratch::new("cover-bounded");
+    let local = |name: &str, extra: &str, field: &str| {
+        let text = std::fs::read_to_string(example(name))
+            .unwrap()
+            .replace("leg_min = 20", &format!("leg_min = 20{extra}"))
+            .replace("../../assets", &root().join("assets").display().to_string())
+            .replace(
+                &format!("field = \"{name}.geojson\""),
+                &format!("field = \"{field}\""),
+            );
+        let p = d.join(format!("{name}-{}.toml", extra.len()));
+        std::fs::write(&p, text).unwrap();
+        p.display().to_string()
+    };
+    // A climb limit of 3 degrees on the sloping field: its headland cannot be
+    // flown, and no angle is tried after the first.
+    let slope = root()
+        .join("examples/fields/slope.geojson")
+        .display()
+        .to_string();
+    let s = local("slope", "\nclimb_max_deg = 3", &slope);
+    let e = error_of(&["--scenario", &s, "--out", d.join("a").to_str().unwrap()]);
+    assert!(
+        e.contains("the headland, the same at every swath angle, cannot be flown")
+            && e.contains("Headland"),
+        "{e}"
+    );
+    // 200 x 200 m with 50 holes of 1 m^2 (MGA 48, the hole example's DEM).
+    let (cx, cy) = (567_450.0, 8_840_050.0);
+    let sq = |x: f64, y: f64, w: f64| -> String {
+        format!(
+            "[[{x},{y}],[{},{y}],[{},{}],[{x},{}],[{x},{y}]]",
+            x + w,
+            x + w,
+            y + w,
+            y + w
+        )
+    };
+    let mut rings = vec![sq(cx - 100.0, cy - 100.0, 200.0)];
+    let mut seed = 12345u64;
+    let mut next = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for _ in 0..50 {
+        let (x, y) = (cx - 90.0 + 180.0 * next(), cy - 90.0 + 180.0 * next());
+        rings.push(sq(x, y, 1.0));
+    }
+    let f = d.join("holes.geojson");
+    std::fs::write(
+        &f,
+        format!(
+            r#"{{"type":"Feature","properties":{{"kind":"field"}},"geometry":{{"type":"Polygon","coordinates":[{}]}}}}"#,
+            rings.join(",")
+        ),
+    )
+    .unwrap();
+    let h = local("hole", "", f.to_str().unwrap());
+    let out = d.join("holes");
+    let o = scarab(&["cover", "--scenario", &h, "--out", out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("searched every 10 degrees, then every 1 round the three best"),
+        "{err}"
+    );
+    let r: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("plan.json")).unwrap()).unwrap();
+    assert_eq!(r["feasible"], true);
+    assert!(fig(&r, "covered_share") > 0.995);
+    // 501 separate squares of 15 m: more parts than a job may have.
+    let parts: Vec<String> = (0..501)
+        .map(|k| {
+            let (x, y) = (
+                cx - 500.0 + 35.0 * (k % 25) as f64,
+                cy - 380.0 + 35.0 * (k / 25) as f64,
+            );
+            format!("[{}]", sq(x, y, 15.0))
+        })
+        .collect();
+    std::fs::write(
+        &f,
+        format!(
+            r#"{{"type":"Feature","properties":{{"kind":"field"}},"geometry":{{"type":"MultiPolygon","coordinates":[{}]}}}}"#,
+            parts.join(",")
+        ),
+    )
+    .unwrap();
+    let e = error_of(&["--scenario", &h, "--out", d.join("c").to_str().unwrap()]);
+    assert!(e.contains("501 separate parts") && e.contains("500"), "{e}");
+}

@@ -51,6 +51,34 @@ fn grid_excess(t: &Terrain<'_>) -> f64 {
     f64::from(t.spec().excess).max(0.0)
 }
 
+/// A piece of the route the ground is too steep (or unknown) to follow within
+/// the band and the climb limit.
+#[derive(Debug)]
+struct Unfollowable {
+    /// What the piece is: a headland ring fails at every swath angle alike.
+    kind: Kind,
+    /// Which piece, where, and why.
+    what: String,
+}
+
+impl std::fmt::Display for Unfollowable {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.what)
+    }
+}
+
+impl std::error::Error for Unfollowable {}
+
+/// Most separate parts a field's sprayable area may have (each its own
+/// rings, cells and route).
+pub const MAX_PARTS: usize = 500;
+/// Cells of a layout above which the swath angle is searched coarse to fine
+/// (every [`COARSE_STEP`] degrees, then every `angle_step` round the three
+/// best) instead of every `angle_step` degrees.
+pub const CELLS_FULL_SEARCH: usize = 60;
+/// The coarse search's step, degrees.
+pub const COARSE_STEP: f64 = 10.0;
+
 /// The 3D points of the in-field pieces: `(vertex, kind of the leg from it)`.
 fn follow_pieces(
     t: &Terrain<'_>,
@@ -76,13 +104,16 @@ fn follow_pieces(
         for w in p.pts.windows(2) {
             let z0 = out.last().map(|v| v.0.z);
             follow(t, w[0], w[1], z0, &fs, &mut buf).map_err(|e| {
-                anyhow::anyhow!(
-                    "terrain following of piece {} ({:?}) from ({:.1}, {:.1}): {e}",
-                    n + 1,
-                    p.kind,
-                    w[0][0],
-                    w[0][1]
-                )
+                anyhow::Error::new(Unfollowable {
+                    kind: p.kind,
+                    what: format!(
+                        "terrain following of piece {} ({:?}) from ({:.1}, {:.1}): {e}",
+                        n + 1,
+                        p.kind,
+                        w[0][0],
+                        w[0][1]
+                    ),
+                })
             })?;
             let skip = usize::from(out.last().is_some_and(|l| {
                 (l.0.x - buf[0].x).hypot(l.0.y - buf[0].y) < 1e-9 && (l.0.z - buf[0].z).abs() < 1e-9
@@ -214,6 +245,13 @@ pub fn cover(
     if area <= 0.0 {
         bail!("nothing to spray: the field lies wholly in no-spray or no-fly areas or zones");
     }
+    if reg.sprayable.0.len() > MAX_PARTS {
+        bail!(
+            "the sprayable area is {} separate parts, more than the {MAX_PARTS} a job may have (holes, no-spray \
+             and no-fly areas cut it up): spray it as several fields",
+            reg.sprayable.0.len()
+        );
+    }
     let parts: Vec<Part> = reg
         .sprayable
         .iter()
@@ -264,8 +302,16 @@ pub fn cover(
     // run along it. Refused only when no angle can be flown, with the first
     // angle's error.
     let (mut first_error, mut skipped) = (None, Vec::new());
-    for &a in &angles {
+    let mut tried = std::collections::BTreeSet::new();
+    let mut try_angle = |a: f64,
+                         search: &mut Vec<(f64, usize, f64, f64)>,
+                         cands: &mut Vec<(Layout, (usize, f64, f64))>|
+     -> Result<Option<usize>> {
+        if !tried.insert(a.to_bits()) {
+            return Ok(None);
+        }
         let l = layout(&parts, spec, a, (&links, &reg.forbidden), launch)?;
+        let cells = l.cells.iter().filter(|c| !c.is_empty()).count();
         match score(
             &l,
             &t,
@@ -279,10 +325,81 @@ pub fn cover(
                 cands.push((l, s));
             }
             Err(e) => {
+                // A headland ring is the same at every swath angle: no
+                // other angle can fly it either.
+                if e.downcast_ref::<Unfollowable>()
+                    .is_some_and(|u| u.kind == Kind::Headland)
+                {
+                    return Err(e.context(
+                        "the headland, the same at every swath angle, cannot be flown over this ground (no angle tried further)",
+                    ));
+                }
                 skipped.push(format!("{a:.1}"));
                 first_error.get_or_insert(e.context(format!("swath angle {a:.1} degrees")));
             }
         }
+        Ok(Some(cells))
+    };
+    let cells0 = match angles.first() {
+        Some(&a) => try_angle(a, &mut search, &mut cands)?.unwrap_or(0),
+        None => 0,
+    };
+    let coarse = angles.len() > 1 && cells0 > CELLS_FULL_SEARCH && spec.angle_step < COARSE_STEP;
+    let plan: Vec<f64> = if coarse {
+        let n = (180.0 / COARSE_STEP).round() as usize;
+        progress(&format!(
+            "{cells0} cells at {:.1} degrees, more than {CELLS_FULL_SEARCH}: the swath angle is searched every \
+             {COARSE_STEP} degrees, then every {} round the three best",
+            angles[0], spec.angle_step
+        ));
+        (1..n).map(|k| k as f64 * COARSE_STEP).collect()
+    } else {
+        angles[1.min(angles.len())..].to_vec()
+    };
+    let every = (plan.len() / 10).max(1);
+    for (i, &a) in plan.iter().enumerate() {
+        try_angle(a, &mut search, &mut cands)?;
+        if (i + 1) % every == 0 && plan.len() > 20 {
+            progress(&format!(
+                "swath angles: {} of {} tried",
+                i + 2,
+                plan.len() + 1
+            ));
+        }
+    }
+    if coarse {
+        // Round the three best by the estimate, every angle_step degrees
+        // within a coarse step either side.
+        let key = |s: &(usize, f64, f64)| match spec.objective {
+            Objective::Turns => (s.0 as f64, s.1),
+            Objective::Length => (s.1, 0.0),
+            Objective::Time => (s.2, 0.0),
+        };
+        let mut order: Vec<(f64, (f64, f64))> = search
+            .iter()
+            .map(|r| (r.0, key(&(r.1, r.2, r.3))))
+            .collect();
+        order.sort_by(|x, y| x.1.partial_cmp(&y.1).unwrap_or(std::cmp::Ordering::Equal));
+        let best: Vec<f64> = order.iter().take(3).map(|o| o.0).collect();
+        let fine = ((COARSE_STEP / spec.angle_step).round() as usize).max(1);
+        for b in best {
+            for k in 1..fine {
+                for sgn in [-1.0, 1.0] {
+                    let a = (b + sgn * k as f64 * spec.angle_step).rem_euclid(180.0);
+                    // On the fine grid the full search would try.
+                    let a = (a / spec.angle_step).round() * spec.angle_step % 180.0;
+                    try_angle(a, &mut search, &mut cands)?;
+                }
+            }
+        }
+    }
+    drop(try_angle);
+    if coarse {
+        progress(&format!(
+            "swath angles: {} tried of the {} a full search tries",
+            search.len() + skipped.len(),
+            angles.len()
+        ));
     }
     if cands.is_empty() {
         return Err(first_error.map_or_else(

@@ -166,7 +166,9 @@ impl Links4 {
             }
             cost = next;
         }
-        cost.iter().copied().fold(f64::INFINITY, |a, b| if b < a { b } else { a })
+        cost.iter()
+            .copied()
+            .fold(f64::INFINITY, |a, b| if b < a { b } else { a })
     }
 }
 
