@@ -722,8 +722,14 @@ fn a_zone_added_at_the_console_has_its_radius_in_ground_metres() {
     let w = 1.0 - e2 * phi.sin().powi(2);
     let r2 = a * a * (1.0 - e2) / (w * w);
     let k = 0.9996 * (1.0 + x * x / (2.0 * r2) + x.powi(4) / (24.0 * r2 * r2));
-    let r = added[2].as_f64().unwrap() * g["ex"].as_f64().unwrap().abs();
+    // The zone is a wall (`zones::wall`): its solid's radius is the disc's
+    // widened by 1 / sqrt(1 - 0.8^16), so the disc holds at every altitude
+    // from the ground up to its top.
+    let wide = 1.0 / (1.0 - 0.8f64.powi(16)).sqrt();
+    let r = added[2].as_f64().unwrap() * g["ex"].as_f64().unwrap().abs() / wide;
     assert!((r / 100.0 - k).abs() < 2e-6, "radius {r} grid m, scale {k}");
+    let z = rec["zones"].as_array().unwrap().last().unwrap().clone();
+    assert_eq!(z["exponent"].as_f64(), Some(8.0), "a wall: {z}");
     assert!((r - 100.0).abs() > 0.02, "{r}: not scaled");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -393,7 +393,6 @@ pub fn cover(
             }
         }
     }
-    drop(try_angle);
     if coarse {
         progress(&format!(
             "swath angles: {} tried of the {} a full search tries",
