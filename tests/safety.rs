@@ -674,3 +674,58 @@ fn a_zone_with_a_height_is_a_wall_from_the_lowest_ground_under_it() {
         fails(&o, &["height"]);
     }
 }
+
+#[test]
+fn a_start_on_the_crops_edge_is_on_the_grid_and_one_outside_is_named_so() {
+    let d = Scratch::new("safety-edge");
+    cone_scenario(&d);
+    let scen = |goal_e: &str, zone_n: &str| {
+        let f = d.join("edge.toml");
+        std::fs::write(
+            &f,
+            format!(
+                "name = \"edge\"\ndem = \"cone.asc\"\ncrs = \"EPSG:32633\"\nwaypoints = 6\n\
+                 crop = [500100, 5000100, 502300, 5002300]\n\
+                 [start]\ne = 500100.0\nn = 5001200\nagl = 30\n[goal]\ne = {goal_e}\nn = 5001200\nagl = 30\n\
+                 [[threats]]\ne = 501200\nn = {zone_n}\nradius = 120\nheight = 100\n\
+                 [limits]\nz_min = 10\nz_max = 80\nleg_min = 20\n"
+            ),
+        )
+        .unwrap();
+        f
+    };
+    // The start exactly on the crop's west edge, the goal 4 mm past its east
+    // edge (a crop given in another CRS rounds so), and a zone whose axis is
+    // 50 m north of the crop but whose disc reaches 70 m into it: planned.
+    let f = scen("502300.004", "5002350");
+    let r = plan(&f, &d.join("a"), &["--evals", "3000"]);
+    let path = r["path"].as_array().unwrap();
+    let (s, g) = (&path[0], &path[path.len() - 1]);
+    assert_eq!(s["x"].as_f64(), Some(0.0), "{s}");
+    assert_eq!(g["x"].as_f64(), Some(2200.0), "{g}");
+    // Half a metre past the edge: refused as outside the crop, not NODATA.
+    let f = scen("502300.5", "5002350");
+    let o = scarab(&[
+        "plan",
+        "--scenario",
+        f.to_str().unwrap(),
+        "--evals",
+        "300",
+        "--out",
+        d.join("b").to_str().unwrap(),
+    ]);
+    let e = fails(&o, &["goal", "0.50 m outside the crop"]);
+    assert!(!e.contains("NODATA"), "{e}");
+    // A zone wholly off the crop is refused with how far off it is.
+    let f = scen("502300", "5002500");
+    let o = scarab(&[
+        "plan",
+        "--scenario",
+        f.to_str().unwrap(),
+        "--evals",
+        "300",
+        "--out",
+        d.join("c").to_str().unwrap(),
+    ]);
+    fails(&o, &["threat 1", "outside the crop"]);
+}

@@ -303,6 +303,10 @@ fn world_of(
     }
 }
 
+/// How far outside the crop a start or goal may be and be put on its edge,
+/// metres.
+pub const EDGE_SNAP: f64 = 0.01;
+
 /// Builds the scenario `file` describes.
 pub fn load(file: &Path) -> Result<OwnedScenario> {
     let name = file.display().to_string();
@@ -354,12 +358,41 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
     };
     let terrain = Terrain::new(g.spec, &g.posts).with_context(|| format!("{name}: terrain"))?;
     let to_source = source_projection.map(|p| p.transformer()).transpose()?;
+    let (gx0, gy0) = (f64::from(terrain.spec().x0), f64::from(terrain.spec().y0));
+    let (gx1, gy1) = (f64::from(terrain.x_max()), f64::from(terrain.y_max()));
+    // How far outside the grid a point is, metres (0 inside or on its edge).
+    let outside = |x: f64, y: f64| {
+        (gx0 - x)
+            .max(x - gx1)
+            .max(0.0)
+            .hypot((gy0 - y).max(y - gy1).max(0.0))
+    };
     let ground = |x: f64, y: f64, what: &str| -> Result<f64> {
         terrain.bilinear::<f64>(x, y).with_context(|| {
-            format!(
-                "{name}: {what} ({x:.1}, {y:.1} m in the grid) has no ground height: outside the terrain grid or on NODATA (fill_holes = true fills holes)"
-            )
+            let off = outside(x, y);
+            if off > 0.0 {
+                format!(
+                    "{name}: {what} ({x:.1}, {y:.1} m in the grid) is {off:.2} m outside the crop (the terrain grid is x {gx0:.1}..{gx1:.1}, y {gy0:.1}..{gy1:.1})"
+                )
+            } else {
+                format!(
+                    "{name}: {what} ({x:.1}, {y:.1} m in the grid) has no ground height: on NODATA (fill_holes = true fills holes)"
+                )
+            }
         })
+    };
+    // A start or goal on the crop's edge, or within EDGE_SNAP of it outside
+    // (a crop given in another CRS rounds so), is put on the edge, in the
+    // f32 the scenario keeps, so that it is on the grid whatever the rounding.
+    let snap = |x: f64, y: f64| -> (f64, f64) {
+        if outside(x, y) > EDGE_SNAP || !(x.is_finite() && y.is_finite()) {
+            return (x, y);
+        }
+        let c = |v: f64, lo: f64, hi: f64| {
+            let f = (v as f32).clamp(lo as f32, hi as f32);
+            f64::from(f)
+        };
+        (c(x, gx0, gx1), c(y, gy0, gy1))
     };
     let place = |p: &Place, what: &str| -> Result<Point> {
         let (x, y) = world_of(
@@ -371,6 +404,7 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
             p.n,
             &format!("{name}: {what}"),
         )?;
+        let (x, y) = snap(x, y);
         let gr = ground(x, y, what)?;
         let z_agl = match (p.agl, p.amsl) {
             (Some(a), None) => a,
@@ -391,7 +425,15 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
             // A wall from the lowest ground under its disc to `height`
             // above the ground at its axis: no way under it on a slope.
             Solid::Standing { height } => {
-                crate::zones::wall(&terrain, [x, y], radius, ground(x, y, what)?, height)
+                // An axis off the crop whose disc still reaches over it: the
+                // height is measured from the ground at the grid's point
+                // nearest the axis.
+                let (ax, ay) = if outside(x, y) > 0.0 && outside(x, y) < radius {
+                    (x.clamp(gx0, gx1), y.clamp(gy0, gy1))
+                } else {
+                    (x, y)
+                };
+                crate::zones::wall(&terrain, [x, y], radius, ground(ax, ay, what)?, height)
             }
             Solid::Shaped {
                 z0,
