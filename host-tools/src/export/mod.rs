@@ -23,6 +23,7 @@
 
 mod antimeridian;
 pub mod corners;
+pub mod fixed_wing;
 mod formats;
 pub mod gate;
 mod mission;
