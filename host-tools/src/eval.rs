@@ -113,3 +113,49 @@ fn sc_encoding() -> scarab_core::encoding::Encoding {
     // The encoding is bypassed by `evaluate_waypoints`; any will do.
     scarab_core::encoding::Encoding::Cartesian
 }
+
+/// A plan a board computed, as a record: what [`board_record`] gives.
+pub struct BoardRecord {
+    /// The record, evaluated and stamped on the packed scenario.
+    pub record: PlanRecord,
+    /// The scenario the board planned on, as uploaded (start and waypoint
+    /// count as planned): what goes next to the record as its blob.
+    pub flown: OwnedScenario,
+    /// That scenario packed as the board packs it.
+    pub packed: OwnedScenario,
+}
+
+/// The record of the `waypoints` a board planned on `o` (its scenario as
+/// uploaded), from `start` (`None`: `o`'s) with the first turn counted from
+/// `heading` (radians): evaluated on the terrain as the board packs it, so
+/// that the record says what the board computed, and stamped with `source`.
+/// The console's `save` and the companion write their plans with it.
+pub fn board_record(
+    o: &OwnedScenario,
+    waypoints: &[[f32; 3]],
+    start: Option<scarab_core::scenario::Point>,
+    heading: Option<f32>,
+    source: Option<&str>,
+) -> Result<BoardRecord> {
+    let wps: Vec<[f64; 3]> = waypoints
+        .iter()
+        .map(|v| [f64::from(v[0]), f64::from(v[1]), f64::from(v[2])])
+        .collect();
+    let mut flown = o.clone();
+    if let Some(s) = start {
+        flown.params.start = s;
+    }
+    flown.params.waypoints = u8::try_from(wps.len()).context("waypoints")?;
+    let packed = flown.packed()?;
+    let mut sc = packed.scenario()?;
+    sc.set_heading(heading)
+        .map_err(|h| anyhow::anyhow!("the heading {h} is not finite"))?;
+    let mut r = evaluate::<f32>(&sc, o.cost, &o.weights, &wps);
+    packed.stamp(&mut r, source)?;
+    r.heading_deg = heading.map(|h| f64::from(h).to_degrees());
+    Ok(BoardRecord {
+        record: r,
+        flown,
+        packed,
+    })
+}

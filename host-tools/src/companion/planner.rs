@@ -239,22 +239,14 @@ impl Planner {
         heading: Option<f32>,
         home: Option<HomeRecord>,
     ) -> Result<(PlanRecord, Result<Checked, GateError>)> {
-        let o = &self.scenario;
-        let wps: Vec<[f64; 3]> = reply
-            .waypoints
-            .iter()
-            .map(|v| [f64::from(v[0]), f64::from(v[1]), f64::from(v[2])])
-            .collect();
-        let mut flown = o.clone();
-        flown.params.start = start;
-        flown.params.waypoints = u8::try_from(wps.len()).context("waypoints")?;
-        let packed = flown.packed()?;
-        let mut sc = packed.scenario()?;
-        sc.set_heading(heading)
-            .map_err(|h| anyhow::anyhow!("the heading {h} is not finite"))?;
-        let mut r = crate::eval::evaluate::<f32>(&sc, o.cost, &o.weights, &wps);
-        packed.stamp(&mut r, None)?;
-        r.heading_deg = heading.map(|h| f64::from(h).to_degrees());
+        let b = crate::eval::board_record(
+            &self.scenario,
+            &reply.waypoints,
+            Some(start),
+            heading,
+            None,
+        )?;
+        let (mut r, packed) = (b.record, b.packed);
         r.home = home;
         r.algorithm = "companion".into();
         r.evaluations = u64::from(reply.evaluations);

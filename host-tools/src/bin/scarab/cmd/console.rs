@@ -419,33 +419,28 @@ impl Console {
                         .as_ref()
                         .context("save: no scenario uploaded")?,
                 );
-                let wps: Vec<[f64; 3]> = p
-                    .waypoints
-                    .iter()
-                    .map(|v| [v[0] as f64, v[1] as f64, v[2] as f64])
-                    .collect();
                 // The scenario the board planned on: as uploaded, with the
                 // zones, start and goal edited since, and the waypoints a
                 // replan near the goal plans (`replan::waypoints_within`),
-                // by which the cost scales.
-                let mut flown = o.clone();
-                flown.params.waypoints = u8::try_from(wps.len()).context("save: waypoints")?;
-                // Evaluated on the terrain as the board packed it, so the
-                // record says what the board computed.
-                let packed = flown.packed()?;
-                let mut sc = packed.scenario()?;
-                // A replan's first turn counts from the heading it flew.
-                sc.set_heading(self.heading)
-                    .map_err(|h| anyhow::anyhow!("save: the heading {h} is not finite"))?;
-                let mut r = scarab_host::eval::evaluate::<f32>(&sc, o.cost, &o.weights, &wps);
-                // That scenario goes next to the record, which names it, so
-                // that what needs the ground again (a fixed-wing export, the
-                // terrain frame, `scarab eval`) reloads and packs it.
+                // by which the cost scales; evaluated on the terrain as the
+                // board packed it, and a replan's first turn counted from
+                // the heading it flew. That scenario goes next to the
+                // record, which names it, so that what needs the ground
+                // again (a fixed-wing export, the terrain frame, `scarab
+                // eval`) reloads and packs it.
                 let blob = scenario_beside(file)?;
-                std::fs::write(&blob, flown.to_blob()?)
+                let b = scarab_host::eval::board_record(
+                    o,
+                    &p.waypoints,
+                    None,
+                    self.heading,
+                    Some(&blob.display().to_string()),
+                )
+                .context("save")?;
+                std::fs::write(&blob, b.flown.to_blob()?)
                     .with_context(|| format!("cannot write {}", blob.display()))?;
-                packed.stamp(&mut r, Some(&blob.display().to_string()))?;
-                r.heading_deg = self.heading.map(|h| f64::from(h).to_degrees());
+                let (mut r, packed) = (b.record, b.packed);
+                let sc = packed.scenario()?;
                 // Started away from home (in flight): keep where it armed.
                 if let Some(h) = self.home
                     && (h.x, h.y) != (o.params.start.x, o.params.start.y)
