@@ -863,8 +863,8 @@ fn zones_come_from_a_geojson_file_too() {
     let square = r#"{"type": "Feature", "properties": {"name": "pylons", "height": 100},
         "geometry": {"type": "Polygon", "coordinates": [[[567450, 8839950], [567550, 8839950],
         [567550, 8840050], [567450, 8840050], [567450, 8839950]]]}}"#;
-    // A point at its centre tells the ground there (a standing zone's
-    // centre is its ground).
+    // A point at its centre tells the ground there (its wall's top is 100 m
+    // over it).
     let marker = point(567500.0, 8840000.0, 1.0, 100.0);
     std::fs::write(
         d.join("square.geojson"),
@@ -895,8 +895,10 @@ fn zones_come_from_a_geojson_file_too() {
         v.split_whitespace().next().unwrap().parse().unwrap()
     };
     let (z0, c) = (number(line, "centre "), number(line, "half-height "));
+    // The marker is a wall too: its top, 100 m over the ground at its centre,
+    // is its centre plus 0.8 of its half-height.
     let at = s.lines().find(|l| l.starts_with("threat 5:")).unwrap();
-    let ground = number(at, "centre ");
+    let ground = number(at, "centre ") + 0.8 * number(at, "half-height ") - 100.0;
     assert!(
         (z0 + 0.8 * c - (ground + 100.0)).abs() < 0.11,
         "{line} / {at}"
@@ -942,7 +944,7 @@ fn zones_come_from_a_geojson_file_too() {
             Some(
                 r#"{"type": "Feature", "properties": {"radius": 10, "height": 10}, "geometry": {"type": "Point", "coordinates": [560000, 8839900]}}"#,
             ),
-            "has no ground height",
+            "7000.00 m outside the crop",
         ),
     ] {
         if let Some(f) = file {

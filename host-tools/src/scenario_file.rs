@@ -372,7 +372,7 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
             let off = outside(x, y);
             if off > 0.0 {
                 format!(
-                    "{name}: {what} ({x:.1}, {y:.1} m in the grid) is {off:.2} m outside the crop (the terrain grid is x {gx0:.1}..{gx1:.1}, y {gy0:.1}..{gy1:.1})"
+                    "{name}: {what} ({x:.1}, {y:.1} m in the grid) is {off:.2} m outside the crop: outside the terrain grid (x {gx0:.1}..{gx1:.1}, y {gy0:.1}..{gy1:.1})"
                 )
             } else {
                 format!(
