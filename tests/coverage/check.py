@@ -33,7 +33,7 @@ PX4) and checks what the aircraft will fly:
   (+ 5 cm for the grid's quantization and the lat/lon round trip); every
   other leg (transits, turns, links, climbs; not the landing) no lower than
   the spray band's floor;
-- no leg of the mission comes within a zone's radius (2D; the zones stand far
+- no leg of the mission comes within a zone's disc under its top (a zone given a height is a wall from the ground up; the zones stand far
   higher than the transit flies);
 - with `--keep-off N` (and `--keep-off-geographic N` over the SRTM tile),
   fields with a no-fly area across them (cutting them in
@@ -104,6 +104,8 @@ class Place:
 
 
 DO_SPRAYER, DO_SET_ACTUATOR = 216, 187
+# How much wider than its disc the solid of a zone given a height is.
+WALL_WIDE = 1.0 / math.sqrt(1.0 - 0.8 ** 16)
 NAV = {16, 21, 22}
 
 
@@ -268,7 +270,11 @@ def check_one(name, toml_path, field_path, scarab, out_dir, place, extra=()):
 
     def axis(t):
         return place.to_m.transform(t["lon"], t["lat"]) if "lat" in t else (t["e"], t["n"])
-    zones = [(*axis(t), t["radius"] * k_at(*axis(t))) for t in cfg.get("threats", [])]
+    # A zone given a height is a wall, held by a solid whose radius is the
+    # disc's widened by 1 / sqrt(1 - 0.8^16) (docs/MODEL.md): the field is
+    # sprayed to that radius and the margin.
+    zones = [(*axis(t), t["radius"] * k_at(*axis(t)) * (WALL_WIDE if "height" in t else 1.0))
+             for t in cfg.get("threats", [])]
     zone_area = unary_union([Point(e, n).buffer(rad + margin, 64) for e, n, rad in zones]) if zones else Polygon()
     # A no-fly area keeps the zones' margin too (Scarab simplifies its
     # outline outwards, which may grow it by up to 4 % more); a no-spray one
@@ -366,19 +372,21 @@ def check_one(name, toml_path, field_path, scarab, out_dir, place, extra=()):
     if lowest < height - tol - 0.05:
         fails.append(f"a leg that does not spray flies {lowest:.2f} m above the ground, under the "
                      f"spray band's {height - tol:.2f} m")
-    # Zones: eq. 1's solid of a standing zone (centre on the ground at its
-    # axis, half-height = its height, exponent 2f = 8), every 0.5 m of every leg.
+    # Zones: a zone given a height is a wall (docs/MODEL.md): no sample of any
+    # leg within its disc (the radius as given) under its top, the height
+    # above the ground at its axis; every 0.5 m of every leg.
     clear = math.inf
     heights = [t.get("height", 0.0) for t in cfg.get("threats", [])]
+    radii = [t["radius"] * k_at(*axis(t)) for t in cfg.get("threats", [])]
     axis_ground = [float(dem.bilinear(np.array([e]), np.array([n]))[0]) for e, n, _ in zones]
     for l in legs:
         n = max(2, int(math.ceil(math.hypot(l[3] - l[0], l[4] - l[1]) / 0.5)) + 1)
         f = np.linspace(0.0, 1.0, n)
         x, y, z = l[0] + (l[3] - l[0]) * f, l[1] + (l[4] - l[1]) * f, l[2] + (l[5] - l[2]) * f
-        for (e, nn, rad), hz, g0 in zip(zones, heights, axis_ground):
-            t = np.abs(z - g0) / hz
-            a_eff = rad * np.sqrt(np.clip(1.0 - t ** 8, 0.0, None))
-            clear = min(clear, float((np.hypot(x - e, y - nn) - a_eff).min()))
+        for (e, nn, _), rad, hz, g0 in zip(zones, radii, heights, axis_ground):
+            under = z < g0 + hz
+            if under.any():
+                clear = min(clear, float((np.hypot(x - e, y - nn) - rad)[under].min()))
     res["zone_clearance"] = clear
     if clear < 0:
         fails.append(f"a leg enters a zone by {-clear:.2f} m")

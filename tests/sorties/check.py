@@ -306,7 +306,8 @@ def check_job(name, toml_path, field_path, place, a, count, refills, scarab, out
     kind = lambda f: (f.get("properties") or {}).get("kind", "field")
     field = unary_union([to_m(f["geometry"]) for f in feats if kind(f) == "field"])
     axis = lambda t: place.to_m.transform(t["lon"], t["lat"]) if "lat" in t else (t["e"], t["n"])
-    zones = unary_union([Point(*axis(t)).buffer(t["radius"] + s["margin"], 64) for t in cfg.get("threats", [])]) \
+    zones = unary_union([Point(*axis(t)).buffer(t["radius"] * (cov.WALL_WIDE if "height" in t else 1.0)
+                                                + s["margin"], 64) for t in cfg.get("threats", [])]) \
         if cfg.get("threats") else Polygon()
     sprayable = field.difference(zones)
     fp = unary_union([ln.buffer(s["swath"] / 2, cap_style="flat") for ln in all_lines])
