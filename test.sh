@@ -3,10 +3,11 @@
 # missing (the thumbv7em-none-eabihf, i686-unknown-linux-gnu and
 # aarch64-unknown-linux-gnu targets, rustfmt, clippy, llvm-tools,
 # qemu-system-arm, qemu-user, 32-bit libgcc and libc, gcc-aarch64-linux-gnu, the Python
-# packages of the independent safety and coverage checks).
+# packages of the independent safety, coverage, sortie and companion checks).
 #
-#   ./test.sh          the quick tier (about 12 minutes on 2 cores): every
-#                      check and test, the independent checks at reduced scale
+#   ./test.sh          the quick tier (6 min 44 s on 2 cores with the builds
+#                      done, about 23 min on a fresh clone): every check and
+#                      test, the independent checks at reduced scale
 #   ./test.sh --full   the independent checks at full scale and the firmware's
 #                      instruction counts as well: what CI (.ci/run) runs
 set -euo pipefail
