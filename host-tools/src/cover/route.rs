@@ -112,25 +112,8 @@ impl Links4 {
         if seq.is_empty() {
             return (0.0, Vec::new());
         }
-        let mut cost = [0.0f64; 4];
         let mut back: Vec<[usize; 4]> = vec![[0; 4]; seq.len()];
-        for w in 0..4 {
-            cost[w] = dist(start, self.ee[seq[0]][w].0);
-        }
-        for k in 1..seq.len() {
-            let l = &self.link[seq[k - 1] * self.n + seq[k]];
-            let mut next = [f64::INFINITY; 4];
-            for w in 0..4 {
-                for p in 0..4 {
-                    let c = cost[p] + l[p][w];
-                    if c < next[w] {
-                        next[w] = c;
-                        back[k][w] = p;
-                    }
-                }
-            }
-            cost = next;
-        }
+        let cost = self.run(seq, start, Some(&mut back));
         let mut w = (0..4)
             .min_by(|&a, &b| cost[a].total_cmp(&cost[b]))
             .unwrap_or(0);
@@ -143,12 +126,21 @@ impl Links4 {
         (total, out)
     }
 
-    /// Only the length of [`Links4::ways`], without the ways: what the
-    /// order's search compares.
+    /// Only the length of [`Links4::ways`], without the ways (no
+    /// allocation): what the order's search compares.
     fn length(&self, seq: &[usize], start: [f64; 2]) -> f64 {
         if seq.is_empty() {
             return 0.0;
         }
+        let cost = self.run(seq, start, None);
+        cost.iter()
+            .copied()
+            .fold(f64::INFINITY, |a, b| if b < a { b } else { a })
+    }
+
+    /// The dynamic programme over the ways: the least length ending in each
+    /// way of the last cell, and in `back` the way before each choice.
+    fn run(&self, seq: &[usize], start: [f64; 2], mut back: Option<&mut [[usize; 4]]>) -> [f64; 4] {
         let mut cost = [0.0f64; 4];
         for w in 0..4 {
             cost[w] = dist(start, self.ee[seq[0]][w].0);
@@ -161,14 +153,15 @@ impl Links4 {
                     let c = cost[p] + l[p][w];
                     if c < next[w] {
                         next[w] = c;
+                        if let Some(b) = back.as_deref_mut() {
+                            b[k][w] = p;
+                        }
                     }
                 }
             }
             cost = next;
         }
-        cost.iter()
-            .copied()
-            .fold(f64::INFINITY, |a, b| if b < a { b } else { a })
+        cost
     }
 }
 

@@ -20,11 +20,45 @@ fn ring_pts(frame: &Frame, ring: &[[f64; 2]]) -> Vec<(f64, f64)> {
     ring.iter().map(|p| frame.map(p[0], p[1])).collect()
 }
 
+/// The map under a top view: the hillshade of `sc`'s terrain in `frame`,
+/// the clip that keeps what follows inside it (closed by `</g>`), and the
+/// zones with their numbers. Shared by the coverage and sortie pictures.
+pub(super) fn map_layers(
+    svg: &mut Svg,
+    sc: &OwnedScenario,
+    frame: &Frame,
+    (w, h): (f64, f64),
+) -> Result<()> {
+    let core = sc.scenario()?;
+    let png = raster::hillshade_png_in(
+        core.terrain(),
+        frame.extent,
+        (w as usize).max(2),
+        (h as usize).max(2),
+        frame.y_north,
+    )?;
+    svg.png(frame.rect, &png);
+    let (left, top) = (frame.rect.0, frame.rect.1);
+    svg.raw(&format!(
+        r#"<clipPath id="plot"><rect x="{left}" y="{top}" width="{w:.1}" height="{h:.1}"/></clipPath><g clip-path="url(#plot)">"#
+    ));
+    for (k, th) in sc.threats.iter().enumerate() {
+        let ctr = frame.map(th.x as f64, th.y as f64);
+        svg.circle(
+            ctr,
+            th.radius as f64 * frame.scale(),
+            "rgba(220,30,30,0.25)",
+            "#b00000",
+            r#"stroke-width="1.5""#,
+        );
+        svg.text((ctr.0, ctr.1 + 4.0), 11.0, "middle", &format!("T{}", k + 1));
+    }
+    Ok(())
+}
+
 /// The top view of `c` on `sc`'s terrain.
 pub fn top(sc: &OwnedScenario, c: &Covered) -> Result<String> {
     let r = &c.record;
-    let core = sc.scenario()?;
-    let t = core.terrain();
     // Field, path and launch, with a margin.
     let (mut x0, mut x1, mut y0, mut y1) = (
         f64::INFINITY,
@@ -64,30 +98,7 @@ pub fn top(sc: &OwnedScenario, c: &Covered) -> Result<String> {
         None => format!("Scarab coverage: {}", sc.name),
     };
     svg.text((LEFT, 28.0), 16.0, "start", &title);
-    let png = raster::hillshade_png_in(
-        t,
-        frame.extent,
-        (w as usize).max(2),
-        (h as usize).max(2),
-        frame.y_north,
-    )?;
-    svg.png(frame.rect, &png);
-    // Everything on the map stays inside the plot's frame.
-    svg.raw(&format!(
-        r#"<clipPath id="plot"><rect x="{LEFT}" y="{TOP}" width="{w:.1}" height="{h:.1}"/></clipPath><g clip-path="url(#plot)">"#
-    ));
-    // Zones.
-    for (k, th) in sc.threats.iter().enumerate() {
-        let ctr = frame.map(th.x as f64, th.y as f64);
-        svg.circle(
-            ctr,
-            th.radius as f64 * frame.scale(),
-            "rgba(220,30,30,0.25)",
-            "#b00000",
-            r#"stroke-width="1.5""#,
-        );
-        svg.text((ctr.0, ctr.1 + 4.0), 11.0, "middle", &format!("T{}", k + 1));
-    }
+    map_layers(&mut svg, sc, &frame, (w, h))?;
     // Field (holes drawn over in grey) and the sprayable area.
     if let Some(cv) = cov {
         for poly in &cv.field {

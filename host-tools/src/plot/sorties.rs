@@ -5,7 +5,7 @@
 use anyhow::Result;
 
 use super::svg::Svg;
-use super::{Frame, hex, raster};
+use super::{Frame, hex};
 use crate::record::job::JobRecord;
 use crate::scenarios::OwnedScenario;
 
@@ -29,8 +29,6 @@ fn colour(a: usize, s: usize, n: usize) -> String {
 
 /// The top view of `job` on `sc`'s terrain.
 pub fn top(sc: &OwnedScenario, job: &JobRecord) -> Result<String> {
-    let core = sc.scenario()?;
-    let t = core.terrain();
     let (mut x0, mut x1, mut y0, mut y1) = (
         f64::INFINITY,
         f64::NEG_INFINITY,
@@ -76,28 +74,7 @@ pub fn top(sc: &OwnedScenario, job: &JobRecord) -> Result<String> {
             f.makespan_s / 60.0
         ),
     );
-    let png = raster::hillshade_png_in(
-        t,
-        frame.extent,
-        (w as usize).max(2),
-        (h as usize).max(2),
-        frame.y_north,
-    )?;
-    svg.png(frame.rect, &png);
-    svg.raw(&format!(
-        r#"<clipPath id="plot"><rect x="{LEFT}" y="{TOP}" width="{w:.1}" height="{h:.1}"/></clipPath><g clip-path="url(#plot)">"#
-    ));
-    for (k, th) in sc.threats.iter().enumerate() {
-        let ctr = frame.map(th.x as f64, th.y as f64);
-        svg.circle(
-            ctr,
-            th.radius as f64 * frame.scale(),
-            "rgba(220,30,30,0.25)",
-            "#b00000",
-            r#"stroke-width="1.5""#,
-        );
-        svg.text((ctr.0, ctr.1 + 4.0), 11.0, "middle", &format!("T{}", k + 1));
-    }
+    super::coverage::map_layers(&mut svg, sc, &frame, (w, h))?;
     if let Some(cv) = job.sorties.first().and_then(|s| s.record.coverage.as_ref()) {
         for poly in &cv.field {
             for (i, ring) in poly.iter().enumerate() {
