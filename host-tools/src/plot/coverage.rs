@@ -20,6 +20,44 @@ fn ring_pts(frame: &Frame, ring: &[[f64; 2]]) -> Vec<(f64, f64)> {
     ring.iter().map(|p| frame.map(p[0], p[1])).collect()
 }
 
+/// The top view's frame round the points `pts` (world `(x, y)`), with a
+/// margin of 6 % of their span, and its plot's width and height. Shared by
+/// the coverage and sortie pictures.
+pub(super) fn frame_round(
+    sc: &OwnedScenario,
+    pts: impl Iterator<Item = (f64, f64)>,
+) -> (Frame, (f64, f64)) {
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for (x, y) in pts {
+        x0 = x0.min(x);
+        x1 = x1.max(x);
+        y0 = y0.min(y);
+        y1 = y1.max(y);
+    }
+    if !x0.is_finite() {
+        (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
+    }
+    let pad = 0.06 * (x1 - x0).max(y1 - y0).max(10.0);
+    let (x0, x1, y0, y1) = (x0 - pad, x1 + pad, y0 - pad, y1 + pad);
+    let (ew, eh) = (x1 - x0, y1 - y0);
+    let (w, h) = if ew >= eh {
+        (PLOT, PLOT * eh / ew)
+    } else {
+        (PLOT * ew / eh, PLOT)
+    };
+    let frame = Frame {
+        extent: (x0, x1, y0, y1),
+        rect: (LEFT, TOP, w, h),
+        y_north: sc.y_north(),
+    };
+    (frame, (w, h))
+}
+
 /// The map under a top view: the hillshade of `sc`'s terrain in `frame`,
 /// the clip that keeps what follows inside it (closed by `</g>`), and the
 /// zones with their numbers. Shared by the coverage and sortie pictures.
@@ -59,32 +97,7 @@ pub(super) fn map_layers(
 /// The top view of `c` on `sc`'s terrain.
 pub fn top(sc: &OwnedScenario, c: &Covered) -> Result<String> {
     let r = &c.record;
-    // Field, path and launch, with a margin.
-    let (mut x0, mut x1, mut y0, mut y1) = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    );
-    for p in &r.path {
-        x0 = x0.min(p.x);
-        x1 = x1.max(p.x);
-        y0 = y0.min(p.y);
-        y1 = y1.max(p.y);
-    }
-    let pad = 0.06 * (x1 - x0).max(y1 - y0).max(10.0);
-    let (x0, x1, y0, y1) = (x0 - pad, x1 + pad, y0 - pad, y1 + pad);
-    let (ew, eh) = (x1 - x0, y1 - y0);
-    let (w, h) = if ew >= eh {
-        (PLOT, PLOT * eh / ew)
-    } else {
-        (PLOT * ew / eh, PLOT)
-    };
-    let frame = Frame {
-        extent: (x0, x1, y0, y1),
-        rect: (LEFT, TOP, w, h),
-        y_north: sc.y_north(),
-    };
+    let (frame, (w, h)) = frame_round(sc, r.path.iter().map(|p| (p.x, p.y)));
     let mut svg = Svg::new(LEFT + w + 240.0, TOP + h + 70.0);
     let cov = r.coverage.as_ref();
     let title = match cov {

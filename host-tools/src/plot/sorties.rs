@@ -4,12 +4,11 @@
 
 use anyhow::Result;
 
+use super::hex;
 use super::svg::Svg;
-use super::{Frame, hex};
 use crate::record::job::JobRecord;
 use crate::scenarios::OwnedScenario;
 
-const PLOT: f64 = 760.0;
 const LEFT: f64 = 70.0;
 const TOP: f64 = 50.0;
 
@@ -29,36 +28,12 @@ fn colour(a: usize, s: usize, n: usize) -> String {
 
 /// The top view of `job` on `sc`'s terrain.
 pub fn top(sc: &OwnedScenario, job: &JobRecord) -> Result<String> {
-    let (mut x0, mut x1, mut y0, mut y1) = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
+    let (frame, (w, h)) = super::coverage::frame_round(
+        sc,
+        job.sorties
+            .iter()
+            .flat_map(|s| s.record.path.iter().map(|p| (p.x, p.y))),
     );
-    for s in &job.sorties {
-        for p in &s.record.path {
-            x0 = x0.min(p.x);
-            x1 = x1.max(p.x);
-            y0 = y0.min(p.y);
-            y1 = y1.max(p.y);
-        }
-    }
-    if !x0.is_finite() {
-        (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
-    }
-    let margin = 0.06 * (x1 - x0).max(y1 - y0).max(10.0);
-    let (x0, x1, y0, y1) = (x0 - margin, x1 + margin, y0 - margin, y1 + margin);
-    let (ew, eh) = (x1 - x0, y1 - y0);
-    let (w, h) = if ew >= eh {
-        (PLOT, PLOT * eh / ew)
-    } else {
-        (PLOT * ew / eh, PLOT)
-    };
-    let frame = Frame {
-        extent: (x0, x1, y0, y1),
-        rect: (LEFT, TOP, w, h),
-        y_north: sc.y_north(),
-    };
     let mut svg = Svg::new(LEFT + w + 260.0, TOP + h + 70.0);
     let f = &job.figures;
     svg.text(
