@@ -3,11 +3,12 @@
 which (`use crate::..`, `crate::..` paths, `super::..`, and in the host
 binary `scarab_host::..`), the circles (files that reach each other through
 imports, as strongly connected components), the imports that run from the
-library back up to the binary, and the largest files.
+library back up to the binary, the imports against the host library's
+folder order (`LAYERS`), and the largest files.
 
     scripts/imports.py [--largest N]
 
-Exits 1 when there is a circle or an import back up. Doc comments and
+Exits 1 when there is a circle, an import back up or one against the order. Doc comments and
 string literals are not imports; `#[cfg(test)]` modules are left out (a
 test may name what it tests from anywhere).
 """
@@ -23,6 +24,10 @@ CRATES = {  # crate -> (src dir, name other crates use for it)
     "scarab-service": ("crates/service/src", "scarab_service"),
     "scarab-host": ("host-tools/src", "scarab_host"),
 }
+# scarab-host's folders, top first: each may import only those after it (the
+# order lib.rs and the README draw).
+LAYERS = {"scarab-host": ["<bin>", "companion", "view", "sortie", "mission", "cover",
+                          "plan", "scenario", "record", "io"]}
 
 
 def modules(src):
@@ -130,9 +135,19 @@ def main():
         circles = sccs(edges)
         up = [(m, t) for m, ts in edges.items() for t in ts
               if m and m[0] != "<bin>" and t and t[0] == "<bin>"]
+        layers = LAYERS.get(crate, [])
+        rank = {name: i for i, name in enumerate(layers)}
+        # Imports from a folder to one drawn above it (or not drawn at all).
+        against = [(m, t) for m, ts in edges.items() for t in ts
+                   if m and t and m[0] != t[0] and layers
+                   and rank.get(t[0], -1) < rank.get(m[0], len(layers))]
         n = sum(len(t) for t in edges.values())
         print(f"{crate}: {len(mods)} files, {n} imports between them, "
-              f"{len(circles)} circles, {len(up)} imports from the library up to the binary")
+              f"{len(circles)} circles, {len(up)} imports from the library up to the binary"
+              + (f", {len(against)} imports against the folders' order" if layers else ""))
+        for m, t in against:
+            print(f"  against the order: {'::'.join(m)} -> {'::'.join(t)}")
+        bad += len(against)
         for c in circles:
             print("  circle: " + " <-> ".join("::".join(x) or "lib" for x in sorted(c)))
         for m, t in up:

@@ -5,12 +5,13 @@
 use std::path::{Path, PathBuf};
 
 use scarab_core::optim::Control;
-use scarab_host::cover::{CoverSpec, cover, field};
-use scarab_host::export::gate::{self, GateError};
-use scarab_host::export::{self, MissionOptions};
-use scarab_host::load::load_scenario;
+use scarab_host::cover::{CoverSpec, cover};
+use scarab_host::io::field;
+use scarab_host::mission::gate::{self, GateError};
+use scarab_host::mission::{self, MissionOptions};
 use scarab_host::plan::{PlanOptions, plan};
 use scarab_host::record::PlanRecord;
+use scarab_host::scenario::load::load_scenario;
 
 fn repo(p: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(p)
@@ -48,7 +49,7 @@ fn plan_check_and_export_without_a_process() {
         c.notes()
     );
     let plan: serde_json::Value =
-        serde_json::from_str(&export::qgc_plan(&c, MissionOptions::default()).unwrap()).unwrap();
+        serde_json::from_str(&mission::qgc_plan(&c, MissionOptions::default()).unwrap()).unwrap();
     let items = plan["mission"]["items"].as_array().unwrap();
     // Takeoff, a waypoint per path point after the start, land at least.
     assert!(items.len() >= r.path.len(), "{} items", items.len());

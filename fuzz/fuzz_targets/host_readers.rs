@@ -13,11 +13,12 @@ use std::sync::OnceLock;
 use libfuzzer_sys::fuzz_target;
 use scarab_core::geo::{Crs, Georef};
 use scarab_core::terrain::{GridSpec, Terrain};
-use scarab_host::cover::field::{self, FieldCrs};
-use scarab_host::dem::{asc, geotiff};
-use scarab_host::export::{self, MissionOptions, gate};
+use scarab_host::io::dem::{asc, geotiff};
+use scarab_host::io::field::{self, FieldCrs};
+use scarab_host::io::zones;
+use scarab_host::mission::{self, MissionOptions, gate};
 use scarab_host::record::PlanRecord;
-use scarab_host::{scenario_file, zones};
+use scarab_host::scenario::file as scenario_file;
 
 /// A folder with a small DEM a fuzzed scenario file can name (`d.asc`).
 fn dir() -> &'static PathBuf {
@@ -89,7 +90,7 @@ fuzz_target!(|data: &[u8]| {
                 return;
             };
             if let Ok(c) = gate::check(r, false) {
-                let _ = export::qgc_plan(&c, MissionOptions::default());
+                let _ = mission::qgc_plan(&c, MissionOptions::default());
             }
         }
         _ => {

@@ -2,22 +2,22 @@
 //! library. The `scarab` binary is a thin command line over it; a Rust
 //! application on a companion board calls the same functions.
 //!
-//! The pieces, each importing only those listed after it:
+//! The folders, each importing only those listed after it (`scripts/imports.py`
+//! checks the order):
 //!
 //! - [`companion`] (feature `companion`): MAVLink to an autopilot, replans in flight.
-//! - [`plot`]: pictures (SVG, PNG) of plans, profiles and coverage.
-//! - [`export`]: a plan record as a mission (QGroundControl, Mission Planner, GeoJSON, CSV).
+//! - [`view`]: pictures (SVG, PNG) of plans, profiles, coverage and sorties.
 //! - [`sortie`]: a spraying job cut into sorties by the tank and the battery,
 //!   with refills, shared among a fleet kept apart in space and time.
+//! - [`mission`]: a plan record as a mission (QGroundControl, Mission Planner,
+//!   GeoJSON, CSV), through its safety gate ([`mission::gate`]).
 //! - [`cover`]: the spraying of a field: regions, swaths, terrain following, transits.
-//! - [`plan`]: one optimizer run on a scenario, as a [`record::PlanRecord`].
-//! - [`eval`]: scoring given waypoints again (every record can be rechecked).
-//! - [`load`], [`scenario_file`], [`scenarios`]: scenarios by name, file or blob.
+//! - [`plan`]: one optimizer run on a scenario, as a [`record::PlanRecord`];
+//!   the optimizers by name, scoring given waypoints again, rank statistics.
+//! - [`scenario`]: scenarios by name, file or blob, refill points.
 //! - [`record`]: the plan.json and job.json types (the aircraft profile among them).
-//! - [`dem`], [`zones`], [`refills`], [`geo`], [`files`]: DEM readers and the
-//!   `.dem` file, no-go zones and fields, refill points, projections, bounded
-//!   file reads.
-//! - [`algos`], [`stats`]: the optimizers by name, and rank statistics.
+//! - [`io`]: DEM readers and the `.dem` file, no-go zones and fields,
+//!   projections, bounded file reads.
 //!
 //! The planning itself is `scarab-core`'s, the same `no_std` code the board runs.
 //!
@@ -25,13 +25,14 @@
 //!
 //! Load a scenario file, plan a transit, spray a field, and write both as
 //! QGroundControl missions; each record passes the export's safety gate
-//! ([`export::gate`]) against the scenario, loaded again, on the way out.
+//! ([`mission::gate`]) against the scenario, loaded again, on the way out.
 //!
 //! ```
 //! use scarab_core::optim::Control;
-//! use scarab_host::cover::{CoverSpec, cover, field};
-//! use scarab_host::export::{self, MissionOptions, gate};
-//! use scarab_host::load::load_scenario;
+//! use scarab_host::cover::{CoverSpec, cover};
+//! use scarab_host::io::field;
+//! use scarab_host::mission::{self, MissionOptions, gate};
+//! use scarab_host::scenario::load::load_scenario;
 //! use scarab_host::plan::{PlanOptions, plan};
 //! use scarab_host::sortie;
 //!
@@ -43,8 +44,8 @@
 //! let o = PlanOptions { scenario: file.into(), evals: 6_000, ..PlanOptions::default() };
 //! let transit = plan(&owned, &o, |_| Control::Continue)?.record;
 //! let checked = gate::check(transit, false)?;
-//! let mission = export::qgc_plan(&checked, MissionOptions::default())?;
-//! assert!(mission.contains("\"items\""));
+//! let qgc = mission::qgc_plan(&checked, MissionOptions::default())?;
+//! assert!(qgc.contains("\"items\""));
 //!
 //! // The field beside it, sprayed in swaths, transits planned round the zones.
 //! let sc = owned.scenario()?;
@@ -60,8 +61,8 @@
 //! let mut job = covered.record.clone();
 //! job.scenario_source = Some(file.into());
 //! let checked = gate::check(job, false)?;
-//! let mission = export::qgc_plan(&checked, MissionOptions::default())?;
-//! assert!(mission.contains("\"items\""));
+//! let qgc = mission::qgc_plan(&checked, MissionOptions::default())?;
+//! assert!(qgc.contains("\"items\""));
 //!
 //! // The same route cut into sorties for the default aircraft (an 8 L tank):
 //! // each fits the tank and passes the gate as a mission of its own.
@@ -72,28 +73,19 @@
 //!     assert!(s.litres <= o.aircraft.tank_l);
 //!     let mut r = s.record;
 //!     r.scenario_source = Some(file.into());
-//!     export::wpl(&gate::check(r, false)?, MissionOptions::default())?;
+//!     mission::wpl(&gate::check(r, false)?, MissionOptions::default())?;
 //! }
 //! # Ok(())
 //! # }
 //! ```
 
-pub mod algos;
 #[cfg(feature = "companion")]
 pub mod companion;
 pub mod cover;
-pub mod dem;
-pub mod eval;
-pub mod export;
-pub mod files;
-pub mod geo;
-pub mod load;
+pub mod io;
+pub mod mission;
 pub mod plan;
-pub mod plot;
 pub mod record;
-pub mod refills;
-pub mod scenario_file;
-pub mod scenarios;
+pub mod scenario;
 pub mod sortie;
-pub mod stats;
-pub mod zones;
+pub mod view;

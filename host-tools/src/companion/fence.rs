@@ -8,7 +8,7 @@
 //! autopilot's own flight and are left to it. A zone is a wall from the
 //! ground up with no top: an operator's fence means no way through at any
 //! height. Polygons are held by circles as scenario files hold their areas
-//! ([`crate::zones::area_circles`]); the route check uses the polygon itself.
+//! ([`crate::io::zones::area_circles`]); the route check uses the polygon itself.
 //!
 //! An item that cannot be read (a NaN or off-the-globe position, a radius
 //! that is not positive, a polygon whose vertex count does not match) is
@@ -19,7 +19,7 @@ use mavlink::dialects::ardupilotmega::{MISSION_ITEM_INT_DATA, MavCmd};
 use scarab_core::geo::Georef;
 use scarab_core::threat::Threat;
 
-use crate::geo::latlon_to_world;
+use crate::io::geo::latlon_to_world;
 
 /// Most vertices one fence polygon may have.
 pub const MAX_VERTICES: usize = 500;
@@ -196,7 +196,7 @@ pub fn to_world(zone: &FenceZone, g: &Georef, most: usize) -> Result<WorldZone> 
             if let Some(&f) = ring.first() {
                 ring.push(f);
             }
-            let circles = crate::zones::area_circles(
+            let circles = crate::io::zones::area_circles(
                 &[ring],
                 |p| latlon_to_world(g, p[1], p[0]),
                 most.max(1),

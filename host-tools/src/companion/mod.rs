@@ -5,7 +5,7 @@
 //! - [`link`] opens the MAVLink URL and reads it in a thread;
 //! - [`transfer`] is the mission protocol as a sans-IO state machine (an
 //!   upload or a download of a mission or a fence);
-//! - [`wire`] turns the export's mission ([`crate::export::Mission`], the
+//! - [`wire`] turns the export's mission ([`crate::mission::Mission`], the
 //!   one mission model) into mission items and compares a read-back;
 //! - [`fence`] reads the operator's geofence into zones;
 //! - [`vehicle`] keeps the vehicle's state from its messages;

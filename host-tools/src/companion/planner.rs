@@ -17,9 +17,9 @@ use scarab_proto::message::{BootReason, PlanReply, PlanRequest, ReplanRequest, R
 use scarab_service::mem::HostBoard;
 use scarab_service::{App, Storage};
 
-use crate::export::gate::{self, Checked, GateError};
+use crate::mission::gate::{self, Checked, GateError};
 use crate::record::{HomeRecord, PlanRecord};
-use crate::scenarios::OwnedScenario;
+use crate::scenario::OwnedScenario;
 
 /// One end of the socket pair as the board's serial line; bytes a
 /// readiness probe read wait in `pending` for the next read.
@@ -239,7 +239,7 @@ impl Planner {
         heading: Option<f32>,
         home: Option<HomeRecord>,
     ) -> Result<(PlanRecord, Result<Checked, GateError>)> {
-        let b = crate::eval::board_record(
+        let b = crate::plan::eval::board_record(
             &self.scenario,
             &reply.waypoints,
             Some(start),

@@ -8,7 +8,7 @@
 //! ([`super::transfer::Transfer`]) or a command to its end, taking the
 //! other messages as they come (how it talks: `talk.rs`). The safety rules:
 //! - only a plan that the host's own evaluation calls FEASIBLE becomes a
-//!   mission ([`crate::export::mission`] refuses any other), and a mission
+//!   mission ([`crate::mission::mission()`] refuses any other), and a mission
 //!   is used only after it was read back and agreed item by item;
 //! - a replan that is not FEASIBLE is never uploaded: the vehicle is paused
 //!   (or put in a hold mode) and the companion keeps trying;
@@ -34,10 +34,10 @@ use super::status::{self, Shown};
 use super::transfer::Transfer;
 use super::vehicle::Vehicle;
 use super::wire;
-use crate::export::gate::{self, Checked};
-use crate::export::{self, Autopilot, MissionOptions};
+use crate::mission::gate::{self, Checked};
+use crate::mission::{self, Autopilot, MissionOptions};
 use crate::record::{HomeRecord, PlanRecord};
-use crate::scenarios::OwnedScenario;
+use crate::scenario::OwnedScenario;
 
 /// Which autopilot the companion talks to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -84,7 +84,7 @@ pub struct Options {
 /// The route the vehicle holds.
 pub(super) struct Route {
     pub(super) record: PlanRecord,
-    pub(super) mission: export::Mission,
+    pub(super) mission: mission::Mission,
     /// For each vehicle item number, the path point the vehicle flies to
     /// while that item is current.
     pub(super) target: Vec<usize>,
@@ -372,7 +372,7 @@ impl Companion {
             ..self.o.mission
         };
         let record = checked.record().clone();
-        let m = match export::mission(&checked, o) {
+        let m = match mission::mission(&checked, o) {
             Ok(m) => m,
             Err(e) => {
                 self.log.error(format!("no mission from the plan: {e:#}"));
@@ -485,7 +485,7 @@ impl Companion {
         let per_polygon = free
             .saturating_sub(circles)
             .checked_div(polygons)
-            .map_or(1, |n| n.clamp(1, crate::zones::AREA_CIRCLES_MAX));
+            .map_or(1, |n| n.clamp(1, crate::io::zones::AREA_CIRCLES_MAX));
         let mut world = Vec::new();
         for z in &zones {
             match fence::to_world(z, &g, per_polygon) {
@@ -652,7 +652,7 @@ impl Companion {
 
 /// For each vehicle item number of `m` (items after `offset` home items),
 /// the point of `r.path` the vehicle flies to while it is current.
-fn targets(m: &export::Mission, r: &PlanRecord, offset: usize) -> Vec<usize> {
+fn targets(m: &mission::Mission, r: &PlanRecord, offset: usize) -> Vec<usize> {
     // Mission points to path points: each path vertex is a mission point,
     // in order; a point cut into a long leg flies to the vertex that ends
     // the leg. (Searching ahead for a vertex equal to each point ran past a
@@ -692,7 +692,7 @@ fn targets(m: &export::Mission, r: &PlanRecord, offset: usize) -> Vec<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::export::MissionOptions;
+    use crate::mission::MissionOptions;
     use crate::record::PointRecord;
 
     fn point(x: f64, y: f64) -> PointRecord {
@@ -730,7 +730,7 @@ mod tests {
             }),
             ..PlanRecord::default()
         };
-        let m = export::mission_of(&r, MissionOptions::default()).unwrap();
+        let m = mission::mission_of(&r, MissionOptions::default()).unwrap();
         let t = targets(&m, &r, 0);
         let navs: Vec<usize> = m
             .items

@@ -16,7 +16,7 @@ use super::link::Incoming;
 use super::log::event;
 use super::run::Companion;
 use super::transfer::{Transfer, TransferError};
-use crate::export::Autopilot;
+use crate::mission::Autopilot;
 
 impl Companion {
     pub(super) fn start_heartbeat(&mut self) {

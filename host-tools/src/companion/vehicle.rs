@@ -6,8 +6,8 @@
 
 use mavlink::dialects::ardupilotmega::{HEARTBEAT_DATA, MavMessage, MavModeFlag};
 
-use crate::geo::latlon_to_world;
-use crate::scenarios::OwnedScenario;
+use crate::io::geo::latlon_to_world;
+use crate::scenario::OwnedScenario;
 
 /// The vehicle's last known state.
 #[derive(Clone, Debug, Default, PartialEq)]

@@ -1,4 +1,4 @@
-//! The export's mission ([`crate::export::Mission`], the one mission model
+//! The export's mission ([`crate::mission::Mission`], the one mission model
 //! `scarab export` writes files from) as `MISSION_ITEM_INT` messages, and
 //! the item-by-item comparison of a mission read back from the autopilot.
 //!
@@ -12,7 +12,7 @@
 use mavlink::dialects::ardupilotmega::{MISSION_ITEM_INT_DATA, MavCmd, MavFrame, MavMissionType};
 use num_traits::FromPrimitive;
 
-use crate::export::{Autopilot, Item, Mission};
+use crate::mission::{Autopilot, Item, Mission};
 
 /// Degrees to the protocol's 1e-7 degree integers, `INT32_MAX` for a value
 /// that is not a number.

@@ -21,7 +21,6 @@
 mod assemble;
 pub mod connect;
 pub mod decompose;
-pub mod field;
 pub mod figures;
 pub mod keep_off;
 mod layout;
@@ -35,9 +34,10 @@ use geo::{Area, MultiPolygon, Polygon};
 use scarab_core::coverage::follow::{FollowSpec, Vertex, follow};
 use scarab_core::terrain::Terrain;
 
+use crate::io::field;
 pub use crate::record::coverage::{CoverSpec, CoverageRecord, Figures, Objective};
 use crate::record::{PlanRecord, PointRecord};
-use crate::scenarios::OwnedScenario;
+use crate::scenario::OwnedScenario;
 pub(crate) use assemble::{Acc, Shape, assemble};
 use connect::Links;
 use keep_off::KeepOff;

@@ -262,7 +262,7 @@ mod tests {
     use super::*;
     use crate::cover::{CoverSpec, CoverageRecord};
     use crate::record::PointRecord;
-    use crate::scenarios::OwnedScenario;
+    use crate::scenario::OwnedScenario;
 
     /// Dense samples of the height above ground along `a -> b`.
     fn sampled(t: &Terrain<'_>, l: Lookup, a: [f64; 3], b: [f64; 3]) -> Option<(f64, f64)> {

@@ -5,9 +5,9 @@ use geo::algorithm::buffer::{BufferStyle, LineJoin};
 use geo::orient::{Direction, Orient};
 use geo::{BooleanOps, Buffer, MultiPolygon, Polygon};
 
-use super::field;
 use super::keep_off;
-use crate::scenarios::OwnedScenario;
+use crate::io::field;
+use crate::scenario::OwnedScenario;
 
 /// The regions of a job.
 #[derive(Clone)]

@@ -10,7 +10,7 @@ use super::keep_off::KeepOff;
 use crate::plan::{PlanOptions, plan};
 use crate::record::coverage::CoverSpec;
 use crate::record::{PlanRecord, PointRecord};
-use crate::scenarios::OwnedScenario;
+use crate::scenario::OwnedScenario;
 
 /// The straight line from `a` to `b` at `agl` above ground (terrain
 /// followed within the scenario's band), or `None` when it passes through a

@@ -11,7 +11,7 @@ use scarab_core::terrain::Lookup;
 use super::energy::Power;
 use super::split::{Cut, turns_at};
 use crate::cover::{Acc, Job, Shape, assemble, direct, transit};
-use crate::export::{HOLD_S, MissionOptions, mission_of};
+use crate::mission::{HOLD_S, MissionOptions, mission_of};
 use crate::record::coverage::Kind;
 use crate::record::job::Aircraft;
 use crate::record::{PlanRecord, PointRecord};

@@ -120,7 +120,7 @@ pub fn pads(
 
 /// Where a mission's aircraft is over time: `(t, [x, y, z])` points from the
 /// take-off (on the ground under its first point) to the landing, `t` from
-/// the take-off; it holds [`crate::export::HOLD_S`] at the points `hold_at`.
+/// the take-off; it holds [`crate::mission::HOLD_S`] at the points `hold_at`.
 pub fn timeline(r: &PlanRecord, hold_at: &[usize]) -> Vec<(f64, [f64; 3])> {
     let Some(c) = &r.coverage else {
         return Vec::new();
@@ -148,7 +148,7 @@ pub fn timeline(r: &PlanRecord, hold_at: &[usize]) -> Vec<(f64, [f64; 3])> {
             out.push((t, [p.x, p.y, p.z_abs]));
         }
         if hold_at.contains(&k) {
-            t += crate::export::HOLD_S;
+            t += crate::mission::HOLD_S;
             out.push((t, [p.x, p.y, p.z_abs]));
         }
         let v = if field(k) { s.speed } else { s.transit_speed };

@@ -30,7 +30,7 @@ use crate::record::coverage::CoverSpec;
 use crate::record::job::{
     Aircraft, FleetSpec, JOB_KIND, JobFigures, JobRecord, RefillPoint, Sortie,
 };
-use crate::scenarios::OwnedScenario;
+use crate::scenario::OwnedScenario;
 use energy::Power;
 use split::{Model, Track};
 

@@ -13,8 +13,8 @@ use scarab_core::rng::Rng;
 use scarab_core::testfns::Benchmark;
 
 use super::{cost_name, encoding_name};
-use scarab_host::algos::AlgoSpec;
-use scarab_host::scenarios::OwnedScenario;
+use scarab_host::plan::algos::AlgoSpec;
+use scarab_host::scenario::OwnedScenario;
 
 /// Options of `scarab bench`.
 #[derive(Args, Debug)]

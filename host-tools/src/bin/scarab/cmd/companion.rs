@@ -11,7 +11,7 @@ use scarab_proto::message::Algorithm;
 use super::load_scenario;
 use scarab_host::companion::log::Log;
 use scarab_host::companion::run::{AutopilotChoice, Companion, Options};
-use scarab_host::export::MissionOptions;
+use scarab_host::mission::MissionOptions;
 
 /// The autopilot's kind on the command line.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -101,8 +101,11 @@ pub fn run(a: CompanionArgs) -> Result<()> {
     }
     let plan = match &a.plan {
         Some(p) => {
-            let text =
-                scarab_host::files::read_bounded(p, "the plan", scarab_host::files::TEXT_MAX)?;
+            let text = scarab_host::io::files::read_bounded(
+                p,
+                "the plan",
+                scarab_host::io::files::TEXT_MAX,
+            )?;
             let r: scarab_host::record::PlanRecord = serde_json::from_slice(&text)
                 .with_context(|| format!("{} is not a plan record", p.display()))?;
             if r.scenario_crc.is_some() && r.scenario_crc != Some(scenario.packed()?.crc()?) {

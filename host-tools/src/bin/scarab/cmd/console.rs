@@ -16,7 +16,7 @@ use scarab_proto::message::{Algorithm, PlanReply, PlanRequest, ReplanRequest, Re
 use scarab_proto::qemu::Qemu;
 
 use super::load_scenario;
-use scarab_host::scenarios::OwnedScenario;
+use scarab_host::scenario::OwnedScenario;
 
 /// A byte stream to the board.
 pub trait Link: Read + Write + Send {}
@@ -279,10 +279,10 @@ impl Console {
                     num(3, "RADIUS")?,
                     num(4, "HEIGHT")?,
                 );
-                if !(h > 0.0 && h <= scarab_host::zones::MAX_HEIGHT) {
+                if !(h > 0.0 && h <= scarab_host::io::zones::MAX_HEIGHT) {
                     anyhow::bail!(
                         "threat: HEIGHT must be above 0 and at most {} m (it is {h})",
-                        scarab_host::zones::MAX_HEIGHT
+                        scarab_host::io::zones::MAX_HEIGHT
                     );
                 }
                 let o = self.scenario.as_ref().context(
@@ -302,10 +302,10 @@ impl Console {
                 let r = r * o
                     .georef
                     .as_ref()
-                    .map_or(1.0, |g| scarab_host::geo::grid_scale(g, x, y));
+                    .map_or(1.0, |g| scarab_host::io::geo::grid_scale(g, x, y));
                 // A wall from the lowest ground under the disc up to HEIGHT
                 // above the ground at its axis (docs/MODEL.md, zones).
-                let t = scarab_host::zones::wall(sc.terrain(), [x, y], r, ground, h);
+                let t = scarab_host::io::zones::wall(sc.terrain(), [x, y], r, ground, h);
                 let rep = self.client.call(&Request::AddThreat(t), &mut printer)?;
                 if rep == Response::Ack
                     && let Some(o) = &mut self.scenario
@@ -429,7 +429,7 @@ impl Console {
                 // again (a fixed-wing export, the terrain frame, `scarab
                 // eval`) reloads and packs it.
                 let blob = scenario_beside(file)?;
-                let b = scarab_host::eval::board_record(
+                let b = scarab_host::plan::eval::board_record(
                     o,
                     &p.waypoints,
                     None,
@@ -484,10 +484,10 @@ impl Console {
         let stdin = std::io::stdin();
         let interactive = script.is_none();
         // Lines are bounded: a script of `/dev/zero` is one line that never ends.
-        let max = scarab_host::files::LINE_MAX;
+        let max = scarab_host::io::files::LINE_MAX;
         let lines: Box<dyn Iterator<Item = Result<String>>> = match script {
-            None | Some("-") => Box::new(scarab_host::files::bounded_lines(stdin.lock(), max)),
-            Some(f) => Box::new(scarab_host::files::bounded_lines(
+            None | Some("-") => Box::new(scarab_host::io::files::bounded_lines(stdin.lock(), max)),
+            Some(f) => Box::new(scarab_host::io::files::bounded_lines(
                 std::io::BufReader::new(
                     std::fs::File::open(f).with_context(|| format!("cannot read {f}"))?,
                 ),

@@ -8,13 +8,13 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 
-use scarab_host::cover::field::{self, FieldCrs};
 use scarab_host::cover::route::Order;
 use scarab_host::cover::{CoverSpec, Objective, cover};
+use scarab_host::io::field::{self, FieldCrs};
 use scarab_host::record::PlanRecord;
 use scarab_host::record::job::{Aircraft, FleetSpec, JobRecord};
-use scarab_host::scenario_file;
-use scarab_host::scenarios::OwnedScenario;
+use scarab_host::scenario;
+use scarab_host::scenario::OwnedScenario;
 use scarab_host::sortie::JobOptions;
 
 /// Options of `scarab cover` (each overrides the scenario file's `[coverage]`).
@@ -111,7 +111,7 @@ fn settings(a: &CoverArgs) -> Result<(CoverSpec, Option<PathBuf>, FieldCrs)> {
     let mut crs = FieldCrs::Auto;
     let mut headland_set = false;
     if a.scenario.extension().is_some_and(|e| e == "toml")
-        && let Some(c) = scenario_file::coverage(&a.scenario)?
+        && let Some(c) = scenario::file::coverage(&a.scenario)?
     {
         let dir = a.scenario.parent().unwrap_or(Path::new("."));
         field = c.field.map(|f| dir.join(f));
@@ -256,12 +256,12 @@ fn job_options(a: &CoverArgs, owned: &OwnedScenario) -> Result<Option<JobOptions
     let aircraft = match &a.aircraft {
         Some(f) => {
             // An aircraft file: its keys at the top, or in an [aircraft] table.
-            match scenario_file::aircraft(f, false)? {
+            match scenario::file::aircraft(f, false)? {
                 Some(x) => Some(x),
-                None => scenario_file::aircraft(f, true)?,
+                None => scenario::file::aircraft(f, true)?,
             }
         }
-        None if toml => scenario_file::aircraft(&a.scenario, false)?,
+        None if toml => scenario::file::aircraft(&a.scenario, false)?,
         None => None,
     };
     let fleet_given = a.aircraft_count.is_some();
@@ -269,8 +269,8 @@ fn job_options(a: &CoverArgs, owned: &OwnedScenario) -> Result<Option<JobOptions
         return Ok(None);
     };
     let refills = match &a.refill {
-        Some(f) => scarab_host::refills::read(f, owned)?,
-        None if toml => scenario_file::refills(&a.scenario, owned)?,
+        Some(f) => scarab_host::scenario::refills::read(f, owned)?,
+        None if toml => scenario::file::refills(&a.scenario, owned)?,
         None => Vec::new(),
     };
     let mut fleet = FleetSpec::default();
@@ -398,7 +398,7 @@ pub fn run(a: CoverArgs) -> Result<bool> {
         }
     };
     let mut done = cover(&owned, &areas, &spec, &mut progress)?;
-    done.record.scenario_source = Some(scarab_host::scenarios::source_of(
+    done.record.scenario_source = Some(scarab_host::scenario::source_of(
         &a.scenario.display().to_string(),
     ));
     done.record.elapsed_ms = t0.elapsed().as_secs_f64() * 1e3;
@@ -410,36 +410,36 @@ pub fn run(a: CoverArgs) -> Result<bool> {
         Ok(p)
     };
     let pj = write("plan.json", &serde_json::to_string_pretty(r)?)?;
-    let opts = scarab_host::export::MissionOptions {
+    let opts = scarab_host::mission::MissionOptions {
         force: true,
         ..Default::default()
     };
     // The picture of the job goes through the gate as any mission does.
-    let checked = scarab_host::export::gate::check_on(r.clone(), &owned)
+    let checked = scarab_host::mission::gate::check_on(r.clone(), &owned)
         .map_err(|e| anyhow::anyhow!("the coverage plan: {e}"))?;
     let gj = write(
         "coverage.geojson",
-        &scarab_host::export::geojson(&checked, opts)?,
+        &scarab_host::mission::geojson(&checked, opts)?,
     )?;
     let sv = write(
         "cover.svg",
-        &scarab_host::plot::coverage::top(&owned, &done)?,
+        &scarab_host::view::coverage::top(&owned, &done)?,
     )?;
     let pr = write(
         "cover-profile.svg",
-        &scarab_host::plot::coverage::profile(&owned, r)?,
+        &scarab_host::view::coverage::profile(&owned, r)?,
     )?;
     if let Some(w) = overspray_warning(r) {
         eprintln!("warning: {w}");
     }
     if let Some(o) = &job {
         let mut j = scarab_host::sortie::job(&owned, &done, &spec, o, &mut progress)?;
-        let source = scarab_host::scenarios::source_of(&a.scenario.display().to_string());
+        let source = scarab_host::scenario::source_of(&a.scenario.display().to_string());
         for s in &mut j.sorties {
             s.record.scenario_source = Some(source.clone());
         }
         let jp = write("job.json", &serde_json::to_string_pretty(&j)?)?;
-        let ss = write("sorties.svg", &scarab_host::plot::sorties::top(&owned, &j)?)?;
+        let ss = write("sorties.svg", &scarab_host::view::sorties::top(&owned, &j)?)?;
         let ok = j.sorties.iter().all(|s| s.record.feasible);
         if a.json {
             println!("{}", serde_json::to_string(&j)?);

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand};
 
-use scarab_host::dem::{self, grid};
+use scarab_host::io::dem::{self, grid};
 
 /// `scarab dem` subcommands.
 #[derive(Subcommand, Debug)]
@@ -54,7 +54,7 @@ pub struct ImportArgs {
     pub out: Option<PathBuf>,
 }
 
-pub use scarab_host::dem::file::{DemFile, crs_text};
+pub use scarab_host::io::dem::file::{DemFile, crs_text};
 
 /// Imports `file` as `o` says, its CRS overridden by `crs`, its NODATA
 /// height by `nodata` and its heights' unit by `heights_in` when given.

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
 use scarab_core::cost::CostKind;
-use scarab_host::eval::{evaluate, read_waypoints};
+use scarab_host::plan::eval::{evaluate, read_waypoints};
 use serde_json::Value;
 
 use super::{CostArg, cost_name};
@@ -57,11 +57,13 @@ struct Recorded {
 }
 
 fn recorded(file: &std::path::Path) -> Recorded {
-    let Some(v) =
-        scarab_host::files::read_text(file, "the plan record", scarab_host::files::TEXT_MAX)
-            .ok()
-            .and_then(|t| serde_json::from_str::<Value>(&t).ok())
-    else {
+    let Some(v) = scarab_host::io::files::read_text(
+        file,
+        "the plan record",
+        scarab_host::io::files::TEXT_MAX,
+    )
+    .ok()
+    .and_then(|t| serde_json::from_str::<Value>(&t).ok()) else {
         return Recorded::default();
     };
     Recorded {

@@ -22,11 +22,11 @@ use scarab_core::testfns::{Benchmark, SUITE};
 use serde::Serialize;
 
 use super::{cost_name, encoding_name, load_scenario};
-use scarab_host::algos::{AlgoSpec, DboOverrides};
-use scarab_host::plot::{curves, paths};
+use scarab_host::plan::algos::{AlgoSpec, DboOverrides};
+use scarab_host::plan::stats::{Score, Summary, ranksum, summarize};
 use scarab_host::record::PlanRecord;
-use scarab_host::scenarios::OwnedScenario;
-use scarab_host::stats::{Score, Summary, ranksum, summarize};
+use scarab_host::scenario::OwnedScenario;
+use scarab_host::view::{curves, paths};
 
 /// Options of `scarab experiment`.
 #[derive(Args, Debug)]

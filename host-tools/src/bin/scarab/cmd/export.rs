@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 
-use scarab_host::export::{self, AltMode, Autopilot, End, MissionOptions, Vehicle};
+use scarab_host::mission::{self, AltMode, Autopilot, End, MissionOptions, Vehicle};
 use scarab_host::record::PlanRecord;
 use scarab_host::record::job::{JOB_KIND, JobRecord};
 
@@ -109,8 +109,11 @@ fn extension(f: Format) -> &'static str {
 /// sorties (job.json) to one file per aircraft and sortie.
 pub fn run(a: ExportArgs) -> Result<()> {
     let name = a.plan.display().to_string();
-    let text =
-        scarab_host::files::read_text(&a.plan, "the plan record", scarab_host::files::TEXT_MAX)?;
+    let text = scarab_host::io::files::read_text(
+        &a.plan,
+        "the plan record",
+        scarab_host::io::files::TEXT_MAX,
+    )?;
     let v: serde_json::Value =
         serde_json::from_str(&text).with_context(|| format!("{name}: not JSON"))?;
     if v.get("kind").and_then(|k| k.as_str()) == Some(JOB_KIND) {
@@ -215,7 +218,7 @@ fn run_job(a: &ExportArgs, v: serde_json::Value, name: &str) -> Result<()> {
 /// safety gate.
 fn one(r: PlanRecord, name: &str, a: &ExportArgs, out: &std::path::Path) -> Result<()> {
     // The safety gate: the record against its scenario, loaded again.
-    let mut checked = export::gate::check(r, a.force).map_err(|why| {
+    let mut checked = mission::gate::check(r, a.force).map_err(|why| {
         anyhow::anyhow!("{name}: {why}; plan it again (or export it as it is with --force)")
     })?;
     for n in checked.notes() {
@@ -268,7 +271,7 @@ fn one(r: PlanRecord, name: &str, a: &ExportArgs, out: &std::path::Path) -> Resu
         }
     }
     let r = checked.record();
-    if let Some(why) = export::unsafe_reason(r)
+    if let Some(why) = mission::unsafe_reason(r)
         && a.force
     {
         eprintln!("warning: exporting a plan that is not safe to fly: {why}");
@@ -279,11 +282,11 @@ fn one(r: PlanRecord, name: &str, a: &ExportArgs, out: &std::path::Path) -> Resu
             a.bank_max
         );
     }
-    if a.vehicle == Vehicle::FixedWing && (a.force || export::unsafe_reason(r).is_none()) {
+    if a.vehicle == Vehicle::FixedWing && (a.force || mission::unsafe_reason(r).is_none()) {
         // Every fault at once: the turns' own, then the ground's and the radii.
-        let m = export::mission(&checked, MissionOptions { force: true, ..o })?;
+        let m = mission::mission(&checked, MissionOptions { force: true, ..o })?;
         let mut faults = m.turn_faults(r);
-        match export::fixed_wing::scenario_faults(&checked, name, &m, a.bank_max) {
+        match mission::fixed_wing::scenario_faults(&checked, name, &m, a.bank_max) {
             Ok(f) => faults.extend(f),
             Err(e) if a.force => eprintln!(
                 "warning: the ground under the fixed-wing turns and their radii are not checked: {e:#}"
@@ -293,19 +296,19 @@ fn one(r: PlanRecord, name: &str, a: &ExportArgs, out: &std::path::Path) -> Resu
         if !faults.is_empty() && !a.force {
             bail!(
                 "{name}: refusing to export for a fixed-wing: {} (it starts a square turn {wp_radius} m before the corner, --wp-radius: ArduPlane's min(WP_RADIUS, L1 distance); --force exports it anyway)",
-                export::listed(&faults)
+                mission::listed(&faults)
             );
         }
         for f in faults {
             eprintln!("warning: fixed-wing turn not as planned: {f}");
         }
     }
-    if let Ok(m) = export::mission(&checked, o) {
+    if let Ok(m) = mission::mission(&checked, o) {
         let held = m.held().len();
         if held > 0 {
             eprintln!(
                 "note: {held} corner(s) hold {} s: cut within {} m of the waypoint, as a multirotor that does not stop there flies it (ArduCopter's WPNAV_RADIUS), they would come within a zone",
-                export::HOLD_S,
+                mission::HOLD_S,
                 wp_radius
             );
         }
@@ -324,10 +327,10 @@ fn one(r: PlanRecord, name: &str, a: &ExportArgs, out: &std::path::Path) -> Resu
         }
     }
     let body = match a.format {
-        Format::QgcPlan => export::qgc_plan(&checked, o),
-        Format::Wpl => export::wpl(&checked, o),
-        Format::Geojson => export::geojson(&checked, o),
-        Format::Csv => export::csv(&checked, o),
+        Format::QgcPlan => mission::qgc_plan(&checked, o),
+        Format::Wpl => mission::wpl(&checked, o),
+        Format::Geojson => mission::geojson(&checked, o),
+        Format::Csv => mission::csv(&checked, o),
     };
     let body = body.with_context(|| format!("{name}: cannot export"))?;
     fs::write(out, body).with_context(|| format!("cannot write {}", out.display()))?;

@@ -63,17 +63,17 @@ impl From<CostArg> for CostKind {
     }
 }
 
-pub use scarab_host::load::{beside, check_cost, cost_name, encoding_name};
-use scarab_host::scenarios::OwnedScenario;
+use scarab_host::scenario::OwnedScenario;
+pub use scarab_host::scenario::load::{beside, check_cost, cost_name, encoding_name};
 
-/// [`scarab_host::load::load_scenario`], its notes said on stderr.
+/// [`scarab_host::scenario::load::load_scenario`], its notes said on stderr.
 pub fn load_scenario(name: &str) -> anyhow::Result<OwnedScenario> {
-    scarab_host::load::load_scenario(name).map(said)
+    scarab_host::scenario::load::load_scenario(name).map(said)
 }
 
-/// [`scarab_host::load::load_recorded`], its notes said on stderr.
+/// [`scarab_host::scenario::load::load_recorded`], its notes said on stderr.
 pub fn load_recorded(source: &str, packed: bool) -> anyhow::Result<OwnedScenario> {
-    scarab_host::load::load_recorded(source, packed).map(said)
+    scarab_host::scenario::load::load_recorded(source, packed).map(said)
 }
 
 /// `o` after its load notes are printed (once: they are cleared).

@@ -8,7 +8,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use scarab_core::optim::{Control, Progress};
 use scarab_host::plan::{PlanOptions, Planned, leg_hint, plan};
-use scarab_host::plot::topview;
+use scarab_host::view::topview;
 
 use super::{CostArg, EncodingArg, load_scenario};
 use crate::report::print_summary;
@@ -99,7 +99,7 @@ impl PlanArgs {
 
 /// Plans with `a`'s settings, a progress bar on stderr when `show_progress`.
 pub fn plan_with_bar(
-    owned: &scarab_host::scenarios::OwnedScenario,
+    owned: &scarab_host::scenario::OwnedScenario,
     a: &PlanArgs,
     show_progress: bool,
 ) -> Result<Planned> {
@@ -152,10 +152,10 @@ pub fn run(a: PlanArgs) -> Result<bool> {
         fs::write(&ps, svg).with_context(|| format!("cannot write {}", ps.display()))?;
         fs::write(
             &p3,
-            scarab_host::plot::paths::perspective(&owned, &[(r.algorithm.clone(), r.clone())])?,
+            scarab_host::view::paths::perspective(&owned, &[(r.algorithm.clone(), r.clone())])?,
         )
         .with_context(|| format!("cannot write {}", p3.display()))?;
-        fs::write(&pp, scarab_host::plot::profile::draw(&owned, r)?)
+        fs::write(&pp, scarab_host::view::profile::draw(&owned, r)?)
             .with_context(|| format!("cannot write {}", pp.display()))?;
     }
     let mut csv = String::from("evaluations,best_cost,best_violation\n");

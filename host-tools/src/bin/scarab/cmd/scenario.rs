@@ -47,7 +47,7 @@ pub fn run(c: ScenarioCommand) -> Result<()> {
                 if !scarab_core::presets::NAMES.contains(&a.file.as_str()) {
                     anyhow::bail!("--from-dem applies to the built-in scenarios only");
                 }
-                scarab_host::scenarios::OwnedScenario::build_builtin(&a.file)?
+                scarab_host::scenario::OwnedScenario::build_builtin(&a.file)?
             } else {
                 load_scenario(&a.file)?
             };

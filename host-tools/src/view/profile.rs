@@ -5,7 +5,7 @@ use anyhow::Result;
 
 use super::svg::Svg;
 use crate::record::PlanRecord;
-use crate::scenarios::OwnedScenario;
+use crate::scenario::OwnedScenario;
 
 const W: f64 = 860.0;
 const H: f64 = 360.0;

@@ -7,7 +7,7 @@ use scarab_core::geo::{Crs, Georef};
 use scarab_core::terrain::{GridSpec, Quantization, quantize};
 
 use super::{Projection, Raster};
-use crate::geo;
+use crate::io::geo;
 
 /// World-metres-to-source mapping.
 type ToSource = Box<dyn Fn(f64, f64) -> (f64, f64)>;
@@ -417,7 +417,7 @@ mod reprojected {
         // source at the native cell (0.016 m at 30 m).
         let path =
             std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data/dems/N44W072.hgt");
-        let r = crate::dem::read_as(&path, None, None, None).unwrap();
+        let r = crate::io::dem::read_as(&path, None, None, None).unwrap();
         for cell in [None, Some(30.0)] {
             let o = GridOptions {
                 crop: Some([-71.4, 44.2, -71.2, 44.35]),
@@ -452,7 +452,7 @@ mod reprojected {
                     g.georef.e0 + gx * g.spec.dx as f64,
                     g.georef.n0 + gy * g.spec.dy as f64,
                 );
-                let (la, lo) = crate::geo::from_utm(e, n, zone, south);
+                let (la, lo) = crate::io::geo::from_utm(e, n, zone, south);
                 let (c, rr) = ((lo - r.x_ul) / r.px - 0.5, (r.y_ul - la) / r.py - 0.5);
                 let s = r.sample(c, rr) as f64;
                 assert!(s.is_finite());
@@ -481,7 +481,7 @@ mod reprojected {
             crs: Crs::Local,
             epsg: Some(31467),
             datum: None,
-            projection: Some(crate::dem::projection::Projection::of(31467).unwrap()),
+            projection: Some(crate::io::dem::projection::Projection::of(31467).unwrap()),
             heights_unit: None,
         };
         for cell in [None, Some(20.0), Some(47.0)] {

@@ -16,7 +16,7 @@
 //! off the map) are refused unless forced.
 //!
 //! The pieces: the options here; [`gate`], the safety check every record
-//! passes before it becomes a mission; the mission model (`mission.rs`);
+//! passes before it becomes a mission; the mission model (`items.rs`);
 //! the file formats (`formats.rs`); [`corners`] (the turns an autopilot
 //! flies at a waypoint), [`terrain_frame`] (points added for the terrain
 //! frame) and the antimeridian cut for GeoJSON.
@@ -26,7 +26,7 @@ pub mod corners;
 pub mod fixed_wing;
 mod formats;
 pub mod gate;
-mod mission;
+mod items;
 pub mod terrain_frame;
 #[cfg(test)]
 mod tests;
@@ -37,8 +37,8 @@ use anyhow::Result;
 use crate::record::PlanRecord;
 pub use formats::circles;
 use formats::{csv_of, geojson_of, qgc_plan_of, wpl_of};
-pub(crate) use mission::mission_of;
-pub use mission::{Item, MAX_ITEMS, Mission, MissionPoint, PX4_ACCEPTANCE, listed, unsafe_reason};
+pub(crate) use items::mission_of;
+pub use items::{Item, MAX_ITEMS, Mission, MissionPoint, PX4_ACCEPTANCE, listed, unsafe_reason};
 
 /// How altitudes are given to the flight controller.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

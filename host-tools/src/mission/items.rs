@@ -5,7 +5,7 @@
 use anyhow::{Result, bail};
 
 use super::{AltMode, Autopilot, End, HOLD_S, MissionOptions, Vehicle, corners};
-use crate::geo::world_to_latlon;
+use crate::io::geo::world_to_latlon;
 use crate::record::PlanRecord;
 
 /// One point of the mission.

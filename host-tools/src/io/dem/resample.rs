@@ -372,7 +372,7 @@ fn for_candidates(src: &Raster, q: [(f64, f64); 4], c: [f64; 4], mut f: impl FnM
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::dem::Crs;
+    use crate::io::dem::Crs;
 
     fn raster(cols: usize, rows: usize, f: impl Fn(usize, usize) -> f32) -> Raster {
         let data = (0..rows)

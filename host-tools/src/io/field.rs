@@ -14,7 +14,7 @@ use geojson::{GeoJson, GeometryValue as Value};
 use scarab_core::geo::Georef;
 use scarab_core::terrain::Terrain;
 
-use crate::geo::latlon_to_world;
+use crate::io::geo::latlon_to_world;
 
 /// The frame a GeoJSON file's coordinates are in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -139,12 +139,12 @@ fn rings_of(v: &Value, index: usize) -> Result<Vec<Vec<Vec<Vec<f64>>>>> {
 pub fn read(
     file: &Path,
     g: &Georef,
-    projection: Option<crate::dem::Projection>,
+    projection: Option<crate::io::dem::Projection>,
     terrain: &Terrain<'_>,
     crs: FieldCrs,
 ) -> Result<Areas> {
     let name = file.display().to_string();
-    let text = crate::files::read_text(file, "the field", crate::files::TEXT_MAX)?;
+    let text = crate::io::files::read_text(file, "the field", crate::io::files::TEXT_MAX)?;
     parse(&text, &name, g, projection, terrain, crs)
 }
 
@@ -153,7 +153,7 @@ pub fn parse(
     text: &str,
     name: &str,
     g: &Georef,
-    projection: Option<crate::dem::Projection>,
+    projection: Option<crate::io::dem::Projection>,
     terrain: &Terrain<'_>,
     crs: FieldCrs,
 ) -> Result<Areas> {

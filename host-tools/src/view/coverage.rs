@@ -10,7 +10,7 @@ use crate::cover::Covered;
 use crate::cover::figures::footprint;
 use crate::cover::route::Kind;
 use crate::record::PlanRecord;
-use crate::scenarios::OwnedScenario;
+use crate::scenario::OwnedScenario;
 
 const PLOT: f64 = 760.0;
 const LEFT: f64 = 70.0;

@@ -5,7 +5,7 @@
 use anyhow::{Context, Result, bail};
 use geojson::{GeoJson, GeometryValue};
 
-use crate::scenarios::OwnedScenario;
+use crate::scenario::OwnedScenario;
 
 /// Most refill points a file may give.
 pub const MAX_POINTS: usize = 64;
@@ -57,7 +57,7 @@ pub fn parse(text: &str, name: &str) -> Result<Vec<[f64; 2]>> {
 /// The refill points of the file `path` in `owned`'s world frame.
 pub fn read(path: &std::path::Path, owned: &OwnedScenario) -> Result<Vec<[f64; 2]>> {
     let name = path.display().to_string();
-    let text = crate::files::read_text(path, "the refill file", crate::files::TEXT_MAX)?;
+    let text = crate::io::files::read_text(path, "the refill file", crate::io::files::TEXT_MAX)?;
     let pts = parse(&text, &name)?;
     let Some(g) = owned.georef else {
         bail!("{name}: the scenario has no georeferencing to place refill points on");
@@ -72,10 +72,10 @@ pub fn read(path: &std::path::Path, owned: &OwnedScenario) -> Result<Vec<[f64; 2
     pts.iter()
         .map(|p| {
             if lonlat {
-                crate::geo::latlon_to_world(&g, p[1], p[0]).map(|(x, y)| [x, y])
+                crate::io::geo::latlon_to_world(&g, p[1], p[0]).map(|(x, y)| [x, y])
             } else if let Some(t) = &to_source {
                 let (lo, la) = t.to_lonlat(p[0], p[1])?;
-                crate::geo::latlon_to_world(&g, la, lo).map(|(x, y)| [x, y])
+                crate::io::geo::latlon_to_world(&g, la, lo).map(|(x, y)| [x, y])
             } else {
                 let (x, y) = g.to_world(p[0], p[1]);
                 Ok([x, y])

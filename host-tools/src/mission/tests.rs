@@ -1,7 +1,7 @@
 //! The export's tests: missions, formats, holds and refusals on made-up records.
 
 use super::*;
-use crate::geo::latlon_to_world;
+use crate::io::geo::latlon_to_world;
 use crate::record::PointRecord;
 use scarab_core::geo::{Crs, Georef};
 

@@ -8,7 +8,7 @@ use anyhow::{Result, bail};
 use scarab_core::cost::CostKind;
 use scarab_core::encoding::Encoding;
 
-use crate::scenarios::OwnedScenario;
+use crate::scenario::OwnedScenario;
 
 /// The spelling of a cost model in plan records and on the command line.
 pub fn cost_name(c: CostKind) -> &'static str {
@@ -87,9 +87,10 @@ pub fn load_scenario(name: &str) -> Result<OwnedScenario> {
     let path = std::path::Path::new(name);
     if path.exists() {
         if path.extension().is_some_and(|e| e == "toml") {
-            return crate::scenario_file::load(path);
+            return crate::scenario::file::load(path);
         }
-        let bytes = crate::files::read_bounded(path, "the scenario blob", crate::files::BLOB_MAX)?;
+        let bytes =
+            crate::io::files::read_bounded(path, "the scenario blob", crate::io::files::BLOB_MAX)?;
         return OwnedScenario::from_blob(&bytes, name);
     }
     bail!(

@@ -44,11 +44,11 @@ use scarab_core::terrain::{Lookup, Terrain};
 use scarab_core::threat::Threat;
 use serde::Deserialize;
 
-use crate::dem::file::DemFile;
-use crate::dem::{self, grid};
-use crate::geo;
-use crate::scenarios::OwnedScenario;
-use crate::zones::{Shape, Solid};
+use crate::io::dem::file::DemFile;
+use crate::io::dem::{self, grid};
+use crate::io::geo;
+use crate::io::zones::{Shape, Solid};
+use crate::scenario::OwnedScenario;
 
 /// A position as the file gives it.
 #[derive(Debug, Deserialize)]
@@ -136,7 +136,7 @@ struct FileSpec {
     goal: Place,
     #[serde(default)]
     threats: Vec<ThreatSpec>,
-    /// A GeoJSON file of more zones, relative to this file ([`crate::zones`]).
+    /// A GeoJSON file of more zones, relative to this file ([`crate::io::zones`]).
     zones: Option<String>,
     /// Its coordinates' frame: auto, wgs84 or dem (as a field's).
     zones_crs: Option<String>,
@@ -168,7 +168,7 @@ pub fn aircraft(file: &Path, top: bool) -> Result<Option<crate::record::job::Air
         aircraft: Option<toml::Value>,
     }
     let name = file.display().to_string();
-    let text = crate::files::read_text(file, "the aircraft file", crate::files::TEXT_MAX)?;
+    let text = crate::io::files::read_text(file, "the aircraft file", crate::io::files::TEXT_MAX)?;
     let v: Option<toml::Value> = if top {
         Some(toml::from_str(&text).with_context(|| format!("{name}: not a TOML file"))?)
     } else {
@@ -196,14 +196,14 @@ struct RefillSpec {
 
 /// The `[[refill]]` points of the scenario file `file`, in the world frame
 /// of `owned` (the scenario it describes).
-pub fn refills(file: &Path, owned: &crate::scenarios::OwnedScenario) -> Result<Vec<[f64; 2]>> {
+pub fn refills(file: &Path, owned: &crate::scenario::OwnedScenario) -> Result<Vec<[f64; 2]>> {
     #[derive(Deserialize)]
     struct Only {
         #[serde(default)]
         refill: Vec<RefillSpec>,
     }
     let name = file.display().to_string();
-    let text = crate::files::read_text(file, "the scenario file", crate::files::TEXT_MAX)?;
+    let text = crate::io::files::read_text(file, "the scenario file", crate::io::files::TEXT_MAX)?;
     let o: Only = toml::from_str(&text).with_context(|| format!("{name}: [[refill]]"))?;
     if o.refill.is_empty() {
         return Ok(Vec::new());
@@ -273,7 +273,7 @@ pub fn coverage(file: &Path) -> Result<Option<CoverageFile>> {
         coverage: Option<CoverageFile>,
     }
     let name = file.display().to_string();
-    let text = crate::files::read_text(file, "the scenario file", crate::files::TEXT_MAX)?;
+    let text = crate::io::files::read_text(file, "the scenario file", crate::io::files::TEXT_MAX)?;
     let o: Only = toml::from_str(&text).with_context(|| format!("{name}: [coverage]"))?;
     Ok(o.coverage)
 }
@@ -311,13 +311,13 @@ pub const EDGE_SNAP: f64 = 0.01;
 pub fn load(file: &Path) -> Result<OwnedScenario> {
     let name = file.display().to_string();
     let mut notes = Vec::new();
-    let text = crate::files::read_text(file, "the scenario file", crate::files::TEXT_MAX)?;
+    let text = crate::io::files::read_text(file, "the scenario file", crate::io::files::TEXT_MAX)?;
     let f: FileSpec =
         toml::from_str(&text).with_context(|| format!("{name}: not a valid scenario file"))?;
     let dem_path = file.parent().unwrap_or(Path::new(".")).join(&f.dem);
     let mut source_projection = None;
     let g = if dem_path.extension().is_some_and(|e| e == "dem") {
-        let b = crate::files::read_bounded(&dem_path, "the DEM", crate::files::BLOB_MAX)
+        let b = crate::io::files::read_bounded(&dem_path, "the DEM", crate::io::files::BLOB_MAX)
             .with_context(|| format!("{name}: dem"))?;
         let d = DemFile::from_bytes(&b, &dem_path.display().to_string())?;
         grid::Grid {
@@ -433,7 +433,7 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
                 } else {
                     (x, y)
                 };
-                crate::zones::wall(&terrain, [x, y], radius, ground(ax, ay, what)?, height)
+                crate::io::zones::wall(&terrain, [x, y], radius, ground(ax, ay, what)?, height)
             }
             Solid::Shaped {
                 z0,
@@ -464,12 +464,14 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
         // The radius is metres on the ground; the grid's metres are the map's.
         let radius = t.radius * geo::grid_scale(&g.georef, x, y);
         let solid = match (t.height, t.z0, t.half_height) {
-            (Some(height), None, None) if height > 0.0 && height <= crate::zones::MAX_HEIGHT => {
+            (Some(height), None, None)
+                if height > 0.0 && height <= crate::io::zones::MAX_HEIGHT =>
+            {
                 Solid::Standing { height }
             }
             (Some(height), None, None) => bail!(
                 "{name}: {what}: height must be above 0 and at most {} m (it is {height})",
-                crate::zones::MAX_HEIGHT
+                crate::io::zones::MAX_HEIGHT
             ),
             (None, Some(z0), Some(half_height)) => Solid::Shaped {
                 z0,
@@ -483,11 +485,11 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
     if let Some(z) = &f.zones {
         let path = file.parent().unwrap_or(Path::new(".")).join(z);
         let zname = path.display().to_string();
-        let text = crate::files::read_text(&path, "the zones file", crate::files::TEXT_MAX)
+        let text = crate::io::files::read_text(&path, "the zones file", crate::io::files::TEXT_MAX)
             .with_context(|| format!("{name}: zones"))?;
-        let zones = crate::zones::parse(&text, &zname)?;
+        let zones = crate::io::zones::parse(&text, &zname)?;
         let crs = match f.zones_crs.as_deref() {
-            None | Some("auto") => crate::zones::fits_lonlat(&zones),
+            None | Some("auto") => crate::io::zones::fits_lonlat(&zones),
             Some("wgs84") => true,
             Some("dem") => false,
             Some(v) => bail!("{name}: zones_crs: unknown value '{v}' (auto, wgs84 or dem)"),
@@ -514,10 +516,10 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
             .iter()
             .filter(|z| matches!(z.shape, Shape::Area(_)))
             .count();
-        let circles = (most
-            .saturating_sub(threats.len() + zones.len() - areas + crate::zones::KEPT_FOR_REPLANS)
-            / areas.max(1))
-        .clamp(1, crate::zones::AREA_CIRCLES_MAX);
+        let circles = (most.saturating_sub(
+            threats.len() + zones.len() - areas + crate::io::zones::KEPT_FOR_REPLANS,
+        ) / areas.max(1))
+        .clamp(1, crate::io::zones::AREA_CIRCLES_MAX);
         for zn in &zones {
             let what = zn.label.clone();
             let rings = match &zn.shape {
@@ -529,7 +531,7 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
                 }
                 Shape::Area(rings) => rings,
             };
-            let a = crate::zones::area_circles(rings, |p| to_world(p, &what), circles)?;
+            let a = crate::io::zones::area_circles(rings, |p| to_world(p, &what), circles)?;
             let (c, r) = a.whole;
             if let [(pc, pr)] = a.pieces[..] {
                 notes.push(format!(
@@ -558,9 +560,10 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
             for (pc, pr) in a.pieces {
                 // No known post under it (NODATA, which no plan may fly
                 // over): from the ground at the centre.
-                let lowest = crate::zones::lowest_post(&terrain, pc, pr).unwrap_or(top - height);
+                let lowest =
+                    crate::io::zones::lowest_post(&terrain, pc, pr).unwrap_or(top - height);
                 if lowest < top {
-                    threats.push(crate::zones::prism(pc, pr, lowest, top));
+                    threats.push(crate::io::zones::prism(pc, pr, lowest, top));
                 }
             }
         }

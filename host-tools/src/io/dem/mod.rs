@@ -4,7 +4,7 @@
 //! the northern edge (the order of GeoTIFF, ESRI ASCII and SRTM files), the
 //! georeferencing of its upper-left corner, and the CRS. Cutting, resampling and
 //! quantizing into a [`scarab_core::terrain::Terrain`] happen in
-//! [`crate::scenarios`].
+//! [`crate::scenario`].
 
 pub mod asc;
 pub mod epsg;
@@ -167,7 +167,7 @@ pub fn parse_crs(s: &str) -> Result<CrsOverride> {
 /// An ESRI grid's `.prj` is read only when `read_prj` (no CRS given over it).
 fn read_prj(path: &Path, read_prj: bool) -> Result<Raster> {
     let name = path.display().to_string();
-    let bytes = crate::files::read_bounded(path, "the DEM", crate::files::DEM_MAX)?;
+    let bytes = crate::io::files::read_bounded(path, "the DEM", crate::io::files::DEM_MAX)?;
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
@@ -183,7 +183,8 @@ fn read_prj(path: &Path, read_prj: bool) -> Result<Raster> {
             let mut r = asc::read(&bytes, &name)?;
             let prj = path.with_extension("prj");
             if read_prj && prj.is_file() {
-                let wkt = crate::files::read_text(&prj, "the .prj", crate::files::TEXT_MAX)?;
+                let wkt =
+                    crate::io::files::read_text(&prj, "the .prj", crate::io::files::TEXT_MAX)?;
                 let (crs, datum, p) =
                     prj_crs(&wkt).with_context(|| format!("{}: CRS", prj.display()))?;
                 (r.crs, r.datum, r.epsg, r.projection) = (crs, datum, p.map(|p| p.epsg), p);

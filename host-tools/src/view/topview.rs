@@ -8,7 +8,7 @@ use scarab_core::terrain::Terrain;
 use super::svg::Svg;
 use super::{AGL_RAMP, Frame, hex, ramp, raster, ticks};
 use crate::record::PlanRecord;
-use crate::scenarios::OwnedScenario;
+use crate::scenario::OwnedScenario;
 
 /// Page layout: the plot's longer side in pixels and the margins.
 const PLOT: f64 = 760.0;

@@ -10,12 +10,12 @@ use scarab_core::scenario::MAX_FREE_WAYPOINTS;
 use serde_json::Value;
 
 use crate::record::PlanRecord;
-use crate::scenarios::OwnedScenario;
+use crate::scenario::OwnedScenario;
 
 /// Reads free waypoints `(x, y, z_agl)` from the JSON at `file`.
 pub fn read_waypoints(file: &std::path::Path) -> Result<Vec<[f64; 3]>> {
     let name = file.display();
-    let text = crate::files::read_text(file, "the waypoints", crate::files::TEXT_MAX)?;
+    let text = crate::io::files::read_text(file, "the waypoints", crate::io::files::TEXT_MAX)?;
     let v: Value =
         serde_json::from_str(&text).with_context(|| format!("{name}: not valid JSON"))?;
     let w = v
@@ -88,10 +88,10 @@ pub fn evaluate<F: Real>(
 
 /// The waypoints of record `r` evaluated again on `owned` under cost model
 /// `kind`, in `f32` as they were planned, turned to the heading flown when it
-/// was: what the export's safety gate ([`crate::export::gate`]) compares the
+/// was: what the export's safety gate ([`crate::mission::gate`]) compares the
 /// record with before it writes a mission.
 pub fn reevaluate_on(r: &PlanRecord, owned: &OwnedScenario, kind: CostKind) -> Result<PlanRecord> {
-    crate::load::check_cost(owned, kind)?;
+    crate::scenario::load::check_cost(owned, kind)?;
     let mut sc = owned.scenario_for(kind)?;
     sc.set_heading(r.heading_deg.map(|h| h.to_radians() as f32))
         .map_err(|h| anyhow::anyhow!("heading_deg {h} is not finite"))?;

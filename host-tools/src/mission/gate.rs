@@ -18,7 +18,7 @@ use std::fmt;
 use scarab_core::cost::CostKind;
 
 use crate::record::PlanRecord;
-use crate::scenarios::OwnedScenario;
+use crate::scenario::OwnedScenario;
 
 /// Why the gate refused a record. Each names the field or the check that
 /// failed.
@@ -177,12 +177,14 @@ impl Checked {
 pub fn check(r: PlanRecord, force: bool) -> Result<Checked, GateError> {
     let loaded = match &r.scenario_source {
         None => Err(GateError::NoScenario),
-        Some(source) => crate::load::load_recorded(source, r.terrain_packed).map_err(|e| {
-            GateError::Unloadable {
-                source: source.clone(),
-                why: format!("{e:#}"),
-            }
-        }),
+        Some(source) => {
+            crate::scenario::load::load_recorded(source, r.terrain_packed).map_err(|e| {
+                GateError::Unloadable {
+                    source: source.clone(),
+                    why: format!("{e:#}"),
+                }
+            })
+        }
     };
     let checked = loaded.and_then(|mut owned| {
         let source = r.scenario_source.clone().unwrap_or_default();
@@ -250,10 +252,11 @@ pub fn check_on(mut r: PlanRecord, owned: &OwnedScenario) -> Result<Checked, Gat
 /// to a millimetre, and not FEASIBLE where the record says it is unless
 /// it is.
 fn transit(r: &PlanRecord, owned: &OwnedScenario, source: &str) -> Result<(), GateError> {
-    let kind: CostKind = crate::load::cost_from_name(&r.cost_model).unwrap_or(owned.cost);
-    let again = crate::eval::reevaluate_on(r, owned, kind).map_err(|e| GateError::Unevaluable {
-        why: format!("{e:#}"),
-    })?;
+    let kind: CostKind = crate::scenario::load::cost_from_name(&r.cost_model).unwrap_or(owned.cost);
+    let again =
+        crate::plan::eval::reevaluate_on(r, owned, kind).map_err(|e| GateError::Unevaluable {
+            why: format!("{e:#}"),
+        })?;
     if again.path.len() != r.path.len() {
         return Err(GateError::Path {
             source: source.into(),

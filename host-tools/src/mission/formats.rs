@@ -4,9 +4,9 @@
 use anyhow::{Result, bail};
 use serde_json::json;
 
-use super::mission::{mission_of, uploadable};
+use super::items::{mission_of, uploadable};
 use super::{MissionOptions, antimeridian};
-use crate::geo::world_to_latlon;
+use crate::io::geo::world_to_latlon;
 use crate::record::PlanRecord;
 
 /// QGroundControl `.plan` (JSON, mission version 2).

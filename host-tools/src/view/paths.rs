@@ -7,9 +7,9 @@ use scarab_core::threat::Threat;
 
 use super::svg::Svg;
 use super::{PALETTE, TERRAIN_RAMP, hex, ramp};
-use crate::plot::topview;
 use crate::record::PlanRecord;
-use crate::scenarios::OwnedScenario;
+use crate::scenario::OwnedScenario;
+use crate::view::topview;
 
 /// Top view of `plans` (label, plan) over the scenario.
 pub fn top(sc: &OwnedScenario, plans: &[(String, PlanRecord)]) -> Result<String> {

@@ -10,7 +10,7 @@
 
 use geo::{BooleanOps, BoundingRect, Coord, LineString, MultiPolygon, Polygon, Rect};
 
-use crate::geo::lon_near;
+use crate::io::geo::lon_near;
 
 /// The parts of a line of `[lon, lat, alt]` positions that do not cross the
 /// antimeridian, in order: one part (the line itself) when it does not

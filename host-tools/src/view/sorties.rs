@@ -7,7 +7,7 @@ use anyhow::Result;
 use super::hex;
 use super::svg::Svg;
 use crate::record::job::JobRecord;
-use crate::scenarios::OwnedScenario;
+use crate::scenario::OwnedScenario;
 
 const LEFT: f64 = 70.0;
 const TOP: f64 = 50.0;

@@ -5,6 +5,10 @@
 //! from its command line, the coverage pipeline fills it for each transit.
 //! Progress goes to an observer, never to the terminal.
 
+pub mod algos;
+pub mod eval;
+pub mod stats;
+
 use std::time::Instant;
 
 use anyhow::Result;
@@ -13,10 +17,10 @@ use scarab_core::encoding::Encoding;
 use scarab_core::optim::{Budget, Control, Progress};
 use scarab_core::problem::PathProblem;
 
-use crate::algos::{AlgoSpec, DboOverrides};
-use crate::load::{check_cost, cost_name, encoding_name};
+use crate::plan::algos::{AlgoSpec, DboOverrides};
 use crate::record::PlanRecord;
-use crate::scenarios::OwnedScenario;
+use crate::scenario::OwnedScenario;
+use crate::scenario::load::{check_cost, cost_name, encoding_name};
 
 /// What one plan runs with. `None` fields take the scenario's own setting
 /// or its measured best.
@@ -118,8 +122,9 @@ pub fn plan(
     let names = cost.term_names();
     // The archive keeps each trade-off's point, so `scarab export --pareto`
     // can fly it.
-    let mut problem =
-        PathProblem::<f32, _, _, { crate::algos::MAX_DIM }>::with_archive(&sc, encoding, cost);
+    let mut problem = PathProblem::<f32, _, _, { crate::plan::algos::MAX_DIM }>::with_archive(
+        &sc, encoding, cost,
+    );
     let budget = Budget {
         evaluations: a.evals,
         iterations: a.iters,
