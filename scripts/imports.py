@@ -27,7 +27,7 @@ CRATES = {  # crate -> (src dir, name other crates use for it)
 # scarab-host's folders, top first: each may import only those after it (the
 # order lib.rs and the README draw).
 LAYERS = {"scarab-host": ["<bin>", "companion", "view", "sortie", "mission", "cover",
-                          "plan", "scenario", "record", "io"]}
+                          "plan", "scenario", "record", "io", "error"]}
 
 
 def modules(src):

@@ -143,3 +143,31 @@ fn the_gate_refuses_a_coverage_point_underground() {
         GateError::Unloadable { .. }
     ));
 }
+
+#[test]
+fn errors_say_their_kind_and_name_the_cause() {
+    use scarab_host::error::{Error, ErrorKind};
+    // A name that is neither built in nor a file: invalid, and said so.
+    let e = load_scenario(&repo("examples/no-such-file.toml").display().to_string()).unwrap_err();
+    assert_eq!(e.kind(), ErrorKind::Invalid, "{e}");
+    assert!(e.to_string().contains("unknown scenario"), "{e}");
+    // A file that cannot be read: an I/O error naming it.
+    let missing = repo("examples/no-such-field.geojson");
+    let e = scarab_host::io::files::read_bounded(&missing, "the field", 1 << 20).unwrap_err();
+    assert_eq!(e.kind(), ErrorKind::Io, "{e}");
+    assert!(e.to_string().contains("no-such-field.geojson"), "{e}");
+    // A scenario file that is not TOML: a format error.
+    let dir = std::env::temp_dir().join(format!("scarab-library-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, "[scenario\ncell = ").unwrap();
+    let e = load_scenario(&bad.display().to_string()).unwrap_err();
+    assert_eq!(e.kind(), ErrorKind::Format, "{e}");
+    // A record the gate refuses: refused, and the gate's own error kept.
+    let mut r = planned();
+    r.scenario_source = None;
+    let e: Error = gate::check(r, false).unwrap_err().into();
+    assert_eq!(e.kind(), ErrorKind::Refused, "{e}");
+    assert!(e.downcast_ref::<GateError>().is_some());
+    std::fs::remove_dir_all(&dir).ok();
+}

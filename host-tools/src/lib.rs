@@ -36,7 +36,7 @@
 //! use scarab_host::plan::{PlanOptions, plan};
 //! use scarab_host::sortie;
 //!
-//! # fn main() -> anyhow::Result<()> {
+//! # fn main() -> scarab_host::error::Result<()> {
 //! let file = "../examples/fields/hole.toml";
 //! let owned = load_scenario(file)?;
 //!
@@ -82,6 +82,7 @@
 #[cfg(feature = "companion")]
 pub mod companion;
 pub mod cover;
+pub mod error;
 pub mod io;
 pub mod mission;
 pub mod plan;

@@ -14,7 +14,7 @@
 //! that is not positive, a polygon whose vertex count does not match) is
 //! reported by its index and left out; the others are kept.
 
-use anyhow::Result;
+use crate::error::Result;
 use mavlink::dialects::ardupilotmega::{MISSION_ITEM_INT_DATA, MavCmd};
 use scarab_core::geo::Georef;
 use scarab_core::threat::Threat;

@@ -13,7 +13,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError, Sender, channel};
 use std::time::Duration;
 
-use anyhow::{Result, bail};
+use crate::error::{Result, bail};
 use mavlink::dialects::ardupilotmega::MavMessage;
 use mavlink::error::MessageReadError;
 use mavlink::{MavConnection, MavHeader};
@@ -99,7 +99,7 @@ impl Link {
     pub fn open(url: &str) -> Result<Self> {
         check_url(url)?;
         let mut c = mavlink::connect::<MavMessage>(url)
-            .map_err(|e| anyhow::anyhow!("cannot open the MAVLink link {url}: {e}"))?;
+            .map_err(|e| crate::error::err!("cannot open the MAVLink link {url}: {e}"))?;
         c.set_protocol_version(mavlink::MavlinkVersion::V2);
         // An autopilot on MAVLink 1 still talks to us.
         c.set_allow_recv_any_version(true);
@@ -138,7 +138,7 @@ impl Link {
         self.conn
             .send(&self.header, m)
             .map(|_| ())
-            .map_err(|e| anyhow::anyhow!("cannot send {}: {e}", message_name(m)))
+            .map_err(|e| crate::error::err!("cannot send {}: {e}", message_name(m)))
     }
 
     /// The next thing from the reader, waiting at most `wait`.

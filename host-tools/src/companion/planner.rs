@@ -9,7 +9,7 @@
 use std::os::unix::net::UnixStream;
 use std::time::Duration;
 
-use anyhow::{Context, Result, bail};
+use crate::error::{Context, Result, bail};
 use scarab_core::scenario::Point;
 use scarab_core::threat::Threat;
 use scarab_proto::client::Client;
@@ -125,12 +125,12 @@ impl Planner {
         let mut client = Client::new(a);
         client
             .sync(Duration::from_secs(5))
-            .map_err(|e| anyhow::anyhow!("the planner does not answer: {e}"))?;
+            .map_err(|e| crate::error::err!("the planner does not answer: {e}"))?;
         client.timeout = Duration::from_secs(60);
         let blob = scenario.to_blob()?;
         let r = client
             .upload(&blob)
-            .map_err(|e| anyhow::anyhow!("the scenario upload to the planner failed: {e}"))?;
+            .map_err(|e| crate::error::err!("the scenario upload to the planner failed: {e}"))?;
         if r != Response::Ack {
             bail!(
                 "the planner refused the scenario {} ({r:?}): it must fit the board's capacities (128 x 128 posts)",
@@ -187,7 +187,7 @@ impl Planner {
         let a = self
             .client
             .call(r, &mut |_, _| {})
-            .map_err(|e| anyhow::anyhow!("the planner does not answer: {e}"))?;
+            .map_err(|e| crate::error::err!("the planner does not answer: {e}"))?;
         if a != Response::Ack {
             bail!("the planner refused the plan: {a:?}");
         }
@@ -198,7 +198,7 @@ impl Planner {
                 &|r| matches!(r, Response::Plan(_)),
                 &mut |_, _| {},
             )
-            .map_err(|e| anyhow::anyhow!("the planner did not finish: {e}"))?;
+            .map_err(|e| crate::error::err!("the planner did not finish: {e}"))?;
         match end {
             Response::Plan(p) => Ok(p),
             other => bail!("the planner answered {other:?}"),

@@ -18,7 +18,7 @@
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use anyhow::{Result, bail};
+use crate::error::{Result, bail};
 use mavlink::dialects::ardupilotmega::{
     MavAutopilot, MavCmd, MavMessage, MavMissionType, MavResult, MavSeverity, MavType,
 };
@@ -347,7 +347,7 @@ impl Companion {
             }
             None => p.checked,
         };
-        let checked = checked.map_err(|e| anyhow::anyhow!("the first plan: {e}"))?;
+        let checked = checked.map_err(|e| crate::error::err!("the first plan: {e}"))?;
         let record = checked.record();
         if !record.feasible {
             bail!(

@@ -10,7 +10,7 @@ use std::net::{SocketAddr, TcpListener, TcpStream};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
-use anyhow::{Context, Result};
+use crate::error::{Context, Result};
 use scarab_proto::frame::{self, Deframer, FrameError, MAX_FRAME, MAX_PAYLOAD};
 use scarab_proto::message::{
     self, Capacities, EVENT_SEQ, Envelope, ErrorCode, PROTOCOL_VERSION, PlanReply, ProgressReport,

@@ -36,11 +36,11 @@ fn int_param(v: f64) -> i32 {
 }
 
 /// One export item as a mission item (its `seq` is set by the upload).
-pub fn to_wire(it: &Item) -> anyhow::Result<MISSION_ITEM_INT_DATA> {
+pub fn to_wire(it: &Item) -> crate::error::Result<MISSION_ITEM_INT_DATA> {
     let command = MavCmd::from_u16(it.command)
-        .ok_or_else(|| anyhow::anyhow!("MAV_CMD {} is not in the dialect", it.command))?;
+        .ok_or_else(|| crate::error::err!("MAV_CMD {} is not in the dialect", it.command))?;
     let frame = MavFrame::from_u8(it.frame)
-        .ok_or_else(|| anyhow::anyhow!("MAV_FRAME {} is not in the dialect", it.frame))?;
+        .ok_or_else(|| crate::error::err!("MAV_FRAME {} is not in the dialect", it.frame))?;
     let positioned = it.frame != 2;
     let p = it.params;
     Ok(MISSION_ITEM_INT_DATA {
@@ -76,7 +76,10 @@ pub fn to_wire(it: &Item) -> anyhow::Result<MISSION_ITEM_INT_DATA> {
 
 /// The mission as the autopilot numbers it: home first for ArduPilot (in
 /// the relative frame's datum, AMSL), then every item.
-pub fn items(m: &Mission, autopilot: Autopilot) -> anyhow::Result<Vec<MISSION_ITEM_INT_DATA>> {
+pub fn items(
+    m: &Mission,
+    autopilot: Autopilot,
+) -> crate::error::Result<Vec<MISSION_ITEM_INT_DATA>> {
     let mut out = Vec::with_capacity(m.items.len() + 1);
     if autopilot == Autopilot::Ardupilot {
         out.push(MISSION_ITEM_INT_DATA {

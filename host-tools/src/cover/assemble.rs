@@ -4,7 +4,7 @@
 //! computed from the finished points. The pipeline's missions and each
 //! sortie's ([`crate::sortie`]) are assembled here.
 
-use anyhow::Result;
+use crate::error::Result;
 use geo::MultiPolygon;
 
 use super::route::Kind;

@@ -1,7 +1,7 @@
 //! The work at one swath angle: the parts of the sprayable area one after
 //! the other, each decomposed into cells, swept in swaths and routed.
 
-use anyhow::Result;
+use crate::error::Result;
 use geo::algorithm::buffer::{BufferStyle, LineJoin};
 use geo::{Area, BooleanOps, Buffer, Contains, MultiPolygon, Polygon};
 use scarab_core::coverage::swath::{Swath, SwathSpec, swaths};
@@ -146,7 +146,7 @@ pub(super) fn layout(
         for (n, c) in decompose::cells(&part.inner, angle).iter().enumerate() {
             let mut out: heapless::Vec<Swath<f64>, 2048> = heapless::Vec::new();
             swaths::<f64, 4096, 2048>(c, &sw, &mut out).map_err(|e| {
-                anyhow::anyhow!(
+                crate::error::err!(
                     "cell {} at {angle_deg:.1} degrees: {e}",
                     all_cells.len() + n + 1
                 )

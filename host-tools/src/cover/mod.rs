@@ -29,7 +29,7 @@ mod regions;
 pub mod route;
 mod transit;
 
-use anyhow::{Context, Result, bail};
+use crate::error::{Context, Result, bail};
 use geo::{Area, MultiPolygon, Polygon};
 use scarab_core::coverage::follow::{FollowSpec, Vertex, follow};
 use scarab_core::terrain::Terrain;
@@ -106,16 +106,19 @@ fn follow_pieces(
         for w in p.pts.windows(2) {
             let z0 = out.last().map(|v| v.0.z);
             follow(t, w[0], w[1], z0, &fs, &mut buf).map_err(|e| {
-                anyhow::Error::new(Unfollowable {
-                    kind: p.kind,
-                    what: format!(
-                        "terrain following of piece {} ({:?}) from ({:.1}, {:.1}): {e}",
-                        n + 1,
-                        p.kind,
-                        w[0][0],
-                        w[0][1]
-                    ),
-                })
+                crate::error::Error::from_source(
+                    crate::error::ErrorKind::Invalid,
+                    Unfollowable {
+                        kind: p.kind,
+                        what: format!(
+                            "terrain following of piece {} ({:?}) from ({:.1}, {:.1}): {e}",
+                            n + 1,
+                            p.kind,
+                            w[0][0],
+                            w[0][1]
+                        ),
+                    },
+                )
             })?;
             let skip = usize::from(out.last().is_some_and(|l| {
                 (l.0.x - buf[0].x).hypot(l.0.y - buf[0].y) < 1e-9 && (l.0.z - buf[0].z).abs() < 1e-9
@@ -249,6 +252,7 @@ pub fn cover(
     }
     if reg.sprayable.0.len() > MAX_PARTS {
         bail!(
+            Limit,
             "the sprayable area is {} separate parts, more than the {MAX_PARTS} a job may have (holes, no-spray \
              and no-fly areas cut it up): spray it as several fields",
             reg.sprayable.0.len()
@@ -404,7 +408,7 @@ pub fn cover(
     }
     if cands.is_empty() {
         return Err(first_error.map_or_else(
-            || anyhow::anyhow!("no swath angle to try"),
+            || crate::error::err!("no swath angle to try"),
             |e| e.context("no swath angle can be flown"),
         ));
     }

@@ -2,7 +2,7 @@
 //! optimizer round the zones, or flown straight where that is shorter than a
 //! planner's legs and clear.
 
-use anyhow::{Context, Result};
+use crate::error::{Context, Result};
 use scarab_core::coverage::follow::{FollowSpec, Vertex, follow};
 use scarab_core::scenario::Point;
 

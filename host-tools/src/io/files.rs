@@ -13,7 +13,7 @@
 use std::io::{BufRead, Read};
 use std::path::Path;
 
-use anyhow::{Context, Result, bail};
+use crate::error::{Context, Result, bail};
 
 /// The largest DEM file read: an uncompressed `f32` GeoTIFF of the 100 M
 /// cells a DEM reader accepts is 400 MB, an ESRI ASCII grid of them more.
@@ -85,7 +85,7 @@ fn kind(meta: &std::fs::Metadata) -> &'static str {
 pub fn read_text(path: &Path, what: &str, max: u64) -> Result<String> {
     let bytes = read_bounded(path, what, max)?;
     String::from_utf8(bytes).map_err(|e| {
-        anyhow::anyhow!(
+        crate::error::err!(
             "{what} {} is not UTF-8 text (byte {} is not)",
             path.display(),
             e.utf8_error().valid_up_to()
@@ -143,7 +143,7 @@ impl<R: BufRead> Iterator for BoundedLines<R> {
         }
         if buf.len() > self.max || (!ended && buf.len() as u64 >= limit) {
             self.done = true;
-            return Some(Err(anyhow::anyhow!(
+            return Some(Err(crate::error::err!(
                 "line {} is longer than the {} a line may be",
                 self.line,
                 size(self.max as u64)
@@ -151,7 +151,7 @@ impl<R: BufRead> Iterator for BoundedLines<R> {
         }
         Some(
             String::from_utf8(buf)
-                .map_err(|_| anyhow::anyhow!("line {} is not UTF-8 text", self.line)),
+                .map_err(|_| crate::error::err!("line {} is not UTF-8 text", self.line)),
         )
     }
 }

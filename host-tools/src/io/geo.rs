@@ -2,7 +2,7 @@
 //! well under a millimetre within a zone), and the world-to-geographic mapping
 //! of a scenario.
 
-use anyhow::{Result, bail};
+use crate::error::{Result, bail};
 use scarab_core::geo::{Crs, Georef};
 
 const A: f64 = 6_378_137.0;

@@ -19,7 +19,7 @@
 //! [`enclosing_circle`], [`densified`]); `scenario_file` puts them on the
 //! grid.
 
-use anyhow::{Context, Result, bail};
+use crate::error::{Context, Result, bail};
 use geojson::{GeoJson, GeometryValue as Value, JsonObject};
 
 /// What a feature's outline is, in the file's coordinates.

@@ -4,7 +4,7 @@
 //! scenario's cruise speed allows ([`scenario_faults`]). The export refuses
 //! such a mission (`scarab export --vehicle fixed-wing`) unless forced.
 
-use anyhow::{Result, bail};
+use crate::error::{Result, bail};
 
 use super::Mission;
 use super::gate::Checked;

@@ -1,7 +1,7 @@
 //! The mission files: QGroundControl `.plan`, QGC WPL 110 (Mission Planner),
 //! GeoJSON and CSV, each written from the same [`super::Mission`].
 
-use anyhow::{Result, bail};
+use crate::error::{Result, bail};
 use serde_json::json;
 
 use super::items::{mission_of, uploadable};

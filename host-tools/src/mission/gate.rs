@@ -112,6 +112,12 @@ impl fmt::Display for GateError {
 
 impl std::error::Error for GateError {}
 
+impl From<GateError> for crate::error::Error {
+    fn from(e: GateError) -> Self {
+        crate::error::Error::from_source(crate::error::ErrorKind::Refused, e)
+    }
+}
+
 /// A plan record the gate let through: checked against its scenario, its
 /// georeference the scenario's; or let through by `force`, with why in
 /// [`Checked::warnings`].
@@ -148,9 +154,13 @@ impl Checked {
     /// The record cut for the terrain frame over its scenario's grid
     /// ([`super::terrain_frame::densify`]): points added on the planned line
     /// only, so the check still holds. Needs the scenario.
-    pub fn for_terrain_frame(mut self, tolerance: f64, max_leg: f64) -> anyhow::Result<Checked> {
+    pub fn for_terrain_frame(
+        mut self,
+        tolerance: f64,
+        max_leg: f64,
+    ) -> crate::error::Result<Checked> {
         let Some(owned) = &self.scenario else {
-            anyhow::bail!(
+            crate::error::bail!(
                 "the terrain frame needs the plan's scenario, to give each waypoint its height above the ground under it, and {}; export it with --alt-mode relative or amsl",
                 self.warnings.join("; ")
             );

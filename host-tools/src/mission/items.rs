@@ -2,7 +2,7 @@
 //! latitude/longitude with their three altitudes, the home, and the items
 //! (takeoff, waypoints, holds at corners, the sprayer, the end).
 
-use anyhow::{Result, bail};
+use crate::error::{Result, bail};
 
 use super::{AltMode, Autopilot, End, HOLD_S, MissionOptions, Vehicle, corners};
 use crate::io::geo::world_to_latlon;
@@ -98,6 +98,7 @@ pub(super) fn uploadable(m: Mission) -> Result<Mission> {
     let n = m.items.len() + 1;
     if n > MAX_ITEMS {
         bail!(
+            Limit,
             "the mission has {n} items (home included), more than the {MAX_ITEMS} MAVLink's mission protocol can count; raise --max-leg or --terrain-tolerance"
         );
     }
@@ -148,7 +149,10 @@ pub fn unsafe_reason(r: &PlanRecord) -> Option<String> {
 pub(crate) fn mission_of(r: &PlanRecord, o: MissionOptions) -> Result<Mission> {
     if let Some(why) = unsafe_reason(r) {
         if !o.force {
-            bail!("refusing to export: {why} (--force exports it anyway)");
+            bail!(
+                Refused,
+                "refusing to export: {why} (--force exports it anyway)"
+            );
         }
         if r.path.len() < 2 {
             bail!("cannot export: {why}");

@@ -31,7 +31,7 @@ pub mod terrain_frame;
 #[cfg(test)]
 mod tests;
 
-use anyhow::Result;
+use crate::error::Result;
 
 #[cfg(test)]
 use crate::record::PlanRecord;

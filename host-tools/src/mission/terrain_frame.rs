@@ -16,7 +16,7 @@
 //! plan, at or above it, and its height above ground between two points is
 //! between theirs, which the plan keeps in the band.
 
-use anyhow::{Result, bail};
+use crate::error::{Result, bail};
 
 use crate::record::{PlanRecord, PointRecord};
 

@@ -1,6 +1,6 @@
 //! The algorithms the CLI can run, by name, at the host's capacities.
 
-use anyhow::{Result, bail};
+use crate::error::{Result, bail};
 use scarab_core::float::Real;
 use scarab_core::optim::dbo::{Dbo, DboParams};
 use scarab_core::optim::de::{De, DeParams};
@@ -345,6 +345,6 @@ impl AlgoSpec {
                 run(&mut *o, p, budget, seed, observer)
             }
         };
-        out.map_err(|e| anyhow::anyhow!("{}: {e}", self.label))
+        out.map_err(|e| crate::error::err!("{}: {e}", self.label))
     }
 }

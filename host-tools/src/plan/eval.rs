@@ -2,7 +2,7 @@
 //! put to again, by `scarab eval`, by the export's safety gate and by the
 //! companion after each answer from the board's code.
 
-use anyhow::{Context, Result, bail};
+use crate::error::{Context, Result, bail};
 use scarab_core::cost::{AnyCost, CostKind, CostModel};
 use scarab_core::float::Real;
 use scarab_core::problem::PathProblem;
@@ -94,7 +94,7 @@ pub fn reevaluate_on(r: &PlanRecord, owned: &OwnedScenario, kind: CostKind) -> R
     crate::scenario::load::check_cost(owned, kind)?;
     let mut sc = owned.scenario_for(kind)?;
     sc.set_heading(r.heading_deg.map(|h| h.to_radians() as f32))
-        .map_err(|h| anyhow::anyhow!("heading_deg {h} is not finite"))?;
+        .map_err(|h| crate::error::err!("heading_deg {h} is not finite"))?;
     let n = r.waypoints.len();
     if n == 0 || n > MAX_FREE_WAYPOINTS {
         bail!("{n} waypoints (1..={MAX_FREE_WAYPOINTS} allowed)");
@@ -149,7 +149,7 @@ pub fn board_record(
     let packed = flown.packed()?;
     let mut sc = packed.scenario()?;
     sc.set_heading(heading)
-        .map_err(|h| anyhow::anyhow!("the heading {h} is not finite"))?;
+        .map_err(|h| crate::error::err!("the heading {h} is not finite"))?;
     let mut r = evaluate::<f32>(&sc, o.cost, &o.weights, &wps);
     packed.stamp(&mut r, source)?;
     r.heading_deg = heading.map(|h| f64::from(h).to_degrees());

@@ -11,7 +11,7 @@ pub mod stats;
 
 use std::time::Instant;
 
-use anyhow::Result;
+use crate::error::Result;
 use scarab_core::cost::{AnyCost, CostKind, CostModel};
 use scarab_core::encoding::Encoding;
 use scarab_core::optim::{Budget, Control, Progress};
@@ -113,7 +113,7 @@ pub fn plan(
     check_cost(owned, kind)?;
     let mut sc = owned.scenario_for(kind)?;
     sc.set_heading(a.heading.map(|h| h.to_radians() as f32))
-        .map_err(|h| anyhow::anyhow!("--heading: {h} is not a finite angle"))?;
+        .map_err(|h| crate::error::err!("--heading: {h} is not a finite angle"))?;
     let encoding: Encoding = a.encoding.unwrap_or(owned.encoding);
     let (algo_name, pop) = a.resolved();
     let algo =

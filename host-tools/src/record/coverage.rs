@@ -3,7 +3,7 @@
 //! they live with the record; the coverage pipeline ([`crate::cover`]) fills
 //! them in, the export and the pictures read them.
 
-use anyhow::{Result, bail};
+use crate::error::{Result, bail};
 use serde::{Deserialize, Serialize};
 
 /// What the swath angle is chosen for.

@@ -3,7 +3,7 @@
 //! its own) with its litres, energy and times. These are `job.json`'s types;
 //! [`crate::sortie`] fills them in, the export and the pictures read them.
 
-use anyhow::{Result, bail};
+use crate::error::{Result, bail};
 use serde::{Deserialize, Serialize};
 
 use super::PlanRecord;

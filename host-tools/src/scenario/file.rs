@@ -35,7 +35,7 @@
 
 use std::path::Path;
 
-use anyhow::{Context, Result, bail};
+use crate::error::{Context, Result, bail};
 use scarab_core::cost::CostKind;
 use scarab_core::encoding::Encoding;
 use scarab_core::geo::Georef;
@@ -655,6 +655,7 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
         source_projection,
         notes,
     };
-    o.scenario().map_err(|e| anyhow::anyhow!("{name}: {e:#}"))?;
+    o.scenario()
+        .map_err(|e| crate::error::err!("{name}: {e:#}"))?;
     Ok(o)
 }

@@ -4,7 +4,7 @@
 //! Everything that reads a scenario a user names goes through
 //! [`load_scenario`]; a plan record's scenario through [`load_recorded`].
 
-use anyhow::{Result, bail};
+use crate::error::{Result, bail};
 use scarab_core::cost::CostKind;
 use scarab_core::encoding::Encoding;
 

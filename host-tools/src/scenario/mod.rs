@@ -9,7 +9,7 @@ pub mod refills;
 use std::io::Cursor;
 use std::sync::OnceLock;
 
-use anyhow::{Context, Result, bail};
+use crate::error::{Context, Result, bail};
 use scarab_core::cost::CostKind;
 use scarab_core::encoding::Encoding;
 use scarab_core::presets::{self, Region};
@@ -87,13 +87,14 @@ impl OwnedScenario {
         }
         .with_context(|| format!("scenario {}: terrain", self.name))?;
         let excess = t.spec().excess;
-        let sc = Scenario::new(t, self.params, &self.threats)
-            .map_err(|e| anyhow::anyhow!("scenario {}: {}", self.name, self.explain(e, excess)))?;
+        let sc = Scenario::new(t, self.params, &self.threats).map_err(|e| {
+            crate::error::err!("scenario {}: {}", self.name, self.explain(e, excess))
+        })?;
         // SPSO's benchmark cost measures no turn limit: its waypoints stay
         // as SPSO's own code has them.
         Ok(if cost == CostKind::Spso {
             sc.with_merge_radius(0.0)
-                .map_err(|r| anyhow::anyhow!("merge radius {r}"))?
+                .map_err(|r| crate::error::err!("merge radius {r}"))?
         } else {
             sc
         })
@@ -172,8 +173,9 @@ impl OwnedScenario {
         let mut grid = Box::new(scarab_service::Grid::new());
         let mut rx: Box<Receiver<{ scarab_service::MAX_HEADER }, { 8 * scarab_service::MAX_ROW }>> =
             Box::new(Receiver::new());
-        let refused =
-            |e: blob::BlobError| anyhow::anyhow!("scenario {}: a board refuses it: {e}", self.name);
+        let refused = |e: blob::BlobError| {
+            crate::error::err!("scenario {}: a board refuses it: {e}", self.name)
+        };
         rx.reset(Some(bytes.len() as u64));
         rx.push(&bytes, &mut grid).map_err(refused)?;
         let header = rx.finish(&grid).map_err(refused)?;
@@ -240,7 +242,7 @@ impl OwnedScenario {
         let mut threats = heapless::Vec::new();
         for t in &self.threats {
             threats.push(*t).map_err(|_| {
-                anyhow::anyhow!(
+                crate::error::err!(
                     "scenario {}: more than {} threats",
                     self.name,
                     scarab_core::scenario::MAX_THREATS
@@ -264,7 +266,7 @@ impl OwnedScenario {
         self.scenario()?;
         let mut out = vec![0u8; blob::encoded_len_bound(self.spec.nx, self.spec.ny)];
         let n = blob::encode(&self.header()?, &self.posts, &mut out)
-            .map_err(|e| anyhow::anyhow!("scenario {}: {e}", self.name))?;
+            .map_err(|e| crate::error::err!("scenario {}: {e}", self.name))?;
         out.truncate(n);
         Ok(out)
     }
@@ -274,7 +276,8 @@ impl OwnedScenario {
         // Two bytes a post in the blob bound the posts, so one checked decode
         // (one CRC pass) suffices where `peek` first would make two.
         let mut posts = vec![0u16; bytes.len() / 2];
-        let (h, _) = blob::decode(bytes, &mut posts).map_err(|e| anyhow::anyhow!("{file}: {e}"))?;
+        let (h, _) =
+            blob::decode(bytes, &mut posts).map_err(|e| crate::error::err!("{file}: {e}"))?;
         posts.truncate(h.spec.nx as usize * h.spec.ny as usize);
         let quant = quant_of(&h.spec, &posts);
         Ok(OwnedScenario {

@@ -2,7 +2,7 @@
 //! longitude/latitude or the DEM's CRS (told apart as zone files are: every
 //! coordinate within +-180, +-90 is longitude/latitude).
 
-use anyhow::{Context, Result, bail};
+use crate::error::{Context, Result, bail};
 use geojson::{GeoJson, GeometryValue};
 
 use crate::scenario::OwnedScenario;
@@ -44,7 +44,7 @@ pub fn parse(text: &str, name: &str) -> Result<Vec<[f64; 2]>> {
                 ),
             }
             if out.len() > MAX_POINTS {
-                bail!("{name}: more than {MAX_POINTS} refill points");
+                bail!(Limit, "{name}: more than {MAX_POINTS} refill points");
             }
         }
     }

@@ -5,7 +5,7 @@
 //! litres, energy and time measured on the finished points ([`fly`]), the
 //! figures the job reports and the battery is checked against.
 
-use anyhow::{Context, Result};
+use crate::error::{Context, Result};
 use scarab_core::terrain::Lookup;
 
 use super::energy::Power;

@@ -11,7 +11,7 @@
 //! positions anywhere in that window. On the ground an aircraft is on its
 //! pad, which is at least the separation from every other pad.
 
-use anyhow::{Result, bail};
+use crate::error::{Result, bail};
 use geo::{Contains, Coord};
 
 use super::split::turns_at;

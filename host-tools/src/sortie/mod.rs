@@ -21,7 +21,7 @@ pub mod energy;
 pub mod fleet;
 pub mod split;
 
-use anyhow::{Context, Result, bail};
+use crate::error::{Context, Result, bail};
 use geo::{Contains, Coord, MultiPolygon};
 use scarab_core::terrain::Lookup;
 
@@ -124,7 +124,7 @@ pub fn job(
         o.refills.clone()
     };
     if refills.len() > 64 {
-        bail!("{} refill points: at most 64", refills.len());
+        bail!(Limit, "{} refill points: at most 64", refills.len());
     }
     for (k, p) in refills.iter().enumerate() {
         check_refill(owned, c, k, *p, spec.zone_margin)?;

@@ -9,7 +9,7 @@
 //! sorties are then planned and measured ([`super::build`]), and cut again
 //! with a larger factor when a planned transit came out dearer.
 
-use anyhow::{Result, bail};
+use crate::error::{Result, bail};
 
 use super::energy::Power;
 use crate::record::PointRecord;
@@ -357,6 +357,7 @@ impl Model<'_> {
         legs.reverse();
         if legs.len() > SORTIES_MAX {
             bail!(
+                Limit,
                 "the job needs {} sorties, more than the {SORTIES_MAX} Scarab plans: a larger tank_l or battery_wh, or a smaller field",
                 legs.len()
             );
@@ -366,7 +367,7 @@ impl Model<'_> {
 
     /// Why no split exists: the furthest the work can be taken, and what
     /// stops it there.
-    fn why_not(&self, t: &Track, best: &[Vec<f64>]) -> anyhow::Error {
+    fn why_not(&self, t: &Track, best: &[Vec<f64>]) -> crate::error::Error {
         let reached = (0..t.cuts.len())
             .rev()
             .find(|&c| best[c].iter().any(|v| v.is_finite()))
@@ -378,7 +379,7 @@ impl Model<'_> {
         let first = t.pieces.get(reached);
         let usable = self.cap_j / 3600.0;
         if first.is_some_and(|p| p.litres > self.a.tank_l) {
-            anyhow::anyhow!(
+            crate::error::err!(
                 "the tank (tank_l {} L) is smaller than {:.3} L, one piece of swath ({STEP} m) at the rate: no sortie can spray from ({:.1}, {:.1})",
                 self.a.tank_l,
                 first.map_or(0.0, |p| p.litres),
@@ -386,7 +387,7 @@ impl Model<'_> {
                 c.xyz[1]
             )
         } else {
-            anyhow::anyhow!(
+            crate::error::err!(
                 "no sortie can take the work on from ({:.1}, {:.1}), {:.0} % of the way along the route: the transits to it and back from refill point {} alone take about {transits:.1} Wh of the {usable:.1} Wh a sortie may use (battery_wh less the reserve); a refill point nearer the field, or a larger battery",
                 c.xyz[0],
                 c.xyz[1],
@@ -436,7 +437,10 @@ impl Model<'_> {
             total += c + if legs.len() > 1 { self.a.refill_s } else { 0.0 };
             i = j;
             if legs.len() > SORTIES_MAX {
-                bail!("the naive split needs more than {SORTIES_MAX} sorties");
+                bail!(
+                    Limit,
+                    "the naive split needs more than {SORTIES_MAX} sorties"
+                );
             }
         }
         Ok((legs, total))

@@ -2,7 +2,7 @@
 //! footprint, swaths, turns, transits, zones) and the profile of one swath
 //! over the terrain with the tolerance band.
 
-use anyhow::Result;
+use crate::error::Result;
 
 use super::svg::Svg;
 use super::{Frame, boxed_axes, raster, topview};

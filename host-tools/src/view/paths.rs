@@ -2,7 +2,7 @@
 //! the shaded terrain) and a 3D perspective (terrain wireframe, threat
 //! cylinders, the paths at their true altitudes), as the paper's Fig. 3.
 
-use anyhow::Result;
+use crate::error::Result;
 use scarab_core::threat::Threat;
 
 use super::svg::Svg;

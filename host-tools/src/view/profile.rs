@@ -1,7 +1,7 @@
 //! The vertical profile of a plan: the terrain under the path and the flight
 //! altitude along the distance flown, with the allowed height band shaded.
 
-use anyhow::Result;
+use crate::error::Result;
 
 use super::svg::Svg;
 use crate::record::PlanRecord;

@@ -1,6 +1,6 @@
 //! Terrain as a picture: hillshading over a hypsometric tint, encoded as PNG.
 
-use anyhow::Result;
+use crate::error::Result;
 use scarab_core::terrain::Terrain;
 
 use super::{TERRAIN_RAMP, ramp};

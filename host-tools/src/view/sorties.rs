@@ -2,7 +2,7 @@
 //! path over the hillshade, a colour per sortie (each aircraft its own run
 //! of hues, its transits dashed), the pads and the resume points.
 
-use anyhow::Result;
+use crate::error::Result;
 
 use super::hex;
 use super::svg::Svg;

@@ -2,7 +2,7 @@
 //! the path coloured by height above ground, start and goal, axes, a scale bar
 //! and a legend.
 
-use anyhow::Result;
+use crate::error::Result;
 use scarab_core::terrain::Terrain;
 
 use super::svg::Svg;

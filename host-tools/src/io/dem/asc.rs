@@ -6,7 +6,7 @@
 //! (ESRI WKT) gives it; without one, cell sizes below one are taken as degrees
 //! (WGS84 geographic), larger ones as a local metric frame; `--crs` overrides.
 
-use anyhow::{Context, Result, bail};
+use crate::error::{Context, Result, bail};
 
 use super::{Crs, Raster};
 

@@ -3,7 +3,7 @@
 //! a postcard body and a CRC-32C, so a corrupt or foreign file is refused by
 //! name before any of it is used.
 
-use anyhow::{Context, Result, bail};
+use crate::error::{Context, Result, bail};
 use scarab_core::blob::crc32c;
 use scarab_core::geo::{Crs, Georef};
 use scarab_core::terrain::{GridSpec, Quantization};

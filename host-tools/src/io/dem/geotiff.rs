@@ -9,7 +9,7 @@
 
 use std::io::{Read, Seek};
 
-use anyhow::{Context, Result, bail};
+use crate::error::{Context, Result, bail};
 use tiff::decoder::{Decoder, DecodingResult, ifd::Value};
 use tiff::tags::Tag;
 

@@ -2,7 +2,7 @@
 //! geographic rasters to UTM, resample conservatively ([`super::resample`]),
 //! keep holes as NODATA (or fill them when asked), quantize rounding up.
 
-use anyhow::{Context, Result, bail};
+use crate::error::{Context, Result, bail};
 use scarab_core::geo::{Crs, Georef};
 use scarab_core::terrain::{GridSpec, Quantization, quantize};
 
@@ -166,7 +166,10 @@ pub fn build(r: &Raster, o: &GridOptions, name: &str) -> Result<Grid> {
         bail!("{name}: the grid would have {nx} x {ny} posts; at least 2 x 2 are needed");
     }
     if nx.saturating_mul(ny) > 50_000_000 {
-        bail!("{name}: {nx} x {ny} posts is too many; crop or choose a coarser --cell");
+        bail!(
+            Limit,
+            "{name}: {nx} x {ny} posts is too many; crop or choose a coarser --cell"
+        );
     }
     let (dx, dy) = (width / (nx - 1) as f64, height / (ny - 1) as f64);
     let px: Vec<(f64, f64)> = (0..ny)

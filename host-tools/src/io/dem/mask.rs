@@ -18,7 +18,7 @@
 
 use std::io::{Read, Seek, SeekFrom};
 
-use anyhow::{Context, Result, bail};
+use crate::error::{Context, Result, bail};
 use tiff::decoder::Decoder;
 use tiff::tags::Tag;
 
@@ -159,7 +159,10 @@ fn decode<R: Read + Seek>(dec: &mut Decoder<R>, cols: usize, rows: usize) -> Res
     let row_bytes = cw.div_ceil(8);
     let want = row_bytes * ch.min(rows);
     if want > MAX_CHUNK {
-        bail!("the internal mask's chunks of {cw} x {ch} pixels are over {MAX_CHUNK} bytes");
+        bail!(
+            Limit,
+            "the internal mask's chunks of {cw} x {ch} pixels are over {MAX_CHUNK} bytes"
+        );
     }
     let mut valid = vec![false; cols * rows];
     for k in 0..chunks {

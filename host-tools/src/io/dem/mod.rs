@@ -20,7 +20,7 @@ pub mod wkt;
 
 use std::path::Path;
 
-use anyhow::{Context, Result, bail};
+use crate::error::{Context, Result, bail};
 pub use epsg::Datum;
 pub use projection::Projection;
 pub use scarab_core::geo::Crs;
@@ -216,7 +216,7 @@ fn prj_crs(text: &str) -> Result<CrsOverride> {
         // WKT gives them, are the zone's: "ETRS89 / UTM zone 32N (zE-N)"
         // puts the zone before its false easting (32,500,000 m).
         Ok(Crs::Utm { zone, south }) => match parsed.as_ref().ok().map(wkt::Definition::of_wkt) {
-            Some(Ok(d)) if !d.is_utm(zone, south) => anyhow::anyhow!(
+            Some(Ok(d)) if !d.is_utm(zone, south) => crate::error::err!(
                 "the .prj names UTM zone {zone} but its projection is not that zone's"
             ),
             _ => return Ok((Crs::Utm { zone, south }, epsg::datum_in_wkt(text), None)),

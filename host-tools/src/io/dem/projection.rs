@@ -8,7 +8,7 @@
 //! those Helmert parameters (accurate to metres, as PROJ without grids); a
 //! GRS 1980 datum with zero parameters is taken as WGS84, as for UTM.
 
-use anyhow::{Result, bail};
+use crate::error::{Result, bail};
 use proj4rs::proj::Proj;
 
 /// A projected CRS that is not UTM, by its EPSG code.
@@ -54,7 +54,7 @@ impl Projection {
 
     /// The transformations to and from WGS84 longitude/latitude in degrees.
     pub fn transformer(&self) -> Result<Transformer> {
-        let err = |e| anyhow::anyhow!("EPSG:{}: {e:?}", self.epsg);
+        let err = |e| crate::error::err!("EPSG:{}: {e:?}", self.epsg);
         Ok(Transformer {
             map: Proj::from_proj_string(self.proj4).map_err(err)?,
             wgs84: Proj::from_proj_string("+proj=longlat +datum=WGS84 +no_defs").map_err(err)?,

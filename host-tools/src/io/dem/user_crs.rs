@@ -3,7 +3,7 @@
 //! projection's method and parameters from the GeoKeys, matched to the EPSG
 //! registry as a `.prj` is ([`super::wkt::registry_code`]).
 
-use anyhow::{Context, Result, bail};
+use crate::error::{Context, Result, bail};
 
 use super::wkt::{self, Definition};
 

@@ -10,7 +10,7 @@
 //! WGS84 differently; when even its name cannot, the file is refused with
 //! the codes it could be.
 
-use anyhow::{Context, Result, bail};
+use crate::error::{Context, Result, bail};
 
 /// One bracketed WKT node: `KEY["text", 1.5, CHILD[...], ...]`.
 #[derive(Debug)]
@@ -73,7 +73,7 @@ impl<'a> Parser<'a> {
 
     fn node(&mut self, depth: usize) -> Result<Node<'a>> {
         if depth > MAX_DEPTH {
-            bail!("WKT: nodes nest deeper than {MAX_DEPTH}");
+            bail!(Limit, "WKT: nodes nest deeper than {MAX_DEPTH}");
         }
         self.space();
         let key = self.word();

@@ -145,5 +145,5 @@ pub fn run(a: CompanionArgs) -> Result<()> {
         wait_heartbeat: seconds(a.wait, "wait")?,
         status: a.status.clone(),
     };
-    Companion::new(o, log)?.run()
+    Ok(Companion::new(o, log)?.run()?)
 }

@@ -485,7 +485,7 @@ impl Console {
         let interactive = script.is_none();
         // Lines are bounded: a script of `/dev/zero` is one line that never ends.
         let max = scarab_host::io::files::LINE_MAX;
-        let lines: Box<dyn Iterator<Item = Result<String>>> = match script {
+        let lines: Box<dyn Iterator<Item = scarab_host::error::Result<String>>> = match script {
             None | Some("-") => Box::new(scarab_host::io::files::bounded_lines(stdin.lock(), max)),
             Some(f) => Box::new(scarab_host::io::files::bounded_lines(
                 std::io::BufReader::new(

@@ -192,7 +192,7 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
         .algos
         .iter()
         .map(|n| AlgoSpec::parse_label(n))
-        .collect::<Result<_>>()?;
+        .collect::<scarab_host::error::Result<_>>()?;
     let overrides = DboOverrides::parse(&a.params)?;
     let algos: Vec<AlgoSpec> = algos
         .into_iter()
@@ -203,7 +203,7 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
                 Ok(x)
             }
         })
-        .collect::<Result<_>>()?;
+        .collect::<scarab_host::error::Result<_>>()?;
     let problems = match (&a.scenario, &a.suite) {
         (Some(s), None) => Problems::Scenario(Box::new(load_scenario(s)?)),
         (None, Some(s)) if s == "classic" || s == "shifted" => {

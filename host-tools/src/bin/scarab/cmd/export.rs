@@ -291,7 +291,7 @@ fn one(r: PlanRecord, name: &str, a: &ExportArgs, out: &std::path::Path) -> Resu
             Err(e) if a.force => eprintln!(
                 "warning: the ground under the fixed-wing turns and their radii are not checked: {e:#}"
             ),
-            Err(e) => return Err(e),
+            Err(e) => return Err(e.into()),
         }
         if !faults.is_empty() && !a.force {
             bail!(

@@ -68,12 +68,12 @@ pub use scarab_host::scenario::load::{beside, check_cost, cost_name, encoding_na
 
 /// [`scarab_host::scenario::load::load_scenario`], its notes said on stderr.
 pub fn load_scenario(name: &str) -> anyhow::Result<OwnedScenario> {
-    scarab_host::scenario::load::load_scenario(name).map(said)
+    Ok(scarab_host::scenario::load::load_scenario(name).map(said)?)
 }
 
 /// [`scarab_host::scenario::load::load_recorded`], its notes said on stderr.
 pub fn load_recorded(source: &str, packed: bool) -> anyhow::Result<OwnedScenario> {
-    scarab_host::scenario::load::load_recorded(source, packed).map(said)
+    Ok(scarab_host::scenario::load::load_recorded(source, packed).map(said)?)
 }
 
 /// `o` after its load notes are printed (once: they are cleared).

@@ -125,7 +125,7 @@ pub fn plan_with_bar(
     };
     let planned = plan(owned, &a.options(), observe);
     bar.finish_and_clear();
-    planned
+    Ok(planned?)
 }
 
 /// Runs `scarab plan`; `Ok(false)` when the plan ends INFEASIBLE.
