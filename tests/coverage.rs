@@ -1214,3 +1214,51 @@ fn the_swath_angle_search_is_bounded_and_fails_fast() {
     let e = error_of(&["--scenario", &h, "--out", d.join("c").to_str().unwrap()]);
     assert!(e.contains("501 separate parts") && e.contains("500"), "{e}");
 }
+
+#[test]
+fn a_field_needs_no_goal_and_a_transit_on_it_is_refused_by_name() {
+    // hole.toml without its [goal]: the field's files sit beside the copy.
+    let out = Scratch::new("cover-no-goal");
+    let text = std::fs::read_to_string(example("hole")).unwrap();
+    let (head, rest) = text.split_once("[goal]").unwrap();
+    let rest = &rest[rest.find("[[threats]]").unwrap()..];
+    let body = format!("{head}{rest}")
+        .replace("../../assets/", &format!("{}/assets/", root().display()))
+        .replace(
+            "\"hole.geojson\"",
+            &format!("\"{}/examples/fields/hole.geojson\"", root().display()),
+        );
+    assert!(!body.contains("[goal]"));
+    let file = write(&out, "no-goal.toml", &body);
+    let r = cover(&[
+        "--scenario",
+        &file,
+        "--out",
+        out.join("c").to_str().unwrap(),
+    ]);
+    assert_eq!(r["feasible"], true);
+    // The same field as with its goal: the goal plays no part in coverage.
+    let with = cover(&[
+        "--scenario",
+        &example("hole"),
+        "--out",
+        out.join("w").to_str().unwrap(),
+    ]);
+    assert_eq!(r["coverage"]["figures"], with["coverage"]["figures"]);
+    // A transit plan and a blob for the board are refused, naming [goal].
+    for args in [
+        vec!["plan", "--scenario", file.as_str(), "--evals", "500"],
+        vec![
+            "scenario",
+            "build",
+            file.as_str(),
+            "--out",
+            out.join("b.scarab").to_str().unwrap(),
+        ],
+    ] {
+        let o = scarab(&args);
+        assert_eq!(o.status.code(), Some(1), "{args:?}");
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(e.contains("no [goal] is given"), "{args:?}: {e}");
+    }
+}

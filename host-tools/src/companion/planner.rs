@@ -127,7 +127,7 @@ impl Planner {
             .sync(Duration::from_secs(5))
             .map_err(|e| crate::error::err!("the planner does not answer: {e}"))?;
         client.timeout = Duration::from_secs(60);
-        let blob = scenario.to_blob()?;
+        let blob = scenario.transit_blob()?;
         let r = client
             .upload(&blob)
             .map_err(|e| crate::error::err!("the scenario upload to the planner failed: {e}"))?;

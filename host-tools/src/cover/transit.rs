@@ -141,6 +141,9 @@ pub(super) fn transit_line(
         z_agl: agl as f32,
     };
     o.params.waypoints = wps;
+    // The transit's own goal: the scenario's (a stand-in in a file for
+    // spraying) plays no part.
+    o.goal_given = true;
     o.scenario()
         .with_context(|| format!("the {what} transit"))?;
     let args = PlanOptions {

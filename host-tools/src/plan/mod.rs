@@ -109,6 +109,7 @@ pub fn plan(
     a: &PlanOptions,
     mut observe: impl FnMut(&Progress<f32>) -> Control,
 ) -> Result<Planned> {
+    owned.check_transit()?;
     let kind: CostKind = a.cost.unwrap_or(owned.cost);
     check_cost(owned, kind)?;
     let mut sc = owned.scenario_for(kind)?;

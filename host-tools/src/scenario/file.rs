@@ -133,7 +133,9 @@ struct FileSpec {
     cost: Option<String>,
     encoding: Option<String>,
     start: Place,
-    goal: Place,
+    /// A transit's end; a field to spray needs none (a stand-in is put on
+    /// the grid and a transit plan is refused).
+    goal: Option<Place>,
     #[serde(default)]
     threats: Vec<ThreatSpec>,
     /// A GeoJSON file of more zones, relative to this file ([`crate::io::zones`]).
@@ -418,7 +420,31 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
         })
     };
     let start = place(&f.start, "start")?;
-    let goal = place(&f.goal, "goal")?;
+    let goal = f.goal.as_ref().map(|g| place(g, "goal")).transpose()?;
+    let goal_given = goal.is_some();
+    // Without a goal, the stand-ins tried: the grid's corners, its sides'
+    // middles and its centre, farthest from the start first (the core's
+    // scenario needs a goal apart from the start, on ground, out of zones).
+    let stand_ins: Vec<Point> = match goal {
+        Some(g) => vec![g],
+        None => {
+            let (mx, my) = ((gx0 + gx1) / 2.0, (gy0 + gy1) / 2.0);
+            let mut c: Vec<(f64, f64)> = [gx0, mx, gx1]
+                .iter()
+                .flat_map(|&x| [gy0, my, gy1].map(|y| (x, y)))
+                .collect();
+            let d = |p: &(f64, f64)| (p.0 - f64::from(start.x)).hypot(p.1 - f64::from(start.y));
+            c.sort_by(|a, b| d(b).total_cmp(&d(a)));
+            c.into_iter()
+                .map(|(x, y)| Point {
+                    x: x as f32,
+                    y: y as f32,
+                    z_agl: start.z_agl,
+                })
+                .collect()
+        }
+    };
+    let goal = stand_ins[0];
     // A zone's solid over the world position `(x, y)`, `radius` world metres.
     let zone = |x: f64, y: f64, radius: f64, solid: Solid, what: &str| -> Result<Threat> {
         Ok(match solid {
@@ -627,7 +653,7 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
             "{name}: weights: each must be in 0..=1e6, with alpha1 + alpha2 > 0 and w1 + .. + w4 > 0"
         );
     }
-    let o = OwnedScenario {
+    let mut o = OwnedScenario {
         name: f.name.unwrap_or_else(|| {
             file.file_stem()
                 .and_then(|s| s.to_str())
@@ -654,8 +680,25 @@ pub fn load(file: &Path) -> Result<OwnedScenario> {
         packed: None,
         source_projection,
         notes,
+        goal_given,
     };
-    o.scenario()
-        .map_err(|e| crate::error::err!("{name}: {e:#}"))?;
-    Ok(o)
+    if goal_given {
+        o.scenario()
+            .map_err(|e| crate::error::err!("{name}: {e:#}"))?;
+        return Ok(o);
+    }
+    let mut first = None;
+    for g in stand_ins {
+        o.params.goal = g;
+        match o.scenario() {
+            Ok(_) => return Ok(o),
+            Err(e) => {
+                first.get_or_insert(e.to_string());
+            }
+        }
+    }
+    bail!(
+        "{name}: no [goal] is given and no corner, side or centre of the grid can stand in for it ({}): give a [goal]",
+        first.unwrap_or_default()
+    )
 }

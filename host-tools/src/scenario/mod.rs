@@ -70,6 +70,10 @@ pub struct OwnedScenario {
     /// clipped to its size limit, an area held as circles), each naming its
     /// source; the caller decides whether and where to show them.
     pub notes: Vec<String>,
+    /// Whether the goal in `params` was given. A scenario file for spraying
+    /// may leave it out: `params.goal` is then a stand-in on the grid (the
+    /// core's scenario needs one), and [`crate::plan::plan`] refuses a transit.
+    pub goal_given: bool,
 }
 
 impl OwnedScenario {
@@ -261,6 +265,25 @@ impl OwnedScenario {
         })
     }
 
+    /// Refuses a scenario without a goal of its own (a field to spray) for
+    /// a transit: its goal is a stand-in.
+    pub fn check_transit(&self) -> Result<()> {
+        if !self.goal_given {
+            bail!(
+                "scenario {}: no [goal] is given (a field to spray needs none, `scarab cover` plans it): give one to plan a transit",
+                self.name
+            );
+        }
+        Ok(())
+    }
+
+    /// The blob a board plans transits on ([`Self::to_blob`]), refused for a
+    /// scenario without a goal of its own ([`Self::check_transit`]).
+    pub fn transit_blob(&self) -> Result<Vec<u8>> {
+        self.check_transit()?;
+        self.to_blob()
+    }
+
     /// The scenario as a blob (what `scarab scenario build` writes and the firmware loads).
     pub fn to_blob(&self) -> Result<Vec<u8>> {
         self.scenario()?;
@@ -294,6 +317,7 @@ impl OwnedScenario {
             packed: None,
             source_projection: None,
             notes: Vec::new(),
+            goal_given: true,
             unit: if h.georef.is_some_and(|g| g.ex.abs() != 1.0) {
                 "px"
             } else {
@@ -343,6 +367,7 @@ impl OwnedScenario {
                     packed: None,
                     source_projection: None,
                     notes: Vec::new(),
+                    goal_given: true,
                 })
             }
             "paper" | "field" => {
@@ -375,6 +400,7 @@ impl OwnedScenario {
                     packed: None,
                     source_projection: None,
                     notes: Vec::new(),
+                    goal_given: true,
                 })
             }
             other => bail!(

@@ -238,7 +238,7 @@ impl Console {
             "upload" => {
                 let name = w.get(1).context("upload: missing SCENARIO")?;
                 let o = load_scenario(name)?;
-                let blob = o.to_blob()?;
+                let blob = o.transit_blob()?;
                 writeln!(out, "uploading {} ({} bytes)", o.name, blob.len())?;
                 let r = self.client.upload(&blob)?;
                 if r == Response::Ack {

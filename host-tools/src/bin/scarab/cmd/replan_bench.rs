@@ -132,7 +132,7 @@ pub fn run_bench(a: &ReplanBenchArgs) -> Result<()> {
         o => bail!("unknown algorithm '{o}'"),
     };
     let sc = load_scenario(&a.scenario)?;
-    let blob = sc.to_blob()?;
+    let blob = sc.transit_blob()?;
     let port = std::net::TcpListener::bind("127.0.0.1:0")?
         .local_addr()?
         .port();

@@ -51,7 +51,7 @@ pub fn run(c: ScenarioCommand) -> Result<()> {
             } else {
                 load_scenario(&a.file)?
             };
-            let b = o.to_blob()?;
+            let b = o.transit_blob()?;
             fs::write(&a.out, &b).with_context(|| format!("cannot write {}", a.out.display()))?;
             println!(
                 "wrote {} ({} bytes, {} x {} posts, {} threats)",
