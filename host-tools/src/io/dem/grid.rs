@@ -147,7 +147,17 @@ pub fn build(r: &Raster, o: &GridOptions, name: &str) -> Result<Grid> {
                     Box::new(f),
                 )
             }
-            (None, crs) => (crs, x0, y0, x1 - x0, y1 - y0, r.px, Box::new(|e, n| (e, n))),
+            // Pixels that are not square: the finer side, so the grid keeps
+            // the detail the source has along it.
+            (None, crs) => (
+                crs,
+                x0,
+                y0,
+                x1 - x0,
+                y1 - y0,
+                r.px.min(r.py),
+                Box::new(|e, n| (e, n)),
+            ),
         };
     let (nx, ny) = match (o.resample, o.cell) {
         (Some((nx, ny)), _) => (nx, ny),
@@ -369,6 +379,31 @@ mod tests {
             build(&r, &GridOptions::default(), "t").unwrap().clipped,
             None
         );
+    }
+
+    #[test]
+    fn pixels_that_are_not_square_default_to_the_finer_side() {
+        // 12 m by 4.5 m pixels (11 x 11): the default cell is 4.5 m both ways.
+        let r = Raster {
+            px: 12.0,
+            py: 4.5,
+            ..raster()
+        };
+        let g = build(&r, &GridOptions::default(), "t").unwrap();
+        // The posts span 120 m by 45 m: 27 by 11 posts, spread evenly over
+        // the extent (120 / 26 = 4.62 m east).
+        assert_eq!((g.spec.nx, g.spec.ny), (27, 11));
+        assert!(
+            (g.spec.dx - 4.615).abs() < 1e-3 && g.spec.dy == 4.5,
+            "{:?}",
+            g.spec
+        );
+        let r = Raster {
+            px: 4.5,
+            py: 12.0,
+            ..raster()
+        };
+        assert_eq!(build(&r, &GridOptions::default(), "t").unwrap().spec.nx, 11);
     }
 }
 
