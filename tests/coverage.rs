@@ -951,6 +951,33 @@ fn swath_angles_too_steep_to_follow_are_skipped() {
         e.contains("swath angle 2.0 degrees") && e.contains("steeper than the climb limit"),
         "{e}"
     );
+    // Too steep at every angle: one line names every angle's reason, with
+    // where it first failed in the DEM's eastings and northings.
+    let flat = std::fs::read_to_string(scenario)
+        .unwrap()
+        .replace("climb_max_deg = 16", "climb_max_deg = 2");
+    let flat_file = d.join("flat.toml");
+    std::fs::write(&flat_file, flat).unwrap();
+    let e = error_of(&[
+        "--scenario",
+        flat_file.to_str().unwrap(),
+        "--headland",
+        "0",
+        "--out",
+        d.join("none").to_str().unwrap(),
+    ]);
+    let line = e
+        .lines()
+        .find(|l| l.starts_with("error:"))
+        .unwrap_or_else(|| panic!("{e}"));
+    assert!(
+        line.contains("no swath angle can be flown over this ground (climb limit 2.0 degrees): ")
+            && line.contains(" degrees: swath too steep (first at 56"),
+        "{line}"
+    );
+    // Every angle of the search is in a range of the line: 0 to 179.
+    assert!(line.contains(": 0-") || line.contains("; 0-") || line.contains(" 0-"), "{line}");
+    assert!(line.contains("-179 degrees") || line.contains(", 179 degrees"), "{line}");
 }
 
 /// Without a headland the swaths' ends cover the field's slanted edges and

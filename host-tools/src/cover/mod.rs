@@ -31,6 +31,7 @@ mod transit;
 
 use crate::error::{Context, Result, bail};
 use geo::{Area, MultiPolygon, Polygon};
+use scarab_core::coverage::CoverError;
 use scarab_core::coverage::follow::{FollowSpec, Vertex, follow};
 use scarab_core::terrain::Terrain;
 
@@ -53,12 +54,57 @@ pub(super) fn grid_excess(t: &Terrain<'_>) -> f64 {
     f64::from(t.spec().excess).max(0.0)
 }
 
+/// Every skipped swath angle's reason in one line: the angles grouped by
+/// reason (the piece and why), as ranges, each with the first place it
+/// failed (in the grid's CRS): "0-29, 151-179 degrees: swath too steep
+/// (first at 567210, 8839500)".
+fn every_reason(reasons: &mut [(f64, String, [f64; 2])], step: f64) -> String {
+    reasons.sort_by(|a, b| a.1.cmp(&b.1).then(a.0.total_cmp(&b.0)));
+    let mut out: Vec<String> = Vec::new();
+    let mut i = 0;
+    while i < reasons.len() {
+        let why = &reasons[i].1;
+        let at = reasons[i].2;
+        let mut ranges: Vec<String> = Vec::new();
+        let mut j = i;
+        while j < reasons.len() && reasons[j].1 == *why {
+            // A run of angles one step apart.
+            let lo = reasons[j].0;
+            while j + 1 < reasons.len()
+                && reasons[j + 1].1 == *why
+                && reasons[j + 1].0 - reasons[j].0 <= step * 1.5
+            {
+                j += 1;
+            }
+            let hi = reasons[j].0;
+            ranges.push(if hi > lo {
+                format!("{lo:.0}-{hi:.0}")
+            } else {
+                format!("{lo:.0}")
+            });
+            j += 1;
+        }
+        out.push(format!(
+            "{} degrees: {why} (first at {:.0}, {:.0})",
+            ranges.join(", "),
+            at[0],
+            at[1]
+        ));
+        i = j;
+    }
+    out.join("; ")
+}
+
 /// A piece of the route the ground is too steep (or unknown) to follow within
 /// the band and the climb limit.
 #[derive(Debug)]
 struct Unfollowable {
     /// What the piece is: a headland ring fails at every swath angle alike.
     kind: Kind,
+    /// Why, in a word or two ("too steep", "no ground").
+    why: &'static str,
+    /// Where the ground could not be followed (world metres).
+    at: [f64; 2],
     /// Which piece, where, and why.
     what: String,
 }
@@ -106,10 +152,20 @@ fn follow_pieces(
         for w in p.pts.windows(2) {
             let z0 = out.last().map(|v| v.0.z);
             follow(t, w[0], w[1], z0, &fs, &mut buf).map_err(|e| {
+                let (why, along) = match e {
+                    CoverError::TooSteep { at } => ("too steep", f64::from(at)),
+                    CoverError::NoGround { at } => ("no ground", f64::from(at)),
+                    _ => ("not followable", 0.0),
+                };
+                let (dx, dy) = (w[1][0] - w[0][0], w[1][1] - w[0][1]);
+                let len = dx.hypot(dy).max(1e-9);
+                let at = [w[0][0] + dx / len * along, w[0][1] + dy / len * along];
                 crate::error::Error::from_source(
                     crate::error::ErrorKind::Invalid,
                     Unfollowable {
                         kind: p.kind,
+                        why,
+                        at,
                         what: format!(
                             "terrain following of piece {} ({:?}) from ({:.1}, {:.1}): {e}",
                             n + 1,
@@ -308,6 +364,8 @@ pub fn cover(
     // run along it. Refused only when no angle can be flown, with the first
     // angle's error.
     let (mut first_error, mut skipped) = (None, Vec::new());
+    // Each skipped angle's reason, for the one-line summary when none flies.
+    let mut reasons: Vec<(f64, String, [f64; 2])> = Vec::new();
     let mut tried = std::collections::BTreeSet::new();
     let mut try_angle = |a: f64,
                          search: &mut Vec<(f64, usize, f64, f64)>,
@@ -341,6 +399,15 @@ pub fn cover(
                     ));
                 }
                 skipped.push(format!("{a:.1}"));
+                if let Some(u) = e.downcast_ref::<Unfollowable>() {
+                    let kind = format!("{:?}", u.kind).to_lowercase();
+                    // Where, in the grid's CRS (eastings, northings) when it has one.
+                    let at = owned.georef.map_or(u.at, |g| {
+                        let (e, n) = g.to_crs(u.at[0], u.at[1]);
+                        [e, n]
+                    });
+                    reasons.push((a, format!("{kind} {}", u.why), at));
+                }
                 first_error.get_or_insert(e.context(format!("swath angle {a:.1} degrees")));
             }
         }
@@ -409,7 +476,13 @@ pub fn cover(
     if cands.is_empty() {
         return Err(first_error.map_or_else(
             || crate::error::err!("no swath angle to try"),
-            |e| e.context("no swath angle can be flown"),
+            |e| {
+                e.context(format!(
+                    "no swath angle can be flown over this ground (climb limit {:.1} degrees): {}; the first",
+                    climb_max.to_degrees(),
+                    every_reason(&mut reasons, spec.angle_step)
+                ))
+            },
         ));
     }
     if let (false, Some(e)) = (skipped.is_empty(), &first_error) {
