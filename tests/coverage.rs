@@ -550,6 +550,10 @@ fn a_turn_radius_gives_dubins_turns_that_cover_the_field() {
         "8",
         "--order",
         "snake",
+        // Room past the boundary for the turns (at 8 m on 6 m swaths they
+        // bulge 14 m out; by default they would go the linked way).
+        "--boundary-margin",
+        "20",
         "--out",
         d.to_str().unwrap(),
     ]);
@@ -976,8 +980,14 @@ fn swath_angles_too_steep_to_follow_are_skipped() {
         "{line}"
     );
     // Every angle of the search is in a range of the line: 0 to 179.
-    assert!(line.contains(": 0-") || line.contains("; 0-") || line.contains(" 0-"), "{line}");
-    assert!(line.contains("-179 degrees") || line.contains(", 179 degrees"), "{line}");
+    assert!(
+        line.contains(": 0-") || line.contains("; 0-") || line.contains(" 0-"),
+        "{line}"
+    );
+    assert!(
+        line.contains("-179 degrees") || line.contains(", 179 degrees"),
+        "{line}"
+    );
 }
 
 /// Without a headland the swaths' ends cover the field's slanted edges and
@@ -1287,5 +1297,86 @@ fn a_field_needs_no_goal_and_a_transit_on_it_is_refused_by_name() {
         assert_eq!(o.status.code(), Some(1), "{args:?}");
         let e = String::from_utf8_lossy(&o.stderr);
         assert!(e.contains("no [goal] is given"), "{args:?}: {e}");
+    }
+}
+
+/// How far `p` lies outside the outer rings of the record's field (0 inside).
+fn past_the_boundary(r: &Value, p: (f64, f64)) -> f64 {
+    let mut best = f64::INFINITY;
+    for poly in r["coverage"]["field"].as_array().unwrap() {
+        let ring: Vec<(f64, f64)> = poly[0]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| (c[0].as_f64().unwrap(), c[1].as_f64().unwrap()))
+            .collect();
+        let mut inside = false;
+        let mut edge = f64::INFINITY;
+        for w in ring.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            if (a.1 > p.1) != (b.1 > p.1) && p.0 < a.0 + (p.1 - a.1) / (b.1 - a.1) * (b.0 - a.0) {
+                inside = !inside;
+            }
+            let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+            let t = (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
+            edge = edge.min((a.0 + t * dx - p.0).hypot(a.1 + t * dy - p.1));
+        }
+        best = best.min(if inside { 0.0 } else { edge });
+    }
+    best
+}
+
+#[test]
+fn turns_and_links_stay_inside_the_field_and_its_boundary_margin() {
+    for (margin, extra) in [(0.0, vec![]), (3.0, vec!["--boundary-margin", "3"])] {
+        let d = Scratch::new(&format!("cover-margin-{margin}"));
+        let o = scarab(
+            &[
+                &[
+                    "cover",
+                    "--scenario",
+                    &example("slope"),
+                    "--turn-radius",
+                    "8",
+                    "--order",
+                    "snake",
+                    "--out",
+                    d.to_str().unwrap(),
+                ][..],
+                &extra[..],
+            ]
+            .concat(),
+        );
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success(), "{err}");
+        // The turns that did not fit are named, with how far they would go.
+        assert!(
+            err.contains(&format!(
+                "would leave the field by more than the boundary margin ({margin} m), by up to"
+            )),
+            "{err}"
+        );
+        let r: Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join("plan.json")).unwrap()).unwrap();
+        assert_eq!(r["feasible"], true);
+        assert!(fig(&r, "covered_share") >= 0.995);
+        let path = r["path"].as_array().unwrap();
+        let kinds = r["coverage"]["kinds"].as_array().unwrap();
+        let mut worst: f64 = 0.0;
+        for (i, k) in kinds.iter().enumerate() {
+            if k == "turn" || k == "link" {
+                for j in [i, i + 1] {
+                    let p = (
+                        path[j]["x"].as_f64().unwrap(),
+                        path[j]["y"].as_f64().unwrap(),
+                    );
+                    worst = worst.max(past_the_boundary(&r, p));
+                }
+            }
+        }
+        assert!(
+            worst <= margin + 2e-3,
+            "margin {margin}: a turn or link {worst} m past the boundary"
+        );
     }
 }

@@ -35,6 +35,9 @@ PX4) and checks what the aircraft will fly:
   the spray band's floor;
 - no leg of the mission comes within a zone's disc under its top (a zone given a height is a wall from the ground up; the zones stand far
   higher than the transit flies);
+- every point of the record's turns and links lies inside the field's outer
+  boundary grown by the plan's boundary margin (0 unless drawn; 2 cm for
+  the two projections' difference);
 - with `--keep-off N` (and `--keep-off-geographic N` over the SRTM tile),
   fields with a no-fly area across them (cutting them in
   two), on the way from the launch point or over a side, and half of them a
@@ -43,7 +46,8 @@ PX4) and checks what the aircraft will fly:
   zones' margin (4 % more, as Scarab's simplified outline may) and less the
   no-spray ones, and at most 1 % of the sprayed area falls on no-spray areas;
 - with `--variants N`, fields planned with drawn settings (overlap, headland
-  width, Dubins turn radius, order, objective, a fixed angle, speed); with no
+  width, Dubins turn radius and a boundary margin, order, objective, a fixed
+  angle, speed); with no
   headland the swaths' ends spray past slanted edges by design, and there
   the spray outside the field and on no-spray areas must instead agree with
   Scarab's own figures and its warning;
@@ -339,6 +343,24 @@ def check_one(name, toml_path, field_path, scarab, out_dir, place, extra=()):
             if inside > 1e-6:
                 fails.append(f"a leg enters no-fly area {k + 1} for {inside:.2f} m")
     res["no_fly_clearance"] = nf_clear
+    # Turns and links (the record's pieces so labelled, whose points the
+    # mission flies) stay inside the field's outer boundary grown by the
+    # boundary margin: a turn at the edge must not swing out over the
+    # neighbour's trees. Transits (outside the field by nature) are not held.
+    bm = rec["coverage"]["spec"].get("boundary_margin", 0.0)
+    g = rec["georef"]
+    outer = unary_union([Polygon(q.exterior) for q in getattr(field, "geoms", [field])])
+    past = 0.0
+    path, kinds = rec["path"], rec["coverage"]["kinds"]
+    for i, kd in enumerate(kinds):
+        if kd in ("turn", "link"):
+            for j in (i, i + 1):
+                q = Point(g["e0"] + g["ex"] * path[j]["x"], g["n0"] + g["ny"] * path[j]["y"])
+                if not outer.covers(q):
+                    past = max(past, outer.distance(q))
+    res["past_boundary"] = past
+    if past > bm + 0.02:
+        fails.append(f"a turn or link goes {past:.2f} m past the field's boundary (boundary margin {bm:g} m)")
     if abs(covered - res["scarab_covered"]) > 0.002:
         fails.append(f"Scarab says covered {res['scarab_covered']:.4%}, this check {covered:.4%}")
     # Heights along the spraying legs, against the source DEM.
@@ -634,6 +656,8 @@ def variant_field(rng, k, tmp, place):
         extra += ["--headland", f"{rng.choice([0.0, swath, 2 * swath]):g}"]
     if rng.random() < 0.5:
         extra += ["--turn-radius", f"{rng.choice([1.5, 3.0, 5.0, 8.0]):g}"]
+        if rng.random() < 0.4:
+            extra += ["--boundary-margin", f"{rng.choice([2.0, 10.0]):g}"]
     if rng.random() < 0.5:
         extra += ["--order", rng.choice(["boustrophedon", "snake", "optimized"])]
     if rng.random() < 0.4:
@@ -766,6 +790,10 @@ def main():
     checked = len(results) - refused - infeasible
     print(f"{checked} plans checked, {bad} failed, {refused} refused with an error, "
           f"{infeasible} INFEASIBLE (refused by the export)")
+    past = [(r["past_boundary"], r["name"]) for r in results if "past_boundary" in r]
+    if past:
+        w = max(past)
+        print(f"turns and links past the field's boundary: worst {w[0]:.3f} m ({w[1]})")
     # The examples must never be refused.
     if any("refused" in r or "infeasible" in r for r in results[:3]):
         bad += 1

@@ -17,6 +17,9 @@ pub(super) struct Layout {
     pub(super) angle: f64,
     pub(super) cells: Vec<Vec<Swath<f64>>>,
     pub(super) pieces: Vec<Piece>,
+    /// Turns that would have left the field by more than the boundary
+    /// margin and went the linked way, and the most one would have, m.
+    pub(super) squeezed: (usize, f64),
 }
 
 /// Headland rings and the inner region.
@@ -101,7 +104,7 @@ pub(super) fn layout(
     parts: &[Part],
     spec: &CoverSpec,
     angle_deg: f64,
-    (links, forbidden): (&Links, &MultiPolygon<f64>),
+    (links, forbidden, room): (&Links, &MultiPolygon<f64>, &MultiPolygon<f64>),
     start: [f64; 2],
 ) -> Result<Layout> {
     let angle = angle_deg.to_radians();
@@ -110,11 +113,14 @@ pub(super) fn layout(
         width: spec.swath,
         overlap: spec.overlap,
     };
+    let squeezed = std::cell::Cell::new((0, 0.0));
     let ctx = route::Context {
         order: spec.order,
         turns: turn_of(spec),
         links,
         forbidden,
+        room,
+        squeezed: &squeezed,
         width: spec.swath,
     };
     let mut all_cells = Vec::new();
@@ -176,6 +182,7 @@ pub(super) fn layout(
         angle: angle_deg,
         cells: all_cells,
         pieces,
+        squeezed: squeezed.get(),
     })
 }
 

@@ -302,6 +302,17 @@ pub fn cover(
     }
     let climb_max = (owned.params.limits.climb_max as f64).min(1.4);
     let reg = regions(owned, areas, spec.zone_margin);
+    // Where turns must stay: the field without its holes, grown by the
+    // boundary margin and a millimetre (a turn along the edge is inside).
+    let room = keep_off::grown(
+        &MultiPolygon::new(
+            reg.field
+                .iter()
+                .map(|p| Polygon::new(p.exterior().clone(), vec![]))
+                .collect(),
+        ),
+        spec.boundary_margin + 1e-3,
+    );
     let area = reg.sprayable.unsigned_area();
     if area <= 0.0 {
         bail!("nothing to spray: the field lies wholly in no-spray or no-fly areas or zones");
@@ -374,7 +385,7 @@ pub fn cover(
         if !tried.insert(a.to_bits()) {
             return Ok(None);
         }
-        let l = layout(&parts, spec, a, (&links, &reg.forbidden), launch)?;
+        let l = layout(&parts, spec, a, (&links, &reg.forbidden, &room), launch)?;
         let cells = l.cells.iter().filter(|c| !c.is_empty()).count();
         match score(
             &l,
@@ -518,6 +529,7 @@ pub fn cover(
     };
     let keep = keep_off(owned, &reg, &t, spec.zone_margin);
     let mut best: Option<Covered> = None;
+    let mut best_squeezed = (0, 0.0);
     let finalists = finalists.min(cands.len());
     for (i, (lay, _)) in cands.into_iter().take(finalists).enumerate() {
         progress(&format!(
@@ -534,6 +546,7 @@ pub fn cover(
             t: &t,
             climb_max,
         };
+        let squeezed = lay.squeezed;
         let c = finish(&job, lay, &search, progress)?;
         let time = |c: &Covered| {
             c.record
@@ -545,7 +558,16 @@ pub fn cover(
         let rank = |c: &Covered| (!c.record.feasible, time(c));
         if best.as_ref().is_none_or(|b| rank(&c) < rank(b)) {
             best = Some(c);
+            best_squeezed = squeezed;
         }
+    }
+    if let (n @ 1.., far) = best_squeezed {
+        progress(&format!(
+            "{n} turn(s) of radius {} m would leave the field by more than the boundary margin ({} m), by up to {far:.1} m past it, \
+             and go the linked way inside it (a stop and turn): a wider --headland or a --boundary-margin gives them room",
+            spec.turn_radius.unwrap_or(0.0),
+            spec.boundary_margin
+        ));
     }
     best.context("no swath angle to try")
 }

@@ -347,6 +347,12 @@ pub struct Context<'a> {
     pub links: &'a Links,
     /// Where turns may not go.
     pub forbidden: &'a geo::MultiPolygon<f64>,
+    /// Where turns must stay: the field's outer boundary grown by the
+    /// boundary margin.
+    pub room: &'a geo::MultiPolygon<f64>,
+    /// Turns that would have left `room` and went the linked way: how many,
+    /// and the farthest one would have gone past it, m.
+    pub squeezed: &'a std::cell::Cell<(usize, f64)>,
     /// Spray width, m.
     pub width: f64,
 }
@@ -365,6 +371,8 @@ pub fn route(
         turns,
         links,
         forbidden,
+        room,
+        squeezed,
         width,
     } = *ctx;
     let mut out: Vec<Piece> = Vec::new();
@@ -429,16 +437,31 @@ pub fn route(
                     0.0
                 };
                 let pts = turn(here, h0, a, heading(a, b), turns);
-                // A turn may leave the field but not cross a hole, a
-                // no-fly area or a zone; one that would goes the linked way.
+                // A turn may leave the field by the boundary margin but not
+                // cross a hole, a no-fly area or a zone; one that would goes
+                // the linked way (inside the field).
                 let line =
                     geo::LineString::from(pts.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>());
-                if !geo::Intersects::intersects(&line, forbidden) {
+                let clear = !geo::Intersects::intersects(&line, forbidden);
+                if clear && geo::Contains::contains(room, &line) {
                     out.push(Piece {
                         kind: Kind::Turn,
                         pts,
                     });
                 } else {
+                    if clear {
+                        use geo::{Distance, Euclidean};
+                        let past = pts
+                            .iter()
+                            .map(|p| {
+                                room.iter()
+                                    .map(|q| Euclidean.distance(&geo::Point::new(p[0], p[1]), q))
+                                    .fold(f64::INFINITY, f64::min)
+                            })
+                            .fold(0.0, f64::max);
+                        let (n, far) = squeezed.get();
+                        squeezed.set((n + 1, far.max(past)));
+                    }
                     link(&mut out, here, a);
                 }
             }

@@ -53,6 +53,10 @@ pub struct CoverSpec {
     /// Margin kept from zones and no-fly areas in the field (and on the
     /// transits round no-fly areas where their ends allow), m.
     pub zone_margin: f64,
+    /// How far turns and links may go past the field's outer boundary, m
+    /// (0: they stay inside it; a turn that would not goes the linked way).
+    #[serde(default)]
+    pub boundary_margin: f64,
     /// Evaluations per transit plan.
     pub evals: u64,
     /// Seed of the transit plans.
@@ -77,6 +81,7 @@ impl Default for CoverSpec {
             angle: None,
             angle_step: 1.0,
             zone_margin: 5.0,
+            boundary_margin: 0.0,
             evals: 20_000,
             seed: 1,
         }
@@ -158,6 +163,11 @@ impl CoverSpec {
             (0.0..=1000.0).contains(&self.zone_margin),
             "zone_margin",
             "0 <= zone_margin <= 1000 m",
+        )?;
+        rule(
+            (0.0..=1000.0).contains(&self.boundary_margin),
+            "boundary_margin",
+            "0 <= boundary_margin <= 1000 m",
         )?;
         rule(
             (100..=10_000_000).contains(&self.evals),

@@ -264,6 +264,8 @@ pub struct CoverageFile {
     pub angle: Option<f64>,
     /// Margin kept from zones and no-fly areas, m.
     pub zone_margin: Option<f64>,
+    /// How far turns and links may go past the field's boundary, m.
+    pub boundary_margin: Option<f64>,
     /// Evaluations per transit plan.
     pub evals: Option<u64>,
 }

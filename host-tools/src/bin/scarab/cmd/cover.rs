@@ -52,6 +52,10 @@ pub struct CoverArgs {
     /// Smallest turn radius, m (default: stop and turn, as a multirotor does).
     #[arg(long)]
     pub turn_radius: Option<f64>,
+    /// How far turns and links may go past the field's outer boundary, m
+    /// (default 0: inside it; a turn that would leave goes the linked way).
+    #[arg(long)]
+    pub boundary_margin: Option<f64>,
     /// What the swath angle search minimizes (default time).
     #[arg(long, value_enum)]
     pub objective: Option<Objective>,
@@ -134,6 +138,7 @@ fn settings(a: &CoverArgs) -> Result<(CoverSpec, Option<PathBuf>, FieldCrs)> {
         set(&mut s.climb_rate, c.climb_rate);
         set(&mut s.turn_time, c.turn_time);
         set(&mut s.zone_margin, c.zone_margin);
+        set(&mut s.boundary_margin, c.boundary_margin);
         s.turn_radius = c.turn_radius;
         s.angle = c.angle;
         if let Some(v) = c.objective {
@@ -156,7 +161,15 @@ fn settings(a: &CoverArgs) -> Result<(CoverSpec, Option<PathBuf>, FieldCrs)> {
         ($($f:ident),*) => { $( if let Some(v) = a.$f { s.$f = v; } )* };
     }
     over!(
-        swath, overlap, height, tolerance, speed, objective, order, evals
+        swath,
+        overlap,
+        height,
+        tolerance,
+        speed,
+        objective,
+        order,
+        evals,
+        boundary_margin
     );
     if a.headland.is_some() {
         headland_set = true;
