@@ -1380,3 +1380,93 @@ fn turns_and_links_stay_inside_the_field_and_its_boundary_margin() {
         );
     }
 }
+
+#[test]
+fn a_field_with_patches_too_steep_is_sprayed_round_them_and_says_where() {
+    // The slope field at a climb limit of 14 degrees: no swath angle flies
+    // all of it (it was refused); the steep patches are left out.
+    let d = Scratch::new("cover-patches");
+    let text = std::fs::read_to_string(example("slope"))
+        .unwrap()
+        .replace("leg_min = 20", "leg_min = 20\nclimb_max_deg = 14")
+        .replace("../../assets", &root().join("assets").display().to_string())
+        .replace(
+            "field = \"slope.geojson\"",
+            &format!(
+                "field = \"{}\"",
+                root().join("examples/fields/slope.geojson").display()
+            ),
+        );
+    let file = write(&d, "steep.toml", &text);
+    let o = scarab(&[
+        "cover",
+        "--scenario",
+        &file,
+        "--out",
+        d.join("o").to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("patch(es) of ground steeper than the climb limit (14.0 degrees) left out"),
+        "{err}"
+    );
+    let r: Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("o/plan.json")).unwrap()).unwrap();
+    assert_eq!(r["feasible"], true);
+    let left = r["coverage"]["left_out"].as_array().unwrap();
+    assert!(!left.is_empty());
+    let area: f64 = left.iter().map(|p| p["area_m2"].as_f64().unwrap()).sum();
+    assert!(area > 100.0 && area < 0.5 * 28_050.0, "{area} m^2 left out");
+    // Nothing is sprayed inside a patch: no swath or headland point (nor a
+    // leg's middle) lies in one.
+    let inside = |ring: &[(f64, f64)], p: (f64, f64)| {
+        let mut c = false;
+        for w in ring.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            if (a.1 > p.1) != (b.1 > p.1) && p.0 < a.0 + (p.1 - a.1) / (b.1 - a.1) * (b.0 - a.0) {
+                c = !c;
+            }
+        }
+        c
+    };
+    let path = r["path"].as_array().unwrap();
+    let kinds = r["coverage"]["kinds"].as_array().unwrap();
+    let xy = |i: usize| {
+        (
+            path[i]["x"].as_f64().unwrap(),
+            path[i]["y"].as_f64().unwrap(),
+        )
+    };
+    for patch in left {
+        let ring: Vec<(f64, f64)> = patch["outline"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| (c[0].as_f64().unwrap(), c[1].as_f64().unwrap()))
+            .collect();
+        // More than a centimetre inside (a swath may end on its edge).
+        let edge = |p: (f64, f64)| {
+            ring.windows(2)
+                .map(|w| {
+                    let (a, b) = (w[0], w[1]);
+                    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+                    let t = (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / (dx * dx + dy * dy))
+                        .clamp(0.0, 1.0);
+                    (a.0 + t * dx - p.0).hypot(a.1 + t * dy - p.1)
+                })
+                .fold(f64::INFINITY, f64::min)
+        };
+        for (i, k) in kinds.iter().enumerate() {
+            if (k == "swath" || k == "headland") && i + 1 < path.len() {
+                let (a, b) = (xy(i), xy(i + 1));
+                for p in [a, ((a.0 + b.0) / 2.0, (a.1 + b.1) / 2.0)] {
+                    assert!(
+                        !(inside(&ring, p) && edge(p) > 0.01),
+                        "{k} point {p:?} in a left-out patch"
+                    );
+                }
+            }
+        }
+    }
+}

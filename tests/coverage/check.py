@@ -35,6 +35,10 @@ PX4) and checks what the aircraft will fly:
   the spray band's floor;
 - no leg of the mission comes within a zone's disc under its top (a zone given a height is a wall from the ground up; the zones stand far
   higher than the transit flies);
+- a patch Scarab leaves out as too steep (when no swath angle flies the
+  whole field) holds ground steeper than 80 % of the climb limit by the
+  source DEM (Scarab's grid, lifted above it, may be steeper), and is not
+  demanded;
 - every point of the record's turns and links lies inside the field's outer
   boundary grown by the plan's boundary margin (0 unless drawn; 2 cm for
   the two projections' difference);
@@ -136,11 +140,11 @@ class Dem:
         bot = h[r0 + 1, c0] + (h[r0 + 1, c0 + 1] - h[r0 + 1, c0]) * fc
         return top + (bot - top) * fr
 
-    def max_slope(self, poly):
+    def max_slope(self, poly, step=2.5):
         x0, y0, x1, y1 = poly.bounds
-        xs, ys = np.meshgrid(np.arange(x0, x1, 2.5), np.arange(y0, y1, 2.5))
+        xs, ys = np.meshgrid(np.arange(x0, x1, step), np.arange(y0, y1, step))
         z = self.bilinear(xs.ravel(), ys.ravel()).reshape(xs.shape)
-        gy, gx = np.gradient(z, 2.5)
+        gy, gx = np.gradient(z, step)
         return float(np.degrees(np.arctan(np.hypot(gx, gy))).max())
 
 
@@ -283,6 +287,24 @@ def check_one(name, toml_path, field_path, scarab, out_dir, place, extra=()):
     # A no-fly area keeps the zones' margin too (Scarab simplifies its
     # outline outwards, which may grow it by up to 4 % more); a no-spray one
     # is only not sprayed.
+    # Patches Scarab left out as too steep to fly (holes of its field): each
+    # must hold ground steeper than 80 % of the climb limit by the source
+    # DEM, and is then not demanded. Scarab measures its grid, which a
+    # conservative resampling lifts above the source (up to its excess), so
+    # the grid's slopes can be steeper than the source's: 88 % of the limit
+    # was the least found (hard fields over the bundled DEM).
+    g = rec["georef"]
+    climb = cfg.get("limits", {}).get("climb_max_deg", 45.0)
+    left = [Polygon([(g["e0"] + g["ex"] * x, g["n0"] + g["ny"] * y) for x, y in lo["outline"]])
+            for lo in rec["coverage"].get("left_out", [])]
+    for k, lp in enumerate(left):
+        s = place.dem.max_slope(lp.buffer(1.0), step=0.5)
+        if s < 0.8 * climb:
+            fails.append(f"left-out patch {k + 1} ({lp.area:.0f} m^2) is at most {s:.1f} degrees steep, "
+                         f"under the climb limit of {climb:g}")
+    res["left_out"] = sum(lp.area for lp in left)
+    if left:
+        field = field.difference(unary_union(left))
     sprayable = field.difference(zone_area).difference(unary_union([a.buffer(1.04 * margin, 64) for a in no_fly])) \
         .difference(no_spray)
     rects = [LineString([(l[0], l[1]), (l[3], l[4])]).buffer(swath / 2, cap_style="flat")
@@ -348,7 +370,6 @@ def check_one(name, toml_path, field_path, scarab, out_dir, place, extra=()):
     # boundary margin: a turn at the edge must not swing out over the
     # neighbour's trees. Transits (outside the field by nature) are not held.
     bm = rec["coverage"]["spec"].get("boundary_margin", 0.0)
-    g = rec["georef"]
     outer = unary_union([Polygon(q.exterior) for q in getattr(field, "geoms", [field])])
     past = 0.0
     path, kinds = rec["path"], rec["coverage"]["kinds"]
@@ -790,6 +811,8 @@ def main():
     checked = len(results) - refused - infeasible
     print(f"{checked} plans checked, {bad} failed, {refused} refused with an error, "
           f"{infeasible} INFEASIBLE (refused by the export)")
+    lo = [r["left_out"] for r in results if r.get("left_out")]
+    print(f"plans that left out patches too steep to fly: {len(lo)} ({sum(lo):.0f} m^2 in all)")
     past = [(r["past_boundary"], r["name"]) for r in results if "past_boundary" in r]
     if past:
         w = max(past)

@@ -198,6 +198,7 @@ pub(crate) fn assemble(
         no_fly: rings_out(&MultiPolygon::new(
             reg.no_fly.iter().map(|(_, p)| p.clone()).collect(),
         )),
+        left_out: Vec::new(),
         kinds,
         search: search.to_vec(),
     });

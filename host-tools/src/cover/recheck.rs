@@ -363,6 +363,7 @@ mod tests {
                 field: vec![],
                 sprayable: vec![],
                 no_fly: vec![],
+                left_out: vec![],
                 kinds,
                 search: vec![],
             }),

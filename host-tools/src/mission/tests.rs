@@ -611,6 +611,7 @@ fn no_fly_job(no_fly: Vec<Vec<Vec<[f64; 2]>>>) -> crate::cover::CoverageRecord {
         field: vec![],
         sprayable: vec![],
         no_fly,
+        left_out: vec![],
         kinds: vec![],
         search: vec![],
     }

@@ -193,10 +193,28 @@ pub struct CoverageRecord {
     /// corner whose cut would touch one.
     #[serde(default)]
     pub no_fly: Vec<Vec<Vec<[f64; 2]>>>,
+    /// Patches of the field left out as unflyable (holes of the field: not
+    /// sprayed, linked round), when the whole field could not be flown.
+    #[serde(default)]
+    pub left_out: Vec<LeftOut>,
     /// Per path point, what the leg from it is (`swath`, `headland`, ...).
     pub kinds: Vec<Kind>,
     /// The swath angle search: `(angle_deg, turns, length_m, time_s)` per angle tried.
     pub search: Vec<(f64, usize, f64, f64)>,
+}
+
+/// A patch of the field left out of the spraying because it cannot be
+/// flown within the limits.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LeftOut {
+    /// Its area, m^2.
+    pub area_m2: f64,
+    /// Its centroid, world `(x, y)`.
+    pub centre: [f64; 2],
+    /// Its outline, world `(x, y)`, closed.
+    pub outline: Vec<[f64; 2]>,
+    /// Why it was left out.
+    pub why: String,
 }
 
 /// How swaths and cells are ordered.
