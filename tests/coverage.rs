@@ -40,6 +40,16 @@ fn cover(args: &[&str]) -> Value {
     serde_json::from_slice(&o.stdout).expect("one JSON record")
 }
 
+/// `scarab cover ARGS --out OUT` (succeeding): what it said on stderr
+/// (progress and notes) and the plan record it wrote.
+fn cover_said(args: &[&str], out: &Path) -> (String, Value) {
+    let o = scarab(&[&["cover"], args, &["--out", out.to_str().unwrap()]].concat());
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(o.status.success(), "scarab cover {args:?}: {err}");
+    let r = serde_json::from_str(&std::fs::read_to_string(out.join("plan.json")).unwrap()).unwrap();
+    (err, r)
+}
+
 fn error_of(args: &[&str]) -> String {
     let o = scarab(&[&["cover", "--json"], args].concat());
     assert_eq!(o.status.code(), Some(1), "{args:?} should fail with 1");
@@ -226,6 +236,24 @@ fn the_angle_search_is_no_worse_than_a_fixed_angle() {
             }
         }
     }
+}
+
+/// The slope example with `limits` added to its `[limits]`, written to
+/// `dir/name` with its paths made absolute (they are relative to the example).
+fn slope_with(dir: &Path, name: &str, limits: &str) -> String {
+    let text = std::fs::read_to_string(example("slope"))
+        .unwrap()
+        .replace("leg_min = 20", &format!("leg_min = 20\n{limits}"))
+        .replace("../../assets", &root().join("assets").display().to_string())
+        .replace(
+            "field = \"slope.geojson\"",
+            &format!(
+                "field = \"{}\"",
+                root().join("examples/fields/slope.geojson").display()
+            ),
+        );
+    assert!(text.contains(limits));
+    write(dir, name, &text)
 }
 
 fn write(dir: &Path, name: &str, body: &str) -> String {
@@ -898,23 +926,8 @@ fn a_field_narrower_than_twice_its_headland_is_covered_between_the_rings() {
 #[test]
 fn swath_angles_too_steep_to_follow_are_skipped() {
     let d = Scratch::new("cover-steep");
-    let text = std::fs::read_to_string(example("slope"))
-        .unwrap()
-        .replace("leg_min = 20", "leg_min = 20\nclimb_max_deg = 16");
-    assert!(text.contains("climb_max_deg = 16"));
-    // Paths in the example are relative to it.
-    let scenario = d.join("steep.toml");
-    let text = text
-        .replace("../../assets", &root().join("assets").display().to_string())
-        .replace(
-            "field = \"slope.geojson\"",
-            &format!(
-                "field = \"{}\"",
-                root().join("examples/fields/slope.geojson").display()
-            ),
-        );
-    std::fs::write(&scenario, text).unwrap();
-    let scenario = scenario.to_str().unwrap();
+    let scenario = slope_with(&d, "steep.toml", "climb_max_deg = 16");
+    let scenario = scenario.as_str();
     let out = d.join("searched");
     // Progress (and so the skipped angles) goes to stderr without --json.
     let o = scarab(&[
@@ -1300,55 +1313,74 @@ fn a_field_needs_no_goal_and_a_transit_on_it_is_refused_by_name() {
     }
 }
 
-/// How far `p` lies outside the outer rings of the record's field (0 inside).
-fn past_the_boundary(r: &Value, p: (f64, f64)) -> f64 {
-    let mut best = f64::INFINITY;
-    for poly in r["coverage"]["field"].as_array().unwrap() {
-        let ring: Vec<(f64, f64)> = poly[0]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|c| (c[0].as_f64().unwrap(), c[1].as_f64().unwrap()))
-            .collect();
-        let mut inside = false;
-        let mut edge = f64::INFINITY;
-        for w in ring.windows(2) {
+/// Whether `p` lies inside the closed `ring` (even-odd rule).
+fn in_ring(ring: &[(f64, f64)], p: (f64, f64)) -> bool {
+    let mut inside = false;
+    for w in ring.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        if (a.1 > p.1) != (b.1 > p.1) && p.0 < a.0 + (p.1 - a.1) / (b.1 - a.1) * (b.0 - a.0) {
+            inside = !inside;
+        }
+    }
+    inside
+}
+
+/// The distance from `p` to the closed `ring`'s edges.
+fn to_ring(ring: &[(f64, f64)], p: (f64, f64)) -> f64 {
+    ring.windows(2)
+        .map(|w| {
             let (a, b) = (w[0], w[1]);
-            if (a.1 > p.1) != (b.1 > p.1) && p.0 < a.0 + (p.1 - a.1) / (b.1 - a.1) * (b.0 - a.0) {
-                inside = !inside;
-            }
             let (dx, dy) = (b.0 - a.0, b.1 - a.1);
             let t = (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
-            edge = edge.min((a.0 + t * dx - p.0).hypot(a.1 + t * dy - p.1));
-        }
-        best = best.min(if inside { 0.0 } else { edge });
-    }
-    best
+            (a.0 + t * dx - p.0).hypot(a.1 + t * dy - p.1)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// A ring of a record as points.
+fn ring_of(v: &Value) -> Vec<(f64, f64)> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|c| (c[0].as_f64().unwrap(), c[1].as_f64().unwrap()))
+        .collect()
+}
+
+/// How far `p` lies outside the outer rings of the record's field (0 inside).
+fn past_the_boundary(r: &Value, p: (f64, f64)) -> f64 {
+    r["coverage"]["field"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|poly| {
+            let ring = ring_of(&poly[0]);
+            if in_ring(&ring, p) {
+                0.0
+            } else {
+                to_ring(&ring, p)
+            }
+        })
+        .fold(f64::INFINITY, f64::min)
 }
 
 #[test]
 fn turns_and_links_stay_inside_the_field_and_its_boundary_margin() {
     for (margin, extra) in [(0.0, vec![]), (3.0, vec!["--boundary-margin", "3"])] {
         let d = Scratch::new(&format!("cover-margin-{margin}"));
-        let o = scarab(
+        let slope = example("slope");
+        let args = [
             &[
-                &[
-                    "cover",
-                    "--scenario",
-                    &example("slope"),
-                    "--turn-radius",
-                    "8",
-                    "--order",
-                    "snake",
-                    "--out",
-                    d.to_str().unwrap(),
-                ][..],
-                &extra[..],
-            ]
-            .concat(),
-        );
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert!(o.status.success(), "{err}");
+                "--scenario",
+                &slope,
+                "--turn-radius",
+                "8",
+                "--order",
+                "snake",
+            ][..],
+            &extra[..],
+        ]
+        .concat();
+        let (err, r) = cover_said(&args, &d);
         // The turns that did not fit are named, with how far they would go.
         assert!(
             err.contains(&format!(
@@ -1356,8 +1388,6 @@ fn turns_and_links_stay_inside_the_field_and_its_boundary_margin() {
             )),
             "{err}"
         );
-        let r: Value =
-            serde_json::from_str(&std::fs::read_to_string(d.join("plan.json")).unwrap()).unwrap();
         assert_eq!(r["feasible"], true);
         assert!(fig(&r, "covered_share") >= 0.995);
         let path = r["path"].as_array().unwrap();
@@ -1386,33 +1416,12 @@ fn a_field_with_patches_too_steep_is_sprayed_round_them_and_says_where() {
     // The slope field at a climb limit of 14 degrees: no swath angle flies
     // all of it (it was refused); the steep patches are left out.
     let d = Scratch::new("cover-patches");
-    let text = std::fs::read_to_string(example("slope"))
-        .unwrap()
-        .replace("leg_min = 20", "leg_min = 20\nclimb_max_deg = 14")
-        .replace("../../assets", &root().join("assets").display().to_string())
-        .replace(
-            "field = \"slope.geojson\"",
-            &format!(
-                "field = \"{}\"",
-                root().join("examples/fields/slope.geojson").display()
-            ),
-        );
-    let file = write(&d, "steep.toml", &text);
-    let o = scarab(&[
-        "cover",
-        "--scenario",
-        &file,
-        "--out",
-        d.join("o").to_str().unwrap(),
-    ]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.success(), "{err}");
+    let file = slope_with(&d, "steep.toml", "climb_max_deg = 14");
+    let (err, r) = cover_said(&["--scenario", &file], &d.join("o"));
     assert!(
         err.contains("patch(es) of ground steeper than the climb limit (14.0 degrees) left out"),
         "{err}"
     );
-    let r: Value =
-        serde_json::from_str(&std::fs::read_to_string(d.join("o/plan.json")).unwrap()).unwrap();
     assert_eq!(r["feasible"], true);
     let left = r["coverage"]["left_out"].as_array().unwrap();
     assert!(!left.is_empty());
@@ -1420,16 +1429,6 @@ fn a_field_with_patches_too_steep_is_sprayed_round_them_and_says_where() {
     assert!(area > 100.0 && area < 0.5 * 28_050.0, "{area} m^2 left out");
     // Nothing is sprayed inside a patch: no swath or headland point (nor a
     // leg's middle) lies in one.
-    let inside = |ring: &[(f64, f64)], p: (f64, f64)| {
-        let mut c = false;
-        for w in ring.windows(2) {
-            let (a, b) = (w[0], w[1]);
-            if (a.1 > p.1) != (b.1 > p.1) && p.0 < a.0 + (p.1 - a.1) / (b.1 - a.1) * (b.0 - a.0) {
-                c = !c;
-            }
-        }
-        c
-    };
     let path = r["path"].as_array().unwrap();
     let kinds = r["coverage"]["kinds"].as_array().unwrap();
     let xy = |i: usize| {
@@ -1439,30 +1438,14 @@ fn a_field_with_patches_too_steep_is_sprayed_round_them_and_says_where() {
         )
     };
     for patch in left {
-        let ring: Vec<(f64, f64)> = patch["outline"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|c| (c[0].as_f64().unwrap(), c[1].as_f64().unwrap()))
-            .collect();
-        // More than a centimetre inside (a swath may end on its edge).
-        let edge = |p: (f64, f64)| {
-            ring.windows(2)
-                .map(|w| {
-                    let (a, b) = (w[0], w[1]);
-                    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-                    let t = (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / (dx * dx + dy * dy))
-                        .clamp(0.0, 1.0);
-                    (a.0 + t * dx - p.0).hypot(a.1 + t * dy - p.1)
-                })
-                .fold(f64::INFINITY, f64::min)
-        };
+        let ring = ring_of(&patch["outline"]);
         for (i, k) in kinds.iter().enumerate() {
             if (k == "swath" || k == "headland") && i + 1 < path.len() {
                 let (a, b) = (xy(i), xy(i + 1));
                 for p in [a, ((a.0 + b.0) / 2.0, (a.1 + b.1) / 2.0)] {
+                    // More than a centimetre inside (a swath may end on its edge).
                     assert!(
-                        !(inside(&ring, p) && edge(p) > 0.01),
+                        !(in_ring(&ring, p) && to_ring(&ring, p) > 0.01),
                         "{k} point {p:?} in a left-out patch"
                     );
                 }

@@ -31,7 +31,7 @@ mod transit;
 pub mod unflyable;
 
 use crate::error::{Context, Result, bail};
-use geo::{Area, BooleanOps, MultiPolygon, Polygon};
+use geo::{Area, MultiPolygon, Polygon};
 use scarab_core::coverage::CoverError;
 use scarab_core::coverage::follow::{FollowSpec, Vertex, follow};
 use scarab_core::terrain::Terrain;
@@ -295,59 +295,14 @@ pub fn cover(
     // patches too steep for the climb limit and spray the rest.
     let sc = owned.scenario()?;
     let climb_max = (owned.params.limits.climb_max as f64).min(1.4);
-    let Some(b) = geo::BoundingRect::bounding_rect(&areas.field) else {
-        return Err(e);
+    let less = match unflyable::leave_out(sc.terrain(), areas, spec, climb_max) {
+        None => return Err(e),
+        Some(Err(why)) => return Err(e.context(why)),
+        Some(Ok(l)) => l,
     };
-    // Round the field by a headland and a swath: rings and turns run there.
-    let pad = spec.headland + spec.swath;
-    let bbox = [
-        b.min().x - pad,
-        b.min().y - pad,
-        b.max().x + pad,
-        b.max().y + pad,
-    ];
-    let patches = unflyable::steep_patches(sc.terrain(), bbox, climb_max);
-    if patches.is_empty() {
-        return Err(e);
-    }
-    if patches.len() > unflyable::MAX_PATCHES {
-        return Err(e.context(format!(
-            "{} patches of the field are steeper than the climb limit, more than the {} left out at most",
-            patches.len(),
-            unflyable::MAX_PATCHES
-        )));
-    }
-    // The patches become holes of the field: not sprayed, not crossed by
-    // turns, linked round (a steep slope needs no margin, a zone does).
-    let mut less = areas.clone();
-    less.field = areas.field.difference(&MultiPolygon::new(
-        patches.iter().map(|p| p.0.clone()).collect(),
-    ));
-    let share = unflyable::left_share(&areas.field, &patches);
-    let said: Vec<String> = patches
-        .iter()
-        .take(5)
-        .map(|(_, lo)| {
-            let (e, n) = owned.georef.map_or((lo.centre[0], lo.centre[1]), |g| {
-                g.to_crs(lo.centre[0], lo.centre[1])
-            });
-            format!("{:.0} m^2 at {e:.0}, {n:.0}", lo.area_m2)
-        })
-        .collect();
-    progress(&format!(
-        "no swath angle can fly the whole field: {} patch(es) of ground steeper than the climb limit ({:.1} degrees) \
-         left out as holes (not sprayed, linked round), {:.1} % of the field: {}{}",
-        patches.len(),
-        climb_max.to_degrees(),
-        100.0 * share,
-        said.join("; "),
-        if patches.len() > 5 {
-            format!("; and {} more", patches.len() - 5)
-        } else {
-            String::new()
-        }
-    ));
-    let mut c = match cover_areas(owned, &less, spec, progress) {
+    let (patches, share) = (less.patches, less.share);
+    progress(&unflyable::said(owned, &patches, share, climb_max));
+    let mut c = match cover_areas(owned, &less.areas, spec, progress) {
         Ok(c) => c,
         // The first reason stands; why leaving the patches out did not help
         // is said before it.
@@ -361,7 +316,7 @@ pub fn cover(
         }
     };
     if let Some(cov) = c.record.coverage.as_mut() {
-        cov.left_out = patches.into_iter().map(|(_, lo)| lo).collect();
+        cov.left_out = patches;
     }
     Ok(c)
 }

@@ -10,10 +10,92 @@
 //! conservative (a swath along the contour of a steep cell could be
 //! followable), which is why this runs only when the whole field is refused.
 
-use geo::{Area, BooleanOps, Centroid, MultiPolygon, Polygon, Rect, coord};
+use geo::{Area, BooleanOps, BoundingRect, Centroid, MultiPolygon, Polygon, Rect, coord};
 use scarab_core::terrain::Terrain;
 
-use crate::record::coverage::LeftOut;
+use crate::io::field::Areas;
+use crate::record::coverage::{CoverSpec, LeftOut};
+use crate::scenario::OwnedScenario;
+
+/// A job's areas with its steep patches left out.
+pub struct Less {
+    /// The areas, the patches made holes of the field.
+    pub areas: Areas,
+    /// The patches, largest first.
+    pub patches: Vec<LeftOut>,
+    /// The share of the field they take.
+    pub share: f64,
+}
+
+/// `areas` with the patches of ground steeper than `climb_max` (radians)
+/// left out; `None` when there is none, an error (the reason) when there
+/// are more than [`MAX_PATCHES`].
+pub fn leave_out(
+    t: &Terrain<'_>,
+    areas: &Areas,
+    spec: &CoverSpec,
+    climb_max: f64,
+) -> Option<Result<Less, String>> {
+    let b = areas.field.bounding_rect()?;
+    // Round the field by a headland and a swath: rings and turns run there.
+    let pad = spec.headland + spec.swath;
+    let bbox = [
+        b.min().x - pad,
+        b.min().y - pad,
+        b.max().x + pad,
+        b.max().y + pad,
+    ];
+    let patches = steep_patches(t, bbox, climb_max);
+    if patches.is_empty() {
+        return None;
+    }
+    if patches.len() > MAX_PATCHES {
+        return Some(Err(format!(
+            "{} patches of the field are steeper than the climb limit, more than the {MAX_PATCHES} left out at most",
+            patches.len()
+        )));
+    }
+    // Holes of the field: not sprayed, not crossed by turns, linked round
+    // (a steep slope needs no margin, a zone does).
+    let mut less = areas.clone();
+    less.field = areas.field.difference(&MultiPolygon::new(
+        patches.iter().map(|p| p.0.clone()).collect(),
+    ));
+    let share = left_share(&areas.field, &patches);
+    Some(Ok(Less {
+        areas: less,
+        patches: patches.into_iter().map(|(_, lo)| lo).collect(),
+        share,
+    }))
+}
+
+/// What a plan says of the patches it left out: how many, their share of
+/// the field, the five largest with where they are in the DEM's CRS.
+pub fn said(owned: &OwnedScenario, patches: &[LeftOut], share: f64, climb_max: f64) -> String {
+    let five: Vec<String> = patches
+        .iter()
+        .take(5)
+        .map(|lo| {
+            let (e, n) = owned.georef.map_or((lo.centre[0], lo.centre[1]), |g| {
+                g.to_crs(lo.centre[0], lo.centre[1])
+            });
+            format!("{:.0} m^2 at {e:.0}, {n:.0}", lo.area_m2)
+        })
+        .collect();
+    format!(
+        "no swath angle can fly the whole field: {} patch(es) of ground steeper than the climb limit ({:.1} degrees) \
+         left out as holes (not sprayed, linked round), {:.1} % of the field: {}{}",
+        patches.len(),
+        climb_max.to_degrees(),
+        100.0 * share,
+        five.join("; "),
+        if patches.len() > 5 {
+            format!("; and {} more", patches.len() - 5)
+        } else {
+            String::new()
+        }
+    )
+}
 
 /// Most patches left out (the largest kept first): beyond
 /// it the field is refused as before.
@@ -93,8 +175,8 @@ pub fn steep_patches(
     out
 }
 
-/// The part of `field` the patches leave, for the share left out.
-pub fn left_share(field: &MultiPolygon<f64>, patches: &[(Polygon<f64>, LeftOut)]) -> f64 {
+/// The share of `field` the patches take.
+fn left_share(field: &MultiPolygon<f64>, patches: &[(Polygon<f64>, LeftOut)]) -> f64 {
     let all = field.unsigned_area();
     if all <= 0.0 {
         return 0.0;
