@@ -5,9 +5,10 @@
 # qemu-system-arm, qemu-user, 32-bit libgcc and libc, gcc-aarch64-linux-gnu, the Python
 # packages of the independent safety, coverage, sortie and companion checks).
 #
-#   ./test.sh          the quick tier (6 min 44 s on 2 cores with the builds
-#                      done, about 23 min on a fresh clone): every check and
-#                      test, the independent checks at reduced scale
+#   ./test.sh          the quick tier (9 min 53 s on 2 cores in a built
+#                      checkout after a change to the host code, about 23 min
+#                      on a fresh clone): every check and test, the
+#                      independent checks at reduced scale
 #   ./test.sh --full   the independent checks at full scale and the firmware's
 #                      instruction counts as well: what CI (.ci/run) runs
 set -euo pipefail
