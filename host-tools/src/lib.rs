@@ -18,6 +18,8 @@
 //! - [`record`]: the plan.json and job.json types (the aircraft profile among them).
 //! - [`io`]: DEM readers and the `.dem` file, no-go zones and fields,
 //!   projections, bounded file reads.
+//! - [`error`]: the error every fallible function returns ([`error::Error`]:
+//!   an [`error::ErrorKind`] to match on and a message naming the field).
 //!
 //! The planning itself is `scarab-core`'s, the same `no_std` code the board runs.
 //!
