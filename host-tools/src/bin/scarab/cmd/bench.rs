@@ -4,7 +4,7 @@
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use clap::Args;
 use scarab_core::cost::{AnyCost, CostKind};
 use scarab_core::optim::{Budget, Control, Progress};
@@ -31,6 +31,94 @@ pub struct BenchArgs {
     /// `scripts/numba-bench.py`; nothing else runs.
     #[arg(long, value_name = "FILE")]
     pub dump: Option<std::path::PathBuf>,
+    /// A peer's benchmark script run as it is (`python3 SCRIPT bench
+    /// SECONDS`, printing `variant rate` lines, e.g.
+    /// `../shared/peers/spso_numba.py`): three runs of it between three
+    /// measurements of Scarab's SPSO-cost rate, the medians side by side;
+    /// nothing else runs.
+    #[arg(long, value_name = "SCRIPT")]
+    pub peer: Option<std::path::PathBuf>,
+}
+
+/// The `variant rate` lines a peer's benchmark printed (others skipped).
+fn peer_rates(out: &str) -> Vec<(String, f64)> {
+    out.lines()
+        .filter_map(|l| {
+            let mut w = l.split_whitespace();
+            let (name, rate) = (w.next()?, w.next()?.parse::<f64>().ok()?);
+            (w.next().is_none() && rate.is_finite() && rate > 0.0).then(|| (name.to_string(), rate))
+        })
+        .collect()
+}
+
+/// The median of `v` (the middle one of three).
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// `scarab bench --peer`: Scarab's SPSO-cost rate and the peer's, each the
+/// median of three runs taken in turn, in one table.
+fn peer(script: &std::path::Path, secs: f64) -> Result<()> {
+    let owned = OwnedScenario::builtin("spso")?;
+    let sc = owned.scenario()?;
+    let mut ours = Vec::new();
+    let mut theirs: Vec<Vec<(String, f64)>> = Vec::new();
+    for _ in 0..3 {
+        let mut p = PathProblem::new(
+            &sc,
+            owned.encoding,
+            AnyCost::<f32>::new(CostKind::Spso, &sc, 30),
+        );
+        ours.push(rate(&mut p, secs));
+        let o = std::process::Command::new("python3")
+            .arg(script)
+            .args(["bench", &format!("{secs}")])
+            .output()
+            .with_context(|| format!("cannot run python3 {}", script.display()))?;
+        let text = String::from_utf8_lossy(&o.stdout);
+        let r = peer_rates(&text);
+        if !o.status.success() || r.is_empty() {
+            anyhow::bail!(
+                "{} bench {secs} gave no rates (exit {:?}): {}",
+                script.display(),
+                o.status.code(),
+                String::from_utf8_lossy(&o.stderr)
+                    .lines()
+                    .last()
+                    .unwrap_or("")
+            );
+        }
+        theirs.push(r);
+    }
+    let ours = median(ours);
+    println!(
+        "SPSO cost on spso, evaluations/s, single thread, median of 3 runs taken in turn ({secs} s each)"
+    );
+    println!(
+        "{:<28} {:>12} {:>12}  Scarab is",
+        "peer variant", "rate", "Scarab / it"
+    );
+    println!("{:<28} {:>12.0}", "scarab (spherical-spso)", ours);
+    for (name, _) in &theirs[0] {
+        let rates: Vec<f64> = theirs
+            .iter()
+            .filter_map(|run| run.iter().find(|(n, _)| n == name).map(|x| x.1))
+            .collect();
+        if rates.len() < 3 {
+            continue;
+        }
+        let m = median(rates);
+        let x = ours / m;
+        println!(
+            "{:<28} {:>12.0} {:>12.2}  {}",
+            name,
+            m,
+            x,
+            if x >= 1.0 { "faster" } else { "slower" }
+        );
+    }
+    Ok(())
 }
 
 /// The vectors [`rate`] measures on.
@@ -176,6 +264,9 @@ pub fn run(a: BenchArgs) -> Result<()> {
     if let Some(f) = &a.dump {
         return dump(f, a.seconds);
     }
+    if let Some(s) = &a.peer {
+        return peer(s, a.seconds);
+    }
     println!("cost evaluations per second (single thread, f32, random paths in the search box)");
     println!(
         "{:<8} {:<14} {:<20} {:>14}",
@@ -287,4 +378,23 @@ pub fn run(a: BenchArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_peers_rate_lines_are_read_and_the_rest_skipped() {
+        let out = "compiling...\nnumba-cart-soa-fastmath 1646245\nnumba-sph-fastmath 722535.5\n\
+                   random vectors: 3 mismatches\nbad NaN\nneg -4\n";
+        assert_eq!(
+            peer_rates(out),
+            vec![
+                ("numba-cart-soa-fastmath".to_string(), 1_646_245.0),
+                ("numba-sph-fastmath".to_string(), 722_535.5)
+            ]
+        );
+        assert_eq!(median(vec![3.0, 1.0, 2.0]), 2.0);
+    }
 }
